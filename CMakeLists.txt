@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because find_package(HDF5 COMPONENTS C) needs it.
+project(msnav VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Native code is 2-4x faster; container images for clusters turn it off to run on any x86-64.
+option(MSNAV_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+option(MSNAV_BUILD_TESTS "Build the test suite" ON)
+option(MSNAV_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-maybe-uninitialized)
+if(MSNAV_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE MSNAV_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MSNAV_GIT_COMMIT)
+  set(MSNAV_GIT_COMMIT "unknown")
+endif()
+configure_file(src/app/version.h.in ${CMAKE_BINARY_DIR}/generated/msnav_version.h @ONLY)
+
+# The neural model: Eigen only.
+file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS src/model/*.cpp)
+add_library(msnav_model STATIC ${MODEL_SOURCES})
+target_include_directories(msnav_model PUBLIC src)
+target_link_libraries(msnav_model PUBLIC Eigen3::Eigen)
+
+# The simulated robot and its worlds: ODE only.
+file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
+add_library(msnav_sim STATIC ${SIM_SOURCES})
+target_include_directories(msnav_sim PUBLIC src)
+target_link_libraries(msnav_sim PUBLIC PkgConfig::ODE Threads::Threads)
+
+# Where model and simulation meet: configs, trials, scheduling, results.
+file(GLOB EXPERIMENT_SOURCES CONFIGURE_DEPENDS src/experiment/*.cpp)
+add_library(msnav_experiment STATIC ${EXPERIMENT_SOURCES})
+target_include_directories(msnav_experiment PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(msnav_experiment SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(msnav_experiment PUBLIC msnav_model msnav_sim TBB::tbb yaml-cpp ${HDF5_C_LIBRARIES})
+
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
+add_executable(msnav ${APP_SOURCES})
+target_link_libraries(msnav PRIVATE msnav_experiment CLI11::CLI11)
+
+if(MSNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MSNAV_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS *.cpp)
+if(BENCH_SOURCES)
+  add_executable(msnav_bench ${BENCH_SOURCES})
+  target_link_libraries(msnav_bench PRIVATE msnav_experiment benchmark::benchmark)
+  target_compile_definitions(msnav_bench PRIVATE MSNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

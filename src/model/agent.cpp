@@ -1,0 +1,200 @@
+#include "model/agent.h"
+
+#include <cmath>
+#include <deque>
+#include <stdexcept>
+
+#include "common/angles.h"
+#include "model/place_cells.h"
+#include "model/reward_cells.h"
+
+namespace msnav::model {
+
+Agent::Agent(const ModelParams& behaviour, int beams, std::uint64_t seed)
+    : params_(behaviour), beams_(beams), rng_(seed) {}
+
+void Agent::add_scale(const ScaleSpec& spec, int global_index, std::uint64_t weight_seed) {
+  BoundaryVectorCells bvcs(spec.params, beams_);
+  Rng rng(weight_seed);
+  auto weights = std::make_shared<ScaleWeights>(initial_scale_weights(spec.params, bvcs.size(), rng));
+  const int n = spec.params.place_cells, nb = bvcs.size();
+  scales_.push_back({spec, global_index, std::move(bvcs), weights, weights, ScaleActivity(n, nb)});
+}
+
+void Agent::add_frozen_scale(const ScaleSpec& spec, int global_index, std::shared_ptr<const ScaleWeights> weights) {
+  BoundaryVectorCells bvcs(spec.params, beams_);
+  const int n = spec.params.place_cells, nb = bvcs.size();
+  if (weights->w_pb.rows() != n || weights->w_pb.cols() != nb)
+    throw std::invalid_argument("scale " + spec.name + ": frozen weights do not match its size");
+  scales_.push_back({spec, global_index, std::move(bvcs), std::move(weights), nullptr, ScaleActivity(n, nb)});
+}
+
+void Agent::perceive(const Sensation& s) {
+  const bool any_learning = learning.oja || learning.adjacency || learning.td || learning.reward;
+  // Head direction, and its trace while the adjacency learns.
+  const HeadingArray hd = head_direction_rates(params_, s.heading, s.speed);
+  if (learning.adjacency)
+    for (int k = 0; k < kHeadings; ++k) hd_trace_[k] += params_.r_m * (hd[k] - hd_trace_[k]);
+  const HeadingArray& gate = params_.stdp_gate == StdpGate::trace ? hd_trace_ : hd;
+
+  for (AgentScale& sc : scales_) {
+    if (any_learning && !sc.learnable) throw std::logic_error("scale " + sc.spec.name + " is frozen");
+    const ModelParams& p = sc.spec.params;
+    ScaleActivity& a = sc.activity;
+    a.v_prev = a.v;
+    // BVCs and place cells.
+    evaluate(p, sc.bvcs, *sc.weights, s.ranges, 1, a);
+    // Learning.
+    if (learning.oja) oja_update(p, sc.learnable->w_pb, a.v, a.active, a.bvc);
+    if (learning.adjacency) {
+      update_place_traces(p, a.v, a.active, a.u, a.traced);
+      if (!s.bumper) adjacency_update(p, sc.learnable->adjacency, a.v, a.active, a.u, a.traced, gate);
+    }
+    // Reward.
+    if (learning.td && a.has_prev) {
+      td_update(p, sc.learnable->reward, a.v_prev, a.v, s.at_goal);
+      a.reward_rate = reward_rate(p, sc.learnable->reward, a.v);
+    }
+    a.has_prev = true;
+    if (learning.reward && p.replay == ReplayMode::trajectory) {
+      a.history.push_front(a.v);
+      if (static_cast<int>(a.history.size()) > p.replay_steps) a.history.pop_back();
+    }
+  }
+}
+
+Agent::Decision Agent::evaluate_decision(std::span<const double> ranges) const {
+  Decision d;
+  d.safe = obstacle_mask(params_, ranges);
+  Eigen::VectorXf predicted;
+  for (const AgentScale& sc : scales_) {
+    HeadingArray q{};
+    for (int k = 0; k < kHeadings; ++k) {
+      if (!d.safe[k]) continue;
+      preplay(sc.weights->adjacency, k, sc.activity.v, sc.activity.active, predicted);
+      q[k] = reward_rate(sc.spec.params, sc.weights->reward, predicted);
+    }
+    d.q.push_back(q);
+  }
+  std::vector<bool> allowed(scales_.size(), true);
+  if (cooldown_left_ > 0 && cooldown_scale_ >= 0) allowed[cooldown_scale_] = false;
+  d.fusion = fuse(params_, d.q, allowed);
+  return d;
+}
+
+bool Agent::register_decision(double heading) {
+  const double change = has_prev_decision_ ? std::abs(wrap_angle(heading - prev_decision_heading_)) : 0.0;
+  has_prev_decision_ = true;
+  prev_decision_heading_ = heading;
+  loop_accumulator_ += change;
+  ++decisions_since_loop_;
+  if (decisions_since_loop_ > params_.loop_window) loop_count_ = 0;
+  while (loop_accumulator_ >= kTwoPi) {
+    loop_accumulator_ -= kTwoPi;
+    loop_count_ = decisions_since_loop_ > params_.loop_window ? 1 : loop_count_ + 1;
+    decisions_since_loop_ = 0;
+    ++total_loops_;
+  }
+  if (loop_count_ < params_.loop_limit) return false;
+  loop_count_ = 0;
+  loop_accumulator_ = 0.0;
+  return true;
+}
+
+Command Agent::act(const Sensation& s) {
+  Command cmd;
+  if (pending_turn_) {
+    cmd.turn = true;
+    cmd.heading = *pending_turn_;
+    pending_turn_.reset();
+  }
+  const bool exploring = segment_left_ > 0 || (mode == Mode::explore && drive_left_ == 0);
+  if (s.bumper && exploring) {
+    // A wall ends the segment with a uniform random turn.
+    cmd.turn = true;
+    cmd.heading = wrap_angle(s.heading + rng_.uniform(-kPi, kPi));
+    segment_left_ = 0;
+  }
+  if (s.bumper && drive_left_ > 0) drive_left_ = 0;  // decide afresh instead of pushing the wall
+
+  if (segment_left_ == 0 && drive_left_ == 0) {
+    if (mode == Mode::explore) {
+      start_segment();
+    } else if (escape_segments_ > 0) {
+      --escape_segments_;
+      start_segment();
+    } else {
+      const Decision d = evaluate_decision(s.ranges);
+      if (cooldown_left_ > 0 && d.fusion.valid) --cooldown_left_;
+      if (!d.fusion.valid) {
+        start_segment();  // no valid scale: explore one segment, then decide again
+      } else if (register_decision(d.fusion.heading)) {
+        if (params_.scale_cooldown == ScaleCooldown::as_coded) {
+          cooldown_scale_ = d.fusion.dominant;
+          cooldown_left_ = params_.scale_cooldown_decisions;
+        }
+        escape_segments_ = params_.loop_escape_segments;
+        if (escape_segments_ > 0) {
+          --escape_segments_;
+          start_segment();
+        }
+      } else {
+        drive_left_ = params_.decision_steps;
+        drive_heading_ = d.fusion.heading;
+        drive_dominant_ = scales_[d.fusion.dominant].global_index;
+        last_dominant_ = d.fusion.dominant;
+        cmd.turn = true;
+        cmd.heading = drive_heading_;
+      }
+      if (drive_left_ == 0 && segment_left_ == 0) start_segment();  // a loop escape of zero segments
+    }
+  }
+
+  if (segment_left_ > 0) {
+    cmd.wheel_speed = params_.explore_speed;
+    cmd.dominant = -1;
+    if (--segment_left_ == 0) {
+      const double h = cmd.turn ? cmd.heading : s.heading;
+      pending_turn_ = wrap_angle(h + rng_.normal(0.0, deg_to_rad(params_.explore_turn_sigma_deg)));
+    }
+  } else {
+    cmd.wheel_speed = params_.exploit_speed;
+    cmd.dominant = drive_dominant_;
+    --drive_left_;
+  }
+  return cmd;
+}
+
+void Agent::arrive_at_goal() {
+  if (!learning.reward) return;
+  for (AgentScale& sc : scales_) {
+    const ModelParams& p = sc.spec.params;
+    ScaleWeights& w = *sc.learnable;
+    goal_visit(p, w.reward, sc.activity.v);
+    std::vector<Eigen::VectorXf> replayed;
+    if (p.replay == ReplayMode::graph) {
+      replayed = replay_through_graph(p, w.adjacency, sc.activity.v);
+    } else {
+      replayed.assign(sc.activity.history.begin(), sc.activity.history.end());
+    }
+    apply_replay(w.reward, replay_accumulator(p, replayed));
+  }
+}
+
+void Agent::reset_episode() {
+  for (AgentScale& sc : scales_) {
+    const int n = sc.spec.params.place_cells;
+    sc.activity = ScaleActivity(n, sc.bvcs.size());
+  }
+  hd_trace_ = {};
+  segment_left_ = drive_left_ = escape_segments_ = 0;
+  drive_dominant_ = -1;
+  pending_turn_.reset();
+  has_prev_decision_ = false;
+  loop_accumulator_ = 0.0;
+  loop_count_ = decisions_since_loop_ = 0;
+  cooldown_scale_ = -1;
+  cooldown_left_ = 0;
+}
+
+}  // namespace msnav::model

@@ -1,0 +1,117 @@
+#pragma once
+// The multiscale agent: per counted step it perceives (head direction, BVCs, place
+// cells, learning, reward) and then acts (exploration segments, or decisions by
+// preplay and scale fusion every decision_steps steps, with loop prevention).
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "common/rng.h"
+#include "model/boundary_vector_cells.h"
+#include "model/fusion.h"
+#include "model/head_direction.h"
+#include "model/params.h"
+#include "model/scale.h"
+
+namespace msnav::model {
+
+struct Sensation {
+  std::span<const double> ranges;  // allocentric scan
+  double heading = 0.0;            // compass
+  double speed = 0.0;              // m/s over the last step (for hd_rate: velocity)
+  bool bumper = false;
+  bool at_goal = false;
+};
+
+struct Command {
+  bool turn = false;       // turn in place to `heading` first (not a counted step)
+  double heading = 0.0;
+  double wheel_speed = 0;  // then drive one counted step at this speed (rad/s)
+  int dominant = -1;       // the step's dominant scale (global index), -1 exploring
+};
+
+struct Learning {
+  bool oja = false;
+  bool adjacency = false;
+  bool td = false;
+  bool reward = false;  // goal visit and replay at goal arrival
+};
+
+enum class Mode { explore, exploit };
+
+// One scale as the agent holds it: shared weights, and its own activity.
+struct AgentScale {
+  ScaleSpec spec;
+  int global_index = 0;  // index in the experiment's scale list (for dominant_scale)
+  BoundaryVectorCells bvcs;
+  std::shared_ptr<const ScaleWeights> weights;
+  std::shared_ptr<ScaleWeights> learnable;  // same object, or null when frozen
+  ScaleActivity activity;
+};
+
+class Agent {
+ public:
+  // `behaviour` holds the parameters of the behaviour (decision, loops, speeds).
+  Agent(const ModelParams& behaviour, int beams, std::uint64_t seed);
+
+  // Adds a scale with fresh weights drawn from `weight_seed` (learnable).
+  void add_scale(const ScaleSpec& spec, int global_index, std::uint64_t weight_seed);
+  // Adds a scale over existing weights, read-only.
+  void add_frozen_scale(const ScaleSpec& spec, int global_index, std::shared_ptr<const ScaleWeights> weights);
+
+  Learning learning;
+  Mode mode = Mode::explore;
+
+  // Sense and update every enabled rule; call once per counted step, and once more
+  // on arrival at the goal (with at_goal set).
+  void perceive(const Sensation& s);
+  // The behaviour's command for this step (after perceive).
+  Command act(const Sensation& s);
+  // Goal visit and replay at every scale, when reward learning is on.
+  void arrive_at_goal();
+  // A new episode: activity, traces and behaviour start afresh; weights stay.
+  void reset_episode();
+
+  // The decision as it would be made now (preplay, Q, mask, fusion); no side effects.
+  struct Decision {
+    std::vector<HeadingArray> q;
+    SafeMask safe{};
+    Fusion fusion;
+  };
+  Decision evaluate_decision(std::span<const double> ranges) const;
+
+  std::vector<AgentScale>& scales() { return scales_; }
+  const std::vector<AgentScale>& scales() const { return scales_; }
+  const HeadingArray& hd_trace() const { return hd_trace_; }
+  int loops_detected() const { return total_loops_; }
+
+ private:
+  void start_segment() { segment_left_ = params_.segment_steps; }
+  // Counts loops at a decision; true when the loop limit trips.
+  bool register_decision(double heading);
+
+  ModelParams params_;
+  int beams_;
+  Rng rng_;
+  std::vector<AgentScale> scales_;
+  HeadingArray hd_trace_{};
+  // Behaviour state.
+  int segment_left_ = 0;
+  int drive_left_ = 0;
+  int escape_segments_ = 0;
+  double drive_heading_ = 0.0;
+  int drive_dominant_ = -1;
+  std::optional<double> pending_turn_;
+  bool has_prev_decision_ = false;
+  double prev_decision_heading_ = 0.0;
+  double loop_accumulator_ = 0.0;
+  int loop_count_ = 0;
+  int decisions_since_loop_ = 0;
+  int total_loops_ = 0;
+  int last_dominant_ = -1;
+  int cooldown_scale_ = -1;
+  int cooldown_left_ = 0;
+};
+
+}  // namespace msnav::model

@@ -1,0 +1,201 @@
+#include "model/params.h"
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace msnav::model {
+
+namespace {
+
+struct Entry {
+  std::function<void(ModelParams&, const std::string&)> set;
+  std::function<std::string(const ModelParams&)> get;
+  bool per_scale = false;
+};
+
+double parse_double(const std::string& name, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument(name + ": expected a number, got '" + text + "'");
+}
+
+int parse_int(const std::string& name, const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const long v = std::stol(text, &used);
+    if (used == text.size()) return static_cast<int>(v);
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument(name + ": expected an integer, got '" + text + "'");
+}
+
+std::string format(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+template <typename E>
+Entry enum_entry(E ModelParams::*member, std::vector<std::pair<std::string, E>> options, const std::string& name) {
+  return {[=](ModelParams& p, const std::string& v) {
+            std::string list;
+            for (const auto& [text, e] : options) {
+              if (text == v) {
+                p.*member = e;
+                return;
+              }
+              list += (list.empty() ? "" : " | ") + text;
+            }
+            throw std::invalid_argument(name + ": expected one of " + list + ", got '" + v + "'");
+          },
+          [=](const ModelParams& p) {
+            for (const auto& [text, e] : options)
+              if (p.*member == e) return text;
+            return std::string("?");
+          }};
+}
+
+const std::map<std::string, Entry>& table() {
+  static const std::map<std::string, Entry> t = [] {
+    std::map<std::string, Entry> m;
+    auto d = [&](const char* name, double ModelParams::*member, bool per_scale = false) {
+      m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_double(name, v); },
+                 [=](const ModelParams& p) { return format(p.*member); }, per_scale};
+    };
+    auto i = [&](const char* name, int ModelParams::*member, bool per_scale = false) {
+      m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_int(name, v); },
+                 [=](const ModelParams& p) { return std::to_string(p.*member); }, per_scale};
+    };
+    m["hd_rate"] = enum_entry(&ModelParams::hd_rate, {{"heading", HdRate::heading}, {"velocity", HdRate::velocity}}, "hd_rate");
+    i("bvc_distances", &ModelParams::bvc_distances);
+    d("bvc_max_distance", &ModelParams::bvc_max_distance);
+    d("sigma_theta_deg", &ModelParams::sigma_theta_deg);
+    d("sigma_r", &ModelParams::sigma_r, true);
+    i("place_cells", &ModelParams::place_cells, true);
+    d("r_p", &ModelParams::r_p);
+    d("g_pb", &ModelParams::g_pb);
+    d("g_pp", &ModelParams::g_pp);
+    d("psi", &ModelParams::psi);
+    d("pb_density", &ModelParams::pb_density);
+    d("r_w", &ModelParams::r_w);
+    d("alpha_pb", &ModelParams::alpha_pb);
+    d("r_m", &ModelParams::r_m);
+    d("r_pp", &ModelParams::r_pp);
+    m["stdp_gate"] = enum_entry(&ModelParams::stdp_gate, {{"trace", StdpGate::trace}, {"instant", StdpGate::instant}}, "stdp_gate");
+    d("trace_floor", &ModelParams::trace_floor);
+    d("reward_init_sigma", &ModelParams::reward_init_sigma);
+    d("reward_epsilon", &ModelParams::reward_epsilon);
+    d("reward_clamp", &ModelParams::reward_clamp);
+    d("goal_visit_rate", &ModelParams::goal_visit_rate);
+    i("replay_steps", &ModelParams::replay_steps);
+    d("replay_tau", &ModelParams::replay_tau);
+    m["replay"] = enum_entry(&ModelParams::replay, {{"graph", ReplayMode::graph}, {"trajectory", ReplayMode::trajectory}}, "replay");
+    m["replay_norm"] = enum_entry(&ModelParams::replay_norm, {{"linf", ReplayNorm::linf}, {"l2", ReplayNorm::l2}}, "replay_norm");
+    d("td_rate", &ModelParams::td_rate);
+    i("segment_steps", &ModelParams::segment_steps);
+    d("explore_turn_sigma_deg", &ModelParams::explore_turn_sigma_deg);
+    i("decision_steps", &ModelParams::decision_steps);
+    d("d_safe", &ModelParams::d_safe);
+    d("obstacle_sector_deg", &ModelParams::obstacle_sector_deg);
+    d("validity_threshold", &ModelParams::validity_threshold);
+    i("loop_limit", &ModelParams::loop_limit);
+    i("loop_window", &ModelParams::loop_window);
+    i("loop_escape_segments", &ModelParams::loop_escape_segments);
+    m["scale_cooldown"] = enum_entry(&ModelParams::scale_cooldown, {{"off", ScaleCooldown::off}, {"as_coded", ScaleCooldown::as_coded}}, "scale_cooldown");
+    i("scale_cooldown_decisions", &ModelParams::scale_cooldown_decisions);
+    d("explore_speed", &ModelParams::explore_speed);
+    d("exploit_speed", &ModelParams::exploit_speed);
+    d("turn_speed_fraction", &ModelParams::turn_speed_fraction);
+    i("map_settle_steps", &ModelParams::map_settle_steps);
+    return m;
+  }();
+  return t;
+}
+
+const Entry& entry(const std::string& name) {
+  const auto& t = table();
+  const auto it = t.find(name);
+  if (it == t.end()) throw std::invalid_argument(name + ": unknown model parameter");
+  return it->second;
+}
+
+}  // namespace
+
+void set_param(ModelParams& p, const std::string& name, const std::string& value) { entry(name).set(p, value); }
+std::string get_param(const ModelParams& p, const std::string& name) { return entry(name).get(p); }
+bool is_scale_param(const std::string& name) { return entry(name).per_scale; }
+
+const std::vector<std::string>& param_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& [k, v] : table()) n.push_back(k);
+    return n;
+  }();
+  return names;
+}
+
+void validate(const ModelParams& p) {
+  auto require = [](bool ok, const char* name, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string(name) + ": " + what);
+  };
+  require(p.bvc_distances >= 2, "bvc_distances", "must be at least 2");
+  require(p.bvc_max_distance > 0, "bvc_max_distance", "must be positive");
+  require(p.sigma_theta_deg > 0 && p.sigma_theta_deg < 45, "sigma_theta_deg", "must be in (0, 45)");
+  require(p.sigma_r > 0, "sigma_r", "must be positive");
+  require(p.place_cells >= 1 && p.place_cells <= 20000, "place_cells", "must be in 1..20000");
+  require(p.r_p > 0 && p.r_p <= 1, "r_p", "must be in (0, 1]");
+  require(p.g_pb >= 0, "g_pb", "must not be negative");
+  require(p.g_pp >= 0, "g_pp", "must not be negative");
+  require(p.psi > 0, "psi", "must be positive");
+  require(p.pb_density >= 0 && p.pb_density <= 1, "pb_density", "must be in [0, 1]");
+  require(p.r_w >= 0, "r_w", "must not be negative");
+  require(p.alpha_pb > 0, "alpha_pb", "must be positive");
+  require(p.r_m > 0 && p.r_m <= 1, "r_m", "must be in (0, 1]");
+  require(p.r_pp >= 0, "r_pp", "must not be negative");
+  require(p.trace_floor >= 0 && p.trace_floor < 1, "trace_floor", "must be in [0, 1)");
+  require(p.reward_init_sigma >= 0, "reward_init_sigma", "must not be negative");
+  require(p.reward_epsilon > 0, "reward_epsilon", "must be positive");
+  require(p.reward_clamp > 0, "reward_clamp", "must be positive");
+  require(p.goal_visit_rate >= 0, "goal_visit_rate", "must not be negative");
+  require(p.replay_steps >= 1, "replay_steps", "must be at least 1");
+  require(p.replay_tau > 0, "replay_tau", "must be positive");
+  require(p.td_rate >= 0, "td_rate", "must not be negative");
+  require(p.segment_steps >= 1, "segment_steps", "must be at least 1");
+  require(p.explore_turn_sigma_deg >= 0, "explore_turn_sigma_deg", "must not be negative");
+  require(p.decision_steps >= 1, "decision_steps", "must be at least 1");
+  require(p.d_safe >= 0, "d_safe", "must not be negative");
+  require(p.obstacle_sector_deg > 0 && p.obstacle_sector_deg <= 360, "obstacle_sector_deg", "must be in (0, 360]");
+  require(p.validity_threshold >= 0, "validity_threshold", "must not be negative");
+  require(p.loop_limit >= 1, "loop_limit", "must be at least 1");
+  require(p.loop_window >= 1, "loop_window", "must be at least 1");
+  require(p.loop_escape_segments >= 0, "loop_escape_segments", "must not be negative");
+  require(p.scale_cooldown_decisions >= 0, "scale_cooldown_decisions", "must not be negative");
+  require(p.explore_speed > 0 && p.explore_speed <= 16.129, "explore_speed", "must be in (0, 16.129] rad/s");
+  require(p.exploit_speed > 0 && p.exploit_speed <= 16.129, "exploit_speed", "must be in (0, 16.129] rad/s");
+  require(p.turn_speed_fraction > 0 && p.turn_speed_fraction <= 1, "turn_speed_fraction", "must be in (0, 1]");
+  require(p.map_settle_steps >= 1, "map_settle_steps", "must be at least 1");
+}
+
+std::vector<ScaleSpec> default_scales(const ModelParams& base) {
+  auto make = [&](const char* name, double sigma_r, int cells) {
+    ScaleSpec s{name, base};
+    s.params.sigma_r = sigma_r;
+    s.params.place_cells = cells;
+    return s;
+  };
+  return {make("small", 0.5, 2000), make("medium", 2.0, 500), make("large", 4.0, 250)};
+}
+
+std::vector<StrategySpec> default_strategies() {
+  return {{"small", {"small"}}, {"medium", {"medium"}}, {"large", {"large"}}, {"multiscale", {"small", "medium", "large"}}};
+}
+
+}  // namespace msnav::model

@@ -1,0 +1,89 @@
+#pragma once
+// Every model parameter, with its one default (the table mirrors MODEL.md), and the
+// scales and strategies that are data rather than code.
+#include <string>
+#include <vector>
+
+namespace msnav::model {
+
+enum class HdRate { heading, velocity };
+enum class StdpGate { trace, instant };
+enum class ReplayMode { graph, trajectory };
+enum class ReplayNorm { linf, l2 };
+enum class ScaleCooldown { off, as_coded };
+
+struct ModelParams {
+  // Head direction (MODEL.md 2).
+  HdRate hd_rate = HdRate::heading;
+  // Boundary vector cells (3).
+  int bvc_distances = 50;
+  double bvc_max_distance = 25.0;
+  double sigma_theta_deg = 1.0;
+  double sigma_r = 0.5;  // set per scale
+  // Place cells (4).
+  int place_cells = 2000;  // set per scale
+  double r_p = 0.5;
+  double g_pb = 0.3;
+  double g_pp = 0.5;
+  double psi = 1.0;
+  double pb_density = 0.25;
+  double r_w = 0.096;
+  double alpha_pb = 0.70710678118654752;
+  double r_m = 0.032;
+  double r_pp = 1.0;
+  StdpGate stdp_gate = StdpGate::trace;
+  double trace_floor = 1e-6;
+  // Reward cells (5).
+  double reward_init_sigma = 1e-4;
+  double reward_epsilon = 1e-4;
+  double reward_clamp = 1e6;
+  double goal_visit_rate = 0.1;
+  int replay_steps = 20;
+  double replay_tau = 6.0;
+  ReplayMode replay = ReplayMode::graph;
+  ReplayNorm replay_norm = ReplayNorm::linf;
+  double td_rate = 0.1;
+  // Behaviour (6).
+  int segment_steps = 10;
+  double explore_turn_sigma_deg = 30.0;
+  int decision_steps = 10;
+  double d_safe = 1.0;
+  double obstacle_sector_deg = 45.0;
+  double validity_threshold = 0.1;
+  int loop_limit = 5;
+  int loop_window = 10;
+  int loop_escape_segments = 5;
+  ScaleCooldown scale_cooldown = ScaleCooldown::off;
+  int scale_cooldown_decisions = 20;
+  double explore_speed = 16.0;  // wheel rad/s
+  double exploit_speed = 8.0;
+  double turn_speed_fraction = 0.5;
+  // Maps: place-cell Euler steps with the robot held at each grid point.
+  int map_settle_steps = 30;
+};
+
+// Sets a parameter by its name from text; throws std::invalid_argument with a
+// message naming the parameter when the name is unknown or the value impossible.
+void set_param(ModelParams& p, const std::string& name, const std::string& value);
+std::string get_param(const ModelParams& p, const std::string& name);
+const std::vector<std::string>& param_names();
+// Names that only make sense per scale (sigma_r, place_cells) vs everywhere.
+bool is_scale_param(const std::string& name);
+// Throws std::invalid_argument naming the first parameter whose value is impossible.
+void validate(const ModelParams& p);
+
+struct ScaleSpec {
+  std::string name;
+  ModelParams params;  // the model parameters with this scale's sigma_r, place_cells and overrides
+};
+
+struct StrategySpec {
+  std::string name;
+  std::vector<std::string> scales;
+};
+
+// The paper's three scales (small, medium, large) and four strategies.
+std::vector<ScaleSpec> default_scales(const ModelParams& base);
+std::vector<StrategySpec> default_strategies();
+
+}  // namespace msnav::model

@@ -1,0 +1,40 @@
+#pragma once
+// The 720-beam planar rangefinder, as an exact 2D ray-vs-box intersection with the
+// arena's walls. Beam j points at world angle 2*pi*j/beams (an allocentric scan).
+#include <span>
+#include <vector>
+
+#include "sim/world_spec.h"
+
+namespace msnav::sim {
+
+struct RangefinderParams {
+  int beams = 720;
+  double max_range = 30.0;
+  double min_range = 0.01;
+};
+
+class Rangefinder {
+ public:
+  Rangefinder(const WorldSpec& world, const RangefinderParams& params);
+
+  int beams() const { return params_.beams; }
+  const RangefinderParams& params() const { return params_; }
+  double beam_angle(int j) const;
+
+  // Ranges from the point (x, y); `out` has beams() entries. No hit gives max_range.
+  void scan(double x, double y, std::span<double> out) const;
+  // Distance along one direction from (x, y) to the nearest wall face.
+  double cast(double x, double y, double dir_x, double dir_y) const;
+
+ private:
+  struct Box {
+    double cx, cy, c, s, hl, ht;
+  };
+  RangefinderParams params_;
+  double half_x_, half_y_;
+  std::vector<Box> boxes_;
+  std::vector<double> cos_, sin_;
+};
+
+}  // namespace msnav::sim

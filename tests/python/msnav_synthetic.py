@@ -1,0 +1,231 @@
+"""Writes synthetic msnav result files with h5py, exactly per docs/results-format.md
+(format_version 1), for testing scripts/analyze.py without the C++ program.
+
+Step counts are given by the caller; trajectories, dominant scales and maps are made up
+(deterministically from `seed`) but have the documented shapes and types.
+"""
+
+import math
+
+import h5py
+import numpy as np
+
+SCALES = {"small": 0.5, "medium": 2.0, "large": 4.0}  # name -> sigma_r (m)
+STRATEGY_SCALES = {"small": ["small"], "medium": ["medium"], "large": ["large"],
+                   "multiscale": ["small", "medium", "large"]}
+
+# The paper's four worlds (MODEL.md section 7); yaw in radians as the file stores it.
+WORLDS = {
+    "env1_open": {"walls": [], "goal": (7.0, -7.0)},
+    "env2_one_obstacle": {"walls": [(0.0, 0.0, 7.0, 0.4, 45.0), (2.089, 3.911, 3.0, 0.4, 105.0),
+                                    (-2.370, -3.647, 3.0, 0.4, 105.0)], "goal": (7.0, -7.0)},
+    "env3_two_obstacles": {"walls": [(0.0, 4.0, 7.0, 0.4, 45.0), (0.0, -4.0, 7.0, 0.4, 45.0)],
+                           "goal": (7.0, -7.0)},
+    "env4_occluded_goal": {"walls": [(0.0, 0.0, 9.0, 0.4, 45.0)], "goal": (2.0, -2.0)},
+    "custom_corridor": {"walls": [(-3.0, 2.0, 8.0, 0.4, 0.0), (3.0, -2.0, 8.0, 0.4, 0.0)],
+                        "goal": (7.0, -7.0)},
+}
+START = (-8.0, 8.0, -math.pi / 4)
+
+TRIAL_DTYPE = np.dtype([
+    ("experiment", "S64"), ("world", "S64"), ("strategy", "S64"), ("run", "<i4"),
+    ("index", "<i4"), ("seed", "<u8"), ("steps", "<i8"), ("reached_goal", "u1"),
+    ("timed_out", "u1"), ("sim_time_s", "<f8"), ("wall_time_s", "<f8"), ("failed", "u1"),
+    ("error", "S256")])
+
+STR = h5py.string_dtype("utf-8")
+
+
+def _attr_str(obj, name, value):
+    obj.attrs.create(name, value, dtype=STR)
+
+
+def _attr_strs(obj, name, values):
+    obj.attrs.create(name, np.array(list(values), dtype=object), dtype=STR)
+
+
+def write_root_attrs(f, kind, experiment, scales, strategies, worlds, task_count,
+                     overrides=None, drop=()):
+    attrs = {"file_type": "msnav-results", "format_version": np.int32(1), "kind": kind,
+             "experiment": experiment, "config_yaml": f"name: {experiment}\nkind: {kind}\n",
+             "config_hash": "0123456789abcdef", "scale_names": list(scales),
+             "strategy_names": list(strategies), "world_names": list(worlds),
+             "task_count": np.int64(task_count), "shard_index": np.int32(0),
+             "shard_count": np.int32(1), "msnav_version": "0.0.0-synthetic",
+             "git_commit": "deadbeef", "hdf5_version": "1.10.8", "ode_version": "0.16.2",
+             "eigen_version": "3.4.0", "tbb_version": "2021.8", "yaml_cpp_version": "0.7.0",
+             "created_utc": "2026-12-13T04:30:00Z", "host": "synthetic"}
+    attrs.update(overrides or {})
+    for name, value in attrs.items():
+        if name in drop:
+            continue
+        if isinstance(value, str):
+            _attr_str(f, name, value)
+        elif isinstance(value, list):
+            _attr_strs(f, name, value)
+        else:
+            f.attrs[name] = value
+
+
+def write_world(f, name):
+    spec = WORLDS[name]
+    g = f.create_group(f"worlds/{name}")
+    _attr_str(g, "yaml", f"name: {name}\n")
+    g["arena_size"] = np.array([20.0, 20.0])
+    walls = np.array([(cx, cy, length, thick, math.radians(yaw))
+                      for cx, cy, length, thick, yaw in spec["walls"]], dtype=float).reshape(-1, 5)
+    g["walls"] = walls
+    g["start"] = np.array(START)
+    g["goal"] = np.array([spec["goal"][0], spec["goal"][1], 0.5])
+
+
+def _inside_walls(name, xx, yy):
+    inside = np.zeros(xx.shape, bool)
+    for cx, cy, length, thick, yaw in WORLDS[name]["walls"]:
+        a = math.radians(yaw)
+        u = (xx - cx) * math.cos(a) + (yy - cy) * math.sin(a)
+        v = -(xx - cx) * math.sin(a) + (yy - cy) * math.cos(a)
+        inside |= (np.abs(u) <= length / 2) & (np.abs(v) <= thick / 2 + 0.25)
+    return inside
+
+
+def write_map_set(f, where, world, scales, rng, n_cells=8, n=21, reward_gain=1.0):
+    g = f.create_group(where)
+    x = np.linspace(-9.5, 9.5, n)
+    y = np.linspace(-9.5, 9.5, n + 2)  # ny != nx catches transposed axes
+    g["x"], g["y"] = x, y
+    xx, yy = np.meshgrid(x, y)
+    blocked = _inside_walls(world, xx, yy)
+    gx, gy = WORLDS[world]["goal"]
+    for scale in scales:
+        sigma = SCALES[scale]
+        centres = rng.uniform(-9, 9, size=(n_cells, 2))
+        peaks = rng.uniform(0.2, 1.0, size=n_cells)
+        rates = peaks[:, None, None] * np.exp(
+            -((xx[None] - centres[:, 0, None, None]) ** 2 + (yy[None] - centres[:, 1, None, None]) ** 2)
+            / (2 * sigma ** 2))
+        rates[:, blocked] = np.nan
+        reward = reward_gain * np.exp(-((xx - gx) ** 2 + (yy - gy) ** 2) / (2 * (3 * sigma) ** 2))
+        reward[blocked] = np.nan
+        s = g.create_group(scale)
+        s["place_rates"] = rates.astype(np.float32)
+        s["reward"] = reward.astype(np.float32)
+        s.attrs["sigma_r"] = float(sigma)
+        s.attrs["n_cells"] = np.int32(n_cells)
+
+
+def _trajectory(world, steps, strategy, scales, rng, reached):
+    """A noisy walk from the start towards the goal (or not), N = steps points."""
+    n = int(steps)
+    start = np.array(START[:2])
+    goal = np.array(WORLDS[world]["goal"])
+    end = goal if reached else rng.uniform(-9, 9, size=2)
+    t = np.linspace(0, 1, n + 1)[1:, None]
+    wobble = np.cumsum(rng.normal(0, 0.05, size=(n, 2)), axis=0) * np.sin(np.pi * t)
+    xy = np.clip(start + (end - start) * t + wobble, -9.8, 9.8)
+    step = np.diff(np.vstack([start, xy]), axis=0)
+    heading = np.arctan2(step[:, 1], step[:, 0])
+    traj = np.column_stack([xy, heading]).astype(np.float32)
+    own = [scales.index(s) for s in STRATEGY_SCALES.get(strategy, scales[:1])]
+    dominant = np.array(own, dtype=np.int8)[(np.arange(n) // 25) % len(own)]
+    dominant[: max(1, n // 10)] = -1  # exploring first
+    return traj, dominant
+
+
+def write_trials(f, rows, experiment, scales, rng, trajectories=True, leaf="trial",
+                 chunk=1024):
+    table = np.zeros(len(rows), dtype=TRIAL_DTYPE)
+    for i, r in enumerate(rows):
+        table[i] = (experiment.encode(), r["world"].encode(), r["strategy"].encode(), r["run"],
+                    r["index"], r["seed"], r["steps"], r["reached_goal"], r["timed_out"],
+                    r["steps"] * 0.256, 0.01, r["failed"], r.get("error", "").encode())
+    f.create_dataset("trials", data=table, maxshape=(None,), chunks=(min(chunk, max(1, len(rows))),),
+                     shuffle=True, compression="gzip", compression_opts=4)
+    if not trajectories:
+        return
+    for r in rows:
+        if r["failed"]:
+            continue
+        g = f.create_group(f"{experiment}/{r['world']}/{r['strategy']}/run_{r['run']}/"
+                           f"{leaf}_{r['index']}")
+        traj, dominant = _trajectory(r["world"], r["steps"], r["strategy"], scales, rng,
+                                     r["reached_goal"])
+        g.create_dataset("trajectory", data=traj, chunks=True, compression="gzip")
+        g.create_dataset("dominant_scale", data=dominant, chunks=True, compression="gzip")
+        g.attrs["steps"] = np.int64(r["steps"])
+        g.attrs["seed"] = np.uint64(r["seed"])
+        g.attrs["reached_goal"] = np.uint8(r["reached_goal"])
+        g.attrs["timed_out"] = np.uint8(r["timed_out"])
+
+
+def _row(world, strategy, run, index, steps, timed_out=False, failed=False, seed=0):
+    return {"world": world, "strategy": strategy, "run": run, "index": index,
+            "seed": seed, "steps": 0 if failed else int(steps),
+            "reached_goal": int(not timed_out and not failed), "timed_out": int(timed_out),
+            "failed": int(failed), "error": "synthetic failure" if failed else ""}
+
+
+def write_path_efficiency(path, steps, experiment="synthetic_pe", timed_out=(), failed=(),
+                          seed=1, trajectories=True, maps=True, attrs=None, drop_attrs=()):
+    """steps: {world: {strategy: sequence of step counts}} (one per trial, index order).
+    timed_out / failed: sets of (world, strategy, index)."""
+    rng = np.random.default_rng(seed)
+    worlds = list(steps)
+    strategies = list(dict.fromkeys(s for w in worlds for s in steps[w]))
+    scales = list(SCALES)
+    rows = []
+    for w in worlds:
+        for s in strategies:
+            for i, n in enumerate(steps[w].get(s, [])):
+                key = (w, s, i)
+                rows.append(_row(w, s, 0, i, n, key in timed_out, key in failed,
+                                 seed=1000 * worlds.index(w) + i))
+    with h5py.File(path, "w") as f:
+        write_root_attrs(f, "path_efficiency", experiment, scales, strategies, worlds, len(rows),
+                         attrs, drop_attrs)
+        write_trials(f, rows, experiment, scales, rng, trajectories, leaf="trial")
+        for w in worlds:
+            write_world(f, w)
+            if maps:
+                write_map_set(f, f"maps/{w}/mapping", w, scales, rng)
+    return rows
+
+
+def write_policy_learning(path, steps, world="env1_open", experiment="synthetic_pl",
+                          timed_out=(), failed=(), seed=2, trajectories=True, maps=True,
+                          attrs=None):
+    """steps: {strategy: 2-D array runs x episodes of step counts}.
+    timed_out / failed: sets of (strategy, run, episode)."""
+    rng = np.random.default_rng(seed)
+    strategies = list(steps)
+    scales = list(SCALES)
+    rows = []
+    for s in strategies:
+        a = np.asarray(steps[s])
+        for run in range(a.shape[0]):
+            for e in range(a.shape[1]):
+                key = (s, run, e)
+                rows.append(_row(world, s, run, e, a[run, e], key in timed_out, key in failed,
+                                 seed=100 * run + e))
+    with h5py.File(path, "w") as f:
+        write_root_attrs(f, "policy_learning", experiment, scales, strategies, [world],
+                         len(strategies) * max(np.asarray(a).shape[0] for a in steps.values()),
+                         attrs)
+        write_trials(f, rows, experiment, scales, rng, trajectories, leaf="episode")
+        write_world(f, world)
+        if maps:
+            for s in strategies:
+                a = np.asarray(steps[s])
+                for run in range(a.shape[0]):
+                    for e in (0, 5, 50):
+                        if e < a.shape[1]:
+                            write_map_set(f, f"maps/{world}/{s}/run_{run}/episode_{e}", world,
+                                          STRATEGY_SCALES.get(s, scales[:1]), rng,
+                                          reward_gain=1.0 + e / 10)
+    return rows
+
+
+def gamma_steps(rng, mean, sd, size):
+    """Positive integer step counts with about the given mean and SD."""
+    shape = (mean / sd) ** 2
+    return np.maximum(1, np.rint(rng.gamma(shape, sd ** 2 / mean, size=size))).astype(np.int64)
