@@ -35,6 +35,8 @@ execute_process(COMMAND git rev-parse --short=12 HEAD
 if(NOT MSNAV_GIT_COMMIT)
   set(MSNAV_GIT_COMMIT "unknown")
 endif()
+set(MSNAV_ODE_VERSION "${ODE_VERSION}")
+set(MSNAV_YAML_CPP_VERSION "${yaml-cpp_VERSION}")
 configure_file(src/app/version.h.in ${CMAKE_BINARY_DIR}/generated/msnav_version.h @ONLY)
 
 # The neural model: Eigen only.

@@ -39,6 +39,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Patch, Polygon, Rectangle  # noqa: E402
+from matplotlib.ticker import LogFormatter, MaxNLocator  # noqa: E402
 from scipy import stats  # noqa: E402
 from statsmodels.stats.multicomp import pairwise_tukeyhsd  # noqa: E402
 from statsmodels.stats.oneway import anova_oneway  # noqa: E402
@@ -120,6 +121,14 @@ class World:
 
 
 @dataclass
+class MapSet:
+    where: str
+    x: np.ndarray
+    y: np.ndarray
+    scales: dict  # scale -> (group path, sigma_r or None, n_cells or None)
+
+
+@dataclass
 class Results:
     path: Path
     h5: h5py.File
@@ -131,6 +140,7 @@ class Results:
     worlds: list
     trials: pd.DataFrame
     world_data: dict     # name -> World
+    maps: dict           # world -> {key: MapSet}, see _read_maps
 
     def __enter__(self):
         return self
@@ -229,7 +239,7 @@ def _load(path, h5):
         if column.dtype.kind in "SO":
             columns[name] = [_text(v) for v in column]
         else:
-            columns[name] = column.astype(np.int64) if column.dtype.kind in "iub" else column
+            columns[name] = column
     trials = pd.DataFrame(columns)
     for flag in ("reached_goal", "timed_out", "failed"):
         trials[flag] = trials[flag].astype(bool)
@@ -239,9 +249,10 @@ def _load(path, h5):
     worlds = _ordered(as_list(attrs["world_names"]), list(dict.fromkeys(trials["world"])))
     worlds = [w for w in worlds if w in set(trials["world"])]
     world_data = {w: _read_world(h5, w) for w in worlds}
+    maps = {w: _read_maps(h5, kind, w, strategies, scale_names) for w in worlds}
     return Results(path=path, h5=h5, attrs=attrs, kind=kind, experiment=attrs["experiment"],
                    scale_names=scale_names, strategies=strategies, worlds=worlds,
-                   trials=trials, world_data=world_data)
+                   trials=trials, world_data=world_data, maps=maps)
 
 
 def _read_world(h5, name):
@@ -264,7 +275,17 @@ def _read_world(h5, name):
 
 def trial_group_path(res, row):
     leaf = "trial" if res.kind == "path_efficiency" else "episode"
-    return f"/{row.experiment}/{row.world}/{row.strategy}/run_{row.run}/{leaf}_{row.index}"
+    experiment = row.experiment or res.experiment
+    return f"/{experiment}/{row.world}/{row.strategy}/run_{row.run}/{leaf}_{row.index}"
+
+
+def read_data(res, where, rows=None):
+    """A dataset's values (or its rows[rows]) as float; read errors become ResultsError."""
+    try:
+        data = res.h5[where]
+        return np.asarray(data[()] if rows is None else data[rows], dtype=float)
+    except (OSError, KeyError, ValueError) as err:
+        raise ResultsError(f"cannot read {where} (truncated or corrupt?): {err}") from None
 
 
 def read_trajectory(res, row):
@@ -275,67 +296,66 @@ def read_trajectory(res, row):
     group = res.h5[where]
     if "trajectory" not in group or "dominant_scale" not in group:
         return None, f"{where} lacks trajectory or dominant_scale"
-    traj = np.asarray(group["trajectory"][()], dtype=float)
-    dominant = np.asarray(group["dominant_scale"][()], dtype=int)
+    traj = read_data(res, f"{where}/trajectory")
+    dominant = read_data(res, f"{where}/dominant_scale").astype(int)
     if traj.ndim != 2 or traj.shape[1] != 3 or dominant.shape != (traj.shape[0],):
         return None, f"{where}: trajectory {traj.shape} and dominant_scale {dominant.shape} disagree"
     return (traj, dominant), None
 
 
-@dataclass
-class MapSet:
-    where: str
-    x: np.ndarray
-    y: np.ndarray
-    scales: dict  # scale -> (group path, sigma_r or None, n_cells or None)
-
-
-def read_map_set(res, where):
-    group = res.h5[where]
-    if "x" not in group or "y" not in group:
-        return None
+def _read_map_set(h5, where, scale_names):
+    group = h5[where]
+    for item in ("x", "y"):
+        if item not in group:
+            raise ResultsError(f"{where}/{item} is missing")
+    x = np.asarray(group["x"][()], float)
+    y = np.asarray(group["y"][()], float)
+    if x.ndim != 1 or y.ndim != 1 or not x.size or not y.size:
+        raise ResultsError(f"{where}: x and y must be non-empty 1-D (have {x.shape}, {y.shape})")
     scales = {}
-    names = _ordered(res.scale_names, [k for k in group if isinstance(group[k], h5py.Group)])
-    for scale in names:
+    for scale in _ordered(scale_names, [k for k in group if isinstance(group[k], h5py.Group)]):
         sub = group[scale]
-        if "place_rates" in sub and "reward" in sub:
-            sigma = sub.attrs.get("sigma_r")
-            ncells = sub.attrs.get("n_cells")
-            scales[scale] = (f"{where}/{scale}",
-                             None if sigma is None else float(np.asarray(sigma)),
-                             None if ncells is None else int(np.asarray(ncells)))
-    return MapSet(where=where, x=np.asarray(group["x"][()], float),
-                  y=np.asarray(group["y"][()], float), scales=scales)
+        for item, want in (("place_rates", (None, y.size, x.size)), ("reward", (y.size, x.size))):
+            if item not in sub:
+                raise ResultsError(f"{where}/{scale}/{item} is missing")
+            shape = sub[item].shape
+            if len(shape) != len(want) or any(w is not None and w != d for w, d in zip(want, shape)):
+                text = " x ".join("n_cells" if w is None else str(w) for w in want)
+                raise ResultsError(f"{where}/{scale}/{item} has shape {shape}, expected {text} "
+                                   "(ny x nx from y and x)")
+        sigma, ncells = sub.attrs.get("sigma_r"), sub.attrs.get("n_cells")
+        scales[scale] = (f"{where}/{scale}",
+                         None if sigma is None else float(np.asarray(sigma)),
+                         None if ncells is None else int(np.asarray(ncells)))
+    return MapSet(where=where, x=x, y=y, scales=scales)
 
 
-def map_sets(res, world):
-    """Map sets of a world: {key: MapSet}; key is "mapping" or (strategy, run, episode)."""
-    found = {}
+def _numbered(group, prefix):
+    """{number: name} of the members named <prefix><number>, in numeric order."""
+    found = {int(m.group(1)): k for k in group
+             if (m := re.fullmatch(rf"{prefix}(\d+)", k)) and isinstance(group[k], h5py.Group)}
+    return dict(sorted(found.items()))
+
+
+def _read_maps(h5, kind, world, strategies, scale_names):
+    """Map sets of a world: {key: MapSet}; key "mapping" (path efficiency) or
+    (strategy, run, episode) (policy learning)."""
     base = f"/maps/{world}"
-    if base not in res.h5:
-        return found
-    if res.kind == "path_efficiency":
-        if f"{base}/mapping" in res.h5:
-            ms = read_map_set(res, f"{base}/mapping")
-            if ms is not None:
-                found["mapping"] = ms
-        return found
-    for strategy in _ordered(res.strategies, list(res.h5[base])):
-        if not isinstance(res.h5[base].get(strategy), h5py.Group):
+    if base not in h5:
+        return {}
+    if kind == "path_efficiency":
+        where = f"{base}/mapping"
+        return {"mapping": _read_map_set(h5, where, scale_names)} if where in h5 else {}
+    found = {}
+    for strategy in _ordered(strategies, list(h5[base])):
+        if not isinstance(h5[base].get(strategy), h5py.Group):
             continue
-        for run_name in res.h5[f"{base}/{strategy}"]:
-            m = re.fullmatch(r"run_(\d+)", run_name)
-            if not m:
-                continue
-            for ep_name in res.h5[f"{base}/{strategy}/{run_name}"]:
-                e = re.fullmatch(r"episode_(\d+)", ep_name)
-                if e:
-                    ms = read_map_set(res, f"{base}/{strategy}/{run_name}/{ep_name}")
-                    if ms is not None:
-                        found[(strategy, int(m.group(1)), int(e.group(1)))] = ms
-    return dict(sorted(found.items(), key=lambda kv: (res.strategies.index(kv[0][0])
-                                                      if kv[0][0] in res.strategies else 99,
-                                                      kv[0][1], kv[0][2])))
+        for run, run_name in _numbered(h5[f"{base}/{strategy}"], "run_").items():
+            where = f"{base}/{strategy}/{run_name}"
+            for episode, ep_name in _numbered(h5[where], "episode_").items():
+                found[(strategy, run, episode)] = _read_map_set(h5, f"{where}/{ep_name}",
+                                                                scale_names)
+    return found
 
 
 # ----------------------------------------------------------------------------
@@ -399,7 +419,8 @@ def compare_groups(samples, unit):
     ({strategy: steps}); groups with fewer than 2 values are left out."""
     used = {s: np.asarray(a, float) for s, a in samples.items() if len(a) >= 2}
     out = {"unit": unit, "groups_used": list(used),
-           "left_out": {s: f"only {len(a)} {unit}(s)" for s, a in samples.items() if len(a) < 2}}
+           "left_out": {s: f"only {len(a)} completed {unit}(s)" for s, a in samples.items()
+                        if len(a) < 2}}
     reason = None
     if len(used) < 2:
         reason = (f"needs at least 2 strategies with at least 2 {unit}s each "
@@ -425,7 +446,8 @@ def compare_groups(samples, unit):
         lev = stats.levene(*arrays, center="median")
     out["levene"] = ({"W": _f(lev.statistic), "p": _f(lev.pvalue), "center": "median"}
                      if math.isfinite(lev.statistic) else
-                     {"skipped": "undefined: every value equals its group median", "center": "median"})
+                     {"skipped": "undefined: the absolute deviations from the group medians do not "
+                                 "vary within any group", "center": "median"})
 
     labels = display_labels(list(used))
     by_label = {labels[s]: (s, a) for s, a in used.items()}
@@ -445,6 +467,17 @@ def compare_groups(samples, unit):
     return out
 
 
+def group_summary(rows):
+    """(statistics, step counts) of a group's rows: failed rows counted, then left out."""
+    ok = rows[~rows.failed]
+    steps = ok.steps.to_numpy()
+    stat = describe(steps)
+    stat.update(n_rows=int(len(rows)), n_failed=int(rows.failed.sum()),
+                n_timed_out=int(ok.timed_out.sum()), n_reached_goal=int(ok.reached_goal.sum()),
+                steps=[int(v) for v in steps])
+    return stat, steps
+
+
 def path_efficiency_stats(res):
     out = {}
     for world in res.worlds:
@@ -455,17 +488,9 @@ def path_efficiency_stats(res):
             g = rows[rows.strategy == strategy].sort_values(["run", "index"])
             if g.empty:
                 continue
-            ok = g[~g.failed]
-            steps = ok.steps.to_numpy()
-            stat = describe(steps)
-            stat.update({"n_rows": int(len(g)), "n_failed": int(g.failed.sum()),
-                         "n_timed_out": int(ok.timed_out.sum()),
-                         "n_reached_goal": int(ok.reached_goal.sum()),
-                         "paper_mean": (paper or {}).get(strategy),
-                         "paper_has_world": paper is not None,
-                         "steps": [int(s) for s in steps]})
+            stat, samples[strategy] = group_summary(g)
+            stat.update(paper_mean=(paper or {}).get(strategy), paper_has_world=paper is not None)
             groups[strategy] = stat
-            samples[strategy] = steps
         out[world] = {"groups": groups, "comparison": compare_groups(samples, "trial")}
     return out
 
@@ -501,18 +526,11 @@ def policy_learning_stats(res):
                 continue
             ok = g[~g.failed]
             window = ok[(ok["index"] >= first) & (ok["index"] <= last)]
-            steps = window.steps.to_numpy()
-            stat = describe(steps)
-            in_window = g[(g["index"] >= first) & (g["index"] <= last)]
-            stat.update({"n_rows": int(len(in_window)), "n_failed": int(in_window.failed.sum()),
-                         "n_timed_out": int(window.timed_out.sum()),
-                         "n_reached_goal": int(window.reached_goal.sum()),
-                         "n_runs": int(window.run.nunique()),
-                         "paper_mean": PAPER_POLICY_MEANS.get(strategy) if paper_here else None,
-                         "paper_sem": PAPER_POLICY_SEMS.get(strategy) if paper_here else None,
-                         "steps": [int(s) for s in steps]})
+            stat, samples[strategy] = group_summary(g[(g["index"] >= first) & (g["index"] <= last)])
+            stat.update(n_runs=int(window.run.nunique()),
+                        paper_mean=PAPER_POLICY_MEANS.get(strategy) if paper_here else None,
+                        paper_sem=PAPER_POLICY_SEMS.get(strategy) if paper_here else None)
             groups[strategy] = stat
-            samples[strategy] = steps
 
             by_ep = ok.groupby("index").steps
             means = by_ep.mean()
@@ -634,7 +652,8 @@ def scale_legend_handles(used, colours, scale_names):
     return handles
 
 
-def bar_chart(out_dir, name, title, categories, strategies, groups, colours, figures, xlabel):
+def bar_chart(out_dir, name, title, categories, strategies, groups, colours, figures, xlabel,
+              category_labels=True):
     """Grouped bars (category x strategy) of mean steps with SEM error bars and the
     paper's means as markers. groups[category][strategy] holds mean, sem, paper_mean."""
     width = 0.8 / max(1, len(strategies))
@@ -654,13 +673,14 @@ def bar_chart(out_dir, name, title, categories, strategies, groups, colours, fig
                 paper_x.append(x)
                 paper_y.append(g["paper_mean"])
         ax.bar(xs, means, width * 0.92, yerr=sems, capsize=3, color=colours[strategy],
-               label=strategy, ecolor="black", error_kw={"lw": 1})
+               label=strategy if xs else f"{strategy} (no completed trials)", ecolor="black",
+               error_kw={"lw": 1})
         if paper_x:
             ax.plot(paper_x, paper_y, ls="none", marker="D", ms=6, mfc="white", mec="black",
                     label=None if paper_drawn else "paper's mean", zorder=5)
             paper_drawn = True
     ax.set_xticks(range(len(categories)))
-    ax.set_xticklabels(categories if len(categories) > 1 else [""])
+    ax.set_xticklabels(categories if category_labels else [""] * len(categories))
     ax.set_xlabel(xlabel)
     ax.set_ylabel("steps to goal (mean ± SEM)")
     ax.set_title(title)
@@ -674,7 +694,7 @@ def bar_chart(out_dir, name, title, categories, strategies, groups, colours, fig
 
 
 def _grid(n, per_row):
-    cols = min(n, per_row)
+    cols = max(1, min(n, per_row))
     return (n + cols - 1) // cols, cols
 
 
@@ -692,7 +712,7 @@ def trajectory_figure(res, out_dir, name, title, world, panels, colours, figures
             continue
         data, why = read_trajectory(res, row)
         if data is None:
-            notes.append(why)
+            notes.append(f"no trajectory stored: {why}")
             ax.set_title(f"{panel_title}\n(no trajectory stored)", fontsize=10)
             continue
         used |= draw_path(ax, world, *data, colours, res.scale_names)
@@ -739,14 +759,15 @@ def _imshow(ax, world, ms, data, vmin, vmax):
     return im
 
 
-def top_cells(dataset, count):
-    """Indices of the `count` cells with the highest peak rate (ties: lower index),
-    reading the cells in blocks."""
-    n = dataset.shape[0]
+def top_cells(res, where, count):
+    """Indices of the `count` cells of place_rates `where` with the highest peak rate
+    (ties: lower index), reading the cells in blocks."""
+    shape = res.h5[where].shape
+    n = shape[0]
     peaks = np.empty(n)
-    block = max(1, 2_000_000 // max(1, int(np.prod(dataset.shape[1:]))))
+    block = max(1, 2_000_000 // max(1, int(np.prod(shape[1:]))))
     for start in range(0, n, block):
-        chunk = np.asarray(dataset[start:start + block], dtype=float)
+        chunk = read_data(res, where, slice(start, start + block))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             flat = chunk.reshape(chunk.shape[0], -1)
@@ -758,10 +779,11 @@ def top_cells(dataset, count):
 
 def place_field_figure(res, out_dir, name, title, world, ms, scale, figures):
     where, sigma, _ = ms.scales[scale]
-    rates = res.h5[f"{where}/place_rates"]
-    reward = np.asarray(res.h5[f"{where}/reward"][()], dtype=float)
-    cells, peaks = top_cells(rates, N_PLACE_FIELDS)
-    fields = [np.asarray(rates[i], dtype=float) for i in cells]
+    rates = f"{where}/place_rates"
+    reward = read_data(res, f"{where}/reward")
+    cells, peaks = top_cells(res, rates, N_PLACE_FIELDS)
+    fields = [read_data(res, rates, i) for i in cells]
+    n_cells = res.h5[rates].shape[0]
     fig = plt.figure(figsize=(16, 6.8))
     # columns: reward map, its colorbar, gap, three place fields, their colorbar
     gs = fig.add_gridspec(2, 7, width_ratios=[2.1, 0.08, 0.32, 1, 1, 1, 0.06],
@@ -787,7 +809,7 @@ def place_field_figure(res, out_dir, name, title, world, ms, scale, figures):
     if im is not None:
         fig.colorbar(im, cax=fig.add_subplot(gs[:, 6]), label="place-cell rate (a.u.)")
     sigma_txt = f", sigma_r = {sigma:g} m" if sigma is not None else ""
-    fig.suptitle(f"{title}: scale {scale}{sigma_txt}, {rates.shape[0]} place cells\n"
+    fig.suptitle(f"{title}: scale {scale}{sigma_txt}, {n_cells} place cells\n"
                  f"reward map and the {len(cells)} cells with the highest peak rate "
                  "(grey: inside an obstacle)")
     _save(fig, out_dir, name, figures)
@@ -801,7 +823,7 @@ def reward_progress_figure(res, out_dir, name, title, world, sets, figures):
     fig, axes = plt.subplots(len(scales), len(episodes), squeeze=False, layout="constrained",
                              figsize=(4.0 * len(episodes) + 1.4, 3.9 * len(scales) + 0.6))
     for r, scale in enumerate(scales):
-        maps = {e: np.asarray(res.h5[f"{sets[e].scales[scale][0]}/reward"][()], float)
+        maps = {e: read_data(res, f"{sets[e].scales[scale][0]}/reward")
                 for e in episodes if scale in sets[e].scales}
         vmin, vmax = _limits(list(maps.values()))
         im = None
@@ -824,7 +846,7 @@ def convergence_figure(out_dir, name, world, pl, strategies, colours, figures):
     fig, ax = plt.subplots(figsize=(10, 5.2))
     max_ep = max(max(pl["per_episode"][s]["episode"]) for s in strategies)
     phases = [(-0.5, 0.5, "naive: episode 0", "#e6e6e6"),
-              (0.5, 5.5, "learning: episodes 1..5", "#dde7f2"),
+              (0.5, 5.5, f"learning: episodes 1..{min(5, max_ep)}", "#dde7f2"),
               (5.5, max_ep + 0.5, f"trained: episodes 6..{max_ep}", "#eaf3e1")]
     phase_handles = []
     for lo, hi, label, colour in phases:
@@ -847,6 +869,9 @@ def convergence_figure(out_dir, name, world, pl, strategies, colours, figures):
     ax.plot([], [], color="0.3", ls=":", lw=2, label=f"mean over episodes {first}..{last}")
     handles = ax.get_legend_handles_labels()[0] + phase_handles
     ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=False))
+    ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(1.2, 0.6)))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True, steps=[1, 2, 5, 10]))
     ax.set_xlabel("episode")
     ax.set_ylabel("steps to goal (mean over runs ± SEM, log scale)")
     ax.set_title(f"{world}: step-count convergence (mean across runs, SEM shading)")
@@ -872,6 +897,7 @@ def delta_figure(out_dir, name, world, pl, strategies, colours, figures):
                   if inside.size >= 2 else "")
         ax.set_title(f"{s}{spread}", fontsize=10, loc="left", color=colours[s])
         ax.grid(alpha=0.3, axis="y")
+    axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True, steps=[1, 2, 5, 10]))
     axes[-1, 0].set_xlabel("episode (Δ = mean steps of this episode − previous episode)")
     fig.suptitle(f"{world}: change in mean step count between successive episodes "
                  "(below 0: improvement; shared y axis)")
@@ -1006,7 +1032,8 @@ def path_efficiency_report(res, pe, figs):
         lines += [f"### {world}", ""]
         lines += comparison_lines(pe[world]["comparison"])
         lines += ["", image(figs["trajectories"][world], f"trajectories in {world}"), ""]
-        lines += [f"Trajectories: one panel per strategy ({figs['trajectory_rule']}); each step "
+        lines += ["Trajectories: one panel per strategy (trial 0, or the first trial that did not "
+                  "fail); each step "
                   "is coloured by the scale that dominated its decision, grey while exploring.", ""]
     return lines
 
@@ -1095,14 +1122,16 @@ def make_figures(res, computed, out_dir, colours):
         figs["bar"] = bar_chart(out_dir, "steps_bar.png", "Path efficiency: mean steps to goal",
                                 res.worlds, res.strategies, {w: pe[w]["groups"] for w in res.worlds},
                                 colours, figures, "world")
-        figs["trajectory_rule"] = "trial 0, or the first trial that did not fail"
         for world in res.worlds:
-            panels = [(s, first_completed(res, world, s)) for s in res.strategies
-                      if s in pe[world]["groups"]]
+            rows = {s: first_completed(res, world, s) for s in res.strategies
+                    if s in pe[world]["groups"]}
+            panels = [(s if row is None else f"{s}, trial {row.index}", row)
+                      for s, row in rows.items()]
             name, n = trajectory_figure(res, out_dir, f"trajectories_{_safe(world)}.png",
                                         f"{world}: one trajectory per strategy",
                                         res.world_data[world], panels, colours, figures)
-            figs["trajectories"][world], notes = name, notes + n
+            figs["trajectories"][world] = name
+            notes += n
     else:
         for world in res.worlds:
             pl = computed[world]
@@ -1116,7 +1145,7 @@ def make_figures(res, computed, out_dir, colours):
                 out_dir, f"window_means_{_safe(world)}.png",
                 f"{world}: mean steps over episodes {w['first']}..{w['last']} (all runs pooled)",
                 ["policy learning"], strategies, {"policy learning": pl["groups"]}, colours,
-                figures, "")
+                figures, "", category_labels=False)
             episodes = sorted(res.trials[res.trials.world == world]["index"].unique())
             shown = list(dict.fromkeys(e for e in (0, 5, episodes[-1]) if e in episodes))
             panels = [(f"{s}, run 0, episode {e}", first_completed(res, world, s, run=0, index=e))
@@ -1125,10 +1154,11 @@ def make_figures(res, computed, out_dir, colours):
                                         f"{world}: policy refinement over episodes (run 0; "
                                         "rows: strategies)", res.world_data[world], panels,
                                         colours, figures, per_row=len(shown))
-            figs["trajectories"][world], notes = name, notes + n
+            figs["trajectories"][world] = name
+            notes += n
 
     for world in res.worlds:
-        sets = map_sets(res, world)
+        sets = res.maps[world]
         wd = res.world_data[world]
         if res.kind == "path_efficiency":
             chosen = {"mapping": sets["mapping"]} if "mapping" in sets else {}
@@ -1148,7 +1178,8 @@ def make_figures(res, computed, out_dir, colours):
                 if per_ep:
                     name = f"reward_maps_{_safe(world)}_{_safe(s)}_run0.png"
                     reward_progress_figure(res, out_dir, name,
-                                           f"{world}, {s}, run 0: reward maps after episodes "
+                                           f"{world}, {s}, run 0: reward maps after episode"
+                                           f"{'s' if len(per_ep) > 1 else ''} "
                                            f"{', '.join(map(str, sorted(per_ep)))}", wd, per_ep,
                                            figures)
                     figs["reward_progress"].append((name, f"/maps/{world}/{s}/run_0"))
@@ -1180,10 +1211,7 @@ def analyze(path, out_dir):
             computed = path_efficiency_stats(res)
         else:
             computed = policy_learning_stats(res)
-        try:
-            figs, figures, notes = make_figures(res, computed, out_dir, colours)
-        except (OSError, KeyError) as err:
-            raise ResultsError(f"cannot read the data a figure needs: {err}") from None
+        figs, figures, notes = make_figures(res, computed, out_dir, colours)
 
         doc = {"source": {"file": str(Path(path).resolve()),
                           "size_bytes": Path(path).stat().st_size},
@@ -1224,6 +1252,9 @@ def main(argv=None):
     except ResultsError as err:
         print(f"analyze.py: error: {args.results}: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # the results were fine; writing the outputs was not
+        print(f"analyze.py: error: cannot write to {out_dir}: {err}", file=sys.stderr)
+        return 1
     print("\n".join(lines + [f"report: {report}"]))
     return 0
 

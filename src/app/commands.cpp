@@ -1,6 +1,7 @@
 #include "app/commands.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -9,6 +10,9 @@
 
 #include "common/angles.h"
 #include "experiment/config_error.h"
+#include "experiment/experiment_config.h"
+#include "experiment/results.h"
+#include "experiment/runner.h"
 #include "experiment/world_file.h"
 #include "sim/simulation.h"
 
@@ -19,6 +23,14 @@ namespace {
 struct Options {
   std::string world;
   std::string pose;
+  std::string experiment;
+  std::string out;
+  int threads = 0;
+  std::string shard;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  std::string merge_out;
+  std::vector<std::string> merge_inputs;
 };
 Options opts;
 std::map<const CLI::App*, std::function<int()>> actions;
@@ -60,6 +72,49 @@ int cmd_world_check() {
   return 0;
 }
 
+// "K/N", or "N" with K from SLURM_ARRAY_TASK_ID.
+void parse_shard(const std::string& text, RunOptions& o) {
+  auto bad = [&] { throw ConfigError("--shard", "", "expected K/N with 0 <= K < N (or N, with K from SLURM_ARRAY_TASK_ID), got '" + text + "'"); };
+  auto to_int = [&](const std::string& s) {
+    try {
+      std::size_t used = 0;
+      const int v = std::stoi(s, &used);
+      if (used != s.size()) bad();
+      return v;
+    } catch (const std::exception&) {
+      bad();
+    }
+    return 0;
+  };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos) {
+    const char* env = std::getenv("SLURM_ARRAY_TASK_ID");
+    if (!env) throw ConfigError("--shard", "", "'" + text + "' gives no K and SLURM_ARRAY_TASK_ID is not set");
+    o.shard_index = to_int(env);
+    o.shard_count = to_int(text);
+  } else {
+    o.shard_index = to_int(text.substr(0, slash));
+    o.shard_count = to_int(text.substr(slash + 1));
+  }
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) bad();
+}
+
+int cmd_run() {
+  const ExperimentConfig config = load_experiment(opts.experiment, opts.sets);
+  RunOptions o;
+  o.out = opts.out;
+  o.threads = opts.threads;
+  o.quiet = opts.quiet;
+  if (!opts.shard.empty()) parse_shard(opts.shard, o);
+  return run_experiment(config, o);
+}
+
+int cmd_merge() {
+  merge_results(opts.merge_out, opts.merge_inputs);
+  std::printf("merged %zu shards into %s\n", opts.merge_inputs.size(), opts.merge_out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 void register_commands(CLI::App& app) {
@@ -73,6 +128,20 @@ void register_commands(CLI::App& app) {
   CLI::App* check = world->add_subcommand("check", "Validate a world file and print a one-line summary");
   check->add_option("world", opts.world, "World YAML file")->required();
   actions[check] = cmd_world_check;
+
+  CLI::App* run = app.add_subcommand("run", "Run an experiment (resumes an interrupted run of the same command)");
+  run->add_option("experiment", opts.experiment, "Experiment YAML file")->required();
+  run->add_option("--out", opts.out, "Result file (default: the experiment's output)");
+  run->add_option("--threads", opts.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
+  run->add_option("--shard", opts.shard, "Run slice K of N (K/N, 0-based; or N with K from SLURM_ARRAY_TASK_ID)");
+  run->add_option("--set", opts.sets, "Override a key of the experiment: key=value (dotted, e.g. params.d_safe=0.8)");
+  run->add_flag("--quiet", opts.quiet, "No progress output");
+  actions[run] = cmd_run;
+
+  CLI::App* merge = app.add_subcommand("merge", "Merge the shard files of one experiment into one result file");
+  merge->add_option("out", opts.merge_out, "Merged result file")->required();
+  merge->add_option("shards", opts.merge_inputs, "Shard files")->required();
+  actions[merge] = cmd_merge;
 }
 
 int run_selected(CLI::App& app) {

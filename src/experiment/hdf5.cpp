@@ -1,0 +1,251 @@
+#include "experiment/hdf5.h"
+
+#include <cstdio>
+
+namespace msnav::h5 {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& file, const std::string& what) {
+  throw Hdf5Error(file + ": HDF5 error: " + what);
+}
+
+hid_t check(hid_t id, const std::string& file, const std::string& what) {
+  if (id < 0) fail(file, what);
+  return id;
+}
+
+void check(herr_t status, const File& f, const std::string& what) {
+  if (status < 0) fail(f.path(), what);
+}
+
+Handle checked(hid_t id, herr_t (*close)(hid_t), const std::string& file, const std::string& what) {
+  return Handle(check(id, file, what), close);
+}
+
+Handle link_creation_with_parents(const std::string& file) {
+  Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, file, "property list");
+  if (H5Pset_create_intermediate_group(lcpl, 1) < 0) fail(file, "intermediate groups");
+  return lcpl;
+}
+
+Handle vlen_string_type(const std::string& file) {
+  Handle t = checked(H5Tcopy(H5T_C_S1), H5Tclose, file, "string type");
+  if (H5Tset_size(t, H5T_VARIABLE) < 0 || H5Tset_cset(t, H5T_CSET_UTF8) < 0) fail(file, "string type");
+  return t;
+}
+
+void write_dataset(const File& f, const std::string& path, const std::vector<hsize_t>& dims, hid_t type,
+                   const void* data, bool compress) {
+  Handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, f.path(),
+                         "dataspace for " + path);
+  Handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, f.path(), "property list");
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  if (compress && total > 0) {
+    // Chunks of whole trailing planes, about 64k elements.
+    std::vector<hsize_t> chunk(dims);
+    hsize_t size = total;
+    for (std::size_t i = 0; i < chunk.size() && size > 65536; ++i) {
+      const hsize_t per = size / chunk[i];
+      chunk[i] = std::max<hsize_t>(1, 65536 / std::max<hsize_t>(1, per));
+      size = per * chunk[i];
+    }
+    for (std::size_t i = 0; i < chunk.size(); ++i) chunk[i] = std::min(std::max<hsize_t>(chunk[i], 1), dims[i]);
+    check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), f, "chunking " + path);
+    check(H5Pset_shuffle(dcpl), f, "shuffle " + path);
+    check(H5Pset_deflate(dcpl, 4), f, "deflate " + path);
+  }
+  Handle lcpl = link_creation_with_parents(f.path());
+  Handle ds = checked(H5Dcreate2(f.id(), path.c_str(), type, space, lcpl, dcpl, H5P_DEFAULT), H5Dclose, f.path(),
+                      "creating dataset " + path);
+  if (total > 0) check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), f, "writing " + path);
+}
+
+template <typename T>
+std::vector<T> read_dataset(const File& f, const std::string& path, hid_t type) {
+  Handle ds = checked(H5Dopen2(f.id(), path.c_str(), H5P_DEFAULT), H5Dclose, f.path(), "no dataset " + path);
+  hsize_t total = 1;
+  for (hsize_t d : dims(f, path)) total *= d;
+  std::vector<T> out(total);
+  if (total > 0) check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), f, "reading " + path);
+  return out;
+}
+
+}  // namespace
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = H5I_INVALID_HID;
+  }
+  return *this;
+}
+
+void Handle::reset() {
+  if (id_ >= 0 && close_) close_(id_);
+  id_ = H5I_INVALID_HID;
+}
+
+void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+File File::create(const std::string& path) {
+  quiet_errors();
+  return File(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, path,
+                      "cannot create the file"),
+              path);
+}
+
+File File::open_read(const std::string& path) {
+  quiet_errors();
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw Hdf5Error(path + ": not an HDF5 file (or unreadable)");
+  return File(checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path, "cannot open the file"), path);
+}
+
+void File::flush() { check(H5Fflush(id(), H5F_SCOPE_GLOBAL), *this, "flush"); }
+
+void File::close() {
+  // Closed explicitly to check the status: this is where buffered data reaches disk.
+  if (handle_.id() >= 0 && H5Fclose(handle_.release()) < 0) fail(path_, "closing the file");
+}
+
+Handle create_group(const File& f, const std::string& path) {
+  Handle lcpl = link_creation_with_parents(f.path());
+  return checked(H5Gcreate2(f.id(), path.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, f.path(),
+                 "creating group " + path);
+}
+
+bool exists(const File& f, const std::string& path) {
+  // Walk the path: H5Lexists fails on a missing intermediate component.
+  std::string prefix;
+  std::size_t pos = 1;
+  while (pos <= path.size()) {
+    const std::size_t next = path.find('/', pos);
+    prefix = path.substr(0, next);
+    if (H5Lexists(f.id(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (next == std::string::npos) break;
+    pos = next + 1;
+  }
+  return true;
+}
+
+void write_attr(const File& f, hid_t obj, const std::string& name, const std::string& value) {
+  Handle type = vlen_string_type(f.path());
+  Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, f.path(), "dataspace");
+  Handle attr = checked(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, f.path(),
+                        "attribute " + name);
+  const char* ptr = value.c_str();
+  check(H5Awrite(attr, type, &ptr), f, "attribute " + name);
+}
+
+void write_attr(const File& f, hid_t obj, const std::string& name, std::int64_t value) {
+  Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, f.path(), "dataspace");
+  Handle attr = checked(H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "attribute " + name);
+  check(H5Awrite(attr, H5T_NATIVE_INT64, &value), f, "attribute " + name);
+}
+
+void write_attr(const File& f, hid_t obj, const std::string& name, double value) {
+  Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, f.path(), "dataspace");
+  Handle attr = checked(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "attribute " + name);
+  check(H5Awrite(attr, H5T_NATIVE_DOUBLE, &value), f, "attribute " + name);
+}
+
+void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::string>& values) {
+  Handle type = vlen_string_type(f.path());
+  const hsize_t n = values.size();
+  Handle space = checked(H5Screate_simple(1, &n, nullptr), H5Sclose, f.path(), "dataspace");
+  Handle attr = checked(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, f.path(),
+                        "attribute " + name);
+  std::vector<const char*> ptrs;
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  if (n > 0) check(H5Awrite(attr, type, ptrs.data()), f, "attribute " + name);
+}
+
+void write_floats(const File& f, const std::string& path, const std::vector<hsize_t>& d, const float* data, bool compress) {
+  write_dataset(f, path, d, H5T_NATIVE_FLOAT, data, compress);
+}
+void write_doubles(const File& f, const std::string& path, const std::vector<hsize_t>& d, const double* data) {
+  write_dataset(f, path, d, H5T_NATIVE_DOUBLE, data, false);
+}
+void write_int8(const File& f, const std::string& path, const std::vector<hsize_t>& d, const std::int8_t* data) {
+  write_dataset(f, path, d, H5T_NATIVE_INT8, data, true);
+}
+
+bool has_attr(const File& f, const std::string& obj, const std::string& name) {
+  return H5Aexists_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::string read_string_attr(const File& f, const std::string& obj, const std::string& name) {
+  Handle attr = checked(H5Aopen_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "missing attribute " + name);
+  Handle ftype = checked(H5Aget_type(attr), H5Tclose, f.path(), "attribute type");
+  if (H5Tget_class(ftype) != H5T_STRING) fail(f.path(), "attribute " + name + " is not a string");
+  if (H5Tis_variable_str(ftype) > 0) {
+    Handle type = vlen_string_type(f.path());
+    char* ptr = nullptr;
+    check(H5Aread(attr, type, &ptr), f, "attribute " + name);
+    std::string out = ptr ? ptr : "";
+    H5free_memory(ptr);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(ftype);
+  std::string out(size, '\0');
+  check(H5Aread(attr, ftype, out.data()), f, "attribute " + name);
+  return out.substr(0, out.find('\0'));
+}
+
+std::int64_t read_int_attr(const File& f, const std::string& obj, const std::string& name) {
+  Handle attr = checked(H5Aopen_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "missing attribute " + name);
+  std::int64_t v = 0;
+  check(H5Aread(attr, H5T_NATIVE_INT64, &v), f, "attribute " + name);
+  return v;
+}
+
+std::vector<hsize_t> dims(const File& f, const std::string& path) {
+  Handle ds = checked(H5Dopen2(f.id(), path.c_str(), H5P_DEFAULT), H5Dclose, f.path(), "no dataset " + path);
+  Handle space = checked(H5Dget_space(ds), H5Sclose, f.path(), "dataspace of " + path);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0) fail(f.path(), "rank of " + path);
+  std::vector<hsize_t> d(rank);
+  if (rank > 0 && H5Sget_simple_extent_dims(space, d.data(), nullptr) < 0) fail(f.path(), "dims of " + path);
+  return d;
+}
+
+std::vector<float> read_floats(const File& f, const std::string& path) { return read_dataset<float>(f, path, H5T_NATIVE_FLOAT); }
+std::vector<double> read_doubles(const File& f, const std::string& path) { return read_dataset<double>(f, path, H5T_NATIVE_DOUBLE); }
+std::vector<std::int8_t> read_int8(const File& f, const std::string& path) { return read_dataset<std::int8_t>(f, path, H5T_NATIVE_INT8); }
+
+std::vector<std::string> members(const File& f, const std::string& group) {
+  Handle g = checked(H5Gopen2(f.id(), group.c_str(), H5P_DEFAULT), H5Gclose, f.path(), "no group " + group);
+  H5G_info_t info;
+  check(H5Gget_info(g, &info), f, "group info " + group);
+  std::vector<std::string> out;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t n = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (n < 0) fail(f.path(), "member names of " + group);
+    std::string name(static_cast<std::size_t>(n) + 1, '\0');
+    H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(n));
+    out.push_back(name);
+  }
+  return out;
+}
+
+void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst) {
+  Handle lcpl = link_creation_with_parents(to.path());
+  if (H5Ocopy(from.id(), src.c_str(), to.id(), dst.c_str(), H5P_DEFAULT, lcpl) < 0)
+    fail(to.path(), "copying " + src + " from " + from.path());
+}
+
+std::string library_version() {
+  unsigned maj = 0, min = 0, rel = 0;
+  H5get_libversion(&maj, &min, &rel);
+  return std::to_string(maj) + "." + std::to_string(min) + "." + std::to_string(rel);
+}
+
+}  // namespace msnav::h5

@@ -1,0 +1,87 @@
+#pragma once
+// A small RAII wrapper over the HDF5 C API. Every call's return code is checked:
+// a failure throws Hdf5Error naming the file and the object.
+#include <hdf5.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace msnav::h5 {
+
+class Hdf5Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Owns one hid_t and closes it with the matching H5*close.
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = H5I_INVALID_HID; }
+  Handle& operator=(Handle&& o) noexcept;
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { reset(); }
+  void reset();
+  hid_t release() {
+    const hid_t id = id_;
+    id_ = H5I_INVALID_HID;
+    return id;
+  }
+  hid_t id() const { return id_; }
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+// Silences HDF5's own error stack printing for the process (errors become exceptions).
+void quiet_errors();
+
+class File {
+ public:
+  static File create(const std::string& path);  // truncates
+  static File open_read(const std::string& path);
+  const std::string& path() const { return path_; }
+  hid_t id() const { return handle_.id(); }
+  void flush();
+  void close();
+
+ private:
+  File(Handle h, std::string path) : handle_(std::move(h)), path_(std::move(path)) {}
+  Handle handle_;
+  std::string path_;
+};
+
+// Writing (groups are created with their parents).
+Handle create_group(const File& f, const std::string& path);
+bool exists(const File& f, const std::string& path);
+void write_attr(const File& f, hid_t obj, const std::string& name, const std::string& value);
+void write_attr(const File& f, hid_t obj, const std::string& name, std::int64_t value);
+void write_attr(const File& f, hid_t obj, const std::string& name, double value);
+void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::string>& values);
+// Datasets: dims row-major; compressed (shuffle + deflate) when `compress`.
+void write_floats(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const float* data, bool compress);
+void write_doubles(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const double* data);
+void write_int8(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const std::int8_t* data);
+
+// Reading.
+bool has_attr(const File& f, const std::string& obj, const std::string& name);
+std::string read_string_attr(const File& f, const std::string& obj, const std::string& name);
+std::int64_t read_int_attr(const File& f, const std::string& obj, const std::string& name);
+std::vector<hsize_t> dims(const File& f, const std::string& path);
+std::vector<float> read_floats(const File& f, const std::string& path);
+std::vector<double> read_doubles(const File& f, const std::string& path);
+std::vector<std::int8_t> read_int8(const File& f, const std::string& path);
+// Names of a group's members, in HDF5's name order.
+std::vector<std::string> members(const File& f, const std::string& group);
+// Copies an object (group with everything below it) between files.
+void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst);
+
+std::string library_version();
+
+}  // namespace msnav::h5

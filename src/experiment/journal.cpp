@@ -1,0 +1,259 @@
+#include "experiment/journal.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/rng.h"
+#include "experiment/config_error.h"
+
+namespace msnav {
+
+namespace {
+
+constexpr std::uint32_t kMagic = 0x4a4e534d;  // "MSNJ"
+enum : std::uint32_t { kHeader = 1, kRow = 2, kMap = 3 };
+
+class Writer {
+ public:
+  template <typename T>
+  void pod(const T& v) {
+    out_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    out_ += s;
+  }
+  template <typename T>
+  void vec(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  const std::string& data() const { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  Reader(const char* p, std::size_t n) : p_(p), n_(n) {}
+  template <typename T>
+  T pod() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, p_ + at_, sizeof v);
+    at_ += sizeof v;
+    return v;
+  }
+  std::string str() {
+    const auto n = pod<std::uint64_t>();
+    need(n);
+    std::string s(p_ + at_, n);
+    at_ += n;
+    return s;
+  }
+  template <typename T>
+  std::vector<T> vec() {
+    const auto n = pod<std::uint64_t>();
+    need(n * sizeof(T));
+    std::vector<T> v(n);
+    std::memcpy(v.data(), p_ + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return v;
+  }
+
+ private:
+  void need(std::size_t n) const {
+    if (at_ + n > n_) throw std::runtime_error("short record");
+  }
+  const char* p_;
+  std::size_t n_;
+  std::size_t at_ = 0;
+};
+
+std::string encode(const TrialRow& r) {
+  Writer w;
+  w.str(r.experiment);
+  w.str(r.world);
+  w.str(r.strategy);
+  w.pod(r.run);
+  w.pod(r.index);
+  w.pod(r.seed);
+  w.pod(r.steps);
+  w.pod<std::uint8_t>(r.reached_goal);
+  w.pod<std::uint8_t>(r.timed_out);
+  w.pod(r.sim_time_s);
+  w.pod(r.wall_time_s);
+  w.pod<std::uint8_t>(r.failed);
+  w.str(r.error);
+  w.vec(r.trajectory);
+  w.vec(r.dominant);
+  return w.data();
+}
+
+TrialRow decode_row(Reader& in) {
+  TrialRow r;
+  r.experiment = in.str();
+  r.world = in.str();
+  r.strategy = in.str();
+  r.run = in.pod<std::int32_t>();
+  r.index = in.pod<std::int32_t>();
+  r.seed = in.pod<std::uint64_t>();
+  r.steps = in.pod<std::int64_t>();
+  r.reached_goal = in.pod<std::uint8_t>();
+  r.timed_out = in.pod<std::uint8_t>();
+  r.sim_time_s = in.pod<double>();
+  r.wall_time_s = in.pod<double>();
+  r.failed = in.pod<std::uint8_t>();
+  r.error = in.str();
+  r.trajectory = in.vec<float>();
+  r.dominant = in.vec<std::int8_t>();
+  return r;
+}
+
+std::string encode(const MapSet& m) {
+  Writer w;
+  w.str(m.path);
+  w.vec(m.x);
+  w.vec(m.y);
+  w.pod<std::uint64_t>(m.scales.size());
+  for (const auto& s : m.scales) {
+    w.str(s.scale);
+    w.pod(s.sigma_r);
+    w.pod(s.n_cells);
+    w.vec(s.place_rates);
+    w.vec(s.reward);
+  }
+  return w.data();
+}
+
+MapSet decode_map(Reader& in) {
+  MapSet m;
+  m.path = in.str();
+  m.x = in.vec<double>();
+  m.y = in.vec<double>();
+  const auto n = in.pod<std::uint64_t>();
+  for (std::uint64_t i = 0; i < n; ++i) {
+    ScaleMap s;
+    s.scale = in.str();
+    s.sigma_r = in.pod<double>();
+    s.n_cells = in.pod<int>();
+    s.place_rates = in.vec<float>();
+    s.reward = in.vec<float>();
+    m.scales.push_back(std::move(s));
+  }
+  return m;
+}
+
+std::uint64_t checksum(const std::string& payload) { return hash_string(payload); }
+
+}  // namespace
+
+Journal::Journal(const std::string& path, const std::string& config_hash, int shard_index, int shard_count)
+    : path_(path) {
+  std::string existing;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (in) {
+      std::stringstream s;
+      s << in.rdbuf();
+      existing = s.str();
+    }
+  }
+  // Parse every complete, intact record; the first bad one ends the journal.
+  std::size_t good = 0;
+  bool header_seen = false;
+  std::size_t at = 0;
+  while (at + 16 <= existing.size()) {
+    std::uint32_t magic, type;
+    std::uint64_t length;
+    std::memcpy(&magic, existing.data() + at, 4);
+    std::memcpy(&type, existing.data() + at + 4, 4);
+    std::memcpy(&length, existing.data() + at + 8, 8);
+    if (magic != kMagic || at + 16 + length + 8 > existing.size()) break;
+    const std::string payload = existing.substr(at + 16, length);
+    std::uint64_t sum;
+    std::memcpy(&sum, existing.data() + at + 16 + length, 8);
+    if (sum != checksum(payload)) break;
+    try {
+      Reader in(payload.data(), payload.size());
+      if (type == kHeader) {
+        const std::string hash = in.str();
+        const int k = in.pod<std::int32_t>(), n = in.pod<std::int32_t>();
+        if (hash != config_hash)
+          throw ConfigError(path, "config_hash", "this journal belongs to a run of a different experiment config (" + hash +
+                                                     ", now " + config_hash + "); delete it or choose another --out");
+        if (k != shard_index || n != shard_count)
+          throw ConfigError(path, "shard", "this journal belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
+                                               "; delete it or choose another --out");
+        header_seen = true;
+      } else if (type == kRow && header_seen) {
+        rows_.push_back(decode_row(in));
+      } else if (type == kMap && header_seen) {
+        maps_.push_back(decode_map(in));
+      } else {
+        break;
+      }
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const ConfigError*>(&e)) throw;
+      break;
+    }
+    at += 16 + length + 8;
+    good = at;
+  }
+  if (!existing.empty() && !header_seen)
+    throw ConfigError(path, "", "not an msnav journal, or damaged at its start; delete it to start afresh");
+  resumed_ = header_seen;
+
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot open the journal: " + std::strerror(errno));
+  if (::ftruncate(fd_, static_cast<off_t>(good)) != 0 || ::lseek(fd_, static_cast<off_t>(good), SEEK_SET) < 0)
+    throw std::runtime_error(path + ": cannot truncate the journal: " + std::strerror(errno));
+  if (!header_seen) {
+    Writer w;
+    w.str(config_hash);
+    w.pod<std::int32_t>(shard_index);
+    w.pod<std::int32_t>(shard_count);
+    write_record(kHeader, w.data());
+  }
+}
+
+Journal::~Journal() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void Journal::write_record(std::uint32_t type, const std::string& payload) {
+  std::string rec(16, '\0');
+  const std::uint64_t length = payload.size();
+  std::memcpy(rec.data(), &kMagic, 4);
+  std::memcpy(rec.data() + 4, &type, 4);
+  std::memcpy(rec.data() + 8, &length, 8);
+  rec += payload;
+  const std::uint64_t sum = checksum(payload);
+  rec.append(reinterpret_cast<const char*>(&sum), 8);
+  std::size_t done = 0;
+  while (done < rec.size()) {
+    const ssize_t n = ::write(fd_, rec.data() + done, rec.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error(path_ + ": cannot write the journal: " + std::strerror(errno));
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fdatasync(fd_) != 0) throw std::runtime_error(path_ + ": cannot sync the journal: " + std::strerror(errno));
+}
+
+void Journal::append(const TrialRow& row) { write_record(kRow, encode(row)); }
+void Journal::append(const MapSet& map) { write_record(kMap, encode(map)); }
+
+void Journal::remove() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  std::remove(path_.c_str());
+}
+
+}  // namespace msnav

@@ -1,0 +1,121 @@
+#include "experiment/trial.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "common/rng.h"
+
+namespace msnav {
+
+namespace {
+
+bool inside_goal(const sim::WorldSpec& w, const sim::Pose2& p) {
+  return std::hypot(p.x - w.goal.x, p.y - w.goal.y) <= w.goal.radius;
+}
+
+}  // namespace
+
+sim::Simulation make_simulation(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed) {
+  return sim::Simulation(world.spec, config.robot, hash_combine(seed, 0x5e5505ULL));
+}
+
+EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::Pose2& start, const RunLimits& limits) {
+  EpisodeResult r;
+  sim.place(start);
+  agent.reset_episode();
+  const double t0 = sim.sim_time();
+  const double turn_speed = agent.scales().empty() ? 8.0 : agent.scales()[0].spec.params.explore_speed *
+                                                               agent.scales()[0].spec.params.turn_speed_fraction;
+  std::vector<double> ranges(sim.rangefinder().beams());
+  double speed = 0.0;
+  auto sense = [&](bool at_goal) {
+    sim.scan(ranges);
+    model::Sensation s;
+    s.ranges = ranges;
+    s.heading = sim.compass();
+    s.speed = speed;
+    s.bumper = sim.take_bumper();
+    s.at_goal = at_goal;
+    return s;
+  };
+  while (sim.sim_time() - t0 < limits.sim_seconds) {
+    if (limits.cancel && (r.steps & 255) == 0 && limits.cancel->load(std::memory_order_relaxed)) throw Cancelled();
+    const model::Sensation s = sense(false);
+    agent.perceive(s);
+    const model::Command cmd = agent.act(s);
+    if (cmd.turn) sim.turn_to(cmd.heading, turn_speed);
+    const sim::Pose2 before = sim.pose();
+    sim.drive_step(cmd.wheel_speed);
+    const sim::Pose2 after = sim.pose();
+    speed = std::hypot(after.x - before.x, after.y - before.y) / sim.step_seconds();
+    ++r.steps;
+    if (limits.record) {
+      r.trajectory.insert(r.trajectory.end(), {static_cast<float>(after.x), static_cast<float>(after.y),
+                                               static_cast<float>(after.heading)});
+      r.dominant.push_back(static_cast<std::int8_t>(cmd.dominant));
+    }
+    if (limits.stop_at_goal && inside_goal(sim.world(), after)) {
+      agent.perceive(sense(true));
+      agent.arrive_at_goal();
+      r.reached_goal = true;
+      break;
+    }
+  }
+  r.timed_out = !r.reached_goal && limits.stop_at_goal;
+  r.sim_time_s = sim.sim_time() - t0;
+  return r;
+}
+
+MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed,
+                      const std::atomic<bool>* cancel) {
+  sim::Simulation sim = make_simulation(config, world, seed);
+  model::Agent agent(config.params, sim.rangefinder().beams(), hash_combine(seed, 1));
+  for (std::size_t i = 0; i < config.scales.size(); ++i)
+    agent.add_scale(config.scales[i], static_cast<int>(i), hash_combine(seed, 100 + i));
+  agent.mode = model::Mode::explore;
+
+  // Phase A: Oja only. Phase B: adjacency only. The robot carries on from where it is.
+  RunLimits explore{0.0, false, false, cancel};
+  sim.place(world.spec.start);
+  agent.learning = {true, false, false, false};
+  explore.sim_seconds = config.oja_hours * 3600.0;
+  if (explore.sim_seconds > 0) run_episode(sim, agent, world.spec.start, explore);
+  agent.learning = {false, true, false, false};
+  explore.sim_seconds = config.adjacency_hours * 3600.0;
+  const sim::Pose2 resume = sim.pose();
+  if (explore.sim_seconds > 0) run_episode(sim, agent, resume, explore);
+
+  // Goal discovery: explore with both rules on until the goal; goal visit and replay.
+  agent.learning = {true, true, false, true};
+  MappedWorld mapped;
+  mapped.discovery = run_episode(sim, agent, world.spec.goal_discovery_start,
+                                 {config.discovery_limit_minutes * 60.0, true, true, cancel});
+  if (!mapped.discovery.reached_goal)
+    throw std::runtime_error("goal discovery in " + world.spec.name + " did not reach the goal within " +
+                             std::to_string(config.discovery_limit_minutes) + " simulated minutes");
+  for (auto& sc : agent.scales()) mapped.weights.push_back(sc.weights);
+  return mapped;
+}
+
+model::Agent frozen_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,
+                          std::uint64_t seed) {
+  model::Agent agent(config.params, config.robot.rangefinder.beams, seed);
+  for (const auto& name : strategy.scales) {
+    const int i = config.scale_index(name);
+    agent.add_frozen_scale(config.scales[i], i, mapped.weights[i]);
+  }
+  agent.mode = model::Mode::exploit;
+  agent.learning = {};
+  return agent;
+}
+
+model::Agent fresh_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, std::uint64_t seed) {
+  model::Agent agent(config.params, config.robot.rangefinder.beams, hash_combine(seed, 1));
+  for (const auto& name : strategy.scales) {
+    const int i = config.scale_index(name);
+    agent.add_scale(config.scales[i], i, hash_combine(seed, 100 + i));
+  }
+  return agent;
+}
+
+}  // namespace msnav

@@ -1,0 +1,62 @@
+#pragma once
+// Where the model meets the simulation: one agent driving one simulated robot,
+// for the phases of the paper's protocols (MODEL.md 8 and 9).
+#include <atomic>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "experiment/experiment_config.h"
+#include "model/agent.h"
+#include "sim/simulation.h"
+
+namespace msnav {
+
+struct EpisodeResult {
+  std::int64_t steps = 0;
+  bool reached_goal = false;
+  bool timed_out = false;
+  double sim_time_s = 0.0;
+  std::vector<float> trajectory;    // x, y, heading per counted step
+  std::vector<std::int8_t> dominant;  // per counted step
+};
+
+struct RunLimits {
+  double sim_seconds = 0.0;  // stop after this much simulated time
+  bool stop_at_goal = true;
+  bool record = true;        // keep the trajectory
+  const std::atomic<bool>* cancel = nullptr;  // checked every few hundred steps
+};
+
+// Thrown out of a run when its cancel flag is raised (Ctrl-C).
+struct Cancelled : std::exception {
+  const char* what() const noexcept override { return "cancelled"; }
+};
+
+// Drives the agent from `start` until the goal (when stop_at_goal) or the time
+// limit. On arrival the agent perceives the goal and runs arrive_at_goal().
+EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::Pose2& start, const RunLimits& limits);
+
+// The frozen network of one mapped world (Experiment 1): all scales, read-only.
+struct MappedWorld {
+  std::vector<std::shared_ptr<const model::ScaleWeights>> weights;  // per experiment scale
+  EpisodeResult discovery;  // the goal-discovery exploration
+};
+
+// Mapping phase A (Oja only), phase B (adjacency only), then goal discovery with
+// both on, goal visit and replay; every scale learns on one sensory stream.
+MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed,
+                      const std::atomic<bool>* cancel = nullptr);
+
+// An agent for `strategy` over the frozen weights of a mapped world.
+model::Agent frozen_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,
+                          std::uint64_t seed);
+
+// An agent for `strategy` with fresh weights (Experiment 2).
+model::Agent fresh_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, std::uint64_t seed);
+
+sim::Simulation make_simulation(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed);
+
+}  // namespace msnav
