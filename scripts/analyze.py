@@ -101,6 +101,7 @@ PALETTE = ["#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#393b79", "#6
            "#843c39", "#7b4173", "#3182bd"]
 EXPLORING_COLOUR = "#9e9e9e"
 EXPLORING_LABEL = "exploring (-1)"
+MAP_KEY = "triangle: start, circle: goal, outlines: walls, grey: inside an obstacle"
 
 
 class ResultsError(Exception):
@@ -810,8 +811,7 @@ def place_field_figure(res, out_dir, name, title, world, ms, scale, figures):
         fig.colorbar(im, cax=fig.add_subplot(gs[:, 6]), label="place-cell rate (a.u.)")
     sigma_txt = f", sigma_r = {sigma:g} m" if sigma is not None else ""
     fig.suptitle(f"{title}: scale {scale}{sigma_txt}, {n_cells} place cells\n"
-                 f"reward map and the {len(cells)} cells with the highest peak rate "
-                 "(grey: inside an obstacle)")
+                 f"reward map and the {len(cells)} cells with the highest peak rate ({MAP_KEY})")
     _save(fig, out_dir, name, figures)
     return {"figure": name, "map_set": ms.where, "scale": scale, "cells": cells, "peaks": peaks}
 
@@ -837,7 +837,7 @@ def reward_progress_figure(res, out_dir, name, title, world, sets, figures):
         if im is not None:
             fig.colorbar(im, ax=list(axes[r]), fraction=0.03, pad=0.02,
                          label=f"{scale} reward-cell rate (a.u.)")
-    fig.suptitle(title)
+    fig.suptitle(f"{title}\n({MAP_KEY})")
     return _save(fig, out_dir, name, figures)
 
 

@@ -29,6 +29,7 @@ struct Options {
   std::string shard;
   std::vector<std::string> sets;
   bool quiet = false;
+  bool output_only = false;
   std::string merge_out;
   std::vector<std::string> merge_inputs;
 };
@@ -109,6 +110,20 @@ int cmd_run() {
   return run_experiment(config, o);
 }
 
+int cmd_config() {
+  const ExperimentConfig config = load_experiment(opts.experiment, opts.sets);
+  RunOptions o;
+  o.out = opts.out;
+  if (!opts.shard.empty()) parse_shard(opts.shard, o);
+  if (opts.output_only) {
+    std::printf("%s\n", output_path(config, o).c_str());
+  } else {
+    std::printf("# config_hash: %s\n# output: %s\n%s", config.hash.c_str(), output_path(config, o).c_str(),
+                config.resolved_yaml.c_str());
+  }
+  return 0;
+}
+
 int cmd_merge() {
   merge_results(opts.merge_out, opts.merge_inputs);
   std::printf("merged %zu shards into %s\n", opts.merge_inputs.size(), opts.merge_out.c_str());
@@ -137,6 +152,14 @@ void register_commands(CLI::App& app) {
   run->add_option("--set", opts.sets, "Override a key of the experiment: key=value (dotted, e.g. params.d_safe=0.8)");
   run->add_flag("--quiet", opts.quiet, "No progress output");
   actions[run] = cmd_run;
+
+  CLI::App* config = app.add_subcommand("config", "Validate an experiment and print it fully resolved");
+  config->add_option("experiment", opts.experiment, "Experiment YAML file")->required();
+  config->add_option("--set", opts.sets, "Override a key, as for run");
+  config->add_option("--out", opts.out, "As for run");
+  config->add_option("--shard", opts.shard, "As for run");
+  config->add_flag("--output-path", opts.output_only, "Print only the result file's path");
+  actions[config] = cmd_config;
 
   CLI::App* merge = app.add_subcommand("merge", "Merge the shard files of one experiment into one result file");
   merge->add_option("out", opts.merge_out, "Merged result file")->required();
