@@ -589,8 +589,10 @@ def _safe(name):
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", str(name))
 
 
-def _save(fig, out_dir, name, figures):
-    fig.savefig(out_dir / name, dpi=DPI, bbox_inches="tight")
+def _save(fig, out_dir, name, figures, tight=True):
+    """Writes the figure; `tight` crops to its content (a second draw: slow for big figures,
+    so figures laid out by hand or by constrained layout pass False)."""
+    fig.savefig(out_dir / name, dpi=DPI, bbox_inches="tight" if tight else None)
     plt.close(fig)
     figures.append(name)
     return name
@@ -788,7 +790,8 @@ def place_field_figure(res, out_dir, name, title, world, ms, scale, figures):
     fig = plt.figure(figsize=(16, 6.8))
     # columns: reward map, its colorbar, gap, three place fields, their colorbar
     gs = fig.add_gridspec(2, 7, width_ratios=[2.1, 0.08, 0.32, 1, 1, 1, 0.06],
-                          wspace=0.12, hspace=0.38)
+                          wspace=0.12, hspace=0.38, left=0.045, right=0.955, top=0.86,
+                          bottom=0.08)
     ax_r = fig.add_subplot(gs[:, 0])
     vmin, vmax = _limits([reward])
     im = _imshow(ax_r, world, ms, reward, vmin, vmax)
@@ -812,7 +815,7 @@ def place_field_figure(res, out_dir, name, title, world, ms, scale, figures):
     sigma_txt = f", sigma_r = {sigma:g} m" if sigma is not None else ""
     fig.suptitle(f"{title}: scale {scale}{sigma_txt}, {n_cells} place cells\n"
                  f"reward map and the {len(cells)} cells with the highest peak rate ({MAP_KEY})")
-    _save(fig, out_dir, name, figures)
+    _save(fig, out_dir, name, figures, tight=False)
     return {"figure": name, "map_set": ms.where, "scale": scale, "cells": cells, "peaks": peaks}
 
 
@@ -979,7 +982,8 @@ def comparison_lines(cmp, paper=False):
     out += table(header, rows)
     out.append("")
     out.append(f"Cohen's d: {t['cohen_d_formula']}.")
-    if paper and "paper_cohen_d_recomputed" in cmp:
+    if paper and "paper_cohen_d_recomputed" in cmp and any(
+            (r["group1"], r["group2"]) in PAPER_COHEN_D for r in t["rows"]):
         out += ["", "The paper quotes d = 0.94 for Multiscale vs Small Scale; this formula on the "
                     f"paper's own meandiff and SEMs (n = 225 each) gives "
                     f"{cmp['paper_cohen_d_recomputed']:.2f}."]

@@ -8,3 +8,16 @@ add_dependencies(msnav_tests msnav)
 include(GoogleTest)
 gtest_discover_tests(msnav_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit)
+
+# The analysis script's tests (Debian's python3), including a run on real smoke results.
+add_test(NAME python_analysis
+         COMMAND /usr/bin/python3 -m unittest discover -s tests/python -v
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(python_analysis PROPERTIES LABELS python
+                     ENVIRONMENT "MSNAV_BIN=$<TARGET_FILE:msnav>")
+
+# A real one-node Slurm cluster running the smoke experiment as a job array.
+add_test(NAME slurm_job_array COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm/run_test.sh
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(slurm_job_array PROPERTIES LABELS slurm TIMEOUT 600 RUN_SERIAL TRUE
+                     ENVIRONMENT "MSNAV_BIN=$<TARGET_FILE:msnav>")

@@ -147,6 +147,13 @@ void write_attr(const File& f, hid_t obj, const std::string& name, std::int64_t 
   check(H5Awrite(attr, H5T_NATIVE_INT64, &value), f, "attribute " + name);
 }
 
+void write_attr(const File& f, hid_t obj, const std::string& name, std::uint64_t value) {
+  Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, f.path(), "dataspace");
+  Handle attr = checked(H5Acreate2(obj, name.c_str(), H5T_STD_U64LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "attribute " + name);
+  check(H5Awrite(attr, H5T_NATIVE_UINT64, &value), f, "attribute " + name);
+}
+
 void write_attr(const File& f, hid_t obj, const std::string& name, double value) {
   Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, f.path(), "dataspace");
   Handle attr = checked(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,

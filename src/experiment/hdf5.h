@@ -62,6 +62,7 @@ Handle create_group(const File& f, const std::string& path);
 bool exists(const File& f, const std::string& path);
 void write_attr(const File& f, hid_t obj, const std::string& name, const std::string& value);
 void write_attr(const File& f, hid_t obj, const std::string& name, std::int64_t value);
+void write_attr(const File& f, hid_t obj, const std::string& name, std::uint64_t value);
 void write_attr(const File& f, hid_t obj, const std::string& name, double value);
 void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::string>& values);
 // Datasets: dims row-major; compressed (shuffle + deflate) when `compress`.

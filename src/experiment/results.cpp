@@ -154,7 +154,7 @@ void write_trial(const h5::File& f, const ResultHeader& h, const TrialRow& r) {
   {
     h5::Handle group = h5::create_group(f, g);
     h5::write_attr(f, group, "steps", r.steps);
-    h5::write_attr(f, group, "seed", static_cast<std::int64_t>(r.seed));
+    h5::write_attr(f, group, "seed", r.seed);
     h5::write_attr(f, group, "reached_goal", static_cast<std::int64_t>(r.reached_goal));
     h5::write_attr(f, group, "timed_out", static_cast<std::int64_t>(r.timed_out));
   }

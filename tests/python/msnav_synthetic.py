@@ -168,7 +168,8 @@ def _row(world, strategy, run, index, steps, timed_out=False, failed=False, seed
 def write_path_efficiency(path, steps, experiment="synthetic_pe", timed_out=(), failed=(),
                           seed=1, trajectories=True, maps=True, attrs=None, drop_attrs=()):
     """steps: {world: {strategy: sequence of step counts}} (one per trial, index order).
-    timed_out / failed: sets of (world, strategy, index)."""
+    timed_out / failed: sets of (world, strategy, index). maps: True (every world),
+    False, or the worlds to write /maps/<world>/mapping for."""
     rng = np.random.default_rng(seed)
     worlds = list(steps)
     strategies = list(dict.fromkeys(s for w in worlds for s in steps[w]))
@@ -186,7 +187,7 @@ def write_path_efficiency(path, steps, experiment="synthetic_pe", timed_out=(), 
         write_trials(f, rows, experiment, scales, rng, trajectories, leaf="trial")
         for w in worlds:
             write_world(f, w)
-            if maps:
+            if maps is True or (maps and w in maps):
                 write_map_set(f, f"maps/{w}/mapping", w, scales, rng)
     return rows
 

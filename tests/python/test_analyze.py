@@ -5,7 +5,8 @@ Run from the repository root:
     /usr/bin/python3 -m unittest discover -s tests/python -v
 
 Every analysis runs the script as a subprocess with Debian's python, as a user would;
-they all start together in setUpModule (in parallel) and the tests read their outputs.
+they all start together (in parallel) when the first test needs one, and the tests read
+their outputs.
 The expected numbers are computed here independently: by hand, with scipy.stats
 (f_oneway, tukey_hsd) and from the HDF5 file read directly with h5py.
 """
@@ -38,7 +39,7 @@ LABELS = {"small": "Small Scale", "medium": "Medium Scale", "large": "Large Scal
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 TMP = None
-RUNS = {}   # name -> (CompletedProcess, results path, output dir)
+_RUNS = {}  # name -> (CompletedProcess, results path, output dir), filled by runs()
 
 
 def run_analyze(path, out=None):
@@ -52,6 +53,7 @@ def run_analyze(path, out=None):
 
 def make_inputs(tmp):
     """Writes every synthetic file; returns {name: (results path, out dir or None)}."""
+    tmp.mkdir()
     rng = np.random.default_rng(20261213)
     files = {}
 
@@ -72,7 +74,8 @@ def make_inputs(tmp):
     syn.write_path_efficiency(
         path, pe, timed_out={("env1_open", "small", 3)},
         failed={("env1_open", "large", 0), ("env1_open", "multiscale", 7),
-                ("custom_corridor", "large", 1)})
+                ("custom_corridor", "large", 1)},
+        maps={"env1_open", "env2_one_obstacle"})
     files["pe"] = (path, tmp / "pe_out")
 
     # The hand-derived case: F = 27, p = 0.001 exactly (see HandDerived).
@@ -161,12 +164,19 @@ REFUSALS = {
 def setUpModule():
     global TMP
     TMP = Path(tempfile.mkdtemp(prefix="msnav_analyze_test_"))
-    files = make_inputs(TMP)
-    with ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2)) as pool:
-        futures = {name: pool.submit(run_analyze, path, out) for name, (path, out) in files.items()}
-    for name, (path, out) in files.items():
-        RUNS[name] = (futures[name].result(), path,
-                      out if out is not None else path.parent / f"{path.stem}_report")
+
+
+def runs():
+    """Writes every synthetic file and analyses them all, in parallel, on first use."""
+    if not _RUNS:
+        files = make_inputs(TMP / "synthetic")
+        with ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2)) as pool:
+            futures = {name: pool.submit(run_analyze, path, out)
+                       for name, (path, out) in files.items()}
+        for name, (path, out) in files.items():
+            _RUNS[name] = (futures[name].result(), path,
+                           out if out is not None else path.parent / f"{path.stem}_report")
+    return _RUNS
 
 
 def tearDownModule():
@@ -214,7 +224,7 @@ class Base(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.proc, cls.h5, cls.out = RUNS[cls.name]
+        cls.proc, cls.h5, cls.out = runs()[cls.name]
         if cls.proc.returncode != 0:
             raise AssertionError(f"analyze.py failed on {cls.name}:\n{cls.proc.stderr}")
         cls.doc = json.loads((cls.out / "stats.json").read_text())
@@ -361,7 +371,8 @@ class PathEfficiency(Base):
         self.check_outputs()
         worlds = ["env1_open", "env2_one_obstacle", "custom_corridor"]
         expected = {"steps_bar.png"} | {f"trajectories_{w}.png" for w in worlds} | {
-            f"place_fields_{w}_mapping_{s}.png" for w in worlds for s in ("small", "medium", "large")}
+            f"place_fields_{w}_mapping_{s}.png" for w in worlds[:2]
+            for s in ("small", "medium", "large")}
         self.assertEqual(set(self.doc["figures"]), expected)
         for section in ("## Path efficiency", "Tukey HSD", "Welch", "Levene", "Cohen's d"):
             self.assertIn(section, self.report)
@@ -554,7 +565,7 @@ class Refusals(unittest.TestCase):
     def test_each_bad_file_gets_one_clear_line(self):
         for name, phrase in REFUSALS.items():
             with self.subTest(name):
-                proc, path, out = RUNS[name]
+                proc, path, out = runs()[name]
                 self.assertEqual(proc.returncode, 2, proc.stderr)
                 lines = proc.stderr.strip().splitlines()
                 self.assertEqual(len(lines), 1, proc.stderr)
