@@ -19,7 +19,7 @@
 #   NUM_SHARDS   total number of shards N of the whole experiment
 #   MSNAV        the msnav command (default: msnav on PATH); may carry words,
 #                e.g. MSNAV="apptainer exec /path/msnav.sif msnav"
-#   MSNAV_SET    optional `--set key=value` overrides, space-separated; every
+#   MSNAV_SET    optional `--set key=value` overrides, one per line; every
 #                shard (and a re-run) needs the same ones, or merge refuses
 # Exit code: msnav's (0 all trials finished, 1 a trial failed, 2 usage/config).
 set -euo pipefail
@@ -35,9 +35,12 @@ fail() { echo "msnav-array: $*" >&2; exit 2; }
   fail "array task $SLURM_ARRAY_TASK_ID is outside 0..$((NUM_SHARDS - 1))"
 
 read -r -a msnav <<<"${MSNAV:-msnav}"
-read -r -a kvs <<<"${MSNAV_SET:-}"
 sets=()
-for kv in "${kvs[@]}"; do sets+=(--set "$kv"); done
+if [ -n "${MSNAV_SET:-}" ]; then
+  while IFS= read -r kv; do
+    [ -z "$kv" ] || sets+=(--set "$kv")
+  done <<<"$MSNAV_SET"
+fi
 
 # Cluster file systems often lack the POSIX locks HDF5 wants by default.
 export HDF5_USE_FILE_LOCKING="${HDF5_USE_FILE_LOCKING:-FALSE}"

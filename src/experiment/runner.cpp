@@ -145,8 +145,10 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
 
   const std::vector<Task> every = all_tasks(c);
   std::vector<Task> mine;
-  for (const Task& t : every)
-    if (t.id % o.shard_count == o.shard_index) mine.push_back(t);
+  // Contiguous slices: tasks are world-major, so a shard maps as few worlds as it can.
+  const std::size_t lo = every.size() * o.shard_index / o.shard_count;
+  const std::size_t hi = every.size() * (o.shard_index + 1) / o.shard_count;
+  for (std::size_t i = lo; i < hi; ++i) mine.push_back(every[i]);
 
   const std::string journal_path = out + ".journal";
   const bool have_journal = std::filesystem::exists(journal_path);
@@ -158,9 +160,13 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
       throw ConfigError(out, "", std::string("exists and is not a readable msnav result (") + e.what() +
                                      "); refusing to overwrite it: move it away or choose another --out");
     }
-    if (h.config_hash != c.hash || h.shard_index != o.shard_index || h.shard_count != o.shard_count)
-      throw ConfigError(out, "config_hash", "holds results of a different experiment config or shard (" + h.config_hash +
-                                                " vs " + c.hash + "); it is never appended to: choose another --out");
+    if (h.config_hash != c.hash)
+      throw ConfigError(out, "config_hash", "holds results of a different experiment config (" + h.config_hash + " vs " +
+                                                c.hash + "); it is never appended to: choose another --out");
+    if (h.shard_index != o.shard_index || h.shard_count != o.shard_count)
+      throw ConfigError(out, "shard_index", "holds shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) +
+                                                " of this experiment, not " + std::to_string(o.shard_index) + "/" +
+                                                std::to_string(o.shard_count) + ": choose another --out");
     if (!have_journal) {
       if (!o.quiet) std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", out.c_str());
       for (const auto& r : read_rows(out, false))

@@ -1,0 +1,59 @@
+# syntax=docker/dockerfile:1
+# msnav container image: build and test in one stage, ship only the program, its
+# runtime libraries, the worlds, the experiments and the analysis in the other.
+#
+#   docker build -t msnav .
+#   docker run --rm --user "$(id -u):$(id -g)" -v "$PWD/results:/data" \
+#     msnav run /opt/msnav/experiments/smoke.yaml --out /data/smoke.h5
+#
+# Built portable (-DMSNAV_NATIVE=OFF: plain x86-64, runs on any cluster node).
+# For Apptainer/Singularity and Slurm see docs/cluster.md.
+
+ARG DEBIAN_IMAGE=debian:bookworm-slim
+
+# --- build: scripts/setup's package list, a Release build, the test suite -------
+FROM ${DEBIAN_IMAGE} AS build
+ENV DEBIAN_FRONTEND=noninteractive
+WORKDIR /src
+# scripts/setup is the single list of build and test packages; copied alone
+# first so that this layer is cached while the sources change.
+COPY scripts/setup scripts/setup
+RUN bash scripts/setup && rm -rf /var/lib/apt/lists/*
+COPY . .
+# Every test except the Slurm one (it starts a Slurm cluster: not in a build).
+RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DMSNAV_NATIVE=OFF \
+        -DMSNAV_BUILD_TESTS=ON -DMSNAV_BUILD_BENCHMARKS=OFF \
+ && cmake --build /build -j "$(nproc)" \
+ && cd /build \
+ && ctest --output-on-failure -LE slurm -j "$(nproc)"
+
+# --- runtime: the non -dev packages of the libraries msnav links, and the -------
+# --- analysis' Python packages (Debian's python3) -------------------------------
+FROM ${DEBIAN_IMAGE}
+ENV DEBIAN_FRONTEND=noninteractive
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends \
+        libode8 libtbb12 libhdf5-103-1 libyaml-cpp0.7 \
+        python3 python3-scipy python3-statsmodels python3-h5py python3-matplotlib \
+        python3-pandas python3-yaml \
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=build /build/msnav /usr/local/bin/msnav
+COPY --from=build /src/worlds /opt/msnav/worlds
+COPY --from=build /src/experiments /opt/msnav/experiments
+COPY --from=build /src/scripts/analyze.py /src/scripts/compare_results.py /opt/msnav/scripts/
+# Fail the build if a shared library is missing or the Python stack is broken.
+RUN ! ldd /usr/local/bin/msnav | grep 'not found' \
+ && msnav --version \
+ && python3 -c 'import h5py, matplotlib, numpy, pandas, scipy, statsmodels, yaml' \
+ && useradd --create-home --uid 10001 --user-group --shell /usr/sbin/nologin msnav \
+ && mkdir -p /data \
+ && chown msnav:msnav /data
+# Cluster file systems often lack the locks HDF5 uses by default; matplotlib
+# needs a writable config dir whatever --user the container runs as.
+ENV HDF5_USE_FILE_LOCKING=FALSE \
+    MPLBACKEND=Agg \
+    MPLCONFIGDIR=/tmp/matplotlib
+USER msnav
+WORKDIR /data
+ENTRYPOINT ["msnav"]
+CMD ["--help"]

@@ -1,0 +1,3 @@
+// The tests' dense reference model (tests/cpp/dense_reference.cpp), compiled into the
+// benchmark binary too, so that bench_model.cpp times fast and dense in the same run.
+#include "../tests/cpp/dense_reference.cpp"
