@@ -20,9 +20,11 @@ WORKDIR /src
 COPY scripts/setup scripts/setup
 RUN bash scripts/setup && rm -rf /var/lib/apt/lists/*
 COPY . .
+# .git is not in the build context: pass the commit, e.g. --build-arg MSNAV_GIT_COMMIT=$(git rev-parse --short=12 HEAD)
+ARG MSNAV_GIT_COMMIT=unknown
 # Every test except the Slurm one (it starts a Slurm cluster: not in a build).
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DMSNAV_NATIVE=OFF \
-        -DMSNAV_BUILD_TESTS=ON -DMSNAV_BUILD_BENCHMARKS=OFF \
+        -DMSNAV_BUILD_TESTS=ON -DMSNAV_BUILD_BENCHMARKS=OFF -DMSNAV_GIT_COMMIT="${MSNAV_GIT_COMMIT}" \
  && cmake --build /build -j "$(nproc)" \
  && cd /build \
  && ctest --output-on-failure -LE slurm -j "$(nproc)"
