@@ -1,0 +1,94 @@
+// Benchmarks of the simulation and of whole counted steps: one 720-beam scan, one
+// physics step, and counted steps per second of a trial and of mapping per strategy.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <vector>
+
+#include "experiment/experiment_config.h"
+#include "experiment/trial.h"
+#include "experiment/world_file.h"
+#include "sim/simulation.h"
+
+namespace msnav {
+namespace {
+
+const ExperimentConfig& bench_config() {
+  static const ExperimentConfig c =
+      load_experiment(std::string(MSNAV_SOURCE_DIR) + "/experiments/exp1_path_efficiency.yaml",
+                      {"mapping.oja_hours=0.25", "mapping.adjacency_hours=0.25"});
+  return c;
+}
+
+void BM_Scan720(benchmark::State& state) {
+  const auto& w = bench_config().worlds[1];  // env2: three rotated obstacle walls
+  sim::Simulation s(w.spec, {});
+  s.place({-5.0, 3.0, 0.3});
+  std::vector<double> ranges(720);
+  for (auto _ : state) {
+    s.scan(ranges);
+    benchmark::DoNotOptimize(ranges.data());
+  }
+}
+BENCHMARK(BM_Scan720);
+
+void BM_PhysicsStep(benchmark::State& state) {
+  const auto& w = bench_config().worlds[0];
+  sim::Simulation s(w.spec, {});
+  s.place({-8.0, 0.0, 0.0});
+  int n = 0;
+  for (auto _ : state) {
+    s.physics_step(16.0, 15.0);  // a gentle curve that stays clear of the walls for a while
+    if (++n == 2000) {
+      state.PauseTiming();
+      s.place({-8.0, 0.0, 0.0});
+      n = 0;
+      state.ResumeTiming();
+    }
+  }
+}
+BENCHMARK(BM_PhysicsStep);
+
+const MappedWorld& mapped_env1() {
+  static const MappedWorld m = map_world(bench_config(), bench_config().worlds[0], 42);
+  return m;
+}
+
+// Counted steps per second of a frozen exploitation trial from the start (env1).
+void BM_TrialSteps(benchmark::State& state) {
+  const auto& c = bench_config();
+  const auto& strategy = c.strategies[state.range(0)];
+  const MappedWorld& mapped = mapped_env1();
+  std::int64_t steps = 0;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    model::Agent agent = frozen_agent(c, strategy, mapped, seed);
+    sim::Simulation s = make_simulation(c, c.worlds[0], seed++);
+    steps += run_episode(s, agent, c.worlds[0].spec.start, {400.0, true, false}).steps;
+  }
+  state.SetLabel(strategy.name);
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrialSteps)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Counted steps per second of exploration with Oja and adjacency learning on, the
+// strategy's scales only (the policy-learning and mapping workload).
+void BM_MappingSteps(benchmark::State& state) {
+  const auto& c = bench_config();
+  const auto& strategy = c.strategies[state.range(0)];
+  std::int64_t steps = 0;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    model::Agent agent = fresh_agent(c, strategy, seed);
+    agent.mode = model::Mode::explore;
+    agent.learning = {true, true, false, false};
+    sim::Simulation s = make_simulation(c, c.worlds[0], seed++);
+    steps += run_episode(s, agent, c.worlds[0].spec.start, {300.0, false, false}).steps;
+  }
+  state.SetLabel(strategy.name);
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MappingSteps)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+}  // namespace msnav
