@@ -7,7 +7,8 @@
 // The state comes from an agent exploring the open 20 x 20 m arena (env1) for
 // kWarmupSteps counted steps with learning on, followed by one goal visit and replay,
 // so that active sets, traces, weights and the reward map have their real sizes. The
-// timed steps then follow a recorded continuation of that random walk.
+// timed exploration steps replay a recorded continuation of that walk, each run from
+// the same saved state; the decisions are made on activity saved along it.
 //
 // Run: build/bench/msnav_bench --benchmark_filter=Model --benchmark_repetitions=5
 //        --benchmark_report_aggregates_only=true
@@ -141,6 +142,8 @@ struct Bench {
   dense::Headings dense_hd_trace{};
   std::vector<std::unique_ptr<Agent>> single;  // one frozen agent per scale over the same weights
   std::vector<std::vector<model::ScaleActivity>> snapshots;  // per scale: activity at points of the walk
+  std::vector<model::ScaleWeights> pristine_weights;          // the state every exploration run starts from
+  std::vector<model::ScaleActivity> pristine_activity;
   double mean_active[3] = {}, mean_traced[3] = {};
 };
 
@@ -166,7 +169,22 @@ Bench& bench() {
     agent.arrive_at_goal();
     agent.learning = {};
     agent.learning.oja = agent.learning.adjacency = true;
-    // The continuation of the walk, recorded (the agent explores on, learning).
+    // The state every exploration run starts from, and its dense copy.
+    for (const AgentScale& sc : agent.scales()) {
+      b.pristine_weights.push_back(*sc.weights);
+      b.pristine_activity.push_back(sc.activity);
+      dense::Scale d(sc.spec.params, sc.bvcs.size());
+      d.w_pb = sc.weights->w_pb.cast<double>();
+      for (int k = 0; k < model::kHeadings; ++k) d.w_pp[k] = sc.weights->adjacency.w[k].cast<double>();
+      d.reward = sc.weights->reward.cast<double>();
+      d.s = sc.activity.s.cast<double>();
+      d.v = sc.activity.v.cast<double>();
+      d.u = sc.activity.u.cast<double>();
+      b.dense_scales.push_back(std::move(d));
+    }
+    std::copy(agent.hd_trace().begin(), agent.hd_trace().end(), b.dense_hd_trace.begin());
+    // The continuation of the walk, recorded (the agent explores on, learning): the
+    // timed steps replay it from that state.
     for (int t = 0; t < kRecordedSteps; ++t) {
       Sensed s = walker.sense();
       agent.perceive(sensation(s));
@@ -195,24 +213,22 @@ Bench& bench() {
       one->scales()[0].activity = sc.activity;
       b.single.push_back(std::move(one));
     }
-    // Dense copies of the state.
-    for (const AgentScale& sc : agent.scales()) {
-      dense::Scale d(sc.spec.params, sc.bvcs.size());
-      d.w_pb = sc.weights->w_pb.cast<double>();
-      for (int k = 0; k < model::kHeadings; ++k) d.w_pp[k] = sc.weights->adjacency.w[k].cast<double>();
-      d.reward = sc.weights->reward.cast<double>();
-      d.s = sc.activity.s.cast<double>();
-      d.v = sc.activity.v.cast<double>();
-      d.u = sc.activity.u.cast<double>();
-      b.dense_scales.push_back(std::move(d));
-    }
-    std::copy(agent.hd_trace().begin(), agent.hd_trace().end(), b.dense_hd_trace.begin());
     return b;
   }();
   return b;
 }
 
 // ---------------------------------------------------------------- exploration step
+
+// Every exploration run (each call of a benchmark function) starts from the same state
+// at the start of the recorded walk: the steps learn, and would otherwise drift it.
+void restore(Bench& b) {
+  for (std::size_t i = 0; i < b.agent->scales().size(); ++i) {
+    AgentScale& sc = b.agent->scales()[i];
+    *sc.learnable = b.pristine_weights[i];  // same sizes: copied in place
+    sc.activity = b.pristine_activity[i];
+  }
+}
 
 // One scale's part of Agent::perceive with Oja and adjacency learning on.
 void fast_step(AgentScale& sc, const model::Sensation& s, const model::HeadingArray& gate) {
@@ -226,6 +242,7 @@ void fast_step(AgentScale& sc, const model::Sensation& s, const model::HeadingAr
 
 void BM_ModelExploreStep(benchmark::State& state) {
   Bench& b = bench();
+  restore(b);
   const int scale = static_cast<int>(state.range(0));  // -1: the multiscale agent
   const model::Learning learning = b.agent->learning;
   model::HeadingArray hd_trace = b.agent->hd_trace();

@@ -8,6 +8,7 @@
 #include "experiment/experiment_config.h"
 #include "experiment/trial.h"
 #include "experiment/world_file.h"
+#include "model/place_cells.h"
 #include "sim/simulation.h"
 
 namespace msnav {
@@ -89,6 +90,98 @@ void BM_MappingSteps(benchmark::State& state) {
   state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MappingSteps)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+}  // namespace msnav
+
+namespace msnav {
+namespace {
+
+// A multiscale agent that has explored with both rules on, so that its active and
+// traced sets have their real size; and one scan from where it stands.
+struct LearningAgent {
+  model::Agent agent;
+  std::vector<double> ranges;
+  double heading = 0.0;
+};
+
+LearningAgent& learning_agent() {
+  static LearningAgent la = [] {
+    const auto& c = bench_config();
+    LearningAgent out{fresh_agent(c, c.strategies[3], 9), std::vector<double>(720), 0.0};
+    out.agent.mode = model::Mode::explore;
+    out.agent.learning = {true, true, false, false};
+    sim::Simulation s = make_simulation(c, c.worlds[0], 9);
+    run_episode(s, out.agent, c.worlds[0].spec.start, {1200.0, false, false});
+    s.scan(out.ranges);
+    out.heading = s.compass();
+    return out;
+  }();
+  return la;
+}
+
+void BM_ComponentBvc(benchmark::State& state) {
+  auto& la = learning_agent();
+  for (auto _ : state)
+    for (auto& sc : la.agent.scales()) sc.bvcs.rates(la.ranges, sc.activity.bvc);
+  state.SetLabel("3 scales");
+}
+BENCHMARK(BM_ComponentBvc);
+
+void BM_ComponentPlaceCells(benchmark::State& state) {
+  auto& la = learning_agent();
+  for (auto& sc : la.agent.scales()) sc.bvcs.rates(la.ranges, sc.activity.bvc);
+  for (auto _ : state) {
+    for (auto& sc : la.agent.scales()) {
+      auto& a = sc.activity;
+      model::place_input(sc.weights->w_pb, a.bvc, a.input);
+      model::place_dynamics(sc.spec.params, a.input, a.bvc.sum(), a.s, a.v);
+      model::active_indices(a.v, a.active);
+    }
+  }
+  state.SetLabel("3 scales, input and one Euler step");
+}
+BENCHMARK(BM_ComponentPlaceCells);
+
+void BM_ComponentAdjacency(benchmark::State& state) {
+  auto& la = learning_agent();
+  const auto gate = la.agent.hd_trace();
+  std::size_t traced = 0, active = 0;
+  for (auto _ : state) {
+    for (auto& sc : la.agent.scales()) {
+      auto& a = sc.activity;
+      model::update_place_traces(sc.spec.params, a.v, a.active, a.u, a.traced);
+      model::adjacency_update(sc.spec.params, sc.learnable->adjacency, a.v, a.active, a.u, a.traced, gate);
+      traced += a.traced.size();
+      active += a.active.size();
+    }
+  }
+  state.counters["active"] = static_cast<double>(active) / state.iterations();
+  state.counters["traced"] = static_cast<double>(traced) / state.iterations();
+  state.SetLabel("3 scales, traces and STDP update");
+}
+BENCHMARK(BM_ComponentAdjacency);
+
+void BM_ComponentPreplay(benchmark::State& state) {
+  auto& la = learning_agent();
+  Eigen::VectorXf out;
+  for (auto _ : state) {
+    for (auto& sc : la.agent.scales())
+      for (int k = 0; k < model::kHeadings; ++k) {
+        model::preplay(sc.weights->adjacency, k, sc.activity.v, sc.activity.active, out);
+        benchmark::DoNotOptimize(out.data());
+      }
+  }
+  state.SetLabel("3 scales x 8 headings");
+}
+BENCHMARK(BM_ComponentPreplay);
+
+void BM_ComponentDecision(benchmark::State& state) {
+  auto& la = learning_agent();
+  for (auto _ : state) benchmark::DoNotOptimize(la.agent.evaluate_decision(la.ranges).fusion.heading);
+  state.SetLabel("3 scales: preplay, Q, mask, fusion");
+}
+BENCHMARK(BM_ComponentDecision);
 
 }  // namespace
 }  // namespace msnav

@@ -23,26 +23,39 @@ void update_place_traces(const ModelParams& p, const Eigen::VectorXf& v, const s
 void adjacency_update(const ModelParams& p, Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active,
                       const Eigen::VectorXf& u, const std::vector<int>& traced, const HeadingArray& gate) {
   if (active.empty()) return;
-  // Columns for the active rows: every cell with a trace or a rate.
-  thread_local std::vector<int> columns, passive_rows;
-  columns.clear();
-  std::set_union(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(columns));
-  // Rows that are traced but silent pair only with active columns (their v_i = 0).
-  passive_rows.clear();
-  std::set_difference(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(passive_rows));
+  // The pairs with a non-zero term have an active cell on one side. Columns of active
+  // cells are updated whole (contiguous, vectorised; rows with neither rate nor trace
+  // add exactly 0). Columns of traced, silent cells (v_j = 0) change only on the active
+  // rows, by v_i U_j. Each column is visited once for all headings, its terms computed
+  // once. The scattered active rows of the traced columns are the cost (L3-bound).
+  thread_local std::vector<int> passive;
+  thread_local std::vector<float> v_active, term;
+  passive.clear();
+  std::set_difference(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(passive));
+  int headings[kHeadings];
+  float g[kHeadings];
+  int n_headings = 0;
   for (int k = 0; k < kHeadings; ++k) {
-    const float g = static_cast<float>(p.r_pp * gate[k]);
-    if (g == 0.0f) continue;
-    Eigen::MatrixXf& w = adj.w[k];
-    for (int j : columns) {
-      float* col = w.col(j).data();
-      const float uj = u[j], vj = v[j];
-      for (int i : active) col[i] += g * (v[i] * uj - vj * u[i]);
-    }
-    for (int j : active) {
-      float* col = w.col(j).data();
-      const float vj = v[j];
-      for (int i : passive_rows) col[i] -= g * vj * u[i];
+    const float gk = static_cast<float>(p.r_pp * gate[k]);
+    if (gk == 0.0f) continue;
+    g[n_headings] = gk;
+    headings[n_headings++] = k;
+  }
+  for (int j : active) {
+    const float uj = u[j], vj = v[j];
+    for (int q = 0; q < n_headings; ++q) adj.w[headings[q]].col(j) += g[q] * (uj * v - vj * u);
+  }
+  const int n_active = static_cast<int>(active.size());
+  v_active.resize(n_active);
+  term.resize(n_active);
+  for (int a = 0; a < n_active; ++a) v_active[a] = v[active[a]];
+  for (int j : passive) {
+    const float uj = u[j];
+    for (int a = 0; a < n_active; ++a) term[a] = v_active[a] * uj;
+    for (int q = 0; q < n_headings; ++q) {
+      float* col = adj.w[headings[q]].col(j).data();
+      const float gq = g[q];
+      for (int a = 0; a < n_active; ++a) col[active[a]] += gq * term[a];
     }
   }
 }
