@@ -175,7 +175,7 @@ Bench& bench() {
       b.pristine_activity.push_back(sc.activity);
       dense::Scale d(sc.spec.params, sc.bvcs.size());
       d.w_pb = sc.weights->w_pb.cast<double>();
-      for (int k = 0; k < model::kHeadings; ++k) d.w_pp[k] = sc.weights->adjacency.w[k].cast<double>();
+      for (int k = 0; k < model::kHeadings; ++k) d.w_pp[k] = sc.weights->adjacency.slice(k).cast<double>();
       d.reward = sc.weights->reward.cast<double>();
       d.s = sc.activity.s.cast<double>();
       d.v = sc.activity.v.cast<double>();

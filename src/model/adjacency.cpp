@@ -1,14 +1,36 @@
 #include "model/adjacency.h"
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
 
 namespace msnav::model {
+
+namespace {
+constexpr float kHalfRoot2 = 0.70710678118654752f;
+constexpr float kCos[kHeadings] = {1.0f, kHalfRoot2, 0.0f, -kHalfRoot2, -1.0f, -kHalfRoot2, 0.0f, kHalfRoot2};
+constexpr float kSin[kHeadings] = {0.0f, kHalfRoot2, 1.0f, kHalfRoot2, 0.0f, -kHalfRoot2, -1.0f, -kHalfRoot2};
+
+// A v and B v over the active columns.
+void project(const Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& av,
+             Eigen::VectorXf& bv) {
+  av.setZero(adj.size());
+  bv.setZero(adj.size());
+  for (int j : active) {
+    av.noalias() += v[j] * adj.a.col(j);
+    bv.noalias() += v[j] * adj.b.col(j);
+  }
+}
+}  // namespace
+
+float basis_cos(int k) { return kCos[k]; }
+float basis_sin(int k) { return kSin[k]; }
 
 void update_place_traces(const ModelParams& p, const Eigen::VectorXf& v, const std::vector<int>& active,
                          Eigen::VectorXf& u, std::vector<int>& traced) {
   // Cells neither active nor traced have U = 0 and v = 0: their update is 0.
-  std::vector<int> cells;
-  cells.reserve(traced.size() + active.size());
+  thread_local std::vector<int> cells;
+  cells.clear();
   std::set_union(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(cells));
   const float rm = static_cast<float>(p.r_m);
   const float floor = static_cast<float>(p.trace_floor);
@@ -22,53 +44,58 @@ void update_place_traces(const ModelParams& p, const Eigen::VectorXf& v, const s
 
 void adjacency_update(const ModelParams& p, Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active,
                       const Eigen::VectorXf& u, const std::vector<int>& traced, const HeadingArray& gate) {
-  if (active.empty()) return;
-  // The pairs with a non-zero term have an active cell on one side. Columns of active
-  // cells are updated whole (contiguous, vectorised; rows with neither rate nor trace
-  // add exactly 0). Columns of traced, silent cells (v_j = 0) change only on the active
-  // rows, by v_i U_j. Each column is visited once for all headings, its terms computed
-  // once. The scattered active rows of the traced columns are the cost (L3-bound).
-  thread_local std::vector<int> passive;
-  thread_local std::vector<float> v_active, term;
-  passive.clear();
-  std::set_difference(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(passive));
-  int headings[kHeadings];
-  float g[kHeadings];
-  int n_headings = 0;
+  // The gate's components along cos and sin (sum over k of cos^2 is 4).
+  double c = 0.0, s = 0.0, scale = 0.0;
   for (int k = 0; k < kHeadings; ++k) {
-    const float gk = static_cast<float>(p.r_pp * gate[k]);
-    if (gk == 0.0f) continue;
-    g[n_headings] = gk;
-    headings[n_headings++] = k;
+    c += 0.25 * gate[k] * kCos[k];
+    s += 0.25 * gate[k] * kSin[k];
+    scale = std::max(scale, std::abs(gate[k]));
   }
+  for (int k = 0; k < kHeadings; ++k) {
+    if (std::abs(gate[k] - (c * kCos[k] + s * kSin[k])) > 1e-5 * (1.0 + scale))
+      throw std::invalid_argument("adjacency_update: the head-direction gate is not C cos(theta_k) + S sin(theta_k)");
+  }
+  if (active.empty()) return;
+  const float ga = static_cast<float>(p.r_pp * c), gb = static_cast<float>(p.r_pp * s);
+  // Pairs with a non-zero term have an active cell on one side. Columns of active cells
+  // are updated whole (contiguous; rows with neither rate nor trace add exactly 0).
+  // Columns of traced, silent cells (v_j = 0) change only on the active rows, by v_i U_j.
   for (int j : active) {
     const float uj = u[j], vj = v[j];
-    for (int q = 0; q < n_headings; ++q) adj.w[headings[q]].col(j) += g[q] * (uj * v - vj * u);
+    adj.a.col(j) += ga * (uj * v - vj * u);
+    adj.b.col(j) += gb * (uj * v - vj * u);
   }
-  const int n_active = static_cast<int>(active.size());
-  v_active.resize(n_active);
-  term.resize(n_active);
-  for (int a = 0; a < n_active; ++a) v_active[a] = v[active[a]];
+  thread_local std::vector<int> passive;
+  passive.clear();
+  std::set_difference(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(passive));
   for (int j : passive) {
     const float uj = u[j];
-    for (int a = 0; a < n_active; ++a) term[a] = v_active[a] * uj;
-    for (int q = 0; q < n_headings; ++q) {
-      float* col = adj.w[headings[q]].col(j).data();
-      const float gq = g[q];
-      for (int a = 0; a < n_active; ++a) col[active[a]] += gq * term[a];
+    float* ca = adj.a.col(j).data();
+    float* cb = adj.b.col(j).data();
+    for (int i : active) {
+      const float term = v[i] * uj;
+      ca[i] += ga * term;
+      cb[i] += gb * term;
     }
   }
 }
 
 void preplay(const Adjacency& adj, int k, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& out) {
-  out = -v;
-  for (int j : active) out.noalias() += v[j] * adj.w[k].col(j);
-  out = out.array().max(0.0f).tanh().matrix();
+  Eigen::VectorXf av, bv;
+  project(adj, v, active, av, bv);
+  out = (kCos[k] * av + kSin[k] * bv - v).array().max(0.0f).tanh().matrix();
+}
+
+void preplay_all(const Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active,
+                 std::array<Eigen::VectorXf, kHeadings>& out) {
+  thread_local Eigen::VectorXf av, bv;
+  project(adj, v, active, av, bv);
+  for (int k = 0; k < kHeadings; ++k) out[k] = (kCos[k] * av + kSin[k] * bv - v).array().max(0.0f).tanh().matrix();
 }
 
 Eigen::MatrixXf max_over_headings(const Adjacency& adj) {
-  Eigen::MatrixXf m = adj.w[0];
-  for (int k = 1; k < kHeadings; ++k) m = m.cwiseMax(adj.w[k]);
+  Eigen::MatrixXf m = adj.a;  // k = 0
+  for (int k = 1; k < kHeadings; ++k) m = m.cwiseMax(kCos[k] * adj.a + kSin[k] * adj.b);
   return m;
 }
 

@@ -1,7 +1,14 @@
 #pragma once
 // The directional adjacency tensor W^pp[k][i][j] of one scale, its traces and the
 // STDP-like rule (MODEL.md 4), and the one-step preplay through it (MODEL.md 6).
-// Every kernel touches only the active cells (v > 0) and the traced ones (U > 0).
+//
+// Representation: the head-direction gate of the rule is g_k = C cos(theta_k) +
+// S sin(theta_k) for every k (the HD rates are cos(theta - theta_k), maybe times the
+// speed, and their trace is a linear filter of them). Every update therefore adds
+// cos(theta_k) dA + sin(theta_k) dB to W[k], and the tensor is held exactly as
+//     W[k] = cos(theta_k) A + sin(theta_k) B,
+// two n x n matrices instead of eight: a quarter of the memory and of the scattered
+// writes. Kernels touch only the active cells (v > 0) and the traced ones (U > 0).
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -11,12 +18,17 @@
 
 namespace msnav::model {
 
+// cos and sin of the basis headings, exact at multiples of 45 degrees.
+float basis_cos(int k);
+float basis_sin(int k);
+
 struct Adjacency {
-  std::array<Eigen::MatrixXf, kHeadings> w;  // w[k](i, j): from cell j to cell i, heading k
-  explicit Adjacency(int n = 0) {
-    for (auto& m : w) m.setZero(n, n);
-  }
-  int size() const { return static_cast<int>(w[0].rows()); }
+  Eigen::MatrixXf a, b;  // W[k] = cos(theta_k) a + sin(theta_k) b; (i, j): from cell j to cell i
+
+  explicit Adjacency(int n = 0) : a(Eigen::MatrixXf::Zero(n, n)), b(Eigen::MatrixXf::Zero(n, n)) {}
+  int size() const { return static_cast<int>(a.rows()); }
+  float weight(int k, int i, int j) const { return basis_cos(k) * a(i, j) + basis_sin(k) * b(i, j); }
+  Eigen::MatrixXf slice(int k) const { return basis_cos(k) * a + basis_sin(k) * b; }
 };
 
 // U += r_m (v - U) on the cells in `traced` or `active`; traces under trace_floor
@@ -25,11 +37,14 @@ void update_place_traces(const ModelParams& p, const Eigen::VectorXf& v, const s
                          Eigen::VectorXf& u, std::vector<int>& traced);
 
 // W[k][i][j] += r_pp g_k (v_i U_j - v_j U_i) on the pairs where one side is active.
+// Throws std::invalid_argument if `gate` is not of the form C cos + S sin.
 void adjacency_update(const ModelParams& p, Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active,
                       const Eigen::VectorXf& u, const std::vector<int>& traced, const HeadingArray& gate);
 
-// vhat = tanh(max(0, W[k] v - v)), using only the active columns.
+// vhat_k = tanh(max(0, W[k] v - v)), using only the active columns: one heading, or all eight.
 void preplay(const Adjacency& adj, int k, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& out);
+void preplay_all(const Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active,
+                 std::array<Eigen::VectorXf, kHeadings>& out);
 
 // M[i][j] = max_k W[k][i][j]: the graph the default replay spreads through.
 Eigen::MatrixXf max_over_headings(const Adjacency& adj);

@@ -66,14 +66,12 @@ void Agent::perceive(const Sensation& s) {
 Agent::Decision Agent::evaluate_decision(std::span<const double> ranges) const {
   Decision d;
   d.safe = obstacle_mask(params_, ranges);
-  Eigen::VectorXf predicted;
+  thread_local std::array<Eigen::VectorXf, kHeadings> predicted;
   for (const AgentScale& sc : scales_) {
     HeadingArray q{};
-    for (int k = 0; k < kHeadings; ++k) {
-      if (!d.safe[k]) continue;
-      preplay(sc.weights->adjacency, k, sc.activity.v, sc.activity.active, predicted);
-      q[k] = reward_rate(sc.spec.params, sc.weights->reward, predicted);
-    }
+    preplay_all(sc.weights->adjacency, sc.activity.v, sc.activity.active, predicted);
+    for (int k = 0; k < kHeadings; ++k)
+      if (d.safe[k]) q[k] = reward_rate(sc.spec.params, sc.weights->reward, predicted[k]);
     d.q.push_back(q);
   }
   std::vector<bool> allowed(scales_.size(), true);

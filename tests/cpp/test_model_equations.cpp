@@ -276,7 +276,7 @@ TEST(ModelEquations, StdpSignMovingEastFromFieldJIntoFieldI) {
   EXPECT_EQ(traced, (std::vector<int>{0}));
   // v_i U_j - v_j U_i vanishes for i = j; contracted to a fused multiply-add it leaves
   // the rounding of one product (about 1e-8 of the term), so zero is checked to 1e-8.
-  for (int k = 0; k < 8; ++k) EXPECT_NEAR(adj.w[k].cwiseAbs().maxCoeff(), 0.0f, 1e-8);
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(adj.slice(k).cwiseAbs().maxCoeff(), 0.0f, 1e-8);
 
   v = vecf({0.0f, 0.8f, 0.0f});
   active_indices(v, active);
@@ -286,18 +286,18 @@ TEST(ModelEquations, StdpSignMovingEastFromFieldJIntoFieldI) {
   EXPECT_NEAR(u[1], 0.0256, 1e-8);
   EXPECT_EQ(traced, (std::vector<int>{0, 1}));
   for (int k = 0; k < 8; ++k) {
-    EXPECT_NEAR(adj.w[k](1, 0), gate[k] * 0.02230272, 1e-8) << k;
-    EXPECT_NEAR(adj.w[k](0, 1), -gate[k] * 0.02230272, 1e-8) << k;
-    EXPECT_NEAR(adj.w[k](0, 0), 0.0f, 1e-8);
-    EXPECT_NEAR(adj.w[k](1, 1), 0.0f, 1e-8);
+    EXPECT_NEAR(adj.weight(k, 1, 0), gate[k] * 0.02230272, 1e-8) << k;
+    EXPECT_NEAR(adj.weight(k, 0, 1), -gate[k] * 0.02230272, 1e-8) << k;
+    EXPECT_NEAR(adj.weight(k, 0, 0), 0.0f, 1e-8);
+    EXPECT_NEAR(adj.weight(k, 1, 1), 0.0f, 1e-8);
     for (int x = 0; x < 3; ++x) {
-      EXPECT_EQ(adj.w[k](2, x), 0.0f);
-      EXPECT_EQ(adj.w[k](x, 2), 0.0f);
+      EXPECT_EQ(adj.weight(k, 2, x), 0.0f);
+      EXPECT_EQ(adj.weight(k, x, 2), 0.0f);
     }
   }
-  EXPECT_GT(adj.w[0](1, 0), 0.0f);  // east: from 0 into 1 strengthened
-  EXPECT_LT(adj.w[0](0, 1), 0.0f);  // the reverse weakened
-  EXPECT_LT(adj.w[4](1, 0), 0.0f);  // west, the opposite gate
+  EXPECT_GT(adj.weight(0, 1, 0), 0.0f);  // east: from 0 into 1 strengthened
+  EXPECT_LT(adj.weight(0, 0, 1), 0.0f);  // the reverse weakened
+  EXPECT_LT(adj.weight(4, 1, 0), 0.0f);  // west, the opposite gate
 }
 
 TEST(ModelEquations, TraceFloor) {
@@ -319,11 +319,12 @@ TEST(ModelEquations, TraceFloor) {
 }
 
 TEST(ModelEquations, PreplayOneStep) {
-  // W[2] = [[0, 0.5, 0], [2, 0, 0], [0, 1, 0]] (others 0), v = [0.4, 0.2, 0]:
+  // W[k] = cos(theta_k) A + sin(theta_k) B. With A = 0 and B = [[0, 0.5, 0], [2, 0, 0],
+  // [0, 1, 0]]: W[2] (north, sin = 1) = B, W[0] (east) = 0, W[6] = -B. v = [0.4, 0.2, 0]:
   // W[2] v - v = [0.1 - 0.4, 0.8 - 0.2, 0.2 - 0] = [-0.3, 0.6, 0.2]
   // vhat = tanh max(0, .) = [0, tanh 0.6, tanh 0.2] = [0, 0.537049567, 0.197375320].
   Adjacency adj(3);
-  adj.w[2] << 0, 0.5, 0,  //
+  adj.b << 0, 0.5, 0,  //
       2, 0, 0,            //
       0, 1, 0;
   const Eigen::VectorXf v = vecf({0.4f, 0.2f, 0.0f});
@@ -336,6 +337,14 @@ TEST(ModelEquations, PreplayOneStep) {
   EXPECT_NEAR(out[2], 0.197375320224904, 1e-6);
   preplay(adj, 0, v, active, out);  // W[0] = 0: -v rectifies to 0
   EXPECT_EQ(out.cwiseAbs().maxCoeff(), 0.0f);
+  // All eight at once agree with one at a time.
+  std::array<Eigen::VectorXf, 8> all;
+  preplay_all(adj, v, active, all);
+  for (int k = 0; k < 8; ++k) {
+    preplay(adj, k, v, active, out);
+    EXPECT_EQ(all[k], out) << k;
+  }
+  EXPECT_NEAR(all[2][1], 0.5370495669980353, 1e-6);
 }
 
 // ---------------------------------------------------------------- reward cells (5)
@@ -401,23 +410,28 @@ TEST(ModelEquations, ApplyReplayMaxAbsNormalisation) {
 }
 
 TEST(ModelEquations, GraphReplayOnThreeCells) {
-  // W[0](1,0) = 0.5, W[3](1,0) = 0.8, W[2](2,1) = 1, W[k](0,2) = -0.5 for every k:
-  // M = max_k W[k] = [[0, 0, -0.5], [0.8, 0, 0], [0, 1, 0]].
+  // W[k] = cos(theta_k) A + sin(theta_k) B with A(1,0) = 0.8, B(2,1) = 1, A(0,2) = 0.3,
+  // B(0,2) = 0.4. M = max_k W[k]:
+  //   M(1,0) = max_k 0.8 cos(theta_k) = 0.8 (east); M(2,1) = max_k sin(theta_k) = 1 (north);
+  //   M(0,2) = max_k (0.3 cos + 0.4 sin) = 0.7 * sqrt(0.5) = 0.494974747 (north-east);
+  //   every other entry 0 (W[k + 4] = -W[k], so M >= 0 everywhere).
   ModelParams p;
   p.replay_steps = 3;
   Adjacency adj(3);
-  adj.w[0](1, 0) = 0.5f;
-  adj.w[3](1, 0) = 0.8f;
-  adj.w[2](2, 1) = 1.0f;
-  for (auto& w : adj.w) w(0, 2) = -0.5f;
+  adj.a(1, 0) = 0.8f;
+  adj.b(2, 1) = 1.0f;
+  adj.a(0, 2) = 0.3f;
+  adj.b(0, 2) = 0.4f;
   const Eigen::MatrixXf m = max_over_headings(adj);
-  EXPECT_EQ(m(1, 0), 0.8f);
-  EXPECT_EQ(m(2, 1), 1.0f);
-  EXPECT_EQ(m(0, 2), -0.5f);
+  EXPECT_FLOAT_EQ(m(1, 0), 0.8f);
+  EXPECT_FLOAT_EQ(m(2, 1), 1.0f);
+  EXPECT_NEAR(m(0, 2), 0.4949747468, 1e-7);
   EXPECT_EQ(m(0, 1), 0.0f);
+  EXPECT_EQ(m(1, 2), 0.0f);
+  EXPECT_GE(m.minCoeff(), 0.0f);
   // vbar0 = [1, 0, 0]
   // vbar1 = tanh max(0, M vbar0 + vbar0) = tanh [1, 0.8, 0] = [0.761594156, 0.664036770, 0]
-  // vbar2: M vbar1 = [-0.5 * 0, 0.8 * 0.761594156, 1 * 0.664036770] = [0, 0.609275325, 0.664036770]
+  // vbar2: M vbar1 = [0.494975 * 0, 0.8 * 0.761594156, 1 * 0.664036770] = [0, 0.609275325, 0.664036770]
   //        + vbar1 = [0.761594156, 1.273312095, 0.664036770] -> tanh = [0.642014992, 0.854692794, 0.581043595]
   const auto r = replay_through_graph(p, adj, vecf({1.0f, 0.0f, 0.0f}));
   ASSERT_EQ(r.size(), 3u);
@@ -428,11 +442,21 @@ TEST(ModelEquations, GraphReplayOnThreeCells) {
   EXPECT_NEAR(r[2][0], 0.6420149920119997, 1e-6);
   EXPECT_NEAR(r[2][1], 0.8546927942333542, 1e-6);
   EXPECT_NEAR(r[2][2], 0.5810435945195442, 1e-6);
-  // From cell 2: M vbar0 + vbar0 = [-0.5, 0, 1] -> [0, 0, tanh 1]: the negative weight rectifies.
+  // From cell 2: M vbar0 + vbar0 = [0.494975, 0, 1] -> tanh = [0.458156, 0, 0.761594].
   const auto q = replay_through_graph(p, adj, vecf({0.0f, 0.0f, 1.0f}));
-  EXPECT_EQ(q[1][0], 0.0f);
+  EXPECT_NEAR(q[1][0], 0.4581558926, 1e-6);
   EXPECT_EQ(q[1][1], 0.0f);
   EXPECT_NEAR(q[1][2], 0.7615941559557649, 1e-6);
+}
+
+TEST(ModelEquations, AdjacencyRefusesAGateOutsideTheCosSinSpan) {
+  // A gate that is no C cos + S sin (here 1 for east only) cannot be held as A and B.
+  ModelParams p;
+  Adjacency adj(2);
+  Eigen::VectorXf v = vecf({0.5f, 0.0f}), u = vecf({0.1f, 0.2f});
+  HeadingArray gate{};
+  gate[0] = 1.0;
+  EXPECT_THROW(adjacency_update(p, adj, v, {0}, u, {0, 1}, gate), std::invalid_argument);
 }
 
 TEST(ModelEquations, TdStep) {

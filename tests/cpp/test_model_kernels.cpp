@@ -295,7 +295,7 @@ struct AdjacencyRun {
 
 // Copies into existing storage: no reallocation of the 8 n^2 doubles per call.
 void assign(dense::Tensor& t, const Adjacency& adj) {
-  for (int k = 0; k < kHeadings; ++k) t[k] = adj.w[k].cast<double>();
+  for (int k = 0; k < kHeadings; ++k) t[k] = adj.slice(k).cast<double>();
 }
 
 // Both implementations see the same rates (moving sparse fields) and headings; each
@@ -345,7 +345,7 @@ void assign(dense::Tensor& t, const Adjacency& adj) {
     if (t % run.compare_every == 0 || t == run.steps - 1) {
       assign(w_one, adj);
       for (int k = 0; k < kHeadings; ++k) {
-        CHECK_CLOSE(adj.w[k], w_ref[k], std::string("own state: W^pp ") + s.name, s.name << " W^pp[" << k << "], step " << t);
+        CHECK_CLOSE(adj.slice(k), w_ref[k], std::string("own state: W^pp ") + s.name, s.name << " W^pp[" << k << "], step " << t);
         preplay(adj, k, v, active, out);
         CHECK_CLOSE(out, dense::preplay(w_one, k, vr), std::string("one step: preplay ") + s.name,
                     s.name << " preplay " << k << ", step " << t);
@@ -462,7 +462,7 @@ void assign(dense::Scale& d, const AgentScale& sc) {
         CHECK_WITHIN(sc.activity.v, ref[i].v, bound, "agent: rates / drift bound " + name, name << " rates, step " << t);
         CHECK_CLOSE(sc.weights->w_pb, ref[i].w_pb, "agent: W^pb " + name, name << " W^pb, step " << t);
         for (int k = 0; k < kHeadings; ++k)
-          CHECK_CLOSE(sc.weights->adjacency.w[k], ref[i].w_pp[k], "agent: W^pp " + name, name << " W^pp[" << k << "], step " << t);
+          CHECK_CLOSE(sc.weights->adjacency.slice(k), ref[i].w_pp[k], "agent: W^pp " + name, name << " W^pp[" << k << "], step " << t);
       }
     }
     if (t % 10 == 0) {
