@@ -1,0 +1,107 @@
+"""The msnav result file opens in Debian's h5py and has the layout of
+docs/results-format.md, for both experiment kinds (runs the real binary)."""
+import os
+import subprocess
+import tempfile
+import unittest
+
+import h5py
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+MSNAV = os.environ.get("MSNAV_BIN")
+FIELDS = ["experiment", "world", "strategy", "run", "index", "seed", "steps", "reached_goal", "timed_out",
+          "sim_time_s", "wall_time_s", "failed", "error"]
+ROOT_ATTRS = ["file_type", "format_version", "kind", "experiment", "config_yaml", "config_hash", "scale_names",
+              "strategy_names", "world_names", "task_count", "shard_index", "shard_count", "msnav_version",
+              "git_commit", "hdf5_version", "ode_version", "eigen_version", "tbb_version", "yaml_cpp_version",
+              "created_utc", "host"]
+
+
+@unittest.skipUnless(MSNAV and os.path.exists(MSNAV), "MSNAV_BIN (the built msnav) is not set")
+class ResultsSchema(unittest.TestCase):
+    def run_experiment(self, name, *sets):
+        out = os.path.join(self.tmp.name, name + ".h5")
+        args = [MSNAV, "run", os.path.join(ROOT, "experiments", name + ".yaml"), "--quiet", "--out", out]
+        for s in sets:
+            args += ["--set", s]
+        subprocess.run(args, check=True)
+        return h5py.File(out, "r")
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def check_common(self, f, kind, leaf):
+        for a in ROOT_ATTRS:
+            self.assertIn(a, f.attrs, a)
+        self.assertEqual(f.attrs["file_type"], "msnav-results")
+        self.assertEqual(f.attrs["format_version"], 1)
+        self.assertEqual(f.attrs["kind"], kind)
+        self.assertIsInstance(f.attrs["config_yaml"], str)
+        self.assertIn("params:", f.attrs["config_yaml"])
+        t = f["trials"][:]
+        self.assertEqual(list(t.dtype.names), FIELDS)
+        self.assertEqual(t.dtype["seed"], np.uint64)
+        self.assertEqual(t.dtype["steps"], np.int64)
+        self.assertEqual(t.dtype["world"].itemsize, 64)
+        self.assertGreater(len(t), 0)
+        exp = f.attrs["experiment"]
+        scales = list(f.attrs["scale_names"])
+        for row in t:
+            g = f[f"{exp}/{row['world'].decode()}/{row['strategy'].decode()}/run_{row['run']}/{leaf}_{row['index']}"]
+            traj, dom = g["trajectory"], g["dominant_scale"]
+            self.assertEqual(traj.shape, (row["steps"], 3))
+            self.assertEqual(traj.dtype, np.float32)
+            self.assertEqual(dom.shape, (row["steps"],))
+            self.assertEqual(dom.dtype, np.int8)
+            self.assertIsNotNone(traj.compression)
+            d = dom[:]
+            self.assertTrue(((d >= -1) & (d < len(scales))).all())
+            self.assertEqual(g.attrs["steps"], row["steps"])
+            self.assertEqual(g.attrs["seed"], row["seed"])
+            # Positions stay inside the arena.
+            self.assertLess(np.abs(traj[:, :2]).max(), 10.0)
+        for w in f.attrs["world_names"]:
+            g = f[f"worlds/{w}"]
+            self.assertIn("name: " + w, g.attrs["yaml"])
+            self.assertEqual(g["arena_size"].shape, (2,))
+            self.assertEqual(g["walls"].shape[1], 5)
+            self.assertEqual(g["start"].shape, (3,))
+            self.assertEqual(g["goal"].shape, (3,))
+        return t
+
+    def check_map(self, g, scales):
+        nx, ny = len(g["x"]), len(g["y"])
+        for s in scales:
+            self.assertEqual(g[s]["place_rates"].shape, (g[s].attrs["n_cells"], ny, nx))
+            self.assertEqual(g[s]["reward"].shape, (ny, nx))
+            self.assertGreater(g[s].attrs["sigma_r"], 0)
+            r = g[s]["reward"][:]
+            self.assertTrue(np.isfinite(r).any())
+
+    def test_path_efficiency(self):
+        with self.run_experiment("smoke", "mapping.oja_hours=0.05", "mapping.adjacency_hours=0.05",
+                                 "time_limit_minutes=3", "maps.resolution=1.0") as f:
+            t = self.check_common(f, "path_efficiency", "trial")
+            self.assertEqual(len(t), 8)
+            self.assertEqual(f.attrs["task_count"], 8)
+            for w in f.attrs["world_names"]:
+                self.check_map(f[f"maps/{w}/mapping"], f.attrs["scale_names"])
+            self.assertEqual(f["worlds/env3_two_obstacles/walls"].shape, (2, 5))
+
+    def test_policy_learning(self):
+        with self.run_experiment("smoke_policy", "runs=1", "episodes=3", "time_limit_minutes=3",
+                                 "maps.episodes=[0, 2]") as f:
+            t = self.check_common(f, "policy_learning", "episode")
+            self.assertEqual(sorted(set(t["index"])), [0, 1, 2])
+            self.assertEqual(len(t), 2 * 3)
+            self.check_map(f["maps/env1_open/multiscale/run_0/episode_2"], ["small", "medium", "large"])
+            self.check_map(f["maps/env1_open/large/run_0/episode_0"], ["large"])
+            self.assertNotIn("small", f["maps/env1_open/large/run_0/episode_0"])
+
+
+if __name__ == "__main__":
+    unittest.main()
