@@ -164,13 +164,12 @@ BENCHMARK(BM_ComponentAdjacency);
 
 void BM_ComponentPreplay(benchmark::State& state) {
   auto& la = learning_agent();
-  Eigen::VectorXf out;
+  std::array<Eigen::VectorXf, model::kHeadings> out;
   for (auto _ : state) {
-    for (auto& sc : la.agent.scales())
-      for (int k = 0; k < model::kHeadings; ++k) {
-        model::preplay(sc.weights->adjacency, k, sc.activity.v, sc.activity.active, out);
-        benchmark::DoNotOptimize(out.data());
-      }
+    for (auto& sc : la.agent.scales()) {
+      model::preplay_all(sc.weights->adjacency, sc.activity.v, sc.activity.active, out);
+      benchmark::DoNotOptimize(out[0].data());
+    }
   }
   state.SetLabel("3 scales x 8 headings");
 }

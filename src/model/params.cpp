@@ -100,6 +100,7 @@ const std::map<std::string, Entry>& table() {
     m["replay"] = enum_entry(&ModelParams::replay, {{"graph", ReplayMode::graph}, {"trajectory", ReplayMode::trajectory}}, "replay");
     m["replay_norm"] = enum_entry(&ModelParams::replay_norm, {{"linf", ReplayNorm::linf}, {"l2", ReplayNorm::l2}}, "replay_norm");
     d("td_rate", &ModelParams::td_rate);
+    m["td_prediction"] = enum_entry(&ModelParams::td_prediction, {{"raw", TdPrediction::raw}, {"normalized", TdPrediction::normalized}}, "td_prediction");
     i("segment_steps", &ModelParams::segment_steps);
     d("explore_turn_sigma_deg", &ModelParams::explore_turn_sigma_deg);
     i("decision_steps", &ModelParams::decision_steps);

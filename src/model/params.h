@@ -11,6 +11,7 @@ enum class StdpGate { trace, instant };
 enum class ReplayMode { graph, trajectory };
 enum class ReplayNorm { linf, l2 };
 enum class ScaleCooldown { off, as_coded };
+enum class TdPrediction { raw, normalized };
 
 struct ModelParams {
   // Head direction (MODEL.md 2).
@@ -43,6 +44,7 @@ struct ModelParams {
   ReplayMode replay = ReplayMode::graph;
   ReplayNorm replay_norm = ReplayNorm::linf;
   double td_rate = 0.1;
+  TdPrediction td_prediction = TdPrediction::raw;  // raw: w . v (MODEL.md); normalized: a(v)
   // Behaviour (6).
   int segment_steps = 10;
   double explore_turn_sigma_deg = 30.0;

@@ -477,6 +477,14 @@ TEST(ModelEquations, TdStep) {
   EXPECT_NEAR(w[0], 0.49253333, 1e-7);
   EXPECT_NEAR(w[1], 0.09626667, 1e-7);
   EXPECT_EQ(w[2], 0.0f);
+  // The `normalized` variant predicts with a(v) = 0.22 / 0.6 = 0.3666667:
+  // delta = 0.0333333 - 0.3666667 = -0.3333333, w += -0.0333333 v -> [0.4866667, 0.0933333, 0].
+  p.td_prediction = TdPrediction::normalized;
+  w = vecf({0.5f, 0.1f, 0.0f});
+  EXPECT_NEAR(td_update(p, w, v, v_next, false), -1.0 / 3.0, 1e-7);
+  EXPECT_NEAR(w[0], 0.4866667, 1e-7);
+  EXPECT_NEAR(w[1], 0.0933333, 1e-7);
+  EXPECT_EQ(w[2], 0.0f);
 }
 
 // ---------------------------------------------------------------- decision (6)
