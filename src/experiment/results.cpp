@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <numeric>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
@@ -230,6 +231,11 @@ void copy_map_sets(const h5::File& from, const std::string& group, const h5::Fil
   }
 }
 
+auto row_key(const ResultHeader& h, const TrialRow& r) {
+  return std::make_tuple(order_of(h.world_names, r.world), r.world, order_of(h.strategy_names, r.strategy), r.strategy,
+                         r.run, r.index);
+}
+
 }  // namespace
 
 ResultHeader make_header(const ExperimentConfig& c, int shard_index, int shard_count, std::int64_t task_count) {
@@ -254,11 +260,8 @@ std::string trial_group(const ResultHeader& h, const TrialRow& r) {
 }
 
 void sort_rows(const ResultHeader& h, std::vector<TrialRow>& rows) {
-  auto key = [&](const TrialRow& r) {
-    return std::make_tuple(order_of(h.world_names, r.world), r.world, order_of(h.strategy_names, r.strategy), r.strategy,
-                           r.run, r.index);
-  };
-  std::stable_sort(rows.begin(), rows.end(), [&](const TrialRow& a, const TrialRow& b) { return key(a) < key(b); });
+  std::stable_sort(rows.begin(), rows.end(),
+                   [&](const TrialRow& a, const TrialRow& b) { return row_key(h, a) < row_key(h, b); });
 }
 
 void write_result_file(const std::string& path, const ResultHeader& header, const ExperimentConfig* config,
@@ -383,15 +386,11 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
       origin.push_back(static_cast<std::size_t>(k));
     }
   }
-  // Sort rows and their origins together.
+  // Rows in file order, each with the shard it comes from.
   std::vector<std::size_t> order(rows.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  {
-    std::vector<TrialRow> keyed = rows;
-    for (std::size_t i = 0; i < keyed.size(); ++i) keyed[i].steps = static_cast<std::int64_t>(i);  // carry the index
-    sort_rows(first, keyed);
-    for (std::size_t i = 0; i < keyed.size(); ++i) order[i] = static_cast<std::size_t>(keyed[i].steps);
-  }
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return row_key(first, rows[a]) < row_key(first, rows[b]); });
   std::vector<TrialRow> sorted;
   std::vector<std::size_t> sorted_origin;
   for (std::size_t i : order) {

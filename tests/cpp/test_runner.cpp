@@ -188,13 +188,6 @@ TEST(Runner, ResultsOfAnotherConfigInTheJournalAreRefused) {
   EXPECT_FALSE(fs::exists(p));
 }
 
-std::string expected_fragment(const fs::path& file) {
-  std::ifstream in(file);
-  std::string first;
-  std::getline(in, first);
-  const std::string tag = "# expect: ";
-  return first.rfind(tag, 0) == 0 ? first.substr(tag.size()) : "";
-}
 
 TEST(Runner, EveryMalformedExperimentGetsItsClearErrorAndExitTwo) {
   int count = 0;
@@ -204,7 +197,7 @@ TEST(Runner, EveryMalformedExperimentGetsItsClearErrorAndExitTwo) {
     const std::string path = entry.path().string();
     std::string out;
     EXPECT_EQ(test::run_command(msnav() + " run " + path + " --quiet", &out), 2) << path << ": " << out;
-    const std::string fragment = expected_fragment(entry.path());
+    const std::string fragment = test::expected_fragment(entry.path());
     if (fragment.find(".yaml") == std::string::npos) EXPECT_NE(out.find(path), std::string::npos) << out;
     if (!fragment.empty()) EXPECT_NE(out.find(fragment), std::string::npos) << "want '" << fragment << "': " << out;
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;

@@ -4,8 +4,17 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
 
 namespace msnav::test {
+
+std::string expected_fragment(const std::filesystem::path& fixture) {
+  std::ifstream in(fixture);
+  std::string first;
+  std::getline(in, first);
+  const std::string tag = "# expect: ";
+  return first.rfind(tag, 0) == 0 ? first.substr(tag.size()) : "";
+}
 
 int run_command(const std::string& command, std::string* output) {
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");

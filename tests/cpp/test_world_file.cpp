@@ -12,13 +12,6 @@
 namespace msnav {
 namespace {
 
-std::string expected_fragment(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::string first;
-  std::getline(in, first);
-  const std::string tag = "# expect: ";
-  return first.rfind(tag, 0) == 0 ? first.substr(tag.size()) : "";
-}
 
 TEST(WorldFile, EveryMalformedFixtureGetsItsClearError) {
   int count = 0;
@@ -33,7 +26,7 @@ TEST(WorldFile, EveryMalformedFixtureGetsItsClearError) {
       message = e.what();
     }
     EXPECT_NE(message.find(path), std::string::npos) << message;
-    const std::string fragment = expected_fragment(entry.path());
+    const std::string fragment = test::expected_fragment(entry.path());
     if (!fragment.empty()) {
       EXPECT_NE(message.find(fragment), std::string::npos) << "want '" << fragment << "' in: " << message;
     }
