@@ -113,7 +113,21 @@ LearningAgent& learning_agent() {
     out.agent.learning = {true, true, false, false};
     sim::Simulation s = make_simulation(c, c.worlds[0], 9);
     run_episode(s, out.agent, c.worlds[0].spec.start, {1200.0, false, false});
-    s.scan(out.ranges);
+    // Carry on until every scale has active cells (the small scale is silent on some steps).
+    for (int i = 0; i < 2000; ++i) {
+      s.scan(out.ranges);
+      model::Sensation sense;
+      sense.ranges = out.ranges;
+      sense.heading = s.compass();
+      sense.bumper = s.take_bumper();
+      out.agent.perceive(sense);
+      bool all_active = true;
+      for (const auto& sc : out.agent.scales()) all_active = all_active && !sc.activity.active.empty();
+      if (all_active) break;
+      const model::Command cmd = out.agent.act(sense);
+      if (cmd.turn) s.turn_to(cmd.heading, 8.0);
+      s.drive_step(cmd.wheel_speed);
+    }
     out.heading = s.compass();
     return out;
   }();
@@ -146,8 +160,21 @@ BENCHMARK(BM_ComponentPlaceCells);
 void BM_ComponentAdjacency(benchmark::State& state) {
   auto& la = learning_agent();
   const auto gate = la.agent.hd_trace();
+  // Every iteration starts from the same traces: repeating one step would decay them away.
+  std::vector<Eigen::VectorXf> u0;
+  std::vector<std::vector<int>> traced0;
+  for (auto& sc : la.agent.scales()) {
+    u0.push_back(sc.activity.u);
+    traced0.push_back(sc.activity.traced);
+  }
   std::size_t traced = 0, active = 0;
   for (auto _ : state) {
+    state.PauseTiming();
+    for (std::size_t i = 0; i < u0.size(); ++i) {
+      la.agent.scales()[i].activity.u = u0[i];
+      la.agent.scales()[i].activity.traced = traced0[i];
+    }
+    state.ResumeTiming();
     for (auto& sc : la.agent.scales()) {
       auto& a = sc.activity;
       model::update_place_traces(sc.spec.params, a.v, a.active, a.u, a.traced);
