@@ -24,8 +24,6 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
   sim.place(start);
   agent.reset_episode();
   const double t0 = sim.sim_time();
-  const double turn_speed = agent.scales().empty() ? 8.0 : agent.scales()[0].spec.params.explore_speed *
-                                                               agent.scales()[0].spec.params.turn_speed_fraction;
   std::vector<double> ranges(sim.rangefinder().beams());
   double speed = 0.0;
   auto sense = [&](bool at_goal) {
@@ -43,7 +41,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
     const model::Sensation s = sense(false);
     agent.perceive(s);
     const model::Command cmd = agent.act(s);
-    if (cmd.turn) sim.turn_to(cmd.heading, turn_speed);
+    if (cmd.turn) sim.turn_to(cmd.heading, cmd.turn_speed);
     const sim::Pose2 before = sim.pose();
     sim.drive_step(cmd.wheel_speed);
     const sim::Pose2 after = sim.pose();

@@ -101,6 +101,7 @@ bool Agent::register_decision(double heading) {
 
 Command Agent::act(const Sensation& s) {
   Command cmd;
+  cmd.turn_speed = params_.explore_speed * params_.turn_speed_fraction;
   if (pending_turn_) {
     cmd.turn = true;
     cmd.heading = *pending_turn_;

@@ -27,6 +27,7 @@ struct Sensation {
 struct Command {
   bool turn = false;       // turn in place to `heading` first (not a counted step)
   double heading = 0.0;
+  double turn_speed = 0;   // wheel speed of that turn (rad/s)
   double wheel_speed = 0;  // then drive one counted step at this speed (rad/s)
   int dominant = -1;       // the step's dominant scale (global index), -1 exploring
 };
