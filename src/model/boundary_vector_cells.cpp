@@ -15,16 +15,19 @@ double normal_pdf(double x, double sigma) {
 BoundaryVectorCells::BoundaryVectorCells(const ModelParams& p, int beams)
     : directions_(kHeadings),
       distances_(p.bvc_distances),
+      padded_((p.bvc_distances + kBlock - 1) / kBlock * kBlock),
       beams_(beams),
       spacing_(p.bvc_max_distance / (p.bvc_distances - 1)),
       sigma_r_(p.sigma_r),
       taps_(kHeadings) {
   const double sigma_theta = deg_to_rad(p.sigma_theta_deg);
   const double n_bvc = static_cast<double>(size());
+  const double radial_norm = 1.0 / (std::sqrt(kTwoPi) * sigma_r_);
   for (int k = 0; k < directions_; ++k) {
     for (int j = 0; j < beams_; ++j) {
       const double da = wrap_angle(kTwoPi * j / beams_ - preferred_direction(k));
-      if (std::abs(da) <= kAngularCutoff * sigma_theta) taps_[k].push_back({j, normal_pdf(da, sigma_theta) / n_bvc});
+      if (std::abs(da) <= kAngularCutoff * sigma_theta)
+        taps_[k].push_back({j, static_cast<float>(normal_pdf(da, sigma_theta) * radial_norm / n_bvc)});
     }
   }
 }
@@ -32,40 +35,29 @@ BoundaryVectorCells::BoundaryVectorCells(const ModelParams& p, int beams)
 double BoundaryVectorCells::preferred_direction(int k) const { return basis_heading(k); }
 
 void BoundaryVectorCells::rates(std::span<const double> ranges, Eigen::VectorXf& out) const {
-  out.setZero(size());
-  const double inv2s2 = 1.0 / (2.0 * sigma_r_ * sigma_r_);
-  const double norm = 1.0 / (std::sqrt(kTwoPi) * sigma_r_);
-  // Along the uniform distance grid, successive Gaussian values differ by a ratio
-  // that itself changes by a constant factor: two multiplications per term.
-  const double step_decay = std::exp(-spacing_ * spacing_ / (sigma_r_ * sigma_r_));
+  using Block = Eigen::Array<float, kBlock, 1>;
+  const Block lane = Block::LinSpaced(0.0f, static_cast<float>(kBlock - 1));
+  const float spacing = static_cast<float>(spacing_);
+  const float inv2s2 = static_cast<float>(1.0 / (2.0 * sigma_r_ * sigma_r_));
+  // Subtracting the Gaussian's value at the cutoff makes every term beyond it exactly
+  // zero (the shift, exp(-32) of a tap's peak, is below float precision).
+  const float at_cutoff = static_cast<float>(std::exp(-0.5 * kRadialCutoff * kRadialCutoff));
   const double reach = kRadialCutoff * sigma_r_;
+  Eigen::ArrayXf acc = Eigen::ArrayXf::Zero(directions_ * padded_);
   for (int k = 0; k < directions_; ++k) {
-    float* acc = out.data() + k * distances_;
     for (const Tap& tap : taps_[k]) {
       const double r = ranges[tap.beam];
       const int lo = std::max(0, static_cast<int>(std::ceil((r - reach) / spacing_)));
       const int hi = std::min(distances_ - 1, static_cast<int>(std::floor((r + reach) / spacing_)));
-      if (lo > hi) continue;
-      const int m0 = std::clamp(static_cast<int>(std::lround(r / spacing_)), lo, hi);
-      const double x0 = m0 * spacing_ - r;
-      const double g0 = tap.weight * norm * std::exp(-x0 * x0 * inv2s2);
-      acc[m0] += static_cast<float>(g0);
-      // Upwards: g(m+1)/g(m) = exp(-(2 x_m s + s^2) / (2 sigma^2)).
-      double g = g0, ratio = std::exp(-(2.0 * x0 * spacing_ + spacing_ * spacing_) * inv2s2);
-      for (int m = m0 + 1; m <= hi; ++m) {
-        g *= ratio;
-        ratio *= step_decay;
-        acc[m] += static_cast<float>(g);
-      }
-      g = g0;
-      ratio = std::exp(-(-2.0 * x0 * spacing_ + spacing_ * spacing_) * inv2s2);
-      for (int m = m0 - 1; m >= lo; --m) {
-        g *= ratio;
-        ratio *= step_decay;
-        acc[m] += static_cast<float>(g);
+      for (int b = lo - lo % kBlock; b <= hi; b += kBlock) {
+        const Block x = lane * spacing + static_cast<float>(b * spacing_ - r);  // error ~ |x| * 2^-23
+        const Block arg = x.square() * inv2s2;
+        acc.segment<kBlock>(k * padded_ + b) += tap.weight * ((-arg).exp() - at_cutoff).max(0.0f);
       }
     }
   }
+  out.resize(size());
+  for (int k = 0; k < directions_; ++k) out.segment(k * distances_, distances_) = acc.segment(k * padded_, distances_);
 }
 
 }  // namespace msnav::model

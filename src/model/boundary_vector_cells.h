@@ -5,7 +5,8 @@
 //
 // Only beams within kAngularCutoff sigma_theta of a cell's direction, and only
 // distances within kRadialCutoff sigma_r of a beam's range, are summed: the terms
-// left out are below exp(-32) of the peak, under float precision.
+// left out are below exp(-32) of the peak, under float precision. The radial
+// Gaussians are evaluated kBlock distances at a time, as vector exponentials.
 #include <Eigen/Core>
 #include <span>
 #include <vector>
@@ -16,6 +17,7 @@ namespace msnav::model {
 
 constexpr double kAngularCutoff = 8.0;
 constexpr double kRadialCutoff = 8.0;
+constexpr int kBlock = 16;
 
 double normal_pdf(double x, double sigma);
 
@@ -34,10 +36,11 @@ class BoundaryVectorCells {
  private:
   struct Tap {
     int beam;
-    double weight;  // angular Gaussian, times 1/N_bvc
+    float weight;  // angular Gaussian times radial normalisation, over N_bvc
   };
   int directions_;
   int distances_;
+  int padded_;  // distances rounded up to whole blocks
   int beams_;
   double spacing_;
   double sigma_r_;

@@ -77,13 +77,14 @@ TEST(ModelEquations, BvcUniformRangeClosedForm) {
     bvcs.rates(ranges, v);
     const double angular_sum = 720.0 / (2 * kPiD);
     double peak = 0.0;
+    for (int m = 0; m < 50; ++m) peak = std::max(peak, gauss(7.3 - m * 25.0 / 49.0, sigma_r) * angular_sum / 400.0);
     for (int k = 0; k < 8; ++k) {
       for (int m = 0; m < 50; ++m) {
         const double d = m * 25.0 / 49.0;
         EXPECT_NEAR(bvcs.preferred_distance(m), d, 1e-12);
         const double expected = gauss(7.3 - d, sigma_r) * angular_sum / 400.0;
-        peak = std::max(peak, expected);
-        EXPECT_NEAR(v[k * 50 + m], expected, 1e-6 * expected + 1e-12) << "k " << k << " m " << m;
+        // Float exponentials: 1e-6 relative, and 1e-7 of the peak far out in the tail.
+        EXPECT_NEAR(v[k * 50 + m], expected, 1e-6 * expected + 1e-7 * peak) << "k " << k << " m " << m;
       }
     }
     if (sigma_r == 0.5) {
