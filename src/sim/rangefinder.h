@@ -30,11 +30,15 @@ class Rangefinder {
  private:
   struct Box {
     double cx, cy, c, s, hl, ht;
+    std::vector<double> inv_ux, inv_uy;  // per beam: 1 / direction in the box frame
   };
   RangefinderParams params_;
   double half_x_, half_y_;
   std::vector<Box> boxes_;
   std::vector<double> cos_, sin_;
+  // Per beam, for `scan`: the arena face it leaves through on each axis, and the
+  // reciprocal direction (infinite along an axis it is parallel to).
+  std::vector<double> face_x_, face_y_, inv_dx_, inv_dy_;
 };
 
 }  // namespace msnav::sim
