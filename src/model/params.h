@@ -44,7 +44,9 @@ struct ModelParams {
   ReplayMode replay = ReplayMode::graph;
   ReplayNorm replay_norm = ReplayNorm::linf;
   double td_rate = 0.1;
-  TdPrediction td_prediction = TdPrediction::raw;  // raw: w . v (MODEL.md); normalized: a(v)
+  // normalized: a(v), the activation R_next is measured in (the paper's intent, see
+  // docs/model-notes.md); raw: w . v as MODEL.md writes it, which diverges where |v|_1 < 1.
+  TdPrediction td_prediction = TdPrediction::normalized;
   // Behaviour (6).
   int segment_steps = 10;
   double explore_turn_sigma_deg = 30.0;

@@ -53,8 +53,8 @@ void apply_replay(Eigen::VectorXf& w, const Eigen::VectorXf& accumulator) {
 double td_update(const ModelParams& p, Eigen::VectorXf& w, const Eigen::VectorXf& v, const Eigen::VectorXf& v_next,
                  bool reached_goal) {
   const double r_next = reached_goal ? 1.0 : reward_rate(p, w, v_next);
-  // MODEL.md's prediction is the raw w . v; the `normalized` variant predicts with the
-  // same normalised activation a(v) that R_next uses (docs/model-notes.md).
+  // The default predicts with the normalised activation a(v) that R_next is measured
+  // in; `raw` is MODEL.md's literal w . v (docs/model-notes.md).
   const double predicted = p.td_prediction == TdPrediction::raw
                                ? static_cast<double>(w.dot(v))
                                : static_cast<double>(w.dot(v)) / std::max(static_cast<double>(v.cwiseAbs().sum()), p.reward_epsilon);

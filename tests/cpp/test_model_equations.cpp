@@ -462,7 +462,9 @@ TEST(ModelEquations, AdjacencyRefusesAGateOutsideTheCosSinSpan) {
 
 TEST(ModelEquations, TdStep) {
   // w = [0.5, 0.1, 0], v = [0.4, 0.2, 0], v' = [0, 0.3, 0.6], eta = 0.1; w . v = 0.22.
+  // First MODEL.md's literal rule, delta = R_next - w . v.
   ModelParams p;
+  p.td_prediction = TdPrediction::raw;
   const Eigen::VectorXf v = vecf({0.4f, 0.2f, 0.0f}), v_next = vecf({0.0f, 0.3f, 0.6f});
   // At the goal: R = 1, delta = 0.78, w += 0.078 v = [0.0312, 0.0156, 0] -> [0.5312, 0.1156, 0].
   Eigen::VectorXf w = vecf({0.5f, 0.1f, 0.0f});
@@ -486,6 +488,27 @@ TEST(ModelEquations, TdStep) {
   EXPECT_NEAR(w[0], 0.4866667, 1e-7);
   EXPECT_NEAR(w[1], 0.0933333, 1e-7);
   EXPECT_EQ(w[2], 0.0f);
+  EXPECT_EQ(ModelParams{}.td_prediction, TdPrediction::normalized);
+}
+
+TEST(ModelEquations, TdOnAWeaklyActiveStateHeldStill) {
+  // One cell at rate 0.5 (|v|_1 = 0.5 < 1, as for most of the medium and large
+  // scales' states), v' = v, w = 1: a(v) = 0.5 / 0.5 = 1 = R_next.
+  // Literal rule: delta = 1 - 0.5 = 0.5, w += 0.1 * 0.5 * 0.5 = 0.025 -> w = 1.025:
+  // each step multiplies w by 1.025, so 100 steps give 1.025^100 = 11.8137. The
+  // normalised prediction has delta = 0 and leaves w at 1.
+  const Eigen::VectorXf v = vecf({0.5f});
+  ModelParams p;
+  p.td_prediction = TdPrediction::raw;
+  Eigen::VectorXf w = vecf({1.0f});
+  EXPECT_NEAR(td_update(p, w, v, v, false), 0.5, 1e-7);
+  EXPECT_NEAR(w[0], 1.025, 1e-7);
+  for (int i = 1; i < 100; ++i) td_update(p, w, v, v, false);
+  EXPECT_NEAR(w[0], std::pow(1.025, 100), 1e-3);
+  p.td_prediction = TdPrediction::normalized;
+  w = vecf({1.0f});
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(td_update(p, w, v, v, false), 0.0);
+  EXPECT_EQ(w[0], 1.0f);
 }
 
 // ---------------------------------------------------------------- decision (6)
