@@ -29,18 +29,18 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
-# The commit recorded in results; -DMSNAV_GIT_COMMIT=... sets it where there is no .git (containers).
-if(NOT MSNAV_GIT_COMMIT)
-  execute_process(COMMAND git rev-parse --short=12 HEAD
-    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE MSNAV_GIT_COMMIT
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-endif()
-if(NOT MSNAV_GIT_COMMIT)
-  set(MSNAV_GIT_COMMIT "unknown")
-endif()
-set(MSNAV_ODE_VERSION "${ODE_VERSION}")
-set(MSNAV_YAML_CPP_VERSION "${yaml-cpp_VERSION}")
-configure_file(src/app/version.h.in ${CMAKE_BINARY_DIR}/generated/msnav_version.h @ONLY)
+# The commit recorded in results, stamped at every build by src/app/version.cmake;
+# -DMSNAV_GIT_COMMIT=... fixes it where there is no .git (containers).
+set(MSNAV_GIT_COMMIT "" CACHE STRING "Commit to record when the source has no .git")
+set(MSNAV_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/msnav_version.h)
+add_custom_target(msnav_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DTEMPLATE=${CMAKE_SOURCE_DIR}/src/app/version.h.in
+          -DOUTPUT=${MSNAV_VERSION_HEADER} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -DMSNAV_ODE_VERSION=${ODE_VERSION} -DMSNAV_YAML_CPP_VERSION=${yaml-cpp_VERSION}
+          -DFIXED_COMMIT=${MSNAV_GIT_COMMIT} -P ${CMAKE_SOURCE_DIR}/src/app/version.cmake
+  BYPRODUCTS ${MSNAV_VERSION_HEADER}
+  COMMENT "Stamping the git commit"
+  VERBATIM)
 
 # The neural model: Eigen only.
 file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS src/model/*.cpp)
@@ -60,10 +60,12 @@ add_library(msnav_experiment STATIC ${EXPERIMENT_SOURCES})
 target_include_directories(msnav_experiment PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_include_directories(msnav_experiment SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(msnav_experiment PUBLIC msnav_model msnav_sim TBB::tbb yaml-cpp ${HDF5_C_LIBRARIES})
+add_dependencies(msnav_experiment msnav_version)
 
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(msnav ${APP_SOURCES})
 target_link_libraries(msnav PRIVATE msnav_experiment CLI11::CLI11)
+add_dependencies(msnav msnav_version)
 
 if(MSNAV_BUILD_TESTS)
   enable_testing()

@@ -94,5 +94,15 @@ TEST(Cli, ScanPrintsSevenHundredTwentyBeams) {
   EXPECT_NE(output.find("msnav 0.1.0"), std::string::npos);
 }
 
+TEST(Cli, VersionNamesTheCommitThatWasBuilt) {
+  // Stamped at build time, not configure time: results must not name an older commit.
+  std::string head, output;
+  if (test::run_command("git -C " MSNAV_SOURCE_DIR " rev-parse --short=12 HEAD 2>/dev/null", &head) != 0 || head.size() < 12)
+    GTEST_SKIP() << "the source is not a git checkout";
+  head = head.substr(0, 12);
+  ASSERT_EQ(test::run_command(std::string(MSNAV_BIN) + " --version", &output), 0);
+  EXPECT_NE(output.find("(" + head), std::string::npos) << output << " does not name HEAD " << head;
+}
+
 }  // namespace
 }  // namespace msnav
