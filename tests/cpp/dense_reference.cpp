@@ -133,7 +133,10 @@ void apply_replay(Vec& w, const Vec& accumulator) {
 
 double td_update(const model::ModelParams& p, Vec& w, const Vec& v, const Vec& v_next, bool reached_goal) {
   const double r_next = reached_goal ? 1.0 : reward_rate(p, w, v_next);
-  const double delta = r_next - w.dot(v);
+  const double predicted = p.td_prediction == model::TdPrediction::raw
+                               ? w.dot(v)
+                               : w.dot(v) / std::max(v.cwiseAbs().sum(), p.reward_epsilon);
+  const double delta = r_next - predicted;
   w += p.td_rate * delta * v;
   return delta;
 }

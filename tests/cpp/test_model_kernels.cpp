@@ -414,12 +414,14 @@ void assign(dense::Scale& d, const AgentScale& sc) {
 // same sensations: mapping with Oja and adjacency (bumper pressed now and then), goal
 // arrival half way (goal visit and graph replay), then TD as well; decisions compared
 // every 10 steps.
-::testing::AssertionResult agent_lockstep(const std::vector<PaperScale>& scales, int steps, bool require_valid_decisions) {
+::testing::AssertionResult agent_lockstep(const std::vector<PaperScale>& scales, int steps, bool require_valid_decisions,
+                                          TdPrediction td = ModelParams{}.td_prediction) {
   const ModelParams behaviour;
   Agent agent(behaviour, kBeams, 3);
   std::vector<dense::Scale> ref;
   for (std::size_t i = 0; i < scales.size(); ++i) {
-    const ModelParams p = scale_params(scales[i]);
+    ModelParams p = scale_params(scales[i]);
+    p.td_prediction = td;
     agent.add_scale({scales[i].name, p}, static_cast<int>(i), 100 + i);
     const AgentScale& sc = agent.scales().back();
     dense::Scale d(p, sc.bvcs.size());
@@ -499,6 +501,9 @@ void assign(dense::Scale& d, const AgentScale& sc) {
 
 TEST(KernelEquivalence, AgentMediumAndLarge) { EXPECT_TRUE(agent_lockstep({kMedium, kLarge}, 1200, true)); }
 TEST(KernelEquivalence, AgentSmall) { EXPECT_TRUE(agent_lockstep({kSmall}, 150, false)); }
+TEST(KernelEquivalence, AgentMediumAndLargeLiteralTd) {
+  EXPECT_TRUE(agent_lockstep({kMedium, kLarge}, 1200, true, TdPrediction::raw));
+}
 
 }  // namespace
 }  // namespace msnav::model
