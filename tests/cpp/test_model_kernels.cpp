@@ -347,8 +347,12 @@ void assign(dense::Tensor& t, const Adjacency& adj) {
       for (int k = 0; k < kHeadings; ++k) {
         CHECK_CLOSE(adj.slice(k), w_ref[k], std::string("own state: W^pp ") + s.name, s.name << " W^pp[" << k << "], step " << t);
         preplay(adj, k, v, active, out);
-        CHECK_CLOSE(out, dense::preplay(w_one, k, vr), std::string("one step: preplay ") + s.name,
-                    s.name << " preplay " << k << ", step " << t);
+        // A float sum of m terms is off by at most m 2^-24 times the sum of their
+        // magnitudes: the bound depends on the weights, not on the build's SIMD width.
+        const double magnitudes = (w_one[k].cwiseAbs() * vr.cwiseAbs()).maxCoeff();
+        const double rounding = kTolerance + static_cast<double>(active.size() + 2) * std::ldexp(1.0, -24) * magnitudes;
+        CHECK_WITHIN(out, dense::preplay(w_one, k, vr), rounding, std::string("one step: preplay ") + s.name,
+                     s.name << " preplay " << k << ", step " << t);
         // On its own W^pp: |d vhat| <= |dW|_max |v|_1 (tanh and max(0, .) are 1-Lipschitz).
         const double bound = kTolerance + (w_one[k] - w_ref[k]).cwiseAbs().maxCoeff() * vr.lpNorm<1>();
         CHECK_WITHIN(out, dense::preplay(w_ref, k, vr), bound, std::string("own state: preplay / drift bound ") + s.name,

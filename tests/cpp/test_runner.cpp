@@ -198,8 +198,12 @@ TEST(Runner, EveryMalformedExperimentGetsItsClearErrorAndExitTwo) {
     std::string out;
     EXPECT_EQ(test::run_command(msnav() + " run " + path + " --quiet", &out), 2) << path << ": " << out;
     const std::string fragment = test::expected_fragment(entry.path());
-    if (fragment.find(".yaml") == std::string::npos) EXPECT_NE(out.find(path), std::string::npos) << out;
-    if (!fragment.empty()) EXPECT_NE(out.find(fragment), std::string::npos) << "want '" << fragment << "': " << out;
+    if (fragment.find(".yaml") == std::string::npos) {
+      EXPECT_NE(out.find(path), std::string::npos) << out;
+    }
+    if (!fragment.empty()) {
+      EXPECT_NE(out.find(fragment), std::string::npos) << "want '" << fragment << "': " << out;
+    }
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
     EXPECT_FALSE(fs::exists("/tmp/msnav-fixture-should-not-exist.h5")) << path;
   }
