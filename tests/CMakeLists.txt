@@ -22,8 +22,11 @@ add_test(NAME slurm_job_array COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm/run_test.s
 set_tests_properties(slurm_job_array PROPERTIES LABELS slurm TIMEOUT 600 RUN_SERIAL TRUE
                      ENVIRONMENT "MSNAV_BIN=$<TARGET_FILE:msnav>")
 
-# scripts/bench (quick mode) prints one JSON document with every figure positive.
-add_test(NAME bench_json COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/bench/check_bench_json.py
-         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(bench_json PROPERTIES LABELS bench TIMEOUT 900 RUN_SERIAL TRUE
-                     ENVIRONMENT "MSNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
+# scripts/bench (quick mode) prints one JSON document with every figure positive;
+# it needs the benchmark suite of this build tree.
+if(MSNAV_BUILD_BENCHMARKS)
+  add_test(NAME bench_json COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/bench/check_bench_json.py
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(bench_json PROPERTIES LABELS bench TIMEOUT 900 RUN_SERIAL TRUE
+                       ENVIRONMENT "MSNAV_BUILD_DIR=${CMAKE_BINARY_DIR}")
+endif()
