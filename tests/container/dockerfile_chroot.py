@@ -87,13 +87,14 @@ class Stage:
         return self.root / p.lstrip("/")
 
     def run(self, command, user=None):
-        env = " ".join(f"{k}={shlex.quote(v)}" for k, v in self.env.items())
-        script = f"mkdir -p {shlex.quote(self.workdir)} && cd {shlex.quote(self.workdir)} && env {env} {command}"
+        # As Docker does: /bin/sh -c, with the stage's ENV in the environment.
+        exports = "".join(f"export {k}={shlex.quote(v)}; " for k, v in self.env.items())
+        script = f"{exports}mkdir -p {shlex.quote(self.workdir)} && cd {shlex.quote(self.workdir)} && {command}"
         args = ["chroot"]
         who = user or self.user
         if who:
             args.append(f"--userspec={who}:{who}")
-        args += [str(self.root), "/bin/bash", "-c", script]
+        args += [str(self.root), "/bin/sh", "-c", script]
         print(f"[{self.name}] RUN {command[:160]}", flush=True)
         subprocess.run(args, check=True, env={"PATH": "/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin",
                                                "HOME": "/root", "LANG": "C.UTF-8"})
