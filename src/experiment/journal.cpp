@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -17,7 +18,9 @@ namespace msnav {
 namespace {
 
 constexpr std::uint32_t kMagic = 0x4a4e534d;  // "MSNJ"
-enum : std::uint32_t { kHeader = 1, kRow = 2, kMap = 3 };
+// kMap holds place rates densely (written by earlier versions, still read); kSparseMap
+// holds only their non-zero entries: most cells are silent at most grid points.
+enum : std::uint32_t { kHeader = 1, kRow = 2, kMap = 3, kSparseMap = 4 };
 
 class Writer {
  public:
@@ -33,6 +36,23 @@ class Writer {
   void vec(const std::vector<T>& v) {
     pod<std::uint64_t>(v.size());
     out_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  // n, then the indices and values of the entries whose bits are not all zero
+  // (so NaN and -0 survive bit for bit).
+  void sparse(const std::vector<float>& v) {
+    if (v.size() > UINT32_MAX) throw std::runtime_error("map too large for the journal");
+    std::vector<std::uint32_t> index;
+    std::vector<float> value;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &v[i], 4);
+      if (bits == 0) continue;
+      index.push_back(static_cast<std::uint32_t>(i));
+      value.push_back(v[i]);
+    }
+    pod<std::uint64_t>(v.size());
+    vec(index);
+    vec(value);
   }
   const std::string& data() const { return out_; }
 
@@ -65,6 +85,18 @@ class Reader {
     std::vector<T> v(n);
     std::memcpy(v.data(), p_ + at_, n * sizeof(T));
     at_ += n * sizeof(T);
+    return v;
+  }
+  std::vector<float> sparse() {
+    const auto n = pod<std::uint64_t>();
+    const auto index = vec<std::uint32_t>();
+    const auto value = vec<float>();
+    if (index.size() != value.size()) throw std::runtime_error("bad sparse vector");
+    std::vector<float> v(n, 0.0f);
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      if (index[i] >= n) throw std::runtime_error("bad sparse vector");
+      v[index[i]] = value[i];
+    }
     return v;
   }
 
@@ -127,13 +159,13 @@ std::string encode(const MapSet& m) {
     w.str(s.scale);
     w.pod(s.sigma_r);
     w.pod(s.n_cells);
-    w.vec(s.place_rates);
+    w.sparse(s.place_rates);
     w.vec(s.reward);
   }
   return w.data();
 }
 
-MapSet decode_map(Reader& in) {
+MapSet decode_map(Reader& in, bool sparse) {
   MapSet m;
   m.path = in.str();
   m.x = in.vec<double>();
@@ -144,7 +176,7 @@ MapSet decode_map(Reader& in) {
     s.scale = in.str();
     s.sigma_r = in.pod<double>();
     s.n_cells = in.pod<int>();
-    s.place_rates = in.vec<float>();
+    s.place_rates = sparse ? in.sparse() : in.vec<float>();
     s.reward = in.vec<float>();
     m.scales.push_back(std::move(s));
   }
@@ -195,8 +227,8 @@ Journal::Journal(const std::string& path, const std::string& config_hash, int sh
         header_seen = true;
       } else if (type == kRow && header_seen) {
         rows_.push_back(decode_row(in));
-      } else if (type == kMap && header_seen) {
-        maps_.push_back(decode_map(in));
+      } else if ((type == kMap || type == kSparseMap) && header_seen) {
+        maps_.push_back(decode_map(in, type == kSparseMap));
       } else {
         break;
       }
@@ -248,7 +280,7 @@ void Journal::write_record(std::uint32_t type, const std::string& payload) {
 }
 
 void Journal::append(const TrialRow& row) { write_record(kRow, encode(row)); }
-void Journal::append(const MapSet& map) { write_record(kMap, encode(map)); }
+void Journal::append(const MapSet& map) { write_record(kSparseMap, encode(map)); }
 
 void Journal::remove() {
   if (fd_ >= 0) ::close(fd_);

@@ -7,10 +7,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <thread>
 
+#include "experiment/journal.h"
 #include "experiment/results.h"
 #include "test_util.h"
 
@@ -177,6 +180,41 @@ TEST(Runner, NeverAppendsToAResultOfAnotherConfigOrAForeignFile) {
   std::string first;
   std::getline(in, first);
   EXPECT_EQ(first, "not an HDF5 file");
+}
+
+TEST(Journal, MapsComeBackBitForBitAndSilentEntriesAreNotStored) {
+  // 2000 place-rate entries, 7 of them non-zero: NaN (inside a wall), -0, a
+  // subnormal and ordinary rates; the rest exactly 0.
+  MapSet m;
+  m.path = "env1_open/mapping";
+  m.x = {-0.5, 0.5};
+  m.y = {-0.5, 0.5};
+  ScaleMap s;
+  s.scale = "small";
+  s.sigma_r = 0.5;
+  s.n_cells = 500;
+  s.place_rates.assign(2000, 0.0f);
+  const float specials[] = {std::nanf(""), -0.0f, 1e-42f, 0.25f, 1.0f, 0.999f, 3e-8f};
+  for (int i = 0; i < 7; ++i) s.place_rates[i * 283] = specials[i];
+  s.reward = {0.0f, 0.5f, 1.0f, std::nanf("")};
+  m.scales.push_back(s);
+  const auto path = scratch("maps.h5.journal");
+  fs::remove(path);
+  {
+    Journal j(path.string(), "hash", 0, 1);
+    j.append(m);
+  }
+  // Header (about 60 bytes) plus 7 x 8 bytes of sparse entries: far under the
+  // 8000 bytes the dense rates would take.
+  EXPECT_LT(fs::file_size(path), 1000u);
+  Journal j(path.string(), "hash", 0, 1);
+  ASSERT_EQ(j.maps().size(), 1u);
+  const ScaleMap& back = j.maps()[0].scales.at(0);
+  ASSERT_EQ(back.place_rates.size(), s.place_rates.size());
+  EXPECT_EQ(std::memcmp(back.place_rates.data(), s.place_rates.data(), 4 * s.place_rates.size()), 0);
+  EXPECT_EQ(std::memcmp(back.reward.data(), s.reward.data(), 4 * s.reward.size()), 0);
+  EXPECT_EQ(back.n_cells, 500);
+  EXPECT_EQ(j.maps()[0].path, m.path);
 }
 
 TEST(Runner, ResultsOfAnotherConfigInTheJournalAreRefused) {
