@@ -11,15 +11,23 @@ constexpr float kHalfRoot2 = 0.70710678118654752f;
 constexpr float kCos[kHeadings] = {1.0f, kHalfRoot2, 0.0f, -kHalfRoot2, -1.0f, -kHalfRoot2, 0.0f, kHalfRoot2};
 constexpr float kSin[kHeadings] = {0.0f, kHalfRoot2, 1.0f, kHalfRoot2, 0.0f, -kHalfRoot2, -1.0f, -kHalfRoot2};
 
+using Strided = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::Stride<Eigen::Dynamic, 2>>;
+using StridedVector = Eigen::Map<const Eigen::VectorXf, 0, Eigen::InnerStride<2>>;
+
+// A and B as n x n views of the interleaved matrix.
+Strided part(const Adjacency& adj, int which) {
+  const int n = adj.size();
+  return Strided(adj.ab.data() + which, n, n, Eigen::Stride<Eigen::Dynamic, 2>(2 * n, 2));
+}
+
 // A v and B v over the active columns.
 void project(const Adjacency& adj, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& av,
              Eigen::VectorXf& bv) {
-  av.setZero(adj.size());
-  bv.setZero(adj.size());
-  for (int j : active) {
-    av.noalias() += v[j] * adj.a.col(j);
-    bv.noalias() += v[j] * adj.b.col(j);
-  }
+  thread_local Eigen::VectorXf both;
+  both.setZero(2 * adj.size());
+  for (int j : active) both.noalias() += v[j] * adj.ab.col(j);
+  av = StridedVector(both.data(), adj.size());
+  bv = StridedVector(both.data() + 1, adj.size());
 }
 }  // namespace
 
@@ -57,28 +65,35 @@ void adjacency_update(const ModelParams& p, Adjacency& adj, const Eigen::VectorX
   }
   if (active.empty()) return;
   const float ga = static_cast<float>(p.r_pp * c), gb = static_cast<float>(p.r_pp * s);
-  // Pairs with a non-zero term have an active cell on one side. Columns of active cells
-  // are updated whole (contiguous; rows with neither rate nor trace add exactly 0).
+  // Pairs with a non-zero term have an active cell on one side. In the columns of
+  // active cells only the rows with a rate or a trace change (the others add exactly 0).
   // Columns of traced, silent cells (v_j = 0) change only on the active rows, by v_i U_j.
+  thread_local std::vector<int> rows, passive;
+  rows.clear();
+  std::set_union(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(rows));
   for (int j : active) {
     const float uj = u[j], vj = v[j];
-    adj.a.col(j) += ga * (uj * v - vj * u);
-    adj.b.col(j) += gb * (uj * v - vj * u);
+    float* col = adj.ab.col(j).data();
+    for (int r : rows) {
+      const float x = uj * v[r] - vj * u[r];
+      col[2 * r] += ga * x;
+      col[2 * r + 1] += gb * x;
+    }
   }
-  thread_local std::vector<int> passive;
   passive.clear();
   std::set_difference(traced.begin(), traced.end(), active.begin(), active.end(), std::back_inserter(passive));
   for (int j : passive) {
     const float uj = u[j];
-    float* ca = adj.a.col(j).data();
-    float* cb = adj.b.col(j).data();
+    float* col = adj.ab.col(j).data();
     for (int i : active) {
       const float term = v[i] * uj;
-      ca[i] += ga * term;
-      cb[i] += gb * term;
+      col[2 * i] += ga * term;
+      col[2 * i + 1] += gb * term;
     }
   }
 }
+
+Eigen::MatrixXf Adjacency::slice(int k) const { return kCos[k] * part(*this, 0) + kSin[k] * part(*this, 1); }
 
 void preplay(const Adjacency& adj, int k, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& out) {
   Eigen::VectorXf av, bv;
@@ -94,8 +109,9 @@ void preplay_all(const Adjacency& adj, const Eigen::VectorXf& v, const std::vect
 }
 
 Eigen::MatrixXf max_over_headings(const Adjacency& adj) {
-  Eigen::MatrixXf m = adj.a;  // k = 0
-  for (int k = 1; k < kHeadings; ++k) m = m.cwiseMax(kCos[k] * adj.a + kSin[k] * adj.b);
+  const Strided a = part(adj, 0), b = part(adj, 1);
+  Eigen::MatrixXf m = a;  // k = 0
+  for (int k = 1; k < kHeadings; ++k) m = m.cwiseMax(kCos[k] * a + kSin[k] * b);
   return m;
 }
 

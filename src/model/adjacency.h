@@ -22,13 +22,20 @@ namespace msnav::model {
 float basis_cos(int k);
 float basis_sin(int k);
 
+// W[k] = cos(theta_k) A + sin(theta_k) B; (i, j): from cell j to cell i. A and B are
+// interleaved in one 2n x n matrix, A(i, j) in row 2i and B(i, j) in row 2i + 1, so
+// the scattered updates of the STDP rule touch one cache line per pair, not two.
 struct Adjacency {
-  Eigen::MatrixXf a, b;  // W[k] = cos(theta_k) a + sin(theta_k) b; (i, j): from cell j to cell i
+  Eigen::MatrixXf ab;
 
-  explicit Adjacency(int n = 0) : a(Eigen::MatrixXf::Zero(n, n)), b(Eigen::MatrixXf::Zero(n, n)) {}
-  int size() const { return static_cast<int>(a.rows()); }
+  explicit Adjacency(int n = 0) : ab(Eigen::MatrixXf::Zero(2 * n, n)) {}
+  int size() const { return static_cast<int>(ab.cols()); }
+  float& a(int i, int j) { return ab(2 * i, j); }
+  float& b(int i, int j) { return ab(2 * i + 1, j); }
+  float a(int i, int j) const { return ab(2 * i, j); }
+  float b(int i, int j) const { return ab(2 * i + 1, j); }
   float weight(int k, int i, int j) const { return basis_cos(k) * a(i, j) + basis_sin(k) * b(i, j); }
-  Eigen::MatrixXf slice(int k) const { return basis_cos(k) * a + basis_sin(k) * b; }
+  Eigen::MatrixXf slice(int k) const;
 };
 
 // U += r_m (v - U) on the cells in `traced` or `active`; traces under trace_floor

@@ -325,9 +325,9 @@ TEST(ModelEquations, PreplayOneStep) {
   // W[2] v - v = [0.1 - 0.4, 0.8 - 0.2, 0.2 - 0] = [-0.3, 0.6, 0.2]
   // vhat = tanh max(0, .) = [0, tanh 0.6, tanh 0.2] = [0, 0.537049567, 0.197375320].
   Adjacency adj(3);
-  adj.b << 0, 0.5, 0,  //
-      2, 0, 0,            //
-      0, 1, 0;
+  adj.b(0, 1) = 0.5f;
+  adj.b(1, 0) = 2.0f;
+  adj.b(2, 1) = 1.0f;
   const Eigen::VectorXf v = vecf({0.4f, 0.2f, 0.0f});
   std::vector<int> active;
   active_indices(v, active);
