@@ -43,7 +43,8 @@ void BoundaryVectorCells::rates(std::span<const double> ranges, Eigen::VectorXf&
   // zero (the shift, exp(-32) of a tap's peak, is below float precision).
   const float at_cutoff = static_cast<float>(std::exp(-0.5 * kRadialCutoff * kRadialCutoff));
   const double reach = kRadialCutoff * sigma_r_;
-  Eigen::ArrayXf acc = Eigen::ArrayXf::Zero(directions_ * padded_);
+  thread_local Eigen::ArrayXf acc;  // per direction, distances padded to whole blocks
+  acc.setZero(directions_ * padded_);
   for (int k = 0; k < directions_; ++k) {
     for (const Tap& tap : taps_[k]) {
       const double r = ranges[tap.beam];

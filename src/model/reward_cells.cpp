@@ -11,10 +11,13 @@ Eigen::VectorXf initial_reward_weights(const ModelParams& p, Rng& rng) {
   return w;
 }
 
-double reward_rate(const ModelParams& p, const Eigen::VectorXf& w, const Eigen::VectorXf& v) {
+double activation(const ModelParams& p, const Eigen::VectorXf& w, const Eigen::VectorXf& v) {
   const double l1 = v.cwiseAbs().cast<double>().sum();
-  const double a = static_cast<double>(w.dot(v)) / std::max(l1, p.reward_epsilon);
-  return std::clamp(a, 0.0, p.reward_clamp);
+  return static_cast<double>(w.dot(v)) / std::max(l1, p.reward_epsilon);
+}
+
+double reward_rate(const ModelParams& p, const Eigen::VectorXf& w, const Eigen::VectorXf& v) {
+  return std::clamp(activation(p, w, v), 0.0, p.reward_clamp);
 }
 
 void goal_visit(const ModelParams& p, Eigen::VectorXf& w, const Eigen::VectorXf& v) {
@@ -55,9 +58,7 @@ double td_update(const ModelParams& p, Eigen::VectorXf& w, const Eigen::VectorXf
   const double r_next = reached_goal ? 1.0 : reward_rate(p, w, v_next);
   // The default predicts with the normalised activation a(v) that R_next is measured
   // in; `raw` is MODEL.md's literal w . v (docs/model-notes.md).
-  const double predicted = p.td_prediction == TdPrediction::raw
-                               ? static_cast<double>(w.dot(v))
-                               : static_cast<double>(w.dot(v)) / std::max(static_cast<double>(v.cwiseAbs().sum()), p.reward_epsilon);
+  const double predicted = p.td_prediction == TdPrediction::raw ? static_cast<double>(w.dot(v)) : activation(p, w, v);
   const double delta = r_next - predicted;
   w += static_cast<float>(p.td_rate * delta) * v;
   return delta;

@@ -12,7 +12,9 @@ namespace msnav::model {
 
 Eigen::VectorXf initial_reward_weights(const ModelParams& p, Rng& rng);
 
-// a(v) = (w . v) / max(|v|_1, epsilon), clamped to [0, reward_clamp].
+// a(v) = (w . v) / max(|v|_1, epsilon), the reward cell's activation.
+double activation(const ModelParams& p, const Eigen::VectorXf& w, const Eigen::VectorXf& v);
+// a(v) clamped to [0, reward_clamp].
 double reward_rate(const ModelParams& p, const Eigen::VectorXf& w, const Eigen::VectorXf& v);
 
 // w += goal_visit_rate * v.

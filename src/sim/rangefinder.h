@@ -24,8 +24,6 @@ class Rangefinder {
 
   // Ranges from the point (x, y); `out` has beams() entries. No hit gives max_range.
   void scan(double x, double y, std::span<double> out) const;
-  // Distance along one direction from (x, y) to the nearest wall face.
-  double cast(double x, double y, double dir_x, double dir_y) const;
 
  private:
   struct Box {
@@ -35,7 +33,6 @@ class Rangefinder {
   RangefinderParams params_;
   double half_x_, half_y_;
   std::vector<Box> boxes_;
-  std::vector<double> cos_, sin_;
   // Per beam, for `scan`: the arena face it leaves through on each axis, and the
   // reciprocal direction (infinite along an axis it is parallel to).
   std::vector<double> face_x_, face_y_, inv_dx_, inv_dy_;

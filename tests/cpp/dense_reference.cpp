@@ -96,9 +96,14 @@ Mat max_over_headings(const Tensor& w) {
   return m;
 }
 
+namespace {
+double activation(const model::ModelParams& p, const Vec& w, const Vec& v) {
+  return w.dot(v) / std::max(v.lpNorm<1>(), p.reward_epsilon);
+}
+}  // namespace
+
 double reward_rate(const model::ModelParams& p, const Vec& w, const Vec& v) {
-  const double a = w.dot(v) / std::max(v.lpNorm<1>(), p.reward_epsilon);
-  return std::min(std::max(a, 0.0), p.reward_clamp);
+  return std::min(std::max(activation(p, w, v), 0.0), p.reward_clamp);
 }
 
 void goal_visit(const model::ModelParams& p, Vec& w, const Vec& v) { w += p.goal_visit_rate * v; }
@@ -133,9 +138,7 @@ void apply_replay(Vec& w, const Vec& accumulator) {
 
 double td_update(const model::ModelParams& p, Vec& w, const Vec& v, const Vec& v_next, bool reached_goal) {
   const double r_next = reached_goal ? 1.0 : reward_rate(p, w, v_next);
-  const double predicted = p.td_prediction == model::TdPrediction::raw
-                               ? w.dot(v)
-                               : w.dot(v) / std::max(v.cwiseAbs().sum(), p.reward_epsilon);
+  const double predicted = p.td_prediction == model::TdPrediction::raw ? w.dot(v) : activation(p, w, v);
   const double delta = r_next - predicted;
   w += p.td_rate * delta * v;
   return delta;

@@ -73,12 +73,13 @@ TEST(Rangefinder, BeamOrderIsAllocentricCounterClockwiseFromEast) {
 }
 
 TEST(Rangefinder, RotatedWallSeenFaceOn) {
-  // env2's centre wall runs along yaw 45 through the origin: from (-2, 2) heading -45
-  // deg the beam meets its face at distance |(-2,2)| - thickness/2.
+  // env2's centre wall runs along yaw 45 through the origin: from (-2, 2) the beam at
+  // -45 deg (beam 630 of 720) meets its face at distance |(-2,2)| - thickness/2.
   const sim::WorldSpec w = test::paper_world("env2_one_obstacle");
   sim::Rangefinder rf(w, {});
-  const double d = rf.cast(-2.0, 2.0, std::cos(-kPi / 4), std::sin(-kPi / 4));
-  EXPECT_NEAR(d, std::sqrt(8.0) - 0.2, 1e-12);
+  std::vector<double> r(720);
+  rf.scan(-2.0, 2.0, r);
+  EXPECT_NEAR(r[630], std::sqrt(8.0) - 0.2, 1e-12);
 }
 
 }  // namespace
