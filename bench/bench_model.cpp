@@ -182,7 +182,7 @@ Bench& bench() {
       d.u = sc.activity.u.cast<double>();
       b.dense_scales.push_back(std::move(d));
     }
-    std::copy(agent.hd_trace().begin(), agent.hd_trace().end(), b.dense_hd_trace.begin());
+    std::copy(agent.scales()[0].activity.hd_trace.begin(), agent.scales()[0].activity.hd_trace.end(), b.dense_hd_trace.begin());
     // The continuation of the walk, recorded (the agent explores on, learning): the
     // timed steps replay it from that state.
     for (int t = 0; t < kRecordedSteps; ++t) {
@@ -245,7 +245,7 @@ void BM_ModelExploreStep(benchmark::State& state) {
   restore(b);
   const int scale = static_cast<int>(state.range(0));  // -1: the multiscale agent
   const model::Learning learning = b.agent->learning;
-  model::HeadingArray hd_trace = b.agent->hd_trace();
+  model::HeadingArray hd_trace = b.agent->scales()[0].activity.hd_trace;  // equal at every scale (traces every step)
   std::size_t t = 0;
   double active = 0, traced = 0;
   for (auto _ : state) {

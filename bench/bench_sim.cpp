@@ -17,7 +17,8 @@ namespace {
 const ExperimentConfig& bench_config() {
   static const ExperimentConfig c =
       load_experiment(std::string(MSNAV_SOURCE_DIR) + "/experiments/exp1_path_efficiency.yaml",
-                      {"mapping.oja_hours=0.25", "mapping.adjacency_hours=0.25"});
+                      {"mapping.oja_hours=0.25", "mapping.adjacency_hours=0.25"})
+          .base();
   return c;
 }
 
@@ -159,7 +160,7 @@ BENCHMARK(BM_ComponentPlaceCells);
 
 void BM_ComponentAdjacency(benchmark::State& state) {
   auto& la = learning_agent();
-  const auto gate = la.agent.hd_trace();
+  const auto gate = la.agent.scales()[0].activity.hd_trace;
   // Every iteration starts from the same traces: repeating one step would decay them away.
   std::vector<Eigen::VectorXf> u0;
   std::vector<std::vector<int>> traced0;

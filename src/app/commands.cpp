@@ -101,7 +101,7 @@ void parse_shard(const std::string& text, RunOptions& o) {
 }
 
 int cmd_run() {
-  const ExperimentConfig config = load_experiment(opts.experiment, opts.sets);
+  const Experiment config = load_experiment(opts.experiment, opts.sets);
   RunOptions o;
   o.out = opts.out;
   o.threads = opts.threads;
@@ -111,15 +111,15 @@ int cmd_run() {
 }
 
 int cmd_config() {
-  const ExperimentConfig config = load_experiment(opts.experiment, opts.sets);
+  const Experiment config = load_experiment(opts.experiment, opts.sets);
   RunOptions o;
   o.out = opts.out;
   if (!opts.shard.empty()) parse_shard(opts.shard, o);
   if (opts.output_only) {
     std::printf("%s\n", output_path(config, o).c_str());
   } else {
-    std::printf("# config_hash: %s\n# output: %s\n%s", config.hash.c_str(), output_path(config, o).c_str(),
-                config.resolved_yaml.c_str());
+    const std::string out = config.output.empty() && o.out.empty() ? "(none: give --out)" : output_path(config, o);
+    std::printf("# config_hash: %s\n# output: %s\n%s", config.hash.c_str(), out.c_str(), config.resolved_yaml.c_str());
   }
   return 0;
 }

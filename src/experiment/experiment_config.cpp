@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/rng.h"
+#include "experiment/profiles.h"
 #include "experiment/world_file.h"
 #include "experiment/yaml_reader.h"
 
@@ -27,6 +28,15 @@ std::string hex64(std::uint64_t v) {
   return buf;
 }
 
+std::string name_rule_violation(const std::string& name) {
+  if (name.empty() || name.size() > 63) return "must be 1 to 63 characters (got " + std::to_string(name.size()) + ")";
+  if (!std::isalnum(static_cast<unsigned char>(name[0]))) return "must start with a letter or digit";
+  for (char ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-')
+      return "may hold only letters, digits, '_' and '-'";
+  return "";
+}
+
 const model::ScaleSpec& ExperimentConfig::scale(const std::string& n) const { return scales.at(scale_index(n)); }
 
 int ExperimentConfig::scale_index(const std::string& n) const {
@@ -35,36 +45,70 @@ int ExperimentConfig::scale_index(const std::string& n) const {
   throw std::out_of_range("no scale " + n);
 }
 
+int Experiment::variant_index(const std::string& n) const {
+  for (std::size_t i = 0; i < variants.size(); ++i)
+    if (variants[i].name == n) return static_cast<int>(i);
+  throw std::out_of_range("no variant " + n);
+}
+
 namespace {
 
-// Applies "a.b.c=value" to the document, creating maps on the way.
-void apply_override(YAML::Node root, const std::string& file, const std::string& assignment) {
+void check_name(const YamlNode& node, const std::string& name, std::initializer_list<const char*> reserved = {}) {
+  const std::string why = name_rule_violation(name);
+  if (!why.empty()) node.fail("'" + name + "' " + why + " (docs/experiments.md, Names)");
+  for (const char* r : reserved)
+    if (name == r) node.fail("'" + name + "' is reserved here (docs/experiments.md, Names)");
+}
+
+std::vector<std::string> split_key(const std::string& where, const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream in(key);
+  for (std::string part; std::getline(in, part, '.');) {
+    if (part.empty()) throw ConfigError(where, "", "empty key component in '" + key + "'");
+    parts.push_back(part);
+  }
+  if (parts.empty()) throw ConfigError(where, "", "empty key");
+  return parts;
+}
+
+// Sets the dotted `key` of the document to `value`, creating maps on the way. A list
+// of named entries (scales) is entered by name: scales.medium.place_cells.
+void set_dotted(YAML::Node root, const std::string& where, const std::string& key, const YAML::Node& value) {
+  const std::vector<std::string> parts = split_key(where, key);
+  // yaml-cpp nodes are handles: walk down by reassigning a handle to each child.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node parent = chain.back();
+    if (parent.IsSequence()) {
+      YAML::Node found;
+      for (std::size_t j = 0; j < parent.size(); ++j)
+        if (parent[j].IsMap() && parent[j]["name"] && parent[j]["name"].Scalar() == parts[i]) found = parent[j];
+      if (!found) throw ConfigError(where, key, "no entry named '" + parts[i] + "' in that list");
+      chain.push_back(found);
+      continue;
+    }
+    if (parent[parts[i]] && !parent[parts[i]].IsMap() && !parent[parts[i]].IsSequence())
+      throw ConfigError(where, key, "cannot descend into '" + parts[i] + "', which is a single value");
+    if (!parent[parts[i]]) parent[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    chain.push_back(parent[parts[i]]);
+  }
+  if (chain.back().IsSequence()) throw ConfigError(where, key, "a list entry is set by its keys, not replaced");
+  chain.back()[parts.back()] = value;
+}
+
+// "a.b.c=value", the value read as YAML.
+void apply_assignment(YAML::Node root, const std::string& where, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError("--set " + assignment, "", "expected key=value (dotted keys, e.g. params.d_safe=0.8)");
+    throw ConfigError(where + " " + assignment, "", "expected key=value (dotted keys, e.g. params.d_safe=0.8)");
   const std::string key = assignment.substr(0, eq);
   YAML::Node value;
   try {
     value = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
-    throw ConfigError("--set " + key, "", "the value is not valid YAML: " + e.msg);
+    throw ConfigError(where + " " + key, "", "the value is not valid YAML: " + e.msg);
   }
-  std::vector<std::string> parts;
-  std::stringstream in(key);
-  for (std::string part; std::getline(in, part, '.');) {
-    if (part.empty()) throw ConfigError("--set " + key, "", "empty key component");
-    parts.push_back(part);
-  }
-  // yaml-cpp nodes are handles: walk down by reassigning a handle to each child.
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node parent = chain.back();
-    if (parent[parts[i]] && !parent[parts[i]].IsMap())
-      throw ConfigError(file, key, "--set cannot descend into '" + parts[i] + "', which is not a mapping");
-    if (!parent[parts[i]]) parent[parts[i]] = YAML::Node(YAML::NodeType::Map);
-    chain.push_back(parent[parts[i]]);
-  }
-  chain.back()[parts.back()] = value;
+  set_dotted(root, where, key, value);
 }
 
 void apply_params(const YamlNode& node, model::ModelParams& p, bool per_scale) {
@@ -99,6 +143,16 @@ int positive_int(const YamlNode& n, long long max = 1000000) {
   return static_cast<int>(v);
 }
 
+void emit_params(YAML::Emitter& out, const model::ModelParams& p, const model::ModelParams* base) {
+  out << YAML::BeginMap;
+  for (const auto& n : model::param_names()) {
+    const std::string v = model::get_param(p, n);
+    if (base ? (model::is_scale_param(n) || v != model::get_param(*base, n)) : !model::is_scale_param(n))
+      out << YAML::Key << n << YAML::Value << v;
+  }
+  out << YAML::EndMap;
+}
+
 std::string emit_resolved(const ExperimentConfig& c) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);
@@ -125,7 +179,6 @@ std::string emit_resolved(const ExperimentConfig& c) {
       << YAML::Value << c.oja_hours << YAML::Key << "adjacency_hours" << YAML::Value << c.adjacency_hours << YAML::EndMap;
   out << YAML::Key << "time_limit_minutes" << YAML::Value << c.time_limit_minutes;
   out << YAML::Key << "discovery_limit_minutes" << YAML::Value << c.discovery_limit_minutes;
-  out << YAML::Key << "seed" << YAML::Value << c.seed;
   out << YAML::Key << "maps" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "enabled" << YAML::Value
       << c.maps << YAML::Key << "resolution" << YAML::Value << c.map_resolution << YAML::Key << "episodes" << YAML::Value
       << YAML::Flow << c.map_episodes << YAML::EndMap;
@@ -134,41 +187,55 @@ std::string emit_resolved(const ExperimentConfig& c) {
   out << YAML::Key << "scales" << YAML::Value << YAML::BeginSeq;
   for (const auto& s : c.scales) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name;
-    out << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-    for (const auto& n : model::param_names()) {
-      const std::string v = model::get_param(s.params, n);
-      if (model::is_scale_param(n) || v != model::get_param(c.params, n)) out << YAML::Key << n << YAML::Value << v;
-    }
-    out << YAML::EndMap << YAML::EndMap;
+    out << YAML::Key << "params" << YAML::Value;
+    emit_params(out, s.params, &c.params);
+    out << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
-  for (const auto& n : model::param_names()) {
-    if (!model::is_scale_param(n)) out << YAML::Key << n << YAML::Value << model::get_param(c.params, n);
-  }
-  out << YAML::EndMap;
+  out << YAML::Key << "params" << YAML::Value;
+  emit_params(out, c.params, nullptr);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
-}  // namespace
+std::uint64_t hash_with_worlds(const std::string& text, const std::vector<WorldEntry>& worlds) {
+  std::uint64_t h = hash_string(text);
+  for (const auto& w : worlds) h = hash_combine(h, hash_string(w.text));
+  return h;
+}
 
-ExperimentConfig load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
-  YamlNode doc = YamlNode::load_file(file);
-  YAML::Node root = YAML::Clone(doc.raw());
-  for (const auto& o : overrides) apply_override(root, file, o);
-  const YamlNode r(root, file, "");
+// The configuration with every parameter that acts only after mapping (behaviour
+// when exploiting, TD, the trial protocol, the time limit) at its default: variants
+// with equal texts map every world identically and draw the same maps of it.
+std::string mapping_key(const ExperimentConfig& c) {
+  ExperimentConfig m = c;
+  const model::ModelParams defaults;
+  auto reset = [&](model::ModelParams& p) {
+    for (const auto& n : model::param_names())
+      if (model::is_exploit_only_param(n)) model::set_param(p, n, model::get_param(defaults, n));
+  };
+  reset(m.params);
+  for (auto& s : m.scales) reset(s.params);
+  m.time_limit_minutes = 0.0;  // (map settings stay: variants sharing a mapping share its maps)
+  return hex64(hash_with_worlds(emit_resolved(m), m.worlds));
+}
 
+// The keys a variant may change: its model, mapping, limits and sensors, never the
+// task list (worlds, strategies, counts) that every variant shares.
+constexpr const char* kVariantKeys[] = {"params", "scales", "mapping", "time_limit_minutes", "discovery_limit_minutes",
+                                        "robot", "maps"};
+
+// One variant: the base document with its overrides applied, parsed into a config.
+ExperimentConfig parse_config(const YamlNode& r) {
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
-                "discovery_limit_minutes", "seed", "output", "scales", "params", "maps", "robot"});
+                "discovery_limit_minutes", "scales", "params", "maps", "robot"});
+  const std::string& file = r.file();
   ExperimentConfig c;
   c.file = file;
   const fs::path base = fs::path(file).parent_path();
 
   c.name = r.at("name").as_string();
-  if (c.name.empty() || c.name.size() > 63 ||
-      !std::all_of(c.name.begin(), c.name.end(), [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'; }))
-    r.at("name").fail("must be 1 to 63 letters, digits, '_' or '-'");
+  check_name(r.at("name"), c.name, {"trials", "maps", "worlds", "variants"});
 
   const std::string kind = r.at("kind").as_string();
   if (kind == "path_efficiency") {
@@ -189,13 +256,13 @@ ExperimentConfig load_experiment(const std::string& file, const std::vector<std:
       const YamlNode s = (*scales)[i];
       s.allow_only({"name", "sigma_r", "place_cells", "params"});
       model::ScaleSpec spec{s.at("name").as_string(), c.params};
+      check_name(s.at("name"), spec.name, {"multiscale", "x", "y"});
       spec.params.sigma_r = s.at("sigma_r").positive_double();
       spec.params.place_cells = positive_int(s.at("place_cells"), 20000);
       if (auto p = s.find("params")) apply_params(*p, spec.params, true);
       check_params(s.find("params").value_or(s), spec.params);
       for (const auto& other : c.scales)
         if (other.name == spec.name) s.at("name").fail("duplicate scale name '" + spec.name + "'");
-      if (spec.name.empty() || spec.name == "multiscale") s.at("name").fail("a scale may not be called '" + spec.name + "'");
       c.scales.push_back(spec);
     }
   } else {
@@ -220,6 +287,7 @@ ExperimentConfig load_experiment(const std::string& file, const std::vector<std:
     } else {
       s.allow_only({"name", "scales"});
       spec.name = s.at("name").as_string();
+      check_name(s.at("name"), spec.name);
       const YamlNode list = s.at("scales");
       if (list.size() == 0) list.fail("needs at least one scale");
       for (std::size_t j = 0; j < list.size(); ++j) {
@@ -270,13 +338,6 @@ ExperimentConfig load_experiment(const std::string& file, const std::vector<std:
   }
   c.time_limit_minutes = r.at("time_limit_minutes").positive_double();
   if (auto d = r.find("discovery_limit_minutes")) c.discovery_limit_minutes = d->positive_double();
-  const long long seed = r.at("seed").as_int();
-  if (seed < 0) r.at("seed").fail("must not be negative");
-  c.seed = static_cast<std::uint64_t>(seed);
-
-  const std::string output = r.at("output").as_string();
-  if (output.empty()) r.at("output").fail("must name a file");
-  c.output = (fs::path(output).is_absolute() ? fs::path(output) : base / output).lexically_normal().string();
 
   if (auto m = r.find("maps")) {
     m->allow_only({"enabled", "resolution", "episodes"});
@@ -305,10 +366,203 @@ ExperimentConfig load_experiment(const std::string& file, const std::vector<std:
   }
 
   c.resolved_yaml = emit_resolved(c);
-  std::uint64_t h = hash_string(c.resolved_yaml);
-  for (const auto& w : c.worlds) h = hash_combine(h, hash_string(w.text));
-  c.hash = hex64(h);
+  c.hash = hex64(hash_with_worlds(c.resolved_yaml, c.worlds));
+  c.mapping_key = mapping_key(c);
   return c;
+}
+
+// The default scales written into the document, so that overrides can address
+// them by name (scales.medium.place_cells) as if the file had listed them.
+void materialise_scales(YAML::Node root) {
+  if (root["scales"]) return;
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const auto& s : model::default_scales(model::ModelParams{})) {
+    YAML::Node entry;
+    entry["name"] = s.name;
+    entry["sigma_r"] = s.params.sigma_r;
+    entry["place_cells"] = s.params.place_cells;
+    list.push_back(entry);
+  }
+  root["scales"] = list;
+}
+
+struct VariantSpec {
+  std::string name;
+  std::vector<std::string> profiles;
+  std::vector<std::pair<std::string, YAML::Node>> sets;  // dotted key, value
+  std::string where;  // for error messages
+};
+
+std::string flow_text(const YAML::Node& n) {
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  return out.c_str();
+}
+
+const Profile& profile_or_fail(const YamlNode& node) {
+  const std::string name = node.as_string();
+  if (const Profile* p = find_profile(name)) return *p;
+  std::string list;
+  for (const auto& p : profiles()) list += (list.empty() ? "" : ", ") + p.name;
+  node.fail("unknown profile '" + name + "' (known: " + list + ")");
+}
+
+std::vector<VariantSpec> read_variants(const YamlNode& r) {
+  std::vector<VariantSpec> out;
+  std::vector<std::string> common_profiles;
+  if (auto p = r.find("profile")) common_profiles.push_back(profile_or_fail(*p).name);
+  const auto list = r.find("variants");
+  if (!list) {
+    out.push_back({"default", common_profiles, {}, "default"});
+    return out;
+  }
+  if (list->size() == 0) list->fail("needs at least one variant");
+  if (list->size() > 1000) list->fail("at most 1000 variants");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const YamlNode v = (*list)[i];
+    v.allow_only({"name", "profile", "set"});
+    VariantSpec spec;
+    spec.name = v.at("name").as_string();
+    check_name(v.at("name"), spec.name);
+    spec.where = "variants." + spec.name;
+    for (const auto& other : out)
+      if (other.name == spec.name) v.at("name").fail("duplicate variant '" + spec.name + "'");
+    spec.profiles = common_profiles;
+    if (auto p = v.find("profile")) spec.profiles.push_back(profile_or_fail(*p).name);
+    if (auto set = v.find("set")) {
+      set->expect_map();
+      for (const std::string& key : set->keys()) {
+        const std::string first = key.substr(0, key.find('.'));
+        if (std::find(std::begin(kVariantKeys), std::end(kVariantKeys), first) == std::end(kVariantKeys)) {
+          std::string allowed;
+          for (const char* k : kVariantKeys) allowed += (allowed.empty() ? "" : ", ") + std::string(k);
+          set->at(key).fail("a variant may not change '" + first + "': every variant runs the same tasks (allowed: " +
+                            allowed + ")");
+        }
+        spec.sets.emplace_back(key, set->raw()[key]);
+      }
+    }
+    out.push_back(std::move(spec));
+  }
+  return out;
+}
+
+std::vector<std::uint64_t> read_root_seeds(const YamlNode& r) {
+  std::vector<std::uint64_t> seeds;
+  auto one = [&](const YamlNode& n) {
+    const long long v = n.as_int();
+    if (v < 0) n.fail("must not be negative");
+    if (std::find(seeds.begin(), seeds.end(), static_cast<std::uint64_t>(v)) != seeds.end())
+      n.fail("root seed " + std::to_string(v) + " is listed twice");
+    seeds.push_back(static_cast<std::uint64_t>(v));
+  };
+  if (r.has("seed") && r.has("root_seeds")) r.at("root_seeds").fail("give either seed or root_seeds, not both");
+  if (auto list = r.find("root_seeds")) {
+    if (list->size() == 0 || list->size() > 1000) list->fail("needs 1 to 1000 root seeds");
+    for (std::size_t i = 0; i < list->size(); ++i) one((*list)[i]);
+  } else {
+    one(r.at("seed"));
+  }
+  return seeds;
+}
+
+// The task list must be the same in every variant.
+void check_same_tasks(const Experiment& e, const Variant& v) {
+  const ExperimentConfig& a = e.base();
+  const ExperimentConfig& b = v.config;
+  auto fail = [&](const std::string& what) {
+    throw ConfigError(e.file, "variants." + v.name, what + " differs from variant " + e.variants.front().name +
+                                                        "'s: every variant runs the same tasks");
+  };
+  if (a.trials != b.trials || a.runs != b.runs || a.episodes != b.episodes) fail("the task count");
+  if (a.worlds.size() != b.worlds.size()) fail("the world list");
+  for (std::size_t i = 0; i < a.worlds.size(); ++i)
+    if (a.worlds[i].spec.name != b.worlds[i].spec.name) fail("the world list");
+  if (a.strategies.size() != b.strategies.size()) fail("the strategy list");
+  for (std::size_t i = 0; i < a.strategies.size(); ++i)
+    if (a.strategies[i].name != b.strategies[i].name) fail("the strategy list");
+  if (a.scales.size() != b.scales.size()) fail("the scale list");
+  for (std::size_t i = 0; i < a.scales.size(); ++i)
+    if (a.scales[i].name != b.scales[i].name) fail("the scale list");
+}
+
+std::string emit_experiment(const Experiment& e) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << e.name;
+  out << YAML::Key << "kind" << YAML::Value << kind_name(e.kind);
+  out << YAML::Key << "root_seeds" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (auto s : e.root_seeds) out << s;
+  out << YAML::EndSeq;
+  out << YAML::Key << "variants" << YAML::Value << YAML::BeginSeq;
+  for (const auto& v : e.variants) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << v.name;
+    out << YAML::Key << "overrides" << YAML::Value << YAML::Flow << YAML::Load(v.overrides);
+    out << YAML::Key << "config_hash" << YAML::Value << v.config.hash;
+    out << YAML::Key << "config" << YAML::Value << YAML::Load(v.config.resolved_yaml);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
+  YamlNode doc = YamlNode::load_file(file);
+  YAML::Node root = YAML::Clone(doc.raw());
+  for (const auto& o : overrides) apply_assignment(root, "--set", o);
+  const YamlNode r(root, file, "");
+  r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
+                "discovery_limit_minutes", "seed", "root_seeds", "output", "scales", "params", "maps", "robot",
+                "profile", "variants"});
+
+  Experiment e;
+  e.file = file;
+  e.root_seeds = read_root_seeds(r);
+  const std::vector<VariantSpec> specs = read_variants(r);
+
+  YAML::Node common = YAML::Clone(root);
+  for (const char* k : {"seed", "root_seeds", "output", "profile", "variants"}) common.remove(k);
+  for (const VariantSpec& spec : specs) {
+    YAML::Node vroot = YAML::Clone(common);
+    YAML::Node record(YAML::NodeType::Map);  // the overrides, as recorded with the results
+    if (!spec.profiles.empty() || !spec.sets.empty()) materialise_scales(vroot);
+    for (const std::string& name : spec.profiles) {
+      if (spec.profiles.size() == 1) record["profile"] = name;
+      else record["profiles"].push_back(name);
+      for (const auto& o : find_profile(name)->overrides) apply_assignment(vroot, "profile " + name + ":", o);
+    }
+    for (const auto& [key, value] : spec.sets) {
+      set_dotted(vroot, file + ": " + spec.where + ".set", key, value);
+      record[key] = value;
+    }
+    Variant v;
+    v.name = spec.name;
+    v.overrides = flow_text(record);
+    try {
+      v.config = parse_config(YamlNode(vroot, file, ""));
+    } catch (const ConfigError& err) {
+      if (spec.profiles.empty() && spec.sets.empty()) throw;
+      throw ConfigError(file, spec.where, std::string("with this variant's overrides: ") + err.what());
+    }
+    e.variants.push_back(std::move(v));
+    if (e.variants.size() > 1) check_same_tasks(e, e.variants.back());
+  }
+  e.name = e.base().name;
+  e.kind = e.base().kind;
+
+  if (auto out = r.find("output")) {
+    const std::string output = out->as_string();
+    if (output.empty()) out->fail("must name a file");
+    const fs::path base = fs::path(file).parent_path();
+    e.output = (fs::path(output).is_absolute() ? fs::path(output) : base / output).lexically_normal().string();
+  }
+
+  e.resolved_yaml = emit_experiment(e);
+  e.hash = hex64(hash_with_worlds(e.resolved_yaml, e.base().worlds));
+  return e;
 }
 
 }  // namespace msnav

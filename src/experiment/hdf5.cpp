@@ -1,6 +1,7 @@
 #include "experiment/hdf5.h"
 
 #include <cstdio>
+#include <cstring>
 
 namespace msnav::h5 {
 
@@ -161,6 +162,19 @@ void write_attr(const File& f, hid_t obj, const std::string& name, double value)
   check(H5Awrite(attr, H5T_NATIVE_DOUBLE, &value), f, "attribute " + name);
 }
 
+void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::uint64_t>& values) {
+  const hsize_t n = values.size();
+  Handle space = checked(H5Screate_simple(1, &n, nullptr), H5Sclose, f.path(), "dataspace");
+  Handle attr = checked(H5Acreate2(obj, name.c_str(), H5T_STD_U64LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "attribute " + name);
+  if (n > 0) check(H5Awrite(attr, H5T_NATIVE_UINT64, values.data()), f, "attribute " + name);
+}
+
+void create_soft_link(const File& f, const std::string& path, const std::string& target) {
+  Handle lcpl = link_creation_with_parents(f.path());
+  check(H5Lcreate_soft(target.c_str(), f.id(), path.c_str(), lcpl, H5P_DEFAULT), f, "link " + path);
+}
+
 void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::string>& values) {
   Handle type = vlen_string_type(f.path());
   const hsize_t n = values.size();
@@ -203,6 +217,26 @@ std::string read_string_attr(const File& f, const std::string& obj, const std::s
   std::string out(size, '\0');
   check(H5Aread(attr, ftype, out.data()), f, "attribute " + name);
   return out.substr(0, out.find('\0'));
+}
+
+std::vector<std::uint64_t> read_uint64_list_attr(const File& f, const std::string& obj, const std::string& name) {
+  Handle attr = checked(H5Aopen_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "missing attribute " + name);
+  Handle space = checked(H5Aget_space(attr), H5Sclose, f.path(), "attribute " + name);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0) fail(f.path(), "attribute " + name);
+  std::vector<std::uint64_t> v(static_cast<std::size_t>(n));
+  if (n > 0) check(H5Aread(attr, H5T_NATIVE_UINT64, v.data()), f, "attribute " + name);
+  return v;
+}
+
+std::string soft_link_target(const File& f, const std::string& path) {
+  H5L_info_t info;
+  if (H5Lget_info(f.id(), path.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_SOFT) return "";
+  std::string target(info.u.val_size, '\0');
+  if (H5Lget_val(f.id(), path.c_str(), target.data(), target.size(), H5P_DEFAULT) < 0) fail(f.path(), "link " + path);
+  target.resize(strnlen(target.data(), target.size()));
+  return target;
 }
 
 std::int64_t read_int_attr(const File& f, const std::string& obj, const std::string& name) {

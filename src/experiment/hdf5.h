@@ -65,6 +65,9 @@ void write_attr(const File& f, hid_t obj, const std::string& name, std::int64_t 
 void write_attr(const File& f, hid_t obj, const std::string& name, std::uint64_t value);
 void write_attr(const File& f, hid_t obj, const std::string& name, double value);
 void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::string>& values);
+void write_attr(const File& f, hid_t obj, const std::string& name, const std::vector<std::uint64_t>& values);
+// A soft link at `path` (parents created) naming `target`; it may dangle until the target is written.
+void create_soft_link(const File& f, const std::string& path, const std::string& target);
 // Datasets: dims row-major; compressed (shuffle + deflate) when `compress`.
 void write_floats(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const float* data, bool compress);
 void write_doubles(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const double* data);
@@ -74,6 +77,9 @@ void write_int8(const File& f, const std::string& path, const std::vector<hsize_
 bool has_attr(const File& f, const std::string& obj, const std::string& name);
 std::string read_string_attr(const File& f, const std::string& obj, const std::string& name);
 std::int64_t read_int_attr(const File& f, const std::string& obj, const std::string& name);
+std::vector<std::uint64_t> read_uint64_list_attr(const File& f, const std::string& obj, const std::string& name);
+// The target of the soft link at `path`, or "" when it is not a soft link.
+std::string soft_link_target(const File& f, const std::string& path);
 std::vector<hsize_t> dims(const File& f, const std::string& path);
 std::vector<float> read_floats(const File& f, const std::string& path);
 std::vector<double> read_doubles(const File& f, const std::string& path);

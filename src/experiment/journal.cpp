@@ -19,8 +19,10 @@ namespace {
 
 constexpr std::uint32_t kMagic = 0x4a4e534d;  // "MSNJ"
 // kMap holds place rates densely (written by earlier versions, still read); kSparseMap
-// holds only their non-zero entries: most cells are silent at most grid points.
-enum : std::uint32_t { kHeader = 1, kRow = 2, kMap = 3, kSparseMap = 4 };
+// holds only their non-zero entries: most cells are silent at most grid points. kRow
+// (format 1 rows, without variant and root seed) is no longer read: a journal of
+// that format belongs to a config hash of that format, and is refused by its header.
+enum : std::uint32_t { kHeader = 1, kMap = 3, kSparseMap = 4, kRowV2 = 5 };
 
 class Writer {
  public:
@@ -112,10 +114,14 @@ class Reader {
 std::string encode(const TrialRow& r) {
   Writer w;
   w.str(r.experiment);
+  w.str(r.variant);
+  w.pod(r.root_seed);
   w.str(r.world);
   w.str(r.strategy);
   w.pod(r.run);
   w.pod(r.index);
+  w.pod(r.attempt);
+  w.pod<std::uint8_t>(r.replaced);
   w.pod(r.seed);
   w.pod(r.steps);
   w.pod<std::uint8_t>(r.reached_goal);
@@ -132,10 +138,14 @@ std::string encode(const TrialRow& r) {
 TrialRow decode_row(Reader& in) {
   TrialRow r;
   r.experiment = in.str();
+  r.variant = in.str();
+  r.root_seed = in.pod<std::uint64_t>();
   r.world = in.str();
   r.strategy = in.str();
   r.run = in.pod<std::int32_t>();
   r.index = in.pod<std::int32_t>();
+  r.attempt = in.pod<std::int32_t>();
+  r.replaced = in.pod<std::uint8_t>();
   r.seed = in.pod<std::uint64_t>();
   r.steps = in.pod<std::int64_t>();
   r.reached_goal = in.pod<std::uint8_t>();
@@ -225,7 +235,7 @@ Journal::Journal(const std::string& path, const std::string& config_hash, int sh
           throw ConfigError(path, "shard", "this journal belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
                                                "; delete it or choose another --out");
         header_seen = true;
-      } else if (type == kRow && header_seen) {
+      } else if (type == kRowV2 && header_seen) {
         rows_.push_back(decode_row(in));
       } else if ((type == kMap || type == kSparseMap) && header_seen) {
         maps_.push_back(decode_map(in, type == kSparseMap));
@@ -279,7 +289,7 @@ void Journal::write_record(std::uint32_t type, const std::string& payload) {
   if (::fdatasync(fd_) != 0) throw std::runtime_error(path_ + ": cannot sync the journal: " + std::strerror(errno));
 }
 
-void Journal::append(const TrialRow& row) { write_record(kRow, encode(row)); }
+void Journal::append(const TrialRow& row) { write_record(kRowV2, encode(row)); }
 void Journal::append(const MapSet& map) { write_record(kSparseMap, encode(map)); }
 
 void Journal::remove() {

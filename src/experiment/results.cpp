@@ -27,10 +27,14 @@ constexpr const char* kFileType = "msnav-results";
 
 struct PackedRow {
   char experiment[64];
+  char variant[64];
+  std::uint64_t root_seed;
   char world[64];
   char strategy[64];
   std::int32_t run;
   std::int32_t index;
+  std::int32_t attempt;
+  std::uint8_t replaced;
   std::uint64_t seed;
   std::int64_t steps;
   std::uint8_t reached_goal;
@@ -53,10 +57,14 @@ h5::Handle row_type() {
   h5::Handle s64 = fixed_string(64), s256 = fixed_string(256);
   bool ok = t.id() >= 0;
   ok = ok && H5Tinsert(t, "experiment", HOFFSET(PackedRow, experiment), s64) >= 0;
+  ok = ok && H5Tinsert(t, "variant", HOFFSET(PackedRow, variant), s64) >= 0;
+  ok = ok && H5Tinsert(t, "root_seed", HOFFSET(PackedRow, root_seed), H5T_NATIVE_UINT64) >= 0;
   ok = ok && H5Tinsert(t, "world", HOFFSET(PackedRow, world), s64) >= 0;
   ok = ok && H5Tinsert(t, "strategy", HOFFSET(PackedRow, strategy), s64) >= 0;
   ok = ok && H5Tinsert(t, "run", HOFFSET(PackedRow, run), H5T_NATIVE_INT32) >= 0;
   ok = ok && H5Tinsert(t, "index", HOFFSET(PackedRow, index), H5T_NATIVE_INT32) >= 0;
+  ok = ok && H5Tinsert(t, "attempt", HOFFSET(PackedRow, attempt), H5T_NATIVE_INT32) >= 0;
+  ok = ok && H5Tinsert(t, "replaced", HOFFSET(PackedRow, replaced), H5T_NATIVE_UINT8) >= 0;
   ok = ok && H5Tinsert(t, "seed", HOFFSET(PackedRow, seed), H5T_NATIVE_UINT64) >= 0;
   ok = ok && H5Tinsert(t, "steps", HOFFSET(PackedRow, steps), H5T_NATIVE_INT64) >= 0;
   ok = ok && H5Tinsert(t, "reached_goal", HOFFSET(PackedRow, reached_goal), H5T_NATIVE_UINT8) >= 0;
@@ -107,6 +115,8 @@ void write_header(const h5::File& f, const ResultHeader& h) {
   h5::write_attr(f, root, "scale_names", h.scale_names);
   h5::write_attr(f, root, "strategy_names", h.strategy_names);
   h5::write_attr(f, root, "world_names", h.world_names);
+  h5::write_attr(f, root, "variant_names", h.variant_names);
+  h5::write_attr(f, root, "root_seeds", h.root_seeds);
   h5::write_attr(f, root, "task_count", h.task_count);
   h5::write_attr(f, root, "shard_index", static_cast<std::int64_t>(h.shard_index));
   h5::write_attr(f, root, "shard_count", static_cast<std::int64_t>(h.shard_count));
@@ -120,6 +130,12 @@ void write_header(const h5::File& f, const ResultHeader& h) {
   h5::write_attr(f, root, "yaml_cpp_version", std::string(MSNAV_YAML_CPP_VERSION));
   h5::write_attr(f, root, "created_utc", utc_now());
   h5::write_attr(f, root, "host", host_name());
+  for (const VariantRecord& v : h.variants) {
+    h5::Handle group = h5::create_group(f, "/variants/" + v.name);
+    h5::write_attr(f, group, "overrides", v.overrides);
+    h5::write_attr(f, group, "config_yaml", v.config_yaml);
+    h5::write_attr(f, group, "config_hash", v.config_hash);
+  }
 }
 
 void write_rows_table(const h5::File& f, const std::vector<TrialRow>& rows) {
@@ -128,10 +144,14 @@ void write_rows_table(const h5::File& f, const std::vector<TrialRow>& rows) {
     const TrialRow& r = rows[i];
     PackedRow& p = packed[i];
     copy_text(p.experiment, sizeof p.experiment, r.experiment);
+    copy_text(p.variant, sizeof p.variant, r.variant);
+    p.root_seed = r.root_seed;
     copy_text(p.world, sizeof p.world, r.world);
     copy_text(p.strategy, sizeof p.strategy, r.strategy);
     p.run = r.run;
     p.index = r.index;
+    p.attempt = r.attempt;
+    p.replaced = r.replaced;
     p.seed = r.seed;
     p.steps = r.steps;
     p.reached_goal = r.reached_goal;
@@ -158,6 +178,7 @@ void write_trial(const h5::File& f, const ResultHeader& h, const TrialRow& r) {
     h5::write_attr(f, group, "seed", r.seed);
     h5::write_attr(f, group, "reached_goal", static_cast<std::int64_t>(r.reached_goal));
     h5::write_attr(f, group, "timed_out", static_cast<std::int64_t>(r.timed_out));
+    h5::write_attr(f, group, "replaced", static_cast<std::int64_t>(r.replaced));
   }
   const hsize_t n = r.dominant.size();
   h5::write_floats(f, g + "/trajectory", {n, 3}, r.trajectory.data(), true);
@@ -226,24 +247,53 @@ void copy_map_sets(const h5::File& from, const std::string& group, const h5::Fil
   for (const auto& n : names) {
     H5O_info_t info;
     const std::string child = group + "/" + n;
+    if (!h5::soft_link_target(from, child).empty()) continue;  // copy_map_links recreates it
     if (H5Oget_info_by_name2(from.id(), child.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) >= 0 && info.type == H5O_TYPE_GROUP)
       copy_map_sets(from, child, to);
   }
 }
 
-auto row_key(const ResultHeader& h, const TrialRow& r) {
-  return std::make_tuple(order_of(h.world_names, r.world), r.world, order_of(h.strategy_names, r.strategy), r.strategy,
-                         r.run, r.index);
+int order_of(const std::vector<std::uint64_t>& seeds, std::uint64_t s) {
+  const auto it = std::find(seeds.begin(), seeds.end(), s);
+  return static_cast<int>(it - seeds.begin());
+}
+
+auto file_order(const ResultHeader& h, const TrialRow& r) {
+  return std::make_tuple(order_of(h.variant_names, r.variant), r.variant, order_of(h.root_seeds, r.root_seed), r.root_seed,
+                         order_of(h.world_names, r.world), r.world, order_of(h.strategy_names, r.strategy), r.strategy,
+                         r.run, r.index, r.attempt);
+}
+
+// Copies the soft links below `group` (variants sharing a mapping) that `to` lacks.
+void copy_map_links(const h5::File& from, const std::string& group, const h5::File& to) {
+  for (const auto& n : h5::members(from, group)) {
+    const std::string child = group + "/" + n;
+    const std::string target = h5::soft_link_target(from, child);
+    if (!target.empty()) {
+      if (!h5::exists(to, child)) h5::create_soft_link(to, child, target);
+      continue;
+    }
+    H5O_info_t info;
+    if (H5Oget_info_by_name2(from.id(), child.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) >= 0 &&
+        info.type == H5O_TYPE_GROUP && !h5::exists(from, child + "/x"))
+      copy_map_links(from, child, to);
+  }
 }
 
 }  // namespace
 
-ResultHeader make_header(const ExperimentConfig& c, int shard_index, int shard_count, std::int64_t task_count) {
+ResultHeader make_header(const Experiment& e, int shard_index, int shard_count, std::int64_t task_count) {
+  const ExperimentConfig& c = e.base();
   ResultHeader h;
-  h.kind = kind_name(c.kind);
-  h.experiment = c.name;
-  h.config_yaml = c.resolved_yaml;
-  h.config_hash = c.hash;
+  h.kind = kind_name(e.kind);
+  h.experiment = e.name;
+  h.config_yaml = e.resolved_yaml;
+  h.config_hash = e.hash;
+  h.root_seeds = e.root_seeds;
+  for (const auto& v : e.variants) {
+    h.variant_names.push_back(v.name);
+    h.variants.push_back({v.name, v.overrides, v.config.resolved_yaml, v.config.hash});
+  }
   for (const auto& s : c.scales) h.scale_names.push_back(s.name);
   for (const auto& s : c.strategies) h.strategy_names.push_back(s.name);
   for (const auto& w : c.worlds) h.world_names.push_back(w.spec.name);
@@ -255,24 +305,29 @@ ResultHeader make_header(const ExperimentConfig& c, int shard_index, int shard_c
 
 std::string trial_group(const ResultHeader& h, const TrialRow& r) {
   const char* leaf = h.kind == "policy_learning" ? "episode_" : "trial_";
-  return "/" + h.experiment + "/" + r.world + "/" + r.strategy + "/run_" + std::to_string(r.run) + "/" + leaf +
-         std::to_string(r.index);
+  return "/" + h.experiment + "/" + r.variant + "/seed_" + std::to_string(r.root_seed) + "/" + r.world + "/" + r.strategy +
+         "/run_" + std::to_string(r.run) + "/" + leaf + std::to_string(r.index) +
+         (r.attempt > 0 ? "_attempt_" + std::to_string(r.attempt) : "");
 }
+
+RowKey key_of(const TrialRow& r) { return {r.variant, r.root_seed, r.world, r.strategy, r.run, r.index, r.attempt}; }
 
 void sort_rows(const ResultHeader& h, std::vector<TrialRow>& rows) {
   std::stable_sort(rows.begin(), rows.end(),
-                   [&](const TrialRow& a, const TrialRow& b) { return row_key(h, a) < row_key(h, b); });
+                   [&](const TrialRow& a, const TrialRow& b) { return file_order(h, a) < file_order(h, b); });
 }
 
-void write_result_file(const std::string& path, const ResultHeader& header, const ExperimentConfig* config,
-                       const std::vector<TrialRow>& rows, const std::vector<MapSet>& maps) {
+void write_result_file(const std::string& path, const ResultHeader& header, const Experiment* experiment,
+                       const std::vector<TrialRow>& rows, const std::vector<MapSet>& maps,
+                       const std::vector<std::pair<std::string, std::string>>& links) {
   h5::File f = h5::File::create(path);
   write_header(f, header);
   write_rows_table(f, rows);
   for (const auto& r : rows) write_trial(f, header, r);
-  if (config)
-    for (const auto& w : config->worlds) write_world(f, w);
+  if (experiment)
+    for (const auto& w : experiment->base().worlds) write_world(f, w);
   for (const auto& m : maps) write_map(f, m);
+  for (const auto& [link, target] : links) h5::create_soft_link(f, "/maps/" + link, "/maps/" + target);
   f.close();
 }
 
@@ -305,6 +360,17 @@ ResultHeader read_header(const std::string& path) {
   h.scale_names = read_string_list(f, "scale_names");
   h.strategy_names = read_string_list(f, "strategy_names");
   h.world_names = read_string_list(f, "world_names");
+  h.variant_names = read_string_list(f, "variant_names");
+  try {
+    h.root_seeds = h5::read_uint64_list_attr(f, "/", "root_seeds");
+    for (const auto& name : h.variant_names) {
+      const std::string g = "/variants/" + name;
+      h.variants.push_back({name, h5::read_string_attr(f, g, "overrides"), h5::read_string_attr(f, g, "config_yaml"),
+                            h5::read_string_attr(f, g, "config_hash")});
+    }
+  } catch (const h5::Hdf5Error& e) {
+    throw ConfigError(path, "", std::string("incomplete msnav results file: ") + e.what());
+  }
   return h;
 }
 
@@ -324,10 +390,14 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
     const PackedRow& p = packed[i];
     TrialRow& r = rows[i];
     r.experiment = text_of(p.experiment, sizeof p.experiment);
+    r.variant = text_of(p.variant, sizeof p.variant);
+    r.root_seed = p.root_seed;
     r.world = text_of(p.world, sizeof p.world);
     r.strategy = text_of(p.strategy, sizeof p.strategy);
     r.run = p.run;
     r.index = p.index;
+    r.attempt = p.attempt;
+    r.replaced = p.replaced;
     r.seed = p.seed;
     r.steps = p.steps;
     r.reached_goal = p.reached_goal;
@@ -377,10 +447,10 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
 
   std::vector<TrialRow> rows;
   std::vector<std::size_t> origin;
-  std::set<std::tuple<std::string, std::string, int, int>> seen;
+  std::set<RowKey> seen;
   for (int k = 0; k < n; ++k) {
     for (auto& r : read_rows(by_index[k], false)) {
-      if (!seen.insert({r.world, r.strategy, r.run, r.index}).second)
+      if (!seen.insert(key_of(r)).second)
         throw ConfigError(by_index[k], "/trials", "holds a row another shard also holds (" + r.world + " " + r.strategy + ")");
       rows.push_back(std::move(r));
       origin.push_back(static_cast<std::size_t>(k));
@@ -390,7 +460,7 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
   std::vector<std::size_t> order(rows.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return row_key(first, rows[a]) < row_key(first, rows[b]); });
+                   [&](std::size_t a, std::size_t b) { return file_order(first, rows[a]) < file_order(first, rows[b]); });
   std::vector<TrialRow> sorted;
   std::vector<std::size_t> sorted_origin;
   for (std::size_t i : order) {
@@ -414,6 +484,8 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
     if (h5::exists(inputs[0], "/worlds")) h5::copy_object(inputs[0], "/worlds", f, "/worlds");
     for (int k = 0; k < n; ++k)
       if (h5::exists(inputs[k], "/maps")) copy_map_sets(inputs[k], "/maps", f);
+    for (int k = 0; k < n; ++k)
+      if (h5::exists(inputs[k], "/maps")) copy_map_links(inputs[k], "/maps", f);
     f.close();
   });
 }

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "experiment/experiment_config.h"
@@ -11,12 +13,15 @@
 
 namespace msnav {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;
 
 struct TrialRow {
-  std::string experiment, world, strategy;
+  std::string experiment, variant, world, strategy;
+  std::uint64_t root_seed = 0;
   std::int32_t run = 0;
   std::int32_t index = 0;
+  std::int32_t attempt = 0;   // 0, or the number of the replacement of a timed-out trial
+  bool replaced = false;      // a timed-out attempt that a later attempt superseded
   std::uint64_t seed = 0;
   std::int64_t steps = 0;
   bool reached_goal = false;
@@ -30,25 +35,37 @@ struct TrialRow {
 };
 
 // Identifies the file's experiment and which slice of it the file holds.
+struct VariantRecord {
+  std::string name, overrides, config_yaml, config_hash;
+};
+
 struct ResultHeader {
   std::string kind, experiment, config_yaml, config_hash;
-  std::vector<std::string> scale_names, strategy_names, world_names;
+  std::vector<std::string> scale_names, strategy_names, world_names, variant_names;
+  std::vector<std::uint64_t> root_seeds;
+  std::vector<VariantRecord> variants;
   std::int64_t task_count = 0;
   int shard_index = 0;
   int shard_count = 1;
 };
 
-ResultHeader make_header(const ExperimentConfig& config, int shard_index, int shard_count, std::int64_t task_count);
+ResultHeader make_header(const Experiment& experiment, int shard_index, int shard_count, std::int64_t task_count);
 
-// The group of a row: /<experiment>/<world>/<strategy>/run_<r>/trial_<i> (episode_<i>).
+// The group of a row: /<experiment>/<variant>/seed_<root>/<world>/<strategy>/run_<r>/
+// trial_<i> (episode_<i>), with _attempt_<a> for a replacement attempt.
 std::string trial_group(const ResultHeader& h, const TrialRow& row);
 
-// Rows in file order: by world, strategy (header order), run, index.
+// The identity of a row, and rows in file order: by variant, root seed (header
+// order), world, strategy (header order), run, index, attempt.
+using RowKey = std::tuple<std::string, std::uint64_t, std::string, std::string, int, int, int>;
+RowKey key_of(const TrialRow& r);
 void sort_rows(const ResultHeader& h, std::vector<TrialRow>& rows);
 
 // Writes a complete file at `path` (the caller writes to a temporary and renames).
-void write_result_file(const std::string& path, const ResultHeader& header, const ExperimentConfig* config,
-                       const std::vector<TrialRow>& rows, const std::vector<MapSet>& maps);
+// `links`: soft links under /maps (path, target), for variants sharing a mapping.
+void write_result_file(const std::string& path, const ResultHeader& header, const Experiment* experiment,
+                       const std::vector<TrialRow>& rows, const std::vector<MapSet>& maps,
+                       const std::vector<std::pair<std::string, std::string>>& links = {});
 
 // Reading: the header (validating that the file is msnav's) and the /trials table.
 ResultHeader read_header(const std::string& path);

@@ -20,7 +20,10 @@
 #include "experiment/config_error.h"
 #include "experiment/journal.h"
 #include "experiment/maps.h"
+#include "experiment/path_efficiency.h"
+#include "experiment/policy_learning.h"
 #include "experiment/results.h"
+#include "experiment/tasks.h"
 #include "experiment/trial.h"
 
 namespace msnav {
@@ -33,15 +36,6 @@ extern "C" void on_signal(int) { g_cancel.store(true); }
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-struct Task {
-  int id = 0;
-  int world = 0;
-  int strategy = 0;
-  int run = 0;
-  int trial = 0;  // -1 for a policy-learning run (all its episodes)
-  std::uint64_t seed = 0;
-};
-
 struct Message {
   enum Kind { row, map, task_done, all_done } kind = row;
   TrialRow trial;
@@ -50,55 +44,6 @@ struct Message {
   std::string label;
   double seconds = 0.0;
 };
-
-using RowKey = std::tuple<std::string, std::string, int, int>;
-RowKey key_of(const TrialRow& r) { return {r.world, r.strategy, r.run, r.index}; }
-
-std::vector<Task> all_tasks(const ExperimentConfig& c) {
-  std::vector<Task> tasks;
-  for (std::size_t w = 0; w < c.worlds.size(); ++w) {
-    for (std::size_t s = 0; s < c.strategies.size(); ++s) {
-      const std::string& wn = c.worlds[w].spec.name;
-      const std::string& sn = c.strategies[s].name;
-      if (c.kind == ExperimentKind::path_efficiency) {
-        for (int t = 0; t < c.trials; ++t)
-          tasks.push_back({static_cast<int>(tasks.size()), static_cast<int>(w), static_cast<int>(s), 0, t, task_seed(c, wn, sn, 0, t)});
-      } else {
-        for (int r = 0; r < c.runs; ++r)
-          tasks.push_back({static_cast<int>(tasks.size()), static_cast<int>(w), static_cast<int>(s), r, -1, task_seed(c, wn, sn, r, -1)});
-      }
-    }
-  }
-  return tasks;
-}
-
-TrialRow make_row(const ExperimentConfig& c, const Task& t, int index) {
-  TrialRow r;
-  r.experiment = c.name;
-  r.world = c.worlds[t.world].spec.name;
-  r.strategy = c.strategies[t.strategy].name;
-  r.run = t.run;
-  r.index = index;
-  r.seed = t.seed;
-  return r;
-}
-
-void fill(TrialRow& row, EpisodeResult&& e, double wall) {
-  row.steps = e.steps;
-  row.reached_goal = e.reached_goal;
-  row.timed_out = e.timed_out;
-  row.sim_time_s = e.sim_time_s;
-  row.wall_time_s = wall;
-  row.trajectory = std::move(e.trajectory);
-  row.dominant = std::move(e.dominant);
-}
-
-std::vector<MapScale> map_scales(const ExperimentConfig& c, const std::vector<std::shared_ptr<const model::ScaleWeights>>& w,
-                                 const std::vector<int>& indices) {
-  std::vector<MapScale> out;
-  for (std::size_t i = 0; i < indices.size(); ++i) out.push_back({&c.scales[indices[i]], w[i]});
-  return out;
-}
 
 std::string format_duration(double s) {
   char buf[32];
@@ -112,40 +57,56 @@ std::string format_duration(double s) {
   return buf;
 }
 
+// "variant seed world strategy trial N" (variant and seed only when there are several).
+std::string task_label(const Experiment& e, const Task& t) {
+  std::string label;
+  if (e.variants.size() > 1) label += e.variants[t.variant].name + " ";
+  if (e.root_seeds.size() > 1) label += "seed " + std::to_string(e.root_seeds[t.seed_index]) + " ";
+  label += e.base().worlds[t.world].spec.name + " " + e.base().strategies[t.strategy].name;
+  return label + (t.trial >= 0 ? " trial " + std::to_string(t.trial) : " run " + std::to_string(t.run));
+}
+
+// A task is done when each of its indices (its trial, or every episode of its run)
+// has a final row (the attempt that was not replaced) that did not fail.
+bool task_complete(const Experiment& e, const Task& t, const std::map<RowKey, TrialRow>& rows) {
+  auto index_done = [&](int index) {
+    const TrialRow probe = make_row(e, t, index, 0);
+    for (auto it = rows.lower_bound(key_of(probe)); it != rows.end(); ++it) {
+      const TrialRow& r = it->second;
+      if (r.variant != probe.variant || r.root_seed != probe.root_seed || r.world != probe.world ||
+          r.strategy != probe.strategy || r.run != probe.run || r.index != index)
+        break;
+      if (!r.replaced) return !r.failed;
+    }
+    return false;
+  };
+  if (t.trial >= 0) return index_done(t.trial);
+  for (int ep = 0; ep < e.base().episodes; ++ep)
+    if (!index_done(ep)) return false;
+  return true;
+}
+
 }  // namespace
 
-std::uint64_t task_seed(const ExperimentConfig& c, const std::string& world, const std::string& strategy, int run, int trial) {
-  std::uint64_t h = hash_combine(c.seed, hash_string(c.name));
-  h = hash_combine(h, hash_string(world));
-  h = hash_combine(h, hash_string(strategy));
-  h = hash_combine(h, static_cast<std::uint64_t>(run));
-  return hash_combine(h, static_cast<std::uint64_t>(static_cast<std::int64_t>(trial)));
-}
-
-std::uint64_t mapping_seed(const ExperimentConfig& c, const std::string& world) {
-  std::uint64_t h = hash_combine(c.seed, hash_string(c.name));
-  return hash_combine(hash_combine(h, hash_string(world)), hash_string("mapping"));
-}
-
-std::string output_path(const ExperimentConfig& config, const RunOptions& o) {
-  if (!o.out.empty()) return o.out;
-  if (o.shard_count <= 1) return config.output;
-  std::string base = config.output;
+std::string output_path(const Experiment& e, const RunOptions& o) {
+  std::string base = o.out.empty() ? e.output : o.out;
+  if (base.empty())
+    throw ConfigError(e.file, "output", "the experiment names no output file: give one with --out or an output key");
+  if (!o.out.empty() || o.shard_count <= 1) return base;
   if (base.size() > 3 && base.substr(base.size() - 3) == ".h5") base.resize(base.size() - 3);
   return base + ".shard-" + std::to_string(o.shard_index) + "-of-" + std::to_string(o.shard_count) + ".h5";
 }
 
-int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
-  const std::string out = output_path(c, o);
-  const bool policy = c.kind == ExperimentKind::policy_learning;
+int run_experiment(const Experiment& e, const RunOptions& o) {
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     throw ConfigError("--shard", "", "expected K/N with 0 <= K < N");
+  const std::string out = output_path(e, o);
   const std::filesystem::path parent = std::filesystem::path(out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
 
-  const std::vector<Task> every = all_tasks(c);
+  const std::vector<Task> every = all_tasks(e);
   std::vector<Task> mine;
-  // Contiguous slices: tasks are world-major, so a shard maps as few worlds as it can.
+  // Contiguous slices: tasks are seed- and world-major, so a shard maps as few worlds as it can.
   const std::size_t lo = every.size() * o.shard_index / o.shard_count;
   const std::size_t hi = every.size() * (o.shard_index + 1) / o.shard_count;
   for (std::size_t i = lo; i < hi; ++i) mine.push_back(every[i]);
@@ -156,13 +117,13 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
     ResultHeader h;
     try {
       h = read_header(out);
-    } catch (const ConfigError& e) {
-      throw ConfigError(out, "", std::string("exists and is not a readable msnav result (") + e.what() +
+    } catch (const ConfigError& err) {
+      throw ConfigError(out, "", std::string("exists and is not a readable msnav result (") + err.what() +
                                      "); refusing to overwrite it: move it away or choose another --out");
     }
-    if (h.config_hash != c.hash)
+    if (h.config_hash != e.hash)
       throw ConfigError(out, "config_hash", "holds results of a different experiment config (" + h.config_hash + " vs " +
-                                                c.hash + "); it is never appended to: choose another --out");
+                                                e.hash + "); it is never appended to: choose another --out");
     if (h.shard_index != o.shard_index || h.shard_count != o.shard_count)
       throw ConfigError(out, "shard_index", "holds shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) +
                                                 " of this experiment, not " + std::to_string(o.shard_index) + "/" +
@@ -175,27 +136,17 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
     }
   }
 
-  Journal journal(journal_path, c.hash, o.shard_index, o.shard_count);
+  Journal journal(journal_path, e.hash, o.shard_index, o.shard_count);
   std::map<RowKey, TrialRow> rows;
   for (const auto& r : journal.rows()) rows[key_of(r)] = r;
   std::map<std::string, MapSet> maps;
   for (const auto& m : journal.maps()) maps[m.path] = m;
+  std::set<std::string> recorded_maps;  // read-only while workers run
+  for (const auto& [path, m] : maps) recorded_maps.insert(path);
 
-  auto task_complete = [&](const Task& t) {
-    const TrialRow probe = make_row(c, t, 0);
-    if (!policy) {
-      auto it = rows.find({probe.world, probe.strategy, t.run, t.trial});
-      return it != rows.end() && !it->second.failed;
-    }
-    for (int e = 0; e < c.episodes; ++e) {
-      auto it = rows.find({probe.world, probe.strategy, t.run, e});
-      if (it == rows.end() || it->second.failed) return false;
-    }
-    return true;
-  };
   std::vector<Task> pending;
   for (const Task& t : mine)
-    if (!task_complete(t)) pending.push_back(t);
+    if (!task_complete(e, t, rows)) pending.push_back(t);
   if (journal.resumed() && !o.quiet)
     std::fprintf(stderr, "msnav: resuming %s: %zu of %zu tasks already done\n", out.c_str(), mine.size() - pending.size(),
                  mine.size());
@@ -208,145 +159,76 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
   tbb::concurrent_bounded_queue<Message> queue;
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   tbb::task_group group;
-  const double limit_s = c.time_limit_minutes * 60.0;
 
-  auto fail_row = [&](const Task& t, int index, const std::string& error) {
+  TaskOutput output;
+  output.row = [&](TrialRow&& r) {
     Message m;
-    m.kind = Message::row;
-    m.trial = make_row(c, t, index);
-    m.trial.failed = true;
-    m.trial.error = error.substr(0, 255);
+    m.trial = std::move(r);
     queue.push(std::move(m));
   };
-  auto done = [&](const Task& t, std::string label, double seconds) {
+  output.want_map = [&](const std::string& path) { return !recorded_maps.count(path); };
+  output.map = [&](MapSet&& set) {
+    Message m;
+    m.kind = Message::map;
+    m.maps = std::move(set);
+    queue.push(std::move(m));
+  };
+  output.cancel = &g_cancel;
+
+  auto fail = [&](const Task& t, const std::string& error) {
+    TrialRow r = make_row(e, t, t.trial >= 0 ? t.trial : 0, 0);
+    r.failed = true;
+    r.error = error.substr(0, 255);
+    output.row(std::move(r));
+  };
+  auto done = [&](const Task& t, const std::string& summary, double seconds) {
     Message m;
     m.kind = Message::task_done;
     m.task = t.id;
-    m.label = std::move(label);
+    m.label = task_label(e, t) + ": " + summary;
     m.seconds = seconds;
     queue.push(std::move(m));
   };
-
-  auto run_trial = [&, limit_s](const Task& t, std::shared_ptr<const MappedWorld> mapped) {
+  // Runs one task's work; a failure becomes a failed row, a cancel ends it silently.
+  auto guarded = [&](const Task& t, auto&& work) {
     const Clock::time_point start = Clock::now();
-    const WorldEntry& w = c.worlds[t.world];
-    TrialRow row = make_row(c, t, t.trial);
-    std::string label = w.spec.name + " " + row.strategy + " trial " + std::to_string(t.trial) + ": ";
     try {
-      if (!mapped) throw std::runtime_error("the world's mapping failed");
-      model::Agent agent = frozen_agent(c, c.strategies[t.strategy], *mapped, t.seed);
-      sim::Simulation sim = make_simulation(c, w, t.seed);
-      EpisodeResult result = run_episode(sim, agent, w.spec.start, {limit_s, true, true, &g_cancel});
-      fill(row, std::move(result), seconds_since(start));
-      label += std::to_string(row.steps) + " steps" + (row.timed_out ? " (timed out)" : "");
-      Message m;
-      m.trial = std::move(row);
-      queue.push(std::move(m));
+      const std::string summary = work();
+      done(t, summary, seconds_since(start));
     } catch (const Cancelled&) {
-      return;
-    } catch (const std::exception& e) {
-      fail_row(t, t.trial, e.what());
-      label += std::string("FAILED: ") + e.what();
+    } catch (const std::exception& err) {
+      fail(t, err.what());
+      done(t, std::string("FAILED: ") + err.what(), seconds_since(start));
     }
-    done(t, label, seconds_since(start));
   };
 
-  auto map_and_run = [&](int world, std::vector<Task> tasks) {
-    const WorldEntry& w = c.worlds[world];
+  // Path efficiency: one mapping per root seed, world and mapping key, shared by the
+  // trials of every variant with that key.
+  auto map_and_run = [&](std::vector<Task> tasks) {
     std::shared_ptr<const MappedWorld> mapped;
     try {
-      auto m = std::make_shared<MappedWorld>(map_world(c, w, mapping_seed(c, w.spec.name), &g_cancel));
-      const std::string path = w.spec.name + "/mapping";
-      if (c.maps && !maps.count(path)) {
-        std::vector<int> all;
-        for (std::size_t i = 0; i < c.scales.size(); ++i) all.push_back(static_cast<int>(i));
-        Message msg;
-        msg.kind = Message::map;
-        msg.maps = compute_maps(w.spec, c.robot.rangefinder, map_scales(c, m->weights, all), c.map_resolution, path);
-        queue.push(std::move(msg));
-      }
-      mapped = std::move(m);
+      mapped = map_for_trials(e, tasks.front(), output);
     } catch (const Cancelled&) {
       return;
-    } catch (const std::exception& e) {
+    } catch (const std::exception& err) {
       for (const Task& t : tasks) {
-        fail_row(t, t.trial, std::string("mapping failed: ") + e.what());
-        done(t, w.spec.name + " " + c.strategies[t.strategy].name + " trial " + std::to_string(t.trial) + ": FAILED: mapping: " + e.what(), 0.0);
+        fail(t, std::string("mapping failed: ") + err.what());
+        done(t, std::string("FAILED: mapping: ") + err.what(), 0.0);
       }
       return;
     }
-    for (const Task& t : tasks) group.run([&, t, mapped] { run_trial(t, mapped); });
-  };
-
-  auto run_policy = [&, limit_s](const Task& t) {
-    const Clock::time_point start = Clock::now();
-    const WorldEntry& w = c.worlds[t.world];
-    const model::StrategySpec& strategy = c.strategies[t.strategy];
-    std::string label = w.spec.name + " " + strategy.name + " run " + std::to_string(t.run) + ": ";
-    int episode = 0;
-    try {
-      model::Agent agent = fresh_agent(c, strategy, t.seed);
-      sim::Simulation sim = make_simulation(c, w, t.seed);
-      if (c.oja_hours > 0 || c.adjacency_hours > 0) {
-        // Optional pre-mapping, as in Experiment 1's phases A and B.
-        agent.mode = model::Mode::explore;
-        agent.learning = {true, false, false, false};
-        run_episode(sim, agent, w.spec.start, {c.oja_hours * 3600.0, false, false, &g_cancel});
-        agent.learning = {false, true, false, false};
-        run_episode(sim, agent, sim.pose(), {c.adjacency_hours * 3600.0, false, false, &g_cancel});
-      }
-      std::int64_t total = 0;
-      for (episode = 0; episode < c.episodes; ++episode) {
-        const Clock::time_point es = Clock::now();
-        if (episode == 0) {
-          agent.mode = model::Mode::explore;
-          agent.learning = {true, true, false, true};
-        } else {
-          agent.mode = model::Mode::exploit;
-          agent.learning = {true, true, true, true};
-        }
-        const double limit = episode == 0 ? c.discovery_limit_minutes * 60.0 : limit_s;
-        TrialRow row = make_row(c, t, episode);
-        EpisodeResult result = run_episode(sim, agent, w.spec.start, {limit, true, true, &g_cancel});
-        fill(row, std::move(result), seconds_since(es));
-        total += row.steps;
-        Message m;
-        m.trial = std::move(row);
-        queue.push(std::move(m));
-        if (c.maps && std::find(c.map_episodes.begin(), c.map_episodes.end(), episode) != c.map_episodes.end()) {
-          std::vector<std::shared_ptr<const model::ScaleWeights>> weights;
-          std::vector<int> indices;
-          for (const auto& sc : agent.scales()) {
-            weights.push_back(sc.weights);
-            indices.push_back(sc.global_index);
-          }
-          Message mm;
-          mm.kind = Message::map;
-          mm.maps = compute_maps(w.spec, c.robot.rangefinder, map_scales(c, weights, indices), c.map_resolution,
-                                 w.spec.name + "/" + strategy.name + "/run_" + std::to_string(t.run) + "/episode_" +
-                                     std::to_string(episode));
-          queue.push(std::move(mm));
-        }
-      }
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "%d episodes, %lld steps", c.episodes, static_cast<long long>(total));
-      label += buf;
-    } catch (const Cancelled&) {
-      return;
-    } catch (const std::exception& e) {
-      fail_row(t, episode, e.what());
-      label += "FAILED in episode " + std::to_string(episode) + ": " + e.what();
-    }
-    done(t, label, seconds_since(start));
+    for (const Task& t : tasks)
+      group.run([&, t, mapped] { guarded(t, [&] { return run_path_trial(e, t, *mapped, output); }); });
   };
 
   std::thread scheduler([&] {
-    if (!policy) {
-      std::map<int, std::vector<Task>> by_world;
-      for (const Task& t : pending) by_world[t.world].push_back(t);
-      for (auto& [world, tasks] : by_world) group.run([&, world = world, tasks = tasks] { map_and_run(world, tasks); });
+    if (e.kind == ExperimentKind::path_efficiency) {
+      std::map<std::tuple<int, int, std::string>, std::vector<Task>> by_mapping;
+      for (const Task& t : pending)
+        by_mapping[{t.seed_index, t.world, e.variants[t.variant].config.mapping_key}].push_back(t);
+      for (auto& [key, tasks] : by_mapping) group.run([&, tasks = tasks] { map_and_run(tasks); });
     } else {
-      for (const Task& t : pending) group.run([&, t] { run_policy(t); });
+      for (const Task& t : pending) group.run([&, t] { guarded(t, [&] { return run_policy_task(e, t, output); }); });
     }
     group.wait();
     Message m;
@@ -380,9 +262,9 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
           std::fprintf(stderr, "[%zu/%zu] %s, %.1f s\n", finished, total, m.label.c_str(), m.seconds);
         }
       }
-    } catch (const std::exception& e) {
+    } catch (const std::exception& err) {
       // The journal cannot be written: stop everything, keep what is durable.
-      write_error = e.what();
+      write_error = err.what();
       g_cancel.store(true);
     }
     if (tty && (m.kind == Message::task_done || seconds_since(last_draw) > 0.5)) {
@@ -414,9 +296,17 @@ int run_experiment(const ExperimentConfig& c, const RunOptions& o) {
   }
   std::vector<MapSet> final_maps;
   for (auto& [p, m] : maps) final_maps.push_back(m);
-  const ResultHeader header = make_header(c, o.shard_index, o.shard_count, static_cast<std::int64_t>(every.size()));
+  // Links of the variants sharing a mapping, for the (variant, seed, world) this shard holds.
+  std::set<std::string> held;
+  for (const Task& t : mine)
+    held.insert(e.variants[t.variant].name + "/seed_" + std::to_string(e.root_seeds[t.seed_index]) + "/" +
+                e.base().worlds[t.world].spec.name + "/mapping");
+  std::vector<std::pair<std::string, std::string>> links;
+  for (const auto& link : mapping_map_links(e))
+    if (held.count(link.first)) links.push_back(link);
+  const ResultHeader header = make_header(e, o.shard_index, o.shard_count, static_cast<std::int64_t>(every.size()));
   sort_rows(header, final_rows);
-  write_atomically(out, [&](const std::string& tmp) { write_result_file(tmp, header, &c, final_rows, final_maps); });
+  write_atomically(out, [&](const std::string& tmp) { write_result_file(tmp, header, &e, final_rows, final_maps, links); });
   if (!any_failed) journal.remove();  // a failed task is retried by the next run of the same command
   if (!o.quiet) {
     std::fprintf(stderr, "msnav: wrote %s (%zu rows, %s)%s\n", out.c_str(), final_rows.size(),

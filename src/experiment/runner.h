@@ -17,13 +17,10 @@ struct RunOptions {
 };
 
 // Returns the exit code: 0 all finished, 1 some task failed, 130 interrupted.
-int run_experiment(const ExperimentConfig& config, const RunOptions& options);
+int run_experiment(const Experiment& experiment, const RunOptions& options);
 
-// The output path a run writes to.
-std::string output_path(const ExperimentConfig& config, const RunOptions& options);
-
-// Seeds: one root seed, hashed with everything that names a task.
-std::uint64_t task_seed(const ExperimentConfig& c, const std::string& world, const std::string& strategy, int run, int trial);
-std::uint64_t mapping_seed(const ExperimentConfig& c, const std::string& world);
+// The output path a run writes to (--out, else the experiment's output with a shard
+// suffix when sharded); throws ConfigError when neither names a file.
+std::string output_path(const Experiment& experiment, const RunOptions& options);
 
 }  // namespace msnav

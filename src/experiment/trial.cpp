@@ -3,17 +3,28 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/angles.h"
 #include "common/rng.h"
 
 namespace msnav {
 
-namespace {
-
-bool inside_goal(const sim::WorldSpec& w, const sim::Pose2& p) {
-  return std::hypot(p.x - w.goal.x, p.y - w.goal.y) <= w.goal.radius;
+bool at_goal(const model::ModelParams& params, const sim::WorldSpec& w, const sim::Pose2& p) {
+  const double r = params.goal_radius > 0 ? params.goal_radius : w.goal.radius;
+  const double dx = p.x - w.goal.x, dy = p.y - w.goal.y;
+  if (params.goal_shape == model::GoalShape::square) return std::abs(dx) <= r && std::abs(dy) <= r;
+  return std::hypot(dx, dy) <= r;
 }
 
-}  // namespace
+CompassReading read_compass(const model::ModelParams& params, double heading) {
+  if (params.compass == model::CompassReading::exact) return {heading, 0.0};
+  // whole_degrees: the authors' bearing runs clockwise (bearing = -heading), in [0, 360),
+  // floored to whole degrees. The scan is turned into the world frame by that reading, so
+  // beam j measures the direction 2*pi*j/720 + (heading - reading).
+  double bearing = -rad_to_deg(heading);
+  bearing -= 360.0 * std::floor(bearing / 360.0);
+  const double reading = wrap_angle(-deg_to_rad(std::floor(bearing)));
+  return {reading, wrap_angle(heading - reading)};
+}
 
 sim::Simulation make_simulation(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed) {
   return sim::Simulation(world.spec, config.robot, hash_combine(seed, 0x5e5505ULL));
@@ -26,16 +37,32 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
   const double t0 = sim.sim_time();
   std::vector<double> ranges(sim.rangefinder().beams());
   double speed = 0.0;
-  auto sense = [&](bool at_goal) {
-    sim.scan(ranges);
+  const model::ModelParams& params = agent.params();
+  auto sense = [&](bool goal) {
+    const CompassReading compass = read_compass(params, sim.compass());
+    sim.scan(ranges, compass.scan_rotation);
     model::Sensation s;
     s.ranges = ranges;
-    s.heading = sim.compass();
+    s.heading = compass.heading;
     s.speed = speed;
     s.bumper = sim.take_bumper();
-    s.at_goal = at_goal;
+    s.at_goal = goal;
     return s;
   };
+  auto record = [&](int dominant) {
+    if (!limits.record) return;
+    const sim::Pose2 p = sim.pose();
+    r.trajectory.insert(r.trajectory.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.heading)});
+    r.dominant.push_back(static_cast<std::int8_t>(dominant));
+  };
+  // Sensing-only steps: the robot stands still for one control tick while the model
+  // senses and learns; each is a counted step.
+  for (int i = 0; i < params.sensing_steps && sim.sim_time() - t0 < limits.sim_seconds; ++i) {
+    agent.perceive(sense(false));
+    for (int k = 0; k < sim.params().ticks_per_control; ++k) sim.physics_step(0.0, 0.0);
+    ++r.steps;
+    record(-1);
+  }
   while (sim.sim_time() - t0 < limits.sim_seconds) {
     if (limits.cancel && (r.steps & 255) == 0 && limits.cancel->load(std::memory_order_relaxed)) throw Cancelled();
     const model::Sensation s = sense(false);
@@ -47,12 +74,8 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
     const sim::Pose2 after = sim.pose();
     speed = std::hypot(after.x - before.x, after.y - before.y) / sim.step_seconds();
     ++r.steps;
-    if (limits.record) {
-      r.trajectory.insert(r.trajectory.end(), {static_cast<float>(after.x), static_cast<float>(after.y),
-                                               static_cast<float>(after.heading)});
-      r.dominant.push_back(static_cast<std::int8_t>(cmd.dominant));
-    }
-    if (limits.stop_at_goal && inside_goal(sim.world(), after)) {
+    record(cmd.dominant);
+    if (limits.stop_at_goal && at_goal(params, sim.world(), after)) {
       agent.perceive(sense(true));
       agent.arrive_at_goal();
       r.reached_goal = true;

@@ -36,8 +36,21 @@ struct Cancelled : std::exception {
 };
 
 // Drives the agent from `start` until the goal (when stop_at_goal) or the time
-// limit. On arrival the agent perceives the goal and runs arrive_at_goal().
+// limit. On arrival the agent perceives the goal and runs arrive_at_goal(). The
+// agent's params choose the goal test (disc or square, and its size),
+// the sensing-only steps at the start and how the compass is read.
 EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::Pose2& start, const RunLimits& limits);
+
+// Whether the robot at `p` is at the goal, by the params' goal shape and radius.
+bool at_goal(const model::ModelParams& params, const sim::WorldSpec& world, const sim::Pose2& p);
+
+// The heading the agent is given for the true heading `heading`, and the rotation of
+// the scan that goes with it (compass exact: the heading, 0).
+struct CompassReading {
+  double heading = 0.0;
+  double scan_rotation = 0.0;
+};
+CompassReading read_compass(const model::ModelParams& params, double heading);
 
 // The frozen network of one mapped world (Experiment 1): all scales, read-only.
 struct MappedWorld {

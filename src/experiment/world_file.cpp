@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "common/angles.h"
+#include "experiment/experiment_config.h"
 
 namespace msnav {
 
@@ -31,11 +32,8 @@ sim::WorldSpec parse_world(const YamlNode& root) {
   root.allow_only({"name", "arena", "walls", "start", "goal", "goal_discovery_start"});
   sim::WorldSpec w;
   w.name = root.at("name").as_string();
-  if (w.name.empty() || w.name.size() > 63) root.at("name").fail("must be 1 to 63 characters");
-  for (char c : w.name) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
-      root.at("name").fail("may hold only letters, digits, '_' and '-'");
-  }
+  if (const std::string why = name_rule_violation(w.name); !why.empty())
+    root.at("name").fail("'" + w.name + "' " + why + " (docs/experiments.md, Names)");
 
   const YamlNode arena = root.at("arena");
   arena.allow_only({"size", "wall_height"});

@@ -31,11 +31,7 @@ void Agent::add_frozen_scale(const ScaleSpec& spec, int global_index, std::share
 
 void Agent::perceive(const Sensation& s) {
   const bool any_learning = learning.oja || learning.adjacency || learning.td || learning.reward;
-  // Head direction, and its trace while the adjacency learns.
   const HeadingArray hd = head_direction_rates(params_, s.heading, s.speed);
-  if (learning.adjacency)
-    for (int k = 0; k < kHeadings; ++k) hd_trace_[k] += params_.r_m * (hd[k] - hd_trace_[k]);
-  const HeadingArray& gate = params_.stdp_gate == StdpGate::trace ? hd_trace_ : hd;
 
   for (AgentScale& sc : scales_) {
     if (any_learning && !sc.learnable) throw std::logic_error("scale " + sc.spec.name + " is frozen");
@@ -47,11 +43,17 @@ void Agent::perceive(const Sensation& s) {
     // Learning.
     if (learning.oja) oja_update(p, sc.learnable->w_pb, a.v, a.active, a.bvc);
     if (learning.adjacency) {
-      update_place_traces(p, a.v, a.active, a.u, a.traced);
+      // The traces (head direction and place cells) move while the adjacency learns:
+      // every step, or (when_active) only on steps with a firing cell and no bumper.
+      if (p.trace_update == TraceUpdate::every_step || (!a.active.empty() && !s.bumper)) {
+        for (int k = 0; k < kHeadings; ++k) a.hd_trace[k] += p.r_m * (hd[k] - a.hd_trace[k]);
+        update_place_traces(p, a.v, a.active, a.u, a.traced);
+      }
+      const HeadingArray& gate = p.stdp_gate == StdpGate::trace ? a.hd_trace : hd;
       if (!s.bumper) adjacency_update(p, sc.learnable->adjacency, a.v, a.active, a.u, a.traced, gate);
     }
-    // Reward.
-    if (learning.td && a.has_prev) {
+    // Reward: TD after every step (td_schedule step; decision runs it in act()).
+    if (learning.td && p.td_schedule == TdSchedule::step && a.has_prev && td_applies(sc)) {
       td_update(p, sc.learnable->reward, a.v_prev, a.v, s.at_goal);
       a.reward_rate = reward_rate(p, sc.learnable->reward, a.v);
     }
@@ -78,6 +80,23 @@ Agent::Decision Agent::evaluate_decision(std::span<const double> ranges) const {
   if (cooldown_left_ > 0 && cooldown_scale_ >= 0) allowed[cooldown_scale_] = false;
   d.fusion = fuse(params_, d.q, allowed);
   return d;
+}
+
+bool Agent::td_applies(const AgentScale& sc) const {
+  if (sc.spec.params.td_scales == TdScales::all) return true;
+  // valid: the scales valid at the decision whose drive is under way (none while exploring).
+  return sc.activity.valid_at_decision && (drive_left_ > 0 || td_pending_);
+}
+
+void Agent::td_after_drive() {
+  td_pending_ = false;
+  if (!learning.td) return;
+  for (AgentScale& sc : scales_) {
+    if (sc.spec.params.td_schedule != TdSchedule::decision || !td_applies(sc)) continue;
+    ScaleActivity& a = sc.activity;
+    td_update(sc.spec.params, sc.learnable->reward, a.v_decision, a.v, false);
+    a.reward_rate = reward_rate(sc.spec.params, sc.learnable->reward, a.v);
+  }
 }
 
 bool Agent::register_decision(double heading) {
@@ -114,9 +133,11 @@ Command Agent::act(const Sensation& s) {
     cmd.heading = wrap_angle(s.heading + rng_.uniform(-kPi, kPi));
     segment_left_ = 0;
   }
-  if (s.bumper && drive_left_ > 0) drive_left_ = 0;  // decide afresh instead of pushing the wall
+  // By default a wall ends the drive (decide afresh instead of pushing it).
+  if (s.bumper && drive_left_ > 0 && params_.bumper_ends_drive) drive_left_ = 0;
 
   if (segment_left_ == 0 && drive_left_ == 0) {
+    if (td_pending_) td_after_drive();
     if (mode == Mode::explore) {
       start_segment();
     } else if (escape_segments_ > 0) {
@@ -129,7 +150,11 @@ Command Agent::act(const Sensation& s) {
         start_segment();  // no valid scale: explore one segment, then decide again
       } else if (register_decision(d.fusion.heading)) {
         if (params_.scale_cooldown == ScaleCooldown::as_coded) {
-          cooldown_scale_ = d.fusion.dominant;
+          // As coded: the dominant scale's position among the valid scales, taken as an
+          // index into all scales (the same scale only when every scale before it is valid).
+          int position = 0;
+          for (int i = 0; i < d.fusion.dominant; ++i) position += d.fusion.scale_valid[i];
+          cooldown_scale_ = position;
           cooldown_left_ = params_.scale_cooldown_decisions;
         }
         escape_segments_ = params_.loop_escape_segments;
@@ -144,6 +169,12 @@ Command Agent::act(const Sensation& s) {
         last_dominant_ = d.fusion.dominant;
         cmd.turn = true;
         cmd.heading = drive_heading_;
+        for (std::size_t i = 0; i < scales_.size(); ++i) {
+          ScaleActivity& a = scales_[i].activity;
+          a.valid_at_decision = d.fusion.scale_valid[i];
+          if (scales_[i].spec.params.td_schedule == TdSchedule::decision) a.v_decision = a.v;
+        }
+        td_pending_ = true;
       }
       if (drive_left_ == 0 && segment_left_ == 0) start_segment();  // a loop escape of zero segments
     }
@@ -176,16 +207,23 @@ void Agent::arrive_at_goal() {
     } else {
       replayed.assign(sc.activity.history.begin(), sc.activity.history.end());
     }
-    apply_replay(w.reward, replay_accumulator(p, replayed));
+    const Eigen::VectorXf d = replay_accumulator(p, replayed);
+    if (p.reward_persistence == RewardPersistence::until_replay) {
+      // The lasting weights gain the replay; the working copy, with the TD and visit
+      // changes since the last replay, is reset to them.
+      apply_replay(w.reward_lasting, d);
+      w.reward = w.reward_lasting;
+    } else {
+      apply_replay(w.reward, d);
+    }
   }
 }
 
 void Agent::reset_episode() {
-  for (AgentScale& sc : scales_) {
-    const int n = sc.spec.params.place_cells;
-    sc.activity = ScaleActivity(n, sc.bvcs.size());
+  if (params_.episode_activity == EpisodeActivity::reset) {
+    for (AgentScale& sc : scales_) sc.activity = ScaleActivity(sc.spec.params.place_cells, sc.bvcs.size());
   }
-  hd_trace_ = {};
+  td_pending_ = false;
   segment_left_ = drive_left_ = escape_segments_ = 0;
   drive_dominant_ = -1;
   pending_turn_.reset();
@@ -194,6 +232,23 @@ void Agent::reset_episode() {
   loop_count_ = decisions_since_loop_ = 0;
   cooldown_scale_ = -1;
   cooldown_left_ = 0;
+}
+
+Agent::Snapshot Agent::snapshot() const {
+  Snapshot out;
+  for (const AgentScale& sc : scales_) {
+    out.weights.push_back(*sc.weights);
+    out.activity.push_back(sc.activity);
+  }
+  return out;
+}
+
+void Agent::restore(const Snapshot& snap) {
+  for (std::size_t i = 0; i < scales_.size(); ++i) {
+    if (!scales_[i].learnable) throw std::logic_error("scale " + scales_[i].spec.name + " is frozen");
+    *scales_[i].learnable = snap.weights[i];
+    scales_[i].activity = snap.activity[i];
+  }
 }
 
 }  // namespace msnav::model

@@ -71,8 +71,19 @@ class Agent {
   Command act(const Sensation& s);
   // Goal visit and replay at every scale, when reward learning is on.
   void arrive_at_goal();
-  // A new episode: activity, traces and behaviour start afresh; weights stay.
+  // A new episode: behaviour starts afresh; weights stay; activity and traces start
+  // afresh too unless the params' episode_activity is `carried`.
   void reset_episode();
+
+  // Everything an episode can change (weights, activity, traces), to undo an episode.
+  struct Snapshot {
+    std::vector<ScaleWeights> weights;
+    std::vector<ScaleActivity> activity;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
+
+  const ModelParams& params() const { return params_; }
 
   // The decision as it would be made now (preplay, Q, mask, fusion); no side effects.
   struct Decision {
@@ -84,20 +95,23 @@ class Agent {
 
   std::vector<AgentScale>& scales() { return scales_; }
   const std::vector<AgentScale>& scales() const { return scales_; }
-  const HeadingArray& hd_trace() const { return hd_trace_; }
   int loops_detected() const { return total_loops_; }
 
  private:
   void start_segment() { segment_left_ = params_.segment_steps; }
   // Counts loops at a decision; true when the loop limit trips.
   bool register_decision(double heading);
+  // Whether TD may update scale `sc` now (td_scales: all, or valid at the decision).
+  bool td_applies(const AgentScale& sc) const;
+  // td_schedule decision: the TD update of the drive that has just ended.
+  void td_after_drive();
 
   ModelParams params_;
   int beams_;
   Rng rng_;
   std::vector<AgentScale> scales_;
-  HeadingArray hd_trace_{};
   // Behaviour state.
+  bool td_pending_ = false;  // a decision's drive whose TD update is still to come
   int segment_left_ = 0;
   int drive_left_ = 0;
   int escape_segments_ = 0;

@@ -23,9 +23,18 @@ BoundaryVectorCells::BoundaryVectorCells(const ModelParams& p, int beams)
   const double sigma_theta = deg_to_rad(p.sigma_theta_deg);
   const double n_bvc = static_cast<double>(size());
   const double radial_norm = 1.0 / (std::sqrt(kTwoPi) * sigma_r_);
+  // as_coded: the code's BVCs take its scan index i (which runs clockwise from the
+  // heading's opposite: our beam j is its i = (beams/2 - j) mod beams) to lie at
+  // 2*pi*i/(beams - 1), spacing 2*pi/719 with the last beam back at 0.
+  const bool as_coded = p.bvc_angle_grid == BvcAngleGrid::as_coded;
+  auto beam_angle = [&](int j) {
+    if (!as_coded) return kTwoPi * j / beams_;
+    const int i = ((beams_ / 2 - j) % beams_ + beams_) % beams_;
+    return kTwoPi * i / (beams_ - 1);
+  };
   for (int k = 0; k < directions_; ++k) {
     for (int j = 0; j < beams_; ++j) {
-      const double da = wrap_angle(kTwoPi * j / beams_ - preferred_direction(k));
+      const double da = wrap_angle(beam_angle(j) - preferred_direction(k));
       if (std::abs(da) <= kAngularCutoff * sigma_theta)
         taps_[k].push_back({j, static_cast<float>(normal_pdf(da, sigma_theta) * radial_norm / n_bvc)});
     }

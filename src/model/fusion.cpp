@@ -12,13 +12,18 @@ SafeMask obstacle_mask(const ModelParams& p, std::span<const double> ranges) {
   const int beams = static_cast<int>(ranges.size());
   const double half = 0.5 * deg_to_rad(p.obstacle_sector_deg);
   const double spacing = kTwoPi / beams;
-  const int reach = static_cast<int>(half / spacing) + 1;
+  const int reach = static_cast<int>(2 * half / spacing) + 1;
   for (int k = 0; k < kHeadings; ++k) {
-    const int centre = static_cast<int>(std::lround(basis_heading(k) / spacing));
+    // centred: [theta_k - half, theta_k + half]. from_heading: the code's beams 90k..90k+89
+    // of its clockwise bearing, i.e. the beams from theta_k clockwise, [theta_k - 2 half + one beam, theta_k].
+    const bool from_heading = p.obstacle_sector == ObstacleSector::from_heading;
+    const double mid = from_heading ? basis_heading(k) - half + 0.5 * spacing : basis_heading(k);
+    const double width = from_heading ? half - 0.5 * spacing : half;
+    const int centre = static_cast<int>(std::lround(mid / spacing));
     double nearest = 1e300;
     for (int d = -reach; d <= reach; ++d) {
       const int j = ((centre + d) % beams + beams) % beams;
-      if (std::abs(wrap_angle(spacing * j - basis_heading(k))) <= half + 1e-12) nearest = std::min(nearest, ranges[j]);
+      if (std::abs(wrap_angle(spacing * j - mid)) <= width + 1e-9) nearest = std::min(nearest, ranges[j]);
     }
     safe[k] = nearest >= p.d_safe;
   }
@@ -39,7 +44,9 @@ Fusion fuse(const ModelParams& p, const std::vector<HeadingArray>& q, const std:
     if (!(peak >= p.validity_threshold)) continue;
     f.scale_valid[s] = true;
     for (int k = 0; k < kHeadings; ++k) f.qn[s][k] = q[s][k] / (peak + 1e-6);
-    for (int k = 0; k + 1 < kHeadings; ++k) f.variation[s] += std::abs(f.qn[s][k + 1] - f.qn[s][k]);
+    // ccw: headings 0, 1, ..., 7 in turn; as_coded: 0, 7, 6, ..., 1 (the code's clockwise order).
+    auto at = [&](int i) { return p.variation_pairs == VariationPairs::ccw ? i : (kHeadings - i) % kHeadings; };
+    for (int k = 0; k + 1 < kHeadings; ++k) f.variation[s] += std::abs(f.qn[s][at(k + 1)] - f.qn[s][at(k)]);
     total_variation += f.variation[s];
   }
   double best = -1.0;

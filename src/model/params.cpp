@@ -14,6 +14,7 @@ struct Entry {
   std::function<void(ModelParams&, const std::string&)> set;
   std::function<std::string(const ModelParams&)> get;
   bool per_scale = false;
+  bool exploit_only = false;
 };
 
 double parse_double(const std::string& name, const std::string& text) {
@@ -63,9 +64,19 @@ Entry enum_entry(E ModelParams::*member, std::vector<std::pair<std::string, E>> 
           }};
 }
 
+bool parse_bool(const std::string& name, const std::string& text) {
+  if (text == "true" || text == "on") return true;
+  if (text == "false" || text == "off") return false;
+  throw std::invalid_argument(name + ": expected one of true | false, got '" + text + "'");
+}
+
 const std::map<std::string, Entry>& table() {
   static const std::map<std::string, Entry> t = [] {
     std::map<std::string, Entry> m;
+    auto b = [&](const char* name, bool ModelParams::*member) {
+      m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_bool(name, v); },
+                 [=](const ModelParams& p) { return std::string(p.*member ? "true" : "false"); }};
+    };
     auto d = [&](const char* name, double ModelParams::*member, bool per_scale = false) {
       m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_double(name, v); },
                  [=](const ModelParams& p) { return format(p.*member); }, per_scale};
@@ -116,6 +127,32 @@ const std::map<std::string, Entry>& table() {
     d("exploit_speed", &ModelParams::exploit_speed);
     d("turn_speed_fraction", &ModelParams::turn_speed_fraction);
     i("map_settle_steps", &ModelParams::map_settle_steps);
+    m["trace_update"] = enum_entry(&ModelParams::trace_update, {{"every_step", TraceUpdate::every_step}, {"when_active", TraceUpdate::when_active}}, "trace_update");
+    m["bvc_angle_grid"] = enum_entry(&ModelParams::bvc_angle_grid, {{"exact", BvcAngleGrid::exact}, {"as_coded", BvcAngleGrid::as_coded}}, "bvc_angle_grid");
+    m["td_schedule"] = enum_entry(&ModelParams::td_schedule, {{"step", TdSchedule::step}, {"decision", TdSchedule::decision}}, "td_schedule");
+    m["td_scales"] = enum_entry(&ModelParams::td_scales, {{"all", TdScales::all}, {"valid", TdScales::valid}}, "td_scales");
+    m["reward_persistence"] = enum_entry(&ModelParams::reward_persistence, {{"lasting", RewardPersistence::lasting}, {"until_replay", RewardPersistence::until_replay}}, "reward_persistence");
+    m["obstacle_sector"] = enum_entry(&ModelParams::obstacle_sector, {{"centred", ObstacleSector::centred}, {"from_heading", ObstacleSector::from_heading}}, "obstacle_sector");
+    b("bumper_ends_drive", &ModelParams::bumper_ends_drive);
+    m["goal_shape"] = enum_entry(&ModelParams::goal_shape, {{"disc", GoalShape::disc}, {"square", GoalShape::square}}, "goal_shape");
+    d("goal_radius", &ModelParams::goal_radius);
+    m["variation_pairs"] = enum_entry(&ModelParams::variation_pairs, {{"ccw", VariationPairs::ccw}, {"as_coded", VariationPairs::as_coded}}, "variation_pairs");
+    i("sensing_steps", &ModelParams::sensing_steps);
+    m["episode_activity"] = enum_entry(&ModelParams::episode_activity, {{"reset", EpisodeActivity::reset}, {"carried", EpisodeActivity::carried}}, "episode_activity");
+    b("exploit_oja", &ModelParams::exploit_oja);
+    b("exploit_adjacency", &ModelParams::exploit_adjacency);
+    m["timeout_learning"] = enum_entry(&ModelParams::timeout_learning, {{"kept", TimeoutLearning::kept}, {"discarded", TimeoutLearning::discarded}}, "timeout_learning");
+    m["trial_protocol"] = enum_entry(&ModelParams::trial_protocol, {{"count_timeouts", TrialProtocol::count_timeouts}, {"replace_timeouts", TrialProtocol::replace_timeouts}}, "trial_protocol");
+    i("replacement_cap", &ModelParams::replacement_cap);
+    m["compass"] = enum_entry(&ModelParams::compass, {{"exact", CompassReading::exact}, {"whole_degrees", CompassReading::whole_degrees}}, "compass");
+    // What acts only after mapping: the exploitation decision, TD, and the protocol of
+    // trials and episodes. (Goal shape, sensing steps and the compass act in mapping too.)
+    for (const char* name : {"td_rate", "td_prediction", "td_schedule", "td_scales", "decision_steps", "d_safe",
+                             "obstacle_sector_deg", "obstacle_sector", "variation_pairs", "validity_threshold", "loop_limit", "loop_window",
+                             "loop_escape_segments", "scale_cooldown", "scale_cooldown_decisions", "exploit_speed",
+                             "bumper_ends_drive", "episode_activity", "exploit_oja", "exploit_adjacency",
+                             "timeout_learning", "trial_protocol", "replacement_cap"})
+      m.at(name).exploit_only = true;
     return m;
   }();
   return t;
@@ -133,6 +170,7 @@ const Entry& entry(const std::string& name) {
 void set_param(ModelParams& p, const std::string& name, const std::string& value) { entry(name).set(p, value); }
 std::string get_param(const ModelParams& p, const std::string& name) { return entry(name).get(p); }
 bool is_scale_param(const std::string& name) { return entry(name).per_scale; }
+bool is_exploit_only_param(const std::string& name) { return entry(name).exploit_only; }
 
 const std::vector<std::string>& param_names() {
   static const std::vector<std::string> names = [] {
@@ -183,6 +221,9 @@ void validate(const ModelParams& p) {
   require(p.exploit_speed > 0 && p.exploit_speed <= 16.129, "exploit_speed", "must be in (0, 16.129] rad/s");
   require(p.turn_speed_fraction > 0 && p.turn_speed_fraction <= 1, "turn_speed_fraction", "must be in (0, 1]");
   require(p.map_settle_steps >= 1, "map_settle_steps", "must be at least 1");
+  require(p.goal_radius >= 0 && p.goal_radius <= 10, "goal_radius", "must be in [0, 10] m (0: the world's)");
+  require(p.sensing_steps >= 0 && p.sensing_steps <= 10000, "sensing_steps", "must be in 0..10000");
+  require(p.replacement_cap >= 0 && p.replacement_cap <= 1000, "replacement_cap", "must be in 0..1000");
 }
 
 std::vector<ScaleSpec> default_scales(const ModelParams& base) {

@@ -12,6 +12,20 @@ enum class ReplayMode { graph, trajectory };
 enum class ReplayNorm { linf, l2 };
 enum class ScaleCooldown { off, as_coded };
 enum class TdPrediction { raw, normalized };
+// The switches below name msnav's default first, then the authors' code's choice
+// (docs/experiments.md, "Variants", gives each one's source).
+enum class TdSchedule { step, decision };
+enum class TdScales { all, valid };
+enum class RewardPersistence { lasting, until_replay };
+enum class TimeoutLearning { kept, discarded };
+enum class TrialProtocol { count_timeouts, replace_timeouts };
+enum class GoalShape { disc, square };
+enum class ObstacleSector { centred, from_heading };
+enum class EpisodeActivity { reset, carried };
+enum class TraceUpdate { every_step, when_active };
+enum class BvcAngleGrid { exact, as_coded };
+enum class CompassReading { exact, whole_degrees };
+enum class VariationPairs { ccw, as_coded };
 
 struct ModelParams {
   // Head direction (MODEL.md 2).
@@ -34,6 +48,10 @@ struct ModelParams {
   double r_pp = 1.0;
   StdpGate stdp_gate = StdpGate::trace;
   double trace_floor = 1e-6;
+  // every_step: traces follow the rates on every step; when_active: a scale's place
+  // and HD traces move only on steps where one of its cells fires and no bumper is hit.
+  TraceUpdate trace_update = TraceUpdate::every_step;
+  BvcAngleGrid bvc_angle_grid = BvcAngleGrid::exact;
   // Reward cells (5).
   double reward_init_sigma = 1e-4;
   double reward_epsilon = 1e-4;
@@ -47,12 +65,26 @@ struct ModelParams {
   // normalized: a(v), the activation R_next is measured in (the paper's intent, see
   // docs/model-notes.md); raw: w . v as MODEL.md writes it, which diverges where |v|_1 < 1.
   TdPrediction td_prediction = TdPrediction::normalized;
+  // step: after every counted step; decision: once per exploitation decision, after
+  // its drive, from the rates at the decision to those after the drive.
+  TdSchedule td_schedule = TdSchedule::step;
+  TdScales td_scales = TdScales::all;  // valid: only the scales valid at the last decision
+  // lasting: TD and goal visits change the weights for good; until_replay: they change
+  // a working copy that every replay resets to the lasting weights plus the replay.
+  RewardPersistence reward_persistence = RewardPersistence::lasting;
   // Behaviour (6).
   int segment_steps = 10;
   double explore_turn_sigma_deg = 30.0;
   int decision_steps = 10;
   double d_safe = 1.0;
   double obstacle_sector_deg = 45.0;
+  // from_heading: the sector runs from the heading clockwise (the authors' code, whose
+  // angles increase clockwise: docs/experiments.md).
+  ObstacleSector obstacle_sector = ObstacleSector::centred;
+  // The 7 neighbouring pairs of the variation V: ccw (0-45, ..., 270-315 deg) or as_coded
+  // (0-315, 315-270, ..., 90-45 deg: the code's clockwise order leaves out 45-0, not 315-0).
+  VariationPairs variation_pairs = VariationPairs::ccw;
+  bool bumper_ends_drive = true;
   double validity_threshold = 0.1;
   int loop_limit = 5;
   int loop_window = 10;
@@ -62,6 +94,18 @@ struct ModelParams {
   double explore_speed = 16.0;  // wheel rad/s
   double exploit_speed = 8.0;
   double turn_speed_fraction = 0.5;
+  // Episodes and trials (MODEL.md 8, 9).
+  GoalShape goal_shape = GoalShape::disc;
+  double goal_radius = 0.0;             // the goal's radius (disc) or half-width (square); 0: the world's
+  int sensing_steps = 0;                // counted steps at an episode's start that only sense
+  EpisodeActivity episode_activity = EpisodeActivity::reset;
+  bool exploit_oja = true;              // Oja learning in Experiment 2's exploitation
+  bool exploit_adjacency = true;        // adjacency learning in Experiment 2's exploitation
+  TimeoutLearning timeout_learning = TimeoutLearning::kept;
+  TrialProtocol trial_protocol = TrialProtocol::count_timeouts;
+  int replacement_cap = 20;             // replace_timeouts: at most this many replacements per trial
+  // Sensors.
+  CompassReading compass = CompassReading::exact;
   // Maps: place-cell Euler steps with the robot held at each grid point.
   int map_settle_steps = 30;
 };
@@ -73,6 +117,9 @@ std::string get_param(const ModelParams& p, const std::string& name);
 const std::vector<std::string>& param_names();
 // Names that only make sense per scale (sigma_r, place_cells) vs everywhere.
 bool is_scale_param(const std::string& name);
+// Names that act only after mapping (exploitation, TD, the trial protocol): variants
+// that differ only in these share one mapping.
+bool is_exploit_only_param(const std::string& name);
 // Throws std::invalid_argument naming the first parameter whose value is impossible.
 void validate(const ModelParams& p);
 

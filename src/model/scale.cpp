@@ -10,6 +10,7 @@ ScaleWeights initial_scale_weights(const ModelParams& p, int n_bvc, Rng& rng) {
   w.w_pb = initial_bvc_weights(p, n_bvc, rng);
   w.adjacency = Adjacency(p.place_cells);
   w.reward = initial_reward_weights(p, rng);
+  w.reward_lasting = w.reward;
   return w;
 }
 
@@ -19,7 +20,8 @@ ScaleActivity::ScaleActivity(int n_place, int n_bvc)
       s(Eigen::VectorXf::Zero(n_place)),
       v(Eigen::VectorXf::Zero(n_place)),
       u(Eigen::VectorXf::Zero(n_place)),
-      v_prev(Eigen::VectorXf::Zero(n_place)) {}
+      v_prev(Eigen::VectorXf::Zero(n_place)),
+      v_decision(Eigen::VectorXf::Zero(n_place)) {}
 
 void evaluate(const ModelParams& p, const BoundaryVectorCells& bvcs, const ScaleWeights& w,
               std::span<const double> ranges, int euler_steps, ScaleActivity& a) {

@@ -18,7 +18,10 @@ namespace msnav::model {
 struct ScaleWeights {
   Eigen::MatrixXf w_pb;     // n_place x n_bvc, BVC -> PC
   Adjacency adjacency;      // 8 x n_place x n_place
-  Eigen::VectorXf reward;   // PC -> reward cell
+  Eigen::VectorXf reward;   // PC -> reward cell: the weights the reward rate reads
+  // reward_persistence until_replay: the weights that only replays change; `reward`
+  // is a working copy of them that TD and goal visits change until the next replay.
+  Eigen::VectorXf reward_lasting;
 };
 
 ScaleWeights initial_scale_weights(const ModelParams& p, int n_bvc, Rng& rng);
@@ -26,8 +29,11 @@ ScaleWeights initial_scale_weights(const ModelParams& p, int n_bvc, Rng& rng);
 struct ScaleActivity {
   Eigen::VectorXf bvc, input, s, v, u;  // BVC rates, PC input, potential, rate, trace
   std::vector<int> active, traced;      // v > 0, U > 0 (ascending)
+  HeadingArray hd_trace{};              // the head-direction trace this scale's STDP gate reads
   Eigen::VectorXf v_prev;               // rates of the previous step (TD)
   bool has_prev = false;
+  Eigen::VectorXf v_decision;           // rates at the last decision (TD once per decision)
+  bool valid_at_decision = false;       // the scale was valid at the last decision
   std::deque<Eigen::VectorXf> history;  // newest first, for the `trajectory` replay
   double reward_rate = 0.0;
 

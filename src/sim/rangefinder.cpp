@@ -62,4 +62,29 @@ void Rangefinder::scan(double x, double y, std::span<double> out) const {
   for (int j = 0; j < n; ++j) t[j] = std::clamp(t[j], params_.min_range, params_.max_range);
 }
 
+double Rangefinder::cast(double x, double y, double dx, double dy) const {
+  // The same arithmetic as scan(), for one direction.
+  const double idx = 1.0 / dx, idy = 1.0 / dy;
+  double t = std::min(((dx >= 0 ? half_x_ : -half_x_) - x) * idx, ((dy >= 0 ? half_y_ : -half_y_) - y) * idy);
+  for (const Box& b : boxes_) {
+    const double ox = b.c * (x - b.cx) + b.s * (y - b.cy);
+    const double oy = -b.s * (x - b.cx) + b.c * (y - b.cy);
+    const double iux = 1.0 / (b.c * dx + b.s * dy), iuy = 1.0 / (-b.s * dx + b.c * dy);
+    const double ax = (-b.hl - ox) * iux, cx = (b.hl - ox) * iux;
+    const double ay = (-b.ht - oy) * iuy, cy = (b.ht - oy) * iuy;
+    const double t0 = std::max(std::max(std::min(ax, cx), std::min(ay, cy)), 0.0);
+    const double t1 = std::min(std::min(std::max(ax, cx), std::max(ay, cy)), t);
+    t = t0 <= t1 ? t0 : t;
+  }
+  return std::clamp(t, params_.min_range, params_.max_range);
+}
+
+void Rangefinder::scan_rotated(double x, double y, double rotation, std::span<double> out) const {
+  if (rotation == 0.0) return scan(x, y, out);
+  for (int j = 0; j < params_.beams; ++j) {
+    const double a = beam_angle(j) + rotation;
+    out[j] = cast(x, y, std::cos(a), std::sin(a));
+  }
+}
+
 }  // namespace msnav::sim

@@ -24,8 +24,13 @@ class Rangefinder {
 
   // Ranges from the point (x, y); `out` has beams() entries. No hit gives max_range.
   void scan(double x, double y, std::span<double> out) const;
+  // The same with every beam turned by `rotation` (rad): beam j at 2*pi*j/beams +
+  // rotation. Slower (directions computed per call); rotation 0 equals scan().
+  void scan_rotated(double x, double y, double rotation, std::span<double> out) const;
 
  private:
+  // One beam's range along the unit direction (dx, dy).
+  double cast(double x, double y, double dx, double dy) const;
   struct Box {
     double cx, cy, c, s, hl, ht;
     std::vector<double> inv_ux, inv_uy;  // per beam: 1 / direction in the box frame

@@ -218,9 +218,9 @@ bool Simulation::take_bumper() {
   return b;
 }
 
-void Simulation::scan(std::span<double> out) {
+void Simulation::scan(std::span<double> out, double rotation) {
   const Pose2 p = pose();
-  rangefinder_.scan(p.x, p.y, out);
+  rangefinder_.scan_rotated(p.x, p.y, rotation, out);
   if (params_.range_noise > 0) {
     const auto& rp = params_.rangefinder;
     for (double& r : out) r = std::clamp(r + noise_.normal(0, params_.range_noise * rp.max_range), rp.min_range, rp.max_range);

@@ -56,8 +56,9 @@ class Simulation {
   // True if the body touched a wall since the last call; clears the latch.
   bool take_bumper();
   bool bumper_now() const { return contact_now_; }
-  // An allocentric scan from the robot's true position (noisy if configured).
-  void scan(std::span<double> out);
+  // An allocentric scan from the robot's true position (noisy if configured); beam j
+  // points at 2*pi*j/beams + rotation.
+  void scan(std::span<double> out, double rotation = 0.0);
   double sim_time() const { return sim_time_; }
   double step_seconds() const { return params_.physics_dt * params_.ticks_per_control * params_.controls_per_step; }
   const Rangefinder& rangefinder() const { return rangefinder_; }

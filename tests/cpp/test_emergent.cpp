@@ -12,6 +12,7 @@
 #include "experiment/experiment_config.h"
 #include "experiment/maps.h"
 #include "experiment/runner.h"
+#include "experiment/tasks.h"
 #include "experiment/trial.h"
 #include "test_util.h"
 
@@ -60,10 +61,10 @@ struct Mapped {
 
 const Mapped& env1() {
   static const Mapped m = [] {
-    Mapped out{load_experiment(test::source_path("experiments/exp1_path_efficiency.yaml"),
-                               {"worlds=[../worlds/env1_open.yaml]"}),
-               {}, {}};
-    out.world = map_world(out.config, out.config.worlds[0], mapping_seed(out.config, "env1_open"));
+    const Experiment e = load_experiment(test::source_path("experiments/exp1_path_efficiency.yaml"),
+                                         {"worlds=[../worlds/env1_open.yaml]"});
+    Mapped out{e.base(), {}, {}};
+    out.world = map_world(out.config, out.config.worlds[0], mapping_seed(e.root_seeds[0], e.name, "env1_open"));
     std::vector<MapScale> scales;
     for (std::size_t i = 0; i < out.config.scales.size(); ++i) scales.push_back({&out.config.scales[i], out.world.weights[i]});
     out.maps = compute_maps(out.config.worlds[0].spec, out.config.robot.rangefinder, scales, 0.25, "env1_open/mapping");
