@@ -11,6 +11,7 @@
 #include "common/angles.h"
 #include "experiment/config_error.h"
 #include "experiment/experiment_config.h"
+#include "experiment/profiles.h"
 #include "experiment/results.h"
 #include "experiment/runner.h"
 #include "experiment/world_file.h"
@@ -31,6 +32,7 @@ struct Options {
   bool quiet = false;
   bool output_only = false;
   std::string merge_out;
+  std::string profile;
   std::vector<std::string> merge_inputs;
 };
 Options opts;
@@ -124,6 +126,16 @@ int cmd_config() {
   return 0;
 }
 
+int cmd_profile() {
+  if (!opts.profile.empty() && !find_profile(opts.profile)) {
+    std::string list;
+    for (const auto& p : profiles()) list += (list.empty() ? "" : ", ") + p.name;
+    throw ConfigError("profile", opts.profile, "no such profile (known: " + list + ")");
+  }
+  std::printf("%s", profiles_yaml(opts.profile).c_str());
+  return 0;
+}
+
 int cmd_merge() {
   merge_results(opts.merge_out, opts.merge_inputs);
   std::printf("merged %zu shards into %s\n", opts.merge_inputs.size(), opts.merge_out.c_str());
@@ -160,6 +172,10 @@ void register_commands(CLI::App& app) {
   config->add_option("--shard", opts.shard, "As for run");
   config->add_flag("--output-path", opts.output_only, "Print only the result file's path");
   actions[config] = cmd_config;
+
+  CLI::App* profile = app.add_subcommand("profile", "Print the named profiles (or one) and the overrides of each choice, as YAML");
+  profile->add_option("name", opts.profile, "Profile name (default: all)");
+  actions[profile] = cmd_profile;
 
   CLI::App* merge = app.add_subcommand("merge", "Merge the shard files of one experiment into one result file");
   merge->add_option("out", opts.merge_out, "Merged result file")->required();

@@ -532,7 +532,7 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
     for (const std::string& name : spec.profiles) {
       if (spec.profiles.size() == 1) record["profile"] = name;
       else record["profiles"].push_back(name);
-      for (const auto& o : find_profile(name)->overrides) apply_assignment(vroot, "profile " + name + ":", o);
+      for (const auto& o : find_profile(name)->overrides()) apply_assignment(vroot, "profile " + name + ":", o);
     }
     for (const auto& [key, value] : spec.sets) {
       set_dotted(vroot, file + ": " + spec.where + ".set", key, value);

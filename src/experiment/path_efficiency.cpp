@@ -33,8 +33,8 @@ std::string run_path_trial(const Experiment& e, const Task& t, const MappedWorld
     TrialRow row = make_row(e, t, t.trial, attempt);
     model::Agent agent = frozen_agent(c, c.strategies[t.strategy], mapped, row.seed);
     sim::Simulation sim = make_simulation(c, w, row.seed);
-    fill_row(row, run_episode(sim, agent, w.spec.start, {c.time_limit_minutes * 60.0, true, true, out.cancel}),
-             seconds_since(start));
+    EpisodeResult result = run_episode(sim, agent, w.spec.start, {c.time_limit_minutes * 60.0, true, true, out.cancel});
+    fill_row(row, std::move(result), seconds_since(start));
     // replace_timeouts: a timed-out trial is run again from a fresh seed, up to the cap.
     row.replaced = row.timed_out && attempt < cap;
     const bool again = row.replaced;

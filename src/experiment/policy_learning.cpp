@@ -53,7 +53,8 @@ std::string run_policy_task(const Experiment& e, const Task& t, const TaskOutput
       std::optional<model::Agent::Snapshot> before;
       if (p.timeout_learning == model::TimeoutLearning::discarded) before = agent.snapshot();
       TrialRow row = make_row(e, t, episode, attempt);
-      fill_row(row, run_episode(sim, agent, w.spec.start, {limit, true, true, out.cancel}), seconds_since(start));
+      EpisodeResult result = run_episode(sim, agent, w.spec.start, {limit, true, true, out.cancel});
+      fill_row(row, std::move(result), seconds_since(start));
       if (row.timed_out && before) agent.restore(*before);
       row.replaced = row.timed_out && attempt < cap;
       const bool again = row.replaced;

@@ -15,7 +15,7 @@ bool at_goal(const model::ModelParams& params, const sim::WorldSpec& w, const si
   return std::hypot(dx, dy) <= r;
 }
 
-CompassReading read_compass(const model::ModelParams& params, double heading) {
+HeadingReading read_compass(const model::ModelParams& params, double heading) {
   if (params.compass == model::CompassReading::exact) return {heading, 0.0};
   // whole_degrees: the authors' bearing runs clockwise (bearing = -heading), in [0, 360),
   // floored to whole degrees. The scan is turned into the world frame by that reading, so
@@ -39,7 +39,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
   double speed = 0.0;
   const model::ModelParams& params = agent.params();
   auto sense = [&](bool goal) {
-    const CompassReading compass = read_compass(params, sim.compass());
+    const HeadingReading compass = read_compass(params, sim.compass());
     sim.scan(ranges, compass.scan_rotation);
     model::Sensation s;
     s.ranges = ranges;
@@ -114,7 +114,10 @@ MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, s
   if (!mapped.discovery.reached_goal)
     throw std::runtime_error("goal discovery in " + world.spec.name + " did not reach the goal within " +
                              std::to_string(config.discovery_limit_minutes) + " simulated minutes");
-  for (auto& sc : agent.scales()) mapped.weights.push_back(sc.weights);
+  for (auto& sc : agent.scales()) {
+    mapped.weights.push_back(sc.weights);
+    mapped.activity.push_back(sc.activity);
+  }
   return mapped;
 }
 
@@ -124,6 +127,8 @@ model::Agent frozen_agent(const ExperimentConfig& config, const model::StrategyS
   for (const auto& name : strategy.scales) {
     const int i = config.scale_index(name);
     agent.add_frozen_scale(config.scales[i], i, mapped.weights[i]);
+    // episode_activity carried: every trial starts from the activity the network was saved with.
+    if (config.params.episode_activity == model::EpisodeActivity::carried) agent.scales().back().activity = mapped.activity[i];
   }
   agent.mode = model::Mode::exploit;
   agent.learning = {};

@@ -46,15 +46,16 @@ bool at_goal(const model::ModelParams& params, const sim::WorldSpec& world, cons
 
 // The heading the agent is given for the true heading `heading`, and the rotation of
 // the scan that goes with it (compass exact: the heading, 0).
-struct CompassReading {
+struct HeadingReading {
   double heading = 0.0;
   double scan_rotation = 0.0;
 };
-CompassReading read_compass(const model::ModelParams& params, double heading);
+HeadingReading read_compass(const model::ModelParams& params, double heading);
 
 // The frozen network of one mapped world (Experiment 1): all scales, read-only.
 struct MappedWorld {
   std::vector<std::shared_ptr<const model::ScaleWeights>> weights;  // per experiment scale
+  std::vector<model::ScaleActivity> activity;  // at the goal, for episode_activity carried
   EpisodeResult discovery;  // the goal-discovery exploration
 };
 

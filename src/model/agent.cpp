@@ -89,14 +89,15 @@ bool Agent::td_applies(const AgentScale& sc) const {
 }
 
 void Agent::td_after_drive() {
-  td_pending_ = false;
-  if (!learning.td) return;
-  for (AgentScale& sc : scales_) {
-    if (sc.spec.params.td_schedule != TdSchedule::decision || !td_applies(sc)) continue;
-    ScaleActivity& a = sc.activity;
-    td_update(sc.spec.params, sc.learnable->reward, a.v_decision, a.v, false);
-    a.reward_rate = reward_rate(sc.spec.params, sc.learnable->reward, a.v);
+  if (learning.td) {
+    for (AgentScale& sc : scales_) {
+      if (sc.spec.params.td_schedule != TdSchedule::decision || !td_applies(sc)) continue;
+      ScaleActivity& a = sc.activity;
+      td_update(sc.spec.params, sc.learnable->reward, a.v_decision, a.v, false);
+      a.reward_rate = reward_rate(sc.spec.params, sc.learnable->reward, a.v);
+    }
   }
+  td_pending_ = false;
 }
 
 bool Agent::register_decision(double heading) {

@@ -1,0 +1,192 @@
+"""docs/fidelity.md from the fidelity study's result files (scripts/fidelity report).
+
+Every number in the page is read from results/fidelity/*.h5 (and the study's run
+times from results/fidelity/times.json); nothing is typed by hand.
+"""
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from . import study
+from .results import load
+
+SHORT = {"path_efficiency": "exp1", "policy_learning": "exp2"}
+TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
+VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
+              "successes": "successes only (the authors' analysis: timed-out trials replaced or dropped)"}
+PAPER_EXP2 = {"small": 4301, "medium": 1788, "large": 1438, "multiscale": 738}
+PAPER_EXP1 = {"env1_open": {"small": 1605.35, "medium": 480, "large": 547.45, "multiscale": 532},
+              "env2_one_obstacle": {"small": 2326.95, "medium": None, "large": 2273, "multiscale": 686},
+              "env3_two_obstacles": {"small": 838.90, "medium": 1522.90, "large": 1815.55, "multiscale": 847.90},
+              "env4_occluded_goal": {"small": 995, "medium": 2616, "large": 3752.35, "multiscale": 780}}
+
+
+def _table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def _frac(pair):
+    return f"{pair[0]}/{pair[1]}"
+
+
+def _spread(values, digits=0):
+    """median [min, max] of finite values."""
+    v = np.array([x for x in values if x is not None and np.isfinite(x)], float)
+    if not len(v):
+        return "-"
+    fmt = f"{{:.{digits}f}}"
+    return f"{fmt.format(np.median(v))} [{fmt.format(v.min())}, {fmt.format(v.max())}]"
+
+
+def _short_world(w):
+    return w.split("_")[0]
+
+
+def exp1_section(per_variant, order):
+    worlds = sorted({w for v in per_variant.values() for c in v.values() for w in c})
+    header = ["variant", "all worlds pass"] + [f"{_short_world(w)} ratio" for w in worlds] + \
+             [f"{_short_world(w)} SD ok" for w in worlds]
+    rows = []
+    for v in order:
+        if v not in per_variant:
+            continue
+        seeds = per_variant[v]
+        counts = study.pass_counts(seeds, "path_efficiency")
+        ratios = [_spread([c[w]["ratio"] for c in seeds.values() if w in c], 2) +
+                  f" ({_frac(counts['ratio:' + w])})" for w in worlds]
+        sds = [_frac(counts["sd:" + w]) for w in worlds]
+        rows.append([v, _frac(counts["all_worlds"])] + ratios + sds)
+    text = ("Ratio: multiscale's mean steps over the best single scale's, median [min, max] over the "
+            "root seeds, and in brackets the seeds where it is at most 1.1. SD ok: the seeds where "
+            "multiscale's across-trial SD is at most the best single scale's.\n\n")
+    return text + _table(header, rows)
+
+
+def exp1_means(per_variant, variants):
+    worlds = sorted({w for v in per_variant.values() for c in v.values() for w in c})
+    rows = []
+    for v in variants:
+        if v not in per_variant:
+            continue
+        for w in worlds:
+            seeds = [c[w] for c in per_variant[v].values() if w in c]
+            cells = []
+            for s in ("small", "medium", "large", "multiscale"):
+                means = [c["means"].get(s, np.nan) for c in seeds]
+                tos = sum(c["timed_out"].get(s, 0) for c in seeds)
+                paper = PAPER_EXP1.get(w, {}).get(s)
+                cells.append(_spread(means) + (f", {tos} t/o" if tos else "") +
+                             (f" ({paper:g})" if paper else ""))
+            rows.append([v, _short_world(w)] + cells)
+    return ("Mean steps per strategy, median [min, max] over the root seeds, with the time-outs "
+            "summed over seeds, and the paper's mean in brackets.\n\n" +
+            _table(["variant", "world", "small", "medium", "large", "multiscale"], rows))
+
+
+def exp2_section(per_variant, order):
+    header = ["variant", "all four", "lowest", "ANOVA p<1e-10", "Tukey p<0.01", "ordering", "F",
+              "small", "medium", "large", "multiscale"]
+    rows = []
+    for v in order:
+        if v not in per_variant:
+            continue
+        seeds = per_variant[v]
+        counts = study.pass_counts(seeds, "policy_learning")
+        means = [_spread([c["means"][s] for c in seeds.values()]) for s in ("small", "medium", "large", "multiscale")]
+        rows.append([v, _frac(counts["all"]), _frac(counts["lowest"]), _frac(counts["anova"]),
+                     _frac(counts["tukey"]), _frac(counts["order"]),
+                     _spread([c.get("F", np.nan) for c in seeds.values()], 1)] + means)
+    text = ("Claims passed over the root seeds; F and the mean steps over the scored episodes per strategy "
+            "as median [min, max] over the seeds (paper: small 4301, medium 1788, large 1438, "
+            "multiscale 738, F = 127.4).\n\n")
+    return text + _table(header, rows)
+
+
+def _ranked(per_variant, kind):
+    return sorted(per_variant, key=lambda v: (-study.score(per_variant[v], kind), v))
+
+
+def _sizes(path):
+    with load(path) as res:
+        t = res.trials
+        kind = res.kind
+        seeds = sorted(int(s) for s in t.root_seed.unique())
+        variants = list(dict.fromkeys(t.variant))
+        if kind == "path_efficiency":
+            n = int(t[t.attempt == 0].groupby(["variant", "root_seed", "world", "strategy"]).size().max())
+            size = f"{n} trials per world and strategy"
+        else:
+            runs = int(t.run.max()) + 1
+            eps = int(t["index"].max()) + 1
+            size = f"{runs} runs x {eps} episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..{eps - 1} scored)"
+        return {"kind": kind, "seeds": seeds, "variants": variants, "size": size, "rows": len(t),
+                "commit": res.attrs.get("git_commit", "?") if hasattr(res, "attrs") else "?"}
+
+
+def write(root, results, kinds):
+    """Writes docs/fidelity.md from whatever stages have result files."""
+    root, results = Path(root), Path(results)
+    times = json.loads((results / "times.json").read_text()) if (results / "times.json").exists() else {}
+    commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                            text=True).stdout.strip()
+    parts = ["# Fidelity: which of the paper's claims hold, under which choices\n\n",
+             f"Generated by `scripts/fidelity report` from the result files in `results/fidelity/` "
+             f"(commit {commit}); every number below is read from them. Do not edit by hand.\n\n",
+             "## The claims\n\n",
+             "- **E1 ratio** (Experiment 1, each world): multiscale's mean steps are at most "
+             f"{study.RATIO_LIMIT} x the best single scale's.\n",
+             "- **E1 SD** (each world): multiscale's across-trial SD is at most the best single scale's.\n",
+             "- **E2 lowest** (Experiment 2, episodes 6 on): multiscale has the lowest mean.\n",
+             f"- **E2 ANOVA**: one-way ANOVA over the four strategies, p < {study.ANOVA_P:g}.\n",
+             f"- **E2 Tukey**: Tukey HSD separates multiscale from each single scale at p < {study.TUKEY_P}.\n",
+             "- **E2 ordering**: multiscale < large <= medium < small.\n\n",
+             "A claim holds for a variant only if it holds at every root seed; the tables give the "
+             "seeds where it holds.\n\n"]
+    parts.append("## How the study ran\n\n")
+    run_rows = []
+    for stage in ("screen", "final"):
+        for kind in kinds:
+            path = results / f"{SHORT[kind]}_{stage}.h5"
+            if not path.exists():
+                continue
+            s = _sizes(path)
+            secs = times.get(f"{SHORT[kind]}_{stage}")
+            run_rows.append([f"{SHORT[kind]}_{stage}", "reduced" if stage == "screen" else "full",
+                             s["size"], len(s["variants"]), ", ".join(map(str, s["seeds"])),
+                             f"{secs / 60:.0f} min" if secs else "-"])
+    parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time (2 threads)"], run_rows))
+    parts.append("\nMapping is always the full 3 h + 3 h. The screen runs every variant at reduced size; "
+                 "the finals run msnav's default, `authors_code` and the best screened variants at the "
+                 "paper's full size.\n\n")
+    for stage, heading in (("final", "Finalists at full size"), ("screen", "Screen at reduced size")):
+        section = []
+        for kind in kinds:
+            path = results / f"{SHORT[kind]}_{stage}.h5"
+            if not path.exists():
+                continue
+            with load(path) as res:
+                all_claims = study.claims(res.trials, kind)
+            for view, per_variant in all_claims.items():
+                if view == "successes" and not any(
+                        c for v in per_variant.values() for c in v.values()):
+                    continue
+                order = _ranked(per_variant, kind)
+                section.append(f"### {TITLE[kind]}: {VIEW_TITLE[view]}\n\n")
+                section.append(exp1_section(per_variant, order) if kind == "path_efficiency"
+                               else exp2_section(per_variant, order))
+                section.append("\n")
+                if kind == "path_efficiency" and view == "at_limit":
+                    section.append(exp1_means(per_variant, [v for v in ("default", "authors_code") if v in per_variant]))
+                    section.append("\n")
+        if section:
+            parts.append(f"## {heading}\n\n")
+            parts.extend(section)
+    why = root / "docs" / "fidelity-why.md"
+    if why.exists():
+        parts.append(why.read_text())
+    (root / "docs" / "fidelity.md").write_text("".join(parts))

@@ -1,0 +1,395 @@
+// The switches between msnav's defaults and the authors' code's choices (params.h,
+// docs/experiments.md "Variants"), each against a case worked by hand: the arithmetic
+// is in the comments.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "common/angles.h"
+#include "experiment/profiles.h"
+#include "experiment/trial.h"
+#include "model/agent.h"
+#include "model/boundary_vector_cells.h"
+#include "model/fusion.h"
+#include "model/reward_cells.h"
+#include "sim/simulation.h"
+#include "test_util.h"
+
+namespace msnav {
+namespace {
+
+using namespace model;
+constexpr int kBeams = 720;
+
+// ---------------------------------------------------------------- sensors and goal
+
+TEST(Switches, CompassInWholeDegreesOfTheCodesClockwiseBearing) {
+  ModelParams p;
+  // exact: the heading itself, no scan rotation.
+  HeadingReading r = read_compass(p, deg_to_rad(10.3));
+  EXPECT_DOUBLE_EQ(r.heading, deg_to_rad(10.3));
+  EXPECT_EQ(r.scan_rotation, 0.0);
+  p.compass = model::CompassReading::whole_degrees;
+  // 10.3 deg CCW is bearing 349.7 clockwise, floored to 349: the reading is -349 = 11 deg,
+  // and beam j then measures 2 pi j / 720 + (10.3 - 11) deg.
+  r = read_compass(p, deg_to_rad(10.3));
+  EXPECT_NEAR(rad_to_deg(r.heading), 11.0, 1e-9);
+  EXPECT_NEAR(rad_to_deg(r.scan_rotation), -0.7, 1e-9);
+  // -20.6 deg is bearing 20.6, floored to 20: reading -20 deg, rotation -0.6 deg.
+  r = read_compass(p, deg_to_rad(-20.6));
+  EXPECT_NEAR(rad_to_deg(r.heading), -20.0, 1e-9);
+  EXPECT_NEAR(rad_to_deg(r.scan_rotation), -0.6, 1e-9);
+  // A whole-degree heading reads exactly.
+  r = read_compass(p, deg_to_rad(45.0));
+  EXPECT_NEAR(rad_to_deg(r.heading), 45.0, 1e-9);
+  EXPECT_NEAR(r.scan_rotation, 0.0, 1e-12);
+}
+
+TEST(Switches, RotatedScanIsTheScanAtTurnedBeamAngles) {
+  const sim::WorldSpec w = test::paper_world("env2_one_obstacle");
+  const sim::Rangefinder rf(w, {});
+  std::vector<double> plain(kBeams), turned(kBeams);
+  rf.scan(-5.0, 3.0, plain);
+  // Turned by one beam (0.5 deg): beam j reads what beam j + 1 reads unturned.
+  rf.scan_rotated(-5.0, 3.0, deg_to_rad(0.5), turned);
+  for (int j = 0; j < kBeams; ++j) EXPECT_NEAR(turned[j], plain[(j + 1) % kBeams], 1e-9) << j;
+  // No rotation is the fast scan, bit for bit.
+  rf.scan_rotated(-5.0, 3.0, 0.0, turned);
+  EXPECT_EQ(turned, plain);
+}
+
+TEST(Switches, GoalDiscOrSquareAndItsSize) {
+  const sim::WorldSpec w = test::paper_world("env1_open");  // goal (7, -7), radius 0.5
+  ModelParams p;
+  // (0.4, 0.4) from the goal: 0.566 m, outside the 0.5 m disc, inside the 0.5 m square.
+  const sim::Pose2 corner{7.4, -6.6, 0.0};
+  EXPECT_FALSE(at_goal(p, w, corner));
+  p.goal_shape = GoalShape::square;
+  EXPECT_TRUE(at_goal(p, w, corner));
+  // The code's square has half-width 0.3: (0.29, 0.29) in, (0.31, 0) out.
+  p.goal_radius = 0.3;
+  EXPECT_TRUE(at_goal(p, w, {7.29, -6.71, 0.0}));
+  EXPECT_FALSE(at_goal(p, w, {7.31, -7.0, 0.0}));
+  EXPECT_FALSE(at_goal(p, w, corner));
+}
+
+TEST(Switches, SensingStepsStandStillAndDelayTheGoalTest) {
+  sim::WorldSpec w = test::paper_world("env1_open");
+  w.start = {w.goal.x, w.goal.y, 0.0};  // start inside the goal
+  ModelParams p;
+  for (int sensing : {0, 10}) {
+    p.sensing_steps = sensing;
+    sim::Simulation sim(w, {});
+    Agent agent(p, kBeams, 1);
+    ScaleSpec spec{"large", p};
+    spec.params.sigma_r = 4.0;
+    spec.params.place_cells = 50;
+    agent.add_scale(spec, 0, 2);
+    agent.mode = Mode::explore;
+    const EpisodeResult r = run_episode(sim, agent, w.start, {600.0, true, true, nullptr});
+    // The goal test waits for the sensing steps; the first moving step reaches it.
+    ASSERT_TRUE(r.reached_goal);
+    EXPECT_EQ(r.steps, sensing + 1);
+    for (int i = 0; i < sensing; ++i) {
+      EXPECT_FLOAT_EQ(r.trajectory[3 * i], static_cast<float>(w.start.x)) << i;
+      EXPECT_FLOAT_EQ(r.trajectory[3 * i + 1], static_cast<float>(w.start.y)) << i;
+    }
+    // Each sensing step is one control tick (96 ms) of standing still.
+    if (sensing) EXPECT_NEAR(r.sim_time_s, sensing * 0.096 + 0.192, 1e-9);
+  }
+}
+
+// ---------------------------------------------------------------- BVCs and decisions
+
+TEST(Switches, BvcAngleGridAsCodedDoublesTheBeamAtItsZero) {
+  // A uniform scan at one preferred distance: each BVC's rate is proportional to the sum
+  // of its angular Gaussian over the beam angles. Exact grid: beams every 0.5 deg. As
+  // coded: the code's index i = (360 - j) mod 720 lies at 2 pi i / 719, so beams 360 and
+  // 361 both lie at 0 (and the grid stretches by 720 / 719).
+  ModelParams p;
+  p.sigma_r = 0.5;
+  const BoundaryVectorCells exact(p, kBeams);
+  p.bvc_angle_grid = BvcAngleGrid::as_coded;
+  const BoundaryVectorCells coded(p, kBeams);
+  const double d = 5.0 * 25.0 / 49.0;  // a preferred distance (index 5)
+  std::vector<double> ranges(kBeams, d);
+  Eigen::VectorXf re, rc;
+  exact.rates(ranges, re);
+  coded.rates(ranges, rc);
+  const double s = deg_to_rad(p.sigma_theta_deg);
+  auto angular_sum = [&](double phi, bool as_coded) {
+    double sum = 0;
+    for (int j = 0; j < kBeams; ++j) {
+      const int i = ((360 - j) % kBeams + kBeams) % kBeams;
+      const double a = as_coded ? 2 * kPi * i / 719.0 : 2 * kPi * j / 720.0;
+      const double x = wrap_angle(a - phi);
+      if (std::abs(x) <= 4 * s + 1e-12) sum += std::exp(-x * x / (2 * s * s));
+    }
+    return sum;
+  };
+  for (int k = 0; k < 8; ++k) {
+    const double phi = k * kPi / 4;
+    const double want = angular_sum(phi, true) / angular_sum(phi, false);
+    EXPECT_NEAR(rc[k * 50 + 5] / re[k * 50 + 5], want, 2e-4) << k;
+  }
+  // Direction 0 gains the duplicated beam: about 1.2 x (a Gaussian sum of spacing 0.5 deg
+  // and sigma 1 deg is 5.013 at its peak; one more beam at the peak adds 1).
+  EXPECT_NEAR(rc[5] / re[5], (angular_sum(0, false) + 1.0) / angular_sum(0, false), 0.02);
+  EXPECT_GT(rc[5] / re[5], 1.15);
+}
+
+TEST(Switches, ObstacleSectorFromTheHeadingRunsClockwise) {
+  ModelParams p;
+  p.obstacle_sector = ObstacleSector::from_heading;
+  // From the heading: theta_k back to theta_k - 44.5 deg (the code's 90 beams 90k..90k+89
+  // of its clockwise bearing). A wall on 80..100 deg (beams 160..200) blocks 90 deg
+  // ([45.5, 90]) and 135 deg ([90.5, 135]); centred it blocks 90 deg only.
+  std::vector<double> ranges(kBeams, 5.0);
+  for (int j = 160; j <= 200; ++j) ranges[j] = 0.5;
+  SafeMask safe = obstacle_mask(p, ranges);
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(safe[k], k != 2 && k != 3) << k;
+  // One beam: 0 deg belongs to heading 0 ([-44.5, 0]); 0.5 deg to heading 45 ([0.5, 45]);
+  // 315.5 deg to heading 0 again; 315 deg to heading 315 ([270.5, 315]).
+  const std::pair<int, int> cases[] = {{0, 0}, {1, 1}, {631, 0}, {630, 7}, {90, 1}, {89, 1}, {91, 2}};
+  for (auto [beam, blocked] : cases) {
+    ranges.assign(kBeams, 5.0);
+    ranges[beam] = 0.3;
+    safe = obstacle_mask(p, ranges);
+    for (int k = 0; k < 8; ++k) EXPECT_EQ(safe[k], k != blocked) << "beam " << beam << " heading " << k;
+  }
+}
+
+TEST(Switches, VariationPairsInTheCodesOrder) {
+  // Q = [1, 0.5, 0, 0, 0, 0, 0, 0] (one scale). ccw pairs (0,1)..(6,7): 0.5 + 0.5 = 1.
+  // As coded (0,7), (7,6), ..., (2,1): |0 - 1| + |0.5 - 0| = 1.5 (the pair 45-0 is left out).
+  ModelParams p;
+  const std::vector<HeadingArray> q = {{1.0, 0.5, 0, 0, 0, 0, 0, 0}};
+  const double n = 1.0 / (1.0 + 1e-6);  // Qn = Q / (max Q + 1e-6)
+  EXPECT_NEAR(fuse(p, q).variation[0], 1.0 * n, 1e-12);
+  p.variation_pairs = VariationPairs::as_coded;
+  EXPECT_NEAR(fuse(p, q).variation[0], 1.5 * n, 1e-12);
+}
+
+// ---------------------------------------------------------------- the agent
+
+// An agent of one small scale over a uniform scan, its cells firing, with hand-set
+// weights: reward 1 everywhere, adjacency A = 2 I. Then preplay at heading k is
+// tanh(max(0, (2 cos theta_k - 1) v)): non-zero at 0, 45 and 315 deg only, where
+// Q = a(vhat) = 1; elsewhere Q = 0. V = 2, the fused heading 0: the agent drives east.
+struct HandAgent {
+  std::vector<double> scan = std::vector<double>(kBeams, 3.0);
+  Agent agent;
+  explicit HandAgent(const ModelParams& p, int scales = 1) : agent(p, kBeams, 7) {
+    for (int i = 0; i < scales; ++i) {
+      ScaleSpec spec{"s" + std::to_string(i), p};
+      spec.params.sigma_r = 2.0;
+      spec.params.place_cells = 60;
+      agent.add_scale(spec, i, 11 + i);
+      ScaleWeights& w = *agent.scales()[i].learnable;
+      w.reward.setConstant(1.0f);
+      w.reward_lasting = w.reward;
+      for (int c = 0; c < 60; ++c) w.adjacency.a(c, c) = 2.0f;
+    }
+    agent.mode = Mode::exploit;
+  }
+  Sensation sense(bool bumper = false) const {
+    Sensation s;
+    s.ranges = scan;
+    s.bumper = bumper;
+    return s;
+  }
+  Command step(bool bumper = false) {
+    agent.perceive(sense(bumper));
+    return agent.act(sense(bumper));
+  }
+  const Eigen::VectorXf& reward(int i = 0) { return agent.scales()[i].learnable->reward; }
+};
+
+TEST(Switches, TdOncePerDecisionAfterItsDrive) {
+  ModelParams p;
+  p.td_schedule = TdSchedule::decision;
+  p.td_prediction = TdPrediction::raw;
+  HandAgent h(p);
+  h.agent.learning = {false, false, true, false};
+  const Command first = h.step();
+  ASSERT_FALSE(h.agent.scales()[0].activity.active.empty());
+  ASSERT_TRUE(first.turn);
+  EXPECT_NEAR(first.heading, 0.0, 1e-9);
+  const Eigen::VectorXf v_decision = h.agent.scales()[0].activity.v;
+  // The drive: ten steps (this one and nine more), no TD on the way.
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_FALSE(h.step().turn) << i;
+    EXPECT_TRUE((h.reward().array() == 1.0f).all()) << i;
+  }
+  // The next decision first does the drive's TD: R_next = a(v') = 1 (w = 1), prediction
+  // w . v = |v_decision|_1, w += 0.1 (1 - |v|_1) v_decision.
+  EXPECT_TRUE(h.step().turn);
+  const float delta = 1.0f - v_decision.sum();
+  const Eigen::VectorXf want = Eigen::VectorXf::Ones(60) + 0.1f * delta * v_decision;
+  EXPECT_LT((h.reward() - want).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_GT((h.reward() - Eigen::VectorXf::Ones(60)).cwiseAbs().maxCoeff(), 1e-4f);
+}
+
+TEST(Switches, TdEveryStepChangesTheWeightsOnEachStep) {
+  ModelParams p;
+  p.td_prediction = TdPrediction::raw;
+  HandAgent h(p);
+  h.agent.learning = {false, false, true, false};
+  h.step();
+  Eigen::VectorXf before = h.reward();
+  for (int i = 0; i < 5; ++i) {
+    // Each step: w += 0.1 (a(v') - w . v) v with v the previous step's rates.
+    const Eigen::VectorXf v = h.agent.scales()[0].activity.v;
+    h.step();
+    const Eigen::VectorXf v_next = h.agent.scales()[0].activity.v;
+    const double r_next = reward_rate(p, before, v_next);
+    const Eigen::VectorXf want = before + static_cast<float>(0.1 * (r_next - before.dot(v))) * v;
+    EXPECT_LT((h.reward() - want).cwiseAbs().maxCoeff(), 1e-6f) << i;
+    before = h.reward();
+  }
+}
+
+TEST(Switches, TdOnValidScalesOnlyLeavesAnInvalidScaleAlone) {
+  // Two scales; the second's reward weights are 0.01 (Q = 0.01 < 0.1: invalid). TD with
+  // td_scales all moves it by 0.1 (0.01 - 0.01 |v|_1) v; with valid, not at all.
+  for (TdScales which : {TdScales::all, TdScales::valid}) {
+    ModelParams p;
+    p.td_schedule = TdSchedule::decision;
+    p.td_prediction = TdPrediction::raw;
+    p.td_scales = which;
+    HandAgent h(p, 2);
+    h.agent.scales()[1].learnable->reward.setConstant(0.01f);
+    h.agent.learning = {false, false, true, false};
+    ASSERT_TRUE(h.step().turn);
+    const Eigen::VectorXf v1 = h.agent.scales()[1].activity.v;
+    ASSERT_GT(v1.sum(), 0.0f);
+    ASSERT_GT(h.agent.scales()[0].activity.v.sum(), 0.0f);
+    for (int i = 0; i < 10; ++i) h.step();
+    const Eigen::VectorXf want =
+        which == TdScales::valid ? Eigen::VectorXf::Constant(60, 0.01f)
+                                 : Eigen::VectorXf(Eigen::VectorXf::Constant(60, 0.01f) + 0.1f * (0.01f - 0.01f * v1.sum()) * v1);
+    EXPECT_LT((h.reward(1) - want).cwiseAbs().maxCoeff(), 1e-7f);
+    EXPECT_GT((h.reward(0) - Eigen::VectorXf::Ones(60)).cwiseAbs().maxCoeff(), 1e-4f);  // the valid scale learned
+  }
+}
+
+TEST(Switches, ABumperEndsTheDriveOnlyWhenAskedTo) {
+  for (bool ends : {true, false}) {
+    ModelParams p;
+    p.bumper_ends_drive = ends;
+    HandAgent h(p);
+    h.agent.learning = {};
+    ASSERT_TRUE(h.step().turn);  // a decision: drive east
+    h.step();
+    // A bumper mid-drive: a new decision (a turn command) at once, or the drive goes on.
+    EXPECT_EQ(h.step(true).turn, ends);
+  }
+}
+
+TEST(Switches, RewardUntilReplayDiscardsTheVisitAndTd) {
+  // At a goal arrival: visit w += 0.1 v, then replay D / max|D|. Lasting: both stay.
+  // until_replay: the replay adds D / max|D| to the lasting weights and the working
+  // weights become those: the visit (and any TD since the last replay) is gone.
+  for (RewardPersistence mode : {RewardPersistence::lasting, RewardPersistence::until_replay}) {
+    ModelParams p;
+    p.reward_persistence = mode;
+    p.td_prediction = TdPrediction::raw;  // with w = 1 everywhere the normalised TD error is 0
+    HandAgent h(p);
+    h.agent.learning = {false, false, true, true};
+    for (int i = 0; i < 11; ++i) h.step();  // one decision and its TD: the working weights moved
+    AgentScale& sc = h.agent.scales()[0];
+    const Eigen::VectorXf working = sc.learnable->reward, lasting = sc.learnable->reward_lasting, v = sc.activity.v;
+    const Eigen::VectorXf d = replay_accumulator(p, replay_through_graph(p, sc.learnable->adjacency, v));
+    const Eigen::VectorXf step = d / d.cwiseAbs().maxCoeff();
+    h.agent.arrive_at_goal();
+    const Eigen::VectorXf want = mode == RewardPersistence::lasting ? Eigen::VectorXf(working + 0.1f * v + step)
+                                                                    : Eigen::VectorXf(lasting + step);
+    EXPECT_LT((sc.learnable->reward - want).cwiseAbs().maxCoeff(), 1e-6f);
+    if (mode == RewardPersistence::until_replay) {
+      EXPECT_EQ(sc.learnable->reward, sc.learnable->reward_lasting);
+      EXPECT_GT((working - lasting).cwiseAbs().maxCoeff(), 1e-5f);  // TD had moved the working copy
+    }
+  }
+}
+
+TEST(Switches, TracesMoveOnlyWhenACellFiresAndNoBumper) {
+  for (TraceUpdate mode : {TraceUpdate::every_step, TraceUpdate::when_active}) {
+    ModelParams p;
+    p.trace_update = mode;
+    HandAgent h(p);
+    h.agent.learning = {false, true, false, false};
+    h.agent.mode = Mode::explore;
+    for (int i = 0; i < 5; ++i) h.step();
+    const ScaleActivity before = h.agent.scales()[0].activity;
+    // A bumper step with the robot turned north: every_step moves U and the HD trace
+    // (U += r_m (v - U)); when_active leaves both as they were.
+    Sensation s = h.sense(true);
+    s.heading = kPi / 2;
+    h.agent.perceive(s);
+    const ScaleActivity& after = h.agent.scales()[0].activity;
+    const bool moved = (after.u - before.u).cwiseAbs().maxCoeff() > 0 || after.hd_trace != before.hd_trace;
+    EXPECT_EQ(moved, mode == TraceUpdate::every_step);
+    if (mode == TraceUpdate::every_step)
+      EXPECT_NEAR(after.hd_trace[2], before.hd_trace[2] + p.r_m * (1.0 - before.hd_trace[2]), 1e-12);
+  }
+}
+
+TEST(Switches, EpisodeActivityCarriedOrReset) {
+  for (EpisodeActivity mode : {EpisodeActivity::reset, EpisodeActivity::carried}) {
+    ModelParams p;
+    p.episode_activity = mode;
+    HandAgent h(p);
+    h.agent.learning = {};
+    for (int i = 0; i < 3; ++i) h.step();
+    const Eigen::VectorXf v = h.agent.scales()[0].activity.v;
+    ASSERT_GT(v.sum(), 0.0f);
+    h.agent.reset_episode();
+    const Eigen::VectorXf& now = h.agent.scales()[0].activity.v;
+    if (mode == EpisodeActivity::carried) {
+      EXPECT_EQ(now, v);
+    } else {
+      EXPECT_EQ(now.sum(), 0.0f);
+    }
+  }
+}
+
+TEST(Switches, SnapshotRestoreUndoesAnEpisodesLearning) {
+  ModelParams p;
+  HandAgent h(p);
+  h.agent.learning = {true, true, true, false};
+  for (int i = 0; i < 3; ++i) h.step();
+  const Agent::Snapshot snap = h.agent.snapshot();
+  for (int i = 0; i < 20; ++i) h.step();
+  const ScaleWeights& w = *h.agent.scales()[0].learnable;
+  ASSERT_NE(w.w_pb, snap.weights[0].w_pb);
+  h.agent.restore(snap);
+  EXPECT_EQ(w.w_pb, snap.weights[0].w_pb);
+  EXPECT_EQ(w.adjacency.ab, snap.weights[0].adjacency.ab);
+  EXPECT_EQ(w.reward, snap.weights[0].reward);
+  EXPECT_EQ(h.agent.scales()[0].activity.v, snap.activity[0].v);
+}
+
+TEST(Switches, TheAuthorsCodeProfileSetsOnlyKnownKeysAndDiffersFromTheDefault) {
+  const Profile* p = find_profile("authors_code");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(find_profile("no_such_profile"), nullptr);
+  ModelParams defaults;
+  for (const auto& choice : p->choices) {
+    SCOPED_TRACE(choice.name);
+    ASSERT_FALSE(choice.overrides.empty());
+    for (const auto& o : choice.overrides) {
+      const auto eq = o.find('=');
+      const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+      if (key.rfind("params.", 0) != 0) continue;  // scales.* and time limits: checked by loading
+      const std::string name = key.substr(7);
+      ModelParams q;
+      set_param(q, name, value);  // throws on an unknown name or a bad value
+      EXPECT_NE(get_param(q, name), get_param(defaults, name)) << "a choice that changes nothing";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace msnav
