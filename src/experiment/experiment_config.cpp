@@ -545,7 +545,9 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
       v.config = parse_config(YamlNode(vroot, file, ""));
     } catch (const ConfigError& err) {
       if (spec.profiles.empty() && spec.sets.empty()) throw;
-      throw ConfigError(file, spec.where, std::string("with this variant's overrides: ") + err.what());
+      std::string what = err.what();
+      if (what.rfind(file + ": ", 0) == 0) what = what.substr(file.size() + 2);
+      throw ConfigError(file, spec.where, "with this variant's overrides: " + what);
     }
     e.variants.push_back(std::move(v));
     if (e.variants.size() > 1) check_same_tasks(e, e.variants.back());

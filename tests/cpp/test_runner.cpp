@@ -13,6 +13,7 @@
 #include <fstream>
 #include <thread>
 
+#include "experiment/hdf5.h"
 #include "experiment/journal.h"
 #include "experiment/results.h"
 #include "test_util.h"
@@ -226,6 +227,172 @@ TEST(Runner, ResultsOfAnotherConfigInTheJournalAreRefused) {
   EXPECT_FALSE(fs::exists(p));
 }
 
+
+// ---------------------------------------------------------------- variants and seeds
+
+std::string variants_file() { return test::source_path("tests/fixtures/variants/smoke_variants.yaml"); }
+
+int run_variants(const std::string& args, std::string* output = nullptr) {
+  return test::run_command(msnav() + " run " + variants_file() + " --quiet " + args, output);
+}
+
+std::vector<TrialRow> rows_of(const std::vector<TrialRow>& rows, const std::string& variant, std::uint64_t seed) {
+  std::vector<TrialRow> out;
+  for (const auto& r : rows)
+    if (r.variant == variant && r.root_seed == seed) out.push_back(r);
+  return out;
+}
+
+void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(a[i].variant + " " + a[i].world + " " + a[i].strategy + " " + std::to_string(a[i].index));
+    EXPECT_EQ(a[i].world, b[i].world);
+    EXPECT_EQ(a[i].strategy, b[i].strategy);
+    EXPECT_EQ(a[i].index, b[i].index);
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].steps, b[i].steps);
+    EXPECT_EQ(a[i].sim_time_s, b[i].sim_time_s);
+    EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
+  }
+}
+
+const std::string& variants_reference() {
+  static const std::string path = [] {
+    const auto p = scratch("variants.h5");
+    std::string out;
+    EXPECT_EQ(run_variants("--threads 2 --out " + p.string(), &out), 0) << out;
+    return p.string();
+  }();
+  return path;
+}
+
+TEST(Variants, EveryVariantAndSeedRunsTheSameTasksWithTheSameSeeds) {
+  const auto rows = read_rows(variants_reference(), true);
+  ASSERT_EQ(rows.size(), 32u);  // 4 variants x 2 root seeds x 2 strategies x 2 trials
+  const auto h = read_header(variants_reference());
+  EXPECT_EQ(h.variant_names, (std::vector<std::string>{"base", "same", "safer", "gated"}));
+  EXPECT_EQ(h.root_seeds, (std::vector<std::uint64_t>{1, 2}));
+  ASSERT_EQ(h.variants.size(), 4u);
+  EXPECT_EQ(h.variants[0].overrides, "{}");
+  EXPECT_NE(h.variants[2].overrides.find("params.d_safe: 0.8"), std::string::npos) << h.variants[2].overrides;
+  EXPECT_NE(h.variants[0].config_hash, h.variants[2].config_hash);
+  for (const char* v : {"same", "safer", "gated"}) {
+    for (std::uint64_t seed : {1, 2}) {
+      const auto a = rows_of(rows, "base", seed), b = rows_of(rows, v, seed);
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].seed, b[i].seed) << v << " " << i;
+    }
+  }
+  // A variant equal to the base gives its rows bit for bit; a root seed changes them.
+  expect_same_rows(rows_of(rows, "base", 1), rows_of(rows, "same", 1));
+  EXPECT_NE(rows_of(rows, "base", 1)[0].seed, rows_of(rows, "base", 2)[0].seed);
+  // Root seed 1 of the base is the plain experiment: variants do not change a run.
+  std::string out;
+  const auto plain = scratch("variants_plain.h5");
+  ASSERT_EQ(run("--set 'worlds=[../worlds/env1_open.yaml]' --threads 2 --out " + plain.string(), &out), 0) << out;
+  expect_same_rows(rows_of(rows, "base", 1), read_rows(plain.string(), true));
+}
+
+TEST(Variants, AVariantActingAfterMappingSharesTheMappingAndItsMaps) {
+  const auto rows = read_rows(variants_reference(), true);
+  // Sharing the base's mapping gives what a run of that variant alone gives.
+  std::string out;
+  const auto alone = scratch("variants_safer_alone.h5");
+  ASSERT_EQ(run("--set 'worlds=[../worlds/env1_open.yaml]' --set params.d_safe=0.8 --out " + alone.string(), &out), 0)
+      << out;
+  expect_same_rows(rows_of(rows, "safer", 1), read_rows(alone.string(), true));
+  // Its map sets are links to the base's; the gated variant (which maps afresh) has its own.
+  h5::File f = h5::File::open_read(variants_reference());
+  for (const char* seed : {"seed_1", "seed_2"}) {
+    const std::string base = std::string("/maps/base/") + seed + "/env1_open/mapping";
+    EXPECT_TRUE(h5::exists(f, base + "/x"));
+    EXPECT_EQ(h5::soft_link_target(f, std::string("/maps/safer/") + seed + "/env1_open/mapping"), base);
+    EXPECT_EQ(h5::soft_link_target(f, std::string("/maps/same/") + seed + "/env1_open/mapping"), base);
+    EXPECT_EQ(h5::soft_link_target(f, std::string("/maps/gated/") + seed + "/env1_open/mapping"), "");
+    EXPECT_TRUE(h5::exists(f, std::string("/maps/gated/") + seed + "/env1_open/mapping/x"));
+  }
+}
+
+TEST(Variants, ThreeShardsMergedEqualTheUnshardedRun) {
+  std::vector<fs::path> shards;
+  std::string out, names;
+  for (int k = 0; k < 3; ++k) {
+    shards.push_back(scratch("variants_shard" + std::to_string(k) + ".h5"));
+    ASSERT_EQ(run_variants("--threads 1 --shard " + std::to_string(k) + "/3 --out " + shards.back().string(), &out), 0)
+        << out;
+    names += " " + shards.back().string();
+  }
+  const auto merged = scratch("variants_merged.h5");
+  ASSERT_EQ(test::run_command(msnav() + " merge " + merged.string() + names, &out), 0) << out;
+  expect_same_rows(read_rows(variants_reference(), true), read_rows(merged.string(), true));
+  h5::File f = h5::File::open_read(merged.string());
+  EXPECT_EQ(h5::soft_link_target(f, "/maps/safer/seed_2/env1_open/mapping"), "/maps/base/seed_2/env1_open/mapping");
+  EXPECT_TRUE(h5::exists(f, "/maps/base/seed_2/env1_open/mapping/x"));
+}
+
+TEST(Protocols, ReplacedTimeOutsKeepTheCountedFirstAttempt) {
+  // Every trial times out within 0.5 simulated minutes; replace_timeouts runs two more
+  // attempts of each, and attempt 0 is the counted run's trial bit for bit.
+  const std::string limit = " --set 'worlds=[../worlds/env1_open.yaml]' --set time_limit_minutes=0.5 --set maps.enabled=false";
+  const auto counted = scratch("counted.h5"), replaced = scratch("replaced.h5");
+  std::string out;
+  ASSERT_EQ(run(limit + " --out " + counted.string(), &out), 0) << out;
+  ASSERT_EQ(run(limit + " --set params.trial_protocol=replace_timeouts --set params.replacement_cap=2 --out " +
+                    replaced.string(), &out), 0) << out;
+  const auto c = read_rows(counted.string(), true), r = read_rows(replaced.string(), true);
+  ASSERT_EQ(c.size(), 4u);
+  ASSERT_EQ(r.size(), 12u);  // 4 trials x 3 attempts
+  std::vector<TrialRow> first;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    EXPECT_TRUE(r[i].timed_out);
+    EXPECT_EQ(r[i].attempt, static_cast<int>(i % 3));
+    EXPECT_EQ(r[i].replaced, r[i].attempt < 2);  // the last attempt stands, at the limit
+    if (r[i].attempt == 0) first.push_back(r[i]);
+    if (r[i].attempt > 0) EXPECT_NE(r[i].seed, r[i - r[i].attempt].seed);
+  }
+  expect_same_rows(c, first);
+}
+
+TEST(Protocols, PolicyLearningReplacesTimedOutEpisodesAndCanFreezeExploitation) {
+  const std::string base = msnav() + " run " + test::source_path("experiments/smoke_policy.yaml") +
+                           " --quiet --set runs=1 --set episodes=6 --set 'strategies=[large]' --set time_limit_minutes=0.2";
+  const auto replaced = scratch("policy_replaced.h5"), frozen = scratch("policy_frozen.h5");
+  std::string out;
+  ASSERT_EQ(test::run_command(base + " --set params.trial_protocol=replace_timeouts --set params.replacement_cap=1"
+                                     " --set params.timeout_learning=discarded --out " + replaced.string(), &out), 0)
+      << out;
+  int replaced_rows = 0, final_rows = 0;
+  for (const auto& r : read_rows(replaced.string(), false)) {
+    if (r.index == 0) continue;  // episode 0 explores to the goal
+    EXPECT_TRUE(r.timed_out);    // 12 simulated seconds are too few to reach it
+    (r.replaced ? replaced_rows : final_rows)++;
+    EXPECT_EQ(r.replaced, r.attempt == 0);
+  }
+  EXPECT_EQ(replaced_rows, 5);
+  EXPECT_EQ(final_rows, 5);
+  // The maps after episode 0 and after episode 5 of a run.
+  const std::string run = "/maps/default/seed_3/env1_open/large/run_0/";
+  auto maps = [&](const fs::path& file, const std::string& what) {
+    h5::File f = h5::File::open_read(file.string());
+    return std::make_pair(h5::read_floats(f, run + "episode_0/large/" + what), h5::read_floats(f, run + "episode_5/large/" + what));
+  };
+  // Every exploiting episode timed out and its learning was discarded: the network after
+  // episode 5 is the one episode 0 left.
+  auto [r0, r5] = maps(replaced, "place_rates");
+  EXPECT_EQ(r0, r5);
+  auto [w0, w5] = maps(replaced, "reward");
+  EXPECT_EQ(w0, w5);
+  // Kept (the default), Oja learning while exploiting moves the place fields; without
+  // it (exploit_oja false) the fields after episode 5 are those of episode 0.
+  const auto kept = scratch("policy_kept.h5");
+  ASSERT_EQ(test::run_command(base + " --out " + kept.string(), &out), 0) << out;
+  auto [k0, k5] = maps(kept, "place_rates");
+  EXPECT_NE(k0, k5);
+  ASSERT_EQ(test::run_command(base + " --set params.exploit_oja=false --out " + frozen.string(), &out), 0) << out;
+  auto [f0, f5] = maps(frozen, "place_rates");
+  EXPECT_EQ(f0, f5);
+}
 
 TEST(Runner, EveryMalformedExperimentGetsItsClearErrorAndExitTwo) {
   int count = 0;
