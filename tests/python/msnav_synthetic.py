@@ -1,8 +1,14 @@
 """Writes synthetic msnav result files with h5py, exactly per docs/results-format.md
-(format_version 1), for testing scripts/analyze.py without the C++ program.
+(format_version 1, and format_version 2 with variants, root seeds and replaced
+attempts), for testing the msnav package without the C++ program.
 
 Step counts are given by the caller; trajectories, dominant scales and maps are made up
 (deterministically from `seed`) but have the documented shapes and types.
+
+    write_path_efficiency(path, steps)               # v1
+    write_path_efficiency(path, steps, version=2)    # v2, one variant "default", root seed 1
+    write_path_efficiency_v2(path, {(variant, root_seed): steps, ...}, replaced=...)
+    write_policy_learning(...), write_policy_learning_v2(...)  # the same for episodes
 """
 
 import math
@@ -32,6 +38,12 @@ TRIAL_DTYPE = np.dtype([
     ("index", "<i4"), ("seed", "<u8"), ("steps", "<i8"), ("reached_goal", "u1"),
     ("timed_out", "u1"), ("sim_time_s", "<f8"), ("wall_time_s", "<f8"), ("failed", "u1"),
     ("error", "S256")])
+TRIAL_DTYPE_V2 = np.dtype([
+    ("experiment", "S64"), ("variant", "S64"), ("root_seed", "<u8"), ("world", "S64"),
+    ("strategy", "S64"), ("run", "<i4"), ("index", "<i4"), ("attempt", "<i4"),
+    ("replaced", "u1"), ("seed", "<u8"), ("steps", "<i8"), ("reached_goal", "u1"),
+    ("timed_out", "u1"), ("sim_time_s", "<f8"), ("wall_time_s", "<f8"), ("failed", "u1"),
+    ("error", "S256")])
 
 STR = h5py.string_dtype("utf-8")
 
@@ -45,9 +57,10 @@ def _attr_strs(obj, name, values):
 
 
 def write_root_attrs(f, kind, experiment, scales, strategies, worlds, task_count,
-                     overrides=None, drop=()):
-    attrs = {"file_type": "msnav-results", "format_version": np.int32(1), "kind": kind,
-             "experiment": experiment, "config_yaml": f"name: {experiment}\nkind: {kind}\n",
+                     overrides=None, drop=(), version=1, variants=None, root_seeds=(1,)):
+    attrs = {"file_type": "msnav-results", "format_version": np.int32(version), "kind": kind,
+             "experiment": experiment,
+             "config_yaml": f"name: {experiment}\nkind: {kind}\nseed: {root_seeds[0]}\n",
              "config_hash": "0123456789abcdef", "scale_names": list(scales),
              "strategy_names": list(strategies), "world_names": list(worlds),
              "task_count": np.int64(task_count), "shard_index": np.int32(0),
@@ -55,6 +68,9 @@ def write_root_attrs(f, kind, experiment, scales, strategies, worlds, task_count
              "git_commit": "deadbeef", "hdf5_version": "1.10.8", "ode_version": "0.16.2",
              "eigen_version": "3.4.0", "tbb_version": "2021.8", "yaml_cpp_version": "0.7.0",
              "created_utc": "2026-12-13T04:30:00Z", "host": "synthetic"}
+    if version >= 2:
+        attrs["variant_names"] = list(variants)
+        attrs["root_seeds"] = np.array(root_seeds, dtype=np.uint64)
     attrs.update(overrides or {})
     for name, value in attrs.items():
         if name in drop:
@@ -132,13 +148,30 @@ def _trajectory(world, steps, strategy, scales, rng, reached):
     return traj, dominant
 
 
+def trial_group(experiment, r, leaf, version=1):
+    """The documented group of a row: v1 /<exp>/<world>/..., v2 with variant, seed, attempt."""
+    tail = f"{r['world']}/{r['strategy']}/run_{r['run']}/{leaf}_{r['index']}"
+    if version < 2:
+        return f"{experiment}/{tail}"
+    attempt = r.get("attempt", 0)
+    return (f"{experiment}/{r['variant']}/seed_{r['root_seed']}/{tail}"
+            + (f"_attempt_{attempt}" if attempt else ""))
+
+
 def write_trials(f, rows, experiment, scales, rng, trajectories=True, leaf="trial",
-                 chunk=1024):
-    table = np.zeros(len(rows), dtype=TRIAL_DTYPE)
+                 chunk=1024, version=1):
+    table = np.zeros(len(rows), dtype=TRIAL_DTYPE if version < 2 else TRIAL_DTYPE_V2)
     for i, r in enumerate(rows):
-        table[i] = (experiment.encode(), r["world"].encode(), r["strategy"].encode(), r["run"],
-                    r["index"], r["seed"], r["steps"], r["reached_goal"], r["timed_out"],
-                    r["steps"] * 0.256, 0.01, r["failed"], r.get("error", "").encode())
+        values = {"experiment": experiment.encode(), "world": r["world"].encode(),
+                  "strategy": r["strategy"].encode(), "run": r["run"], "index": r["index"],
+                  "seed": r["seed"], "steps": r["steps"], "reached_goal": r["reached_goal"],
+                  "timed_out": r["timed_out"], "sim_time_s": r["steps"] * 0.256,
+                  "wall_time_s": 0.01, "failed": r["failed"],
+                  "error": r.get("error", "").encode()}
+        if version >= 2:
+            values.update(variant=r["variant"].encode(), root_seed=r["root_seed"],
+                          attempt=r.get("attempt", 0), replaced=r.get("replaced", 0))
+        table[i] = tuple(values[name] for name in table.dtype.names)
     f.create_dataset("trials", data=table, maxshape=(None,), chunks=(min(chunk, max(1, len(rows))),),
                      shuffle=True, compression="gzip", compression_opts=4)
     if not trajectories:
@@ -146,8 +179,7 @@ def write_trials(f, rows, experiment, scales, rng, trajectories=True, leaf="tria
     for r in rows:
         if r["failed"]:
             continue
-        g = f.create_group(f"{experiment}/{r['world']}/{r['strategy']}/run_{r['run']}/"
-                           f"{leaf}_{r['index']}")
+        g = f.create_group(trial_group(experiment, r, leaf, version))
         traj, dominant = _trajectory(r["world"], r["steps"], r["strategy"], scales, rng,
                                      r["reached_goal"])
         g.create_dataset("trajectory", data=traj, chunks=True, compression="gzip")
@@ -165,11 +197,27 @@ def _row(world, strategy, run, index, steps, timed_out=False, failed=False, seed
             "failed": int(failed), "error": "synthetic failure" if failed else ""}
 
 
+def write_variant_groups(f, variants):
+    for v in variants:
+        g = f.create_group(f"variants/{v}")
+        _attr_str(g, "overrides", "{}" if v == "default" else f"params:\n  tag: {v}\n")
+        _attr_str(g, "config_yaml", f"variant: {v}\n")
+        _attr_str(g, "config_hash", f"hash-{v}")
+
+
 def write_path_efficiency(path, steps, experiment="synthetic_pe", timed_out=(), failed=(),
-                          seed=1, trajectories=True, maps=True, attrs=None, drop_attrs=()):
+                          seed=1, trajectories=True, maps=True, attrs=None, drop_attrs=(),
+                          version=1):
     """steps: {world: {strategy: sequence of step counts}} (one per trial, index order).
     timed_out / failed: sets of (world, strategy, index). maps: True (every world),
-    False, or the worlds to write /maps/<world>/mapping for."""
+    False, or the worlds to write /maps/<world>/mapping for. version 2: one variant
+    "default" and root seed 1."""
+    if version >= 2:
+        return write_path_efficiency_v2(
+            path, {("default", 1): steps}, experiment=experiment,
+            timed_out={("default", 1) + k for k in timed_out},
+            failed={("default", 1) + k for k in failed}, seed=seed, trajectories=trajectories,
+            maps=maps, attrs=attrs)
     rng = np.random.default_rng(seed)
     worlds = list(steps)
     strategies = list(dict.fromkeys(s for w in worlds for s in steps[w]))
@@ -192,11 +240,70 @@ def write_path_efficiency(path, steps, experiment="synthetic_pe", timed_out=(), 
     return rows
 
 
+def write_path_efficiency_v2(path, slices, experiment="synthetic_pe", timed_out=(), failed=(),
+                             replaced=None, seed=1, trajectories=True, maps=True, attrs=None,
+                             shared_mapping=False):
+    """A format_version 2 file. slices: {(variant, root_seed): {world: {strategy: steps}}},
+    variants and seeds in config order. timed_out / failed: sets of (variant, root_seed,
+    world, strategy, index). replaced: {(variant, root_seed, world, strategy, index):
+    [steps of each timed-out attempt before the one in `slices`]} (the `replace`
+    protocol: those attempts come first, timed out and replaced). shared_mapping: the
+    later variants' /maps are soft links to the first variant's (same root seed)."""
+    rng = np.random.default_rng(seed)
+    replaced = replaced or {}
+    variants = list(dict.fromkeys(v for v, _ in slices))
+    root_seeds = list(dict.fromkeys(r for _, r in slices))
+    worlds = list(dict.fromkeys(w for st in slices.values() for w in st))
+    strategies = list(dict.fromkeys(s for st in slices.values() for w in st for s in st[w]))
+    scales = list(SCALES)
+    rows = []
+    for v in variants:
+        for rs in root_seeds:
+            steps = slices.get((v, rs), {})
+            for w in worlds:
+                for s in strategies:
+                    for i, n in enumerate(steps.get(w, {}).get(s, [])):
+                        key = (v, rs, w, s, i)
+                        before = list(replaced.get(key, []))
+                        for a, m in enumerate(before):
+                            rows.append(dict(_row(w, s, 0, i, m, True, False, seed=7 * a + i),
+                                             variant=v, root_seed=rs, attempt=a, replaced=1))
+                        rows.append(dict(_row(w, s, 0, i, n, key in timed_out, key in failed,
+                                              seed=1000 * worlds.index(w) + i),
+                                         variant=v, root_seed=rs, attempt=len(before),
+                                         replaced=0))
+    with h5py.File(path, "w") as f:
+        write_root_attrs(f, "path_efficiency", experiment, scales, strategies, worlds,
+                         sum(1 for r in rows if r["attempt"] == 0), attrs, version=2,
+                         variants=variants, root_seeds=root_seeds)
+        write_variant_groups(f, variants)
+        write_trials(f, rows, experiment, scales, rng, trajectories, leaf="trial", version=2)
+        for w in worlds:
+            write_world(f, w)
+        for (v, rs) in slices:
+            for w in slices[(v, rs)]:
+                if not (maps is True or (maps and w in maps)):
+                    continue
+                where = f"maps/{v}/seed_{rs}/{w}/mapping"
+                first = f"/maps/{variants[0]}/seed_{rs}/{w}/mapping"
+                if shared_mapping and v != variants[0] and first in f:
+                    f[where] = h5py.SoftLink(first)
+                else:
+                    write_map_set(f, where, w, scales, rng)
+    return rows
+
+
 def write_policy_learning(path, steps, world="env1_open", experiment="synthetic_pl",
                           timed_out=(), failed=(), seed=2, trajectories=True, maps=True,
-                          attrs=None):
+                          attrs=None, version=1):
     """steps: {strategy: 2-D array runs x episodes of step counts}.
     timed_out / failed: sets of (strategy, run, episode)."""
+    if version >= 2:
+        return write_policy_learning_v2(
+            path, {("default", 1): steps}, world=world, experiment=experiment,
+            timed_out={("default", 1) + k for k in timed_out},
+            failed={("default", 1) + k for k in failed}, seed=seed, trajectories=trajectories,
+            maps=maps, attrs=attrs)
     rng = np.random.default_rng(seed)
     strategies = list(steps)
     scales = list(SCALES)
@@ -215,14 +322,54 @@ def write_policy_learning(path, steps, world="env1_open", experiment="synthetic_
         write_trials(f, rows, experiment, scales, rng, trajectories, leaf="episode")
         write_world(f, world)
         if maps:
+            _policy_maps(f, "maps", world, steps, scales, rng)
+    return rows
+
+
+def _policy_maps(f, prefix, world, steps, scales, rng):
+    for s in steps:
+        a = np.asarray(steps[s])
+        for run in range(a.shape[0]):
+            for e in (0, 5, 50):
+                if e < a.shape[1]:
+                    write_map_set(f, f"{prefix}/{world}/{s}/run_{run}/episode_{e}", world,
+                                  STRATEGY_SCALES.get(s, scales[:1]), rng,
+                                  reward_gain=1.0 + e / 10)
+
+
+def write_policy_learning_v2(path, slices, world="env1_open", experiment="synthetic_pl",
+                             timed_out=(), failed=(), seed=2, trajectories=True, maps=True,
+                             attrs=None):
+    """A format_version 2 file. slices: {(variant, root_seed): {strategy: runs x episodes}};
+    timed_out / failed: sets of (variant, root_seed, strategy, run, episode)."""
+    rng = np.random.default_rng(seed)
+    variants = list(dict.fromkeys(v for v, _ in slices))
+    root_seeds = list(dict.fromkeys(r for _, r in slices))
+    strategies = list(dict.fromkeys(s for st in slices.values() for s in st))
+    scales = list(SCALES)
+    rows = []
+    for v in variants:
+        for rs in root_seeds:
+            steps = slices.get((v, rs), {})
             for s in strategies:
+                if s not in steps:
+                    continue
                 a = np.asarray(steps[s])
                 for run in range(a.shape[0]):
-                    for e in (0, 5, 50):
-                        if e < a.shape[1]:
-                            write_map_set(f, f"maps/{world}/{s}/run_{run}/episode_{e}", world,
-                                          STRATEGY_SCALES.get(s, scales[:1]), rng,
-                                          reward_gain=1.0 + e / 10)
+                    for e in range(a.shape[1]):
+                        key = (v, rs, s, run, e)
+                        rows.append(dict(_row(world, s, run, e, a[run, e], key in timed_out,
+                                              key in failed, seed=100 * run + e),
+                                         variant=v, root_seed=rs, attempt=0, replaced=0))
+    with h5py.File(path, "w") as f:
+        write_root_attrs(f, "policy_learning", experiment, scales, strategies, [world],
+                         len(rows), attrs, version=2, variants=variants, root_seeds=root_seeds)
+        write_variant_groups(f, variants)
+        write_trials(f, rows, experiment, scales, rng, trajectories, leaf="episode", version=2)
+        write_world(f, world)
+        if maps:
+            for (v, rs), steps in slices.items():
+                _policy_maps(f, f"maps/{v}/seed_{rs}", world, steps, scales, rng)
     return rows
 
 

@@ -1,5 +1,5 @@
-"""Tests of scripts/analyze.py on synthetic msnav result files (and on real smoke
-results when MSNAV_BIN names the msnav executable).
+"""Tests of scripts/analyze.py on synthetic msnav result files of format versions 1
+and 2 (and on real smoke results when MSNAV_BIN names the msnav executable).
 
 Run from the repository root:
     /usr/bin/python3 -m unittest discover -s tests/python -v
@@ -42,9 +42,9 @@ TMP = None
 _RUNS = {}  # name -> (CompletedProcess, results path, output dir), filled by runs()
 
 
-def run_analyze(path, out=None):
+def run_analyze(path, out=None, extra=()):
     cmd = [PYTHON, str(SCRIPT), str(path)] + ([] if out is None else ["--out", str(out)])
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    return subprocess.run(cmd + list(extra), capture_output=True, text=True, timeout=300)
 
 
 # ----------------------------------------------------------------------------
@@ -99,9 +99,9 @@ def make_inputs(tmp):
 
     # Policy learning with fewer episodes: 20 (window 6..19) and 4 (window 1..3).
     path = tmp / "pl20.h5"
-    syn.write_policy_learning(path, {"small": syn.gamma_steps(rng, 900, 300, (3, 20)),
-                                     "multiscale": syn.gamma_steps(rng, 500, 100, (3, 20))},
-                              trajectories=False, maps=False)
+    pl20 = {"small": syn.gamma_steps(rng, 900, 300, (3, 20)),
+            "multiscale": syn.gamma_steps(rng, 500, 100, (3, 20))}
+    syn.write_policy_learning(path, pl20, trajectories=False, maps=False)
     files["pl20"] = (path, tmp / "pl20_out")
     smoke_dir = tmp / "smoke_like"
     smoke_dir.mkdir()
@@ -110,6 +110,26 @@ def make_inputs(tmp):
                                      "multiscale": syn.gamma_steps(rng, 500, 100, (1, 4))},
                               world="custom_corridor")
     files["pl4"] = (path, None)
+
+    # Format version 2: the same trials as pe and pl20, one variant and root seed.
+    path = tmp / "pe_v2.h5"
+    syn.write_path_efficiency(
+        path, pe, timed_out={("env1_open", "small", 3)},
+        failed={("env1_open", "large", 0), ("env1_open", "multiscale", 7),
+                ("custom_corridor", "large", 1)},
+        maps={"env1_open", "env2_one_obstacle"}, version=2)
+    files["pe_v2"] = (path, tmp / "pe_v2_out")
+    path = tmp / "pl20_v2.h5"
+    syn.write_policy_learning(path, pl20, trajectories=False, maps=False, version=2)
+    files["pl20_v2"] = (path, tmp / "pl20_v2_out")
+
+    # Version 2, two variants x two root seeds; "fast" seed 3 used the replace protocol.
+    path = tmp / "variants.h5"
+    syn.write_path_efficiency_v2(path, VARIANT_SLICES, replaced=REPLACED, shared_mapping=True,
+                                 maps={"env1_open"})
+    files["variants"] = (path, tmp / "variants_out")
+    files["variant_fast3"] = (path, tmp / "variant_fast3_out",
+                              ["--variant", "fast", "--root-seed", "3"])
 
     # Files to refuse.
     foreign = tmp / "foreign.h5"
@@ -144,9 +164,19 @@ def _replace_trials(f, drop=None, rows=None):
     f.create_dataset("trials", data=table, maxshape=(None,), chunks=(16,))
 
 
+_RNG = np.random.default_rng(7)
+VARIANT_SLICES = {(v, rs): {"env1_open": {s: syn.gamma_steps(_RNG, m * k, m * k / 4, 6)
+                                          for s, m in (("small", 900), ("multiscale", 60))},
+                            "env3_two_obstacles": {s: syn.gamma_steps(_RNG, m * k, m * k / 3, 6)
+                                                   for s, m in (("small", 1500), ("multiscale", 700))}}
+                  for v, k in (("baseline", 1), ("fast", 2)) for rs in (11, 3)}
+REPLACED = {("fast", 3, "env1_open", "small", 2): [28125],
+            ("fast", 3, "env3_two_obstacles", "multiscale", 0): [28125, 28131]}
+
 REFUSAL_MUTATIONS = {
     "wrong_type": lambda f: f.attrs.create("file_type", "other-results", dtype=syn.STR),
-    "version2": lambda f: f.attrs.__setitem__("format_version", np.int32(2)),
+    "version3": lambda f: f.attrs.__setitem__("format_version", np.int32(3)),
+    "v2_header_only": lambda f: f.attrs.__setitem__("format_version", np.int32(2)),
     "no_trials": lambda f: f.__delitem__("trials"),
     "empty_trials": lambda f: _replace_trials(f, rows=0),
     "no_steps": lambda f: _replace_trials(f, drop="steps"),
@@ -155,7 +185,8 @@ REFUSAL_MUTATIONS = {
 # name -> what the one-line message must say
 REFUSALS = {
     "foreign": "file_type is missing", "truncated": "truncated", "text": "not an HDF5 file",
-    "wrong_type": "other-results", "version2": "format_version 2", "no_trials": "/trials is missing",
+    "wrong_type": "other-results", "version3": "unsupported format_version 3",
+    "v2_header_only": "root attribute variant_names is missing", "no_trials": "/trials is missing",
     "empty_trials": "/trials is empty", "no_steps": "steps",
     "no_world": "/worlds/env1_open/walls is missing",
 }
@@ -171,9 +202,8 @@ def runs():
     if not _RUNS:
         files = make_inputs(TMP / "synthetic")
         with ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2)) as pool:
-            futures = {name: pool.submit(run_analyze, path, out)
-                       for name, (path, out) in files.items()}
-        for name, (path, out) in files.items():
+            futures = {name: pool.submit(run_analyze, *spec) for name, spec in files.items()}
+        for name, (path, out, *_) in files.items():
             _RUNS[name] = (futures[name].result(), path,
                            out if out is not None else path.parent / f"{path.stem}_report")
     return _RUNS
@@ -194,10 +224,20 @@ def read_trials(path):
         table = f["trials"][()]
     rows = []
     for r in table:
+        names = table.dtype.names
         rows.append({"world": r["world"].decode(), "strategy": r["strategy"].decode(),
                      "run": int(r["run"]), "index": int(r["index"]), "steps": int(r["steps"]),
-                     "timed_out": bool(r["timed_out"]), "failed": bool(r["failed"])})
+                     "timed_out": bool(r["timed_out"]), "failed": bool(r["failed"]),
+                     "reached_goal": bool(r["reached_goal"]),
+                     "variant": r["variant"].decode() if "variant" in names else "default",
+                     "root_seed": int(r["root_seed"]) if "root_seed" in names else 1,
+                     "attempt": int(r["attempt"]) if "attempt" in names else 0,
+                     "replaced": bool(r["replaced"]) if "replaced" in names else False})
     return rows
+
+
+def lower_median(values):
+    return sorted(values)[(len(values) - 1) // 2]
 
 
 def welch_by_hand(groups):
@@ -367,6 +407,19 @@ class PathEfficiency(Base):
         self.assertRegex(self.report, r"\| custom_corridor \| small \|.*\|  \|\n")
         self.assertEqual(self.world("env1_open")["groups"]["large"]["paper_mean"], 547.45)
 
+    def test_trajectory_panels_show_the_median_trial(self):
+        panels = self.doc["trajectory_panels"]
+        self.assertEqual(set(panels), {"env1_open", "env2_one_obstacle", "custom_corridor"})
+        for world, shown in panels.items():
+            for p in shown:
+                ok = [r for r in self.trials if r["world"] == world
+                      and r["strategy"] == p["strategy"] and not r["failed"]]
+                self.assertEqual(p["median_of"], len(ok))
+                self.assertEqual(p["steps"], lower_median([r["steps"] for r in ok]))
+                first = min((r["index"] for r in ok if r["steps"] == p["steps"]))
+                self.assertEqual(p["index"], first, "ties: the lowest index")
+        self.assertIn("the trial with the median step count", self.report)
+
     def test_outputs(self):
         self.check_outputs()
         worlds = ["env1_open", "env2_one_obstacle", "custom_corridor"]
@@ -508,11 +561,48 @@ class PolicyLearning(Base):
         self.assertEqual(rl["comparison"]["anova"]["df_within"], 16)
         self.assertIn("not independent", self.report)
 
+    def test_reward_maps_have_a_colour_scale_per_panel(self):
+        ranges = self.doc["reward_map_ranges"]
+        self.assertEqual(len(ranges), sum(len(syn.STRATEGY_SCALES[s]) for s in
+                                          ("small", "medium", "large", "multiscale")) * 3)
+        with h5py.File(self.h5, "r") as f:
+            for r in ranges:
+                reward = f[f"{r['map_set']}/{r['scale']}/reward"][()]
+                self.close(r["vmax"], float(np.nanmax(reward)), rel=1e-6, msg=r["map_set"])
+                self.assertEqual(r["vmin"], min(0.0, float(np.nanmin(reward))))
+        multi = {r["map_set"].rsplit("_", 1)[1]: r["vmax"] for r in ranges
+                 if "/multiscale/" in r["map_set"] and r["scale"] == "large"}
+        self.assertEqual(sorted(multi), ["0", "5", "50"])
+        self.assertGreater(multi["50"], 2 * multi["0"], "episodes differ: one scale would hide 0")
+        self.assertIn("a colour scale per panel", self.report)
+
+    def test_trajectory_panels_show_the_median_run(self):
+        panels = self.doc["trajectory_panels"]["env1_open"]
+        self.assertEqual(len(panels), 4 * 3)  # strategies x episodes 0, 5, 50
+        episodes = [0, 5, 50] * 4
+        for p, e in zip(panels, episodes):
+            ok = [r for r in self.trials if r["strategy"] == p["strategy"] and r["index"] == e
+                  and not r["failed"]]
+            self.assertEqual(p["index"], e)
+            self.assertEqual(p["median_of"], len(ok))
+            self.assertEqual(p["steps"], lower_median([r["steps"] for r in ok]))
+            self.assertIn(p["run"], [r["run"] for r in ok if r["steps"] == p["steps"]])
+
+    def test_per_episode_medians_and_quartiles(self):
+        pe = self.world("env1_open")["per_episode"]["large"]
+        for k, e in enumerate(pe["episode"]):
+            steps = [r["steps"] for r in self.trials
+                     if r["strategy"] == "large" and r["index"] == e and not r["failed"]]
+            self.close(pe["median"][k], float(np.median(steps)))
+            self.close(pe["q1"][k], float(np.percentile(steps, 25)))
+            self.close(pe["q3"][k], float(np.percentile(steps, 75)))
+
     def test_outputs(self):
         self.check_outputs()
         strategies = ["small", "medium", "large", "multiscale"]
-        expected = {"convergence_env1_open.png", "delta_steps_env1_open.png",
-                    "window_means_env1_open.png", "trajectories_env1_open.png"}
+        expected = {"convergence_env1_open.png", "convergence_panels_env1_open.png",
+                    "delta_steps_env1_open.png", "window_means_env1_open.png",
+                    "trajectories_env1_open.png"}
         expected |= {f"reward_maps_env1_open_{s}_run0.png" for s in strategies}
         expected |= {f"place_fields_env1_open_{s}_{sc}.png" for s in strategies
                      for sc in syn.STRATEGY_SCALES[s]}
@@ -555,6 +645,122 @@ class SmokeSizedPolicyLearning(Base):
         self.check_outputs()
         # no paper numbers for a world the paper does not have
         self.assertNotIn("paper_anova", w["comparison"])
+
+
+# ----------------------------------------------------------------------------
+# Format version 2
+# ----------------------------------------------------------------------------
+
+def _without_file(report):
+    """A report without its file name and v2 header rows, map paths in the v1 layout."""
+    return "\n".join(l.replace("/maps/default/seed_1/", "/maps/") for l in report.splitlines()
+                     if not l.startswith(("| file |", "| variants |", "| root seeds |")))
+
+
+class PathEfficiencyV2(Base):
+    """The pe trials written as format_version 2 give the same statistics and report."""
+    name = "pe_v2"
+
+    def test_same_as_version_1(self):
+        proc, _, out = runs()["pe"]
+        v1 = json.loads((out / "stats.json").read_text())
+        self.assertEqual(self.doc["worlds_stats"], v1["worlds_stats"])
+        self.assertEqual(self.doc["trajectory_panels"], v1["trajectory_panels"])
+        self.assertEqual(self.doc["format_version"], 2)
+        self.assertEqual((self.doc["variant"], self.doc["root_seed"]), ("default", 1))
+        self.assertEqual(_without_file(self.report),
+                         _without_file((out / "report.md").read_text()))
+        self.assertIn("| variants | default |", self.report)
+        self.check_outputs()
+
+
+class ShortPolicyLearningV2(Base):
+    name = "pl20_v2"
+
+    def test_same_as_version_1(self):
+        _, _, out = runs()["pl20"]
+        self.assertEqual(self.doc["worlds_stats"],
+                         json.loads((out / "stats.json").read_text())["worlds_stats"])
+
+
+class SeveralVariants(Base):
+    """Two variants x two root seeds: a compact summary per slice, in config order."""
+    name = "variants"
+
+    def slice_rows(self, variant, seed, world, strategy):
+        return [r for r in self.trials if (r["variant"], r["root_seed"], r["world"],
+                                           r["strategy"]) == (variant, seed, world, strategy)]
+
+    def test_slices_in_config_order(self):
+        got = [(s["variant"], s["root_seed"]) for s in self.doc["slices"]]
+        self.assertEqual(got, [("baseline", 11), ("baseline", 3), ("fast", 11), ("fast", 3)])
+        self.assertNotIn("worlds_stats", self.doc)
+        self.assertEqual(self.doc["variants"], ["baseline", "fast"])
+        self.assertEqual(self.doc["root_seeds"], [11, 3])
+
+    def test_each_slice_equals_its_rows(self):
+        for sl in self.doc["slices"]:
+            v, seed = sl["variant"], sl["root_seed"]
+            for world, w in sl["worlds_stats"].items():
+                samples = {}
+                for strategy, g in w["groups"].items():
+                    rows = self.slice_rows(v, seed, world, strategy)
+                    first = [r["steps"] for r in rows if r["attempt"] == 0]
+                    self.assertEqual(g["steps"], first, (v, seed, world, strategy))
+                    samples[strategy] = first
+                self.check_anova(w["comparison"], samples)
+                self.assertIn(f"## Variant {v}, root seed {seed}", self.report)
+
+    def test_replace_protocol_reported_both_ways(self):
+        by = {(s["variant"], s["root_seed"]): s for s in self.doc["slices"]}
+        self.assertEqual([k for k, s in by.items() if "worlds_stats_successes_only" in s],
+                         [("fast", 3)])
+        success = by[("fast", 3)]["worlds_stats_successes_only"]
+        at_limit = by[("fast", 3)]["worlds_stats"]
+        want = [int(x) for x in VARIANT_SLICES[("fast", 3)]["env1_open"]["small"]]
+        self.assertEqual(success["env1_open"]["groups"]["small"]["steps"], want)
+        want[2] = 28125
+        self.assertEqual(at_limit["env1_open"]["groups"]["small"]["steps"], want)
+        self.assertEqual(at_limit["env3_two_obstacles"]["groups"]["multiscale"]["n_timed_out"], 1)
+        self.assertEqual(success["env3_two_obstacles"]["groups"]["multiscale"]["n_timed_out"], 0)
+        section = self.report.split("## Variant fast, root seed 3")[1]
+        self.assertIn("### time-outs counted at the limit", section)
+        self.assertIn("### successes only", section)
+
+    def test_figures(self):
+        figures = self.doc["figures"]
+        bars = {f"steps_bar_{v}_seed{s}.png" for v in ("baseline", "fast") for s in (11, 3)}
+        self.assertEqual(set(figures), bars)
+        links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", self.report)
+        self.assertEqual(sorted(links), sorted(figures))
+        for name in figures:
+            self.assertEqual((self.out / name).read_bytes()[:8], PNG_MAGIC)
+        self.assertIn("--variant NAME --root-seed SEED", self.report)
+        lines = self.proc.stdout.strip().splitlines()
+        self.assertEqual(len(lines), 1 + 4 * 2 + 1)
+        self.assertIn("fast seed 3: env1_open: mean steps:", self.proc.stdout)
+
+
+class OneVariantSelected(Base):
+    """--variant fast --root-seed 3: the full report of that slice, both readings."""
+    name = "variant_fast3"
+
+    def test_full_report_of_the_slice(self):
+        self.assertEqual((self.doc["variant"], self.doc["root_seed"]), ("fast", 3))
+        self.check_outputs()
+        rows = [r for r in self.trials if (r["variant"], r["root_seed"]) == ("fast", 3)]
+        self.assertEqual(self.doc["n_rows"], len(rows))
+        g = self.world("env3_two_obstacles")["groups"]["multiscale"]
+        self.assertEqual(g["steps"][0], 28125)
+        self.assertEqual(g["n_timed_out"], 1)
+        s = self.doc["worlds_stats_successes_only"]["env3_two_obstacles"]["groups"]["multiscale"]
+        self.assertEqual(s["steps"][0], int(VARIANT_SLICES[("fast", 3)]["env3_two_obstacles"]
+                                            ["multiscale"][0]))
+        self.assertIn("### The same, successes only", self.report)
+        self.assertIn("time-outs counted at the limit (first attempts only", self.report)
+        self.assertEqual([m["map_set"] for m in self.doc["place_field_figures"]],
+                         ["/maps/fast/seed_3/env1_open/mapping"] * 3)  # a soft link
+        self.assertIn("steps_bar_log.png", self.doc["figures"])  # small vs multiscale: 15x
 
 
 # ----------------------------------------------------------------------------
