@@ -164,7 +164,8 @@ class Results:
 
     path, attrs (root attributes as plain values), format_version, kind, experiment,
     scale_names, strategies, worlds, variants, root_seeds (in config order, those with
-    rows), trials (DataFrame), world_data ({world: World}).
+    rows), trials (DataFrame), world_data ({world: World}), field_units and
+    field_descriptions ({field: text} from /trials, empty for files without them).
     A Results from `select` (one variant and root seed) shares the open file."""
 
     def __init__(self, path, h5, _parent=None, _trials=None):
@@ -182,6 +183,10 @@ class Results:
         self.experiment = self.attrs["experiment"]
         self.scale_names = _as_list(self.attrs["scale_names"])
         self.trials = read_trials(h5, self.format_version, self.attrs.get("config_yaml", ""))
+        fields, t_attrs = h5["trials"].dtype.names, h5["trials"].attrs
+        self.field_units = dict(zip(fields, attr_value(t_attrs.get("field_units", np.array([])))))
+        self.field_descriptions = dict(zip(fields, attr_value(t_attrs.get("field_descriptions",
+                                                                          np.array([])))))
         self._orders()
         self.world_data = {w: read_world(h5, w, ResultsError) for w in self.worlds}
         self.map_index = MapIndex(h5, self.format_version, self.kind, self.scale_names,

@@ -249,6 +249,35 @@ void copy_object(const File& from, const std::string& src, const File& to, const
     fail(to.path(), "copying " + src + " from " + from.path());
 }
 
+std::vector<std::string> dataset_paths(const File& f) {
+  std::vector<std::string> out;
+  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(std::string("/") + name);
+    return 0;
+  };
+  check(H5Ovisit2(f.id(), H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC), f, "visiting the file's objects");
+  return out;
+}
+
+Handle open_dataset(const File& f, const std::string& path) {
+  return checked(H5Dopen2(f.id(), path.c_str(), H5P_DEFAULT), H5Dclose, f.path(), "no dataset " + path);
+}
+
+std::vector<std::string> field_names(const File& f, const std::string& path) {
+  Handle ds = open_dataset(f, path);
+  Handle type = checked(H5Dget_type(ds), H5Tclose, f.path(), "type of " + path);
+  std::vector<std::string> out;
+  if (H5Tget_class(type) != H5T_COMPOUND) return out;
+  const int n = H5Tget_nmembers(type);
+  for (int i = 0; i < n; ++i) {
+    char* name = H5Tget_member_name(type, static_cast<unsigned>(i));
+    if (!name) fail(f.path(), "field names of " + path);
+    out.emplace_back(name);
+    H5free_memory(name);
+  }
+  return out;
+}
+
 std::string library_version() {
   unsigned maj = 0, min = 0, rel = 0;
   H5get_libversion(&maj, &min, &rel);

@@ -83,6 +83,12 @@ std::vector<std::string> members(const File& f, const std::string& group);
 // Copies an object (group with everything below it) between files.
 void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst);
 
+// Every dataset of the file (reached by hard links), as absolute paths; a dataset's
+// open handle; the member names of a compound dataset's type, in order.
+std::vector<std::string> dataset_paths(const File& f);
+Handle open_dataset(const File& f, const std::string& path);
+std::vector<std::string> field_names(const File& f, const std::string& path);
+
 std::string library_version();
 
 }  // namespace msnav::h5

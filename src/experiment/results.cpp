@@ -17,6 +17,7 @@
 #include "common/angles.h"
 #include "experiment/config_error.h"
 #include "experiment/hdf5.h"
+#include "experiment/results_units.h"
 #include "msnav_version.h"
 
 namespace msnav {
@@ -273,6 +274,7 @@ void write_result_file(const std::string& path, const ResultHeader& header, cons
   if (config)
     for (const auto& w : config->worlds) write_world(f, w);
   for (const auto& m : maps) write_map(f, m);
+  describe_results(f);
   f.close();
 }
 
@@ -414,6 +416,7 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
     if (h5::exists(inputs[0], "/worlds")) h5::copy_object(inputs[0], "/worlds", f, "/worlds");
     for (int k = 0; k < n; ++k)
       if (h5::exists(inputs[k], "/maps")) copy_map_sets(inputs[k], "/maps", f);
+    describe_results(f);
     f.close();
   });
 }

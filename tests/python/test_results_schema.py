@@ -2,6 +2,7 @@
 docs/results-format.md, for both experiment kinds (runs the real binary)."""
 import os
 import subprocess
+import sys
 import tempfile
 import unittest
 
@@ -73,6 +74,30 @@ class ResultsSchema(unittest.TestCase):
             self.assertEqual(g["goal"].shape, (3,))
         return t
 
+    def check_units(self, f):
+        """Every dataset says its units and meaning; /trials says each field's, in order."""
+        undescribed = []
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                for a in ("units", "description"):
+                    if not isinstance(obj.attrs.get(a), str):
+                        undescribed.append(f"{name}: {a}")
+        f.visititems(visit)
+        self.assertEqual(undescribed, [])
+        t = f["trials"]
+        units, descriptions = list(t.attrs["field_units"]), list(t.attrs["field_descriptions"])
+        self.assertEqual(len(units), len(t.dtype.names))
+        self.assertEqual(len(descriptions), len(t.dtype.names))
+        self.assertNotIn("not described", descriptions)
+        by_field = dict(zip(t.dtype.names, units))
+        self.assertEqual((by_field["sim_time_s"], by_field["wall_time_s"], by_field["steps"]),
+                         ("s", "s", "steps"))
+        self.assertIn("counted steps", dict(zip(t.dtype.names, descriptions))["steps"])
+        w = f["worlds"][list(f.attrs["world_names"])[0]]
+        self.assertEqual(w["walls"].attrs["units"], "m, m, m, m, rad")
+        self.assertEqual(w["goal"].attrs["units"], "m, m, m")
+
     def check_map(self, g, scales):
         nx, ny = len(g["x"]), len(g["y"])
         for s in scales:
@@ -91,6 +116,36 @@ class ResultsSchema(unittest.TestCase):
             for w in f.attrs["world_names"]:
                 self.check_map(f[f"maps/{w}/mapping"], f.attrs["scale_names"])
             self.assertEqual(f["worlds/env3_two_obstacles/walls"].shape, (2, 5))
+            self.check_units(f)
+            sys.path.insert(0, os.path.join(ROOT, "python"))
+            import msnav
+            with msnav.load(f.filename) as res:
+                self.assertEqual(res.field_units["sim_time_s"], "s")
+                self.assertIn("time limit", res.field_descriptions["timed_out"])
+            g = f["maps/env1_open/mapping"]
+            self.assertEqual((g["x"].attrs["units"], g["large/reward"].attrs["units"]), ("m", "1"))
+            traj = f["smoke/env1_open/medium/run_0/trial_0/trajectory"]
+            self.assertEqual(traj.attrs["units"], "m, m, rad")
+
+    def test_merged_shards_keep_the_units(self):
+        sets = ["mapping.oja_hours=0.05", "mapping.adjacency_hours=0.05", "time_limit_minutes=3",
+                "maps.resolution=2.0"]
+        shards = []
+        for k in (0, 1):
+            out = os.path.join(self.tmp.name, f"shard{k}.h5")
+            args = [MSNAV, "run", os.path.join(ROOT, "experiments", "smoke.yaml"), "--quiet",
+                    "--out", out, "--shard", f"{k}/2"]
+            for s in sets:
+                args += ["--set", s]
+            subprocess.run(args, check=True)
+            shards.append(out)
+            with h5py.File(out, "r") as f:
+                self.check_units(f)
+        merged = os.path.join(self.tmp.name, "merged.h5")
+        subprocess.run([MSNAV, "merge", merged] + shards, check=True)
+        with h5py.File(merged, "r") as f:
+            self.check_units(f)
+            self.assertEqual(f.attrs["shard_count"], 1)
 
     def test_policy_learning(self):
         with self.run_experiment("smoke_policy", "runs=1", "episodes=3", "time_limit_minutes=3",
@@ -101,6 +156,7 @@ class ResultsSchema(unittest.TestCase):
             self.check_map(f["maps/env1_open/multiscale/run_0/episode_2"], ["small", "medium", "large"])
             self.check_map(f["maps/env1_open/large/run_0/episode_0"], ["large"])
             self.assertNotIn("small", f["maps/env1_open/large/run_0/episode_0"])
+            self.check_units(f)
 
 
 if __name__ == "__main__":
