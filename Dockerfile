@@ -43,10 +43,13 @@ COPY --from=build /build/msnav /usr/local/bin/msnav
 COPY --from=build /src/worlds /opt/msnav/worlds
 COPY --from=build /src/experiments /opt/msnav/experiments
 COPY --from=build /src/scripts/analyze.py /src/scripts/compare_results.py /opt/msnav/scripts/
+# The msnav package that scripts/analyze.py runs (it looks in ../python beside itself).
+COPY --from=build /src/python /opt/msnav/python
 # Fail the build if a shared library is missing or the Python stack is broken.
 RUN ! ldd /usr/local/bin/msnav | grep 'not found' \
  && msnav --version \
  && python3 -c 'import h5py, matplotlib, numpy, pandas, scipy, statsmodels, yaml' \
+ && python3 /opt/msnav/scripts/analyze.py --help >/dev/null \
  && useradd --create-home --uid 10001 --user-group --shell /usr/sbin/nologin msnav \
  && mkdir -p /data \
  && chown msnav:msnav /data
