@@ -184,7 +184,7 @@ def bar_chart(out_dir, name, title, categories, strategies, groups, colours, fig
             ax.set_ylim(top=max(tops) * 4)
     else:
         ax.set_ylabel("steps to goal (mean ± SEM)")
-        ax.set_ylim(bottom=0, top=max(tops) * 1.25 if tops and drawn["timed_out"] else None)
+        ax.set_ylim(bottom=0, top=max(tops) * 1.45 if tops and drawn["timed_out"] else None)
         ax.grid(axis="y", alpha=0.3)
     order = sorted(range(len(labels)), key=lambda i: labels[i] == "paper's mean")
     ax.legend([handles[i] for i in order], [labels[i] for i in order], loc="upper left",

@@ -228,7 +228,10 @@ def maps_report(figs):
         return lines + ["No map sets under /maps.", ""]
     lines += [f"Place fields: per map set and scale, the {N_PLACE_FIELDS} cells with the highest "
               "peak rate (ties: lower index), on a shared colour scale; beside them the scale's "
-              "reward map. Grey cells lie inside an obstacle (NaN).", ""]
+              "reward map. Grey cells lie inside an obstacle (NaN). Thin lines along a wall's "
+              "extended axis are the model, not the grid: the boundary vector cells that look "
+              "along the wall see its end face only from a strip as wide as the wall "
+              "(docs/model-notes.md).", ""]
     for m in figs["maps"]:
         lines += [f"- `{m['map_set']}`, scale {m['scale']}: cells {', '.join(map(str, m['cells']))}",
                   "", image(m["figure"], f"place fields {m['scale']}"), ""]
