@@ -17,6 +17,7 @@
 #include "common/angles.h"
 #include "experiment/config_error.h"
 #include "experiment/hdf5.h"
+#include "experiment/results_units.h"
 #include "msnav_version.h"
 
 namespace msnav {
@@ -328,6 +329,7 @@ void write_result_file(const std::string& path, const ResultHeader& header, cons
     for (const auto& w : experiment->base().worlds) write_world(f, w);
   for (const auto& m : maps) write_map(f, m);
   for (const auto& [link, target] : links) h5::create_soft_link(f, "/maps/" + link, "/maps/" + target);
+  describe_results(f);
   f.close();
 }
 
@@ -486,6 +488,7 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
       if (h5::exists(inputs[k], "/maps")) copy_map_sets(inputs[k], "/maps", f);
     for (int k = 0; k < n; ++k)
       if (h5::exists(inputs[k], "/maps")) copy_map_links(inputs[k], "/maps", f);
+    describe_results(f);
     f.close();
   });
 }
