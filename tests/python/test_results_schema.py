@@ -11,12 +11,12 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MSNAV = os.environ.get("MSNAV_BIN")
-FIELDS = ["experiment", "world", "strategy", "run", "index", "seed", "steps", "reached_goal", "timed_out",
-          "sim_time_s", "wall_time_s", "failed", "error"]
+FIELDS = ["experiment", "variant", "root_seed", "world", "strategy", "run", "index", "attempt", "replaced", "seed",
+          "steps", "reached_goal", "timed_out", "sim_time_s", "wall_time_s", "failed", "error"]
 ROOT_ATTRS = ["file_type", "format_version", "kind", "experiment", "config_yaml", "config_hash", "scale_names",
               "strategy_names", "world_names", "task_count", "shard_index", "shard_count", "msnav_version",
               "git_commit", "hdf5_version", "ode_version", "eigen_version", "tbb_version", "yaml_cpp_version",
-              "created_utc", "host"]
+              "created_utc", "host", "variant_names", "root_seeds"]
 
 
 @unittest.skipUnless(MSNAV and os.path.exists(MSNAV), "MSNAV_BIN (the built msnav) is not set")
@@ -39,7 +39,7 @@ class ResultsSchema(unittest.TestCase):
         for a in ROOT_ATTRS:
             self.assertIn(a, f.attrs, a)
         self.assertEqual(f.attrs["file_type"], "msnav-results")
-        self.assertEqual(f.attrs["format_version"], 1)
+        self.assertEqual(f.attrs["format_version"], 2)
         self.assertEqual(f.attrs["kind"], kind)
         self.assertIsInstance(f.attrs["config_yaml"], str)
         self.assertIn("params:", f.attrs["config_yaml"])
@@ -48,11 +48,20 @@ class ResultsSchema(unittest.TestCase):
         self.assertEqual(t.dtype["seed"], np.uint64)
         self.assertEqual(t.dtype["steps"], np.int64)
         self.assertEqual(t.dtype["world"].itemsize, 64)
+        self.assertEqual(t.dtype["root_seed"], np.uint64)
         self.assertGreater(len(t), 0)
         exp = f.attrs["experiment"]
         scales = list(f.attrs["scale_names"])
+        self.assertEqual(list(f.attrs["variant_names"]), ["default"])
+        v = f["variants/default"]
+        self.assertEqual(v.attrs["overrides"], "{}")
+        self.assertIn("params:", v.attrs["config_yaml"])
         for row in t:
-            g = f[f"{exp}/{row['world'].decode()}/{row['strategy'].decode()}/run_{row['run']}/{leaf}_{row['index']}"]
+            self.assertEqual(row["variant"].decode(), "default")
+            self.assertEqual(row["root_seed"], f.attrs["root_seeds"][0])
+            self.assertEqual((row["attempt"], row["replaced"]), (0, 0))
+            g = f[f"{exp}/default/seed_{row['root_seed']}/{row['world'].decode()}/{row['strategy'].decode()}"
+                  f"/run_{row['run']}/{leaf}_{row['index']}"]
             traj, dom = g["trajectory"], g["dominant_scale"]
             self.assertEqual(traj.shape, (row["steps"], 3))
             self.assertEqual(traj.dtype, np.float32)
@@ -114,7 +123,7 @@ class ResultsSchema(unittest.TestCase):
             self.assertEqual(len(t), 8)
             self.assertEqual(f.attrs["task_count"], 8)
             for w in f.attrs["world_names"]:
-                self.check_map(f[f"maps/{w}/mapping"], f.attrs["scale_names"])
+                self.check_map(f[f"maps/default/seed_1/{w}/mapping"], f.attrs["scale_names"])
             self.assertEqual(f["worlds/env3_two_obstacles/walls"].shape, (2, 5))
             self.check_units(f)
             sys.path.insert(0, os.path.join(ROOT, "python"))
@@ -122,9 +131,9 @@ class ResultsSchema(unittest.TestCase):
             with msnav.load(f.filename) as res:
                 self.assertEqual(res.field_units["sim_time_s"], "s")
                 self.assertIn("time limit", res.field_descriptions["timed_out"])
-            g = f["maps/env1_open/mapping"]
+            g = f["maps/default/seed_1/env1_open/mapping"]
             self.assertEqual((g["x"].attrs["units"], g["large/reward"].attrs["units"]), ("m", "1"))
-            traj = f["smoke/env1_open/medium/run_0/trial_0/trajectory"]
+            traj = f["smoke/default/seed_1/env1_open/medium/run_0/trial_0/trajectory"]
             self.assertEqual(traj.attrs["units"], "m, m, rad")
 
     def test_merged_shards_keep_the_units(self):
@@ -153,9 +162,10 @@ class ResultsSchema(unittest.TestCase):
             t = self.check_common(f, "policy_learning", "episode")
             self.assertEqual(sorted(set(t["index"])), [0, 1, 2])
             self.assertEqual(len(t), 2 * 3)
-            self.check_map(f["maps/env1_open/multiscale/run_0/episode_2"], ["small", "medium", "large"])
-            self.check_map(f["maps/env1_open/large/run_0/episode_0"], ["large"])
-            self.assertNotIn("small", f["maps/env1_open/large/run_0/episode_0"])
+            m = "maps/default/seed_3/env1_open"
+            self.check_map(f[f"{m}/multiscale/run_0/episode_2"], ["small", "medium", "large"])
+            self.check_map(f[f"{m}/large/run_0/episode_0"], ["large"])
+            self.assertNotIn("small", f[f"{m}/large/run_0/episode_0"])
             self.check_units(f)
 
 
