@@ -98,8 +98,9 @@ def study_variants(kind, choices, config):
     return variants
 
 
-def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, output, extra=None):
-    """A study experiment: the paper's file with its sizes, seeds and variants replaced."""
+def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, output, extra=None, maps=None):
+    """A study experiment: the paper's file with its sizes, seeds and variants replaced
+    (`sizes` may also replace worlds and strategies); no maps unless `maps` gives them."""
     with open(base_file) as f:
         doc = yaml.safe_load(f)
     doc.pop("seed", None)
@@ -107,7 +108,7 @@ def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, out
     doc["name"] = name
     doc.update(sizes)
     doc["root_seeds"] = list(root_seeds)
-    doc["maps"] = {"enabled": False}
+    doc["maps"] = maps or {"enabled": False}
     for k, v in (extra or {}).items():
         doc.setdefault("params", {})[k] = v
     doc["variants"] = variants

@@ -1,0 +1,131 @@
+"""The mechanisms behind the fidelity study's failures: figures and the numbers that
+go with them, computed from the study's "why" result files (scripts/fidelity why).
+
+- the reward map under TD over episodes, with each episode's path over it (the
+  path-shaped trough): reward on the cells the path crossed against the rest;
+- the decisions near a goal a scale cannot resolve (Env 4's circling): the share of a
+  timed-out trial spent within 3 m of the goal, over the scale's reward map;
+- the wall between the agent and the goal (Env 3's dithering): the share of a trial
+  spent within 1.5 m of an obstacle, over the reward map.
+"""
+
+import numpy as np
+
+from .figures import Colours, draw_path, plt, save
+from .map_figures import imshow_map, limits
+
+NEAR_GOAL_M = 3.0
+NEAR_WALL_M = 1.5
+
+
+def _cells_on_path(ms, traj):
+    """Boolean ny x nx: the map cells the path passes through."""
+    dx = ms.x[1] - ms.x[0] if len(ms.x) > 1 else 1.0
+    dy = ms.y[1] - ms.y[0] if len(ms.y) > 1 else 1.0
+    ix = np.clip(np.round((traj[:, 0] - ms.x[0]) / dx).astype(int), 0, len(ms.x) - 1)
+    iy = np.clip(np.round((traj[:, 1] - ms.y[0]) / dy).astype(int), 0, len(ms.y) - 1)
+    on = np.zeros((len(ms.y), len(ms.x)), bool)
+    on[iy, ix] = True
+    return on
+
+
+def path_contrast(reward, on_path):
+    """Median reward on the path's cells over the median elsewhere (finite cells)."""
+    finite = np.isfinite(reward)
+    on, off = reward[finite & on_path], reward[finite & ~on_path]
+    if not len(on) or not len(off) or np.median(off) == 0:
+        return np.nan
+    return float(np.median(on) / np.median(off))
+
+
+def _episode_row(res, strategy, run, episode):
+    t = res.trials
+    rows = t[(t.strategy == strategy) & (t.run == run) & (t["index"] == episode) & ~t.replaced]
+    return rows.index[0] if len(rows) else None
+
+
+def trough(res, variant, world, strategy, scale, episodes, out_dir, figures, run=0, seed=None):
+    """Reward maps of `scale` in a policy-learning run after each of `episodes`, each with
+    that episode's path. Returns {episode: path contrast} and draws one figure."""
+    sel = res.select(variant, seed)
+    contrast = {}
+    fig, axes = plt.subplots(1, len(episodes), figsize=(4.2 * len(episodes), 4.2), squeeze=False)
+    colours = Colours(sel.strategies, sel.scale_names)
+    for ax, ep in zip(axes[0], episodes):
+        ms = sel.map_set(world, strategy=strategy, run=run, episode=ep)
+        reward = ms.reward(scale)
+        vmin, vmax = limits([reward])
+        im = imshow_map(ax, sel.world_data[world], ms, reward, vmin, vmax)
+        fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+        row = _episode_row(sel, strategy, run, ep)
+        if row is not None:
+            traj = sel.trajectory(row)[["x", "y", "heading"]].to_numpy()
+            dom = sel.trajectory(row).dominant_scale.to_numpy()
+            draw_path(ax, sel.world_data[world], traj, dom, colours, sel.scale_names)
+            contrast[ep] = path_contrast(reward, _cells_on_path(ms, traj))
+        ax.set_title(f"episode {ep}: {scale} reward 0..{vmax:.3g}\n"
+                     f"path / elsewhere {contrast.get(ep, np.nan):.2f}", fontsize=9)
+    fig.suptitle(f"{variant}: {strategy} run {run}, {scale}-scale reward map and that episode's path")
+    save(fig, out_dir, f"why_trough_{variant}_{strategy}_{scale}.png", figures)
+    return contrast
+
+
+def _near(traj, point, radius):
+    return float(np.mean(np.hypot(traj[:, 0] - point[0], traj[:, 1] - point[1]) <= radius))
+
+
+def _near_walls(traj, world, radius):
+    """Share of steps within `radius` of any obstacle wall's centre line segment."""
+    if not len(world.walls):
+        return 0.0
+    best = np.full(len(traj), np.inf)
+    for cx, cy, length, _, yaw in world.walls:
+        u = np.array([np.cos(yaw), np.sin(yaw)])
+        rel = traj[:, :2] - np.array([cx, cy])
+        along = np.clip(rel @ u, -length / 2, length / 2)
+        nearest = np.array([cx, cy]) + along[:, None] * u
+        best = np.minimum(best, np.hypot(*(traj[:, :2] - nearest).T))
+    return float(np.mean(best <= radius))
+
+
+def trial_over_map(res, variant, world, strategy, scale, out_dir, figures, seed=None):
+    """The median trial of a path-efficiency strategy over its scale's reward map; returns
+    the shares of its steps near the goal and near the walls, and its outcome."""
+    sel = res.select(variant, seed)
+    t = sel.trials
+    rows = t[(t.world == world) & (t.strategy == strategy) & (t.attempt == 0)].sort_values("steps")
+    if rows.empty:
+        return None
+    idx = rows.index[len(rows) // 2]
+    path = sel.trajectory(idx)
+    traj = path[["x", "y", "heading"]].to_numpy()
+    w = sel.world_data[world]
+    ms = sel.map_set(world)
+    reward = ms.reward(scale)
+    fig, ax = plt.subplots(figsize=(5.2, 5.2))
+    vmin, vmax = limits([reward])
+    im = imshow_map(ax, w, ms, reward, vmin, vmax)
+    fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+    colours = Colours(sel.strategies, sel.scale_names)
+    draw_path(ax, w, traj, path.dominant_scale.to_numpy(), colours, sel.scale_names)
+    out = {"steps": int(t.loc[idx, "steps"]), "timed_out": bool(t.loc[idx, "timed_out"]),
+           "near_goal": _near(traj, w.goal[:2], NEAR_GOAL_M), "near_walls": _near_walls(traj, w, NEAR_WALL_M),
+           "exploring": float(np.mean(path.dominant_scale.to_numpy() < 0))}
+    ax.set_title(f"{variant}: {world} {strategy}, median trial ({out['steps']} steps"
+                 f"{', timed out' if out['timed_out'] else ''})\nover the {scale}-scale reward map "
+                 f"(0..{vmax:.3g})", fontsize=9)
+    save(fig, out_dir, f"why_{world}_{strategy}_{variant}.png", figures)
+    return out
+
+
+def dominant_shares(res, variant, strategy="multiscale", seed=None):
+    """{scale: share of the decision steps it dominated} over a file's rows of a strategy."""
+    sel = res.select(variant, seed)
+    t = sel.trials
+    counts = np.zeros(len(sel.scale_names) + 1)
+    for idx in t[(t.strategy == strategy) & ~t.failed].index:
+        dom = sel.trajectory(idx).dominant_scale.to_numpy()
+        counts += np.bincount(np.where(dom < 0, len(sel.scale_names), dom), minlength=len(counts))
+    total = counts.sum()
+    names = sel.scale_names + ["exploring"]
+    return {n: float(c / total) if total else np.nan for n, c in zip(names, counts)}
