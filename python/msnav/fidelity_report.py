@@ -10,24 +10,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import study
+from . import paper, study
+from .report import table
 from .results import load
 
 SHORT = {"path_efficiency": "exp1", "policy_learning": "exp2"}
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
               "successes": "successes only (the authors' analysis: timed-out trials replaced or dropped)"}
-PAPER_EXP2 = {"small": 4301, "medium": 1788, "large": 1438, "multiscale": 738}
-PAPER_EXP1 = {"env1_open": {"small": 1605.35, "medium": 480, "large": 547.45, "multiscale": 532},
-              "env2_one_obstacle": {"small": 2326.95, "medium": None, "large": 2273, "multiscale": 686},
-              "env3_two_obstacles": {"small": 838.90, "medium": 1522.90, "large": 1815.55, "multiscale": 847.90},
-              "env4_occluded_goal": {"small": 995, "medium": 2616, "large": 3752.35, "multiscale": 780}}
-
-
 def _table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(out) + "\n"
+    return "\n".join(table(header, rows)) + "\n"
 
 
 def _frac(pair):
@@ -79,9 +71,9 @@ def exp1_means(per_variant, variants):
             for s in ("small", "medium", "large", "multiscale"):
                 means = [c["means"].get(s, np.nan) for c in seeds]
                 tos = sum(c["timed_out"].get(s, 0) for c in seeds)
-                paper = PAPER_EXP1.get(w, {}).get(s)
+                ref = paper.PATH_EFFICIENCY.get(w, {}).get(s)
                 cells.append(_spread(means) + (f", {tos} t/o" if tos else "") +
-                             (f" ({paper:g})" if paper else ""))
+                             (f" ({ref:g})" if ref else ""))
             rows.append([v, _short_world(w)] + cells)
     return ("Mean steps per strategy, median [min, max] over the root seeds, with the time-outs "
             "summed over seeds, and the paper's mean in brackets.\n\n" +
@@ -101,9 +93,9 @@ def exp2_section(per_variant, order):
         rows.append([v, _frac(counts["all"]), _frac(counts["lowest"]), _frac(counts["anova"]),
                      _frac(counts["tukey"]), _frac(counts["order"]),
                      _spread([c.get("F", np.nan) for c in seeds.values()], 1)] + means)
+    ref = ", ".join(f"{s} {paper.POLICY_MEANS[s]:g}" for s in ("small", "medium", "large", "multiscale"))
     text = ("Claims passed over the root seeds; F and the mean steps over the scored episodes per strategy "
-            "as median [min, max] over the seeds (paper: small 4301, medium 1788, large 1438, "
-            "multiscale 738, F = 127.4).\n\n")
+            f"as median [min, max] over the seeds (paper: {ref}, F = {paper.POLICY_ANOVA['F']:g}).\n\n")
     return text + _table(header, rows)
 
 

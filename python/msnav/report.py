@@ -261,11 +261,48 @@ def summary_lines(res, computed, prefix=""):
     return lines
 
 
+def _paper_mean(kind, world, strategy):
+    if kind == "path_efficiency":
+        return paper.PATH_EFFICIENCY.get(world, {}).get(strategy)
+    return paper.POLICY_MEANS.get(strategy) if world == paper.POLICY_WORLD else None
+
+
+def variants_side_by_side(res, per_slice):
+    """One table: per world and strategy, each variant's mean steps (the median over its
+    root seeds, with their range) beside the paper's, under the first view (time-outs at
+    the limit)."""
+    variants = list(dict.fromkeys(v for v, _ in per_slice))
+    header = ["world", "strategy"] + variants + ["paper"]
+    rows = []
+    for world in res.worlds:
+        for strategy in res.strategies:
+            cells = []
+            for v in variants:
+                means = [next(iter(views.values()))[world]["groups"].get(strategy, {}).get("mean")
+                         for (vv, _), views in per_slice.items() if vv == v and world in next(iter(views.values()))]
+                means = [m for m in means if m is not None and m == m]
+                if not means:
+                    cells.append("-")
+                elif len(means) == 1:
+                    cells.append(fmt(means[0], 0))
+                else:
+                    cells.append(f"{fmt(sorted(means)[len(means) // 2], 0)} [{fmt(min(means), 0)}, "
+                                 f"{fmt(max(means), 0)}]")
+            ref = _paper_mean(res.kind, world, strategy)
+            rows.append([world, strategy] + cells + [fmt(ref, 0) if ref is not None else "-"])
+    seeds = sorted({s for _, s in per_slice})
+    note = (f"Mean steps per variant{', the median [min, max] over root seeds ' + ', '.join(map(str, seeds)) if len(seeds) > 1 else ''}"
+            f" (time-outs counted at the limit), beside the paper's.")
+    return ["## Variants side by side", "", note, ""] + table(header, rows) + [""]
+
+
 def slices_report(res, per_slice, bars):
-    """Several variants or root seeds: each slice's groups and ANOVA, compactly."""
+    """Several variants or root seeds: a side-by-side table, then each slice's groups
+    and ANOVA, compactly."""
     lines = [f"The file holds {len(per_slice)} slices (variant x root seed). Each is summarised "
              "below; for one slice's full report (trajectories, maps, Tukey tables) run "
              "`scripts/analyze.py FILE --variant NAME --root-seed SEED`.", ""]
+    lines += variants_side_by_side(res, per_slice)
     for (variant, seed), views in per_slice.items():
         sub = res.select(variant, seed)
         lines += [f"## Variant {variant}, root seed {seed}", ""]
