@@ -512,7 +512,12 @@ std::string emit_experiment(const Experiment& e) {
 Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
   YamlNode doc = YamlNode::load_file(file);
   YAML::Node root = YAML::Clone(doc.raw());
-  for (const auto& o : overrides) apply_assignment(root, "--set", o);
+  for (const auto& o : overrides) {
+    // --set seed=N or --set root_seeds=[...] replaces the file's choice of the two.
+    if (o.rfind("seed=", 0) == 0) root.remove("root_seeds");
+    if (o.rfind("root_seeds=", 0) == 0) root.remove("seed");
+    apply_assignment(root, "--set", o);
+  }
   const YamlNode r(root, file, "");
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
                 "discovery_limit_minutes", "seed", "root_seeds", "output", "scales", "params", "maps", "robot",

@@ -331,6 +331,14 @@ TEST(Variants, ThreeShardsMergedEqualTheUnshardedRun) {
   EXPECT_TRUE(h5::exists(f, "/maps/base/seed_2/env1_open/mapping/x"));
 }
 
+TEST(Variants, SetRootSeedsReplacesTheFilesSeed) {
+  std::string out;
+  ASSERT_EQ(test::run_command(msnav() + " config " + smoke() + " --set 'root_seeds=[1, 2]'", &out), 0) << out;
+  EXPECT_NE(out.find("root_seeds: [1, 2]"), std::string::npos) << out;
+  ASSERT_EQ(test::run_command(msnav() + " config " + variants_file() + " --set seed=7", &out), 0) << out;
+  EXPECT_NE(out.find("root_seeds: [7]"), std::string::npos) << out;
+}
+
 TEST(Protocols, ReplacedTimeOutsKeepTheCountedFirstAttempt) {
   // Every trial times out within 0.5 simulated minutes; replace_timeouts runs two more
   // attempts of each, and attempt 0 is the counted run's trial bit for bit.
