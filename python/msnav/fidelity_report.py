@@ -178,7 +178,60 @@ def write(root, results, kinds):
         if section:
             parts.append(f"## {heading}\n\n")
             parts.extend(section)
-    why = root / "docs" / "fidelity-why.md"
-    if why.exists():
-        parts.append(why.read_text())
+    parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
+
+
+def _pct(x):
+    return "-" if x is None or not np.isfinite(x) else f"{100 * x:.0f}%"
+
+
+def why_section(root, results):
+    """The mechanisms, from the why runs (figures into docs/fidelity/)."""
+    from . import fidelity_why as why
+    exp1, exp2 = results / "exp1_why.h5", results / "exp2_why.h5"
+    if not exp1.exists() and not exp2.exists():
+        return []
+    out_dir = root / "docs" / "fidelity"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figures = []
+    parts = ["## Why: the mechanisms\n\n",
+             "From the small runs with maps of `scripts/fidelity --stage why` (msnav's default and "
+             "`authors_code`, one root seed; figures in `docs/fidelity/`).\n\n"]
+    if exp2.exists():
+        with load(exp2) as res:
+            parts.append("### The reward map under TD, over episodes\n\n")
+            rows = []
+            for variant in res.variants:
+                for strategy, scale in (("multiscale", "small"), ("large", "large")):
+                    c = why.trough(res, variant, "env1_open", strategy, scale, [5, 20, 50], out_dir, figures)
+                    rows.append([variant, strategy, scale] + [f"{c.get(e, np.nan):.2f}" for e in (5, 20, 50)])
+                    parts.append(f"![{variant} {strategy}](fidelity/{figures[-1]})\n\n")
+            parts.append("The median reward rate on the map cells an episode's path crossed, over the median "
+                         "elsewhere (above 1: the path is a ridge of reward; below 1: a trough):\n\n")
+            parts.append(_table(["variant", "strategy", "scale", "episode 5", "episode 20", "episode 50"], rows))
+            parts.append("\n")
+    if exp1.exists():
+        with load(exp1) as res:
+            parts.append("### Experiment 1: the Env 3 wall and the Env 4 goal\n\n")
+            rows = []
+            for variant in res.variants:
+                for world, strategy, scale in (("env3_two_obstacles", "medium", "medium"),
+                                               ("env4_occluded_goal", "large", "large"),
+                                               ("env4_occluded_goal", "multiscale", "large")):
+                    m = why.trial_over_map(res, variant, world, strategy, scale, out_dir, figures)
+                    if m is None:
+                        continue
+                    rows.append([variant, world, strategy, m["steps"], "yes" if m["timed_out"] else "no",
+                                 _pct(m["near_goal"]), _pct(m["near_walls"]), _pct(m["exploring"])])
+                    parts.append(f"![{variant} {world} {strategy}](fidelity/{figures[-1]})\n\n")
+            parts.append(f"The median trial of each: the share of its steps within {why.NEAR_GOAL_M:g} m of the "
+                         f"goal, within {why.NEAR_WALL_M:g} m of an obstacle wall, and exploring (no valid "
+                         "scale, or a loop escape):\n\n")
+            parts.append(_table(["variant", "world", "strategy", "steps", "timed out", "near the goal",
+                                 "near a wall", "exploring"], rows))
+            parts.append("\n")
+    notes = root / "docs" / "fidelity-why.md"
+    if notes.exists():
+        parts.append(notes.read_text())
+    return parts
