@@ -202,14 +202,18 @@ def why_section(root, results):
         with load(exp2) as res:
             parts.append("### The reward map under TD, over episodes\n\n")
             rows = []
+            stored = res.map_sets()
+            episodes = sorted(int(e) for e in stored.episode.dropna().unique())
             for variant in res.variants:
                 for strategy, scale in (("multiscale", "small"), ("large", "large")):
-                    c = why.trough(res, variant, "env1_open", strategy, scale, [5, 20, 50], out_dir, figures)
-                    rows.append([variant, strategy, scale] + [f"{c.get(e, np.nan):.2f}" for e in (5, 20, 50)])
+                    if strategy not in res.strategies:
+                        continue
+                    c = why.trough(res, variant, "env1_open", strategy, scale, episodes, out_dir, figures)
+                    rows.append([variant, strategy, scale] + [f"{c.get(e, np.nan):.2f}" for e in episodes])
                     parts.append(f"![{variant} {strategy}](fidelity/{figures[-1]})\n\n")
             parts.append("The median reward rate on the map cells an episode's path crossed, over the median "
                          "elsewhere (above 1: the path is a ridge of reward; below 1: a trough):\n\n")
-            parts.append(_table(["variant", "strategy", "scale", "episode 5", "episode 20", "episode 50"], rows))
+            parts.append(_table(["variant", "strategy", "scale"] + [f"episode {e}" for e in episodes], rows))
             parts.append("\n")
     if exp1.exists():
         with load(exp1) as res:
