@@ -43,36 +43,44 @@ int run(const std::string& args, std::string* output = nullptr) {
   return test::run_command(msnav() + " run " + smoke() + kShrink + " --quiet " + args, output);
 }
 
-// Everything but wall-clock time must be identical.
-void expect_same_results(const std::string& a, const std::string& b) {
-  const auto ra = read_rows(a, true), rb = read_rows(b, true);
-  ASSERT_EQ(ra.size(), rb.size());
-  for (std::size_t i = 0; i < ra.size(); ++i) {
-    SCOPED_TRACE(ra[i].world + " " + ra[i].strategy + " " + std::to_string(ra[i].index));
-    EXPECT_EQ(ra[i].world, rb[i].world);
-    EXPECT_EQ(ra[i].strategy, rb[i].strategy);
-    EXPECT_EQ(ra[i].run, rb[i].run);
-    EXPECT_EQ(ra[i].index, rb[i].index);
-    EXPECT_EQ(ra[i].seed, rb[i].seed);
-    EXPECT_EQ(ra[i].steps, rb[i].steps);
-    EXPECT_EQ(ra[i].reached_goal, rb[i].reached_goal);
-    EXPECT_EQ(ra[i].timed_out, rb[i].timed_out);
-    EXPECT_EQ(ra[i].sim_time_s, rb[i].sim_time_s);
-    EXPECT_EQ(ra[i].failed, rb[i].failed);
-    EXPECT_TRUE(ra[i].trajectory == rb[i].trajectory);
-    EXPECT_TRUE(ra[i].dominant == rb[i].dominant);
+// Everything but wall-clock time must be identical (rows compared in file order).
+void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(a[i].variant + " " + a[i].world + " " + a[i].strategy + " " + std::to_string(a[i].index));
+    EXPECT_EQ(a[i].world, b[i].world);
+    EXPECT_EQ(a[i].strategy, b[i].strategy);
+    EXPECT_EQ(a[i].run, b[i].run);
+    EXPECT_EQ(a[i].index, b[i].index);
+    EXPECT_EQ(a[i].attempt, b[i].attempt);
+    EXPECT_EQ(a[i].seed, b[i].seed);
+    EXPECT_EQ(a[i].steps, b[i].steps);
+    EXPECT_EQ(a[i].reached_goal, b[i].reached_goal);
+    EXPECT_EQ(a[i].timed_out, b[i].timed_out);
+    EXPECT_EQ(a[i].sim_time_s, b[i].sim_time_s);
+    EXPECT_EQ(a[i].failed, b[i].failed);
+    EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
+    EXPECT_TRUE(a[i].dominant == b[i].dominant);
   }
+}
+
+void expect_same_results(const std::string& a, const std::string& b) {
+  expect_same_rows(read_rows(a, true), read_rows(b, true));
   EXPECT_EQ(read_header(a).config_hash, read_header(b).config_hash);
 }
 
-// One uninterrupted 2-thread run, shared by the tests below.
+// One uninterrupted 2-thread run by `runner`, into the scratch file `name`.
+template <typename Run>
+std::string made_once(const std::string& name, Run&& runner) {
+  const auto p = scratch(name);
+  std::string out;
+  EXPECT_EQ(runner("--threads 2 --out " + p.string(), &out), 0) << out;
+  return p.string();
+}
+
+// The smoke experiment's reference run, shared by the tests below.
 const std::string& reference() {
-  static const std::string path = [] {
-    const auto p = scratch("reference.h5");
-    std::string out;
-    EXPECT_EQ(run("--threads 2 --out " + p.string(), &out), 0) << out;
-    return p.string();
-  }();
+  static const std::string path = made_once("reference.h5", run);
   return path;
 }
 
@@ -243,27 +251,8 @@ std::vector<TrialRow> rows_of(const std::vector<TrialRow>& rows, const std::stri
   return out;
 }
 
-void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    SCOPED_TRACE(a[i].variant + " " + a[i].world + " " + a[i].strategy + " " + std::to_string(a[i].index));
-    EXPECT_EQ(a[i].world, b[i].world);
-    EXPECT_EQ(a[i].strategy, b[i].strategy);
-    EXPECT_EQ(a[i].index, b[i].index);
-    EXPECT_EQ(a[i].seed, b[i].seed);
-    EXPECT_EQ(a[i].steps, b[i].steps);
-    EXPECT_EQ(a[i].sim_time_s, b[i].sim_time_s);
-    EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
-  }
-}
-
 const std::string& variants_reference() {
-  static const std::string path = [] {
-    const auto p = scratch("variants.h5");
-    std::string out;
-    EXPECT_EQ(run_variants("--threads 2 --out " + p.string(), &out), 0) << out;
-    return p.string();
-  }();
+  static const std::string path = made_once("variants.h5", run_variants);
   return path;
 }
 
