@@ -87,12 +87,13 @@ def _yaml_value(text):
 def study_variants(kind, choices, config):
     """The variant list of a study of `kind` (path_efficiency or policy_learning)."""
     variants = [{"name": "default"}, {"name": "authors_code", "profile": "authors_code"}]
-    for name, overrides in choices.items():
-        if kind == "path_efficiency" and name in POLICY_ONLY:
-            continue
-        variants.append({"name": f"default_with_{name}", "set": dict(overrides)})
+    chosen = [(n, o) for n, o in choices.items() if not (kind == "path_efficiency" and n in POLICY_ONLY)]
+    # Each choice taken back from the profile first, then each added to the default.
+    for name, overrides in chosen:
         back = {k: _yaml_value(default_value(config, k)) for k in overrides}
         variants.append({"name": f"authors_without_{name}", "profile": "authors_code", "set": back})
+    for name, overrides in chosen:
+        variants.append({"name": f"default_with_{name}", "set": dict(overrides)})
     for extra in EXTRA_VARIANTS[kind]:
         variants.append({k: v for k, v in extra.items() if k != "source"})
     return variants
