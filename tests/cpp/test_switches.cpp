@@ -3,6 +3,7 @@
 // is in the comments.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -273,6 +274,50 @@ TEST(Switches, TdOnValidScalesOnlyLeavesAnInvalidScaleAlone) {
     EXPECT_LT((h.reward(1) - want).cwiseAbs().maxCoeff(), 1e-7f);
     EXPECT_GT((h.reward(0) - Eigen::VectorXf::Ones(60)).cwiseAbs().maxCoeff(), 1e-4f);  // the valid scale learned
   }
+}
+
+// Decisions that flip between east and west (the last scale's adjacency A negated after
+// each): 180 deg per decision, a loop every two decisions, the loop limit (5) after ten.
+// Returns the dominant scale of each of `steps` steps.
+std::vector<int> flipping_decisions(HandAgent& h, int steps) {
+  std::vector<int> dominant;
+  for (int i = 0; i < steps; ++i) {
+    const Command c = h.step();
+    dominant.push_back(c.dominant);
+    if (c.turn && c.dominant >= 0) h.agent.scales().back().learnable->adjacency.ab *= -1.0f;
+  }
+  return dominant;
+}
+
+int decisions_after(const std::vector<int>& dominant, std::size_t from, int scale) {
+  return static_cast<int>(std::count(dominant.begin() + from, dominant.end(), scale));
+}
+
+TEST(Switches, ScaleCooldownAsCodedCoolsThePositionAmongTheValidScales) {
+  // Ten flipping decisions trip the loop limit at decision 10 (step 91); then 5 exploration
+  // segments (50 steps). One scale: as coded, it is cooled and, since the cooldown only
+  // runs down at a decision with a valid scale, never decides again; off, it decides on.
+  for (ScaleCooldown mode : {ScaleCooldown::off, ScaleCooldown::as_coded}) {
+    ModelParams p;
+    p.scale_cooldown = mode;
+    HandAgent h(p);
+    h.agent.learning = {};
+    const std::vector<int> dom = flipping_decisions(h, 600);
+    EXPECT_EQ(h.agent.loops_detected() >= 5, true);
+    EXPECT_EQ(decisions_after(dom, 200, 0) > 0, mode == ScaleCooldown::off);
+  }
+  // Two scales, the first invalid (reward 0) and the second dominant: the dominant one is
+  // first among the valid scales, so the code cools scale 0, the invalid one, and scale 1
+  // goes on deciding.
+  ModelParams p;
+  p.scale_cooldown = ScaleCooldown::as_coded;
+  HandAgent h(p, 2);
+  h.agent.scales()[0].learnable->reward.setZero();
+  h.agent.learning = {};
+  const std::vector<int> dom = flipping_decisions(h, 600);
+  EXPECT_GE(h.agent.loops_detected(), 5);
+  EXPECT_GT(decisions_after(dom, 200, 1), 0);
+  EXPECT_EQ(decisions_after(dom, 0, 0), 0);
 }
 
 TEST(Switches, ABumperEndsTheDriveOnlyWhenAskedTo) {
