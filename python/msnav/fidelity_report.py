@@ -99,6 +99,22 @@ def exp2_section(per_variant, order):
     return text + _table(header, rows)
 
 
+FULL_STAGES = ("final", "key", "screened")  # the study's full-size files
+
+
+def _claims_of(results, kind, stages):
+    """The claims of every variant in the result files of `stages` (one variant is in one file)."""
+    merged = {}
+    for stage in stages:
+        path = results / f"{SHORT[kind]}_{stage}.h5"
+        if not path.exists():
+            continue
+        with load(path) as res:
+            for view, per_variant in study.claims(res.trials, kind).items():
+                merged.setdefault(view, {}).update(per_variant)
+    return merged
+
+
 def _ranked(per_variant, kind):
     return sorted(per_variant, key=lambda v: (-study.score(per_variant[v], kind), v))
 
@@ -141,7 +157,7 @@ def write(root, results, kinds):
              "seeds where it holds.\n\n"]
     parts.append("## How the study ran\n\n")
     run_rows = []
-    for stage in ("screen", "final"):
+    for stage in ("screen",) + FULL_STAGES:
         for kind in kinds:
             path = results / f"{SHORT[kind]}_{stage}.h5"
             if not path.exists():
@@ -155,14 +171,12 @@ def write(root, results, kinds):
     parts.append("\nMapping is always the full 3 h + 3 h. The screen runs every variant at reduced size; "
                  "the finals run msnav's default, `authors_code` and the best screened variants at the "
                  "paper's full size.\n\n")
-    for stage, heading in (("final", "Finalists at full size"), ("screen", "Screen at reduced size")):
+    for stages, heading in ((FULL_STAGES, "Finalists at full size"), (("screen",), "Screen at reduced size")):
         section = []
         for kind in kinds:
-            path = results / f"{SHORT[kind]}_{stage}.h5"
-            if not path.exists():
+            all_claims = _claims_of(results, kind, stages)
+            if not all_claims:
                 continue
-            with load(path) as res:
-                all_claims = study.claims(res.trials, kind)
             for view, per_variant in all_claims.items():
                 if view == "successes" and not any(
                         c for v in per_variant.values() for c in v.values()):
@@ -235,6 +249,23 @@ def why_section(root, results):
             parts.append(_table(["variant", "world", "strategy", "steps", "timed out", "near the goal",
                                  "near a wall", "exploring"], rows))
             parts.append("\n")
+    rows = []
+    for kind in ("policy_learning", "path_efficiency"):
+        for stage in FULL_STAGES:
+            path = results / f"{SHORT[kind]}_{stage}.h5"
+            if not path.exists():
+                continue
+            with load(path) as res:
+                first = study.FIRST_SCORED_EPISODE if kind == "policy_learning" else 0
+                for (variant, strategy), share in why.exploring_shares(res, first).items():
+                    rows.append([SHORT[kind], variant, strategy, _pct(share)])
+    if rows:
+        parts.append("### Who explores\n\n"
+                     "The share of the counted steps (over every root seed; Experiment 2 from episode "
+                     f"{study.FIRST_SCORED_EPISODE} on) taken exploring rather than on a decision's drive: "
+                     "the fallback when no scale is valid, and loop escapes.\n\n")
+        parts.append(_table(["experiment", "variant", "strategy", "exploring"], rows))
+        parts.append("\n")
     notes = root / "docs" / "fidelity-why.md"
     if notes.exists():
         parts.append(notes.read_text())

@@ -129,3 +129,21 @@ def dominant_shares(res, variant, strategy="multiscale", seed=None):
     total = counts.sum()
     names = sel.scale_names + ["exploring"]
     return {n: float(c / total) if total else np.nan for n, c in zip(names, counts)}
+
+
+def exploring_shares(res, first_index=0):
+    """{(variant, strategy): share of counted steps exploring} over a file's final rows
+    with index >= first_index (every root seed)."""
+    t = res.trials
+    t = t[~t.failed & (t["index"] >= first_index)]
+    out = {}
+    for (variant, strategy), g in t.groupby(["variant", "strategy"], sort=False):
+        explored = total = 0
+        for idx in g.index:
+            data, _ = res.trajectory_arrays(idx)
+            if data is None:
+                continue
+            explored += int((data[1] < 0).sum())
+            total += len(data[1])
+        out[(variant, strategy)] = explored / total if total else np.nan
+    return out
