@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/numbers.h"
 #include "common/rng.h"
 #include "experiment/profiles.h"
 #include "experiment/world_file.h"
@@ -155,7 +156,6 @@ void emit_params(YAML::Emitter& out, const model::ModelParams& p, const model::M
 
 std::string emit_resolved(const ExperimentConfig& c) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << c.name;
   out << YAML::Key << "kind" << YAML::Value << kind_name(c.kind);
@@ -175,15 +175,22 @@ std::string emit_resolved(const ExperimentConfig& c) {
     out << YAML::Key << "runs" << YAML::Value << c.runs;
     out << YAML::Key << "episodes" << YAML::Value << c.episodes;
   }
-  out << YAML::Key << "mapping" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "oja_hours"
-      << YAML::Value << c.oja_hours << YAML::Key << "adjacency_hours" << YAML::Value << c.adjacency_hours << YAML::EndMap;
-  out << YAML::Key << "time_limit_minutes" << YAML::Value << c.time_limit_minutes;
-  out << YAML::Key << "discovery_limit_minutes" << YAML::Value << c.discovery_limit_minutes;
+  // Numbers in their shortest exact form (0.3, not 0.29999999999999999).
+  auto number = [&](const char* key, double v) { out << YAML::Key << key << YAML::Value << shortest(v); };
+  out << YAML::Key << "mapping" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  number("oja_hours", c.oja_hours);
+  number("adjacency_hours", c.adjacency_hours);
+  out << YAML::EndMap;
+  number("time_limit_minutes", c.time_limit_minutes);
+  number("discovery_limit_minutes", c.discovery_limit_minutes);
   out << YAML::Key << "maps" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "enabled" << YAML::Value
-      << c.maps << YAML::Key << "resolution" << YAML::Value << c.map_resolution << YAML::Key << "episodes" << YAML::Value
-      << YAML::Flow << c.map_episodes << YAML::EndMap;
-  out << YAML::Key << "robot" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "range_noise" << YAML::Value
-      << c.robot.range_noise << YAML::Key << "heading_noise_deg" << YAML::Value << c.robot.heading_noise_deg << YAML::EndMap;
+      << c.maps;
+  number("resolution", c.map_resolution);
+  out << YAML::Key << "episodes" << YAML::Value << YAML::Flow << c.map_episodes << YAML::EndMap;
+  out << YAML::Key << "robot" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  number("range_noise", c.robot.range_noise);
+  number("heading_noise_deg", c.robot.heading_noise_deg);
+  out << YAML::EndMap;
   out << YAML::Key << "scales" << YAML::Value << YAML::BeginSeq;
   for (const auto& s : c.scales) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name;
@@ -488,7 +495,6 @@ void check_same_tasks(const Experiment& e, const Variant& v) {
 
 std::string emit_experiment(const Experiment& e) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << e.name;
   out << YAML::Key << "kind" << YAML::Value << kind_name(e.kind);

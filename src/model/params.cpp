@@ -3,8 +3,9 @@
 #include <cmath>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <stdexcept>
+
+#include "common/numbers.h"
 
 namespace msnav::model {
 
@@ -37,12 +38,7 @@ int parse_int(const std::string& name, const std::string& text) {
   throw std::invalid_argument(name + ": expected an integer, got '" + text + "'");
 }
 
-std::string format(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+std::string format(double v) { return shortest(v); }
 
 template <typename E>
 Entry enum_entry(E ModelParams::*member, std::vector<std::pair<std::string, E>> options, const std::string& name) {
