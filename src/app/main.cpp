@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/suggestions.h"
 #include "experiment/config_error.h"
 #include "msnav_version.h"
 
@@ -18,6 +19,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A mistyped subcommand or option: name it, with the closest known one.
+    const std::string unknown = e.get_exit_code() == 0 ? "" : msnav::app::unknown_word_message(app);
+    if (!unknown.empty()) {
+      std::fprintf(stderr, "%s\nRun with --help for more information.\n", unknown.c_str());
+      return 2;
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }

@@ -1,4 +1,5 @@
-// The command line: msnav config's numbers in their shortest exact form.
+// The command line: suggestions for a mistyped subcommand or option, and numbers in
+// their shortest exact form.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +16,47 @@ const std::string kMsnav = MSNAV_BIN;
 constexpr auto npos = std::string::npos;
 
 std::string smoke() { return test::source_path("experiments/smoke.yaml"); }
+
+TEST(Cli, AMistypedSubcommandGetsTheClosestName) {
+  struct Case {
+    std::string args, want;
+  };
+  for (const Case& c : {Case{"rnu", "msnav: error: unknown command 'rnu'; did you mean 'run'?"},
+                        Case{"rnu " + smoke() + " --threads 2", "did you mean 'run'?"},
+                        Case{"confg " + smoke(), "did you mean 'config'?"},
+                        Case{"mrege out.h5 a.h5", "did you mean 'merge'?"},
+                        Case{"world chek worlds/env1_open.yaml", "msnav world: error: unknown command 'chek'; did you mean 'check'?"},
+                        Case{"frobnicate", "unknown command 'frobnicate' (the commands: scan, world, run, config, profile, merge)"},
+                        Case{"", "msnav: error: a command is needed (the commands: scan, world, run, config, profile, merge)"},
+                        Case{"world", "msnav world: error: a command is needed (the commands: check)"}}) {
+    std::string out;
+    EXPECT_EQ(test::run_command(kMsnav + " " + c.args, &out), 2) << c.args;
+    EXPECT_NE(out.find(c.want), npos) << c.args << ": " << out;
+    EXPECT_NE(out.find("--help"), npos) << out;
+  }
+}
+
+TEST(Cli, AMistypedOptionGetsTheClosestName) {
+  struct Case {
+    std::string args, want;
+  };
+  for (const Case& c : {Case{"run " + smoke() + " --thread 2", "msnav run: error: unknown option '--thread'; did you mean '--threads'?"},
+                        Case{"run " + smoke() + " --output x.h5", "did you mean '--out'?"},
+                        Case{"run " + smoke() + " --qiet", "did you mean '--quiet'?"},
+                        Case{"config " + smoke() + " --sett trials=1", "did you mean '--set'?"},
+                        Case{"scan worlds/env1_open.yaml --pos 0,0,0", "did you mean '--pose'?"},
+                        Case{"run " + smoke() + " --zzzzzz", "unknown option '--zzzzzz' (the options of msnav run: --help, -h, --out"}}) {
+    std::string out;
+    EXPECT_EQ(test::run_command(kMsnav + " " + c.args, &out), 2) << c.args;
+    EXPECT_NE(out.find(c.want), npos) << c.args << ": " << out;
+  }
+  // What CLI11 says well stays CLI11's: a missing argument, help.
+  std::string out;
+  EXPECT_EQ(test::run_command(kMsnav + " run", &out), 2);
+  EXPECT_NE(out.find("experiment is required"), npos) << out;
+  EXPECT_EQ(test::run_command(kMsnav + " run --help", &out), 0);
+  EXPECT_NE(out.find("--quiet"), npos) << out;
+}
 
 TEST(Numbers, ShortestTextReadsBackExactly) {
   EXPECT_EQ(shortest(0.3), "0.3");
