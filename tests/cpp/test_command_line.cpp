@@ -1,9 +1,12 @@
-// The command line: suggestions for a mistyped subcommand or option, and numbers in
-// their shortest exact form.
+// The command line: suggestions for a mistyped subcommand or option, numbers in their
+// shortest exact form, and --out without an output key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 
 #include "common/numbers.h"
 #include "common/rng.h"
@@ -12,6 +15,7 @@
 namespace msnav {
 namespace {
 
+namespace fs = std::filesystem;
 const std::string kMsnav = MSNAV_BIN;
 constexpr auto npos = std::string::npos;
 
@@ -87,6 +91,36 @@ TEST(Cli, ConfigPrintsNumbersInTheirShortestExactForm) {
   }
   EXPECT_EQ(out.find("9999999"), npos) << out;
   EXPECT_EQ(out.find("0000000001"), npos) << out;
+}
+
+// A tiny experiment without an output key, in a scratch folder.
+fs::path no_output_experiment(const std::string& mapping_hours) {
+  const fs::path dir = fs::temp_directory_path() / ("msnav-cli-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "no_output.yaml";
+  std::ofstream(file) << "name: no_output\nkind: path_efficiency\nworlds: [" << test::source_path("worlds/env1_open.yaml")
+                      << "]\nscales: [{name: large, sigma_r: 4.0, place_cells: 250}]\nstrategies: [large]\ntrials: 1\n"
+                      << "mapping: {oja_hours: " << mapping_hours
+                      << ", adjacency_hours: " << mapping_hours << "}\ntime_limit_minutes: 2\nseed: 1\nmaps: {enabled: false}\n";
+  return file;
+}
+
+TEST(Cli, AnExperimentWithoutAnOutputKeyRunsWithOutAlone) {
+  const fs::path file = no_output_experiment("0.01");
+  const fs::path h5 = file.parent_path() / "given.h5";
+  fs::remove(h5);
+  std::string out;
+  EXPECT_EQ(test::run_command(kMsnav + " config " + file.string(), &out), 0) << out;
+  EXPECT_NE(out.find("# output: (none: give --out)"), npos) << out;
+  EXPECT_EQ(test::run_command(kMsnav + " config " + file.string() + " --output-path", &out), 2);
+  EXPECT_NE(out.find("give one with --out"), npos) << out;
+  EXPECT_EQ(test::run_command(kMsnav + " run " + file.string() + " --quiet", &out), 2);
+  EXPECT_NE(out.find("give one with --out"), npos) << out;
+  EXPECT_EQ(test::run_command(kMsnav + " config " + file.string() + " --out " + h5.string() + " --output-path", &out), 0);
+  EXPECT_EQ(out, h5.string() + "\n");
+  const int code = test::run_command(kMsnav + " run " + file.string() + " --quiet --out " + h5.string(), &out);
+  EXPECT_TRUE(code == 0 || code == 1) << out;
+  EXPECT_TRUE(fs::exists(h5)) << out;
 }
 
 }  // namespace
