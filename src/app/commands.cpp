@@ -30,6 +30,7 @@ struct Options {
   std::string shard;
   std::vector<std::string> sets;
   bool quiet = false;
+  double progress_seconds = 30.0;
   bool output_only = false;
   std::string merge_out;
   std::string profile;
@@ -108,6 +109,7 @@ int cmd_run() {
   o.out = opts.out;
   o.threads = opts.threads;
   o.quiet = opts.quiet;
+  o.progress_seconds = opts.progress_seconds;
   if (!opts.shard.empty()) parse_shard(opts.shard, o);
   return run_experiment(config, o);
 }
@@ -163,6 +165,9 @@ void register_commands(CLI::App& app) {
   run->add_option("--shard", opts.shard, "Run slice K of N (K/N, 0-based; or N with K from SLURM_ARRAY_TASK_ID)");
   run->add_option("--set", opts.sets, "Override a key of the experiment: key=value (dotted, e.g. params.d_safe=0.8)");
   run->add_flag("--quiet", opts.quiet, "No progress output");
+  run->add_option("--progress-every", opts.progress_seconds,
+                  "Seconds between progress lines when standard error is not a terminal (default 30)")
+      ->check(CLI::PositiveNumber);
   actions[run] = cmd_run;
 
   CLI::App* config = app.add_subcommand("config", "Validate an experiment and print it fully resolved");

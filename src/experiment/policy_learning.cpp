@@ -36,9 +36,11 @@ std::string run_policy_task(const Experiment& e, const Task& t, const TaskOutput
     // Optional pre-mapping, as in Experiment 1's phases A and B.
     agent.mode = model::Mode::explore;
     agent.learning = {true, false, false, false};
-    run_episode(sim, agent, w.spec.start, {c.oja_hours * 3600.0, false, false, out.cancel});
+    if (out.progress) out.progress->begin_phase(Phase::oja);
+    run_episode(sim, agent, w.spec.start, {c.oja_hours * 3600.0, false, false, out.cancel, out.progress});
     agent.learning = {false, true, false, false};
-    run_episode(sim, agent, sim.pose(), {c.adjacency_hours * 3600.0, false, false, out.cancel});
+    if (out.progress) out.progress->begin_phase(Phase::adjacency);
+    run_episode(sim, agent, sim.pose(), {c.adjacency_hours * 3600.0, false, false, out.cancel, out.progress});
   }
   const model::ModelParams& p = c.params;
   const int cap = p.trial_protocol == model::TrialProtocol::replace_timeouts ? p.replacement_cap : 0;
@@ -46,6 +48,7 @@ std::string run_policy_task(const Experiment& e, const Task& t, const TaskOutput
   int replacements = 0;
   for (int episode = 0; episode < c.episodes; ++episode) {
     set_phase(p, episode, agent);
+    if (out.progress) out.progress->begin_phase(Phase::episode, episode);
     const double limit = (episode == 0 ? c.discovery_limit_minutes : c.time_limit_minutes) * 60.0;
     for (int attempt = 0;; ++attempt) {
       const auto start = std::chrono::steady_clock::now();
@@ -53,7 +56,7 @@ std::string run_policy_task(const Experiment& e, const Task& t, const TaskOutput
       std::optional<model::Agent::Snapshot> before;
       if (p.timeout_learning == model::TimeoutLearning::discarded) before = agent.snapshot();
       TrialRow row = make_row(e, t, episode, attempt);
-      EpisodeResult result = run_episode(sim, agent, w.spec.start, {limit, true, true, out.cancel});
+      EpisodeResult result = run_episode(sim, agent, w.spec.start, {limit, true, true, out.cancel, out.progress});
       fill_row(row, std::move(result), seconds_since(start));
       if (row.timed_out && before) agent.restore(*before);
       row.replaced = row.timed_out && attempt < cap;

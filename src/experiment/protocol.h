@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "experiment/maps.h"
+#include "experiment/progress.h"
 #include "experiment/results.h"
 
 namespace msnav {
@@ -15,6 +16,7 @@ struct TaskOutput {
   std::function<bool(const std::string&)> want_map;  // false: that map set is already recorded
   std::function<void(MapSet&&)> map;                  // a map set
   const std::atomic<bool>* cancel = nullptr;
+  ProgressSlot* progress = nullptr;  // this task's slot on the run's progress board, if any
 };
 
 // Copies an episode's outcome into its row.

@@ -2,6 +2,7 @@
 
 #include <tbb/concurrent_queue.h>
 #include <tbb/global_control.h>
+#include <sys/ioctl.h>
 #include <tbb/task_group.h>
 #include <unistd.h>
 
@@ -22,6 +23,7 @@
 #include "experiment/maps.h"
 #include "experiment/path_efficiency.h"
 #include "experiment/policy_learning.h"
+#include "experiment/progress.h"
 #include "experiment/results.h"
 #include "experiment/tasks.h"
 #include "experiment/trial.h"
@@ -37,7 +39,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct Message {
-  enum Kind { row, map, task_done, all_done } kind = row;
+  enum Kind { row, map, task_done, tick, all_done } kind = row;
   TrialRow trial;
   MapSet maps;
   int task = -1;
@@ -45,25 +47,24 @@ struct Message {
   double seconds = 0.0;
 };
 
-std::string format_duration(double s) {
-  char buf[32];
-  if (s < 60) {
-    std::snprintf(buf, sizeof buf, "%.0fs", s);
-  } else if (s < 3600) {
-    std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
-  }
-  return buf;
-}
-
-// "variant seed world strategy trial N" (variant and seed only when there are several).
-std::string task_label(const Experiment& e, const Task& t) {
+// "variant seed world" (variant and seed only when there are several).
+std::string world_label(const Experiment& e, const Task& t) {
   std::string label;
   if (e.variants.size() > 1) label += e.variants[t.variant].name + " ";
   if (e.root_seeds.size() > 1) label += "seed " + std::to_string(e.root_seeds[t.seed_index]) + " ";
-  label += e.base().worlds[t.world].spec.name + " " + e.base().strategies[t.strategy].name;
+  return label + e.base().worlds[t.world].spec.name;
+}
+
+// "variant seed world strategy trial N".
+std::string task_label(const Experiment& e, const Task& t) {
+  const std::string label = world_label(e, t) + " " + e.base().strategies[t.strategy].name;
   return label + (t.trial >= 0 ? " trial " + std::to_string(t.trial) : " run " + std::to_string(t.run));
+}
+
+// The width of the terminal on standard error (0 when unknown).
+std::size_t terminal_width() {
+  winsize ws{};
+  return ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 ? ws.ws_col : 0;
 }
 
 // A task is done when each of its indices (its trial, or every episode of its run)
@@ -156,6 +157,16 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   auto old_int = std::signal(SIGINT, on_signal);
   auto old_term = std::signal(SIGTERM, on_signal);
 
+  // Path efficiency: one mapping per root seed, world and mapping key, shared by the
+  // trials of every variant with that key.
+  std::map<std::tuple<int, int, std::string>, std::vector<Task>> by_mapping;
+  if (e.kind == ExperimentKind::path_efficiency)
+    for (const Task& t : pending) by_mapping[{t.seed_index, t.world, e.variants[t.variant].config.mapping_key}].push_back(t);
+  const bool trials = e.kind == ExperimentKind::path_efficiency;
+  const int pieces[kWorkKinds] = {static_cast<int>(by_mapping.size()), trials ? static_cast<int>(pending.size()) : 0,
+                                  trials ? 0 : static_cast<int>(pending.size())};
+  ProgressBoard board(threads, pieces);
+
   tbb::concurrent_bounded_queue<Message> queue;
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   tbb::task_group group;
@@ -189,46 +200,54 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
     m.seconds = seconds;
     queue.push(std::move(m));
   };
-  // Runs one task's work; a failure becomes a failed row, a cancel ends it silently.
+  // Runs one task's work with its own progress slot; a failure becomes a failed row,
+  // a cancel ends it silently.
   auto guarded = [&](const Task& t, auto&& work) {
     const Clock::time_point start = Clock::now();
+    const ExperimentConfig& c = e.variants[t.variant].config;
+    TaskOutput mine = output;
+    mine.progress = trials ? board.start(WorkKind::trial, task_label(e, t))
+                           : board.start(WorkKind::run, task_label(e, t), c.oja_hours * 3600.0,
+                                         c.adjacency_hours * 3600.0, c.episodes);
     try {
-      const std::string summary = work();
+      const std::string summary = work(mine);
       done(t, summary, seconds_since(start));
     } catch (const Cancelled&) {
     } catch (const std::exception& err) {
       fail(t, err.what());
       done(t, std::string("FAILED: ") + err.what(), seconds_since(start));
     }
+    board.finish(mine.progress);
   };
 
-  // Path efficiency: one mapping per root seed, world and mapping key, shared by the
-  // trials of every variant with that key.
   auto map_and_run = [&](std::vector<Task> tasks) {
+    const ExperimentConfig& c = e.variants[tasks.front().variant].config;
+    TaskOutput mapping = output;
+    mapping.progress = board.start(WorkKind::mapping, world_label(e, tasks.front()) + " mapping", c.oja_hours * 3600.0,
+                                   c.adjacency_hours * 3600.0);
     std::shared_ptr<const MappedWorld> mapped;
     try {
-      mapped = map_for_trials(e, tasks.front(), output);
+      mapped = map_for_trials(e, tasks.front(), mapping);
     } catch (const Cancelled&) {
-      return;
     } catch (const std::exception& err) {
       for (const Task& t : tasks) {
         fail(t, std::string("mapping failed: ") + err.what());
         done(t, std::string("FAILED: mapping: ") + err.what(), 0.0);
       }
-      return;
+      board.skip(WorkKind::trial, static_cast<int>(tasks.size()));
     }
+    board.finish(mapping.progress);
+    if (!mapped) return;
     for (const Task& t : tasks)
-      group.run([&, t, mapped] { guarded(t, [&] { return run_path_trial(e, t, *mapped, output); }); });
+      group.run([&, t, mapped] { guarded(t, [&](const TaskOutput& out) { return run_path_trial(e, t, *mapped, out); }); });
   };
 
   std::thread scheduler([&] {
     if (e.kind == ExperimentKind::path_efficiency) {
-      std::map<std::tuple<int, int, std::string>, std::vector<Task>> by_mapping;
-      for (const Task& t : pending)
-        by_mapping[{t.seed_index, t.world, e.variants[t.variant].config.mapping_key}].push_back(t);
       for (auto& [key, tasks] : by_mapping) group.run([&, tasks = tasks] { map_and_run(tasks); });
     } else {
-      for (const Task& t : pending) group.run([&, t] { guarded(t, [&] { return run_policy_task(e, t, output); }); });
+      for (const Task& t : pending)
+        group.run([&, t] { guarded(t, [&](const TaskOutput& out) { return run_policy_task(e, t, out); }); });
     }
     group.wait();
     Message m;
@@ -236,13 +255,26 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
     queue.push(std::move(m));
   });
 
-  // The one writer: journals every message as it arrives and reports progress.
+  // A tick twice a second, so that progress is drawn while no task finishes (a mapping
+  // takes minutes).
+  std::atomic<bool> ticking{!o.quiet};
+  std::thread ticker([&] {
+    while (ticking.load()) {
+      for (int i = 0; i < 5 && ticking.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      Message m;
+      m.kind = Message::tick;
+      queue.push(std::move(m));
+    }
+  });
+
+  // The one writer: journals every message as it arrives and reports progress: on a
+  // terminal a line redrawn twice a second, elsewhere (a Slurm log) a line per task and
+  // one every progress_seconds.
   const Clock::time_point start = Clock::now();
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   const std::size_t total = mine.size();
   std::size_t finished = mine.size() - pending.size();
-  std::int64_t steps = 0;
-  Clock::time_point last_draw{};
+  Clock::time_point last_draw = start;
   std::string write_error;
   for (;;) {
     Message m;
@@ -250,7 +282,6 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
     if (m.kind == Message::all_done) break;
     try {
       if (m.kind == Message::row) {
-        steps += m.trial.steps;
         journal.append(m.trial);
         rows[key_of(m.trial)] = std::move(m.trial);
       } else if (m.kind == Message::map) {
@@ -267,15 +298,16 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
       write_error = err.what();
       g_cancel.store(true);
     }
-    if (tty && (m.kind == Message::task_done || seconds_since(last_draw) > 0.5)) {
+    if (tty && (m.kind == Message::task_done || seconds_since(last_draw) > 0.45)) {
       last_draw = Clock::now();
-      const double el = seconds_since(start);
-      const std::size_t now_done = finished - (mine.size() - pending.size());
-      const double eta = now_done ? el / now_done * (total - finished) : 0.0;
-      std::fprintf(stderr, "\r\033[K[%zu/%zu] %.0f steps/s, elapsed %s, ETA %s", finished, total, el > 0 ? steps / el : 0.0,
-                   format_duration(el).c_str(), now_done ? format_duration(eta).c_str() : "?");
+      std::fprintf(stderr, "\r\033[K%s", board.line(finished, total, seconds_since(start), terminal_width()).c_str());
+    } else if (!tty && !o.quiet && seconds_since(last_draw) >= o.progress_seconds) {
+      last_draw = Clock::now();
+      std::fprintf(stderr, "%s\n", board.line(finished, total, seconds_since(start)).c_str());
     }
   }
+  ticking.store(false);
+  ticker.join();
   scheduler.join();
   if (tty) std::fprintf(stderr, "\n");
   std::signal(SIGINT, old_int);

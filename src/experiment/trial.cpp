@@ -63,8 +63,17 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
     ++r.steps;
     record(-1);
   }
+  std::int64_t reported = 0;  // steps already told to the progress slot
+  auto report = [&] {
+    if (!limits.progress) return;
+    limits.progress->advance(sim.sim_time() - t0, r.steps - reported);
+    reported = r.steps;
+  };
   while (sim.sim_time() - t0 < limits.sim_seconds) {
-    if (limits.cancel && (r.steps & 255) == 0 && limits.cancel->load(std::memory_order_relaxed)) throw Cancelled();
+    if ((r.steps & 255) == 0) {
+      if (limits.cancel && limits.cancel->load(std::memory_order_relaxed)) throw Cancelled();
+      report();
+    }
     const model::Sensation s = sense(false);
     agent.perceive(s);
     const model::Command cmd = agent.act(s);
@@ -84,11 +93,12 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
   }
   r.timed_out = !r.reached_goal && limits.stop_at_goal;
   r.sim_time_s = sim.sim_time() - t0;
+  report();
   return r;
 }
 
 MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed,
-                      const std::atomic<bool>* cancel) {
+                      const std::atomic<bool>* cancel, ProgressSlot* progress) {
   sim::Simulation sim = make_simulation(config, world, seed);
   model::Agent agent(config.params, sim.rangefinder().beams(), hash_combine(seed, 1));
   for (std::size_t i = 0; i < config.scales.size(); ++i)
@@ -96,21 +106,27 @@ MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, s
   agent.mode = model::Mode::explore;
 
   // Phase A: Oja only. Phase B: adjacency only. The robot carries on from where it is.
-  RunLimits explore{0.0, false, false, cancel};
+  RunLimits explore{0.0, false, false, cancel, progress};
+  auto begin = [&](Phase p) {
+    if (progress) progress->begin_phase(p);
+  };
   sim.place(world.spec.start);
   agent.learning = {true, false, false, false};
   explore.sim_seconds = config.oja_hours * 3600.0;
+  begin(Phase::oja);
   if (explore.sim_seconds > 0) run_episode(sim, agent, world.spec.start, explore);
   agent.learning = {false, true, false, false};
   explore.sim_seconds = config.adjacency_hours * 3600.0;
   const sim::Pose2 resume = sim.pose();
+  begin(Phase::adjacency);
   if (explore.sim_seconds > 0) run_episode(sim, agent, resume, explore);
 
   // Goal discovery: explore with both rules on until the goal; goal visit and replay.
   agent.learning = {true, true, false, true};
   MappedWorld mapped;
+  begin(Phase::discovery);
   mapped.discovery = run_episode(sim, agent, world.spec.goal_discovery_start,
-                                 {config.discovery_limit_minutes * 60.0, true, true, cancel});
+                                 {config.discovery_limit_minutes * 60.0, true, true, cancel, progress});
   if (!mapped.discovery.reached_goal)
     throw std::runtime_error("goal discovery in " + world.spec.name + " did not reach the goal within " +
                              std::to_string(config.discovery_limit_minutes) + " simulated minutes");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "experiment/experiment_config.h"
+#include "experiment/progress.h"
 #include "model/agent.h"
 #include "sim/simulation.h"
 
@@ -28,6 +29,7 @@ struct RunLimits {
   bool stop_at_goal = true;
   bool record = true;        // keep the trajectory
   const std::atomic<bool>* cancel = nullptr;  // checked every few hundred steps
+  ProgressSlot* progress = nullptr;           // told the simulated time every few hundred steps
 };
 
 // Thrown out of a run when its cancel flag is raised (Ctrl-C).
@@ -62,7 +64,7 @@ struct MappedWorld {
 // Mapping phase A (Oja only), phase B (adjacency only), then goal discovery with
 // both on, goal visit and replay; every scale learns on one sensory stream.
 MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed,
-                      const std::atomic<bool>* cancel = nullptr);
+                      const std::atomic<bool>* cancel = nullptr, ProgressSlot* progress = nullptr);
 
 // An agent for `strategy` over the frozen weights of a mapped world.
 model::Agent frozen_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,

@@ -1,5 +1,6 @@
 // The command line: suggestions for a mistyped subcommand or option, numbers in their
-// shortest exact form, and --out without an output key.
+// shortest exact form, --out without an output key, and the progress a run reports
+// (its phase, simulated time and ETA) on a terminal and in a log.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -7,9 +8,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <thread>
 
 #include "common/numbers.h"
 #include "common/rng.h"
+#include "experiment/progress.h"
 #include "test_util.h"
 
 namespace msnav {
@@ -59,7 +63,7 @@ TEST(Cli, AMistypedOptionGetsTheClosestName) {
   EXPECT_EQ(test::run_command(kMsnav + " run", &out), 2);
   EXPECT_NE(out.find("experiment is required"), npos) << out;
   EXPECT_EQ(test::run_command(kMsnav + " run --help", &out), 0);
-  EXPECT_NE(out.find("--quiet"), npos) << out;
+  EXPECT_NE(out.find("--progress-every"), npos) << out;
 }
 
 TEST(Numbers, ShortestTextReadsBackExactly) {
@@ -121,6 +125,100 @@ TEST(Cli, AnExperimentWithoutAnOutputKeyRunsWithOutAlone) {
   const int code = test::run_command(kMsnav + " run " + file.string() + " --quiet --out " + h5.string(), &out);
   EXPECT_TRUE(code == 0 || code == 1) << out;
   EXPECT_TRUE(fs::exists(h5)) << out;
+}
+
+// ---------------------------------------------------------------- progress
+
+TEST(Progress, TheEtaOfMappingIsKnownBeforeAnyTrialFinishes) {
+  WorkTally t[kWorkKinds];
+  // Two mappings a quarter done after 10 s each; eight trials not started, none finished.
+  t[0].active = {{10.0, 0.25}, {10.0, 0.25}};
+  t[1].unstarted = 8;
+  Eta eta = estimate_eta(t, 2);
+  EXPECT_FALSE(eta.known);
+  EXPECT_TRUE(eta.partial);
+  EXPECT_EQ(eta.of, "mapping");
+  EXPECT_DOUBLE_EQ(eta.seconds, 30.0);
+  // One trial took 4 s: the seven others and the one under way (1 s so far) share 2 workers.
+  t[0].active.clear();
+  t[0].finished = 2;
+  t[1] = {};
+  t[1].unstarted = 6;
+  t[1].finished = 1;
+  t[1].finished_wall_s = 4.0;
+  t[1].active = {{1.0, -1.0}};
+  eta = estimate_eta(t, 2);
+  EXPECT_TRUE(eta.known);
+  EXPECT_DOUBLE_EQ(eta.seconds, (6 * 4.0 + 3.0) / 2);
+  // The last long piece bounds the ETA from below, however many workers there are.
+  WorkTally last[kWorkKinds];
+  last[2].active = {{50.0, 0.5}};
+  eta = estimate_eta(last, 8);
+  EXPECT_DOUBLE_EQ(eta.seconds, 50.0);
+  // Nothing known yet.
+  WorkTally none[kWorkKinds];
+  none[1].active = {{1.0, -1.0}};
+  EXPECT_FALSE(estimate_eta(none, 2).known);
+  EXPECT_FALSE(estimate_eta(none, 2).partial);
+}
+
+TEST(Progress, ALineNamesThePhaseTheSimulatedTimeAndTheEta) {
+  const int pieces[kWorkKinds] = {1, 4, 0};
+  ProgressBoard board(2, pieces);
+  ProgressSlot* map = board.start(WorkKind::mapping, "env1_open mapping", 3 * 3600.0, 3 * 3600.0);
+  map->begin_phase(Phase::oja);
+  map->advance(5400.0, 1000);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::string line = board.line(0, 4, 2.0);
+  EXPECT_NE(line.find("[0/4] 500 steps/s, elapsed 2s, ETA "), npos) << line;
+  EXPECT_NE(line.find(" for the mapping | env1_open mapping: oja 1h30m of 3h00m simulated"), npos) << line;
+  map->begin_phase(Phase::adjacency);
+  map->advance(60.0, 10);
+  EXPECT_NE(board.line(0, 4, 2.0).find("adjacency 1m00s of 3h00m simulated"), npos);
+  EXPECT_NEAR(map->fraction(), (3 * 3600.0 + 60.0) / (6 * 3600.0), 1e-12);
+  map->begin_phase(Phase::discovery);
+  map->advance(3000.0, 10);
+  EXPECT_NE(board.line(0, 4, 2.0).find("goal discovery, 50m00s simulated"), npos);
+  // As much discovery again is guessed to be left.
+  EXPECT_NEAR(map->fraction(), (6 * 3600.0 + 3000.0) / (6 * 3600.0 + 6000.0), 1e-12);
+  board.finish(map);
+  ProgressSlot* trial = board.start(WorkKind::trial, "env1_open large trial 0");
+  trial->begin_phase(Phase::trial);
+  trial->advance(30.0, 5);
+  line = board.line(0, 4, 3.0);
+  EXPECT_NE(line.find("env1_open large trial 0: 30s simulated"), npos) << line;
+  EXPECT_NE(line.find("ETA ?"), npos) << line;  // no trial has finished yet
+  EXPECT_EQ(board.steps(), 1025);
+  EXPECT_LT(board.line(0, 4, 3.0, 30).size(), 30u);
+  board.finish(trial);
+  EXPECT_EQ(board.line(1, 4, 3.0).find(" | "), npos);  // nothing under way
+
+  const int runs[kWorkKinds] = {0, 0, 1};
+  ProgressBoard policy(1, runs);
+  ProgressSlot* run = policy.start(WorkKind::run, "env1_open small run 0", 0.0, 0.0, 51);
+  run->begin_phase(Phase::episode, 17);
+  run->advance(90.0, 1);
+  EXPECT_NE(policy.line(0, 1, 1.0).find("env1_open small run 0: episode 17 of 51, 1m30s simulated"), npos);
+  EXPECT_DOUBLE_EQ(run->fraction(), 17.0 / 51);
+  policy.finish(run);
+}
+
+TEST(Progress, ALogGetsALineWithThePhaseAndAnEtaEveryFewSeconds) {
+  // Standard error is a pipe here, as in a Slurm log.
+  const fs::path file = no_output_experiment("0.3");
+  const fs::path h5 = file.parent_path() / "progress.h5";
+  fs::remove(h5);
+  fs::remove(h5.string() + ".journal");
+  std::string out;
+  const int code =
+      test::run_command(kMsnav + " run " + file.string() + " --threads 1 --progress-every 0.05 --out " + h5.string(), &out);
+  EXPECT_TRUE(code == 0 || code == 1) << out;
+  EXPECT_NE(out.find("env1_open mapping: oja "), npos) << out;
+  EXPECT_NE(out.find(" simulated"), npos) << out;
+  EXPECT_NE(out.find(" for the mapping | "), npos) << out;  // an ETA while mapping
+  EXPECT_TRUE(std::regex_search(out, std::regex("\\] [1-9][0-9]* steps/s"))) << out;  // mapping steps count
+  EXPECT_NE(out.find("[1/1] env1_open large trial 0: "), npos) << out;  // the line per task stays
+  EXPECT_EQ(out.find('\r'), npos) << "no terminal redraws in a log";
 }
 
 }  // namespace
