@@ -1,5 +1,5 @@
 # Experiment 1 of the paper: path efficiency of pretrained, frozen networks
-# (MODEL.md section 8). Per world: 3 h of Oja-only and 3 h of adjacency-only
+# (docs/model.md, Experiment 1). Per world: 3 h of Oja-only and 3 h of adjacency-only
 # exploration, goal discovery and one replay, then 20 frozen trials per strategy.
 name: exp1_path_efficiency
 kind: path_efficiency

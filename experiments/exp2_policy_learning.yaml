@@ -1,5 +1,5 @@
 # Experiment 2 of the paper: policy learning from scratch in the open arena
-# (MODEL.md section 9). Per strategy 5 runs of 51 episodes: episode 0 explores
+# (docs/model.md, Experiment 2). Per strategy 5 runs of 51 episodes: episode 0 explores
 # until the goal, episodes 1-50 exploit with Oja, adjacency and TD learning on.
 name: exp2_policy_learning
 kind: policy_learning

@@ -1,4 +1,4 @@
-# Environment 1: the open 20 x 20 m arena (MODEL.md section 7).
+# Environment 1: the open 20 x 20 m arena (docs/worlds.md).
 name: env1_open
 arena: {size: [20.0, 20.0], wall_height: 0.5}
 walls: []

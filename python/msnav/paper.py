@@ -1,4 +1,4 @@
-"""The paper's numbers (MODEL.md section 10), shown beside msnav's."""
+"""The paper's numbers (docs/model.md, "The paper's results"), shown beside msnav's."""
 
 import math
 

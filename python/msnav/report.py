@@ -149,7 +149,7 @@ def successes_lines(worlds, other, unit):
 def path_efficiency_report(res, pe, figs, successes=None):
     lines = ["## Path efficiency", "", "### Steps per world and strategy", ""]
     lines += groups_table(res.worlds, pe)
-    lines += ["", "n counts completed (not failed) trials. Paper: MODEL.md section 10 "
+    lines += ["", "n counts completed (not failed) trials. Paper: docs/model.md, \"The paper's results\" "
                   "(blank: a world the paper does not have). A hatched bar has timed-out "
                   "trials: their steps stop at the limit, so the mean and SEM understate the "
                   "group (a group that always timed out has an SEM near 0).", "",

@@ -1,5 +1,5 @@
 #pragma once
-// Experiment 1's protocol (MODEL.md 8): a world mapped once per root seed and
+// Experiment 1's protocol (docs/model.md, Protocols): a world mapped once per root seed and
 // mapping configuration, then frozen trials, each replaced by a fresh attempt while
 // it times out when the trial protocol is replace_timeouts.
 #include <memory>

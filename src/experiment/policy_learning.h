@@ -1,5 +1,5 @@
 #pragma once
-// Experiment 2's protocol (MODEL.md 9): one run of episodes from fresh networks,
+// Experiment 2's protocol (docs/model.md, Protocols): one run of episodes from fresh networks,
 // exploring until the goal in episode 0 and exploiting with learning after it.
 #include "experiment/protocol.h"
 #include "experiment/tasks.h"

@@ -1,6 +1,6 @@
 #pragma once
 // Where the model meets the simulation: one agent driving one simulated robot,
-// for the phases of the paper's protocols (MODEL.md 8 and 9).
+// for the phases of the paper's protocols (docs/model.md, Protocols).
 #include <atomic>
 #include <cstdint>
 #include <exception>

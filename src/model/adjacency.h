@@ -1,6 +1,6 @@
 #pragma once
 // The directional adjacency tensor W^pp[k][i][j] of one scale, its traces and the
-// STDP-like rule (MODEL.md 4), and the one-step preplay through it (MODEL.md 6).
+// STDP-like rule, and the one-step preplay through it (docs/model.md, Adjacency and Preplay).
 //
 // Representation: the head-direction gate of the rule is g_k = C cos(theta_k) +
 // S sin(theta_k) for every k (the HD rates are cos(theta - theta_k), maybe times the

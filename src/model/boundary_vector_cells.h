@@ -1,6 +1,6 @@
 #pragma once
 // Boundary vector cells of one scale: 8 directions x `bvc_distances` preferred
-// distances, each rate a sum over beams of two normalised Gaussians (MODEL.md 3).
+// distances, each rate a sum over beams of two normalised Gaussians (docs/model.md).
 // Cell index = direction * bvc_distances + distance index.
 //
 // Only beams within kAngularCutoff sigma_theta of a cell's direction, and only

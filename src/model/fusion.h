@@ -1,6 +1,6 @@
 #pragma once
 // Action selection: the obstacle mask, per-scale validity, normalisation, the
-// directional variation weights alpha, and their fusion into one heading (MODEL.md 6).
+// directional variation weights alpha, and their fusion into one heading (docs/model.md, Dynamic integration of scales).
 #include <array>
 #include <span>
 #include <vector>

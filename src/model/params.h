@@ -1,5 +1,5 @@
 #pragma once
-// Every model parameter, with its one default (the table mirrors MODEL.md), and the
+// Every model parameter, with its one default (docs/model.md gives each one's equation), and the
 // scales and strategies that are data rather than code.
 #include <string>
 #include <vector>
@@ -28,14 +28,14 @@ enum class CompassReading { exact, whole_degrees };
 enum class VariationPairs { ccw, as_coded };
 
 struct ModelParams {
-  // Head direction (MODEL.md 2).
+  // Head direction (docs/model.md, in its order).
   HdRate hd_rate = HdRate::heading;
-  // Boundary vector cells (3).
+  // Boundary vector cells.
   int bvc_distances = 50;
   double bvc_max_distance = 25.0;
   double sigma_theta_deg = 1.0;
   double sigma_r = 0.5;  // set per scale
-  // Place cells (4).
+  // Place cells.
   int place_cells = 2000;  // set per scale
   double r_p = 0.5;
   double g_pb = 0.3;
@@ -52,7 +52,7 @@ struct ModelParams {
   // and HD traces move only on steps where one of its cells fires and no bumper is hit.
   TraceUpdate trace_update = TraceUpdate::every_step;
   BvcAngleGrid bvc_angle_grid = BvcAngleGrid::exact;
-  // Reward cells (5).
+  // Reward cells.
   double reward_init_sigma = 1e-4;
   double reward_epsilon = 1e-4;
   double reward_clamp = 1e6;
@@ -63,7 +63,7 @@ struct ModelParams {
   ReplayNorm replay_norm = ReplayNorm::linf;
   double td_rate = 0.1;
   // normalized: a(v), the activation R_next is measured in (the paper's intent, see
-  // docs/model-notes.md); raw: w . v as MODEL.md writes it, which diverges where |v|_1 < 1.
+  // docs/model-notes.md); raw: w . v as the paper writes it, which diverges where |v|_1 < 1.
   TdPrediction td_prediction = TdPrediction::normalized;
   // step: after every counted step; decision: once per exploitation decision, after
   // its drive, from the rates at the decision to those after the drive.
@@ -72,7 +72,7 @@ struct ModelParams {
   // lasting: TD and goal visits change the weights for good; until_replay: they change
   // a working copy that every replay resets to the lasting weights plus the replay.
   RewardPersistence reward_persistence = RewardPersistence::lasting;
-  // Behaviour (6).
+  // Behaviour: exploration, exploitation, loop prevention.
   int segment_steps = 10;
   double explore_turn_sigma_deg = 30.0;
   int decision_steps = 10;
@@ -94,7 +94,7 @@ struct ModelParams {
   double explore_speed = 16.0;  // wheel rad/s
   double exploit_speed = 8.0;
   double turn_speed_fraction = 0.5;
-  // Episodes and trials (MODEL.md 8, 9).
+  // Episodes and trials (docs/model.md, Protocols).
   GoalShape goal_shape = GoalShape::disc;
   double goal_radius = 0.0;             // the goal's radius (disc) or half-width (square); 0: the world's
   int sensing_steps = 0;                // counted steps at an episode's start that only sense

@@ -1,6 +1,6 @@
 #pragma once
 // Place cells of one scale: Euler membrane dynamics driven by BVC input, and the
-// competitive (Oja-type) learning of BVC-to-PC weights (MODEL.md 4).
+// competitive (Oja-type) learning of BVC-to-PC weights (docs/model.md, Place cells).
 #include <Eigen/Core>
 #include <vector>
 

@@ -57,7 +57,7 @@ double td_update(const ModelParams& p, Eigen::VectorXf& w, const Eigen::VectorXf
                  bool reached_goal) {
   const double r_next = reached_goal ? 1.0 : reward_rate(p, w, v_next);
   // The default predicts with the normalised activation a(v) that R_next is measured
-  // in; `raw` is MODEL.md's literal w . v (docs/model-notes.md).
+  // in; `raw` is the paper's literal w . v (docs/model-notes.md).
   const double predicted = p.td_prediction == TdPrediction::raw ? static_cast<double>(w.dot(v)) : activation(p, w, v);
   const double delta = r_next - predicted;
   w += static_cast<float>(p.td_rate * delta) * v;

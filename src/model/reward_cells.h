@@ -1,6 +1,6 @@
 #pragma once
 // The reward cell of one scale: its activation, the goal-visit update, replay and
-// TD refinement (MODEL.md 5).
+// TD refinement (docs/model.md, Reward cells).
 #include <Eigen/Core>
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // A plain, dense, double-precision implementation of the model's equations, written
-// straight from MODEL.md sections 2 to 6: no active sets, no windows, no cut-offs,
+// straight from docs/model.md's equations: no active sets, no windows, no cut-offs,
 // no recurrences. It is what the fast kernels in src/model are checked against, and
 // it lives only in the tests (and the benchmarks, for the fast/dense ratio).
 #include <Eigen/Core>
@@ -25,15 +25,15 @@ double wrap(double a);
 // N(x; s) = exp(-x^2 / (2 s^2)) / (sqrt(2 pi) s).
 double normal_pdf(double x, double s);
 
-// MODEL.md 2: cos(theta - theta_k), times the speed for the `velocity` variant.
+// Head direction: cos(theta - theta_k), times the speed for the `velocity` variant.
 Headings hd_rates(const model::ModelParams& p, double heading, double speed);
 
-// MODEL.md 3: BVC (k, m) at index k * bvc_distances + m, d_m = m * max / (n_d - 1),
+// BVCs: BVC (k, m) at index k * bvc_distances + m, d_m = m * max / (n_d - 1),
 // phi_k = theta_k; every beam j (at 2 pi j / beams) summed for every cell.
 double bvc_preferred_distance(const model::ModelParams& p, int m);
 Vec bvc_rates(const model::ModelParams& p, std::span<const double> ranges);
 
-// MODEL.md 4: input = W^pb v^b (full matrix-vector product).
+// Place cells: input = W^pb v^b (full matrix-vector product).
 Vec place_input(const Mat& w_pb, const Vec& v_bvc);
 // s <- s + r_p (-s + input - G_pb sum v^b - G_pp sum v^p); v = tanh(max(0, psi s)).
 // `v` holds the previous rates on entry.
@@ -47,12 +47,12 @@ void update_place_traces(const model::ModelParams& p, const Vec& v, Vec& u);
 void update_hd_trace(const model::ModelParams& p, const Headings& hd, Headings& u_h);
 // W[k][i][j] <- W[k][i][j] + r_pp g_k (v_i U_j - v_j U_i), every k, i, j.
 void adjacency_update(const model::ModelParams& p, Tensor& w, const Vec& v, const Vec& u, const Headings& gate);
-// MODEL.md 6.1: vhat = tanh(max(0, W[k] v - v)) (full matrix-vector product).
+// Preplay: vhat = tanh(max(0, W[k] v - v)) (full matrix-vector product).
 Vec preplay(const Tensor& w, int k, const Vec& v);
 // M[i][j] = max_k W[k][i][j].
 Mat max_over_headings(const Tensor& w);
 
-// MODEL.md 5.
+// Reward cells.
 double reward_rate(const model::ModelParams& p, const Vec& w, const Vec& v);
 void goal_visit(const model::ModelParams& p, Vec& w, const Vec& v);
 std::vector<Vec> replay_through_graph(const model::ModelParams& p, const Tensor& w, const Vec& v_goal);
@@ -60,11 +60,11 @@ Vec replay_accumulator(const model::ModelParams& p, const std::vector<Vec>& repl
 void apply_replay(Vec& w, const Vec& accumulator);
 double td_update(const model::ModelParams& p, Vec& w, const Vec& v, const Vec& v_next, bool reached_goal);
 
-// MODEL.md 6.2: a heading is safe when no beam within half the sector of it is
+// The obstacle mask: a heading is safe when no beam within half the sector of it is
 // closer than d_safe (every beam tested by its angle).
 std::array<bool, kHeadings> obstacle_mask(const model::ModelParams& p, std::span<const double> ranges);
 
-// MODEL.md 6.3-6.6, the formulas as written (the heading is atan2 of the sums even
+// Validity, normalisation, variation, alpha and fusion, the formulas as written (the heading is atan2 of the sums even
 // when they vanish; the model's `fuse` then reports no valid decision).
 struct Fusion {
   std::vector<bool> valid;
@@ -102,7 +102,7 @@ void perceive(Scale& sc, std::span<const double> ranges, const Learning& learnin
 // Goal visit and graph replay (the default replay).
 void arrive_at_goal(Scale& sc);
 
-// The exploitation decision (MODEL.md 6.1-6.5) over several scales.
+// The exploitation decision (preplay, mask, fusion) over several scales.
 struct Decision {
   std::array<bool, kHeadings> safe{};
   std::vector<Headings> q;

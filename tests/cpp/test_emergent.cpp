@@ -1,4 +1,4 @@
-// Emergent behaviour on the real simulated robot (MODEL.md 8): after 3 h + 3 h of
+// Emergent behaviour on the real simulated robot (docs/model.md, Experiment 1): after 3 h + 3 h of
 // exploration of Env 1, place fields cover the arena and grow with the scale; after
 // goal discovery and replay, every reward map peaks at the goal and falls with the
 // distance from it; the frozen multiscale agent reaches the goal from the start.

@@ -1,6 +1,7 @@
-// Each equation of MODEL.md sections 2 to 6 against a case computed by hand: the
-// arithmetic is in the comments, the expected numbers are written out (to the digits
-// shown) or, where a closed form is simpler to read, computed from that formula.
+// Each equation of docs/model.md, from head direction to fusion, against a case
+// computed by hand: the arithmetic is in the comments, the expected numbers are
+// written out (to the digits shown) or, where a closed form is simpler to read,
+// computed from that formula.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -462,7 +463,7 @@ TEST(ModelEquations, AdjacencyRefusesAGateOutsideTheCosSinSpan) {
 
 TEST(ModelEquations, TdStep) {
   // w = [0.5, 0.1, 0], v = [0.4, 0.2, 0], v' = [0, 0.3, 0.6], eta = 0.1; w . v = 0.22.
-  // First MODEL.md's literal rule, delta = R_next - w . v.
+  // First the paper's literal rule, delta = R_next - w . v.
   ModelParams p;
   p.td_prediction = TdPrediction::raw;
   const Eigen::VectorXf v = vecf({0.4f, 0.2f, 0.0f}), v_next = vecf({0.0f, 0.3f, 0.6f});
@@ -606,7 +607,7 @@ TEST(ModelEquations, FusionValidityThresholdAndNoValidScale) {
 
 // ---------------------------------------------------------------- parameters
 
-TEST(ModelParams, DefaultsMirrorModelMd) {
+TEST(ModelParams, DefaultsMatchDocsModelMd) {
   const ModelParams p;
   EXPECT_EQ(p.hd_rate, HdRate::heading);
   EXPECT_EQ(p.bvc_distances, 50);

@@ -1,5 +1,5 @@
 // Every malformed world fixture gets one clear error naming the file and the key,
-// and `msnav world check` exits non-zero; the paper's worlds load as MODEL.md gives them.
+// and `msnav world check` exits non-zero; the paper's worlds load as docs/worlds.md gives them.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -20,7 +20,7 @@ SCALES = {"small": 0.5, "medium": 2.0, "large": 4.0}  # name -> sigma_r (m)
 STRATEGY_SCALES = {"small": ["small"], "medium": ["medium"], "large": ["large"],
                    "multiscale": ["small", "medium", "large"]}
 
-# The paper's four worlds (MODEL.md section 7); yaw in radians as the file stores it.
+# The paper's four worlds (docs/worlds.md); yaw in radians as the file stores it.
 WORLDS = {
     "env1_open": {"walls": [], "goal": (7.0, -7.0)},
     "env2_one_obstacle": {"walls": [(0.0, 0.0, 7.0, 0.4, 45.0), (2.089, 3.911, 3.0, 0.4, 105.0),
