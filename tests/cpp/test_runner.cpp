@@ -349,7 +349,9 @@ TEST(Protocols, ReplacedTimeOutsKeepTheCountedFirstAttempt) {
     EXPECT_EQ(r[i].attempt, static_cast<int>(i % 3));
     EXPECT_EQ(r[i].replaced, r[i].attempt < 2);  // the last attempt stands, at the limit
     if (r[i].attempt == 0) first.push_back(r[i]);
-    if (r[i].attempt > 0) EXPECT_NE(r[i].seed, r[i - r[i].attempt].seed);
+    if (r[i].attempt > 0) {
+      EXPECT_NE(r[i].seed, r[i - r[i].attempt].seed);
+    }
   }
   expect_same_rows(c, first);
 }

@@ -97,7 +97,9 @@ TEST(Switches, SensingStepsStandStillAndDelayTheGoalTest) {
       EXPECT_FLOAT_EQ(r.trajectory[3 * i + 1], static_cast<float>(w.start.y)) << i;
     }
     // Each sensing step is one control tick (96 ms) of standing still.
-    if (sensing) EXPECT_NEAR(r.sim_time_s, sensing * 0.096 + 0.192, 1e-9);
+    if (sensing) {
+      EXPECT_NEAR(r.sim_time_s, sensing * 0.096 + 0.192, 1e-9);
+    }
   }
 }
 
@@ -183,7 +185,7 @@ struct HandAgent {
   Agent agent;
   explicit HandAgent(const ModelParams& p, int scales = 1) : agent(p, kBeams, 7) {
     for (int i = 0; i < scales; ++i) {
-      ScaleSpec spec{"s" + std::to_string(i), p};
+      ScaleSpec spec{std::string("s") + std::to_string(i), p};
       spec.params.sigma_r = 2.0;
       spec.params.place_cells = 60;
       agent.add_scale(spec, i, 11 + i);
@@ -331,8 +333,9 @@ TEST(Switches, TracesMoveOnlyWhenACellFiresAndNoBumper) {
     const ScaleActivity& after = h.agent.scales()[0].activity;
     const bool moved = (after.u - before.u).cwiseAbs().maxCoeff() > 0 || after.hd_trace != before.hd_trace;
     EXPECT_EQ(moved, mode == TraceUpdate::every_step);
-    if (mode == TraceUpdate::every_step)
+    if (mode == TraceUpdate::every_step) {
       EXPECT_NEAR(after.hd_trace[2], before.hd_trace[2] + p.r_m * (1.0 - before.hd_trace[2]), 1e-12);
+    }
   }
 }
 
