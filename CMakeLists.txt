@@ -10,15 +10,25 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Native code is 2-4x faster; container images for clusters turn it off to run on any x86-64.
-option(MSNAV_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+# The instruction-set level. The place layer is chaotic, so float rounding of another
+# level changes trajectories: every build of one level gives the same numbers, and the
+# default is the level the docs' numbers come from (x86-64-v3: AVX2 and FMA, every
+# x86-64 server CPU since 2015). "native" is this machine's CPU (fastest here, numbers
+# of its own); "portable" is plain x86-64. docs/numerics.md has the measured speeds.
+set(MSNAV_ARCH "x86-64-v3" CACHE STRING "Instruction-set level: x86-64-v3 (default), native or portable")
+set_property(CACHE MSNAV_ARCH PROPERTY STRINGS x86-64-v3 native portable)
 option(MSNAV_BUILD_TESTS "Build the test suite" ON)
 option(MSNAV_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-maybe-uninitialized)
-if(MSNAV_NATIVE)
+if(MSNAV_ARCH STREQUAL "native")
   add_compile_options(-march=native)
+elseif(MSNAV_ARCH STREQUAL "x86-64-v3")
+  add_compile_options(-march=x86-64-v3)
+elseif(NOT MSNAV_ARCH STREQUAL "portable")
+  message(FATAL_ERROR "MSNAV_ARCH must be x86-64-v3, native or portable, not '${MSNAV_ARCH}'")
 endif()
+add_compile_definitions(MSNAV_ARCH="${MSNAV_ARCH}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)

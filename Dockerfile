@@ -6,7 +6,9 @@
 #   docker run --rm --user "$(id -u):$(id -g)" -v "$PWD/results:/data" \
 #     msnav run /opt/msnav/experiments/smoke.yaml --out /data/smoke.h5
 #
-# Built portable (-DMSNAV_NATIVE=OFF: plain x86-64, runs on any cluster node).
+# Built at the default instruction-set level (MSNAV_ARCH=x86-64-v3, as a native
+# default build, so both give the same numbers; docs/numerics.md). For a node without
+# AVX2: --build-arg MSNAV_ARCH=portable (other numbers).
 # For Apptainer/Singularity and Slurm see docs/cluster.md.
 
 ARG DEBIAN_IMAGE=debian:bookworm-slim
@@ -22,8 +24,9 @@ RUN bash scripts/setup && rm -rf /var/lib/apt/lists/*
 COPY . .
 # .git is not in the build context: pass the commit, e.g. --build-arg MSNAV_GIT_COMMIT=$(git rev-parse --short=12 HEAD)
 ARG MSNAV_GIT_COMMIT=unknown
+ARG MSNAV_ARCH=x86-64-v3
 # Every test except the Slurm one (it starts a Slurm cluster: not in a build).
-RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DMSNAV_NATIVE=OFF \
+RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DMSNAV_ARCH="${MSNAV_ARCH}" \
         -DMSNAV_BUILD_TESTS=ON -DMSNAV_BUILD_BENCHMARKS=OFF -DMSNAV_GIT_COMMIT="${MSNAV_GIT_COMMIT}" \
  && cmake --build /build -j "$(nproc)" \
  && cd /build \

@@ -101,6 +101,7 @@ def report_header(res):
     rows = [["file", f"`{res.path}`"], ["experiment", res.experiment], ["kind", res.kind],
             ["msnav_version", get("msnav_version")], ["git_commit", f"`{get('git_commit')}`"],
             ["created_utc", get("created_utc")], ["host", get("host")],
+            ["numerics", get("numerics")], ["command_line", f"`{get('command_line')}`"],
             ["config_hash", f"`{get('config_hash')}`"],
             ["shard", f"{get('shard_index')} of {get('shard_count')}"],
             ["worlds", ", ".join(res.worlds)], ["strategies", ", ".join(res.strategies)],

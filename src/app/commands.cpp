@@ -35,8 +35,10 @@ struct Options {
   std::string merge_out;
   std::string profile;
   std::vector<std::string> merge_inputs;
+  bool any_build = false;
 };
 Options opts;
+std::string command_line;
 std::map<const CLI::App*, std::function<int()>> actions;
 
 sim::Pose2 parse_pose(const std::string& text) {
@@ -106,6 +108,7 @@ void parse_shard(const std::string& text, RunOptions& o) {
 int cmd_run() {
   const Experiment config = load_experiment(opts.experiment, opts.sets);
   RunOptions o;
+  o.command_line = command_line;
   o.out = opts.out;
   o.threads = opts.threads;
   o.quiet = opts.quiet;
@@ -139,7 +142,7 @@ int cmd_profile() {
 }
 
 int cmd_merge() {
-  merge_results(opts.merge_out, opts.merge_inputs);
+  merge_results(opts.merge_out, opts.merge_inputs, opts.any_build);
   std::printf("merged %zu shards into %s\n", opts.merge_inputs.size(), opts.merge_out.c_str());
   return 0;
 }
@@ -185,7 +188,14 @@ void register_commands(CLI::App& app) {
   CLI::App* merge = app.add_subcommand("merge", "Merge the shard files of one experiment into one result file");
   merge->add_option("out", opts.merge_out, "Merged result file")->required();
   merge->add_option("shards", opts.merge_inputs, "Shard files")->required();
+  merge->add_flag("--any-build", opts.any_build,
+                  "Merge shards computed by builds of different numerics (the file's numerics attribute says so)");
   actions[merge] = cmd_merge;
+}
+
+void set_command_line(int argc, char** argv) {
+  command_line.clear();
+  for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
 }
 
 int run_selected(CLI::App& app) {

@@ -12,9 +12,20 @@
 #include "msnav_version.h"
 
 int main(int argc, char** argv) {
+#if defined(MSNAV_ARCH) && defined(__x86_64__)
+  // A build for x86-64-v3 on an older CPU would die of an illegal instruction.
+  if (std::string(MSNAV_ARCH) == "x86-64-v3" &&
+      !(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2"))) {
+    std::fprintf(stderr,
+                 "msnav: this build needs a CPU with AVX2 and FMA (x86-64-v3); this CPU has not. Rebuild with "
+                 "-DMSNAV_ARCH=portable (docs/numerics.md: other numbers).\n");
+    return 2;
+  }
+#endif
   CLI::App app{"msnav: multiscale place-cell navigation experiments"};
   app.set_version_flag("--version", std::string("msnav ") + MSNAV_VERSION + " (" + MSNAV_GIT_COMMIT + ")");
   app.require_subcommand(1);
+  msnav::app::set_command_line(argc, argv);
   msnav::app::register_commands(app);
   try {
     app.parse(argc, argv);

@@ -129,6 +129,9 @@ void write_header(const h5::File& f, const ResultHeader& h) {
                                                "." + std::to_string(EIGEN_MINOR_VERSION));
   h5::write_attr(f, root, "tbb_version", std::string(TBB_VERSION_STRING));
   h5::write_attr(f, root, "yaml_cpp_version", std::string(MSNAV_YAML_CPP_VERSION));
+  h5::write_attr(f, root, "numerics", h.numerics);
+  h5::write_attr(f, root, "command_line", h.command_line);
+  h5::write_attr(f, root, "threads", h.threads);
   h5::write_attr(f, root, "created_utc", utc_now());
   h5::write_attr(f, root, "host", host_name());
   for (const VariantRecord& v : h.variants) {
@@ -283,6 +286,32 @@ void copy_map_links(const h5::File& from, const std::string& group, const h5::Fi
 
 }  // namespace
 
+std::string numerics_fingerprint() {
+#ifdef __clang__
+  const std::string compiler = "clang " __clang_version__;
+#elif defined(__GNUC__)
+  const std::string compiler = "g++ " __VERSION__;
+#else
+  const std::string compiler = "unknown compiler";
+#endif
+#ifdef NDEBUG
+  const std::string type = "optimised (NDEBUG)";
+#else
+  const std::string type = "assertions on";
+#endif
+#ifdef MSNAV_ARCH
+  const std::string arch = MSNAV_ARCH;
+#else
+  const std::string arch = "unknown";
+#endif
+#ifdef __FAST_MATH__
+  const std::string fast = "; -ffast-math";
+#else
+  const std::string fast;
+#endif
+  return compiler + "; " + type + "; arch " + arch + "; Eigen " + Eigen::SimdInstructionSetsInUse() + fast;
+}
+
 ResultHeader make_header(const Experiment& e, int shard_index, int shard_count, std::int64_t task_count) {
   const ExperimentConfig& c = e.base();
   ResultHeader h;
@@ -301,6 +330,7 @@ ResultHeader make_header(const Experiment& e, int shard_index, int shard_count, 
   h.task_count = task_count;
   h.shard_index = shard_index;
   h.shard_count = shard_count;
+  h.numerics = numerics_fingerprint();
   return h;
 }
 
@@ -356,6 +386,9 @@ ResultHeader read_header(const std::string& path) {
     h.task_count = h5::read_int_attr(f, "/", "task_count");
     h.shard_index = static_cast<int>(h5::read_int_attr(f, "/", "shard_index"));
     h.shard_count = static_cast<int>(h5::read_int_attr(f, "/", "shard_count"));
+    if (h5::has_attr(f, "/", "numerics")) h.numerics = h5::read_string_attr(f, "/", "numerics");
+    if (h5::has_attr(f, "/", "command_line")) h.command_line = h5::read_string_attr(f, "/", "command_line");
+    if (h5::has_attr(f, "/", "threads")) h.threads = h5::read_int_attr(f, "/", "threads");
   } catch (const h5::Hdf5Error& e) {
     throw ConfigError(path, "", std::string("incomplete msnav results file: ") + e.what());
   }
@@ -417,7 +450,7 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
   return rows;
 }
 
-void merge_results(const std::string& out, const std::vector<std::string>& shards) {
+void merge_results(const std::string& out, const std::vector<std::string>& shards, bool any_build) {
   if (shards.empty()) throw ConfigError("merge", "", "no shard files given");
   std::vector<ResultHeader> headers;
   for (const auto& s : shards) headers.push_back(read_header(s));
@@ -429,6 +462,11 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
     if (h.config_hash != first.config_hash)
       throw ConfigError(shards[i], "config_hash", "comes from a different experiment config than " + shards[0] + " (" +
                                                      h.config_hash + " vs " + first.config_hash + ")");
+    if (!any_build && h.numerics != first.numerics)
+      throw ConfigError(shards[i], "numerics", "was computed by another build than " + shards[0] + " (" + h.numerics +
+                                                   " vs " + first.numerics +
+                                                   "); such builds give other trajectories: rerun the shard with the "
+                                                   "same build, or merge with --any-build");
     if (h.shard_count != n)
       throw ConfigError(shards[i], "shard_count", "is shard " + std::to_string(h.shard_index) + " of " +
                                                      std::to_string(h.shard_count) + ", but " + shards[0] + " is of " +
@@ -473,6 +511,8 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
   ResultHeader merged = first;
   merged.shard_index = 0;
   merged.shard_count = 1;
+  for (const ResultHeader& h : headers)
+    if (h.numerics != first.numerics) merged.numerics = "mixed builds: " + first.numerics + " | " + h.numerics;
   write_atomically(out, [&](const std::string& tmp) {
     std::vector<h5::File> inputs;
     for (int k = 0; k < n; ++k) inputs.push_back(h5::File::open_read(by_index[k]));

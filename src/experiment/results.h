@@ -47,7 +47,16 @@ struct ResultHeader {
   std::int64_t task_count = 0;
   int shard_index = 0;
   int shard_count = 1;
+  // The build that computed the rows (numerics_fingerprint()); empty in files written
+  // before it was recorded. The command line and thread count of the run.
+  std::string numerics, command_line;
+  std::int64_t threads = 0;
 };
+
+// The compiler, its version, the build type, the instruction-set level and Eigen's
+// vector instructions. The place layer is chaotic: builds whose fingerprints differ
+// give different trajectories for the same config and seed.
+std::string numerics_fingerprint();
 
 ResultHeader make_header(const Experiment& experiment, int shard_index, int shard_count, std::int64_t task_count);
 
@@ -72,7 +81,8 @@ ResultHeader read_header(const std::string& path);
 std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories);
 
 // Merges shard files into one equal to the unsharded run.
-void merge_results(const std::string& out, const std::vector<std::string>& shards);
+// Refuses shards computed by builds of different numerics unless `any_build`.
+void merge_results(const std::string& out, const std::vector<std::string>& shards, bool any_build = false);
 
 // Writes `path` through a temporary in the same directory, renamed when complete.
 template <typename Fn>

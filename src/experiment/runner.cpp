@@ -125,6 +125,9 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
     if (h.config_hash != e.hash)
       throw ConfigError(out, "config_hash", "holds results of a different experiment config (" + h.config_hash + " vs " +
                                                 e.hash + "); it is never appended to: choose another --out");
+    if (!h.numerics.empty() && h.numerics != numerics_fingerprint())
+      throw ConfigError(out, "numerics", "was computed by another build (" + h.numerics + "; this one: " +
+                                             numerics_fingerprint() + "): choose another --out");
     if (h.shard_index != o.shard_index || h.shard_count != o.shard_count)
       throw ConfigError(out, "shard_index", "holds shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) +
                                                 " of this experiment, not " + std::to_string(o.shard_index) + "/" +
@@ -336,7 +339,9 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   std::vector<std::pair<std::string, std::string>> links;
   for (const auto& link : mapping_map_links(e))
     if (held.count(link.first)) links.push_back(link);
-  const ResultHeader header = make_header(e, o.shard_index, o.shard_count, static_cast<std::int64_t>(every.size()));
+  ResultHeader header = make_header(e, o.shard_index, o.shard_count, static_cast<std::int64_t>(every.size()));
+  header.command_line = o.command_line;
+  header.threads = threads;
   sort_rows(header, final_rows);
   write_atomically(out, [&](const std::string& tmp) { write_result_file(tmp, header, &e, final_rows, final_maps, links); });
   if (!any_failed) journal.remove();  // a failed task is retried by the next run of the same command

@@ -15,6 +15,7 @@ struct RunOptions {
   int shard_count = 1;
   bool quiet = false;
   double progress_seconds = 30.0;  // between progress lines when standard error is not a terminal
+  std::string command_line;        // recorded in the result file
 };
 
 // Returns the exit code: 0 all finished, 1 some task failed, 130 interrupted.

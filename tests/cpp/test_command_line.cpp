@@ -213,8 +213,12 @@ TEST(Progress, ALogGetsALineWithThePhaseAndAnEtaEveryFewSeconds) {
   const int code =
       test::run_command(kMsnav + " run " + file.string() + " --threads 1 --progress-every 0.05 --out " + h5.string(), &out);
   EXPECT_TRUE(code == 0 || code == 1) << out;
-  EXPECT_NE(out.find("env1_open mapping: oja "), npos) << out;
-  EXPECT_NE(out.find(" simulated"), npos) << out;
+  // Which mapping phase a tick lands in depends on the machine's speed; the
+  // board's unit test above covers every phase's wording.
+  EXPECT_TRUE(std::regex_search(
+      out, std::regex("env1_open mapping: (oja [^|\\n]* of [^|\\n]* simulated|adjacency [^|\\n]* of [^|\\n]* "
+                      "simulated|goal discovery, [^|\\n]* simulated)")))
+      << out;
   EXPECT_NE(out.find(" for the mapping | "), npos) << out;  // an ETA while mapping
   EXPECT_TRUE(std::regex_search(out, std::regex("\\] [1-9][0-9]* steps/s"))) << out;  // mapping steps count
   EXPECT_NE(out.find("[1/1] env1_open large trial 0: "), npos) << out;  // the line per task stays

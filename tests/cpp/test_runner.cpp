@@ -132,6 +132,53 @@ TEST(Runner, TwoShardsMergedEqualTheUnshardedRun) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
+TEST(Runner, AFileNamesItsBuildAndShardsOfAnotherBuildAreNotMixed) {
+  const ResultHeader ref = read_header(reference());
+  EXPECT_EQ(ref.numerics, numerics_fingerprint());
+  EXPECT_NE(ref.numerics.find("; arch " MSNAV_ARCH ";"), std::string::npos) << ref.numerics;
+  EXPECT_NE(ref.command_line.find(" run "), std::string::npos) << ref.command_line;
+  EXPECT_NE(ref.command_line.find("--threads 2"), std::string::npos) << ref.command_line;
+  EXPECT_EQ(ref.threads, 2);
+
+  const auto s0 = scratch("build_shard0.h5"), s1 = scratch("build_shard1.h5"), merged = scratch("build_merged.h5");
+  std::string out;
+  ASSERT_EQ(run("--threads 2 --shard 0/2 --out " + s0.string(), &out), 0) << out;
+  ASSERT_EQ(run("--threads 2 --shard 1/2 --out " + s1.string(), &out), 0) << out;
+  // Shard 1 as a build that recorded no numerics (or another build) wrote it.
+  const hid_t f = H5Fopen(s1.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ASSERT_GE(H5Adelete(f, "numerics"), 0);
+  H5Fclose(f);
+  EXPECT_EQ(test::run_command(msnav() + " merge " + merged.string() + " " + s0.string() + " " + s1.string(), &out), 2);
+  EXPECT_NE(out.find(s1.string()), std::string::npos) << out;
+  EXPECT_NE(out.find("numerics"), std::string::npos) << out;
+  EXPECT_NE(out.find("another build"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(merged));
+  // Told to, merge mixes them, and the merged file says so.
+  ASSERT_EQ(test::run_command(msnav() + " merge --any-build " + merged.string() + " " + s0.string() + " " + s1.string(), &out),
+            0)
+      << out;
+  EXPECT_EQ(read_header(merged.string()).numerics.rfind("mixed builds: " + ref.numerics, 0), 0u);
+  expect_same_rows(read_rows(reference(), true), read_rows(merged.string(), true));
+  // A complete file of another build is never resumed into.
+  EXPECT_EQ(run("--threads 2 --shard 1/2 --out " + s1.string(), &out), 0) << out;  // no numerics: an older file
+  const hid_t g = H5Fopen(s0.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(g, 0);
+  ASSERT_GE(H5Adelete(g, "numerics"), 0);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  const hid_t attr = H5Acreate2(g, "numerics", type, space, H5P_DEFAULT, H5P_DEFAULT);
+  const char* other = "clang 99; arch native";
+  ASSERT_GE(H5Awrite(attr, type, &other), 0);
+  H5Aclose(attr);
+  H5Tclose(type);
+  H5Sclose(space);
+  H5Fclose(g);
+  EXPECT_EQ(run("--threads 2 --shard 0/2 --out " + s0.string(), &out), 2);
+  EXPECT_NE(out.find("another build (clang 99; arch native"), std::string::npos) << out;
+}
+
 TEST(Runner, KilledRunResumesToTheUninterruptedResult) {
   const auto p = scratch("killed.h5");
   const auto log = scratch("killed.log");
