@@ -192,8 +192,61 @@ def write(root, results, kinds):
         if section:
             parts.append(f"## {heading}\n\n")
             parts.extend(section)
+    parts.extend(default_section(results, kinds))
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
+
+
+def held_everywhere(results, kinds):
+    """{variant: (claims held at every root seed, seed-passes summed, claims counted)} over
+    both experiments' full-size files, for the variants run in every experiment of `kinds`
+    (time-outs counted at the limit: one protocol for every variant)."""
+    per_kind = {k: _claims_of(results, k, FULL_STAGES).get("at_limit", {}) for k in kinds}
+    common = set.intersection(*(set(v) for v in per_kind.values())) if per_kind else set()
+    out = {}
+    for variant in common:
+        held = passes = total = 0
+        for kind, per_variant in per_kind.items():
+            counts = study.pass_counts(per_variant[variant], kind)
+            for claim, (k, n) in counts.items():
+                if claim in ("all", "all_worlds"):
+                    continue
+                held += int(k == n and n > 0)
+                passes += k
+                total += 1
+        out[variant] = (held, passes, total)
+    return out
+
+
+def chosen_default(results, kinds):
+    """The configuration scripts/reproduce should run: the most claims held at every
+    seed, then the most seed-passes; None without full-size files of every kind."""
+    ranked = held_everywhere(results, kinds)
+    if not ranked:
+        return None
+    return max(sorted(ranked), key=lambda v: ranked[v][:2])
+
+
+def default_section(results, kinds):
+    ranked = held_everywhere(results, kinds)
+    if not ranked:
+        return []
+    rows = [[v, f"{h} of {t}", p] for v, (h, p, t) in sorted(ranked.items(), key=lambda kv: (-kv[1][0], -kv[1][1], kv[0]))]
+    best = chosen_default(results, kinds)
+    return ["## Which configuration holds the most claims
+
+",
+            "Over both experiments at full size (time-outs counted at the limit), for the variants run in "
+            "both: the claims (each world's two Experiment 1 claims and the four of Experiment 2) that hold at "
+            "every root seed, and the passes summed over the seeds. `scripts/reproduce` runs the first; "
+            "docs/model-notes.md gives the reasons.
+
+",
+            _table(["variant", "claims held at every seed", "seed-passes"], rows),
+            f"
+Most claims held: **{best}**.
+
+"]
 
 
 def _pct(x):
