@@ -67,7 +67,9 @@ def write_root_attrs(f, kind, experiment, scales, strategies, worlds, task_count
              "shard_count": np.int32(1), "msnav_version": "0.0.0-synthetic",
              "git_commit": "deadbeef", "hdf5_version": "1.10.8", "ode_version": "0.16.2",
              "eigen_version": "3.4.0", "tbb_version": "2021.8", "yaml_cpp_version": "0.7.0",
-             "created_utc": "2026-12-13T04:30:00Z", "host": "synthetic"}
+             "created_utc": "2026-12-13T04:30:00Z", "host": "synthetic",
+             "numerics": "g++ 12.2.0; optimised (NDEBUG); arch x86-64-v3; Eigen AVX SSE, SSE2",
+             "command_line": "msnav run synthetic.yaml", "threads": np.int64(2)}
     if version >= 2:
         attrs["variant_names"] = list(variants)
         attrs["root_seeds"] = np.array(root_seeds, dtype=np.uint64)

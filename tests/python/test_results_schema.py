@@ -16,7 +16,7 @@ FIELDS = ["experiment", "variant", "root_seed", "world", "strategy", "run", "ind
 ROOT_ATTRS = ["file_type", "format_version", "kind", "experiment", "config_yaml", "config_hash", "scale_names",
               "strategy_names", "world_names", "task_count", "shard_index", "shard_count", "msnav_version",
               "git_commit", "hdf5_version", "ode_version", "eigen_version", "tbb_version", "yaml_cpp_version",
-              "created_utc", "host", "variant_names", "root_seeds"]
+              "created_utc", "host", "variant_names", "root_seeds", "numerics", "command_line", "threads"]
 
 
 @unittest.skipUnless(MSNAV and os.path.exists(MSNAV), "MSNAV_BIN (the built msnav) is not set")
