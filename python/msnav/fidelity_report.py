@@ -233,20 +233,13 @@ def default_section(results, kinds):
         return []
     rows = [[v, f"{h} of {t}", p] for v, (h, p, t) in sorted(ranked.items(), key=lambda kv: (-kv[1][0], -kv[1][1], kv[0]))]
     best = chosen_default(results, kinds)
-    return ["## Which configuration holds the most claims
-
-",
+    return ["## Which configuration holds the most claims\n\n",
             "Over both experiments at full size (time-outs counted at the limit), for the variants run in "
             "both: the claims (each world's two Experiment 1 claims and the four of Experiment 2) that hold at "
             "every root seed, and the passes summed over the seeds. `scripts/reproduce` runs the first; "
-            "docs/model-notes.md gives the reasons.
-
-",
+            "docs/model-notes.md gives the reasons.\n\n",
             _table(["variant", "claims held at every seed", "seed-passes"], rows),
-            f"
-Most claims held: **{best}**.
-
-"]
+            f"\nMost claims held: **{best}**.\n\n"]
 
 
 def _pct(x):
@@ -257,14 +250,13 @@ def why_section(root, results):
     """The mechanisms, from the why runs (figures into docs/fidelity/)."""
     from . import fidelity_why as why
     exp1, exp2 = results / "exp1_why.h5", results / "exp2_why.h5"
-    if not exp1.exists() and not exp2.exists():
-        return []
     out_dir = root / "docs" / "fidelity"
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = []
-    parts = ["## Why: the mechanisms\n\n",
-             "From the small runs with maps of `scripts/fidelity --stage why` (msnav's default and "
-             "`authors_code`, one root seed; figures in `docs/fidelity/`).\n\n"]
+    parts = ["## Why: the mechanisms\n\n"]
+    if exp1.exists() or exp2.exists():
+        parts.append("From the small runs with maps of `scripts/fidelity --stage why` (msnav's default and "
+                     "`authors_code`, one root seed; figures in `docs/fidelity/`).\n\n")
     if exp2.exists():
         with load(exp2) as res:
             parts.append("### The reward map under TD, over episodes\n\n")
