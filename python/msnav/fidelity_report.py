@@ -102,16 +102,24 @@ def exp2_section(per_variant, order):
 FULL_STAGES = ("final", "key", "screened")  # the study's full-size files
 
 
+def stage_files(results, kind, stage):
+    """The merged file of a stage, or, while its run is unfinished, the shards that are
+    complete (one root seed each; an unfinished shard is still a journal)."""
+    merged = results / f"{SHORT[kind]}_{stage}.h5"
+    if merged.exists():
+        return [merged]
+    return sorted(results.glob(f"{SHORT[kind]}_{stage}.shard-*-of-*.h5"))
+
+
 def _claims_of(results, kind, stages):
-    """The claims of every variant in the result files of `stages` (one variant is in one file)."""
+    """The claims of every variant and seed in the result files of `stages`."""
     merged = {}
     for stage in stages:
-        path = results / f"{SHORT[kind]}_{stage}.h5"
-        if not path.exists():
-            continue
-        with load(path) as res:
-            for view, per_variant in study.claims(res.trials, kind).items():
-                merged.setdefault(view, {}).update(per_variant)
+        for path in stage_files(results, kind, stage):
+            with load(path) as res:
+                for view, per_variant in study.claims(res.trials, kind).items():
+                    for variant, seeds in per_variant.items():
+                        merged.setdefault(view, {}).setdefault(variant, {}).update(seeds)
     return merged
 
 
@@ -119,21 +127,26 @@ def _ranked(per_variant, kind):
     return sorted(per_variant, key=lambda v: (-study.score(per_variant[v], kind), v))
 
 
-def _sizes(path):
-    with load(path) as res:
-        t = res.trials
-        kind = res.kind
-        seeds = sorted(int(s) for s in t.root_seed.unique())
-        variants = list(dict.fromkeys(t.variant))
-        if kind == "path_efficiency":
-            n = int(t[t.attempt == 0].groupby(["variant", "root_seed", "world", "strategy"]).size().max())
-            size = f"{n} trials per world and strategy"
-        else:
-            runs = int(t.run.max()) + 1
-            eps = int(t["index"].max()) + 1
-            size = f"{runs} runs x {eps} episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..{eps - 1} scored)"
-        return {"kind": kind, "seeds": seeds, "variants": variants, "size": size, "rows": len(t),
-                "commit": res.attrs.get("git_commit", "?") if hasattr(res, "attrs") else "?"}
+def _sizes(paths):
+    seeds, planned, variants, rows = set(), set(), [], 0
+    for path in paths:
+        with load(path) as res:
+            t = res.trials
+            kind = res.kind
+            seeds |= {int(s) for s in t.root_seed.unique()}
+            planned |= {int(s) for s in np.atleast_1d(res.attrs.get("root_seeds", []))}
+            variants += [v for v in dict.fromkeys(t.variant) if v not in variants]
+            rows += len(t)
+            if kind == "path_efficiency":
+                n = int(t[t.attempt == 0].groupby(["variant", "root_seed", "world", "strategy"]).size().max())
+                size = f"{n} trials per world and strategy"
+            else:
+                runs = int(t.run.max()) + 1
+                eps = int(t["index"].max()) + 1
+                size = f"{runs} runs x {eps} episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..{eps - 1} scored)"
+    missing = sorted(planned - seeds)
+    return {"kind": kind, "seeds": sorted(seeds), "missing": missing, "variants": variants, "size": size,
+            "rows": rows}
 
 
 def write(root, results, kinds):
@@ -159,18 +172,26 @@ def write(root, results, kinds):
     run_rows = []
     for stage in ("screen",) + FULL_STAGES:
         for kind in kinds:
-            path = results / f"{SHORT[kind]}_{stage}.h5"
-            if not path.exists():
+            paths = stage_files(results, kind, stage)
+            if not paths:
                 continue
-            s = _sizes(path)
+            s = _sizes(paths)
             secs = times.get(f"{SHORT[kind]}_{stage}")
+            seeds = ", ".join(map(str, s["seeds"]))
+            if s["missing"]:
+                word = "seed" if len(s["missing"]) == 1 else "seeds"
+                seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
             run_rows.append([f"{SHORT[kind]}_{stage}", "reduced" if stage == "screen" else "full",
-                             s["size"], len(s["variants"]), ", ".join(map(str, s["seeds"])),
+                             s["size"], len(s["variants"]), seeds,
                              f"{secs / 60:.0f} min" if secs else "-"])
-    parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time (2 threads)"], run_rows))
-    parts.append("\nMapping is always the full 3 h + 3 h. The screen runs every variant at reduced size; "
-                 "the finals run msnav's default, `authors_code` and the best screened variants at the "
-                 "paper's full size.\n\n")
+    parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
+    screened = any(stage_files(results, kind, "screen") for kind in kinds)
+    parts.append("\nMapping is always the full 3 h + 3 h. " +
+                 ("The screen runs every variant at reduced size; the finals run msnav's default, "
+                  "`authors_code` and the best screened variants at the paper's full size.\n\n" if screened else
+                  "No screen has run yet (`scripts/fidelity --stage screen`: every choice toggled alone from "
+                  "each of the two, at reduced size); the finals run msnav's default and `authors_code` at the "
+                  "paper's full size.\n\n"))
     for stages, heading in ((FULL_STAGES, "Finalists at full size"), (("screen",), "Screen at reduced size")):
         section = []
         for kind in kinds:
@@ -297,13 +318,15 @@ def why_section(root, results):
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:
-            path = results / f"{SHORT[kind]}_{stage}.h5"
-            if not path.exists():
-                continue
-            with load(path) as res:
-                first = study.FIRST_SCORED_EPISODE if kind == "policy_learning" else 0
-                for (variant, strategy), share in why.exploring_shares(res, first).items():
-                    rows.append([SHORT[kind], variant, strategy, _pct(share)])
+            counts = {}
+            for path in stage_files(results, kind, stage):
+                with load(path) as res:
+                    first = study.FIRST_SCORED_EPISODE if kind == "policy_learning" else 0
+                    for key, (e, n) in why.exploring_counts(res, first).items():
+                        a, b = counts.get(key, (0, 0))
+                        counts[key] = (a + e, b + n)
+            for (variant, strategy), (e, n) in counts.items():
+                rows.append([SHORT[kind], variant, strategy, _pct(e / n if n else np.nan)])
     if rows:
         parts.append("### Who explores\n\n"
                      "The share of the counted steps (over every root seed; Experiment 2 from episode "

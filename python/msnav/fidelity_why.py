@@ -131,8 +131,8 @@ def dominant_shares(res, variant, strategy="multiscale", seed=None):
     return {n: float(c / total) if total else np.nan for n, c in zip(names, counts)}
 
 
-def exploring_shares(res, first_index=0):
-    """{(variant, strategy): share of counted steps exploring} over a file's final rows
+def exploring_counts(res, first_index=0):
+    """{(variant, strategy): (steps exploring, counted steps)} over a file's final rows
     with index >= first_index (every root seed)."""
     t = res.trials
     t = t[~t.failed & (t["index"] >= first_index)]
@@ -145,5 +145,10 @@ def exploring_shares(res, first_index=0):
                 continue
             explored += int((data[1] < 0).sum())
             total += len(data[1])
-        out[(variant, strategy)] = explored / total if total else np.nan
+        out[(variant, strategy)] = (explored, total)
     return out
+
+
+def exploring_shares(res, first_index=0):
+    """{(variant, strategy): share of counted steps exploring}."""
+    return {k: (e / n if n else np.nan) for k, (e, n) in exploring_counts(res, first_index).items()}
