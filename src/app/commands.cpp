@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -9,8 +10,10 @@
 #include <vector>
 
 #include "common/angles.h"
+#include "common/numbers.h"
 #include "experiment/config_error.h"
 #include "experiment/experiment_config.h"
+#include "experiment/limits.h"
 #include "experiment/profiles.h"
 #include "experiment/results.h"
 #include "experiment/runner.h"
@@ -46,15 +49,11 @@ sim::Pose2 parse_pose(const std::string& text) {
   std::vector<double> v;
   std::string item;
   while (std::getline(in, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw ConfigError("--pose", "", "expected X,Y,HEADING_DEG, got '" + text + "'");
-    }
+    const auto number = parse_decimal_number(item);
+    if (!number) throw ConfigError("--pose", "", "expected X,Y,HEADING_DEG (finite decimal numbers), got '" + text + "'");
+    v.push_back(*number);
   }
-  if (v.size() != 3) throw ConfigError("--pose", "", "expected X,Y,HEADING_DEG, got '" + text + "'");
+  if (v.size() != 3) throw ConfigError("--pose", "", "expected X,Y,HEADING_DEG (finite decimal numbers), got '" + text + "'");
   return {v[0], v[1], deg_to_rad(v[2])};
 }
 
@@ -82,15 +81,9 @@ int cmd_world_check() {
 void parse_shard(const std::string& text, RunOptions& o) {
   auto bad = [&] { throw ConfigError("--shard", "", "expected K/N with 0 <= K < N (or N, with K from SLURM_ARRAY_TASK_ID), got '" + text + "'"); };
   auto to_int = [&](const std::string& s) {
-    try {
-      std::size_t used = 0;
-      const int v = std::stoi(s, &used);
-      if (used != s.size()) bad();
-      return v;
-    } catch (const std::exception&) {
-      bad();
-    }
-    return 0;
+    const auto v = parse_decimal_integer(s, 0, 1000000);
+    if (!v) bad();
+    return static_cast<int>(*v);
   };
   const auto slash = text.find('/');
   if (slash == std::string::npos) {
@@ -105,6 +98,20 @@ void parse_shard(const std::string& text, RunOptions& o) {
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) bad();
 }
 
+// The result file, its journal and its folder must be able to be what they are: a
+// directory in the way is refused up front, not met by the writer.
+void check_output_path(const std::string& out) {
+  namespace fs = std::filesystem;
+  for (const std::string& p : {out, out + ".journal"})
+    if (fs::is_directory(p)) throw ConfigError(p, "", "is a directory, not a file: choose another --out");
+  const fs::path parent = fs::path(out).parent_path();
+  for (fs::path p = parent; !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p) && !fs::is_directory(p))
+      throw ConfigError(out, "", "cannot be written: " + p.string() + " is a file, not a directory");
+    if (p == p.parent_path()) break;
+  }
+}
+
 int cmd_run() {
   const Experiment config = load_experiment(opts.experiment, opts.sets);
   RunOptions o;
@@ -114,6 +121,7 @@ int cmd_run() {
   o.quiet = opts.quiet;
   o.progress_seconds = opts.progress_seconds;
   if (!opts.shard.empty()) parse_shard(opts.shard, o);
+  check_output_path(output_path(config, o));
   return run_experiment(config, o);
 }
 
@@ -126,7 +134,8 @@ int cmd_config() {
     std::printf("%s\n", output_path(config, o).c_str());
   } else {
     const std::string out = config.output.empty() && o.out.empty() ? "(none: give --out)" : output_path(config, o);
-    std::printf("# config_hash: %s\n# output: %s\n%s", config.hash.c_str(), out.c_str(), config.resolved_yaml.c_str());
+    std::printf("# config_hash: %s\n# output: %s\n# memory: about %s\n%s", config.hash.c_str(), out.c_str(),
+                describe(estimate_memory(config)).c_str(), config.resolved_yaml.c_str());
   }
   return 0;
 }
@@ -170,7 +179,12 @@ void register_commands(CLI::App& app) {
   run->add_flag("--quiet", opts.quiet, "No progress output");
   run->add_option("--progress-every", opts.progress_seconds,
                   "Seconds between progress lines when standard error is not a terminal (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const auto v = parse_decimal_number(text);
+            return v && *v > 0 ? std::string() : "expected a positive decimal number of seconds, got '" + text + "'";
+          },
+          "SECONDS"));
   actions[run] = cmd_run;
 
   CLI::App* config = app.add_subcommand("config", "Validate an experiment and print it fully resolved");

@@ -1,19 +1,25 @@
 #include "experiment/experiment_config.h"
 
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <set>
 #include <sstream>
 
 #include "common/numbers.h"
 #include "common/rng.h"
+#include "experiment/limits.h"
 #include "experiment/profiles.h"
 #include "experiment/world_file.h"
 #include "experiment/yaml_reader.h"
+#include "model/head_direction.h"
 
 namespace msnav {
 
@@ -97,19 +103,27 @@ void set_dotted(YAML::Node root, const std::string& where, const std::string& ke
   chain.back()[parts.back()] = value;
 }
 
-// "a.b.c=value", the value read as YAML.
-void apply_assignment(YAML::Node root, const std::string& where, const std::string& assignment) {
+std::string assignment_key(const std::string& where, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError(where + " " + assignment, "", "expected key=value (dotted keys, e.g. params.d_safe=0.8)");
-  const std::string key = assignment.substr(0, eq);
+  return assignment.substr(0, eq);
+}
+
+// "a.b.c=value", the value read as YAML. Returns the value with its name for errors
+// ("--set a.b.c=value"): its marks are lines of the assignment, not of the file.
+ValueOrigin apply_assignment(YAML::Node root, const std::string& where, const std::string& assignment) {
+  const std::string key = assignment_key(where, assignment);
+  const std::string origin = where + " " + assignment;
   YAML::Node value;
   try {
-    value = YAML::Load(assignment.substr(eq + 1));
+    value = YAML::Load(assignment.substr(key.size() + 1));
   } catch (const YAML::Exception& e) {
     throw ConfigError(where + " " + key, "", "the value is not valid YAML: " + e.msg);
   }
+  check_document(value, origin);
   set_dotted(root, where, key, value);
+  return {value, origin};
 }
 
 void apply_params(const YamlNode& node, model::ModelParams& p, bool per_scale) {
@@ -138,11 +152,13 @@ void check_params(const YamlNode& where, const model::ModelParams& p) {
   }
 }
 
-int positive_int(const YamlNode& n, long long max = 1000000) {
-  const long long v = n.as_int();
-  if (v < 1 || v > max) n.fail("must be an integer in 1.." + std::to_string(max));
-  return static_cast<int>(v);
+// A limit's value, refused above its documented maximum (docs/experiments.md, Limits).
+double at_most(const YamlNode& n, double v, double max, const char* unit) {
+  if (v > max) n.fail("must be at most " + shortest(max) + " " + unit + " (got " + n.raw().Scalar() + ")");
+  return v;
 }
+
+int positive_int(const YamlNode& n, long long max) { return static_cast<int>(n.as_int(1, max)); }
 
 void emit_params(YAML::Emitter& out, const model::ModelParams& p, const model::ModelParams* base) {
   out << YAML::BeginMap;
@@ -258,14 +274,15 @@ ExperimentConfig parse_config(const YamlNode& r) {
   check_params(r.find("params").value_or(r), c.params);
 
   if (auto scales = r.find("scales")) {
-    if (scales->size() == 0) scales->fail("needs at least one scale");
+    if (scales->size() == 0 || scales->size() > static_cast<std::size_t>(kMaxScales))
+      scales->fail("needs 1 to " + std::to_string(kMaxScales) + " scales");
     for (std::size_t i = 0; i < scales->size(); ++i) {
       const YamlNode s = (*scales)[i];
       s.allow_only({"name", "sigma_r", "place_cells", "params"});
       model::ScaleSpec spec{s.at("name").as_string(), c.params};
       check_name(s.at("name"), spec.name, {"multiscale", "x", "y"});
       spec.params.sigma_r = s.at("sigma_r").positive_double();
-      spec.params.place_cells = positive_int(s.at("place_cells"), 20000);
+      spec.params.place_cells = positive_int(s.at("place_cells"), kMaxPlaceCells);
       if (auto p = s.find("params")) apply_params(*p, spec.params, true);
       check_params(s.find("params").value_or(s), spec.params);
       for (const auto& other : c.scales)
@@ -316,11 +333,8 @@ ExperimentConfig parse_config(const YamlNode& r) {
     WorldEntry w;
     w.path = worlds[i].as_string();
     w.file = (fs::path(w.path).is_absolute() ? fs::path(w.path) : base / w.path).lexically_normal().string();
-    std::ifstream in(w.file, std::ios::binary);
-    if (!in) worlds[i].fail("world file '" + w.file + "' not found");
-    std::stringstream text;
-    text << in.rdbuf();
-    w.text = text.str();
+    std::string why;
+    if (!read_input_file(w.file, w.text, why)) worlds[i].fail("world file '" + w.file + "' " + why);
     w.spec = parse_world(YamlNode::load_string(w.text, w.file));
     for (const auto& other : c.worlds)
       if (other.spec.name == w.spec.name) worlds[i].fail("two worlds are named '" + w.spec.name + "'");
@@ -328,37 +342,39 @@ ExperimentConfig parse_config(const YamlNode& r) {
   }
 
   if (c.kind == ExperimentKind::path_efficiency) {
-    c.trials = positive_int(r.at("trials"));
+    c.trials = positive_int(r.at("trials"), kMaxTrials);
     for (const char* k : {"runs", "episodes"})
       if (r.has(k)) r.at(k).fail("is for policy_learning experiments (path_efficiency uses trials)");
   } else {
-    c.runs = positive_int(r.at("runs"));
-    c.episodes = positive_int(r.at("episodes"));
+    c.runs = positive_int(r.at("runs"), kMaxRuns);
+    c.episodes = positive_int(r.at("episodes"), kMaxEpisodes);
     if (r.has("trials")) r.at("trials").fail("is for path_efficiency experiments (policy_learning uses runs and episodes)");
   }
 
   if (auto m = (c.kind == ExperimentKind::path_efficiency ? std::optional<YamlNode>(r.at("mapping")) : r.find("mapping"))) {
     m->allow_only({"oja_hours", "adjacency_hours"});
-    c.oja_hours = m->at("oja_hours").nonnegative_double();
-    c.adjacency_hours = m->at("adjacency_hours").nonnegative_double();
-    if (c.oja_hours > 1000 || c.adjacency_hours > 1000) m->fail("mapping hours must be at most 1000");
+    c.oja_hours = at_most(m->at("oja_hours"), m->at("oja_hours").nonnegative_double(), kMaxMappingHours, "hours");
+    c.adjacency_hours =
+        at_most(m->at("adjacency_hours"), m->at("adjacency_hours").nonnegative_double(), kMaxMappingHours, "hours");
   }
-  c.time_limit_minutes = r.at("time_limit_minutes").positive_double();
-  if (auto d = r.find("discovery_limit_minutes")) c.discovery_limit_minutes = d->positive_double();
+  c.time_limit_minutes =
+      at_most(r.at("time_limit_minutes"), r.at("time_limit_minutes").positive_double(), kMaxTimeLimitMinutes, "minutes");
+  if (auto d = r.find("discovery_limit_minutes"))
+    c.discovery_limit_minutes = at_most(*d, d->positive_double(), kMaxDiscoveryLimitMinutes, "minutes");
 
   if (auto m = r.find("maps")) {
     m->allow_only({"enabled", "resolution", "episodes"});
     if (auto e = m->find("enabled")) c.maps = e->as_bool();
     if (auto res = m->find("resolution")) {
       c.map_resolution = res->positive_double();
-      if (c.map_resolution > 10) res->fail("must be at most 10 m");
+      if (c.map_resolution < kMinMapResolution || c.map_resolution > kMaxMapResolution)
+        res->fail("must be in " + shortest(kMinMapResolution) + ".." + shortest(kMaxMapResolution) + " m (got " +
+                  res->raw().Scalar() + ")");
     }
     if (auto eps = m->find("episodes")) {
       c.map_episodes.clear();
       for (std::size_t i = 0; i < eps->size(); ++i) {
-        const long long e = (*eps)[i].as_int();
-        if (e < 0) (*eps)[i].fail("must not be negative");
-        c.map_episodes.push_back(static_cast<int>(e));
+        c.map_episodes.push_back(static_cast<int>((*eps)[i].as_int(0, kMaxEpisodes - 1)));
       }
     }
   }
@@ -457,8 +473,7 @@ std::vector<VariantSpec> read_variants(const YamlNode& r) {
 std::vector<std::uint64_t> read_root_seeds(const YamlNode& r) {
   std::vector<std::uint64_t> seeds;
   auto one = [&](const YamlNode& n) {
-    const long long v = n.as_int();
-    if (v < 0) n.fail("must not be negative");
+    const long long v = n.as_int(0, std::numeric_limits<long long>::max());
     if (std::find(seeds.begin(), seeds.end(), static_cast<std::uint64_t>(v)) != seeds.end())
       n.fail("root seed " + std::to_string(v) + " is listed twice");
     seeds.push_back(static_cast<std::uint64_t>(v));
@@ -493,6 +508,21 @@ void check_same_tasks(const Experiment& e, const Variant& v) {
     if (a.scales[i].name != b.scales[i].name) fail("the scale list");
 }
 
+// The file's document parsed afresh from its text (YAML::Clone would lose the marks
+// that give errors their lines), with the --set overrides applied; each override's
+// value goes into `origins`, so that an error in it names the --set, not a line.
+YAML::Node document_with_sets(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
+                              std::vector<ValueOrigin>& origins) {
+  YAML::Node root = YamlNode::load_string(text, file).raw();
+  for (const auto& o : overrides) {
+    // --set seed=N or --set root_seeds=[...] replaces the file's choice of the two.
+    if (o.rfind("seed=", 0) == 0) root.remove("root_seeds");
+    if (o.rfind("root_seeds=", 0) == 0) root.remove("seed");
+    origins.push_back(apply_assignment(root, "--set", o));
+  }
+  return root;
+}
+
 std::string emit_experiment(const Experiment& e) {
   YAML::Emitter out;
   out << YAML::BeginMap;
@@ -513,18 +543,69 @@ std::string emit_experiment(const Experiment& e) {
   return std::string(out.c_str()) + "\n";
 }
 
+// "56.2 MiB" below a GiB, "301.05 GiB" from there.
+std::string gib(double bytes) {
+  char buf[32];
+  const double mib = bytes / (1024.0 * 1024.0);
+  if (mib < 1024.0) std::snprintf(buf, sizeof buf, "%.1f MiB", mib);
+  else std::snprintf(buf, sizeof buf, "%.2f GiB", mib / 1024.0);
+  return buf;
+}
+
+double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
 }  // namespace
 
-Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
-  YamlNode doc = YamlNode::load_file(file);
-  YAML::Node root = YAML::Clone(doc.raw());
-  for (const auto& o : overrides) {
-    // --set seed=N or --set root_seeds=[...] replaces the file's choice of the two.
-    if (o.rfind("seed=", 0) == 0) root.remove("root_seeds");
-    if (o.rfind("root_seeds=", 0) == 0) root.remove("seed");
-    apply_assignment(root, "--set", o);
+std::string describe(const MemoryEstimate& m) {
+  return gib(m.total()) + " per task (model weights " + gib(m.weights) + ", one map set " + gib(m.maps) +
+         ", one trajectory " + gib(m.trajectory) + ")";
+}
+
+MemoryEstimate estimate_memory(const Experiment& e) {
+  MemoryEstimate most;
+  for (const auto& v : e.variants) {
+    const MemoryEstimate m = estimate_memory(v.config);
+    if (m.total() > most.total()) most = m;
   }
-  const YamlNode r(root, file, "");
+  return most;
+}
+
+MemoryEstimate estimate_memory(const ExperimentConfig& c) {
+  MemoryEstimate m;
+  double map_cells = 0.0;  // grid points of the largest world's map
+  for (const auto& w : c.worlds)
+    map_cells = std::max(map_cells, std::max(1.0, std::floor(w.spec.size_x / c.map_resolution + 1e-9)) *
+                                        std::max(1.0, std::floor(w.spec.size_y / c.map_resolution + 1e-9)));
+  for (const auto& s : c.scales) {
+    // w_pb (n x 8 distances), the adjacency (held as two n x n matrices), the reward weights.
+    const double n = s.params.place_cells;
+    const double n_bvc = static_cast<double>(model::kHeadings) * s.params.bvc_distances;
+    m.weights += 4.0 * (n * n_bvc + 2.0 * n * n + 2.0 * n);
+    if (c.maps) m.maps += 4.0 * (n + 1.0) * map_cells;
+  }
+  if (c.kind == ExperimentKind::policy_learning && c.params.timeout_learning == model::TimeoutLearning::discarded)
+    m.weights *= 2.0;  // the snapshot an episode is undone to
+  const double step_s = c.robot.physics_dt * c.robot.ticks_per_control * c.robot.controls_per_step;
+  const double longest_s = 60.0 * std::max(c.time_limit_minutes, c.discovery_limit_minutes);
+  m.trajectory = (3.0 * sizeof(float) + 1.0) * std::ceil(longest_s / step_s);
+  return m;
+}
+
+Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
+  std::string text, why;
+  if (!read_input_file(file, text, why))
+    throw ConfigError(file, "", why == "not found" ? "cannot open the file (does it exist?)" : "the file " + why);
+  for (std::size_t i = 0; i < overrides.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (assignment_key("--set", overrides[i]) == assignment_key("--set", overrides[j]))
+        throw ConfigError("--set", assignment_key("--set", overrides[i]),
+                          "is given twice (--set " + overrides[j] + " and --set " + overrides[i] + ")");
+  auto origins = std::make_shared<std::vector<ValueOrigin>>();
+  YAML::Node root = document_with_sets(text, file, overrides, *origins);
+  const YamlNode r(root, file, "", origins);
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
                 "discovery_limit_minutes", "seed", "root_seeds", "output", "scales", "params", "maps", "robot",
                 "profile", "variants"});
@@ -534,16 +615,17 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
   e.root_seeds = read_root_seeds(r);
   const std::vector<VariantSpec> specs = read_variants(r);
 
-  YAML::Node common = YAML::Clone(root);
-  for (const char* k : {"seed", "root_seeds", "output", "profile", "variants"}) common.remove(k);
   for (const VariantSpec& spec : specs) {
-    YAML::Node vroot = YAML::Clone(common);
+    auto vorigins = std::make_shared<std::vector<ValueOrigin>>();
+    YAML::Node vroot = document_with_sets(text, file, overrides, *vorigins);
+    for (const char* k : {"seed", "root_seeds", "output", "profile", "variants"}) vroot.remove(k);
     YAML::Node record(YAML::NodeType::Map);  // the overrides, as recorded with the results
     if (!spec.profiles.empty() || !spec.sets.empty()) materialise_scales(vroot);
     for (const std::string& name : spec.profiles) {
       if (spec.profiles.size() == 1) record["profile"] = name;
       else record["profiles"].push_back(name);
-      for (const auto& o : find_profile(name)->overrides()) apply_assignment(vroot, "profile " + name + ":", o);
+      for (const auto& o : find_profile(name)->overrides())
+        vorigins->push_back(apply_assignment(vroot, "profile " + name + ":", o));
     }
     for (const auto& [key, value] : spec.sets) {
       set_dotted(vroot, file + ": " + spec.where + ".set", key, value);
@@ -553,7 +635,7 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
     v.name = spec.name;
     v.overrides = flow_text(record);
     try {
-      v.config = parse_config(YamlNode(vroot, file, ""));
+      v.config = parse_config(YamlNode(vroot, file, "", vorigins));
     } catch (const ConfigError& err) {
       if (spec.profiles.empty() && spec.sets.empty()) throw;
       std::string what = err.what();
@@ -571,6 +653,17 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
     if (output.empty()) out->fail("must name a file");
     const fs::path base = fs::path(file).parent_path();
     e.output = (fs::path(output).is_absolute() ? fs::path(output) : base / output).lexically_normal().string();
+  }
+
+  // Refused when one task alone would not fit in this machine's memory.
+  const MemoryEstimate most = estimate_memory(e);
+  const double physical = physical_memory_bytes();
+  if (physical > 0 && most.total() > physical) {
+    const char* key = most.maps >= most.weights && most.maps >= most.trajectory ? "maps.resolution"
+                      : most.weights >= most.trajectory                        ? "scales"
+                                                                               : "time_limit_minutes";
+    throw ConfigError(file, key, "needs about " + describe(most) + ", more than this machine's " + gib(physical) +
+                                     " of memory (docs/experiments.md, Memory)");
   }
 
   e.resolved_yaml = emit_experiment(e);

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "experiment/finite_state.h"
+
 namespace msnav {
 
 namespace {
@@ -13,8 +15,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 std::shared_ptr<const MappedWorld> map_for_trials(const Experiment& e, const Task& t, const TaskOutput& out) {
   const ExperimentConfig& c = e.variants[t.variant].config;
   const WorldEntry& w = c.worlds[t.world];
-  auto mapped = std::make_shared<MappedWorld>(
-      map_world(c, w, mapping_seed(e.root_seeds[t.seed_index], e.name, w.spec.name), out.cancel, out.progress));
+  auto mapped = std::make_shared<MappedWorld>(naming_variant(e.variants[t.variant], [&] {
+    return map_world(c, w, mapping_seed(e.root_seeds[t.seed_index], e.name, w.spec.name), out.cancel, out.progress);
+  }));
   const std::string path = mapping_map_path(e, t.variant, t.seed_index, t.world);
   if (c.maps && out.want_map(path)) {
     std::vector<int> all;
@@ -34,8 +37,9 @@ std::string run_path_trial(const Experiment& e, const Task& t, const MappedWorld
     model::Agent agent = frozen_agent(c, c.strategies[t.strategy], mapped, row.seed);
     sim::Simulation sim = make_simulation(c, w, row.seed);
     if (out.progress) out.progress->begin_phase(Phase::trial);
-    EpisodeResult result =
-        run_episode(sim, agent, w.spec.start, {c.time_limit_minutes * 60.0, true, true, out.cancel, out.progress});
+    EpisodeResult result = naming_variant(e.variants[t.variant], [&] {
+      return run_episode(sim, agent, w.spec.start, {c.time_limit_minutes * 60.0, true, true, out.cancel, out.progress});
+    });
     fill_row(row, std::move(result), seconds_since(start));
     // replace_timeouts: a timed-out trial is run again from a fresh seed, up to the cap.
     row.replaced = row.timed_out && attempt < cap;

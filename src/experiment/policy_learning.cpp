@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 
+#include "experiment/finite_state.h"
 #include "experiment/trial.h"
 
 namespace msnav {
@@ -26,7 +27,14 @@ void set_phase(const model::ModelParams& p, int episode, model::Agent& agent) {
 
 }  // namespace
 
+static std::string run_policy_run(const Experiment& e, const Task& t, const TaskOutput& out);
+
 std::string run_policy_task(const Experiment& e, const Task& t, const TaskOutput& out) {
+  return naming_variant(e.variants[t.variant], [&] { return run_policy_run(e, t, out); });
+}
+
+// One run: optional pre-mapping, then its episodes.
+static std::string run_policy_run(const Experiment& e, const Task& t, const TaskOutput& out) {
   const ExperimentConfig& c = e.variants[t.variant].config;
   const WorldEntry& w = c.worlds[t.world];
   const model::StrategySpec& strategy = c.strategies[t.strategy];

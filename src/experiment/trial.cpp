@@ -5,6 +5,7 @@
 
 #include "common/angles.h"
 #include "common/rng.h"
+#include "experiment/finite_state.h"
 
 namespace msnav {
 
@@ -28,6 +29,26 @@ HeadingReading read_compass(const model::ModelParams& params, double heading) {
 
 sim::Simulation make_simulation(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed) {
   return sim::Simulation(world.spec, config.robot, hash_combine(seed, 0x5e5505ULL));
+}
+
+std::string variant_parameters(const Variant& variant) {
+  const model::ModelParams defaults;
+  std::string changed;
+  for (const auto& n : model::param_names()) {
+    if (model::is_scale_param(n)) continue;
+    const std::string v = model::get_param(variant.config.params, n);
+    if (v != model::get_param(defaults, n)) changed += (changed.empty() ? "" : ", ") + n + "=" + v;
+  }
+  return "variant " + variant.name + "; parameters not at their defaults: " + (changed.empty() ? "none" : changed);
+}
+
+void check_finite(const model::Agent& agent, std::int64_t steps) {
+  for (const auto& sc : agent.scales()) {
+    const char* what = !sc.activity.v.allFinite() ? "place-cell rates" : !sc.weights->reward.allFinite() ? "reward weights" : nullptr;
+    if (what)
+      throw NonFiniteState(std::string("the model's ") + what + " of scale " + sc.spec.name + " are not finite after " +
+                           std::to_string(steps) + " steps of an episode");
+  }
 }
 
 EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::Pose2& start, const RunLimits& limits) {
@@ -72,6 +93,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
   while (sim.sim_time() - t0 < limits.sim_seconds) {
     if ((r.steps & 255) == 0) {
       if (limits.cancel && limits.cancel->load(std::memory_order_relaxed)) throw Cancelled();
+      check_finite(agent, r.steps);
       report();
     }
     const model::Sensation s = sense(false);
@@ -91,6 +113,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
       break;
     }
   }
+  check_finite(agent, r.steps);
   r.timed_out = !r.reached_goal && limits.stop_at_goal;
   r.sim_time_s = sim.sim_time() - t0;
   report();

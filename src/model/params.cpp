@@ -19,23 +19,13 @@ struct Entry {
 };
 
 double parse_double(const std::string& name, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  throw std::invalid_argument(name + ": expected a number, got '" + text + "'");
+  if (const auto v = parse_decimal_number(text)) return *v;
+  throw std::invalid_argument(name + ": expected a finite decimal number, got '" + text + "'");
 }
 
-int parse_int(const std::string& name, const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const long v = std::stol(text, &used);
-    if (used == text.size()) return static_cast<int>(v);
-  } catch (const std::exception&) {
-  }
-  throw std::invalid_argument(name + ": expected an integer, got '" + text + "'");
+int parse_int(const std::string& name, const std::string& text, int lo, int hi) {
+  if (const auto v = parse_decimal_integer(text, lo, hi)) return static_cast<int>(*v);
+  throw std::invalid_argument(name + ": " + integer_expectation(lo, hi) + ", got '" + text + "'");
 }
 
 std::string format(double v) { return shortest(v); }
@@ -77,16 +67,17 @@ const std::map<std::string, Entry>& table() {
       m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_double(name, v); },
                  [=](const ModelParams& p) { return format(p.*member); }, per_scale};
     };
-    auto i = [&](const char* name, int ModelParams::*member, bool per_scale = false) {
-      m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_int(name, v); },
+    // Every integer parameter with the range it is read in (validate() checks the same floors).
+    auto i = [&](const char* name, int ModelParams::*member, int lo, int hi, bool per_scale = false) {
+      m[name] = {[=](ModelParams& p, const std::string& v) { p.*member = parse_int(name, v, lo, hi); },
                  [=](const ModelParams& p) { return std::to_string(p.*member); }, per_scale};
     };
     m["hd_rate"] = enum_entry(&ModelParams::hd_rate, {{"heading", HdRate::heading}, {"velocity", HdRate::velocity}}, "hd_rate");
-    i("bvc_distances", &ModelParams::bvc_distances);
+    i("bvc_distances", &ModelParams::bvc_distances, 2, 500);
     d("bvc_max_distance", &ModelParams::bvc_max_distance);
     d("sigma_theta_deg", &ModelParams::sigma_theta_deg);
     d("sigma_r", &ModelParams::sigma_r, true);
-    i("place_cells", &ModelParams::place_cells, true);
+    i("place_cells", &ModelParams::place_cells, 1, 20000, true);
     d("r_p", &ModelParams::r_p);
     d("g_pb", &ModelParams::g_pb);
     d("g_pp", &ModelParams::g_pp);
@@ -102,27 +93,27 @@ const std::map<std::string, Entry>& table() {
     d("reward_epsilon", &ModelParams::reward_epsilon);
     d("reward_clamp", &ModelParams::reward_clamp);
     d("goal_visit_rate", &ModelParams::goal_visit_rate);
-    i("replay_steps", &ModelParams::replay_steps);
+    i("replay_steps", &ModelParams::replay_steps, 1, 10000);
     d("replay_tau", &ModelParams::replay_tau);
     m["replay"] = enum_entry(&ModelParams::replay, {{"graph", ReplayMode::graph}, {"trajectory", ReplayMode::trajectory}}, "replay");
     m["replay_norm"] = enum_entry(&ModelParams::replay_norm, {{"linf", ReplayNorm::linf}, {"l2", ReplayNorm::l2}}, "replay_norm");
     d("td_rate", &ModelParams::td_rate);
     m["td_prediction"] = enum_entry(&ModelParams::td_prediction, {{"raw", TdPrediction::raw}, {"normalized", TdPrediction::normalized}}, "td_prediction");
-    i("segment_steps", &ModelParams::segment_steps);
+    i("segment_steps", &ModelParams::segment_steps, 1, 100000);
     d("explore_turn_sigma_deg", &ModelParams::explore_turn_sigma_deg);
-    i("decision_steps", &ModelParams::decision_steps);
+    i("decision_steps", &ModelParams::decision_steps, 1, 100000);
     d("d_safe", &ModelParams::d_safe);
     d("obstacle_sector_deg", &ModelParams::obstacle_sector_deg);
     d("validity_threshold", &ModelParams::validity_threshold);
-    i("loop_limit", &ModelParams::loop_limit);
-    i("loop_window", &ModelParams::loop_window);
-    i("loop_escape_segments", &ModelParams::loop_escape_segments);
+    i("loop_limit", &ModelParams::loop_limit, 1, 100000);
+    i("loop_window", &ModelParams::loop_window, 1, 100000);
+    i("loop_escape_segments", &ModelParams::loop_escape_segments, 0, 100000);
     m["scale_cooldown"] = enum_entry(&ModelParams::scale_cooldown, {{"off", ScaleCooldown::off}, {"as_coded", ScaleCooldown::as_coded}}, "scale_cooldown");
-    i("scale_cooldown_decisions", &ModelParams::scale_cooldown_decisions);
+    i("scale_cooldown_decisions", &ModelParams::scale_cooldown_decisions, 0, 100000);
     d("explore_speed", &ModelParams::explore_speed);
     d("exploit_speed", &ModelParams::exploit_speed);
     d("turn_speed_fraction", &ModelParams::turn_speed_fraction);
-    i("map_settle_steps", &ModelParams::map_settle_steps);
+    i("map_settle_steps", &ModelParams::map_settle_steps, 1, 10000);
     m["trace_update"] = enum_entry(&ModelParams::trace_update, {{"every_step", TraceUpdate::every_step}, {"when_active", TraceUpdate::when_active}}, "trace_update");
     m["bvc_angle_grid"] = enum_entry(&ModelParams::bvc_angle_grid, {{"exact", BvcAngleGrid::exact}, {"as_coded", BvcAngleGrid::as_coded}}, "bvc_angle_grid");
     m["td_schedule"] = enum_entry(&ModelParams::td_schedule, {{"step", TdSchedule::step}, {"decision", TdSchedule::decision}}, "td_schedule");
@@ -133,13 +124,13 @@ const std::map<std::string, Entry>& table() {
     m["goal_shape"] = enum_entry(&ModelParams::goal_shape, {{"disc", GoalShape::disc}, {"square", GoalShape::square}}, "goal_shape");
     d("goal_radius", &ModelParams::goal_radius);
     m["variation_pairs"] = enum_entry(&ModelParams::variation_pairs, {{"ccw", VariationPairs::ccw}, {"as_coded", VariationPairs::as_coded}}, "variation_pairs");
-    i("sensing_steps", &ModelParams::sensing_steps);
+    i("sensing_steps", &ModelParams::sensing_steps, 0, 10000);
     m["episode_activity"] = enum_entry(&ModelParams::episode_activity, {{"reset", EpisodeActivity::reset}, {"carried", EpisodeActivity::carried}}, "episode_activity");
     b("exploit_oja", &ModelParams::exploit_oja);
     b("exploit_adjacency", &ModelParams::exploit_adjacency);
     m["timeout_learning"] = enum_entry(&ModelParams::timeout_learning, {{"kept", TimeoutLearning::kept}, {"discarded", TimeoutLearning::discarded}}, "timeout_learning");
     m["trial_protocol"] = enum_entry(&ModelParams::trial_protocol, {{"count_timeouts", TrialProtocol::count_timeouts}, {"replace_timeouts", TrialProtocol::replace_timeouts}}, "trial_protocol");
-    i("replacement_cap", &ModelParams::replacement_cap);
+    i("replacement_cap", &ModelParams::replacement_cap, 0, 1000);
     m["compass"] = enum_entry(&ModelParams::compass, {{"exact", CompassReading::exact}, {"whole_degrees", CompassReading::whole_degrees}}, "compass");
     // What acts only after mapping: the exploitation decision, TD, and the protocol of
     // trials and episodes. (Goal shape, sensing steps and the compass act in mapping too.)
