@@ -14,8 +14,9 @@ struct NonFiniteState : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Throws NonFiniteState unless every scale's place-cell rates and reward weights
-// are finite: a cheap test (2 n floats a scale) of a state that, once NaN, stays NaN.
+// Throws NonFiniteState unless every scale's place-cell potentials and rates and
+// its reward weights are finite: a cheap test (3 n floats a scale) of a state
+// that, once NaN, stays NaN.
 void check_finite(const model::Agent& agent, std::int64_t steps);
 
 // "variant NAME; parameters not at their defaults: r_w=1e300, ..." (the global ones).

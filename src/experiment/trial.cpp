@@ -44,7 +44,11 @@ std::string variant_parameters(const Variant& variant) {
 
 void check_finite(const model::Agent& agent, std::int64_t steps) {
   for (const auto& sc : agent.scales()) {
-    const char* what = !sc.activity.v.allFinite() ? "place-cell rates" : !sc.weights->reward.allFinite() ? "reward weights" : nullptr;
+    // The potentials too: a NaN potential can leave the rates at 0 (max(NaN, 0)).
+    const char* what = !sc.activity.s.allFinite()       ? "place-cell potentials"
+                       : !sc.activity.v.allFinite()     ? "place-cell rates"
+                       : !sc.weights->reward.allFinite() ? "reward weights"
+                                                         : nullptr;
     if (what)
       throw NonFiniteState(std::string("the model's ") + what + " of scale " + sc.spec.name + " are not finite after " +
                            std::to_string(steps) + " steps of an episode");
