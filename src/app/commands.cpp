@@ -102,11 +102,12 @@ void parse_shard(const std::string& text, RunOptions& o) {
 // directory in the way is refused up front, not met by the writer.
 void check_output_path(const std::string& out) {
   namespace fs = std::filesystem;
+  std::error_code ec;  // (a path that cannot be examined is left to the writer's own error)
   for (const std::string& p : {out, out + ".journal"})
-    if (fs::is_directory(p)) throw ConfigError(p, "", "is a directory, not a file: choose another --out");
+    if (fs::is_directory(p, ec)) throw ConfigError(p, "", "is a directory, not a file: choose another --out");
   const fs::path parent = fs::path(out).parent_path();
   for (fs::path p = parent; !p.empty(); p = p.parent_path()) {
-    if (fs::exists(p) && !fs::is_directory(p))
+    if (fs::exists(p, ec) && !fs::is_directory(p, ec))
       throw ConfigError(out, "", "cannot be written: " + p.string() + " is a file, not a directory");
     if (p == p.parent_path()) break;
   }
