@@ -594,15 +594,19 @@ MemoryEstimate estimate_memory(const ExperimentConfig& c) {
   return m;
 }
 
-Experiment load_experiment(const std::string& file, const std::vector<std::string>& overrides) {
+Experiment load_experiment(const std::string& file, const std::vector<std::string>& given) {
   std::string text, why;
   if (!read_input_file(file, text, why))
     throw ConfigError(file, "", why == "not found" ? "cannot open the file (does it exist?)" : "the file " + why);
-  for (std::size_t i = 0; i < overrides.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (assignment_key("--set", overrides[i]) == assignment_key("--set", overrides[j]))
-        throw ConfigError("--set", assignment_key("--set", overrides[i]),
-                          "is given twice (--set " + overrides[j] + " and --set " + overrides[i] + ")");
+  // A key set twice on the command line takes its last value, as a script that adds
+  // its own --set after the user's expects.
+  std::vector<std::string> overrides;
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    bool later = false;
+    for (std::size_t j = i + 1; j < given.size() && !later; ++j)
+      later = assignment_key("--set", given[i]) == assignment_key("--set", given[j]);
+    if (!later) overrides.push_back(given[i]);
+  }
   auto origins = std::make_shared<std::vector<ValueOrigin>>();
   YAML::Node root = document_with_sets(text, file, overrides, *origins);
   const YamlNode r(root, file, "", origins);

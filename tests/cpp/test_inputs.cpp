@@ -98,11 +98,11 @@ TEST(Inputs, SetValuesAreParsedLikeTheFileAndNamedAsSet) {
 }
 
 TEST(Inputs, KeysGivenTwiceAreRefused) {
-  EXPECT_EQ(config_error({"trials=2", "trials=3"}), "--set: trials: is given twice (--set trials=2 and --set trials=3)");
   EXPECT_EQ(config_error({"params={r_w: 1, r_w: 2}"}),
             "--set params={r_w: 1, r_w: 2}: r_w: is given twice, at lines 1 and 1 (a mapping may hold a key once)");
-  const std::string out = refusal("run " + smoke() + " --quiet --set trials=2 --set trials=3");
-  EXPECT_NE(out.find("--set: trials: is given twice"), std::string::npos) << out;
+  // On the command line, a key set twice takes its last value (a script's --set after the user's).
+  EXPECT_EQ(load_experiment(smoke(), {"trials=2", "trials=3"}).base().trials, 3);
+  EXPECT_EQ(load_experiment(smoke(), {"trials=3", "trials=2"}).base().trials, 2);
 }
 
 TEST(Inputs, InputFilesMustBeSmallYamlFiles) {
@@ -216,7 +216,8 @@ TEST(Inputs, ParametersThatOverflowTheModelFailTheTask) {
     EXPECT_TRUE(r.failed);
     EXPECT_EQ(r.error.rfind("mapping failed: the model's place-cell ", 0), 0u) << r.error;
     EXPECT_NE(r.error.find("are not finite after"), std::string::npos) << r.error;
-    EXPECT_NE(r.error.find("(variant default; parameters not at their defaults: r_w=1e300)"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("(variant default; parameters not at their defaults: r_w=1.0e+300)"), std::string::npos)
+        << r.error;  // the value as msnav config prints it
   }
   fs::remove_all(out.parent_path());
 }

@@ -707,7 +707,7 @@ TEST(ModelParams, EveryNameRoundTripsAndTouchesOnlyItself) {
     if (!options.empty()) {
       values = options;
     } else if (get_param(base, name).find_first_of(".e") == std::string::npos && name != "alpha_pb") {
-      values = {"7", "1"};  // an integer parameter (or a whole-number double)
+      values = {"7", "3"};  // an integer parameter (or a whole-number double)
     } else {
       values = {"0.375", "0.12345678901234568", "3"};
     }
