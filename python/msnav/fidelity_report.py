@@ -185,6 +185,8 @@ def write(root, results, kinds):
                              s["size"], len(s["variants"]), seeds,
                              f"{secs / 60:.0f} min" if secs else "-"])
     parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
+    if times.get("note"):
+        parts.append(f"\nWall times: {times['note']}\n")
     screened = any(stage_files(results, kind, "screen") for kind in kinds)
     parts.append("\nMapping is always the full 3 h + 3 h. " +
                  ("The screen runs every variant at reduced size; the finals run msnav's default, "
