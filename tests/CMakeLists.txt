@@ -9,6 +9,11 @@ include(GoogleTest)
 gtest_discover_tests(msnav_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit)
 
+# The model-equation tests alone, for a build that runs only them in seconds
+# (the image's MSNAV_TESTS=quick): not built by default, run directly, not by ctest.
+add_executable(msnav_model_equation_tests EXCLUDE_FROM_ALL cpp/test_model_equations.cpp)
+target_link_libraries(msnav_model_equation_tests PRIVATE msnav_experiment GTest::gtest GTest::gtest_main)
+
 # The analysis script's tests (Debian's python3), including a run on real smoke results.
 add_test(NAME python_analysis
          COMMAND /usr/bin/python3 -m unittest discover -s tests/python -v
