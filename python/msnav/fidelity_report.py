@@ -241,21 +241,14 @@ def held_everywhere(results, kinds):
     return out
 
 
-def chosen_default(results, kinds):
-    """The configuration scripts/reproduce should run: the most claims held at every
-    seed, then the most seed-passes; None without full-size files of every kind."""
-    ranked = held_everywhere(results, kinds)
-    if not ranked:
-        return None
-    return max(sorted(ranked), key=lambda v: ranked[v][:2])
-
-
 def default_section(results, kinds):
     ranked = held_everywhere(results, kinds)
     if not ranked:
         return []
     rows = [[v, f"{h} of {t}", p] for v, (h, p, t) in sorted(ranked.items(), key=lambda kv: (-kv[1][0], -kv[1][1], kv[0]))]
-    best = chosen_default(results, kinds)
+    # The configuration scripts/reproduce should run: the most claims held at every
+    # seed, then the most seed-passes.
+    best = max(sorted(ranked), key=lambda v: ranked[v][:2])
     return ["## Which configuration holds the most claims\n\n",
             "Over both experiments at full size (time-outs counted at the limit), for the variants run in "
             "both: the claims (each world's two Experiment 1 claims and the four of Experiment 2) that hold at "
