@@ -23,20 +23,22 @@ ARG DEBIAN_IMAGE=debian:bookworm-slim
 FROM ${DEBIAN_IMAGE} AS build
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
-# scripts/setup is the single list of build and test packages; copied alone
-# first so that this layer is cached while the sources change.
-COPY scripts/setup scripts/setup
-RUN bash scripts/setup && apt-get clean && rm -rf /var/lib/apt/lists/*
-COPY . .
-# .git is not in the build context: pass the commit, e.g. --build-arg MSNAV_GIT_COMMIT=$(git rev-parse --short=12 HEAD)
-ARG MSNAV_GIT_COMMIT=unknown
-ARG MSNAV_ARCH=x86-64-v3
 # Which tests the build runs; a failing test fails the build.
 #   full   every test except the Slurm one (it starts a Slurm cluster: not in a build)
 #   quick  only the model-equation tests, compiled alone and run in seconds
 #          (what scripts/container-test runs in CI, after scripts/test)
 #   none   no tests, and none is compiled
 ARG MSNAV_TESTS=full
+# scripts/setup is the single list of build and test packages; copied alone
+# first so that this layer is cached while the sources change. Only the full
+# tests need the Python stack (the analysis tests); quick and none compile C++ only.
+COPY scripts/setup scripts/setup
+RUN bash scripts/setup "$([ "${MSNAV_TESTS}" = full ] && echo build || echo compile)" \
+ && apt-get clean && rm -rf /var/lib/apt/lists/*
+COPY . .
+# .git is not in the build context: pass the commit, e.g. --build-arg MSNAV_GIT_COMMIT=$(git rev-parse --short=12 HEAD)
+ARG MSNAV_GIT_COMMIT=unknown
+ARG MSNAV_ARCH=x86-64-v3
 RUN case "${MSNAV_TESTS}" in \
       full)  tests=ON;  targets="all" ;; \
       quick) tests=ON;  targets="msnav msnav_model_equation_tests" ;; \
