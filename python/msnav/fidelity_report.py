@@ -262,6 +262,59 @@ def _pct(x):
     return "-" if x is None or not np.isfinite(x) else f"{100 * x:.0f}%"
 
 
+def _saddle(share):
+    return "walled off" if not np.isfinite(share) else f"{share:.2f}"
+
+
+def _rivals(res, by_seed=False):
+    """Every stored reward map's rival maximum (fidelity_why.rival_maximum), one dict per
+    variant x root seed (with by_seed) x world x scale, heights as shares of the goal peak."""
+    from . import fidelity_why as why
+    out = []
+    for variant, seed in (res.slices() if by_seed else [(v, None) for v in res.variants]):
+        sel = res.select(variant, seed)
+        for world in sel.worlds:
+            ms = sel.map_set(world)
+            goal = sel.world_data[world].goal[:2]
+            for scale in sel.scale_names:
+                r = why.rival_maximum(ms.reward(scale), ms.x, ms.y, goal)
+                if r is None:
+                    continue
+                g = r["goal_peak"]
+                r.update(variant=variant, seed=seed, world=world, scale=scale,
+                         rival_share=np.nan if r["rival"] is None or g <= 0 else r["rival"] / g,
+                         saddle_share=np.nan if r["saddle"] is None or g <= 0 else r["saddle"] / g)
+                out.append(r)
+    return out
+
+
+def rivals_over_seeds(paths):
+    """The rival maxima of every world's maps at every root seed (scripts/fidelity --stage maps)."""
+    found = []
+    for path in paths:
+        with load(path) as res:
+            found += _rivals(res, by_seed=True)
+    seeds = sorted({r["seed"] for r in found})
+    parts = ["### Rival maxima in every world, seed by seed\n\n",
+             f"From `scripts/fidelity --stage maps`: every world of Experiment 1 mapped at root seeds "
+             f"{', '.join(str(s) for s in seeds)} (the finals' mappings: the same seeds and mapping "
+             "configuration), with the measure above: median [min, max] over the seeds of the rival's height "
+             "and its saddle, as shares of the goal's peak (\"walled off\" counts as a saddle of 0). "
+             "Compare with the Experiment 1 claims table: Env 1 and Env 2 are where the ratio claim holds "
+             "most often.\n\n"]
+    rows = []
+    keys = list(dict.fromkeys((r["variant"], r["world"], r["scale"]) for r in found))
+    for variant, world, scale in keys:
+        rs = [r for r in found if (r["variant"], r["world"], r["scale"]) == (variant, world, scale)]
+        rival = [0.0 if r["rival"] is None else r["rival_share"] for r in rs]
+        saddle = [r["saddle_share"] if np.isfinite(r["saddle_share"]) else 0.0 for r in rs if r["rival"] is not None]
+        rows.append([variant, _short_world(world), scale, _spread(rival, 2), _spread(saddle, 2) if saddle else "-",
+                     str(len(rs))])
+    parts.append(_table(["variant", "world", "scale", "rival", "saddle", "seeds"], rows))
+    parts.append("\n")
+    return parts
+
+
 def why_section(root, results):
     """The mechanisms, from the why runs (figures into docs/fidelity/)."""
     from . import fidelity_why as why
@@ -310,6 +363,27 @@ def why_section(root, results):
             parts.append(_table(["variant", "world", "strategy", "steps", "timed out", "near the goal",
                                  "near a wall", "exploring"], rows))
             parts.append("\n")
+            parts.append("#### Rival maxima of the reward maps\n\n"
+                         f"Each scale's reward map after goal discovery: its peak within {why.GOAL_PEAK_M:g} m of "
+                         f"the goal, and its most prominent other peak farther than {why.RIVAL_AWAY_M:g} m from "
+                         "it, with the saddle: the lowest level that every obstacle-free route from that peak "
+                         "to a higher one descends to (\"walled off\": no route). Heights are shares of the "
+                         "goal's peak. An agent led by a scale whose map has a high rival with a deep saddle "
+                         "is drawn to the rival and has to go down to leave it.\n\n")
+            rows = []
+            for r in _rivals(res):
+                if r["rival"] is None:
+                    rows.append([r["variant"], r["world"], r["scale"], f"{r['goal_peak']:.3g}", "none", "", "", ""])
+                    continue
+                rows.append([r["variant"], r["world"], r["scale"], f"{r['goal_peak']:.3g}", f"{r['rival_share']:.2f}",
+                             _saddle(r["saddle_share"]), f"{r['distance_m']:.1f} m",
+                             f"({r['at'][0]:.1f}, {r['at'][1]:.1f})"])
+            parts.append(_table(["variant", "world", "scale", "goal peak", "rival", "saddle", "from the goal",
+                                 "rival at (m)"], rows))
+            parts.append("\n")
+    maps = [p for p in stage_files(results, "path_efficiency", "maps")]
+    if maps:
+        parts.extend(rivals_over_seeds(maps))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

@@ -6,7 +6,10 @@ go with them, computed from the study's "why" result files (scripts/fidelity why
 - the decisions near a goal a scale cannot resolve (Env 4's circling): the share of a
   timed-out trial spent within 3 m of the goal, over the scale's reward map;
 - the wall between the agent and the goal (Env 3's dithering): the share of a trial
-  spent within 1.5 m of an obstacle, over the reward map.
+  spent within 1.5 m of an obstacle, over the reward map;
+- a rival maximum of a reward map (a trap for an agent that climbs its reward): the
+  highest peak away from the goal and the lowest level any obstacle-free route from it
+  to the goal must descend to (its saddle), from a superlevel-set union-find.
 """
 
 import numpy as np
@@ -16,6 +19,8 @@ from .map_figures import imshow_map, limits
 
 NEAR_GOAL_M = 3.0
 NEAR_WALL_M = 1.5
+GOAL_PEAK_M = 1.0  # the goal's peak: the highest map cell within this of the goal centre
+RIVAL_AWAY_M = 3.0  # a rival peak lies farther than this from the goal centre
 
 
 def _cells_on_path(ms, traj):
@@ -152,3 +157,63 @@ def exploring_counts(res, first_index=0):
 def exploring_shares(res, first_index=0):
     """{(variant, strategy): share of counted steps exploring}."""
     return {k: (e / n if n else np.nan) for k, (e, n) in exploring_counts(res, first_index).items()}
+
+
+def rival_maximum(reward, x, y, goal):
+    """The strongest trap of a reward map (ny x nx over grid x, y; NaN inside obstacles).
+
+    Cells are added from the highest down, each joined to its added 4-neighbours. When
+    two regions meet at a cell, the one without the goal's peak (or, if neither holds
+    it, the one with the lower peak) ends there, and that cell's value is its saddle:
+    the lowest level every obstacle-free route from its peak towards a higher one must
+    descend to. The goal's peak is the highest cell within GOAL_PEAK_M of `goal`.
+    Returns {"goal_peak", "rival", "saddle", "distance_m", "at"}: the most prominent
+    (peak minus saddle) ended peak farther than RIVAL_AWAY_M from the goal; rival, saddle,
+    distance_m and at are None when no peak is that far."""
+    ny, nx = reward.shape
+    gx, gy = np.meshgrid(x, y)
+    flat, finite = reward.ravel(), np.isfinite(reward.ravel())
+    dist = np.hypot(gx - goal[0], gy - goal[1]).ravel()
+    near = np.flatnonzero(finite & (dist <= GOAL_PEAK_M))
+    if not len(near):
+        return None
+    goal_cell = int(near[np.argmax(flat[near])])
+    order = np.flatnonzero(finite)[np.argsort(-flat[finite], kind="stable")]
+    parent = np.full(flat.size, -1)
+    peak = np.arange(flat.size)
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    def holds_goal(root):
+        return parent[goal_cell] >= 0 and find(goal_cell) == root
+
+    ended = []  # (peak cell, saddle value)
+    for i in order:
+        parent[i] = i
+        r, c = divmod(int(i), nx)
+        for j in ((r - 1) * nx + c if r > 0 else -1, (r + 1) * nx + c if r + 1 < ny else -1,
+                  i - 1 if c > 0 else -1, i + 1 if c + 1 < nx else -1):
+            if j < 0 or parent[j] < 0:
+                continue
+            a, b = find(i), find(j)
+            if a == b:
+                continue
+            if holds_goal(b) or (not holds_goal(a) and flat[peak[b]] > flat[peak[a]]):
+                a, b = b, a  # a survives
+            if peak[b] != i:
+                ended.append((int(peak[b]), float(flat[i])))
+            parent[b] = a
+    # Regions never joined to the goal's (walled off from it) end at no level at all.
+    roots = {int(find(i)) for i in order}
+    ended += [(int(peak[r]), -np.inf) for r in roots if not holds_goal(r)]
+    out = {"goal_peak": float(flat[goal_cell]), "rival": None, "saddle": None, "distance_m": None, "at": None}
+    rivals = [(p, sad) for p, sad in ended if dist[p] > RIVAL_AWAY_M]
+    if rivals:
+        p, sad = max(rivals, key=lambda t: flat[t[0]] - t[1])
+        out.update(rival=float(flat[p]), saddle=sad, distance_m=float(dist[p]),
+                   at=(float(gx.ravel()[p]), float(gy.ravel()[p])))
+    return out

@@ -1,0 +1,65 @@
+"""The fidelity study's trap measure (msnav.fidelity_why.rival_maximum) on maps whose
+peaks and saddles are known by construction."""
+import sys
+import unittest
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
+
+from msnav.fidelity_why import rival_maximum  # noqa: E402
+
+X = np.linspace(-10, 10, 81)  # 0.25 m cells
+GX, GY = np.meshgrid(X, X)
+GOAL = (2.0, -2.0)
+
+
+def bump(cx, cy, height, width=2.0):
+    return height * np.exp(-((GX - cx) ** 2 + (GY - cy) ** 2) / (2 * width ** 2))
+
+
+class RivalMaximum(unittest.TestCase):
+    def test_a_map_rising_to_the_goal_has_no_rival(self):
+        cone = 1.0 - np.hypot(GX - GOAL[0], GY - GOAL[1]) / 30.0
+        r = rival_maximum(cone, X, X, GOAL)
+        self.assertAlmostEqual(r["goal_peak"], 1.0)
+        self.assertIsNone(r["rival"])
+
+    def test_a_second_bump_is_the_rival_and_its_saddle_is_the_valley_between(self):
+        # Background 0.3, the goal bump to 1.0, a rival bump of 0.5 at (-6, 3): 9.43 m
+        # away. Both bumps are narrow (sd 1.4 m), so the valley between is the background.
+        m = 0.3 + bump(*GOAL, 0.7, 1.4) + bump(-6.0, 3.0, 0.5, 1.4)
+        r = rival_maximum(m, X, X, GOAL)
+        self.assertAlmostEqual(r["goal_peak"], 1.0, places=6)
+        self.assertAlmostEqual(r["rival"], 0.8, places=6)
+        self.assertEqual(r["at"], (-6.0, 3.0))
+        self.assertAlmostEqual(r["distance_m"], np.hypot(8.0, 5.0), places=6)
+        self.assertGreater(r["saddle"], 0.3)
+        self.assertLess(r["saddle"], 0.31)
+
+    def test_a_rival_higher_than_the_goal_is_still_the_rival(self):
+        m = 0.2 + bump(*GOAL, 0.5, 1.4) + bump(-6.0, 3.0, 0.8, 1.4)
+        r = rival_maximum(m, X, X, GOAL)
+        self.assertAlmostEqual(r["rival"], 1.0, places=6)
+        self.assertAlmostEqual(r["goal_peak"], 0.7, places=6)
+
+    def test_an_obstacle_across_the_map_walls_the_rival_off(self):
+        m = 0.3 + bump(*GOAL, 0.7, 1.4) + bump(-6.0, 3.0, 0.5, 1.4)
+        m[:, 40] = np.nan  # a wall along x = 0, end to end
+        r = rival_maximum(m, X, X, GOAL)
+        self.assertEqual(r["saddle"], -np.inf)
+        self.assertAlmostEqual(r["rival"], 0.8, places=6)
+
+    def test_a_gap_in_the_wall_is_the_saddle(self):
+        # A wall along x = 0 with one gap at y = 8 (one cell), where the map is 0.4.
+        m = 0.3 + bump(*GOAL, 0.7, 1.4) + bump(-6.0, 3.0, 0.5, 1.4)
+        m[:, 40] = np.nan
+        gap = int(np.argmin(np.abs(X - 8.0)))
+        m[gap, 40] = 0.25  # below the background: the only way through
+        r = rival_maximum(m, X, X, GOAL)
+        self.assertAlmostEqual(r["saddle"], 0.25, places=9)
+
+
+if __name__ == "__main__":
+    unittest.main()
