@@ -288,29 +288,64 @@ def _rivals(res, by_seed=False):
     return out
 
 
-def rivals_over_seeds(paths):
-    """The rival maxima of every world's maps at every root seed (scripts/fidelity --stage maps)."""
-    found = []
+def _first_multiscale(trials):
+    """{(variant, root seed, world): steps} of each world's first multiscale trial."""
+    t = trials[(trials.strategy == study.MULTI) & (trials["index"] == 0) & (trials.attempt == 0)]
+    return {(r.variant, int(r.root_seed), r.world): int(r.steps) for r in t.itertuples()}
+
+
+def _ratios(trials):
+    """{(variant, root seed, world): multiscale / best single-scale mean steps}, time-outs
+    counted at the limit (first attempts), as the Experiment 1 ratio claim."""
+    t = trials[trials.attempt == 0]
+    out = {}
+    for (variant, seed, world), g in t.groupby(["variant", "root_seed", "world"], sort=False):
+        means = g.groupby("strategy").steps.mean()
+        singles = [means[s] for s in study.SINGLE if s in means]
+        if study.MULTI in means and singles:
+            out[(variant, int(seed), world)] = means[study.MULTI] / min(singles)
+    return out
+
+
+def rivals_over_seeds(paths, finals):
+    """The rival maxima of every world's maps at every root seed (scripts/fidelity --stage
+    maps, the finals' own mappings) beside that seed's Experiment 1 ratio in the finals."""
+    found, first = [], {}
     for path in paths:
         with load(path) as res:
             found += _rivals(res, by_seed=True)
+            first.update(_first_multiscale(res.trials))
+    ratios, final_first = {}, {}
+    for path in finals:
+        with load(path) as res:
+            ratios.update(_ratios(res.trials))
+            final_first.update(_first_multiscale(res.trials))
     seeds = sorted({r["seed"] for r in found})
+    same = [k for k in first if k in final_first and first[k] == final_first[k]]
+    both = [k for k in first if k in final_first]
     parts = ["### Rival maxima in every world, seed by seed\n\n",
              f"From `scripts/fidelity --stage maps`: every world of Experiment 1 mapped at root seeds "
-             f"{', '.join(str(s) for s in seeds)} (the finals' mappings: the same seeds and mapping "
-             "configuration), with the measure above: median [min, max] over the seeds of the rival's height "
-             "and its saddle, as shares of the goal's peak (\"walled off\" counts as a saddle of 0). "
-             "Compare with the Experiment 1 claims table: Env 1 and Env 2 are where the ratio claim holds "
-             "most often.\n\n"]
+             f"{', '.join(str(s) for s in seeds)} under the finals' name, so with the finals' own mapping seeds "
+             "and configuration: these are the maps the finals' trials ran on. The run's one multiscale "
+             f"trial per world repeats the finals' first: the same steps in {len(same)} of {len(both)} cases. "
+             "The measure is the one above (rival height and saddle as shares of the goal's peak; \"walled "
+             "off\": no route), for each scale, beside the multiscale / best single-scale ratio of that "
+             "world and seed in the finals (the ratio claim: at most 1.1).\n\n"]
+    by = {(r["variant"], r["seed"], r["world"], r["scale"]): r for r in found}
+    scales = list(dict.fromkeys(r["scale"] for r in found))
     rows = []
-    keys = list(dict.fromkeys((r["variant"], r["world"], r["scale"]) for r in found))
-    for variant, world, scale in keys:
-        rs = [r for r in found if (r["variant"], r["world"], r["scale"]) == (variant, world, scale)]
-        rival = [0.0 if r["rival"] is None else r["rival_share"] for r in rs]
-        saddle = [r["saddle_share"] if np.isfinite(r["saddle_share"]) else 0.0 for r in rs if r["rival"] is not None]
-        rows.append([variant, _short_world(world), scale, _spread(rival, 2), _spread(saddle, 2) if saddle else "-",
-                     str(len(rs))])
-    parts.append(_table(["variant", "world", "scale", "rival", "saddle", "seeds"], rows))
+    for variant, seed, world in dict.fromkeys((r["variant"], r["seed"], r["world"]) for r in found):
+        ratio = ratios.get((variant, seed, world))
+        cells = [variant, _short_world(world), str(seed), "-" if ratio is None else f"{ratio:.2f}"]
+        for scale in scales:
+            r = by.get((variant, seed, world, scale))
+            if r is None or r["rival"] is None:
+                cells.append("none")
+            else:
+                cells.append(f"{r['rival_share']:.2f} / {_saddle(r['saddle_share'])}")
+        rows.append(cells)
+    parts.append(_table(["variant", "world", "seed", "ratio in the finals"] +
+                        [f"{s}: rival / saddle" for s in scales], rows))
     parts.append("\n")
     return parts
 
@@ -381,9 +416,9 @@ def why_section(root, results):
             parts.append(_table(["variant", "world", "scale", "goal peak", "rival", "saddle", "from the goal",
                                  "rival at (m)"], rows))
             parts.append("\n")
-    maps = [p for p in stage_files(results, "path_efficiency", "maps")]
+    maps = stage_files(results, "path_efficiency", "maps")
     if maps:
-        parts.extend(rivals_over_seeds(maps))
+        parts.extend(rivals_over_seeds(maps, stage_files(results, "path_efficiency", "final")))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:
