@@ -17,6 +17,7 @@
 #include "experiment/profiles.h"
 #include "experiment/results.h"
 #include "experiment/runner.h"
+#include "experiment/tasks.h"
 #include "experiment/world_file.h"
 #include "sim/simulation.h"
 
@@ -39,6 +40,8 @@ struct Options {
   std::string profile;
   std::vector<std::string> merge_inputs;
   bool any_build = false;
+  std::vector<std::string> networks;
+  bool count_only = false;
 };
 Options opts;
 std::string command_line;
@@ -122,8 +125,30 @@ int cmd_run() {
   o.quiet = opts.quiet;
   o.progress_seconds = opts.progress_seconds;
   if (!opts.shard.empty()) parse_shard(opts.shard, o);
+  o.networks = opts.networks;
   check_output_path(output_path(config, o));
   return run_experiment(config, o);
+}
+
+int cmd_map() {
+  const Experiment config = load_experiment(opts.experiment, opts.sets);
+  if (opts.count_only) {
+    std::printf("%zu\n", all_mappings(config).size());
+    return 0;
+  }
+  MapOptions o;
+  o.command_line = command_line;
+  o.out = opts.out;
+  o.threads = opts.threads;
+  o.quiet = opts.quiet;
+  if (!opts.shard.empty()) {
+    RunOptions shard;
+    parse_shard(opts.shard, shard);
+    o.shard_index = shard.shard_index;
+    o.shard_count = shard.shard_count;
+  }
+  if (!opts.out.empty()) check_output_path(opts.out);
+  return map_experiment(config, o);
 }
 
 int cmd_config() {
@@ -186,7 +211,20 @@ void register_commands(CLI::App& app) {
             return v && *v > 0 ? std::string() : "expected a positive decimal number of seconds, got '" + text + "'";
           },
           "SECONDS"));
+  run->add_option("--networks", opts.networks,
+                  "Use the networks saved by msnav map instead of mapping (repeatable: one file per map shard)");
   actions[run] = cmd_run;
+
+  CLI::App* map = app.add_subcommand(
+      "map", "Run the mapping phases of a path-efficiency experiment and save the learned networks (for run --networks)");
+  map->add_option("experiment", opts.experiment, "Experiment YAML file")->required();
+  map->add_option("--out", opts.out, "Network file to write");
+  map->add_option("--threads", opts.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
+  map->add_option("--shard", opts.shard, "Map slice K of N of the distinct mappings (K/N, or N with K from SLURM_ARRAY_TASK_ID)");
+  map->add_option("--set", opts.sets, "Override a key, as for run");
+  map->add_flag("--quiet", opts.quiet, "No progress output");
+  map->add_flag("--count", opts.count_only, "Print the number of distinct mappings (world x root seed x mapping) and exit");
+  actions[map] = cmd_map;
 
   CLI::App* config = app.add_subcommand("config", "Validate an experiment and print it fully resolved");
   config->add_option("experiment", opts.experiment, "Experiment YAML file")->required();

@@ -228,7 +228,7 @@ std::uint64_t hash_with_worlds(const std::string& text, const std::vector<WorldE
 }
 
 // The configuration with every parameter that acts only after mapping (behaviour
-// when exploiting, TD, the trial protocol, the time limit) at its default: variants
+// when exploiting, TD, the trial protocol, the time limit, the trials and strategies) at its default: variants
 // with equal texts map every world identically and draw the same maps of it.
 std::string mapping_key(const ExperimentConfig& c) {
   ExperimentConfig m = c;
@@ -240,6 +240,10 @@ std::string mapping_key(const ExperimentConfig& c) {
   reset(m.params);
   for (auto& s : m.scales) reset(s.params);
   m.time_limit_minutes = 0.0;  // (map settings stay: variants sharing a mapping share its maps)
+  // Nor do the trials and strategies shape a mapping: saved networks (msnav map) serve a
+  // run of more trials, or of other strategies over the same scales.
+  m.trials = 0;
+  m.strategies.clear();
   return hex64(hash_with_worlds(emit_resolved(m), m.worlds));
 }
 

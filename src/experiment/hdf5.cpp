@@ -195,6 +195,9 @@ void write_doubles(const File& f, const std::string& path, const std::vector<hsi
 void write_int8(const File& f, const std::string& path, const std::vector<hsize_t>& d, const std::int8_t* data) {
   write_dataset(f, path, d, H5T_NATIVE_INT8, data, true);
 }
+void write_int32(const File& f, const std::string& path, const std::vector<hsize_t>& d, const std::int32_t* data) {
+  write_dataset(f, path, d, H5T_NATIVE_INT32, data, false);
+}
 
 bool has_attr(const File& f, const std::string& obj, const std::string& name) {
   return H5Aexists_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT) > 0;
@@ -247,6 +250,14 @@ std::int64_t read_int_attr(const File& f, const std::string& obj, const std::str
   return v;
 }
 
+double read_double_attr(const File& f, const std::string& obj, const std::string& name) {
+  Handle attr = checked(H5Aopen_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                        f.path(), "missing attribute " + name);
+  double v = 0;
+  check(H5Aread(attr, H5T_NATIVE_DOUBLE, &v), f, "attribute " + name);
+  return v;
+}
+
 std::vector<hsize_t> dims(const File& f, const std::string& path) {
   Handle ds = checked(H5Dopen2(f.id(), path.c_str(), H5P_DEFAULT), H5Dclose, f.path(), "no dataset " + path);
   Handle space = checked(H5Dget_space(ds), H5Sclose, f.path(), "dataspace of " + path);
@@ -260,6 +271,9 @@ std::vector<hsize_t> dims(const File& f, const std::string& path) {
 std::vector<float> read_floats(const File& f, const std::string& path) { return read_dataset<float>(f, path, H5T_NATIVE_FLOAT); }
 std::vector<double> read_doubles(const File& f, const std::string& path) { return read_dataset<double>(f, path, H5T_NATIVE_DOUBLE); }
 std::vector<std::int8_t> read_int8(const File& f, const std::string& path) { return read_dataset<std::int8_t>(f, path, H5T_NATIVE_INT8); }
+std::vector<std::int32_t> read_int32(const File& f, const std::string& path) {
+  return read_dataset<std::int32_t>(f, path, H5T_NATIVE_INT32);
+}
 
 std::vector<std::string> members(const File& f, const std::string& group) {
   Handle g = checked(H5Gopen2(f.id(), group.c_str(), H5P_DEFAULT), H5Gclose, f.path(), "no group " + group);

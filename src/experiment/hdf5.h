@@ -72,11 +72,13 @@ void create_soft_link(const File& f, const std::string& path, const std::string&
 void write_floats(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const float* data, bool compress);
 void write_doubles(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const double* data);
 void write_int8(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const std::int8_t* data);
+void write_int32(const File& f, const std::string& path, const std::vector<hsize_t>& dims, const std::int32_t* data);
 
 // Reading.
 bool has_attr(const File& f, const std::string& obj, const std::string& name);
 std::string read_string_attr(const File& f, const std::string& obj, const std::string& name);
 std::int64_t read_int_attr(const File& f, const std::string& obj, const std::string& name);
+double read_double_attr(const File& f, const std::string& obj, const std::string& name);
 std::vector<std::uint64_t> read_uint64_list_attr(const File& f, const std::string& obj, const std::string& name);
 // The target of the soft link at `path`, or "" when it is not a soft link.
 std::string soft_link_target(const File& f, const std::string& path);
@@ -84,6 +86,7 @@ std::vector<hsize_t> dims(const File& f, const std::string& path);
 std::vector<float> read_floats(const File& f, const std::string& path);
 std::vector<double> read_doubles(const File& f, const std::string& path);
 std::vector<std::int8_t> read_int8(const File& f, const std::string& path);
+std::vector<std::int32_t> read_int32(const File& f, const std::string& path);
 // Names of a group's members, in HDF5's name order.
 std::vector<std::string> members(const File& f, const std::string& group);
 // Copies an object (group with everything below it) between files.

@@ -12,12 +12,21 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 }  // namespace
 
-std::shared_ptr<const MappedWorld> map_for_trials(const Experiment& e, const Task& t, const TaskOutput& out) {
+std::shared_ptr<const MappedWorld> map_network(const Experiment& e, const Mapping& m, const std::atomic<bool>* cancel,
+                                               ProgressSlot* progress) {
+  const ExperimentConfig& c = e.variants[m.variant].config;
+  const WorldEntry& w = c.worlds[m.world];
+  return std::make_shared<MappedWorld>(naming_variant(e.variants[m.variant], [&] {
+    return map_world(c, w, mapping_seed(e.root_seeds[m.seed_index], e.name, w.spec.name), cancel, progress);
+  }));
+}
+
+std::shared_ptr<const MappedWorld> map_for_trials(const Experiment& e, const Task& t, const TaskOutput& out,
+                                                  const NetworkLibrary* networks) {
   const ExperimentConfig& c = e.variants[t.variant].config;
   const WorldEntry& w = c.worlds[t.world];
-  auto mapped = std::make_shared<MappedWorld>(naming_variant(e.variants[t.variant], [&] {
-    return map_world(c, w, mapping_seed(e.root_seeds[t.seed_index], e.name, w.spec.name), out.cancel, out.progress);
-  }));
+  const Mapping m = mapping_of(e, t);
+  std::shared_ptr<const MappedWorld> mapped = networks ? networks->load(e, m) : map_network(e, m, out.cancel, out.progress);
   const std::string path = mapping_map_path(e, t.variant, t.seed_index, t.world);
   if (c.maps && out.want_map(path)) {
     std::vector<int> all;

@@ -4,15 +4,22 @@
 // it times out when the trial protocol is replace_timeouts.
 #include <memory>
 
+#include "experiment/networks.h"
 #include "experiment/protocol.h"
 #include "experiment/tasks.h"
 #include "experiment/trial.h"
 
 namespace msnav {
 
-// Maps the task's world for its variant and root seed (every variant with the same
-// mapping key gets the same network) and delivers the map set of the mapping.
-std::shared_ptr<const MappedWorld> map_for_trials(const Experiment& e, const Task& t, const TaskOutput& out);
+// Runs the mapping phases and goal discovery of one mapping.
+std::shared_ptr<const MappedWorld> map_network(const Experiment& e, const Mapping& m, const std::atomic<bool>* cancel,
+                                               ProgressSlot* progress);
+
+// The network of the task's world for its variant and root seed (every variant with
+// the same mapping key gets the same network): mapped afresh, or loaded from
+// `networks` when given. Delivers the map set of the mapping.
+std::shared_ptr<const MappedWorld> map_for_trials(const Experiment& e, const Task& t, const TaskOutput& out,
+                                                  const NetworkLibrary* networks = nullptr);
 
 // Runs one trial (all its attempts) over the mapped network; delivers a row per attempt.
 // Returns a one-line summary for progress reports.

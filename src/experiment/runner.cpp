@@ -21,6 +21,7 @@
 #include "experiment/config_error.h"
 #include "experiment/journal.h"
 #include "experiment/maps.h"
+#include "experiment/networks.h"
 #include "experiment/path_efficiency.h"
 #include "experiment/policy_learning.h"
 #include "experiment/progress.h"
@@ -111,6 +112,16 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   const std::size_t lo = every.size() * o.shard_index / o.shard_count;
   const std::size_t hi = every.size() * (o.shard_index + 1) / o.shard_count;
   for (std::size_t i = lo; i < hi; ++i) mine.push_back(every[i]);
+
+  // Saved networks stand in for the mappings: every one this shard needs must be there.
+  std::unique_ptr<NetworkLibrary> networks;
+  if (!o.networks.empty()) {
+    if (e.kind != ExperimentKind::path_efficiency)
+      throw ConfigError(e.file, "kind", "is a policy-learning experiment, which has no mapping phase: --networks is for "
+                                        "path-efficiency experiments");
+    networks = std::make_unique<NetworkLibrary>(o.networks);
+    networks->require(e, mappings_of(e, mine));
+  }
 
   const std::string journal_path = out + ".journal";
   const bool have_journal = std::filesystem::exists(journal_path);
@@ -230,7 +241,7 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
                                    c.adjacency_hours * 3600.0);
     std::shared_ptr<const MappedWorld> mapped;
     try {
-      mapped = map_for_trials(e, tasks.front(), mapping);
+      mapped = map_for_trials(e, tasks.front(), mapping, networks.get());
     } catch (const Cancelled&) {
     } catch (const std::exception& err) {
       for (const Task& t : tasks) {
@@ -350,6 +361,92 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
                  format_duration(seconds_since(start)).c_str(), any_failed ? "; some tasks FAILED" : "");
   }
   return any_failed ? 1 : 0;
+}
+
+int map_experiment(const Experiment& e, const MapOptions& o) {
+  if (e.kind != ExperimentKind::path_efficiency)
+    throw ConfigError(e.file, "kind", "is a policy-learning experiment: it has no mapping phase, so there is no network "
+                                      "to save (msnav map is for path-efficiency experiments)");
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw ConfigError("--shard", "", "expected K/N with 0 <= K < N");
+  if (o.out.empty()) throw ConfigError("--out", "", "msnav map needs the network file to write: --out NETWORKS.h5");
+  const std::vector<Mapping> every = all_mappings(e);
+  std::vector<Mapping> mine;
+  const std::size_t lo = every.size() * o.shard_index / o.shard_count;
+  const std::size_t hi = every.size() * (o.shard_index + 1) / o.shard_count;
+  for (std::size_t i = lo; i < hi; ++i) mine.push_back(every[i]);
+
+  if (std::filesystem::exists(o.out)) {
+    NetworksHeader h;
+    try {
+      h = read_networks_header(o.out);
+    } catch (const ConfigError& err) {
+      throw ConfigError(o.out, "", std::string("exists and is not a readable msnav network file (") + err.what() +
+                                       "); refusing to overwrite it: move it away or choose another --out");
+    }
+    if (h.config_hash != e.hash || h.numerics != numerics_fingerprint() || h.shard_index != o.shard_index ||
+        h.shard_count != o.shard_count)
+      throw ConfigError(o.out, "config_hash", "holds networks of another experiment config, build or shard; it is "
+                                              "never overwritten: move it away or choose another --out");
+    if (!o.quiet) std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", o.out.c_str());
+    return 0;
+  }
+  const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+
+  auto label = [&](const Mapping& m) {
+    Task t;
+    t.variant = m.variant;
+    t.seed_index = m.seed_index;
+    t.world = m.world;
+    return world_label(e, t);
+  };
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  g_cancel.store(false);
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
+  const Clock::time_point start = Clock::now();
+  std::vector<std::shared_ptr<const MappedWorld>> networks(mine.size());
+  std::vector<std::string> errors(mine.size());
+  {
+    tbb::global_control control(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    tbb::task_group group;
+    for (std::size_t i = 0; i < mine.size(); ++i)
+      group.run([&, i] {
+        const Clock::time_point t0 = Clock::now();
+        try {
+          networks[i] = map_network(e, mine[i], &g_cancel, nullptr);
+          if (!o.quiet) std::fprintf(stderr, "msnav: mapped %s, %.1f s\n", label(mine[i]).c_str(), seconds_since(t0));
+        } catch (const Cancelled&) {
+        } catch (const std::exception& err) {
+          errors[i] = err.what();
+        }
+      });
+    group.wait();
+  }
+  std::signal(SIGINT, old_int);
+  std::signal(SIGTERM, old_term);
+  if (g_cancel.load()) {
+    std::fprintf(stderr, "msnav: interrupted; nothing was written to %s\n", o.out.c_str());
+    return 130;
+  }
+  bool any_failed = false;
+  for (std::size_t i = 0; i < mine.size(); ++i)
+    if (!errors[i].empty()) {
+      any_failed = true;
+      std::fprintf(stderr, "msnav: mapping %s FAILED: %s\n", label(mine[i]).c_str(), errors[i].c_str());
+    }
+  if (any_failed) {
+    std::fprintf(stderr, "msnav: nothing was written to %s\n", o.out.c_str());
+    return 1;
+  }
+  write_atomically(o.out, [&](const std::string& tmp) {
+    write_networks_file(tmp, e, mine, networks, o.shard_index, o.shard_count, o.command_line);
+  });
+  if (!o.quiet)
+    std::fprintf(stderr, "msnav: wrote %s (%zu of %zu networks, %s)\n", o.out.c_str(), mine.size(), every.size(),
+                 format_duration(seconds_since(start)).c_str());
+  return 0;
 }
 
 }  // namespace msnav

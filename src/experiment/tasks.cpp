@@ -69,6 +69,29 @@ TrialRow make_row(const Experiment& e, const Task& t, int index, int attempt) {
   return r;
 }
 
+std::vector<Mapping> all_mappings(const Experiment& e) {
+  std::vector<Mapping> out;
+  if (e.kind != ExperimentKind::path_efficiency) return out;
+  for (int s = 0; s < static_cast<int>(e.root_seeds.size()); ++s)
+    for (int w = 0; w < static_cast<int>(e.base().worlds.size()); ++w)
+      for (int v = 0; v < static_cast<int>(e.variants.size()); ++v)
+        if (sharing_variant(e, v) == v) out.push_back({v, s, w});
+  return out;
+}
+
+Mapping mapping_of(const Experiment& e, const Task& t) { return {sharing_variant(e, t.variant), t.seed_index, t.world}; }
+
+std::vector<Mapping> mappings_of(const Experiment& e, const std::vector<Task>& tasks) {
+  std::vector<Mapping> out;
+  for (const Task& t : tasks) {
+    const Mapping m = mapping_of(e, t);
+    bool seen = false;
+    for (const Mapping& o : out) seen = seen || (o.variant == m.variant && o.seed_index == m.seed_index && o.world == m.world);
+    if (!seen) out.push_back(m);
+  }
+  return out;
+}
+
 std::string mapping_map_path(const Experiment& e, int variant, int seed_index, int world) {
   return e.variants[sharing_variant(e, variant)].name + "/" + seed_part(e, seed_index) + "/" +
          e.base().worlds[world].spec.name + "/mapping";

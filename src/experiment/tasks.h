@@ -36,6 +36,21 @@ std::uint64_t attempt_seed(std::uint64_t seed, int attempt);
 // A row naming the task, its index (trial or episode) and attempt, results empty.
 TrialRow make_row(const Experiment& e, const Task& t, int index, int attempt);
 
+// One distinct mapping of a path-efficiency experiment: a world mapped for a root
+// seed under one mapping key. `variant` is the first variant (in config order) with
+// that key; every variant with the same key uses its network.
+struct Mapping {
+  int variant = 0;
+  int seed_index = 0;
+  int world = 0;
+};
+
+// Every distinct mapping in task order (root seed, world, variant); none for policy
+// learning. The mapping a task uses, and the mappings a set of tasks uses.
+std::vector<Mapping> all_mappings(const Experiment& e);
+Mapping mapping_of(const Experiment& e, const Task& t);
+std::vector<Mapping> mappings_of(const Experiment& e, const std::vector<Task>& tasks);
+
 // Where the maps of a mapped world are stored: under the first variant (in config
 // order) that shares the mapping; the others link to it (map_links).
 std::string mapping_map_path(const Experiment& e, int variant, int seed_index, int world);
