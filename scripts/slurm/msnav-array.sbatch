@@ -21,6 +21,9 @@
 #                e.g. MSNAV="apptainer exec /path/msnav.sif msnav"
 #   MSNAV_SET    optional `--set key=value` overrides, one per line; every
 #                shard (and a re-run) needs the same ones, or merge refuses
+#   NUM_MAPPINGS when set, the shard runs on the saved networks
+#                $OUTDIR/networks/networks_0.h5 .. networks_{NUM_MAPPINGS-1}.h5
+#                (msnav-map.sbatch) instead of mapping its worlds itself
 # Exit code: msnav's (0 all trials finished, 1 a trial failed, 2 usage/config).
 set -euo pipefail
 
@@ -45,10 +48,21 @@ fi
 # Cluster file systems often lack the POSIX locks HDF5 wants by default.
 export HDF5_USE_FILE_LOCKING="${HDF5_USE_FILE_LOCKING:-FALSE}"
 
+# Saved networks (msnav map), when the mappings ran first: every file must be there.
+networks=()
+if [ -n "${NUM_MAPPINGS:-}" ]; then
+  [[ "$NUM_MAPPINGS" =~ ^[1-9][0-9]*$ ]] || fail "NUM_MAPPINGS must be a positive integer, got '$NUM_MAPPINGS'"
+  for ((k = 0; k < NUM_MAPPINGS; k++)); do
+    f="$OUTDIR/networks/networks_$k.h5"
+    [ -f "$f" ] || fail "missing network file $f (mapping $k of $NUM_MAPPINGS): run msnav-map.sbatch first"
+    networks+=(--networks "$f")
+  done
+fi
+
 out="$OUTDIR/shard_${SLURM_ARRAY_TASK_ID}.h5"
 echo "msnav-array: job ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname -s):" \
      "shard $SLURM_ARRAY_TASK_ID/$NUM_SHARDS of $EXPERIMENT -> $out" >&2
 
 exec "${msnav[@]}" run "$EXPERIMENT" --out "$out" \
   --shard "$SLURM_ARRAY_TASK_ID/$NUM_SHARDS" --threads "${SLURM_CPUS_PER_TASK:-1}" \
-  "${sets[@]}" --quiet
+  "${sets[@]}" "${networks[@]}" --quiet

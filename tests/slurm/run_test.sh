@@ -2,12 +2,15 @@
 # The Slurm job-array test (ctest: slurm_job_array, label slurm).
 #
 # On a real one-node Slurm cluster on localhost (tests/slurm/cluster):
-#  1. array: submits the experiment as a 2-task array plus the dependent merge
-#     and analysis job through scripts/slurm/submit; both must succeed, and the
-#     merged file must equal an unsharded local run of the same experiment
-#     (scripts/compare_results.py: /trials, every trajectory and dominant_scale,
-#     /maps, /worlds, config).
-#  2. failed shard: shard 1 fails once on purpose (the msnav command is wrapped
+#  1. map first: submits the experiment through scripts/slurm/submit as a map
+#     array (one task per world: `msnav map --shard K/2`), a dependent 2-task
+#     array of trial shards run on the saved networks (`msnav run --networks`),
+#     and the dependent merge and analysis job; all must succeed, and the merged
+#     file must equal an unsharded local run of the same experiment, which maps
+#     itself (scripts/compare_results.py: /trials, every trajectory and
+#     dominant_scale, /maps, /worlds, config).
+#  2. failed shard, without the map array (`submit --no-map`: every shard maps its
+#     worlds itself): shard 1 fails once on purpose (the msnav command is wrapped
 #     the way `apptainer exec IMAGE msnav` would be, and the wrapper exits 1 the
 #     first time task 1 runs); the merge job must then never run, a merge-only
 #     job must refuse the incomplete shard set, `submit --rerun 1 --no-merge`
@@ -132,8 +135,9 @@ expect_states() {
 # submit_ids ARGS...: runs scripts/slurm/submit, sets array_job_id / merge_job_id.
 submit_ids() {
   local out
-  array_job_id="" merge_job_id=""
+  map_job_id="" array_job_id="" merge_job_id=""
   out="$("$submit" "$@")" || { echo "slurm-test: submit $* failed" >&2; return 1; }
+  map_job_id="$(sed -n 's/^map_job_id=//p' <<<"$out")"
   array_job_id="$(sed -n 's/^array_job_id=//p' <<<"$out")"
   merge_job_id="$(sed -n 's/^merge_job_id=//p' <<<"$out")"
   log "submitted: ${out//$'\n'/ }"
@@ -162,9 +166,13 @@ export MSNAV="$MSNAV_BIN"
 scenario1() {
   local out="$work/array"
   submit_ids "$experiment" --shards 2 --out "$out" --cpus-per-task 1 || return 1
-  [ -n "$array_job_id" ] && [ -n "$merge_job_id" ] || { echo "slurm-test: submit printed no job ids" >&2; return 1; }
-  wait_jobs "$array_job_id" "$merge_job_id" || return 1
-  log "array job $array_job_id and merge job $merge_job_id done"
+  [ -n "$map_job_id" ] && [ -n "$array_job_id" ] && [ -n "$merge_job_id" ] ||
+    { echo "slurm-test: submit printed no job ids" >&2; return 1; }
+  wait_jobs "$map_job_id" "$array_job_id" "$merge_job_id" || return 1
+  log "map job $map_job_id, array job $array_job_id and merge job $merge_job_id done"
+  expect_states "$map_job_id" $'0 COMPLETED 0:0\n1 COMPLETED 0:0' || { show_logs "$out"; return 1; }
+  [ -f "$out/networks/networks_0.h5" ] && [ -f "$out/networks/networks_1.h5" ] ||
+    { echo "slurm-test: network files missing in $out/networks" >&2; ls -la "$out" "$out/networks" >&2; return 1; }
   expect_states "$array_job_id" $'0 COMPLETED 0:0\n1 COMPLETED 0:0' || { show_logs "$out"; return 1; }
   expect_states "$merge_job_id" '- COMPLETED 0:0' || { show_logs "$out"; return 1; }
   [ -f "$out/shard_0.h5" ] && [ -f "$out/shard_1.h5" ] && [ -f "$out/merged.h5" ] ||
@@ -204,7 +212,8 @@ EOF
   local MSNAV="$work/flaky $MSNAV_BIN"
   export MSNAV
 
-  submit_ids "$experiment" --shards 2 --out "$out" --no-analyze || return 1
+  submit_ids "$experiment" --shards 2 --out "$out" --no-analyze --no-map || return 1
+  [ -z "$map_job_id" ] || { echo "slurm-test: --no-map submitted a map job" >&2; return 1; }
   local first_merge="$merge_job_id"
   wait_jobs "$array_job_id" || return 1
   expect_states "$array_job_id" $'0 COMPLETED 0:0\n1 FAILED 1:0' || { show_logs "$out"; return 1; }
@@ -232,7 +241,7 @@ EOF
     { echo "slurm-test: the merge of an incomplete set did not name shard 1" >&2; show_logs "$out"; return 1; }
   [ ! -e "$out/merged.h5" ] || { echo "slurm-test: merged.h5 written from an incomplete set" >&2; return 1; }
 
-  submit_ids "$experiment" --shards 2 --out "$out" --rerun 1 --no-merge || return 1
+  submit_ids "$experiment" --shards 2 --out "$out" --rerun 1 --no-merge --no-map || return 1
   [ -z "$merge_job_id" ] || { echo "slurm-test: --no-merge submitted a merge job" >&2; return 1; }
   wait_jobs "$array_job_id" || return 1
   expect_states "$array_job_id" '1 COMPLETED 0:0' || { show_logs "$out"; return 1; }
@@ -246,14 +255,14 @@ EOF
 
 log "experiment $experiment, msnav $MSNAV_BIN, work dir $work, budget ${budget} s"
 if scenario1; then
-  pass "2-task array + dependent merge/analysis equals the unsharded run"
+  pass "map array + dependent 2-task array on the saved networks + merge/analysis equals the unsharded run"
   if (scenario2); then
     pass "failed shard re-run alone (--rerun 1), then --merge-only, equals the unsharded run"
   else
     fail "failed-shard path"
   fi
 else
-  fail "2-task array + dependent merge/analysis"
+  fail "map array + 2-task array on the saved networks + merge/analysis"
   log "skipping the failed-shard path (it needs the unsharded run of step 1)"
   failed=$((failed + 1))
 fi
