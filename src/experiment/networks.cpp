@@ -2,6 +2,8 @@
 
 #include <Eigen/Core>
 
+#include <stdexcept>
+
 #include "experiment/config_error.h"
 #include "experiment/hdf5.h"
 #include "experiment/results.h"
@@ -272,7 +274,10 @@ void NetworkLibrary::require(const Experiment& e, const std::vector<Mapping>& ne
 std::shared_ptr<const MappedWorld> NetworkLibrary::load(const Experiment& e, const Mapping& m) const {
   const ExperimentConfig& c = e.variants[m.variant].config;
   const auto it = entries_.find({c.mapping_key, e.root_seeds[m.seed_index], c.worlds[m.world].spec.name});
-  if (it == entries_.end()) require(e, {m});
+  if (it == entries_.end()) {
+    require(e, {m});  // throws, saying what is missing
+    throw std::logic_error("no network for a mapping require() accepted");
+  }
   const Entry& entry = it->second;
   auto mapped = std::make_shared<MappedWorld>();
   try {

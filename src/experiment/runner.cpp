@@ -363,6 +363,29 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   return any_failed ? 1 : 0;
 }
 
+namespace {
+
+// True when `o.out` is this experiment's network file of this shard, complete (a
+// re-run leaves it be); throws ConfigError when it is anything else.
+bool networks_already_written(const Experiment& e, const MapOptions& o) {
+  if (!std::filesystem::exists(o.out)) return false;
+  NetworksHeader h;
+  try {
+    h = read_networks_header(o.out);
+  } catch (const ConfigError& err) {
+    throw ConfigError(o.out, "", std::string("exists and is not a readable msnav network file (") + err.what() +
+                                     "); refusing to overwrite it: move it away or choose another --out");
+  }
+  if (h.config_hash != e.hash || h.numerics != numerics_fingerprint() || h.shard_index != o.shard_index ||
+      h.shard_count != o.shard_count)
+    throw ConfigError(o.out, "config_hash", "holds networks of another experiment config, build or shard; it is "
+                                            "never overwritten: move it away or choose another --out");
+  if (!o.quiet) std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", o.out.c_str());
+  return true;
+}
+
+}  // namespace
+
 int map_experiment(const Experiment& e, const MapOptions& o) {
   if (e.kind != ExperimentKind::path_efficiency)
     throw ConfigError(e.file, "kind", "is a policy-learning experiment: it has no mapping phase, so there is no network "
@@ -376,21 +399,7 @@ int map_experiment(const Experiment& e, const MapOptions& o) {
   const std::size_t hi = every.size() * (o.shard_index + 1) / o.shard_count;
   for (std::size_t i = lo; i < hi; ++i) mine.push_back(every[i]);
 
-  if (std::filesystem::exists(o.out)) {
-    NetworksHeader h;
-    try {
-      h = read_networks_header(o.out);
-    } catch (const ConfigError& err) {
-      throw ConfigError(o.out, "", std::string("exists and is not a readable msnav network file (") + err.what() +
-                                       "); refusing to overwrite it: move it away or choose another --out");
-    }
-    if (h.config_hash != e.hash || h.numerics != numerics_fingerprint() || h.shard_index != o.shard_index ||
-        h.shard_count != o.shard_count)
-      throw ConfigError(o.out, "config_hash", "holds networks of another experiment config, build or shard; it is "
-                                              "never overwritten: move it away or choose another --out");
-    if (!o.quiet) std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", o.out.c_str());
-    return 0;
-  }
+  if (networks_already_written(e, o)) return 0;
   const std::filesystem::path parent = std::filesystem::path(o.out).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
 

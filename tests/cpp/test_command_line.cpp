@@ -34,8 +34,8 @@ TEST(Cli, AMistypedSubcommandGetsTheClosestName) {
                         Case{"confg " + smoke(), "did you mean 'config'?"},
                         Case{"mrege out.h5 a.h5", "did you mean 'merge'?"},
                         Case{"world chek worlds/env1_open.yaml", "msnav world: error: unknown command 'chek'; did you mean 'check'?"},
-                        Case{"frobnicate", "unknown command 'frobnicate' (the commands: scan, world, run, config, profile, merge)"},
-                        Case{"", "msnav: error: a command is needed (the commands: scan, world, run, config, profile, merge)"},
+                        Case{"frobnicate", "unknown command 'frobnicate' (the commands: scan, world, run, map, config, profile, merge)"},
+                        Case{"", "msnav: error: a command is needed (the commands: scan, world, run, map, config, profile, merge)"},
                         Case{"world", "msnav world: error: a command is needed (the commands: check)"}}) {
     std::string out;
     EXPECT_EQ(test::run_command(kMsnav + " " + c.args, &out), 2) << c.args;
