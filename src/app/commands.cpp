@@ -14,6 +14,7 @@
 #include "experiment/config_error.h"
 #include "experiment/experiment_config.h"
 #include "experiment/limits.h"
+#include "experiment/output_file.h"
 #include "experiment/profiles.h"
 #include "experiment/results.h"
 #include "experiment/runner.h"
@@ -103,7 +104,10 @@ void parse_shard(const std::string& text, RunOptions& o) {
 void check_output_path(const std::string& out) {
   namespace fs = std::filesystem;
   std::error_code ec;  // (a path that cannot be examined is left to the writer's own error)
-  for (const std::string& p : {out, out + ".journal"})
+  // "newdir/" names a folder, not a file: refused before anything is created.
+  if (!out.empty() && out.back() == '/')
+    throw ConfigError(out, "", "names a directory, not a file: give the result file's name (e.g. " + out + "result.h5)");
+  for (const std::string& p : {out, out + ".journal", lock_path(out)})
     if (fs::is_directory(p, ec)) throw ConfigError(p, "", "is a directory, not a file: choose another --out");
   const fs::path parent = fs::path(out).parent_path();
   for (fs::path p = parent; !p.empty(); p = p.parent_path()) {
@@ -152,8 +156,11 @@ int cmd_profile() {
 }
 
 int cmd_merge() {
-  merge_results(opts.merge_out, opts.merge_inputs, opts.any_build);
-  std::printf("merged %zu shards into %s\n", opts.merge_inputs.size(), opts.merge_out.c_str());
+  check_output_path(opts.merge_out);
+  const std::filesystem::path parent = std::filesystem::path(opts.merge_out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  if (merge_results(opts.merge_out, opts.merge_inputs, opts.any_build))
+    std::printf("merged %zu shards into %s\n", opts.merge_inputs.size(), opts.merge_out.c_str());
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include "app/commands.h"
 #include "app/suggestions.h"
 #include "experiment/config_error.h"
+#include "experiment/hdf5.h"
 #include "msnav_version.h"
 
 int main(int argc, char** argv) {
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 #endif
+  msnav::h5::start_library();
   CLI::App app{"msnav: multiscale place-cell navigation experiments"};
   app.set_version_flag("--version", std::string("msnav ") + MSNAV_VERSION + " (" + MSNAV_GIT_COMMIT + ")");
   app.require_subcommand(1);

@@ -1,14 +1,29 @@
 #include "experiment/hdf5.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace msnav::h5 {
 
 namespace {
 
+// The errno of the innermost file-driver error on HDF5's error stack ("errno = 28"), or 0.
+int driver_errno() {
+  int found = 0;
+  auto visit = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+    const char* at = e->desc ? std::strstr(e->desc, "errno = ") : nullptr;
+    if (at) *static_cast<int*>(data) = std::atoi(at + 8);
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, visit, &found);
+  return found;
+}
+
 [[noreturn]] void fail(const std::string& file, const std::string& what) {
-  throw Hdf5Error(file + ": HDF5 error: " + what);
+  const int error = driver_errno();
+  throw Hdf5Error(file + ": HDF5 error: " + what + (error ? std::string(" (") + std::strerror(error) + ")" : ""), error);
 }
 
 hid_t check(hid_t id, const std::string& file, const std::string& what) {
@@ -36,6 +51,12 @@ Handle vlen_string_type(const std::string& file) {
   return t;
 }
 
+bool fletcher32_available() {
+  unsigned config = 0;
+  return H5Zfilter_avail(H5Z_FILTER_FLETCHER32) > 0 && H5Zget_filter_info(H5Z_FILTER_FLETCHER32, &config) >= 0 &&
+         (config & H5Z_FILTER_CONFIG_ENCODE_ENABLED) && (config & H5Z_FILTER_CONFIG_DECODE_ENABLED);
+}
+
 void write_dataset(const File& f, const std::string& path, const std::vector<hsize_t>& dims, hid_t type,
                    const void* data, bool compress) {
   Handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, f.path(),
@@ -56,6 +77,10 @@ void write_dataset(const File& f, const std::string& path, const std::vector<hsi
     check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), f, "chunking " + path);
     check(H5Pset_shuffle(dcpl), f, "shuffle " + path);
     check(H5Pset_deflate(dcpl, 4), f, "deflate " + path);
+    // A checksum of every stored chunk: a damaged chunk is an error on reading, never
+    // silently other numbers.
+    if (!fletcher32_available()) fail(f.path(), "the Fletcher32 filter is not available in this HDF5 build");
+    check(H5Pset_fletcher32(dcpl), f, "fletcher32 " + path);
   }
   Handle lcpl = link_creation_with_parents(f.path());
   Handle ds = checked(H5Dcreate2(f.id(), path.c_str(), type, space, lcpl, dcpl, H5P_DEFAULT), H5Dclose, f.path(),
@@ -91,6 +116,11 @@ void Handle::reset() {
 }
 
 void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+void start_library() {
+  H5dont_atexit();
+  quiet_errors();
+}
 
 File File::create(const std::string& path) {
   quiet_errors();
@@ -275,6 +305,48 @@ std::vector<std::string> members(const File& f, const std::string& group) {
     out.push_back(name);
   }
   return out;
+}
+
+void read_every_dataset(const File& f, const std::string& object) {
+  std::vector<std::string> paths;
+  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  Handle obj = checked(H5Oopen(f.id(), object.c_str(), H5P_DEFAULT), H5Oclose, f.path(), "cannot open " + object);
+  check(H5Ovisit2(obj, H5_INDEX_NAME, H5_ITER_INC, visit, &paths, H5O_INFO_BASIC), f, "visiting " + object);
+  for (const std::string& name : paths) {
+    const std::string path = name == "." ? object : object + "/" + name;
+    Handle ds = checked(H5Dopen2(obj, name.c_str(), H5P_DEFAULT), H5Dclose, f.path(), "cannot open " + path);
+    Handle ftype = checked(H5Dget_type(ds), H5Tclose, f.path(), "type of " + path);
+    // Read as stored (no conversion), so any type reads; variable-length data msnav never writes.
+    if (H5Tdetect_class(ftype, H5T_VLEN) > 0 || H5Tis_variable_str(ftype) > 0) continue;
+    const std::size_t size = H5Tget_size(ftype);
+    Handle space = checked(H5Dget_space(ds), H5Sclose, f.path(), "dataspace of " + path);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    if (rank < 0 || size == 0) fail(f.path(), "dataspace of " + path);
+    std::vector<hsize_t> d(static_cast<std::size_t>(rank));
+    if (rank > 0) H5Sget_simple_extent_dims(space, d.data(), nullptr);
+    if (rank == 0) {
+      std::vector<char> buf(size);
+      check(H5Dread(ds, ftype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), f, "reading " + path);
+      continue;
+    }
+    // Slabs of whole rows, about 16 MiB each (a chunk's rows at least).
+    hsize_t row = size;
+    for (int i = 1; i < rank; ++i) row *= d[i];
+    const hsize_t rows = std::max<hsize_t>(1, (hsize_t{16} << 20) / std::max<hsize_t>(row, 1));
+    std::vector<char> buf(static_cast<std::size_t>(std::min(rows, d[0]) * row));
+    for (hsize_t first = 0; first < d[0]; first += rows) {
+      std::vector<hsize_t> start(d.size(), 0), count(d);
+      start[0] = first;
+      count[0] = std::min(rows, d[0] - first);
+      Handle memory = checked(H5Screate_simple(rank, count.data(), nullptr), H5Sclose, f.path(), "dataspace");
+      check(H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), f,
+            "selecting rows of " + path);
+      check(H5Dread(ds, ftype, memory, space, H5P_DEFAULT, buf.data()), f, "reading " + path);
+    }
+  }
 }
 
 void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst) {

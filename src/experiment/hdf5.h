@@ -12,7 +12,13 @@ namespace msnav::h5 {
 
 class Hdf5Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Hdf5Error(const std::string& what, int system_error = 0)
+      : std::runtime_error(what), system_error_(system_error) {}
+  // The errno the file driver met (ENOSPC on a full disk), or 0.
+  int system_error() const { return system_error_; }
+
+ private:
+  int system_error_;
 };
 
 // Owns one hid_t and closes it with the matching H5*close.
@@ -41,6 +47,12 @@ class Handle {
 
 // Silences HDF5's own error stack printing for the process (errors become exceptions).
 void quiet_errors();
+
+// Called first in main: errors silenced, and no HDF5 shutdown at exit. A file whose
+// close failed (a full disk) stays in HDF5's table of ids in a broken state, and the
+// library's exit handler closing it again dies of a segfault (HDF5 1.10); every file
+// msnav writes is closed explicitly, so the exit handler has nothing else to do.
+void start_library();
 
 class File {
  public:
@@ -86,6 +98,9 @@ std::vector<double> read_doubles(const File& f, const std::string& path);
 std::vector<std::int8_t> read_int8(const File& f, const std::string& path);
 // Names of a group's members, in HDF5's name order.
 std::vector<std::string> members(const File& f, const std::string& group);
+// Reads every dataset at or below `object` in full (checksums checked on the way);
+// throws Hdf5Error naming the first dataset that cannot be read.
+void read_every_dataset(const File& f, const std::string& object);
 // Copies an object (group with everything below it) between files.
 void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst);
 

@@ -1,6 +1,7 @@
 #include "experiment/journal.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -197,16 +198,18 @@ std::uint64_t checksum(const std::string& payload) { return hash_string(payload)
 
 }  // namespace
 
-Journal::Journal(const std::string& path, const std::string& config_hash, int shard_index, int shard_count)
-    : path_(path) {
+// Reads the records already in the journal (fd_ at its start); returns the length of
+// its intact part and sets resumed_ when it has a header of this config and shard.
+std::size_t Journal::read_existing(const std::string& config_hash, int shard_index, int shard_count) {
+  const std::string& path = path_;
   std::string existing;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (in) {
-      std::stringstream s;
-      s << in.rdbuf();
-      existing = s.str();
-    }
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd_, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error(path + ": cannot read the journal: " + std::strerror(errno));
+    if (n == 0) break;
+    existing.append(buf, static_cast<std::size_t>(n));
   }
   // Parse every complete, intact record; the first bad one ends the journal.
   std::size_t good = 0;
@@ -252,12 +255,34 @@ Journal::Journal(const std::string& path, const std::string& config_hash, int sh
   if (!existing.empty() && !header_seen)
     throw ConfigError(path, "", "not an msnav journal, or damaged at its start; delete it to start afresh");
   resumed_ = header_seen;
+  return good;
+}
 
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT, 0644);
+Journal::Journal(const std::string& path, const std::string& config_hash, int shard_index, int shard_count)
+    : path_(path) {
+  // Never through a symbolic link: a link planted at OUT.journal would have the run
+  // truncate and write whatever it points to.
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd_ < 0 && errno == ELOOP) throw ConfigError(path, "", "is a symbolic link: refusing to follow it (move it away)");
   if (fd_ < 0) throw std::runtime_error(path + ": cannot open the journal: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw ConfigError(path, "", "is not a regular file: move it away");
+  }
+  std::size_t good = 0;
+  try {
+    good = read_existing(config_hash, shard_index, shard_count);
+  } catch (...) {
+    ::close(fd_);
+    fd_ = -1;
+    throw;
+  }
+
   if (::ftruncate(fd_, static_cast<off_t>(good)) != 0 || ::lseek(fd_, static_cast<off_t>(good), SEEK_SET) < 0)
     throw std::runtime_error(path + ": cannot truncate the journal: " + std::strerror(errno));
-  if (!header_seen) {
+  if (!resumed_) {
     Writer w;
     w.str(config_hash);
     w.pod<std::int32_t>(shard_index);

@@ -30,6 +30,7 @@ class Journal {
   void remove();
 
  private:
+  std::size_t read_existing(const std::string& config_hash, int shard_index, int shard_count);
   void write_record(std::uint32_t type, const std::string& payload);
   std::string path_;
   int fd_ = -1;

@@ -241,11 +241,22 @@ std::vector<std::string> read_string_list(const h5::File& f, const std::string& 
   return out;
 }
 
+// Copies an object of a shard after reading all of its data: H5Ocopy moves chunks as
+// they are, so a damaged chunk (a failed checksum) would pass into the merged file unseen.
+void copy_checked(const h5::File& from, const std::string& src, const h5::File& to, const std::string& dst) {
+  try {
+    h5::read_every_dataset(from, src);
+  } catch (const h5::Hdf5Error& e) {
+    throw ConfigError(from.path(), src, std::string("cannot be read: a damaged file (") + e.what() + ")");
+  }
+  h5::copy_object(from, src, to, dst);
+}
+
 // Copies every map set (a group holding "x") below `group` that `to` lacks.
 void copy_map_sets(const h5::File& from, const std::string& group, const h5::File& to) {
   const auto names = h5::members(from, group);
   if (std::find(names.begin(), names.end(), "x") != names.end()) {
-    if (!h5::exists(to, group)) h5::copy_object(from, group, to, group);
+    if (!h5::exists(to, group)) copy_checked(from, group, to, group);
     return;
   }
   for (const auto& n : names) {
@@ -450,8 +461,34 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
   return rows;
 }
 
-void merge_results(const std::string& out, const std::vector<std::string>& shards, bool any_build) {
+bool output_already_written(const std::string& out, const std::string& config_hash, const std::string& numerics,
+                            int shard_index, int shard_count) {
+  if (!std::filesystem::exists(out)) return false;
+  ResultHeader h;
+  try {
+    h = read_header(out);
+  } catch (const ConfigError& err) {
+    throw ConfigError(out, "", std::string("exists and is not a readable msnav result (") + err.what() +
+                                   "); refusing to overwrite it: move it away or choose another --out");
+  }
+  if (h.config_hash != config_hash)
+    throw ConfigError(out, "config_hash", "holds results of a different experiment config (" + h.config_hash + " vs " +
+                                              config_hash + "); it is never appended to: choose another --out");
+  if (!h.numerics.empty() && h.numerics != numerics)
+    throw ConfigError(out, "numerics", "was computed by another build (" + h.numerics + "; this one: " + numerics +
+                                           "): choose another --out");
+  if (h.shard_index != shard_index || h.shard_count != shard_count)
+    throw ConfigError(out, "shard_index", "holds shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) +
+                                              " of this experiment, not " + std::to_string(shard_index) + "/" +
+                                              std::to_string(shard_count) + ": choose another --out");
+  return true;
+}
+
+bool merge_results(const std::string& out, const std::vector<std::string>& shards, bool any_build) {
   if (shards.empty()) throw ConfigError("merge", "", "no shard files given");
+  OutputLock lock(out);
+  for (const std::string& stale : remove_stale_temporaries(out))
+    std::fprintf(stderr, "msnav: removed %s, left by a writer that is gone\n", stale.c_str());
   std::vector<ResultHeader> headers;
   for (const auto& s : shards) headers.push_back(read_header(s));
   const ResultHeader& first = headers[0];
@@ -513,6 +550,13 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
   merged.shard_count = 1;
   for (const ResultHeader& h : headers)
     if (h.numerics != first.numerics) merged.numerics = "mixed builds: " + first.numerics + " | " + h.numerics;
+  for (const std::string& shard : shards)
+    if (std::filesystem::exists(shard) && std::filesystem::equivalent(shard, out))
+      throw ConfigError(out, "", "is also one of the shards to merge: choose another output file");
+  if (output_already_written(out, merged.config_hash, merged.numerics, 0, 1)) {
+    std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", out.c_str());
+    return false;
+  }
   write_atomically(out, [&](const std::string& tmp) {
     std::vector<h5::File> inputs;
     for (int k = 0; k < n; ++k) inputs.push_back(h5::File::open_read(by_index[k]));
@@ -521,27 +565,17 @@ void merge_results(const std::string& out, const std::vector<std::string>& shard
     write_rows_table(f, sorted);
     for (std::size_t i = 0; i < sorted.size(); ++i) {
       const std::string g = trial_group(merged, sorted[i]);
-      if (h5::exists(inputs[sorted_origin[i]], g)) h5::copy_object(inputs[sorted_origin[i]], g, f, g);
+      if (h5::exists(inputs[sorted_origin[i]], g)) copy_checked(inputs[sorted_origin[i]], g, f, g);
     }
-    if (h5::exists(inputs[0], "/worlds")) h5::copy_object(inputs[0], "/worlds", f, "/worlds");
+    if (h5::exists(inputs[0], "/worlds")) copy_checked(inputs[0], "/worlds", f, "/worlds");
     for (int k = 0; k < n; ++k)
       if (h5::exists(inputs[k], "/maps")) copy_map_sets(inputs[k], "/maps", f);
     for (int k = 0; k < n; ++k)
       if (h5::exists(inputs[k], "/maps")) copy_map_links(inputs[k], "/maps", f);
     describe_results(f);
     f.close();
-  });
-}
-
-std::string temporary_path(const std::string& path) { return path + ".tmp-" + std::to_string(getpid()); }
-
-void rename_into_place(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot move the finished file into place: " + ec.message());
-  }
+  }, "nothing was written to " + out + ": free space and merge again");
+  return true;
 }
 
 }  // namespace msnav

@@ -3,13 +3,17 @@
 // trajectory), its maps, and the HDF5 file that holds them (docs/results-format.md).
 #include <cstdint>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
 
+#include "experiment/config_error.h"
 #include "experiment/experiment_config.h"
+#include "experiment/hdf5.h"
 #include "experiment/maps.h"
+#include "experiment/output_file.h"
 
 namespace msnav {
 
@@ -80,26 +84,40 @@ void write_result_file(const std::string& path, const ResultHeader& header, cons
 ResultHeader read_header(const std::string& path);
 std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories);
 
-// Merges shard files into one equal to the unsharded run.
+// Merges shard files into one equal to the unsharded run (one writer of `out` at a
+// time; an `out` in the way is refused as run refuses it).
 // Refuses shards computed by builds of different numerics unless `any_build`.
-void merge_results(const std::string& out, const std::vector<std::string>& shards, bool any_build = false);
+// Returns false when `out` already held the merged result (nothing written).
+bool merge_results(const std::string& out, const std::vector<std::string>& shards, bool any_build = false);
 
-// Writes `path` through a temporary in the same directory, renamed when complete.
+// Whether `out` already holds this result: false when nothing is there; true for a
+// complete file of this experiment config, build (`numerics`) and shard; anything else
+// is refused (ConfigError naming it): a file that is not msnav's, or one of another
+// config, build or shard is never overwritten or appended to. Shared by run and merge.
+bool output_already_written(const std::string& out, const std::string& config_hash, const std::string& numerics,
+                            int shard_index, int shard_count);
+
+// Writes `path` through a private temporary beside it (output_file.h), synced and
+// renamed when complete. A failure removes the temporary; one for want of space (or
+// another system error) becomes one message naming `path` and what failed, followed
+// by `on_failure` (what the user keeps and what to do).
 template <typename Fn>
-void write_atomically(const std::string& path, Fn&& write);
-void rename_into_place(const std::string& tmp, const std::string& path);
-std::string temporary_path(const std::string& path);
+void write_atomically(const std::string& path, Fn&& write, const std::string& on_failure);
 
 template <typename Fn>
-void write_atomically(const std::string& path, Fn&& write) {
-  const std::string tmp = temporary_path(path);
+void write_atomically(const std::string& path, Fn&& write, const std::string& on_failure) {
   try {
-    write(tmp);
-  } catch (...) {
-    std::remove(tmp.c_str());
+    TemporaryOutput tmp(path);
+    write(tmp.file());
+    tmp.commit();
+  } catch (const h5::Hdf5Error& e) {
+    if (e.system_error() == 0) throw std::runtime_error(std::string(e.what()) + "; " + on_failure);
+    throw std::runtime_error(write_failure(path, e.system_error()) + " (" + e.what() + "); " + on_failure);
+  } catch (const ConfigError&) {
     throw;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string(e.what()) + "; " + on_failure);
   }
-  rename_into_place(tmp, path);
 }
 
 }  // namespace msnav

@@ -21,6 +21,7 @@
 #include "experiment/config_error.h"
 #include "experiment/journal.h"
 #include "experiment/maps.h"
+#include "experiment/output_file.h"
 #include "experiment/path_efficiency.h"
 #include "experiment/policy_learning.h"
 #include "experiment/progress.h"
@@ -112,32 +113,18 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   const std::size_t hi = every.size() * (o.shard_index + 1) / o.shard_count;
   for (std::size_t i = lo; i < hi; ++i) mine.push_back(every[i]);
 
+  // One writer of `out` at a time, from before anything of it is read until the end.
+  const OutputLock lock(out);
+  for (const std::string& stale : remove_stale_temporaries(out))
+    if (!o.quiet) std::fprintf(stderr, "msnav: removed %s, left by a writer that is gone\n", stale.c_str());
   const std::string journal_path = out + ".journal";
-  const bool have_journal = std::filesystem::exists(journal_path);
-  if (std::filesystem::exists(out)) {
-    ResultHeader h;
-    try {
-      h = read_header(out);
-    } catch (const ConfigError& err) {
-      throw ConfigError(out, "", std::string("exists and is not a readable msnav result (") + err.what() +
-                                     "); refusing to overwrite it: move it away or choose another --out");
-    }
-    if (h.config_hash != e.hash)
-      throw ConfigError(out, "config_hash", "holds results of a different experiment config (" + h.config_hash + " vs " +
-                                                e.hash + "); it is never appended to: choose another --out");
-    if (!h.numerics.empty() && h.numerics != numerics_fingerprint())
-      throw ConfigError(out, "numerics", "was computed by another build (" + h.numerics + "; this one: " +
-                                             numerics_fingerprint() + "): choose another --out");
-    if (h.shard_index != o.shard_index || h.shard_count != o.shard_count)
-      throw ConfigError(out, "shard_index", "holds shard " + std::to_string(h.shard_index) + "/" + std::to_string(h.shard_count) +
-                                                " of this experiment, not " + std::to_string(o.shard_index) + "/" +
-                                                std::to_string(o.shard_count) + ": choose another --out");
-    if (!have_journal) {
-      if (!o.quiet) std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", out.c_str());
-      for (const auto& r : read_rows(out, false))
-        if (r.failed) return 1;
-      return 0;
-    }
+  std::error_code ec;
+  const bool have_journal = std::filesystem::symlink_status(journal_path, ec).type() != std::filesystem::file_type::not_found;
+  if (output_already_written(out, e.hash, numerics_fingerprint(), o.shard_index, o.shard_count) && !have_journal) {
+    if (!o.quiet) std::fprintf(stderr, "msnav: %s is already complete for this experiment\n", out.c_str());
+    for (const auto& r : read_rows(out, false))
+      if (r.failed) return 1;
+    return 0;
   }
 
   Journal journal(journal_path, e.hash, o.shard_index, o.shard_count);
@@ -343,7 +330,9 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   header.command_line = o.command_line;
   header.threads = threads;
   sort_rows(header, final_rows);
-  write_atomically(out, [&](const std::string& tmp) { write_result_file(tmp, header, &e, final_rows, final_maps, links); });
+  write_atomically(
+      out, [&](const std::string& tmp) { write_result_file(tmp, header, &e, final_rows, final_maps, links); },
+      "every task is recorded in " + journal_path + ": free space and run the same command again to write it");
   if (!any_failed) journal.remove();  // a failed task is retried by the next run of the same command
   if (!o.quiet) {
     std::fprintf(stderr, "msnav: wrote %s (%zu rows, %s)%s\n", out.c_str(), final_rows.size(),
