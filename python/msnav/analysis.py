@@ -219,7 +219,7 @@ def analyze_slices(res, path, out_dir):
 
 def analyze(path, out_dir, variant=None, root_seed=None):
     """Writes report.md, stats.json and the figures; returns (summary lines, report path)."""
-    with load(path) as res:
+    with load(path, verify=True) as res:
         if variant is not None or root_seed is not None:
             res = res.select(variant, root_seed)
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -74,12 +74,14 @@ def config_seed(config_yaml):
     return int(match.group(1)) if match else 0
 
 
-def load(path):
+def load(path, verify=False):
     """Opens and validates a results file (a run's, a shard's or a merged one).
 
     Returns a Results (also a context manager: `with msnav.load(p) as res:`).
     Raises ResultsError naming what is wrong: not HDF5, not msnav's, an unsupported
-    format_version, or missing or damaged parts the analysis needs."""
+    format_version, or missing or damaged parts the analysis needs. With `verify`,
+    every dataset is read once first (checksums included), so a damaged chunk is
+    named here rather than met halfway through an analysis."""
     path = Path(path)
     if not path.is_file():
         raise ResultsError("no such file")
@@ -94,6 +96,8 @@ def load(path):
     except OSError as err:
         raise ResultsError(f"truncated or corrupt HDF5 file ({err})") from None
     try:
+        if verify:
+            check_datasets(h5)
         return Results(path, h5)
     except ResultsError:
         h5.close()
@@ -101,6 +105,27 @@ def load(path):
     except (OSError, KeyError, ValueError, RuntimeError, TypeError) as err:
         h5.close()
         raise ResultsError(f"cannot be read (truncated or corrupt?): {err}") from None
+
+
+def check_datasets(h5):
+    """Reads every dataset of an open file, a chunk's worth at a time; raises ResultsError
+    naming the first one HDF5 cannot read (a failed Fletcher32 checksum, a damaged
+    chunk, a missing filter)."""
+    names = []
+    h5.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    for name in names:
+        try:
+            data = h5[name]
+            if data.size == 0:
+                continue
+            if data.ndim == 0:
+                data[()]
+                continue
+            step = data.chunks[0] if data.chunks else 65536
+            for first in range(0, data.shape[0], step):
+                data[first:first + step]
+        except (OSError, KeyError, ValueError, RuntimeError, TypeError) as err:
+            raise ResultsError(f"/{name} cannot be read (damaged or corrupt): {err}") from None
 
 
 def _check_root(attrs):
