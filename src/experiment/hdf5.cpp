@@ -1,6 +1,10 @@
 #include "experiment/hdf5.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -124,9 +128,14 @@ void start_library() {
 
 File File::create(const std::string& path) {
   quiet_errors();
-  return File(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, path,
-                      "cannot create the file"),
-              path);
+  // In memory (the core driver, no backing store): HDF5 never writes to the disk itself.
+  // After a failed write (ENOSPC) HDF5 1.10 goes on from a broken cache and crashes in
+  // the next call (a segfault in H5Ocopy); a memory image cannot fail that way, and
+  // close() writes it to `path` with plain, checked system calls.
+  Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, path, "property list");
+  if (H5Pset_fapl_core(fapl, std::size_t{16} << 20, 0) < 0) fail(path, "in-memory file driver");
+  return File(checked(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl), H5Fclose, path, "cannot create the file"),
+              path, true);
 }
 
 File File::open_read(const std::string& path) {
@@ -138,8 +147,39 @@ File File::open_read(const std::string& path) {
 void File::flush() { check(H5Fflush(id(), H5F_SCOPE_GLOBAL), *this, "flush"); }
 
 void File::close() {
-  // Closed explicitly to check the status: this is where buffered data reaches disk.
-  if (handle_.id() >= 0 && H5Fclose(handle_.release()) < 0) fail(path_, "closing the file");
+  if (handle_.id() < 0) return;
+  if (in_memory_) write_image();
+  // Closed explicitly to check the status: for a file opened from disk, this is where
+  // buffered data reaches it.
+  if (H5Fclose(handle_.release()) < 0) fail(path_, "closing the file");
+}
+
+void File::write_image() {
+  check(H5Fflush(id(), H5F_SCOPE_GLOBAL), *this, "flush");
+  const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
+  if (size < 0) fail(path_, "the file's image");
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(id(), image.data(), image.size()) != size) fail(path_, "the file's image");
+  // A new file only (never through a link, never over an existing file).
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) throw Hdf5Error(path_ + ": cannot create the file: " + std::strerror(errno), errno);
+  std::size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw Hdf5Error(path_ + ": cannot write the file: " + std::strerror(error), error);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const int synced = ::fsync(fd);
+  const int error = errno;
+  if (::close(fd) != 0 || synced != 0) {
+    const int e = synced != 0 ? error : errno;
+    throw Hdf5Error(path_ + ": cannot write the file: " + std::strerror(e), e);
+  }
 }
 
 Handle create_group(const File& f, const std::string& path) {

@@ -56,7 +56,9 @@ void start_library();
 
 class File {
  public:
-  static File create(const std::string& path);  // truncates
+  // A new file, built in memory and written to `path` (created O_EXCL|O_NOFOLLOW, then
+  // fsynced) by close(); an error writing it carries the errno (Hdf5Error::system_error).
+  static File create(const std::string& path);
   static File open_read(const std::string& path);
   const std::string& path() const { return path_; }
   hid_t id() const { return handle_.id(); }
@@ -64,9 +66,12 @@ class File {
   void close();
 
  private:
-  File(Handle h, std::string path) : handle_(std::move(h)), path_(std::move(path)) {}
+  File(Handle h, std::string path, bool in_memory = false)
+      : handle_(std::move(h)), path_(std::move(path)), in_memory_(in_memory) {}
+  void write_image();
   Handle handle_;
   std::string path_;
+  bool in_memory_ = false;
 };
 
 // Writing (groups are created with their parents).

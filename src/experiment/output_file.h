@@ -32,10 +32,10 @@ std::string lock_path(const std::string& out);
 std::vector<std::string> remove_stale_temporaries(const std::string& out);
 
 // A private directory beside `out` (mkdtemp: OUT.tmp-PID-XXXXXX, mode 0700) and the
-// name of the file to write inside it. HDF5 creates its file by name, with O_TRUNC, so
-// the name must be one nobody else can take or point elsewhere: in a directory only we
-// can write, made with an unpredictable name by mkdtemp, it is (a pre-made O_EXCL file
-// reopened by name would leave a window to replace it with a link).
+// name of the file to write inside it. The file itself is created O_CREAT|O_EXCL|
+// O_NOFOLLOW (h5::File::create builds it in memory and writes it so), and in a
+// directory that only this process can write, with a name nobody can predict, nothing
+// can be put in its way or swapped for it between its creation and the rename.
 class TemporaryOutput {
  public:
   explicit TemporaryOutput(const std::string& out);
