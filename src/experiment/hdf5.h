@@ -48,10 +48,10 @@ class Handle {
 // Silences HDF5's own error stack printing for the process (errors become exceptions).
 void quiet_errors();
 
-// Called first in main: errors silenced, and no HDF5 shutdown at exit. A file whose
-// close failed (a full disk) stays in HDF5's table of ids in a broken state, and the
-// library's exit handler closing it again dies of a segfault (HDF5 1.10); every file
-// msnav writes is closed explicitly, so the exit handler has nothing else to do.
+// Called first in main: errors silenced, and no HDF5 shutdown at exit. An id left
+// open after an error (a file whose close failed on a full disk) is closed again by
+// HDF5 1.10's exit handler, which died of a segfault doing so; every file msnav opens
+// is closed explicitly, so the handler has nothing useful left to do.
 void start_library();
 
 class File {

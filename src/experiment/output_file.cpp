@@ -71,18 +71,22 @@ OutputLock::OutputLock(const std::string& out) : path_(lock_path(out)) {
       ::close(fd_);
       throw ConfigError(path_, "", "is not a regular file: move it away");
     }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int error = errno;
+    const int refused = ::flock(fd_, LOCK_EX | LOCK_NB) == 0 ? 0 : errno;
+    if (refused == EWOULDBLOCK) {
       char buf[32] = {0};
       const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
       ::close(fd_);
       fd_ = -1;
-      if (error != EWOULDBLOCK) throw std::runtime_error(path_ + ": cannot lock: " + std::strerror(error));
       std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
       pid = pid.substr(0, pid.find('\n'));
       throw ConfigError(out + " is being written by process " + (pid.empty() ? "(unknown)" : pid), "",
                         "wait for it to finish, or choose another output file");
     }
+    // Some cluster file systems have no flock (Lustre mounted without -o flock): the
+    // run goes on unguarded rather than not at all.
+    if (refused != 0)
+      std::fprintf(stderr, "msnav: warning: %s: cannot lock (%s): a second writer of %s would not be refused\n",
+                   path_.c_str(), std::strerror(refused), out.c_str());
     struct stat named {};
     if (::stat(path_.c_str(), &named) == 0 && named.st_dev == own.st_dev && named.st_ino == own.st_ino) {
       const std::string pid = std::to_string(::getpid()) + "\n";
