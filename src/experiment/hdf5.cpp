@@ -1,14 +1,33 @@
 #include "experiment/hdf5.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace msnav::h5 {
 
 namespace {
 
+// The errno of the innermost file-driver error on HDF5's error stack ("errno = 28"), or 0.
+int driver_errno() {
+  int found = 0;
+  auto visit = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+    const char* at = e->desc ? std::strstr(e->desc, "errno = ") : nullptr;
+    if (at) *static_cast<int*>(data) = std::atoi(at + 8);
+    return 0;
+  };
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, visit, &found);
+  return found;
+}
+
 [[noreturn]] void fail(const std::string& file, const std::string& what) {
-  throw Hdf5Error(file + ": HDF5 error: " + what);
+  const int error = driver_errno();
+  throw Hdf5Error(file + ": HDF5 error: " + what + (error ? std::string(" (") + std::strerror(error) + ")" : ""), error);
 }
 
 hid_t check(hid_t id, const std::string& file, const std::string& what) {
@@ -36,6 +55,12 @@ Handle vlen_string_type(const std::string& file) {
   return t;
 }
 
+bool fletcher32_available() {
+  unsigned config = 0;
+  return H5Zfilter_avail(H5Z_FILTER_FLETCHER32) > 0 && H5Zget_filter_info(H5Z_FILTER_FLETCHER32, &config) >= 0 &&
+         (config & H5Z_FILTER_CONFIG_ENCODE_ENABLED) && (config & H5Z_FILTER_CONFIG_DECODE_ENABLED);
+}
+
 void write_dataset(const File& f, const std::string& path, const std::vector<hsize_t>& dims, hid_t type,
                    const void* data, bool compress) {
   Handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, f.path(),
@@ -56,6 +81,10 @@ void write_dataset(const File& f, const std::string& path, const std::vector<hsi
     check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), f, "chunking " + path);
     check(H5Pset_shuffle(dcpl), f, "shuffle " + path);
     check(H5Pset_deflate(dcpl, 4), f, "deflate " + path);
+    // A checksum of every stored chunk: a damaged chunk is an error on reading, never
+    // silently other numbers.
+    if (!fletcher32_available()) fail(f.path(), "the Fletcher32 filter is not available in this HDF5 build");
+    check(H5Pset_fletcher32(dcpl), f, "fletcher32 " + path);
   }
   Handle lcpl = link_creation_with_parents(f.path());
   Handle ds = checked(H5Dcreate2(f.id(), path.c_str(), type, space, lcpl, dcpl, H5P_DEFAULT), H5Dclose, f.path(),
@@ -92,11 +121,21 @@ void Handle::reset() {
 
 void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+void start_library() {
+  H5dont_atexit();
+  quiet_errors();
+}
+
 File File::create(const std::string& path) {
   quiet_errors();
-  return File(checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, path,
-                      "cannot create the file"),
-              path);
+  // In memory (the core driver, no backing store): HDF5 never writes to the disk itself.
+  // After a failed write (ENOSPC) HDF5 1.10 goes on from a broken cache and crashes in
+  // the next call (a segfault in H5Ocopy); a memory image cannot fail that way, and
+  // close() writes it to `path` with plain, checked system calls.
+  Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, path, "property list");
+  if (H5Pset_fapl_core(fapl, std::size_t{16} << 20, 0) < 0) fail(path, "in-memory file driver");
+  return File(checked(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl), H5Fclose, path, "cannot create the file"),
+              path, true);
 }
 
 File File::open_read(const std::string& path) {
@@ -108,8 +147,39 @@ File File::open_read(const std::string& path) {
 void File::flush() { check(H5Fflush(id(), H5F_SCOPE_GLOBAL), *this, "flush"); }
 
 void File::close() {
-  // Closed explicitly to check the status: this is where buffered data reaches disk.
-  if (handle_.id() >= 0 && H5Fclose(handle_.release()) < 0) fail(path_, "closing the file");
+  if (handle_.id() < 0) return;
+  if (in_memory_) write_image();
+  // Closed explicitly to check the status: for a file opened from disk, this is where
+  // buffered data reaches it.
+  if (H5Fclose(handle_.release()) < 0) fail(path_, "closing the file");
+}
+
+void File::write_image() {
+  check(H5Fflush(id(), H5F_SCOPE_GLOBAL), *this, "flush");
+  const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
+  if (size < 0) fail(path_, "the file's image");
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(id(), image.data(), image.size()) != size) fail(path_, "the file's image");
+  // A new file only (never through a link, never over an existing file).
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) throw Hdf5Error(path_ + ": cannot create the file: " + std::strerror(errno), errno);
+  std::size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      throw Hdf5Error(path_ + ": cannot write the file: " + std::strerror(error), error);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  const int synced = ::fsync(fd);
+  const int error = errno;
+  if (::close(fd) != 0 || synced != 0) {
+    const int e = synced != 0 ? error : errno;
+    throw Hdf5Error(path_ + ": cannot write the file: " + std::strerror(e), e);
+  }
 }
 
 Handle create_group(const File& f, const std::string& path) {
@@ -289,6 +359,48 @@ std::vector<std::string> members(const File& f, const std::string& group) {
     out.push_back(name);
   }
   return out;
+}
+
+void read_every_dataset(const File& f, const std::string& object) {
+  std::vector<std::string> paths;
+  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  Handle obj = checked(H5Oopen(f.id(), object.c_str(), H5P_DEFAULT), H5Oclose, f.path(), "cannot open " + object);
+  check(H5Ovisit2(obj, H5_INDEX_NAME, H5_ITER_INC, visit, &paths, H5O_INFO_BASIC), f, "visiting " + object);
+  for (const std::string& name : paths) {
+    const std::string path = name == "." ? object : object + "/" + name;
+    Handle ds = checked(H5Dopen2(obj, name.c_str(), H5P_DEFAULT), H5Dclose, f.path(), "cannot open " + path);
+    Handle ftype = checked(H5Dget_type(ds), H5Tclose, f.path(), "type of " + path);
+    // Read as stored (no conversion), so any type reads; variable-length data msnav never writes.
+    if (H5Tdetect_class(ftype, H5T_VLEN) > 0 || H5Tis_variable_str(ftype) > 0) continue;
+    const std::size_t size = H5Tget_size(ftype);
+    Handle space = checked(H5Dget_space(ds), H5Sclose, f.path(), "dataspace of " + path);
+    const int rank = H5Sget_simple_extent_ndims(space);
+    if (rank < 0 || size == 0) fail(f.path(), "dataspace of " + path);
+    std::vector<hsize_t> d(static_cast<std::size_t>(rank));
+    if (rank > 0) H5Sget_simple_extent_dims(space, d.data(), nullptr);
+    if (rank == 0) {
+      std::vector<char> buf(size);
+      check(H5Dread(ds, ftype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), f, "reading " + path);
+      continue;
+    }
+    // Slabs of whole rows, about 16 MiB each (a chunk's rows at least).
+    hsize_t row = size;
+    for (int i = 1; i < rank; ++i) row *= d[i];
+    const hsize_t rows = std::max<hsize_t>(1, (hsize_t{16} << 20) / std::max<hsize_t>(row, 1));
+    std::vector<char> buf(static_cast<std::size_t>(std::min(rows, d[0]) * row));
+    for (hsize_t first = 0; first < d[0]; first += rows) {
+      std::vector<hsize_t> start(d.size(), 0), count(d);
+      start[0] = first;
+      count[0] = std::min(rows, d[0] - first);
+      Handle memory = checked(H5Screate_simple(rank, count.data(), nullptr), H5Sclose, f.path(), "dataspace");
+      check(H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), f,
+            "selecting rows of " + path);
+      check(H5Dread(ds, ftype, memory, space, H5P_DEFAULT, buf.data()), f, "reading " + path);
+    }
+  }
 }
 
 void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst) {

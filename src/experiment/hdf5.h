@@ -12,7 +12,13 @@ namespace msnav::h5 {
 
 class Hdf5Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Hdf5Error(const std::string& what, int system_error = 0)
+      : std::runtime_error(what), system_error_(system_error) {}
+  // The errno the file driver met (ENOSPC on a full disk), or 0.
+  int system_error() const { return system_error_; }
+
+ private:
+  int system_error_;
 };
 
 // Owns one hid_t and closes it with the matching H5*close.
@@ -42,9 +48,17 @@ class Handle {
 // Silences HDF5's own error stack printing for the process (errors become exceptions).
 void quiet_errors();
 
+// Called first in main: errors silenced, and no HDF5 shutdown at exit. An id left
+// open after an error (a file whose close failed on a full disk) is closed again by
+// HDF5 1.10's exit handler, which died of a segfault doing so; every file msnav opens
+// is closed explicitly, so the handler has nothing useful left to do.
+void start_library();
+
 class File {
  public:
-  static File create(const std::string& path);  // truncates
+  // A new file, built in memory and written to `path` (created O_EXCL|O_NOFOLLOW, then
+  // fsynced) by close(); an error writing it carries the errno (Hdf5Error::system_error).
+  static File create(const std::string& path);
   static File open_read(const std::string& path);
   const std::string& path() const { return path_; }
   hid_t id() const { return handle_.id(); }
@@ -52,9 +66,12 @@ class File {
   void close();
 
  private:
-  File(Handle h, std::string path) : handle_(std::move(h)), path_(std::move(path)) {}
+  File(Handle h, std::string path, bool in_memory = false)
+      : handle_(std::move(h)), path_(std::move(path)), in_memory_(in_memory) {}
+  void write_image();
   Handle handle_;
   std::string path_;
+  bool in_memory_ = false;
 };
 
 // Writing (groups are created with their parents).
@@ -89,6 +106,9 @@ std::vector<std::int8_t> read_int8(const File& f, const std::string& path);
 std::vector<std::int32_t> read_int32(const File& f, const std::string& path);
 // Names of a group's members, in HDF5's name order.
 std::vector<std::string> members(const File& f, const std::string& group);
+// Reads every dataset at or below `object` in full (checksums checked on the way);
+// throws Hdf5Error naming the first dataset that cannot be read.
+void read_every_dataset(const File& f, const std::string& object);
 // Copies an object (group with everything below it) between files.
 void copy_object(const File& from, const std::string& src, const File& to, const std::string& dst);
 
