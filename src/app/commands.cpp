@@ -189,6 +189,17 @@ int cmd_merge() {
   return 0;
 }
 
+// The options run and map share: the experiment, its output, threads, shard, --set.
+void add_experiment_options(CLI::App* command, const char* out_help, const char* shard_help) {
+  command->add_option("experiment", opts.experiment, "Experiment YAML file")->required();
+  command->add_option("--out", opts.out, out_help);
+  command->add_option("--threads", opts.threads, "Worker threads (default: the machine's cores)")
+      ->check(CLI::Range(1, 1024));
+  command->add_option("--shard", opts.shard, shard_help);
+  command->add_option("--set", opts.sets, "Override a key of the experiment: key=value (dotted, e.g. params.d_safe=0.8)");
+  command->add_flag("--quiet", opts.quiet, "No progress output");
+}
+
 }  // namespace
 
 void register_commands(CLI::App& app) {
@@ -204,12 +215,8 @@ void register_commands(CLI::App& app) {
   actions[check] = cmd_world_check;
 
   CLI::App* run = app.add_subcommand("run", "Run an experiment (resumes an interrupted run of the same command)");
-  run->add_option("experiment", opts.experiment, "Experiment YAML file")->required();
-  run->add_option("--out", opts.out, "Result file (default: the experiment's output)");
-  run->add_option("--threads", opts.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
-  run->add_option("--shard", opts.shard, "Run slice K of N (K/N, 0-based; or N with K from SLURM_ARRAY_TASK_ID)");
-  run->add_option("--set", opts.sets, "Override a key of the experiment: key=value (dotted, e.g. params.d_safe=0.8)");
-  run->add_flag("--quiet", opts.quiet, "No progress output");
+  add_experiment_options(run, "Result file (default: the experiment's output)",
+                         "Run slice K of N (K/N, 0-based; or N with K from SLURM_ARRAY_TASK_ID)");
   run->add_option("--progress-every", opts.progress_seconds,
                   "Seconds between progress lines when standard error is not a terminal (default 30)")
       ->check(CLI::Validator(
@@ -224,12 +231,8 @@ void register_commands(CLI::App& app) {
 
   CLI::App* map = app.add_subcommand(
       "map", "Run the mapping phases of a path-efficiency experiment and save the learned networks (for run --networks)");
-  map->add_option("experiment", opts.experiment, "Experiment YAML file")->required();
-  map->add_option("--out", opts.out, "Network file to write");
-  map->add_option("--threads", opts.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
-  map->add_option("--shard", opts.shard, "Map slice K of N of the distinct mappings (K/N, or N with K from SLURM_ARRAY_TASK_ID)");
-  map->add_option("--set", opts.sets, "Override a key, as for run");
-  map->add_flag("--quiet", opts.quiet, "No progress output");
+  add_experiment_options(map, "Network file to write",
+                         "Map slice K of N of the distinct mappings (K/N, or N with K from SLURM_ARRAY_TASK_ID)");
   map->add_flag("--count", opts.count_only, "Print the number of distinct mappings (world x root seed x mapping) and exit");
   actions[map] = cmd_map;
 

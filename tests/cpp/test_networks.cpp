@@ -21,6 +21,7 @@ namespace msnav {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_same_rows;
 
 // The smoke experiment shrunk as the runner tests shrink it.
 const std::string kShrink =
@@ -85,27 +86,9 @@ struct RemoveScratch : ::testing::Environment {
 };
 const auto* const remove_scratch = ::testing::AddGlobalTestEnvironment(new RemoveScratch);
 
-void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    SCOPED_TRACE(a[i].world + " " + a[i].strategy + " " + std::to_string(a[i].index));
-    EXPECT_EQ(a[i].world, b[i].world);
-    EXPECT_EQ(a[i].strategy, b[i].strategy);
-    EXPECT_EQ(a[i].index, b[i].index);
-    EXPECT_EQ(a[i].seed, b[i].seed);
-    EXPECT_EQ(a[i].steps, b[i].steps);
-    EXPECT_EQ(a[i].reached_goal, b[i].reached_goal);
-    EXPECT_EQ(a[i].sim_time_s, b[i].sim_time_s);
-    EXPECT_EQ(a[i].failed, b[i].failed);
-    EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
-    EXPECT_TRUE(a[i].dominant == b[i].dominant);
-  }
-}
-
 // Rows, trajectories and every map drawn from the networks, bit for bit.
-void expect_same_results(const std::string& a, const std::string& b) {
-  expect_same_rows(read_rows(a, true), read_rows(b, true));
-  EXPECT_EQ(read_header(a).config_hash, read_header(b).config_hash);
+void expect_same_results_and_maps(const std::string& a, const std::string& b) {
+  test::expect_same_results(a, b);
   h5::File fa = h5::File::open_read(a), fb = h5::File::open_read(b);
   int maps = 0;
   for (const auto& path : h5::dataset_paths(fa)) {
@@ -123,7 +106,7 @@ TEST(Networks, ARunOnSavedNetworksEqualsARunThatMaps) {
   const auto p = scratch("on_networks.h5");
   std::string out;
   ASSERT_EQ(run("--threads 2 --networks " + networks() + " --out " + p.string(), &out), 0) << out;
-  expect_same_results(reference(), p.string());
+  expect_same_results_and_maps(reference(), p.string());
 }
 
 TEST(Networks, MapShardsServeShardedRunsWhoseMergeEqualsTheRunThatMaps) {
@@ -137,7 +120,7 @@ TEST(Networks, MapShardsServeShardedRunsWhoseMergeEqualsTheRunThatMaps) {
   ASSERT_EQ(run("--threads 1 --shard 1/2 --networks " + map_shard(1) + " --out " + s1.string(), &out), 0) << out;
   ASSERT_EQ(test::run_command(msnav() + " merge " + merged.string() + " " + s0.string() + " " + s1.string(), &out), 0)
       << out;
-  expect_same_results(reference(), merged.string());
+  expect_same_results_and_maps(reference(), merged.string());
 }
 
 TEST(Networks, TheFileHoldsEveryScaleOfEveryMappingWithItsKeyAndSeeds) {

@@ -53,22 +53,6 @@ std::vector<std::string> temporaries_in(const fs::path& dir) {
   return out;
 }
 
-void expect_same_rows(const std::string& a, const std::string& b) {
-  const auto x = read_rows(a, true), y = read_rows(b, true);
-  ASSERT_EQ(x.size(), y.size());
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    EXPECT_EQ(x[i].world, y[i].world);
-    EXPECT_EQ(x[i].strategy, y[i].strategy);
-    EXPECT_EQ(x[i].index, y[i].index);
-    EXPECT_EQ(x[i].seed, y[i].seed);
-    EXPECT_EQ(x[i].steps, y[i].steps);
-    EXPECT_EQ(x[i].sim_time_s, y[i].sim_time_s);
-    EXPECT_TRUE(x[i].trajectory == y[i].trajectory);
-    EXPECT_TRUE(x[i].dominant == y[i].dominant);
-  }
-  EXPECT_EQ(read_header(a).config_hash, read_header(b).config_hash);
-}
-
 // The uninterrupted run, and its two shards, made once per test process.
 const fs::path& reference_dir() {
   static const fs::path dir = [] {
@@ -146,12 +130,12 @@ TEST(Outputs, AFullDiskFailsCleanlyKeepsTheJournalAndTheRerunCompletes) {
   ASSERT_TRUE(disk.remount("size=64m"));
   if (!fs::exists("/usr/bin/strace")) {
     ASSERT_EQ(test::run_command(msnav() + run_args(out), &text), 0) << text;
-    expect_same_rows(ref, out);
+    test::expect_same_results(ref, out);
     GTEST_SKIP() << "no strace here: the order of fsync, rename and the journal's deletion is not checked";
   }
   const std::string trace = traced(msnav() + run_args(out), dir.parent_path() / "full_disk.strace", &text);
   ASSERT_TRUE(fs::exists(out)) << text;
-  expect_same_rows(ref, out);
+  test::expect_same_results(ref, out);
   EXPECT_FALSE(fs::exists(out + ".journal"));
   EXPECT_TRUE(temporaries_in(dir).empty());
   const auto file_sync = trace.find("/out.h5>)");   // fsync of the temporary, by its fd's path
@@ -181,7 +165,7 @@ TEST(Outputs, AFullDiskDuringAMergeFailsCleanlyAndTheMergeCanBeRepeated) {
   EXPECT_FALSE(fs::exists(lock_path(out)));
   ASSERT_TRUE(disk.remount("size=64m"));
   ASSERT_EQ(test::run_command(merge, &text), 0) << text;
-  expect_same_rows(ref, out);
+  test::expect_same_results(ref, out);
 }
 
 TEST(Outputs, LinksAtTheJournalOrLockAreRefusedAndMergeRefusesAnOutputInTheWay) {

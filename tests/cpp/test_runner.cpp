@@ -22,6 +22,8 @@ namespace msnav {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_same_results;
+using test::expect_same_rows;
 
 // The smoke experiment, shrunk further so each run takes a few seconds.
 const std::string kShrink =
@@ -43,31 +45,6 @@ int run(const std::string& args, std::string* output = nullptr) {
   return test::run_command(msnav() + " run " + smoke() + kShrink + " --quiet " + args, output);
 }
 
-// Everything but wall-clock time must be identical (rows compared in file order).
-void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    SCOPED_TRACE(a[i].variant + " " + a[i].world + " " + a[i].strategy + " " + std::to_string(a[i].index));
-    EXPECT_EQ(a[i].world, b[i].world);
-    EXPECT_EQ(a[i].strategy, b[i].strategy);
-    EXPECT_EQ(a[i].run, b[i].run);
-    EXPECT_EQ(a[i].index, b[i].index);
-    EXPECT_EQ(a[i].attempt, b[i].attempt);
-    EXPECT_EQ(a[i].seed, b[i].seed);
-    EXPECT_EQ(a[i].steps, b[i].steps);
-    EXPECT_EQ(a[i].reached_goal, b[i].reached_goal);
-    EXPECT_EQ(a[i].timed_out, b[i].timed_out);
-    EXPECT_EQ(a[i].sim_time_s, b[i].sim_time_s);
-    EXPECT_EQ(a[i].failed, b[i].failed);
-    EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
-    EXPECT_TRUE(a[i].dominant == b[i].dominant);
-  }
-}
-
-void expect_same_results(const std::string& a, const std::string& b) {
-  expect_same_rows(read_rows(a, true), read_rows(b, true));
-  EXPECT_EQ(read_header(a).config_hash, read_header(b).config_hash);
-}
 
 // One uninterrupted 2-thread run by `runner`, into the scratch file `name`.
 template <typename Run>

@@ -2,6 +2,9 @@
 #include <filesystem>
 #include <string>
 
+#include <vector>
+
+#include "experiment/results.h"
 #include "experiment/world_file.h"
 
 namespace msnav::test {
@@ -15,5 +18,11 @@ std::string expected_fragment(const std::filesystem::path& fixture);
 
 // Runs a shell command, returns its exit code; its output goes to `output`.
 int run_command(const std::string& command, std::string* output = nullptr);
+
+// Two runs' rows are identical in everything but wall-clock time (compared in file
+// order, with the trajectories and dominant scales): a GoogleTest failure otherwise.
+void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow>& b);
+// The same for two result files' rows, and their config hashes are equal.
+void expect_same_results(const std::string& a, const std::string& b);
 
 }  // namespace msnav::test
