@@ -170,7 +170,7 @@ def write(root, results, kinds):
              "seeds where it holds.\n\n"]
     parts.append("## How the study ran\n\n")
     run_rows = []
-    for stage in ("screen",) + FULL_STAGES:
+    for stage in ("screen",) + FULL_STAGES + ("why", "maps"):
         for kind in kinds:
             paths = stage_files(results, kind, stage)
             if not paths:
@@ -181,7 +181,9 @@ def write(root, results, kinds):
             if s["missing"]:
                 word = "seed" if len(s["missing"]) == 1 else "seeds"
                 seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
-            run_rows.append([f"{SHORT[kind]}_{stage}", "reduced" if stage == "screen" else "full",
+            size = {"screen": "reduced", "why": "small, with maps (mechanisms)",
+                    "maps": "mapping in full, one trial (maps)"}.get(stage, "full")
+            run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
                              f"{secs / 60:.0f} min" if secs else "-"])
     parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
@@ -310,11 +312,12 @@ def _ratios(trials):
 def rivals_over_seeds(paths, finals):
     """The rival maxima of every world's maps at every root seed (scripts/fidelity --stage
     maps, the finals' own mappings) beside that seed's Experiment 1 ratio in the finals."""
-    found, first = [], {}
+    found, first, starts = [], {}, {}
     for path in paths:
         with load(path) as res:
             found += _rivals(res, by_seed=True)
             first.update(_first_multiscale(res.trials))
+            starts.update({w: res.world_data[w].start[:2] for w in res.worlds})
     ratios, final_first = {}, {}
     for path in finals:
         with load(path) as res:
@@ -333,6 +336,7 @@ def rivals_over_seeds(paths, finals):
              "world and seed in the finals (the ratio claim: at most 1.1).\n\n"]
     by = {(r["variant"], r["seed"], r["world"], r["scale"]): r for r in found}
     scales = list(dict.fromkeys(r["scale"] for r in found))
+    widest = scales[-1]  # the scale whose reward leads in Env 4 (the issue's observation)
     rows = []
     for variant, seed, world in dict.fromkeys((r["variant"], r["seed"], r["world"]) for r in found):
         ratio = ratios.get((variant, seed, world))
@@ -343,9 +347,16 @@ def rivals_over_seeds(paths, finals):
                 cells.append("none")
             else:
                 cells.append(f"{r['rival_share']:.2f} / {_saddle(r['saddle_share'])}")
+        r = by.get((variant, seed, world, widest))
+        if r is None or r["rival"] is None:
+            cells.append("-")
+        else:
+            start = starts[world]
+            cells.append(f"{np.hypot(r['at'][0] - start[0], r['at'][1] - start[1]):.1f} / {r['distance_m']:.1f}")
         rows.append(cells)
     parts.append(_table(["variant", "world", "seed", "ratio in the finals"] +
-                        [f"{s}: rival / saddle" for s in scales], rows))
+                        [f"{s}: rival / saddle" for s in scales] +
+                        [f"{widest} rival: m from the start / from the goal"], rows))
     parts.append("\n")
     return parts
 

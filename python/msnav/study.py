@@ -15,6 +15,7 @@ The claims (the paper's; docs/fidelity.md states them):
 """
 
 import os
+import re
 import subprocess
 from pathlib import Path
 
@@ -50,10 +51,28 @@ EXTRA_VARIANTS = {
 
 # --- variants ----------------------------------------------------------------
 
+class _CoreLoader(yaml.SafeLoader):
+    """YAML 1.2's booleans (true, false) only, as msnav reads its files: PyYAML's YAML
+    1.1 loader makes `off`, `on`, `yes` and `no` booleans, and an enum value such as
+    `scale_cooldown: off` would come back as `false`, which msnav refuses."""
+
+
+_CoreLoader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_CoreLoader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                                  list("tTfF"))
+
+
+def load_msnav_yaml(text):
+    """msnav's YAML output (`msnav config`, `msnav profile`) as msnav means it."""
+    return yaml.load(text, Loader=_CoreLoader)
+
+
 def profile_choices(msnav, profile="authors_code"):
     """{choice: {dotted key: value}} of a profile, from `msnav profile`."""
     out = subprocess.run([msnav, "profile", profile], check=True, capture_output=True, text=True).stdout
-    return yaml.safe_load(out)[profile]["choices"]
+    return load_msnav_yaml(out)[profile]["choices"]
 
 
 def resolved_default(msnav, experiment, sets=()):
@@ -62,7 +81,7 @@ def resolved_default(msnav, experiment, sets=()):
     for s in sets:
         cmd += ["--set", s]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    doc = yaml.safe_load(out)
+    doc = load_msnav_yaml(out)
     return doc["variants"][0]["config"]
 
 
@@ -81,7 +100,7 @@ def default_value(config, key):
 
 def _yaml_value(text):
     """A resolved config's textual value as the YAML scalar a variant sets."""
-    return yaml.safe_load(str(text))
+    return load_msnav_yaml(str(text))
 
 
 def study_variants(kind, choices, config):

@@ -1,5 +1,6 @@
-"""The fidelity study's trap measure (msnav.fidelity_why.rival_maximum) on maps whose
-peaks and saddles are known by construction."""
+"""The fidelity study's pieces: the trap measure (msnav.fidelity_why.rival_maximum) on
+maps whose peaks and saddles are known by construction, and the study's variants
+(msnav.study) keeping msnav's enum values such as `off`."""
 import sys
 import unittest
 from pathlib import Path
@@ -8,6 +9,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
 
+import yaml  # noqa: E402
+
+from msnav import study  # noqa: E402
 from msnav.fidelity_why import rival_maximum  # noqa: E402
 
 X = np.linspace(-10, 10, 81)  # 0.25 m cells
@@ -59,6 +63,20 @@ class RivalMaximum(unittest.TestCase):
         m[gap, 40] = 0.25  # below the background: the only way through
         r = rival_maximum(m, X, X, GOAL)
         self.assertAlmostEqual(r["saddle"], 0.25, places=9)
+
+
+class StudyVariants(unittest.TestCase):
+    def test_msnav_yaml_keeps_off_and_on_as_words(self):
+        doc = study.load_msnav_yaml("a: off\nb: true\nc: no\nd: [on, False]\ne: 1.5\n")
+        self.assertEqual(doc, {"a": "off", "b": True, "c": "no", "d": ["on", False], "e": 1.5})
+
+    def test_a_choice_taken_back_sets_the_default_word_and_is_written_quoted(self):
+        choices = {"scale_cooldown": {"params.scale_cooldown": "as_coded"}}
+        config = study.load_msnav_yaml("params: {scale_cooldown: off, exploit_oja: false}\n")
+        variants = study.study_variants("policy_learning", choices, config)
+        back = next(v for v in variants if v["name"] == "authors_without_scale_cooldown")
+        self.assertEqual(back["set"], {"params.scale_cooldown": "off"})
+        self.assertIn("params.scale_cooldown: 'off'", yaml.safe_dump(back))
 
 
 if __name__ == "__main__":
