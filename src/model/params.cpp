@@ -174,7 +174,11 @@ void validate(const ModelParams& p) {
   };
   require(p.bvc_distances >= 2, "bvc_distances", "must be at least 2");
   require(p.bvc_max_distance > 0, "bvc_max_distance", "must be positive");
-  require(p.sigma_theta_deg > 0 && p.sigma_theta_deg < 45, "sigma_theta_deg", "must be in (0, 45)");
+  // Narrower than a fifth of the rangefinder's 0.5 deg beam spacing, a BVC whose direction
+  // falls between two beams sees almost nothing of either: silent, not an error of the model.
+  require(p.sigma_theta_deg >= 0.1 && p.sigma_theta_deg < 45, "sigma_theta_deg",
+          "must be in [0.1, 45) degrees (below 0.1, a fifth of the 0.5 deg beam spacing, a BVC between two "
+          "beams sees almost nothing)");
   require(p.sigma_r > 0, "sigma_r", "must be positive");
   require(p.place_cells >= 1 && p.place_cells <= 20000, "place_cells", "must be in 1..20000");
   require(p.r_p > 0 && p.r_p <= 1, "r_p", "must be in (0, 1]");
