@@ -12,7 +12,7 @@ params: {replacement_cap: 10}
 variants:
 - name: authors_without_scale_cooldown
   profile: authors_code
-  set: {params.scale_cooldown: false}
+  set: {params.scale_cooldown: 'off'}
 - name: default_with_scale_cooldown
   set: {params.scale_cooldown: as_coded}
 output: ../../results/fidelity/exp2_key.h5
