@@ -24,6 +24,7 @@
 #   NUM_MAPPINGS when set, the shard runs on the saved networks
 #                $OUTDIR/networks/networks_0.h5 .. networks_{NUM_MAPPINGS-1}.h5
 #                (msnav-map.sbatch) instead of mapping its worlds itself
+#   MSNAV_PROGRESS_EVERY  seconds between the log's progress lines (default 30)
 # Exit code: msnav's (0 all trials finished, 1 a trial failed, 2 usage/config).
 set -euo pipefail
 
@@ -59,10 +60,13 @@ if [ -n "${NUM_MAPPINGS:-}" ]; then
   done
 fi
 
+progress=()
+[ -z "${MSNAV_PROGRESS_EVERY:-}" ] || progress=(--progress-every "$MSNAV_PROGRESS_EVERY")
+
 out="$OUTDIR/shard_${SLURM_ARRAY_TASK_ID}.h5"
 echo "msnav-array: job ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname -s):" \
      "shard $SLURM_ARRAY_TASK_ID/$NUM_SHARDS of $EXPERIMENT -> $out" >&2
 
 exec "${msnav[@]}" run "$EXPERIMENT" --out "$out" \
   --shard "$SLURM_ARRAY_TASK_ID/$NUM_SHARDS" --threads "${SLURM_CPUS_PER_TASK:-1}" \
-  "${sets[@]}" "${networks[@]}" --quiet
+  "${sets[@]}" "${networks[@]}" "${progress[@]}"

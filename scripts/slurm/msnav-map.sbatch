@@ -39,10 +39,13 @@ if [ -n "${MSNAV_SET:-}" ]; then
 fi
 export HDF5_USE_FILE_LOCKING="${HDF5_USE_FILE_LOCKING:-FALSE}"
 
+progress=()
+[ -z "${MSNAV_PROGRESS_EVERY:-}" ] || progress=(--progress-every "$MSNAV_PROGRESS_EVERY")
+
 out="$OUTDIR/networks/networks_${SLURM_ARRAY_TASK_ID}.h5"
 echo "msnav-map: job ${SLURM_ARRAY_JOB_ID:-?}_${SLURM_ARRAY_TASK_ID} on $(hostname -s):" \
      "mapping $SLURM_ARRAY_TASK_ID/$NUM_MAPPINGS of $EXPERIMENT -> $out" >&2
 
 exec "${msnav[@]}" map "$EXPERIMENT" --out "$out" \
   --shard "$SLURM_ARRAY_TASK_ID/$NUM_MAPPINGS" --threads "${SLURM_CPUS_PER_TASK:-1}" \
-  "${sets[@]}" --quiet
+  "${sets[@]}" "${progress[@]}"

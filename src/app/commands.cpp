@@ -145,6 +145,7 @@ int cmd_map() {
   o.out = opts.out;
   o.threads = opts.threads;
   o.quiet = opts.quiet;
+  o.progress_seconds = opts.progress_seconds;
   if (!opts.shard.empty()) {
     RunOptions shard;
     parse_shard(opts.shard, shard);
@@ -198,6 +199,14 @@ void add_experiment_options(CLI::App* command, const char* out_help, const char*
   command->add_option("--shard", opts.shard, shard_help);
   command->add_option("--set", opts.sets, "Override a key of the experiment: key=value (dotted, e.g. params.d_safe=0.8)");
   command->add_flag("--quiet", opts.quiet, "No progress output");
+  command->add_option("--progress-every", opts.progress_seconds,
+                      "Seconds between progress lines when standard error is not a terminal (default 30)")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const auto v = parse_decimal_number(text);
+            return v && *v > 0 ? std::string() : "expected a positive decimal number of seconds, got '" + text + "'";
+          },
+          "SECONDS"));
 }
 
 }  // namespace
@@ -217,14 +226,6 @@ void register_commands(CLI::App& app) {
   CLI::App* run = app.add_subcommand("run", "Run an experiment (resumes an interrupted run of the same command)");
   add_experiment_options(run, "Result file (default: the experiment's output)",
                          "Run slice K of N (K/N, 0-based; or N with K from SLURM_ARRAY_TASK_ID)");
-  run->add_option("--progress-every", opts.progress_seconds,
-                  "Seconds between progress lines when standard error is not a terminal (default 30)")
-      ->check(CLI::Validator(
-          [](std::string& text) {
-            const auto v = parse_decimal_number(text);
-            return v && *v > 0 ? std::string() : "expected a positive decimal number of seconds, got '" + text + "'";
-          },
-          "SECONDS"));
   run->add_option("--networks", opts.networks,
                   "Use the networks saved by msnav map instead of mapping (repeatable: one file per map shard)");
   actions[run] = cmd_run;

@@ -410,21 +410,53 @@ int map_experiment(const Experiment& e, const MapOptions& o) {
   const Clock::time_point start = Clock::now();
   std::vector<std::shared_ptr<const MappedWorld>> networks(mine.size());
   std::vector<std::string> errors(mine.size());
+  const int pieces[kWorkKinds] = {static_cast<int>(mine.size()), 0, 0};
+  ProgressBoard board(threads, pieces);
+  std::atomic<std::size_t> finished{0};
+  std::atomic<bool> mapping_done{false};
   {
     tbb::global_control control(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     tbb::task_group group;
-    for (std::size_t i = 0; i < mine.size(); ++i)
-      group.run([&, i] {
-        const Clock::time_point t0 = Clock::now();
-        try {
-          networks[i] = map_network(e, mine[i], &g_cancel, nullptr);
-          if (!o.quiet) std::fprintf(stderr, "msnav: mapped %s, %.1f s\n", label(mine[i]).c_str(), seconds_since(t0));
-        } catch (const Cancelled&) {
-        } catch (const std::exception& err) {
-          errors[i] = err.what();
-        }
-      });
-    group.wait();
+    std::thread scheduler([&] {
+      for (std::size_t i = 0; i < mine.size(); ++i)
+        group.run([&, i] {
+          const ExperimentConfig& c = e.variants[mine[i].variant].config;
+          ProgressSlot* slot = board.start(WorkKind::mapping, label(mine[i]) + " mapping", c.oja_hours * 3600.0,
+                                           c.adjacency_hours * 3600.0);
+          const Clock::time_point t0 = Clock::now();
+          try {
+            networks[i] = map_network(e, mine[i], &g_cancel, slot);
+          } catch (const Cancelled&) {
+          } catch (const std::exception& err) {
+            errors[i] = err.what();
+          }
+          board.finish(slot);
+          const std::size_t n = ++finished;
+          if (!o.quiet && networks[i])
+            std::fprintf(stderr, "%s[%zu/%zu] mapped %s, %.1f s\n", isatty(STDERR_FILENO) ? "\r\033[K" : "", n,
+                         mine.size(), label(mine[i]).c_str(), seconds_since(t0));
+        });
+      group.wait();
+      mapping_done.store(true);
+    });
+    // Progress as a run draws it: on a terminal a line redrawn twice a second,
+    // elsewhere (a Slurm log) one every progress_seconds besides the line per mapping.
+    const bool tty = isatty(STDERR_FILENO) && !o.quiet;
+    Clock::time_point last_draw = start;
+    while (!mapping_done.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (o.quiet || mapping_done.load()) continue;
+      if (tty && seconds_since(last_draw) > 0.45) {
+        last_draw = Clock::now();
+        std::fprintf(stderr, "\r\033[K%s",
+                     board.line(finished.load(), mine.size(), seconds_since(start), terminal_width()).c_str());
+      } else if (!tty && seconds_since(last_draw) >= o.progress_seconds) {
+        last_draw = Clock::now();
+        std::fprintf(stderr, "%s\n", board.line(finished.load(), mine.size(), seconds_since(start)).c_str());
+      }
+    }
+    scheduler.join();
+    if (tty) std::fprintf(stderr, "\r\033[K");
   }
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);

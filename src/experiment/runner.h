@@ -29,7 +29,8 @@ struct MapOptions {
   int shard_index = 0;
   int shard_count = 1;
   bool quiet = false;
-  std::string command_line;  // recorded in the network file
+  double progress_seconds = 30.0;  // between progress lines when standard error is not a terminal
+  std::string command_line;        // recorded in the network file
 };
 
 // Maps every distinct mapping of a path-efficiency experiment (or a contiguous slice of

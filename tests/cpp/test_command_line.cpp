@@ -225,5 +225,24 @@ TEST(Progress, ALogGetsALineWithThePhaseAndAnEtaEveryFewSeconds) {
   EXPECT_EQ(out.find('\r'), npos) << "no terminal redraws in a log";
 }
 
+TEST(Progress, MapDrawsTheSameLinesWhileItMaps) {
+  const fs::path file = no_output_experiment("0.3");
+  const fs::path h5 = file.parent_path() / "progress_networks.h5";
+  fs::remove(h5);
+  std::string out;
+  ASSERT_EQ(
+      test::run_command(kMsnav + " map " + file.string() + " --threads 1 --progress-every 0.05 --out " + h5.string(), &out),
+      0)
+      << out;
+  // The ETA is known from the mapping's planned phases alone (nothing else is to run).
+  EXPECT_TRUE(std::regex_search(out, std::regex("(^|\n)\\[0/1\\] [0-9]+ steps/s, elapsed [0-9hms]+, ETA [0-9hms]+ \\| "
+                                                "env1_open mapping: (oja|adjacency|goal discovery)")))
+      << out;
+  EXPECT_TRUE(std::regex_search(out, std::regex("\\[1/1\\] mapped env1_open, [0-9.]+ s\n"))) << out;
+  EXPECT_NE(out.find("wrote " + h5.string() + " (1 of 1 networks"), npos) << out;
+  EXPECT_EQ(out.find('\r'), npos) << "no terminal redraws in a log";
+  fs::remove(h5);
+}
+
 }  // namespace
 }  // namespace msnav

@@ -161,6 +161,7 @@ pass() { passed=$((passed + 1)); log "PASS: $*"; }
 fail() { failed=$((failed + 1)); log "FAIL: $*"; }
 
 export MSNAV="$MSNAV_BIN"
+export MSNAV_PROGRESS_EVERY=1
 
 # --- 1. array + dependent merge and analysis -------------------------------------
 scenario1() {
@@ -180,6 +181,17 @@ scenario1() {
   if [ -f "$root/scripts/analyze.py" ] && [ ! -f "$out/report/report.md" ]; then
     echo "slurm-test: the merge job wrote no report ($out/report/report.md)" >&2; show_logs "$out"; return 1
   fi
+  # The logs show progress: a line per mapping, a line per task and the board's
+  # progress lines (MSNAV_PROGRESS_EVERY, exported below, is 1 s here).
+  local map_log
+  map_log="$(ls "$out"/logs/*-"${map_job_id}"_0.out)"
+  local shard_logs=("$out"/logs/*-"${array_job_id}"_*.out)
+  grep -q '^\[1/1\] mapped ' "$map_log" ||
+    { echo "slurm-test: $map_log has no line for its mapping" >&2; show_logs "$out"; return 1; }
+  grep -Eq '^\[[0-9]+/[0-9]+\] [0-9]+ steps/s, elapsed ' "$map_log" "${shard_logs[@]}" ||
+    { echo "slurm-test: no progress line in the map or shard logs" >&2; show_logs "$out"; return 1; }
+  grep -Eq '^\[[0-9]+/[0-9]+\] .* trial [0-9]+: ' "${shard_logs[@]}" ||
+    { echo "slurm-test: the shard logs have no line per task" >&2; show_logs "$out"; return 1; }
 
   local t0=$SECONDS
   "$MSNAV_BIN" run "$experiment" --out "$work/local.h5" --threads 2 --quiet ||
