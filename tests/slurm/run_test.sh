@@ -17,10 +17,15 @@
 #     re-runs that shard alone (NUM_SHARDS stays 2 while Slurm's task count is
 #     1), `submit --merge-only` merges, and the result must again equal the
 #     unsharded run. Shard 0 starts from step 1's finished file (msnav resumes).
+#  3. failed mapping: mapping 1 fails once on purpose (the same kind of wrapper);
+#     the shard array and the merge job must never run and no network or shard
+#     file may appear, `submit --rerun 1` must refuse while networks_1.h5 is
+#     missing, and the whole experiment submitted again (mapping 0 starting from
+#     step 1's finished file) must equal the unsharded run.
 #
 # Environment: MSNAV_BIN (default build/msnav), MSNAV_SLURM_TEST_EXPERIMENT
 # (default experiments/smoke.yaml), MSNAV_SLURM_TEST_TIMEOUT (seconds for all
-# job waits together, default 180; the local run is not counted), MSNAV_SLURM_TEST_KEEP=1 keeps the work dir,
+# job waits together, default 300; the local run is not counted), MSNAV_SLURM_TEST_KEEP=1 keeps the work dir,
 # MSNAV_SLURM_DIR etc. as for tests/slurm/cluster. Needs root.
 # Ends with "slurm: N passed, M failed"; exit 0 only if all passed.
 set -uo pipefail
@@ -32,7 +37,7 @@ submit="$root/scripts/slurm/submit"
 compare="$root/scripts/compare_results.py"
 MSNAV_BIN="${MSNAV_BIN:-$root/build/msnav}"
 experiment="${MSNAV_SLURM_TEST_EXPERIMENT:-$root/experiments/smoke.yaml}"
-budget="${MSNAV_SLURM_TEST_TIMEOUT:-180}"
+budget="${MSNAV_SLURM_TEST_TIMEOUT:-300}"
 python=/usr/bin/python3
 
 passed=0 failed=0
@@ -157,6 +162,24 @@ compare_to_local() {
     --attr task_count --attr shard_index --attr shard_count --attr config_yaml
 }
 
+# expect_dependency_cancelled ID: a job whose afterok can no longer be met ends
+# CANCELLED: Slurm cancels it (kill_invalid_depend in the test cluster); a cluster
+# without it leaves it pending, so cancel it.
+expect_dependency_cancelled() {
+  local t=0
+  while job_states "$1" | awk '{print $2}' | grep -q PENDING && [ "$t" -lt 20 ]; do
+    sleep 0.5; t=$((t + 1))
+  done
+  if job_states "$1" | awk '{print $2}' | grep -q PENDING; then
+    log "job $1 still pending ($(job_states "$1" | awk '{print $4}' | head -1)); cancelling it"
+    scancel "$1"
+    wait_jobs "$1" || return 1
+  fi
+  local got
+  got="$(job_states "$1" | awk '{print $2}' | sort -u)"
+  [ "$got" = CANCELLED ] || { echo "slurm-test: job $1 ended '$got', expected CANCELLED" >&2; return 1; }
+}
+
 pass() { passed=$((passed + 1)); log "PASS: $*"; }
 fail() { failed=$((failed + 1)); log "FAIL: $*"; }
 
@@ -229,17 +252,7 @@ EOF
   local first_merge="$merge_job_id"
   wait_jobs "$array_job_id" || return 1
   expect_states "$array_job_id" $'0 COMPLETED 0:0\n1 FAILED 1:0' || { show_logs "$out"; return 1; }
-  # afterok can no longer be met: Slurm cancels the merge job (kill_invalid_depend
-  # in the test cluster); a cluster without it leaves it pending, so cancel it.
-  local t=0
-  while [ "$(job_states "$first_merge" | awk '{print $2}')" = PENDING ] && [ "$t" -lt 20 ]; do
-    sleep 0.5; t=$((t + 1))
-  done
-  if [ "$(job_states "$first_merge" | awk '{print $2}')" = PENDING ]; then
-    log "merge job $first_merge still pending ($(job_states "$first_merge" | awk '{print $4}')); cancelling it"
-    scancel "$first_merge"
-    wait_jobs "$first_merge" || return 1
-  fi
+  expect_dependency_cancelled "$first_merge" || return 1
   expect_states "$first_merge" '- CANCELLED 0:0' || return 1
   [ ! -e "$out/shard_1.h5" ] && [ ! -e "$out/merged.h5" ] ||
     { echo "slurm-test: shard_1.h5 or merged.h5 exists after the failure" >&2; return 1; }
@@ -265,6 +278,52 @@ EOF
   compare_to_local "$out/merged.h5"
 }
 
+# --- 3. one mapping fails; the whole experiment submitted again completes ---------
+scenario3() {
+  local out="$work/remap"
+  mkdir -p "$out/networks"
+  # Mapping 0 as step 1 left it: its task finds the finished file and exits at once.
+  cp "$work/array/networks/networks_0.h5" "$out/networks/networks_0.h5"
+  cat >"$work/flaky-map" <<'EOF'
+#!/usr/bin/env bash
+marker="$(dirname "$0")/fail-map-1-once"
+if [ "$2" = map ] && [ "${SLURM_ARRAY_TASK_ID:-}" = 1 ] && rm "$marker" 2>/dev/null; then
+  echo "flaky-map: failing mapping 1 on purpose" >&2
+  exit 1
+fi
+exec "$@"
+EOF
+  chmod +x "$work/flaky-map"
+  touch "$work/fail-map-1-once"
+  local MSNAV="$work/flaky-map $MSNAV_BIN"
+  export MSNAV
+
+  submit_ids "$experiment" --shards 2 --out "$out" --no-analyze || return 1
+  wait_jobs "$map_job_id" || return 1
+  expect_states "$map_job_id" $'0 COMPLETED 0:0\n1 FAILED 1:0' || { show_logs "$out"; return 1; }
+  # Nothing after a failed mapping runs: the shards and the merge wait on afterok.
+  expect_dependency_cancelled "$array_job_id" || return 1
+  expect_dependency_cancelled "$merge_job_id" || return 1
+  [ ! -e "$out/networks/networks_1.h5" ] && [ -z "$(ls "$out"/shard_*.h5 2>/dev/null)" ] ||
+    { echo "slurm-test: a network or shard file exists after the failed mapping" >&2; ls -la "$out" "$out/networks" >&2; return 1; }
+  # --rerun runs shards on saved networks, so it refuses while one is missing.
+  local err
+  if err="$("$submit" "$experiment" --shards 2 --out "$out" --rerun 1 2>&1)"; then
+    echo "slurm-test: --rerun was accepted with networks_1.h5 missing" >&2; return 1
+  fi
+  grep -q 'networks_1.h5 is missing' <<<"$err" ||
+    { echo "slurm-test: --rerun's refusal did not name networks_1.h5: $err" >&2; return 1; }
+  log "mapping 1 failed, the shards and the merge were cancelled, --rerun refused, as expected"
+
+  # The documented recovery: submit the whole experiment again.
+  submit_ids "$experiment" --shards 2 --out "$out" --no-analyze || return 1
+  wait_jobs "$map_job_id" "$array_job_id" "$merge_job_id" || return 1
+  expect_states "$map_job_id" $'0 COMPLETED 0:0\n1 COMPLETED 0:0' || { show_logs "$out"; return 1; }
+  expect_states "$array_job_id" $'0 COMPLETED 0:0\n1 COMPLETED 0:0' || { show_logs "$out"; return 1; }
+  expect_states "$merge_job_id" '- COMPLETED 0:0' || { show_logs "$out"; return 1; }
+  compare_to_local "$out/merged.h5"
+}
+
 log "experiment $experiment, msnav $MSNAV_BIN, work dir $work, budget ${budget} s"
 if scenario1; then
   pass "map array + dependent 2-task array on the saved networks + merge/analysis equals the unsharded run"
@@ -272,6 +331,11 @@ if scenario1; then
     pass "failed shard re-run alone (--rerun 1), then --merge-only, equals the unsharded run"
   else
     fail "failed-shard path"
+  fi
+  if (scenario3); then
+    pass "failed mapping: shards and merge cancelled, --rerun refused; the experiment submitted again equals the unsharded run"
+  else
+    fail "failed-mapping path"
   fi
 else
   fail "map array + 2-task array on the saved networks + merge/analysis"
