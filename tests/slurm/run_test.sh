@@ -224,6 +224,26 @@ scenario1() {
   compare_to_local "$out/merged.h5"
 }
 
+# make_flaky SUBCOMMAND: sets MSNAV to msnav wrapped the way "apptainer exec IMAGE
+# msnav" would be (a command of several words), by a wrapper that fails array task 1
+# of `msnav SUBCOMMAND` once (while its marker file exists) and otherwise runs msnav.
+# Declare MSNAV local first: the caller's own scenario then uses it.
+make_flaky() {
+  cat >"$work/flaky-$1" <<EOF
+#!/usr/bin/env bash
+marker="\$(dirname "\$0")/fail-$1-1-once"
+if [ "\$2" = $1 ] && [ "\${SLURM_ARRAY_TASK_ID:-}" = 1 ] && rm "\$marker" 2>/dev/null; then
+  echo "flaky: failing array task 1 of msnav $1 on purpose" >&2
+  exit 1
+fi
+exec "\$@"
+EOF
+  chmod +x "$work/flaky-$1"
+  touch "$work/fail-$1-1-once"
+  MSNAV="$work/flaky-$1 $MSNAV_BIN"
+  export MSNAV
+}
+
 # --- 2. one shard fails, is re-run alone, then merged -----------------------------
 scenario2() {
   local out="$work/rerun"
@@ -231,21 +251,8 @@ scenario2() {
   # Shard 0 as step 1 left it: its task re-runs the same command, which resumes
   # a finished file at once (and so tests that too).
   cp "$work/array/shard_0.h5" "$out/shard_0.h5"
-  # MSNAV with words, as "apptainer exec IMAGE msnav" would be: a wrapper that
-  # fails array task 1 once (while the marker file exists) and otherwise runs msnav.
-  cat >"$work/flaky" <<'EOF'
-#!/usr/bin/env bash
-marker="$(dirname "$0")/fail-task-1-once"
-if [ "${SLURM_ARRAY_TASK_ID:-}" = 1 ] && rm "$marker" 2>/dev/null; then
-  echo "flaky: failing array task 1 on purpose" >&2
-  exit 1
-fi
-exec "$@"
-EOF
-  chmod +x "$work/flaky"
-  touch "$work/fail-task-1-once"
-  local MSNAV="$work/flaky $MSNAV_BIN"
-  export MSNAV
+  local MSNAV
+  make_flaky run
 
   submit_ids "$experiment" --shards 2 --out "$out" --no-analyze --no-map || return 1
   [ -z "$map_job_id" ] || { echo "slurm-test: --no-map submitted a map job" >&2; return 1; }
@@ -284,19 +291,8 @@ scenario3() {
   mkdir -p "$out/networks"
   # Mapping 0 as step 1 left it: its task finds the finished file and exits at once.
   cp "$work/array/networks/networks_0.h5" "$out/networks/networks_0.h5"
-  cat >"$work/flaky-map" <<'EOF'
-#!/usr/bin/env bash
-marker="$(dirname "$0")/fail-map-1-once"
-if [ "$2" = map ] && [ "${SLURM_ARRAY_TASK_ID:-}" = 1 ] && rm "$marker" 2>/dev/null; then
-  echo "flaky-map: failing mapping 1 on purpose" >&2
-  exit 1
-fi
-exec "$@"
-EOF
-  chmod +x "$work/flaky-map"
-  touch "$work/fail-map-1-once"
-  local MSNAV="$work/flaky-map $MSNAV_BIN"
-  export MSNAV
+  local MSNAV
+  make_flaky map
 
   submit_ids "$experiment" --shards 2 --out "$out" --no-analyze || return 1
   wait_jobs "$map_job_id" || return 1
