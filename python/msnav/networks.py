@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 FILE_TYPE = "msnav-networks"
-FORMAT_VERSIONS = (1,)
+FORMAT_VERSIONS = (1, 2)  # 2 adds each network's network_key
 HEADINGS = 8
 
 # cos and sin of the basis headings k * 45 deg, exact at the axes (as the model's are).
@@ -65,6 +65,7 @@ class Network:
     root_seed: int
     world: str
     mapping_key: str
+    network_key: str         # what `msnav run --networks` matches (format 2; '' in format 1)
     mapping_seed: int
     variants: list           # every variant that shares this mapping
     config_hash: str         # of `variant`'s configuration
@@ -145,7 +146,9 @@ class Networks:
             discovery = {k: d.attrs[k][()] for k in d.attrs}
             discovery.update({k: d[k][()] for k in d})
             return Network(variant=variant, root_seed=seed, world=_text(g.attrs["world"]),
-                           mapping_key=_text(g.attrs["mapping_key"]), mapping_seed=int(g.attrs["mapping_seed"]),
+                           mapping_key=_text(g.attrs["mapping_key"]),
+                           network_key=_text(g.attrs["network_key"]) if "network_key" in g.attrs else "",
+                           mapping_seed=int(g.attrs["mapping_seed"]),
                            variants=[_text(v) for v in g.attrs["variants"]],
                            config_hash=_text(g.attrs["config_hash"]), scales=scales, discovery=discovery)
         except (KeyError, OSError) as err:

@@ -228,9 +228,8 @@ std::uint64_t hash_with_worlds(const std::string& text, const std::vector<WorldE
 }
 
 // The configuration with every parameter that acts only after mapping (behaviour
-// when exploiting, TD, the trial protocol, the time limit, the trials and strategies) at its default: variants
-// with equal texts map every world identically and draw the same maps of it.
-std::string mapping_key(const ExperimentConfig& c) {
+// when exploiting, TD, the trial protocol, the time limit, the trials and strategies) at its default.
+ExperimentConfig mapping_part(const ExperimentConfig& c) {
   ExperimentConfig m = c;
   const model::ModelParams defaults;
   auto reset = [&](model::ModelParams& p) {
@@ -239,11 +238,32 @@ std::string mapping_key(const ExperimentConfig& c) {
   };
   reset(m.params);
   for (auto& s : m.scales) reset(s.params);
-  m.time_limit_minutes = 0.0;  // (map settings stay: variants sharing a mapping share its maps)
+  m.time_limit_minutes = 0.0;
   // Nor do the trials and strategies shape a mapping: saved networks (msnav map) serve a
   // run of more trials, or of other strategies over the same scales.
   m.trials = 0;
   m.strategies.clear();
+  return m;
+}
+
+// Variants with equal mapping keys map every world identically and draw the same maps
+// of it (so the map settings stay in).
+std::string mapping_key(const ExperimentConfig& c) {
+  const ExperimentConfig m = mapping_part(c);
+  return hex64(hash_with_worlds(emit_resolved(m), m.worlds));
+}
+
+// What a saved network of world `w` depends on: the mapping part without the map
+// settings (maps are drawn from the network) and the other worlds, with the world's
+// contents in place of its path.
+std::string network_key(const ExperimentConfig& c, std::size_t w) {
+  ExperimentConfig m = mapping_part(c);
+  const ExperimentConfig defaults;
+  m.maps = defaults.maps;
+  m.map_resolution = defaults.map_resolution;
+  m.map_episodes = defaults.map_episodes;
+  m.worlds = {c.worlds[w]};
+  m.worlds[0].path.clear();
   return hex64(hash_with_worlds(emit_resolved(m), m.worlds));
 }
 
@@ -395,6 +415,7 @@ ExperimentConfig parse_config(const YamlNode& r) {
   c.resolved_yaml = emit_resolved(c);
   c.hash = hex64(hash_with_worlds(c.resolved_yaml, c.worlds));
   c.mapping_key = mapping_key(c);
+  for (std::size_t w = 0; w < c.worlds.size(); ++w) c.network_keys.push_back(network_key(c, w));
   return c;
 }
 

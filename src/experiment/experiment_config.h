@@ -49,6 +49,9 @@ struct ExperimentConfig {
   std::string resolved_yaml;  // canonical text of this variant
   std::string hash;           // hex digest of resolved_yaml and the worlds' texts
   std::string mapping_key;    // equal for variants whose mapping phases are identical
+  // Per world: equal for mappings one saved network serves (docs/results-format.md):
+  // the mapping key without the map settings and the other worlds.
+  std::vector<std::string> network_keys;
 
   const model::ScaleSpec& scale(const std::string& name) const;
   int scale_index(const std::string& name) const;

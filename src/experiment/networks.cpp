@@ -72,6 +72,7 @@ void write_network(const h5::File& f, const Experiment& e, const Mapping& m, con
   std::vector<std::string> sharing;
   for (const auto& v : e.variants)
     if (v.config.mapping_key == c.mapping_key) sharing.push_back(v.name);
+  h5::write_attr(f, group, "network_key", c.network_keys[m.world]);
   h5::write_attr(f, group, "mapping_key", c.mapping_key);
   h5::write_attr(f, group, "root_seed", root);
   h5::write_attr(f, group, "world", world);
@@ -234,10 +235,12 @@ NetworkLibrary::NetworkLibrary(const std::vector<std::string>& files) : files_(f
         for (const auto& seed : h5::members(f, "/networks/" + variant))
           for (const auto& world : h5::members(f, "/networks/" + variant + "/" + seed)) {
             const std::string g = "/networks/" + variant + "/" + seed + "/" + world;
-            const Key key{h5::read_string_attr(f, g, "mapping_key"), h5::read_uint64_list_attr(f, g, "root_seed").at(0),
+            const Key key{h5::read_string_attr(f, g, "network_key"), h5::read_uint64_list_attr(f, g, "root_seed").at(0),
                           h5::read_string_attr(f, g, "world")};
             const auto [it, added] = entries_.emplace(key, Entry{file, g});
-            if (!added)
+            // Within one file, mappings of equal network keys (variants that differ
+            // only in their map settings) are the same network: keep the first.
+            if (!added && it->second.file != file)
               throw ConfigError(file, "", "holds the network of " + describe(world, std::get<1>(key)) +
                                               " that " + it->second.file + " holds too: give each network once");
           }
@@ -254,18 +257,20 @@ void NetworkLibrary::require(const Experiment& e, const std::vector<Mapping>& ne
     const ExperimentConfig& c = e.variants[m.variant].config;
     const std::uint64_t seed = e.root_seeds[m.seed_index];
     const std::string& world = c.worlds[m.world].spec.name;
-    if (entries_.count({c.mapping_key, seed, world})) continue;
+    const std::string& needs = c.network_keys[m.world];
+    if (entries_.count({needs, seed, world})) continue;
     const std::string which = describe(world, seed) + (e.variants.size() > 1 ? ", variant " + e.variants[m.variant].name : "");
     for (const auto& [key, entry] : entries_)
       if (std::get<1>(key) == seed && std::get<2>(key) == world)
-        throw ConfigError(entry.file, "mapping_key",
-                          "its network of " + describe(world, seed) + " was mapped with another configuration (mapping key " +
-                              std::get<0>(key) + "; this run needs " + c.mapping_key +
+        throw ConfigError(entry.file, "network_key",
+                          "its network of " + describe(world, seed) +
+                              " was mapped with another configuration, experiment name or world file (network key " +
+                              std::get<0>(key) + "; this run needs " + needs +
                               "): map again with this experiment (msnav map)");
     std::string held;
     for (const auto& [key, entry] : entries_)
       held += (held.empty() ? "" : "; ") + describe(std::get<2>(key), std::get<1>(key));
-    throw ConfigError(joined(files_), "", "no network of " + which + " (mapping key " + c.mapping_key +
+    throw ConfigError(joined(files_), "", "no network of " + which + " (network key " + needs +
                                               "), which this run needs; the files hold " +
                                               (held.empty() ? "none" : held));
   }
@@ -273,7 +278,7 @@ void NetworkLibrary::require(const Experiment& e, const std::vector<Mapping>& ne
 
 std::shared_ptr<const MappedWorld> NetworkLibrary::load(const Experiment& e, const Mapping& m) const {
   const ExperimentConfig& c = e.variants[m.variant].config;
-  const auto it = entries_.find({c.mapping_key, e.root_seeds[m.seed_index], c.worlds[m.world].spec.name});
+  const auto it = entries_.find({c.network_keys[m.world], e.root_seeds[m.seed_index], c.worlds[m.world].spec.name});
   if (it == entries_.end()) {
     require(e, {m});  // throws, saying what is missing
     throw std::logic_error("no network for a mapping require() accepted");

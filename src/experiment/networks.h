@@ -1,8 +1,9 @@
 #pragma once
 // The network file (docs/results-format.md, Network files): the learned networks of
 // a path-efficiency experiment's mappings, written by `msnav map` and read by
-// `msnav run --networks` in place of mapping. A network is identified by the mapping
-// key of its configuration, its root seed and its world; a run uses it only when all
+// `msnav run --networks` in place of mapping. A network is identified by its network
+// key (the mapping configuration without the map settings and the other worlds, with
+// the world file's contents), its root seed and its world; a run uses it only when all
 // three match and the build's numerics are the ones it was computed with.
 #include <map>
 #include <memory>
@@ -17,7 +18,7 @@
 namespace msnav {
 
 constexpr const char* kNetworksFileType = "msnav-networks";
-constexpr int kNetworksFormatVersion = 1;
+constexpr int kNetworksFormatVersion = 2;  // 2: network_key (1 matched on the mapping key)
 
 // The group of a mapping's network: /networks/<variant>/seed_<root>/<world>, under the
 // first variant that shares the mapping (as its maps are in a result file).
@@ -52,7 +53,7 @@ class NetworkLibrary {
   std::shared_ptr<const MappedWorld> load(const Experiment& e, const Mapping& m) const;
 
  private:
-  using Key = std::tuple<std::string, std::uint64_t, std::string>;  // mapping key, root seed, world
+  using Key = std::tuple<std::string, std::uint64_t, std::string>;  // network key, root seed, world
   struct Entry {
     std::string file, group;
   };

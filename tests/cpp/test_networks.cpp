@@ -134,6 +134,7 @@ TEST(Networks, TheFileHoldsEveryScaleOfEveryMappingWithItsKeyAndSeeds) {
     EXPECT_EQ(h5::read_string_attr(f, g, "world"), world);
     EXPECT_EQ(h5::read_uint64_list_attr(f, g, "root_seed"), std::vector<std::uint64_t>{1});
     EXPECT_EQ(h5::read_string_attr(f, g, "mapping_key").size(), 16u);
+    EXPECT_EQ(h5::read_string_attr(f, g, "network_key").size(), 16u);
     for (const char* scale : {"small", "medium", "large"}) {
       const std::string s = g + "/scales/" + scale;
       const auto w = h5::dims(f, s + "/w_pb");
@@ -144,6 +145,42 @@ TEST(Networks, TheFileHoldsEveryScaleOfEveryMappingWithItsKeyAndSeeds) {
     }
     EXPECT_EQ(h5::read_int_attr(f, g + "/discovery", "reached_goal"), 1);
   }
+  // One mapping key for the experiment, one network key per world.
+  EXPECT_EQ(h5::read_string_attr(f, "/networks/default/seed_1/env1_open", "mapping_key"),
+            h5::read_string_attr(f, "/networks/default/seed_1/env3_two_obstacles", "mapping_key"));
+  EXPECT_NE(h5::read_string_attr(f, "/networks/default/seed_1/env1_open", "network_key"),
+            h5::read_string_attr(f, "/networks/default/seed_1/env3_two_obstacles", "network_key"));
+}
+
+TEST(Networks, NetworksServeRunsWithOtherMapSettingsOrSomeOfTheWorlds) {
+  // The map settings are no part of a network: maps off, the same trials.
+  const auto p = scratch("no_maps.h5");
+  std::string out;
+  ASSERT_EQ(run("--set maps.enabled=false --networks " + networks() + " --out " + p.string(), &out), 0) << out;
+  expect_same_rows(read_rows(reference(), true), read_rows(p.string(), true));
+  h5::File f = h5::File::open_read(p.string());
+  EXPECT_FALSE(h5::exists(f, "/maps/default"));
+
+  // Nor are the other worlds: the smoke experiment with its second world alone (the
+  // same name, the world given by another path) runs on the two-world file and gives
+  // the reference's rows of that world.
+  const auto one = scratch("one_world.yaml");
+  std::string text = test::text_of(smoke());
+  const std::string worlds = "worlds: [../worlds/env1_open.yaml, ../worlds/env3_two_obstacles.yaml]";
+  ASSERT_NE(text.find(worlds), std::string::npos) << text;
+  text.replace(text.find(worlds), worlds.size(), "worlds: [" + test::source_path("worlds/env3_two_obstacles.yaml") + "]");
+  std::ofstream(one) << text;
+  const auto q = scratch("one_world.h5");
+  ASSERT_EQ(test::run_command(msnav() + " run " + one.string() + kShrink + " --quiet --networks " + networks() +
+                                  " --out " + q.string(),
+                              &out),
+            0)
+      << out;
+  std::vector<TrialRow> env3;
+  for (const auto& r : read_rows(reference(), true))
+    if (r.world == "env3_two_obstacles") env3.push_back(r);
+  ASSERT_FALSE(env3.empty());
+  expect_same_rows(env3, read_rows(q.string(), true));
 }
 
 TEST(Networks, NetworksOfAnotherConfigSeedOrWorldAreRefused) {
@@ -153,6 +190,25 @@ TEST(Networks, NetworksOfAnotherConfigSeedOrWorldAreRefused) {
   EXPECT_EQ(run("--set mapping.oja_hours=0.04 --networks " + networks() + " --out " + p.string(), &out), 2);
   EXPECT_NE(out.find(networks()), std::string::npos) << out;
   EXPECT_NE(out.find("mapped with another configuration"), std::string::npos) << out;
+  // Another world file under the same name: the network key holds its contents.
+  const auto moved = scratch("env3_two_obstacles.yaml");
+  std::ofstream(moved) << test::text_of(test::source_path("worlds/env3_two_obstacles.yaml")) << "# edited\n";
+  const auto other = scratch("other_world.yaml");
+  {
+    std::string text = test::text_of(smoke());
+    const std::string from = "../worlds/env3_two_obstacles.yaml";
+    text.replace(text.find(from), from.size(), moved.string());
+    text.replace(text.find("../worlds/env1_open.yaml"), std::string("../worlds/env1_open.yaml").size(),
+                 test::source_path("worlds/env1_open.yaml"));
+    std::ofstream(other) << text;
+  }
+  EXPECT_EQ(test::run_command(msnav() + " run " + other.string() + kShrink + " --quiet --networks " + networks() +
+                                  " --out " + p.string(),
+                              &out),
+            2);
+  EXPECT_NE(out.find("its network of world env3_two_obstacles, root seed 1 was mapped with another configuration"),
+            std::string::npos)
+      << out;
   // Another root seed.
   EXPECT_EQ(run("--set seed=99 --networks " + networks() + " --out " + p.string(), &out), 2);
   EXPECT_NE(out.find("no network of world env1_open, root seed 99"), std::string::npos) << out;

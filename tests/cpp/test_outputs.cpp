@@ -25,6 +25,7 @@ namespace msnav {
 namespace {
 
 namespace fs = std::filesystem;
+using test::text_of;
 
 const std::string kShrink =
     " --set mapping.oja_hours=0.05 --set mapping.adjacency_hours=0.05 --set time_limit_minutes=4 --set maps.resolution=1.0";
@@ -38,11 +39,6 @@ fs::path scratch_dir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-std::string text_of(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 // The names in `dir` holding ".tmp-" (a temporary left behind).

@@ -172,8 +172,7 @@ TEST(Runner, KilledRunResumesToTheUninterruptedResult) {
   bool killed = false;
   for (int i = 0; i < 1200 && !killed; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::ifstream in(log);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string text = test::text_of(log);
     if (text.find("[2/8]") != std::string::npos) {
       kill(pid, SIGKILL);
       killed = true;

@@ -1,5 +1,7 @@
 #pragma once
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <vector>
@@ -12,6 +14,12 @@ namespace msnav::test {
 inline std::string source_path(const std::string& relative) { return std::string(MSNAV_SOURCE_DIR) + "/" + relative; }
 inline sim::WorldSpec paper_world(const std::string& name) { return load_world(source_path("worlds/" + name + ".yaml")); }
 inline const char* kPaperWorlds[] = {"env1_open", "env2_one_obstacle", "env3_two_obstacles", "env4_occluded_goal"};
+
+// A file's whole contents ("" when it cannot be read).
+inline std::string text_of(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
 
 // The fragment a fixture's first line promises its error message holds: '# expect: ...'.
 std::string expected_fragment(const std::filesystem::path& fixture);

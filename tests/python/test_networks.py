@@ -43,6 +43,8 @@ class SavedNetworks(unittest.TestCase):
             self.assertEqual(nets.keys, [("default", 1, "env1_open")])
             net = nets.network("env1_open")
             self.assertEqual(list(net.scales), ["small", "medium", "large"])
+            self.assertRegex(net.network_key, r"^[0-9a-f]{16}$")
+            self.assertRegex(net.mapping_key, r"^[0-9a-f]{16}$")
             self.assertTrue(net.discovery["reached_goal"])
             self.assertEqual(net.discovery["trajectory"].shape, (net.discovery["steps"], 3))
             for s in net.scales.values():
