@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -68,6 +69,52 @@ std::size_t terminal_width() {
   winsize ws{};
   return ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 ? ws.ws_col : 0;
 }
+
+// Progress on standard error, for run and map alike: on a terminal the board's line
+// redrawn twice a second (and at once when `now` asks), elsewhere (a Slurm log) a
+// line every `every_s` seconds; nothing when quiet.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(bool quiet, double every_s)
+      : quiet_(quiet), tty_(isatty(STDERR_FILENO) && !quiet), every_s_(every_s), start_(Clock::now()),
+        last_(start_) {}
+  bool tty() const { return tty_; }
+  // Called often: draws when the interval has passed.
+  void tick(ProgressBoard& board, std::size_t finished, std::size_t total, bool now = false) {
+    if (tty_ && (now || seconds_since(last_) > 0.45)) {
+      last_ = Clock::now();
+      std::fprintf(stderr, "\r\033[K%s", board.line(finished, total, seconds_since(start_), terminal_width()).c_str());
+      drawn_.store(true);
+    } else if (!tty_ && !quiet_ && seconds_since(last_) >= every_s_) {
+      last_ = Clock::now();
+      std::fprintf(stderr, "%s\n", board.line(finished, total, seconds_since(start_)).c_str());
+    }
+  }
+  // A line of its own (a finished task or mapping; printf's format), above the redrawn
+  // one on a terminal. Whole, when workers note at once.
+  __attribute__((format(printf, 2, 3))) void note(const char* format, ...) const {
+    if (quiet_) return;
+    flockfile(stderr);
+    if (tty_) std::fputs("\r\033[K", stderr);
+    va_list args;
+    va_start(args, format);
+    std::vfprintf(stderr, format, args);
+    va_end(args);
+    std::fputc('\n', stderr);
+    drawn_.store(false);
+    funlockfile(stderr);
+  }
+  // The redrawn line, if one is showing, is done with.
+  void end() const {
+    if (drawn_.load()) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool quiet_, tty_;
+  double every_s_;
+  Clock::time_point start_, last_;
+  mutable std::atomic<bool> drawn_{false};  // a redrawn line shows, unfinished
+};
 
 // A task is done when each of its indices (its trial, or every episode of its run)
 // has a final row (the attempt that was not replaced) that did not fail.
@@ -272,10 +319,9 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
   // terminal a line redrawn twice a second, elsewhere (a Slurm log) a line per task and
   // one every progress_seconds.
   const Clock::time_point start = Clock::now();
-  const bool tty = isatty(STDERR_FILENO) && !o.quiet;
+  ProgressPrinter progress(o.quiet, o.progress_seconds);
   const std::size_t total = mine.size();
   std::size_t finished = mine.size() - pending.size();
-  Clock::time_point last_draw = start;
   std::string write_error;
   for (;;) {
     Message m;
@@ -290,27 +336,20 @@ int run_experiment(const Experiment& e, const RunOptions& o) {
         maps[m.maps.path] = std::move(m.maps);
       } else if (m.kind == Message::task_done) {
         ++finished;
-        if (!o.quiet && !tty) {
-          std::fprintf(stderr, "[%zu/%zu] %s, %.1f s\n", finished, total, m.label.c_str(), m.seconds);
-        }
+        // (On a terminal the redrawn line says it.)
+        if (!progress.tty()) progress.note("[%zu/%zu] %s, %.1f s", finished, total, m.label.c_str(), m.seconds);
       }
     } catch (const std::exception& err) {
       // The journal cannot be written: stop everything, keep what is durable.
       write_error = err.what();
       g_cancel.store(true);
     }
-    if (tty && (m.kind == Message::task_done || seconds_since(last_draw) > 0.45)) {
-      last_draw = Clock::now();
-      std::fprintf(stderr, "\r\033[K%s", board.line(finished, total, seconds_since(start), terminal_width()).c_str());
-    } else if (!tty && !o.quiet && seconds_since(last_draw) >= o.progress_seconds) {
-      last_draw = Clock::now();
-      std::fprintf(stderr, "%s\n", board.line(finished, total, seconds_since(start)).c_str());
-    }
+    progress.tick(board, finished, total, m.kind == Message::task_done);
   }
   ticking.store(false);
   ticker.join();
   scheduler.join();
-  if (tty) std::fprintf(stderr, "\n");
+  progress.end();
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   if (!write_error.empty()) throw std::runtime_error(write_error);
@@ -414,6 +453,7 @@ int map_experiment(const Experiment& e, const MapOptions& o) {
   ProgressBoard board(threads, pieces);
   std::atomic<std::size_t> finished{0};
   std::atomic<bool> mapping_done{false};
+  ProgressPrinter progress(o.quiet, o.progress_seconds);
   {
     tbb::global_control control(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     tbb::task_group group;
@@ -432,32 +472,19 @@ int map_experiment(const Experiment& e, const MapOptions& o) {
           }
           board.finish(slot);
           const std::size_t n = ++finished;
-          if (!o.quiet && networks[i])
-            std::fprintf(stderr, "%s[%zu/%zu] mapped %s, %.1f s\n", isatty(STDERR_FILENO) ? "\r\033[K" : "", n,
-                         mine.size(), label(mine[i]).c_str(), seconds_since(t0));
+          if (networks[i])
+            progress.note("[%zu/%zu] mapped %s, %.1f s", n, mine.size(), label(mine[i]).c_str(), seconds_since(t0));
         });
       group.wait();
       mapping_done.store(true);
     });
-    // Progress as a run draws it: on a terminal a line redrawn twice a second,
-    // elsewhere (a Slurm log) one every progress_seconds besides the line per mapping.
-    const bool tty = isatty(STDERR_FILENO) && !o.quiet;
-    Clock::time_point last_draw = start;
     while (!mapping_done.load()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      if (o.quiet || mapping_done.load()) continue;
-      if (tty && seconds_since(last_draw) > 0.45) {
-        last_draw = Clock::now();
-        std::fprintf(stderr, "\r\033[K%s",
-                     board.line(finished.load(), mine.size(), seconds_since(start), terminal_width()).c_str());
-      } else if (!tty && seconds_since(last_draw) >= o.progress_seconds) {
-        last_draw = Clock::now();
-        std::fprintf(stderr, "%s\n", board.line(finished.load(), mine.size(), seconds_since(start)).c_str());
-      }
+      if (!mapping_done.load()) progress.tick(board, finished.load(), mine.size());
     }
     scheduler.join();
-    if (tty) std::fprintf(stderr, "\r\033[K");
   }
+  progress.end();
   std::signal(SIGINT, old_int);
   std::signal(SIGTERM, old_term);
   if (g_cancel.load()) {
