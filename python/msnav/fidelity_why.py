@@ -138,11 +138,15 @@ def dominant_shares(res, variant, strategy="multiscale", seed=None):
 
 def exploring_counts(res, first_index=0):
     """{(variant, strategy): (steps exploring, counted steps)} over a file's final rows
-    with index >= first_index (every root seed)."""
+    with index >= first_index (every root seed): from the exploring_steps column, or
+    from the trajectories in files written before it."""
     t = res.trials
     t = t[~t.failed & (t["index"] >= first_index)]
     out = {}
     for (variant, strategy), g in t.groupby(["variant", "strategy"], sort=False):
+        if g.exploring_steps.notna().all():  # the column (files of newer builds)
+            out[(variant, strategy)] = (int(g.exploring_steps.sum()), int(g.steps.sum()))
+            continue
         explored = total = 0
         for idx in g.index:
             data, _ = res.trajectory_arrays(idx)

@@ -208,7 +208,10 @@ def median_row(rows):
 
 
 def trajectory_figure(res, out_dir, name, title, world, panels, colours, figures, per_row=4):
-    """panels: list of (panel title, trials row or None)."""
+    """panels: list of (panel title, trials row or None). Returns (figure name or None,
+    notes); None for a file without trajectories (`trajectories: false`)."""
+    if not res.has_trajectories:
+        return None, [f"no trajectory figure for {world.name}: the file was run with `trajectories: false`"]
     rows, cols = _grid(len(panels), per_row)
     height = 4.4 * rows + 1.0
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, height), squeeze=False)

@@ -33,7 +33,9 @@ def table(header, rows):
 
 
 def image(name, alt):
-    return f"![{alt}]({name})"
+    """A figure link, or a line saying why there is none (name None: a file without
+    trajectories)."""
+    return f"![{alt}]({name})" if name else f"(no figure of {alt}: the file holds no trajectories)"
 
 
 def anova_text(a):

@@ -28,7 +28,7 @@ V2_FIELDS = ("variant", "root_seed", "attempt", "replaced")
 FLAGS = ("reached_goal", "timed_out", "failed", "replaced")
 COLUMN_ORDER = ("experiment", "variant", "root_seed", "world", "strategy", "run", "index",
                 "attempt", "replaced", "seed", "steps", "reached_goal", "timed_out", "sim_time_s",
-                "wall_time_s", "failed", "error")
+                "wall_time_s", "failed", "error", "exploring_steps")
 DEFAULT_VARIANT = "default"
 EXPLORING = "exploring"
 
@@ -181,6 +181,9 @@ def read_trials(h5, version, config_yaml=""):
     for flag in FLAGS:
         trials[flag] = trials[flag].astype(bool)
     trials["root_seed"] = trials["root_seed"].astype(np.uint64)
+    # Counted steps taken exploring; NaN in files written before the column.
+    if "exploring_steps" not in trials.columns:
+        trials["exploring_steps"] = np.nan
     return trials[ordered(COLUMN_ORDER, list(trials.columns))]
 
 
@@ -207,6 +210,8 @@ class Results:
         self.format_version, self.kind = _check_root(self.attrs)
         self.experiment = self.attrs["experiment"]
         self.scale_names = _as_list(self.attrs["scale_names"])
+        # False for a run with `trajectories: false` (no per-trial groups).
+        self.has_trajectories = bool(self.attrs.get("trajectories", 1))
         self.trials = read_trials(h5, self.format_version, self.attrs.get("config_yaml", ""))
         fields, t_attrs = h5["trials"].dtype.names, h5["trials"].attrs
         self.field_units = dict(zip(fields, attr_value(t_attrs.get("field_units", np.array([])))))
@@ -297,6 +302,9 @@ class Results:
 
     def trajectory_arrays(self, row):
         """(trajectory N x 3, dominant_scale N) of a trials row, or (None, reason)."""
+        if not self.has_trajectories:
+            return None, (f"{self.path.name} was run with `trajectories: false`: it holds no "
+                          "paths (its trials table has exploring_steps)")
         where = self.trial_group_path(row)
         if where not in self.h5:
             return None, f"{where} is missing"

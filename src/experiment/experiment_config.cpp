@@ -203,6 +203,9 @@ std::string emit_resolved(const ExperimentConfig& c) {
       << c.maps;
   number("resolution", c.map_resolution);
   out << YAML::Key << "episodes" << YAML::Value << YAML::Flow << c.map_episodes << YAML::EndMap;
+  // Emitted only when off, so that the configs (and hashes) of runs that keep their
+  // paths are those of the files written before the key existed.
+  if (!c.trajectories) out << YAML::Key << "trajectories" << YAML::Value << false;
   out << YAML::Key << "robot" << YAML::Value << YAML::Flow << YAML::BeginMap;
   number("range_noise", c.robot.range_noise);
   number("heading_noise_deg", c.robot.heading_noise_deg);
@@ -243,6 +246,7 @@ ExperimentConfig mapping_part(const ExperimentConfig& c) {
   // run of more trials, or of other strategies over the same scales.
   m.trials = 0;
   m.strategies.clear();
+  m.trajectories = ExperimentConfig{}.trajectories;
   return m;
 }
 
@@ -275,7 +279,7 @@ constexpr const char* kVariantKeys[] = {"params", "scales", "mapping", "time_lim
 // One variant: the base document with its overrides applied, parsed into a config.
 ExperimentConfig parse_config(const YamlNode& r) {
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
-                "discovery_limit_minutes", "scales", "params", "maps", "robot"});
+                "discovery_limit_minutes", "scales", "params", "maps", "robot", "trajectories"});
   const std::string& file = r.file();
   ExperimentConfig c;
   c.file = file;
@@ -406,6 +410,7 @@ ExperimentConfig parse_config(const YamlNode& r) {
     // Episodes beyond the experiment's end are dropped (e.g. 50 in a 6-episode run).
     std::erase_if(c.map_episodes, [&](int e) { return e >= c.episodes; });
   }
+  if (auto t = r.find("trajectories")) c.trajectories = t->as_bool();
   if (auto rb = r.find("robot")) {
     rb->allow_only({"range_noise", "heading_noise_deg"});
     if (auto n = rb->find("range_noise")) c.robot.range_noise = n->nonnegative_double();
@@ -615,7 +620,7 @@ MemoryEstimate estimate_memory(const ExperimentConfig& c) {
     m.weights *= 2.0;  // the snapshot an episode is undone to
   const double step_s = c.robot.physics_dt * c.robot.ticks_per_control * c.robot.controls_per_step;
   const double longest_s = 60.0 * std::max(c.time_limit_minutes, c.discovery_limit_minutes);
-  m.trajectory = (3.0 * sizeof(float) + 1.0) * std::ceil(longest_s / step_s);
+  if (c.trajectories) m.trajectory = (3.0 * sizeof(float) + 1.0) * std::ceil(longest_s / step_s);
   return m;
 }
 
@@ -637,7 +642,7 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
   const YamlNode r(root, file, "", origins);
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
                 "discovery_limit_minutes", "seed", "root_seeds", "output", "scales", "params", "maps", "robot",
-                "profile", "variants"});
+                "trajectories", "profile", "variants"});
 
   Experiment e;
   e.file = file;

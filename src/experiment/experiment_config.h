@@ -44,6 +44,9 @@ struct ExperimentConfig {
   double map_resolution = 0.25;
   bool maps = true;
   std::vector<int> map_episodes{0, 5, 50};
+  // Whether each trial's path (x, y, heading, dominant scale a step) is kept; without
+  // it a result file holds the /trials table only (docs/experiments.md, Trajectories).
+  bool trajectories = true;
   sim::RobotParams robot;
 
   std::string resolved_yaml;  // canonical text of this variant

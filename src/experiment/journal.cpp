@@ -23,7 +23,8 @@ constexpr std::uint32_t kMagic = 0x4a4e534d;  // "MSNJ"
 // holds only their non-zero entries: most cells are silent at most grid points. kRow
 // (format 1 rows, without variant and root seed) is no longer read: a journal of
 // that format belongs to a config hash of that format, and is refused by its header.
-enum : std::uint32_t { kHeader = 1, kMap = 3, kSparseMap = 4, kRowV2 = 5 };
+// kRowV2 rows (without exploring_steps) are still read, with exploring_steps -1.
+enum : std::uint32_t { kHeader = 1, kMap = 3, kSparseMap = 4, kRowV2 = 5, kRowV3 = 6 };
 
 class Writer {
  public:
@@ -133,10 +134,11 @@ std::string encode(const TrialRow& r) {
   w.str(r.error);
   w.vec(r.trajectory);
   w.vec(r.dominant);
+  w.pod(r.exploring_steps);
   return w.data();
 }
 
-TrialRow decode_row(Reader& in) {
+TrialRow decode_row(Reader& in, bool v3) {
   TrialRow r;
   r.experiment = in.str();
   r.variant = in.str();
@@ -157,6 +159,7 @@ TrialRow decode_row(Reader& in) {
   r.error = in.str();
   r.trajectory = in.vec<float>();
   r.dominant = in.vec<std::int8_t>();
+  r.exploring_steps = v3 ? in.pod<std::int64_t>() : -1;
   return r;
 }
 
@@ -238,8 +241,8 @@ std::size_t Journal::read_existing(const std::string& config_hash, int shard_ind
           throw ConfigError(path, "shard", "this journal belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
                                                "; delete it or choose another --out");
         header_seen = true;
-      } else if (type == kRowV2 && header_seen) {
-        rows_.push_back(decode_row(in));
+      } else if ((type == kRowV2 || type == kRowV3) && header_seen) {
+        rows_.push_back(decode_row(in, type == kRowV3));
       } else if ((type == kMap || type == kSparseMap) && header_seen) {
         maps_.push_back(decode_map(in, type == kSparseMap));
       } else {
@@ -314,7 +317,7 @@ void Journal::write_record(std::uint32_t type, const std::string& payload) {
   if (::fdatasync(fd_) != 0) throw std::runtime_error(path_ + ": cannot sync the journal: " + std::strerror(errno));
 }
 
-void Journal::append(const TrialRow& row) { write_record(kRowV2, encode(row)); }
+void Journal::append(const TrialRow& row) { write_record(kRowV3, encode(row)); }
 void Journal::append(const MapSet& map) { write_record(kSparseMap, encode(map)); }
 
 void Journal::remove() {

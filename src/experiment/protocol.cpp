@@ -9,6 +9,7 @@ void fill_row(TrialRow& row, EpisodeResult&& e, double wall_seconds) {
   row.reached_goal = e.reached_goal;
   row.timed_out = e.timed_out;
   row.sim_time_s = e.sim_time_s;
+  row.exploring_steps = e.exploring_steps;
   row.wall_time_s = wall_seconds;
   row.trajectory = std::move(e.trajectory);
   row.dominant = std::move(e.dominant);

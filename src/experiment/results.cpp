@@ -44,6 +44,7 @@ struct PackedRow {
   double wall_time_s;
   std::uint8_t failed;
   char error[256];
+  std::int64_t exploring_steps;
 };
 
 h5::Handle fixed_string(std::size_t n) {
@@ -53,7 +54,9 @@ h5::Handle fixed_string(std::size_t n) {
   return t;
 }
 
-h5::Handle row_type() {
+// The /trials row type; without `exploring`, that of files written before the
+// exploring_steps column (still read: their rows get -1).
+h5::Handle row_type(bool exploring = true) {
   h5::Handle t(H5Tcreate(H5T_COMPOUND, sizeof(PackedRow)), H5Tclose);
   h5::Handle s64 = fixed_string(64), s256 = fixed_string(256);
   bool ok = t.id() >= 0;
@@ -74,6 +77,7 @@ h5::Handle row_type() {
   ok = ok && H5Tinsert(t, "wall_time_s", HOFFSET(PackedRow, wall_time_s), H5T_NATIVE_DOUBLE) >= 0;
   ok = ok && H5Tinsert(t, "failed", HOFFSET(PackedRow, failed), H5T_NATIVE_UINT8) >= 0;
   ok = ok && H5Tinsert(t, "error", HOFFSET(PackedRow, error), s256) >= 0;
+  if (exploring) ok = ok && H5Tinsert(t, "exploring_steps", HOFFSET(PackedRow, exploring_steps), H5T_NATIVE_INT64) >= 0;
   if (!ok) throw h5::Hdf5Error("HDF5 error: building the /trials row type");
   return t;
 }
@@ -132,6 +136,7 @@ void write_header(const h5::File& f, const ResultHeader& h) {
   h5::write_attr(f, root, "numerics", h.numerics);
   h5::write_attr(f, root, "command_line", h.command_line);
   h5::write_attr(f, root, "threads", h.threads);
+  h5::write_attr(f, root, "trajectories", static_cast<std::int64_t>(h.trajectories));
   h5::write_attr(f, root, "created_utc", utc_now());
   h5::write_attr(f, root, "host", host_name());
   for (const VariantRecord& v : h.variants) {
@@ -164,6 +169,7 @@ void write_rows_table(const h5::File& f, const std::vector<TrialRow>& rows) {
     p.wall_time_s = r.wall_time_s;
     p.failed = r.failed;
     copy_text(p.error, sizeof p.error, r.error);
+    p.exploring_steps = r.exploring_steps;
   }
   h5::Handle type = row_type();
   const hsize_t n = packed.size();
@@ -175,6 +181,7 @@ void write_rows_table(const h5::File& f, const std::vector<TrialRow>& rows) {
 }
 
 void write_trial(const h5::File& f, const ResultHeader& h, const TrialRow& r) {
+  if (!h.trajectories) return;
   const std::string g = trial_group(h, r);
   {
     h5::Handle group = h5::create_group(f, g);
@@ -342,6 +349,7 @@ ResultHeader make_header(const Experiment& e, int shard_index, int shard_count, 
   h.shard_index = shard_index;
   h.shard_count = shard_count;
   h.numerics = numerics_fingerprint();
+  h.trajectories = c.trajectories;
   return h;
 }
 
@@ -400,6 +408,7 @@ ResultHeader read_header(const std::string& path) {
     if (h5::has_attr(f, "/", "numerics")) h.numerics = h5::read_string_attr(f, "/", "numerics");
     if (h5::has_attr(f, "/", "command_line")) h.command_line = h5::read_string_attr(f, "/", "command_line");
     if (h5::has_attr(f, "/", "threads")) h.threads = h5::read_int_attr(f, "/", "threads");
+    if (h5::has_attr(f, "/", "trajectories")) h.trajectories = h5::read_int_attr(f, "/", "trajectories") != 0;
   } catch (const h5::Hdf5Error& e) {
     throw ConfigError(path, "", std::string("incomplete msnav results file: ") + e.what());
   }
@@ -427,9 +436,15 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
   const auto d = h5::dims(f, "/trials");
   const std::size_t n = d.empty() ? 0 : d[0];
   std::vector<PackedRow> packed(n);
-  h5::Handle type = row_type();
   h5::Handle ds(H5Dopen2(f.id(), "/trials", H5P_DEFAULT), H5Dclose);
-  if (ds.id() < 0 || (n > 0 && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()) < 0))
+  if (ds.id() < 0) throw ConfigError(path, "/trials", "unreadable table (missing fields or a damaged file)");
+  const bool exploring = [&] {
+    h5::Handle file_type(H5Dget_type(ds), H5Tclose);
+    return file_type.id() >= 0 && H5Tget_class(file_type) == H5T_COMPOUND &&
+           H5Tget_member_index(file_type, "exploring_steps") >= 0;
+  }();
+  h5::Handle type = row_type(exploring);
+  if (n > 0 && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()) < 0)
     throw ConfigError(path, "/trials", "unreadable table (missing fields or a damaged file)");
   std::vector<TrialRow> rows(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -452,7 +467,8 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
     r.wall_time_s = p.wall_time_s;
     r.failed = p.failed;
     r.error = text_of(p.error, sizeof p.error);
-    if (with_trajectories && !r.failed) {
+    r.exploring_steps = exploring ? p.exploring_steps : -1;
+    if (with_trajectories && h.trajectories && !r.failed) {
       const std::string g = trial_group(h, r);
       r.trajectory = h5::read_floats(f, g + "/trajectory");
       r.dominant = h5::read_int8(f, g + "/dominant_scale");

@@ -34,6 +34,9 @@ struct TrialRow {
   double wall_time_s = 0.0;
   bool failed = false;
   std::string error;
+  // Counted steps taken exploring (no scale leading); -1 in rows of files and journals
+  // written before it was recorded.
+  std::int64_t exploring_steps = 0;
   std::vector<float> trajectory;       // N x 3
   std::vector<std::int8_t> dominant;   // N
 };
@@ -55,6 +58,8 @@ struct ResultHeader {
   // before it was recorded. The command line and thread count of the run.
   std::string numerics, command_line;
   std::int64_t threads = 0;
+  // Whether the file holds each trial's trajectory group (the experiment's trajectories).
+  bool trajectories = true;
 };
 
 // The compiler, its version, the build type, the instruction-set level and Eigen's

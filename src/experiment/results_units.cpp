@@ -13,7 +13,7 @@ struct Meaning {
   const char* description;
 };
 
-// The /trials fields (format versions 1 and 2), as docs/results-format.md has them.
+// The /trials fields (format versions 1 and 2; exploring_steps is newer and optional), as docs/results-format.md has them.
 const std::map<std::string, Meaning>& trial_fields() {
   static const std::map<std::string, Meaning> fields = {
       {"experiment", {"", "experiment name"}},
@@ -33,6 +33,8 @@ const std::map<std::string, Meaning>& trial_fields() {
       {"wall_time_s", {"s", "wall-clock seconds spent on it"}},
       {"failed", {"boolean (0 or 1)", "1 if the task failed with an error"}},
       {"error", {"", "the error message, empty unless failed"}},
+      {"exploring_steps", {"steps", "counted steps taken exploring (no scale leading: dominant_scale -1); absent "
+                                    "in files written before it was recorded"}},
   };
   return fields;
 }

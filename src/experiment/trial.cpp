@@ -75,6 +75,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
     return s;
   };
   auto record = [&](int dominant) {
+    if (dominant < 0) ++r.exploring_steps;
     if (!limits.record) return;
     const sim::Pose2 p = sim.pose();
     r.trajectory.insert(r.trajectory.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.heading)});

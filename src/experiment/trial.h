@@ -20,6 +20,7 @@ struct EpisodeResult {
   bool reached_goal = false;
   bool timed_out = false;
   double sim_time_s = 0.0;
+  std::int64_t exploring_steps = 0;  // counted steps with no scale leading (dominant -1)
   std::vector<float> trajectory;    // x, y, heading per counted step
   std::vector<std::int8_t> dominant;  // per counted step
 };
@@ -27,7 +28,7 @@ struct EpisodeResult {
 struct RunLimits {
   double sim_seconds = 0.0;  // stop after this much simulated time
   bool stop_at_goal = true;
-  bool record = true;        // keep the trajectory
+  bool record = true;        // keep the trajectory (exploring_steps is counted either way)
   const std::atomic<bool>* cancel = nullptr;  // checked every few hundred steps
   ProgressSlot* progress = nullptr;           // told the simulated time every few hundred steps
 };

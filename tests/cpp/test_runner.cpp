@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -193,6 +194,105 @@ TEST(Runner, KilledRunResumesToTheUninterruptedResult) {
   ASSERT_EQ(test::run_command(cmd, &out), 0) << out;
   EXPECT_NE(out.find("already complete"), std::string::npos) << out;
   EXPECT_EQ(before, fs::last_write_time(p));
+}
+
+// Rewrites a result file's /trials without one of its fields, as an older build wrote it.
+void drop_trials_field(const std::string& path, const char* field) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t ds = H5Dopen2(f, "/trials", H5P_DEFAULT);
+  const hid_t full = H5Dget_type(ds);
+  const hid_t space = H5Dget_space(ds);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<char> rows(static_cast<std::size_t>(n) * H5Tget_size(full));
+  ASSERT_GE(H5Dread(ds, full, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
+  const hid_t less = H5Tcreate(H5T_COMPOUND, H5Tget_size(full));
+  for (int i = 0; i < H5Tget_nmembers(full); ++i) {
+    char* name = H5Tget_member_name(full, i);
+    const hid_t mt = H5Tget_member_type(full, i);
+    if (std::strcmp(name, field) != 0) H5Tinsert(less, name, H5Tget_member_offset(full, i), mt);
+    H5Tclose(mt);
+    H5free_memory(name);
+  }
+  H5Dclose(ds);
+  ASSERT_GE(H5Ldelete(f, "/trials", H5P_DEFAULT), 0);
+  const hid_t out = H5Dcreate2(f, "/trials", less, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(H5Dwrite(out, full, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
+  H5Dclose(out);
+  H5Tclose(less);
+  H5Tclose(full);
+  H5Sclose(space);
+  H5Fclose(f);
+}
+
+// exploring_steps counts the steps whose dominant scale is -1; a run told to keep no
+// trajectories computes the same rows (its own config hash) and writes the table only,
+// shards and merge included.
+TEST(Runner, WithoutTrajectoriesTheRowsAreTheSameAndNoPathIsStored) {
+  const auto rows = read_rows(reference(), true);
+  std::int64_t exploring = 0;
+  for (const auto& r : rows) {
+    const auto counted = std::count_if(r.dominant.begin(), r.dominant.end(), [](std::int8_t d) { return d < 0; });
+    EXPECT_EQ(r.exploring_steps, counted);
+    exploring += r.exploring_steps;
+  }
+  EXPECT_GT(exploring, 0);  // the sensing-only steps at least
+
+  const auto s0 = scratch("bare_shard0.h5"), s1 = scratch("bare_shard1.h5"), merged = scratch("bare_merged.h5");
+  std::string out;
+  ASSERT_EQ(run("--set trajectories=false --threads 2 --shard 0/2 --out " + s0.string(), &out), 0) << out;
+  ASSERT_EQ(run("--set trajectories=false --threads 1 --shard 1/2 --out " + s1.string(), &out), 0) << out;
+  ASSERT_EQ(test::run_command(msnav() + " merge " + merged.string() + " " + s0.string() + " " + s1.string(), &out), 0) << out;
+  const ResultHeader h = read_header(merged.string());
+  EXPECT_FALSE(h.trajectories);
+  EXPECT_TRUE(read_header(reference()).trajectories);
+  EXPECT_NE(h.config_hash, read_header(reference()).config_hash);
+  EXPECT_NE(h.config_yaml.find("trajectories: false"), std::string::npos);
+  auto bare = read_rows(merged.string(), true);
+  for (const auto& r : bare) EXPECT_TRUE(r.trajectory.empty() && r.dominant.empty());
+  auto stripped = rows;
+  for (auto& r : stripped) r.trajectory.clear(), r.dominant.clear();
+  test::expect_same_rows(stripped, bare);
+  {
+    h5::File f = h5::File::open_read(merged.string());
+    EXPECT_FALSE(h5::exists(f, "/smoke"));  // no trial groups
+    EXPECT_TRUE(h5::exists(f, "/worlds"));
+  }
+  EXPECT_LT(fs::file_size(merged), fs::file_size(reference()));
+  // Shards written before the column (their /trials without exploring_steps) are read
+  // and merged, their rows' exploring_steps -1.
+  for (const auto& shard : {s0, s1}) drop_trials_field(shard.string(), "exploring_steps");
+  const auto old_merged = scratch("bare_old_merged.h5");
+  ASSERT_EQ(test::run_command(msnav() + " merge " + old_merged.string() + " " + s0.string() + " " + s1.string(), &out), 0)
+      << out;
+  for (auto& r : stripped) r.exploring_steps = -1;
+  test::expect_same_rows(stripped, read_rows(old_merged.string(), false));
+  // A bad value names the key.
+  EXPECT_EQ(run("--set trajectories=sometimes --out " + scratch("bad_trajectories.h5").string(), &out), 2);
+  EXPECT_NE(out.find("trajectories"), std::string::npos) << out;
+}
+
+// A journal row keeps exploring_steps (a resumed run's rows equal an uninterrupted one's).
+TEST(Journal, RowsKeepTheirExploringSteps) {
+  const auto path = scratch("rows.h5.journal");
+  TrialRow r;
+  r.experiment = "e";
+  r.variant = "default";
+  r.world = "w";
+  r.strategy = "large";
+  r.steps = 120;
+  r.exploring_steps = 37;
+  r.trajectory = {1.0f, 2.0f, 3.0f};
+  r.dominant = {-1};
+  {
+    Journal j(path.string(), "hash", 0, 1);
+    j.append(r);
+  }
+  Journal j(path.string(), "hash", 0, 1);
+  ASSERT_EQ(j.rows().size(), 1u);
+  EXPECT_EQ(j.rows()[0].exploring_steps, 37);
+  EXPECT_EQ(j.rows()[0].steps, 120);
+  EXPECT_TRUE(j.rows()[0].trajectory == r.trajectory);
 }
 
 TEST(Runner, NeverAppendsToAResultOfAnotherConfigOrAForeignFile) {

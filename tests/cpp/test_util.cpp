@@ -43,6 +43,7 @@ void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow
     EXPECT_EQ(a[i].timed_out, b[i].timed_out);
     EXPECT_EQ(a[i].sim_time_s, b[i].sim_time_s);
     EXPECT_EQ(a[i].failed, b[i].failed);
+    EXPECT_EQ(a[i].exploring_steps, b[i].exploring_steps);
     EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
     EXPECT_TRUE(a[i].dominant == b[i].dominant);
   }

@@ -70,6 +70,10 @@ class ReadBothVersions(unittest.TestCase):
                                                        "world", "strategy", "run", "index",
                                                        "attempt", "replaced"])
                 self.assertEqual(res.slices(), [("default", 1)])
+                # Files without the exploring_steps column: NaN, and their paths are read.
+                self.assertTrue(t.exploring_steps.isna().all())
+                self.assertTrue(res.has_trajectories)
+                self.assertEqual(len(res.trajectory(0)), t.steps[0])
                 self.assertEqual(res.worlds, ["env1_open", "env3_two_obstacles"])
                 self.assertEqual(res.strategies, ["small", "multiscale"])
 

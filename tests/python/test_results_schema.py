@@ -12,11 +12,11 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MSNAV = os.environ.get("MSNAV_BIN")
 FIELDS = ["experiment", "variant", "root_seed", "world", "strategy", "run", "index", "attempt", "replaced", "seed",
-          "steps", "reached_goal", "timed_out", "sim_time_s", "wall_time_s", "failed", "error"]
+          "steps", "reached_goal", "timed_out", "sim_time_s", "wall_time_s", "failed", "error", "exploring_steps"]
 ROOT_ATTRS = ["file_type", "format_version", "kind", "experiment", "config_yaml", "config_hash", "scale_names",
               "strategy_names", "world_names", "task_count", "shard_index", "shard_count", "msnav_version",
               "git_commit", "hdf5_version", "ode_version", "eigen_version", "tbb_version", "yaml_cpp_version",
-              "created_utc", "host", "variant_names", "root_seeds", "numerics", "command_line", "threads"]
+              "created_utc", "host", "variant_names", "root_seeds", "numerics", "command_line", "threads", "trajectories"]
 
 
 @unittest.skipUnless(MSNAV and os.path.exists(MSNAV), "MSNAV_BIN (the built msnav) is not set")
@@ -70,6 +70,7 @@ class ResultsSchema(unittest.TestCase):
             self.assertIsNotNone(traj.compression)
             d = dom[:]
             self.assertTrue(((d >= -1) & (d < len(scales))).all())
+            self.assertEqual(row["exploring_steps"], int((d < 0).sum()))
             self.assertEqual(g.attrs["steps"], row["steps"])
             self.assertEqual(g.attrs["seed"], row["seed"])
             # Positions stay inside the arena.
@@ -167,6 +168,30 @@ class ResultsSchema(unittest.TestCase):
             self.check_map(f[f"{m}/large/run_0/episode_0"], ["large"])
             self.assertNotIn("small", f[f"{m}/large/run_0/episode_0"])
             self.check_units(f)
+
+    def test_without_trajectories(self):
+        """`trajectories: false`: the same rows, exploring_steps kept, no per-trial groups,
+        and the package says why a path is not there."""
+        sets = ("runs=1", "episodes=3", "time_limit_minutes=3", "maps.enabled=false")
+        with self.run_experiment("smoke_policy", *sets) as f:
+            full = f["trials"][:]
+        os.rename(os.path.join(self.tmp.name, "smoke_policy.h5"), os.path.join(self.tmp.name, "full.h5"))
+        with self.run_experiment("smoke_policy", *sets, "trajectories=false") as f:
+            bare = f["trials"][:]
+            self.assertEqual(f.attrs["trajectories"], 0)
+            self.assertNotIn(f.attrs["experiment"], f)
+            self.assertIn("trajectories: false", f.attrs["config_yaml"])
+            self.check_units(f)
+        for field in ("steps", "seed", "exploring_steps", "timed_out"):
+            self.assertEqual(list(bare[field]), list(full[field]), field)
+        self.assertTrue((bare["exploring_steps"] <= bare["steps"]).all())
+        self.assertTrue((bare["exploring_steps"][bare["index"] == 0] == bare["steps"][bare["index"] == 0]).all())
+        sys.path.insert(0, os.path.join(ROOT, "python"))
+        import msnav
+        with msnav.load(os.path.join(self.tmp.name, "smoke_policy.h5")) as res:
+            self.assertFalse(res.has_trajectories)
+            with self.assertRaisesRegex(msnav.ResultsError, "trajectories: false"):
+                res.trajectory(0)
 
 
 if __name__ == "__main__":
