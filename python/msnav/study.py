@@ -118,9 +118,11 @@ def study_variants(kind, choices, config):
     return variants
 
 
-def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, output, extra=None, maps=None):
+def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, output, extra=None, maps=None,
+                     trajectories=True):
     """A study experiment: the paper's file with its sizes, seeds and variants replaced
-    (`sizes` may also replace worlds and strategies); no maps unless `maps` gives them."""
+    (`sizes` may also replace worlds and strategies); no maps unless `maps` gives them,
+    and without the trials' paths when not `trajectories`."""
     with open(base_file) as f:
         doc = yaml.safe_load(f)
     doc.pop("seed", None)
@@ -129,6 +131,8 @@ def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, out
     doc.update(sizes)
     doc["root_seeds"] = list(root_seeds)
     doc["maps"] = maps or {"enabled": False}
+    if not trajectories:
+        doc["trajectories"] = False
     for k, v in (extra or {}).items():
         doc.setdefault("params", {})[k] = v
     doc["variants"] = variants
