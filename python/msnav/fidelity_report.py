@@ -169,6 +169,16 @@ def write(root, results, kinds):
              "A claim holds for a variant only if it holds at every root seed; the tables give the "
              "seeds where it holds.\n\n"]
     parts.append("## How the study ran\n\n")
+    source = results / "source.json"
+    if source.exists():
+        parts.append(f"Every result file here was computed by the code of commit "
+                     f"{json.loads(source.read_text())['commit']} (`results/fidelity/source.json`; the files are "
+                     "tracked by git, so a stage resumes across sessions).\n\n")
+    archives = sorted((root / "docs").glob("fidelity-archive-*.md"))
+    if archives:
+        links = ", ".join(f"[{a.stem}]({a.name})" for a in archives)
+        parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
+                     f"{links}.\n\n")
     run_rows = []
     for stage in ("screen",) + FULL_STAGES + ("why", "maps"):
         for kind in kinds:
@@ -186,10 +196,17 @@ def write(root, results, kinds):
             run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
                              f"{secs / 60:.0f} min" if secs else "-"])
-    parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
+    if run_rows:
+        parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
+    else:
+        parts.append("No stage has a finished root seed yet.\n")
+    running = sorted({j.name.split(".")[0] for j in results.glob("*.journal")})
+    if running:
+        parts.append(f"\nStill running (their journals in `results/fidelity/` hold the tasks done so far; "
+                     f"`scripts/fidelity --stage STAGE` resumes them): {', '.join(running)}.\n")
     if times.get("note"):
         parts.append(f"\nWall times: {times['note']}\n")
-    screened = any(stage_files(results, kind, "screen") for kind in kinds)
+    screened = any(stage_files(results, kind, "screen") for kind in kinds) or any(results.glob("*_screen.*journal"))
     parts.append("\nMapping is always the full 3 h + 3 h. " +
                  ("The screen runs every variant at reduced size; the finals run msnav's default, "
                   "`authors_code` and the best screened variants at the paper's full size.\n\n" if screened else
@@ -450,6 +467,6 @@ def why_section(root, results):
         parts.append(_table(["experiment", "variant", "strategy", "exploring"], rows))
         parts.append("\n")
     notes = root / "docs" / "fidelity-why.md"
-    if notes.exists():
+    if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
-    return parts
+    return parts if len(parts) > 1 else []  # the heading alone: no why, maps or full-size file yet

@@ -1,6 +1,7 @@
 """The fidelity study's pieces: the trap measure (msnav.fidelity_why.rival_maximum) on
 maps whose peaks and saddles are known by construction, and the study's variants
-(msnav.study) keeping msnav's enum values such as `off`."""
+(msnav.study) keeping msnav's enum values such as `off`; the study script's source pin
+and its trajectory-less stage files."""
 import sys
 import unittest
 from pathlib import Path
@@ -81,3 +82,71 @@ class StudyVariants(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+def load_fidelity_script():
+    """scripts/fidelity as a module (it has no .py suffix)."""
+    from importlib.machinery import SourceFileLoader
+    import importlib.util
+    path = Path(__file__).resolve().parents[2] / "scripts" / "fidelity"
+    loader = SourceFileLoader("fidelity_script", str(path))
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
+    loader.exec_module(module)
+    return module
+
+
+class StudySource(unittest.TestCase):
+    """The study's pin: the first stage records the binary's commit; a binary of a dirty
+    tree, or of a commit whose src/ differs from the pinned one, is refused; one of the
+    same code is accepted."""
+
+    def setUp(self):
+        import subprocess
+        import tempfile
+        self.fid = load_fidelity_script()
+        self.tmp = tempfile.TemporaryDirectory()
+        self.fid.SOURCE = Path(self.tmp.name) / "source.json"
+        self.git = lambda *a: subprocess.run(["git", "-C", str(self.fid.ROOT)] + list(a), capture_output=True,
+                                             text=True).stdout.strip()
+        if not self.git("rev-parse", "HEAD"):
+            self.skipTest("not a git checkout")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def fake_msnav(self, version):
+        path = Path(self.tmp.name) / "msnav"
+        path.write_text(f"#!/bin/sh\necho 'msnav 0.1.0 ({version})'\n")
+        path.chmod(0o755)
+        return str(path)
+
+    def test_pins_then_refuses_other_code(self):
+        import json
+        head = self.git("rev-parse", "--short=12", "HEAD")
+        with self.assertRaisesRegex(SystemExit, "uncommitted changes"):
+            self.fid.check_source(self.fake_msnav(head + "-dirty"))
+        self.assertFalse(self.fid.SOURCE.exists())
+        self.fid.check_source(self.fake_msnav(head))
+        self.assertEqual(json.loads(self.fid.SOURCE.read_text())["commit"], head)
+        self.fid.check_source(self.fake_msnav(self.git("rev-parse", "HEAD")))  # the same commit, long
+        # A commit whose code differs: the one before the last change to src/.
+        changed = self.git("log", "--format=%H", "-n", "2", "--", "src").split()
+        if len(changed) < 2:
+            self.skipTest("history too shallow for a commit with other code")
+        with self.assertRaisesRegex(SystemExit, "differ"):
+            self.fid.check_source(self.fake_msnav(changed[1]))
+
+
+class StudyFiles(unittest.TestCase):
+    def test_full_size_stages_keep_no_paths(self):
+        import tempfile
+        root = Path(__file__).resolve().parents[2]
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "exp.yaml"
+            for paths in (True, False):
+                study.write_experiment(root / "experiments" / "exp2_policy_learning.yaml", out, "t", {"runs": 1},
+                                       [1, 2, 3], [{"name": "default"}], output=Path(tmp) / "t.h5",
+                                       trajectories=paths)
+                doc = yaml.safe_load(out.read_text())
+                self.assertEqual(doc.get("trajectories", True), paths)
+                self.assertEqual(doc["root_seeds"], [1, 2, 3])
