@@ -80,9 +80,19 @@ def exp1_means(per_variant, variants):
             _table(["variant", "world", "small", "medium", "large", "multiscale"], rows))
 
 
+def _exploring(per_seed):
+    """"single / multi" exploring shares, each the median over the seeds ("-" without them)."""
+    cells = []
+    for who in ("single", study.MULTI):
+        v = [c.get("exploring", {}).get(who, np.nan) for c in per_seed]
+        v = [x for x in v if np.isfinite(x)]
+        cells.append(f"{np.median(v):.0%}" if v else "-")
+    return " / ".join(cells)
+
+
 def exp2_section(per_variant, order):
     header = ["variant", "all four", "lowest", "ANOVA p<1e-10", "Tukey p<0.01", "ordering", "F",
-              "small", "medium", "large", "multiscale"]
+              "small", "medium", "large", "multiscale", "exploring: single / multi"]
     rows = []
     for v in order:
         if v not in per_variant:
@@ -92,10 +102,13 @@ def exp2_section(per_variant, order):
         means = [_spread([c["means"][s] for c in seeds.values()]) for s in ("small", "medium", "large", "multiscale")]
         rows.append([v, _frac(counts["all"]), _frac(counts["lowest"]), _frac(counts["anova"]),
                      _frac(counts["tukey"]), _frac(counts["order"]),
-                     _spread([c.get("F", np.nan) for c in seeds.values()], 1)] + means)
+                     _spread([c.get("F", np.nan) for c in seeds.values()], 1)] + means +
+                    [_exploring(seeds.values())])
     ref = ", ".join(f"{s} {paper.POLICY_MEANS[s]:g}" for s in ("small", "medium", "large", "multiscale"))
     text = ("Claims passed over the root seeds; F and the mean steps over the scored episodes per strategy "
-            f"as median [min, max] over the seeds (paper: {ref}, F = {paper.POLICY_ANOVA['F']:g}).\n\n")
+            f"as median [min, max] over the seeds (paper: {ref}, F = {paper.POLICY_ANOVA['F']:g}). Exploring: "
+            "the median over the seeds of the share of scored steps taken exploring (no scale leading), pooled "
+            "over the single-scale agents, and the multiscale agent's.\n\n")
     return text + _table(header, rows)
 
 

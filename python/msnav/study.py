@@ -196,6 +196,17 @@ def tukey_multi_p(samples):
     return out
 
 
+def exploring_shares(rows):
+    """{"single": share, "multiscale": share}: the counted steps taken exploring (no scale
+    leading), pooled over the single-scale strategies and for multiscale; NaN where the
+    rows lack exploring_steps (files of older builds)."""
+    def share(g):
+        if not len(g) or g.exploring_steps.isna().any():
+            return np.nan
+        return float(g.exploring_steps.sum() / max(g.steps.sum(), 1))
+    return {"single": share(rows[rows.strategy.isin(SINGLE)]), MULTI: share(rows[rows.strategy == MULTI])}
+
+
 def policy_learning_claims(rows):
     """The four Experiment 2 claims on episodes >= 6 of one variant and seed."""
     scored = rows[rows["index"] >= FIRST_SCORED_EPISODE]
@@ -212,6 +223,7 @@ def policy_learning_claims(rows):
         means[MULTI] < means["large"] <= means["medium"] < means["small"])
     timed_out = {s: int(scored[scored.strategy == s].timed_out.sum()) for s in present}
     return {"means": means, "F": float(f), "p": float(p), "tukey_p": tukey, "timed_out": timed_out,
+            "exploring": exploring_shares(scored),
             "n": {s: len(samples[s]) for s in present},
             "passes_lowest": lowest == MULTI, "passes_anova": bool(p < ANOVA_P),
             "passes_tukey": bool(tukey) and all(tukey.get(s, 1.0) < TUKEY_P for s in SINGLE if s in present),
