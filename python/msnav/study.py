@@ -214,8 +214,8 @@ def policy_learning_claims(rows):
     means = {s: (v.mean() if len(v) else np.nan) for s, v in samples.items()}
     present = [s for s in samples if len(samples[s])]
     if len(present) < 2 or any(len(samples[s]) < 2 for s in present):
-        return {"means": means, "passes_lowest": False, "passes_anova": False, "passes_tukey": False,
-                "passes_order": False}
+        return {"means": means, "exploring": exploring_shares(scored), "passes_lowest": False,
+                "passes_anova": False, "passes_tukey": False, "passes_order": False}
     f, p = sps.f_oneway(*[samples[s] for s in present])
     tukey = tukey_multi_p(samples) if MULTI in present else {}
     lowest = min(present, key=lambda s: means[s])
