@@ -162,6 +162,17 @@ def _sizes(paths):
             "rows": rows}
 
 
+def _wall_time(times, key):
+    """A stage's wall time: its completed invocations' minutes, and how many invocations
+    were cut short (by a session's end: not timed)."""
+    secs = times.get(key)
+    cut = sum("end" not in r for r in times.get("invocations", {}).get(key, []))
+    text = f"{secs / 60:.0f} min" if secs else "-"
+    if cut:
+        text += f" (+ {cut} run{'s' if cut > 1 else ''} cut short or still going, not timed)"
+    return text
+
+
 def write(root, results, kinds):
     """Writes docs/fidelity.md from whatever stages have result files."""
     root, results = Path(root), Path(results)
@@ -199,7 +210,6 @@ def write(root, results, kinds):
             if not paths:
                 continue
             s = _sizes(paths)
-            secs = times.get(f"{SHORT[kind]}_{stage}")
             seeds = ", ".join(map(str, s["seeds"]))
             if s["missing"]:
                 word = "seed" if len(s["missing"]) == 1 else "seeds"
@@ -208,7 +218,7 @@ def write(root, results, kinds):
                     "maps": "mapping in full, one trial (maps)"}.get(stage, "full")
             run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
-                             f"{secs / 60:.0f} min" if secs else "-"])
+                             _wall_time(times, f"{SHORT[kind]}_{stage}")])
     if run_rows:
         parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
     else:

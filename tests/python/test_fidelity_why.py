@@ -150,3 +150,20 @@ class StudyFiles(unittest.TestCase):
                 doc = yaml.safe_load(out.read_text())
                 self.assertEqual(doc.get("trajectories", True), paths)
                 self.assertEqual(doc["root_seeds"], [1, 2, 3])
+
+    def test_wall_times_count_completed_runs_and_name_cut_ones(self):
+        import json
+        import tempfile
+        from msnav import fidelity_report
+        fid = load_fidelity_script()
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.RESULTS = Path(tmp)
+            fid.log_invocation("screen", "policy_learning", 1000.0)          # cut short
+            fid.log_invocation("screen", "policy_learning", 5000.0)
+            fid.log_invocation("screen", "policy_learning", 5000.0, 5000.0 + 90 * 60)
+            times = json.loads((Path(tmp) / "times.json").read_text())
+            self.assertEqual(times["exp2_screen"], 90 * 60)
+            self.assertEqual(len(times["invocations"]["exp2_screen"]), 2)
+            self.assertEqual(fidelity_report._wall_time(times, "exp2_screen"),
+                             "90 min (+ 1 run cut short or still going, not timed)")
+            self.assertEqual(fidelity_report._wall_time(times, "exp1_screen"), "-")
