@@ -162,6 +162,23 @@ def _sizes(paths):
             "rows": rows}
 
 
+def _screen_caveat(results, kinds):
+    """What the screen's size does to its claims, from its own sample sizes."""
+    text = ("The screen ranks every variant at reduced size, to choose the finalists; its numbers are "
+            "noisier than the finals'.")
+    if "policy_learning" in kinds:
+        per_variant = _claims_of(results, "policy_learning", ("screen",)).get("at_limit", {})
+        n = [c["n"][study.MULTI] for v in per_variant.values() for c in v.values() if study.MULTI in c.get("n", {})]
+        full = (paper.POLICY_ANOVA["df_between"] + 1 + paper.POLICY_ANOVA["df_within"]) // 4
+        if n:
+            text += (f" In Experiment 2 each root seed scores {int(np.median(n))} episodes per strategy, "
+                     f"against the paper's {full}: the ANOVA (p < {study.ANOVA_P:g}) and Tukey "
+                     f"(p < {study.TUKEY_P}) thresholds are far harder to reach with so few, so the screen's "
+                     "passes of those two claims understate a variant, while its means, ordering and "
+                     "exploring shares measure what they measure at full size, with more noise.")
+    return text + "\n\n"
+
+
 def _wall_time(times, key):
     """A stage's wall time: its completed invocations' minutes, and how many invocations
     were cut short (by a session's end: not timed)."""
@@ -256,6 +273,8 @@ def write(root, results, kinds):
                     section.append("\n")
         if section:
             parts.append(f"## {heading}\n\n")
+            if stages == ("screen",):
+                parts.append(_screen_caveat(results, kinds))
             parts.extend(section)
     parts.extend(default_section(results, kinds))
     parts.extend(why_section(root, results))
