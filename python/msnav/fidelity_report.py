@@ -276,6 +276,9 @@ def write(root, results, kinds):
             if stages == ("screen",):
                 parts.append(_screen_caveat(results, kinds))
             parts.extend(section)
+            notes = root / "docs" / "fidelity-screen.md"
+            if stages == ("screen",) and notes.exists():
+                parts.append(notes.read_text() + "\n")
     parts.extend(default_section(results, kinds))
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
