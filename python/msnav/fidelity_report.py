@@ -162,12 +162,13 @@ def _sizes(paths):
             "rows": rows}
 
 
-def _screen_caveat(results, kinds):
-    """What the screen's size does to its claims, from its own sample sizes."""
+def _screen_caveat(claims_by_kind):
+    """What the screen's size does to its claims, from its own sample sizes
+    ({kind: claims} as _claims_of gave them)."""
     text = ("The screen ranks every variant at reduced size, to choose the finalists; its numbers are "
             "noisier than the finals'.")
-    if "policy_learning" in kinds:
-        per_variant = _claims_of(results, "policy_learning", ("screen",)).get("at_limit", {})
+    if "policy_learning" in claims_by_kind:
+        per_variant = claims_by_kind["policy_learning"].get("at_limit", {})
         n = [c["n"][study.MULTI] for v in per_variant.values() for c in v.values() if study.MULTI in c.get("n", {})]
         full = (paper.POLICY_ANOVA["df_between"] + 1 + paper.POLICY_ANOVA["df_within"]) // 4
         if n:
@@ -254,9 +255,10 @@ def write(root, results, kinds):
                   "each of the two, at reduced size); the finals run msnav's default and `authors_code` at the "
                   "paper's full size.\n\n"))
     for stages, heading in ((FULL_STAGES, "Finalists at full size"), (("screen",), "Screen at reduced size")):
-        section = []
+        section, claims_by_kind = [], {}
         for kind in kinds:
             all_claims = _claims_of(results, kind, stages)
+            claims_by_kind[kind] = all_claims
             if not all_claims:
                 continue
             for view, per_variant in all_claims.items():
@@ -274,7 +276,7 @@ def write(root, results, kinds):
         if section:
             parts.append(f"## {heading}\n\n")
             if stages == ("screen",):
-                parts.append(_screen_caveat(results, kinds))
+                parts.append(_screen_caveat(claims_by_kind))
             parts.extend(section)
             notes = root / "docs" / "fidelity-screen.md"
             if stages == ("screen",) and notes.exists():
