@@ -42,7 +42,7 @@ def _short_world(w):
 def exp1_section(per_variant, order):
     worlds = sorted({w for v in per_variant.values() for c in v.values() for w in c})
     header = ["variant", "all worlds pass"] + [f"{_short_world(w)} ratio" for w in worlds] + \
-             [f"{_short_world(w)} SD ok" for w in worlds]
+             [f"{_short_world(w)} SD ok" for w in worlds] + ["exploring: single / multi"]
     rows = []
     for v in order:
         if v not in per_variant:
@@ -52,10 +52,13 @@ def exp1_section(per_variant, order):
         ratios = [_spread([c[w]["ratio"] for c in seeds.values() if w in c], 2) +
                   f" ({_frac(counts['ratio:' + w])})" for w in worlds]
         sds = [_frac(counts["sd:" + w]) for w in worlds]
-        rows.append([v, _frac(counts["all_worlds"])] + ratios + sds)
+        rows.append([v, _frac(counts["all_worlds"])] + ratios + sds +
+                    [_exploring([c[w] for c in seeds.values() for w in c])])
     text = ("Ratio: multiscale's mean steps over the best single scale's, median [min, max] over the "
             "root seeds, and in brackets the seeds where it is at most 1.1. SD ok: the seeds where "
-            "multiscale's across-trial SD is at most the best single scale's.\n\n")
+            "multiscale's across-trial SD is at most the best single scale's. Exploring: the share of "
+            "steps taken exploring (no scale leading), pooled over the single-scale agents, and the "
+            "multiscale agent's, each the median over the worlds and seeds.\n\n")
     return text + _table(header, rows)
 
 
@@ -81,7 +84,8 @@ def exp1_means(per_variant, variants):
 
 
 def _exploring(per_seed):
-    """"single / multi" exploring shares, each the median over the seeds ("-" without them)."""
+    """"single / multi" exploring shares, each the median over the claims given (one per seed,
+    or per world and seed; "-" without them)."""
     cells = []
     for who in ("single", study.MULTI):
         v = [c.get("exploring", {}).get(who, np.nan) for c in per_seed]
@@ -167,6 +171,16 @@ def _screen_caveat(claims_by_kind):
     ({kind: claims} as _claims_of gave them)."""
     text = ("The screen ranks every variant at reduced size, to choose the finalists; its numbers are "
             "noisier than the finals'.")
+    if "path_efficiency" in claims_by_kind:
+        per_variant = claims_by_kind["path_efficiency"].get("at_limit", {})
+        n = [w["n"][study.MULTI] for v in per_variant.values() for c in v.values() for w in c.values()
+             if study.MULTI in w.get("n", {})]
+        if n:
+            text += (f" In Experiment 1 each root seed runs {int(np.median(n))} trials per world and strategy, "
+                     f"against the paper's {paper.PATH_EFFICIENCY_TRIALS}: a ratio of two means of so few "
+                     "trials, or an SD of so few, turns on a single trial that finds a short path or times "
+                     "out, so a world's claims at one seed say little; the rows' totals over worlds and seeds "
+                     "rank the variants for the finals, no more.")
     if "policy_learning" in claims_by_kind:
         per_variant = claims_by_kind["policy_learning"].get("at_limit", {})
         n = [c["n"][study.MULTI] for v in per_variant.values() for c in v.values() if study.MULTI in c.get("n", {})]

@@ -2,7 +2,8 @@
 
 import math
 
-PATH_EFFICIENCY = {  # mean steps over 20 trials; None: not given
+PATH_EFFICIENCY_TRIALS = 20  # trials per world and strategy
+PATH_EFFICIENCY = {  # mean steps over PATH_EFFICIENCY_TRIALS trials; None: not given
     "env1_open": {"small": 1605.35, "medium": 480.0, "large": 547.45, "multiscale": 532.0},
     "env2_one_obstacle": {"small": 2326.95, "medium": None, "large": 2273.0, "multiscale": 686.0},
     "env3_two_obstacles": {"small": 838.90, "medium": 1522.90, "large": 1815.55,

@@ -171,6 +171,7 @@ def path_efficiency_claims(rows):
         ratio = multi.mean() / singles[best].mean()
         timed_out = {s: int(g[g.strategy == s].timed_out.sum()) for s in steps}
         out[world] = {"ratio": ratio, "best": best, "means": {s: v.mean() for s, v in steps.items()},
+                      "n": {s: len(v) for s, v in steps.items()}, "exploring": exploring_shares(g),
                       "sd_multi": sd_m, "sd_best": sd_b, "timed_out": timed_out,
                       "passes_ratio": bool(ratio <= RATIO_LIMIT), "passes_sd": bool(sd_m <= sd_b)}
     return out

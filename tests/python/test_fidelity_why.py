@@ -167,3 +167,40 @@ class StudyFiles(unittest.TestCase):
             self.assertEqual(fidelity_report._wall_time(times, "exp2_screen"),
                              "90 min (+ 1 run cut short or still going, not timed)")
             self.assertEqual(fidelity_report._wall_time(times, "exp1_screen"), "-")
+
+
+class PathEfficiencyClaims(unittest.TestCase):
+    """Experiment 1's claims on trials worked by hand, and the screen's caveat quoting the
+    number of trials behind them."""
+
+    def trials(self, steps):
+        import pandas as pd
+        rows = [{"variant": "v", "root_seed": 1, "world": w, "strategy": s, "steps": x, "exploring_steps": 10,
+                 "timed_out": False, "reached_goal": True, "failed": False, "replaced": False, "attempt": 0}
+                for (w, s), xs in steps.items() for x in xs]
+        return pd.DataFrame(rows)
+
+    def test_ratio_and_sd_against_the_best_single_scale(self):
+        table = self.trials({("a", "small"): [200, 220], ("a", "medium"): [110, 130], ("a", "large"): [300, 500],
+                             ("a", "multiscale"): [100, 120],
+                             ("b", "small"): [100, 100], ("b", "medium"): [400, 400], ("b", "large"): [400, 400],
+                             ("b", "multiscale"): [100, 150]})
+        a, b = (study.path_efficiency_claims(table)[w] for w in ("a", "b"))
+        self.assertEqual(a["best"], "medium")
+        self.assertAlmostEqual(a["ratio"], 110 / 120)       # means 110 and 120
+        self.assertTrue(a["passes_ratio"])
+        self.assertTrue(a["passes_sd"])                      # both SDs are sqrt(200)
+        self.assertEqual(a["n"], {"small": 2, "medium": 2, "large": 2, "multiscale": 2})
+        self.assertAlmostEqual(a["exploring"]["single"], 60 / 1460)   # six trials of 10 exploring steps
+        self.assertAlmostEqual(a["exploring"]["multiscale"], 20 / 220)
+        self.assertAlmostEqual(b["ratio"], 1.25)            # 125 / 100
+        self.assertFalse(b["passes_ratio"])
+        self.assertFalse(b["passes_sd"])                     # sqrt(1250) against 0
+
+    def test_the_screen_caveat_quotes_its_own_trial_count(self):
+        from msnav import fidelity_report
+        table = self.trials({("a", s): [100, 110, 120] for s in ("small", "medium", "large", "multiscale")})
+        claims = {"path_efficiency": study.claims(table, "path_efficiency")}
+        text = fidelity_report._screen_caveat(claims)
+        self.assertIn("each root seed runs 3 trials per world and strategy, against the paper's 20", text)
+        self.assertNotIn("Experiment 2", text)
