@@ -146,7 +146,10 @@ Command Agent::act(const Sensation& s) {
       start_segment();
     } else {
       const Decision d = evaluate_decision(s.ranges);
-      if (cooldown_left_ > 0 && d.fusion.valid) --cooldown_left_;
+      // As coded, the cooldown runs down only at a decision with a valid scale (a lone
+      // cooled scale never has one); every_decision counts every decision.
+      const bool counts = d.fusion.valid || params_.scale_cooldown == ScaleCooldown::every_decision;
+      if (cooldown_left_ > 0 && counts) --cooldown_left_;
       if (!d.fusion.valid) {
         start_segment();  // no valid scale: explore one segment, then decide again
       } else if (register_decision(d.fusion.heading)) {
@@ -156,6 +159,9 @@ Command Agent::act(const Sensation& s) {
           int position = 0;
           for (int i = 0; i < d.fusion.dominant; ++i) position += d.fusion.scale_valid[i];
           cooldown_scale_ = position;
+          cooldown_left_ = params_.scale_cooldown_decisions;
+        } else if (params_.scale_cooldown == ScaleCooldown::every_decision) {
+          cooldown_scale_ = d.fusion.dominant;
           cooldown_left_ = params_.scale_cooldown_decisions;
         }
         escape_segments_ = params_.loop_escape_segments;

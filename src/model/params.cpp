@@ -108,7 +108,7 @@ const std::map<std::string, Entry>& table() {
     i("loop_limit", &ModelParams::loop_limit, 1, 100000);
     i("loop_window", &ModelParams::loop_window, 1, 100000);
     i("loop_escape_segments", &ModelParams::loop_escape_segments, 0, 100000);
-    m["scale_cooldown"] = enum_entry(&ModelParams::scale_cooldown, {{"off", ScaleCooldown::off}, {"as_coded", ScaleCooldown::as_coded}}, "scale_cooldown");
+    m["scale_cooldown"] = enum_entry(&ModelParams::scale_cooldown, {{"off", ScaleCooldown::off}, {"as_coded", ScaleCooldown::as_coded}, {"every_decision", ScaleCooldown::every_decision}}, "scale_cooldown");
     i("scale_cooldown_decisions", &ModelParams::scale_cooldown_decisions, 0, 100000);
     d("explore_speed", &ModelParams::explore_speed);
     d("exploit_speed", &ModelParams::exploit_speed);

@@ -10,7 +10,9 @@ enum class HdRate { heading, velocity };
 enum class StdpGate { trace, instant };
 enum class ReplayMode { graph, trajectory };
 enum class ReplayNorm { linf, l2 };
-enum class ScaleCooldown { off, as_coded };
+// as_coded: the authors' cooldown, index bug and lock-out of a lone scale included;
+// every_decision: msnav's own, the dominant scale itself sits out, counted at every decision.
+enum class ScaleCooldown { off, as_coded, every_decision };
 enum class TdPrediction { raw, normalized };
 // The switches below name msnav's default first, then the authors' code's choice
 // (docs/experiments.md, "Variants", gives each one's source).

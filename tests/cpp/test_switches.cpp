@@ -296,7 +296,7 @@ int decisions_after(const std::vector<int>& dominant, std::size_t from, int scal
 }
 
 TEST(Switches, ScaleCooldownAsCodedCoolsThePositionAmongTheValidScales) {
-  // Ten flipping decisions trip the loop limit at decision 10 (step 91); then 5 exploration
+  // Eleven flipping decisions trip the loop limit (step index 100); then 5 exploration
   // segments (50 steps). One scale: as coded, it is cooled and, since the cooldown only
   // runs down at a decision with a valid scale, never decides again; off, it decides on.
   for (ScaleCooldown mode : {ScaleCooldown::off, ScaleCooldown::as_coded}) {
@@ -320,6 +320,33 @@ TEST(Switches, ScaleCooldownAsCodedCoolsThePositionAmongTheValidScales) {
   EXPECT_GE(h.agent.loops_detected(), 5);
   EXPECT_GT(decisions_after(dom, 200, 1), 0);
   EXPECT_EQ(decisions_after(dom, 0, 0), 0);
+}
+
+TEST(Switches, ScaleCooldownEveryDecisionLetsALoneScaleBackAfterItsDecisions) {
+  // One scale, decisions 10 steps apart flipping east and west: 180 deg from the second
+  // decision on, so the fifth loop closes at the eleventh decision (step index 100), which
+  // starts 5 escape segments (indices 100..149). The scale then sits out 20 decisions, each
+  // a 10-step segment (150..349), counted although none has a valid scale, and decides
+  // again at index 350. As coded it never does.
+  ModelParams p;
+  p.scale_cooldown = ScaleCooldown::every_decision;
+  HandAgent h(p);
+  h.agent.learning = {};
+  const std::vector<int> dom = flipping_decisions(h, 351);
+  EXPECT_EQ(dom[99], 0);  // the drive of the tenth decision
+  for (int i = 100; i < 350; ++i) ASSERT_EQ(dom[i], -1) << "step " << i;
+  EXPECT_EQ(dom[350], 0);
+  EXPECT_EQ(h.agent.loops_detected(), 5);
+
+  // Two scales, the first invalid and the second dominant: the second itself is cooled
+  // (as coded the first would be), so for 20 decisions no scale decides.
+  HandAgent two(p, 2);
+  two.agent.scales()[0].learnable->reward.setZero();
+  two.agent.learning = {};
+  const std::vector<int> dom2 = flipping_decisions(two, 351);
+  EXPECT_EQ(decisions_after(dom2, 0, 0), 0);
+  for (int i = 100; i < 350; ++i) ASSERT_EQ(dom2[i], -1) << "step " << i;
+  EXPECT_EQ(dom2[350], 1);
 }
 
 TEST(Switches, ABumperEndsTheDriveOnlyWhenAskedTo) {
