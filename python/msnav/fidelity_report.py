@@ -295,9 +295,69 @@ def write(root, results, kinds):
             notes = root / "docs" / "fidelity-screen.md"
             if stages == ("screen",) and notes.exists():
                 parts.append(notes.read_text() + "\n")
+    parts.extend(own_section(root, results, kinds))
     parts.extend(default_section(results, kinds))
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
+
+
+SAME_TRIAL = ["variant", "root_seed", "world", "strategy", "run", "index", "attempt", "seed", "steps",
+              "reached_goal", "timed_out", "exploring_steps"]
+
+
+def same_trials(a, b, variants):
+    """(rows compared, rows that differ) between two trials tables, over the rows of
+    `variants` that both hold: what a newer build does to trials an older one ran."""
+    pick = lambda t: t[t.variant.isin(variants)][SAME_TRIAL].sort_values(SAME_TRIAL[:8])  # noqa: E731
+    x, y = pick(a), pick(b)
+    keys = SAME_TRIAL[:8]
+    joined = x.merge(y, on=keys, how="inner", suffixes=("_a", "_b"))
+    differ = sum(~np.isclose(joined[f"{c}_a"].astype(float), joined[f"{c}_b"].astype(float), equal_nan=True)
+                 for c in SAME_TRIAL[8:])
+    return len(joined), int(np.count_nonzero(differ))
+
+
+def own_section(root, results, kinds):
+    """msnav's own variants (the own stage, its own study in results/fidelity/own/)."""
+    own = results / "own"
+    files = {k: stage_files(own, k, "own") for k in kinds}
+    if not any(files.values()):
+        return []
+    source = own / "source.json"
+    commit = json.loads(source.read_text())["commit"] if source.exists() else "unknown"
+    parts = ["## msnav's own variants (reduced size)\n\n",
+             "Variants with no source in the paper or the authors' code, offered as msnav's own with their "
+             "evidence, and never a default that claims to be the paper (docs/experiments.md describes each). "
+             "They run at the screen's size on the screen's mappings and trials (`scripts/fidelity --stage "
+             f"own`), beside `default` and `authors_code`, by the code of commit {commit} "
+             "(`results/fidelity/own/source.json`), newer than the main study's.\n\n"]
+    for kind in kinds:
+        if not files[kind]:
+            continue
+        claims = _claims_of(own, kind, ("own",)).get("at_limit", {})
+        screen = stage_files(results, kind, "screen")
+        bridge = [v for v in ("default", "authors_code") if v in claims]
+        if screen and bridge:
+            n = differ = 0
+            for path in files[kind]:
+                with load(path) as a, load(screen[0]) as b:
+                    k, d = same_trials(a.trials, b.trials, bridge)
+                n, differ = n + k, differ + d
+            verdict = ("the same trials: the newer code left them as they were" if n and not differ else
+                       f"{differ} of them differ: the newer code changed these variants, and the own "
+                       "stage's rows compare with the screen's only within this file")
+            parts.append(f"{TITLE[kind]}: the rows of {' and '.join(f'`{v}`' for v in bridge)} here and in the "
+                         f"screen match on {n} trials; {verdict}.\n\n")
+        order = _ranked(claims, kind)
+        parts.append(f"### {TITLE[kind]}: {VIEW_TITLE['at_limit']}\n\n")
+        if kind == "path_efficiency":
+            parts += [exp1_section(claims, order), "\n", exp1_means(claims, order), "\n"]
+        else:
+            parts += [exp2_section(claims, order), "\n"]
+    notes = root / "docs" / "fidelity-own.md"
+    if notes.exists():
+        parts.append(notes.read_text() + "\n")
+    return parts
 
 
 def held_everywhere(results, kinds):

@@ -138,6 +138,27 @@ class StudySource(unittest.TestCase):
 
 
 class StudyFiles(unittest.TestCase):
+    def test_the_own_stage_is_a_study_of_its_own_on_the_screens_trials(self):
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("own"), fid.MAIN_RESULTS / "own")
+        self.assertEqual(fid.study_dir("screen"), fid.MAIN_RESULTS)
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.use_study(Path(tmp) / "own")
+            self.assertEqual(fid.SOURCE, Path(tmp) / "own" / "source.json")
+            fid.EXPERIMENTS = Path(tmp)
+            doc = yaml.safe_load(fid.write_stage("own", "policy_learning", [1, 2, 3], fid.OWN).read_text())
+            # The screen's name (so its mapping and trial seeds), size and replacement cap.
+            self.assertEqual(doc["name"], "fidelity_exp2_screen")
+            self.assertEqual((doc["runs"], doc["episodes"]), (2, 16))
+            self.assertEqual(doc["params"]["replacement_cap"], fid.REPLACEMENT_CAP["screen"])
+            self.assertFalse(doc["trajectories"])
+            self.assertEqual(Path(doc["output"]).name, "exp2_own.h5")
+            self.assertEqual(Path(doc["output"]).parent.name, "own")
+            self.assertEqual([v["name"] for v in doc["variants"]],
+                             ["default_with_cooldown_every_decision", "authors_with_cooldown_every_decision"])
+            self.assertEqual({v["set"]["params.scale_cooldown"] for v in doc["variants"]}, {"every_decision"})
+
     def test_full_size_stages_keep_no_paths(self):
         import tempfile
         root = Path(__file__).resolve().parents[2]
@@ -204,3 +225,13 @@ class PathEfficiencyClaims(unittest.TestCase):
         text = fidelity_report._screen_caveat(claims)
         self.assertIn("each root seed runs 3 trials per world and strategy, against the paper's 20", text)
         self.assertNotIn("Experiment 2", text)
+
+    def test_same_trials_finds_the_rows_a_newer_build_changed(self):
+        from msnav import fidelity_report
+        table = self.trials({("a", "small"): [100, 110], ("a", "multiscale"): [90, 95]})
+        table["run"], table["index"], table["seed"] = 0, range(len(table)), 7
+        other = table.copy()
+        other.loc[3, "steps"] = 96
+        self.assertEqual(fidelity_report.same_trials(table, table, ["v"]), (4, 0))
+        self.assertEqual(fidelity_report.same_trials(table, other, ["v"]), (4, 1))
+        self.assertEqual(fidelity_report.same_trials(table, other, ["w"]), (0, 0))
