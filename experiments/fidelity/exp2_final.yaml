@@ -8,6 +8,7 @@ episodes: 51
 time_limit_minutes: 120
 maps: {enabled: false}
 root_seeds: [1, 2, 3]
+trajectories: false
 params: {replacement_cap: 10}
 variants:
 - {name: default}
