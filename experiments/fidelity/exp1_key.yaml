@@ -9,6 +9,7 @@ mapping: {oja_hours: 3.0, adjacency_hours: 3.0}
 time_limit_minutes: 120
 maps: {enabled: false}
 root_seeds: [1, 2, 3]
+trajectories: false
 params: {replacement_cap: 10}
 variants:
 - name: authors_without_scale_cooldown
