@@ -331,6 +331,9 @@ def own_section(root, results, kinds):
              "They run at the screen's size on the screen's mappings and trials (`scripts/fidelity --stage "
              f"own`), beside `default` and `authors_code`, by the code of commit {commit} "
              "(`results/fidelity/own/source.json`), newer than the main study's.\n\n"]
+    times = json.loads((own / "times.json").read_text()) if (own / "times.json").exists() else {}
+    walls = [f"{SHORT[k]}_own {_wall_time(times, f'{SHORT[k]}_own')}" for k in kinds if files[k]]
+    parts.append(f"Wall times: {', '.join(walls)}.\n\n")
     for kind in kinds:
         if not files[kind]:
             continue
