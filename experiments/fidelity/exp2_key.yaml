@@ -8,6 +8,7 @@ episodes: 51
 time_limit_minutes: 120
 maps: {enabled: false}
 root_seeds: [1, 2, 3]
+trajectories: false
 params: {replacement_cap: 10}
 variants:
 - name: authors_without_scale_cooldown
@@ -15,4 +16,8 @@ variants:
   set: {params.scale_cooldown: 'off'}
 - name: default_with_scale_cooldown
   set: {params.scale_cooldown: as_coded}
+- name: default_with_td_schedule
+  set: {params.td_schedule: decision}
+- name: default_with_replay_norm
+  set: {params.replay_norm: l2}
 output: ../../results/fidelity/exp2_key.h5
