@@ -159,6 +159,28 @@ class StudyFiles(unittest.TestCase):
                              ["default_with_cooldown_every_decision", "authors_with_cooldown_every_decision"])
             self.assertEqual({v["set"]["params.scale_cooldown"] for v in doc["variants"]}, {"every_decision"})
 
+    def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
+        """Every file a stage writes (the merged file, its shards, their journals and locks):
+        ignored for the stages that keep paths and maps, tracked for the others (locks
+        excepted), so a commit of results/fidelity/ checkpoints a study and nothing large."""
+        import shutil
+        import subprocess
+        fid = load_fidelity_script()
+        if shutil.which("git") is None or subprocess.run(["git", "-C", str(fid.ROOT), "rev-parse"],
+                                                         capture_output=True).returncode:
+            self.skipTest("not a git checkout")
+        stages = [s for s in fid.REPLACEMENT_CAP if s != "own"]
+        self.assertTrue(set(fid.WITH_PATHS) < set(stages))
+        for stage in stages:
+            for kind in ("exp1", "exp2"):
+                base = f"results/fidelity/{kind}_{stage}"
+                for name in (f"{base}.h5", f"{base}.h5.journal", f"{base}.shard-0-of-3.h5",
+                             f"{base}.shard-2-of-3.h5.journal", f"{base}.shard-1-of-3.h5.lock"):
+                    ignored = subprocess.run(["git", "-C", str(fid.ROOT), "check-ignore", "-q", "--no-index", name],
+                                             capture_output=True).returncode == 0
+                    want = stage in fid.WITH_PATHS or name.endswith(".lock")
+                    self.assertEqual(ignored, want, name)
+
     def test_full_size_stages_keep_no_paths(self):
         import tempfile
         root = Path(__file__).resolve().parents[2]
