@@ -6,6 +6,7 @@ times from results/fidelity/times.json); nothing is typed by hand.
 
 import json
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -502,6 +503,12 @@ def rivals_over_seeds(paths, finals):
     return parts
 
 
+def missing_mechanism_files(results):
+    """The why and maps stages' merged files that results/ lacks (git tracks neither)."""
+    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5"]
+    return [name for name in wanted if not (Path(results) / name).exists()]
+
+
 def why_section(root, results):
     """The mechanisms, from the why runs (figures into docs/fidelity/)."""
     from . import fidelity_why as why
@@ -510,6 +517,15 @@ def why_section(root, results):
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = []
     parts = ["## Why: the mechanisms\n\n"]
+    missing = missing_mechanism_files(results)
+    if missing:
+        print(f"fidelity report: no {', '.join(missing)} here: the mechanisms' tables and figures are left out",
+              file=sys.stderr)
+        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why and maps "
+                     "stages' files (they hold every trial's path and the maps), so a new checkout lacks them; "
+                     "`scripts/fidelity --stage why` and `--stage maps` make them again, the same trials (a "
+                     "trial depends on its configuration and seed alone), and then `--stage report` writes "
+                     "this section whole.\n\n")
     if exp1.exists() or exp2.exists():
         parts.append("From the small runs with maps of `scripts/fidelity --stage why` (msnav's default and "
                      "`authors_code`, one root seed; figures in `docs/fidelity/`).\n\n")

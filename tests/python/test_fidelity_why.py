@@ -212,6 +212,30 @@ class StudyFiles(unittest.TestCase):
             self.assertEqual(fidelity_report._wall_time(times, "exp1_screen"), "-")
 
 
+    def test_the_report_names_the_mechanism_files_a_checkout_lacks(self):
+        """Git tracks no why or maps file: the report's Why section says which are missing
+        and how to make them, instead of dropping its tables without a word."""
+        import contextlib
+        import io
+        import tempfile
+        from msnav import fidelity_report
+        with tempfile.TemporaryDirectory() as tmp:
+            results = Path(tmp) / "results"
+            results.mkdir()
+            self.assertEqual(fidelity_report.missing_mechanism_files(results),
+                             ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5"])
+            (results / "exp2_why.h5").touch()
+            self.assertEqual(fidelity_report.missing_mechanism_files(results), ["exp1_why.h5", "exp1_maps.h5"])
+            (results / "exp2_why.h5").unlink()
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                text = "".join(fidelity_report.why_section(Path(tmp), results))
+            self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`.", text)
+            self.assertIn("scripts/fidelity --stage why", text)
+            self.assertNotIn("###", text)  # no table without its file
+            self.assertIn("exp1_why.h5", err.getvalue())
+
+
 class PathEfficiencyClaims(unittest.TestCase):
     """Experiment 1's claims on trials worked by hand, and the screen's caveat quoting the
     number of trials behind them."""
