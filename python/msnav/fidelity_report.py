@@ -460,11 +460,12 @@ def rivals_over_seeds(paths, finals):
             found += _rivals(res, by_seed=True)
             first.update(_first_multiscale(res.trials))
             starts.update({w: res.world_data[w].start[:2] for w in res.worlds})
-    ratios, final_first = {}, {}
+    ratios, final_first, means = {}, {}, {}
     for path in finals:
         with load(path) as res:
             ratios.update(_ratios(res.trials))
             final_first.update(_first_multiscale(res.trials))
+            means.update(_strategy_means(res.trials))
     seeds = sorted({r["seed"] for r in found})
     same = [k for k in first if k in final_first and first[k] == final_first[k]]
     both = [k for k in first if k in final_first]
@@ -500,7 +501,43 @@ def rivals_over_seeds(paths, finals):
                         [f"{s}: rival / saddle" for s in scales] +
                         [f"{widest} rival: m from the start / from the goal"], rows))
     parts.append("\n")
+    parts.extend(_empty_maps(found, means))
     return parts
+
+
+EMPTY_PEAK = 0.01  # a replay adds a peak of 1 at the goal; a map below this got none
+
+
+def _strategy_means(trials):
+    """{(variant, root seed, world, strategy): mean steps}, first attempts, time-outs at the limit."""
+    t = trials[trials.attempt == 0]
+    return {(v, int(seed), w, st): float(steps)
+            for (v, seed, w, st), steps in t.groupby(["variant", "root_seed", "world", "strategy"]).steps.mean().items()}
+
+
+def _empty_maps(found, means):
+    """The maps whose peak at the goal stays below EMPTY_PEAK after goal discovery, beside
+    the mean steps of that scale's own agent at that seed and at the world's other seeds."""
+    empty = [r for r in found if r["goal_peak"] < EMPTY_PEAK]
+    if not empty:
+        return []
+    rows = []
+    for r in empty:
+        here = means.get((r["variant"], r["seed"], r["world"], r["scale"]))
+        others = [m for (v, seed, w, st), m in means.items()
+                  if (v, w, st) == (r["variant"], r["world"], r["scale"]) and seed != r["seed"]]
+        rows.append([r["variant"], _short_world(r["world"]), str(r["seed"]), r["scale"], f"{r['goal_peak']:.2g}",
+                     "-" if here is None else f"{here:.0f}",
+                     ", ".join(f"{m:.0f}" for m in others) or "-"])
+    return ["#### Reward maps left empty by goal discovery\n\n",
+            f"The maps above whose peak at the goal is under {EMPTY_PEAK:g}, where a replay leaves a peak of "
+            "the order of 1 (the goal peaks above): these kept the order of their initial weights "
+            "(`params.reward_init_sigma`). The replay spreads from the layer's rates at the arrival step "
+            "(src/model/agent.cpp, `Agent::arrive_at_goal`), so a layer silent at that step gains nothing. "
+            "Beside each, the mean steps of that scale's own agent in the finals at that seed and at the "
+            "world's other seeds (time-outs counted at the limit):\n\n",
+            _table(["variant", "world", "seed", "scale", "goal peak", "its agent's mean steps, this seed",
+                    "other seeds"], rows), "\n"]
 
 
 def missing_mechanism_files(results):

@@ -236,6 +236,27 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("exp1_why.h5", err.getvalue())
 
 
+class EmptyMaps(unittest.TestCase):
+    """The maps a goal discovery left without reward, beside their scale's own agent."""
+
+    def test_lists_the_maps_below_the_floor_with_that_scales_agent_at_each_seed(self):
+        import pandas as pd
+        from msnav import fidelity_report
+        found = [{"variant": "v", "seed": s, "world": "env1_open", "scale": sc, "goal_peak": g}
+                 for s, sc, g in ((1, "small", 0.9), (2, "small", 2e-4), (2, "large", 0.005), (3, "small", 0.01))]
+        trials = pd.DataFrame({"variant": "v", "world": "env1_open", "attempt": [0, 0, 0, 0, 1, 0],
+                               "root_seed": [1, 2, 2, 3, 2, 2], "strategy": ["small"] * 5 + ["large"],
+                               "steps": [300, 6000, 7000, 400, 100, 800]})
+        means = fidelity_report._strategy_means(trials)
+        self.assertEqual(means[("v", 2, "env1_open", "small")], 6500)  # the replacement (attempt 1) left out
+        text = "".join(fidelity_report._empty_maps(found, means))
+        rows = [line for line in text.splitlines() if line.startswith("| v ")]
+        # 0.01 is not under the floor; the small map at seed 2 and the large one are.
+        self.assertEqual(rows, ["| v | env1 | 2 | small | 0.0002 | 6500 | 300, 400 |",
+                                "| v | env1 | 2 | large | 0.005 | 800 | - |"])
+        self.assertEqual(fidelity_report._empty_maps(found[:1], means), [])
+
+
 class PathEfficiencyClaims(unittest.TestCase):
     """Experiment 1's claims on trials worked by hand, and the screen's caveat quoting the
     number of trials behind them."""
