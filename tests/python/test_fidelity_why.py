@@ -236,6 +236,61 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("exp1_why.h5", err.getvalue())
 
 
+class Background(unittest.TestCase):
+    """--background: the study runs niced in a session of its own, whose autogroup is at
+    19; the caller keeps its own; an exit status and a termination pass through."""
+
+    CHILD = """
+import os, sys, time
+from importlib.machinery import SourceFileLoader
+import importlib.util
+loader = SourceFileLoader("fidelity_script", sys.argv[1])
+module = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
+loader.exec_module(module)
+module.background()
+group = open("/proc/self/autogroup").read().split()[-1] if os.path.exists("/proc/self/autogroup") else "-"
+print(os.getpid(), os.getsid(0) == os.getpid(), os.nice(0), group, flush=True)
+if sys.argv[2] == "sleep":
+    time.sleep(60)
+sys.exit(3)
+"""
+
+    def run_child(self, mode):
+        import subprocess
+        script = Path(__file__).resolve().parents[2] / "scripts" / "fidelity"
+        return subprocess.Popen([sys.executable, "-c", self.CHILD, str(script), mode], stdout=subprocess.PIPE,
+                                text=True)
+
+    def test_runs_niced_in_a_session_of_its_own_and_passes_the_status_on(self):
+        from pathlib import Path as P
+        before = P("/proc/self/autogroup").read_text() if P("/proc/self/autogroup").exists() else None
+        child = self.run_child("exit")
+        out, _ = child.communicate(timeout=600)  # a hang guard: niced, it waits for the CPU
+        _, own_session, nice, group = out.split()
+        self.assertEqual((own_session, nice), ("True", "19"))
+        if before is not None:
+            self.assertEqual(group, "19")
+            self.assertEqual(P("/proc/self/autogroup").read_text(), before)  # the caller's untouched
+        self.assertEqual(child.returncode, 3)
+
+    def test_a_termination_reaches_the_study_and_ends_the_caller(self):
+        import os
+        import signal
+        import time
+        child = self.run_child("sleep")
+        pid = int(child.stdout.readline().split()[0])
+        child.send_signal(signal.SIGTERM)
+        self.assertEqual(child.wait(timeout=600), -signal.SIGTERM)
+        for _ in range(1200):  # up to a minute for the niced process to be reaped
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.05)
+        else:
+            self.fail("the study's process outlived the termination")
+
+
 class EmptyMaps(unittest.TestCase):
     """The maps a goal discovery left without reward, beside their scale's own agent."""
 
