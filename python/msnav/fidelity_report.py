@@ -441,13 +441,13 @@ def _first_multiscale(trials):
 def _ratios(trials):
     """{(variant, root seed, world): multiscale / best single-scale mean steps}, time-outs
     counted at the limit (first attempts), as the Experiment 1 ratio claim."""
-    t = trials[trials.attempt == 0]
+    means = _strategy_means(trials)
     out = {}
-    for (variant, seed, world), g in t.groupby(["variant", "root_seed", "world"], sort=False):
-        means = g.groupby("strategy").steps.mean()
-        singles = [means[s] for s in study.SINGLE if s in means]
-        if study.MULTI in means and singles:
-            out[(variant, int(seed), world)] = means[study.MULTI] / min(singles)
+    for variant, seed, world in dict.fromkeys(k[:3] for k in means):
+        singles = [means[(variant, seed, world, s)] for s in study.SINGLE if (variant, seed, world, s) in means]
+        multi = means.get((variant, seed, world, study.MULTI))
+        if multi is not None and singles:
+            out[(variant, seed, world)] = multi / min(singles)
     return out
 
 
@@ -505,7 +505,7 @@ def rivals_over_seeds(paths, finals):
     return parts
 
 
-EMPTY_PEAK = 0.01  # a replay adds a peak of 1 at the goal; a map below this got none
+EMPTY_PEAK = 0.01  # after a replay the goal's peak is of the order of 1; below this, none added
 
 
 def _strategy_means(trials):

@@ -211,7 +211,6 @@ class StudyFiles(unittest.TestCase):
                              "90 min (+ 1 run cut short or still going, not timed)")
             self.assertEqual(fidelity_report._wall_time(times, "exp1_screen"), "-")
 
-
     def test_the_report_names_the_mechanism_files_a_checkout_lacks(self):
         """Git tracks no why or maps file: the report's Why section says which are missing
         and how to make them, instead of dropping its tables without a word."""
