@@ -159,9 +159,32 @@ class StudyFiles(unittest.TestCase):
                              ["default_with_cooldown_every_decision", "authors_with_cooldown_every_decision"])
             self.assertEqual({v["set"]["params.scale_cooldown"] for v in doc["variants"]}, {"every_decision"})
 
+    def test_the_rivals_stage_is_the_finals_in_env4_at_other_seeds_with_maps(self):
+        """Mapping and trial seeds derive from the root seed, the experiment's name and the
+        world's: so the rivals file holds exactly the finals' Env 4 at its seeds, if every
+        other key is the finals'."""
+        import tempfile
+        fid = load_fidelity_script()
+        variants = [{"name": "default"}, {"name": "authors_code", "profile": "authors_code"}]
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], variants).read_text())
+            rivals = yaml.safe_load(fid.write_stage("rivals", "path_efficiency", fid.RIVAL_SEEDS,
+                                                    variants).read_text())
+        self.assertEqual([Path(w).name for w in rivals["worlds"]], ["env4_occluded_goal.yaml"])
+        self.assertIn(rivals["worlds"][0], final["worlds"])
+        self.assertEqual(rivals["maps"], {"resolution": 0.25})
+        self.assertFalse(rivals["trajectories"])
+        self.assertEqual(Path(rivals["output"]).name, "exp1_rivals.h5")
+        self.assertTrue(set(fid.RIVAL_SEEDS).isdisjoint(final["root_seeds"]))
+        for key in ("worlds", "maps", "root_seeds", "output"):
+            del final[key], rivals[key]
+        self.assertEqual(rivals, final)  # name, sizes, strategies, cap, variants
+        self.assertIn("rivals", fid.UNTRACKED)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
-        ignored for the stages that keep paths and maps, tracked for the others (locks
+        ignored for the stages that keep paths or maps, tracked for the others (locks
         excepted), so a commit of results/fidelity/ checkpoints a study and nothing large."""
         import shutil
         import subprocess
@@ -170,7 +193,7 @@ class StudyFiles(unittest.TestCase):
                                                          capture_output=True).returncode:
             self.skipTest("not a git checkout")
         stages = [s for s in fid.REPLACEMENT_CAP if s != "own"]
-        self.assertTrue(set(fid.WITH_PATHS) < set(stages))
+        self.assertTrue(set(fid.WITH_PATHS) < set(fid.UNTRACKED) < set(stages))
         for stage in stages:
             for kind in ("exp1", "exp2"):
                 base = f"results/fidelity/{kind}_{stage}"
@@ -178,7 +201,7 @@ class StudyFiles(unittest.TestCase):
                              f"{base}.shard-2-of-3.h5.journal", f"{base}.shard-1-of-3.h5.lock"):
                     ignored = subprocess.run(["git", "-C", str(fid.ROOT), "check-ignore", "-q", "--no-index", name],
                                              capture_output=True).returncode == 0
-                    want = stage in fid.WITH_PATHS or name.endswith(".lock")
+                    want = stage in fid.UNTRACKED or name.endswith(".lock")
                     self.assertEqual(ignored, want, name)
 
     def test_full_size_stages_keep_no_paths(self):
