@@ -237,7 +237,7 @@ def write(root, results, kinds):
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
     run_rows = []
-    for stage in ("screen",) + FULL_STAGES + ("why", "maps"):
+    for stage in ("screen",) + FULL_STAGES + ("why", "maps", "rivals"):
         for kind in kinds:
             paths = stage_files(results, kind, stage)
             if not paths:
@@ -248,7 +248,8 @@ def write(root, results, kinds):
                 word = "seed" if len(s["missing"]) == 1 else "seeds"
                 seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
             size = {"screen": "reduced", "why": "small, with maps (mechanisms)",
-                    "maps": "mapping in full, one trial (maps)"}.get(stage, "full")
+                    "maps": "mapping in full, one trial (maps)",
+                    "rivals": "full, Env 4 alone, with maps (the rival test)"}.get(stage, "full")
             run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
                              _wall_time(times, f"{SHORT[kind]}_{stage}")])
@@ -451,15 +452,23 @@ def _ratios(trials):
     return out
 
 
-def rivals_over_seeds(paths, finals):
-    """The rival maxima of every world's maps at every root seed (scripts/fidelity --stage
-    maps, the finals' own mappings) beside that seed's Experiment 1 ratio in the finals."""
+def maps_by_seed(paths):
+    """(rival records by root seed, {(variant, seed, world): first multiscale trial's
+    steps}, {world: start}) of the map files `paths`."""
     found, first, starts = [], {}, {}
     for path in paths:
         with load(path) as res:
             found += _rivals(res, by_seed=True)
             first.update(_first_multiscale(res.trials))
             starts.update({w: res.world_data[w].start[:2] for w in res.worlds})
+    return found, first, starts
+
+
+def rivals_over_seeds(seen, finals):
+    """The rival maxima of every world's maps at every root seed (scripts/fidelity --stage
+    maps, the finals' own mappings: `seen` is their maps_by_seed) beside that seed's
+    Experiment 1 ratio in the finals."""
+    found, first, starts = seen
     ratios, final_first, means = {}, {}, {}
     for path in finals:
         with load(path) as res:
@@ -505,6 +514,106 @@ def rivals_over_seeds(paths, finals):
     return parts
 
 
+RIVAL_WORLD = "env4_occluded_goal"
+RIVAL_P = 0.05  # the prediction's threshold (docs/fidelity-why.md, written before the run)
+
+
+def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
+    """One row per variant x root seed of `world`: the largest scale's rival (its distance
+    from the start, its prominence: height less saddle, as shares of the goal's peak; a
+    walled-off rival's saddle counts as 0), the Experiment 1 ratio and multiscale's mean."""
+    scales = list(dict.fromkeys(r["scale"] for r in found))
+    if not scales:
+        return []
+    widest, start = scales[-1], starts.get(world)
+    rows = []
+    for r in found:
+        key = (r["variant"], r["seed"], r["world"])
+        if r["world"] != world or r["scale"] != widest or key not in ratios:
+            continue
+        if r["rival"] is None:
+            far = prominence = np.nan
+        else:
+            far = float(np.hypot(r["at"][0] - start[0], r["at"][1] - start[1]))
+            saddle = r["saddle_share"] if np.isfinite(r["saddle_share"]) else 0.0
+            prominence = r["rival_share"] - saddle
+        rows.append({"variant": r["variant"], "seed": r["seed"], "scale": widest, "from_start": far,
+                     "prominence": prominence, "ratio": ratios[key],
+                     "multiscale": means.get(key + (study.MULTI,), np.nan)})
+    return sorted(rows, key=lambda row: (row["variant"], row["seed"]))
+
+
+def rank_correlation(x, y):
+    """(Spearman's rho, two-sided p, n) over the pairs where both are finite."""
+    from scipy import stats as sps
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 3:
+        return np.nan, np.nan, int(ok.sum())
+    rho, p = sps.spearmanr(x[ok], y[ok])
+    return float(rho), float(p), int(ok.sum())
+
+
+def rival_verdict(variants, held):
+    """The sentence the rival test ends with: the prediction holds only under every variant."""
+    if all(held):
+        return "The prediction held under every variant."
+    which = [f"`{v}`" for v, h in zip(variants, held) if h]
+    return ("The prediction did not hold: the correlation was negative at that threshold under "
+            + (" and ".join(which) + " only." if which else "no variant."))
+
+
+def rival_test(seen, tested, finals, rivals):
+    """The rival reading's prediction (docs/fidelity-why.md): across root seeds, Env 4's
+    ratio falls as the large scale's rival lies farther from the start (Spearman's rho < 0,
+    p < RIVAL_P, under every variant). Seeds of the maps stage (`seen`, beside the finals)
+    and of the rivals stage (`tested`, whose file holds its trials too)."""
+    found, _, starts = seen
+    found = found + tested[0]
+    starts = {**starts, **tested[2]}
+    ratios, means = {}, {}
+    for path in list(finals) + list(rivals):
+        with load(path) as res:
+            ratios.update(_ratios(res.trials))
+            means.update(_strategy_means(res.trials))
+    rows = rival_rows(found, starts, ratios, means)
+    if not rows:
+        return []
+    variants = list(dict.fromkeys(r["variant"] for r in rows))
+    new_seeds = sorted({r["seed"] for r in tested[0]})
+    table, tests, held = [], [], []
+    for row in rows:
+        table.append([row["variant"], str(row["seed"]), "-" if not np.isfinite(row["from_start"])
+                      else f"{row['from_start']:.1f}", "-" if not np.isfinite(row["prominence"])
+                      else f"{row['prominence']:.2f}", f"{row['ratio']:.2f}", f"{row['multiscale']:.0f}"])
+    for variant in variants:
+        mine = [r for r in rows if r["variant"] == variant]
+        col = lambda k: [r[k] for r in mine]  # noqa: E731
+        within = sum(r["ratio"] <= study.RATIO_LIMIT for r in mine)
+        cells = [variant, f"{within} of {len(mine)}"]
+        for x, y in (("from_start", "ratio"), ("prominence", "ratio"), ("from_start", "multiscale")):
+            rho, p, n = rank_correlation(col(x), col(y))
+            cells.append("-" if not np.isfinite(rho) else f"{rho:+.2f} (p {p:.2g}, n {n})")
+            if (x, y) == ("from_start", "ratio"):
+                held.append(bool(np.isfinite(rho) and rho < 0 and p < RIVAL_P))
+        tests.append(cells)
+    verdict = rival_verdict(variants, held)
+    return ["#### The rival test\n\n",
+            f"The prediction of docs/fidelity-why.md (\"the rival reading put to a test\"), written before the "
+            f"run: across root seeds, the {_short_world(RIVAL_WORLD)} ratio is the higher the nearer the "
+            f"{rows[0]['scale']} scale's rival lies to the start (Spearman's rho < 0, two-sided p < {RIVAL_P:g}, "
+            "under every variant). Seeds "
+            f"{', '.join(str(s) for s in new_seeds)} come from `scripts/fidelity --stage rivals` (the finals' "
+            f"{_short_world(RIVAL_WORLD)} at those seeds, with its maps), the others from the maps stage beside "
+            "the finals. Prominence: the rival's height less its saddle, as shares of the goal's peak (a "
+            "walled-off rival's saddle counted as 0); time-outs counted at the limit.\n\n",
+            _table(["variant", "seed", f"{rows[0]['scale']} rival: m from the start", "prominence",
+                    "ratio", "multiscale mean steps"], table), "\n",
+            _table(["variant", f"ratio at most {study.RATIO_LIMIT:g}", "rho: distance from the start, ratio",
+                    "rho: prominence, ratio", "rho: distance from the start, multiscale steps"], tests), "\n",
+            f"{verdict}\n\n"]
+
+
 EMPTY_PEAK = 0.01  # after a replay the goal's peak is of the order of 1; below this, none added
 
 
@@ -541,8 +650,8 @@ def _empty_maps(found, means):
 
 
 def missing_mechanism_files(results):
-    """The why and maps stages' merged files that results/ lacks (git tracks neither)."""
-    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5"]
+    """The why, maps and rivals stages' merged files that results/ lacks (git tracks none)."""
+    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5"]
     return [name for name in wanted if not (Path(results) / name).exists()]
 
 
@@ -558,9 +667,10 @@ def why_section(root, results):
     if missing:
         print(f"fidelity report: no {', '.join(missing)} here: the mechanisms' tables and figures are left out",
               file=sys.stderr)
-        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why and maps "
-                     "stages' files (they hold every trial's path and the maps), so a new checkout lacks them; "
-                     "`scripts/fidelity --stage why` and `--stage maps` make them again, the same trials (a "
+        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why, maps "
+                     "and rivals stages' files (they hold the maps, and the first two every trial's path), so a "
+                     "new checkout lacks them; `scripts/fidelity --stage why`, `--stage maps` and `--stage "
+                     "rivals` make them again, the same trials (a "
                      "trial depends on its configuration and seed alone), and then `--stage report` writes "
                      "this section whole.\n\n")
     if exp1.exists() or exp2.exists():
@@ -623,7 +733,12 @@ def why_section(root, results):
             parts.append("\n")
     maps = stage_files(results, "path_efficiency", "maps")
     if maps:
-        parts.extend(rivals_over_seeds(maps, stage_files(results, "path_efficiency", "final")))
+        seen = maps_by_seed(maps)
+        finals = stage_files(results, "path_efficiency", "final")
+        parts.extend(rivals_over_seeds(seen, finals))
+        rivals = stage_files(results, "path_efficiency", "rivals")
+        if rivals:
+            parts.extend(rival_test(seen, maps_by_seed(rivals), finals, rivals))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

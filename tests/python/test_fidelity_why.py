@@ -245,14 +245,15 @@ class StudyFiles(unittest.TestCase):
             results = Path(tmp) / "results"
             results.mkdir()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
-                             ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5"])
+                             ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5"])
             (results / "exp2_why.h5").touch()
-            self.assertEqual(fidelity_report.missing_mechanism_files(results), ["exp1_why.h5", "exp1_maps.h5"])
+            self.assertEqual(fidelity_report.missing_mechanism_files(results),
+                             ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
-            self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`.", text)
+            self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`.", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -332,6 +333,50 @@ class EmptyMaps(unittest.TestCase):
         self.assertEqual(rows, ["| v | env1 | 2 | small | 0.0002 | 6500 | 300, 400 |",
                                 "| v | env1 | 2 | large | 0.005 | 800 | - |"])
         self.assertEqual(fidelity_report._empty_maps(found[:1], means), [])
+
+
+class RivalTest(unittest.TestCase):
+    """The rival reading's test: the largest scale's rival per seed beside the ratio, and
+    the rank correlation the prediction is judged by."""
+
+    def test_rows_measure_the_largest_scales_rival_from_the_start(self):
+        from msnav import fidelity_report as fr
+        world = fr.RIVAL_WORLD
+
+        def rival(seed, scale, at, share, saddle):
+            return {"variant": "v", "seed": seed, "world": world, "scale": scale, "goal_peak": 1.0,
+                    "rival": None if at is None else share, "at": at, "rival_share": share,
+                    "saddle_share": saddle}
+        found = [rival(1, "small", (0.0, 0.0), 0.9, 0.1),  # not the largest scale: ignored
+                 rival(1, "large", (3.0, 4.0), 0.8, 0.3),
+                 rival(2, "large", (6.0, 8.0), 0.7, float("nan")),  # walled off: saddle 0
+                 rival(3, "large", None, float("nan"), float("nan")),  # no rival
+                 rival(4, "large", (1.0, 1.0), 0.5, 0.5)]  # no trials at this seed: no row
+        ratios = {("v", s, world): r for s, r in ((1, 2.0), (2, 1.0), (3, 3.0))}
+        means = {("v", 1, world, "multiscale"): 900.0}
+        rows = fr.rival_rows(found, {world: (0.0, 0.0)}, ratios, means)
+        self.assertEqual([r["seed"] for r in rows], [1, 2, 3])
+        self.assertAlmostEqual(rows[0]["from_start"], 5.0)
+        self.assertAlmostEqual(rows[0]["prominence"], 0.5)
+        self.assertAlmostEqual(rows[1]["from_start"], 10.0)
+        self.assertAlmostEqual(rows[1]["prominence"], 0.7)
+        self.assertTrue(np.isnan(rows[2]["from_start"]) and np.isnan(rows[2]["prominence"]))
+        self.assertEqual([r["ratio"] for r in rows], [2.0, 1.0, 3.0])
+        self.assertEqual(rows[0]["multiscale"], 900.0)
+        self.assertTrue(np.isnan(rows[1]["multiscale"]))
+
+    def test_rank_correlation_drops_missing_pairs_and_judges_the_sign(self):
+        from msnav import fidelity_report as fr
+        rho, p, n = fr.rank_correlation([1, 2, 3, 4, 5, np.nan], [10, 8, 6, 4, 2, 100])
+        self.assertAlmostEqual(rho, -1.0)
+        self.assertEqual(n, 5)
+        self.assertLess(p, 0.05)
+        rho, p, n = fr.rank_correlation([1, 2, 3, 4], [1, 3, 2, 4])  # d = 0,1,1,0: 1 - 6*2/60
+        self.assertAlmostEqual(rho, 0.8)
+        self.assertTrue(np.isnan(fr.rank_correlation([1, 2], [2, 1])[0]))
+        self.assertEqual(fr.rival_verdict(["a", "b"], [True, True]), "The prediction held under every variant.")
+        self.assertIn("under `b` only", fr.rival_verdict(["a", "b"], [False, True]))
+        self.assertIn("under no variant", fr.rival_verdict(["a", "b"], [False, False]))
 
 
 class PathEfficiencyClaims(unittest.TestCase):
