@@ -543,15 +543,29 @@ def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
     return sorted(rows, key=lambda row: (row["variant"], row["seed"]))
 
 
+EXACT_UP_TO = 10  # pairs; beyond, the t approximation (10! orderings is the last cheap count)
+
+
 def rank_correlation(x, y):
-    """(Spearman's rho, two-sided p, n) over the pairs where both are finite."""
+    """(Spearman's rho, two-sided p, n) over the pairs where both are finite. Up to
+    EXACT_UP_TO pairs p is exact: the share of all orderings of y's ranks whose |rho| is at
+    least the observed one (the t approximation is poor for a handful of seeds)."""
+    import itertools
     from scipy import stats as sps
     x, y = np.asarray(x, float), np.asarray(y, float)
     ok = np.isfinite(x) & np.isfinite(y)
-    if ok.sum() < 3:
-        return np.nan, np.nan, int(ok.sum())
+    n = int(ok.sum())
+    if n < 3:
+        return np.nan, np.nan, n
     rho, p = sps.spearmanr(x[ok], y[ok])
-    return float(rho), float(p), int(ok.sum())
+    if n <= EXACT_UP_TO:
+        rx, ry = sps.rankdata(x[ok]), sps.rankdata(y[ok])
+        orders = np.array(list(itertools.permutations(ry)))
+        rx, orders = rx - rx.mean(), orders - orders.mean(axis=1, keepdims=True)
+        denom = np.sqrt((rx ** 2).sum() * (orders[0] ** 2).sum())
+        every = orders @ rx / denom if denom > 0 else np.zeros(len(orders))
+        p = float(np.mean(np.abs(every) >= abs(rho) - 1e-9))
+    return float(rho), float(p), n
 
 
 def rival_verdict(variants, held):

@@ -370,9 +370,15 @@ class RivalTest(unittest.TestCase):
         rho, p, n = fr.rank_correlation([1, 2, 3, 4, 5, np.nan], [10, 8, 6, 4, 2, 100])
         self.assertAlmostEqual(rho, -1.0)
         self.assertEqual(n, 5)
-        self.assertLess(p, 0.05)
+        self.assertAlmostEqual(p, 2 / 120)  # exact: the two orderings with |rho| = 1 of 5!
         rho, p, n = fr.rank_correlation([1, 2, 3, 4], [1, 3, 2, 4])  # d = 0,1,1,0: 1 - 6*2/60
         self.assertAlmostEqual(rho, 0.8)
+        # |rho| = |1 - sum d^2 / 10| >= 0.8 of the 24 orderings of 4 ranks: sum d^2 <= 2 or
+        # >= 18, that is the identity, the 3 adjacent swaps and the reversals of those 4.
+        self.assertAlmostEqual(p, 8 / 24)
+        # 3 ranks: rho is 1, 1/2 (twice), -1/2 (twice) or -1; an observed -1/2 is matched by all 6.
+        self.assertEqual(fr.rank_correlation([1, 2, 3], [2, 3, 1])[:2], (-0.5, 1.0))
+        self.assertAlmostEqual(fr.rank_correlation([3, 1, 2], [1, 3, 2])[1], 2 / 6)  # rho -1
         self.assertTrue(np.isnan(fr.rank_correlation([1, 2], [2, 1])[0]))
         self.assertEqual(fr.rival_verdict(["a", "b"], [True, True]), "The prediction held under every variant.")
         self.assertIn("under `b` only", fr.rival_verdict(["a", "b"], [False, True]))
