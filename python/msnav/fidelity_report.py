@@ -514,6 +514,7 @@ def rivals_over_seeds(seen, finals):
     return parts
 
 
+EMPTY_PEAK = 0.01  # after a replay the goal's peak is of the order of 1; below this, none added
 RIVAL_WORLD = "env4_occluded_goal"
 RIVAL_P = 0.05  # the prediction's threshold (docs/fidelity-why.md, written before the run)
 
@@ -521,11 +522,16 @@ RIVAL_P = 0.05  # the prediction's threshold (docs/fidelity-why.md, written befo
 def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
     """One row per variant x root seed of `world`: the largest scale's rival (its distance
     from the start, its prominence: height less saddle, as shares of the goal's peak; a
-    walled-off rival's saddle counts as 0), the Experiment 1 ratio and multiscale's mean."""
+    walled-off rival's saddle counts as 0), the Experiment 1 ratio, multiscale's mean, and
+    the scales whose map goal discovery left empty (goal peak under EMPTY_PEAK)."""
     scales = list(dict.fromkeys(r["scale"] for r in found))
     if not scales:
         return []
     widest, start = scales[-1], starts.get(world)
+    empty = {}
+    for r in found:
+        if r["world"] == world and r["goal_peak"] < EMPTY_PEAK:
+            empty.setdefault((r["variant"], r["seed"]), []).append(r["scale"])
     rows = []
     for r in found:
         key = (r["variant"], r["seed"], r["world"])
@@ -539,7 +545,8 @@ def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
             prominence = r["rival_share"] - saddle
         rows.append({"variant": r["variant"], "seed": r["seed"], "scale": widest, "from_start": far,
                      "prominence": prominence, "ratio": ratios[key],
-                     "multiscale": means.get(key + (study.MULTI,), np.nan)})
+                     "multiscale": means.get(key + (study.MULTI,), np.nan),
+                     "empty": empty.get(key[:2], [])})
     return sorted(rows, key=lambda row: (row["variant"], row["seed"]))
 
 
@@ -599,7 +606,8 @@ def rival_test(seen, tested, finals, rivals):
     for row in rows:
         table.append([row["variant"], str(row["seed"]), "-" if not np.isfinite(row["from_start"])
                       else f"{row['from_start']:.1f}", "-" if not np.isfinite(row["prominence"])
-                      else f"{row['prominence']:.2f}", f"{row['ratio']:.2f}", f"{row['multiscale']:.0f}"])
+                      else f"{row['prominence']:.2f}", f"{row['ratio']:.2f}", f"{row['multiscale']:.0f}",
+                      ", ".join(row["empty"]) or "-"])
     for variant in variants:
         mine = [r for r in rows if r["variant"] == variant]
         col = lambda k: [r[k] for r in mine]  # noqa: E731
@@ -620,15 +628,13 @@ def rival_test(seen, tested, finals, rivals):
             f"{', '.join(str(s) for s in new_seeds)} come from `scripts/fidelity --stage rivals` (the finals' "
             f"{_short_world(RIVAL_WORLD)} at those seeds, with its maps), the others from the maps stage beside "
             "the finals. Prominence: the rival's height less its saddle, as shares of the goal's peak (a "
-            "walled-off rival's saddle counted as 0); time-outs counted at the limit.\n\n",
+            "walled-off rival's saddle counted as 0); time-outs counted at the limit. Maps left empty: the "
+            f"scales whose goal peak stayed under {EMPTY_PEAK:g} (\"Reward maps left empty by goal discovery\").\n\n",
             _table(["variant", "seed", f"{rows[0]['scale']} rival: m from the start", "prominence",
-                    "ratio", "multiscale mean steps"], table), "\n",
+                    "ratio", "multiscale mean steps", "maps left empty"], table), "\n",
             _table(["variant", f"ratio at most {study.RATIO_LIMIT:g}", "rho: distance from the start, ratio",
                     "rho: prominence, ratio", "rho: distance from the start, multiscale steps"], tests), "\n",
             f"{verdict}\n\n"]
-
-
-EMPTY_PEAK = 0.01  # after a replay the goal's peak is of the order of 1; below this, none added
 
 
 def _strategy_means(trials):

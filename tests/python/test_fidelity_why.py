@@ -354,7 +354,9 @@ class RivalTest(unittest.TestCase):
                  rival(4, "large", (1.0, 1.0), 0.5, 0.5)]  # no trials at this seed: no row
         ratios = {("v", s, world): r for s, r in ((1, 2.0), (2, 1.0), (3, 3.0))}
         means = {("v", 1, world, "multiscale"): 900.0}
+        found.append({**rival(2, "small", (0.0, 0.0), 9.0, 0.0), "goal_peak": 1e-4})  # left empty
         rows = fr.rival_rows(found, {world: (0.0, 0.0)}, ratios, means)
+        self.assertEqual([r["empty"] for r in rows], [[], ["small"], []])
         self.assertEqual([r["seed"] for r in rows], [1, 2, 3])
         self.assertAlmostEqual(rows[0]["from_start"], 5.0)
         self.assertAlmostEqual(rows[0]["prominence"], 0.5)
