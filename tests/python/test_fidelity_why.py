@@ -182,6 +182,25 @@ class StudyFiles(unittest.TestCase):
         self.assertEqual(rivals, final)  # name, sizes, strategies, cap, variants
         self.assertIn("rivals", fid.UNTRACKED)
 
+    def test_the_pairs_stage_fuses_two_scales_on_the_finals_env4_mappings(self):
+        import tempfile
+        fid = load_fidelity_script()
+        default = [{"name": "default"}]
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], default).read_text())
+            pairs = yaml.safe_load(fid.write_stage("pairs", "path_efficiency", fid.PAIR_SEEDS, default).read_text())
+        self.assertEqual([Path(w).name for w in pairs["worlds"]], ["env4_occluded_goal.yaml"])
+        self.assertEqual(pairs["strategies"], [{"name": "medium_large", "scales": ["medium", "large"]},
+                                               {"name": "small_medium", "scales": ["small", "medium"]}])
+        self.assertEqual(pairs["trials"], 10)
+        self.assertEqual(pairs["root_seeds"], list(range(1, 10)))
+        self.assertEqual(Path(pairs["output"]).name, "exp1_pairs.h5")
+        self.assertNotIn("pairs", fid.UNTRACKED)  # no maps, no paths: small enough to track
+        for key in ("worlds", "strategies", "trials", "root_seeds", "output"):
+            del final[key], pairs[key]
+        self.assertEqual(pairs, final)  # the finals' name, mapping, limit, cap: their networks
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
