@@ -237,7 +237,7 @@ def write(root, results, kinds):
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
     run_rows = []
-    for stage in ("screen",) + FULL_STAGES + ("why", "maps", "rivals"):
+    for stage in ("screen",) + FULL_STAGES + ("why", "maps", "rivals", "pairs"):
         for kind in kinds:
             paths = stage_files(results, kind, stage)
             if not paths:
@@ -249,7 +249,8 @@ def write(root, results, kinds):
                 seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
             size = {"screen": "reduced", "why": "small, with maps (mechanisms)",
                     "maps": "mapping in full, one trial (maps)",
-                    "rivals": "full, Env 4 alone, with maps (the rival test)"}.get(stage, "full")
+                    "rivals": "full, Env 4 alone, with maps (the rival test)",
+                    "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)"}.get(stage, "full")
             run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
                              _wall_time(times, f"{SHORT[kind]}_{stage}")])
@@ -517,6 +518,83 @@ def rivals_over_seeds(seen, finals):
 EMPTY_PEAK = 0.01  # after a replay the goal's peak is of the order of 1; below this, none added
 RIVAL_WORLD = "env4_occluded_goal"
 RIVAL_P = 0.05  # the prediction's threshold (docs/fidelity-why.md, written before the run)
+PAIR_FACTOR = 0.5  # the prediction: a pair's mean at most this share of multiscale's at every slow seed
+
+
+def pair_rows(trials, pairs, variant="default", world=RIVAL_WORLD):
+    """Per root seed of the pairs file: {seed: {strategy: (mean steps, timed out, trials)}}
+    over the first attempts of the trials the pairs file has (its first indices), for its
+    fusions (`pairs`) and, from `trials` (the finals' and rivals stage's), multiscale and
+    each single scale."""
+    import pandas as pd
+    n = int(pairs["index"].max()) + 1
+    t = pd.concat([trials, pairs], ignore_index=True)
+    t = t[(t.variant == variant) & (t.world == world) & (t.attempt == 0) & (t["index"] < n)]
+    seeds = sorted(int(s) for s in pairs.root_seed.unique())
+    out = {}
+    for seed in seeds:
+        here = t[t.root_seed == seed]
+        out[seed] = {st: (float(g.steps.mean()), int(g.timed_out.sum()), len(g))
+                     for st, g in here.groupby("strategy", sort=False)}
+    return out
+
+
+def pair_verdicts(rows, fusions):
+    """{fusion: held} for the prediction: at every slow seed (multiscale timed out in most
+    of its trials there) the fusion's mean is at most PAIR_FACTOR x multiscale's; None
+    where no seed is slow or a slow seed lacks the fusion or multiscale."""
+    slow = [s for s, r in rows.items() if study.MULTI in r and r[study.MULTI][1] * 2 > r[study.MULTI][2]]
+    out = {}
+    for f in fusions:
+        if not slow or any(f not in rows[s] for s in slow):
+            out[f] = None
+        else:
+            out[f] = all(rows[s][f][0] <= PAIR_FACTOR * rows[s][study.MULTI][0] for s in slow)
+    return out, slow
+
+
+def pairs_test(results):
+    """The pairs stage's test (docs/fidelity-why.md): which scale, taken out of the fusion,
+    makes the default's multiscale agent fast where it is slow in Env 4."""
+    paths = stage_files(results, "path_efficiency", "pairs")
+    if not paths:
+        return []
+    import pandas as pd
+    with load(paths[0]) as res:
+        pairs = res.trials
+    others = []
+    for stage in ("final", "rivals"):
+        for path in stage_files(results, "path_efficiency", stage):
+            with load(path) as res:
+                others.append(res.trials)
+    if not others:
+        return []
+    rows = pair_rows(pd.concat(others, ignore_index=True), pairs)
+    n = int(pairs["index"].max()) + 1
+    fusions = list(dict.fromkeys(pairs.strategy))
+    verdicts, slow = pair_verdicts(rows, fusions)
+    columns = [study.MULTI] + fusions + list(study.SINGLE)
+    table = []
+    for seed, r in rows.items():
+        cells = [str(seed), "yes" if seed in slow else "no"]
+        for st in columns:
+            m = r.get(st)
+            cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]})")
+        table.append(cells)
+    said = []
+    for f in fusions:
+        v = verdicts[f]
+        said.append(f"`{f}`: " + ("no slow seed to test" if v is None else "held" if v else "did not hold"))
+    return ["#### The pairs test\n\n",
+            "The prediction of docs/fidelity-why.md (\"which scale draws the default's multiscale agent away "
+            f"in Env 4\"), written before the run: at every slow seed (multiscale timed out in most of its "
+            f"first {n} trials), a fusion without the scale that draws the agent away has at most "
+            f"{PAIR_FACTOR:g} x multiscale's mean steps over the same trials. From `scripts/fidelity --stage "
+            "pairs` (msnav's default, the finals' mappings), beside the finals' and the rivals stage's "
+            f"multiscale and single-scale trials 0..{n - 1}. Each cell: mean steps (time-outs "
+            "counted at the limit), and the trials that timed out.\n\n",
+            _table(["seed", "slow"] + columns, table), "\n",
+            "The prediction, fusion by fusion: " + "; ".join(said) + ".\n\n"]
 
 
 def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
@@ -759,6 +837,7 @@ def why_section(root, results):
         rivals = stage_files(results, "path_efficiency", "rivals")
         if rivals:
             parts.extend(rival_test(seen, maps_by_seed(rivals), finals, rivals))
+    parts.extend(pairs_test(results))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

@@ -406,6 +406,42 @@ class RivalTest(unittest.TestCase):
         self.assertIn("under no variant", fr.rival_verdict(["a", "b"], [False, False]))
 
 
+class PairsTest(unittest.TestCase):
+    """The pairs test: a fusion's mean against multiscale's over the same first trials, at
+    the seeds where multiscale timed out in most of them."""
+
+    def trials(self, rows):
+        import pandas as pd
+        return pd.DataFrame([{"variant": v, "root_seed": seed, "world": "env4_occluded_goal", "strategy": st,
+                              "index": i, "attempt": a, "steps": steps, "timed_out": out}
+                             for v, seed, st, i, a, steps, out in rows])
+
+    def test_means_over_the_first_trials_and_the_verdict_at_the_slow_seeds(self):
+        from msnav import fidelity_report as fr
+        n = 10  # the pairs file's trials: indices 0..n-1
+        finals = self.trials(
+            # seed 1: multiscale times out in 6 of its first n (slow); trial n is past them
+            [("default", 1, "multiscale", i, 0, 30000 if i < 6 else 1000, i < 6) for i in range(n)]
+            + [("default", 1, "multiscale", n, 0, 1, False), ("authors_code", 1, "multiscale", 0, 0, 5, False)]
+            # seed 2: 5 of n time out: not most, so not slow
+            + [("default", 2, "multiscale", i, 0, 30000 if i < 5 else 1000, i < 5) for i in range(n)]
+            + [("default", 1, "medium", 0, 0, 400, False)])
+        pairs = self.trials([("default", 1, "medium_large", i, 0, 9000, False) for i in range(n)]
+                            + [("default", 1, "small_medium", i, 0, 9500, False) for i in range(n)]
+                            + [("default", 2, "medium_large", i, 0, 50000, True) for i in range(n)])
+        rows = fr.pair_rows(finals, pairs)
+        self.assertEqual(sorted(rows), [1, 2])
+        self.assertEqual(rows[1]["multiscale"], ((6 * 30000 + 4 * 1000) / n, 6, n))  # trial n left out
+        self.assertEqual(rows[1]["medium"], (400.0, 0, 1))
+        self.assertEqual(rows[2]["multiscale"][1:], (5, n))
+        verdicts, slow = fr.pair_verdicts(rows, ["medium_large", "small_medium"])
+        self.assertEqual(slow, [1])
+        # seed 1: multiscale's mean is 18400; 9000 is under half of it, 9500 is not (9200).
+        self.assertEqual(verdicts, {"medium_large": True, "small_medium": False})
+        verdicts, slow = fr.pair_verdicts({2: rows[2]}, ["medium_large"])
+        self.assertEqual((verdicts, slow), ({"medium_large": None}, []))
+
+
 class PathEfficiencyClaims(unittest.TestCase):
     """Experiment 1's claims on trials worked by hand, and the screen's caveat quoting the
     number of trials behind them."""
