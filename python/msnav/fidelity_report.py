@@ -555,7 +555,7 @@ def pair_verdicts(rows, fusions):
 
 def pairs_test(results):
     """The pairs stage's test (docs/fidelity-why.md): which scale, taken out of the fusion,
-    makes the default's multiscale agent fast where it is slow in Env 4."""
+    makes the multiscale agent fast where it is slow in Env 4, variant by variant."""
     paths = stage_files(results, "path_efficiency", "pairs")
     if not paths:
         return []
@@ -569,31 +569,32 @@ def pairs_test(results):
                 others.append(res.trials)
     if not others:
         return []
-    rows = pair_rows(pd.concat(others, ignore_index=True), pairs)
+    others = pd.concat(others, ignore_index=True)
     n = int(pairs["index"].max()) + 1
     fusions = list(dict.fromkeys(pairs.strategy))
-    verdicts, slow = pair_verdicts(rows, fusions)
     columns = [study.MULTI] + fusions + list(study.SINGLE)
-    table = []
-    for seed, r in rows.items():
-        cells = [str(seed), "yes" if seed in slow else "no"]
-        for st in columns:
-            m = r.get(st)
-            cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]})")
-        table.append(cells)
-    said = []
-    for f in fusions:
-        v = verdicts[f]
-        said.append(f"`{f}`: " + ("no slow seed to test" if v is None else "held" if v else "did not hold"))
+    table, said = [], []
+    for variant in dict.fromkeys(pairs.variant):
+        rows = pair_rows(others, pairs, variant=variant)
+        verdicts, slow = pair_verdicts(rows, fusions)
+        for seed, r in rows.items():
+            cells = [variant, str(seed), "yes" if seed in slow else "no"]
+            for st in columns:
+                m = r.get(st)
+                cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]})")
+            table.append(cells)
+        said.append(f"under `{variant}`, " + ", ".join(
+            f"`{f}` " + ("had no slow seed to test" if verdicts[f] is None else "held" if verdicts[f]
+                         else "did not hold") for f in fusions))
     return ["#### The pairs test\n\n",
-            "The prediction of docs/fidelity-why.md (\"which scale draws the default's multiscale agent away "
+            "The prediction of docs/fidelity-why.md (\"which scale draws the multiscale agent away "
             f"in Env 4\"), written before the run: at every slow seed (multiscale timed out in most of its "
             f"first {n} trials), a fusion without the scale that draws the agent away has at most "
             f"{PAIR_FACTOR:g} x multiscale's mean steps over the same trials. From `scripts/fidelity --stage "
-            "pairs` (msnav's default, the finals' mappings), beside the finals' and the rivals stage's "
-            f"multiscale and single-scale trials 0..{n - 1}. Each cell: mean steps (time-outs "
-            "counted at the limit), and the trials that timed out.\n\n",
-            _table(["seed", "slow"] + columns, table), "\n",
+            "pairs` (the finals' mappings), beside the finals' and the rivals stage's multiscale and "
+            f"single-scale trials 0..{n - 1} (first attempts). Each cell: mean steps (time-outs counted at "
+            "the limit), and the trials that timed out.\n\n",
+            _table(["variant", "seed", "slow"] + columns, table), "\n",
             "The prediction, fusion by fusion: " + "; ".join(said) + ".\n\n"]
 
 
