@@ -522,7 +522,8 @@ PAIR_FACTOR = 0.5  # the prediction: a pair's mean at most this share of multisc
 
 
 def pair_rows(trials, pairs, variant="default", world=RIVAL_WORLD):
-    """Per root seed of the pairs file: {seed: {strategy: (mean steps, timed out, trials)}}
+    """Per root seed of the pairs file: {seed: {strategy: (mean steps, timed out, trials,
+    median share of steps exploring)}}
     over the first attempts of the trials the pairs file has (its first indices), for its
     fusions (`pairs`) and, from `trials` (the finals' and rivals stage's), multiscale and
     each single scale."""
@@ -534,7 +535,8 @@ def pair_rows(trials, pairs, variant="default", world=RIVAL_WORLD):
     out = {}
     for seed in seeds:
         here = t[t.root_seed == seed]
-        out[seed] = {st: (float(g.steps.mean()), int(g.timed_out.sum()), len(g))
+        out[seed] = {st: (float(g.steps.mean()), int(g.timed_out.sum()), len(g),
+                          float((g.exploring_steps / g.steps).median()) if "exploring_steps" in g else np.nan)
                      for st, g in here.groupby("strategy", sort=False)}
     return out
 
@@ -581,7 +583,7 @@ def pairs_test(results):
             cells = [variant, str(seed), "yes" if seed in slow else "no"]
             for st in columns:
                 m = r.get(st)
-                cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]})")
+                cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})")
             table.append(cells)
         said.append(f"under `{variant}`, " + ", ".join(
             f"`{f}` " + ("had no slow seed to test" if verdicts[f] is None else "held" if verdicts[f]
@@ -593,7 +595,9 @@ def pairs_test(results):
             f"{PAIR_FACTOR:g} x multiscale's mean steps over the same trials. From `scripts/fidelity --stage "
             "pairs` (the finals' mappings), beside the finals' and the rivals stage's multiscale and "
             f"single-scale trials 0..{n - 1} (first attempts). Each cell: mean steps (time-outs counted at "
-            "the limit), and the trials that timed out.\n\n",
+            "the limit); the trials that timed out; the median trial's share of steps taken exploring (no "
+            "valid scale, a loop escape, or the as-coded cooldown's lock-out), which tells an agent that "
+            "navigates to the goal from one that finds it by exploring.\n\n",
             _table(["variant", "seed", "slow"] + columns, table), "\n",
             "The prediction, fusion by fusion: " + "; ".join(said) + ".\n\n"]
 

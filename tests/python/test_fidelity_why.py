@@ -431,9 +431,13 @@ class PairsTest(unittest.TestCase):
                             + [("default", 2, "medium_large", i, 0, 50000, True) for i in range(n)])
         rows = fr.pair_rows(finals, pairs)
         self.assertEqual(sorted(rows), [1, 2])
-        self.assertEqual(rows[1]["multiscale"], ((6 * 30000 + 4 * 1000) / n, 6, n))  # trial n left out
-        self.assertEqual(rows[1]["medium"], (400.0, 0, 1))
-        self.assertEqual(rows[2]["multiscale"][1:], (5, n))
+        self.assertEqual(rows[1]["multiscale"][:3], ((6 * 30000 + 4 * 1000) / n, 6, n))  # trial n left out
+        self.assertEqual(rows[1]["medium"][:3], (400.0, 0, 1))
+        self.assertTrue(np.isnan(rows[1]["medium"][3]))  # no exploring_steps column: unknown
+        self.assertEqual(rows[2]["multiscale"][1:3], (5, n))
+        explored = pairs.assign(exploring_steps=pairs.steps // 4)
+        explored.loc[explored.index[:3], "exploring_steps"] = 0  # 3 of seed 1's 10 medium_large trials
+        self.assertEqual(fr.pair_rows(finals.assign(exploring_steps=0), explored)[1]["medium_large"][3], 0.25)
         verdicts, slow = fr.pair_verdicts(rows, ["medium_large", "small_medium"])
         self.assertEqual(slow, [1])
         # seed 1: multiscale's mean is 18400; 9000 is under half of it, 9500 is not (9200).
