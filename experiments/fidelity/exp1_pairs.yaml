@@ -16,4 +16,5 @@ trajectories: false
 params: {replacement_cap: 10}
 variants:
 - {name: default}
+- {name: authors_code, profile: authors_code}
 output: ../../results/fidelity/exp1_pairs.h5
