@@ -237,7 +237,7 @@ def write(root, results, kinds):
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
     run_rows = []
-    for stage in ("screen",) + FULL_STAGES + ("why", "maps", "rivals", "pairs"):
+    for stage in ("screen",) + FULL_STAGES + ("why", "maps", "rivals", "pairs", "leads"):
         for kind in kinds:
             paths = stage_files(results, kind, stage)
             if not paths:
@@ -250,7 +250,8 @@ def write(root, results, kinds):
             size = {"screen": "reduced", "why": "small, with maps (mechanisms)",
                     "maps": "mapping in full, one trial (maps)",
                     "rivals": "full, Env 4 alone, with maps (the rival test)",
-                    "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)"}.get(stage, "full")
+                    "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)",
+                    "leads": "full mapping, Env 4, with paths (who leads)"}.get(stage, "full")
             run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
                              _wall_time(times, f"{SHORT[kind]}_{stage}")])
@@ -602,6 +603,37 @@ def pairs_test(results):
             "The prediction, fusion by fusion: " + "; ".join(said) + ".\n\n"]
 
 
+def leads_section(results):
+    """Who leads where authors_code's three scales fail together in Env 4: each trial of
+    the leads stage, its steps and each scale's share of its steps (the dominant scale;
+    exploring: none)."""
+    from . import fidelity_why as why
+    paths = stage_files(results, "path_efficiency", "leads")
+    if not paths:
+        return []
+    rows = []
+    with load(paths[0]) as res:
+        scales = None
+        for variant, seed in res.slices():
+            sel = res.select(variant, seed)
+            scales = sel.scale_names
+            for strategy in dict.fromkeys(sel.trials.strategy):
+                t = sel.trials[sel.trials.strategy == strategy]
+                shares = why.dominant_shares(res, variant, strategy, seed)
+                rows.append([variant, str(seed), strategy, f"{t.steps.median():.0f}",
+                             f"{int(t.timed_out.sum())} of {len(t)}"] +
+                            [_pct(shares[n]) for n in scales + ["exploring"]])
+    if not rows:
+        return []
+    return ["#### Who leads at the slow seeds\n\n",
+            "From `scripts/fidelity --stage leads`: `authors_code`'s Env 4 at the pairs test's slow seeds, "
+            "the first trials of multiscale and of medium + large with their paths (the finals' mappings, "
+            "first attempts). Each scale's share of all the trials' steps it led (the dominant scale of the "
+            "step), and the share exploring:\n\n",
+            _table(["variant", "seed", "strategy", "median steps", "timed out"] + list(scales) + ["exploring"],
+                   rows), "\n"]
+
+
 def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
     """One row per variant x root seed of `world`: the largest scale's rival (its distance
     from the start, its prominence: height less saddle, as shares of the goal's peak; a
@@ -843,6 +875,7 @@ def why_section(root, results):
         if rivals:
             parts.extend(rival_test(seen, maps_by_seed(rivals), finals, rivals))
     parts.extend(pairs_test(results))
+    parts.extend(leads_section(results))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

@@ -446,6 +446,33 @@ class PairsTest(unittest.TestCase):
         self.assertEqual((verdicts, slow), ({"medium_large": None}, []))
 
 
+class DominantShares(unittest.TestCase):
+    """Each scale's share of the steps it led over a strategy's trials (the leads table)."""
+
+    def test_counts_every_step_of_the_strategys_trials_that_did_not_fail(self):
+        import pandas as pd
+        from msnav.fidelity_why import dominant_shares
+        paths = {0: [0, 0, 1, -1], 1: [2, 2, -1, -1], 2: [1] * 50, 3: [0] * 9}
+
+        class Sel:
+            scale_names = ["small", "medium", "large"]
+            trials = pd.DataFrame({"strategy": ["multiscale", "multiscale", "medium_large", "multiscale"],
+                                   "failed": [False, False, False, True]})
+
+            def trajectory(self, idx):
+                return pd.DataFrame({"dominant_scale": paths[idx]})
+
+        class Res:
+            def select(self, variant, seed):
+                self.asked = (variant, seed)
+                return Sel()
+        res = Res()
+        shares = dominant_shares(res, "authors_code", "multiscale", 4)
+        self.assertEqual(res.asked, ("authors_code", 4))
+        # rows 0 and 1 (row 2 is another strategy, row 3 failed): 8 steps.
+        self.assertEqual(shares, {"small": 2 / 8, "medium": 1 / 8, "large": 2 / 8, "exploring": 3 / 8})
+
+
 class PathEfficiencyClaims(unittest.TestCase):
     """Experiment 1's claims on trials worked by hand, and the screen's caveat quoting the
     number of trials behind them."""
