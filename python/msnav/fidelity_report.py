@@ -613,7 +613,7 @@ def leads_section(results):
         return []
     rows = []
     with load(paths[0]) as res:
-        scales = None
+        scales, mine = None, res.trials
         for variant, seed in res.slices():
             sel = res.select(variant, seed)
             scales = sel.scale_names
@@ -625,11 +625,22 @@ def leads_section(results):
                             [_pct(shares[n]) for n in scales + ["exploring"]])
     if not rows:
         return []
+    import pandas as pd
+    earlier = []
+    for stage in ("final", "rivals", "pairs"):
+        for path in stage_files(results, "path_efficiency", stage):
+            with load(path) as res:
+                earlier.append(res.trials)
+    check = ""
+    if earlier:
+        n, differ = same_trials(mine, pd.concat(earlier, ignore_index=True), list(dict.fromkeys(mine.variant)))
+        check = (f" These trials repeat those of the same seeds and strategies in the finals, rivals and "
+                 f"pairs stages: {n - differ} of {n} the same, step for step.")
     return ["#### Who leads at the slow seeds\n\n",
             "From `scripts/fidelity --stage leads`: `authors_code`'s Env 4 at the pairs test's slow seeds, "
             "the first trials of multiscale and of medium + large with their paths (the finals' mappings, "
             "first attempts). Each scale's share of all the trials' steps it led (the dominant scale of the "
-            "step), and the share exploring:\n\n",
+            f"step), and the share exploring.{check}\n\n",
             _table(["variant", "seed", "strategy", "median steps", "timed out"] + list(scales) + ["exploring"],
                    rows), "\n"]
 
@@ -785,8 +796,8 @@ def _empty_maps(found, means):
 
 
 def missing_mechanism_files(results):
-    """The why, maps and rivals stages' merged files that results/ lacks (git tracks none)."""
-    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5"]
+    """The why, maps, rivals and leads stages' merged files that results/ lacks (git tracks none)."""
+    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5"]
     return [name for name in wanted if not (Path(results) / name).exists()]
 
 
@@ -802,10 +813,10 @@ def why_section(root, results):
     if missing:
         print(f"fidelity report: no {', '.join(missing)} here: the mechanisms' tables and figures are left out",
               file=sys.stderr)
-        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why, maps "
-                     "and rivals stages' files (they hold the maps, and the first two every trial's path), so a "
-                     "new checkout lacks them; `scripts/fidelity --stage why`, `--stage maps` and `--stage "
-                     "rivals` make them again, the same trials (a "
+        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why, maps, "
+                     "rivals and leads stages' files (they hold maps or every trial's path), so a new checkout "
+                     "lacks them; `scripts/fidelity --stage why`, `--stage maps`, `--stage rivals` and `--stage "
+                     "leads` make them again, the same trials (a "
                      "trial depends on its configuration and seed alone), and then `--stage report` writes "
                      "this section whole.\n\n")
     if exp1.exists() or exp2.exists():

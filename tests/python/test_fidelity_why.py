@@ -264,15 +264,17 @@ class StudyFiles(unittest.TestCase):
             results = Path(tmp) / "results"
             results.mkdir()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
-                             ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5"])
+                             ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
+                              "exp1_leads.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
-                             ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5"])
+                             ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
-            self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`.", text)
+            self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
+                          "`exp1_leads.h5`.", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
