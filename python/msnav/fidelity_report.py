@@ -120,6 +120,17 @@ def exp2_section(per_variant, order):
 FULL_STAGES = ("final", "key", "screened")  # the study's full-size files
 
 
+def exp1_trials(results, stages):
+    """The /trials rows of Experiment 1's files of `stages`, in one table (None: no file)."""
+    import pandas as pd
+    tables = []
+    for stage in stages:
+        for path in stage_files(results, "path_efficiency", stage):
+            with load(path) as res:
+                tables.append(res.trials)
+    return pd.concat(tables, ignore_index=True) if tables else None
+
+
 def stage_files(results, kind, stage):
     """The merged file of a stage, or, while its run is unfinished, the shards that are
     complete (one root seed each; an unfinished shard is still a journal)."""
@@ -562,17 +573,11 @@ def pairs_test(results):
     paths = stage_files(results, "path_efficiency", "pairs")
     if not paths:
         return []
-    import pandas as pd
     with load(paths[0]) as res:
         pairs = res.trials
-    others = []
-    for stage in ("final", "rivals"):
-        for path in stage_files(results, "path_efficiency", stage):
-            with load(path) as res:
-                others.append(res.trials)
-    if not others:
+    others = exp1_trials(results, ("final", "rivals"))
+    if others is None:
         return []
-    others = pd.concat(others, ignore_index=True)
     n = int(pairs["index"].max()) + 1
     fusions = list(dict.fromkeys(pairs.strategy))
     columns = [study.MULTI] + fusions + list(study.SINGLE)
@@ -625,15 +630,10 @@ def leads_section(results):
                             [_pct(shares[n]) for n in scales + ["exploring"]])
     if not rows:
         return []
-    import pandas as pd
-    earlier = []
-    for stage in ("final", "rivals", "pairs"):
-        for path in stage_files(results, "path_efficiency", stage):
-            with load(path) as res:
-                earlier.append(res.trials)
+    earlier = exp1_trials(results, ("final", "rivals", "pairs"))
     check = ""
-    if earlier:
-        n, differ = same_trials(mine, pd.concat(earlier, ignore_index=True), list(dict.fromkeys(mine.variant)))
+    if earlier is not None:
+        n, differ = same_trials(mine, earlier, list(dict.fromkeys(mine.variant)))
         check = (f" These trials repeat those of the same seeds and strategies in the finals, rivals and "
                  f"pairs stages: {n - differ} of {n} the same, step for step.")
     return ["#### Who leads at the slow seeds\n\n",
