@@ -201,6 +201,33 @@ class StudyFiles(unittest.TestCase):
             del final[key], pairs[key]
         self.assertEqual(pairs, final)  # the finals' name, mapping, limit, cap: their networks
 
+    def test_the_cooldown_stage_reruns_the_pairs_trials_with_the_own_cooldown(self):
+        """The cooldown test: the own study's variant (its code, its directory) on the pairs
+        test's trials: the finals' name and Env 4 mapping, the pairs' seeds and first 10
+        trials, multiscale beside medium + large, first attempts only."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("cooldown"), fid.MAIN_RESULTS / "own")
+        variants = fid.stage_variants("path_efficiency", "cooldown")
+        self.assertEqual(variants, [{"name": "authors_with_cooldown_every_decision", "profile": "authors_code",
+                                     "set": {"params.scale_cooldown": "every_decision"}}])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp) / "own")
+            final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], variants).read_text())
+            test = yaml.safe_load(fid.write_stage("cooldown", "path_efficiency", fid.PAIR_SEEDS,
+                                                  variants).read_text())
+        self.assertEqual([Path(w).name for w in test["worlds"]], ["env4_occluded_goal.yaml"])
+        self.assertEqual(test["strategies"], ["multiscale", {"name": "medium_large", "scales": ["medium", "large"]}])
+        self.assertEqual((test["trials"], test["root_seeds"]), (10, list(range(1, 10))))
+        self.assertEqual(test["params"]["replacement_cap"], 0)
+        self.assertEqual(Path(test["output"]).parent.name, "own")
+        self.assertNotIn("cooldown", fid.UNTRACKED)
+        for key in ("worlds", "strategies", "trials", "root_seeds", "output"):
+            del final[key], test[key]
+        final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
+        self.assertEqual(test, final)  # the finals' name and mapping: their networks
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
@@ -211,11 +238,11 @@ class StudyFiles(unittest.TestCase):
         if shutil.which("git") is None or subprocess.run(["git", "-C", str(fid.ROOT), "rev-parse"],
                                                          capture_output=True).returncode:
             self.skipTest("not a git checkout")
-        stages = [s for s in fid.REPLACEMENT_CAP if s != "own"]
+        stages = list(fid.REPLACEMENT_CAP)
         self.assertTrue(set(fid.WITH_PATHS) < set(fid.UNTRACKED) < set(stages))
         for stage in stages:
             for kind in ("exp1", "exp2"):
-                base = f"results/fidelity/{kind}_{stage}"
+                base = f"{fid.study_dir(stage).relative_to(fid.ROOT)}/{kind}_{stage}"
                 for name in (f"{base}.h5", f"{base}.h5.journal", f"{base}.shard-0-of-3.h5",
                              f"{base}.shard-2-of-3.h5.journal", f"{base}.shard-1-of-3.h5.lock"):
                     ignored = subprocess.run(["git", "-C", str(fid.ROOT), "check-ignore", "-q", "--no-index", name],
