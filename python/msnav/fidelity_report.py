@@ -616,18 +616,20 @@ def leads_section(results):
     paths = stage_files(results, "path_efficiency", "leads")
     if not paths:
         return []
-    rows = []
+    rows, cooldowns = [], {}
     with load(paths[0]) as res:
         scales, mine = None, res.trials
         for variant, seed in res.slices():
             sel = res.select(variant, seed)
             scales = sel.scale_names
+            cooldowns[variant] = cooldown_steps(res, variant)
             for strategy in dict.fromkeys(sel.trials.strategy):
                 t = sel.trials[sel.trials.strategy == strategy]
                 shares = why.dominant_shares(res, variant, strategy, seed)
+                longest = why.longest_leads(res, variant, strategy, LEAD_STRETCH, seed)
                 rows.append([variant, str(seed), strategy, f"{t.steps.median():.0f}",
                              f"{int(t.timed_out.sum())} of {len(t)}"] +
-                            [_pct(shares[n]) for n in scales + ["exploring"]])
+                            [_pct(shares[n]) for n in scales + ["exploring"]] + [", ".join(map(str, longest))])
     if not rows:
         return []
     earlier = exp1_trials(results, ("final", "rivals", "pairs"))
@@ -640,9 +642,87 @@ def leads_section(results):
             "From `scripts/fidelity --stage leads`: `authors_code`'s Env 4 at the pairs test's slow seeds, "
             "the first trials of multiscale and of medium + large with their paths (the finals' mappings, "
             "first attempts). Each scale's share of all the trials' steps it led (the dominant scale of the "
-            f"step), and the share exploring.{check}\n\n",
-            _table(["variant", "seed", "strategy", "median steps", "timed out"] + list(scales) + ["exploring"],
-                   rows), "\n"]
+            f"step), and the share exploring. The last column: in each trial, the longest run of steps the "
+            f"{LEAD_STRETCH} scale led without a break; the as-coded cooldown, once a loop is detected, takes "
+            "a scale out for " + ", ".join(f"{n} steps under `{v}`" for v, n in cooldowns.items()) +
+            f" (`scale_cooldown_decisions` decisions of `decision_steps` steps).{check}\n\n",
+            _table(["variant", "seed", "strategy", "median steps", "timed out"] + list(scales) + ["exploring"] +
+                   [f"longest {LEAD_STRETCH} lead (steps, per trial)"], rows), "\n"]
+
+
+LEAD_STRETCH = "medium"  # the scale whose unbroken leads the leads table measures
+
+
+def cooldown_steps(res, variant):
+    """A variant's scale cooldown in steps: its decisions times the steps of a decision,
+    from the file's resolved config."""
+    import yaml
+    config = yaml.safe_load(res.attrs["config_yaml"])
+    params = next(v for v in config["variants"] if v["name"] == variant)["config"]["params"]
+    return int(params["scale_cooldown_decisions"]) * int(params["decision_steps"])
+
+
+COOLDOWN_BASE = "authors_code"  # the variant whose Env 4 failure the cooldown test reads
+COOLDOWN_FUSION = "medium_large"
+
+
+def cooldown_verdict(base, test, fusion=COOLDOWN_FUSION):
+    """The cooldown test's prediction (docs/fidelity-why.md): at each seed where the base's
+    multiscale agent was slow (timed out in most of the first trials) and its `fusion` was
+    not, the test variant's multiscale agent is not slow. (seeds, held): held is None
+    when no seed qualifies or one lacks the test's multiscale rows."""
+    def slow(r):
+        return r[1] * 2 > r[2]
+    seeds = [s for s, r in base.items() if study.MULTI in r and fusion in r and slow(r[study.MULTI])
+             and not slow(r[fusion])]
+    if not seeds or any(study.MULTI not in test.get(s, {}) for s in seeds):
+        return seeds, None
+    return seeds, all(not slow(test[s][study.MULTI]) for s in seeds)
+
+
+def cooldown_test(results):
+    """The cooldown stage's test: authors_code's Env 4 multiscale and medium + large, as
+    coded (the finals' and pairs stage's first trials) and with the own cooldown of the
+    dominant scale (the own study's cooldown file), seed by seed."""
+    paths = stage_files(results / "own", "path_efficiency", "cooldown")
+    pairs = stage_files(results, "path_efficiency", "pairs")
+    others = exp1_trials(results, ("final", "rivals"))
+    if not paths or not pairs or others is None:
+        return []
+    with load(paths[0]) as res, load(pairs[0]) as p:
+        test, pair_trials = res.trials, p.trials
+    variant = str(test.variant.iloc[0])
+    base = pair_rows(others, pair_trials, variant=COOLDOWN_BASE)
+    mine = pair_rows(test.iloc[:0], test, variant=variant)
+    seeds, held = cooldown_verdict(base, mine)
+    log = results / "own" / "times.json"
+    times = json.loads(log.read_text()) if log.exists() else {}
+    n = int(test["index"].max()) + 1
+    columns = [study.MULTI, COOLDOWN_FUSION]
+    rows = []
+    for seed in sorted(set(base) | set(mine)):
+        cells = [str(seed), "yes" if seed in seeds else "no"]
+        for rows_of in (base, mine):
+            for st in columns:
+                m = rows_of.get(seed, {}).get(st)
+                cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})")
+        rows.append(cells)
+    said = ("no seed qualified, so it was not tested" if held is None else
+            f"it held: multiscale is not slow at any of seeds {', '.join(map(str, seeds))}" if held else
+            "it did not hold: multiscale stays slow at " + ", ".join(
+                str(s) for s in seeds if mine[s][study.MULTI][1] * 2 > mine[s][study.MULTI][2]) +
+            f" of the predicted seeds ({', '.join(map(str, seeds))})")
+    header = ["seed", "predicted"] + [f"{COOLDOWN_BASE}: {c}" for c in columns] + [f"{variant}: {c}" for c in columns]
+    return ["#### The cooldown test\n\n",
+            "The prediction of docs/fidelity-why.md (\"The cooldown's index\"), written before the run: at "
+            f"each seed where `{COOLDOWN_BASE}`'s multiscale agent timed out in most of its first {n} Env 4 "
+            f"trials and its `{COOLDOWN_FUSION}` fusion did not (the predicted seeds), multiscale under "
+            f"`{variant}` (a cooldown of the dominant scale itself) times out in at most half of them. From "
+            "`scripts/fidelity --stage cooldown` (the own study's code; the finals' mappings, first attempts), "
+            f"beside `{COOLDOWN_BASE}`'s trials of the finals and the pairs stage. Each cell as in the pairs "
+            "test: mean steps (time-outs counted at the limit); the trials that timed out; the median trial's "
+            f"share of steps taken exploring. Wall time: {_wall_time(times, 'exp1_cooldown')}.\n\n",
+            _table(header, rows), "\n", f"The prediction: {said}.\n\n"]
 
 
 def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
@@ -887,6 +967,7 @@ def why_section(root, results):
             parts.extend(rival_test(seen, maps_by_seed(rivals), finals, rivals))
     parts.extend(pairs_test(results))
     parts.extend(leads_section(results))
+    parts.extend(cooldown_test(results))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

@@ -136,6 +136,20 @@ def dominant_shares(res, variant, strategy="multiscale", seed=None):
     return {n: float(c / total) if total else np.nan for n, c in zip(names, counts)}
 
 
+def longest_leads(res, variant, strategy, scale, seed=None):
+    """Per trial of a strategy that did not fail, in row order: the longest run of
+    consecutive steps that `scale` led (0 where it led none)."""
+    sel = res.select(variant, seed)
+    t = sel.trials
+    which = sel.scale_names.index(scale)
+    out = []
+    for idx in t[(t.strategy == strategy) & ~t.failed].index:
+        led = np.concatenate([[0], sel.trajectory(idx).dominant_scale.to_numpy() == which, [0]]).astype(int)
+        edges = np.flatnonzero(np.diff(led))  # run starts and ends, alternately
+        out.append(int((edges[1::2] - edges[::2]).max()) if len(edges) else 0)
+    return out
+
+
 def exploring_counts(res, first_index=0):
     """{(variant, strategy): (steps exploring, counted steps)} over a file's final rows
     with index >= first_index (every root seed): from the exploring_steps column, or

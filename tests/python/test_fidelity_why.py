@@ -502,6 +502,53 @@ class DominantShares(unittest.TestCase):
         self.assertEqual(shares, {"small": 2 / 8, "medium": 1 / 8, "large": 2 / 8, "exploring": 3 / 8})
 
 
+class LongestLeads(unittest.TestCase):
+    """The leads table's last column: per trial, the longest unbroken run a scale led."""
+
+    def test_the_longest_run_per_trial_including_runs_at_either_end(self):
+        import pandas as pd
+        from msnav.fidelity_why import longest_leads
+        paths = {0: [1, 1, 2, 1, 1, 1, -1], 1: [2, 1, 1, 1, 1], 2: [0, 2, -1], 3: [1] * 9, 4: [1] * 4}
+
+        class Sel:
+            scale_names = ["small", "medium", "large"]
+            trials = pd.DataFrame({"strategy": ["multiscale"] * 4 + ["medium_large"],
+                                   "failed": [False, False, False, True, False]})
+
+            def trajectory(self, idx):
+                return pd.DataFrame({"dominant_scale": paths[idx]})
+
+        class Res:
+            def select(self, variant, seed):
+                return Sel()
+        # row 0: runs of 2 and 3; row 1: 4 at the end; row 2: none; row 3 failed; row 4 another strategy
+        self.assertEqual(longest_leads(Res(), "authors_code", "multiscale", "medium", 1), [3, 4, 0])
+        self.assertEqual(longest_leads(Res(), "authors_code", "medium_large", "medium", 1), [4])
+        self.assertEqual(longest_leads(Res(), "authors_code", "multiscale", "small", 1), [0, 0, 1])
+
+
+class CooldownTest(unittest.TestCase):
+    """The cooldown test's verdict: the predicted seeds are those where the base's
+    multiscale agent is slow and its medium + large fusion is not; the prediction holds
+    if the test variant's multiscale agent is slow at none of them."""
+
+    def test_predicted_seeds_and_verdict(self):
+        from msnav import fidelity_report as fr
+        # (mean, timed out, trials, exploring share)
+        base = {1: {"multiscale": (9000, 6, 10, .2), "medium_large": (2000, 0, 10, .2)},  # predicted
+                2: {"multiscale": (9000, 9, 10, .2), "medium_large": (9000, 6, 10, .2)},  # both slow: not
+                3: {"multiscale": (1000, 5, 10, .2), "medium_large": (900, 0, 10, .2)},   # 5 of 10: not slow
+                4: {"multiscale": (9000, 10, 10, .2), "medium_large": (1500, 5, 10, .2)}}  # predicted
+        fast = {s: {"multiscale": (800, 5, 10, .2)} for s in (1, 2, 3, 4)}
+        self.assertEqual(fr.cooldown_verdict(base, fast), ([1, 4], True))
+        slow_at_4 = {**fast, 4: {"multiscale": (9000, 6, 10, .2)}}
+        self.assertEqual(fr.cooldown_verdict(base, slow_at_4), ([1, 4], False))
+        slow_at_2 = {**fast, 2: {"multiscale": (9000, 10, 10, .2)}}  # not a predicted seed
+        self.assertEqual(fr.cooldown_verdict(base, slow_at_2), ([1, 4], True))
+        self.assertEqual(fr.cooldown_verdict(base, {1: fast[1]}), ([1, 4], None))  # seed 4 not run
+        self.assertEqual(fr.cooldown_verdict({2: base[2]}, fast), ([], None))
+
+
 class PathEfficiencyClaims(unittest.TestCase):
     """Experiment 1's claims on trials worked by hand, and the screen's caveat quoting the
     number of trials behind them."""
