@@ -151,7 +151,7 @@ class StudyFiles(unittest.TestCase):
             # The screen's name (so its mapping and trial seeds), size and replacement cap.
             self.assertEqual(doc["name"], "fidelity_exp2_screen")
             self.assertEqual((doc["runs"], doc["episodes"]), (2, 16))
-            self.assertEqual(doc["params"]["replacement_cap"], fid.REPLACEMENT_CAP["screen"])
+            self.assertEqual(doc["params"]["replacement_cap"], fid.STAGES["screen"].cap)
             self.assertFalse(doc["trajectories"])
             self.assertEqual(Path(doc["output"]).name, "exp2_own.h5")
             self.assertEqual(Path(doc["output"]).parent.name, "own")
@@ -238,7 +238,7 @@ class StudyFiles(unittest.TestCase):
         if shutil.which("git") is None or subprocess.run(["git", "-C", str(fid.ROOT), "rev-parse"],
                                                          capture_output=True).returncode:
             self.skipTest("not a git checkout")
-        stages = list(fid.REPLACEMENT_CAP)
+        stages = list(fid.STAGES)
         self.assertTrue(set(fid.WITH_PATHS) < set(fid.UNTRACKED) < set(stages))
         for stage in stages:
             for kind in ("exp1", "exp2"):
