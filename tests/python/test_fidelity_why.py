@@ -228,6 +228,24 @@ class StudyFiles(unittest.TestCase):
         final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
         self.assertEqual(test, final)  # the finals' name and mapping: their networks
 
+    def test_the_own_final_stage_is_the_finals_with_the_own_variants(self):
+        """At full size the own variants run under the finals' name and sizes, so on their
+        mappings and trial seeds, into the own study's directory."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("own_final"), fid.MAIN_RESULTS / "own")
+        self.assertEqual(fid.stage_variants("policy_learning", "own_final"), fid.OWN)
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            for kind in ("path_efficiency", "policy_learning"):
+                fid.use_study(Path(tmp))
+                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], fid.OWN).read_text())
+                fid.use_study(Path(tmp) / "own")
+                own = yaml.safe_load(fid.write_stage("own_final", kind, [1, 2, 3], fid.OWN).read_text())
+                self.assertEqual(Path(own.pop("output")).parent.name, "own")
+                final.pop("output")
+                self.assertEqual(own, final)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
