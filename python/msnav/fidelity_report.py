@@ -311,6 +311,7 @@ def write(root, results, kinds):
             if stages == ("screen",) and notes.exists():
                 parts.append(notes.read_text() + "\n")
     parts.extend(own_section(root, results, kinds))
+    parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(results, kinds))
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
@@ -375,6 +376,35 @@ def own_section(root, results, kinds):
     notes = root / "docs" / "fidelity-own.md"
     if notes.exists():
         parts.append(notes.read_text() + "\n")
+    return parts
+
+
+def own_final_section(results, kinds):
+    """msnav's own variants at full size (the own_final stage) beside the finals'
+    msnav default and authors_code: the same mappings and trial seeds."""
+    own = results / "own"
+    files = {k: stage_files(own, k, "own_final") for k in kinds}
+    if not any(files.values()):
+        return []
+    times = json.loads((own / "times.json").read_text()) if (own / "times.json").exists() else {}
+    walls = [f"{SHORT[k]}_own_final {_wall_time(times, f'{SHORT[k]}_own_final')}" for k in kinds if files[k]]
+    parts = ["## msnav's own variants at full size\n\n",
+             "`scripts/fidelity --stage own_final`: the own variants at the paper's full size under the finals' "
+             "name, so on the finals' mappings and trial seeds, beside the finals' `default` and `authors_code` "
+             "rows (by the main study's code; the own study's code leaves those two variants' trials as they "
+             f"were, \"msnav's own variants (reduced size)\"). Wall times: {', '.join(walls)}.\n\n"]
+    for kind in kinds:
+        if not files[kind]:
+            continue
+        claims = _claims_of(own, kind, ("own_final",)).get("at_limit", {})
+        finals = _claims_of(results, kind, ("final",)).get("at_limit", {})
+        claims.update({v: finals[v] for v in ("default", "authors_code") if v in finals})
+        order = _ranked(claims, kind)
+        parts.append(f"### {TITLE[kind]}: {VIEW_TITLE['at_limit']}\n\n")
+        if kind == "path_efficiency":
+            parts += [exp1_section(claims, order), "\n", exp1_means(claims, order), "\n"]
+        else:
+            parts += [exp2_section(claims, order), "\n"]
     return parts
 
 
