@@ -220,7 +220,7 @@ def _wall_time(times, key):
 def write(root, results, kinds):
     """Writes docs/fidelity.md from whatever stages have result files."""
     root, results = Path(root), Path(results)
-    times = json.loads((results / "times.json").read_text()) if (results / "times.json").exists() else {}
+    times = _times(results)
     commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
     parts = ["# Fidelity: which of the paper's claims hold, under which choices\n\n",
@@ -333,6 +333,21 @@ def same_trials(a, b, variants):
     return len(joined), int(np.count_nonzero(differ))
 
 
+def _claims_tables(claims, kind):
+    """A study's claims tables (time-outs at the limit), its variants ranked by claims held."""
+    order = _ranked(claims, kind)
+    head = f"### {TITLE[kind]}: {VIEW_TITLE['at_limit']}\n\n"
+    if kind == "path_efficiency":
+        return [head, exp1_section(claims, order), "\n", exp1_means(claims, order), "\n"]
+    return [head, exp2_section(claims, order), "\n"]
+
+
+def _times(study_dir):
+    """A study's times.json ({} before any stage ran)."""
+    log = study_dir / "times.json"
+    return json.loads(log.read_text()) if log.exists() else {}
+
+
 def own_section(root, results, kinds):
     """msnav's own variants (the own stage, its own study in results/fidelity/own/)."""
     own = results / "own"
@@ -347,7 +362,7 @@ def own_section(root, results, kinds):
              "They run at the screen's size on the screen's mappings and trials (`scripts/fidelity --stage "
              f"own`), beside `default` and `authors_code`, by the code of commit {commit} "
              "(`results/fidelity/own/source.json`), newer than the main study's.\n\n"]
-    times = json.loads((own / "times.json").read_text()) if (own / "times.json").exists() else {}
+    times = _times(own)
     walls = [f"{SHORT[k]}_own {_wall_time(times, f'{SHORT[k]}_own')}" for k in kinds if files[k]]
     parts.append(f"Wall times: {', '.join(walls)}.\n\n")
     for kind in kinds:
@@ -367,12 +382,7 @@ def own_section(root, results, kinds):
                        "stage's rows compare with the screen's only within this file")
             parts.append(f"{TITLE[kind]}: the rows of {' and '.join(f'`{v}`' for v in bridge)} here and in the "
                          f"screen match on {n} trials; {verdict}.\n\n")
-        order = _ranked(claims, kind)
-        parts.append(f"### {TITLE[kind]}: {VIEW_TITLE['at_limit']}\n\n")
-        if kind == "path_efficiency":
-            parts += [exp1_section(claims, order), "\n", exp1_means(claims, order), "\n"]
-        else:
-            parts += [exp2_section(claims, order), "\n"]
+        parts += _claims_tables(claims, kind)
     notes = root / "docs" / "fidelity-own.md"
     if notes.exists():
         parts.append(notes.read_text() + "\n")
@@ -386,7 +396,7 @@ def own_final_section(results, kinds):
     files = {k: stage_files(own, k, "own_final") for k in kinds}
     if not any(files.values()):
         return []
-    times = json.loads((own / "times.json").read_text()) if (own / "times.json").exists() else {}
+    times = _times(own)
     walls = [f"{SHORT[k]}_own_final {_wall_time(times, f'{SHORT[k]}_own_final')}" for k in kinds if files[k]]
     parts = ["## msnav's own variants at full size\n\n",
              "`scripts/fidelity --stage own_final`: the own variants at the paper's full size under the finals' "
@@ -399,12 +409,7 @@ def own_final_section(results, kinds):
         claims = _claims_of(own, kind, ("own_final",)).get("at_limit", {})
         finals = _claims_of(results, kind, ("final",)).get("at_limit", {})
         claims.update({v: finals[v] for v in ("default", "authors_code") if v in finals})
-        order = _ranked(claims, kind)
-        parts.append(f"### {TITLE[kind]}: {VIEW_TITLE['at_limit']}\n\n")
-        if kind == "path_efficiency":
-            parts += [exp1_section(claims, order), "\n", exp1_means(claims, order), "\n"]
-        else:
-            parts += [exp2_section(claims, order), "\n"]
+        parts += _claims_tables(claims, kind)
     return parts
 
 
@@ -725,8 +730,7 @@ def cooldown_test(results):
     base = pair_rows(others, pair_trials, variant=COOLDOWN_BASE)
     mine = pair_rows(test.iloc[:0], test, variant=variant)
     seeds, held = cooldown_verdict(base, mine)
-    log = results / "own" / "times.json"
-    times = json.loads(log.read_text()) if log.exists() else {}
+    times = _times(results / "own")
     n = int(test["index"].max()) + 1
     columns = [study.MULTI, COOLDOWN_FUSION]
     rows = []
