@@ -143,6 +143,7 @@ class StudyFiles(unittest.TestCase):
         fid = load_fidelity_script()
         self.assertEqual(fid.study_dir("own"), fid.MAIN_RESULTS / "own")
         self.assertEqual(fid.study_dir("screen"), fid.MAIN_RESULTS)
+        self.assertEqual(fid.study_dir("report"), fid.MAIN_RESULTS)  # the report reads every study
         with tempfile.TemporaryDirectory() as tmp:
             fid.use_study(Path(tmp) / "own")
             self.assertEqual(fid.SOURCE, Path(tmp) / "own" / "source.json")
