@@ -665,6 +665,16 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
       set_dotted(vroot, file + ": " + spec.where + ".set", key, value);
       record[key] = value;
     }
+    // The command line has the last word: its --set values win over a profile's and a
+    // variant's, so they are applied again after them (but the keys a variant drops).
+    if (!spec.profiles.empty() || !spec.sets.empty()) {
+      for (const std::string& o : overrides) {
+        const std::string key = assignment_key("--set", o);
+        const std::string first = key.substr(0, key.find('.'));
+        if (first != "seed" && first != "root_seeds" && first != "output" && first != "profile" && first != "variants")
+          vorigins->push_back(apply_assignment(vroot, "--set", o));
+      }
+    }
     Variant v;
     v.name = spec.name;
     v.overrides = flow_text(record);

@@ -105,6 +105,20 @@ TEST(Inputs, KeysGivenTwiceAreRefused) {
   EXPECT_EQ(load_experiment(smoke(), {"trials=3", "trials=2"}).base().trials, 2);
 }
 
+TEST(Inputs, ASetOnTheCommandLineWinsOverTheProfile) {
+  // authors_code sets the trace floor to 0 (the code has none); a --set of the same key,
+  // before or after the profile's, keeps the command line's value at every scale.
+  for (const auto& sets : {std::vector<std::string>{"profile=authors_code", "params.trace_floor=0.5"},
+                           std::vector<std::string>{"params.trace_floor=0.5", "profile=authors_code"}}) {
+    const Experiment e = load_experiment(smoke(), sets);
+    ASSERT_FALSE(e.base().scales.empty());
+    for (const auto& scale : e.base().scales) EXPECT_EQ(scale.params.trace_floor, 0.5);
+    EXPECT_EQ(e.base().params.scale_cooldown, model::ScaleCooldown::as_coded);  // the rest of the profile
+  }
+  for (const auto& scale : load_experiment(smoke(), {"profile=authors_code"}).base().scales)
+    EXPECT_EQ(scale.params.trace_floor, 0.0);
+}
+
 TEST(Inputs, InputFilesMustBeSmallYamlFiles) {
   const fs::path dir = scratch_dir();
   // A directory, by a YAML name.
