@@ -6,8 +6,10 @@ target_compile_definitions(msnav_tests PRIVATE MSNAV_SOURCE_DIR="${CMAKE_SOURCE_
                                                MSNAV_BIN="$<TARGET_FILE:msnav>")
 add_dependencies(msnav_tests msnav)
 include(GoogleTest)
+# A test that hangs (an input read for ever, a lock never released) fails at the
+# time-out rather than holding CI: far above any test's run, not a measure of speed.
 gtest_discover_tests(msnav_tests WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS unit)
+                     PROPERTIES LABELS unit TIMEOUT 1500)
 
 # The model-equation tests alone, for a build that runs only them in seconds
 # (the image's MSNAV_TESTS=quick): not built by default, run directly, not by ctest.

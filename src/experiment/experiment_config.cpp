@@ -624,6 +624,16 @@ MemoryEstimate estimate_memory(const ExperimentConfig& c) {
   return m;
 }
 
+// The top-level keys a variant's document drops: they belong to the experiment as a
+// whole (its seeds, its output, the variants themselves), not to one configuration.
+constexpr const char* kExperimentOnlyKeys[] = {"seed", "root_seeds", "output", "profile", "variants"};
+
+bool experiment_only(const std::string& dotted_key) {
+  const std::string first = dotted_key.substr(0, dotted_key.find('.'));
+  return std::find(std::begin(kExperimentOnlyKeys), std::end(kExperimentOnlyKeys), first) !=
+         std::end(kExperimentOnlyKeys);
+}
+
 Experiment load_experiment(const std::string& file, const std::vector<std::string>& given) {
   std::string text, why;
   if (!read_input_file(file, text, why))
@@ -652,7 +662,7 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
   for (const VariantSpec& spec : specs) {
     auto vorigins = std::make_shared<std::vector<ValueOrigin>>();
     YAML::Node vroot = document_with_sets(text, file, overrides, *vorigins);
-    for (const char* k : {"seed", "root_seeds", "output", "profile", "variants"}) vroot.remove(k);
+    for (const char* k : kExperimentOnlyKeys) vroot.remove(k);
     YAML::Node record(YAML::NodeType::Map);  // the overrides, as recorded with the results
     if (!spec.profiles.empty() || !spec.sets.empty()) materialise_scales(vroot);
     for (const std::string& name : spec.profiles) {
@@ -666,14 +676,13 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
       record[key] = value;
     }
     // The command line has the last word: its --set values win over a profile's and a
-    // variant's, so they are applied again after them (but the keys a variant drops).
-    if (!spec.profiles.empty() || !spec.sets.empty()) {
-      for (const std::string& o : overrides) {
-        const std::string key = assignment_key("--set", o);
-        const std::string first = key.substr(0, key.find('.'));
-        if (first != "seed" && first != "root_seeds" && first != "output" && first != "profile" && first != "variants")
-          vorigins->push_back(apply_assignment(vroot, "--set", o));
-      }
+    // variant's, so they are applied again after them (but the keys a variant drops),
+    // and the record lists them, last, as overrides of this variant too.
+    for (const std::string& o : overrides) {
+      const std::string key = assignment_key("--set", o);
+      if (experiment_only(key)) continue;
+      if (!spec.profiles.empty() || !spec.sets.empty()) vorigins->push_back(apply_assignment(vroot, "--set", o));
+      record[key] = YAML::Load(o.substr(key.size() + 1));  // valid: the document took it
     }
     Variant v;
     v.name = spec.name;

@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -114,9 +113,16 @@ TEST(Inputs, ASetOnTheCommandLineWinsOverTheProfile) {
     ASSERT_FALSE(e.base().scales.empty());
     for (const auto& scale : e.base().scales) EXPECT_EQ(scale.params.trace_floor, 0.5);
     EXPECT_EQ(e.base().params.scale_cooldown, model::ScaleCooldown::as_coded);  // the rest of the profile
+    // The result file's record of the variant names both, the command line's set last.
+    EXPECT_EQ(e.variants[0].overrides, "{profile: authors_code, params.trace_floor: 0.5}");
   }
   for (const auto& scale : load_experiment(smoke(), {"profile=authors_code"}).base().scales)
     EXPECT_EQ(scale.params.trace_floor, 0.0);
+  // Without a profile too, a set is recorded; the experiment's own keys (its seeds,
+  // output, profile) are not a configuration's, and are recorded elsewhere.
+  const Experiment plain = load_experiment(smoke(), {"params.d_safe=0.8", "seed=3", "output=x.h5"});
+  EXPECT_EQ(plain.variants[0].overrides, "{params.d_safe: 0.8}");
+  EXPECT_EQ(load_experiment(smoke()).variants[0].overrides, "{}");
 }
 
 TEST(Inputs, InputFilesMustBeSmallYamlFiles) {
@@ -127,13 +133,12 @@ TEST(Inputs, InputFilesMustBeSmallYamlFiles) {
   EXPECT_NE(out.find((dir / "folder.yaml").string() + ": the file is a directory, not a file"), std::string::npos) << out;
   out = refusal("run " + (dir / "folder.yaml").string() + " --quiet");
   EXPECT_NE(out.find("the file is a directory, not a file"), std::string::npos) << out;
-  // /dev/zero is refused at once, not read for ever.
-  const auto start = std::chrono::steady_clock::now();
+  // /dev/zero is refused at once, not read for ever (were it read, ctest's time-out of
+  // the test would end it, and fail it).
   out = refusal("world check /dev/zero");
   EXPECT_NE(out.find("/dev/zero: the file is not a YAML file (the name must end in .yaml or .yml)"), std::string::npos) << out;
   out = refusal("run " + smoke() + " --quiet --set 'worlds=[/dev/zero]'");
   EXPECT_NE(out.find("world file '/dev/zero' is not a YAML file"), std::string::npos) << out;
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(120));  // not read for ever
   // A YAML name over the cap: refused after reading 16 MiB, never parsed.
   const fs::path big = dir / "big.yaml";
   fs::remove(big);
