@@ -8,6 +8,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -248,7 +249,7 @@ def write(root, results, kinds):
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
     run_rows = []
-    for stage in ("screen",) + FULL_STAGES + ("why", "maps", "rivals", "pairs", "leads"):
+    for stage in ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads"):
         for kind in kinds:
             paths = stage_files(results, kind, stage)
             if not paths:
@@ -262,7 +263,8 @@ def write(root, results, kinds):
                     "maps": "mapping in full, one trial (maps)",
                     "rivals": "full, Env 4 alone, with maps (the rival test)",
                     "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)",
-                    "leads": "full mapping, Env 4, with paths (who leads)"}.get(stage, "full")
+                    "leads": "full mapping, Env 4, with paths (who leads)",
+                    "top_two": "full, the top two at more seeds"}.get(stage, "full")
             run_rows.append([f"{SHORT[kind]}_{stage}", size,
                              s["size"], len(s["variants"]), seeds,
                              _wall_time(times, f"{SHORT[kind]}_{stage}")])
@@ -313,6 +315,7 @@ def write(root, results, kinds):
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(results, kinds))
+    parts.extend(top_two_section(results, kinds))
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
 
@@ -413,25 +416,37 @@ def own_final_section(results, kinds):
     return parts
 
 
-def held_everywhere(results, kinds):
-    """{variant: (claims held at every root seed, seed-passes summed, claims counted)} over
-    both experiments' full-size files, for the variants run in every experiment of `kinds`
-    (time-outs counted at the limit: one protocol for every variant)."""
-    per_kind = {k: _claims_of(results, k, FULL_STAGES).get("at_limit", {}) for k in kinds}
+def _held(per_kind):
+    """{variant: (claims held at every root seed, seed-passes summed, claims counted)} from
+    {kind: {variant: {root_seed: claims}}}, for the variants run in every kind."""
     common = set.intersection(*(set(v) for v in per_kind.values())) if per_kind else set()
     out = {}
     for variant in common:
         held = passes = total = 0
         for kind, per_variant in per_kind.items():
-            counts = study.pass_counts(per_variant[variant], kind)
-            for claim, (k, n) in counts.items():
-                if claim in ("all", "all_worlds"):
-                    continue
+            for claim, (k, n) in _counted(study.pass_counts(per_variant[variant], kind)):
                 held += int(k == n and n > 0)
                 passes += k
                 total += 1
         out[variant] = (held, passes, total)
     return out
+
+
+def _counted(counts):
+    """The claims a ranking counts, without pass_counts' summaries."""
+    return [(c, kn) for c, kn in counts.items() if c not in ("all", "all_worlds")]
+
+
+def held_everywhere(results, kinds):
+    """_held over both experiments' full-size files (time-outs counted at the limit: one
+    protocol for every variant)."""
+    return _held({k: _claims_of(results, k, FULL_STAGES).get("at_limit", {}) for k in kinds})
+
+
+def _first_by_rule(held):
+    """The configuration the rule of docs/model-notes.md picks: the most claims held at
+    every seed, then the most seed-passes (then the name, for a tie)."""
+    return max(sorted(held), key=lambda v: held[v][:2])
 
 
 def default_section(results, kinds):
@@ -441,7 +456,7 @@ def default_section(results, kinds):
     rows = [[v, f"{h} of {t}", p] for v, (h, p, t) in sorted(ranked.items(), key=lambda kv: (-kv[1][0], -kv[1][1], kv[0]))]
     # The configuration scripts/reproduce should run: the most claims held at every
     # seed, then the most seed-passes.
-    best = max(sorted(ranked), key=lambda v: ranked[v][:2])
+    best = _first_by_rule(ranked)
     return ["## Which configuration holds the most claims\n\n",
             "Over both experiments at full size (time-outs counted at the limit), for the variants run in "
             "both: the claims (each world's two Experiment 1 claims and the four of Experiment 2) that hold at "
@@ -449,6 +464,64 @@ def default_section(results, kinds):
             "docs/model-notes.md gives the reasons.\n\n",
             _table(["variant", "claims held at every seed", "seed-passes"], rows),
             f"\nMost claims held: **{best}**.\n\n"]
+
+
+TOP_TWO_DEFAULT = "authors_without_trace_floor"  # scripts/reproduce's default when the top two tie
+
+
+def top_two_verdict(held, variants, missing):
+    """What the rule of docs/model-notes.md, written before the top_two stage ran, makes
+    of _held's counts: the configuration with more claims held at every seed, then more
+    seed-passes; a tie on both keeps TOP_TWO_DEFAULT; undecided while `missing` (the
+    experiments without the stage's file) is not empty or a variant lacks counts."""
+    if missing or any(v not in held for v in variants):
+        return (f"Not decided yet: {' and '.join(missing) or 'a variant'} has no file of this stage, so "
+                "the default stays as the ranking above puts it.")
+    best = _first_by_rule({v: held[v] for v in variants})
+    if all(held[v][:2] == held[best][:2] for v in variants):
+        return (f"By the rule written before the run (docs/model-notes.md): **{TOP_TWO_DEFAULT}**, since "
+                "they tie on both counts.")
+    return f"By the rule written before the run (docs/model-notes.md): **{best}**."
+
+
+def top_two_section(results, kinds):
+    """The top two at more seeds: the top_two stage's variants over the full-size files'
+    seeds and its own, claim by claim, and the configuration the rule written before its
+    run (docs/model-notes.md) picks."""
+    files = {k: stage_files(results, k, "top_two") for k in kinds}
+    if not any(files.values()):
+        return []
+    variants = []
+    for paths in files.values():
+        for path in paths:
+            with load(path) as res:
+                variants += [v for v in dict.fromkeys(res.trials.variant) if v not in variants]
+    per_kind = {}
+    for kind in kinds:
+        merged = _claims_of(results, kind, FULL_STAGES + ("top_two",)).get("at_limit", {})
+        per_kind[kind] = {v: merged[v] for v in variants if v in merged}
+    rows = []
+    for kind in kinds:
+        counts = {v: dict(_counted(study.pass_counts(per_kind[kind][v], kind))) for v in per_kind[kind]}
+        claims = list(dict.fromkeys(c for v in counts.values() for c in v))
+        for claim in claims:
+            rows.append([f"{SHORT[kind]} {claim}"] + [
+                f"{counts[v][claim][0]} of {counts[v][claim][1]}" if claim in counts.get(v, {}) else "-"
+                for v in variants])
+    seeds = {k: sorted({s for v in per_kind[k].values() for s in v}) for k in kinds}
+    held = _held(per_kind)
+    rows.append(["claims held at every seed"] + [f"{held[v][0]} of {held[v][2]}" if v in held else "-"
+                                                  for v in variants])
+    rows.append(["seed-passes"] + [str(held[v][1]) if v in held else "-" for v in variants])
+    said = ", ".join(f"{TITLE[k].split(':')[0]} at root seeds {', '.join(map(str, seeds[k]))}" for k in kinds)
+    missing = [TITLE[k].split(":")[0] for k in kinds if not files[k]]
+    verdict = top_two_verdict(held, variants, missing)
+    return ["## The top two at more seeds\n\n",
+            "The ranking above puts its first two apart by the smallest margin it can show. `scripts/fidelity "
+            "--stage top_two` runs both at full size at more root seeds, on the same trials (the finals' name), "
+            f"and this table counts each claim over all their full-size seeds: {said}. Each cell: the seeds "
+            "where the claim holds, of the seeds run (time-outs counted at the limit).\n\n",
+            _table(["claim"] + variants, rows), "\n", verdict, "\n\n"]
 
 
 def _pct(x):
@@ -602,16 +675,22 @@ def pair_verdicts(rows, fusions):
     return out, slow
 
 
-def pairs_test(results):
+class Env4Trials(NamedTuple):
+    """The trials the Env 4 tests compare, read once: the pairs stage's, and the finals'
+    and rivals stage's (every world; None where a stage has no file)."""
+    pairs: object
+    others: object
+
+
+def env4_trials(results):
+    return Env4Trials(exp1_trials(results, ("pairs",)), exp1_trials(results, ("final", "rivals")))
+
+
+def pairs_test(trials):
     """The pairs stage's test (docs/fidelity-why.md): which scale, taken out of the fusion,
     makes the multiscale agent fast where it is slow in Env 4, variant by variant."""
-    paths = stage_files(results, "path_efficiency", "pairs")
-    if not paths:
-        return []
-    with load(paths[0]) as res:
-        pairs = res.trials
-    others = exp1_trials(results, ("final", "rivals"))
-    if others is None:
+    pairs, others = trials
+    if pairs is None or others is None:
         return []
     n = int(pairs["index"].max()) + 1
     fusions = list(dict.fromkeys(pairs.strategy))
@@ -643,10 +722,10 @@ def pairs_test(results):
             "The prediction, fusion by fusion: " + "; ".join(said) + ".\n\n"]
 
 
-def leads_section(results):
+def leads_section(results, trials):
     """Who leads where authors_code's three scales fail together in Env 4: each trial of
     the leads stage, its steps and each scale's share of its steps (the dominant scale;
-    exploring: none)."""
+    exploring: none); `trials` (env4_trials), to check that they repeat the earlier ones."""
     from . import fidelity_why as why
     paths = stage_files(results, "path_efficiency", "leads")
     if not paths:
@@ -667,9 +746,11 @@ def leads_section(results):
                             [_pct(shares[n]) for n in scales + ["exploring"]] + [", ".join(map(str, longest))])
     if not rows:
         return []
-    earlier = exp1_trials(results, ("final", "rivals", "pairs"))
+    earlier = [t for t in trials if t is not None]
     check = ""
-    if earlier is not None:
+    if earlier:
+        import pandas as pd
+        earlier = pd.concat(earlier, ignore_index=True)
         n, differ = same_trials(mine, earlier, list(dict.fromkeys(mine.variant)))
         check = (f" These trials repeat those of the same seeds and strategies in the finals, rivals and "
                  f"pairs stages: {n - differ} of {n} the same, step for step.")
@@ -715,17 +796,16 @@ def cooldown_verdict(base, test, fusion=COOLDOWN_FUSION):
     return seeds, all(not slow(test[s][study.MULTI]) for s in seeds)
 
 
-def cooldown_test(results):
+def cooldown_test(results, trials):
     """The cooldown stage's test: authors_code's Env 4 multiscale and medium + large, as
-    coded (the finals' and pairs stage's first trials) and with the own cooldown of the
-    dominant scale (the own study's cooldown file), seed by seed."""
+    coded (the finals' and pairs stage's first trials, `trials`: env4_trials) and with the
+    own cooldown of the dominant scale (the own study's cooldown file), seed by seed."""
     paths = stage_files(results / "own", "path_efficiency", "cooldown")
-    pairs = stage_files(results, "path_efficiency", "pairs")
-    others = exp1_trials(results, ("final", "rivals"))
-    if not paths or not pairs or others is None:
+    pair_trials, others = trials
+    if not paths or pair_trials is None or others is None:
         return []
-    with load(paths[0]) as res, load(pairs[0]) as p:
-        test, pair_trials = res.trials, p.trials
+    with load(paths[0]) as res:
+        test = res.trials
     variant = str(test.variant.iloc[0])
     base = pair_rows(others, pair_trials, variant=COOLDOWN_BASE)
     mine = pair_rows(test.iloc[:0], test, variant=variant)
@@ -999,9 +1079,10 @@ def why_section(root, results):
         rivals = stage_files(results, "path_efficiency", "rivals")
         if rivals:
             parts.extend(rival_test(seen, maps_by_seed(rivals), finals, rivals))
-    parts.extend(pairs_test(results))
-    parts.extend(leads_section(results))
-    parts.extend(cooldown_test(results))
+    env4 = env4_trials(results)
+    parts.extend(pairs_test(env4))
+    parts.extend(leads_section(results, env4))
+    parts.extend(cooldown_test(results, env4))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

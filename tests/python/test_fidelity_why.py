@@ -247,6 +247,26 @@ class StudyFiles(unittest.TestCase):
                 final.pop("output")
                 self.assertEqual(own, final)
 
+    def test_the_top_two_stage_is_the_finals_at_more_seeds(self):
+        """The top two run under the finals' name and sizes (so on the finals' mappings and
+        trial seeds, were the finals run at those seeds), at seeds the study has not run."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("top_two"), fid.MAIN_RESULTS)
+        self.assertFalse(set(fid.MORE_SEEDS) & {1, 2, 3})
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            for kind in ("path_efficiency", "policy_learning"):
+                variants = [{"name": n} for n in fid.TOP_TWO]
+                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], variants).read_text())
+                top = yaml.safe_load(fid.write_stage("top_two", kind, fid.stage_seeds("top_two", [1, 2, 3]),
+                                                     variants).read_text())
+                self.assertEqual(top.pop("root_seeds"), fid.MORE_SEEDS)
+                self.assertEqual(Path(top.pop("output")).name, f"{fid.SHORT[kind]}_top_two.h5")
+                final.pop("root_seeds"), final.pop("output")
+                self.assertEqual(top, final)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
@@ -595,6 +615,30 @@ class PathEfficiencyClaims(unittest.TestCase):
         self.assertAlmostEqual(b["ratio"], 1.25)            # 125 / 100
         self.assertFalse(b["passes_ratio"])
         self.assertFalse(b["passes_sd"])                     # sqrt(1250) against 0
+
+    def test_the_ranking_counts_claims_held_at_every_seed_then_seed_passes(self):
+        """Hand-made claims at two seeds: a holds the ratio at both and Experiment 2 at one;
+        b the ratio at one, the SD at both, and Experiment 2 at both."""
+        from msnav import fidelity_report as fr
+        e1 = lambda ratio, sd: {"w": {"passes_ratio": ratio, "passes_sd": sd}}  # noqa: E731
+        e2 = lambda ok: {f"passes_{n}": ok for n in ("lowest", "anova", "tukey", "order")}  # noqa: E731
+        per_kind = {"path_efficiency": {"a": {1: e1(True, False), 2: e1(True, False)},
+                                        "b": {1: e1(True, True), 2: e1(False, True)}},
+                    "policy_learning": {"a": {1: e2(True), 2: e2(False)}, "b": {1: e2(True), 2: e2(True)}}}
+        held = fr._held(per_kind)
+        self.assertEqual(held["a"], (1, 2 + 0 + 4, 6))   # the ratio; passes 2 (ratio) + 4 (seed 1)
+        self.assertEqual(held["b"], (5, 1 + 2 + 8, 6))   # the SD and Experiment 2's four
+        self.assertEqual(fr._first_by_rule(held), "b")
+        self.assertIn("**b**", fr.top_two_verdict(held, ["a", "b"], []))
+        # Equal on claims held, more seed-passes wins; equal on both keeps the default.
+        self.assertIn("**a**", fr.top_two_verdict({"a": (1, 7, 6), "b": (1, 6, 6)}, ["a", "b"], []))
+        tie = fr.top_two_verdict({"a": (1, 6, 6), "b": (1, 6, 6)}, ["a", "b"], [])
+        self.assertIn(f"**{fr.TOP_TWO_DEFAULT}**", tie)
+        self.assertIn("tie", tie)
+        self.assertIn("Not decided", fr.top_two_verdict(held, ["a", "b"], ["Experiment 1"]))
+        self.assertIn("Not decided", fr.top_two_verdict({"a": held["a"]}, ["a", "b"], []))
+        # A variant missing from one experiment is not ranked.
+        self.assertNotIn("c", fr._held({"path_efficiency": {"c": {1: e1(True, True)}}, "policy_learning": {}}))
 
     def test_the_screen_caveat_quotes_its_own_trial_count(self):
         from msnav import fidelity_report
