@@ -229,6 +229,34 @@ class StudyFiles(unittest.TestCase):
         final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
         self.assertEqual(test, final)  # the finals' name and mapping: their networks
 
+    def test_the_escape_stage_reruns_the_rivals_large_trials_with_the_own_cooldown(self):
+        """The escape test: the own study's cooldown from msnav's default on the rivals
+        stage's trials (the finals' name and Env 4 mapping, its seeds), the large scale
+        alone, the first 10 trials, first attempts only."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("escape"), fid.MAIN_RESULTS / "own")
+        variants = fid.stage_variants("path_efficiency", "escape")
+        self.assertEqual(variants, [{"name": "default_with_cooldown_every_decision",
+                                     "set": {"params.scale_cooldown": "every_decision"}}])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp) / "own")
+            rivals = yaml.safe_load(fid.write_stage("rivals", "path_efficiency", fid.RIVAL_SEEDS,
+                                                    variants).read_text())
+            test = yaml.safe_load(fid.write_stage("escape", "path_efficiency", fid.stage_seeds("escape", [1]),
+                                                  variants).read_text())
+        self.assertEqual(test["worlds"], rivals["worlds"])
+        self.assertEqual((test["strategies"], test["trials"]), (["large"], 10))
+        self.assertEqual(test["root_seeds"], [4, 5, 6, 7, 8, 9])
+        self.assertEqual(test["params"]["replacement_cap"], 0)
+        self.assertEqual(Path(test["output"]).parent.name, "own")
+        self.assertNotIn("escape", fid.UNTRACKED)
+        for key in ("strategies", "trials", "output", "maps"):
+            del rivals[key], test[key]
+        rivals["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
+        self.assertEqual(test, rivals)  # the rivals' name, seeds and mapping: their networks
+
     def test_the_own_final_stage_is_the_finals_with_the_own_variants(self):
         """At full size the own variants run under the finals' name and sizes, so on their
         mappings and trial seeds, into the own study's directory."""
