@@ -778,6 +778,11 @@ def cooldown_steps(res, variant):
     return int(params["scale_cooldown_decisions"]) * int(params["decision_steps"])
 
 
+def _slow(r):
+    """A pair_rows cell's trials timed out in most of them."""
+    return r[1] * 2 > r[2]
+
+
 COOLDOWN_BASE = "authors_code"  # the variant whose Env 4 failure the cooldown test reads
 COOLDOWN_FUSION = "medium_large"
 
@@ -787,13 +792,11 @@ def cooldown_verdict(base, test, fusion=COOLDOWN_FUSION):
     multiscale agent was slow (timed out in most of the first trials) and its `fusion` was
     not, the test variant's multiscale agent is not slow. (seeds, held): held is None
     when no seed qualifies or one lacks the test's multiscale rows."""
-    def slow(r):
-        return r[1] * 2 > r[2]
-    seeds = [s for s, r in base.items() if study.MULTI in r and fusion in r and slow(r[study.MULTI])
-             and not slow(r[fusion])]
+    seeds = [s for s, r in base.items() if study.MULTI in r and fusion in r and _slow(r[study.MULTI])
+             and not _slow(r[fusion])]
     if not seeds or any(study.MULTI not in test.get(s, {}) for s in seeds):
         return seeds, None
-    return seeds, all(not slow(test[s][study.MULTI]) for s in seeds)
+    return seeds, all(not _slow(test[s][study.MULTI]) for s in seeds)
 
 
 def cooldown_test(results, trials):
@@ -837,6 +840,69 @@ def cooldown_test(results, trials):
             "test: mean steps (time-outs counted at the limit); the trials that timed out; the median trial's "
             f"share of steps taken exploring. Wall time: {_wall_time(times, 'exp1_cooldown')}.\n\n",
             _table(header, rows), "\n", f"The prediction: {said}.\n\n"]
+
+
+ESCAPE_BASE, ESCAPE_STRATEGY = "default", "large"  # the escape test's base variant and agent
+
+
+def escape_verdict(base, test, strategy=ESCAPE_STRATEGY):
+    """The escape test's prediction (docs/fidelity-why.md, "a loop it cannot leave"): at
+    each seed where the base's `strategy` agent was slow, the test variant's is not.
+    (seeds, held): held is None when no seed qualifies or one lacks the test's rows."""
+    seeds = [s for s, r in base.items() if strategy in r and _slow(r[strategy])]
+    if not seeds or any(strategy not in test.get(s, {}) for s in seeds):
+        return seeds, None
+    return seeds, all(not _slow(test[s][strategy]) for s in seeds)
+
+
+def escape_test(results, trials):
+    """The escape stage's test: the default's Env 4 large-scale agent as it is (the finals'
+    and rivals stage's first trials, `trials`: env4_trials) and with the own cooldown of
+    the looping scale (the own study's escape file), seed by seed; beside them, the
+    finals' seeds, where the own study's full-size run showed the reading's source."""
+    paths = stage_files(results / "own", "path_efficiency", "escape")
+    others = trials.others
+    if not paths or others is None:
+        return []
+    with load(paths[0]) as res:
+        test = res.trials
+    variant = str(test.variant.iloc[0])
+    base = pair_rows(others, test, variant=ESCAPE_BASE)
+    mine = pair_rows(test.iloc[:0], test, variant=variant)
+    seeds, held = escape_verdict(base, mine)
+    n = int(test["index"].max()) + 1
+    source, source_base = {}, {}
+    for path in stage_files(results / "own", "path_efficiency", "own_final"):
+        with load(path) as own:
+            first = own.trials[own.trials.strategy == ESCAPE_STRATEGY]
+            first = first[first["index"] < n]
+            source.update(pair_rows(others.iloc[:0], first, variant=variant))
+            source_base.update(pair_rows(others, first, variant=ESCAPE_BASE))
+    rows = []
+    cell = lambda m: "-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})"  # noqa: E731
+    for seed in sorted(source):
+        rows.append([str(seed), "source (seen before the test)", cell(source_base.get(seed, {}).get(ESCAPE_STRATEGY)),
+                     cell(source[seed].get(ESCAPE_STRATEGY))])
+    for seed in sorted(set(base) | set(mine)):
+        rows.append([str(seed), "predicted" if seed in seeds else "test, nothing predicted",
+                     cell(base.get(seed, {}).get(ESCAPE_STRATEGY)), cell(mine.get(seed, {}).get(ESCAPE_STRATEGY))])
+    said = ("no seed qualified, so it was not tested" if held is None else
+            f"it held: the {ESCAPE_STRATEGY} agent is not slow at any of seeds {', '.join(map(str, seeds))}" if held else
+            f"it did not hold: the {ESCAPE_STRATEGY} agent stays slow at " + ", ".join(
+                str(s) for s in seeds if _slow(mine[s][ESCAPE_STRATEGY])) +
+            f" of the predicted seeds ({', '.join(map(str, seeds))})")
+    return ["#### The escape test\n\n",
+            "The prediction of docs/fidelity-why.md (\"a loop it cannot leave\"), written before the run: at "
+            f"each seed where `{ESCAPE_BASE}`'s {ESCAPE_STRATEGY}-scale agent timed out in most of its first {n} "
+            f"Env 4 trials (the predicted seeds), it times out in at most half of them under `{variant}` (a "
+            "cooldown of the looping scale, msnav's own). From `scripts/fidelity --stage escape` (the own "
+            "study's code; the finals' name, so the rivals stage's mappings and trials; first attempts), beside "
+            f"`{ESCAPE_BASE}`'s trials of the rivals stage; the first rows, the finals' seeds, are the own "
+            "study's full-size run beside the finals, which the reading came from. Each cell: mean steps "
+            "(time-outs counted at the limit); the trials that timed out; the median trial's share of steps "
+            f"taken exploring. Wall time: {_wall_time(_times(results / 'own'), 'exp1_escape')}.\n\n",
+            _table(["seed", "role", f"{ESCAPE_BASE}: {ESCAPE_STRATEGY}", f"{variant}: {ESCAPE_STRATEGY}"], rows),
+            "\n", f"The prediction: {said}.\n\n"]
 
 
 def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
@@ -1083,6 +1149,7 @@ def why_section(root, results):
     parts.extend(pairs_test(env4))
     parts.extend(leads_section(results, env4))
     parts.extend(cooldown_test(results, env4))
+    parts.extend(escape_test(results, env4))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

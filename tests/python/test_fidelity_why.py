@@ -599,6 +599,17 @@ class CooldownTest(unittest.TestCase):
     multiscale agent is slow and its medium + large fusion is not; the prediction holds
     if the test variant's multiscale agent is slow at none of them."""
 
+    def test_the_escape_verdict_asks_the_slow_seeds_only(self):
+        from msnav import fidelity_report as fr
+        base = {4: {"large": (26000.0, 10, 10, 0.2)}, 5: {"large": (20000.0, 6, 10, 0.2)},
+                7: {"large": (900.0, 0, 10, 0.2)}}      # 4 and 5 slow (most timed out); 7 not
+        fast = {s: {"large": (3000.0, k, 10, 0.4)} for s, k in ((4, 0), (5, 5), (7, 9))}
+        self.assertEqual(fr.escape_verdict(base, fast), ([4, 5], True))   # 5 of 10 is not most
+        slow = {**fast, 5: {"large": (20000.0, 6, 10, 0.3)}}
+        self.assertEqual(fr.escape_verdict(base, slow), ([4, 5], False))
+        self.assertEqual(fr.escape_verdict(base, {4: fast[4]}), ([4, 5], None))  # seed 5 untested
+        self.assertEqual(fr.escape_verdict({7: base[7]}, fast), ([], None))
+
     def test_predicted_seeds_and_verdict(self):
         from msnav import fidelity_report as fr
         # (mean, timed out, trials, exploring share)
