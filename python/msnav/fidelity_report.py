@@ -799,19 +799,28 @@ def cooldown_verdict(base, test, fusion=COOLDOWN_FUSION):
     return seeds, all(not _slow(test[s][study.MULTI]) for s in seeds)
 
 
+def _own_test(results, stage):
+    """(trials, its one variant, their pair_rows) of an own-study test stage's file, or
+    None without it."""
+    paths = stage_files(results / "own", "path_efficiency", stage)
+    if not paths:
+        return None
+    with load(paths[0]) as res:
+        test = res.trials
+    variant = str(test.variant.iloc[0])
+    return test, variant, pair_rows(test.iloc[:0], test, variant=variant)
+
+
 def cooldown_test(results, trials):
     """The cooldown stage's test: authors_code's Env 4 multiscale and medium + large, as
     coded (the finals' and pairs stage's first trials, `trials`: env4_trials) and with the
     own cooldown of the dominant scale (the own study's cooldown file), seed by seed."""
-    paths = stage_files(results / "own", "path_efficiency", "cooldown")
     pair_trials, others = trials
-    if not paths or pair_trials is None or others is None:
+    own = _own_test(results, "cooldown")
+    if own is None or pair_trials is None or others is None:
         return []
-    with load(paths[0]) as res:
-        test = res.trials
-    variant = str(test.variant.iloc[0])
+    test, variant, mine = own
     base = pair_rows(others, pair_trials, variant=COOLDOWN_BASE)
-    mine = pair_rows(test.iloc[:0], test, variant=variant)
     seeds, held = cooldown_verdict(base, mine)
     times = _times(results / "own")
     n = int(test["index"].max()) + 1
@@ -860,15 +869,12 @@ def escape_test(results, trials):
     and rivals stage's first trials, `trials`: env4_trials) and with the own cooldown of
     the looping scale (the own study's escape file), seed by seed; beside them, the
     finals' seeds, where the own study's full-size run showed the reading's source."""
-    paths = stage_files(results / "own", "path_efficiency", "escape")
     others = trials.others
-    if not paths or others is None:
+    own = _own_test(results, "escape")
+    if own is None or others is None:
         return []
-    with load(paths[0]) as res:
-        test = res.trials
-    variant = str(test.variant.iloc[0])
+    test, variant, mine = own
     base = pair_rows(others, test, variant=ESCAPE_BASE)
-    mine = pair_rows(test.iloc[:0], test, variant=variant)
     seeds, held = escape_verdict(base, mine)
     n = int(test["index"].max()) + 1
     source, source_base = {}, {}
