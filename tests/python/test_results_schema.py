@@ -8,6 +8,7 @@ import unittest
 
 import h5py
 import numpy as np
+import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MSNAV = os.environ.get("MSNAV_BIN")
@@ -27,6 +28,7 @@ class ResultsSchema(unittest.TestCase):
         for s in sets:
             args += ["--set", s]
         subprocess.run(args, check=True)
+        self.sets = sets
         return h5py.File(out, "r")
 
     def setUp(self):
@@ -54,7 +56,10 @@ class ResultsSchema(unittest.TestCase):
         scales = list(f.attrs["scale_names"])
         self.assertEqual(list(f.attrs["variant_names"]), ["default"])
         v = f["variants/default"]
-        self.assertEqual(v.attrs["overrides"], "{}")
+        # The variant's record holds the command line's sets, in their order, as YAML.
+        want = {k: yaml.safe_load(x) for k, x in (a.split("=", 1) for a in self.sets)}
+        self.assertEqual(yaml.safe_load(v.attrs["overrides"]), want)
+        self.assertEqual(list(yaml.safe_load(v.attrs["overrides"])), list(want))
         self.assertIn("params:", v.attrs["config_yaml"])
         for row in t:
             self.assertEqual(row["variant"].decode(), "default")
