@@ -292,7 +292,10 @@ class StudyFiles(unittest.TestCase):
                                                      variants).read_text())
                 self.assertEqual(top.pop("root_seeds"), fid.MORE_SEEDS)
                 self.assertEqual(Path(top.pop("output")).name, f"{fid.SHORT[kind]}_top_two.h5")
-                final.pop("root_seeds"), final.pop("output")
+                # Experiment 1 keeps first attempts only: the view the ranking reads.
+                self.assertEqual(top["params"].pop("replacement_cap"),
+                                 {"path_efficiency": 0, "policy_learning": 10}[kind])
+                final.pop("root_seeds"), final.pop("output"), final["params"].pop("replacement_cap")
                 self.assertEqual(top, final)
 
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
