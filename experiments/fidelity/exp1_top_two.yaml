@@ -10,7 +10,7 @@ time_limit_minutes: 120
 maps: {enabled: false}
 root_seeds: [4, 5]
 trajectories: false
-params: {replacement_cap: 10}
+params: {replacement_cap: 0}
 variants:
 - {name: authors_code, profile: authors_code}
 - name: authors_without_trace_floor
