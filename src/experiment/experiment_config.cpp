@@ -624,6 +624,8 @@ MemoryEstimate estimate_memory(const ExperimentConfig& c) {
   return m;
 }
 
+namespace {
+
 // The top-level keys a variant's document drops: they belong to the experiment as a
 // whole (its seeds, its output, the variants themselves), not to one configuration.
 constexpr const char* kExperimentOnlyKeys[] = {"seed", "root_seeds", "output", "profile", "variants"};
@@ -633,6 +635,8 @@ bool experiment_only(const std::string& dotted_key) {
   return std::find(std::begin(kExperimentOnlyKeys), std::end(kExperimentOnlyKeys), first) !=
          std::end(kExperimentOnlyKeys);
 }
+
+}  // namespace
 
 Experiment load_experiment(const std::string& file, const std::vector<std::string>& given) {
   std::string text, why;
