@@ -460,10 +460,11 @@ def default_section(results, kinds):
     return ["## Which configuration holds the most claims\n\n",
             "Over both experiments at full size (time-outs counted at the limit), for the variants run in "
             "both: the claims (each world's two Experiment 1 claims and the four of Experiment 2) that hold at "
-            "every root seed, and the passes summed over the seeds. `scripts/reproduce` runs the first; "
+            "every root seed, and the passes summed over the seeds. `scripts/reproduce` runs the first, "
+            "unless the next section, which runs the first two at more seeds, puts the other first; "
             "docs/model-notes.md gives the reasons.\n\n",
             _table(["variant", "claims held at every seed", "seed-passes"], rows),
-            f"\nMost claims held: **{best}**.\n\n"]
+            f"\nMost claims held at these seeds: **{best}**.\n\n"]
 
 
 TOP_TWO_DEFAULT = "authors_without_trace_floor"  # scripts/reproduce's default when the top two tie
