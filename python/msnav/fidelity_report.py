@@ -492,15 +492,15 @@ def top_two_section(results, kinds):
     files = {k: stage_files(results, k, "top_two") for k in kinds}
     if not any(files.values()):
         return []
-    variants = []
-    for paths in files.values():
-        for path in paths:
-            with load(path) as res:
-                variants += [v for v in dict.fromkeys(res.trials.variant) if v not in variants]
+    # Each file read once: the stage's own claims name its variants, and the full-size
+    # stages' claims add those variants' earlier seeds.
+    top = {k: _claims_of(results, k, ("top_two",)).get("at_limit", {}) for k in kinds}
+    variants = list(dict.fromkeys(v for k in kinds for v in top[k]))
     per_kind = {}
     for kind in kinds:
-        merged = _claims_of(results, kind, FULL_STAGES + ("top_two",)).get("at_limit", {})
-        per_kind[kind] = {v: merged[v] for v in variants if v in merged}
+        full = _claims_of(results, kind, FULL_STAGES).get("at_limit", {})
+        per_kind[kind] = {v: {**full.get(v, {}), **top[kind].get(v, {})} for v in variants
+                          if v in top[kind] or v in full}
     rows = []
     for kind in kinds:
         counts = {v: dict(_counted(study.pass_counts(per_kind[kind][v], kind))) for v in per_kind[kind]}
