@@ -257,6 +257,37 @@ class StudyFiles(unittest.TestCase):
         rivals["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
         self.assertEqual(test, rivals)  # the rivals' name, seeds and mapping: their networks
 
+    def test_the_own_pairs_stage_reruns_the_own_final_env4_trials_with_two_scale_fusions(self):
+        """The own-cooldown pairs test: both own variants on the own_final stage's trials
+        (the finals' name, seeds 1-3 and Env 4 mapping), small + medium and medium +
+        large, the first 10 trials, first attempts only, in the own study."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("own_pairs"), fid.MAIN_RESULTS / "own")
+        variants = fid.stage_variants("path_efficiency", "own_pairs")
+        self.assertEqual([v["name"] for v in variants], ["default_with_cooldown_every_decision",
+                                                         "authors_with_cooldown_every_decision"])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp) / "own")
+            own_final = yaml.safe_load(fid.write_stage("own_final", "path_efficiency", [1, 2, 3],
+                                                       variants).read_text())
+            test = yaml.safe_load(fid.write_stage("own_pairs", "path_efficiency",
+                                                  fid.stage_seeds("own_pairs", [7]), variants).read_text())
+        self.assertEqual(len(test["worlds"]), 1)
+        self.assertTrue(test["worlds"][0].endswith("/worlds/env4_occluded_goal.yaml"))
+        self.assertIn(test["worlds"][0], own_final["worlds"])
+        self.assertEqual([s["scales"] for s in test["strategies"]], [["small", "medium"], ["medium", "large"]])
+        self.assertEqual(test["trials"], 10)
+        self.assertEqual(test["root_seeds"], [1, 2, 3])  # the stage's own, whatever --seeds says
+        self.assertEqual(test["params"]["replacement_cap"], 0)
+        self.assertEqual(Path(test["output"]).parent.name, "own")
+        self.assertNotIn("own_pairs", fid.UNTRACKED)
+        for key in ("worlds", "strategies", "trials", "output"):
+            del own_final[key], test[key]
+        own_final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
+        self.assertEqual(test, own_final)  # the own_final stage's name, seeds and variants
+
     def test_the_own_final_stage_is_the_finals_with_the_own_variants(self):
         """At full size the own variants run under the finals' name and sizes, so on their
         mappings and trial seeds, into the own study's directory."""
