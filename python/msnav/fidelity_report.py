@@ -662,6 +662,12 @@ def pair_rows(trials, pairs, variant="default", world=RIVAL_WORLD):
     return out
 
 
+def _cell(m):
+    """A pair_rows cell as the Env 4 tests print it: mean steps (the trials that timed out
+    of those run; the median trial's share of steps exploring)."""
+    return "-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})"
+
+
 def pair_verdicts(rows, fusions):
     """{fusion: held} for the prediction: at every slow seed (multiscale timed out in most
     of its trials there) the fusion's mean is at most PAIR_FACTOR x multiscale's; None
@@ -704,7 +710,7 @@ def pairs_test(trials):
             cells = [variant, str(seed), "yes" if seed in slow else "no"]
             for st in columns:
                 m = r.get(st)
-                cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})")
+                cells.append(_cell(m))
             table.append(cells)
         said.append(f"under `{variant}`, " + ", ".join(
             f"`{f}` " + ("had no slow seed to test" if verdicts[f] is None else "held" if verdicts[f]
@@ -832,7 +838,7 @@ def cooldown_test(results, trials):
         for rows_of in (base, mine):
             for st in columns:
                 m = rows_of.get(seed, {}).get(st)
-                cells.append("-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})")
+                cells.append(_cell(m))
         rows.append(cells)
     said = ("no seed qualified, so it was not tested" if held is None else
             f"it held: multiscale is not slow at any of seeds {', '.join(map(str, seeds))}" if held else
@@ -886,13 +892,12 @@ def escape_test(results, trials):
             source.update(pair_rows(others.iloc[:0], first, variant=variant))
             source_base.update(pair_rows(others, first, variant=ESCAPE_BASE))
     rows = []
-    cell = lambda m: "-" if m is None else f"{m[0]:.0f} ({m[1]} of {m[2]}; {_pct(m[3])})"  # noqa: E731
     for seed in sorted(source):
-        rows.append([str(seed), "source (seen before the test)", cell(source_base.get(seed, {}).get(ESCAPE_STRATEGY)),
-                     cell(source[seed].get(ESCAPE_STRATEGY))])
+        rows.append([str(seed), "source (seen before the test)", _cell(source_base.get(seed, {}).get(ESCAPE_STRATEGY)),
+                     _cell(source[seed].get(ESCAPE_STRATEGY))])
     for seed in sorted(set(base) | set(mine)):
         rows.append([str(seed), "predicted" if seed in seeds else "test, nothing predicted",
-                     cell(base.get(seed, {}).get(ESCAPE_STRATEGY)), cell(mine.get(seed, {}).get(ESCAPE_STRATEGY))])
+                     _cell(base.get(seed, {}).get(ESCAPE_STRATEGY)), _cell(mine.get(seed, {}).get(ESCAPE_STRATEGY))])
     said = ("no seed qualified, so it was not tested" if held is None else
             f"it held: the {ESCAPE_STRATEGY} agent is not slow at any of seeds {', '.join(map(str, seeds))}" if held else
             f"it did not hold: the {ESCAPE_STRATEGY} agent stays slow at " + ", ".join(
@@ -910,6 +915,87 @@ def escape_test(results, trials):
             f"taken exploring. Wall time: {_wall_time(_times(results / 'own'), 'exp1_escape')}.\n\n",
             _table(["seed", "role", f"{ESCAPE_BASE}: {ESCAPE_STRATEGY}", f"{variant}: {ESCAPE_STRATEGY}"], rows),
             "\n", f"The prediction: {said}.\n\n"]
+
+
+OWN_PAIR_FUSION = "small_medium"  # the fusion the own-cooldown pairs test predicts for
+OWN_PAIR_FACTOR = 1.1  # the claim's: at most this x the best single scale's mean
+
+
+def _best_single(r):
+    """The lowest single-scale mean of a pair_rows seed, or None when one is missing."""
+    means = [r[s][0] for s in study.SINGLE if s in r]
+    return min(means) if len(means) == len(study.SINGLE) else None
+
+
+def own_pairs_verdict(rows, fusion=OWN_PAIR_FUSION, factor=OWN_PAIR_FACTOR):
+    """The own-cooldown pairs test's prediction (docs/fidelity-why.md, "Once loops are
+    escaped"): at each seed where multiscale's mean exceeds `factor` x the best single
+    scale's, `fusion`'s is at most that. rows: one variant's pair_rows. (seeds, held): held
+    is None when no seed qualifies or one lacks the fusion's rows."""
+    seeds = [s for s, r in rows.items() if study.MULTI in r and _best_single(r) is not None
+             and r[study.MULTI][0] > factor * _best_single(r)]
+    if not seeds or any(fusion not in rows[s] for s in seeds):
+        return seeds, None
+    return seeds, all(rows[s][fusion][0] <= factor * _best_single(rows[s]) for s in seeds)
+
+
+def own_pairs_test(results):
+    """The own_pairs stage's test: each own variant's Env 4 fusions (the own study's
+    own_pairs file) beside its multiscale and single-scale trials of the own_final stage,
+    the same first trials, seed by seed; and a check that the fusions the cooldown stage
+    also ran repeat its trials."""
+    import pandas as pd
+    own = results / "own"
+    paths = stage_files(own, "path_efficiency", "own_pairs")
+    finals = stage_files(own, "path_efficiency", "own_final")
+    if not paths or not finals:
+        return []
+    with load(paths[0]) as res:
+        pairs = res.trials
+    with load(finals[0]) as res:
+        full = res.trials
+    n = int(pairs["index"].max()) + 1
+    fusions = list(dict.fromkeys(pairs.strategy))
+    columns = [study.MULTI] + fusions + list(study.SINGLE)
+    table, said = [], []
+    for variant in dict.fromkeys(pairs.variant):
+        rows = pair_rows(full, pairs, variant=variant)
+        seeds, held = own_pairs_verdict(rows)
+        for seed, r in rows.items():
+            best = _best_single(r)
+            ratio = "-" if best is None or OWN_PAIR_FUSION not in r else f"{r[OWN_PAIR_FUSION][0] / best:.2f}"
+            table.append([variant, str(seed), "yes" if seed in seeds else "no"] +
+                         [_cell(r.get(st)) for st in columns] + [ratio])
+        said.append(f"under `{variant}`, " + (
+            "no seed qualified, so it was not tested" if held is None else
+            f"it held at every predicted seed ({', '.join(map(str, seeds))})" if held else
+            f"it did not hold: {OWN_PAIR_FUSION} is above {OWN_PAIR_FACTOR:g} x the best single scale at " +
+            ", ".join(str(s) for s in seeds if rows[s][OWN_PAIR_FUSION][0] > OWN_PAIR_FACTOR * _best_single(rows[s])) +
+            f" of the predicted seeds ({', '.join(map(str, seeds))})"))
+    check = ""
+    earlier = []
+    for path in stage_files(own, "path_efficiency", "cooldown"):
+        with load(path) as res:
+            earlier.append(res.trials)
+    if earlier:
+        earlier = pd.concat(earlier, ignore_index=True)
+        both = [v for v in dict.fromkeys(pairs.variant) if v in set(earlier.variant)]
+        compared, differ = same_trials(pairs, earlier, both)
+        if compared:
+            check = (f" The fusions the cooldown stage also ran repeat its trials: {compared - differ} of "
+                     f"{compared} the same, step for step.")
+    return ["#### The own-cooldown pairs test\n\n",
+            "The prediction of docs/fidelity-why.md (\"Once loops are escaped\"), written before the run: under "
+            f"each own cooldown variant, at every seed where multiscale's mean over its first {n} Env 4 trials "
+            f"exceeds {OWN_PAIR_FACTOR:g} x its best single scale's (the predicted seeds), `{OWN_PAIR_FUSION}`'s "
+            "mean over the same trials is at most that. From `scripts/fidelity --stage own_pairs` (the own "
+            "study's code; the finals' name, so the own_final stage's mappings and trials; first attempts), "
+            "beside the own_final stage's multiscale and single-scale trials. Each cell as in the pairs test: "
+            "mean steps (time-outs counted at the limit); the trials that timed out; the median trial's share "
+            f"of steps taken exploring. The last column: `{OWN_PAIR_FUSION}`'s mean over the best single "
+            f"scale's. Wall time: {_wall_time(_times(own), 'exp1_own_pairs')}.{check}\n\n",
+            _table(["variant", "seed", "predicted"] + columns + [f"{OWN_PAIR_FUSION} / best single"], table),
+            "\n", "The prediction: " + "; ".join(said) + ".\n\n"]
 
 
 def rival_rows(found, starts, ratios, means, world=RIVAL_WORLD):
@@ -1157,6 +1243,7 @@ def why_section(root, results):
     parts.extend(leads_section(results, env4))
     parts.extend(cooldown_test(results, env4))
     parts.extend(escape_test(results, env4))
+    parts.extend(own_pairs_test(results))
     rows = []
     for kind in ("policy_learning", "path_efficiency"):
         for stage in FULL_STAGES:

@@ -644,6 +644,21 @@ class CooldownTest(unittest.TestCase):
         self.assertEqual(fr.escape_verdict(base, {4: fast[4]}), ([4, 5], None))  # seed 5 untested
         self.assertEqual(fr.escape_verdict({7: base[7]}, fast), ([], None))
 
+    def test_the_own_pairs_verdict_asks_the_seeds_where_multiscale_misses_the_claim(self):
+        from msnav import fidelity_report as fr
+        single = {"small": (600.0, 0, 10, .3), "medium": (900.0, 0, 10, .2), "large": (3000.0, 0, 10, .4)}
+        rows = {1: {**single, "multiscale": (950.0, 0, 10, .2), "small_medium": (650.0, 0, 10, .2)},  # 950 > 660
+                2: {**single, "multiscale": (640.0, 0, 10, .2), "small_medium": (2000.0, 0, 10, .2)},  # 640 <= 660
+                3: {**single, "multiscale": (4000.0, 2, 10, .2), "small_medium": (660.0, 0, 10, .2)}}  # at 1.1 x
+        self.assertEqual(fr.own_pairs_verdict(rows), ([1, 3], True))  # seed 2 holds the claim: not asked
+        slower = {**rows, 3: {**rows[3], "small_medium": (661.0, 0, 10, .2)}}
+        self.assertEqual(fr.own_pairs_verdict(slower), ([1, 3], False))
+        self.assertEqual(fr.own_pairs_verdict({1: {k: v for k, v in rows[1].items() if k != "small_medium"}}),
+                         ([1], None))  # the fusion was not run at a predicted seed
+        no_large = {1: {k: v for k, v in rows[1].items() if k != "large"}}
+        self.assertEqual(fr.own_pairs_verdict(no_large), ([], None))  # no best single without every scale
+        self.assertEqual(fr._best_single(rows[1]), 600.0)
+
     def test_predicted_seeds_and_verdict(self):
         from msnav import fidelity_report as fr
         # (mean, timed out, trials, exploring share)
