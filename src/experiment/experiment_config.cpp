@@ -276,6 +276,12 @@ std::string network_key(const ExperimentConfig& c, std::size_t w) {
 constexpr const char* kVariantKeys[] = {"params", "scales", "mapping", "time_limit_minutes", "discovery_limit_minutes",
                                         "robot", "maps"};
 
+// Whether a dotted key's first part is one a variant may change.
+bool variant_key(const std::string& dotted_key) {
+  const std::string first = dotted_key.substr(0, dotted_key.find('.'));
+  return std::find(std::begin(kVariantKeys), std::end(kVariantKeys), first) != std::end(kVariantKeys);
+}
+
 // One variant: the base document with its overrides applied, parsed into a config.
 ExperimentConfig parse_config(const YamlNode& r) {
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
@@ -485,8 +491,8 @@ std::vector<VariantSpec> read_variants(const YamlNode& r) {
     if (auto set = v.find("set")) {
       set->expect_map();
       for (const std::string& key : set->keys()) {
-        const std::string first = key.substr(0, key.find('.'));
-        if (std::find(std::begin(kVariantKeys), std::end(kVariantKeys), first) == std::end(kVariantKeys)) {
+        if (!variant_key(key)) {
+          const std::string first = key.substr(0, key.find('.'));
           std::string allowed;
           for (const char* k : kVariantKeys) allowed += (allowed.empty() ? "" : ", ") + std::string(k);
           set->at(key).fail("a variant may not change '" + first + "': every variant runs the same tasks (allowed: " +
@@ -681,12 +687,14 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
     }
     // The command line has the last word: its --set values win over a profile's and a
     // variant's, so they are applied again after them (but the keys a variant drops),
-    // and the record lists them, last, as overrides of this variant too.
+    // and the record lists those a variant may change, last, as overrides of this
+    // variant too. The others (the tasks: trials, worlds, the name...) are every
+    // variant's alike, and the resolved experiment records them.
     for (const std::string& o : overrides) {
       const std::string key = assignment_key("--set", o);
       if (experiment_only(key)) continue;
       if (!spec.profiles.empty() || !spec.sets.empty()) vorigins->push_back(apply_assignment(vroot, "--set", o));
-      record[key] = YAML::Load(o.substr(key.size() + 1));  // valid: the document took it
+      if (variant_key(key)) record[key] = YAML::Load(o.substr(key.size() + 1));  // valid: the document took it
     }
     Variant v;
     v.name = spec.name;

@@ -119,9 +119,13 @@ TEST(Inputs, ASetOnTheCommandLineWinsOverTheProfile) {
   for (const auto& scale : load_experiment(smoke(), {"profile=authors_code"}).base().scales)
     EXPECT_EQ(scale.params.trace_floor, 0.0);
   // Without a profile too, a set is recorded; the experiment's own keys (its seeds,
-  // output, profile) are not a configuration's, and are recorded elsewhere.
-  const Experiment plain = load_experiment(smoke(), {"params.d_safe=0.8", "seed=3", "output=x.h5"});
+  // output, profile) and its tasks (trials, the name), every variant's alike, are not a
+  // configuration's, and are recorded elsewhere: the tasks do change.
+  const Experiment plain =
+      load_experiment(smoke(), {"params.d_safe=0.8", "seed=3", "output=x.h5", "trials=4", "name=other"});
   EXPECT_EQ(plain.variants[0].overrides, "{params.d_safe: 0.8}");
+  EXPECT_EQ(plain.base().trials, 4);
+  EXPECT_EQ(plain.base().name, "other");
   EXPECT_EQ(load_experiment(smoke()).variants[0].overrides, "{}");
 }
 

@@ -12,6 +12,8 @@ import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MSNAV = os.environ.get("MSNAV_BIN")
+# The keys a variant may change (the rest are the tasks every variant shares).
+VARIANT_KEYS = ("params", "scales", "mapping", "time_limit_minutes", "discovery_limit_minutes", "robot", "maps")
 FIELDS = ["experiment", "variant", "root_seed", "world", "strategy", "run", "index", "attempt", "replaced", "seed",
           "steps", "reached_goal", "timed_out", "sim_time_s", "wall_time_s", "failed", "error", "exploring_steps"]
 ROOT_ATTRS = ["file_type", "format_version", "kind", "experiment", "config_yaml", "config_hash", "scale_names",
@@ -56,8 +58,10 @@ class ResultsSchema(unittest.TestCase):
         scales = list(f.attrs["scale_names"])
         self.assertEqual(list(f.attrs["variant_names"]), ["default"])
         v = f["variants/default"]
-        # The variant's record holds the command line's sets, in their order, as YAML.
-        want = {k: yaml.safe_load(x) for k, x in (a.split("=", 1) for a in self.sets)}
+        # The variant's record holds the command line's sets, in their order, as YAML:
+        # those a variant may change (docs/experiments.md), not the tasks (runs, episodes).
+        want = {k: yaml.safe_load(x) for k, x in (a.split("=", 1) for a in self.sets)
+                if k.split(".")[0] in VARIANT_KEYS}
         self.assertEqual(yaml.safe_load(v.attrs["overrides"]), want)
         self.assertEqual(list(yaml.safe_load(v.attrs["overrides"])), list(want))
         self.assertIn("params:", v.attrs["config_yaml"])
