@@ -157,12 +157,26 @@ def _ranked(per_variant, kind):
     return sorted(per_variant, key=lambda v: (-study.score(per_variant[v], kind), v))
 
 
+def _replacements(caps):
+    """How a stage treats a timed-out trial, from its variants' replacement caps (a cap
+    binds only the variants whose protocol replaces time-outs)."""
+    if not caps:
+        return ""
+    if caps == {0}:
+        return "; first attempts only"
+    return f"; a timed-out trial replaced up to {' or '.join(map(str, sorted(caps)))} times"
+
+
 def _sizes(paths):
-    seeds, planned, variants, rows = set(), set(), [], 0
+    import yaml
+    seeds, planned, variants, rows, caps = set(), set(), [], 0, set()
     for path in paths:
         with load(path) as res:
             t = res.trials
             kind = res.kind
+            config = yaml.safe_load(res.attrs["config_yaml"])
+            caps |= {int(v["config"]["params"]["replacement_cap"]) for v in config.get("variants", [])
+                     if "replacement_cap" in v["config"].get("params", {})}
             seeds |= {int(s) for s in t.root_seed.unique()}
             planned |= {int(s) for s in np.atleast_1d(res.attrs.get("root_seeds", []))}
             variants += [v for v in dict.fromkeys(t.variant) if v not in variants]
@@ -175,8 +189,8 @@ def _sizes(paths):
                 eps = int(t["index"].max()) + 1
                 size = f"{runs} runs x {eps} episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..{eps - 1} scored)"
     missing = sorted(planned - seeds)
-    return {"kind": kind, "seeds": sorted(seeds), "missing": missing, "variants": variants, "size": size,
-            "rows": rows}
+    return {"kind": kind, "seeds": sorted(seeds), "missing": missing, "variants": variants,
+            "size": size + _replacements(caps), "rows": rows}
 
 
 def _screen_caveat(claims_by_kind):
@@ -218,6 +232,22 @@ def _wall_time(times, key):
     return text
 
 
+# The run table's stages, in its order: the main study's, then the own study's.
+MAIN_RUN_STAGES = ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads")
+OWN_RUN_STAGES = ("own", "own_final", "cooldown", "escape", "own_pairs")
+RUN_SIZES = {"screen": "reduced", "why": "small, with maps (mechanisms)",
+             "maps": "mapping in full, one trial (maps)",
+             "rivals": "full, Env 4 alone, with maps (the rival test)",
+             "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)",
+             "leads": "full mapping, Env 4, with paths (who leads)",
+             "top_two": "full, the top two at more seeds",
+             "own": "reduced, msnav's own variants",
+             "own_final": "full, msnav's own variants",
+             "cooldown": "full mapping, Env 4 (the cooldown test)",
+             "escape": "full mapping, Env 4, the large scale (the escape test)",
+             "own_pairs": "full mapping, Env 4, two-scale fusions (the own-cooldown pairs test)"}
+
+
 def write(root, results, kinds):
     """Writes docs/fidelity.md from whatever stages have result files."""
     root, results = Path(root), Path(results)
@@ -248,28 +278,30 @@ def write(root, results, kinds):
         links = ", ".join(f"[{a.stem}]({a.name})" for a in archives)
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
-    run_rows = []
-    for stage in ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads"):
-        for kind in kinds:
-            paths = stage_files(results, kind, stage)
-            if not paths:
-                continue
-            s = _sizes(paths)
-            seeds = ", ".join(map(str, s["seeds"]))
-            if s["missing"]:
-                word = "seed" if len(s["missing"]) == 1 else "seeds"
-                seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
-            size = {"screen": "reduced", "why": "small, with maps (mechanisms)",
-                    "maps": "mapping in full, one trial (maps)",
-                    "rivals": "full, Env 4 alone, with maps (the rival test)",
-                    "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)",
-                    "leads": "full mapping, Env 4, with paths (who leads)",
-                    "top_two": "full, the top two at more seeds"}.get(stage, "full")
-            run_rows.append([f"{SHORT[kind]}_{stage}", size,
-                             s["size"], len(s["variants"]), seeds,
-                             _wall_time(times, f"{SHORT[kind]}_{stage}")])
+    run_rows, total = [], {"main": 0.0, "own": 0.0}
+    for study_name, where, stages in (("main", results, MAIN_RUN_STAGES), ("own", results / "own", OWN_RUN_STAGES)):
+        study_times = _times(where)
+        for stage in stages:
+            for kind in kinds:
+                paths = stage_files(where, kind, stage)
+                if not paths:
+                    continue
+                s = _sizes(paths)
+                seeds = ", ".join(map(str, s["seeds"]))
+                if s["missing"]:
+                    word = "seed" if len(s["missing"]) == 1 else "seeds"
+                    seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
+                key = f"{SHORT[kind]}_{stage}"
+                name = key if study_name == "main" else f"own/{key}"
+                total[study_name] += study_times.get(key, 0.0)
+                run_rows.append([name, RUN_SIZES.get(stage, "full"), s["size"], len(s["variants"]), seeds,
+                                 _wall_time(study_times, key)])
     if run_rows:
         parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
+        parts.append(f"\nThe stages' timed wall times add up to {(total['main'] + total['own']) / 3600:.1f} h "
+                     f"({total['main'] / 3600:.1f} h for the main study, {total['own'] / 3600:.1f} h for the own "
+                     "study's, in `results/fidelity/own/`); many ran beside one another, so the study took less "
+                     "time than that from end to end, and the runs cut short are not in it.\n")
     else:
         parts.append("No stage has a finished root seed yet.\n")
     running = sorted({j.name.split(".")[0] for j in results.glob("*.journal")})
@@ -285,11 +317,16 @@ def write(root, results, kinds):
                   "No screen has run yet (`scripts/fidelity --stage screen`: every choice toggled alone from "
                   "each of the two, at reduced size); the finals run msnav's default and `authors_code` at the "
                   "paper's full size.\n\n"))
+    # The full-size stages' claims, read once: the finalists' tables, the ranking and the
+    # top two all count them.
+    full = {}
     for stages, heading in ((FULL_STAGES, "Finalists at full size"), (("screen",), "Screen at reduced size")):
         section, claims_by_kind = [], {}
         for kind in kinds:
             all_claims = _claims_of(results, kind, stages)
             claims_by_kind[kind] = all_claims
+            if stages == FULL_STAGES:
+                full[kind] = all_claims.get("at_limit", {})
             if not all_claims:
                 continue
             for view, per_variant in all_claims.items():
@@ -314,8 +351,8 @@ def write(root, results, kinds):
                 parts.append(notes.read_text() + "\n")
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
-    parts.extend(default_section(results, kinds))
-    parts.extend(top_two_section(results, kinds))
+    parts.extend(default_section(full))
+    parts.extend(top_two_section(results, kinds, full))
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
 
@@ -437,20 +474,16 @@ def _counted(counts):
     return [(c, kn) for c, kn in counts.items() if c not in ("all", "all_worlds")]
 
 
-def held_everywhere(results, kinds):
-    """_held over both experiments' full-size files (time-outs counted at the limit: one
-    protocol for every variant)."""
-    return _held({k: _claims_of(results, k, FULL_STAGES).get("at_limit", {}) for k in kinds})
-
-
 def _first_by_rule(held):
     """The configuration the rule of docs/model-notes.md picks: the most claims held at
     every seed, then the most seed-passes (then the name, for a tie)."""
     return max(sorted(held), key=lambda v: held[v][:2])
 
 
-def default_section(results, kinds):
-    ranked = held_everywhere(results, kinds)
+def default_section(full):
+    """The ranking: _held over both experiments' full-size files (`full`: {kind: claims,
+    time-outs counted at the limit, one protocol for every variant})."""
+    ranked = _held(full)
     if not ranked:
         return []
     rows = [[v, f"{h} of {t}", p] for v, (h, p, t) in sorted(ranked.items(), key=lambda kv: (-kv[1][0], -kv[1][1], kv[0]))]
@@ -485,22 +518,22 @@ def top_two_verdict(held, variants, missing):
     return f"By the rule written before the run (docs/model-notes.md): **{best}**."
 
 
-def top_two_section(results, kinds):
+def top_two_section(results, kinds, full):
     """The top two at more seeds: the top_two stage's variants over the full-size files'
-    seeds and its own, claim by claim, and the configuration the rule written before its
-    run (docs/model-notes.md) picks."""
+    seeds (`full`, as default_section has them) and its own, claim by claim, and the
+    configuration the rule written before its run (docs/model-notes.md) picks."""
     files = {k: stage_files(results, k, "top_two") for k in kinds}
     if not any(files.values()):
         return []
-    # Each file read once: the stage's own claims name its variants, and the full-size
-    # stages' claims add those variants' earlier seeds.
+    # The stage's own claims name its variants, and the full-size stages' claims add
+    # those variants' earlier seeds.
     top = {k: _claims_of(results, k, ("top_two",)).get("at_limit", {}) for k in kinds}
     variants = list(dict.fromkeys(v for k in kinds for v in top[k]))
     per_kind = {}
     for kind in kinds:
-        full = _claims_of(results, kind, FULL_STAGES).get("at_limit", {})
-        per_kind[kind] = {v: {**full.get(v, {}), **top[kind].get(v, {})} for v in variants
-                          if v in top[kind] or v in full}
+        earlier = full.get(kind, {})
+        per_kind[kind] = {v: {**earlier.get(v, {}), **top[kind].get(v, {})} for v in variants
+                          if v in top[kind] or v in earlier}
     rows = []
     for kind in kinds:
         counts = {v: dict(_counted(study.pass_counts(per_kind[kind][v], kind))) for v in per_kind[kind]}
