@@ -183,11 +183,12 @@ def _sizes(paths):
             rows += len(t)
             if kind == "path_efficiency":
                 n = int(t[t.attempt == 0].groupby(["variant", "root_seed", "world", "strategy"]).size().max())
-                size = f"{n} trials per world and strategy"
+                size = f"{n} trial{'s' if n != 1 else ''} per world and strategy"
             else:
                 runs = int(t.run.max()) + 1
                 eps = int(t["index"].max()) + 1
-                size = f"{runs} runs x {eps} episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..{eps - 1} scored)"
+                size = (f"{runs} run{'s' if runs != 1 else ''} x {eps} episodes per strategy "
+                        f"(episodes {study.FIRST_SCORED_EPISODE}..{eps - 1} scored)")
     missing = sorted(planned - seeds)
     return {"kind": kind, "seeds": sorted(seeds), "missing": missing, "variants": variants,
             "size": size + _replacements(caps), "rows": rows}
@@ -1002,9 +1003,9 @@ def own_pairs_test(results):
         said.append(f"under `{variant}`, " + (
             "no seed qualified, so it was not tested" if held is None else
             f"it held at every predicted seed ({', '.join(map(str, seeds))})" if held else
-            f"it did not hold: {OWN_PAIR_FUSION} is above {OWN_PAIR_FACTOR:g} x the best single scale at " +
+            f"it did not hold: `{OWN_PAIR_FUSION}` is above {OWN_PAIR_FACTOR:g} x the best single scale at seeds " +
             ", ".join(str(s) for s in seeds if rows[s][OWN_PAIR_FUSION][0] > OWN_PAIR_FACTOR * _best_single(rows[s])) +
-            f" of the predicted seeds ({', '.join(map(str, seeds))})"))
+            f" (predicted: {', '.join(map(str, seeds))})"))
     check = ""
     earlier = []
     for path in stage_files(own, "path_efficiency", "cooldown"):

@@ -745,3 +745,29 @@ class PathEfficiencyClaims(unittest.TestCase):
         self.assertEqual(fidelity_report.same_trials(table, table, ["v"]), (4, 0))
         self.assertEqual(fidelity_report.same_trials(table, other, ["v"]), (4, 1))
         self.assertEqual(fidelity_report.same_trials(table, other, ["w"]), (0, 0))
+
+
+class RunTable(unittest.TestCase):
+    """The report's run table: a stage file's protocol, with how it treats a timed-out
+    trial, read from the file's resolved config."""
+
+    def test_the_protocol_names_the_replacement_cap(self):
+        import tempfile
+        from msnav import fidelity_report as fr
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import msnav_synthetic as syn
+        self.assertEqual(fr._replacements(set()), "")
+        self.assertEqual(fr._replacements({0}), "; first attempts only")
+        self.assertEqual(fr._replacements({10, 3}), "; a timed-out trial replaced up to 3 or 10 times")
+        config = ("name: x\nkind: policy_learning\nvariants:\n"
+                  "  - {name: a, config: {params: {replacement_cap: 0}}}\n"
+                  "  - {name: b, config: {params: {replacement_cap: 0}}}\n")
+        steps = {"multiscale": np.full((1, 8), 500), "small": np.full((1, 8), 900)}
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "exp2_x.h5"
+            syn.write_policy_learning_v2(path, {("a", 1): steps, ("b", 1): steps}, trajectories=False,
+                                         maps=False, attrs={"config_yaml": config})
+            s = fr._sizes([path])
+        self.assertEqual(s["size"], f"1 run x 8 episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..7 "
+                                    "scored); first attempts only")
+        self.assertEqual((s["variants"], s["seeds"], s["missing"]), (["a", "b"], [1], []))
