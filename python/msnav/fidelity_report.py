@@ -1297,7 +1297,75 @@ def why_section(root, results):
                      "the fallback when no scale is valid, and loop escapes.\n\n")
         parts.append(_table(["experiment", "variant", "strategy", "exploring"], rows))
         parts.append("\n")
+    parts.extend(episode_kinds_section(results))
     notes = root / "docs" / "fidelity-why.md"
     if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
     return parts if len(parts) > 1 else []  # the heading alone: no why, maps or full-size file yet
+
+
+NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated
+EXPLORING_BINS = (0.0, 0.1, 0.5, 0.9, 1.0)  # the table's bins of an episode's exploring share
+EPISODE_STAGES = FULL_STAGES + ("top_two",)  # the full-size Experiment 2 files
+
+
+def episode_kinds(trials):
+    """Experiment 2's scored single-scale episodes (first attempts, not failed; time-outs
+    count at the limit) split by their share of steps exploring: {(variant, strategy):
+    {seed: (episodes, navigated, mean steps of the navigated ones, of the others, of all,
+    episodes per EXPLORING_BINS bin)}}. Navigated: exploring for under NAVIGATED_BELOW."""
+    t = trials[(trials["index"] >= study.FIRST_SCORED_EPISODE) & (trials.attempt == 0) & ~trials.failed &
+               trials.strategy.isin(study.SINGLE)]
+    out = {}
+    for (variant, strategy, seed), g in t.groupby(["variant", "strategy", "root_seed"], sort=False):
+        share = (g.exploring_steps / g.steps).to_numpy()
+        nav = share < NAVIGATED_BELOW
+        steps = g.steps.to_numpy(dtype=float)
+        bins = np.histogram(share, bins=list(EXPLORING_BINS[:-1]) + [EXPLORING_BINS[-1] + 1e-9])[0]
+        out.setdefault((variant, strategy), {})[int(seed)] = (
+            len(g), int(nav.sum()), float(steps[nav].mean()) if nav.any() else np.nan,
+            float(steps[~nav].mean()) if (~nav).any() else np.nan, float(steps.mean()), bins)
+    return out
+
+
+def episode_kinds_section(results):
+    """The single scales' Experiment 2 episodes, navigated or explored, pooled over the
+    full-size files' seeds."""
+    import pandas as pd
+    kind = "policy_learning"
+    tables = []
+    for stage in EPISODE_STAGES:
+        for path in stage_files(results, kind, stage):
+            with load(path) as res:
+                tables.append(res.trials)
+    if not tables:
+        return []
+    kinds = episode_kinds(pd.concat(tables, ignore_index=True))
+    rows = []
+    for (variant, strategy), per_seed in sorted(kinds.items(), key=lambda kv: (kv[0][0], study.SINGLE.index(kv[0][1]))):
+        cells = list(per_seed.values())
+        n = sum(c[0] for c in cells)
+        nav = sum(c[1] for c in cells)
+        steps_nav = sum(c[1] * c[2] for c in cells if c[1]) / nav if nav else np.nan
+        steps_other = sum((c[0] - c[1]) * c[3] for c in cells if c[0] > c[1]) / (n - nav) if n > nav else np.nan
+        bins = sum(c[5] for c in cells)
+        rows.append([variant, strategy, str(n)] + [str(int(b)) for b in bins] +
+                     [_pct(nav / n), _spread([100 * c[1] / c[0] for c in cells]), _steps(steps_nav), _steps(steps_other),
+                      _steps(sum(c[0] * c[4] for c in cells) / n)])
+    lows = [f"{100 * a:.0f}-{100 * b:.0f}%" for a, b in zip(EXPLORING_BINS[:-1], EXPLORING_BINS[1:])]
+    return ["### Experiment 2: the single scales' episodes, navigated or explored\n\n",
+            "Each single-scale agent's scored episodes (episodes "
+            f"{study.FIRST_SCORED_EPISODE} on, first attempts, time-outs counted at the limit) over the full-size "
+            "files' root seeds, by the share of the episode's steps taken exploring (no valid scale, a loop "
+            "escape, or the as-coded cooldown's lock-out); an episode that explores for less than "
+            f"{100 * NAVIGATED_BELOW:.0f}% of its steps is counted as navigated. The mean steps of the navigated "
+            "episodes, of the others, and of all; the navigated share also per seed, as median [min, max] over "
+            "the seeds.\n\n",
+            _table(["variant", "strategy", "episodes"] + [f"exploring {b}" for b in lows] +
+                   ["navigated", "navigated per seed (%)", "steps: navigated", "steps: the others", "steps: all"],
+                   rows), "\n"]
+
+
+def _steps(x):
+    return "-" if not np.isfinite(x) else f"{x:.0f}"
+

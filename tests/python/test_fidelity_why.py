@@ -771,3 +771,33 @@ class RunTable(unittest.TestCase):
         self.assertEqual(s["size"], f"1 run x 8 episodes per strategy (episodes {study.FIRST_SCORED_EPISODE}..7 "
                                     "scored); first attempts only")
         self.assertEqual((s["variants"], s["seeds"], s["missing"]), (["a", "b"], [1], []))
+
+
+class EpisodeKinds(unittest.TestCase):
+    """Experiment 2's single-scale episodes split by their exploring share: the scored
+    first attempts only, navigated below half, the means of each kind by hand."""
+
+    def test_the_split_and_its_means(self):
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        first = study.FIRST_SCORED_EPISODE
+        rows = [  # (strategy, index, attempt, failed, steps, exploring_steps)
+            ("small", first, 0, False, 400, 40),        # 10%: navigated, bin 10-50%
+            ("small", first + 1, 0, False, 600, 0),     # 0%: navigated, bin 0-10%
+            ("small", first + 2, 0, False, 6000, 5700),  # 95%: explored, bin 90-100%
+            ("small", first + 3, 0, False, 5000, 2500),  # exactly half: explored, bin 50-90%
+            ("small", first + 2, 1, False, 300, 0),     # a replacement: not scored here
+            ("small", first + 4, 0, True, 50, 0),       # failed: left out
+            ("small", first - 1, 0, False, 9000, 9000),  # before the scored episodes
+            ("multiscale", first, 0, False, 700, 0),    # not a single scale
+        ]
+        t = pd.DataFrame(rows, columns=["strategy", "index", "attempt", "failed", "steps", "exploring_steps"])
+        t["variant"], t["root_seed"] = "v", 1
+        got = fr.episode_kinds(t)
+        self.assertEqual(list(got), [("v", "small")])
+        n, nav, steps_nav, steps_other, steps_all, bins = got[("v", "small")][1]
+        self.assertEqual((n, nav), (4, 2))
+        self.assertAlmostEqual(steps_nav, 500.0)
+        self.assertAlmostEqual(steps_other, 5500.0)
+        self.assertAlmostEqual(steps_all, 3000.0)
+        self.assertEqual(list(bins), [1, 1, 1, 1])
