@@ -288,6 +288,33 @@ class StudyFiles(unittest.TestCase):
         own_final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
         self.assertEqual(test, own_final)  # the own_final stage's name, seeds and variants
 
+    def test_the_first_turn_stage_runs_the_profile_with_and_without_carried_activity(self):
+        """The first-turn test: authors_code and authors_code with episode_activity reset,
+        Experiment 2 only, every strategy, one run of 11 episodes with paths, seeds 3-5,
+        first attempts, untracked (its paths)."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertNotIn("path_efficiency", fid.STAGES["first_turn"].sizes)
+        variants = [{"name": "authors_code", "profile": "authors_code"},
+                    {"name": "authors_without_episode_activity", "profile": "authors_code",
+                     "set": {"params.episode_activity": "reset"}}]
+        by_name = {v["name"]: v for v in variants}
+        fid.all_variants = lambda kind: [{"name": "default"}] + variants  # no binary needed
+        self.assertEqual(fid.stage_variants("policy_learning", "first_turn"), [by_name[n] for n in fid.FIRST_TURN_VARIANTS])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            test = yaml.safe_load(fid.write_stage("first_turn", "policy_learning", fid.stage_seeds("first_turn", [1]),
+                                                  variants).read_text())
+        self.assertEqual((test["runs"], test["episodes"]), (1, 11))
+        self.assertEqual(test["strategies"], ["small", "medium", "large", "multiscale"])
+        self.assertEqual(test["root_seeds"], [3, 4, 5])
+        self.assertEqual(test["params"]["replacement_cap"], 0)
+        self.assertTrue(test.get("trajectories", True))  # the default: paths kept
+        self.assertEqual(test["maps"], {"enabled": False})
+        self.assertIn("first_turn", fid.UNTRACKED)
+        self.assertIn("first_turn", fid.WITH_PATHS)
+
     def test_the_own_final_stage_is_the_finals_with_the_own_variants(self):
         """At full size the own variants run under the finals' name and sizes, so on their
         mappings and trial seeds, into the own study's directory."""
