@@ -235,3 +235,48 @@ def rival_maximum(reward, x, y, goal):
         out.update(rival=float(flat[p]), saddle=sad, distance_m=float(dist[p]),
                    at=(float(gx.ravel()[p]), float(gy.ravel()[p])))
     return out
+
+
+AWAY_DEG = 90.0  # a first decision turns away when its drive heads more than this off the goal
+
+
+def first_turn(traj, dominant, goal, drive_steps):
+    """Whether an episode's first decision turns away from the goal: the circular mean of
+    the heading over the first decision's drive (the first run of steps a scale led, at
+    most `drive_steps` of them) against the bearing to the goal at its first step. None
+    when the episode has no decision."""
+    led = np.flatnonzero(dominant >= 0)
+    if not len(led):
+        return None
+    k = led[0]
+    end = k
+    while end < len(dominant) and end - k < drive_steps and dominant[end] >= 0:
+        end += 1
+    h = traj[k:end, 2]
+    heading = np.arctan2(np.sin(h).mean(), np.cos(h).mean())
+    bearing = np.arctan2(goal[1] - traj[k, 1], goal[0] - traj[k, 0])
+    off = np.degrees(np.abs((heading - bearing + np.pi) % (2 * np.pi) - np.pi))
+    return bool(off > AWAY_DEG)
+
+
+def first_turns(res, first_episode=1):
+    """{(variant, seed, strategy): (episodes with a decision, those whose first decision
+    turned away)} over a policy-learning file's first attempts from `first_episode` on."""
+    import yaml
+    config = yaml.safe_load(res.attrs["config_yaml"])
+    steps = {v["name"]: int(v["config"]["params"]["decision_steps"]) for v in config["variants"]}
+    t = res.trials
+    t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
+    out = {}
+    for idx, row in t.iterrows():
+        data, _ = res.trajectory_arrays(idx)
+        if data is None:
+            continue
+        goal = res.world_data[row.world].goal[:2]
+        away = first_turn(data[0], data[1], goal, steps[row.variant])
+        if away is None:
+            continue
+        key = (row.variant, int(row.root_seed), row.strategy)
+        n, k = out.get(key, (0, 0))
+        out[key] = (n + 1, k + int(away))
+    return out

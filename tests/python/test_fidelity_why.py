@@ -420,16 +420,18 @@ class StudyFiles(unittest.TestCase):
             results.mkdir()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
-                              "exp1_leads.h5"])
+                              "exp1_leads.h5", "exp2_first_turn.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
-                             ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5"])
+                             ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
+                              "exp2_first_turn.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
-                          "`exp1_leads.h5`.", text)
+                          "`exp1_leads.h5`, `exp2_first_turn.h5`.", text)
+            self.assertIn("--stage first_turn", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -828,3 +830,40 @@ class EpisodeKinds(unittest.TestCase):
         self.assertAlmostEqual(steps_other, 5500.0)
         self.assertAlmostEqual(steps_all, 3000.0)
         self.assertEqual(list(bins), [1, 1, 1, 1])
+
+
+class FirstTurn(unittest.TestCase):
+    """The first-turn measure on paths built by hand, and the test's verdict."""
+
+    def test_a_drive_against_the_bearing_turns_away_and_one_along_it_does_not(self):
+        from msnav.fidelity_why import first_turn
+        goal = (7.0, -7.0)
+        n = 30
+        traj = np.zeros((n, 3))
+        traj[:, 0], traj[:, 1] = -8.0, 8.0                    # at the start; the bearing is -45 deg
+        dom = np.full(n, -1)
+        dom[10:20] = 0                                         # sensing, then the first drive
+        traj[10:20, 2] = np.radians(135.0)                     # backwards: 180 deg off
+        self.assertTrue(first_turn(traj, dom, goal, 10))
+        traj[10:20, 2] = np.radians(-45.0 + 80.0)              # 80 deg off: not away
+        self.assertFalse(first_turn(traj, dom, goal, 10))
+        # The circular mean: headings either side of 180 deg average to 180, not to 0.
+        traj[10:15, 2], traj[15:20, 2] = np.radians(179.0), np.radians(-179.0)
+        self.assertTrue(first_turn(traj, dom, goal, 10))
+        # Only the first drive counts (at most drive_steps steps), not what follows it.
+        traj[10:20, 2] = np.radians(-45.0)
+        traj[20:, 2] = np.radians(135.0)
+        dom[20:] = 0
+        self.assertFalse(first_turn(traj, dom, goal, 10))
+        self.assertIsNone(first_turn(traj, np.full(n, -1), goal, 10))  # no decision at all
+
+    def test_the_verdict(self):
+        from msnav import fidelity_report as fr
+        carried, reset = fr.FIRST_TURN_CARRIED, fr.FIRST_TURN_RESET
+        turns = {(carried, 3, "small"): (10, 6), (carried, 3, "large"): (10, 10),
+                 (reset, 3, "small"): (10, 2), (reset, 3, "large"): (8, 2)}   # 6/10 > half; 2/8 = a quarter
+        self.assertEqual(fr.first_turn_verdict(turns), {carried: True, reset: True})
+        turns[(carried, 4, "medium")] = (10, 5)                              # exactly half: not more
+        turns[(reset, 4, "medium")] = (10, 3)
+        self.assertEqual(fr.first_turn_verdict(turns), {carried: False, reset: False})
+        self.assertEqual(fr.first_turn_verdict({}), {carried: None, reset: None})
