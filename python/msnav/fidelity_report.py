@@ -234,7 +234,8 @@ def _wall_time(times, key):
 
 
 # The run table's stages, in its order: the main study's, then the own study's.
-MAIN_RUN_STAGES = ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads", "first_turn")
+MAIN_RUN_STAGES = ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads", "first_turn",
+                                          "first_turn_stdp")
 OWN_RUN_STAGES = ("own", "own_final", "cooldown", "escape", "own_pairs")
 RUN_SIZES = {"screen": "reduced", "why": "small, with maps (mechanisms)",
              "maps": "mapping in full, one trial (maps)",
@@ -242,6 +243,7 @@ RUN_SIZES = {"screen": "reduced", "why": "small, with maps (mechanisms)",
              "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)",
              "leads": "full mapping, Env 4, with paths (who leads)",
              "first_turn": "short, with paths (the first-turn test)",
+             "first_turn_stdp": "short, with paths (the first-turn test, adjacency frozen)",
              "top_two": "full, the top two at more seeds",
              "own": "reduced, msnav's own variants",
              "own_final": "full, msnav's own variants",
@@ -1185,7 +1187,8 @@ def _empty_maps(found, means):
 
 def missing_mechanism_files(results):
     """The why, maps, rivals and leads stages' merged files that results/ lacks (git tracks none)."""
-    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5", "exp2_first_turn.h5"]
+    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5", "exp2_first_turn.h5",
+              "exp2_first_turn_stdp.h5"]
     return [name for name in wanted if not (Path(results) / name).exists()]
 
 
@@ -1202,9 +1205,10 @@ def why_section(root, results):
         print(f"fidelity report: no {', '.join(missing)} here: the mechanisms' tables and figures are left out",
               file=sys.stderr)
         parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why, maps, "
-                     "rivals, leads and first_turn stages' files (they hold maps or every trial's path), so a new "
-                     "checkout lacks them; `scripts/fidelity --stage why`, `--stage maps`, `--stage rivals`, "
-                     "`--stage leads` and `--stage first_turn` make them again, the same trials (a "
+                     "rivals, leads, first_turn and first_turn_stdp stages' files (they hold maps or every "
+                     "trial's path), so a new checkout lacks them; `scripts/fidelity --stage why`, `--stage maps`, "
+                     "`--stage rivals`, `--stage leads`, `--stage first_turn` and `--stage first_turn_stdp` make "
+                     "them again, the same trials (a "
                      "trial depends on its configuration and seed alone), and then `--stage report` writes "
                      "this section whole.\n\n")
     if exp1.exists() or exp2.exists():
@@ -1373,19 +1377,21 @@ def _steps(x):
 
 
 FIRST_TURN_CARRIED, FIRST_TURN_RESET = "authors_code", "authors_without_episode_activity"
-FIRST_TURN_MOST, FIRST_TURN_FEW = 0.5, 0.25  # the prediction's shares (docs/fidelity-why.md)
+FIRST_TURN_FROZEN = "authors_without_exploit_adjacency"  # the first_turn_stdp stage's
+FIRST_TURN_MOST, FIRST_TURN_FEW = 0.5, 0.25  # the predictions' shares (docs/fidelity-why.md)
+FIRST_TURN_PREDICTED = {FIRST_TURN_CARRIED: "most", FIRST_TURN_RESET: "few", FIRST_TURN_FROZEN: "few"}
 
 
 def first_turn_verdict(turns):
-    """The first-turn test's prediction: under FIRST_TURN_CARRIED every strategy at every
-    seed turns away in more than FIRST_TURN_MOST of its episodes, and under
-    FIRST_TURN_RESET in at most FIRST_TURN_FEW. turns: {(variant, seed, strategy): (n,
+    """The first-turn tests' predictions: every strategy at every seed turns away in more
+    than FIRST_TURN_MOST of its episodes under the variant predicted "most", and in at most
+    FIRST_TURN_FEW under those predicted "few". turns: {(variant, seed, strategy): (n,
     away)}. {variant: held, or None without rows}."""
+    holds = {"most": lambda share: share > FIRST_TURN_MOST, "few": lambda share: share <= FIRST_TURN_FEW}
     out = {}
-    for variant, holds in ((FIRST_TURN_CARRIED, lambda share: share > FIRST_TURN_MOST),
-                           (FIRST_TURN_RESET, lambda share: share <= FIRST_TURN_FEW)):
+    for variant, predicted in FIRST_TURN_PREDICTED.items():
         cells = [(n, k) for (v, _, _), (n, k) in turns.items() if v == variant and n]
-        out[variant] = None if not cells else all(holds(k / n) for n, k in cells)
+        out[variant] = None if not cells else all(holds[predicted](k / n) for n, k in cells)
     return out
 
 
@@ -1393,18 +1399,22 @@ def first_turn_section(results):
     """The first-turn test: each strategy's share of exploiting episodes whose first
     decision turned away from the goal, with and without the carried-over layer."""
     from . import fidelity_why as why
+    import pandas as pd
     paths = stage_files(results, "policy_learning", "first_turn")
     if not paths:
         return []
-    with load(paths[0]) as res:
-        turns = why.first_turns(res)
-        t = res.trials
-        first = t[(t.attempt == 0) & ~t.failed & (t["index"] >= 1)]
-        explored = first.groupby(["variant", "root_seed", "strategy"]).apply(
-            lambda g: g.exploring_steps.sum() / g.steps.sum())
-        means = first.groupby(["variant", "root_seed", "strategy"]).steps.mean()
-        episodes = int(t["index"].max())
-    variants = [v for v in (FIRST_TURN_CARRIED, FIRST_TURN_RESET) if any(k[0] == v for k in turns)]
+    turns, tables = {}, []
+    for path in paths + stage_files(results, "policy_learning", "first_turn_stdp"):
+        with load(path) as res:
+            turns.update(why.first_turns(res))
+            tables.append(res.trials)
+    t = pd.concat(tables, ignore_index=True)
+    first = t[(t.attempt == 0) & ~t.failed & (t["index"] >= 1)]
+    explored = first.groupby(["variant", "root_seed", "strategy"]).apply(
+        lambda g: g.exploring_steps.sum() / g.steps.sum())
+    means = first.groupby(["variant", "root_seed", "strategy"]).steps.mean()
+    episodes = int(t["index"].max())
+    variants = [v for v in FIRST_TURN_PREDICTED if any(k[0] == v for k in turns)]
     strategies = [s for s in study.SINGLE + (study.MULTI,) if any(k[2] == s for k in turns)]
     seeds = sorted({k[1] for k in turns})
     rows = []
@@ -1419,17 +1429,21 @@ def first_turn_section(results):
             rows.append([variant, str(seed)] + cells)
     verdict = first_turn_verdict(turns)
     said = "; ".join(f"under `{v}`, " + ("not run" if verdict[v] is None else "it held" if verdict[v] else
-                                         "it did not hold") for v in (FIRST_TURN_CARRIED, FIRST_TURN_RESET))
+                                         "it did not hold") for v in variants)
     return ["#### The first-turn test\n\n",
             "The prediction of docs/fidelity-why.md (\"the first decision of an episode turns away from the "
             "goal\"), written before the run: under `" + FIRST_TURN_CARRIED + "`, for every strategy at every "
             f"seed, the first decision of an exploiting episode turns away from the goal (its drive heads more "
             f"than {why.AWAY_DEG:g} degrees off the bearing to the goal) in more than "
             f"{100 * FIRST_TURN_MOST:.0f}% of the episodes; under `{FIRST_TURN_RESET}` (the place-cell layer "
-            f"reset at each episode's start), in at most {100 * FIRST_TURN_FEW:.0f}%. From `scripts/fidelity "
-            f"--stage first_turn` (Experiment 2, one run of {episodes + 1} episodes with paths, first attempts; "
-            f"episodes 1-{episodes}). Each cell: the episodes whose first decision turned away, of those run; in "
-            "brackets the share of the episodes' steps taken exploring, and their mean steps. Wall time: "
-            f"{_wall_time(_times(results), 'exp2_first_turn')}.\n\n",
+            f"reset at each episode's start), in at most {100 * FIRST_TURN_FEW:.0f}%; and, the second test, "
+            f"written before its run (\"Which part of the carried layer turns the first decision\"): under "
+            f"`{FIRST_TURN_FROZEN}` (the adjacency frozen while exploiting) in at most "
+            f"{100 * FIRST_TURN_FEW:.0f}% too. From `scripts/fidelity --stage first_turn` and `--stage "
+            f"first_turn_stdp` (the same trials: Experiment 2, one run of {episodes + 1} episodes with paths, "
+            f"first attempts; episodes 1-{episodes}). Each cell: the episodes whose first decision turned away, of those run; in "
+            "brackets the share of the episodes' steps taken exploring, and their mean steps. Wall times: "
+            f"{_wall_time(_times(results), 'exp2_first_turn')} and "
+            f"{_wall_time(_times(results), 'exp2_first_turn_stdp')}.\n\n",
             _table(["variant", "seed"] + strategies, rows), "\n", f"The prediction: {said}.\n\n"]
 

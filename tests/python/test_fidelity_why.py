@@ -420,17 +420,17 @@ class StudyFiles(unittest.TestCase):
             results.mkdir()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
-                              "exp1_leads.h5", "exp2_first_turn.h5"])
+                              "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
-                              "exp2_first_turn.h5"])
+                              "exp2_first_turn.h5", "exp2_first_turn_stdp.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
-                          "`exp1_leads.h5`, `exp2_first_turn.h5`.", text)
+                          "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`.", text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
@@ -862,8 +862,12 @@ class FirstTurn(unittest.TestCase):
         carried, reset = fr.FIRST_TURN_CARRIED, fr.FIRST_TURN_RESET
         turns = {(carried, 3, "small"): (10, 6), (carried, 3, "large"): (10, 10),
                  (reset, 3, "small"): (10, 2), (reset, 3, "large"): (8, 2)}   # 6/10 > half; 2/8 = a quarter
-        self.assertEqual(fr.first_turn_verdict(turns), {carried: True, reset: True})
+        frozen = fr.FIRST_TURN_FROZEN
+        self.assertEqual(fr.first_turn_verdict(turns), {carried: True, reset: True, frozen: None})
+        turns[(frozen, 3, "large")] = (10, 2)                                # predicted few, like reset
+        self.assertTrue(fr.first_turn_verdict(turns)[frozen])
         turns[(carried, 4, "medium")] = (10, 5)                              # exactly half: not more
         turns[(reset, 4, "medium")] = (10, 3)
-        self.assertEqual(fr.first_turn_verdict(turns), {carried: False, reset: False})
-        self.assertEqual(fr.first_turn_verdict({}), {carried: None, reset: None})
+        turns[(frozen, 4, "medium")] = (10, 6)
+        self.assertEqual(fr.first_turn_verdict(turns), {carried: False, reset: False, frozen: False})
+        self.assertEqual(fr.first_turn_verdict({}), {carried: None, reset: None, frozen: None})
