@@ -730,15 +730,20 @@ def env4_trials(results):
     return Env4Trials(exp1_trials(results, ("pairs",)), exp1_trials(results, ("final", "rivals")))
 
 
+def _fusion_columns(pairs):
+    """(trials per seed, its fusions, the table's strategy columns) of a two-scale fusions
+    file's trials: multiscale, the fusions, then each single scale."""
+    fusions = list(dict.fromkeys(pairs.strategy))
+    return int(pairs["index"].max()) + 1, fusions, [study.MULTI] + fusions + list(study.SINGLE)
+
+
 def pairs_test(trials):
     """The pairs stage's test (docs/fidelity-why.md): which scale, taken out of the fusion,
     makes the multiscale agent fast where it is slow in Env 4, variant by variant."""
     pairs, others = trials
     if pairs is None or others is None:
         return []
-    n = int(pairs["index"].max()) + 1
-    fusions = list(dict.fromkeys(pairs.strategy))
-    columns = [study.MULTI] + fusions + list(study.SINGLE)
+    n, fusions, columns = _fusion_columns(pairs)
     table, said = [], []
     for variant in dict.fromkeys(pairs.variant):
         rows = pair_rows(others, pairs, variant=variant)
@@ -991,9 +996,7 @@ def own_pairs_test(results):
         pairs = res.trials
     with load(finals[0]) as res:
         full = res.trials
-    n = int(pairs["index"].max()) + 1
-    fusions = list(dict.fromkeys(pairs.strategy))
-    columns = [study.MULTI] + fusions + list(study.SINGLE)
+    n, fusions, columns = _fusion_columns(pairs)
     table, said = [], []
     for variant in dict.fromkeys(pairs.variant):
         rows = pair_rows(full, pairs, variant=variant)
@@ -1356,7 +1359,8 @@ def episode_kinds_section(results):
         steps_other = sum((c[0] - c[1]) * c[3] for c in cells if c[0] > c[1]) / (n - nav) if n > nav else np.nan
         bins = sum(c[5] for c in cells)
         rows.append([variant, strategy, str(n)] + [str(int(b)) for b in bins] +
-                     [_pct(nav / n), _spread([100 * c[1] / c[0] for c in cells]), _steps(steps_nav), _steps(steps_other),
+                     [_pct(nav / n), _spread([100 * c[1] / c[0] for c in cells]), _steps(steps_nav),
+                      _steps(steps_other),
                       _steps(sum(c[0] * c[4] for c in cells) / n)])
     lows = [f"{100 * a:.0f}-{100 * b:.0f}%" for a, b in zip(EXPLORING_BINS[:-1], EXPLORING_BINS[1:])]
     return ["### Experiment 2: the single scales' episodes, navigated or explored\n\n",
@@ -1441,7 +1445,8 @@ def first_turn_section(results):
             f"`{FIRST_TURN_FROZEN}` (the adjacency frozen while exploiting) in at most "
             f"{100 * FIRST_TURN_FEW:.0f}% too. From `scripts/fidelity --stage first_turn` and `--stage "
             f"first_turn_stdp` (the same trials: Experiment 2, one run of {episodes + 1} episodes with paths, "
-            f"first attempts; episodes 1-{episodes}). Each cell: the episodes whose first decision turned away, of those run; in "
+            f"first attempts; episodes 1-{episodes}). Each cell: the episodes whose first decision turned "
+            "away, of those run; in "
             "brackets the share of the episodes' steps taken exploring, and their mean steps. Wall times: "
             f"{_wall_time(_times(results), 'exp2_first_turn')} and "
             f"{_wall_time(_times(results), 'exp2_first_turn_stdp')}.\n\n",

@@ -138,6 +138,14 @@ class StudySource(unittest.TestCase):
 
 
 class StudyFiles(unittest.TestCase):
+    def assert_same_but(self, test, base, keys):
+        """Two stages' experiment files agree but for `keys` and their replacement caps:
+        the same name, seeds and mapping, so the same networks and trials."""
+        for key in keys:
+            del base[key], test[key]
+        base["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
+        self.assertEqual(test, base)
+
     def test_the_own_stage_is_a_study_of_its_own_on_the_screens_trials(self):
         import tempfile
         fid = load_fidelity_script()
@@ -224,10 +232,8 @@ class StudyFiles(unittest.TestCase):
         self.assertEqual(test["params"]["replacement_cap"], 0)
         self.assertEqual(Path(test["output"]).parent.name, "own")
         self.assertNotIn("cooldown", fid.UNTRACKED)
-        for key in ("worlds", "strategies", "trials", "root_seeds", "output"):
-            del final[key], test[key]
-        final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
-        self.assertEqual(test, final)  # the finals' name and mapping: their networks
+        # The finals' name and mapping: their networks.
+        self.assert_same_but(test=test, base=final, keys=("worlds", "strategies", "trials", "root_seeds", "output"))
 
     def test_the_escape_stage_reruns_the_rivals_large_trials_with_the_own_cooldown(self):
         """The escape test: the own study's cooldown from msnav's default on the rivals
@@ -252,10 +258,8 @@ class StudyFiles(unittest.TestCase):
         self.assertEqual(test["params"]["replacement_cap"], 0)
         self.assertEqual(Path(test["output"]).parent.name, "own")
         self.assertNotIn("escape", fid.UNTRACKED)
-        for key in ("strategies", "trials", "output", "maps"):
-            del rivals[key], test[key]
-        rivals["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
-        self.assertEqual(test, rivals)  # the rivals' name, seeds and mapping: their networks
+        # The rivals' name, seeds and mapping: their networks.
+        self.assert_same_but(test=test, base=rivals, keys=("strategies", "trials", "output", "maps"))
 
     def test_the_own_pairs_stage_reruns_the_own_final_env4_trials_with_two_scale_fusions(self):
         """The own-cooldown pairs test: both own variants on the own_final stage's trials
@@ -283,10 +287,8 @@ class StudyFiles(unittest.TestCase):
         self.assertEqual(test["params"]["replacement_cap"], 0)
         self.assertEqual(Path(test["output"]).parent.name, "own")
         self.assertNotIn("own_pairs", fid.UNTRACKED)
-        for key in ("worlds", "strategies", "trials", "output"):
-            del own_final[key], test[key]
-        own_final["params"].pop("replacement_cap"), test["params"].pop("replacement_cap")
-        self.assertEqual(test, own_final)  # the own_final stage's name, seeds and variants
+        # The own_final stage's name, seeds and variants.
+        self.assert_same_but(test=test, base=own_final, keys=("worlds", "strategies", "trials", "output"))
 
     def test_the_first_turn_stage_runs_the_profile_with_and_without_carried_activity(self):
         """The first-turn test: authors_code and authors_code with episode_activity reset,
@@ -300,7 +302,8 @@ class StudyFiles(unittest.TestCase):
                      "set": {"params.episode_activity": "reset"}}]
         by_name = {v["name"]: v for v in variants}
         fid.all_variants = lambda kind: [{"name": "default"}] + variants  # no binary needed
-        self.assertEqual(fid.stage_variants("policy_learning", "first_turn"), [by_name[n] for n in fid.FIRST_TURN_VARIANTS])
+        self.assertEqual(fid.stage_variants("policy_learning", "first_turn"),
+                         [by_name[n] for n in fid.FIRST_TURN_VARIANTS])
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
