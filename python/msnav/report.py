@@ -26,6 +26,17 @@ def fmt_p(p):
     return "< 0.001" if p < 0.001 else f"{p:.4f}"
 
 
+EXPLORING_NOTE = ("Exploring: the share of the group's steps taken exploring rather than on a decision's "
+                  "drive (no valid scale, a loop escape, or a scale cooldown's lock-out). A group that "
+                  "explores for most of its steps found the goal by exploring, not by its reward map "
+                  "(docs/fidelity-why.md).")
+
+
+def fmt_share(x):
+    """A share as a whole percentage, '-' where unknown."""
+    return "-" if x is None else f"{100 * x:.0f}%"
+
+
 def table(header, rows):
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
@@ -132,10 +143,10 @@ def groups_table(worlds, computed, paper_column=True):
             known = ("" if not g.get("paper_has_world") else
                      ("not given" if g["paper_mean"] is None else fmt(g["paper_mean"])))
             rows.append([world, s, g["n"], fmt(g["mean"]), fmt(g["sd"]), fmt(g["sem"]),
-                         fmt(g["median"], 1), g["n_timed_out"], g["n_failed"]]
+                         fmt(g["median"], 1), g["n_timed_out"], g["n_failed"], fmt_share(g.get("exploring_share"))]
                         + ([known] if paper_column else []))
     return table(["world", "strategy", "n", "mean", "SD", "SEM", "median", "timed out",
-                  "failed"] + (["paper mean"] if paper_column else []), rows)
+                  "failed", "exploring"] + (["paper mean"] if paper_column else []), rows)
 
 
 def successes_lines(worlds, other, unit):
@@ -152,7 +163,8 @@ def successes_lines(worlds, other, unit):
 def path_efficiency_report(res, pe, figs, successes=None):
     lines = ["## Path efficiency", "", "### Steps per world and strategy", ""]
     lines += groups_table(res.worlds, pe)
-    lines += ["", "n counts completed (not failed) trials. Paper: docs/model.md, \"The paper's results\" "
+    lines += ["", EXPLORING_NOTE, "",
+              "n counts completed (not failed) trials. Paper: docs/model.md, \"The paper's results\" "
                   "(blank: a world the paper does not have). A hatched bar has timed-out "
                   "trials: their steps stop at the limit, so the mean and SEM understate the "
                   "group (a group that always timed out has an SEM near 0).", "",
@@ -190,11 +202,12 @@ def policy_learning_report(res, pl_all, figs, successes=None):
                   image(figs["delta"][world], "delta steps"), "",
                   f"### Mean steps over episodes {first}..{last}", ""]
         rows = [[s, g["n_runs"], g["n"], fmt(g["mean"]), fmt(g["sd"]), fmt(g["sem"]),
-                 fmt(g["median"], 1), g["n_timed_out"], g["n_failed"],
+                 fmt(g["median"], 1), g["n_timed_out"], g["n_failed"], fmt_share(g.get("exploring_share")),
                  fmt(g["paper_mean"], 0), fmt(g["paper_sem"], 0)]
                 for s, g in pl["groups"].items()]
         lines += table(["strategy", "runs", "n episodes", "mean", "SD", "SEM", "median",
-                        "timed out", "failed", "paper mean", "paper SEM"], rows)
+                        "timed out", "failed", "exploring", "paper mean", "paper SEM"], rows)
+        lines += ["", EXPLORING_NOTE]
         lines += ["", image(figs["window_bar"][world], "window means"), ""]
         if figs["window_bar_log"].get(world):
             lines += [image(figs["window_bar_log"][world], "window means, log axis"), ""]

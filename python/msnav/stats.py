@@ -135,6 +135,15 @@ def compare_groups(samples, unit):
     return out
 
 
+def exploring_share(rows):
+    """The share of the rows' steps taken exploring (no scale leading), or None where a row
+    lacks the count (files written before it) or there are no steps."""
+    if "exploring_steps" not in rows or not len(rows) or rows.exploring_steps.isna().any():
+        return None
+    total = rows.steps.sum()
+    return float(rows.exploring_steps.sum() / total) if total > 0 else None
+
+
 def group_summary(rows):
     """(statistics, step counts) of a group's rows: failed rows counted, then left out."""
     ok = rows[~rows.failed]
@@ -142,7 +151,7 @@ def group_summary(rows):
     stat = describe(steps)
     stat.update(n_rows=int(len(rows)), n_failed=int(rows.failed.sum()),
                 n_timed_out=int(ok.timed_out.sum()), n_reached_goal=int(ok.reached_goal.sum()),
-                steps=[int(v) for v in steps])
+                exploring_share=exploring_share(ok), steps=[int(v) for v in steps])
     return stat, steps
 
 

@@ -823,3 +823,25 @@ class RealSmokeResults(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class ExploringShare(unittest.TestCase):
+    """A group's share of steps taken exploring: summed over its completed rows, by hand;
+    unknown (None, printed '-') where a row lacks the count."""
+
+    def test_by_hand(self):
+        import pandas as pd
+        sys.path.insert(0, str(REPO / "python"))
+        from msnav import report, stats as st
+        rows = pd.DataFrame({"steps": [100, 300, 50], "exploring_steps": [50.0, 150.0, 50.0],
+                             "failed": [False, False, True], "timed_out": [False, True, False],
+                             "reached_goal": [True, False, False]})
+        self.assertAlmostEqual(st.exploring_share(rows), 250 / 450)
+        stat, _ = st.group_summary(rows)                    # the failed row is left out
+        self.assertAlmostEqual(stat["exploring_share"], 200 / 400)
+        self.assertEqual(report.fmt_share(stat["exploring_share"]), "50%")
+        rows.loc[0, "exploring_steps"] = np.nan              # a file written before the count
+        self.assertIsNone(st.exploring_share(rows))
+        self.assertIsNone(st.group_summary(rows)[0]["exploring_share"])
+        self.assertEqual(report.fmt_share(None), "-")
+        self.assertIsNone(st.exploring_share(rows.iloc[:0]))
