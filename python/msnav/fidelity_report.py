@@ -235,7 +235,7 @@ def _wall_time(times, key):
 
 # The run table's stages, in its order: the main study's, then the own study's.
 MAIN_RUN_STAGES = ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads", "first_turn",
-                                          "first_turn_stdp")
+                                          "first_turn_stdp", "near_goal")
 OWN_RUN_STAGES = ("own", "own_final", "cooldown", "escape", "own_pairs")
 RUN_SIZES = {"screen": "reduced", "why": "small, with maps (mechanisms)",
              "maps": "mapping in full, one trial (maps)",
@@ -244,6 +244,7 @@ RUN_SIZES = {"screen": "reduced", "why": "small, with maps (mechanisms)",
              "leads": "full mapping, Env 4, with paths (who leads)",
              "first_turn": "short, with paths (the first-turn test)",
              "first_turn_stdp": "short, with paths (the first-turn test, adjacency frozen)",
+             "near_goal": "short, with paths (where a lone scale is locked out)",
              "top_two": "full, the top two at more seeds",
              "own": "reduced, msnav's own variants",
              "own_final": "full, msnav's own variants",
@@ -1191,7 +1192,7 @@ def _empty_maps(found, means):
 def missing_mechanism_files(results):
     """The why, maps, rivals and leads stages' merged files that results/ lacks (git tracks none)."""
     wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5", "exp2_first_turn.h5",
-              "exp2_first_turn_stdp.h5"]
+              "exp2_first_turn_stdp.h5", "exp2_near_goal.h5"]
     return [name for name in wanted if not (Path(results) / name).exists()]
 
 
@@ -1208,10 +1209,10 @@ def why_section(root, results):
         print(f"fidelity report: no {', '.join(missing)} here: the mechanisms' tables and figures are left out",
               file=sys.stderr)
         parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why, maps, "
-                     "rivals, leads, first_turn and first_turn_stdp stages' files (they hold maps or every "
-                     "trial's path), so a new checkout lacks them; `scripts/fidelity --stage why`, `--stage maps`, "
-                     "`--stage rivals`, `--stage leads`, `--stage first_turn` and `--stage first_turn_stdp` make "
-                     "them again, the same trials (a "
+                     "rivals, leads, first_turn, first_turn_stdp and near_goal stages' files (they hold maps or "
+                     "every trial's path), so a new checkout lacks them; `scripts/fidelity --stage why`, `--stage "
+                     "maps`, `--stage rivals`, `--stage leads`, `--stage first_turn`, `--stage first_turn_stdp` and "
+                     "`--stage near_goal` make them again, the same trials (a "
                      "trial depends on its configuration and seed alone), and then `--stage report` writes "
                      "this section whole.\n\n")
     if exp1.exists() or exp2.exists():
@@ -1307,6 +1308,7 @@ def why_section(root, results):
         parts.append("\n")
     parts.extend(episode_kinds_section(results))
     parts.extend(first_turn_section(results))
+    parts.extend(near_goal_section(results))
     notes = root / "docs" / "fidelity-why.md"
     if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
@@ -1451,4 +1453,49 @@ def first_turn_section(results):
             f"{_wall_time(_times(results), 'exp2_first_turn')} and "
             f"{_wall_time(_times(results), 'exp2_first_turn_stdp')}.\n\n",
             _table(["variant", "seed"] + strategies, rows), "\n", f"The prediction: {said}.\n\n"]
+
+
+NEAR_GOAL_M = 4.0  # the prediction's radius about the goal's centre
+NEAR_GOAL_PREDICTED = ("medium", "large")  # the scales the prediction names
+
+
+def near_goal_verdict(lock_outs, scales=NEAR_GOAL_PREDICTED, radius=NEAR_GOAL_M):
+    """The near-goal test's prediction: for each of `scales` at every seed, most locked-out
+    episodes begin their lock-out within `radius` of the goal. lock_outs: {(variant, seed,
+    strategy): (episodes, distances)}. A seed where a named scale was never locked out has
+    nothing to test; None when no seed has."""
+    cells = [d for (_, _, st), (_, d) in lock_outs.items() if st in scales and d]
+    if not cells:
+        return None
+    return all(2 * sum(x <= radius for x in d) > len(d) for d in cells)
+
+
+def near_goal_section(results):
+    """The near-goal test: where each single scale's lock-out begins, seed by seed."""
+    from . import fidelity_why as why
+    paths = stage_files(results, "policy_learning", "near_goal")
+    if not paths:
+        return []
+    with load(paths[0]) as res:
+        found = why.lock_outs(res)
+        episodes = int(res.trials["index"].max())
+    rows = []
+    for (variant, seed, strategy), (n, d) in sorted(found.items(), key=lambda kv: (
+            kv[0][0], kv[0][1], study.SINGLE.index(kv[0][2]) if kv[0][2] in study.SINGLE else 9)):
+        near = sum(x <= NEAR_GOAL_M for x in d)
+        rows.append([variant, str(seed), strategy, str(n), str(len(d)), str(near),
+                     "-" if not d else f"{np.median(d):.1f} m"])
+    held = near_goal_verdict(found)
+    said = ("not tested (no named scale was locked out)" if held is None else
+            "it held" if held else "it did not hold")
+    return ["#### Where a lone scale is locked out\n\n",
+            "The prediction of docs/fidelity-why.md (\"where a lone scale is locked out once the first turn is "
+            "gone\"), written before the run: with the place-cell layer reset, for the "
+            f"{' and the '.join(NEAR_GOAL_PREDICTED)} scale at every seed, most locked-out exploiting episodes "
+            f"begin their lock-out within {NEAR_GOAL_M:g} m of the goal's centre. From `scripts/fidelity --stage "
+            f"near_goal` (Experiment 2, one run of {episodes + 1} episodes with paths, first attempts; episodes "
+            f"1-{episodes}). An episode is locked out when it ends with at least {why.LOCKED_OUT_STEPS} steps no "
+            "scale led; its lock-out begins at the step after the last one a scale led.\n\n",
+            _table(["variant", "seed", "strategy", "episodes", "locked out", f"of those, within {NEAR_GOAL_M:g} m",
+                    "median distance at the onset"], rows), "\n", f"The prediction: {said}.\n\n"]
 

@@ -280,3 +280,40 @@ def first_turns(res, first_episode=1):
         n, k = out.get(key, (0, 0))
         out[key] = (n + 1, k + int(away))
     return out
+
+
+LOCKED_OUT_STEPS = 300  # an episode ending with at least this many steps no scale led is locked out
+
+
+def lock_out_onset(traj, dominant, min_steps=LOCKED_OUT_STEPS):
+    """(step, x, y) where an episode's lock-out begins: the step after the last one a scale
+    led, when at least `min_steps` steps follow it to the episode's end; None otherwise
+    (also when no scale ever led)."""
+    led = np.flatnonzero(dominant >= 0)
+    if not len(led):
+        return None
+    k = int(led[-1]) + 1
+    if len(dominant) - k < min_steps:
+        return None
+    return k, float(traj[k, 0]), float(traj[k, 1])
+
+
+def lock_outs(res, first_episode=1):
+    """{(variant, seed, strategy): (episodes, [distance from the goal's centre at each
+    locked-out episode's onset])} over a policy-learning file's first attempts from
+    `first_episode` on."""
+    t = res.trials
+    t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
+    out = {}
+    for idx, row in t.iterrows():
+        data, _ = res.trajectory_arrays(idx)
+        if data is None:
+            continue
+        key = (row.variant, int(row.root_seed), row.strategy)
+        n, dist = out.get(key, (0, []))
+        onset = lock_out_onset(data[0], data[1])
+        if onset is not None:
+            goal = res.world_data[row.world].goal[:2]
+            dist = dist + [float(np.hypot(onset[1] - goal[0], onset[2] - goal[1]))]
+        out[key] = (n + 1, dist)
+    return out

@@ -423,17 +423,19 @@ class StudyFiles(unittest.TestCase):
             results.mkdir()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
-                              "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5"])
+                              "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
+                              "exp2_near_goal.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
-                              "exp2_first_turn.h5", "exp2_first_turn_stdp.h5"])
+                              "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
-                          "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`.", text)
+                          "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
+                          "`exp2_near_goal.h5`.", text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
@@ -874,3 +876,33 @@ class FirstTurn(unittest.TestCase):
         turns[(frozen, 4, "medium")] = (10, 6)
         self.assertEqual(fr.first_turn_verdict(turns), {carried: False, reset: False, frozen: False})
         self.assertEqual(fr.first_turn_verdict({}), {carried: None, reset: None, frozen: None})
+
+
+class NearGoal(unittest.TestCase):
+    """Where a lone scale's lock-out begins, on paths built by hand, and the verdict."""
+
+    def test_the_onset_is_after_the_last_led_step_when_enough_follow(self):
+        from msnav.fidelity_why import LOCKED_OUT_STEPS, lock_out_onset
+        n = 100 + LOCKED_OUT_STEPS
+        traj = np.zeros((n, 3))
+        traj[:, 0] = np.arange(n) * 0.01
+        dom = np.full(n, -1)
+        dom[10:100] = 2                                  # led to step 99, then explored to the end
+        self.assertEqual(lock_out_onset(traj, dom), (100, 1.0, 0.0))
+        dom[101] = 2                                     # one step led later: too few follow
+        self.assertIsNone(lock_out_onset(traj, dom))
+        self.assertIsNone(lock_out_onset(traj, np.full(n, -1)))  # never led: not a lock-out
+
+    def test_the_verdict_asks_most_onsets_of_each_named_scale_at_every_seed(self):
+        from msnav import fidelity_report as fr
+        v = "authors_without_episode_activity"
+        found = {(v, 6, "large"): (10, [1.0, 2.0, 9.0]), (v, 6, "medium"): (10, [3.9, 4.0]),
+                 (v, 6, "small"): (10, [12.0, 15.0])}          # small: nothing predicted
+        self.assertTrue(fr.near_goal_verdict(found))
+        found[(v, 7, "medium")] = (10, [1.0, 5.0])             # one of two: not most
+        self.assertFalse(fr.near_goal_verdict(found))
+        found[(v, 7, "medium")] = (10, [])                      # no lock-out there: nothing to test
+        self.assertTrue(fr.near_goal_verdict(found))
+        self.assertIsNone(fr.near_goal_verdict({(v, 6, "large"): (10, []), (v, 6, "small"): (10, [9.0])}))
+        self.assertIsNone(fr.near_goal_verdict({}))
+
