@@ -259,24 +259,28 @@ def first_turn(traj, dominant, goal, drive_steps):
     return bool(off > AWAY_DEG)
 
 
+def _episode_paths(res, first_episode):
+    """((variant, seed, strategy), path, dominant scales, goal) of each first attempt that
+    did not fail, from `first_episode` on, in a file that keeps paths."""
+    t = res.trials
+    t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
+    for idx, row in t.iterrows():
+        data, _ = res.trajectory_arrays(idx)
+        if data is not None:
+            yield (row.variant, int(row.root_seed), row.strategy), data[0], data[1], res.world_data[row.world].goal[:2]
+
+
 def first_turns(res, first_episode=1):
     """{(variant, seed, strategy): (episodes with a decision, those whose first decision
     turned away)} over a policy-learning file's first attempts from `first_episode` on."""
     import yaml
     config = yaml.safe_load(res.attrs["config_yaml"])
     steps = {v["name"]: int(v["config"]["params"]["decision_steps"]) for v in config["variants"]}
-    t = res.trials
-    t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
     out = {}
-    for idx, row in t.iterrows():
-        data, _ = res.trajectory_arrays(idx)
-        if data is None:
-            continue
-        goal = res.world_data[row.world].goal[:2]
-        away = first_turn(data[0], data[1], goal, steps[row.variant])
+    for key, traj, dominant, goal in _episode_paths(res, first_episode):
+        away = first_turn(traj, dominant, goal, steps[key[0]])
         if away is None:
             continue
-        key = (row.variant, int(row.root_seed), row.strategy)
         n, k = out.get(key, (0, 0))
         out[key] = (n + 1, k + int(away))
     return out
@@ -302,18 +306,11 @@ def lock_outs(res, first_episode=1):
     """{(variant, seed, strategy): (episodes, [distance from the goal's centre at each
     locked-out episode's onset])} over a policy-learning file's first attempts from
     `first_episode` on."""
-    t = res.trials
-    t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
     out = {}
-    for idx, row in t.iterrows():
-        data, _ = res.trajectory_arrays(idx)
-        if data is None:
-            continue
-        key = (row.variant, int(row.root_seed), row.strategy)
+    for key, traj, dominant, goal in _episode_paths(res, first_episode):
         n, dist = out.get(key, (0, []))
-        onset = lock_out_onset(data[0], data[1])
+        onset = lock_out_onset(traj, dominant)
         if onset is not None:
-            goal = res.world_data[row.world].goal[:2]
             dist = dist + [float(np.hypot(onset[1] - goal[0], onset[2] - goal[1]))]
         out[key] = (n + 1, dist)
     return out
