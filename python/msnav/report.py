@@ -143,8 +143,8 @@ def groups_table(worlds, computed, paper_column=True):
             known = ("" if not g.get("paper_has_world") else
                      ("not given" if g["paper_mean"] is None else fmt(g["paper_mean"])))
             rows.append([world, s, g["n"], fmt(g["mean"]), fmt(g["sd"]), fmt(g["sem"]),
-                         fmt(g["median"], 1), g["n_timed_out"], g["n_failed"], fmt_share(g.get("exploring_share"))]
-                        + ([known] if paper_column else []))
+                         fmt(g["median"], 1), g["n_timed_out"], g["n_failed"],
+                         fmt_share(g.get("exploring_share"))] + ([known] if paper_column else []))
     return table(["world", "strategy", "n", "mean", "SD", "SEM", "median", "timed out",
                   "failed", "exploring"] + (["paper mean"] if paper_column else []), rows)
 
@@ -165,9 +165,9 @@ def path_efficiency_report(res, pe, figs, successes=None):
     lines += groups_table(res.worlds, pe)
     lines += ["", EXPLORING_NOTE, "",
               "n counts completed (not failed) trials. Paper: docs/model.md, \"The paper's results\" "
-                  "(blank: a world the paper does not have). A hatched bar has timed-out "
-                  "trials: their steps stop at the limit, so the mean and SEM understate the "
-                  "group (a group that always timed out has an SEM near 0).", "",
+              "(blank: a world the paper does not have). A hatched bar has timed-out "
+              "trials: their steps stop at the limit, so the mean and SEM understate the "
+              "group (a group that always timed out has an SEM near 0).", "",
               image(figs["bar"], "mean steps per world and strategy"), ""]
     if figs.get("bar_log"):
         lines += ["Means that differ by 10x or more, on a log axis:", "",
