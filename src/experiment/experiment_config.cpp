@@ -636,12 +636,6 @@ namespace {
 // whole (its seeds, its output, the variants themselves), not to one configuration.
 constexpr const char* kExperimentOnlyKeys[] = {"seed", "root_seeds", "output", "profile", "variants"};
 
-bool experiment_only(const std::string& dotted_key) {
-  const std::string first = dotted_key.substr(0, dotted_key.find('.'));
-  return std::find(std::begin(kExperimentOnlyKeys), std::end(kExperimentOnlyKeys), first) !=
-         std::end(kExperimentOnlyKeys);
-}
-
 }  // namespace
 
 Experiment load_experiment(const std::string& file, const std::vector<std::string>& given) {
@@ -685,16 +679,17 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
       set_dotted(vroot, file + ": " + spec.where + ".set", key, value);
       record[key] = value;
     }
-    // The command line has the last word: its --set values win over a profile's and a
-    // variant's, so they are applied again after them (but the keys a variant drops),
-    // and the record lists those a variant may change, last, as overrides of this
-    // variant too. The others (the tasks: trials, worlds, the name...) are every
-    // variant's alike, and the resolved experiment records them.
+    // The command line has the last word: its --set values of the keys a variant may
+    // change win over a profile's and a variant's, so they are applied again after them,
+    // and the record lists them, last, as overrides of this variant too. Its other keys
+    // (the experiment's own, and the tasks: trials, worlds, the name...) are every
+    // variant's alike: the document already holds them, and the resolved experiment
+    // records them.
     for (const std::string& o : overrides) {
       const std::string key = assignment_key("--set", o);
-      if (experiment_only(key)) continue;
+      if (!variant_key(key)) continue;
       if (!spec.profiles.empty() || !spec.sets.empty()) vorigins->push_back(apply_assignment(vroot, "--set", o));
-      if (variant_key(key)) record[key] = YAML::Load(o.substr(key.size() + 1));  // valid: the document took it
+      record[key] = YAML::Load(o.substr(key.size() + 1));  // valid: the document took it
     }
     Variant v;
     v.name = spec.name;
