@@ -15,8 +15,8 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
+from .stages import SHORT, STAGES, untracked_files
 
-SHORT = {"path_efficiency": "exp1", "policy_learning": "exp2"}
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
               "successes": "successes only (the authors' analysis: timed-out trials replaced or dropped)"}
@@ -233,26 +233,6 @@ def _wall_time(times, key):
     return text
 
 
-# The run table's stages, in its order: the main study's, then the own study's.
-MAIN_RUN_STAGES = ("screen",) + FULL_STAGES + ("top_two", "why", "maps", "rivals", "pairs", "leads", "first_turn",
-                                          "first_turn_stdp", "near_goal")
-OWN_RUN_STAGES = ("own", "own_final", "cooldown", "escape", "own_pairs")
-RUN_SIZES = {"screen": "reduced", "why": "small, with maps (mechanisms)",
-             "maps": "mapping in full, one trial (maps)",
-             "rivals": "full, Env 4 alone, with maps (the rival test)",
-             "pairs": "full mapping, Env 4, two-scale fusions (the pairs test)",
-             "leads": "full mapping, Env 4, with paths (who leads)",
-             "first_turn": "short, with paths (the first-turn test)",
-             "first_turn_stdp": "short, with paths (the first-turn test, adjacency frozen)",
-             "near_goal": "short, with paths (where a lone scale is locked out)",
-             "top_two": "full, the top two at more seeds",
-             "own": "reduced, msnav's own variants",
-             "own_final": "full, msnav's own variants",
-             "cooldown": "full mapping, Env 4 (the cooldown test)",
-             "escape": "full mapping, Env 4, the large scale (the escape test)",
-             "own_pairs": "full mapping, Env 4, two-scale fusions (the own-cooldown pairs test)"}
-
-
 def write(root, results, kinds):
     """Writes docs/fidelity.md from whatever stages have result files."""
     root, results = Path(root), Path(results)
@@ -284,9 +264,9 @@ def write(root, results, kinds):
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
     run_rows, total = [], {"main": 0.0, "own": 0.0}
-    for study_name, where, stages in (("main", results, MAIN_RUN_STAGES), ("own", results / "own", OWN_RUN_STAGES)):
+    for study_name, where in (("main", results), ("own", results / "own")):
         study_times = _times(where)
-        for stage in stages:
+        for stage in (name for name, st in STAGES.items() if (st.study or "main") == study_name):
             for kind in kinds:
                 paths = stage_files(where, kind, stage)
                 if not paths:
@@ -299,7 +279,7 @@ def write(root, results, kinds):
                 key = f"{SHORT[kind]}_{stage}"
                 name = key if study_name == "main" else f"own/{key}"
                 total[study_name] += study_times.get(key, 0.0)
-                run_rows.append([name, RUN_SIZES.get(stage, "full"), s["size"], len(s["variants"]), seeds,
+                run_rows.append([name, STAGES[stage].label, s["size"], len(s["variants"]), seeds,
                                  _wall_time(study_times, key)])
     if run_rows:
         parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
@@ -1189,11 +1169,14 @@ def _empty_maps(found, means):
                     "other seeds"], rows), "\n"]
 
 
+def _and(items):
+    """a, b and c."""
+    return items[0] if len(items) == 1 else f"{', '.join(items[:-1])} and {items[-1]}"
+
+
 def missing_mechanism_files(results):
-    """The why, maps, rivals and leads stages' merged files that results/ lacks (git tracks none)."""
-    wanted = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5", "exp2_first_turn.h5",
-              "exp2_first_turn_stdp.h5", "exp2_near_goal.h5"]
-    return [name for name in wanted if not (Path(results) / name).exists()]
+    """The untracked stages' merged files (stages.untracked_files) that results/ lacks."""
+    return [name for name, _ in untracked_files() if not (Path(results) / name).exists()]
 
 
 def why_section(root, results):
@@ -1208,13 +1191,13 @@ def why_section(root, results):
     if missing:
         print(f"fidelity report: no {', '.join(missing)} here: the mechanisms' tables and figures are left out",
               file=sys.stderr)
-        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the why, maps, "
-                     "rivals, leads, first_turn, first_turn_stdp and near_goal stages' files (they hold maps or "
-                     "every trial's path), so a new checkout lacks them; `scripts/fidelity --stage why`, `--stage "
-                     "maps`, `--stage rivals`, `--stage leads`, `--stage first_turn`, `--stage first_turn_stdp` and "
-                     "`--stage near_goal` make them again, the same trials (a "
-                     "trial depends on its configuration and seed alone), and then `--stage report` writes "
-                     "this section whole.\n\n")
+        makers = list(dict.fromkeys(stage for _, stage in untracked_files()))
+        commands = [f"`--stage {m}`" for m in makers]
+        commands[0] = f"`scripts/fidelity {commands[0][1:]}"
+        parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the {_and(makers)} "
+                     "stages' files (they hold maps or every trial's path), so a new checkout lacks them; "
+                     f"{_and(commands)} make them again, the same trials (a trial depends on its configuration "
+                     "and seed alone), and then `--stage report` writes this section whole.\n\n")
     if exp1.exists() or exp2.exists():
         parts.append("From the small runs with maps of `scripts/fidelity --stage why` (msnav's default and "
                      "`authors_code`, one root seed; figures in `docs/fidelity/`).\n\n")

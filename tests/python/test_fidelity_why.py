@@ -12,7 +12,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
 
 import yaml  # noqa: E402
 
-from msnav import study  # noqa: E402
+from msnav import stages, study  # noqa: E402
 from msnav.fidelity_why import rival_maximum  # noqa: E402
 
 X = np.linspace(-10, 10, 81)  # 0.25 m cells
@@ -178,14 +178,14 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], variants).read_text())
-            rivals = yaml.safe_load(fid.write_stage("rivals", "path_efficiency", fid.RIVAL_SEEDS,
+            rivals = yaml.safe_load(fid.write_stage("rivals", "path_efficiency", stages.RIVAL_SEEDS,
                                                     variants).read_text())
         self.assertEqual([Path(w).name for w in rivals["worlds"]], ["env4_occluded_goal.yaml"])
         self.assertIn(rivals["worlds"][0], final["worlds"])
         self.assertEqual(rivals["maps"], {"resolution": 0.25})
         self.assertFalse(rivals["trajectories"])
         self.assertEqual(Path(rivals["output"]).name, "exp1_rivals.h5")
-        self.assertTrue(set(fid.RIVAL_SEEDS).isdisjoint(final["root_seeds"]))
+        self.assertTrue(set(stages.RIVAL_SEEDS).isdisjoint(final["root_seeds"]))
         for key in ("worlds", "maps", "root_seeds", "output"):
             del final[key], rivals[key]
         self.assertEqual(rivals, final)  # name, sizes, strategies, cap, variants
@@ -198,7 +198,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], default).read_text())
-            pairs = yaml.safe_load(fid.write_stage("pairs", "path_efficiency", fid.PAIR_SEEDS, default).read_text())
+            pairs = yaml.safe_load(fid.write_stage("pairs", "path_efficiency", stages.PAIR_SEEDS, default).read_text())
         self.assertEqual([Path(w).name for w in pairs["worlds"]], ["env4_occluded_goal.yaml"])
         self.assertEqual(pairs["strategies"], [{"name": "medium_large", "scales": ["medium", "large"]},
                                                {"name": "small_medium", "scales": ["small", "medium"]}])
@@ -224,7 +224,7 @@ class StudyFiles(unittest.TestCase):
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp) / "own")
             final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], variants).read_text())
-            test = yaml.safe_load(fid.write_stage("cooldown", "path_efficiency", fid.PAIR_SEEDS,
+            test = yaml.safe_load(fid.write_stage("cooldown", "path_efficiency", stages.PAIR_SEEDS,
                                                   variants).read_text())
         self.assertEqual([Path(w).name for w in test["worlds"]], ["env4_occluded_goal.yaml"])
         self.assertEqual(test["strategies"], ["multiscale", {"name": "medium_large", "scales": ["medium", "large"]}])
@@ -248,7 +248,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp) / "own")
-            rivals = yaml.safe_load(fid.write_stage("rivals", "path_efficiency", fid.RIVAL_SEEDS,
+            rivals = yaml.safe_load(fid.write_stage("rivals", "path_efficiency", stages.RIVAL_SEEDS,
                                                     variants).read_text())
             test = yaml.safe_load(fid.write_stage("escape", "path_efficiency", fid.stage_seeds("escape", [1]),
                                                   variants).read_text())
@@ -342,7 +342,7 @@ class StudyFiles(unittest.TestCase):
         import tempfile
         fid = load_fidelity_script()
         self.assertEqual(fid.study_dir("top_two"), fid.MAIN_RESULTS)
-        self.assertFalse(set(fid.MORE_SEEDS) & {1, 2, 3})
+        self.assertFalse(set(stages.MORE_SEEDS) & {1, 2, 3})
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
@@ -351,7 +351,7 @@ class StudyFiles(unittest.TestCase):
                 final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], variants).read_text())
                 top = yaml.safe_load(fid.write_stage("top_two", kind, fid.stage_seeds("top_two", [1, 2, 3]),
                                                      variants).read_text())
-                self.assertEqual(top.pop("root_seeds"), fid.MORE_SEEDS)
+                self.assertEqual(top.pop("root_seeds"), stages.MORE_SEEDS)
                 self.assertEqual(Path(top.pop("output")).name, f"{fid.SHORT[kind]}_top_two.h5")
                 # Experiment 1 keeps first attempts only: the view the ranking reads.
                 self.assertEqual(top["params"].pop("replacement_cap"),

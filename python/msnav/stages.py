@@ -1,0 +1,192 @@
+"""The fidelity study's stages: what each runs (protocol sizes, variants, root seeds,
+maps and paths), which study it belongs to, and whether git tracks its files.
+`scripts/fidelity` writes and runs a stage's experiment files from its entry here, and
+the report (fidelity_report) reads the same table for its run table and for the files
+a fresh checkout lacks; the script's docstring says what each stage is for.
+"""
+
+from typing import NamedTuple
+
+SHORT = {"path_efficiency": "exp1", "policy_learning": "exp2"}
+# Screening: the paper's protocols with fewer trials (Experiment 1) and fewer runs and
+# episodes (Experiment 2; episodes 6..15 are scored). Mapping stays at 3 h + 3 h.
+SCREEN = {"path_efficiency": {"trials": 2}, "policy_learning": {"runs": 2, "episodes": 16}}
+FULL = {"path_efficiency": {"trials": 20}, "policy_learning": {"runs": 5, "episodes": 51}}
+ENV4 = ["../worlds/env4_occluded_goal.yaml"]
+MEDIUM_LARGE = {"name": "medium_large", "scales": ["medium", "large"]}
+SMALL_MEDIUM = {"name": "small_medium", "scales": ["small", "medium"]}
+# The mechanism runs: what each draws (maps at the episodes the figures show).
+WHY = {"policy_learning": ({"strategies": ["large", "multiscale"], "runs": 1, "episodes": 51},
+                           {"resolution": 0.5, "episodes": [5, 20, 50]}),
+       "path_efficiency": ({"worlds": ["../worlds/env3_two_obstacles.yaml", "../worlds/env4_occluded_goal.yaml"],
+                            "strategies": ["medium", "large", "multiscale"], "trials": 3},
+                           {"resolution": 0.25})}
+# The map runs: the paper's four worlds, one trial, the maps after goal discovery, of
+# the finals' own mappings (write_stage).
+MAPS = {"path_efficiency": ({"strategies": ["multiscale"], "trials": 1}, {"resolution": 0.25})}
+# The rivals test: the finals' Experiment 1 in Env 4 only, with its maps, at root seeds
+# beyond the study's (the maps stage holds seeds 1-3 beside the finals). Its prediction
+# is written in docs/fidelity-why.md before the run.
+RIVALS = {"path_efficiency": ({"worlds": ENV4, **FULL["path_efficiency"]}, {"resolution": 0.25})}
+RIVAL_SEEDS = [4, 5, 6, 7, 8, 9]
+# The pairs test: the rivals test left a lead (docs/fidelity-why.md): the small scale,
+# not the large, may draw the default's multiscale agent away in Env 4. Fusing the
+# other two scales without it tests that on the same mappings (the finals' name), and
+# small + medium tests the large scale's part alike; for msnav's default and, as a
+# second test written before it ran, authors_code. Its predictions are written in
+# docs/fidelity-why.md before the runs.
+PAIRS = {"path_efficiency": ({"worlds": ENV4, "trials": 10,
+                              "strategies": [MEDIUM_LARGE, SMALL_MEDIUM]},
+                             None)}
+PAIR_SEEDS = list(range(1, 10))
+# The leads runs: where authors_code's multiscale agent was slow in the pairs test
+# (docs/fidelity.md, "The pairs test"), the paths of its first trials and of medium +
+# large's, for the dominant scale of each step. No replacements: the first attempts.
+LEADS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["multiscale", MEDIUM_LARGE]}, None)}
+LEAD_SEEDS = [1, 2, 4, 5, 6]
+# The cooldown test: the leads runs' paths suggest that the as-coded cooldown cools the
+# wrong scale in the three-scale fusion (docs/fidelity-why.md, "The cooldown's index").
+# authors_code with a cooldown of the dominant scale itself (the own study's variant, so
+# the own study's code and directory) on the pairs test's trials: the finals' mappings,
+# multiscale and medium + large, first attempts. Its prediction is written before the run.
+COOLDOWN_TEST = {"path_efficiency": ({"worlds": ENV4, "trials": 10, "strategies": ["multiscale", MEDIUM_LARGE]},
+                                     None)}
+# The top two: the ranking over both experiments at full size (docs/fidelity.md, "Which
+# configuration holds the most claims") put authors_without_trace_floor above
+# authors_code by the smallest margin it can show, at root seeds 1-3. The two at more
+# seeds, on the same trials (the finals' name), settle which is the default; the rule
+# that decides is written in docs/model-notes.md before the run.
+TOP_TWO = ["authors_code", "authors_without_trace_floor"]
+MORE_SEEDS = [4, 5]
+# The ranking reads time-outs counted at the limit, the first attempts alone. In
+# Experiment 1, authors_code's Env 4 multiscale agent times out in most of its trials at
+# these seeds (the rivals stage), so ten replacements of each, for the successes view
+# the ranking does not read, would multiply the stage's cost several times: Experiment
+# 1 keeps first attempts only. (Experiment 2 ran with the finals' cap.)
+TOP_TWO_CAP = {"path_efficiency": 0, "policy_learning": 10}
+# The escape test: the default's large scale fails in Env 4 where it loops, and the
+# default's short loop escape hands it back to the same loop (docs/fidelity-why.md,
+# "a loop it cannot leave"). msnav's own cooldown of the looping scale (the own study's
+# code) on the rivals stage's trials (the finals' name, seeds 4-9), the large scale
+# alone, first attempts. Its prediction is written before the run.
+ESCAPE_TEST = {"path_efficiency": ({"worlds": ENV4, "trials": 10, "strategies": ["large"]}, None)}
+# The own-cooldown pairs test: with the looping scale cooled (either own variant), the
+# multiscale agent in Env 4 is still slower than its best single scale at the finals'
+# seeds (the own_final stage). Whether the large scale is what holds it back: the two
+# two-scale fusions on the own_final stage's trials (the finals' name, seeds 1-3), first
+# attempts. Its prediction is written in docs/fidelity-why.md before the run.
+OWN_PAIRS = {"path_efficiency": ({"worlds": ENV4, "trials": 10, "strategies": [SMALL_MEDIUM, MEDIUM_LARGE]}, None)}
+OWN_PAIR_SEEDS = [1, 2, 3]
+# The first-turn test: in the why run's paths, authors_code's agents turn away from the
+# goal at the first decision of each Experiment 2 episode, and an exploratory run put
+# that on the carried-over place-cell layer (docs/fidelity-why.md). The profile with and
+# without that choice, every strategy, one short run with paths, at seeds the
+# exploration did not use, first attempts. Its prediction is written before the run.
+FIRST_TURN = {"policy_learning": ({"runs": 1, "episodes": 11}, None)}
+FIRST_TURN_VARIANTS = ["authors_code", "authors_without_episode_activity"]
+FIRST_TURN_SEEDS = [3, 4, 5]
+# Its follow-up: whether the turn comes from the adjacency learnt against the carried
+# trace during the sensing steps. The profile with the adjacency frozen while it
+# exploits (a diagnostic: the paper and the code both learn it), on the first-turn
+# test's trials. Its prediction is written before the run.
+FIRST_TURN_STDP = [{"name": "authors_without_exploit_adjacency", "profile": "authors_code",
+                    "set": {"params.exploit_adjacency": False}}]
+# The near-goal test: with the layer reset, where a lone scale's lock-out begins (an
+# exploratory look at the first-turn file found it near the goal). The single scales at
+# new seeds, with paths. Its prediction is written before the run.
+NEAR_GOAL = {"policy_learning": ({"runs": 1, "episodes": 11, "strategies": ["small", "medium", "large"]}, None)}
+NEAR_GOAL_SEEDS = [6, 7, 8]
+FINALISTS = 3  # besides default, authors_code and PRESET, the best of the screen
+# Finalists chosen before any screen, besides default and authors_code: none.
+PRESET = {"policy_learning": [], "path_efficiency": []}
+# The key stage: full-size variants chosen from what the finals showed. Under
+# authors_code the single-scale agents explore for almost all of every exploiting
+# episode (the as-coded scale cooldown locks a lone scale out after its first loop), so
+# the cooldown is taken out of the profile, and put into msnav's default.
+# The Experiment 2 screen then showed two single choices under which msnav's default
+# stops losing what it found and every scale's mean falls to near the paper's multiscale
+# one at most seeds: TD once per decision, and the replay normalised by its largest
+# change (docs/fidelity-screen.md), so their full-size runs join the key stage.
+# msnav's own variants (the own stage): the scale cooldown without the as-coded lock-out
+# of a lone scale (docs/experiments.md), from either base. The screen showed that the
+# as-coded cooldown both ends multiscale's circling near the Env 4 goal and locks the
+# single-scale agents into exploring; this one keeps the first and drops the second.
+OWN = [{"name": "default_with_cooldown_every_decision", "set": {"params.scale_cooldown": "every_decision"}},
+       {"name": "authors_with_cooldown_every_decision", "profile": "authors_code",
+        "set": {"params.scale_cooldown": "every_decision"}}]
+COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
+KEY = {"path_efficiency": COOLDOWN_KEY,
+       "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
+
+
+class Stage(NamedTuple):
+    """A stage of the study: everything that sets its experiment file and its files.
+    sizes: {kind: (overrides of the paper's experiment, maps or None)}, the kinds it runs;
+    cap: how often a timed-out trial is replaced at most (replace_timeouts variants), or
+         {kind: that} where the kinds differ;
+    variants: which variants, by name of the rule in stage_variants;
+    seeds: its root seeds (None: --seeds; FIRST_SEED: the first of them);
+    name: the stage whose experiment name it takes, and so whose mapping and trial seeds
+    (they derive from the root seed, the experiment's name and the world's; None: its own);
+    paths: it keeps each trial's path; tracked: git tracks its files (none with paths);
+    study: the directory and pin of the study it belongs to (None: results/fidelity/);
+    label: what the report's run table says of its size."""
+    sizes: dict
+    cap: object
+    variants: str
+    seeds: object = None
+    name: str = None
+    paths: bool = False
+    tracked: bool = True
+    study: str = None
+    label: str = "full"
+
+
+FIRST_SEED = "first"
+BOTH = lambda sizes: {kind: (sizes[kind], None) for kind in SHORT}  # noqa: E731
+# In the order --stage all runs them, and the report's run table lists them. The screen and own stages, at reduced size, replace a
+# timed-out trial 3 times at most; the full-size ones 10 times; the runs that keep first
+# attempts only (maps, leads, cooldown), never. The own stage takes the screen's name, so
+# its default and authors_code rows are the screen's trials again (the same numbers, or
+# the newer code changed them); the Env 4 stages take the finals' name, so they rerun the
+# finals' mappings and trials.
+STAGES = {
+    "screen": Stage(BOTH(SCREEN), 3, "every", label="reduced"),
+    "final": Stage(BOTH(FULL), 10, "final"),
+    "key": Stage(BOTH(FULL), 10, "key"),
+    "screened": Stage(BOTH(FULL), 10, "screened"),
+    "top_two": Stage(BOTH(FULL), TOP_TWO_CAP, "top_two", seeds=MORE_SEEDS, name="final",
+                     label="full, the top two at more seeds"),
+    "why": Stage(WHY, 10, "default_and_authors", seeds=FIRST_SEED, paths=True, tracked=False,
+                 label="small, with maps (mechanisms)"),
+    "maps": Stage(MAPS, 0, "default_and_authors", name="final", paths=True, tracked=False,
+                  label="mapping in full, one trial (maps)"),
+    "rivals": Stage(RIVALS, 10, "default_and_authors", seeds=RIVAL_SEEDS, name="final", tracked=False,
+                    label="full, Env 4 alone, with maps (the rival test)"),
+    "pairs": Stage(PAIRS, 10, "default_and_authors", seeds=PAIR_SEEDS, name="final",
+                   label="full mapping, Env 4, two-scale fusions (the pairs test)"),
+    "leads": Stage(LEADS, 0, "authors", seeds=LEAD_SEEDS, name="final", paths=True, tracked=False,
+                   label="full mapping, Env 4, with paths (who leads)"),
+    "first_turn": Stage(FIRST_TURN, 0, "first_turn", seeds=FIRST_TURN_SEEDS, paths=True, tracked=False,
+                        label="short, with paths (the first-turn test)"),
+    "first_turn_stdp": Stage(FIRST_TURN, 0, "first_turn_stdp", seeds=FIRST_TURN_SEEDS, name="first_turn",
+                             paths=True, tracked=False,
+                             label="short, with paths (the first-turn test, adjacency frozen)"),
+    "near_goal": Stage(NEAR_GOAL, 0, "near_goal", seeds=NEAR_GOAL_SEEDS, paths=True, tracked=False,
+                       label="short, with paths (where a lone scale is locked out)"),
+    "own": Stage(BOTH(SCREEN), 3, "own", name="screen", study="own", label="reduced, msnav's own variants"),
+    "own_final": Stage(BOTH(FULL), 10, "own_only", name="final", study="own", label="full, msnav's own variants"),
+    "cooldown": Stage(COOLDOWN_TEST, 0, "cooldown", seeds=PAIR_SEEDS, name="final", study="own",
+                      label="full mapping, Env 4 (the cooldown test)"),
+    "escape": Stage(ESCAPE_TEST, 0, "escape", seeds=RIVAL_SEEDS, name="final", study="own",
+                    label="full mapping, Env 4, the large scale (the escape test)"),
+    "own_pairs": Stage(OWN_PAIRS, 0, "own_only", seeds=OWN_PAIR_SEEDS, name="final", study="own",
+                       label="full mapping, Env 4, two-scale fusions (the own-cooldown pairs test)"),
+}
+
+
+def untracked_files():
+    """(file, stage) of the merged files of the main study's stages git does not track,
+    in stage order: {exp1,exp2}_<stage>.h5 for the kinds each runs."""
+    return [(f"{SHORT[kind]}_{name}.h5", name) for name, st in STAGES.items() if not st.tracked and st.study is None
+            for kind in SHORT if kind in st.sizes]
