@@ -96,6 +96,11 @@ FIRST_TURN_STDP = [{"name": "authors_without_exploit_adjacency", "profile": "aut
 # new seeds, with paths. Its prediction is written before the run.
 NEAR_GOAL = {"policy_learning": ({"runs": 1, "episodes": 11, "strategies": ["small", "medium", "large"]}, None)}
 NEAR_GOAL_SEEDS = [6, 7, 8]
+# The reversals test: an exploratory look (an instrumented build, not kept) found the
+# large scale's near-goal lock-out made by decisions that turn back and forth, not by
+# circuits about the goal. The near-goal test's variant and scales at new seeds, with
+# paths. Its prediction is written in docs/fidelity-why.md before the run.
+REVERSAL_SEEDS = [9, 10, 11]
 FINALISTS = 3  # besides default, authors_code and PRESET, the best of the screen
 # Finalists chosen before any screen, besides default and authors_code: none.
 PRESET = {"policy_learning": [], "path_efficiency": []}
@@ -174,6 +179,8 @@ STAGES = {
                              label="short, with paths (the first-turn test, adjacency frozen)"),
     "near_goal": Stage(NEAR_GOAL, 0, "near_goal", seeds=NEAR_GOAL_SEEDS, paths=True, tracked=False,
                        label="short, with paths (where a lone scale is locked out)"),
+    "reversals": Stage(NEAR_GOAL, 0, "near_goal", seeds=REVERSAL_SEEDS, paths=True, tracked=False,
+                       label="short, with paths (how a lone scale trips the loop detector)"),
     "own": Stage(BOTH(SCREEN), 3, "own", name="screen", study="own", label="reduced, msnav's own variants"),
     "own_final": Stage(BOTH(FULL), 10, "own_only", name="final", study="own", label="full, msnav's own variants"),
     "cooldown": Stage(COOLDOWN_TEST, 0, "cooldown", seeds=PAIR_SEEDS, name="final", study="own",
