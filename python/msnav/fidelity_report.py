@@ -1292,6 +1292,7 @@ def why_section(root, results):
     parts.extend(episode_kinds_section(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
+    parts.extend(reversals_section(results))
     notes = root / "docs" / "fidelity-why.md"
     if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
@@ -1453,18 +1454,29 @@ def near_goal_verdict(lock_outs, scales=NEAR_GOAL_PREDICTED, radius=NEAR_GOAL_M)
     return all(2 * sum(x <= radius for x in d) > len(d) for d in cells)
 
 
+def _lock_outs(path):
+    """A policy-learning file's lock-outs (fidelity_why.lock_outs) and its last episode."""
+    from . import fidelity_why as why
+    with load(path) as res:
+        return why.lock_outs(res), int(res.trials["index"].max())
+
+
+def _by_scale(found):
+    """The items of {(variant, seed, strategy): ...} by variant, seed, then scale."""
+    return sorted(found.items(), key=lambda kv: (
+        kv[0][0], kv[0][1], study.SINGLE.index(kv[0][2]) if kv[0][2] in study.SINGLE else 9))
+
+
 def near_goal_section(results):
     """The near-goal test: where each single scale's lock-out begins, seed by seed."""
     from . import fidelity_why as why
     paths = stage_files(results, "policy_learning", "near_goal")
     if not paths:
         return []
-    with load(paths[0]) as res:
-        found = why.lock_outs(res)
-        episodes = int(res.trials["index"].max())
+    found, episodes = _lock_outs(paths[0])
+    found = {key: (n, [d for d, _ in onsets]) for key, (n, onsets) in found.items()}
     rows = []
-    for (variant, seed, strategy), (n, d) in sorted(found.items(), key=lambda kv: (
-            kv[0][0], kv[0][1], study.SINGLE.index(kv[0][2]) if kv[0][2] in study.SINGLE else 9)):
+    for (variant, seed, strategy), (n, d) in _by_scale(found):
         near = sum(x <= NEAR_GOAL_M for x in d)
         rows.append([variant, str(seed), strategy, str(n), str(len(d)), str(near),
                      "-" if not d else f"{np.median(d):.1f} m"])
@@ -1482,3 +1494,56 @@ def near_goal_section(results):
             _table(["variant", "seed", "strategy", "episodes", "locked out", f"of those, within {NEAR_GOAL_M:g} m",
                     "median distance at the onset"], rows), "\n", f"The prediction: {said}.\n\n"]
 
+
+
+REVERSALS_MOST = ("large",)  # the scales predicted to end most lock-outs in reversals
+REVERSALS_FEW = ("small",)   # those predicted to end at most half of them so
+REVERSALS_AT_LEAST = 5       # reversals among the last decisions' turns that make an ending in reversals
+
+
+def reversals_verdict(lock_outs, most=REVERSALS_MOST, few=REVERSALS_FEW, at_least=REVERSALS_AT_LEAST):
+    """The reversals test's prediction: at every seed, most locked-out episodes of the
+    scales in `most` end in reversals (at least `at_least` of their last decisions' turns
+    turn back), and at most half of those of the scales in `few`. lock_outs: {(variant,
+    seed, strategy): (episodes, [(distance, (turns, reversals))])}. A seed where a named
+    scale was never locked out has nothing to test; None when no seed has."""
+    held = []
+    for (_, _, strategy), (_, onsets) in lock_outs.items():
+        if not onsets or strategy not in most + few:
+            continue
+        ending = sum(r >= at_least for _, (_, r) in onsets)
+        held.append(2 * ending > len(onsets) if strategy in most else 2 * ending <= len(onsets))
+    return all(held) if held else None
+
+
+def reversals_section(results):
+    """The reversals test: how each single scale's lock-outs end, seed by seed."""
+    from . import fidelity_why as why
+    paths = stage_files(results, "policy_learning", "reversals")
+    if not paths:
+        return []
+    found, episodes = _lock_outs(paths[0])
+    rows = []
+    for (variant, seed, strategy), (n, onsets) in _by_scale(found):
+        ending = sum(r >= REVERSALS_AT_LEAST for _, (_, r) in onsets)
+        rows.append([variant, str(seed), strategy, str(n), str(len(onsets)), str(ending),
+                     "-" if not onsets else f"{np.median([r for _, (_, r) in onsets]):.0f}",
+                     "-" if not onsets else f"{np.median([d for d, _ in onsets]):.1f} m"])
+    held = reversals_verdict(found)
+    said = ("not tested (no named scale was locked out)" if held is None else
+            "it held" if held else "it did not hold")
+    turns = why.LAST_DECISIONS - 1
+    return ["#### How a lone scale trips the loop detector\n\n",
+            "The prediction of docs/fidelity-why.md (\"how a lone scale trips the loop detector near the goal\"), "
+            f"written before the run: with the place-cell layer reset, for the {_and(list(REVERSALS_MOST))} scale "
+            "at every seed, most locked-out exploiting episodes end in reversals, and for the "
+            f"{_and(list(REVERSALS_FEW))} scale at every seed, at most half of them do. From `scripts/fidelity "
+            f"--stage reversals` (Experiment 2, one run of {episodes + 1} episodes with paths, first attempts; "
+            f"episodes 1-{episodes}). A decision is one drive (the steps a scale led, cut into pieces of the "
+            "profile's decision steps), its heading the circular mean over the drive; a locked-out episode "
+            f"(as in the near-goal test) ends in reversals when at least {REVERSALS_AT_LEAST} of the {turns} "
+            f"turns between its last {why.LAST_DECISIONS} decisions before the lock-out exceed "
+            f"{why.REVERSAL_DEG:g} degrees.\n\n",
+            _table(["variant", "seed", "strategy", "episodes", "locked out", "of those, ending in reversals",
+                    f"median reversals of {turns}", "median distance from the goal at the onset"], rows), "\n",
+            f"The prediction: {said}.\n\n"]

@@ -240,23 +240,56 @@ def rival_maximum(reward, x, y, goal):
 AWAY_DEG = 90.0  # a first decision turns away when its drive heads more than this off the goal
 
 
+def _circular_mean(angles):
+    return float(np.arctan2(np.sin(angles).mean(), np.cos(angles).mean()))
+
+
+def _turn_deg(a, b):
+    """|b - a| wrapped to [0, 180] degrees."""
+    return float(np.degrees(np.abs((b - a + np.pi) % (2 * np.pi) - np.pi)))
+
+
+def decisions(dominant, drive_steps, end=None):
+    """(first step, last step + 1) of each decision's drive before step `end`: the runs of
+    steps a scale led, cut into pieces of `drive_steps`."""
+    led = dominant[:end] >= 0
+    out, k = [], 0
+    while k < len(led):
+        if not led[k]:
+            k += 1
+            continue
+        stop = k
+        while stop < len(led) and stop - k < drive_steps and led[stop]:
+            stop += 1
+        out.append((k, stop))
+        k = stop
+    return out
+
+
 def first_turn(traj, dominant, goal, drive_steps):
     """Whether an episode's first decision turns away from the goal: the circular mean of
     the heading over the first decision's drive (the first run of steps a scale led, at
     most `drive_steps` of them) against the bearing to the goal at its first step. None
     when the episode has no decision."""
-    led = np.flatnonzero(dominant >= 0)
-    if not len(led):
+    drives = decisions(dominant, drive_steps)
+    if not drives:
         return None
-    k = led[0]
-    end = k
-    while end < len(dominant) and end - k < drive_steps and dominant[end] >= 0:
-        end += 1
-    h = traj[k:end, 2]
-    heading = np.arctan2(np.sin(h).mean(), np.cos(h).mean())
+    k, end = drives[0]
     bearing = np.arctan2(goal[1] - traj[k, 1], goal[0] - traj[k, 0])
-    off = np.degrees(np.abs((heading - bearing + np.pi) % (2 * np.pi) - np.pi))
-    return bool(off > AWAY_DEG)
+    return _turn_deg(bearing, _circular_mean(traj[k:end, 2])) > AWAY_DEG
+
+
+REVERSAL_DEG = 135.0  # a turn between two decisions' headings beyond this turns back
+LAST_DECISIONS = 10  # the decisions before a lock-out whose turns count
+
+
+def reversals_before(traj, dominant, step, drive_steps, last=LAST_DECISIONS):
+    """(turns, reversals) among the last `last` decisions before `step`: the turns between
+    consecutive decisions' headings (each the circular mean over its drive), and how many
+    of them exceed REVERSAL_DEG."""
+    headings = [_circular_mean(traj[a:b, 2]) for a, b in decisions(dominant, drive_steps, step)[-last:]]
+    turns = [_turn_deg(a, b) for a, b in zip(headings, headings[1:])]
+    return len(turns), sum(t > REVERSAL_DEG for t in turns)
 
 
 def _episode_paths(res, first_episode):
@@ -270,12 +303,17 @@ def _episode_paths(res, first_episode):
             yield (row.variant, int(row.root_seed), row.strategy), data[0], data[1], res.world_data[row.world].goal[:2]
 
 
+def _drive_steps(res):
+    """{variant: its decision steps} of a result file."""
+    import yaml
+    config = yaml.safe_load(res.attrs["config_yaml"])
+    return {v["name"]: int(v["config"]["params"]["decision_steps"]) for v in config["variants"]}
+
+
 def first_turns(res, first_episode=1):
     """{(variant, seed, strategy): (episodes with a decision, those whose first decision
     turned away)} over a policy-learning file's first attempts from `first_episode` on."""
-    import yaml
-    config = yaml.safe_load(res.attrs["config_yaml"])
-    steps = {v["name"]: int(v["config"]["params"]["decision_steps"]) for v in config["variants"]}
+    steps = _drive_steps(res)
     out = {}
     for key, traj, dominant, goal in _episode_paths(res, first_episode):
         away = first_turn(traj, dominant, goal, steps[key[0]])
@@ -303,14 +341,16 @@ def lock_out_onset(traj, dominant, min_steps=LOCKED_OUT_STEPS):
 
 
 def lock_outs(res, first_episode=1):
-    """{(variant, seed, strategy): (episodes, [distance from the goal's centre at each
-    locked-out episode's onset])} over a policy-learning file's first attempts from
-    `first_episode` on."""
+    """{(variant, seed, strategy): (episodes, [(distance from the goal's centre, (turns,
+    reversals) of its last decisions) at each locked-out episode's onset])} over a
+    policy-learning file's first attempts from `first_episode` on."""
+    steps = _drive_steps(res)
     out = {}
     for key, traj, dominant, goal in _episode_paths(res, first_episode):
-        n, dist = out.get(key, (0, []))
+        n, found = out.get(key, (0, []))
         onset = lock_out_onset(traj, dominant)
         if onset is not None:
-            dist = dist + [float(np.hypot(onset[1] - goal[0], onset[2] - goal[1]))]
-        out[key] = (n + 1, dist)
+            found = found + [(float(np.hypot(onset[1] - goal[0], onset[2] - goal[1])),
+                              reversals_before(traj, dominant, onset[0], steps[key[0]]))]
+        out[key] = (n + 1, found)
     return out

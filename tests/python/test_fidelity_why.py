@@ -424,19 +424,21 @@ class StudyFiles(unittest.TestCase):
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
                               "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
-                              "exp2_near_goal.h5"])
+                              "exp2_near_goal.h5", "exp2_reversals.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
-                              "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5"])
+                              "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
+                              "exp2_reversals.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
-                          "`exp2_near_goal.h5`.", text)
+                          "`exp2_near_goal.h5`, `exp2_reversals.h5`.", text)
             self.assertIn("--stage first_turn", text)
+            self.assertIn("`--stage near_goal` and `--stage reversals` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -905,4 +907,52 @@ class NearGoal(unittest.TestCase):
         self.assertTrue(fr.near_goal_verdict(found))
         self.assertIsNone(fr.near_goal_verdict({(v, 6, "large"): (10, []), (v, 6, "small"): (10, [9.0])}))
         self.assertIsNone(fr.near_goal_verdict({}))
+
+
+class Reversals(unittest.TestCase):
+    """How a lock-out's last decisions turn, on paths built by hand, and the verdict."""
+
+    def test_decisions_are_the_led_runs_cut_into_drives(self):
+        from msnav.fidelity_why import decisions
+        dom = np.full(60, -1)
+        dom[10:35] = 1                 # 25 steps led: drives of 10, 10 and 5
+        dom[40:50] = 0                 # after an exploring gap, one more
+        self.assertEqual(decisions(dom, 10), [(10, 20), (20, 30), (30, 35), (40, 50)])
+        self.assertEqual(decisions(dom, 10, end=25), [(10, 20), (20, 25)])
+        self.assertEqual(decisions(np.full(5, -1), 10), [])
+
+    def test_back_and_forth_counts_reversals_and_a_circuit_none(self):
+        from msnav.fidelity_why import reversals_before
+        n = 150
+        traj, dom = np.zeros((n, 3)), np.full(n, -1)
+        dom[:120] = 2                                           # 12 decisions, then locked out
+        for d in range(12):
+            traj[10 * d:10 * d + 10, 2] = np.radians(170.0 if d % 2 else -5.0)   # 175 deg each turn
+        self.assertEqual(reversals_before(traj, dom, 120, 10), (9, 9))           # the last ten: 9 turns
+        traj[10:20, 2] = np.radians(30.0)   # an early decision: outside the last ten, no change
+        self.assertEqual(reversals_before(traj, dom, 120, 10), (9, 9))
+        traj[110:120, 2] = np.radians(-5.0 + 130.0)             # the last turn: 135 deg from 170 is not back
+        self.assertEqual(reversals_before(traj, dom, 120, 10), (9, 8))
+        for d in range(12):                                     # a circuit: 72 deg a decision
+            traj[10 * d:10 * d + 10, 2] = np.radians((72.0 * d + 180.0) % 360.0 - 180.0)
+        self.assertEqual(reversals_before(traj, dom, 120, 10), (9, 0))
+        self.assertEqual(reversals_before(traj, dom, 10, 10), (0, 0))            # one decision: no turn
+
+    def test_the_verdict_asks_most_of_large_and_at_most_half_of_small_at_every_seed(self):
+        from msnav import fidelity_report as fr
+        v = "authors_without_episode_activity"
+        back, circuit = (9, 7), (9, 1)
+        found = {(v, 9, "large"): (10, [(2.0, back), (2.5, back), (9.0, circuit)]),
+                 (v, 9, "medium"): (10, [(1.0, circuit)]),               # medium: nothing predicted
+                 (v, 9, "small"): (10, [(12.0, circuit), (11.0, back)])}  # one of two: at most half
+        self.assertTrue(fr.reversals_verdict(found))
+        found[(v, 10, "small")] = (10, [(12.0, back), (11.0, back), (3.0, circuit)])
+        self.assertFalse(fr.reversals_verdict(found))
+        found[(v, 10, "small")] = (10, [])                                # nothing to test there
+        found[(v, 10, "large")] = (10, [(2.0, back), (2.0, circuit)])    # one of two: not most
+        self.assertFalse(fr.reversals_verdict(found))
+        found[(v, 10, "large")] = (10, [(2.0, (9, fr.REVERSALS_AT_LEAST)), (2.0, (9, 9))])  # exactly at least
+        self.assertTrue(fr.reversals_verdict(found))
+        self.assertIsNone(fr.reversals_verdict({(v, 9, "medium"): (10, [(1.0, back)])}))
+        self.assertIsNone(fr.reversals_verdict({}))
 
