@@ -4,6 +4,7 @@
     res = msnav.load("results/smoke.h5")
     res.trials                      # one row per trial or episode (pandas, str columns)
     res.trajectory(0)               # trials row 0: step, x, y, heading, dominant_scale, dominant
+    res.decisions(0)                # its decisions (a run with `decisions: true`): Q per scale
     res.reward_map("env1_open", "large")     # ny x nx array (NaN inside obstacles)
 
 A version 1 file reads as if every row were variant "default", root_seed = the
@@ -26,6 +27,11 @@ TRIAL_FIELDS = ("experiment", "world", "strategy", "run", "index", "steps",
                 "reached_goal", "timed_out", "failed")
 V2_FIELDS = ("variant", "root_seed", "attempt", "replaced")
 FLAGS = ("reached_goal", "timed_out", "failed", "replaced")
+# A decision row (docs/results-format.md): step, outcome, heading, dominant scale, then
+# eight Q values and eight prediction sums per scale.
+DECISION_FIXED = 4
+HEADINGS = 8
+DECISION_OUTCOMES = ("drive", "no valid scale", "loop")
 COLUMN_ORDER = ("experiment", "variant", "root_seed", "world", "strategy", "run", "index",
                 "attempt", "replaced", "seed", "steps", "reached_goal", "timed_out", "sim_time_s",
                 "wall_time_s", "failed", "error", "exploring_steps")
@@ -331,6 +337,49 @@ class Results:
         return pd.DataFrame({"step": np.arange(1, len(traj) + 1), "x": traj[:, 0], "y": traj[:, 1],
                              "heading": traj[:, 2], "dominant_scale": dominant,
                              "dominant": names[index]})
+
+    def strategy_scales(self, variant, strategy):
+        """The scale names of a strategy under a variant, in its agent's order (the order
+        of a decision row's per-scale columns), from the file's resolved config."""
+        import yaml
+        config = yaml.safe_load(self.attrs.get("config_yaml", "")) or {}
+        for v in config.get("variants", []):
+            if v.get("name") == variant:
+                for st in v.get("config", {}).get("strategies", []):
+                    if isinstance(st, dict) and st.get("name") == strategy:
+                        return list(st["scales"])
+        raise ResultsError(f"the config of {self.path.name} names no strategy {strategy!r} under variant "
+                           f"{variant!r}")
+
+    def decisions(self, row):
+        """A trial's decisions as a DataFrame, for a file run with `decisions: true`: one row
+        per decision the agent evaluated while exploiting, with step (the trajectory step,
+        1-based as trajectory() numbers them, that the decision's command drives: the
+        first step of its drive or of its exploration), outcome ("drive", "no valid scale"
+        or "loop"), heading (rad; NaN unless a scale was valid), dominant_scale (index into
+        scale_names, -1 none), and for each scale s of the strategy and basis heading k
+        (k x 45 deg): q_<s>_<k>, its masked Q value, and predicted_<s>_<k>, the sum of the
+        place-cell rates its preplay predicts. Raises ResultsError without them."""
+        data, why = self.trajectory_arrays(row)
+        if data is None:
+            raise ResultsError(why)
+        where = f"{self.trial_group_path(row)}/decisions"
+        if where not in self.h5:
+            raise ResultsError(f"{where} is missing: {self.path.name} was not run with `decisions: true`")
+        r = self._row(row)
+        scales = self.strategy_scales(r["variant"], r["strategy"])
+        values = self.read(where)
+        if values.ndim != 2 or values.shape[1] != DECISION_FIXED + 2 * HEADINGS * len(scales):
+            raise ResultsError(f"{where} has shape {values.shape}, expected D x "
+                               f"{DECISION_FIXED + 2 * HEADINGS * len(scales)} for scales {', '.join(scales)}")
+        out = {"step": values[:, 0].astype(int) + 1,
+               "outcome": np.array(DECISION_OUTCOMES, dtype=object)[values[:, 1].astype(int)],
+               "heading": values[:, 2], "dominant_scale": values[:, 3].astype(int)}
+        for part, offset in (("q", DECISION_FIXED), ("predicted", DECISION_FIXED + HEADINGS * len(scales))):
+            for i, scale in enumerate(scales):
+                for k in range(HEADINGS):
+                    out[f"{part}_{scale}_{k}"] = values[:, offset + HEADINGS * i + k]
+        return pd.DataFrame(out)
 
     # -- maps --------------------------------------------------------------------------
     def map_sets(self, world=None):

@@ -19,6 +19,7 @@
 #include "experiment/profiles.h"
 #include "experiment/world_file.h"
 #include "experiment/yaml_reader.h"
+#include "model/agent.h"
 #include "model/head_direction.h"
 
 namespace msnav {
@@ -206,6 +207,8 @@ std::string emit_resolved(const ExperimentConfig& c) {
   // Emitted only when off, so that the configs (and hashes) of runs that keep their
   // paths are those of the files written before the key existed.
   if (!c.trajectories) out << YAML::Key << "trajectories" << YAML::Value << false;
+  // Emitted only when on, for the same reason.
+  if (c.decisions) out << YAML::Key << "decisions" << YAML::Value << true;
   out << YAML::Key << "robot" << YAML::Value << YAML::Flow << YAML::BeginMap;
   number("range_noise", c.robot.range_noise);
   number("heading_noise_deg", c.robot.heading_noise_deg);
@@ -247,6 +250,7 @@ ExperimentConfig mapping_part(const ExperimentConfig& c) {
   m.trials = 0;
   m.strategies.clear();
   m.trajectories = ExperimentConfig{}.trajectories;
+  m.decisions = ExperimentConfig{}.decisions;
   return m;
 }
 
@@ -285,7 +289,7 @@ bool variant_key(const std::string& dotted_key) {
 // One variant: the base document with its overrides applied, parsed into a config.
 ExperimentConfig parse_config(const YamlNode& r) {
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
-                "discovery_limit_minutes", "scales", "params", "maps", "robot", "trajectories"});
+                "discovery_limit_minutes", "scales", "params", "maps", "robot", "trajectories", "decisions"});
   const std::string& file = r.file();
   ExperimentConfig c;
   c.file = file;
@@ -417,6 +421,11 @@ ExperimentConfig parse_config(const YamlNode& r) {
     std::erase_if(c.map_episodes, [&](int e) { return e >= c.episodes; });
   }
   if (auto t = r.find("trajectories")) c.trajectories = t->as_bool();
+  if (auto d = r.find("decisions")) {
+    c.decisions = d->as_bool();
+    if (c.decisions && !c.trajectories)
+      throw ConfigError(file, "decisions", "needs trajectories: true (a trial's decisions are kept with its path)");
+  }
   if (auto rb = r.find("robot")) {
     rb->allow_only({"range_noise", "heading_noise_deg"});
     if (auto n = rb->find("range_noise")) c.robot.range_noise = n->nonnegative_double();
@@ -627,6 +636,10 @@ MemoryEstimate estimate_memory(const ExperimentConfig& c) {
   const double step_s = c.robot.physics_dt * c.robot.ticks_per_control * c.robot.controls_per_step;
   const double longest_s = 60.0 * std::max(c.time_limit_minutes, c.discovery_limit_minutes);
   if (c.trajectories) m.trajectory = (3.0 * sizeof(float) + 1.0) * std::ceil(longest_s / step_s);
+  // A decision every decision_steps steps at most (a strategy has at most every scale).
+  if (c.decisions)
+    m.trajectory += sizeof(float) * model::decision_width(c.scales.size()) *
+                    std::ceil(longest_s / step_s / std::max(1, c.params.decision_steps));
   return m;
 }
 
@@ -656,7 +669,7 @@ Experiment load_experiment(const std::string& file, const std::vector<std::strin
   const YamlNode r(root, file, "", origins);
   r.allow_only({"name", "kind", "worlds", "strategies", "trials", "runs", "episodes", "mapping", "time_limit_minutes",
                 "discovery_limit_minutes", "seed", "root_seeds", "output", "scales", "params", "maps", "robot",
-                "trajectories", "profile", "variants"});
+                "trajectories", "decisions", "profile", "variants"});
 
   Experiment e;
   e.file = file;

@@ -47,6 +47,9 @@ struct ExperimentConfig {
   // Whether each trial's path (x, y, heading, dominant scale a step) is kept; without
   // it a result file holds the /trials table only (docs/experiments.md, Trajectories).
   bool trajectories = true;
+  // Whether each trial also keeps its decisions (every exploitation decision's Q values
+  // and predictions per scale, docs/results-format.md); needs trajectories.
+  bool decisions = false;
   sim::RobotParams robot;
 
   std::string resolved_yaml;  // canonical text of this variant

@@ -23,8 +23,9 @@ constexpr std::uint32_t kMagic = 0x4a4e534d;  // "MSNJ"
 // holds only their non-zero entries: most cells are silent at most grid points. kRow
 // (format 1 rows, without variant and root seed) is no longer read: a journal of
 // that format belongs to a config hash of that format, and is refused by its header.
-// kRowV2 rows (without exploring_steps) are still read, with exploring_steps -1.
-enum : std::uint32_t { kHeader = 1, kMap = 3, kSparseMap = 4, kRowV2 = 5, kRowV3 = 6 };
+// kRowV2 rows (without exploring_steps) are still read, with exploring_steps -1; kRowV3
+// rows (without decisions) are still read, with none.
+enum : std::uint32_t { kHeader = 1, kMap = 3, kSparseMap = 4, kRowV2 = 5, kRowV3 = 6, kRowV4 = 7 };
 
 class Writer {
  public:
@@ -135,10 +136,12 @@ std::string encode(const TrialRow& r) {
   w.vec(r.trajectory);
   w.vec(r.dominant);
   w.pod(r.exploring_steps);
+  w.pod(r.decision_width);
+  w.vec(r.decisions);
   return w.data();
 }
 
-TrialRow decode_row(Reader& in, bool v3) {
+TrialRow decode_row(Reader& in, std::uint32_t type) {
   TrialRow r;
   r.experiment = in.str();
   r.variant = in.str();
@@ -159,7 +162,11 @@ TrialRow decode_row(Reader& in, bool v3) {
   r.error = in.str();
   r.trajectory = in.vec<float>();
   r.dominant = in.vec<std::int8_t>();
-  r.exploring_steps = v3 ? in.pod<std::int64_t>() : -1;
+  r.exploring_steps = type >= kRowV3 ? in.pod<std::int64_t>() : -1;
+  if (type >= kRowV4) {
+    r.decision_width = in.pod<std::int32_t>();
+    r.decisions = in.vec<float>();
+  }
   return r;
 }
 
@@ -241,8 +248,8 @@ std::size_t Journal::read_existing(const std::string& config_hash, int shard_ind
           throw ConfigError(path, "shard", "this journal belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
                                                "; delete it or choose another --out");
         header_seen = true;
-      } else if ((type == kRowV2 || type == kRowV3) && header_seen) {
-        rows_.push_back(decode_row(in, type == kRowV3));
+      } else if ((type == kRowV2 || type == kRowV3 || type == kRowV4) && header_seen) {
+        rows_.push_back(decode_row(in, type));
       } else if ((type == kMap || type == kSparseMap) && header_seen) {
         maps_.push_back(decode_map(in, type == kSparseMap));
       } else {
@@ -317,7 +324,7 @@ void Journal::write_record(std::uint32_t type, const std::string& payload) {
   if (::fdatasync(fd_) != 0) throw std::runtime_error(path_ + ": cannot sync the journal: " + std::strerror(errno));
 }
 
-void Journal::append(const TrialRow& row) { write_record(kRowV3, encode(row)); }
+void Journal::append(const TrialRow& row) { write_record(kRowV4, encode(row)); }
 void Journal::append(const MapSet& map) { write_record(kSparseMap, encode(map)); }
 
 void Journal::remove() {

@@ -47,7 +47,8 @@ std::string run_path_trial(const Experiment& e, const Task& t, const MappedWorld
     sim::Simulation sim = make_simulation(c, w, row.seed);
     if (out.progress) out.progress->begin_phase(Phase::trial);
     EpisodeResult result = naming_variant(e.variants[t.variant], [&] {
-      return run_episode(sim, agent, w.spec.start, {c.time_limit_minutes * 60.0, true, c.trajectories, out.cancel, out.progress});
+      return run_episode(sim, agent, w.spec.start,
+                         {c.time_limit_minutes * 60.0, true, c.trajectories, out.cancel, out.progress, c.decisions});
     });
     fill_row(row, std::move(result), seconds_since(start));
     // replace_timeouts: a timed-out trial is run again from a fresh seed, up to the cap.

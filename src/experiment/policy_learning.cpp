@@ -64,7 +64,8 @@ static std::string run_policy_run(const Experiment& e, const Task& t, const Task
       std::optional<model::Agent::Snapshot> before;
       if (p.timeout_learning == model::TimeoutLearning::discarded) before = agent.snapshot();
       TrialRow row = make_row(e, t, episode, attempt);
-      EpisodeResult result = run_episode(sim, agent, w.spec.start, {limit, true, c.trajectories, out.cancel, out.progress});
+      EpisodeResult result =
+          run_episode(sim, agent, w.spec.start, {limit, true, c.trajectories, out.cancel, out.progress, c.decisions});
       fill_row(row, std::move(result), seconds_since(start));
       if (row.timed_out && before) agent.restore(*before);
       row.replaced = row.timed_out && attempt < cap;

@@ -13,6 +13,8 @@ void fill_row(TrialRow& row, EpisodeResult&& e, double wall_seconds) {
   row.wall_time_s = wall_seconds;
   row.trajectory = std::move(e.trajectory);
   row.dominant = std::move(e.dominant);
+  row.decisions = std::move(e.decisions);
+  row.decision_width = e.decision_width;
 }
 
 MapSet draw_maps(const ExperimentConfig& c, const WorldEntry& world,

@@ -194,6 +194,10 @@ void write_trial(const h5::File& f, const ResultHeader& h, const TrialRow& r) {
   const hsize_t n = r.dominant.size();
   h5::write_floats(f, g + "/trajectory", {n, 3}, r.trajectory.data(), true);
   h5::write_int8(f, g + "/dominant_scale", {n}, r.dominant.data());
+  if (r.decision_width > 0) {
+    const hsize_t d = r.decisions.size() / static_cast<std::size_t>(r.decision_width);
+    h5::write_floats(f, g + "/decisions", {d, static_cast<hsize_t>(r.decision_width)}, r.decisions.data(), true);
+  }
 }
 
 void write_world(const h5::File& f, const WorldEntry& w) {
@@ -472,6 +476,10 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
       const std::string g = trial_group(h, r);
       r.trajectory = h5::read_floats(f, g + "/trajectory");
       r.dominant = h5::read_int8(f, g + "/dominant_scale");
+      if (h5::exists(f, g + "/decisions")) {
+        r.decision_width = static_cast<std::int32_t>(h5::dims(f, g + "/decisions").at(1));
+        r.decisions = h5::read_floats(f, g + "/decisions");
+      }
     }
   }
   return rows;

@@ -39,6 +39,8 @@ struct TrialRow {
   std::int64_t exploring_steps = 0;
   std::vector<float> trajectory;       // N x 3
   std::vector<std::int8_t> dominant;   // N
+  std::vector<float> decisions;        // D x decision_width, when the experiment keeps them
+  std::int32_t decision_width = 0;
 };
 
 // Identifies the file's experiment and which slice of it the file holds.

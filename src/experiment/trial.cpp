@@ -89,6 +89,16 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
     ++r.steps;
     record(-1);
   }
+  // The agent logs its decisions while this episode runs, and never past it.
+  model::DecisionLog log;
+  struct Detach {
+    model::Agent& agent;
+    ~Detach() { agent.decision_log = nullptr; }
+  } detach{agent};
+  if (limits.record && limits.decisions) {
+    agent.decision_log = &log;
+    r.decision_width = model::decision_width(agent.scales().size());
+  }
   std::int64_t reported = 0;  // steps already told to the progress slot
   auto report = [&] {
     if (!limits.progress) return;
@@ -103,6 +113,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
     }
     const model::Sensation s = sense(false);
     agent.perceive(s);
+    log.step = r.steps;
     const model::Command cmd = agent.act(s);
     if (cmd.turn) sim.turn_to(cmd.heading, cmd.turn_speed);
     const sim::Pose2 before = sim.pose();
@@ -121,6 +132,7 @@ EpisodeResult run_episode(sim::Simulation& sim, model::Agent& agent, const sim::
   check_finite(agent, r.steps);
   r.timed_out = !r.reached_goal && limits.stop_at_goal;
   r.sim_time_s = sim.sim_time() - t0;
+  r.decisions = std::move(log.rows);
   report();
   return r;
 }

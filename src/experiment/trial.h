@@ -23,6 +23,8 @@ struct EpisodeResult {
   std::int64_t exploring_steps = 0;  // counted steps with no scale leading (dominant -1)
   std::vector<float> trajectory;    // x, y, heading per counted step
   std::vector<std::int8_t> dominant;  // per counted step
+  std::vector<float> decisions;       // rows of decision_width (model::DecisionLog), when kept
+  int decision_width = 0;
 };
 
 struct RunLimits {
@@ -31,6 +33,7 @@ struct RunLimits {
   bool record = true;        // keep the trajectory (exploring_steps is counted either way)
   const std::atomic<bool>* cancel = nullptr;  // checked every few hundred steps
   ProgressSlot* progress = nullptr;           // told the simulated time every few hundred steps
+  bool decisions = false;    // keep the decisions too (with record)
 };
 
 // Thrown out of a run when its cancel flag is raised (Ctrl-C).

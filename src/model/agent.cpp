@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <stdexcept>
 
 #include "common/angles.h"
@@ -70,11 +71,14 @@ Agent::Decision Agent::evaluate_decision(std::span<const double> ranges) const {
   d.safe = obstacle_mask(params_, ranges);
   thread_local std::array<Eigen::VectorXf, kHeadings> predicted;
   for (const AgentScale& sc : scales_) {
-    HeadingArray q{};
+    HeadingArray q{}, sum{};
     preplay_all(sc.weights->adjacency, sc.activity.v, sc.activity.active, predicted);
-    for (int k = 0; k < kHeadings; ++k)
+    for (int k = 0; k < kHeadings; ++k) {
       if (d.safe[k]) q[k] = reward_rate(sc.spec.params, sc.weights->reward, predicted[k]);
+      sum[k] = predicted[k].sum();
+    }
     d.q.push_back(q);
+    d.predicted_sum.push_back(sum);
   }
   std::vector<bool> allowed(scales_.size(), true);
   if (cooldown_left_ > 0 && cooldown_scale_ >= 0) allowed[cooldown_scale_] = false;
@@ -98,6 +102,18 @@ void Agent::td_after_drive() {
     }
   }
   td_pending_ = false;
+}
+
+void Agent::log_decision(const Decision& d, DecisionOutcome outcome) const {
+  DecisionLog& log = *decision_log;
+  const bool valid = d.fusion.valid;
+  log.rows.insert(log.rows.end(),
+                  {static_cast<float>(log.step), static_cast<float>(outcome),
+                   valid ? static_cast<float>(d.fusion.heading) : std::numeric_limits<float>::quiet_NaN(),
+                   valid ? static_cast<float>(scales_[d.fusion.dominant].global_index) : -1.0f});
+  for (const auto* per_scale : {&d.q, &d.predicted_sum})
+    for (const HeadingArray& a : *per_scale)
+      for (double x : a) log.rows.push_back(static_cast<float>(x));
 }
 
 bool Agent::register_decision(double heading) {
@@ -151,8 +167,10 @@ Command Agent::act(const Sensation& s) {
       const bool counts = d.fusion.valid || params_.scale_cooldown == ScaleCooldown::every_decision;
       if (cooldown_left_ > 0 && counts) --cooldown_left_;
       if (!d.fusion.valid) {
+        if (decision_log) log_decision(d, DecisionOutcome::no_valid_scale);
         start_segment();  // no valid scale: explore one segment, then decide again
       } else if (register_decision(d.fusion.heading)) {
+        if (decision_log) log_decision(d, DecisionOutcome::loop);
         if (params_.scale_cooldown == ScaleCooldown::as_coded) {
           // As coded: the dominant scale's position among the valid scales, taken as an
           // index into all scales (the same scale only when every scale before it is valid).
@@ -170,6 +188,7 @@ Command Agent::act(const Sensation& s) {
           start_segment();
         }
       } else {
+        if (decision_log) log_decision(d, DecisionOutcome::drive);
         drive_left_ = params_.decision_steps;
         drive_heading_ = d.fusion.heading;
         drive_dominant_ = scales_[d.fusion.dominant].global_index;

@@ -2,6 +2,7 @@
 // The multiscale agent: per counted step it perceives (head direction, BVCs, place
 // cells, learning, reward) and then acts (exploration segments, or decisions by
 // preplay and scale fusion every decision_steps steps, with loop prevention).
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -41,6 +42,23 @@ struct Learning {
 
 enum class Mode { explore, exploit };
 
+// What became of a decision: a drive on its heading, an exploration segment (no scale
+// valid), or a loop escape (the loop limit tripped).
+enum class DecisionOutcome { drive = 0, no_valid_scale = 1, loop = 2 };
+
+// The decisions of an episode, as the agent evaluated them, one row each:
+//   step, outcome, heading (rad; NaN unless a scale was valid), dominant scale (global
+//   index, -1 when none), then per scale (in the agent's order) its eight masked Q
+//   values, then per scale the sums of its eight preplayed predictions (|vhat_k|_1).
+constexpr int kDecisionFixedColumns = 4;
+constexpr int decision_width(std::size_t scales) {
+  return kDecisionFixedColumns + 2 * kHeadings * static_cast<int>(scales);
+}
+struct DecisionLog {
+  std::vector<float> rows;  // decision_width(scales) values a decision
+  std::int64_t step = 0;    // set by the caller before act(): the counted step a decision is made at
+};
+
 // One scale as the agent holds it: shared weights, and its own activity.
 struct AgentScale {
   ScaleSpec spec;
@@ -63,6 +81,8 @@ class Agent {
 
   Learning learning;
   Mode mode = Mode::explore;
+  // When set, act() appends every decision it evaluates (not owned).
+  DecisionLog* decision_log = nullptr;
 
   // Sense and update every enabled rule; call once per counted step, and once more
   // on arrival at the goal (with at_goal set).
@@ -88,6 +108,7 @@ class Agent {
   // The decision as it would be made now (preplay, Q, mask, fusion); no side effects.
   struct Decision {
     std::vector<HeadingArray> q;
+    std::vector<HeadingArray> predicted_sum;  // per scale, |vhat_k|_1 of each heading's preplay
     SafeMask safe{};
     Fusion fusion;
   };
@@ -99,6 +120,7 @@ class Agent {
 
  private:
   void start_segment() { segment_left_ = params_.segment_steps; }
+  void log_decision(const Decision& d, DecisionOutcome outcome) const;
   // Counts loops at a decision; true when the loop limit trips.
   bool register_decision(double heading);
   // Whether TD may update scale `sc` now (td_scales: all, or valid at the decision).

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include "experiment/hdf5.h"
@@ -272,6 +273,77 @@ TEST(Runner, WithoutTrajectoriesTheRowsAreTheSameAndNoPathIsStored) {
   EXPECT_NE(out.find("trajectories"), std::string::npos) << out;
 }
 
+// With decisions kept, the paths are the reference's step for step (logging changes
+// nothing), across shards, threads and merge; every drive of a path has its decision
+// row, at the drive's first step, whose heading the path takes and which the rule of
+// the action angle gives from the row's own Q values. A drive lasts decision_steps (10)
+// steps at most: a bumper or the goal ends it sooner.
+TEST(Runner, DecisionsAreLoggedWithoutChangingThePaths) {
+  const auto s0 = scratch("dec_shard0.h5"), s1 = scratch("dec_shard1.h5"), merged = scratch("dec_merged.h5");
+  std::string out;
+  ASSERT_EQ(run("--set decisions=true --threads 2 --shard 0/2 --out " + s0.string(), &out), 0) << out;
+  ASSERT_EQ(run("--set decisions=true --threads 1 --shard 1/2 --out " + s1.string(), &out), 0) << out;
+  ASSERT_EQ(test::run_command(msnav() + " merge " + merged.string() + " " + s0.string() + " " + s1.string(), &out), 0) << out;
+  EXPECT_NE(read_header(merged.string()).config_yaml.find(" decisions: true"), std::string::npos);
+  EXPECT_EQ(read_header(reference()).config_yaml.find(" decisions:"), std::string::npos);  // off: not emitted
+  const auto rows = read_rows(merged.string(), true);
+  auto without = rows;
+  for (auto& r : without) r.decisions.clear(), r.decision_width = 0;
+  test::expect_same_rows(read_rows(reference(), true), without);
+  int checked_headings = 0;
+  for (const auto& r : rows) {
+    SCOPED_TRACE(r.world + " " + r.strategy + " " + std::to_string(r.index));
+    const int scales = r.strategy == "multiscale" ? 3 : 1;
+    ASSERT_EQ(r.decision_width, 4 + 16 * scales);
+    const std::size_t n = r.decisions.size() / r.decision_width;
+    ASSERT_EQ(r.decisions.size(), n * r.decision_width);
+    std::vector<std::size_t> logged;
+    double last_step = -1;
+    for (std::size_t d = 0; d < n; ++d) {
+      const float* row = &r.decisions[d * r.decision_width];
+      EXPECT_GE(row[0], last_step);  // in step order
+      last_step = row[0];
+      if (row[1] != 0.0f) {
+        EXPECT_TRUE(std::isnan(row[2]) == (row[1] == 1.0f));  // no valid scale: no heading
+        continue;
+      }
+      const auto k = static_cast<std::size_t>(row[0]);
+      logged.push_back(k);
+      ASSERT_LT(k, r.dominant.size());
+      EXPECT_EQ(r.dominant[k], static_cast<int>(row[3]));
+      // The path turns in place to the decision's heading, then drives.
+      EXPECT_NEAR(std::remainder(r.trajectory[3 * k + 2] - row[2], 2 * M_PI), 0.0, 0.05);
+      if (scales == 1) {  // the action angle: atan2 of the Q-weighted basis headings
+        double sx = 0, sy = 0;
+        for (int h = 0; h < 8; ++h) {
+          sx += row[4 + h] * std::cos(h * M_PI / 4);
+          sy += row[4 + h] * std::sin(h * M_PI / 4);
+        }
+        EXPECT_NEAR(std::remainder(std::atan2(sy, sx) - row[2], 2 * M_PI), 0.0, 1e-4);
+        ++checked_headings;
+      }
+    }
+    // Each led step belongs to the drive of the last decision logged before it, at most
+    // 10 steps on, with that decision's dominant scale; each run of led steps begins
+    // with a logged drive.
+    std::size_t d = 0;
+    for (std::size_t k = 0; k < r.dominant.size(); ++k) {
+      while (d < logged.size() && logged[d] <= k) ++d;
+      if (r.dominant[k] < 0) continue;
+      ASSERT_GT(d, 0u) << "step " << k << " led before any decision";
+      const std::size_t start = logged[d - 1];
+      EXPECT_LT(k - start, 10u) << "step " << k;
+      for (std::size_t j = start; j <= k; ++j) ASSERT_EQ(r.dominant[j], r.dominant[k]) << "step " << j;
+    }
+    EXPECT_GT(logged.size(), 0u);
+  }
+  EXPECT_GT(checked_headings, 20);
+  // Decisions are kept with the path: without it, the key is an error that names it.
+  const auto bad = scratch("bad_decisions.h5");
+  EXPECT_EQ(run("--set decisions=true --set trajectories=false --out " + bad.string(), &out), 2);
+  EXPECT_NE(out.find("decisions"), std::string::npos) << out;
+}
+
 // A journal row keeps exploring_steps (a resumed run's rows equal an uninterrupted one's).
 TEST(Journal, RowsKeepTheirExploringSteps) {
   const auto path = scratch("rows.h5.journal");
@@ -284,6 +356,9 @@ TEST(Journal, RowsKeepTheirExploringSteps) {
   r.exploring_steps = 37;
   r.trajectory = {1.0f, 2.0f, 3.0f};
   r.dominant = {-1};
+  r.decision_width = 20;
+  r.decisions.assign(40, 0.5f);
+  r.decisions[2] = std::numeric_limits<float>::quiet_NaN();
   {
     Journal j(path.string(), "hash", 0, 1);
     j.append(r);
@@ -293,6 +368,7 @@ TEST(Journal, RowsKeepTheirExploringSteps) {
   EXPECT_EQ(j.rows()[0].exploring_steps, 37);
   EXPECT_EQ(j.rows()[0].steps, 120);
   EXPECT_TRUE(j.rows()[0].trajectory == r.trajectory);
+  test::expect_same_rows({r}, j.rows());  // the decisions too, NaN included
 }
 
 TEST(Runner, NeverAppendsToAResultOfAnotherConfigOrAForeignFile) {

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 namespace msnav::test {
@@ -46,6 +47,10 @@ void expect_same_rows(const std::vector<TrialRow>& a, const std::vector<TrialRow
     EXPECT_EQ(a[i].exploring_steps, b[i].exploring_steps);
     EXPECT_TRUE(a[i].trajectory == b[i].trajectory);
     EXPECT_TRUE(a[i].dominant == b[i].dominant);
+    // Bit for bit: a decision without a valid scale has a NaN heading.
+    EXPECT_EQ(a[i].decision_width, b[i].decision_width);
+    EXPECT_TRUE(a[i].decisions.size() == b[i].decisions.size() &&
+                std::memcmp(a[i].decisions.data(), b[i].decisions.data(), 4 * a[i].decisions.size()) == 0);
   }
 }
 

@@ -202,6 +202,48 @@ class ResultsSchema(unittest.TestCase):
             with self.assertRaisesRegex(msnav.ResultsError, "trajectories: false"):
                 res.trajectory(0)
 
+    def test_decisions(self):
+        """`decisions: true`: each episode's decisions beside its path, described, and read
+        with named columns; every drive's row is at a step its scale leads, and a run
+        without the key has none and says so."""
+        sets = ("runs=1", "episodes=3", "time_limit_minutes=3", "maps.enabled=false", "decisions=true")
+        with self.run_experiment("smoke_policy", *sets) as f:
+            self.check_units(f)
+            self.assertIn("decisions: true", f.attrs["config_yaml"])
+            exp = f.attrs["experiment"]
+            widths = {}
+            for strategy, scales in (("large", 1), ("multiscale", 3)):
+                g = f[f"{exp}/default/seed_3/env1_open/{strategy}/run_0"]
+                for episode in g:
+                    self.assertEqual(g[episode]["decisions"].shape[1], 4 + 16 * scales, episode)
+                    self.assertEqual(g[episode]["decisions"].dtype, np.float32)
+                    widths[(strategy, episode)] = g[episode]["decisions"].shape[0]
+            self.assertEqual(widths[("large", "episode_0")], 0)  # episode 0 explores: no decision
+        kept = os.path.join(self.tmp.name, "decisions.h5")
+        os.rename(os.path.join(self.tmp.name, "smoke_policy.h5"), kept)
+        sys.path.insert(0, os.path.join(ROOT, "python"))
+        import msnav
+        with msnav.load(kept) as res:
+            t = res.trials
+            row = t[(t.strategy == "multiscale") & (t["index"] == 1)].index[0]
+            d, path = res.decisions(row), res.trajectory(row)
+            self.assertEqual(list(d.columns[:4]), ["step", "outcome", "heading", "dominant_scale"])
+            self.assertEqual(len(d.columns), 4 + 16 * 3)
+            self.assertIn("q_small_0", d.columns)
+            self.assertIn("predicted_large_7", d.columns)
+            self.assertTrue(set(d.outcome) <= {"drive", "no valid scale", "loop"})
+            drives = d[d.outcome == "drive"]
+            self.assertGreater(len(drives), 0)
+            led = path.set_index("step").dominant_scale
+            self.assertTrue((led.loc[drives.step].to_numpy() == drives.dominant_scale.to_numpy()).all())
+            self.assertTrue(d.heading[d.outcome == "no valid scale"].isna().all())
+            self.assertTrue((d.step.diff().dropna() >= 0).all())
+        with self.run_experiment("smoke_policy", *sets[:-1]) as f:
+            self.assertNotIn("decisions", f[f"{f.attrs['experiment']}/default/seed_3/env1_open/large/run_0/episode_1"])
+        with msnav.load(os.path.join(self.tmp.name, "smoke_policy.h5")) as res:
+            with self.assertRaisesRegex(msnav.ResultsError, "decisions: true"):
+                res.decisions(1)
+
 
 if __name__ == "__main__":
     unittest.main()
