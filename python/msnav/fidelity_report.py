@@ -263,8 +263,10 @@ def write(root, results, kinds):
         links = ", ".join(f"[{a.stem}]({a.name})" for a in archives)
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
-    run_rows, total = [], {"main": 0.0, "own": 0.0}
-    for study_name, where in (("main", results), ("own", results / "own")):
+    studies = list(dict.fromkeys(["main"] + [st.study for st in STAGES.values() if st.study]))
+    run_rows, total = [], dict.fromkeys(studies, 0.0)
+    for study_name in studies:
+        where = results if study_name == "main" else results / study_name
         study_times = _times(where)
         for stage in (name for name, st in STAGES.items() if (st.study or "main") == study_name):
             for kind in kinds:
@@ -277,16 +279,18 @@ def write(root, results, kinds):
                     word = "seed" if len(s["missing"]) == 1 else "seeds"
                     seeds += f" ({word} {', '.join(map(str, s['missing']))} unfinished)"
                 key = f"{SHORT[kind]}_{stage}"
-                name = key if study_name == "main" else f"own/{key}"
+                name = key if study_name == "main" else f"{study_name}/{key}"
                 total[study_name] += study_times.get(key, 0.0)
                 run_rows.append([name, STAGES[stage].label, s["size"], len(s["variants"]), seeds,
                                  _wall_time(study_times, key)])
     if run_rows:
         parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
-        parts.append(f"\nThe stages' timed wall times add up to {(total['main'] + total['own']) / 3600:.1f} h "
-                     f"({total['main'] / 3600:.1f} h for the main study, {total['own'] / 3600:.1f} h for the own "
-                     "study's, in `results/fidelity/own/`); many ran beside one another, so the study took less "
-                     "time than that from end to end, and the runs cut short are not in it.\n")
+        each = [f"{total['main'] / 3600:.1f} h for the main study"] + [
+            f"{total[s] / 3600:.1f} h for the {s} study's, in `results/fidelity/{s}/`" for s in studies[1:]
+            if any(row[0].startswith(f"{s}/") for row in run_rows)]
+        parts.append(f"\nThe stages' timed wall times add up to {sum(total.values()) / 3600:.1f} h ({_and(each)}); "
+                     "many ran beside one another, so the study took less time than that from end to end, and the "
+                     "runs cut short are not in it.\n")
     else:
         parts.append("No stage has a finished root seed yet.\n")
     running = sorted({j.name.split(".")[0] for j in results.glob("*.journal")})
@@ -1293,6 +1297,7 @@ def why_section(root, results):
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
+    parts.extend(reversal_decisions_section(results))
     notes = root / "docs" / "fidelity-why.md"
     if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
@@ -1546,4 +1551,58 @@ def reversals_section(results):
             f"{why.REVERSAL_DEG:g} degrees.\n\n",
             _table(["variant", "seed", "strategy", "episodes", "locked out", "of those, ending in reversals",
                     f"median reversals of {turns}", "median distance from the goal at the onset"], rows), "\n",
+            f"The prediction: {said}.\n\n"]
+
+
+WEAKEST_PREDICTED = ("large",)  # the scales whose reversing decisions the prediction names
+WEAKEST_FACTOR = 0.5  # their median weakest prediction is below this x the other decisions'
+
+
+def reversal_decisions_verdict(found, scales=WEAKEST_PREDICTED, factor=WEAKEST_FACTOR):
+    """The decisions test's prediction: for each of `scales` at every seed with reversing
+    decisions, their median weakest prediction is below `factor` x that of the other
+    decisions. found: {(variant, seed, strategy): (reversing, other)} (fidelity_why.
+    reversal_decisions). None when no named scale has a reversing decision."""
+    held = [np.nanmedian(rev) < factor * np.nanmedian(other)
+            for (_, _, strategy), (rev, other) in found.items() if strategy in scales and rev and other]
+    return all(held) if held else None
+
+
+def reversal_decisions_section(results):
+    """The decisions test: how the reversing decisions' predictions differ, seed by seed."""
+    from . import fidelity_why as why
+    here = results / "decisions"
+    paths = stage_files(here, "policy_learning", "reversal_decisions")
+    if not paths:
+        return []
+    with load(paths[0]) as res:
+        found = why.reversal_decisions(res)
+        mine = res.trials
+    rows = []
+    for (variant, seed, strategy), (rev, other) in _by_scale(found):
+        med = lambda x: "-" if not x else f"{np.nanmedian(x):.2f}"  # noqa: E731
+        ratio = "-" if not rev or not other else f"{np.nanmedian(rev) / np.nanmedian(other):.2f}"
+        rows.append([variant, str(seed), strategy, str(len(rev)), med(rev), str(len(other)), med(other), ratio])
+    held = reversal_decisions_verdict(found)
+    said = ("not tested (no named scale had a reversing decision)" if held is None else
+            "it held" if held else "it did not hold")
+    check = ""
+    earlier = stage_files(results, "policy_learning", "reversals")
+    if earlier:
+        with load(earlier[0]) as res:
+            compared, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
+        check = (f" Its episodes repeat the reversals stage's, computed by the main study's older code: "
+                 f"{compared - differ} of {compared} the same, step for step.")
+    return ["#### The decisions behind the reversals\n\n",
+            "The prediction of docs/fidelity-why.md (\"what the reversing decisions read\"), written before the "
+            f"run: for the {_and(list(WEAKEST_PREDICTED))} scale at every seed, the reversing decisions' median "
+            f"weakest prediction is below {WEAKEST_FACTOR:g} x the other decisions'. From `scripts/fidelity --stage "
+            "reversal_decisions` (the reversals test's episodes again, with each decision's Q values and "
+            "predictions kept, `decisions: true`; `results/fidelity/decisions/`). A decision's weakest prediction "
+            "is the smallest of its eight preplayed predictions' sums over their median; a reversing decision is "
+            f"one of the last {why.LAST_DECISIONS} drives before a lock-out that turns more than "
+            f"{why.REVERSAL_DEG:g} degrees from the drive before it, and the other decisions are the drives not "
+            f"among the last {why.LAST_DECISIONS} before a lock-out.{check}\n\n",
+            _table(["variant", "seed", "strategy", "reversing decisions", "their median weakest prediction",
+                    "other decisions", "theirs", "reversing / other"], rows), "\n",
             f"The prediction: {said}.\n\n"]

@@ -293,14 +293,15 @@ def reversals_before(traj, dominant, step, drive_steps, last=LAST_DECISIONS):
 
 
 def _episode_paths(res, first_episode):
-    """((variant, seed, strategy), path, dominant scales, goal) of each first attempt that
-    did not fail, from `first_episode` on, in a file that keeps paths."""
+    """((variant, seed, strategy), trials row, path, dominant scales, goal) of each first
+    attempt that did not fail, from `first_episode` on, in a file that keeps paths."""
     t = res.trials
     t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
     for idx, row in t.iterrows():
         data, _ = res.trajectory_arrays(idx)
         if data is not None:
-            yield (row.variant, int(row.root_seed), row.strategy), data[0], data[1], res.world_data[row.world].goal[:2]
+            yield ((row.variant, int(row.root_seed), row.strategy), idx, data[0], data[1],
+                   res.world_data[row.world].goal[:2])
 
 
 def _drive_steps(res):
@@ -315,7 +316,7 @@ def first_turns(res, first_episode=1):
     turned away)} over a policy-learning file's first attempts from `first_episode` on."""
     steps = _drive_steps(res)
     out = {}
-    for key, traj, dominant, goal in _episode_paths(res, first_episode):
+    for key, _, traj, dominant, goal in _episode_paths(res, first_episode):
         away = first_turn(traj, dominant, goal, steps[key[0]])
         if away is None:
             continue
@@ -346,11 +347,47 @@ def lock_outs(res, first_episode=1):
     policy-learning file's first attempts from `first_episode` on."""
     steps = _drive_steps(res)
     out = {}
-    for key, traj, dominant, goal in _episode_paths(res, first_episode):
+    for key, _, traj, dominant, goal in _episode_paths(res, first_episode):
         n, found = out.get(key, (0, []))
         onset = lock_out_onset(traj, dominant)
         if onset is not None:
             found = found + [(float(np.hypot(onset[1] - goal[0], onset[2] - goal[1])),
                               reversals_before(traj, dominant, onset[0], steps[key[0]]))]
         out[key] = (n + 1, found)
+    return out
+
+
+def weakest_prediction(predicted):
+    """Per decision (rows of eight prediction sums, |vhat_k|_1): the smallest over the
+    ring's median, NaN where the median is 0."""
+    predicted = np.asarray(predicted, float)
+    median = np.median(predicted, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(median > 0, predicted.min(axis=1) / median, np.nan)
+
+
+def reversal_decisions(res, first_episode=1):
+    """{(variant, seed, strategy): (weakest predictions of the reversing decisions, of the
+    other decisions)} over the single-scale agents' first attempts from `first_episode`
+    on, in a file run with `decisions: true`. Decisions are the drives logged; a
+    reversing one is among the last LAST_DECISIONS before a lock-out (lock_out_onset)
+    and turns more than REVERSAL_DEG from the drive before it; the others are those not
+    among the last LAST_DECISIONS before a lock-out."""
+    out = {}
+    for key, idx, traj, dominant, _ in _episode_paths(res, first_episode):
+        scales = res.strategy_scales(key[0], key[2])
+        if len(scales) != 1:
+            continue
+        d = res.decisions(idx)
+        d = d[d.outcome == "drive"]
+        weakest = weakest_prediction(d[[f"predicted_{scales[0]}_{k}" for k in range(8)]].to_numpy())
+        heading = d.heading.to_numpy()
+        turns = np.array([0.0] + [_turn_deg(a, b) for a, b in zip(heading, heading[1:])])
+        last = np.zeros(len(d), bool)
+        onset = lock_out_onset(traj, dominant)
+        if onset is not None:
+            # a decision's step column is 1-based (the step its command drives)
+            last[np.flatnonzero(d.step.to_numpy() - 1 < onset[0])[-LAST_DECISIONS:]] = True
+        rev, other = out.get(key, ([], []))
+        out[key] = (rev + list(weakest[last & (turns > REVERSAL_DEG)]), other + list(weakest[~last]))
     return out

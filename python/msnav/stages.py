@@ -101,6 +101,10 @@ NEAR_GOAL_SEEDS = [6, 7, 8]
 # circuits about the goal. The near-goal test's variant and scales at new seeds, with
 # paths. Its prediction is written in docs/fidelity-why.md before the run.
 REVERSAL_SEEDS = [9, 10, 11]
+# The decisions behind the reversals: the reversals stage's trials (its name) again, with
+# each decision's Q values and predictions kept, which needs code newer than the main
+# study's, so a study of its own (results/fidelity/decisions/, pinned to its own commit).
+# Its prediction is written in docs/fidelity-why.md before the run.
 FINALISTS = 3  # besides default, authors_code and PRESET, the best of the screen
 # Finalists chosen before any screen, besides default and authors_code: none.
 PRESET = {"policy_learning": [], "path_efficiency": []}
@@ -135,7 +139,8 @@ class Stage(NamedTuple):
     (they derive from the root seed, the experiment's name and the world's; None: its own);
     paths: it keeps each trial's path; tracked: git tracks its files (none with paths);
     study: the directory and pin of the study it belongs to (None: results/fidelity/);
-    label: what the report's run table says of its size."""
+    label: what the report's run table says of its size; decisions: it keeps each
+    trial's decisions too (with its path)."""
     sizes: dict
     cap: object
     variants: str
@@ -145,6 +150,7 @@ class Stage(NamedTuple):
     tracked: bool = True
     study: str = None
     label: str = "full"
+    decisions: bool = False
 
 
 FIRST_SEED = "first"
@@ -181,6 +187,9 @@ STAGES = {
                        label="short, with paths (where a lone scale is locked out)"),
     "reversals": Stage(NEAR_GOAL, 0, "near_goal", seeds=REVERSAL_SEEDS, paths=True, tracked=False,
                        label="short, with paths (how a lone scale trips the loop detector)"),
+    "reversal_decisions": Stage(NEAR_GOAL, 0, "near_goal", seeds=REVERSAL_SEEDS, name="reversals", paths=True,
+                                tracked=False, study="decisions", decisions=True,
+                                label="short, with paths and decisions (the reversals test's decisions)"),
     "own": Stage(BOTH(SCREEN), 3, "own", name="screen", study="own", label="reduced, msnav's own variants"),
     "own_final": Stage(BOTH(FULL), 10, "own_only", name="final", study="own", label="full, msnav's own variants"),
     "cooldown": Stage(COOLDOWN_TEST, 0, "cooldown", seeds=PAIR_SEEDS, name="final", study="own",
@@ -193,7 +202,8 @@ STAGES = {
 
 
 def untracked_files():
-    """(file, stage) of the merged files of the main study's stages git does not track,
-    in stage order: {exp1,exp2}_<stage>.h5 for the kinds each runs."""
-    return [(f"{SHORT[kind]}_{name}.h5", name) for name, st in STAGES.items() if not st.tracked and st.study is None
-            for kind in SHORT if kind in st.sizes]
+    """(file, stage) of the merged files of the stages git does not track, in stage order:
+    {exp1,exp2}_<stage>.h5 for the kinds each runs, below its study's directory (the
+    main study's, results/fidelity/, or its own there)."""
+    return [(f"{st.study + '/' if st.study else ''}{SHORT[kind]}_{name}.h5", name) for name, st in STAGES.items()
+            if not st.tracked for kind in SHORT if kind in st.sizes]

@@ -119,10 +119,11 @@ def study_variants(kind, choices, config):
 
 
 def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, output, extra=None, maps=None,
-                     trajectories=True):
+                     trajectories=True, decisions=False):
     """A study experiment: the paper's file with its sizes, seeds and variants replaced
     (`sizes` may also replace worlds and strategies); no maps unless `maps` gives them,
-    and without the trials' paths when not `trajectories`."""
+    without the trials' paths when not `trajectories`, and with their decisions when
+    `decisions`."""
     with open(base_file) as f:
         doc = yaml.safe_load(f)
     doc.pop("seed", None)
@@ -133,6 +134,8 @@ def write_experiment(base_file, out_file, name, sizes, root_seeds, variants, out
     doc["maps"] = maps or {"enabled": False}
     if not trajectories:
         doc["trajectories"] = False
+    if decisions:
+        doc["decisions"] = True
     for k, v in (extra or {}).items():
         doc.setdefault("params", {})[k] = v
     doc["variants"] = variants

@@ -424,21 +424,23 @@ class StudyFiles(unittest.TestCase):
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
                               "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
-                              "exp2_near_goal.h5", "exp2_reversals.h5"])
+                              "exp2_near_goal.h5", "exp2_reversals.h5",
+                              "decisions/exp2_reversal_decisions.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
                               "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
-                              "exp2_reversals.h5"])
+                              "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
-                          "`exp2_near_goal.h5`, `exp2_reversals.h5`.", text)
+                          "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`.",
+                          text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage near_goal` and `--stage reversals` make them again", text)
+            self.assertIn("`--stage reversals` and `--stage reversal_decisions` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -955,4 +957,68 @@ class Reversals(unittest.TestCase):
         self.assertTrue(fr.reversals_verdict(found))
         self.assertIsNone(fr.reversals_verdict({(v, 9, "medium"): (10, [(1.0, back)])}))
         self.assertIsNone(fr.reversals_verdict({}))
+
+
+class ReversalDecisions(unittest.TestCase):
+    """The weakest prediction of the reversing decisions and of the others, on a file
+    stand-in built by hand, and the verdict."""
+
+    def test_weakest_prediction_is_the_smallest_sum_over_the_median(self):
+        from msnav.fidelity_why import weakest_prediction
+        got = weakest_prediction([[1, 2, 2, 2, 4, 4, 4, 4], [0.5] * 8, [0] * 8])
+        self.assertAlmostEqual(got[0], 1 / 3)   # median of the eight: (2 + 4) / 2
+        self.assertAlmostEqual(got[1], 1.0)
+        self.assertTrue(np.isnan(got[2]))        # nothing predicted at all
+
+    def test_the_last_ten_drives_that_turn_back_are_the_reversing_ones(self):
+        import pandas as pd
+        from msnav.fidelity_why import LOCKED_OUT_STEPS, reversal_decisions
+
+        n = 200 + LOCKED_OUT_STEPS
+        dom = np.full(n, -1)
+        dom[:200] = 2                                         # 20 drives, then locked out
+        heading = [0.0] * 10 + [0.0 if d % 2 else np.pi for d in range(10)]   # the last ten turn back
+        weak = [0.6] * 10 + [0.1] * 10
+        decisions = pd.DataFrame({"step": [10 * d + 1 for d in range(20)], "outcome": ["drive"] * 20,
+                                  "heading": heading, "dominant_scale": [2] * 20})
+        for k in range(8):
+            decisions[f"predicted_large_{k}"] = [w if k == 3 else 1.0 for w in weak]
+        explored = pd.DataFrame({"step": [201], "outcome": ["no valid scale"], "heading": [np.nan],
+                                 "dominant_scale": [-1], **{f"predicted_large_{k}": [0.0] for k in range(8)}})
+
+        class File:
+            trials = pd.DataFrame({"variant": ["v"], "root_seed": [9], "strategy": ["large"], "world": ["w"],
+                                   "index": [1], "attempt": [0], "failed": [False]})
+            world_data = {"w": type("World", (), {"goal": np.array([7.0, -7.0, 0.3])})}
+
+            def trajectory_arrays(self, idx):
+                return (np.zeros((n, 3)), dom), None
+
+            def strategy_scales(self, variant, strategy):
+                return ["large"]
+
+            def decisions(self, idx):
+                return pd.concat([decisions, explored], ignore_index=True)
+
+        rev, other = reversal_decisions(File())[("v", 9, "large")]
+        # The first of the last ten turns 180 deg from the drive before it too: ten reversing.
+        self.assertEqual(len(rev), 10)
+        self.assertTrue(np.allclose(rev, 0.1))
+        self.assertEqual(len(other), 10)
+        self.assertTrue(np.allclose(other, 0.6))
+        dom[-1] = 2                                           # a step led at the end: no lock-out,
+        rev, other = reversal_decisions(File())[("v", 9, "large")]   # so every drive is another
+        self.assertEqual((len(rev), len(other)), (0, 20))
+
+    def test_the_verdict(self):
+        from msnav import fidelity_report as fr
+        v = "authors_without_episode_activity"
+        found = {(v, 9, "large"): ([0.1, 0.2], [0.5, 0.6]),      # 0.15 < 0.5 x 0.55
+                 (v, 9, "small"): ([0.5], [0.5])}                 # small: nothing predicted
+        self.assertTrue(fr.reversal_decisions_verdict(found))
+        found[(v, 10, "large")] = ([0.3], [0.6])                  # 0.3 = 0.5 x 0.6: not below
+        self.assertFalse(fr.reversal_decisions_verdict(found))
+        found[(v, 10, "large")] = ([], [0.6])                     # no reversing decision: nothing to test
+        self.assertTrue(fr.reversal_decisions_verdict(found))
+        self.assertIsNone(fr.reversal_decisions_verdict({(v, 9, "small"): ([0.1], [0.9])}))
 
