@@ -288,7 +288,7 @@ def write(root, results, kinds):
         each = [f"{total['main'] / 3600:.1f} h for the main study"] + [
             f"{total[s] / 3600:.1f} h for the {s} study's, in `results/fidelity/{s}/`" for s in studies[1:]
             if any(row[0].startswith(f"{s}/") for row in run_rows)]
-        parts.append(f"\nThe stages' timed wall times add up to {sum(total.values()) / 3600:.1f} h ({_and(each)}); "
+        parts.append(f"\nThe stages' timed wall times add up to {sum(total.values()) / 3600:.1f} h ({'; '.join(each)}); "
                      "many ran beside one another, so the study took less time than that from end to end, and the "
                      "runs cut short are not in it.\n")
     else:
