@@ -141,6 +141,14 @@ def stage_files(results, kind, stage):
     return sorted(results.glob(f"{SHORT[kind]}_{stage}.shard-*-of-*.h5"))
 
 
+def merged_file(results, kind, stage):
+    """A stage's merged file, or None before its run has finished: the sections that read
+    one stage's file wait for the merge rather than show one seed's shard (the run table
+    names the unfinished seeds)."""
+    merged = results / f"{SHORT[kind]}_{stage}.h5"
+    return merged if merged.exists() else None
+
+
 def _claims_of(results, kind, stages):
     """The claims of every variant and seed in the result files of `stages`."""
     merged = {}
@@ -761,11 +769,11 @@ def leads_section(results, trials):
     the leads stage, its steps and each scale's share of its steps (the dominant scale;
     exploring: none); `trials` (env4_trials), to check that they repeat the earlier ones."""
     from . import fidelity_why as why
-    paths = stage_files(results, "path_efficiency", "leads")
-    if not paths:
+    path = merged_file(results, "path_efficiency", "leads")
+    if path is None:
         return []
     rows, cooldowns = [], {}
-    with load(paths[0]) as res:
+    with load(path) as res:
         scales, mine = None, res.trials
         for variant, seed in res.slices():
             sel = res.select(variant, seed)
@@ -836,10 +844,10 @@ def cooldown_verdict(base, test, fusion=COOLDOWN_FUSION):
 def _own_test(results, stage):
     """(trials, its one variant, their pair_rows) of an own-study test stage's file, or
     None without it."""
-    paths = stage_files(results / "own", "path_efficiency", stage)
-    if not paths:
+    path = merged_file(results / "own", "path_efficiency", stage)
+    if path is None:
         return None
-    with load(paths[0]) as res:
+    with load(path) as res:
         test = res.trials
     variant = str(test.variant.iloc[0])
     return test, variant, pair_rows(test.iloc[:0], test, variant=variant)
@@ -973,13 +981,13 @@ def own_pairs_test(results):
     also ran repeat its trials."""
     import pandas as pd
     own = results / "own"
-    paths = stage_files(own, "path_efficiency", "own_pairs")
-    finals = stage_files(own, "path_efficiency", "own_final")
-    if not paths or not finals:
+    path = merged_file(own, "path_efficiency", "own_pairs")
+    finals = merged_file(own, "path_efficiency", "own_final")
+    if path is None or finals is None:
         return []
-    with load(paths[0]) as res:
+    with load(path) as res:
         pairs = res.trials
-    with load(finals[0]) as res:
+    with load(finals) as res:
         full = res.trials
     n, fusions, columns = _fusion_columns(pairs)
     table, said = [], []
@@ -1475,10 +1483,10 @@ def _by_scale(found):
 def near_goal_section(results):
     """The near-goal test: where each single scale's lock-out begins, seed by seed."""
     from . import fidelity_why as why
-    paths = stage_files(results, "policy_learning", "near_goal")
-    if not paths:
+    path = merged_file(results, "policy_learning", "near_goal")
+    if path is None:
         return []
-    found, episodes = _lock_outs(paths[0])
+    found, episodes = _lock_outs(path)
     found = {key: (n, [d for d, _ in onsets]) for key, (n, onsets) in found.items()}
     rows = []
     for (variant, seed, strategy), (n, d) in _by_scale(found):
@@ -1524,10 +1532,10 @@ def reversals_verdict(lock_outs, most=REVERSALS_MOST, few=REVERSALS_FEW, at_leas
 def reversals_section(results):
     """The reversals test: how each single scale's lock-outs end, seed by seed."""
     from . import fidelity_why as why
-    paths = stage_files(results, "policy_learning", "reversals")
-    if not paths:
+    path = merged_file(results, "policy_learning", "reversals")
+    if path is None:
         return []
-    found, episodes = _lock_outs(paths[0])
+    found, episodes = _lock_outs(path)
     rows = []
     for (variant, seed, strategy), (n, onsets) in _by_scale(found):
         ending = sum(r >= REVERSALS_AT_LEAST for _, (_, r) in onsets)
@@ -1572,10 +1580,10 @@ def reversal_decisions_section(results):
     """The decisions test: how the reversing decisions' predictions differ, seed by seed."""
     from . import fidelity_why as why
     here = results / "decisions"
-    paths = stage_files(here, "policy_learning", "reversal_decisions")
-    if not paths:
+    path = merged_file(here, "policy_learning", "reversal_decisions")
+    if path is None:
         return []
-    with load(paths[0]) as res:
+    with load(path) as res:
         found = why.reversal_decisions(res)
         mine = res.trials
     rows = []
@@ -1587,9 +1595,9 @@ def reversal_decisions_section(results):
     said = ("not tested (no named scale had a reversing decision)" if held is None else
             "it held" if held else "it did not hold")
     check = ""
-    earlier = stage_files(results, "policy_learning", "reversals")
-    if earlier:
-        with load(earlier[0]) as res:
+    earlier = merged_file(results, "policy_learning", "reversals")
+    if earlier is not None:
+        with load(earlier) as res:
             compared, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
         check = (f" Its episodes repeat the reversals stage's, computed by the main study's older code: "
                  f"{compared - differ} of {compared} the same, step for step.")

@@ -959,6 +959,25 @@ class Reversals(unittest.TestCase):
         self.assertIsNone(fr.reversals_verdict({}))
 
 
+class OneFileSections(unittest.TestCase):
+    """A section that reads one stage's file waits for its merge: while only some seeds'
+    shards are done it shows nothing, rather than one seed's shard as the stage."""
+
+    def test_a_shard_alone_is_not_the_stage(self):
+        import tempfile
+        from msnav import fidelity_report as fr
+        with tempfile.TemporaryDirectory() as tmp:
+            results = Path(tmp)
+            (results / "exp2_reversals.shard-0-of-3.h5").write_text("not read")
+            self.assertEqual(fr.stage_files(results, "policy_learning", "reversals"),
+                             [results / "exp2_reversals.shard-0-of-3.h5"])
+            self.assertIsNone(fr.merged_file(results, "policy_learning", "reversals"))
+            self.assertEqual(fr.reversals_section(results), [])
+            self.assertEqual(fr.near_goal_section(results), [])
+            (results / "exp2_reversals.h5").write_text("")
+            self.assertEqual(fr.merged_file(results, "policy_learning", "reversals"), results / "exp2_reversals.h5")
+
+
 class ReversalDecisions(unittest.TestCase):
     """The weakest prediction of the reversing decisions and of the others, on a file
     stand-in built by hand, and the verdict."""
