@@ -123,6 +123,14 @@ PRESET = {"policy_learning": [], "path_efficiency": []}
 OWN = [{"name": "default_with_cooldown_every_decision", "set": {"params.scale_cooldown": "every_decision"}},
        {"name": "authors_with_cooldown_every_decision", "profile": "authors_code",
         "set": {"params.scale_cooldown": "every_decision"}}]
+# The paper's replay: it describes the replay as playing back the path that led to the
+# goal (MODEL.md sections 5 and 11); msnav's default and the authors' code spread it
+# through the adjacency graph instead, so neither the profile nor the screen ever ran the
+# paper's wording. From either base, at the screen's size on the screen's trials (its
+# name), beside the screen's default and authors_code rows.
+REPLAY = [{"name": "default_with_trajectory_replay", "set": {"params.replay": "trajectory"}},
+          {"name": "authors_with_trajectory_replay", "profile": "authors_code",
+           "set": {"params.replay": "trajectory"}}]
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
        "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
@@ -190,6 +198,7 @@ STAGES = {
     "reversal_decisions": Stage(NEAR_GOAL, 0, "near_goal", seeds=REVERSAL_SEEDS, name="reversals", paths=True,
                                 tracked=False, study="decisions", decisions=True,
                                 label="short, with paths and decisions (the reversals test's decisions)"),
+    "replay": Stage(BOTH(SCREEN), 3, "replay", name="screen", label="reduced, the paper's trajectory replay"),
     "own": Stage(BOTH(SCREEN), 3, "own", name="screen", study="own", label="reduced, msnav's own variants"),
     "own_final": Stage(BOTH(FULL), 10, "own_only", name="final", study="own", label="full, msnav's own variants"),
     "cooldown": Stage(COOLDOWN_TEST, 0, "cooldown", seeds=PAIR_SEEDS, name="final", study="own",
