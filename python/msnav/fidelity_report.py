@@ -296,7 +296,8 @@ def write(root, results, kinds):
         each = [f"{total['main'] / 3600:.1f} h for the main study"] + [
             f"{total[s] / 3600:.1f} h for the {s} study's, in `results/fidelity/{s}/`" for s in studies[1:]
             if any(row[0].startswith(f"{s}/") for row in run_rows)]
-        parts.append(f"\nThe stages' timed wall times add up to {sum(total.values()) / 3600:.1f} h ({'; '.join(each)}); "
+        summed = sum(total.values()) / 3600
+        parts.append(f"\nThe stages' timed wall times add up to {summed:.1f} h ({'; '.join(each)}); "
                      "many ran beside one another, so the study took less time than that from end to end, and the "
                      "runs cut short are not in it.\n")
     else:
@@ -346,6 +347,7 @@ def write(root, results, kinds):
             notes = root / "docs" / "fidelity-screen.md"
             if stages == ("screen",) and notes.exists():
                 parts.append(notes.read_text() + "\n")
+    parts.extend(replay_section(results, kinds))
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(full))
@@ -383,6 +385,32 @@ def _times(study_dir):
     """A study's times.json ({} before any stage ran)."""
     log = study_dir / "times.json"
     return json.loads(log.read_text()) if log.exists() else {}
+
+
+def replay_section(results, kinds):
+    """The paper's trajectory replay (the replay stage) beside the screen's default and
+    authors_code rows: the same size, trials and seeds."""
+    files = {k: merged_file(results, k, "replay") for k in kinds}
+    if not any(files.values()):
+        return []
+    times = _times(results)
+    walls = [f"{SHORT[k]}_replay {_wall_time(times, f'{SHORT[k]}_replay')}" for k in kinds if files[k]]
+    parts = ["## The paper's replay (reduced size)\n\n",
+             "The paper describes the replay as the path that led to the goal played back; msnav's default and "
+             "the authors' code spread it from the goal through the adjacency graph (MODEL.md sections 5 and 11), "
+             "so no other stage runs the paper's wording. `scripts/fidelity --stage replay` runs it from msnav's "
+             "default and from `authors_code` at the screen's size, under the screen's name (so on its trial "
+             "seeds; the replay is part of goal discovery, so each world is mapped again), beside the screen's "
+             f"`default` and `authors_code` rows. Wall times: {', '.join(walls)}.\n\n"]
+    for kind in kinds:
+        if not files[kind]:
+            parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage replay --only {kind}`).\n\n")
+            continue
+        claims = _claims_of(results, kind, ("replay",)).get("at_limit", {})
+        screen = _claims_of(results, kind, ("screen",)).get("at_limit", {})
+        claims.update({v: screen[v] for v in ("default", "authors_code") if v in screen})
+        parts += _claims_tables(claims, kind)
+    return parts
 
 
 def own_section(root, results, kinds):

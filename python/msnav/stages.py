@@ -163,12 +163,13 @@ class Stage(NamedTuple):
 
 FIRST_SEED = "first"
 BOTH = lambda sizes: {kind: (sizes[kind], None) for kind in SHORT}  # noqa: E731
-# In the order --stage all runs them, and the report's run table lists them. The screen and own stages, at reduced size, replace a
-# timed-out trial 3 times at most; the full-size ones 10 times; the runs that keep first
-# attempts only (maps, leads, cooldown), never. The own stage takes the screen's name, so
-# its default and authors_code rows are the screen's trials again (the same numbers, or
-# the newer code changed them); the Env 4 stages take the finals' name, so they rerun the
-# finals' mappings and trials.
+# In the order --stage all runs them, and the report's run table lists them. The screen,
+# replay and own stages, at reduced size, replace a timed-out trial 3 times at most; the
+# full-size ones 10 times; the runs that keep first attempts only (maps, leads, cooldown),
+# never. The replay and own stages take the screen's name, so the own stage's default and
+# authors_code rows are the screen's trials again (the same numbers, or the newer code
+# changed them); the Env 4 stages take the finals' name, so they rerun the finals'
+# mappings and trials.
 STAGES = {
     "screen": Stage(BOTH(SCREEN), 3, "every", label="reduced"),
     "final": Stage(BOTH(FULL), 10, "final"),

@@ -359,6 +359,29 @@ class StudyFiles(unittest.TestCase):
                 final.pop("root_seeds"), final.pop("output"), final["params"].pop("replacement_cap")
                 self.assertEqual(top, final)
 
+    def test_the_replay_stage_is_the_screen_with_the_papers_replay(self):
+        """The replay stage: the screen's name, sizes, seeds and cap (so its trials), with the
+        paper's trajectory replay from either base as its only variants, tracked."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("replay"), fid.MAIN_RESULTS)
+        self.assertTrue(fid.STAGES["replay"].tracked)
+        replayed = {"params.replay": "trajectory"}
+        variants = fid.stage_variants("policy_learning", "replay")
+        self.assertEqual([(v["name"], v.get("profile"), v["set"]) for v in variants],
+                         [("default_with_trajectory_replay", None, replayed),
+                          ("authors_with_trajectory_replay", "authors_code", replayed)])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            for kind in ("path_efficiency", "policy_learning"):
+                variants = stages.REPLAY
+                screen = yaml.safe_load(fid.write_stage("screen", kind, [1, 2, 3], variants).read_text())
+                replay = yaml.safe_load(fid.write_stage("replay", kind, [1, 2, 3], variants).read_text())
+                self.assertEqual(Path(replay.pop("output")).name, f"{fid.SHORT[kind]}_replay.h5")
+                screen.pop("output")
+                self.assertEqual(replay, screen)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
