@@ -477,7 +477,10 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
       r.trajectory = h5::read_floats(f, g + "/trajectory");
       r.dominant = h5::read_int8(f, g + "/dominant_scale");
       if (h5::exists(f, g + "/decisions")) {
-        r.decision_width = static_cast<std::int32_t>(h5::dims(f, g + "/decisions").at(1));
+        const auto dd = h5::dims(f, g + "/decisions");
+        if (dd.size() != 2 || dd[1] < 4)
+          throw ConfigError(path, g + "/decisions", "not a D x (4 + 16 S) table (a damaged or foreign file)");
+        r.decision_width = static_cast<std::int32_t>(dd[1]);
         r.decisions = h5::read_floats(f, g + "/decisions");
       }
     }

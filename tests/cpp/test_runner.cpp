@@ -338,6 +338,33 @@ TEST(Runner, DecisionsAreLoggedWithoutChangingThePaths) {
     EXPECT_GT(logged.size(), 0u);
   }
   EXPECT_GT(checked_headings, 20);
+  // A foreign decisions table (one column): reading the rows names the file and the table.
+  {
+    const std::string where = "/smoke/default/seed_1/env1_open/medium/run_0/trial_0/decisions";
+    const hid_t f = H5Fopen(s0.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    if (H5Lexists(f, where.c_str(), H5P_DEFAULT) <= 0) {
+      H5Fclose(f);
+      GTEST_SKIP() << "shard 0 holds no " << where;
+    }
+    ASSERT_GE(H5Ldelete(f, where.c_str(), H5P_DEFAULT), 0);
+    const hsize_t n = 3;
+    const float values[3] = {1, 2, 3};
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t ds = H5Dcreate2(f, where.c_str(), H5T_NATIVE_FLOAT, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values), 0);
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+  try {
+    read_rows(s0.string(), true);
+    ADD_FAILURE() << "a one-column decisions table was read";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(s0.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("trial_0/decisions"), std::string::npos) << what;
+  }
   // Decisions are kept with the path: without it, the key is an error that names it.
   const auto bad = scratch("bad_decisions.h5");
   EXPECT_EQ(run("--set decisions=true --set trajectories=false --out " + bad.string(), &out), 2);

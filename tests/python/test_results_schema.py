@@ -238,6 +238,13 @@ class ResultsSchema(unittest.TestCase):
             self.assertTrue((led.loc[drives.step].to_numpy() == drives.dominant_scale.to_numpy()).all())
             self.assertTrue(d.heading[d.outcome == "no valid scale"].isna().all())
             self.assertTrue((d.step.diff().dropna() >= 0).all())
+            where = res.trial_group_path(row) + "/decisions"
+        with h5py.File(kept, "r+") as f:  # a foreign table: one column
+            del f[where]
+            f[where] = np.arange(3, dtype=np.float32)
+        with msnav.load(kept) as res:
+            with self.assertRaisesRegex(msnav.ResultsError, f"{where} has shape"):
+                res.decisions(row)
         with self.run_experiment("smoke_policy", *sets[:-1]) as f:
             self.assertNotIn("decisions", f[f"{f.attrs['experiment']}/default/seed_3/env1_open/large/run_0/episode_1"])
         with msnav.load(os.path.join(self.tmp.name, "smoke_policy.h5")) as res:
