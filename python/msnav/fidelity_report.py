@@ -387,36 +387,48 @@ def _times(study_dir):
     return json.loads(log.read_text()) if log.exists() else {}
 
 
+def _stage_files_and_walls(where, stage, kinds):
+    """({kind: the stage's files in `where`}, its wall times as text, one per kind run)."""
+    files = {k: stage_files(where, k, stage) for k in kinds}
+    times = _times(where)
+    walls = ", ".join(f"{SHORT[k]}_{stage} {_wall_time(times, f'{SHORT[k]}_{stage}')}" for k in kinds if files[k])
+    return files, walls
+
+
+def _claims_beside(where, stage, base_where, base_stage, kind):
+    """The claims (time-outs at the limit) of a stage's variants, with the `default` and
+    `authors_code` rows of the stage whose trials it shares beside them."""
+    claims = _claims_of(where, kind, (stage,)).get("at_limit", {})
+    base = _claims_of(base_where, kind, (base_stage,)).get("at_limit", {})
+    claims.update({v: base[v] for v in ("default", "authors_code") if v in base})
+    return claims
+
+
 def replay_section(results, kinds):
     """The paper's trajectory replay (the replay stage) beside the screen's default and
     authors_code rows: the same size, trials and seeds."""
-    files = {k: merged_file(results, k, "replay") for k in kinds}
+    files, walls = _stage_files_and_walls(results, "replay", kinds)
     if not any(files.values()):
         return []
-    times = _times(results)
-    walls = [f"{SHORT[k]}_replay {_wall_time(times, f'{SHORT[k]}_replay')}" for k in kinds if files[k]]
     parts = ["## The paper's replay (reduced size)\n\n",
              "The paper describes the replay as the path that led to the goal played back; msnav's default and "
              "the authors' code spread it from the goal through the adjacency graph (MODEL.md sections 5 and 11), "
              "so no other stage runs the paper's wording. `scripts/fidelity --stage replay` runs it from msnav's "
              "default and from `authors_code` at the screen's size, under the screen's name (so on its trial "
              "seeds; the replay is part of goal discovery, so each world is mapped again), beside the screen's "
-             f"`default` and `authors_code` rows. Wall times: {', '.join(walls)}.\n\n"]
+             f"`default` and `authors_code` rows. Wall times: {walls}.\n\n"]
     for kind in kinds:
         if not files[kind]:
             parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage replay --only {kind}`).\n\n")
             continue
-        claims = _claims_of(results, kind, ("replay",)).get("at_limit", {})
-        screen = _claims_of(results, kind, ("screen",)).get("at_limit", {})
-        claims.update({v: screen[v] for v in ("default", "authors_code") if v in screen})
-        parts += _claims_tables(claims, kind)
+        parts += _claims_tables(_claims_beside(results, "replay", results, "screen", kind), kind)
     return parts
 
 
 def own_section(root, results, kinds):
     """msnav's own variants (the own stage, its own study in results/fidelity/own/)."""
     own = results / "own"
-    files = {k: stage_files(own, k, "own") for k in kinds}
+    files, walls = _stage_files_and_walls(own, "own", kinds)
     if not any(files.values()):
         return []
     source = own / "source.json"
@@ -427,9 +439,7 @@ def own_section(root, results, kinds):
              "They run at the screen's size on the screen's mappings and trials (`scripts/fidelity --stage "
              f"own`), beside `default` and `authors_code`, by the code of commit {commit} "
              "(`results/fidelity/own/source.json`), newer than the main study's.\n\n"]
-    times = _times(own)
-    walls = [f"{SHORT[k]}_own {_wall_time(times, f'{SHORT[k]}_own')}" for k in kinds if files[k]]
-    parts.append(f"Wall times: {', '.join(walls)}.\n\n")
+    parts.append(f"Wall times: {walls}.\n\n")
     for kind in kinds:
         if not files[kind]:
             continue
@@ -458,23 +468,18 @@ def own_final_section(results, kinds):
     """msnav's own variants at full size (the own_final stage) beside the finals'
     msnav default and authors_code: the same mappings and trial seeds."""
     own = results / "own"
-    files = {k: stage_files(own, k, "own_final") for k in kinds}
+    files, walls = _stage_files_and_walls(own, "own_final", kinds)
     if not any(files.values()):
         return []
-    times = _times(own)
-    walls = [f"{SHORT[k]}_own_final {_wall_time(times, f'{SHORT[k]}_own_final')}" for k in kinds if files[k]]
     parts = ["## msnav's own variants at full size\n\n",
              "`scripts/fidelity --stage own_final`: the own variants at the paper's full size under the finals' "
              "name, so on the finals' mappings and trial seeds, beside the finals' `default` and `authors_code` "
              "rows (by the main study's code; the own study's code leaves those two variants' trials as they "
-             f"were, \"msnav's own variants (reduced size)\"). Wall times: {', '.join(walls)}.\n\n"]
+             f"were, \"msnav's own variants (reduced size)\"). Wall times: {walls}.\n\n"]
     for kind in kinds:
         if not files[kind]:
             continue
-        claims = _claims_of(own, kind, ("own_final",)).get("at_limit", {})
-        finals = _claims_of(results, kind, ("final",)).get("at_limit", {})
-        claims.update({v: finals[v] for v in ("default", "authors_code") if v in finals})
-        parts += _claims_tables(claims, kind)
+        parts += _claims_tables(_claims_beside(own, "own_final", results, "final", kind), kind)
     return parts
 
 
