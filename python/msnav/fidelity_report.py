@@ -347,7 +347,7 @@ def write(root, results, kinds):
             notes = root / "docs" / "fidelity-screen.md"
             if stages == ("screen",) and notes.exists():
                 parts.append(notes.read_text() + "\n")
-    parts.extend(replay_section(results, kinds))
+    parts.extend(replay_section(root, results, kinds))
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(full))
@@ -404,9 +404,9 @@ def _claims_beside(where, stage, base_where, base_stage, kind):
     return claims
 
 
-def replay_section(results, kinds):
+def replay_section(root, results, kinds):
     """The paper's trajectory replay (the replay stage) beside the screen's default and
-    authors_code rows: the same size, trials and seeds."""
+    authors_code rows: the same size, trials and seeds; then docs/fidelity-replay.md."""
     files, walls = _stage_files_and_walls(results, "replay", kinds)
     if not any(files.values()):
         return []
@@ -422,6 +422,9 @@ def replay_section(results, kinds):
             parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage replay --only {kind}`).\n\n")
             continue
         parts += _claims_tables(_claims_beside(results, "replay", results, "screen", kind), kind)
+    notes = root / "docs" / "fidelity-replay.md"
+    if notes.exists():
+        parts.append(notes.read_text() + "\n")
     return parts
 
 
