@@ -341,9 +341,10 @@ class Results:
     def strategy_scales(self, variant, strategy):
         """The scale names of a strategy under a variant, in its agent's order (the order
         of a decision row's per-scale columns), from the file's resolved config."""
-        import yaml
-        config = yaml.safe_load(self.attrs.get("config_yaml", "")) or {}
-        for v in config.get("variants", []):
+        if "_config" not in self.__dict__:  # parsed once per Results (a later select copies it)
+            import yaml
+            self._config = yaml.safe_load(self.attrs.get("config_yaml", "")) or {}
+        for v in self._config.get("variants", []):
             if v.get("name") == variant:
                 for st in v.get("config", {}).get("strategies", []):
                     if isinstance(st, dict) and st.get("name") == strategy:
@@ -360,9 +361,9 @@ class Results:
         scale_names, -1 none), and for each scale s of the strategy and basis heading k
         (k x 45 deg): q_<s>_<k>, its masked Q value, and predicted_<s>_<k>, the sum of the
         place-cell rates its preplay predicts. Raises ResultsError without them."""
-        data, why = self.trajectory_arrays(row)
-        if data is None:
-            raise ResultsError(why)
+        if not self.has_trajectories:
+            raise ResultsError(f"{self.path.name} was run with `trajectories: false`: it holds no paths, "
+                               "nor decisions")
         where = f"{self.trial_group_path(row)}/decisions"
         if where not in self.h5:
             raise ResultsError(f"{where} is missing: {self.path.name} was not run with `decisions: true`")
