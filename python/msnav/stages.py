@@ -131,6 +131,17 @@ OWN = [{"name": "default_with_cooldown_every_decision", "set": {"params.scale_co
 REPLAY = [{"name": "default_with_trajectory_replay", "set": {"params.replay": "trajectory"}},
           {"name": "authors_with_trajectory_replay", "profile": "authors_code",
            "set": {"params.replay": "trajectory"}}]
+# The random-walk test: whether authors_code's single-scale Experiment 2 means are those of
+# a walk that never uses its map (docs/fidelity-why.md, prediction written before the run).
+# The profile with a validity threshold above the reward clamp (1e6), so no scale is ever
+# valid; the single scales, under the finals' name. The walk learns nothing it uses, so one
+# run per scale in Experiment 2; Experiment 1 (a reference, no prediction) 10 trials per
+# scale, first attempts.
+RANDOM_WALK = [{"name": "authors_never_exploiting", "profile": "authors_code",
+                "set": {"params.validity_threshold": 1.0e9}}]
+RANDOM_WALK_SIZES = {"path_efficiency": ({"trials": 10, "strategies": ["small", "medium", "large"]}, None),
+                     "policy_learning": ({"runs": 1, "episodes": 51, "strategies": ["small", "medium", "large"]},
+                                         None)}
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
        "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
@@ -208,6 +219,8 @@ STAGES = {
                     label="full mapping, Env 4, the large scale (the escape test)"),
     "own_pairs": Stage(OWN_PAIRS, 0, "own_only", seeds=OWN_PAIR_SEEDS, name="final", study="own",
                        label="full mapping, Env 4, two-scale fusions (the own-cooldown pairs test)"),
+    "random_walk": Stage(RANDOM_WALK_SIZES, {"path_efficiency": 0, "policy_learning": 10}, "random_walk",
+                         name="final", label="full mapping, the single scales never exploiting (the random-walk test)"),
 }
 
 

@@ -382,6 +382,32 @@ class StudyFiles(unittest.TestCase):
                 screen.pop("output")
                 self.assertEqual(replay, screen)
 
+    def test_the_random_walk_stage_is_the_finals_singles_never_valid(self):
+        """The random-walk stage: the finals' name, seeds and Experiment 2 cap (so each run's
+        episode 0 is the finals' own), the single scales only, and one variant: the profile
+        with a validity threshold no reward rate reaches (the clamp), tracked."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("random_walk"), fid.MAIN_RESULTS)
+        self.assertTrue(fid.STAGES["random_walk"].tracked)
+        [walk] = fid.stage_variants("policy_learning", "random_walk")
+        self.assertEqual(walk["profile"], "authors_code")
+        self.assertEqual(list(walk["set"]), ["params.validity_threshold"])
+        self.assertGreater(walk["set"]["params.validity_threshold"], 1e6)  # reward_clamp's default
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            for kind, cap in (("path_efficiency", 0), ("policy_learning", fid.STAGES["final"].cap)):
+                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], [walk]).read_text())
+                doc = yaml.safe_load(fid.write_stage("random_walk", kind, [1, 2, 3], [walk]).read_text())
+                self.assertEqual(doc["name"], final["name"])
+                self.assertEqual(doc["root_seeds"], [1, 2, 3])
+                self.assertEqual(doc["strategies"], ["small", "medium", "large"])
+                self.assertEqual(doc["params"]["replacement_cap"], cap)
+                self.assertFalse(doc["trajectories"])
+                self.assertEqual(doc["runs" if kind == "policy_learning" else "trials"],
+                                 1 if kind == "policy_learning" else 10)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
