@@ -5,6 +5,7 @@ times from results/fidelity/times.json); nothing is typed by hand.
 """
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -260,6 +261,7 @@ def write(root, results, kinds):
              "- **E2 ordering**: multiscale < large <= medium < small.\n\n",
              "A claim holds for a variant only if it holds at every root seed; the tables give the "
              "seeds where it holds.\n\n"]
+    summary_at = len(parts)  # "In short" goes here, once the full-size claims are read
     parts.append("## How the study ran\n\n")
     source = results / "source.json"
     if source.exists():
@@ -352,6 +354,8 @@ def write(root, results, kinds):
     parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(full))
     parts.extend(top_two_section(results, kinds, full))
+    own_full = {k: _claims_of(results / "own", k, ("own_final",)).get("at_limit", {}) for k in kinds}
+    parts[summary_at:summary_at] = summary_section(root, kinds, full, _top_two_claims(results, kinds, full), own_full)
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
 
@@ -544,22 +548,28 @@ def top_two_verdict(held, variants, missing):
     if missing or any(v not in held for v in variants):
         return (f"Not decided yet: {' and '.join(missing) or 'a variant'} has no file of this stage, so "
                 "the default stays as the ranking above puts it.")
-    best = _first_by_rule({v: held[v] for v in variants})
-    if all(held[v][:2] == held[best][:2] for v in variants):
-        return (f"By the rule written before the run (docs/model-notes.md): **{TOP_TWO_DEFAULT}**, since "
+    best, tie = _top_two_choice(held, variants)
+    if tie:
+        return (f"By the rule written before the run (docs/model-notes.md): **{best}**, since "
                 "they tie on both counts.")
     return f"By the rule written before the run (docs/model-notes.md): **{best}**."
 
 
-def top_two_section(results, kinds, full):
-    """The top two at more seeds: the top_two stage's variants over the full-size files'
-    seeds (`full`, as default_section has them) and its own, claim by claim, and the
-    configuration the rule written before its run (docs/model-notes.md) picks."""
+def _top_two_choice(held, variants):
+    """(the configuration the rule picks of `variants`, whether they tied on both counts:
+    then TOP_TWO_DEFAULT)."""
+    best = _first_by_rule({v: held[v] for v in variants})
+    tie = all(held[v][:2] == held[best][:2] for v in variants)
+    return (TOP_TWO_DEFAULT if tie else best), tie
+
+
+def _top_two_claims(results, kinds, full):
+    """(the top_two stage's files per kind, its variants, {kind: {variant: {root_seed:
+    claims}}} over its seeds and the full-size files' (`full`)), or None before it ran.
+    The stage's own claims name its variants; the full-size stages' add their earlier seeds."""
     files = {k: stage_files(results, k, "top_two") for k in kinds}
     if not any(files.values()):
-        return []
-    # The stage's own claims name its variants, and the full-size stages' claims add
-    # those variants' earlier seeds.
+        return None
     top = {k: _claims_of(results, k, ("top_two",)).get("at_limit", {}) for k in kinds}
     variants = list(dict.fromkeys(v for k in kinds for v in top[k]))
     per_kind = {}
@@ -567,6 +577,63 @@ def top_two_section(results, kinds, full):
         earlier = full.get(kind, {})
         per_kind[kind] = {v: {**earlier.get(v, {}), **top[kind].get(v, {})} for v in variants
                           if v in top[kind] or v in earlier}
+    return files, variants, per_kind
+
+
+def reproduce_profile(root):
+    """The configuration scripts/reproduce runs by default (its `profile=` line)."""
+    found = re.search(r'^profile="([^"]*)"', (Path(root) / "scripts" / "reproduce").read_text(), re.M)
+    return found.group(1) if found else None
+
+
+def summary_section(root, kinds, full, counted, own_full):
+    """In short: the configuration the rule of docs/model-notes.md picks (the top two's
+    verdict, or the ranking's first before the top_two stage ran) and whether
+    scripts/reproduce runs it, the claims it holds at every root seed and how often the
+    others hold; then docs/fidelity-summary.md. own_full: the own study's full-size claims,
+    counted with `full` for whether any configuration holds every claim."""
+    ranked = _held(full)
+    if not ranked:
+        return []
+    per_kind, source = full, "\"Which configuration holds the most claims\""
+    chosen = _first_by_rule(ranked)
+    if counted is not None and all(counted[0].get(k) for k in kinds):
+        _, variants, per_kind = counted
+        held = _held(per_kind)
+        if all(v in held for v in variants):
+            chosen, source = _top_two_choice(held, variants)[0], "\"The top two at more seeds\""
+    claims = [(f"{SHORT[k]} {c}", kn) for k in kinds if chosen in per_kind.get(k, {})
+              for c, kn in _counted(study.pass_counts(per_kind[k][chosen], k))]
+    kept = [c for c, (k, n) in claims if k == n and n]
+    others = [f"{c} at {k} of {n}" for c, (k, n) in claims if not (k == n and n)]
+    seeds = {k: sorted(per_kind[k][chosen]) for k in kinds if chosen in per_kind.get(k, {})}
+    at = "; ".join(f"{TITLE[k].split(':')[0]} at root seeds {', '.join(map(str, s))}" for k, s in seeds.items())
+    every = _held({k: {**full.get(k, {}), **own_full.get(k, {})} for k in kinds})
+    whole = [v for v, (h, _, t) in every.items() if h == t]
+    runs = reproduce_profile(root)
+    runs = ("`scripts/reproduce` runs it by default" if runs == chosen else
+            f"`scripts/reproduce` runs `{runs}` by default, not it: one of the two is out of date")
+    parts = ["## In short\n\n",
+             (f"None of the {len(every)} configurations run at full size in both experiments holds every claim at "
+              "every root seed. " if not whole else
+              f"At full size, {_and([f'`{v}`' for v in sorted(whole)])} hold every claim at every root seed. "),
+             f"The most claims are held by **{chosen}** ({source} below), and {runs}. Over its full-size runs "
+             f"({at}) it holds {len(kept)} of {len(claims)} claims at every seed ({', '.join(kept) or 'none'}); "
+             f"the others hold at fewer: {', '.join(others) or 'none'}.\n\n"]
+    notes = root / "docs" / "fidelity-summary.md"
+    if notes.exists():
+        parts.append(notes.read_text() + "\n")
+    return parts
+
+
+def top_two_section(results, kinds, full):
+    """The top two at more seeds: the top_two stage's variants over the full-size files'
+    seeds (`full`, as default_section has them) and its own, claim by claim, and the
+    configuration the rule written before its run (docs/model-notes.md) picks."""
+    counted = _top_two_claims(results, kinds, full)
+    if counted is None:
+        return []
+    files, variants, per_kind = counted
     rows = []
     for kind in kinds:
         counts = {v: dict(_counted(study.pass_counts(per_kind[kind][v], kind))) for v in per_kind[kind]}
@@ -1338,6 +1405,7 @@ def why_section(root, results):
         parts.append(_table(["experiment", "variant", "strategy", "exploring"], rows))
         parts.append("\n")
     parts.extend(episode_kinds_section(results))
+    parts.extend(random_walk_section(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1650,3 +1718,117 @@ def reversal_decisions_section(results):
             _table(["variant", "seed", "strategy", "reversing decisions", "their median weakest prediction",
                     "other decisions", "theirs", "reversing / other"], rows), "\n",
             f"The prediction: {said}.\n\n"]
+
+
+RANDOM_WALK_VARIANT = "authors_never_exploiting"  # the random_walk stage's variant (stages.RANDOM_WALK)
+RANDOM_WALK_BASE = "authors_code"  # the variant whose single-scale means the test reads
+RANDOM_WALK_FACTOR = 1.25  # the prediction: each of those means within this factor of the walk's
+
+
+def walk_means(trials, kind):
+    """{view: {(world, seed): (mean steps, trials, time-outs)}}: the walk's single-scale
+    trials pooled (Experiment 2: the scored episodes), per view (study.views)."""
+    ok = trials[~trials.failed & trials.strategy.isin(study.SINGLE)]
+    if kind == "policy_learning":
+        ok = ok[ok["index"] >= study.FIRST_SCORED_EPISODE]
+    out = {}
+    for view, rows in study.views(ok).items():
+        for (world, seed), g in rows.groupby(["world", "root_seed"], sort=True):
+            out.setdefault(view, {})[(world, int(seed))] = (float(g.steps.mean()), len(g), int(g.timed_out.sum()))
+    return out
+
+
+def random_walk_verdict(walk, base, factor=RANDOM_WALK_FACTOR):
+    """The random-walk test's prediction: at every seed and in every view, each single
+    scale's mean under the base lies within `factor` of the walk's pooled mean. walk:
+    {view: {seed: mean}}; base: {view: {seed: {strategy: mean}}}. None when no seed of the
+    walk has the base beside it."""
+    ratios = [base[view][seed][s] / mean for view, seeds in walk.items() for seed, mean in seeds.items()
+              if seed in base.get(view, {}) for s in study.SINGLE if s in base[view][seed]]
+    return all(1 / factor <= r <= factor for r in ratios) if ratios else None
+
+
+def random_walk_section(results):
+    """The random-walk test (Experiment 2) and its Experiment 1 reference: the walk that
+    never finds a valid scale beside authors_code's finals and the paper's means."""
+    parts = []
+    finals = {k: stage_files(results, k, "final") for k in SHORT}
+    for kind in ("policy_learning", "path_efficiency"):
+        path = merged_file(results, kind, "random_walk")
+        if path is None or not finals[kind]:
+            continue
+        with load(path) as res:
+            walk = walk_means(res.trials, kind)
+        base = _claims_of(results, kind, ("final",))
+        if kind == "policy_learning":
+            parts.extend(_random_walk_exp2(walk, base))
+        else:
+            parts.extend(_random_walk_exp1(walk, base))
+    if not parts:
+        return []
+    return ["#### The random walk\n\n",
+            f"`scripts/fidelity --stage random_walk` runs `{RANDOM_WALK_VARIANT}`: `{RANDOM_WALK_BASE}` with its "
+            "validity threshold above the reward clamp, so no scale is ever valid and every decision falls back "
+            "to an exploration segment; everything else is the profile's (speeds, goal, time limit, protocol). "
+            "It runs the three single scales, each a walk on its own seeds, under the finals' name at the finals' "
+            "root seeds, and the walk's mean at a seed pools its three scales' trials.\n\n"] + parts
+
+
+def _random_walk_exp2(walk, base):
+    rows, by_view = [], {}
+    for view in ("at_limit", "successes"):
+        for (_, seed), (mean, n, timeouts) in sorted(walk.get(view, {}).items(), key=lambda kv: kv[0][1]):
+            got = base.get(view, {}).get(RANDOM_WALK_BASE, {}).get(seed)
+            if got is None:
+                continue
+            by_view.setdefault(view, {})[seed] = mean
+            means = got["means"]
+            cells = [f"{means[s]:.0f} ({means[s] / mean:.2f})" for s in study.SINGLE]
+            rows.append([VIEW_TITLE[view].split(" (")[0], str(seed), f"{mean:.0f} ({n}, {timeouts} t/o)"] + cells +
+                        [f"{means[study.MULTI]:.0f} ({means[study.MULTI] / mean:.2f})"])
+    if not rows:
+        return []
+    base_means = {view: {seed: base[view][RANDOM_WALK_BASE][seed]["means"] for seed in seeds}
+                  for view, seeds in by_view.items()}
+    held = random_walk_verdict(by_view, base_means)
+    said = "it held" if held else "it did not hold"
+    paper_ratio = ""
+    if "successes" in by_view:
+        ref = float(np.median(list(by_view["successes"].values())))
+        paper_ratio = ("The paper's means (the authors' analysis counts successes only) over the walk's "
+                       "successes-only mean (its median over the seeds): " +
+                       ", ".join(f"{s} {paper.POLICY_MEANS[s] / ref:.2f}" for s in (*study.SINGLE, study.MULTI)) +
+                       ".\n\n")
+    return [f"{TITLE['policy_learning']}: the prediction of docs/fidelity-why.md (\"the random-walk test\"), "
+            f"written before the run: at every seed, each single scale's mean under `{RANDOM_WALK_BASE}` (the "
+            f"finals' file, episodes {study.FIRST_SCORED_EPISODE} on) lies within a factor of "
+            f"{RANDOM_WALK_FACTOR:g} of the walk's, in both views. The walk: one run of 51 episodes per scale, a "
+            "timed-out episode replaced as in the finals. Each cell: the mean steps and, in brackets, its ratio to "
+            "the walk's at that seed; the walk's cell gives its episodes and time-outs.\n\n",
+            _table(["view", "seed", "walk", *study.SINGLE, f"{study.MULTI} (not predicted)"], rows), "\n",
+            f"The prediction: {said}.\n\n", paper_ratio]
+
+
+def _random_walk_exp1(walk, base):
+    at_limit = walk.get("at_limit", {})
+    ours = base.get("at_limit", {}).get(RANDOM_WALK_BASE, {})
+    rows = []
+    for world in sorted({w for w, _ in at_limit}):
+        seeds = sorted(s for w, s in at_limit if w == world)
+        walks = [at_limit[(world, s)][0] for s in seeds]
+        ref = float(np.median(walks))
+        n = sum(at_limit[(world, s)][1] for s in seeds)
+        timeouts = sum(at_limit[(world, s)][2] for s in seeds)
+        cells = []
+        for s in (*study.SINGLE, study.MULTI):
+            mine = _spread([ours[seed][world]["means"].get(s, np.nan) for seed in seeds if world in ours.get(seed, {})])
+            given = paper.PATH_EFFICIENCY.get(world, {}).get(s)
+            cells.append(f"{mine}; paper {'-' if given is None else f'{given:.0f} ({given / ref:.2f})'}")
+        rows.append([_short_world(world), f"{_spread(walks)} ({n}, {timeouts} t/o)"] + cells)
+    if not rows:
+        return []
+    return [f"{TITLE['path_efficiency']}, a reference with no prediction: the walk in each world (10 trials per "
+            "scale, first attempts, time-outs counted at the limit), its mean as median [min, max] over the seeds "
+            f"with its trials and time-outs; beside it `{RANDOM_WALK_BASE}`'s finals' means over the same seeds, "
+            "and the paper's mean with, in brackets, its ratio to the walk's median.\n\n",
+            _table(["world", "walk", *study.SINGLE, study.MULTI], rows), "\n"]

@@ -815,6 +815,46 @@ class PathEfficiencyClaims(unittest.TestCase):
         # A variant missing from one experiment is not ranked.
         self.assertNotIn("c", fr._held({"path_efficiency": {"c": {1: e1(True, True)}}, "policy_learning": {}}))
 
+    def test_the_summary_names_the_rules_choice_its_claims_and_whether_reproduce_runs_it(self):
+        """Hand-made claims: a (chosen before the top two ran) holds the ratio at both seeds and
+        Experiment 2 at one, b the SD alone; with the top two's counts b holds Experiment 2 at
+        every seed and is the choice; the own
+        study's full-size claims count for whether any configuration holds every claim."""
+        import tempfile
+        from msnav import fidelity_report as fr
+        e1 = lambda ratio, sd: {"w": {"passes_ratio": ratio, "passes_sd": sd}}  # noqa: E731
+        e2 = lambda ok: {f"passes_{n}": ok for n in ("lowest", "anova", "tukey", "order")}  # noqa: E731
+        kinds = ["path_efficiency", "policy_learning"]
+        full = {"path_efficiency": {"a": {1: e1(True, False), 2: e1(True, False)},
+                                    "b": {1: e1(False, True), 2: e1(False, True)}},
+                "policy_learning": {"a": {1: e2(True), 2: e2(False)}, "b": {1: e2(False), 2: e2(False)}}}
+        with tempfile.TemporaryDirectory() as tmp:
+            root = Path(tmp)
+            (root / "scripts").mkdir()
+            (root / "docs").mkdir()
+            (root / "scripts" / "reproduce").write_text('#!/bin/bash\nprofile="b"\n')
+            text = "".join(fr.summary_section(root, kinds, full, None, {}))
+            self.assertIn("None of the 2 configurations", text)
+            self.assertIn("**a**", text)                       # 1 claim held each; seed-passes 6 against 2
+            self.assertIn("runs `b` by default, not it", text)
+            self.assertIn("holds 1 of 6 claims at every seed (exp1 ratio:w)", text)
+            self.assertIn("exp1 sd:w at 0 of 2", text)
+            # The top two at more seeds: with them, b holds Experiment 2 at every seed.
+            more = {k: {v: dict(full[k][v]) for v in full[k]} for k in kinds}
+            more["policy_learning"]["b"].update({1: e2(True), 2: e2(True)})
+            counted = ({k: ["file"] for k in kinds}, ["a", "b"], more)
+            (root / "docs" / "fidelity-summary.md").write_text("The reading.\n")
+            text = "".join(fr.summary_section(root, kinds, full, counted, {}))
+            self.assertIn("**b**", text)
+            self.assertIn("\"The top two at more seeds\"", text)
+            self.assertIn("`scripts/reproduce` runs it by default", text)
+            self.assertIn("holds 5 of 6 claims", text)
+            self.assertTrue(text.endswith("The reading.\n\n"))
+            own = {"path_efficiency": {"c": {1: e1(True, True)}}, "policy_learning": {"c": {1: e2(True)}}}
+            self.assertIn("At full size, `c` hold every claim", "".join(fr.summary_section(root, kinds, full, None,
+                                                                                            own)))
+        self.assertEqual(fr.reproduce_profile(Path(__file__).resolve().parents[2]), "authors_code")
+
     def test_the_screen_caveat_quotes_its_own_trial_count(self):
         from msnav import fidelity_report
         table = self.trials({("a", s): [100, 110, 120] for s in ("small", "medium", "large", "multiscale")})
@@ -1090,3 +1130,49 @@ class ReversalDecisions(unittest.TestCase):
         self.assertTrue(fr.reversal_decisions_verdict(found))
         self.assertIsNone(fr.reversal_decisions_verdict({(v, 9, "small"): ([0.1], [0.9])}))
 
+
+
+class RandomWalk(unittest.TestCase):
+    """The random-walk test: the walk's single scales pooled per world and seed, scored
+    episodes only, in both views; the verdict's factor on both sides."""
+
+    def test_the_walk_pools_the_single_scales_scored_trials(self):
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        first = study.FIRST_SCORED_EPISODE
+        rows = [  # (strategy, index, attempt, replaced, reached_goal, timed_out, failed, steps)
+            ("small", first, 0, False, True, False, False, 4000),
+            ("medium", first, 0, True, False, True, False, 12000),     # timed out, replaced
+            ("medium", first, 1, False, True, False, False, 2000),     # its replacement
+            ("large", first + 1, 0, False, True, False, False, 6000),
+            ("large", first - 1, 0, False, True, False, False, 100),   # before the scored episodes
+            ("large", first + 2, 0, False, False, False, True, 50),    # failed: left out
+            ("multiscale", first, 0, False, True, False, False, 700),  # not a single scale
+        ]
+        t = pd.DataFrame(rows, columns=["strategy", "index", "attempt", "replaced", "reached_goal", "timed_out",
+                                        "failed", "steps"])
+        t["variant"], t["root_seed"], t["world"] = "w", 2, "env1_open"
+        got = fr.walk_means(t, "policy_learning")
+        self.assertEqual(set(got), {"at_limit", "successes"})
+        mean, n, timeouts = got["at_limit"][("env1_open", 2)]   # first attempts: 4000, 12000, 6000
+        self.assertAlmostEqual(mean, 22000 / 3)
+        self.assertEqual((n, timeouts), (3, 1))
+        mean, n, timeouts = got["successes"][("env1_open", 2)]  # 4000, 2000, 6000
+        self.assertAlmostEqual(mean, 4000.0)
+        self.assertEqual((n, timeouts), (3, 0))
+        exp1 = fr.walk_means(t, "path_efficiency")               # no episodes to skip in Experiment 1
+        self.assertAlmostEqual(exp1["at_limit"][("env1_open", 2)][0], 22100 / 4)
+
+    def test_the_verdict_asks_every_ratio_within_the_factor(self):
+        from msnav import fidelity_report as fr
+        f = fr.RANDOM_WALK_FACTOR
+        walk = {"at_limit": {1: 5000.0, 2: 4000.0}, "successes": {1: 4000.0}}
+        base = {"at_limit": {1: {"small": 5000 * f, "medium": 5000 / f, "large": 5000, "multiscale": 500},
+                             2: {"small": 4000, "medium": 4000, "large": 4000, "multiscale": 500}},
+                "successes": {1: {"small": 4000, "medium": 4000, "large": 4000, "multiscale": 500}}}
+        self.assertTrue(fr.random_walk_verdict(walk, base))     # the factor itself is within; multiscale is not read
+        base["successes"][1]["large"] = 4000 * f * 1.01
+        self.assertFalse(fr.random_walk_verdict(walk, base))
+        base["successes"][1]["large"] = 4000 / f / 1.01
+        self.assertFalse(fr.random_walk_verdict(walk, base))
+        self.assertIsNone(fr.random_walk_verdict(walk, {"at_limit": {3: base["at_limit"][1]}}))
