@@ -27,9 +27,11 @@ TRIAL_FIELDS = ("experiment", "world", "strategy", "run", "index", "steps",
                 "reached_goal", "timed_out", "failed")
 V2_FIELDS = ("variant", "root_seed", "attempt", "replaced")
 FLAGS = ("reached_goal", "timed_out", "failed", "replaced")
-# A decision row (docs/results-format.md): step, outcome, heading, dominant scale, then
-# eight Q values and eight prediction sums per scale.
-DECISION_FIXED = 4
+# A decision row (docs/results-format.md): step, outcome, heading, dominant scale, the
+# scale the cooldown left out, then eight Q values and eight prediction sums per scale.
+# Files of builds before the cooled column have the first four fixed columns only.
+DECISION_FIXED = 5
+DECISION_FIXED_V1 = 4
 HEADINGS = 8
 DECISION_OUTCOMES = ("drive", "no valid scale", "loop")
 COLUMN_ORDER = ("experiment", "variant", "root_seed", "world", "strategy", "run", "index",
@@ -358,9 +360,11 @@ class Results:
         1-based as trajectory() numbers them, that the decision's command drives: the
         first step of its drive or of its exploration), outcome ("drive", "no valid scale"
         or "loop"), heading (rad; NaN unless a scale was valid), dominant_scale (index into
-        scale_names, -1 none), and for each scale s of the strategy and basis heading k
-        (k x 45 deg): q_<s>_<k>, its masked Q value, and predicted_<s>_<k>, the sum of the
-        place-cell rates its preplay predicts. Raises ResultsError without them."""
+        scale_names, -1 none), cooled_scale (the scale the cooldown left out of the decision,
+        index into scale_names, -1 none; <NA> in files of builds before that column), and
+        for each scale s of the strategy and basis heading k (k x 45 deg): q_<s>_<k>, its
+        masked Q value, and predicted_<s>_<k>, the sum of the place-cell rates its preplay
+        predicts. Raises ResultsError without them."""
         if not self.has_trajectories:
             raise ResultsError(f"{self.path.name} was run with `trajectories: false`: it holds no paths, "
                                "nor decisions")
@@ -370,13 +374,17 @@ class Results:
         r = self._row(row)
         scales = self.strategy_scales(r["variant"], r["strategy"])
         values = self.read(where)
-        if values.ndim != 2 or values.shape[1] != DECISION_FIXED + 2 * HEADINGS * len(scales):
-            raise ResultsError(f"{where} has shape {values.shape}, expected D x "
-                               f"{DECISION_FIXED + 2 * HEADINGS * len(scales)} for scales {', '.join(scales)}")
+        per_scale = 2 * HEADINGS * len(scales)
+        fixed = values.shape[1] - per_scale if values.ndim == 2 else None
+        if fixed not in (DECISION_FIXED, DECISION_FIXED_V1):
+            raise ResultsError(f"{where} has shape {values.shape}, expected D x {DECISION_FIXED + per_scale} "
+                               f"for scales {', '.join(scales)}")
         out = {"step": values[:, 0].astype(int) + 1,
                "outcome": np.array(DECISION_OUTCOMES, dtype=object)[values[:, 1].astype(int)],
-               "heading": values[:, 2], "dominant_scale": values[:, 3].astype(int)}
-        for part, offset in (("q", DECISION_FIXED), ("predicted", DECISION_FIXED + HEADINGS * len(scales))):
+               "heading": values[:, 2], "dominant_scale": values[:, 3].astype(int),
+               "cooled_scale": pd.array(values[:, 4].astype(int) if fixed == DECISION_FIXED else [pd.NA] * len(values),
+                                        dtype="Int64")}
+        for part, offset in (("q", fixed), ("predicted", fixed + HEADINGS * len(scales))):
             for i, scale in enumerate(scales):
                 for k in range(HEADINGS):
                     out[f"{part}_{scale}_{k}"] = values[:, offset + HEADINGS * i + k]

@@ -18,6 +18,7 @@
 #include "experiment/config_error.h"
 #include "experiment/hdf5.h"
 #include "experiment/results_units.h"
+#include "model/agent.h"
 #include "msnav_version.h"
 
 namespace msnav {
@@ -25,6 +26,15 @@ namespace msnav {
 namespace {
 
 constexpr const char* kFileType = "msnav-results";
+
+// A decisions table's width: the fixed columns (this build's, or the 4 of files written
+// before the cooled column) and 16 per scale (model::decision_width).
+bool decision_table_width(hsize_t width) {
+  const auto per_scale = static_cast<hsize_t>(2 * model::kHeadings);
+  for (const int fixed : {model::kDecisionFixedColumns, model::kDecisionFixedColumnsV1})
+    if (width > static_cast<hsize_t>(fixed) && (width - fixed) % per_scale == 0) return true;
+  return false;
+}
 
 struct PackedRow {
   char experiment[64];
@@ -478,8 +488,8 @@ std::vector<TrialRow> read_rows(const std::string& path, bool with_trajectories)
       r.dominant = h5::read_int8(f, g + "/dominant_scale");
       if (h5::exists(f, g + "/decisions")) {
         const auto dd = h5::dims(f, g + "/decisions");
-        if (dd.size() != 2 || dd[1] < 4)
-          throw ConfigError(path, g + "/decisions", "not a D x (4 + 16 S) table (a damaged or foreign file)");
+        if (dd.size() != 2 || !decision_table_width(dd[1]))
+          throw ConfigError(path, g + "/decisions", "not a D x (5 + 16 S) table (a damaged or foreign file)");
         r.decision_width = static_cast<std::int32_t>(dd[1]);
         r.decisions = h5::read_floats(f, g + "/decisions");
       }

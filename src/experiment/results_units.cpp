@@ -48,10 +48,12 @@ const std::map<std::string, Meaning>& datasets() {
                                    "the start pose is /worlds/<world>/start"}},
       {"dominant_scale", {"1", "N: index into the root attribute scale_names of the scale that dominated "
                                "each step's decision; -1 while exploring"}},
-      {"decisions", {"step, 1, rad, 1, then 1", "D x (4 + 16 S): per decision the 0-based index of the counted step "
-                                                "its command drives, its outcome (0 drive, 1 no valid scale, 2 "
+      {"decisions", {"step, 1, rad, 1, 1, then 1", "D x (5 + 16 S): per decision the 0-based index of the counted "
+                                                "step its command drives, its outcome (0 drive, 1 no valid scale, 2 "
                                                 "loop), its heading (NaN unless a scale was valid), its dominant "
-                                                "scale (index into scale_names, -1 none); then for each of the "
+                                                "scale (index into scale_names, -1 none), the scale the cooldown "
+                                                "left out of it (index into scale_names, -1 none; files of older "
+                                                "builds lack this column: D x (4 + 16 S)); then for each of the "
                                                 "strategy's S scales, in its order, the masked Q value of each "
                                                 "basis heading k x 45 deg; then for each scale the sum of each "
                                                 "heading's preplayed place-cell rates"}},

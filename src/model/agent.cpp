@@ -81,7 +81,10 @@ Agent::Decision Agent::evaluate_decision(std::span<const double> ranges) const {
     d.predicted_sum.push_back(sum);
   }
   std::vector<bool> allowed(scales_.size(), true);
-  if (cooldown_left_ > 0 && cooldown_scale_ >= 0) allowed[cooldown_scale_] = false;
+  if (cooldown_left_ > 0 && cooldown_scale_ >= 0) {
+    allowed[cooldown_scale_] = false;
+    d.cooled = cooldown_scale_;
+  }
   d.fusion = fuse(params_, d.q, allowed);
   return d;
 }
@@ -110,7 +113,8 @@ void Agent::log_decision(const Decision& d, DecisionOutcome outcome) const {
   log.rows.insert(log.rows.end(),
                   {static_cast<float>(log.step), static_cast<float>(outcome),
                    valid ? static_cast<float>(d.fusion.heading) : std::numeric_limits<float>::quiet_NaN(),
-                   valid ? static_cast<float>(scales_[d.fusion.dominant].global_index) : -1.0f});
+                   valid ? static_cast<float>(scales_[d.fusion.dominant].global_index) : -1.0f,
+                   d.cooled >= 0 ? static_cast<float>(scales_[d.cooled].global_index) : -1.0f});
   for (const auto* per_scale : {&d.q, &d.predicted_sum})
     for (const HeadingArray& a : *per_scale)
       for (double x : a) log.rows.push_back(static_cast<float>(x));

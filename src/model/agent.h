@@ -48,9 +48,12 @@ enum class DecisionOutcome { drive = 0, no_valid_scale = 1, loop = 2 };
 
 // The decisions of an episode, as the agent evaluated them, one row each:
 //   step, outcome, heading (rad; NaN unless a scale was valid), dominant scale (global
+//   index, -1 when none), the scale the cooldown left out of the decision (global
 //   index, -1 when none), then per scale (in the agent's order) its eight masked Q
 //   values, then per scale the sums of its eight preplayed predictions (|vhat_k|_1).
-constexpr int kDecisionFixedColumns = 4;
+// Files of builds before the cooled column hold 4 fixed columns (kDecisionFixedColumnsV1).
+constexpr int kDecisionFixedColumns = 5;
+constexpr int kDecisionFixedColumnsV1 = 4;
 constexpr int decision_width(std::size_t scales) {
   return kDecisionFixedColumns + 2 * kHeadings * static_cast<int>(scales);
 }
@@ -111,6 +114,7 @@ class Agent {
     std::vector<HeadingArray> predicted_sum;  // per scale, |vhat_k|_1 of each heading's preplay
     SafeMask safe{};
     Fusion fusion;
+    int cooled = -1;  // the scale (agent order) the cooldown left out, -1 when none
   };
   Decision evaluate_decision(std::span<const double> ranges) const;
 

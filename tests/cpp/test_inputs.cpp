@@ -219,9 +219,9 @@ TEST(Inputs, ConfigPrintsTheMemoryEstimate) {
   EXPECT_DOUBLE_EQ(m.weights, 38922000.0);
   EXPECT_DOUBLE_EQ(m.maps, 17619200.0);
   EXPECT_DOUBLE_EQ(m.trajectory, 2437500.0);
-  // With the decisions kept: a decision every 10 steps at most, 18750, of 4 + 16 x 3 floats.
+  // With the decisions kept: a decision every 10 steps at most, 18750, of 5 + 16 x 3 floats.
   const MemoryEstimate d = estimate_memory(load_experiment(smoke(), {"decisions=true"}).base());
-  EXPECT_DOUBLE_EQ(d.trajectory, 2437500.0 + 18750.0 * 4 * (4 + 16 * 3));
+  EXPECT_DOUBLE_EQ(d.trajectory, 2437500.0 + 18750.0 * 4 * (5 + 16 * 3));
   EXPECT_DOUBLE_EQ(d.weights, m.weights);
   // (A task beyond the machine's memory: fixture memory_beyond_machine.yaml.)
 }

@@ -18,6 +18,7 @@
 #include "experiment/hdf5.h"
 #include "experiment/journal.h"
 #include "experiment/results.h"
+#include "model/agent.h"
 #include "test_util.h"
 
 namespace msnav {
@@ -294,7 +295,7 @@ TEST(Runner, DecisionsAreLoggedWithoutChangingThePaths) {
   for (const auto& r : rows) {
     SCOPED_TRACE(r.world + " " + r.strategy + " " + std::to_string(r.index));
     const int scales = r.strategy == "multiscale" ? 3 : 1;
-    ASSERT_EQ(r.decision_width, 4 + 16 * scales);
+    ASSERT_EQ(r.decision_width, model::kDecisionFixedColumns + 16 * scales);
     const std::size_t n = r.decisions.size() / r.decision_width;
     ASSERT_EQ(r.decisions.size(), n * r.decision_width);
     std::vector<std::size_t> logged;
@@ -303,6 +304,7 @@ TEST(Runner, DecisionsAreLoggedWithoutChangingThePaths) {
       const float* row = &r.decisions[d * r.decision_width];
       EXPECT_GE(row[0], last_step);  // in step order
       last_step = row[0];
+      EXPECT_EQ(row[4], -1.0f);  // no cooldown in these runs: no scale left out
       if (row[1] != 0.0f) {
         EXPECT_TRUE(std::isnan(row[2]) == (row[1] == 1.0f));  // no valid scale: no heading
         continue;
@@ -316,8 +318,8 @@ TEST(Runner, DecisionsAreLoggedWithoutChangingThePaths) {
       if (scales == 1) {  // the action angle: atan2 of the Q-weighted basis headings
         double sx = 0, sy = 0;
         for (int h = 0; h < 8; ++h) {
-          sx += row[4 + h] * std::cos(h * M_PI / 4);
-          sy += row[4 + h] * std::sin(h * M_PI / 4);
+          sx += row[model::kDecisionFixedColumns + h] * std::cos(h * M_PI / 4);
+          sy += row[model::kDecisionFixedColumns + h] * std::sin(h * M_PI / 4);
         }
         EXPECT_NEAR(std::remainder(std::atan2(sy, sx) - row[2], 2 * M_PI), 0.0, 1e-4);
         ++checked_headings;

@@ -184,12 +184,13 @@ TEST(Switches, VariationPairsInTheCodesOrder) {
 struct HandAgent {
   std::vector<double> scan = std::vector<double>(kBeams, 3.0);
   Agent agent;
-  explicit HandAgent(const ModelParams& p, int scales = 1) : agent(p, kBeams, 7) {
+  // first_global: the experiment-wide index of the first scale (the rest follow it).
+  explicit HandAgent(const ModelParams& p, int scales = 1, int first_global = 0) : agent(p, kBeams, 7) {
     for (int i = 0; i < scales; ++i) {
       ScaleSpec spec{std::string("s") + std::to_string(i), p};
       spec.params.sigma_r = 2.0;
       spec.params.place_cells = 60;
-      agent.add_scale(spec, i, 11 + i);
+      agent.add_scale(spec, first_global + i, 11 + i);
       ScaleWeights& w = *agent.scales()[i].learnable;
       w.reward.setConstant(1.0f);
       w.reward_lasting = w.reward;
@@ -347,6 +348,75 @@ TEST(Switches, ScaleCooldownEveryDecisionLetsALoneScaleBackAfterItsDecisions) {
   EXPECT_EQ(decisions_after(dom2, 0, 0), 0);
   for (int i = 100; i < 350; ++i) ASSERT_EQ(dom2[i], -1) << "step " << i;
   EXPECT_EQ(dom2[350], 1);
+}
+
+// The decision record's cooled column (the fifth), read from the two cooldown cases above
+// with their decisions logged: the global index of the scale the cooldown leaves out, -1
+// when none. Returns the (step, outcome, dominant, cooled) of each logged decision.
+std::vector<std::array<float, 4>> logged_flips(HandAgent& h, int steps) {
+  DecisionLog log;
+  h.agent.decision_log = &log;
+  for (int i = 0; i < steps; ++i) {
+    log.step = i;
+    const Command c = h.step();
+    if (c.turn && c.dominant >= 0) h.agent.scales().back().learnable->adjacency.ab *= -1.0f;
+  }
+  const auto width = static_cast<std::size_t>(decision_width(h.agent.scales().size()));
+  std::vector<std::array<float, 4>> rows;
+  for (std::size_t r = 0; r + width <= log.rows.size(); r += width)
+    rows.push_back({log.rows[r], log.rows[r + 1], log.rows[r + 3], log.rows[r + 4]});
+  EXPECT_EQ(log.rows.size() % width, 0u);
+  return rows;
+}
+
+TEST(Switches, TheDecisionRecordNamesTheCooledScale) {
+  // every_decision, one scale (global index 4): eleven drives up to the loop at step 100
+  // (none cooled; the loop is logged before the cooldown starts), the escape (no
+  // decisions), then twenty decisions (steps 150..340) with the scale cooled and so no
+  // valid scale, and a drive at step 350 with none cooled.
+  ModelParams p;
+  p.scale_cooldown = ScaleCooldown::every_decision;
+  HandAgent h(p, 1, 4);
+  h.agent.learning = {};
+  const auto rows = logged_flips(h, 351);
+  ASSERT_EQ(rows.size(), 11u + 20u + 1u);
+  for (std::size_t i = 0; i < 11; ++i) {
+    EXPECT_EQ(rows[i][0], 10.0f * i);
+    EXPECT_EQ(rows[i][1], i < 10 ? 0.0f : 2.0f) << i;  // drives, then the loop
+    EXPECT_EQ(rows[i][2], 4.0f);
+    EXPECT_EQ(rows[i][3], -1.0f) << i;
+  }
+  for (std::size_t i = 11; i < 31; ++i) {
+    EXPECT_EQ(rows[i][0], 150.0f + 10.0f * (i - 11));
+    EXPECT_EQ(rows[i][1], 1.0f) << i;  // no valid scale
+    EXPECT_EQ(rows[i][2], -1.0f);
+    EXPECT_EQ(rows[i][3], 4.0f) << i;  // because the cooldown left it out
+  }
+  EXPECT_EQ(rows[31][0], 350.0f);
+  EXPECT_EQ(rows[31][1], 0.0f);
+  EXPECT_EQ(rows[31][3], -1.0f);
+
+  // as_coded, two scales (global 2 and 3), the first invalid: the code cools position 0
+  // among the valid scales, the first (invalid) scale, so the dominant one drives on with
+  // scale 2 named as cooled; its flips trip the loop limit again within every 20 decisions,
+  // each time restarting the cooldown, so every later decision names scale 2.
+  ModelParams q;
+  q.scale_cooldown = ScaleCooldown::as_coded;
+  HandAgent two(q, 2, 2);
+  two.agent.scales()[0].learnable->reward.setZero();
+  two.agent.learning = {};
+  const auto rows2 = logged_flips(two, 600);
+  std::size_t loop = 0;
+  while (loop < rows2.size() && rows2[loop][1] != 2.0f) ++loop;
+  ASSERT_LT(loop + 21, rows2.size());
+  for (std::size_t i = 0; i <= loop; ++i) EXPECT_EQ(rows2[i][3], -1.0f) << i;
+  int drives = 0;
+  for (std::size_t i = loop + 1; i < rows2.size(); ++i) {
+    EXPECT_EQ(rows2[i][3], 2.0f) << i;
+    EXPECT_EQ(rows2[i][2], 3.0f) << i;  // the dominant scale decides on
+    drives += rows2[i][1] == 0.0f;
+  }
+  EXPECT_GT(drives, 20);
 }
 
 TEST(Switches, ABumperEndsTheDriveOnlyWhenAskedTo) {

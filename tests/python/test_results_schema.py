@@ -215,7 +215,7 @@ class ResultsSchema(unittest.TestCase):
             for strategy, scales in (("large", 1), ("multiscale", 3)):
                 g = f[f"{exp}/default/seed_3/env1_open/{strategy}/run_0"]
                 for episode in g:
-                    self.assertEqual(g[episode]["decisions"].shape[1], 4 + 16 * scales, episode)
+                    self.assertEqual(g[episode]["decisions"].shape[1], 5 + 16 * scales, episode)
                     self.assertEqual(g[episode]["decisions"].dtype, np.float32)
                     widths[(strategy, episode)] = g[episode]["decisions"].shape[0]
             self.assertEqual(widths[("large", "episode_0")], 0)  # episode 0 explores: no decision
@@ -227,8 +227,9 @@ class ResultsSchema(unittest.TestCase):
             t = res.trials
             row = t[(t.strategy == "multiscale") & (t["index"] == 1)].index[0]
             d, path = res.decisions(row), res.trajectory(row)
-            self.assertEqual(list(d.columns[:4]), ["step", "outcome", "heading", "dominant_scale"])
-            self.assertEqual(len(d.columns), 4 + 16 * 3)
+            self.assertEqual(list(d.columns[:5]), ["step", "outcome", "heading", "dominant_scale", "cooled_scale"])
+            self.assertEqual(len(d.columns), 5 + 16 * 3)
+            self.assertTrue((d.cooled_scale == -1).all())  # msnav's default has no cooldown
             self.assertIn("q_small_0", d.columns)
             self.assertIn("predicted_large_7", d.columns)
             self.assertTrue(set(d.outcome) <= {"drive", "no valid scale", "loop"})
@@ -239,6 +240,14 @@ class ResultsSchema(unittest.TestCase):
             self.assertTrue(d.heading[d.outcome == "no valid scale"].isna().all())
             self.assertTrue((d.step.diff().dropna() >= 0).all())
             where = res.trial_group_path(row) + "/decisions"
+        with h5py.File(kept, "r+") as f:  # a file of a build before the cooled column: 4 fixed columns
+            table = f[where][()]
+            del f[where]
+            f[where] = np.delete(table, 4, axis=1)
+        with msnav.load(kept) as res:
+            old = res.decisions(row)
+            self.assertTrue(old.cooled_scale.isna().all())
+            self.assertTrue(old.drop(columns="cooled_scale").equals(d.drop(columns="cooled_scale")))
         with h5py.File(kept, "r+") as f:  # a foreign table: one column
             del f[where]
             f[where] = np.arange(3, dtype=np.float32)
