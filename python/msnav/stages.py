@@ -220,7 +220,7 @@ STAGES = {
     "own_pairs": Stage(OWN_PAIRS, 0, "own_only", seeds=OWN_PAIR_SEEDS, name="final", study="own",
                        label="full mapping, Env 4, two-scale fusions (the own-cooldown pairs test)"),
     "random_walk": Stage(RANDOM_WALK_SIZES, {"path_efficiency": 0, "policy_learning": 10}, "random_walk",
-                         name="final", label="full mapping, the single scales never exploiting (the random-walk test)"),
+                         name="final", label="the single scales never exploiting (the random-walk test)"),
 }
 
 
