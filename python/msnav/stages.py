@@ -142,6 +142,15 @@ RANDOM_WALK = [{"name": "authors_never_exploiting", "profile": "authors_code",
 RANDOM_WALK_SIZES = {"path_efficiency": ({"trials": 10, "strategies": ["small", "medium", "large"]}, None),
                      "policy_learning": ({"runs": 1, "episodes": 51, "strategies": ["small", "medium", "large"]},
                                          None)}
+# The loop-detector test: the authors' code counts loops from the robot's heading on every
+# drive step and at every decision attempt, fallbacks included (params.loop_detector
+# as_coded, docs/experiments.md), where msnav counts the change between valid decisions.
+# The profile with and without it at the screen's size on the screen's trials (its name),
+# by code newer than the main study's, so a study of its own (results/fidelity/loops/).
+# Its prediction is written in docs/fidelity-why.md before the run.
+LOOP_DETECTOR = [{"name": "authors_with_loop_detector_as_coded", "profile": "authors_code",
+                  "set": {"params.loop_detector": "as_coded"}}]
+LOOP_EXPLORING_ABOVE = 0.8  # the prediction: the single scales' pooled exploring share stays above this
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
        "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
@@ -221,6 +230,8 @@ STAGES = {
                        label="full mapping, Env 4, two-scale fusions (the own-cooldown pairs test)"),
     "random_walk": Stage(RANDOM_WALK_SIZES, {"path_efficiency": 0, "policy_learning": 10}, "random_walk",
                          name="final", label="the single scales never exploiting (the random-walk test)"),
+    "loop_detector": Stage(BOTH(SCREEN), 3, "loop_detector", name="screen", study="loops",
+                           label="reduced, the authors' loop detector (the loop-detector test)"),
 }
 
 

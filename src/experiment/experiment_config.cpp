@@ -165,6 +165,7 @@ void emit_params(YAML::Emitter& out, const model::ModelParams& p, const model::M
   out << YAML::BeginMap;
   for (const auto& n : model::param_names()) {
     const std::string v = model::get_param(p, n);
+    if (!base && !model::is_emitted(n, p)) continue;  // a scale block names what differs from the base
     if (base ? (model::is_scale_param(n) || v != model::get_param(*base, n)) : !model::is_scale_param(n))
       out << YAML::Key << n << YAML::Value << v;
   }

@@ -120,6 +120,48 @@ void Agent::log_decision(const Decision& d, DecisionOutcome outcome) const {
       for (double x : a) log.rows.push_back(static_cast<float>(x));
 }
 
+void Agent::count_heading(double heading) {
+  if (has_loop_heading_) loop_accumulator_ += std::abs(wrap_angle(heading - loop_heading_));
+  has_loop_heading_ = true;
+  loop_heading_ = heading;
+}
+
+bool Agent::register_attempt() {
+  // As coded (DRV:411-450): one loop at most per attempt, and an attempt without one
+  // counts towards the window, whether or not a scale turns out valid.
+  if (loop_accumulator_ < kTwoPi) {
+    if (++decisions_since_loop_ > params_.loop_window) loop_count_ = 0;
+    return false;
+  }
+  loop_accumulator_ -= kTwoPi;
+  ++total_loops_;
+  loop_count_ = decisions_since_loop_ > params_.loop_window ? 1 : loop_count_ + 1;
+  decisions_since_loop_ = 0;
+  if (loop_count_ < params_.loop_limit) return false;
+  loop_count_ = 0;
+  loop_accumulator_ = 0.0;
+  return true;
+}
+
+void Agent::escape_loop(int position, int dominant) {
+  // No cooldown before the episode's first valid decision (as coded, no scale is preferred yet).
+  if (dominant < 0) {
+  } else if (params_.scale_cooldown == ScaleCooldown::as_coded) {
+    // As coded: the dominant scale's position among the valid scales, taken as an index
+    // into all scales (the same scale only when every scale before it is valid).
+    cooldown_scale_ = position;
+    cooldown_left_ = params_.scale_cooldown_decisions;
+  } else if (params_.scale_cooldown == ScaleCooldown::every_decision) {
+    cooldown_scale_ = dominant;
+    cooldown_left_ = params_.scale_cooldown_decisions;
+  }
+  escape_segments_ = params_.loop_escape_segments;
+  if (escape_segments_ > 0) {
+    --escape_segments_;
+    start_segment();
+  }
+}
+
 bool Agent::register_decision(double heading) {
   const double change = has_prev_decision_ ? std::abs(wrap_angle(heading - prev_decision_heading_)) : 0.0;
   has_prev_decision_ = true;
@@ -157,6 +199,10 @@ Command Agent::act(const Sensation& s) {
   // By default a wall ends the drive (decide afresh instead of pushing it).
   if (s.bumper && drive_left_ > 0 && params_.bumper_ends_drive) drive_left_ = 0;
 
+  const bool as_coded_loops = params_.loop_detector == LoopDetector::as_coded && mode == Mode::exploit;
+  // As coded, the heading is counted on every drive step and at every decision attempt,
+  // not while exploring (the change over a segment counts at the next attempt).
+  if (as_coded_loops && segment_left_ == 0 && (drive_left_ > 0 || escape_segments_ == 0)) count_heading(s.heading);
   if (segment_left_ == 0 && drive_left_ == 0) {
     if (td_pending_) td_after_drive();
     if (mode == Mode::explore) {
@@ -164,34 +210,28 @@ Command Agent::act(const Sensation& s) {
     } else if (escape_segments_ > 0) {
       --escape_segments_;
       start_segment();
+    } else if (as_coded_loops && register_attempt()) {
+      // The loop limit trips before the decision, whose scales cool as at the last one.
+      if (decision_log) log_decision(evaluate_decision(s.ranges), DecisionOutcome::loop);
+      escape_loop(last_position_, last_dominant_);
+      if (drive_left_ == 0 && segment_left_ == 0) start_segment();  // a loop escape of zero segments
     } else {
       const Decision d = evaluate_decision(s.ranges);
       // As coded, the cooldown runs down only at a decision with a valid scale (a lone
       // cooled scale never has one); every_decision counts every decision.
       const bool counts = d.fusion.valid || params_.scale_cooldown == ScaleCooldown::every_decision;
       if (cooldown_left_ > 0 && counts) --cooldown_left_;
+      int position = 0;
+      if (d.fusion.valid)
+        for (int i = 0; i < d.fusion.dominant; ++i) position += d.fusion.scale_valid[i];
       if (!d.fusion.valid) {
         if (decision_log) log_decision(d, DecisionOutcome::no_valid_scale);
         start_segment();  // no valid scale: explore one segment, then decide again
-      } else if (register_decision(d.fusion.heading)) {
+      } else if (!as_coded_loops && register_decision(d.fusion.heading)) {
         if (decision_log) log_decision(d, DecisionOutcome::loop);
-        if (params_.scale_cooldown == ScaleCooldown::as_coded) {
-          // As coded: the dominant scale's position among the valid scales, taken as an
-          // index into all scales (the same scale only when every scale before it is valid).
-          int position = 0;
-          for (int i = 0; i < d.fusion.dominant; ++i) position += d.fusion.scale_valid[i];
-          cooldown_scale_ = position;
-          cooldown_left_ = params_.scale_cooldown_decisions;
-        } else if (params_.scale_cooldown == ScaleCooldown::every_decision) {
-          cooldown_scale_ = d.fusion.dominant;
-          cooldown_left_ = params_.scale_cooldown_decisions;
-        }
-        escape_segments_ = params_.loop_escape_segments;
-        if (escape_segments_ > 0) {
-          --escape_segments_;
-          start_segment();
-        }
+        escape_loop(position, d.fusion.dominant);
       } else {
+        last_position_ = position;
         if (decision_log) log_decision(d, DecisionOutcome::drive);
         drive_left_ = params_.decision_steps;
         drive_heading_ = d.fusion.heading;
@@ -258,6 +298,9 @@ void Agent::reset_episode() {
   drive_dominant_ = -1;
   pending_turn_.reset();
   has_prev_decision_ = false;
+  has_loop_heading_ = false;
+  last_position_ = 0;
+  last_dominant_ = -1;
   loop_accumulator_ = 0.0;
   loop_count_ = decisions_since_loop_ = 0;
   cooldown_scale_ = -1;

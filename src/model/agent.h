@@ -127,6 +127,13 @@ class Agent {
   void log_decision(const Decision& d, DecisionOutcome outcome) const;
   // Counts loops at a decision; true when the loop limit trips.
   bool register_decision(double heading);
+  // loop_detector as_coded: adds the robot's heading change since the last count; and, at
+  // a decision attempt, counts at most one loop; true when the loop limit trips.
+  void count_heading(double heading);
+  bool register_attempt();
+  // At the loop limit: the cooldown (of `position` among the valid scales as coded, or of
+  // the scale `dominant`) and the loop escape.
+  void escape_loop(int position, int dominant);
   // Whether TD may update scale `sc` now (td_scales: all, or valid at the decision).
   bool td_applies(const AgentScale& sc) const;
   // td_schedule decision: the TD update of the drive that has just ended.
@@ -151,6 +158,9 @@ class Agent {
   int decisions_since_loop_ = 0;
   int total_loops_ = 0;
   int last_dominant_ = -1;
+  int last_position_ = 0;  // the dominant scale's position among the valid ones at the last valid decision
+  bool has_loop_heading_ = false;  // loop_detector as_coded: the heading last counted
+  double loop_heading_ = 0.0;
   int cooldown_scale_ = -1;
   int cooldown_left_ = 0;
 };

@@ -16,6 +16,7 @@ struct Entry {
   std::function<std::string(const ModelParams&)> get;
   bool per_scale = false;
   bool exploit_only = false;
+  bool only_when_set = false;  // is_emitted
 };
 
 double parse_double(const std::string& name, const std::string& text) {
@@ -108,6 +109,8 @@ const std::map<std::string, Entry>& table() {
     i("loop_limit", &ModelParams::loop_limit, 1, 100000);
     i("loop_window", &ModelParams::loop_window, 1, 100000);
     i("loop_escape_segments", &ModelParams::loop_escape_segments, 0, 100000);
+    m["loop_detector"] = enum_entry(&ModelParams::loop_detector, {{"decisions", LoopDetector::decisions}, {"as_coded", LoopDetector::as_coded}}, "loop_detector");
+    m.at("loop_detector").only_when_set = true;
     m["scale_cooldown"] = enum_entry(&ModelParams::scale_cooldown, {{"off", ScaleCooldown::off}, {"as_coded", ScaleCooldown::as_coded}, {"every_decision", ScaleCooldown::every_decision}}, "scale_cooldown");
     i("scale_cooldown_decisions", &ModelParams::scale_cooldown_decisions, 0, 100000);
     d("explore_speed", &ModelParams::explore_speed);
@@ -135,7 +138,7 @@ const std::map<std::string, Entry>& table() {
     // What acts only after mapping: the exploitation decision, TD, and the protocol of
     // trials and episodes. (Goal shape, sensing steps and the compass act in mapping too.)
     for (const char* name : {"td_rate", "td_prediction", "td_schedule", "td_scales", "decision_steps", "d_safe",
-                             "obstacle_sector_deg", "obstacle_sector", "variation_pairs", "validity_threshold", "loop_limit", "loop_window",
+                             "obstacle_sector_deg", "obstacle_sector", "variation_pairs", "validity_threshold", "loop_limit", "loop_window", "loop_detector",
                              "loop_escape_segments", "scale_cooldown", "scale_cooldown_decisions", "exploit_speed",
                              "bumper_ends_drive", "episode_activity", "exploit_oja", "exploit_adjacency",
                              "timeout_learning", "trial_protocol", "replacement_cap"})
@@ -158,6 +161,9 @@ void set_param(ModelParams& p, const std::string& name, const std::string& value
 std::string get_param(const ModelParams& p, const std::string& name) { return entry(name).get(p); }
 bool is_scale_param(const std::string& name) { return entry(name).per_scale; }
 bool is_exploit_only_param(const std::string& name) { return entry(name).exploit_only; }
+bool is_emitted(const std::string& name, const ModelParams& p) {
+  return !entry(name).only_when_set || get_param(p, name) != get_param(ModelParams{}, name);
+}
 
 const std::vector<std::string>& param_names() {
   static const std::vector<std::string> names = [] {

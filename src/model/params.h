@@ -28,6 +28,10 @@ enum class TraceUpdate { every_step, when_active };
 enum class BvcAngleGrid { exact, as_coded };
 enum class CompassReading { exact, whole_degrees };
 enum class VariationPairs { ccw, as_coded };
+// decisions: the heading change between consecutive valid decisions, one loop per full
+// turn; as_coded: the robot's heading change on every drive step and at every decision
+// attempt, the fallbacks to exploration included (docs/experiments.md).
+enum class LoopDetector { decisions, as_coded };
 
 struct ModelParams {
   // Head direction (docs/model.md, in its order).
@@ -91,6 +95,7 @@ struct ModelParams {
   int loop_limit = 5;
   int loop_window = 10;
   int loop_escape_segments = 5;
+  LoopDetector loop_detector = LoopDetector::decisions;
   ScaleCooldown scale_cooldown = ScaleCooldown::off;
   int scale_cooldown_decisions = 20;
   double explore_speed = 16.0;  // wheel rad/s
@@ -122,6 +127,9 @@ bool is_scale_param(const std::string& name);
 // Names that act only after mapping (exploitation, TD, the trial protocol): variants
 // that differ only in these share one mapping.
 bool is_exploit_only_param(const std::string& name);
+// Names added after result files existed: a resolved config names them only when they
+// are not at their defaults, so the configs (and hashes) written before them still hold.
+bool is_emitted(const std::string& name, const ModelParams& p);
 // Throws std::invalid_argument naming the first parameter whose value is impossible.
 void validate(const ModelParams& p);
 

@@ -129,6 +129,20 @@ TEST(Inputs, ASetOnTheCommandLineWinsOverTheProfile) {
   EXPECT_EQ(load_experiment(smoke()).variants[0].overrides, "{}");
 }
 
+TEST(Inputs, AParameterAddedLaterIsNamedOnlyWhenSet) {
+  // loop_detector came after result files existed: at its default the resolved config
+  // does not name it (so those files' configs and hashes still hold); set, it is named,
+  // changes the hash, and, acting only after mapping, keeps the mapping key.
+  const Experiment plain = load_experiment(smoke());
+  const Experiment set = load_experiment(smoke(), {"params.loop_detector=as_coded"});
+  EXPECT_EQ(plain.base().resolved_yaml.find("loop_detector"), std::string::npos);
+  EXPECT_NE(set.base().resolved_yaml.find("loop_detector: as_coded"), std::string::npos);
+  EXPECT_NE(plain.base().hash, set.base().hash);
+  EXPECT_EQ(plain.base().mapping_key, set.base().mapping_key);
+  EXPECT_EQ(load_experiment(smoke(), {"params.loop_detector=decisions"}).base().hash, plain.base().hash);
+  EXPECT_NE(config_error({"params.loop_detector=sometimes"}).find("loop_detector"), std::string::npos);
+}
+
 TEST(Inputs, InputFilesMustBeSmallYamlFiles) {
   const fs::path dir = scratch_dir();
   // A directory, by a YAML name.

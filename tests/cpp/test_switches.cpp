@@ -419,6 +419,105 @@ TEST(Switches, TheDecisionRecordNamesTheCooledScale) {
   EXPECT_GT(drives, 20);
 }
 
+// The flipping decisions above with the robot's heading following each turn command
+// (the sensed heading of the next step): what loop_detector as_coded counts.
+std::vector<int> flipping_turns(HandAgent& h, int steps) {
+  std::vector<int> dominant;
+  double heading = 0.0;
+  for (int i = 0; i < steps; ++i) {
+    Sensation s = h.sense();
+    s.heading = heading;
+    h.agent.perceive(s);
+    const Command c = h.agent.act(s);
+    if (c.turn) heading = c.heading;
+    dominant.push_back(c.dominant);
+    if (c.turn && c.dominant >= 0) h.agent.scales().back().learnable->adjacency.ab *= -1.0f;
+  }
+  return dominant;
+}
+
+TEST(Switches, LoopDetectorAsCodedCountsTheRobotsTurnsAndTripsBeforeTheDecision) {
+  // Decisions every 10 steps flipping east and west; the first (step 0) faces east, where
+  // the robot already heads: no turn. As coded, decision k's turn of 180 deg is counted
+  // on its drive's next step (10k + 1), and a loop at the attempt after a full turn: at
+  // steps 30, 50, 70, 90 and 110, one each. The fifth trips the limit at step 110 before
+  // that attempt decides, so the tenth decision's drive (100..109) is the last; then 5
+  // escape segments (110..159) and a decision at 160. msnav's default counts the change
+  // between decision headings at the decision itself, tripping at step 100 (above).
+  ModelParams p;
+  p.loop_detector = LoopDetector::as_coded;
+  HandAgent h(p);
+  h.agent.learning = {};
+  const std::vector<int> dom = flipping_turns(h, 161);
+  for (int i = 0; i < 110; ++i) ASSERT_EQ(dom[i], 0) << "step " << i;
+  for (int i = 110; i < 160; ++i) ASSERT_EQ(dom[i], -1) << "step " << i;
+  EXPECT_EQ(dom[160], 0);
+  EXPECT_EQ(h.agent.loops_detected(), 5);
+  // With the default detector on the same turns: the limit at step 100.
+  HandAgent d(ModelParams{});
+  d.agent.learning = {};
+  const std::vector<int> dom_d = flipping_turns(d, 151);
+  EXPECT_EQ(dom_d[99], 0);
+  for (int i = 100; i < 150; ++i) ASSERT_EQ(dom_d[i], -1) << "step " << i;
+  EXPECT_EQ(dom_d[150], 0);
+
+  // With the as-coded cooldown a lone scale is cooled at the trip (the last decision's
+  // scale) and never decides again; with every_decision it sits out 20 attempts (160..359,
+  // each an exploration segment) and decides at 360.
+  p.scale_cooldown = ScaleCooldown::as_coded;
+  HandAgent locked(p);
+  locked.agent.learning = {};
+  const std::vector<int> dom_l = flipping_turns(locked, 600);
+  EXPECT_EQ(std::count(dom_l.begin() + 110, dom_l.end(), 0), 0);
+  p.scale_cooldown = ScaleCooldown::every_decision;
+  HandAgent back(p);
+  back.agent.learning = {};
+  const std::vector<int> dom_b = flipping_turns(back, 361);
+  for (int i = 110; i < 360; ++i) ASSERT_EQ(dom_b[i], -1) << "step " << i;
+  EXPECT_EQ(dom_b[360], 0);
+}
+
+TEST(Switches, LoopDetectorAsCodedCountsTheFallbacks) {
+  // An invalid scale (reward 0): every attempt falls back to a 10-step segment, and here
+  // the robot's heading flips by 180 deg at the end of each. As coded, each attempt adds
+  // the change since the last (segments are not counted step by step): a loop at every
+  // second attempt, at steps 20, 40, 60, 80 and 100, where the fifth trips the limit (the
+  // decision record's loop); the 5 escape segments (100..149) are no attempts, and the
+  // next attempt is at step 150. msnav's default counts valid decisions only: no loop.
+  for (LoopDetector detector : {LoopDetector::as_coded, LoopDetector::decisions}) {
+    ModelParams p;
+    p.loop_detector = detector;
+    HandAgent h(p);
+    h.agent.scales()[0].learnable->reward.setZero();
+    h.agent.learning = {};
+    DecisionLog log;
+    h.agent.decision_log = &log;
+    double heading = 0.0;
+    for (int i = 0; i < 151; ++i) {
+      Sensation s = h.sense();
+      s.heading = heading;
+      log.step = i;
+      h.agent.perceive(s);
+      EXPECT_EQ(h.agent.act(s).dominant, -1);
+      if (i % 10 == 9) heading = wrap_angle(heading + kPi);
+    }
+    const auto width = static_cast<std::size_t>(decision_width(1));
+    std::vector<std::pair<float, float>> rows;  // (step, outcome)
+    for (std::size_t r = 0; r + width <= log.rows.size(); r += width) rows.emplace_back(log.rows[r], log.rows[r + 1]);
+    if (detector == LoopDetector::decisions) {
+      EXPECT_EQ(h.agent.loops_detected(), 0);
+      ASSERT_EQ(rows.size(), 16u);  // an attempt every 10 steps, each a fallback
+      for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(rows[k], std::make_pair(10.0f * k, 1.0f)) << k;
+      continue;
+    }
+    EXPECT_EQ(h.agent.loops_detected(), 5);
+    ASSERT_EQ(rows.size(), 12u);
+    for (std::size_t k = 0; k < 10; ++k) EXPECT_EQ(rows[k], std::make_pair(10.0f * k, 1.0f)) << k;
+    EXPECT_EQ(rows[10], std::make_pair(100.0f, 2.0f));
+    EXPECT_EQ(rows[11], std::make_pair(150.0f, 1.0f));
+  }
+}
+
 TEST(Switches, ABumperEndsTheDriveOnlyWhenAskedTo) {
   for (bool ends : {true, false}) {
     ModelParams p;

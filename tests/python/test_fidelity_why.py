@@ -408,6 +408,29 @@ class StudyFiles(unittest.TestCase):
                 self.assertEqual(doc["runs" if kind == "policy_learning" else "trials"],
                                  1 if kind == "policy_learning" else 10)
 
+    def test_the_loop_detector_stage_is_the_screen_with_the_codes_loop_counting(self):
+        """The loop-detector stage: its own study (newer code), the screen's name, sizes, seeds
+        and cap (so its trials), the profile beside the profile with the code's loop counting."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("loop_detector"), fid.MAIN_RESULTS / "loops")
+        self.assertTrue(fid.STAGES["loop_detector"].tracked)
+        fid.all_variants = lambda kind: [{"name": "default"}, {"name": "authors_code", "profile": "authors_code"}]
+        variants = fid.stage_variants("policy_learning", "loop_detector")
+        self.assertEqual([(v["name"], v.get("profile"), v.get("set")) for v in variants],
+                         [("authors_code", "authors_code", None),
+                          ("authors_with_loop_detector_as_coded", "authors_code",
+                           {"params.loop_detector": "as_coded"})])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            for kind in ("path_efficiency", "policy_learning"):
+                screen = yaml.safe_load(fid.write_stage("screen", kind, [1, 2, 3], variants).read_text())
+                loops = yaml.safe_load(fid.write_stage("loop_detector", kind, [1, 2, 3], variants).read_text())
+                self.assertEqual(Path(loops.pop("output")).name, f"{fid.SHORT[kind]}_loop_detector.h5")
+                screen.pop("output")
+                self.assertEqual(loops, screen)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
