@@ -16,7 +16,7 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import SHORT, STAGES, untracked_files
+from .stages import LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, SHORT, STAGES, untracked_files
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -350,6 +350,7 @@ def write(root, results, kinds):
             if stages == ("screen",) and notes.exists():
                 parts.append(notes.read_text() + "\n")
     parts.extend(replay_section(root, results, kinds))
+    parts.extend(loop_detector_section(root, results, kinds))
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(full))
@@ -451,23 +452,69 @@ def own_section(root, results, kinds):
         if not files[kind]:
             continue
         claims = _claims_of(own, kind, ("own",)).get("at_limit", {})
-        screen = stage_files(results, kind, "screen")
-        bridge = [v for v in ("default", "authors_code") if v in claims]
-        if screen and bridge:
-            n = differ = 0
-            for path in files[kind]:
-                with load(path) as a, load(screen[0]) as b:
-                    k, d = same_trials(a.trials, b.trials, bridge)
-                n, differ = n + k, differ + d
-            verdict = ("the same trials: the newer code left them as they were" if n and not differ else
-                       f"{differ} of them differ: the newer code changed these variants, and the own "
-                       "stage's rows compare with the screen's only within this file")
-            parts.append(f"{TITLE[kind]}: the rows of {' and '.join(f'`{v}`' for v in bridge)} here and in the "
-                         f"screen match on {n} trials; {verdict}.\n\n")
+        parts += _bridge(results, kind, files[kind], [v for v in ("default", "authors_code") if v in claims], "own")
         parts += _claims_tables(claims, kind)
     notes = root / "docs" / "fidelity-own.md"
     if notes.exists():
         parts.append(notes.read_text() + "\n")
+    return parts
+
+
+def _bridge(results, kind, files, bridge, stage):
+    """Whether the rows of the variants `bridge` in a newer study's `files` repeat the
+    screen's, trial for trial: the newer code left them as they were, or not."""
+    screen = stage_files(results, kind, "screen")
+    if not screen or not bridge:
+        return []
+    n = differ = 0
+    for path in files:
+        with load(path) as a, load(screen[0]) as b:
+            k, d = same_trials(a.trials, b.trials, bridge)
+        n, differ = n + k, differ + d
+    verdict = ("the same trials: the newer code left them as they were" if n and not differ else
+               f"{differ} of them differ: the newer code changed these variants, and the {stage} "
+               "stage's rows compare with the screen's only within this file")
+    return [f"{TITLE[kind]}: the rows of {' and '.join(f'`{v}`' for v in bridge)} here and in the "
+            f"screen match on {n} trials; {verdict}.\n\n"]
+
+
+def loop_detector_verdict(per_seed, above=LOOP_EXPLORING_ABOVE):
+    """The loop-detector test's prediction: at every seed, the single scales' pooled share of
+    scored steps exploring stays above `above`. per_seed: {seed: Experiment 2 claims} of the
+    variant with the code's loop counting. None before it ran."""
+    shares = [c["exploring"]["single"] for c in per_seed.values()]
+    return all(x > above for x in shares) if shares else None
+
+
+def loop_detector_section(root, results, kinds):
+    """The loop-detector test (its own study in results/fidelity/loops/): the profile with
+    the code's loop counting beside the profile, at the screen's size on its trials."""
+    here = results / "loops"
+    files, walls = _stage_files_and_walls(here, "loop_detector", kinds)
+    if not any(files.values()):
+        return []
+    source = here / "source.json"
+    commit = json.loads(source.read_text())["commit"] if source.exists() else "unknown"
+    variant = LOOP_DETECTOR[0]["name"]
+    parts = ["## The authors' loop detector (reduced size)\n\n",
+             f"`{variant}`: `authors_code` with `loop_detector: as_coded`, the code's loop counting "
+             "(docs/experiments.md), beside the profile, at the screen's size on the screen's trials "
+             f"(`scripts/fidelity --stage loop_detector`), by the code of commit {commit} "
+             f"(`results/fidelity/loops/source.json`), newer than the main study's. Wall times: {walls}.\n\n"]
+    for kind in kinds:
+        if not files[kind]:
+            continue
+        claims = _claims_of(here, kind, ("loop_detector",)).get("at_limit", {})
+        parts += _bridge(results, kind, files[kind], [v for v in ("authors_code",) if v in claims], "loop-detector")
+        parts += _claims_tables(claims, kind)
+        if kind == "policy_learning" and variant in claims:
+            held = loop_detector_verdict(claims[variant])
+            shares = ", ".join(f"seed {seed} {_pct(c['exploring']['single'])}"
+                               for seed, c in sorted(claims[variant].items()))
+            parts.append("The prediction of docs/fidelity-why.md (\"the loop-detector test\"), written before the "
+                         f"run: at every seed the single scales under the code's loop counting explore for more than "
+                         f"{_pct(LOOP_EXPLORING_ABOVE)} of their scored steps (pooled over the three): {shares}; "
+                         f"{'it held' if held else 'it did not hold'}.\n\n")
     return parts
 
 

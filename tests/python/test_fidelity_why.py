@@ -1199,3 +1199,15 @@ class RandomWalk(unittest.TestCase):
         base["successes"][1]["large"] = 4000 / f / 1.01
         self.assertFalse(fr.random_walk_verdict(walk, base))
         self.assertIsNone(fr.random_walk_verdict(walk, {"at_limit": {3: base["at_limit"][1]}}))
+
+
+class LoopDetector(unittest.TestCase):
+    def test_the_verdict_asks_every_seed_above_the_share(self):
+        from msnav import fidelity_report as fr
+        above = fr.LOOP_EXPLORING_ABOVE
+        per_seed = {1: {"exploring": {"single": 0.97, "multiscale": 0.2}},
+                    2: {"exploring": {"single": above + 0.01, "multiscale": 0.9}}}
+        self.assertTrue(fr.loop_detector_verdict(per_seed))
+        per_seed[3] = {"exploring": {"single": above, "multiscale": 0.1}}   # at the share: not above it
+        self.assertFalse(fr.loop_detector_verdict(per_seed))
+        self.assertIsNone(fr.loop_detector_verdict({}))
