@@ -433,14 +433,24 @@ def replay_section(root, results, kinds):
     return parts
 
 
+def _newer_study(results, name, stage, kinds):
+    """(its directory, {kind: the stage's files}, their wall times, the commit it is pinned
+    to) of a study newer than the main one (results/fidelity/<name>/), or None before its
+    stage ran."""
+    here = results / name
+    files, walls = _stage_files_and_walls(here, stage, kinds)
+    if not any(files.values()):
+        return None
+    source = here / "source.json"
+    return here, files, walls, json.loads(source.read_text())["commit"] if source.exists() else "unknown"
+
+
 def own_section(root, results, kinds):
     """msnav's own variants (the own stage, its own study in results/fidelity/own/)."""
-    own = results / "own"
-    files, walls = _stage_files_and_walls(own, "own", kinds)
-    if not any(files.values()):
+    found = _newer_study(results, "own", "own", kinds)
+    if found is None:
         return []
-    source = own / "source.json"
-    commit = json.loads(source.read_text())["commit"] if source.exists() else "unknown"
+    own, files, walls, commit = found
     parts = ["## msnav's own variants (reduced size)\n\n",
              "Variants with no source in the paper or the authors' code, offered as msnav's own with their "
              "evidence, and never a default that claims to be the paper (docs/experiments.md describes each). "
@@ -489,12 +499,10 @@ def loop_detector_verdict(per_seed, above=LOOP_EXPLORING_ABOVE):
 def loop_detector_section(root, results, kinds):
     """The loop-detector test (its own study in results/fidelity/loops/): the profile with
     the code's loop counting beside the profile, at the screen's size on its trials."""
-    here = results / "loops"
-    files, walls = _stage_files_and_walls(here, "loop_detector", kinds)
-    if not any(files.values()):
+    found = _newer_study(results, "loops", "loop_detector", kinds)
+    if found is None:
         return []
-    source = here / "source.json"
-    commit = json.loads(source.read_text())["commit"] if source.exists() else "unknown"
+    here, files, walls, commit = found
     variant = LOOP_DETECTOR[0]["name"]
     parts = ["## The authors' loop detector (reduced size)\n\n",
              f"`{variant}`: `authors_code` with `loop_detector: as_coded`, the code's loop counting "

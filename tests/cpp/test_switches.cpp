@@ -441,7 +441,7 @@ TEST(Switches, LoopDetectorAsCodedCountsTheRobotsTurnsAndTripsBeforeTheDecision)
   // the robot already heads: no turn. As coded, decision k's turn of 180 deg is counted
   // on its drive's next step (10k + 1), and a loop at the attempt after a full turn: at
   // steps 30, 50, 70, 90 and 110, one each. The fifth trips the limit at step 110 before
-  // that attempt decides, so the tenth decision's drive (100..109) is the last; then 5
+  // that attempt decides, so the eleventh decision's drive (100..109) is the last; then 5
   // escape segments (110..159) and a decision at 160. msnav's default counts the change
   // between decision headings at the decision itself, tripping at step 100 (above).
   ModelParams p;
