@@ -144,15 +144,12 @@ bool Agent::register_attempt() {
 }
 
 void Agent::escape_loop(int position, int dominant) {
-  // No cooldown before the episode's first valid decision (as coded, no scale is preferred yet).
-  if (dominant < 0) {
-  } else if (params_.scale_cooldown == ScaleCooldown::as_coded) {
-    // As coded: the dominant scale's position among the valid scales, taken as an index
-    // into all scales (the same scale only when every scale before it is valid).
-    cooldown_scale_ = position;
-    cooldown_left_ = params_.scale_cooldown_decisions;
-  } else if (params_.scale_cooldown == ScaleCooldown::every_decision) {
-    cooldown_scale_ = dominant;
+  // No cooldown before the episode's first valid decision (as coded, no scale is preferred
+  // yet). As coded, the scale cooled is the dominant scale's position among the valid
+  // scales, taken as an index into all scales (the same scale only when every scale before
+  // it is valid); every_decision cools the dominant scale itself.
+  if (dominant >= 0 && params_.scale_cooldown != ScaleCooldown::off) {
+    cooldown_scale_ = params_.scale_cooldown == ScaleCooldown::as_coded ? position : dominant;
     cooldown_left_ = params_.scale_cooldown_decisions;
   }
   escape_segments_ = params_.loop_escape_segments;
