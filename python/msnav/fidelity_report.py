@@ -354,9 +354,10 @@ def write(root, results, kinds):
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
     parts.extend(default_section(full))
-    parts.extend(top_two_section(results, kinds, full))
+    top_two = _top_two_claims(results, kinds, full)  # read once: its section and the summary count it
+    parts.extend(top_two_section(kinds, top_two))
     own_full = {k: _claims_of(results / "own", k, ("own_final",)).get("at_limit", {}) for k in kinds}
-    parts[summary_at:summary_at] = summary_section(root, kinds, full, _top_two_claims(results, kinds, full), own_full)
+    parts[summary_at:summary_at] = summary_section(root, kinds, full, top_two, own_full)
     parts.extend(why_section(root, results))
     (root / "docs" / "fidelity.md").write_text("".join(parts))
 
@@ -681,11 +682,10 @@ def summary_section(root, kinds, full, counted, own_full):
     return parts
 
 
-def top_two_section(results, kinds, full):
+def top_two_section(kinds, counted):
     """The top two at more seeds: the top_two stage's variants over the full-size files'
-    seeds (`full`, as default_section has them) and its own, claim by claim, and the
-    configuration the rule written before its run (docs/model-notes.md) picks."""
-    counted = _top_two_claims(results, kinds, full)
+    seeds and its own (`counted`, _top_two_claims; None before it ran), claim by claim,
+    and the configuration the rule written before its run (docs/model-notes.md) picks."""
     if counted is None:
         return []
     files, variants, per_kind = counted

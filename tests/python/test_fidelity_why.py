@@ -95,6 +95,17 @@ def load_fidelity_script():
     return module
 
 
+def assert_the_screen_but_its_output(test, fid, stage, variants):
+    """A stage that takes the screen's name writes the screen's experiment files, its own
+    output file aside (so the screen's trials), for both experiments."""
+    for kind in ("path_efficiency", "policy_learning"):
+        screen = yaml.safe_load(fid.write_stage("screen", kind, [1, 2, 3], variants).read_text())
+        mine = yaml.safe_load(fid.write_stage(stage, kind, [1, 2, 3], variants).read_text())
+        test.assertEqual(Path(mine.pop("output")).name, f"{fid.SHORT[kind]}_{stage}.h5")
+        screen.pop("output")
+        test.assertEqual(mine, screen)
+
+
 class StudySource(unittest.TestCase):
     """The study's pin: the first stage records the binary's commit; a binary of a dirty
     tree, or of a commit whose src/ differs from the pinned one, is refused; one of the
@@ -374,13 +385,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
-            for kind in ("path_efficiency", "policy_learning"):
-                variants = stages.REPLAY
-                screen = yaml.safe_load(fid.write_stage("screen", kind, [1, 2, 3], variants).read_text())
-                replay = yaml.safe_load(fid.write_stage("replay", kind, [1, 2, 3], variants).read_text())
-                self.assertEqual(Path(replay.pop("output")).name, f"{fid.SHORT[kind]}_replay.h5")
-                screen.pop("output")
-                self.assertEqual(replay, screen)
+            assert_the_screen_but_its_output(self, fid, "replay", stages.REPLAY)
 
     def test_the_random_walk_stage_is_the_finals_singles_never_valid(self):
         """The random-walk stage: the finals' name, seeds and Experiment 2 cap (so each run's
@@ -424,12 +429,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
-            for kind in ("path_efficiency", "policy_learning"):
-                screen = yaml.safe_load(fid.write_stage("screen", kind, [1, 2, 3], variants).read_text())
-                loops = yaml.safe_load(fid.write_stage("loop_detector", kind, [1, 2, 3], variants).read_text())
-                self.assertEqual(Path(loops.pop("output")).name, f"{fid.SHORT[kind]}_loop_detector.h5")
-                screen.pop("output")
-                self.assertEqual(loops, screen)
+            assert_the_screen_but_its_output(self, fid, "loop_detector", variants)
 
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
