@@ -16,7 +16,7 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, SHORT, STAGES, untracked_files
+from .stages import LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -497,6 +497,22 @@ def loop_detector_verdict(per_seed, above=LOOP_EXPLORING_ABOVE):
     return all(x > above for x in shares) if shares else None
 
 
+def loop_detector_full_verdict(per_seed, base, above=LOOP_EXPLORING_ABOVE):
+    """The full-size test's prediction: the screen's (loop_detector_verdict), and each claim
+    of LOOP_HELD_CLAIMS that `base` (the finals' authors_code, {seed: claims}) holds at
+    every seed holds at every seed under the code's loop counting too. None before it ran."""
+    if not per_seed or not base:
+        return None
+    kept = [n for n in LOOP_HELD_CLAIMS if all(c[f"passes_{n}"] for c in base.values())]
+    return bool(loop_detector_verdict(per_seed, above)) and all(
+        c[f"passes_{n}"] for n in kept for c in per_seed.values())
+
+
+def _shares(per_seed):
+    """The single scales' pooled share of scored steps exploring, seed by seed, as text."""
+    return ", ".join(f"seed {seed} {_pct(c['exploring']['single'])}" for seed, c in sorted(per_seed.items()))
+
+
 def loop_detector_section(root, results, kinds):
     """The loop-detector test (its own study in results/fidelity/loops/): the profile with
     the code's loop counting beside the profile, at the screen's size on its trials."""
@@ -518,12 +534,32 @@ def loop_detector_section(root, results, kinds):
         parts += _claims_tables(claims, kind)
         if kind == "policy_learning" and variant in claims:
             held = loop_detector_verdict(claims[variant])
-            shares = ", ".join(f"seed {seed} {_pct(c['exploring']['single'])}"
-                               for seed, c in sorted(claims[variant].items()))
             parts.append("The prediction of docs/fidelity-why.md (\"the loop-detector test\"), written before the "
                          f"run: at every seed the single scales under the code's loop counting explore for more than "
-                         f"{_pct(LOOP_EXPLORING_ABOVE)} of their scored steps (pooled over the three): {shares}; "
-                         f"{'it held' if held else 'it did not hold'}.\n\n")
+                         f"{_pct(LOOP_EXPLORING_ABOVE)} of their scored steps (pooled over the three): "
+                         f"{_shares(claims[variant])}; {'it held' if held else 'it did not hold'}.\n\n")
+    files, walls = _stage_files_and_walls(here, "loop_detector_final", kinds)
+    if not any(files.values()):
+        return parts
+    parts.append("### At full size\n\n"
+                 f"`scripts/fidelity --stage loop_detector_final`: `{variant}` alone at the paper's full size under "
+                 "the finals' name, so on their mappings and trial seeds, beside the finals' `default` and "
+                 "`authors_code` rows (by the main study's code; the loops study's code leaves the profile's trials "
+                 f"as they were, by the screen's rows above). Wall times: {walls}.\n\n")
+    for kind in kinds:
+        if not files[kind]:
+            continue
+        claims = _claims_beside(here, "loop_detector_final", results, "final", kind)
+        parts += _claims_tables(claims, kind)
+        if kind == "policy_learning" and variant in claims and "authors_code" in claims:
+            held = loop_detector_full_verdict(claims[variant], claims["authors_code"])
+            verdict = "it held" if held else "it did not hold"
+            parts.append("The prediction of docs/fidelity-why.md (\"the loop-detector test at full size\"), written "
+                         "before the run: the screen's, with the single scales exploring for more than "
+                         f"{_pct(LOOP_EXPLORING_ABOVE)} of their scored steps at every seed "
+                         f"({_shares(claims[variant])}), and each of {', '.join(LOOP_HELD_CLAIMS)} that the finals' "
+                         f"`authors_code` holds at every seed held at every seed under the code's counting too; "
+                         f"{verdict}.\n\n")
     return parts
 
 

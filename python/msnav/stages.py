@@ -151,6 +151,10 @@ RANDOM_WALK_SIZES = {"path_efficiency": ({"trials": 10, "strategies": ["small", 
 LOOP_DETECTOR = [{"name": "authors_with_loop_detector_as_coded", "profile": "authors_code",
                   "set": {"params.loop_detector": "as_coded"}}]
 LOOP_EXPLORING_ABOVE = 0.8  # the prediction: the single scales' pooled exploring share stays above this
+# At full size: the variant alone under the finals' name (so on their mappings and trials,
+# beside their authors_code rows), by the loops study's code. Its prediction adds that the
+# Experiment 2 claims the finals' authors_code holds at every seed hold with it too.
+LOOP_HELD_CLAIMS = ("lowest", "anova", "tukey")
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
        "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
@@ -232,6 +236,8 @@ STAGES = {
                          name="final", label="the single scales never exploiting (the random-walk test)"),
     "loop_detector": Stage(BOTH(SCREEN), 3, "loop_detector", name="screen", study="loops",
                            label="reduced, the authors' loop detector (the loop-detector test)"),
+    "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
+                                 label="full, the authors' loop detector on the finals' trials"),
 }
 
 

@@ -431,6 +431,26 @@ class StudyFiles(unittest.TestCase):
             fid.use_study(Path(tmp))
             assert_the_screen_but_its_output(self, fid, "loop_detector", variants)
 
+    def test_the_full_size_loop_detector_stage_is_the_finals_with_the_codes_loop_counting(self):
+        """The loop-detector test at full size: the loops study (its code), the finals' name,
+        sizes, seeds and cap (so their mappings and trials, beside their authors_code rows),
+        and the code's loop counting alone."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("loop_detector_final"), fid.MAIN_RESULTS / "loops")
+        self.assertTrue(fid.STAGES["loop_detector_final"].tracked)
+        variants = fid.stage_variants("policy_learning", "loop_detector_final")
+        self.assertEqual(variants, stages.LOOP_DETECTOR)
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            for kind in ("path_efficiency", "policy_learning"):
+                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], variants).read_text())
+                doc = yaml.safe_load(fid.write_stage("loop_detector_final", kind, [1, 2, 3], variants).read_text())
+                self.assertEqual({k: v for k, v in doc.items() if k != "output"},
+                                 {k: v for k, v in final.items() if k != "output"})
+                self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_loop_detector_final.h5")
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
@@ -1211,3 +1231,19 @@ class LoopDetector(unittest.TestCase):
         per_seed[3] = {"exploring": {"single": above, "multiscale": 0.1}}   # at the share: not above it
         self.assertFalse(fr.loop_detector_verdict(per_seed))
         self.assertIsNone(fr.loop_detector_verdict({}))
+
+    def test_the_full_size_verdict_asks_the_claims_the_profile_holds_at_every_seed(self):
+        from msnav import fidelity_report as fr
+
+        def seed(single, lowest=True, anova=True, tukey=True, order=False):
+            return {"exploring": {"single": single}, "passes_lowest": lowest, "passes_anova": anova,
+                    "passes_tukey": tukey, "passes_order": order}
+        base = {1: seed(0.97), 2: seed(0.96, tukey=False), 3: seed(0.97)}   # Tukey fails at seed 2
+        coded = {1: seed(0.95, tukey=False), 2: seed(0.97), 3: seed(0.96)}
+        self.assertTrue(fr.loop_detector_full_verdict(coded, base))     # Tukey and ordering not asked
+        coded[3] = seed(0.96, anova=False)
+        self.assertFalse(fr.loop_detector_full_verdict(coded, base))    # the profile holds ANOVA at every seed
+        coded[3] = seed(fr.LOOP_EXPLORING_ABOVE)
+        self.assertFalse(fr.loop_detector_full_verdict(coded, base))    # the screen's share, not above it
+        self.assertIsNone(fr.loop_detector_full_verdict({}, base))
+        self.assertIsNone(fr.loop_detector_full_verdict(coded, {}))
