@@ -1497,6 +1497,7 @@ def why_section(root, results):
         parts.append("\n")
     parts.extend(episode_kinds_section(results))
     parts.extend(random_walk_section(results))
+    parts.extend(code_history_section(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1923,3 +1924,42 @@ def _random_walk_exp1(walk, base):
             f"with its trials and time-outs; beside it `{RANDOM_WALK_BASE}`'s finals' means over the same seeds, "
             "and the paper's mean with, in brackets, its ratio to the walk's median.\n\n",
             _table(["world", "walk", *study.SINGLE, study.MULTI], rows), "\n"]
+
+
+# The two versions of the authors' exploitation code that the study has run at full size:
+# the branch's last commit (the profile), and the commit that sets up the 51-episode runs,
+# whose driver has no scale cooldown (docs/experiments.md, "The code's history").
+HISTORY = (("528c940", "authors_code"), ("72b9ef4", "authors_without_scale_cooldown"))
+
+
+def between(paper_mean, a, b):
+    """Whether paper_mean lies between a and b, either way round (the ends included)."""
+    return min(a, b) <= paper_mean <= max(a, b)
+
+
+def code_history_section(results):
+    """Experiment 2 under the code before and after the scale cooldown entered it (the
+    finals' and the key stage's files) beside the paper's means, seed by seed."""
+    claims = _claims_of(results, "policy_learning", ("final", "key"))
+    if not all(v in claims.get("at_limit", {}) for _, v in HISTORY):
+        return []
+    rows = []
+    for view in ("at_limit", "successes"):
+        after, before = (claims.get(view, {}).get(v, {}) for _, v in HISTORY)
+        seeds = sorted(set(after) & set(before))
+        for s in (*study.SINGLE, study.MULTI):
+            given = paper.POLICY_MEANS[s]
+            inside = sum(between(given, after[k]["means"][s], before[k]["means"][s]) for k in seeds)
+            rows.append([VIEW_TITLE[view].split(" (")[0], s, f"{given:.0f}",
+                         _spread([after[k]["means"][s] for k in seeds]),
+                         _spread([before[k]["means"][s] for k in seeds]), f"{inside} of {len(seeds)}"])
+    (new, after_v), (old, before_v) = HISTORY
+    return ["#### The code's history: before and after the scale cooldown\n\n",
+            f"The scale cooldown entered the authors' code at its branch's second-last commit ({new}), after the "
+            f"commit that sets up the 51-episode runs ({old}), whose driver is the last one without the cooldown "
+            "(docs/experiments.md, \"The code's history\"). The study has run both at full size: "
+            f"`{after_v}` is {new}'s code, and `{before_v}` is {old}'s (both with msnav's loop counting). Mean "
+            f"steps over episodes {study.FIRST_SCORED_EPISODE} on, median [min, max] over the seeds both ran, and "
+            "the seeds at which the paper's mean lies between the two versions' means.\n\n",
+            _table(["view", "strategy", "paper", f"{new} (`{after_v}`)", f"{old} (`{before_v}`)",
+                    "paper between them"], rows), "\n"]

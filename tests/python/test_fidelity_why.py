@@ -1247,3 +1247,37 @@ class LoopDetector(unittest.TestCase):
         self.assertFalse(fr.loop_detector_full_verdict(coded, base))    # the screen's share, not above it
         self.assertIsNone(fr.loop_detector_full_verdict({}, base))
         self.assertIsNone(fr.loop_detector_full_verdict(coded, {}))
+
+
+class CodeHistory(unittest.TestCase):
+    def test_between_takes_either_order_and_the_ends(self):
+        from msnav import fidelity_report as fr
+        self.assertTrue(fr.between(2.0, 1.0, 3.0))
+        self.assertTrue(fr.between(2.0, 3.0, 1.0))
+        self.assertTrue(fr.between(3.0, 1.0, 3.0))
+        self.assertFalse(fr.between(0.5, 1.0, 3.0))
+        self.assertFalse(fr.between(3.5, 3.0, 1.0))
+
+    def test_the_section_counts_the_seeds_where_the_papers_mean_lies_between_the_versions(self):
+        from msnav import fidelity_report as fr
+        from msnav import paper
+        (_, after), (_, before) = fr.HISTORY
+        p = paper.POLICY_MEANS
+
+        def at(factor):   # every strategy's mean as that factor of the paper's
+            return {"means": {s: p[s] * factor for s in p}}
+        views = {"at_limit": {after: {1: at(2.0), 2: at(2.0), 3: at(0.9)},
+                              before: {1: at(0.5), 2: at(1.5), 3: at(0.8), 4: at(0.5)}},   # seed 4: one version only
+                 "successes": {after: {1: at(1.0)}, before: {1: at(0.5)}}}
+        saved = fr._claims_of
+        fr._claims_of = lambda results, kind, stages: views
+        try:
+            text = "".join(fr.code_history_section(Path("unused")))
+            fr._claims_of = lambda results, kind, stages: {"at_limit": {after: views["at_limit"][after]}}
+            self.assertEqual(fr.code_history_section(Path("unused")), [])   # one version alone: no section
+        finally:
+            fr._claims_of = saved
+        rows = [line for line in text.splitlines() if line.startswith("| time-outs") or line.startswith("| successes")]
+        self.assertEqual(len(rows), 8)
+        self.assertTrue(all(r.endswith("| 1 of 3 |") for r in rows[:4]), rows)   # seed 1 alone between
+        self.assertTrue(all(r.endswith("| 1 of 1 |") for r in rows[4:]), rows)   # the paper's mean at an end
