@@ -4,6 +4,7 @@ Every number in the page is read from results/fidelity/*.h5 (and the study's run
 times from results/fidelity/times.json); nothing is typed by hand.
 """
 
+import functools
 import json
 import re
 import subprocess
@@ -150,15 +151,24 @@ def merged_file(results, kind, stage):
     return merged if merged.exists() else None
 
 
+@functools.lru_cache(maxsize=None)
+def _file_claims(path, stamp, kind):
+    """study.claims of one result file, computed once per report for each (modification
+    time, size) `stamp` of the file: several sections read the same full-size files."""
+    with load(Path(path)) as res:
+        return study.claims(res.trials, kind)
+
+
 def _claims_of(results, kind, stages):
-    """The claims of every variant and seed in the result files of `stages`."""
+    """The claims of every variant and seed in the result files of `stages` (new dicts
+    down to the variants; a seed's claims are shared with the cache, and read only)."""
     merged = {}
     for stage in stages:
         for path in stage_files(results, kind, stage):
-            with load(path) as res:
-                for view, per_variant in study.claims(res.trials, kind).items():
-                    for variant, seeds in per_variant.items():
-                        merged.setdefault(view, {}).setdefault(variant, {}).update(seeds)
+            st = Path(path).stat()
+            for view, per_variant in _file_claims(str(path), (st.st_mtime_ns, st.st_size), kind).items():
+                for variant, seeds in per_variant.items():
+                    merged.setdefault(view, {}).setdefault(variant, {}).update(seeds)
     return merged
 
 
@@ -1930,6 +1940,7 @@ def _random_walk_exp1(walk, base):
 # the branch's last commit (the profile), and the commit that sets up the 51-episode runs,
 # whose driver has no scale cooldown (docs/experiments.md, "The code's history").
 HISTORY = (("528c940", "authors_code"), ("72b9ef4", "authors_without_scale_cooldown"))
+HISTORY_SETUP = "42ce5e9"  # the commit that sets up the saved 51-episode runs, on 72b9ef4's driver
 
 
 def between(paper_mean, a, b):
@@ -1956,8 +1967,8 @@ def code_history_section(results):
     (new, after_v), (old, before_v) = HISTORY
     return ["#### The code's history: before and after the scale cooldown\n\n",
             f"The scale cooldown entered the authors' code at its branch's second-last commit ({new}), after the "
-            f"commit that sets up the 51-episode runs ({old}), whose driver is the last one without the cooldown "
-            "(docs/experiments.md, \"The code's history\"). The study has run both at full size: "
+            f"commit that sets up the saved 51-episode runs ({HISTORY_SETUP}), whose driver is {old}'s, the last "
+            "without the cooldown (docs/experiments.md, \"The code's history\"). The study has run both at full size: "
             f"`{after_v}` is {new}'s code, and `{before_v}` is {old}'s (both with msnav's loop counting). Mean "
             f"steps over episodes {study.FIRST_SCORED_EPISODE} on, median [min, max] over the seeds both ran, and "
             "the seeds at which the paper's mean lies between the two versions' means.\n\n",
