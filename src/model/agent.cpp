@@ -73,11 +73,11 @@ Agent::Decision Agent::evaluate_decision(std::span<const double> ranges) const {
   for (const AgentScale& sc : scales_) {
     HeadingArray q{}, sum{};
     preplay_all(sc.weights->adjacency, sc.activity.v, sc.activity.active, predicted);
-    for (int k = 0; k < kHeadings; ++k) {
+    for (int k = 0; k < kHeadings; ++k)
       if (d.safe[k]) q[k] = reward_rate(sc.spec.params, sc.weights->reward, predicted[k]);
-      sum[k] = predicted[k].sum();
-    }
     d.q.push_back(q);
+    if (!decision_log) continue;  // the predictions' sums are for the decision record alone
+    for (int k = 0; k < kHeadings; ++k) sum[k] = predicted[k].sum();
     d.predicted_sum.push_back(sum);
   }
   std::vector<bool> allowed(scales_.size(), true);

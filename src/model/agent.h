@@ -112,6 +112,7 @@ class Agent {
   struct Decision {
     std::vector<HeadingArray> q;
     std::vector<HeadingArray> predicted_sum;  // per scale, |vhat_k|_1 of each heading's preplay
+                                             // (filled only while a decision_log is attached)
     SafeMask safe{};
     Fusion fusion;
     int cooled = -1;  // the scale (agent order) the cooldown left out, -1 when none

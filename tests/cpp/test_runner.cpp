@@ -322,6 +322,12 @@ TEST(Runner, DecisionsAreLoggedWithoutChangingThePaths) {
           sy += row[model::kDecisionFixedColumns + h] * std::sin(h * M_PI / 4);
         }
         EXPECT_NEAR(std::remainder(std::atan2(sy, sx) - row[2], 2 * M_PI), 0.0, 1e-4);
+        // A valid scale's best heading has Q >= 0.1, so its preplay is not empty: the
+        // predictions' sums (after the 8 Q columns) are recorded, not left at zero.
+        const float* q = row + model::kDecisionFixedColumns;
+        const auto best = std::max_element(q, q + 8) - q;
+        EXPECT_GT(q[8 + best], 0.0f);
+        for (int h = 0; h < 8; ++h) EXPECT_GE(q[8 + h], 0.0f);
         ++checked_headings;
       }
     }
