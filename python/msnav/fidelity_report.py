@@ -252,6 +252,12 @@ def _wall_time(times, key):
     return text
 
 
+def _duration(secs):
+    """Seconds as hours to a tenth, or as whole minutes below a tenth of an hour (which
+    would print as 0.0 h)."""
+    return f"{secs / 60:.0f} min" if secs < 360 else f"{secs / 3600:.1f} h"
+
+
 def write(root, results, kinds):
     """Writes docs/fidelity.md from whatever stages have result files."""
     root, results = Path(root), Path(results)
@@ -305,11 +311,10 @@ def write(root, results, kinds):
                                  _wall_time(study_times, key)])
     if run_rows:
         parts.append(_table(["file", "size", "protocol", "variants", "root seeds", "wall time"], run_rows))
-        each = [f"{total['main'] / 3600:.1f} h for the main study"] + [
-            f"{total[s] / 3600:.1f} h for the {s} study's, in `results/fidelity/{s}/`" for s in studies[1:]
+        each = [f"{_duration(total['main'])} for the main study"] + [
+            f"{_duration(total[s])} for the {s} study's, in `results/fidelity/{s}/`" for s in studies[1:]
             if any(row[0].startswith(f"{s}/") for row in run_rows)]
-        summed = sum(total.values()) / 3600
-        parts.append(f"\nThe stages' timed wall times add up to {summed:.1f} h ({'; '.join(each)}); "
+        parts.append(f"\nThe stages' timed wall times add up to {_duration(sum(total.values()))} ({'; '.join(each)}); "
                      "many ran beside one another, so the study took less time than that from end to end, and the "
                      "runs cut short are not in it.\n")
     else:

@@ -942,6 +942,13 @@ class RunTable(unittest.TestCase):
                                     "scored); first attempts only")
         self.assertEqual((s["variants"], s["seeds"], s["missing"]), (["a", "b"], [1], []))
 
+    def test_a_duration_below_a_tenth_of_an_hour_is_in_minutes(self):
+        from msnav import fidelity_report as fr
+        self.assertEqual(fr._duration(48), "1 min")       # 0.8 min, once printed as 0.0 h
+        self.assertEqual(fr._duration(359), "6 min")
+        self.assertEqual(fr._duration(360), "0.1 h")
+        self.assertEqual(fr._duration(5 * 3600 + 1000), "5.3 h")
+
 
 class EpisodeKinds(unittest.TestCase):
     """Experiment 2's single-scale episodes split by their exploring share: the scored
