@@ -64,7 +64,7 @@ void BM_TrialSteps(benchmark::State& state) {
   std::int64_t steps = 0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
-    model::Agent agent = frozen_agent(c, strategy, mapped, seed);
+    model::Agent agent = trial_agent(c, strategy, mapped, seed);
     sim::Simulation s = make_simulation(c, c.worlds[0], seed++);
     steps += run_episode(s, agent, c.worlds[0].spec.start, {400.0, true, false}).steps;
   }

@@ -17,7 +17,8 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files
+from .stages import (HISTORY, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT,
+                     STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -368,6 +369,7 @@ def write(root, results, kinds):
     parts.extend(loop_detector_section(root, results, kinds))
     parts.extend(own_section(root, results, kinds))
     parts.extend(own_final_section(results, kinds))
+    parts.extend(history_section(results, kinds))
     parts.extend(default_section(full))
     top_two = _top_two_claims(results, kinds, full)  # read once: its section and the summary count it
     parts.extend(top_two_section(kinds, top_two))
@@ -594,6 +596,43 @@ def own_final_section(results, kinds):
         if not files[kind]:
             continue
         parts += _claims_tables(_claims_beside(own, "own_final", results, "final", kind), kind)
+    return parts
+
+
+def history_verdict(per_seed):
+    """The history test's question: whether Experiment 1's ratio and SD claims hold in
+    every world at every seed. per_seed: {seed: Experiment 1 claims}; None before it ran."""
+    if not per_seed:
+        return None
+    counts = study.pass_counts(per_seed, "path_efficiency")
+    return all(k == n for claim, (k, n) in counts.items() if claim != "all_worlds")
+
+
+def history_section(results, kinds):
+    """Experiment 1 as the commit that sets up its saved trials ran it (the history stage,
+    its own study in results/fidelity/history/), beside the finals' default and
+    authors_code rows: the same trial seeds."""
+    if "path_efficiency" not in kinds:
+        return []
+    here = results / "history"
+    files, walls = _stage_files_and_walls(here, "history", ["path_efficiency"])
+    if not files["path_efficiency"]:
+        return []
+    variant = HISTORY[0]["name"]
+    commit = json.loads((here / "source.json").read_text())["commit"] if (here / "source.json").exists() else "unknown"
+    claims = _claims_beside(here, "history", results, "final", "path_efficiency")
+    parts = ["## Experiment 1 as the code of e97aea1 ran it (full size)\n\n",
+             f"`{variant}`: `authors_code` with the differences of the commit that sets up Experiment 1's 20 saved "
+             "trials (docs/experiments.md, \"The code's history\"), at the paper's full size under the finals' name "
+             "(their trial seeds), beside the finals' `default` and `authors_code` rows (`scripts/fidelity --stage "
+             f"history`), by the code of commit {commit} (`results/fidelity/history/source.json`). Wall times: "
+             f"{walls}.\n\n"]
+    parts += _claims_tables(claims, "path_efficiency")
+    held = history_verdict(claims.get(variant, {}))
+    if held is not None:
+        parts.append("The question of docs/fidelity-why.md (\"the history test\"), written before the run: whether "
+                     f"`{variant}` holds both Experiment 1 claims in every world at every seed: "
+                     f"{'it does' if held else 'it does not'}.\n\n")
     return parts
 
 
@@ -1944,8 +1983,8 @@ def _random_walk_exp1(walk, base):
 # The two versions of the authors' exploitation code that the study has run at full size:
 # the branch's last commit (the profile), and the commit that sets up the 51-episode runs,
 # whose driver has no scale cooldown (docs/experiments.md, "The code's history").
-HISTORY = (("528c940", "authors_code"), ("72b9ef4", "authors_without_scale_cooldown"))
-HISTORY_SETUP = "42ce5e9"  # the commit that sets up the saved 51-episode runs, on 72b9ef4's driver
+CODE_VERSIONS = (("528c940", "authors_code"), ("72b9ef4", "authors_without_scale_cooldown"))
+VERSIONS_SETUP = "42ce5e9"  # the commit that sets up the saved 51-episode runs, on 72b9ef4's driver
 
 
 def between(paper_mean, a, b):
@@ -1957,11 +1996,11 @@ def code_history_section(results):
     """Experiment 2 under the code before and after the scale cooldown entered it (the
     finals' and the key stage's files) beside the paper's means, seed by seed."""
     claims = _claims_of(results, "policy_learning", ("final", "key"))
-    if not all(v in claims.get("at_limit", {}) for _, v in HISTORY):
+    if not all(v in claims.get("at_limit", {}) for _, v in CODE_VERSIONS):
         return []
     rows = []
     for view in ("at_limit", "successes"):
-        after, before = (claims.get(view, {}).get(v, {}) for _, v in HISTORY)
+        after, before = (claims.get(view, {}).get(v, {}) for _, v in CODE_VERSIONS)
         seeds = sorted(set(after) & set(before))
         for s in (*study.SINGLE, study.MULTI):
             given = paper.POLICY_MEANS[s]
@@ -1969,10 +2008,10 @@ def code_history_section(results):
             rows.append([VIEW_TITLE[view].split(" (")[0], s, f"{given:.0f}",
                          _spread([after[k]["means"][s] for k in seeds]),
                          _spread([before[k]["means"][s] for k in seeds]), f"{inside} of {len(seeds)}"])
-    (new, after_v), (old, before_v) = HISTORY
+    (new, after_v), (old, before_v) = CODE_VERSIONS
     return ["#### The code's history: before and after the scale cooldown\n\n",
             f"The scale cooldown entered the authors' code at its branch's second-last commit ({new}), after the "
-            f"commit that sets up the saved 51-episode runs ({HISTORY_SETUP}), whose driver is {old}'s, the last "
+            f"commit that sets up the saved 51-episode runs ({VERSIONS_SETUP}), whose driver is {old}'s, the last "
             "without the cooldown (docs/experiments.md, \"The code's history\"). The study has run both at full size: "
             f"`{after_v}` is {new}'s code, and `{before_v}` is {old}'s (both with msnav's loop counting). Mean "
             f"steps over episodes {study.FIRST_SCORED_EPISODE} on, median [min, max] over the seeds both ran, and "

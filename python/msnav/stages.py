@@ -155,6 +155,16 @@ LOOP_EXPLORING_ABOVE = 0.8  # the prediction: the single scales' pooled explorin
 # beside their authors_code rows), by the loops study's code. Its prediction adds that the
 # Experiment 2 claims the finals' authors_code holds at every seed hold with it too.
 LOOP_HELD_CLAIMS = ("lowest", "anova", "tukey")
+# The history test: Experiment 1 as the commit that sets up its 20 saved trials on the last
+# commit's layers (e97aea1, docs/experiments.md, "The code's history") runs it: the
+# profile with that commit's differences. At full size under the finals' name (their
+# trial seeds; the medium cells and the reward weights' start make new mappings), in a
+# study of its own (results/fidelity/history/: trial_learning is newer than the main
+# study's code). Its question is written in docs/fidelity-why.md before the run.
+HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
+            "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
+                    "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
+                    "params.trial_protocol": "count_timeouts", "params.trial_learning": "oja_and_adjacency"}}]
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
        "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
@@ -236,6 +246,8 @@ STAGES = {
                          name="final", label="the single scales never exploiting (the random-walk test)"),
     "loop_detector": Stage(BOTH(SCREEN), 3, "loop_detector", name="screen", study="loops",
                            label="reduced, the authors' loop detector (the loop-detector test)"),
+    "history": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 10, "history", name="final",
+                     study="history", label="full, Experiment 1 as the code of e97aea1 ran it (the history test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

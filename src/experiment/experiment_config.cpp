@@ -634,6 +634,8 @@ MemoryEstimate estimate_memory(const ExperimentConfig& c) {
   }
   if (c.kind == ExperimentKind::policy_learning && c.params.timeout_learning == model::TimeoutLearning::discarded)
     m.weights *= 2.0;  // the snapshot an episode is undone to
+  if (c.kind == ExperimentKind::path_efficiency && c.params.trial_learning == model::TrialLearning::oja_and_adjacency)
+    m.weights *= 2.0;  // the trial's own copy of the mapped weights (a strategy holds at most every scale)
   const double step_s = c.robot.physics_dt * c.robot.ticks_per_control * c.robot.controls_per_step;
   const double longest_s = 60.0 * std::max(c.time_limit_minutes, c.discovery_limit_minutes);
   if (c.trajectories) m.trajectory = (3.0 * sizeof(float) + 1.0) * std::ceil(longest_s / step_s);

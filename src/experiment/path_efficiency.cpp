@@ -43,7 +43,7 @@ std::string run_path_trial(const Experiment& e, const Task& t, const MappedWorld
   for (int attempt = 0;; ++attempt) {
     const auto start = std::chrono::steady_clock::now();
     TrialRow row = make_row(e, t, t.trial, attempt);
-    model::Agent agent = frozen_agent(c, c.strategies[t.strategy], mapped, row.seed);
+    model::Agent agent = trial_agent(c, c.strategies[t.strategy], mapped, row.seed);
     sim::Simulation sim = make_simulation(c, w, row.seed);
     if (out.progress) out.progress->begin_phase(Phase::trial);
     EpisodeResult result = naming_variant(e.variants[t.variant], [&] {

@@ -177,17 +177,23 @@ MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, s
   return mapped;
 }
 
-model::Agent frozen_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,
+model::Agent trial_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,
                           std::uint64_t seed) {
   model::Agent agent(config.params, config.robot.rangefinder.beams, seed);
+  // trial_learning oja_and_adjacency: the trial learns on a copy, so the next trial starts
+  // from the mapped weights again.
+  const bool learns = config.params.trial_learning == model::TrialLearning::oja_and_adjacency;
   for (const auto& name : strategy.scales) {
     const int i = config.scale_index(name);
-    agent.add_frozen_scale(config.scales[i], i, mapped.weights[i]);
+    if (learns)
+      agent.add_scale_copy(config.scales[i], i, *mapped.weights[i]);
+    else
+      agent.add_frozen_scale(config.scales[i], i, mapped.weights[i]);
     // episode_activity carried: every trial starts from the activity the network was saved with.
     if (config.params.episode_activity == model::EpisodeActivity::carried) agent.scales().back().activity = mapped.activity[i];
   }
   agent.mode = model::Mode::exploit;
-  agent.learning = {};
+  agent.learning = {learns, learns, false, false};
   return agent;
 }
 

@@ -70,9 +70,10 @@ struct MappedWorld {
 MappedWorld map_world(const ExperimentConfig& config, const WorldEntry& world, std::uint64_t seed,
                       const std::atomic<bool>* cancel = nullptr, ProgressSlot* progress = nullptr);
 
-// An agent for `strategy` over the frozen weights of a mapped world.
-model::Agent frozen_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,
-                          std::uint64_t seed);
+// An agent for `strategy` over the weights of a mapped world: frozen, or with
+// trial_learning oja_and_adjacency learning on a copy of them.
+model::Agent trial_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, const MappedWorld& mapped,
+                         std::uint64_t seed);
 
 // An agent for `strategy` with fresh weights (Experiment 2).
 model::Agent fresh_agent(const ExperimentConfig& config, const model::StrategySpec& strategy, std::uint64_t seed);

@@ -30,6 +30,12 @@ void Agent::add_frozen_scale(const ScaleSpec& spec, int global_index, std::share
   scales_.push_back({spec, global_index, std::move(bvcs), std::move(weights), nullptr, ScaleActivity(n, nb)});
 }
 
+void Agent::add_scale_copy(const ScaleSpec& spec, int global_index, const ScaleWeights& weights) {
+  auto copy = std::make_shared<ScaleWeights>(weights);
+  add_frozen_scale(spec, global_index, copy);  // checks the size
+  scales_.back().learnable = std::move(copy);  // the copy is this agent's alone
+}
+
 void Agent::perceive(const Sensation& s) {
   const bool any_learning = learning.oja || learning.adjacency || learning.td || learning.reward;
   const HeadingArray hd = head_direction_rates(params_, s.heading, s.speed);

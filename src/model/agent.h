@@ -81,6 +81,8 @@ class Agent {
   void add_scale(const ScaleSpec& spec, int global_index, std::uint64_t weight_seed);
   // Adds a scale over existing weights, read-only.
   void add_frozen_scale(const ScaleSpec& spec, int global_index, std::shared_ptr<const ScaleWeights> weights);
+  // Adds a scale that learns on a copy of existing weights (they stay as they were).
+  void add_scale_copy(const ScaleSpec& spec, int global_index, const ScaleWeights& weights);
 
   Learning learning;
   Mode mode = Mode::explore;

@@ -131,6 +131,8 @@ const std::map<std::string, Entry>& table() {
     m["episode_activity"] = enum_entry(&ModelParams::episode_activity, {{"reset", EpisodeActivity::reset}, {"carried", EpisodeActivity::carried}}, "episode_activity");
     b("exploit_oja", &ModelParams::exploit_oja);
     b("exploit_adjacency", &ModelParams::exploit_adjacency);
+    m["trial_learning"] = enum_entry(&ModelParams::trial_learning, {{"frozen", TrialLearning::frozen}, {"oja_and_adjacency", TrialLearning::oja_and_adjacency}}, "trial_learning");
+    m.at("trial_learning").only_when_set = true;
     m["timeout_learning"] = enum_entry(&ModelParams::timeout_learning, {{"kept", TimeoutLearning::kept}, {"discarded", TimeoutLearning::discarded}}, "timeout_learning");
     m["trial_protocol"] = enum_entry(&ModelParams::trial_protocol, {{"count_timeouts", TrialProtocol::count_timeouts}, {"replace_timeouts", TrialProtocol::replace_timeouts}}, "trial_protocol");
     i("replacement_cap", &ModelParams::replacement_cap, 0, 1000);
@@ -140,7 +142,7 @@ const std::map<std::string, Entry>& table() {
     for (const char* name : {"td_rate", "td_prediction", "td_schedule", "td_scales", "decision_steps", "d_safe",
                              "obstacle_sector_deg", "obstacle_sector", "variation_pairs", "validity_threshold", "loop_limit", "loop_window", "loop_detector",
                              "loop_escape_segments", "scale_cooldown", "scale_cooldown_decisions", "exploit_speed",
-                             "bumper_ends_drive", "episode_activity", "exploit_oja", "exploit_adjacency",
+                             "bumper_ends_drive", "episode_activity", "exploit_oja", "exploit_adjacency", "trial_learning",
                              "timeout_learning", "trial_protocol", "replacement_cap"})
       m.at(name).exploit_only = true;
     return m;

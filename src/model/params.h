@@ -32,6 +32,10 @@ enum class VariationPairs { ccw, as_coded };
 // turn; as_coded: the robot's heading change on every drive step and at every decision
 // attempt, the fallbacks to exploration included (docs/experiments.md).
 enum class LoopDetector { decisions, as_coded };
+// Experiment 1's trials: frozen (MODEL.md section 8), or Oja and adjacency learning on
+// within each trial, over a copy of the mapped weights that the next trial starts over
+// (docs/experiments.md, "The code's history").
+enum class TrialLearning { frozen, oja_and_adjacency };
 
 struct ModelParams {
   // Head direction (docs/model.md, in its order).
@@ -108,6 +112,7 @@ struct ModelParams {
   EpisodeActivity episode_activity = EpisodeActivity::reset;
   bool exploit_oja = true;              // Oja learning in Experiment 2's exploitation
   bool exploit_adjacency = true;        // adjacency learning in Experiment 2's exploitation
+  TrialLearning trial_learning = TrialLearning::frozen;  // Experiment 1's trials
   TimeoutLearning timeout_learning = TimeoutLearning::kept;
   TrialProtocol trial_protocol = TrialProtocol::count_timeouts;
   int replacement_cap = 20;             // replace_timeouts: at most this many replacements per trial

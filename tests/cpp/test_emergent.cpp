@@ -158,7 +158,7 @@ TEST(Emergent, FrozenMultiscaleAgentReachesTheGoal) {
   const auto& strategies = m.config.strategies;
   const auto it = std::find_if(strategies.begin(), strategies.end(), [](const auto& s) { return s.name == "multiscale"; });
   ASSERT_NE(it, strategies.end());
-  model::Agent agent = frozen_agent(m.config, *it, m.world, 7);
+  model::Agent agent = trial_agent(m.config, *it, m.world, 7);
   sim::Simulation sim = make_simulation(m.config, m.config.worlds[0], 7);
   const EpisodeResult r = run_episode(sim, agent, m.config.worlds[0].spec.start, {120 * 60.0, true, true});
   std::printf("multiscale: %lld steps to the goal\n", static_cast<long long>(r.steps));

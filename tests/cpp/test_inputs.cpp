@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "common/numbers.h"
 #include "experiment/experiment_config.h"
@@ -130,17 +131,23 @@ TEST(Inputs, ASetOnTheCommandLineWinsOverTheProfile) {
 }
 
 TEST(Inputs, AParameterAddedLaterIsNamedOnlyWhenSet) {
-  // loop_detector came after result files existed: at its default the resolved config
-  // does not name it (so those files' configs and hashes still hold); set, it is named,
-  // changes the hash, and, acting only after mapping, keeps the mapping key.
+  // loop_detector and trial_learning came after result files existed: at its default the
+  // resolved config does not name one (so those files' configs and hashes still hold);
+  // set, it is named, changes the hash, and, acting only after mapping, keeps the
+  // mapping key.
   const Experiment plain = load_experiment(smoke());
-  const Experiment set = load_experiment(smoke(), {"params.loop_detector=as_coded"});
-  EXPECT_EQ(plain.base().resolved_yaml.find("loop_detector"), std::string::npos);
-  EXPECT_NE(set.base().resolved_yaml.find("loop_detector: as_coded"), std::string::npos);
-  EXPECT_NE(plain.base().hash, set.base().hash);
-  EXPECT_EQ(plain.base().mapping_key, set.base().mapping_key);
-  EXPECT_EQ(load_experiment(smoke(), {"params.loop_detector=decisions"}).base().hash, plain.base().hash);
-  EXPECT_NE(config_error({"params.loop_detector=sometimes"}).find("loop_detector"), std::string::npos);
+  for (const auto& [name, value, fallback] : {std::tuple<std::string, std::string, std::string>{
+                                                  "loop_detector", "as_coded", "decisions"},
+                                              {"trial_learning", "oja_and_adjacency", "frozen"}}) {
+    SCOPED_TRACE(name);
+    const Experiment set = load_experiment(smoke(), {"params." + name + "=" + value});
+    EXPECT_EQ(plain.base().resolved_yaml.find(name), std::string::npos);
+    EXPECT_NE(set.base().resolved_yaml.find(name + ": " + value), std::string::npos);
+    EXPECT_NE(plain.base().hash, set.base().hash);
+    EXPECT_EQ(plain.base().mapping_key, set.base().mapping_key);
+    EXPECT_EQ(load_experiment(smoke(), {"params." + name + "=" + fallback}).base().hash, plain.base().hash);
+    EXPECT_NE(config_error({"params." + name + "=sometimes"}).find(name), std::string::npos);
+  }
 }
 
 TEST(Inputs, InputFilesMustBeSmallYamlFiles) {
@@ -237,6 +244,9 @@ TEST(Inputs, ConfigPrintsTheMemoryEstimate) {
   const MemoryEstimate d = estimate_memory(load_experiment(smoke(), {"decisions=true"}).base());
   EXPECT_DOUBLE_EQ(d.trajectory, 2437500.0 + 18750.0 * 4 * (5 + 16 * 3));
   EXPECT_DOUBLE_EQ(d.weights, m.weights);
+  // A trial that learns holds its own copy of the mapped weights beside them.
+  const auto learning = estimate_memory(load_experiment(smoke(), {"params.trial_learning=oja_and_adjacency"}).base());
+  EXPECT_DOUBLE_EQ(learning.weights, 2 * 38922000.0);
   // (A task beyond the machine's memory: fixture memory_beyond_machine.yaml.)
 }
 

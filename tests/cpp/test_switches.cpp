@@ -615,6 +615,52 @@ TEST(Switches, SnapshotRestoreUndoesAnEpisodesLearning) {
   EXPECT_EQ(h.agent.scales()[0].activity.v, snap.activity[0].v);
 }
 
+TEST(Switches, TrialLearningLearnsOnACopyThatTheNextTrialStartsOver) {
+  // Experiment 1's trial agent over a mapped world (the smoke experiment's medium scale,
+  // weights drawn as at the start of mapping): frozen by default; with trial_learning
+  // oja_and_adjacency it learns Oja and adjacency, and nothing else, on its own copy.
+  for (const bool learns : {false, true}) {
+    SCOPED_TRACE(learns ? "oja_and_adjacency" : "frozen");
+    const std::vector<std::string> sets = {learns ? "params.trial_learning=oja_and_adjacency" : "trials=2"};
+    const ExperimentConfig c = load_experiment(test::source_path("experiments/smoke.yaml"), sets).base();
+    const int medium = c.scale_index("medium");
+    MappedWorld mapped;
+    for (const auto& spec : c.scales) {
+      Rng rng(5 + mapped.weights.size());
+      const int n_bvc = BoundaryVectorCells(spec.params, c.robot.rangefinder.beams).size();
+      mapped.weights.push_back(std::make_shared<const ScaleWeights>(initial_scale_weights(spec.params, n_bvc, rng)));
+    }
+    const ScaleWeights before = *mapped.weights[medium];
+    const auto strategy = std::find_if(c.strategies.begin(), c.strategies.end(), [](const auto& s) { return s.name == "medium"; });
+    ASSERT_NE(strategy, c.strategies.end());
+    Agent agent = trial_agent(c, *strategy, mapped, 7);
+    EXPECT_EQ(agent.learning.oja, learns);
+    EXPECT_EQ(agent.learning.adjacency, learns);
+    EXPECT_FALSE(agent.learning.td);
+    EXPECT_FALSE(agent.learning.reward);
+    ASSERT_EQ(agent.scales().size(), 1u);
+    EXPECT_EQ(agent.scales()[0].learnable != nullptr, learns);
+    EXPECT_EQ(agent.scales()[0].weights == mapped.weights[medium], !learns);  // a copy when it learns
+    // A walk past a wall: the scan's near half draws closer step by step, so the place
+    // cells' rates change and the adjacency sees an order.
+    std::vector<double> scan(c.robot.rangefinder.beams);
+    for (int step = 0; step < 40; ++step) {
+      for (std::size_t b = 0; b < scan.size(); ++b) scan[b] = b < scan.size() / 2 ? 6.0 - 0.1 * step : 6.0;
+      Sensation s;
+      s.ranges = scan;
+      agent.perceive(s);
+    }
+    const ScaleWeights& now = *agent.scales()[0].weights;
+    EXPECT_EQ(now.w_pb != before.w_pb, learns);
+    EXPECT_EQ(now.adjacency.ab != before.adjacency.ab, learns);
+    EXPECT_EQ(now.reward, before.reward);
+    // The mapped weights are as they were, so the next trial starts over from them.
+    EXPECT_EQ(mapped.weights[medium]->w_pb, before.w_pb);
+    EXPECT_EQ(mapped.weights[medium]->adjacency.ab, before.adjacency.ab);
+    EXPECT_EQ(trial_agent(c, *strategy, mapped, 8).scales()[0].weights->w_pb, before.w_pb);
+  }
+}
+
 TEST(Switches, TheAuthorsCodeProfileSetsOnlyKnownKeysAndDiffersFromTheDefault) {
   const Profile* p = find_profile("authors_code");
   ASSERT_NE(p, nullptr);

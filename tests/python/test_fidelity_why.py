@@ -2,6 +2,8 @@
 maps whose peaks and saddles are known by construction, and the study's variants
 (msnav.study) keeping msnav's enum values such as `off`; the study script's source pin
 and its trajectory-less stage files."""
+import os
+import subprocess
 import sys
 import unittest
 from pathlib import Path
@@ -450,6 +452,35 @@ class StudyFiles(unittest.TestCase):
                 self.assertEqual({k: v for k, v in doc.items() if k != "output"},
                                  {k: v for k, v in final.items() if k != "output"})
                 self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_loop_detector_final.h5")
+
+    def test_the_history_stage_is_the_finals_experiment_1_as_e97aea1_ran_it(self):
+        """The history stage: its own study (trial_learning is newer than the main study's
+        code), Experiment 1 alone at the finals' name, size and seeds (their trial seeds),
+        and the profile with that commit's differences, each a key msnav knows."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("history"), fid.MAIN_RESULTS / "history")
+        self.assertTrue(fid.STAGES["history"].tracked)
+        self.assertEqual(list(fid.STAGES["history"].sizes), ["path_efficiency"])
+        [variant] = fid.stage_variants("path_efficiency", "history")
+        self.assertEqual(variant["profile"], "authors_code")
+        self.assertEqual(variant["set"]["params.scale_cooldown"], "off")             # no cooldown before 528c940
+        self.assertEqual(variant["set"]["params.trial_learning"], "oja_and_adjacency")
+        self.assertEqual(variant["set"]["params.trial_protocol"], "count_timeouts")
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            final = yaml.safe_load(fid.write_stage("final", "path_efficiency", [1, 2, 3], [variant]).read_text())
+            path = fid.write_stage("history", "path_efficiency", [1, 2, 3], [variant])
+            doc = yaml.safe_load(path.read_text())
+            self.assertEqual({k: v for k, v in doc.items() if k != "output"},
+                             {k: v for k, v in final.items() if k != "output"})
+            msnav = os.environ.get("MSNAV_BIN")
+            if msnav:   # every key resolves: config refuses an unknown key with exit 2
+                out = subprocess.run([msnav, "config", str(path)], capture_output=True, text=True)
+                self.assertEqual(out.returncode, 0, out.stderr)
+                self.assertIn("trial_learning: oja_and_adjacency", out.stdout)
+                self.assertIn("place_cells: 500", out.stdout)
 
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
@@ -1268,7 +1299,7 @@ class CodeHistory(unittest.TestCase):
     def test_the_section_counts_the_seeds_where_the_papers_mean_lies_between_the_versions(self):
         from msnav import fidelity_report as fr
         from msnav import paper
-        (_, after), (_, before) = fr.HISTORY
+        (_, after), (_, before) = fr.CODE_VERSIONS
         p = paper.POLICY_MEANS
 
         def at(factor):   # every strategy's mean as that factor of the paper's
@@ -1288,3 +1319,17 @@ class CodeHistory(unittest.TestCase):
         self.assertEqual(len(rows), 8)
         self.assertTrue(all(r.endswith("| 1 of 3 |") for r in rows[:4]), rows)   # seed 1 alone between
         self.assertTrue(all(r.endswith("| 1 of 1 |") for r in rows[4:]), rows)   # the paper's mean at an end
+
+
+
+class HistoryTest(unittest.TestCase):
+    def test_the_question_asks_both_claims_in_every_world_at_every_seed(self):
+        from msnav import fidelity_report as fr
+
+        def seed(**fails):
+            return {w: {"passes_ratio": not fails.get(f"ratio_{w}"), "passes_sd": not fails.get(f"sd_{w}")}
+                    for w in ("env1", "env4")}
+        self.assertTrue(fr.history_verdict({1: seed(), 2: seed()}))
+        self.assertFalse(fr.history_verdict({1: seed(), 2: seed(ratio_env4=True)}))
+        self.assertFalse(fr.history_verdict({1: seed(sd_env1=True), 2: seed()}))
+        self.assertIsNone(fr.history_verdict({}))
