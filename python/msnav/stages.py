@@ -147,7 +147,9 @@ RANDOM_WALK_SIZES = {"path_efficiency": ({"trials": 10, "strategies": ["small", 
 # as_coded, docs/experiments.md), where msnav counts the change between valid decisions.
 # The profile with and without it at the screen's size on the screen's trials (its name),
 # by code newer than the main study's, so a study of its own (results/fidelity/loops/).
-# Its prediction is written in docs/fidelity-why.md before the run.
+# Its prediction is written in docs/fidelity-why.md before the run. (The profile has set
+# it since the full-size test; the loops study's pinned code predates that, so its
+# authors_code rows are the profile without it, as the main study's are.)
 LOOP_DETECTOR = [{"name": "authors_with_loop_detector_as_coded", "profile": "authors_code",
                   "set": {"params.loop_detector": "as_coded"}}]
 LOOP_EXPLORING_ABOVE = 0.8  # the prediction: the single scales' pooled exploring share stays above this

@@ -33,6 +33,7 @@ const std::vector<Profile>& profiles() {
            {"bumper_ends_drive", {"params.bumper_ends_drive=false"}},
            {"scale_cooldown", {"params.scale_cooldown=as_coded"}},
            {"loop_escape_segments", {"params.loop_escape_segments=6"}},
+           {"loop_detector", {"params.loop_detector=as_coded"}},
            {"exploit_speed", {"params.exploit_speed=16"}},
            {"goal", {"params.goal_shape=square", "params.goal_radius=0.3"}},
            {"sensing_steps", {"params.sensing_steps=10"}},
