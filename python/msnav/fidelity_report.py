@@ -177,14 +177,19 @@ def _ranked(per_variant, kind):
     return sorted(per_variant, key=lambda v: (-study.score(per_variant[v], kind), v))
 
 
+def _cap(params):
+    """A variant's replacement cap as it binds: its protocol's, 0 when it counts time-outs."""
+    return int(params["replacement_cap"]) if params.get("trial_protocol") == "replace_timeouts" else 0
+
+
 def _replacements(caps):
-    """How a stage treats a timed-out trial, from its variants' replacement caps (a cap
-    binds only the variants whose protocol replaces time-outs)."""
+    """How a stage treats a timed-out trial, from its variants' binding caps (_cap)."""
     if not caps:
         return ""
-    if caps == {0}:
+    replaced = caps - {0}
+    if not replaced:
         return "; first attempts only"
-    return f"; a timed-out trial replaced up to {' or '.join(map(str, sorted(caps)))} times"
+    return f"; a timed-out trial replaced up to {' or '.join(map(str, sorted(replaced)))} times"
 
 
 def _sizes(paths):
@@ -195,7 +200,7 @@ def _sizes(paths):
             t = res.trials
             kind = res.kind
             config = yaml.safe_load(res.attrs["config_yaml"])
-            caps |= {int(v["config"]["params"]["replacement_cap"]) for v in config.get("variants", [])
+            caps |= {_cap(v["config"]["params"]) for v in config.get("variants", [])
                      if "replacement_cap" in v["config"].get("params", {})}
             seeds |= {int(s) for s in t.root_seed.unique()}
             planned |= {int(s) for s in np.atleast_1d(res.attrs.get("root_seeds", []))}

@@ -960,6 +960,10 @@ class RunTable(unittest.TestCase):
         self.assertEqual(fr._replacements(set()), "")
         self.assertEqual(fr._replacements({0}), "; first attempts only")
         self.assertEqual(fr._replacements({10, 3}), "; a timed-out trial replaced up to 3 or 10 times")
+        self.assertEqual(fr._replacements({0, 3}), "; a timed-out trial replaced up to 3 times")
+        # A cap binds only a variant that replaces time-outs.
+        self.assertEqual(fr._cap({"replacement_cap": 10, "trial_protocol": "count_timeouts"}), 0)
+        self.assertEqual(fr._cap({"replacement_cap": 10, "trial_protocol": "replace_timeouts"}), 10)
         config = ("name: x\nkind: policy_learning\nvariants:\n"
                   "  - {name: a, config: {params: {replacement_cap: 0}}}\n"
                   "  - {name: b, config: {params: {replacement_cap: 0}}}\n")
