@@ -617,14 +617,11 @@ def history_section(results, kinds):
     """Experiment 1 as the commit that sets up its saved trials ran it (the history stage,
     its own study in results/fidelity/history/), beside the finals' default and
     authors_code rows: the same trial seeds."""
-    if "path_efficiency" not in kinds:
+    found = _newer_study(results, "history", "history", ["path_efficiency"]) if "path_efficiency" in kinds else None
+    if found is None:
         return []
-    here = results / "history"
-    files, walls = _stage_files_and_walls(here, "history", ["path_efficiency"])
-    if not files["path_efficiency"]:
-        return []
+    here, _, walls, commit = found
     variant = HISTORY[0]["name"]
-    commit = json.loads((here / "source.json").read_text())["commit"] if (here / "source.json").exists() else "unknown"
     claims = _claims_beside(here, "history", results, "final", "path_efficiency")
     parts = ["## Experiment 1 as the code of e97aea1 ran it (full size)\n\n",
              f"`{variant}`: `authors_code` with the differences of the commit that sets up Experiment 1's 20 saved "
