@@ -281,11 +281,17 @@ TEST(Switches, TdOnValidScalesOnlyLeavesAnInvalidScaleAlone) {
 
 // Decisions that flip between east and west (the last scale's adjacency A negated after
 // each): 180 deg per decision, a loop every two decisions, the loop limit (5) after ten.
-// Returns the dominant scale of each of `steps` steps.
-std::vector<int> flipping_decisions(HandAgent& h, int steps) {
+// Returns the dominant scale of each of `steps` steps. The sensed heading stays 0, or
+// (follow_turns) follows each turn command: what loop_detector as_coded counts.
+std::vector<int> flipping_decisions(HandAgent& h, int steps, bool follow_turns = false) {
   std::vector<int> dominant;
+  double heading = 0.0;
   for (int i = 0; i < steps; ++i) {
-    const Command c = h.step();
+    Sensation s = h.sense();
+    s.heading = heading;
+    h.agent.perceive(s);
+    const Command c = h.agent.act(s);
+    if (c.turn && follow_turns) heading = c.heading;
     dominant.push_back(c.dominant);
     if (c.turn && c.dominant >= 0) h.agent.scales().back().learnable->adjacency.ab *= -1.0f;
   }
@@ -419,23 +425,6 @@ TEST(Switches, TheDecisionRecordNamesTheCooledScale) {
   EXPECT_GT(drives, 20);
 }
 
-// The flipping decisions above with the robot's heading following each turn command
-// (the sensed heading of the next step): what loop_detector as_coded counts.
-std::vector<int> flipping_turns(HandAgent& h, int steps) {
-  std::vector<int> dominant;
-  double heading = 0.0;
-  for (int i = 0; i < steps; ++i) {
-    Sensation s = h.sense();
-    s.heading = heading;
-    h.agent.perceive(s);
-    const Command c = h.agent.act(s);
-    if (c.turn) heading = c.heading;
-    dominant.push_back(c.dominant);
-    if (c.turn && c.dominant >= 0) h.agent.scales().back().learnable->adjacency.ab *= -1.0f;
-  }
-  return dominant;
-}
-
 TEST(Switches, LoopDetectorAsCodedCountsTheRobotsTurnsAndTripsBeforeTheDecision) {
   // Decisions every 10 steps flipping east and west; the first (step 0) faces east, where
   // the robot already heads: no turn. As coded, decision k's turn of 180 deg is counted
@@ -448,7 +437,7 @@ TEST(Switches, LoopDetectorAsCodedCountsTheRobotsTurnsAndTripsBeforeTheDecision)
   p.loop_detector = LoopDetector::as_coded;
   HandAgent h(p);
   h.agent.learning = {};
-  const std::vector<int> dom = flipping_turns(h, 161);
+  const std::vector<int> dom = flipping_decisions(h, 161, true);
   for (int i = 0; i < 110; ++i) ASSERT_EQ(dom[i], 0) << "step " << i;
   for (int i = 110; i < 160; ++i) ASSERT_EQ(dom[i], -1) << "step " << i;
   EXPECT_EQ(dom[160], 0);
@@ -456,7 +445,7 @@ TEST(Switches, LoopDetectorAsCodedCountsTheRobotsTurnsAndTripsBeforeTheDecision)
   // With the default detector on the same turns: the limit at step 100.
   HandAgent d(ModelParams{});
   d.agent.learning = {};
-  const std::vector<int> dom_d = flipping_turns(d, 151);
+  const std::vector<int> dom_d = flipping_decisions(d, 151, true);
   EXPECT_EQ(dom_d[99], 0);
   for (int i = 100; i < 150; ++i) ASSERT_EQ(dom_d[i], -1) << "step " << i;
   EXPECT_EQ(dom_d[150], 0);
@@ -467,12 +456,12 @@ TEST(Switches, LoopDetectorAsCodedCountsTheRobotsTurnsAndTripsBeforeTheDecision)
   p.scale_cooldown = ScaleCooldown::as_coded;
   HandAgent locked(p);
   locked.agent.learning = {};
-  const std::vector<int> dom_l = flipping_turns(locked, 600);
+  const std::vector<int> dom_l = flipping_decisions(locked, 600, true);
   EXPECT_EQ(std::count(dom_l.begin() + 110, dom_l.end(), 0), 0);
   p.scale_cooldown = ScaleCooldown::every_decision;
   HandAgent back(p);
   back.agent.learning = {};
-  const std::vector<int> dom_b = flipping_turns(back, 361);
+  const std::vector<int> dom_b = flipping_decisions(back, 361, true);
   for (int i = 110; i < 360; ++i) ASSERT_EQ(dom_b[i], -1) << "step " << i;
   EXPECT_EQ(dom_b[360], 0);
 }
