@@ -453,6 +453,72 @@ def replay_section(root, results, kinds):
     notes = root / "docs" / "fidelity-replay.md"
     if notes.exists():
         parts.append(notes.read_text() + "\n")
+    return parts + replay_final_part(results, kinds)
+
+
+# Each trajectory-replay variant and the base it is toggled from (REPLAY).
+REPLAY_BASE = {"default_with_trajectory_replay": "default", "authors_with_trajectory_replay": "authors_code"}
+
+
+def _median_multi_exploring(worlds):
+    """The multiscale agent's share of steps exploring, the median over one seed's worlds
+    (Experiment 1 claims of one variant and seed)."""
+    shares = [c["exploring"][study.MULTI] for c in worlds.values() if "exploring" in c]
+    return float(np.nanmedian(shares)) if shares else np.nan
+
+
+def replay_full_verdict(kind, claims):
+    """The full-size replay test's prediction (docs/fidelity-why.md, "the paper's replay at
+    full size"), for one experiment: under each trajectory-replay variant, the experiment's
+    claims hold together at no seed; in Experiment 1, also, at every seed the multiscale
+    agent explores a larger share of its steps (the median over the worlds) than under its
+    base at that seed. claims: {variant: {seed: claims}}, the finals' base rows included.
+    None before both variants and their bases are there."""
+    if not all(v in claims and b in claims for v, b in REPLAY_BASE.items()):
+        return None
+    for variant, base in REPLAY_BASE.items():
+        for seed, c in claims[variant].items():
+            if kind == "policy_learning":
+                if all(c[f"passes_{n}"] for n in ("lowest", "anova", "tukey", "order")):
+                    return False
+                continue
+            if all(w["passes_ratio"] and w["passes_sd"] for w in c.values()):
+                return False
+            if seed not in claims[base] or not (
+                    _median_multi_exploring(c) > _median_multi_exploring(claims[base][seed])):
+                return False
+    return True
+
+
+def replay_final_part(results, kinds):
+    """The paper's replay at full size (the replay_final stage) beside the finals' default
+    and authors_code rows: the same trial seeds, each world mapped again."""
+    files, walls = _stage_files_and_walls(results, "replay_final", kinds)
+    if not any(files.values()):
+        return []
+    parts = ["### The paper's replay at full size\n\n",
+             "`scripts/fidelity --stage replay_final`: both trajectory-replay variants at the paper's full size "
+             "under the finals' name, so on their trial seeds (the replay is part of goal discovery, so each world "
+             f"is mapped again), beside the finals' `default` and `authors_code` rows. Wall times: {walls}.\n\n"]
+    for kind in kinds:
+        if not files[kind]:
+            parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage replay_final --only {kind}`).\n\n")
+            continue
+        claims = _claims_beside(results, "replay_final", results, "final", kind)
+        parts += _claims_tables(claims, kind)
+        held = replay_full_verdict(kind, claims)
+        if held is None:
+            continue
+        also = ("; and at every seed the multiscale agent explores a larger share of its steps (the median over "
+                "the worlds) than under its base: "
+                + "; ".join(f"`{v}` " + ", ".join(
+                    f"seed {s} {_pct(_median_multi_exploring(c))} ({_pct(_median_multi_exploring(claims[b][s]))})"
+                    for s, c in sorted(claims[v].items()) if s in claims[b]) for v, b in REPLAY_BASE.items())
+                if kind == "path_efficiency" else "")
+        parts.append(f"The prediction of docs/fidelity-why.md (\"the paper's replay at full size\"), written before "
+                     f"the run, for {TITLE[kind].split(':')[0]}: under each trajectory-replay variant the claims "
+                     f"hold together at no seed{also} (the base's share in brackets); "
+                     f"{'it held' if held else 'it did not hold'}.\n\n")
     return parts
 
 

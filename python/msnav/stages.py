@@ -236,6 +236,8 @@ STAGES = {
                                 tracked=False, study="decisions", decisions=True,
                                 label="short, with paths and decisions (the reversals test's decisions)"),
     "replay": Stage(BOTH(SCREEN), 3, "replay", name="screen", label="reduced, the paper's trajectory replay"),
+    "replay_final": Stage(BOTH(FULL), 10, "replay", name="final",
+                          label="full, the paper's trajectory replay on the finals' trial seeds"),
     "own": Stage(BOTH(SCREEN), 3, "own", name="screen", study="own", label="reduced, msnav's own variants"),
     "own_final": Stage(BOTH(FULL), 10, "own_only", name="final", study="own", label="full, msnav's own variants"),
     "cooldown": Stage(COOLDOWN_TEST, 0, "cooldown", seeds=PAIR_SEEDS, name="final", study="own",

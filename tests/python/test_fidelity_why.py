@@ -453,6 +453,27 @@ class StudyFiles(unittest.TestCase):
                                  {k: v for k, v in final.items() if k != "output"})
                 self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_loop_detector_final.h5")
 
+    def test_the_full_size_replay_stage_is_the_finals_with_the_papers_replay(self):
+        """The paper's replay at full size: the main study, the finals' name, sizes, seeds and
+        cap (so their trial seeds, beside their default and authors_code rows), and the two
+        trajectory-replay variants, each toggled from one of those two."""
+        import tempfile
+        fid = load_fidelity_script()
+        self.assertEqual(fid.study_dir("replay_final"), fid.MAIN_RESULTS)
+        self.assertTrue(fid.STAGES["replay_final"].tracked)
+        variants = fid.stage_variants("policy_learning", "replay_final")
+        self.assertEqual(variants, stages.REPLAY)
+        self.assertTrue(all(v["set"] == {"params.replay": "trajectory"} for v in variants))
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            for kind in ("path_efficiency", "policy_learning"):
+                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], variants).read_text())
+                doc = yaml.safe_load(fid.write_stage("replay_final", kind, [1, 2, 3], variants).read_text())
+                self.assertEqual({k: v for k, v in doc.items() if k != "output"},
+                                 {k: v for k, v in final.items() if k != "output"})
+                self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_replay_final.h5")
+
     def test_the_history_stage_is_the_finals_experiment_1_as_e97aea1_ran_it(self):
         """The history stage: its own study (trial_learning is newer than the main study's
         code), Experiment 1 alone at the finals' name, size and seeds (their trial seeds),
@@ -1289,6 +1310,44 @@ class LoopDetector(unittest.TestCase):
         self.assertFalse(fr.loop_detector_full_verdict(coded, base))    # the screen's share, not above it
         self.assertIsNone(fr.loop_detector_full_verdict({}, base))
         self.assertIsNone(fr.loop_detector_full_verdict(coded, {}))
+
+
+class ReplayAtFullSize(unittest.TestCase):
+    def test_policy_learning_asks_that_no_seed_holds_all_four(self):
+        from msnav import fidelity_report as fr
+
+        def seed(lowest=True, anova=True, tukey=True, order=True):
+            return {"passes_lowest": lowest, "passes_anova": anova, "passes_tukey": tukey, "passes_order": order}
+        claims = {"default": {1: seed()}, "authors_code": {1: seed()},
+                  "default_with_trajectory_replay": {1: seed(order=False), 2: seed(anova=False)},
+                  "authors_with_trajectory_replay": {1: seed(lowest=False)}}
+        self.assertTrue(fr.replay_full_verdict("policy_learning", claims))   # the bases may hold them
+        claims["authors_with_trajectory_replay"][2] = seed()
+        self.assertFalse(fr.replay_full_verdict("policy_learning", claims))
+        del claims["authors_code"]
+        self.assertIsNone(fr.replay_full_verdict("policy_learning", claims))
+
+    def test_path_efficiency_also_asks_more_exploring_than_the_base_at_every_seed(self):
+        from msnav import fidelity_report as fr
+
+        def world(multi, ratio=False, sd=True):
+            return {"passes_ratio": ratio, "passes_sd": sd, "exploring": {"single": 0.5, "multiscale": multi}}
+
+        def seed(*shares, passing=False):   # one world per share; the median is the middle one
+            return {f"env{i}": world(x, ratio=passing) for i, x in enumerate(shares, 1)}
+        claims = {"default": {1: seed(0.1, 0.2, 0.9), 2: seed(0.1, 0.1, 0.1)},
+                  "authors_code": {1: seed(0.2, 0.2, 0.2), 2: seed(0.2, 0.2, 0.2)},
+                  "default_with_trajectory_replay": {1: seed(0.0, 0.3, 0.3), 2: seed(0.5, 0.6, 0.0)},
+                  "authors_with_trajectory_replay": {1: seed(0.6, 0.6, 0.6), 2: seed(0.3, 0.3, 0.3)}}
+        self.assertEqual(fr._median_multi_exploring(claims["default"][1]), 0.2)
+        self.assertTrue(fr.replay_full_verdict("path_efficiency", claims))
+        claims["default_with_trajectory_replay"][1] = seed(0.0, 0.2, 0.3)   # at the base's median: not above
+        self.assertFalse(fr.replay_full_verdict("path_efficiency", claims))
+        claims["default_with_trajectory_replay"][1] = seed(0.9, 0.9, 0.9, passing=True)   # every world passes
+        self.assertFalse(fr.replay_full_verdict("path_efficiency", claims))
+        claims["default_with_trajectory_replay"][1] = seed(0.9, 0.9, 0.9)
+        claims["default_with_trajectory_replay"][3] = seed(0.9, 0.9, 0.9)   # no base at seed 3
+        self.assertFalse(fr.replay_full_verdict("path_efficiency", claims))
 
 
 class CodeHistory(unittest.TestCase):
