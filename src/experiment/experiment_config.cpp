@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -88,11 +89,13 @@ void set_dotted(YAML::Node root, const std::string& where, const std::string& ke
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node parent = chain.back();
     if (parent.IsSequence()) {
-      YAML::Node found;
-      for (std::size_t j = 0; j < parent.size(); ++j)
-        if (parent[j].IsMap() && parent[j]["name"] && parent[j]["name"].Scalar() == parts[i]) found = parent[j];
+      // A default-constructed node is a defined null, so it cannot stand for "none found";
+      // and assigning to a node handle sets the node it refers to, so a match is emplaced.
+      std::optional<YAML::Node> found;
+      for (std::size_t j = 0; j < parent.size() && !found; ++j)
+        if (parent[j].IsMap() && parent[j]["name"] && parent[j]["name"].Scalar() == parts[i]) found.emplace(parent[j]);
       if (!found) throw ConfigError(where, key, "no entry named '" + parts[i] + "' in that list");
-      chain.push_back(found);
+      chain.push_back(*found);
       continue;
     }
     if (parent[parts[i]] && !parent[parts[i]].IsMap() && !parent[parts[i]].IsSequence())
@@ -560,6 +563,10 @@ void check_same_tasks(const Experiment& e, const Variant& v) {
 YAML::Node document_with_sets(const std::string& text, const std::string& file, const std::vector<std::string>& overrides,
                               std::vector<ValueOrigin>& origins) {
   YAML::Node root = YamlNode::load_string(text, file).raw();
+  // A scale is set by name (--set scales.medium.place_cells=500) in a file that lists
+  // none as in one that does, as a variant's set or a profile does it.
+  for (const auto& o : overrides)
+    if (o.rfind("scales.", 0) == 0) materialise_scales(root);
   for (const auto& o : overrides) {
     // --set seed=N or --set root_seeds=[...] replaces the file's choice of the two.
     if (o.rfind("seed=", 0) == 0) root.remove("root_seeds");

@@ -130,6 +130,22 @@ TEST(Inputs, ASetOnTheCommandLineWinsOverTheProfile) {
   EXPECT_EQ(load_experiment(smoke()).variants[0].overrides, "{}");
 }
 
+TEST(Inputs, ASetOfOneScaleWorksInAFileThatListsNoScales) {
+  // The smoke experiment lists no scales (msnav's three). A --set of one scale by name
+  // changes that scale alone, as the same set in a variant or a profile does; before,
+  // the set made `scales` a map, and the file was refused.
+  const Experiment plain = load_experiment(smoke());
+  const Experiment set = load_experiment(smoke(), {"scales.medium.place_cells=500"});
+  ASSERT_EQ(set.base().scales.size(), plain.base().scales.size());
+  for (const auto& scale : set.base().scales)
+    EXPECT_EQ(scale.params.place_cells, scale.name == "medium" ? 500 : plain.base().scale(scale.name).params.place_cells);
+  EXPECT_EQ(set.variants[0].overrides, "{scales.medium.place_cells: 500}");
+  // With a profile (which sets the medium scale itself), the command line's value wins.
+  const Experiment both = load_experiment(smoke(), {"profile=authors_code", "scales.medium.place_cells=500"});
+  EXPECT_EQ(both.base().scale("medium").params.place_cells, 500);
+  EXPECT_EQ(config_error({"scales.huge.place_cells=500"}), "--set: scales.huge.place_cells: no entry named 'huge' in that list");
+}
+
 TEST(Inputs, AParameterAddedLaterIsNamedOnlyWhenSet) {
   // loop_detector and trial_learning came after result files existed: at its default the
   // resolved config does not name one (so those files' configs and hashes still hold);

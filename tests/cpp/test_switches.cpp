@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
 #include <vector>
 
 #include "common/angles.h"
@@ -668,6 +669,53 @@ TEST(Switches, TheAuthorsCodeProfileSetsOnlyKnownKeysAndDiffersFromTheDefault) {
       EXPECT_NE(get_param(q, name), get_param(defaults, name)) << "a choice that changes nothing";
     }
   }
+}
+
+// The model parameters a profile sets (its params.* overrides) over msnav's defaults.
+ModelParams params_of(const Profile& p) {
+  ModelParams q;
+  for (const auto& o : p.overrides()) {
+    const auto eq = o.find('=');
+    if (o.rfind("params.", 0) == 0) set_param(q, o.substr(7, eq - 7), o.substr(eq + 1));
+  }
+  return q;
+}
+
+TEST(Switches, TheHistoryProfilesAreTheAuthorsCodeWithTheirCommitsDifferences) {
+  const Profile* authors = find_profile("authors_code");
+  ASSERT_NE(authors, nullptr);
+  // docs/experiments.md, "The code's history": each commit's differences from the last one.
+  const std::vector<std::pair<std::string, std::set<std::string>>> history = {
+      {"authors_at_42ce5e9", {"scale_cooldown"}},
+      {"authors_at_e97aea1",
+       {"scale_cooldown", "exploit_speed", "goal", "trial_protocol", "medium_cells", "validity_threshold",
+        "reward_init_sigma", "trial_learning"}},
+  };
+  for (const auto& [name, differences] : history) {
+    SCOPED_TRACE(name);
+    const Profile* p = find_profile(name);
+    ASSERT_NE(p, nullptr);
+    ASSERT_GE(p->choices.size(), authors->choices.size());
+    std::set<std::string> changed;
+    for (std::size_t i = 0; i < p->choices.size(); ++i) {
+      const ProfileChoice& c = p->choices[i];
+      if (i < authors->choices.size()) {
+        EXPECT_EQ(c.name, authors->choices[i].name) << "the profile's order is the base's";
+        if (c.overrides == authors->choices[i].overrides) continue;
+      }
+      changed.insert(c.name);
+    }
+    EXPECT_EQ(changed, differences);
+    const ModelParams q = params_of(*p);  // throws on an unknown key or a bad value
+    EXPECT_EQ(get_param(q, "scale_cooldown"), "off");
+    EXPECT_EQ(get_param(q, "loop_detector"), "as_coded");   // the code's loop counting, at both commits
+    EXPECT_EQ(get_param(q, "loop_escape_segments"), "6");
+  }
+  const ModelParams e97aea1 = params_of(*find_profile("authors_at_e97aea1"));
+  EXPECT_DOUBLE_EQ(e97aea1.exploit_speed, 8.0);
+  EXPECT_DOUBLE_EQ(e97aea1.validity_threshold, 0.01);
+  EXPECT_DOUBLE_EQ(e97aea1.goal_radius, 0.5);
+  EXPECT_DOUBLE_EQ(e97aea1.reward_init_sigma, 0.01);
 }
 
 }  // namespace

@@ -1312,6 +1312,29 @@ class LoopDetector(unittest.TestCase):
         self.assertIsNone(fr.loop_detector_full_verdict(coded, {}))
 
 
+@unittest.skipUnless(os.environ.get("MSNAV_BIN"), "MSNAV_BIN (the built msnav) is not set")
+class HistoryProfiles(unittest.TestCase):
+    def test_each_profile_resolves_to_the_study_variant_of_its_commit(self):
+        """`profile: authors_at_e97aea1` is the history stage's variant (authors_code and
+        e97aea1's sets), and `profile: authors_at_42ce5e9` the study's
+        authors_without_scale_cooldown: the same resolved configuration, in the experiment
+        each was run in."""
+        msnav = os.environ["MSNAV_BIN"]
+        experiments = Path(__file__).resolve().parents[2] / "experiments"
+        [e97aea1] = stages.HISTORY
+        cases = [("authors_at_e97aea1", "exp1_path_efficiency.yaml",
+                  [f"{k}={v}" for k, v in e97aea1["set"].items()]),
+                 ("authors_at_42ce5e9", "exp2_policy_learning.yaml", ["params.scale_cooldown=off"])]
+        for profile, experiment, sets in cases:
+            with self.subTest(profile=profile):
+                named = study.resolved_default(msnav, experiments / experiment, [f"profile={profile}"])
+                by_sets = study.resolved_default(msnav, experiments / experiment,
+                                                 ["profile=authors_code"] + sets)
+                self.assertEqual(named, by_sets)
+                base = study.resolved_default(msnav, experiments / experiment, ["profile=authors_code"])
+                self.assertNotEqual(named, base)
+
+
 class ReplayAtFullSize(unittest.TestCase):
     def test_policy_learning_asks_that_no_seed_holds_all_four(self):
         from msnav import fidelity_report as fr
