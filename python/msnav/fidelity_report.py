@@ -1620,6 +1620,7 @@ def why_section(root, results):
     parts.extend(episode_kinds_section(results))
     parts.extend(random_walk_section(results))
     parts.extend(code_history_section(results))
+    parts.extend(history_paths_test(results, out_dir, figures))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1628,6 +1629,76 @@ def why_section(root, results):
     if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
     return parts if len(parts) > 1 else []  # the heading alone: no why, maps or full-size file yet
+
+
+AWAY_NEAR_GOAL_BELOW = 0.1  # the history-paths test: a trial this little within NEAR_GOAL_M failed away
+HISTORY_PATHS_STRATEGY = "large"  # the agent its prediction is about
+
+
+def history_paths_verdict(rows, strategy=HISTORY_PATHS_STRATEGY, below=AWAY_NEAR_GOAL_BELOW):
+    """The history-paths test's prediction (docs/fidelity-why.md, "where e97aea1's code
+    fails in Env 4"): at every seed where `strategy` timed out in some of its trials,
+    most of those time-outs spend less than `below` of their steps within NEAR_GOAL_M of
+    the goal. rows: fidelity_why.where_trials. (seeds, held): held None when no seed has
+    a time-out."""
+    outs = {}
+    for variant, seed, st, _, _, timed_out, near, *_ in rows:
+        if st == strategy and timed_out:
+            outs.setdefault(seed, []).append(near)
+    seeds = sorted(outs)
+    if not seeds:
+        return seeds, None
+    return seeds, all(2 * sum(x < below for x in outs[s]) > len(outs[s]) for s in seeds)
+
+
+def history_paths_test(results, out_dir, figures):
+    """Where the code of e97aea1 fails in Env 4 (the history_paths stage, in the history
+    study): each first trial's steps near the goal and on the start's side of the wall,
+    its closest approach, beside the history stage's same trials; a figure of the large
+    scale's slowest trial at each seed over its reward map."""
+    from . import fidelity_why as why
+    here = results / "history"
+    path = merged_file(here, "path_efficiency", "history_paths")
+    if path is None:
+        return []
+    world = "env4_occluded_goal"
+    with load(path) as res:
+        rows = why.where_trials(res, world)
+        mine = res.trials
+        drawn = []
+        for variant, seed in res.slices():
+            m = why.trial_over_map(res, variant, world, HISTORY_PATHS_STRATEGY, HISTORY_PATHS_STRATEGY, out_dir,
+                                   figures, seed=seed, pick="slowest", name=f"history_{world}_seed{seed}.png")
+            if m is not None:
+                drawn.append(f"![{variant} seed {seed}](fidelity/{figures[-1]})\n\n")
+    seeds, held = history_paths_verdict(rows)
+    check = ""
+    for earlier in stage_files(here, "path_efficiency", "history"):
+        with load(earlier) as res:
+            n, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
+        check = (f" These trials repeat the history stage's first trials of the same seeds and strategies: "
+                 f"{n - differ} of {n} the same, step for step.")
+    table = [[v, str(seed), st, str(i), str(steps), "yes" if out else "no", _pct(near), _pct(side),
+              f"{closest:.1f} m", _pct(exploring)]
+             for v, seed, st, i, steps, out, near, side, closest, exploring in rows]
+    said = ("no seed has a time-out of the large scale, so it was not tested" if held is None else
+            f"it held at every seed with one ({', '.join(map(str, seeds))})" if held else
+            f"it did not hold (the seeds with a time-out: {', '.join(map(str, seeds))})")
+    return ["#### Where e97aea1's code fails in Env 4\n\n",
+            "From `scripts/fidelity --stage history_paths` (the history study's code; the finals' name, so the "
+            f"history stage's mappings and trials; first attempts): `{HISTORY[0]['name']}`'s first Env 4 trials of "
+            "the large and multiscale agents again, with their paths and the maps after goal discovery. Each "
+            f"trial: its steps, the share of them within {why.NEAR_GOAL_M:g} m of the goal (the goal lies 2.8 m "
+            "from the wall, so these are on its side), the share on the start's side of the line through the "
+            "wall, the closest it came to the goal, and the share exploring. Wall time: "
+            f"{_wall_time(_times(here), 'exp1_history_paths')}.{check}\n\n",
+            _table(["variant", "seed", "strategy", "trial", "steps", "timed out", f"within {why.NEAR_GOAL_M:g} m",
+                    "start's side", "closest", "exploring"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"where e97aea1's code fails in Env 4\"), written before the "
+            f"run: at every seed where the {HISTORY_PATHS_STRATEGY} scale timed out, most of its timed-out trials "
+            f"spend less than {_pct(AWAY_NEAR_GOAL_BELOW)} of their steps within {why.NEAR_GOAL_M:g} m of the goal; "
+            f"{said}. The figures: at each seed, the {HISTORY_PATHS_STRATEGY} scale's slowest of these trials over "
+            "its reward map after goal discovery.\n\n"] + drawn
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

@@ -93,15 +93,48 @@ def _near_walls(traj, world, radius):
     return float(np.mean(best <= radius))
 
 
-def trial_over_map(res, variant, world, strategy, scale, out_dir, figures, seed=None):
-    """The median trial of a path-efficiency strategy over its scale's reward map; returns
-    the shares of its steps near the goal and near the walls, and its outcome."""
+def start_side_share(traj, world):
+    """Share of steps on the start's side of the line through the world's first obstacle
+    wall (its centre line, extended across the arena); NaN in a world without one."""
+    if not len(world.walls):
+        return np.nan
+    cx, cy, _, _, yaw = world.walls[0]
+    normal = np.array([-np.sin(yaw), np.cos(yaw)])
+    side = lambda p: np.sign((np.asarray(p)[..., :2] - np.array([cx, cy])) @ normal)  # noqa: E731
+    return float(np.mean(side(traj) == side(world.start)))
+
+
+def where_trials(res, world):
+    """Where each first-attempt trial of `world` spent its steps, in row order: (variant,
+    root seed, strategy, trial index, steps, timed out, share within NEAR_GOAL_M of the
+    goal, share on the start's side of the wall, closest approach to the goal in m, share
+    exploring), from a file that keeps paths."""
+    t = res.trials
+    t = t[(t.world == world) & (t.attempt == 0) & ~t.failed]
+    w = res.world_data[world]
+    out = []
+    for idx, row in t.iterrows():
+        data, _ = res.trajectory_arrays(idx)
+        if data is None:
+            continue
+        traj, dominant = data[0], data[1]
+        closest = float(np.min(np.hypot(traj[:, 0] - w.goal[0], traj[:, 1] - w.goal[1])))
+        out.append((row.variant, int(row.root_seed), row.strategy, int(row["index"]), int(row.steps),
+                    bool(row.timed_out), _near(traj, w.goal[:2], NEAR_GOAL_M), start_side_share(traj, w), closest,
+                    float(np.mean(dominant < 0))))
+    return out
+
+
+def trial_over_map(res, variant, world, strategy, scale, out_dir, figures, seed=None, pick="median", name=None):
+    """The median (or, pick="slowest", the slowest) trial of a path-efficiency strategy over
+    its scale's reward map, into `name` (by default why_<world>_<strategy>_<variant>.png);
+    returns the shares of its steps near the goal and near the walls, and its outcome."""
     sel = res.select(variant, seed)
     t = sel.trials
     rows = t[(t.world == world) & (t.strategy == strategy) & (t.attempt == 0)].sort_values("steps")
     if rows.empty:
         return None
-    idx = rows.index[len(rows) // 2]
+    idx = rows.index[-1 if pick == "slowest" else len(rows) // 2]
     path = sel.trajectory(idx)
     traj = path[["x", "y", "heading"]].to_numpy()
     w = sel.world_data[world]
@@ -116,10 +149,11 @@ def trial_over_map(res, variant, world, strategy, scale, out_dir, figures, seed=
     out = {"steps": int(t.loc[idx, "steps"]), "timed_out": bool(t.loc[idx, "timed_out"]),
            "near_goal": _near(traj, w.goal[:2], NEAR_GOAL_M), "near_walls": _near_walls(traj, w, NEAR_WALL_M),
            "exploring": float(np.mean(path.dominant_scale.to_numpy() < 0))}
-    ax.set_title(f"{variant}: {world} {strategy}, median trial ({out['steps']} steps"
+    ax.set_title(f"{variant}{'' if seed is None else f' seed {seed}'}: {world} {strategy}, {pick} trial "
+                 f"({out['steps']} steps"
                  f"{', timed out' if out['timed_out'] else ''})\nover the {scale}-scale reward map "
                  f"(0..{vmax:.3g})", fontsize=9)
-    save(fig, out_dir, f"why_{world}_{strategy}_{variant}.png", figures)
+    save(fig, out_dir, name or f"why_{world}_{strategy}_{variant}.png", figures)
     return out
 
 

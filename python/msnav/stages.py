@@ -163,6 +163,10 @@ LOOP_HELD_CLAIMS = ("lowest", "anova", "tukey")
 # trial seeds; the medium cells and the reward weights' start make new mappings), in a
 # study of its own (results/fidelity/history/: trial_learning is newer than the main
 # study's code). Its question is written in docs/fidelity-why.md before the run.
+# Where that code fails in Env 4: the history stage's first Env 4 trials of the large and
+# multiscale agents again, with their paths and the maps after goal discovery.
+HISTORY_PATHS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large", "multiscale"]},
+                                     {"resolution": 0.25})}
 HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
             "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
                     "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
@@ -252,6 +256,8 @@ STAGES = {
                            label="reduced, the authors' loop detector (the loop-detector test)"),
     "history": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 10, "history", name="final",
                      study="history", label="full, Experiment 1 as the code of e97aea1 ran it (the history test)"),
+    "history_paths": Stage(HISTORY_PATHS, 0, "history", name="final", study="history", paths=True, tracked=False,
+                           label="full mapping, Env 4, with paths and maps (where e97aea1's code fails)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

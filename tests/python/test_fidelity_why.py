@@ -474,6 +474,33 @@ class StudyFiles(unittest.TestCase):
                                  {k: v for k, v in final.items() if k != "output"})
                 self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_replay_final.h5")
 
+    def test_the_history_paths_stage_repeats_the_history_stages_first_env4_trials(self):
+        """The history-paths test: the history study, the finals' name and the history stage's
+        variant (so its mappings and trials), Env 4's large and multiscale agents, the first
+        trials, first attempts, with paths and maps, untracked."""
+        import tempfile
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_paths"]
+        self.assertEqual(fid.study_dir("history_paths"), fid.MAIN_RESULTS / "history")
+        self.assertFalse(st.tracked)
+        self.assertTrue(st.paths)
+        self.assertEqual(fid.stage_variants("path_efficiency", "history_paths"), stages.HISTORY)
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            history = yaml.safe_load(fid.write_stage("history", "path_efficiency", [1, 2, 3], stages.HISTORY)
+                                     .read_text())
+            doc = yaml.safe_load(fid.write_stage("history_paths", "path_efficiency", [1, 2, 3], stages.HISTORY)
+                                 .read_text())
+        self.assertEqual(doc["name"], history["name"])
+        self.assertEqual(doc["variants"], history["variants"])
+        self.assertEqual(doc["root_seeds"], [1, 2, 3])
+        self.assertEqual([Path(w).name for w in doc["worlds"]], ["env4_occluded_goal.yaml"])
+        self.assertEqual(doc["strategies"], ["large", "multiscale"])
+        self.assertEqual((doc["trials"], doc["params"]["replacement_cap"]), (3, 0))
+        self.assertTrue(doc["maps"]["resolution"] > 0)
+        self.assertNotEqual(doc.get("trajectories", True), False)
+
     def test_the_history_stage_is_the_finals_experiment_1_as_e97aea1_ran_it(self):
         """The history stage: its own study (trial_learning is newer than the main study's
         code), Experiment 1 alone at the finals' name, size and seeds (their trial seeds),
@@ -569,22 +596,23 @@ class StudyFiles(unittest.TestCase):
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
                               "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
                               "exp2_near_goal.h5", "exp2_reversals.h5",
-                              "decisions/exp2_reversal_decisions.h5"])
+                              "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
                               "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
-                              "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5"])
+                              "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
+                              "history/exp1_history_paths.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
-                          "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`.",
-                          text)
+                          "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
+                          "`history/exp1_history_paths.h5`.", text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage reversals` and `--stage reversal_decisions` make them again", text)
+            self.assertIn("`--stage reversal_decisions` and `--stage history_paths` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -1333,6 +1361,35 @@ class HistoryProfiles(unittest.TestCase):
                 self.assertEqual(named, by_sets)
                 base = study.resolved_default(msnav, experiments / experiment, ["profile=authors_code"])
                 self.assertNotEqual(named, base)
+
+
+class HistoryPaths(unittest.TestCase):
+    def test_the_start_side_is_the_side_of_the_wall_line_the_start_lies_on(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # Env 4's wall: centred at the origin, at 45 deg; the start at (-8, 8), the goal at (2, -2).
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 9.0, 0.4, np.pi / 4]]), start=np.array([-8.0, 8.0, 0.0]),
+                                goal=np.array([2.0, -2.0, 0.0]))
+        traj = np.array([[-8.0, 8.0, 0.0], [-1.0, 0.5, 0.0], [2.0, -2.0, 0.0], [9.0, 8.0, 0.0]])
+        # (-1, 0.5) and (-8, 8) lie above the line y = x, (2, -2) and (9, 8) below it
+        self.assertEqual(why.start_side_share(traj, world), 0.5)
+        self.assertTrue(np.isnan(why.start_side_share(traj, SimpleNamespace(walls=np.zeros((0, 5)),
+                                                                           start=world.start))))
+
+    def test_the_verdict_asks_most_time_outs_away_from_the_goal_at_every_seed_with_one(self):
+        from msnav import fidelity_report as fr
+        below = fr.AWAY_NEAR_GOAL_BELOW
+
+        def row(seed, near, timed_out=True, strategy="large"):
+            return ("authors_at_e97aea1", seed, strategy, 0, 28800, timed_out, near, 1.0, 5.0, 0.2)
+        rows = [row(1, 0.0), row(1, 0.0), row(1, 0.9),           # seed 1: two of three away
+                row(2, 0.9, timed_out=False), row(2, 0.0),        # seed 2: the one time-out away
+                row(3, 0.9, strategy="multiscale"),               # seed 3: no large time-out, not asked
+                row(3, 0.5, timed_out=False)]
+        self.assertEqual(fr.history_paths_verdict(rows), ([1, 2], True))
+        rows.append(row(2, below))                                # at the bound: not below it; one of two
+        self.assertEqual(fr.history_paths_verdict(rows), ([1, 2], False))
+        self.assertEqual(fr.history_paths_verdict([row(1, 0.0, timed_out=False)]), ([], None))
 
 
 class ReplayAtFullSize(unittest.TestCase):
