@@ -445,11 +445,7 @@ def replay_section(root, results, kinds):
              "default and from `authors_code` at the screen's size, under the screen's name (so on its trial "
              "seeds; the replay is part of goal discovery, so each world is mapped again), beside the screen's "
              f"`default` and `authors_code` rows. Wall times: {walls}.\n\n"]
-    for kind in kinds:
-        if not files[kind]:
-            parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage replay --only {kind}`).\n\n")
-            continue
-        parts += _claims_tables(_claims_beside(results, "replay", results, "screen", kind), kind)
+    parts += _tables_beside(results, "replay", "screen", files, kinds)
     notes = root / "docs" / "fidelity-replay.md"
     if notes.exists():
         parts.append(notes.read_text() + "\n")
@@ -500,25 +496,36 @@ def replay_final_part(results, kinds):
              "`scripts/fidelity --stage replay_final`: both trajectory-replay variants at the paper's full size "
              "under the finals' name, so on their trial seeds (the replay is part of goal discovery, so each world "
              f"is mapped again), beside the finals' `default` and `authors_code` rows. Wall times: {walls}.\n\n"]
+    return parts + _tables_beside(results, "replay_final", "final", files, kinds, then=_replay_full_said)
+
+
+def _replay_full_said(kind, claims):
+    """The full-size replay test's verdict for one experiment, as text ([] before it can be told)."""
+    held = replay_full_verdict(kind, claims)
+    if held is None:
+        return []
+    also = ("; and at every seed the multiscale agent explores a larger share of its steps (the median over the "
+            "worlds) than under its base: "
+            + "; ".join(f"`{v}` " + ", ".join(
+                f"seed {s} {_pct(_median_multi_exploring(c))} ({_pct(_median_multi_exploring(claims[b][s]))})"
+                for s, c in sorted(claims[v].items()) if s in claims[b]) for v, b in REPLAY_BASE.items())
+            if kind == "path_efficiency" else "")
+    return [f"The prediction of docs/fidelity-why.md (\"the paper's replay at full size\"), written before the run, "
+            f"for {TITLE[kind].split(':')[0]}: under each trajectory-replay variant the claims hold together at no "
+            f"seed{also} (the base's share in brackets); {'it held' if held else 'it did not hold'}.\n\n"]
+
+
+def _tables_beside(results, stage, base_stage, files, kinds, then=None):
+    """Each kind's claims tables of a main-study stage beside `base_stage`'s default and
+    authors_code rows (whose trials it shares), and what `then(kind, claims)` adds after
+    them; a kind the stage has not run says so."""
+    parts = []
     for kind in kinds:
         if not files[kind]:
-            parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage replay_final --only {kind}`).\n\n")
+            parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage {stage} --only {kind}`).\n\n")
             continue
-        claims = _claims_beside(results, "replay_final", results, "final", kind)
-        parts += _claims_tables(claims, kind)
-        held = replay_full_verdict(kind, claims)
-        if held is None:
-            continue
-        also = ("; and at every seed the multiscale agent explores a larger share of its steps (the median over "
-                "the worlds) than under its base: "
-                + "; ".join(f"`{v}` " + ", ".join(
-                    f"seed {s} {_pct(_median_multi_exploring(c))} ({_pct(_median_multi_exploring(claims[b][s]))})"
-                    for s, c in sorted(claims[v].items()) if s in claims[b]) for v, b in REPLAY_BASE.items())
-                if kind == "path_efficiency" else "")
-        parts.append(f"The prediction of docs/fidelity-why.md (\"the paper's replay at full size\"), written before "
-                     f"the run, for {TITLE[kind].split(':')[0]}: under each trajectory-replay variant the claims "
-                     f"hold together at no seed{also} (the base's share in brackets); "
-                     f"{'it held' if held else 'it did not hold'}.\n\n")
+        claims = _claims_beside(results, stage, results, base_stage, kind)
+        parts += _claims_tables(claims, kind) + (then(kind, claims) if then else [])
     return parts
 
 
