@@ -118,7 +118,7 @@ PRESET = {"policy_learning": [], "path_efficiency": []}
 # change (docs/fidelity-screen.md), so their full-size runs join the key stage.
 # msnav's own variants (the own stage): the scale cooldown without the as-coded lock-out
 # of a lone scale (docs/experiments.md), from either base. The screen showed that the
-# as-coded cooldown both ends multiscale's circling near the Env 4 goal and locks the
+# as-coded cooldown both ends multiscale's Env 4 loops and locks the
 # single-scale agents into exploring; this one keeps the first and drops the second.
 OWN = [{"name": "default_with_cooldown_every_decision", "set": {"params.scale_cooldown": "every_decision"}},
        {"name": "authors_with_cooldown_every_decision", "profile": "authors_code",
