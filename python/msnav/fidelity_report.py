@@ -1628,6 +1628,7 @@ def why_section(root, results):
     parts.extend(random_walk_section(results))
     parts.extend(code_history_section(results))
     parts.extend(history_paths_test(results, out_dir, figures))
+    parts.extend(history_decisions_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1706,6 +1707,71 @@ def history_paths_test(results, out_dir, figures):
             f"spend less than {_pct(AWAY_NEAR_GOAL_BELOW)} of their steps within {why.NEAR_GOAL_M:g} m of the goal; "
             f"{said}. The figures: at each seed, the {HISTORY_PATHS_STRATEGY} scale's slowest of these trials over "
             "its reward map after goal discovery.\n\n"] + drawn
+
+
+FLAT_BELOW = 0.5  # the history-decisions test: start's-side contrast under this x the goal's side's
+GOAL_SIDE_AT_LEAST = 10  # ... at the seeds with at least this many decisions on the goal's side
+
+
+def history_decisions_verdict(cells, below=FLAT_BELOW, least=GOAL_SIDE_AT_LEAST):
+    """The history-decisions test's prediction (docs/fidelity-why.md, "why e97aea1's large
+    scale stays on the start's side"): at every seed with at least `least` decisions on the
+    goal's side, the median Q contrast of the decisions on the start's side is under
+    `below` x that on the goal's side. cells: fidelity_why.decisions_by_side. (seeds,
+    held): held None when no seed qualifies."""
+    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(xs).any() else np.nan  # noqa: E731
+    seeds = sorted(seed for (_, seed), c in cells.items() if c["goal"][0] >= least)
+    if not seeds:
+        return seeds, None
+    by_seed = {seed: c for (_, seed), c in cells.items()}
+    return seeds, all(med(np.array(by_seed[s]["start"][2])) < below * med(np.array(by_seed[s]["goal"][2]))
+                      for s in seeds)
+
+
+def history_decisions_test(results):
+    """Why e97aea1's large scale stays on the start's side of the Env 4 wall (the
+    history_decisions stage): its decisions on each side of the wall's line, how many
+    tripped the loop limit, and how much the best heading's Q stands out."""
+    from . import fidelity_why as why
+    here = results / "history"
+    path = merged_file(here, "path_efficiency", "history_decisions")
+    if path is None:
+        return []
+    with load(path) as res:
+        cells = why.decisions_by_side(res, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        mine = res.trials
+    check = ""
+    for earlier in stage_files(here, "path_efficiency", "history_paths"):
+        with load(earlier) as res:
+            n, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
+        check = (f" These trials repeat the history-paths stage's large-scale trials: {n - differ} of {n} the same, "
+                 "step for step.")
+    rows = []
+    for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
+        cols = []
+        for side in ("start", "goal"):
+            n, loops, contrasts = c[side]
+            x = np.array(contrasts, dtype=float)
+            cols += [str(n), _pct(loops / n) if n else "-",
+                     f"{np.nanmedian(x):.2f}" if np.isfinite(x).any() else "-"]
+        rows.append([variant, str(seed)] + cols)
+    seeds, held = history_decisions_verdict(cells)
+    said = ("no seed has enough decisions on the goal's side, so it was not tested" if held is None else
+            f"it {'held' if held else 'did not hold'} (the seeds asked: {', '.join(map(str, seeds))})")
+    return ["#### Why e97aea1's large scale stays on the start's side\n\n",
+            "From `scripts/fidelity --stage history_decisions` (the history study's code; the finals' name, so "
+            "the same mappings and trials; first attempts): the large scale's first three Env 4 trials again, "
+            "each decision's Q values kept. Its decisions on each side of the line through the wall: how many, "
+            "the share that tripped the loop limit (a loop escape follows), and the median Q contrast, how much "
+            "the best open heading's Q stands out: (max - median) / max over the headings the obstacle mask "
+            "leaves open (0: a flat profile, the heading set by small differences; 1: one heading alone). Wall "
+            f"time: {_wall_time(_times(here), 'exp1_history_decisions')}.{check}\n\n",
+            _table(["variant", "seed", "start's side: decisions", "loop trips", "Q contrast",
+                    "goal's side: decisions", "loop trips", "Q contrast"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"why e97aea1's large scale stays on the start's side\"), "
+            f"written before the run: at every seed with at least {GOAL_SIDE_AT_LEAST} decisions on the goal's "
+            f"side, the median Q contrast on the start's side is under {FLAT_BELOW:g} x that on the goal's side; "
+            f"{said}.\n\n"]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

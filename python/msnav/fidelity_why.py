@@ -93,15 +93,55 @@ def _near_walls(traj, world, radius):
     return float(np.mean(best <= radius))
 
 
-def start_side_share(traj, world):
-    """Share of steps on the start's side of the line through the world's first obstacle
-    wall (its centre line, extended across the arena); NaN in a world without one."""
+def on_start_side(points, world):
+    """Whether each point (rows of x, y, ...) lies on the start's side of the line through
+    the world's first obstacle wall (its centre line, extended across the arena); None in
+    a world without one."""
     if not len(world.walls):
-        return np.nan
+        return None
     cx, cy, _, _, yaw = world.walls[0]
     normal = np.array([-np.sin(yaw), np.cos(yaw)])
     side = lambda p: np.sign((np.asarray(p)[..., :2] - np.array([cx, cy])) @ normal)  # noqa: E731
-    return float(np.mean(side(traj) == side(world.start)))
+    return side(points) == side(world.start)
+
+
+def start_side_share(traj, world):
+    """Share of steps on the start's side of the wall's line (on_start_side); NaN in a
+    world without a wall."""
+    start = on_start_side(traj, world)
+    return np.nan if start is None else float(np.mean(start))
+
+
+def q_contrast(q):
+    """How much a decision's best heading stands out: (max - median) / max over the Q
+    values of its open headings (those the obstacle mask left above 0); NaN with fewer
+    than two open."""
+    q = np.asarray(q, dtype=float)
+    q = q[q > 0]
+    return float((q.max() - np.median(q)) / q.max()) if len(q) >= 2 else np.nan
+
+
+def decisions_by_side(res, world, scale):
+    """{(variant, root seed): {side: (decisions, of them loop trips, [their Q contrasts])}},
+    side "start" or "goal" of the wall's line at the decision's step, over the first
+    attempts of `world` of a file run with `decisions: true`; the Q values are `scale`'s."""
+    t = res.trials
+    t = t[(t.world == world) & (t.attempt == 0) & ~t.failed]
+    w = res.world_data[world]
+    out = {}
+    for idx, row in t.iterrows():
+        data, _ = res.trajectory_arrays(idx)
+        if data is None:
+            continue
+        d = res.decisions(idx)
+        start = on_start_side(data[0][np.clip(d.step.to_numpy() - 1, 0, len(data[0]) - 1)], w)
+        q = d[[f"q_{scale}_{k}" for k in range(8)]].to_numpy()
+        cell = out.setdefault((row.variant, int(row.root_seed)), {"start": (0, 0, []), "goal": (0, 0, [])})
+        for side, mask in (("start", start), ("goal", ~start)):
+            n, loops, contrasts = cell[side]
+            cell[side] = (n + int(mask.sum()), loops + int((d.outcome.to_numpy()[mask] == "loop").sum()),
+                          contrasts + [q_contrast(x) for x in q[mask]])
+    return out
 
 
 def where_trials(res, world):

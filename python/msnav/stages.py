@@ -167,6 +167,9 @@ LOOP_HELD_CLAIMS = ("lowest", "anova", "tukey")
 # multiscale agents again, with their paths and the maps after goal discovery.
 HISTORY_PATHS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large", "multiscale"]},
                                      {"resolution": 0.25})}
+# Why it stays there: the large scale's first Env 4 trials again with each decision's Q
+# values kept (`decisions: true`), for the history-decisions test.
+HISTORY_DECISIONS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
             "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
                     "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
@@ -258,6 +261,10 @@ STAGES = {
                      study="history", label="full, Experiment 1 as the code of e97aea1 ran it (the history test)"),
     "history_paths": Stage(HISTORY_PATHS, 0, "history", name="final", study="history", paths=True, tracked=False,
                            label="full mapping, Env 4, with paths and maps (where e97aea1's code fails)"),
+    "history_decisions": Stage(HISTORY_DECISIONS, 0, "history", name="final", study="history", paths=True,
+                               tracked=False, decisions=True,
+                               label="full mapping, Env 4, the large scale with paths and decisions "
+                                     "(the history-decisions test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

@@ -501,6 +501,24 @@ class StudyFiles(unittest.TestCase):
         self.assertTrue(doc["maps"]["resolution"] > 0)
         self.assertNotEqual(doc.get("trajectories", True), False)
 
+    def test_the_history_decisions_stage_repeats_the_large_scales_trials_with_decisions(self):
+        import tempfile
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_decisions"]
+        self.assertEqual(fid.study_dir("history_decisions"), fid.MAIN_RESULTS / "history")
+        self.assertEqual((st.tracked, st.paths, st.decisions, st.name), (False, True, True, "final"))
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            paths = yaml.safe_load(fid.write_stage("history_paths", "path_efficiency", [1, 2, 3], stages.HISTORY)
+                                   .read_text())
+            doc = yaml.safe_load(fid.write_stage("history_decisions", "path_efficiency", [1, 2, 3],
+                                                 stages.HISTORY).read_text())
+        self.assertEqual(doc["decisions"], True)
+        self.assertEqual(doc["strategies"], ["large"])
+        self.assertEqual({k: v for k, v in doc.items() if k not in ("output", "decisions", "strategies", "maps")},
+                         {k: v for k, v in paths.items() if k not in ("output", "strategies", "maps")})
+
     def test_the_history_stage_is_the_finals_experiment_1_as_e97aea1_ran_it(self):
         """The history stage: its own study (trial_learning is newer than the main study's
         code), Experiment 1 alone at the finals' name, size and seeds (their trial seeds),
@@ -596,13 +614,14 @@ class StudyFiles(unittest.TestCase):
                              ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
                               "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
                               "exp2_near_goal.h5", "exp2_reversals.h5",
-                              "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5"])
+                              "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
+                              "history/exp1_history_decisions.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
                               "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
                               "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
-                              "history/exp1_history_paths.h5"])
+                              "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -610,9 +629,9 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
                           "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
-                          "`history/exp1_history_paths.h5`.", text)
+                          "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`.", text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage reversal_decisions` and `--stage history_paths` make them again", text)
+            self.assertIn("`--stage history_paths` and `--stage history_decisions` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -1390,6 +1409,28 @@ class HistoryPaths(unittest.TestCase):
         rows.append(row(2, below))                                # at the bound: not below it; one of two
         self.assertEqual(fr.history_paths_verdict(rows), ([1, 2], False))
         self.assertEqual(fr.history_paths_verdict([row(1, 0.0, timed_out=False)]), ([], None))
+
+
+class HistoryDecisions(unittest.TestCase):
+    def test_the_contrast_is_how_far_the_best_open_heading_stands_above_the_median(self):
+        from msnav import fidelity_why as why
+        # open headings 4, 2, 2, 1 (the rest masked to 0): median 2, so (4 - 2) / 4
+        self.assertAlmostEqual(why.q_contrast([4, 0, 2, 0, 2, 1, 0, 0]), 0.5)
+        self.assertAlmostEqual(why.q_contrast([3, 3, 3, 3, 3, 3, 3, 3]), 0.0)
+        self.assertTrue(np.isnan(why.q_contrast([5, 0, 0, 0, 0, 0, 0, 0])))   # one open heading
+
+    def test_the_verdict_asks_a_flatter_start_side_at_every_seed_with_enough_goal_side_decisions(self):
+        from msnav import fidelity_report as fr
+        least = fr.GOAL_SIDE_AT_LEAST
+
+        def cell(start, goal, goal_n=least):
+            return {"start": (len(start), 0, start), "goal": (goal_n, 0, goal)}
+        cells = {("v", 1): cell([0.1, 0.2, 0.1], [0.6, 0.5]),                  # 0.1 < 0.5 x 0.55
+                 ("v", 2): cell([0.3], [0.5], goal_n=least - 1)}               # too few on the goal's side
+        self.assertEqual(fr.history_decisions_verdict(cells), ([1], True))
+        cells[("v", 3)] = cell([0.3, np.nan], [0.6])                            # 0.3 is not under 0.3
+        self.assertEqual(fr.history_decisions_verdict(cells), ([1, 3], False))
+        self.assertEqual(fr.history_decisions_verdict({("v", 2): cells[("v", 2)]}), ([], None))
 
 
 class ReplayAtFullSize(unittest.TestCase):
