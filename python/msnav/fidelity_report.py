@@ -1750,10 +1750,11 @@ def history_decisions_test(results):
     for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
         cols = []
         for side in ("start", "goal"):
-            n, loops, contrasts = c[side]
+            n, loops, contrasts, offs = c[side]
             x = np.array(contrasts, dtype=float)
             cols += [str(n), _pct(loops / n) if n else "-",
-                     f"{np.nanmedian(x):.2f}" if np.isfinite(x).any() else "-"]
+                     f"{np.nanmedian(x):.2f}" if np.isfinite(x).any() else "-",
+                     f"{np.median(offs):.0f} deg" if offs else "-"]
         rows.append([variant, str(seed)] + cols)
     seeds, held = history_decisions_verdict(cells)
     said = ("no seed has enough decisions on the goal's side, so it was not tested" if held is None else
@@ -1764,10 +1765,12 @@ def history_decisions_test(results):
             "each decision's Q values kept. Its decisions on each side of the line through the wall: how many, "
             "the share that tripped the loop limit (a loop escape follows), and the median Q contrast, how much "
             "the best open heading's Q stands out: (max - median) / max over the headings the obstacle mask "
-            "leaves open (0: a flat profile, the heading set by small differences; 1: one heading alone). Wall "
+            "leaves open (0: a flat profile, the heading set by small differences; 1: one heading alone), and "
+            "the median angle between a drive's heading and the bearing to the goal (90 deg for headings at "
+            "random; added after the run, so not part of the prediction). Wall "
             f"time: {_wall_time(_times(here), 'exp1_history_decisions')}.{check}\n\n",
-            _table(["variant", "seed", "start's side: decisions", "loop trips", "Q contrast",
-                    "goal's side: decisions", "loop trips", "Q contrast"], rows), "\n",
+            _table(["variant", "seed", "start's side: decisions", "loop trips", "Q contrast", "off the goal",
+                    "goal's side: decisions", "loop trips", "Q contrast", "off the goal"], rows), "\n",
             "The prediction of docs/fidelity-why.md (\"why e97aea1's large scale stays on the start's side\"), "
             f"written before the run: at every seed with at least {GOAL_SIDE_AT_LEAST} decisions on the goal's "
             f"side, the median Q contrast on the start's side is under {FLAT_BELOW:g} x that on the goal's side; "

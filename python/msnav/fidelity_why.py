@@ -122,9 +122,10 @@ def q_contrast(q):
 
 
 def decisions_by_side(res, world, scale):
-    """{(variant, root seed): {side: (decisions, of them loop trips, [their Q contrasts])}},
-    side "start" or "goal" of the wall's line at the decision's step, over the first
-    attempts of `world` of a file run with `decisions: true`; the Q values are `scale`'s."""
+    """{(variant, root seed): {side: (decisions, of them loop trips, [their Q contrasts],
+    [each drive's heading off the bearing to the goal, deg])}}, side "start" or "goal" of
+    the wall's line at the decision's step, over the first attempts of `world` of a file
+    run with `decisions: true`; the Q values are `scale`'s."""
     t = res.trials
     t = t[(t.world == world) & (t.attempt == 0) & ~t.failed]
     w = res.world_data[world]
@@ -134,13 +135,18 @@ def decisions_by_side(res, world, scale):
         if data is None:
             continue
         d = res.decisions(idx)
-        start = on_start_side(data[0][np.clip(d.step.to_numpy() - 1, 0, len(data[0]) - 1)], w)
+        where = data[0][np.clip(d.step.to_numpy() - 1, 0, len(data[0]) - 1)]
+        start = on_start_side(where, w)
         q = d[[f"q_{scale}_{k}" for k in range(8)]].to_numpy()
-        cell = out.setdefault((row.variant, int(row.root_seed)), {"start": (0, 0, []), "goal": (0, 0, [])})
+        outcome = d.outcome.to_numpy()
+        bearing = np.arctan2(w.goal[1] - where[:, 1], w.goal[0] - where[:, 0])
+        off = [_turn_deg(b, h) for b, h in zip(bearing, d.heading.to_numpy())]
+        cell = out.setdefault((row.variant, int(row.root_seed)), {"start": (0, 0, [], []), "goal": (0, 0, [], [])})
         for side, mask in (("start", start), ("goal", ~start)):
-            n, loops, contrasts = cell[side]
-            cell[side] = (n + int(mask.sum()), loops + int((d.outcome.to_numpy()[mask] == "loop").sum()),
-                          contrasts + [q_contrast(x) for x in q[mask]])
+            n, loops, contrasts, offs = cell[side]
+            cell[side] = (n + int(mask.sum()), loops + int((outcome[mask] == "loop").sum()),
+                          contrasts + [q_contrast(x) for x in q[mask]],
+                          offs + [a for a, m, o in zip(off, mask, outcome) if m and o == "drive"])
     return out
 
 

@@ -1424,7 +1424,7 @@ class HistoryDecisions(unittest.TestCase):
         least = fr.GOAL_SIDE_AT_LEAST
 
         def cell(start, goal, goal_n=least):
-            return {"start": (len(start), 0, start), "goal": (goal_n, 0, goal)}
+            return {"start": (len(start), 0, start, []), "goal": (goal_n, 0, goal, [])}
         cells = {("v", 1): cell([0.1, 0.2, 0.1], [0.6, 0.5]),                  # 0.1 < 0.5 x 0.55
                  ("v", 2): cell([0.3], [0.5], goal_n=least - 1)}               # too few on the goal's side
         self.assertEqual(fr.history_decisions_verdict(cells), ([1], True))
