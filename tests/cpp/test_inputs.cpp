@@ -144,6 +144,22 @@ TEST(Inputs, ASetOfOneScaleWorksInAFileThatListsNoScales) {
   const Experiment both = load_experiment(smoke(), {"profile=authors_code", "scales.medium.place_cells=500"});
   EXPECT_EQ(both.base().scale("medium").params.place_cells, 500);
   EXPECT_EQ(config_error({"scales.huge.place_cells=500"}), "--set: scales.huge.place_cells: no entry named 'huge' in that list");
+  // A variant's set of an unknown scale is refused, naming the file and the variant;
+  // before, the set went to a detached node and the variant ran unchanged.
+  const fs::path file = scratch_dir() / "unknown_scale.yaml";
+  {
+    std::ofstream(file) << "name: s\nkind: path_efficiency\nworlds: [" << test::source_path("worlds/env1_open.yaml")
+                        << "]\nstrategies: [medium]\ntrials: 1\nseed: 1\nmapping: {oja_hours: 0.1, adjacency_hours: 0.1}\n"
+                        << "time_limit_minutes: 1\n"
+                        << "variants:\n  - {name: base}\n  - {name: wide, set: {scales.huge.place_cells: 9}}\n";
+  }
+  try {
+    load_experiment(file.string());
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), file.string() + ": variants.wide.set: scales.huge.place_cells: no entry named "
+                                                      "'huge' in that list");
+  }
 }
 
 TEST(Inputs, AParameterAddedLaterIsNamedOnlyWhenSet) {
