@@ -97,11 +97,11 @@ def load_fidelity_script():
     return module
 
 
-def assert_the_screen_but_its_output(test, fid, stage, variants):
-    """A stage that takes the screen's name writes the screen's experiment files, its own
-    output file aside (so the screen's trials), for both experiments."""
+def assert_the_stage_but_its_output(test, fid, stage, variants, base="screen"):
+    """A stage that takes the screen's name (or `base`'s) writes that stage's experiment
+    files, its own output file aside (so that stage's trials), for both experiments."""
     for kind in ("path_efficiency", "policy_learning"):
-        screen = yaml.safe_load(fid.write_stage("screen", kind, [1, 2, 3], variants).read_text())
+        screen = yaml.safe_load(fid.write_stage(base, kind, [1, 2, 3], variants).read_text())
         mine = yaml.safe_load(fid.write_stage(stage, kind, [1, 2, 3], variants).read_text())
         test.assertEqual(Path(mine.pop("output")).name, f"{fid.SHORT[kind]}_{stage}.h5")
         screen.pop("output")
@@ -387,7 +387,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
-            assert_the_screen_but_its_output(self, fid, "replay", stages.REPLAY)
+            assert_the_stage_but_its_output(self, fid, "replay", stages.REPLAY)
 
     def test_the_random_walk_stage_is_the_finals_singles_never_valid(self):
         """The random-walk stage: the finals' name, seeds and Experiment 2 cap (so each run's
@@ -431,7 +431,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
-            assert_the_screen_but_its_output(self, fid, "loop_detector", variants)
+            assert_the_stage_but_its_output(self, fid, "loop_detector", variants)
 
     def test_the_full_size_loop_detector_stage_is_the_finals_with_the_codes_loop_counting(self):
         """The loop-detector test at full size: the loops study (its code), the finals' name,
@@ -446,12 +446,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
-            for kind in ("path_efficiency", "policy_learning"):
-                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], variants).read_text())
-                doc = yaml.safe_load(fid.write_stage("loop_detector_final", kind, [1, 2, 3], variants).read_text())
-                self.assertEqual({k: v for k, v in doc.items() if k != "output"},
-                                 {k: v for k, v in final.items() if k != "output"})
-                self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_loop_detector_final.h5")
+            assert_the_stage_but_its_output(self, fid, "loop_detector_final", variants, base="final")
 
     def test_the_full_size_replay_stage_is_the_finals_with_the_papers_replay(self):
         """The paper's replay at full size: the main study, the finals' name, sizes, seeds and
@@ -467,12 +462,7 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             fid.EXPERIMENTS = Path(tmp)
             fid.use_study(Path(tmp))
-            for kind in ("path_efficiency", "policy_learning"):
-                final = yaml.safe_load(fid.write_stage("final", kind, [1, 2, 3], variants).read_text())
-                doc = yaml.safe_load(fid.write_stage("replay_final", kind, [1, 2, 3], variants).read_text())
-                self.assertEqual({k: v for k, v in doc.items() if k != "output"},
-                                 {k: v for k, v in final.items() if k != "output"})
-                self.assertEqual(Path(doc["output"]).name, f"{stages.SHORT[kind]}_replay_final.h5")
+            assert_the_stage_but_its_output(self, fid, "replay_final", variants, base="final")
 
     def test_the_history_paths_stage_repeats_the_history_stages_first_env4_trials(self):
         """The history-paths test: the history study, the finals' name and the history stage's
