@@ -509,10 +509,10 @@ def _replay_full_said(kind, claims):
             + "; ".join(f"`{v}` " + ", ".join(
                 f"seed {s} {_pct(_median_multi_exploring(c))} ({_pct(_median_multi_exploring(claims[b][s]))})"
                 for s, c in sorted(claims[v].items()) if s in claims[b]) for v, b in REPLAY_BASE.items())
-            if kind == "path_efficiency" else "")
+            + " (the base's share in brackets)" if kind == "path_efficiency" else "")
     return [f"The prediction of docs/fidelity-why.md (\"the paper's replay at full size\"), written before the run, "
             f"for {TITLE[kind].split(':')[0]}: under each trajectory-replay variant the claims hold together at no "
-            f"seed{also} (the base's share in brackets); {'it held' if held else 'it did not hold'}.\n\n"]
+            f"seed{also}; {'it held' if held else 'it did not hold'}.\n\n"]
 
 
 def _tables_beside(results, stage, base_stage, files, kinds, then=None):
