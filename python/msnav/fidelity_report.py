@@ -121,7 +121,7 @@ def exp2_section(per_variant, order):
     return text + _table(header, rows)
 
 
-FULL_STAGES = ("final", "key", "screened")  # the study's full-size files
+FULL_STAGES = ("final", "key", "screened", "replay_final")  # the study's full-size files (sourced variants)
 
 
 def exp1_trials(results, stages):
