@@ -1629,6 +1629,7 @@ def why_section(root, results):
     parts.extend(code_history_section(results))
     parts.extend(history_paths_test(results, out_dir, figures))
     parts.extend(history_decisions_test(results))
+    parts.extend(heading_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1775,6 +1776,57 @@ def history_decisions_test(results):
             f"written before the run: at every seed with at least {GOAL_SIDE_AT_LEAST} decisions on the goal's "
             f"side, the median Q contrast on the start's side is under {FLAT_BELOW:g} x that on the goal's side; "
             f"{said}.\n\n"]
+
+
+OFF_GOAL_DEG = 75.0  # the heading test: the start's-side median heading off the goal's bearing that splits
+
+
+def heading_verdict(rows, split=OFF_GOAL_DEG):
+    """The heading test's prediction (docs/fidelity-why.md, "the heading test"): at each
+    seed where the large scale timed out in most of its trials, its start's-side drives
+    head at the median more than `split` deg off the goal's bearing; at each seed where it
+    timed out in none, less. rows: {seed: (trials, time-outs, that median)}. (predicted
+    seeds, held): held None when no seed is predicted."""
+    slow = [s for s, (n, out, _) in rows.items() if 2 * out > n]
+    fast = [s for s, (n, out, _) in rows.items() if out == 0]
+    seeds = sorted(slow + fast)
+    if not seeds:
+        return seeds, None
+    return seeds, all(rows[s][2] > split for s in slow) and all(rows[s][2] < split for s in fast)
+
+
+def heading_test(results):
+    """The heading test (the history_decisions_more stage): at more seeds, whether the
+    large scale's start's-side headings off the goal's bearing separate the mappings where
+    it fails from those where it does not."""
+    from . import fidelity_why as why
+    here = results / "history"
+    path = merged_file(here, "path_efficiency", "history_decisions_more")
+    if path is None:
+        return []
+    with load(path) as res:
+        cells = why.decisions_by_side(res, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        t = res.trials[res.trials.attempt == 0]
+    rows = {}
+    for (variant, seed), c in cells.items():
+        mine = t[(t.variant == variant) & (t.root_seed == seed)]
+        offs = c["start"][3]
+        rows[seed] = (len(mine), int(mine.timed_out.sum()), float(np.median(offs)) if offs else np.nan)
+    seeds, held = heading_verdict(rows)
+    table = [[str(s), f"{out} of {n}", "slow" if 2 * out > n else "fast" if out == 0 else "not predicted",
+              f"{off:.0f} deg"] for s, (n, out, off) in sorted(rows.items())]
+    said = ("no seed was predicted" if held is None else
+            f"it {'held' if held else 'did not hold'} (the predicted seeds: {', '.join(map(str, seeds))})")
+    return ["#### The heading test\n\n",
+            "From `scripts/fidelity --stage history_decisions_more` (the history study's code; the finals' name): "
+            f"the history-decisions test's trials at root seeds {', '.join(map(str, sorted(rows)))}, new to the "
+            "study. Each seed: the large scale's time-outs in its first three Env 4 trials, and the median angle "
+            "between its drives' headings on the start's side of the wall and the bearing to the goal. Wall "
+            f"time: {_wall_time(_times(here), 'exp1_history_decisions_more')}.\n\n",
+            _table(["seed", "timed out", "predicted", "start's side: off the goal"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the heading test\"), written before the run: at each seed "
+            f"where the large scale times out in most of its three trials, the median is above {OFF_GOAL_DEG:g} deg; "
+            f"at each seed where it times out in none, below; {said}.\n\n"]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

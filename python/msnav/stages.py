@@ -265,6 +265,10 @@ STAGES = {
                                tracked=False, decisions=True,
                                label="full mapping, Env 4, the large scale with paths and decisions "
                                      "(the history-decisions test)"),
+    "history_decisions_more": Stage(HISTORY_DECISIONS, 0, "history", seeds=RIVAL_SEEDS, name="final", study="history",
+                                    paths=True, tracked=False, decisions=True,
+                                    label="full mapping, Env 4, the large scale with decisions at more seeds "
+                                          "(the heading test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

@@ -605,13 +605,14 @@ class StudyFiles(unittest.TestCase):
                               "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
                               "exp2_near_goal.h5", "exp2_reversals.h5",
                               "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
-                              "history/exp1_history_decisions.h5"])
+                              "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
                               "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
                               "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
-                              "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5"])
+                              "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5",
+                              "history/exp1_history_decisions_more.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -619,9 +620,10 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
                           "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
-                          "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`.", text)
+                          "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`, "
+                          "`history/exp1_history_decisions_more.h5`.", text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage history_paths` and `--stage history_decisions` make them again", text)
+            self.assertIn("`--stage history_decisions` and `--stage history_decisions_more` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -1421,6 +1423,20 @@ class HistoryDecisions(unittest.TestCase):
         cells[("v", 3)] = cell([0.3, np.nan], [0.6])                            # 0.3 is not under 0.3
         self.assertEqual(fr.history_decisions_verdict(cells), ([1, 3], False))
         self.assertEqual(fr.history_decisions_verdict({("v", 2): cells[("v", 2)]}), ([], None))
+
+
+class HeadingTest(unittest.TestCase):
+    def test_the_verdict_asks_slow_seeds_above_the_split_and_fast_ones_below(self):
+        from msnav import fidelity_report as fr
+        split = fr.OFF_GOAL_DEG
+        rows = {4: (3, 2, split + 10), 5: (3, 0, split - 10), 6: (3, 1, 10.0)}   # seed 6: one time-out
+        self.assertEqual(fr.heading_verdict(rows), ([4, 5], True))
+        rows[7] = (3, 3, split)                                                  # slow, at the split: not above
+        self.assertEqual(fr.heading_verdict(rows), ([4, 5, 7], False))
+        rows[7] = (3, 3, split + 1)
+        rows[8] = (3, 0, split + 1)                                              # fast, above the split
+        self.assertEqual(fr.heading_verdict(rows), ([4, 5, 7, 8], False))
+        self.assertEqual(fr.heading_verdict({6: (3, 1, 10.0)}), ([], None))
 
 
 class ReplayAtFullSize(unittest.TestCase):
