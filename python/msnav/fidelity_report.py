@@ -400,6 +400,18 @@ def same_trials(a, b, variants):
     return len(joined), int(np.count_nonzero(differ))
 
 
+def repeat_check(mine, where, kind, stage, what):
+    """A sentence that says how many of the trials table `mine` the merged file of `stage`
+    in `where` holds the same, step for step ("" before that stage ran): a stage that
+    runs an earlier stage's trials again checks them. `what` opens it."""
+    earlier = merged_file(where, kind, stage)
+    if earlier is None:
+        return ""
+    with load(earlier) as res:
+        n, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
+    return f" {what}: {n - differ} of {n} the same, step for step."
+
+
 def _claims_tables(claims, kind):
     """A study's claims tables (time-outs at the limit), its variants ranked by claims held."""
     order = _ranked(claims, kind)
@@ -1674,6 +1686,7 @@ def history_paths_test(results, out_dir, figures):
     with load(path) as res:
         rows = why.where_trials(res, world)
         mine = res.trials
+        apart = why.goal_to_wall_m(res.world_data[world])
         drawn = []
         for variant, seed in res.slices():
             m = why.trial_over_map(res, variant, world, HISTORY_PATHS_STRATEGY, HISTORY_PATHS_STRATEGY, out_dir,
@@ -1681,12 +1694,8 @@ def history_paths_test(results, out_dir, figures):
             if m is not None:
                 drawn.append(f"![{variant} seed {seed}](fidelity/{figures[-1]})\n\n")
     seeds, held = history_paths_verdict(rows)
-    check = ""
-    for earlier in stage_files(here, "path_efficiency", "history"):
-        with load(earlier) as res:
-            n, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
-        check = (f" These trials repeat the history stage's first trials of the same seeds and strategies: "
-                 f"{n - differ} of {n} the same, step for step.")
+    check = repeat_check(mine, here, "path_efficiency", "history",
+                         "These trials repeat the history stage's first trials of the same seeds and strategies")
     table = [[v, str(seed), st, str(i), str(steps), "yes" if out else "no", _pct(near), _pct(side),
               f"{closest:.1f} m", _pct(exploring)]
              for v, seed, st, i, steps, out, near, side, closest, exploring in rows]
@@ -1697,8 +1706,9 @@ def history_paths_test(results, out_dir, figures):
             "From `scripts/fidelity --stage history_paths` (the history study's code; the finals' name, so the "
             f"history stage's mappings and trials; first attempts): `{HISTORY[0]['name']}`'s first Env 4 trials of "
             "the large and multiscale agents again, with their paths and the maps after goal discovery. Each "
-            f"trial: its steps, the share of them within {why.NEAR_GOAL_M:g} m of the goal (the goal lies 2.8 m "
-            "from the wall, so these are on its side), the share on the start's side of the line through the "
+            f"trial: its steps, the share of them within {why.NEAR_GOAL_M:g} m of the goal (the goal lies {apart:.1f} m "
+            "from the wall's centre line, so these are on its side), the share on the start's side of the line "
+            "through the "
             "wall, the closest it came to the goal, and the share exploring. Wall time: "
             f"{_wall_time(_times(here), 'exp1_history_paths')}.{check}\n\n",
             _table(["variant", "seed", "strategy", "trial", "steps", "timed out", f"within {why.NEAR_GOAL_M:g} m",
@@ -1741,12 +1751,8 @@ def history_decisions_test(results):
     with load(path) as res:
         cells = why.decisions_by_side(res, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
         mine = res.trials
-    check = ""
-    for earlier in stage_files(here, "path_efficiency", "history_paths"):
-        with load(earlier) as res:
-            n, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
-        check = (f" These trials repeat the history-paths stage's large-scale trials: {n - differ} of {n} the same, "
-                 "step for step.")
+    check = repeat_check(mine, here, "path_efficiency", "history_paths",
+                         "These trials repeat the history-paths stage's large-scale trials")
     rows = []
     for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
         cols = []
@@ -2111,13 +2117,8 @@ def reversal_decisions_section(results):
     held = reversal_decisions_verdict(found)
     said = ("not tested (no named scale had a reversing decision)" if held is None else
             "it held" if held else "it did not hold")
-    check = ""
-    earlier = merged_file(results, "policy_learning", "reversals")
-    if earlier is not None:
-        with load(earlier) as res:
-            compared, differ = same_trials(mine, res.trials, list(dict.fromkeys(mine.variant)))
-        check = (f" Its episodes repeat the reversals stage's, computed by the main study's older code: "
-                 f"{compared - differ} of {compared} the same, step for step.")
+    check = repeat_check(mine, results, "policy_learning", "reversals",
+                         "Its episodes repeat the reversals stage's, computed by the main study's older code")
     return ["#### The decisions behind the reversals\n\n",
             "The prediction of docs/fidelity-why.md (\"what the reversing decisions read\"), written before the "
             f"run: for the {_and(list(WEAKEST_PREDICTED))} scale at every seed, the reversing decisions' median "

@@ -126,22 +126,17 @@ def decisions_by_side(res, world, scale):
     [each drive's heading off the bearing to the goal, deg])}}, side "start" or "goal" of
     the wall's line at the decision's step, over the first attempts of `world` of a file
     run with `decisions: true`; the Q values are `scale`'s."""
-    t = res.trials
-    t = t[(t.world == world) & (t.attempt == 0) & ~t.failed]
     w = res.world_data[world]
     out = {}
-    for idx, row in t.iterrows():
-        data, _ = res.trajectory_arrays(idx)
-        if data is None:
-            continue
+    for (variant, seed, _), idx, traj, _, goal in _episode_paths(res, world=world):
         d = res.decisions(idx)
-        where = data[0][np.clip(d.step.to_numpy() - 1, 0, len(data[0]) - 1)]
+        where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
         start = on_start_side(where, w)
         q = d[[f"q_{scale}_{k}" for k in range(8)]].to_numpy()
         outcome = d.outcome.to_numpy()
-        bearing = np.arctan2(w.goal[1] - where[:, 1], w.goal[0] - where[:, 0])
+        bearing = np.arctan2(goal[1] - where[:, 1], goal[0] - where[:, 0])
         off = [_turn_deg(b, h) for b, h in zip(bearing, d.heading.to_numpy())]
-        cell = out.setdefault((row.variant, int(row.root_seed)), {"start": (0, 0, [], []), "goal": (0, 0, [], [])})
+        cell = out.setdefault((variant, seed), {"start": (0, 0, [], []), "goal": (0, 0, [], [])})
         for side, mask in (("start", start), ("goal", ~start)):
             n, loops, contrasts, offs = cell[side]
             cell[side] = (n + int(mask.sum()), loops + int((outcome[mask] == "loop").sum()),
@@ -155,20 +150,23 @@ def where_trials(res, world):
     root seed, strategy, trial index, steps, timed out, share within NEAR_GOAL_M of the
     goal, share on the start's side of the wall, closest approach to the goal in m, share
     exploring), from a file that keeps paths."""
-    t = res.trials
-    t = t[(t.world == world) & (t.attempt == 0) & ~t.failed]
     w = res.world_data[world]
     out = []
-    for idx, row in t.iterrows():
-        data, _ = res.trajectory_arrays(idx)
-        if data is None:
-            continue
-        traj, dominant = data[0], data[1]
-        closest = float(np.min(np.hypot(traj[:, 0] - w.goal[0], traj[:, 1] - w.goal[1])))
-        out.append((row.variant, int(row.root_seed), row.strategy, int(row["index"]), int(row.steps),
-                    bool(row.timed_out), _near(traj, w.goal[:2], NEAR_GOAL_M), start_side_share(traj, w), closest,
-                    float(np.mean(dominant < 0))))
+    for key, idx, traj, dominant, goal in _episode_paths(res, world=world):
+        row = res.trials.loc[idx]
+        closest = float(np.min(np.hypot(traj[:, 0] - goal[0], traj[:, 1] - goal[1])))
+        out.append(key + (int(row["index"]), int(row.steps), bool(row.timed_out), _near(traj, goal, NEAR_GOAL_M),
+                          start_side_share(traj, w), closest, float(np.mean(dominant < 0))))
     return out
+
+
+def goal_to_wall_m(world):
+    """The goal centre's distance from the centre line of the world's first obstacle wall
+    (extended), in m; NaN in a world without one."""
+    if not len(world.walls):
+        return np.nan
+    cx, cy, _, _, yaw = world.walls[0]
+    return float(abs((world.goal[0] - cx) * -np.sin(yaw) + (world.goal[1] - cy) * np.cos(yaw)))
 
 
 def trial_over_map(res, variant, world, strategy, scale, out_dir, figures, seed=None, pick="median", name=None):
@@ -372,11 +370,14 @@ def reversals_before(traj, dominant, step, drive_steps, last=LAST_DECISIONS):
     return len(turns), sum(t > REVERSAL_DEG for t in turns)
 
 
-def _episode_paths(res, first_episode):
+def _episode_paths(res, first_episode=0, world=None):
     """((variant, seed, strategy), trials row, path, dominant scales, goal) of each first
-    attempt that did not fail, from `first_episode` on, in a file that keeps paths."""
+    attempt that did not fail, from `first_episode` on (of `world` alone, if given), in a
+    file that keeps paths."""
     t = res.trials
     t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
+    if world is not None:
+        t = t[t.world == world]
     for idx, row in t.iterrows():
         data, _ = res.trajectory_arrays(idx)
         if data is not None:

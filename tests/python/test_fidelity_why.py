@@ -1384,6 +1384,7 @@ class HistoryPaths(unittest.TestCase):
         traj = np.array([[-8.0, 8.0, 0.0], [-1.0, 0.5, 0.0], [2.0, -2.0, 0.0], [9.0, 8.0, 0.0]])
         # (-1, 0.5) and (-8, 8) lie above the line y = x, (2, -2) and (9, 8) below it
         self.assertEqual(why.start_side_share(traj, world), 0.5)
+        self.assertAlmostEqual(why.goal_to_wall_m(world), 2 * np.sqrt(2))   # |(2, -2) . (-1, 1) / sqrt 2|
         self.assertTrue(np.isnan(why.start_side_share(traj, SimpleNamespace(walls=np.zeros((0, 5)),
                                                                            start=world.start))))
 
