@@ -334,7 +334,8 @@ def write(root, results, kinds):
     screened = any(stage_files(results, kind, "screen") for kind in kinds) or any(results.glob("*_screen.*journal"))
     parts.append("\nMapping is always the full 3 h + 3 h. " +
                  ("The screen runs every variant at reduced size; the finals run msnav's default, "
-                  "`authors_code` and the best screened variants at the paper's full size.\n\n" if screened else
+                  "`authors_code` and the best screened variants at the paper's full size, and the paper's replay "
+                  "runs there too (`replay_final`).\n\n" if screened else
                   "No screen has run yet (`scripts/fidelity --stage screen`: every choice toggled alone from "
                   "each of the two, at reduced size); the finals run msnav's default and `authors_code` at the "
                   "paper's full size.\n\n"))
