@@ -1643,6 +1643,7 @@ def why_section(root, results):
     parts.extend(history_paths_test(results, out_dir, figures))
     parts.extend(history_decisions_test(results))
     parts.extend(heading_test(results))
+    parts.extend(map_reading_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1834,6 +1835,79 @@ def heading_test(results):
             "The prediction of docs/fidelity-why.md (\"the heading test\"), written before the run: at each seed "
             f"where the large scale times out in most of its three trials, the median is above {OFF_GOAL_DEG:g} deg; "
             f"at each seed where it times out in none, below; {said}.\n\n"]
+
+
+READS_ABOVE = 0.5  # the map-reading test: a median rank correlation above this reads the map
+ROUND_OFF_DEG = 60.0  # the map-reading test: a map whose best heading is this far off the way round
+READING_SEEDS = (4, 5, 6, 7, 8, 9)  # the seeds it predicts (seeds 1-3's maps had been looked at)
+
+
+def map_reading_verdict(rows, seeds=READING_SEEDS, above=READS_ABOVE, off=ROUND_OFF_DEG):
+    """The map-reading test's prediction (docs/fidelity-why.md, "the map-reading test"): at
+    each of `seeds` where trial 0 timed out, the start's-side drives' median rank
+    correlation between Q and the map ahead is above `above`, and the median angle between
+    the map's best heading and the way round is above `off`. rows: {seed: (trial 0 timed
+    out, that median correlation, that median angle)}. (predicted seeds, (reads held,
+    points-away held)): each None when no seed is predicted."""
+    asked = sorted(s for s in seeds if s in rows and rows[s][0])
+    if not asked:
+        return asked, (None, None)
+    return asked, (all(rows[s][1] > above for s in asked), all(rows[s][2] > off for s in asked))
+
+
+def map_reading_test(results):
+    """The map-reading test (the history_map_reading stage): whether e97aea1's large scale
+    fails on the start's side of the Env 4 wall by its map or by its decisions' reading of
+    it."""
+    from . import fidelity_why as why
+    here = results / "history"
+    path = merged_file(here, "path_efficiency", "history_map_reading")
+    if path is None:
+        return []
+    with load(path) as res:
+        cells = why.map_reading(res, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        t = res.trials[(res.trials.attempt == 0) & (res.trials["index"] == 0)]
+        mine = res.trials
+    check = "".join(repeat_check(mine, here, "path_efficiency", stage, f"These trials repeat the {what}'s")
+                    for stage, what in (("history_decisions", "history-decisions stage"),
+                                        ("history_decisions_more", "heading test")))
+    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
+    fmt = lambda x, unit="": "-" if not np.isfinite(x) else (f"{x:.0f}{unit}" if unit else f"{x:.2f}")  # noqa: E731
+    rows, table = {}, []
+    for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
+        mine_t = t[(t.variant == variant) & (t.root_seed == seed)]
+        timed_out = bool(mine_t.timed_out.any())
+        (rho, early, angles), (goal_rho, _, goal_angles) = c["start"], c["goal"]
+        rows[seed] = (timed_out, med(rho), med(angles))
+        said = ("yes" if timed_out else "no (trial 0 reached the goal)") if seed in READING_SEEDS else \
+            "no (its maps were looked at)"
+        table.append([str(seed), "yes" if timed_out else "no", said, str(len(rho)), fmt(med(rho)), fmt(med(early)),
+                      fmt(med(angles), " deg"), str(len(goal_rho)), fmt(med(goal_rho)), fmt(med(goal_angles), " deg")])
+    seeds, (reads, away) = map_reading_verdict(rows)
+    word = lambda h: "held" if h else "did not hold"  # noqa: E731
+    said = ("no seed was predicted" if reads is None else
+            f"that the decisions read the map {word(reads)}, and that the map points away from the way round "
+            f"{word(away)} (the predicted seeds: {', '.join(map(str, seeds))})")
+    return ["#### The map-reading test\n\n",
+            "From `scripts/fidelity --stage history_map_reading` (the history study's code; the finals' name, so "
+            "the history stages' mappings and trials): the large scale's first three Env 4 trials of "
+            "`authors_at_e97aea1` again, with their decisions and the maps after goal discovery. For each drive "
+            "of trial 0 (the trial that starts from that map), on each side of the wall's line: the median rank "
+            "correlation (Spearman) between the decision's Q values and the map's values "
+            f"{why.MAP_AHEAD_M:g} m ahead along the same basis headings, over the headings open to both (at "
+            f"least {why.LEAST_SHARED}; 1: the Q values rank the headings as the map does, 0: unrelated); the "
+            f"same over the side's first {why.FIRST_DRIVES} drives (before the trial's TD has moved the weights "
+            "far from the stored map's); and the median angle between the map's best heading ahead and the way "
+            "round: the goal's bearing where the straight line to it clears the wall extended by "
+            f"{why.WALL_END_MARGIN_M:g} m at each end, else the bearing to the extended end with the shorter path "
+            "(90 deg for headings at random). Wall "
+            f"time: {_wall_time(_times(here), 'exp1_history_map_reading')}.{check}\n\n",
+            _table(["seed", "trial 0 timed out", "predicted", "start's side: drives", "rank correlation",
+                    f"first {why.FIRST_DRIVES}", "map's best off the way round", "goal's side: drives",
+                    "rank correlation", "map's best off the way round"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the map-reading test\"), written before the run: at each "
+            "predicted seed, the start's side's median rank correlation is above "
+            f"{READS_ABOVE:g} and the median angle off the way round above {ROUND_OFF_DEG:g} deg; {said}.\n\n"]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

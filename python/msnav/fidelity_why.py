@@ -9,13 +9,17 @@ go with them, computed from the study's "why" result files (scripts/fidelity why
   spent within 1.5 m of an obstacle, over the reward map;
 - a rival maximum of a reward map (a trap for an agent that climbs its reward): the
   highest peak away from the goal and the lowest level any obstacle-free route from it
-  to the goal must descend to (its saddle), from a superlevel-set union-find.
+  to the goal must descend to (its saddle), from a superlevel-set union-find;
+- a decision's reading of its map: how its Q values rank the basis headings against the
+  map's values a metre ahead along each, and where the map's best heading points against
+  the way round the wall.
 """
 
 import numpy as np
 
 from .figures import Colours, draw_path, plt, save
 from .map_figures import imshow_map, limits
+from .results import HEADINGS
 
 NEAR_GOAL_M = 3.0
 NEAR_WALL_M = 1.5
@@ -157,6 +161,91 @@ def where_trials(res, world):
         closest = float(np.min(np.hypot(traj[:, 0] - goal[0], traj[:, 1] - goal[1])))
         out.append(key + (int(row["index"]), int(row.steps), bool(row.timed_out), _near(traj, goal, NEAR_GOAL_M),
                           start_side_share(traj, w), closest, float(np.mean(dominant < 0))))
+    return out
+
+
+MAP_AHEAD_M = 1.0  # the map-reading test: how far ahead along each heading the map is read
+WALL_END_MARGIN_M = 0.5  # the way round passes this far beyond a wall's end
+LEAST_SHARED = 4  # a decision's rank correlation needs this many headings open to Q and map
+FIRST_DRIVES = 100  # the map-reading table's early column: the first drives of the trial
+
+
+def map_ahead(ms, reward, point, ahead=MAP_AHEAD_M):
+    """The map's value `ahead` m from `point` along each basis heading (k x 45 deg): the
+    grid cell nearest that point; NaN inside an obstacle (NaN in the map) or off the grid."""
+    out = np.full(HEADINGS, np.nan)
+    step = lambda axis: axis[1] - axis[0] if axis.size > 1 else 1.0  # noqa: E731
+    for k in range(HEADINGS):
+        a = k * 2 * np.pi / HEADINGS
+        px, py = point[0] + ahead * np.cos(a), point[1] + ahead * np.sin(a)
+        i, j = int(round((py - ms.y[0]) / step(ms.y))), int(round((px - ms.x[0]) / step(ms.x)))
+        if 0 <= i < ms.y.size and 0 <= j < ms.x.size:
+            out[k] = reward[i, j]
+    return out
+
+
+def _crosses(p, q, a, b):
+    """Whether segments p-q and a-b cross (touching counts)."""
+    cross = lambda o, u, v: (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0])  # noqa: E731
+    d1, d2, d3, d4 = cross(a, b, p), cross(a, b, q), cross(p, q, a), cross(p, q, b)
+    return d1 * d2 <= 0 and d3 * d4 <= 0
+
+
+def way_round(point, world, margin=WALL_END_MARGIN_M):
+    """Bearing (rad) of the shortest way to the goal past the world's first obstacle wall:
+    the goal's bearing where the segment to it clears the wall's centre line extended by
+    `margin` at each end; otherwise the bearing to that extended end whose path
+    point-end-goal is the shorter (the first end on a tie). The goal's bearing in a world
+    without a wall."""
+    p, g = np.asarray(point[:2], float), np.asarray(world.goal[:2], float)
+    bearing = lambda q: float(np.arctan2(q[1] - p[1], q[0] - p[0]))  # noqa: E731
+    if not len(world.walls):
+        return bearing(g)
+    cx, cy, length, _, yaw = world.walls[0]
+    u = np.array([np.cos(yaw), np.sin(yaw)]) * (length / 2 + margin)
+    ends = [np.array([cx, cy]) - u, np.array([cx, cy]) + u]
+    if not _crosses(p, g, *ends):
+        return bearing(g)
+    paths = [np.hypot(*(e - p)) + np.hypot(*(g - e)) for e in ends]
+    return bearing(ends[int(np.argmin(paths))])
+
+
+def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES):
+    """{(variant, root seed): {side: ([each drive's rank correlation between its Q values
+    and the map ahead], [the same over the trial's first `first` drives on that side],
+    [the angle between the map's best heading ahead and the way round, deg])}}, side
+    "start" or "goal" of the wall's line, over the drives of first-attempt trial `trial` of
+    `world`, from a file run with `decisions: true` and maps; the Q values and the map
+    (after goal discovery) are `scale`'s. A correlation needs LEAST_SHARED headings open to
+    both (Q above 0, the map finite) and values that are not all tied; an angle, one
+    finite map value."""
+    from scipy.stats import spearmanr
+    w = res.world_data[world]
+    out = {}
+    for (variant, seed, _), idx, traj, _, _ in _episode_paths(res, world=world):
+        if int(res.trials.loc[idx, "index"]) != trial:
+            continue
+        ms = res.map_set(world, variant=variant, root_seed=seed)
+        reward = ms.reward(scale)
+        d = res.decisions(idx)
+        d = d[d.outcome == "drive"]
+        where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
+        start = on_start_side(where, w)
+        q = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
+        cell = out.setdefault((variant, seed), {"start": ([], [], []), "goal": ([], [], [])})
+        for point, qs, side in zip(where, q, np.where(start, "start", "goal")):
+            rhos, early, angles = cell[side]
+            ahead = map_ahead(ms, reward, point)
+            if np.isfinite(ahead).any():
+                best = int(np.nanargmax(ahead)) * 2 * np.pi / HEADINGS
+                angles.append(_turn_deg(way_round(point, w), best))
+            both = (qs > 0) & np.isfinite(ahead)
+            rho = np.nan
+            if both.sum() >= LEAST_SHARED and np.ptp(qs[both]) > 0 and np.ptp(ahead[both]) > 0:
+                rho = float(spearmanr(qs[both], ahead[both])[0])
+            if len(rhos) < first:
+                early.append(rho)
+            rhos.append(rho)
     return out
 
 

@@ -170,6 +170,11 @@ HISTORY_PATHS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies":
 # Why it stays there: the large scale's first Env 4 trials again with each decision's Q
 # values kept (`decisions: true`), for the history-decisions test.
 HISTORY_DECISIONS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
+# Whether it fails by its map or by its reading of it: the same trials with the maps after
+# goal discovery as well, at root seeds 1-9, for the map-reading test.
+HISTORY_MAP_READING = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]},
+                                           {"resolution": 0.25})}
+MAP_READING_SEEDS = list(range(1, 10))
 HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
             "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
                     "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
@@ -269,6 +274,10 @@ STAGES = {
                                     paths=True, tracked=False, decisions=True,
                                     label="full mapping, Env 4, the large scale with decisions at more seeds "
                                           "(the heading test)"),
+    "history_map_reading": Stage(HISTORY_MAP_READING, 0, "history", seeds=MAP_READING_SEEDS, name="final",
+                                 study="history", paths=True, tracked=False, decisions=True,
+                                 label="full mapping, Env 4, the large scale with decisions and maps "
+                                       "(the map-reading test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

@@ -605,14 +605,15 @@ class StudyFiles(unittest.TestCase):
                               "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
                               "exp2_near_goal.h5", "exp2_reversals.h5",
                               "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
-                              "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5"])
+                              "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5",
+                              "history/exp1_history_map_reading.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
                               "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
                               "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
                               "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5",
-                              "history/exp1_history_decisions_more.h5"])
+                              "history/exp1_history_decisions_more.h5", "history/exp1_history_map_reading.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -621,9 +622,9 @@ class StudyFiles(unittest.TestCase):
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
                           "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
                           "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`, "
-                          "`history/exp1_history_decisions_more.h5`.", text)
+                          "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`.", text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage history_decisions` and `--stage history_decisions_more` make them again", text)
+            self.assertIn("`--stage history_decisions_more` and `--stage history_map_reading` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -1438,6 +1439,100 @@ class HeadingTest(unittest.TestCase):
         rows[8] = (3, 0, split + 1)                                              # fast, above the split
         self.assertEqual(fr.heading_verdict(rows), ([4, 5, 7, 8], False))
         self.assertEqual(fr.heading_verdict({6: (3, 1, 10.0)}), ([], None))
+
+
+class MapReading(unittest.TestCase):
+    # Env 4's wall: centred at the origin, 9 m long at 45 deg; the goal at (2, -2). With the
+    # 0.5 m margin its extended ends lie at -/+ 5 (cos 45, sin 45) = -/+ (3.5355, 3.5355).
+    WORLD = dict(walls=np.array([[0.0, 0.0, 9.0, 0.4, np.pi / 4]]), start=np.array([-8.0, 8.0, 0.0]),
+                 goal=np.array([2.0, -2.0, 0.5]))
+
+    def world(self):
+        from types import SimpleNamespace
+        return SimpleNamespace(**self.WORLD)
+
+    def test_the_way_round_is_the_goals_bearing_when_clear_else_the_shorter_extended_end(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        w, deg = self.world(), np.degrees
+        # (4, -4) sees the goal: its bearing, atan2(2, -2)
+        self.assertAlmostEqual(deg(why.way_round((4.0, -4.0), w)), 135.0)
+        # (-6, 4): via (-3.54, -3.54) 7.93 + 5.75 m, via (3.54, 3.54) 9.55 + 5.75 m: the first end,
+        # atan2(-7.5355, 2.4645)
+        self.assertAlmostEqual(deg(why.way_round((-6.0, 4.0), w)), deg(np.arctan2(-7.5355339, 2.4644661)), places=5)
+        self.assertAlmostEqual(deg(why.way_round((-6.0, 4.0), w)), -71.89, places=2)
+        # (4, 6): the other end is the shorter, atan2(-2.4645, -0.4645)
+        self.assertAlmostEqual(deg(why.way_round((4.0, 6.0), w)), deg(np.arctan2(-2.4644661, -0.4644661)), places=5)
+        # the start lies on the wall's perpendicular bisector: a tie, the first end
+        self.assertAlmostEqual(deg(why.way_round((-8.0, 8.0), w)), deg(np.arctan2(-11.5355339, 4.4644661)), places=5)
+        # (-5, -3): its line to the goal crosses the wall's at (-2.67, -2.67), inside the extended end
+        self.assertAlmostEqual(deg(why.way_round((-5.0, -3.0), w)), deg(np.arctan2(-0.5355339, 1.4644661)), places=5)
+        # (-6, -5.5), on the start's side too: its line crosses the wall's at (-5.11, -5.11), beyond the end
+        self.assertAlmostEqual(deg(why.way_round((-6.0, -5.5), w)), deg(np.arctan2(3.5, 8.0)))
+        no_wall = SimpleNamespace(walls=np.zeros((0, 5)), goal=w.goal)
+        self.assertAlmostEqual(deg(why.way_round((-6.0, 4.0), no_wall)), deg(np.arctan2(-6.0, 8.0)))
+
+    def test_the_map_ahead_is_the_nearest_cell_a_metre_along_each_heading(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        ms = SimpleNamespace(x=np.arange(5.0), y=np.arange(5.0))
+        reward = 10 * np.arange(5.0)[:, None] + np.arange(5.0)[None, :]    # row (y) x 10 + column (x)
+        reward[3, 1] = np.nan                                               # inside an obstacle
+        # from (2, 2): east (3, 2) -> 23; north-east (2.71, 2.71) -> (3, 3) -> 33; north (2, 3) -> 32;
+        # north-west (1.29, 2.71) -> (1, 3), the obstacle; west 21; south-west (1, 1) 11; south 12;
+        # south-east (3, 1) 13
+        np.testing.assert_array_equal(why.map_ahead(ms, reward, (2.0, 2.0)),
+                                      [23, 33, 32, np.nan, 21, 11, 12, 13])
+        ahead = why.map_ahead(ms, reward, (4.0, 4.0))                      # the corner: five headings off the grid
+        np.testing.assert_array_equal(np.isfinite(ahead), [False, False, False, False, True, True, True, False])
+        self.assertEqual(ahead[5], 33)                                      # (3.29, 3.29) -> (3, 3)
+
+    def test_a_decision_reads_the_map_when_its_q_ranks_the_headings_as_the_map_does(self):
+        import pandas as pd
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        w = self.world()
+        grid = np.arange(-10.0, 10.01, 0.25)
+        reward = np.repeat(-grid[:, None], grid.size, axis=1)              # rising to the south
+        ms = SimpleNamespace(x=grid, y=grid, reward=lambda scale: reward)
+        traj = np.zeros((10, 3))
+        traj[:6, :2] = (-6.0, 4.0)                                          # the start's side
+        traj[6:, :2] = (4.0, -4.0)                                          # the goal's side
+        ahead_start, ahead_goal = why.map_ahead(ms, reward, (-6.0, 4.0)), why.map_ahead(ms, reward, (4.0, -4.0))
+        q = np.array([ahead_start + 10, ahead_start + 10, 10 - ahead_start, ahead_goal + 10, ahead_goal + 10])
+        q[1, [2, 6]] = 0                                                    # two headings masked: six shared
+        d = pd.DataFrame({"step": [1, 2, 4, 5, 8], "outcome": ["drive", "drive", "drive", "loop", "drive"],
+                          **{f"q_large_{k}": q[[0, 1, 2, 3, 4], k] for k in range(8)}})
+        trials = pd.DataFrame({"attempt": [0, 0], "failed": [False, False], "index": [0, 1],
+                               "world": ["env4"] * 2, "variant": ["v"] * 2, "root_seed": [4, 4],
+                               "strategy": ["large"] * 2})
+        res = SimpleNamespace(world_data={"env4": w}, trials=trials, decisions=lambda idx: d,
+                              trajectory_arrays=lambda idx: ((traj, np.zeros(10, int)), None),
+                              map_set=lambda world, variant, root_seed: ms)
+        cells = why.map_reading(res, "env4", "large")
+        self.assertEqual(list(cells), [("v", 4)])                          # trial 1 left out
+        rho, early, angles = cells[("v", 4)]["start"]
+        np.testing.assert_allclose(rho, [1.0, 1.0, -1.0])                   # the loop's decision left out
+        self.assertEqual(early, rho)
+        # the map's best heading is south (-90 deg); the way round from (-6, 4) is -71.89 deg
+        np.testing.assert_allclose(angles, [90 - 71.89] * 3, atol=0.01)
+        rho, _, angles = cells[("v", 4)]["goal"]
+        np.testing.assert_allclose(rho, [1.0])
+        np.testing.assert_allclose(angles, [135.0])                         # south against the goal's 135 deg
+        self.assertEqual(why.map_reading(res, "env4", "large", first=1)[("v", 4)]["start"][1], [1.0])
+
+    def test_the_verdict_asks_both_halves_at_the_predicted_seeds_where_trial_0_timed_out(self):
+        from msnav import fidelity_report as fr
+        above, off = fr.READS_ABOVE, fr.ROUND_OFF_DEG
+        rows = {1: (True, 0.0, 0.0),                  # not predicted: its maps were looked at
+                4: (True, above + 0.1, off + 10), 5: (True, 0.9, 120.0),
+                6: (False, 0.0, 0.0)}                 # trial 0 reached the goal: not asked
+        self.assertEqual(fr.map_reading_verdict(rows), ([4, 5], (True, True)))
+        rows[5] = (True, above, 120.0)                # at the bound: not above it
+        self.assertEqual(fr.map_reading_verdict(rows), ([4, 5], (False, True)))
+        rows[5] = (True, 0.9, off)
+        self.assertEqual(fr.map_reading_verdict(rows), ([4, 5], (True, False)))
+        self.assertEqual(fr.map_reading_verdict({1: (True, 1.0, 90.0)}), ([], (None, None)))
 
 
 class ReplayAtFullSize(unittest.TestCase):
