@@ -1840,6 +1840,7 @@ def heading_test(results):
 READS_ABOVE = 0.5  # the map-reading test: a median rank correlation above this reads the map
 ROUND_OFF_DEG = 60.0  # the map-reading test: a map whose best heading is this far off the way round
 READING_SEEDS = (4, 5, 6, 7, 8, 9)  # the seeds it predicts (seeds 1-3's maps had been looked at)
+READING_DISTANCES_M = (0.25, 0.5, 2.0, 3.0)  # the distances beside 1 m looked at after the run
 
 
 def map_reading_verdict(rows, seeds=READING_SEEDS, above=READS_ABOVE, off=ROUND_OFF_DEG):
@@ -1866,6 +1867,8 @@ def map_reading_test(results):
         return []
     with load(path) as res:
         cells = why.map_reading(res, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        farther = {r: why.map_reading(res, "env4_occluded_goal", HISTORY_PATHS_STRATEGY, ahead=r)
+                   for r in READING_DISTANCES_M}
         t = res.trials[(res.trials.attempt == 0) & (res.trials["index"] == 0)]
         mine = res.trials
     check = "".join(repeat_check(mine, here, "path_efficiency", stage, f"These trials repeat the {what}'s")
@@ -1884,6 +1887,9 @@ def map_reading_test(results):
         table.append([str(seed), "yes" if timed_out else "no", said, str(len(rho)), fmt(med(rho)), fmt(med(early)),
                       fmt(med(angles), " deg"), str(len(goal_rho)), fmt(med(goal_rho)), fmt(med(goal_angles), " deg")])
     seeds, (reads, away) = map_reading_verdict(rows)
+    by_distance = [[str(seed)] + [fmt(med(farther[r][key]["start"][0])) for r in READING_DISTANCES_M] +
+                   [fmt(med(farther[r][key]["goal"][0])) for r in READING_DISTANCES_M]
+                   for key in sorted(cells, key=lambda k: k[1]) for seed in [key[1]]]
     word = lambda h: "held" if h else "did not hold"  # noqa: E731
     said = ("no seed was predicted" if reads is None else
             f"that the decisions read the map {word(reads)}, and that the map points away from the way round "
@@ -1907,7 +1913,11 @@ def map_reading_test(results):
                     "rank correlation", "map's best off the way round"], table), "\n",
             "The prediction of docs/fidelity-why.md (\"the map-reading test\"), written before the run: at each "
             "predicted seed, the start's side's median rank correlation is above "
-            f"{READS_ABOVE:g} and the median angle off the way round above {ROUND_OFF_DEG:g} deg; {said}.\n\n"]
+            f"{READS_ABOVE:g} and the median angle off the way round above {ROUND_OFF_DEG:g} deg; {said}.\n\n",
+            "Looked at after the run, so not part of the prediction: the same median rank correlation with the "
+            "map read at other distances ahead, on each side of the wall's line (trial 0's drives).\n\n",
+            _table(["seed"] + [f"start's side, {r:g} m" for r in READING_DISTANCES_M] +
+                   [f"goal's side, {r:g} m" for r in READING_DISTANCES_M], by_distance), "\n"]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

@@ -210,13 +210,13 @@ def way_round(point, world, margin=WALL_END_MARGIN_M):
     return bearing(ends[int(np.argmin(paths))])
 
 
-def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES):
+def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES, ahead=MAP_AHEAD_M):
     """{(variant, root seed): {side: ([each drive's rank correlation between its Q values
     and the map ahead], [the same over the trial's first `first` drives on that side],
     [the angle between the map's best heading ahead and the way round, deg])}}, side
     "start" or "goal" of the wall's line, over the drives of first-attempt trial `trial` of
     `world`, from a file run with `decisions: true` and maps; the Q values and the map
-    (after goal discovery) are `scale`'s. A correlation needs LEAST_SHARED headings open to
+    (after goal discovery) are `scale`'s, the map read `ahead` m ahead. A correlation needs LEAST_SHARED headings open to
     both (Q above 0, the map finite) and values that are not all tied; an angle, one
     finite map value."""
     from scipy.stats import spearmanr
@@ -235,14 +235,14 @@ def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES):
         cell = out.setdefault((variant, seed), {"start": ([], [], []), "goal": ([], [], [])})
         for point, qs, side in zip(where, q, np.where(start, "start", "goal")):
             rhos, early, angles = cell[side]
-            ahead = map_ahead(ms, reward, point)
-            if np.isfinite(ahead).any():
-                best = int(np.nanargmax(ahead)) * 2 * np.pi / HEADINGS
+            values = map_ahead(ms, reward, point, ahead)
+            if np.isfinite(values).any():
+                best = int(np.nanargmax(values)) * 2 * np.pi / HEADINGS
                 angles.append(_turn_deg(way_round(point, w), best))
-            both = (qs > 0) & np.isfinite(ahead)
+            both = (qs > 0) & np.isfinite(values)
             rho = np.nan
-            if both.sum() >= LEAST_SHARED and np.ptp(qs[both]) > 0 and np.ptp(ahead[both]) > 0:
-                rho = float(spearmanr(qs[both], ahead[both])[0])
+            if both.sum() >= LEAST_SHARED and np.ptp(qs[both]) > 0 and np.ptp(values[both]) > 0:
+                rho = float(spearmanr(qs[both], values[both])[0])
             if len(rhos) < first:
                 early.append(rho)
             rhos.append(rho)
