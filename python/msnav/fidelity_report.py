@@ -1644,6 +1644,7 @@ def why_section(root, results):
     parts.extend(history_decisions_test(results))
     parts.extend(heading_test(results))
     parts.extend(map_reading_test(results))
+    parts.extend(stored_preplay_test(results, out_dir, figures))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1918,6 +1919,75 @@ def map_reading_test(results):
             "map read at other distances ahead, on each side of the wall's line (trial 0's drives).\n\n",
             _table(["seed"] + [f"start's side, {r:g} m" for r in READING_DISTANCES_M] +
                    [f"goal's side, {r:g} m" for r in READING_DISTANCES_M], by_distance), "\n"]
+
+
+STORED_BELOW = 0.5  # the stored-preplay test: a start's-side median below this does not read the map
+
+
+def stored_preplay_verdict(rows, below=STORED_BELOW):
+    """The stored-preplay test's prediction (docs/fidelity-why.md, "the stored-preplay
+    test"): at every seed, the median rank correlation over the start's side's cells is
+    below `below` and below the goal's side's. rows: {seed: (start's median, goal's
+    median)}. (seeds, held): held None without seeds."""
+    seeds = sorted(rows)
+    if not seeds:
+        return seeds, None
+    return seeds, all(rows[s][0] < below and rows[s][0] < rows[s][1] for s in seeds)
+
+
+def stored_preplay_test(results, out_dir=None, figures=None):
+    """The stored-preplay test (the history_map_reading stage's networks): whether the
+    networks after goal discovery read their own map on the start's side of the Env 4
+    wall."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    here = results / "history"
+    path = merged_file(here, "path_efficiency", "history_map_reading")
+    nets_path = here / "exp1_history_map_reading_networks.h5"
+    if path is None or not nets_path.exists():
+        return []
+    with load(path) as res, load_networks(nets_path) as nets:
+        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        world = res.world_data["env4_occluded_goal"]
+    figure = ""
+    if out_dir is not None:
+        name = "history_env4_stored_preplay.png"
+        why.stored_preplay_figure(cells, world, out_dir, figures, name)
+        figure = (f"The figure: at each seed, each cell's rank correlation (blue: the stored preplay ranks the "
+                  f"headings as the map does; red: against it), with trial 0's path.\n\n"
+                  f"![the stored preplay's reading, seeds {min(k[1] for k in cells)}-{max(k[1] for k in cells)}]"
+                  f"(fidelity/{name})\n\n")
+    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
+    fmt = lambda x: "-" if not np.isfinite(x) else f"{x:.2f}"  # noqa: E731
+    rows, table = {}, []
+    for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
+        rows[seed] = (med(c["start"]), med(c["goal"]))
+        table.append([str(seed), str(int(np.isfinite(c["start"]).sum())), fmt(rows[seed][0]),
+                      str(int(np.isfinite(c["goal"]).sum())), fmt(rows[seed][1]), str(len(c["drives"])),
+                      fmt(med(c["drives"])), fmt(med(c["live"])), f"{c['map_error']:.1g}"])
+    seeds, held = stored_preplay_verdict(rows)
+    said = "no seed was asked" if held is None else \
+        f"it {'held' if held else 'did not hold'} (the seeds: {', '.join(map(str, seeds))})"
+    return ["#### The stored-preplay test\n\n",
+            "From the networks `scripts/fidelity --stage history_map_reading` writes (`msnav map` of the "
+            "map-reading test's experiment file: the same mappings, each network as it stands after goal "
+            "discovery, the goal visit and the replay) and that stage's maps: at every open cell of the map grid, "
+            "the large scale's Q values as a decision computes them from the stored network and the map's "
+            "place-cell rates there, against the map's values "
+            f"{why.MAP_AHEAD_M:g} m ahead along the same headings (those whose metre ahead crosses no wall and "
+            f"stays on the grid, at least {why.LEAST_SHARED}), by Spearman's rank correlation; the median over "
+            "the cells on each side of the wall's line; the same median over the start's-side cells trial 0 "
+            "drove from (once per drive); there, the median rank correlation between the stored preplay's Q "
+            "values and the drive's own (over the headings open to the drive: 1, the trial decides as its "
+            "stored networks would); and, as a check that the networks are the maps', the largest difference "
+            "between the stored map and the stored reward weights read over its place fields. Wall "
+            f"time of `msnav map`: {_wall_time(_times(here), 'exp1_history_map_reading_networks')}.\n\n",
+            _table(["seed", "start's side: cells", "rank correlation", "goal's side: cells", "rank correlation",
+                    "trial 0's start's-side drives", "rank correlation there", "stored Q against the trial's",
+                    "map check"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the stored-preplay test\"), written before the run: at "
+            f"every seed, the start's side's median is below {STORED_BELOW:g} and below the goal's side's; "
+            f"{said}.\n\n", figure]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

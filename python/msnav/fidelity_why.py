@@ -219,7 +219,6 @@ def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES, ahead=MAP_AHEAD_
     (after goal discovery) are `scale`'s, the map read `ahead` m ahead. A correlation needs LEAST_SHARED headings open to
     both (Q above 0, the map finite) and values that are not all tied; an angle, one
     finite map value."""
-    from scipy.stats import spearmanr
     w = res.world_data[world]
     out = {}
     for (variant, seed, _), idx, traj, _, _ in _episode_paths(res, world=world):
@@ -239,14 +238,129 @@ def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES, ahead=MAP_AHEAD_
             if np.isfinite(values).any():
                 best = int(np.nanargmax(values)) * 2 * np.pi / HEADINGS
                 angles.append(_turn_deg(way_round(point, w), best))
-            both = (qs > 0) & np.isfinite(values)
-            rho = np.nan
-            if both.sum() >= LEAST_SHARED and np.ptp(qs[both]) > 0 and np.ptp(values[both]) > 0:
-                rho = float(spearmanr(qs[both], values[both])[0])
+            rho = _rank_correlation(np.where(qs > 0, qs, np.nan), values)
             if len(rhos) < first:
                 early.append(rho)
             rhos.append(rho)
     return out
+
+
+def preplay_q(net, v, epsilon, clamp):
+    """A scale's Q values over the basis headings for each column of the place-cell rates v
+    (n_place x m), as a decision computes them from its network `net`
+    (networks.ScaleNetwork): the reward rate, w . u / max(|u|_1, epsilon) clamped to [0,
+    clamp], of the preplay's prediction u = tanh(max(0, W_k v - v)) (model/adjacency.cpp,
+    preplay; model/reward_cells.cpp, reward_rate). Returns m x HEADINGS."""
+    from .networks import BASIS_COS, BASIS_SIN
+    a, b = net.adjacency_a.astype(float) @ v, net.adjacency_b.astype(float) @ v
+    w = net.reward.astype(float)
+    out = np.empty((v.shape[1], HEADINGS))
+    for k in range(HEADINGS):
+        u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v))
+        out[:, k] = np.clip(w @ u / np.maximum(np.abs(u).sum(axis=0), epsilon), 0.0, clamp)
+    return out
+
+
+def _crosses_a_wall(p, q, world):
+    """Whether segment p-q crosses an obstacle wall's centre line (extended by half the
+    wall's thickness at each end)."""
+    for cx, cy, length, thickness, yaw in world.walls:
+        u = np.array([np.cos(yaw), np.sin(yaw)]) * (length + thickness) / 2
+        if _crosses(p, q, np.array([cx, cy]) - u, np.array([cx, cy]) + u):
+            return True
+    return False
+
+
+def _rank_correlation(a, b, least=LEAST_SHARED):
+    """Spearman's rank correlation of a and b over the entries finite in both (NaN with
+    fewer than `least`, or with either all tied)."""
+    from scipy.stats import spearmanr
+    both = np.isfinite(a) & np.isfinite(b)
+    if both.sum() < least or np.ptp(a[both]) == 0 or np.ptp(b[both]) == 0:
+        return np.nan
+    return float(spearmanr(a[both], b[both])[0])
+
+
+def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
+    """The stored networks' reading of their map: {(variant, root seed): {"start", "goal":
+    [each open grid cell's rank correlation between the stored preplay's Q values there
+    and the map `ahead` m ahead, over the headings whose way there crosses no wall and
+    stays on the grid], "drives": [the start's-side cell's of each of trial `trial`'s
+    drives there], "live": [there, the rank correlation between the stored preplay's Q and
+    the drive's own, over the headings open to the drive], "map_error": the largest
+    difference between the stored map and the stored reward weights over its place
+    fields, "grid": the cells' correlations (ny x nx), "path": trial `trial`'s path (x, y),
+    "map": the map set}}, of a file run with `decisions: true` and maps and the networks
+    file `nets` of its mappings (networks.Networks); `scale`'s."""
+    from .networks import reward_rates
+    w = res.world_data[world]
+    params = _params(res)
+    out = {}
+    for (variant, seed, _), idx, traj, _, _ in _episode_paths(res, world=world):
+        if int(res.trials.loc[idx, "index"]) != trial:
+            continue
+        ms = res.map_set(world, variant=variant, root_seed=seed)
+        reward, rates = ms.reward(scale), ms.place_rates(scale)
+        net = nets.network(world, root_seed=seed, variant=variant).scales[scale]
+        eps, clamp = float(params[variant]["reward_epsilon"]), float(params[variant]["reward_clamp"])
+        error = float(np.nanmax(np.abs(reward_rates(net.reward, rates, eps, clamp) - reward)))
+        ny, nx = reward.shape
+        gx, gy = np.meshgrid(ms.x, ms.y)
+        points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        v = rates.reshape(rates.shape[0], -1)
+        open_cells = np.isfinite(v).all(axis=0)
+        q = np.full((ny * nx, HEADINGS), np.nan)
+        q[open_cells] = preplay_q(net, v[:, open_cells], eps, clamp)
+        rho = np.full(ny * nx, np.nan)
+        for c in np.flatnonzero(open_cells):
+            values = map_ahead(ms, reward, points[c], ahead)
+            for k in range(HEADINGS):
+                a = k * 2 * np.pi / HEADINGS
+                if _crosses_a_wall(points[c], points[c] + ahead * np.array([np.cos(a), np.sin(a)]), w):
+                    values[k] = np.nan
+            rho[c] = _rank_correlation(q[c], values)
+        start = on_start_side(points, w)
+        cell = {"start": list(rho[open_cells & start]), "goal": list(rho[open_cells & ~start]),
+                "drives": [], "live": [], "map_error": error, "grid": rho.reshape(ny, nx), "path": traj[:, :2],
+                "map": ms}
+        d = res.decisions(idx)
+        d = d[d.outcome == "drive"]
+        where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
+        live = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
+        for point, qs in zip(where[on_start_side(where, w)], live[on_start_side(where, w)]):
+            i = int(np.clip(round((point[1] - ms.y[0]) / (ms.y[1] - ms.y[0])), 0, ny - 1))
+            j = int(np.clip(round((point[0] - ms.x[0]) / (ms.x[1] - ms.x[0])), 0, nx - 1))
+            cell["drives"].append(rho[i * nx + j])
+            cell["live"].append(_rank_correlation(q[i * nx + j], np.where(qs > 0, qs, np.nan)))
+        out[(variant, seed)] = cell
+    return out
+
+
+def stored_preplay_figure(cells, world, out_dir, figures, name):
+    """Each seed's stored-preplay reading of its map (stored_preplay: the rank correlation
+    at each grid cell, -1 to 1) with its trial's path over it, one panel a seed."""
+    seeds = sorted(cells, key=lambda k: k[1])
+    cols = min(3, len(seeds))
+    rows = -(-len(seeds) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.4 * rows), squeeze=False)
+    from .figures import draw_arena
+    from .map_figures import _extent
+    im = None
+    for ax, key in zip(axes.ravel(), seeds):
+        c = cells[key]
+        im = ax.imshow(np.ma.masked_invalid(c["grid"]), origin="lower", extent=_extent(c["map"].x, c["map"].y),
+                       cmap="RdBu", vmin=-1, vmax=1, interpolation="nearest")
+        draw_arena(ax, world, overlay=True)
+        ax.plot(c["path"][:, 0], c["path"][:, 1], color="black", lw=0.4, alpha=0.6)
+        ax.set_title(f"seed {key[1]}", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    for ax in axes.ravel()[len(seeds):]:
+        ax.axis("off")
+    if im is not None:
+        fig.colorbar(im, ax=axes.ravel().tolist(), fraction=0.03, pad=0.02,
+                     label="rank correlation, stored Q against the map ahead")
+    save(fig, out_dir, name, figures, tight=False)
 
 
 def goal_to_wall_m(world):
@@ -474,11 +588,16 @@ def _episode_paths(res, first_episode=0, world=None):
                    res.world_data[row.world].goal[:2])
 
 
-def _drive_steps(res):
-    """{variant: its decision steps} of a result file."""
+def _params(res):
+    """{variant: its resolved model parameters} of a result file."""
     import yaml
     config = yaml.safe_load(res.attrs["config_yaml"])
-    return {v["name"]: int(v["config"]["params"]["decision_steps"]) for v in config["variants"]}
+    return {v["name"]: v["config"]["params"] for v in config["variants"]}
+
+
+def _drive_steps(res):
+    """{variant: its decision steps} of a result file."""
+    return {name: int(p["decision_steps"]) for name, p in _params(res).items()}
 
 
 def first_turns(res, first_episode=1):

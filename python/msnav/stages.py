@@ -196,7 +196,8 @@ class Stage(NamedTuple):
     paths: it keeps each trial's path; tracked: git tracks its files (none with paths);
     study: the directory and pin of the study it belongs to (None: results/fidelity/);
     label: what the report's run table says of its size; decisions: it keeps each
-    trial's decisions too (with its path)."""
+    trial's decisions too (with its path); networks: it also writes its mappings' networks
+    (`msnav map`, into {exp1,exp2}_<stage>_networks.h5 beside its result file)."""
     sizes: dict
     cap: object
     variants: str
@@ -207,6 +208,7 @@ class Stage(NamedTuple):
     study: str = None
     label: str = "full"
     decisions: bool = False
+    networks: bool = False
 
 
 FIRST_SEED = "first"
@@ -275,9 +277,9 @@ STAGES = {
                                     label="full mapping, Env 4, the large scale with decisions at more seeds "
                                           "(the heading test)"),
     "history_map_reading": Stage(HISTORY_MAP_READING, 0, "history", seeds=MAP_READING_SEEDS, name="final",
-                                 study="history", paths=True, tracked=False, decisions=True,
-                                 label="full mapping, Env 4, the large scale with decisions and maps "
-                                       "(the map-reading test)"),
+                                 study="history", paths=True, tracked=False, decisions=True, networks=True,
+                                 label="full mapping, Env 4, the large scale with decisions, maps and networks "
+                                       "(the map-reading and stored-preplay tests)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
@@ -285,7 +287,9 @@ STAGES = {
 
 def untracked_files():
     """(file, stage) of the merged files of the stages git does not track, in stage order:
-    {exp1,exp2}_<stage>.h5 for the kinds each runs, below its study's directory (the
-    main study's, results/fidelity/, or its own there)."""
-    return [(f"{st.study + '/' if st.study else ''}{SHORT[kind]}_{name}.h5", name) for name, st in STAGES.items()
-            if not st.tracked for kind in SHORT if kind in st.sizes]
+    {exp1,exp2}_<stage>.h5 for the kinds each runs (and its _networks.h5 where it writes
+    them), below its study's directory (the main study's, results/fidelity/, or its own
+    there)."""
+    return [(f"{st.study + '/' if st.study else ''}{SHORT[kind]}_{name}{part}.h5", name)
+            for name, st in STAGES.items() if not st.tracked for kind in SHORT if kind in st.sizes
+            for part in ("", "_networks")[:1 + st.networks]]

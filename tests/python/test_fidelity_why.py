@@ -606,14 +606,15 @@ class StudyFiles(unittest.TestCase):
                               "exp2_near_goal.h5", "exp2_reversals.h5",
                               "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
                               "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5",
-                              "history/exp1_history_map_reading.h5"])
+                              "history/exp1_history_map_reading.h5", "history/exp1_history_map_reading_networks.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
                               "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
                               "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
                               "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5",
-                              "history/exp1_history_decisions_more.h5", "history/exp1_history_map_reading.h5"])
+                              "history/exp1_history_decisions_more.h5", "history/exp1_history_map_reading.h5",
+                              "history/exp1_history_map_reading_networks.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -622,7 +623,8 @@ class StudyFiles(unittest.TestCase):
                           "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
                           "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
                           "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`, "
-                          "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`.", text)
+                          "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`, "
+                          "`history/exp1_history_map_reading_networks.h5`.", text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_decisions_more` and `--stage history_map_reading` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
@@ -1533,6 +1535,62 @@ class MapReading(unittest.TestCase):
         rows[5] = (True, 0.9, off)
         self.assertEqual(fr.map_reading_verdict(rows), ([4, 5], (True, False)))
         self.assertEqual(fr.map_reading_verdict({1: (True, 1.0, 90.0)}), ([], (None, None)))
+
+
+class StoredPreplay(unittest.TestCase):
+    def test_the_preplay_q_is_the_reward_weights_mean_over_the_predicted_cells(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # two cells: A links cell 1 to cell 0 (W[0] = A: heading 0 deg), B cell 0 to cell 1 (W[2] = B)
+        net = SimpleNamespace(adjacency_a=np.array([[0.0, 1.0], [0.0, 0.0]], np.float32),
+                              adjacency_b=np.array([[0.0, 0.0], [1.0, 0.0]], np.float32),
+                              reward=np.array([1.0, 0.2], np.float32))
+        v = np.array([[0.0, 0.4], [0.5, 0.0]])                  # two places: cell 1 at 0.5; cell 0 at 0.4
+        q = why.preplay_q(net, v, 1e-4, 1e6)
+        self.assertEqual(q.shape, (2, 8))
+        # place 1, heading 0: A v - v = (0.5, -0.5): u = (tanh 0.5, 0), Q = 1 x tanh 0.5 / tanh 0.5
+        self.assertAlmostEqual(q[0, 0], 1.0)
+        # headings 90 and 180 deg: B v - v = (0, -0.5), -A v - v = (-0.5, -0.5): nothing predicted, Q = 0
+        self.assertEqual(q[0, 2], 0.0)
+        self.assertEqual(q[0, 4], 0.0)
+        # place 2, heading 90 deg: B v - v = (-0.4, 0.4): u = (0, tanh 0.4), Q = cell 1's weight
+        self.assertAlmostEqual(q[1, 2], 0.2, places=6)
+        # heading 45 deg: (A v + B v) / sqrt 2 - v = (-0.4, 0.283): cell 1 alone again
+        self.assertAlmostEqual(q[1, 1], 0.2, places=6)
+        self.assertEqual(q[1, 0], 0.0)                           # A v = 0
+        self.assertTrue(np.allclose(why.preplay_q(net, v, 1e-4, 0.5)[0, 0], 0.5))   # clamped
+
+    def test_a_way_crosses_a_wall_within_its_ends_and_half_its_thickness_beyond(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # Env 4's wall: 9 m at 45 deg, 0.4 m thick: its line reaches (9 + 0.4) / 2 = 4.7 m from the centre,
+        # to (-3.323, -3.323)
+        w = SimpleNamespace(walls=np.array([[0.0, 0.0, 9.0, 0.4, np.pi / 4]]))
+        self.assertTrue(why._crosses_a_wall(np.array([-1.0, 1.0]), np.array([1.0, -1.0]), w))
+        self.assertTrue(why._crosses_a_wall(np.array([-3.5, -3.0]), np.array([-3.0, -3.5]), w))    # at 3.25
+        self.assertFalse(why._crosses_a_wall(np.array([-4.0, -3.0]), np.array([-3.0, -4.0]), w))   # at 3.5
+        self.assertFalse(why._crosses_a_wall(np.array([-1.0, 1.0]), np.array([-0.5, 0.5]), w))     # short of it
+        self.assertFalse(why._crosses_a_wall(np.array([-1.0, 1.0]), np.array([1.0, -1.0]),
+                                             SimpleNamespace(walls=np.zeros((0, 5)))))
+
+    def test_the_rank_correlation_counts_the_entries_finite_in_both(self):
+        from msnav import fidelity_why as why
+        nan = np.nan
+        self.assertAlmostEqual(why._rank_correlation(np.array([1, 2, 3, 4, nan]), np.array([2, 4, 6, 8, 0])), 1.0)
+        self.assertAlmostEqual(why._rank_correlation(np.array([1, 2, 3, 4, 5]), np.array([9, 7, 5, 3, nan])), -1.0)
+        self.assertTrue(np.isnan(why._rank_correlation(np.array([1, 2, 3, nan]), np.array([1, 2, 3, 4]))))
+        self.assertTrue(np.isnan(why._rank_correlation(np.array([1, 1, 1, 1]), np.array([1, 2, 3, 4]))))
+
+    def test_the_verdict_asks_every_seed_below_the_bound_and_below_its_goal_side(self):
+        from msnav import fidelity_report as fr
+        below = fr.STORED_BELOW
+        rows = {1: (0.1, 0.6), 2: (below - 0.01, below)}
+        self.assertEqual(fr.stored_preplay_verdict(rows), ([1, 2], True))
+        rows[3] = (0.2, 0.1)                                     # below the bound, not below its goal side
+        self.assertEqual(fr.stored_preplay_verdict(rows), ([1, 2, 3], False))
+        rows[3] = (below, 0.9)                                   # at the bound: not below it
+        self.assertEqual(fr.stored_preplay_verdict(rows), ([1, 2, 3], False))
+        self.assertEqual(fr.stored_preplay_verdict({}), ([], None))
 
 
 class ReplayAtFullSize(unittest.TestCase):
