@@ -1645,6 +1645,7 @@ def why_section(root, results):
     parts.extend(heading_test(results))
     parts.extend(map_reading_test(results))
     parts.extend(stored_preplay_test(results, out_dir, figures))
+    parts.extend(trap_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1988,6 +1989,61 @@ def stored_preplay_test(results, out_dir=None, figures=None):
             "The prediction of docs/fidelity-why.md (\"the stored-preplay test\"), written before the run: at "
             f"every seed, the start's side's median is below {STORED_BELOW:g} and below the goal's side's; "
             f"{said}.\n\n", figure]
+
+
+TRAP_MARGIN = 0.1  # the trap test: the drives' cells read the map worse than the side's by more than this
+TRAP_EXCEPTIONS = 1  # the trap test: predicted seeds that may go the other way
+
+
+def trap_verdict(rows, margin=TRAP_MARGIN, exceptions=TRAP_EXCEPTIONS):
+    """The trap test's prediction (docs/fidelity-why.md, "the trap test"): at every seed
+    where trial 0 timed out but at most `exceptions`, the median over its start's-side
+    drives' cells is below the start's side's median by more than `margin`. rows: {seed:
+    (trial 0 timed out, the side's median, the drives' median)}. (predicted seeds, held):
+    held None when no seed is predicted."""
+    seeds = sorted(s for s, (out, _, _) in rows.items() if out)
+    if not seeds:
+        return seeds, None
+    return seeds, sum(not rows[s][1] - rows[s][2] > margin for s in seeds) <= exceptions
+
+
+def trap_test(results):
+    """The trap test (the history_map_reading_more stage): whether e97aea1's failing
+    large scale spends its trial where its stored preplay disagrees with its map, at new
+    seeds."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    here = results / "history"
+    path = merged_file(here, "path_efficiency", "history_map_reading_more")
+    nets_path = here / "exp1_history_map_reading_more_networks.h5"
+    if path is None or not nets_path.exists():
+        return []
+    with load(path) as res, load_networks(nets_path) as nets:
+        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        t = res.trials[(res.trials.attempt == 0) & (res.trials["index"] == 0)]
+    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
+    rows, table = {}, []
+    for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
+        out = bool(t[(t.variant == variant) & (t.root_seed == seed)].timed_out.any())
+        rows[seed] = (out, med(c["start"]), med(c["drives"]))
+        table.append([str(seed), "yes" if out else "no", "yes" if out else "no (trial 0 reached the goal)",
+                      f"{rows[seed][1]:.2f}", str(len(c["drives"])), f"{rows[seed][2]:.2f}",
+                      f"{rows[seed][1] - rows[seed][2]:.2f}", f"{c['map_error']:.1g}"])
+    seeds, held = trap_verdict(rows)
+    said = "no seed was predicted" if held is None else \
+        f"it {'held' if held else 'did not hold'} (the predicted seeds: {', '.join(map(str, seeds))})"
+    return ["#### The trap test\n\n",
+            "From `scripts/fidelity --stage history_map_reading_more` (the map-reading stage, its trials, maps and "
+            f"networks, at root seeds {', '.join(map(str, sorted(rows)))}, new to the study): the stored-preplay "
+            "test's rank correlation, its median over the start's side's cells and over the cells trial 0 drove "
+            "from there (once per drive), and how far the second lies below the first. Wall time: "
+            f"{_wall_time(_times(here), 'exp1_history_map_reading_more')}, and "
+            f"{_wall_time(_times(here), 'exp1_history_map_reading_more_networks')} for `msnav map`.\n\n",
+            _table(["seed", "trial 0 timed out", "predicted", "start's side", "trial 0's start's-side drives",
+                    "their cells", "below the side by", "map check"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the trap test\"), written before the run: at every "
+            f"predicted seed but at most {TRAP_EXCEPTIONS}, the drives' median lies below the side's by more than "
+            f"{TRAP_MARGIN:g}; {said}.\n\n"]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

@@ -175,6 +175,8 @@ HISTORY_DECISIONS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategi
 HISTORY_MAP_READING = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]},
                                            {"resolution": 0.25})}
 MAP_READING_SEEDS = list(range(1, 10))
+# The trap test: the same at root seeds new to the study.
+TRAP_SEEDS = list(range(10, 16))
 HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
             "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
                     "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
@@ -280,6 +282,10 @@ STAGES = {
                                  study="history", paths=True, tracked=False, decisions=True, networks=True,
                                  label="full mapping, Env 4, the large scale with decisions, maps and networks "
                                        "(the map-reading and stored-preplay tests)"),
+    "history_map_reading_more": Stage(HISTORY_MAP_READING, 0, "history", seeds=TRAP_SEEDS, name="final",
+                                      study="history", paths=True, tracked=False, decisions=True, networks=True,
+                                      label="full mapping, Env 4, the large scale with decisions, maps and "
+                                            "networks at more seeds (the trap test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

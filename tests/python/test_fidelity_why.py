@@ -606,7 +606,9 @@ class StudyFiles(unittest.TestCase):
                               "exp2_near_goal.h5", "exp2_reversals.h5",
                               "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
                               "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5",
-                              "history/exp1_history_map_reading.h5", "history/exp1_history_map_reading_networks.h5"])
+                              "history/exp1_history_map_reading.h5", "history/exp1_history_map_reading_networks.h5",
+                              "history/exp1_history_map_reading_more.h5",
+                              "history/exp1_history_map_reading_more_networks.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
@@ -614,7 +616,9 @@ class StudyFiles(unittest.TestCase):
                               "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
                               "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5",
                               "history/exp1_history_decisions_more.h5", "history/exp1_history_map_reading.h5",
-                              "history/exp1_history_map_reading_networks.h5"])
+                              "history/exp1_history_map_reading_networks.h5",
+                              "history/exp1_history_map_reading_more.h5",
+                              "history/exp1_history_map_reading_more_networks.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -624,9 +628,10 @@ class StudyFiles(unittest.TestCase):
                           "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
                           "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`, "
                           "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`, "
-                          "`history/exp1_history_map_reading_networks.h5`.", text)
+                          "`history/exp1_history_map_reading_networks.h5`, `history/exp1_history_map_reading_more.h5`, "
+                          "`history/exp1_history_map_reading_more_networks.h5`.", text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage history_decisions_more` and `--stage history_map_reading` make them again", text)
+            self.assertIn("`--stage history_map_reading` and `--stage history_map_reading_more` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
@@ -1591,6 +1596,20 @@ class StoredPreplay(unittest.TestCase):
         rows[3] = (below, 0.9)                                   # at the bound: not below it
         self.assertEqual(fr.stored_preplay_verdict(rows), ([1, 2, 3], False))
         self.assertEqual(fr.stored_preplay_verdict({}), ([], None))
+
+
+class TrapTest(unittest.TestCase):
+    def test_the_verdict_allows_one_predicted_seed_the_other_way(self):
+        from msnav import fidelity_report as fr
+        margin = fr.TRAP_MARGIN
+        rows = {10: (True, 0.6, 0.2), 11: (True, 0.5, 0.5),     # seed 11 the other way: the one allowed
+                12: (False, 0.6, 0.9)}                           # trial 0 reached the goal: not predicted
+        self.assertEqual(fr.trap_verdict(rows), ([10, 11], True))
+        rows[13] = (True, 0.6, 0.6 - margin)                    # by the margin exactly: not more than it
+        self.assertEqual(fr.trap_verdict(rows), ([10, 11, 13], False))
+        rows[13] = (True, 0.6, np.nan)                          # no drives on the start's side: not below
+        self.assertEqual(fr.trap_verdict(rows), ([10, 11, 13], False))
+        self.assertEqual(fr.trap_verdict({12: (False, 0.6, 0.2)}), ([], None))
 
 
 class ReplayAtFullSize(unittest.TestCase):
