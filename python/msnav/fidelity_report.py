@@ -531,11 +531,15 @@ def _replay_full_said(kind, claims):
 def _tables_beside(results, stage, base_stage, files, kinds, then=None):
     """Each kind's claims tables of a main-study stage beside `base_stage`'s default and
     authors_code rows (whose trials it shares), and what `then(kind, claims)` adds after
-    them; a kind the stage has not run says so."""
+    them; a kind the stage has not run, or whose run has not finished a seed yet, says so."""
     parts = []
     for kind in kinds:
         if not files[kind]:
-            parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage {stage} --only {kind}`).\n\n")
+            if any(results.glob(f"{SHORT[kind]}_{stage}.*journal")):
+                parts.append(f"{TITLE[kind]}: running, no root seed finished yet (its journals in `results/fidelity/` "
+                             "hold the tasks done so far; `--stage report` again once one has).\n\n")
+            else:
+                parts.append(f"{TITLE[kind]}: not run yet (`scripts/fidelity --stage {stage} --only {kind}`).\n\n")
             continue
         claims = _claims_beside(results, stage, results, base_stage, kind)
         parts += _claims_tables(claims, kind) + (then(kind, claims) if then else [])

@@ -1612,6 +1612,26 @@ class TrapTest(unittest.TestCase):
         self.assertEqual(fr.trap_verdict({12: (False, 0.6, 0.2)}), ([], None))
 
 
+class UnfinishedStage(unittest.TestCase):
+    def test_a_stage_with_journals_and_no_finished_seed_is_running_not_unrun(self):
+        import tempfile
+        from msnav import fidelity_report as fr
+        with tempfile.TemporaryDirectory() as tmp:
+            results = Path(tmp)
+            text = "".join(fr._tables_beside(results, "replay_final", "final", {"path_efficiency": []},
+                                             ["path_efficiency"]))
+            self.assertIn("not run yet (`scripts/fidelity --stage replay_final --only path_efficiency`)", text)
+            (results / "exp2_replay_final.shard-0-of-3.h5.journal").touch()     # the other experiment's
+            text = "".join(fr._tables_beside(results, "replay_final", "final", {"path_efficiency": []},
+                                             ["path_efficiency"]))
+            self.assertIn("not run yet", text)
+            (results / "exp1_replay_final.shard-1-of-3.h5.journal").touch()
+            text = "".join(fr._tables_beside(results, "replay_final", "final", {"path_efficiency": []},
+                                             ["path_efficiency"]))
+            self.assertIn("running, no root seed finished yet", text)
+            self.assertNotIn("not run yet", text)
+
+
 class ReplayAtFullSize(unittest.TestCase):
     def test_policy_learning_asks_that_no_seed_holds_all_four(self):
         from msnav import fidelity_report as fr
