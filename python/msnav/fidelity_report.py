@@ -1969,7 +1969,7 @@ def stored_preplay_test(results, out_dir=None, figures=None):
         rows[seed] = (med(c["start"]), med(c["goal"]))
         table.append([str(seed), str(int(np.isfinite(c["start"]).sum())), fmt(rows[seed][0]),
                       str(int(np.isfinite(c["goal"]).sum())), fmt(rows[seed][1]), str(len(c["drives"])),
-                      fmt(med(c["drives"])), fmt(med(c["live"])), f"{c['map_error']:.1g}"])
+                      fmt(med(c["drives"])), fmt(med(c["matched"])), fmt(med(c["live"])), f"{c['map_error']:.1g}"])
     seeds, held = stored_preplay_verdict(rows)
     said = "no seed was asked" if held is None else \
         f"it {'held' if held else 'did not hold'} (the seeds: {', '.join(map(str, seeds))})"
@@ -1982,14 +1982,17 @@ def stored_preplay_test(results, out_dir=None, figures=None):
             f"{why.MAP_AHEAD_M:g} m ahead along the same headings (those whose metre ahead crosses no wall and "
             f"stays on the grid, at least {why.LEAST_SHARED}), by Spearman's rank correlation; the median over "
             "the cells on each side of the wall's line; the same median over the start's-side cells trial 0 "
-            "drove from (once per drive); there, the median rank correlation between the stored preplay's Q "
+            "drove from (once per drive), and, added after the run, over the start's-side cells as far from a "
+            f"wall as those (within {why.BAND_M:g} m bands of distance from the arena's boundary or the wall's "
+            "face, once per drive: what the side reads at the drives' distances from the walls); there, the "
+            "median rank correlation between the stored preplay's Q "
             "values and the drive's own (over the headings open to the drive: 1, the trial decides as its "
             "stored networks would); and, as a check that the networks are the maps', the largest difference "
             "between the stored map and the stored reward weights read over its place fields. Wall "
             f"time of `msnav map`: {_wall_time(_times(here), 'exp1_history_map_reading_networks')}.\n\n",
             _table(["seed", "start's side: cells", "rank correlation", "goal's side: cells", "rank correlation",
-                    "trial 0's start's-side drives", "rank correlation there", "stored Q against the trial's",
-                    "map check"], table), "\n",
+                    "trial 0's start's-side drives", "rank correlation there", "the side at their wall distances",
+                    "stored Q against the trial's", "map check"], table), "\n",
             "The prediction of docs/fidelity-why.md (\"the stored-preplay test\"), written before the run: at "
             f"every seed, the start's side's median is below {STORED_BELOW:g} and below the goal's side's; "
             f"{said}.\n\n", figure]
@@ -2032,7 +2035,7 @@ def trap_test(results):
         rows[seed] = (out, med(c["start"]), med(c["drives"]))
         table.append([str(seed), "yes" if out else "no", "yes" if out else "no (trial 0 reached the goal)",
                       f"{rows[seed][1]:.2f}", str(len(c["drives"])), f"{rows[seed][2]:.2f}",
-                      f"{rows[seed][1] - rows[seed][2]:.2f}", f"{c['map_error']:.1g}"])
+                      f"{rows[seed][1] - rows[seed][2]:.2f}", f"{med(c['matched']):.2f}", f"{c['map_error']:.1g}"])
     seeds, held = trap_verdict(rows)
     said = "no seed was predicted" if held is None else \
         f"it {'held' if held else 'did not hold'} (the predicted seeds: {', '.join(map(str, seeds))})"
@@ -2040,11 +2043,13 @@ def trap_test(results):
             "From `scripts/fidelity --stage history_map_reading_more` (the map-reading stage, its trials, maps and "
             f"networks, at root seeds {', '.join(map(str, sorted(rows)))}, new to the study): the stored-preplay "
             "test's rank correlation, its median over the start's side's cells and over the cells trial 0 drove "
-            "from there (once per drive), and how far the second lies below the first. Wall time: "
+            "from there (once per drive), how far the second lies below the first, and (added after the run, not "
+            "part of the prediction) the side's median at the drives' distances from the walls, as in the "
+            "stored-preplay test. Wall time: "
             f"{_wall_time(_times(here), 'exp1_history_map_reading_more')}, and "
             f"{_wall_time(_times(here), 'exp1_history_map_reading_more_networks')} for `msnav map`.\n\n",
             _table(["seed", "trial 0 timed out", "predicted", "start's side", "trial 0's start's-side drives",
-                    "their cells", "below the side by", "map check"], table), "\n",
+                    "their cells", "below the side by", "the side at their wall distances", "map check"], table), "\n",
             "The prediction of docs/fidelity-why.md (\"the trap test\"), written before the run: at every "
             f"predicted seed but at most {TRAP_EXCEPTIONS}, the drives' median lies below the side's by more than "
             f"{TRAP_MARGIN:g}; {said}.\n\n"]

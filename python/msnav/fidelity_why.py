@@ -281,13 +281,32 @@ def _rank_correlation(a, b, least=LEAST_SHARED):
     return float(spearmanr(a[both], b[both])[0])
 
 
+BAND_M = 0.5  # the stored-preplay control: cells compared within bands of this width of distance from a wall
+
+
+def wall_distance(points, world):
+    """Each point's distance (m) to the nearest wall: the arena's boundary, or an obstacle
+    wall's face (its centre line segment less half its thickness)."""
+    pts = np.asarray(points, float)[:, :2]
+    sx, sy = world.arena_size
+    d = np.minimum.reduce([pts[:, 0] + sx / 2, sx / 2 - pts[:, 0], pts[:, 1] + sy / 2, sy / 2 - pts[:, 1]])
+    for cx, cy, length, thickness, yaw in world.walls:
+        u = np.array([np.cos(yaw), np.sin(yaw)])
+        along = np.clip((pts - [cx, cy]) @ u, -length / 2, length / 2)
+        nearest = np.array([cx, cy]) + along[:, None] * u
+        d = np.minimum(d, np.hypot(*(pts - nearest).T) - thickness / 2)
+    return d
+
+
 def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
     """The stored networks' reading of their map: {(variant, root seed): {"start", "goal":
     [each open grid cell's rank correlation between the stored preplay's Q values there
     and the map `ahead` m ahead, over the headings whose way there crosses no wall and
     stays on the grid], "drives": [the start's-side cell's of each of trial `trial`'s
-    drives there], "live": [there, the rank correlation between the stored preplay's Q and
-    the drive's own, over the headings open to the drive], "map_error": the largest
+    drives there], "matched": [for each of those drives, the median over the start's side's
+    cells as far from a wall as the drive's cell, within BAND_M], "live": [there, the rank
+    correlation between the stored preplay's Q and the drive's own, over the headings open
+    to the drive], "map_error": the largest
     difference between the stored map and the stored reward weights over its place
     fields, "grid": the cells' correlations (ny x nx), "path": trial `trial`'s path (x, y),
     "map": the map set}}, of a file run with `decisions: true` and maps and the networks
@@ -320,8 +339,11 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
                     values[k] = np.nan
             rho[c] = _rank_correlation(q[c], values)
         start = on_start_side(points, w)
+        band = (wall_distance(points, w) // BAND_M).astype(int)
+        side = open_cells & start & np.isfinite(rho)
+        by_band = {b: float(np.median(rho[side & (band == b)])) for b in np.unique(band[side])}
         cell = {"start": list(rho[open_cells & start]), "goal": list(rho[open_cells & ~start]),
-                "drives": [], "live": [], "map_error": error, "grid": rho.reshape(ny, nx), "path": traj[:, :2],
+                "drives": [], "matched": [], "live": [], "map_error": error, "grid": rho.reshape(ny, nx), "path": traj[:, :2],
                 "map": ms}
         d = res.decisions(idx)
         d = d[d.outcome == "drive"]
@@ -331,6 +353,7 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
             i = int(np.clip(round((point[1] - ms.y[0]) / (ms.y[1] - ms.y[0])), 0, ny - 1))
             j = int(np.clip(round((point[0] - ms.x[0]) / (ms.x[1] - ms.x[0])), 0, nx - 1))
             cell["drives"].append(rho[i * nx + j])
+            cell["matched"].append(by_band.get(band[i * nx + j], np.nan))
             cell["live"].append(_rank_correlation(q[i * nx + j], np.where(qs > 0, qs, np.nan)))
         out[(variant, seed)] = cell
     return out

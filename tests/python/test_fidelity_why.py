@@ -1578,6 +1578,16 @@ class StoredPreplay(unittest.TestCase):
         self.assertFalse(why._crosses_a_wall(np.array([-1.0, 1.0]), np.array([1.0, -1.0]),
                                              SimpleNamespace(walls=np.zeros((0, 5)))))
 
+    def test_the_wall_distance_is_to_the_boundary_or_the_walls_face(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        w = SimpleNamespace(arena_size=np.array([20.0, 20.0]), walls=np.array([[0.0, 0.0, 9.0, 0.4, np.pi / 4]]))
+        # (-1, 1): the wall's centre line is nearest at the origin, sqrt 2 away, less half its 0.4 m
+        # (9, 0): the boundary, 1 m; (-9.5, 9.5): 0.5 m; (4, 4): past the wall's end at (3.18, 3.18)
+        d = why.wall_distance(np.array([[-1.0, 1.0], [9.0, 0.0], [-9.5, 9.5], [4.0, 4.0]]), w)
+        beyond_end = np.sqrt(2) * (4 - 4.5 / np.sqrt(2)) - 0.2
+        np.testing.assert_allclose(d, [np.sqrt(2) - 0.2, 1.0, 0.5, beyond_end])
+
     def test_the_rank_correlation_counts_the_entries_finite_in_both(self):
         from msnav import fidelity_why as why
         nan = np.nan
