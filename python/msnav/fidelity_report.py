@@ -296,10 +296,12 @@ def write(root, results, kinds):
         parts.append(f"Earlier runs of the study whose files were lost, kept as records of what they found: "
                      f"{links}.\n\n")
     studies = list(dict.fromkeys(["main"] + [st.study for st in STAGES.values() if st.study]))
-    run_rows, total = [], dict.fromkeys(studies, 0.0)
+    run_rows, total, remade = [], dict.fromkeys(studies, 0.0), []
     for study_name in studies:
         where = results if study_name == "main" else results / study_name
         study_times = _times(where)
+        remade += [key if study_name == "main" else f"{study_name}/{key}"
+                   for key, runs in study_times.get("remade", {}).items() if any("end" in r for r in runs)]
         for stage in (name for name, st in STAGES.items() if (st.study or "main") == study_name):
             for kind in kinds:
                 paths = stage_files(where, kind, stage)
@@ -323,6 +325,10 @@ def write(root, results, kinds):
         parts.append(f"\nThe stages' timed wall times add up to {_duration(sum(total.values()))} ({'; '.join(each)}); "
                      "many ran beside one another, so the study took less time than that from end to end, and the "
                      "runs cut short are not in it.\n")
+        if remade:
+            parts.append(f"\nMade again after their files were lost (git does not track them, so a new checkout "
+                         f"lacks them): {', '.join(remade)}; a trial depends on its configuration and seed alone, so "
+                         "these are the same trials, and the wall times above are the first runs'.\n")
     else:
         parts.append("No stage has a finished root seed yet.\n")
     running = sorted({j.name.split(".")[0] for j in results.glob("*.journal")})

@@ -590,6 +590,31 @@ class StudyFiles(unittest.TestCase):
                              "90 min (+ 1 run cut short or still going, not timed)")
             self.assertEqual(fidelity_report._wall_time(times, "exp1_screen"), "-")
 
+    def test_a_stage_run_again_after_completing_is_remade_and_keeps_its_first_time(self):
+        import json
+        import tempfile
+        from msnav import fidelity_report
+        fid = load_fidelity_script()
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.RESULTS = Path(tmp)
+            fid.log_invocation("why", "path_efficiency", 1000.0)
+            fid.log_invocation("why", "path_efficiency", 1000.0, 1000.0 + 6 * 60)   # the first run: 6 min
+            fid.log_invocation("why", "path_efficiency", 9000.0)                     # its file lost, run again
+            times = json.loads((Path(tmp) / "times.json").read_text())
+            self.assertEqual(times["remade"]["exp1_why"], [{"start": "1970-01-01T02:30:00Z"}])
+            fid.log_invocation("why", "path_efficiency", 9000.0, 9000.0 + 9 * 60)
+            times = json.loads((Path(tmp) / "times.json").read_text())
+            self.assertEqual(times["exp1_why"], 6 * 60)
+            self.assertEqual(len(times["invocations"]["exp1_why"]), 1)
+            self.assertEqual(times["remade"]["exp1_why"][0]["end"], "1970-01-01T02:39:00Z")
+            self.assertEqual(fidelity_report._wall_time(times, "exp1_why"), "6 min")
+            fid.log_invocation("maps", "path_efficiency", 100.0)                     # cut short, then resumed:
+            fid.log_invocation("maps", "path_efficiency", 200.0)                     # not a remake
+            fid.log_invocation("maps", "path_efficiency", 200.0, 200.0 + 60)
+            times = json.loads((Path(tmp) / "times.json").read_text())
+            self.assertNotIn("exp1_maps", times["remade"])
+            self.assertEqual(times["exp1_maps"], 60)
+
     def test_the_report_names_the_mechanism_files_a_checkout_lacks(self):
         """Git tracks no why or maps file: the report's Why section says which are missing
         and how to make them, instead of dropping its tables without a word."""
