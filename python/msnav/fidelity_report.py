@@ -1656,6 +1656,7 @@ def why_section(root, results):
     parts.extend(map_reading_test(results))
     parts.extend(stored_preplay_test(results, out_dir, figures))
     parts.extend(trap_test(results))
+    parts.extend(through_wall_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1932,6 +1933,80 @@ def map_reading_test(results):
                    [f"goal's side, {r:g} m" for r in READING_DISTANCES_M], by_distance), "\n"]
 
 
+@functools.lru_cache(maxsize=None)
+def _stored_preplay(path, nets_path):
+    """(fidelity_why.stored_preplay, Env 4, the trials table) of the large scale for a
+    map-reading stage's file and its networks (paths as strings), computed once per report:
+    three sections read them. The cells' map sets are closed with the file."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        return cells, res.world_data["env4_occluded_goal"], res.trials
+
+
+@functools.lru_cache(maxsize=None)
+def _predicted_places(path, nets_path):
+    """{seed: fidelity_why.predicted_places} of the large scale for a map-reading stage's
+    file and its networks."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    cells, world, _ = _stored_preplay(path, nets_path)
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        return {seed: why.predicted_places(res.map_set("env4_occluded_goal", variant=variant, root_seed=seed),
+                                           nets.network("env4_occluded_goal", root_seed=seed,
+                                                        variant=variant).scales[HISTORY_PATHS_STRATEGY],
+                                           world, HISTORY_PATHS_STRATEGY, c["grid"])
+                for (variant, seed), c in cells.items()}
+
+
+THROUGH_AT_LEAST = 5  # the through-wall test: the seeds of 10-15 where the misreading cells' share is higher
+
+
+def through_wall_test(results):
+    """The through-wall test: where the stored preplay's predictions lie, from the
+    start's-side cells that misread the map and from those that read it, at seeds 1-9
+    (looked at) and 10-15 (predicted)."""
+    from . import fidelity_why as why
+    here = results / "history"
+    parts, verdict = [], None
+    for stage, what in (("history_map_reading", "looked at after the trap test, not part of a prediction"),
+                        ("history_map_reading_more", "the predicted seeds")):
+        path = merged_file(here, "path_efficiency", stage)
+        nets_path = here / f"exp1_{stage}_networks.h5"
+        if path is None or not nets_path.exists():
+            continue
+        places = _predicted_places(str(path), str(nets_path))
+        fmt = lambda x, f: "-" if not np.isfinite(x) else format(x, f)  # noqa: E731
+        rows = [[str(seed)] + [x for side in ("misreads", "reads") for x in
+                               (str(p[side][0]), fmt(100 * p[side][1], ".0f") + "%", fmt(p[side][2], ".1f") + " m")]
+                for seed, p in sorted(places.items())]
+        parts += [f"From `{stage}`'s maps and networks ({what}):\n\n",
+                  _table(["seed", "misreading cells: predictions", "through the wall", "median distance",
+                          "reading cells: predictions", "through the wall", "median distance"], rows), "\n"]
+        if stage == "history_map_reading_more":
+            higher = [s for s, p in places.items() if p["misreads"][1] > p["reads"][1]]
+            verdict = (sorted(places), sorted(higher))
+    if not parts:
+        return []
+    said = ""
+    if verdict is not None:
+        seeds, higher = verdict
+        held = len(higher) >= THROUGH_AT_LEAST
+        said = (f"The prediction of docs/fidelity-why.md (\"the through-wall test\"), written before its computation: "
+                f"at {THROUGH_AT_LEAST} or more of seeds {', '.join(map(str, seeds))}, the share through the wall is "
+                f"higher from the misreading cells; it is higher at {len(higher)} "
+                f"({', '.join(map(str, higher)) or 'none'}), so it {'held' if held else 'did not hold'}.\n\n")
+    return ["#### The through-wall test\n\n",
+            "Where the stored preplay sends the large scale's prediction (the stored-preplay test's networks and "
+            f"maps): from one in every {why.EVERY_NTH_CELL} open cells of the start's side (in grid order), for each basis "
+            "heading whose prediction is not empty, the place predicted, the grid cell whose place-cell rates "
+            "match the prediction best (cosine similarity); from the cells that misread the map (the stored-preplay "
+            f"rank correlation below {why.MISREADS_BELOW:g}) and from those that read it (above "
+            f"{why.READS_MAP_ABOVE:g}), the predictions, the share lying through the wall (the straight line to "
+            "them crosses it) and their median distance.\n\n"] + parts + [said]
+
+
 STORED_BELOW = 0.5  # the stored-preplay test: a start's-side median below this does not read the map
 
 
@@ -1951,15 +2026,12 @@ def stored_preplay_test(results, out_dir=None, figures=None):
     networks after goal discovery read their own map on the start's side of the Env 4
     wall."""
     from . import fidelity_why as why
-    from .networks import load_networks
     here = results / "history"
     path = merged_file(here, "path_efficiency", "history_map_reading")
     nets_path = here / "exp1_history_map_reading_networks.h5"
     if path is None or not nets_path.exists():
         return []
-    with load(path) as res, load_networks(nets_path) as nets:
-        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
-        world = res.world_data["env4_occluded_goal"]
+    cells, world, _ = _stored_preplay(str(path), str(nets_path))
     figure = ""
     if out_dir is not None:
         name = "history_env4_stored_preplay.png"
@@ -2024,16 +2096,13 @@ def trap_test(results):
     """The trap test (the history_map_reading_more stage): whether e97aea1's failing
     large scale spends its trial where its stored preplay disagrees with its map, at new
     seeds."""
-    from . import fidelity_why as why
-    from .networks import load_networks
     here = results / "history"
     path = merged_file(here, "path_efficiency", "history_map_reading_more")
     nets_path = here / "exp1_history_map_reading_more_networks.h5"
     if path is None or not nets_path.exists():
         return []
-    with load(path) as res, load_networks(nets_path) as nets:
-        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
-        t = res.trials[(res.trials.attempt == 0) & (res.trials["index"] == 0)]
+    cells, _, trials = _stored_preplay(str(path), str(nets_path))
+    t = trials[(trials.attempt == 0) & (trials["index"] == 0)]
     med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
     rows, table = {}, []
     for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):

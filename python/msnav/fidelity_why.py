@@ -359,6 +359,49 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
     return out
 
 
+EVERY_NTH_CELL = 3  # the through-wall test: every third start's-side cell, in grid order
+MISREADS_BELOW = 0.0  # a cell whose stored-preplay rank correlation is below this misreads the map
+READS_MAP_ABOVE = 0.5  # one above this reads it
+
+
+def predicted_places(ms, net, world, scale, rho_grid, every=EVERY_NTH_CELL):
+    """Where the stored preplay sends its prediction: from every `every`-th open cell of
+    the start's side with a rank correlation (stored_preplay's grid, in grid order), for
+    each basis heading whose prediction is not empty, the place predicted: the grid cell
+    whose place-cell rates have the highest cosine similarity with the prediction.
+    {"misreads": ..., "reads": ...}, from the cells below MISREADS_BELOW and above
+    READS_MAP_ABOVE: (predictions, the share lying through an obstacle wall (the straight line
+    to them crosses it), their median distance in m)."""
+    from .networks import BASIS_COS, BASIS_SIN
+    rates = ms.place_rates(scale)
+    v = rates.reshape(rates.shape[0], -1)
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    open_cells = np.isfinite(v).all(axis=0)
+    rho = rho_grid.ravel()
+    chosen = np.flatnonzero(open_cells & on_start_side(points, world) & np.isfinite(rho))[::every]
+    unit = lambda m: m / np.maximum(np.linalg.norm(m, axis=0), 1e-12)  # noqa: E731
+    grid = unit(v[:, open_cells])
+    here = v[:, chosen]
+    a, b = net.adjacency_a.astype(float) @ here, net.adjacency_b.astype(float) @ here
+    through = np.zeros((HEADINGS, len(chosen)), bool)
+    dist = np.full((HEADINGS, len(chosen)), np.nan)
+    for k in range(HEADINGS):
+        u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - here))
+        some = u.sum(axis=0) > 0
+        best = points[open_cells][np.argmax(unit(u).T @ grid, axis=1)]
+        for c in np.flatnonzero(some):
+            dist[k, c] = float(np.hypot(*(best[c] - points[chosen[c]])))
+            through[k, c] = _crosses_a_wall(points[chosen[c]], best[c], world)
+    out = {}
+    for name, mask in (("misreads", rho[chosen] < MISREADS_BELOW), ("reads", rho[chosen] > READS_MAP_ABOVE)):
+        d = dist[:, mask]
+        made = np.isfinite(d)
+        out[name] = (int(made.sum()), float(through[:, mask][made].mean()) if made.any() else np.nan,
+                     float(np.median(d[made])) if made.any() else np.nan)
+    return out
+
+
 def stored_preplay_figure(cells, world, out_dir, figures, name):
     """Each seed's stored-preplay reading of its map (stored_preplay: the rank correlation
     at each grid cell, -1 to 1) with its trial's path over it, one panel a seed."""

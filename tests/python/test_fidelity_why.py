@@ -1633,6 +1633,34 @@ class StoredPreplay(unittest.TestCase):
         self.assertEqual(fr.stored_preplay_verdict({}), ([], None))
 
 
+class ThroughWall(unittest.TestCase):
+    def test_a_predicted_place_is_the_best_matching_cell_and_lies_through_a_wall_its_line_crosses(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # a 4 x 2 grid, one place cell per grid cell (cell i = row * 4 + column), and a wall at x = 1.5
+        # across both rows: the start (0, 0.5) is west of it
+        x, y = np.arange(4.0), np.arange(2.0)
+        rates = np.eye(8).reshape(8, 2, 4)
+        ms = SimpleNamespace(x=x, y=y, place_rates=lambda scale: rates)
+        world = SimpleNamespace(walls=np.array([[1.5, 0.5, 2.0, 0.1, np.pi / 2]]), start=np.array([0.0, 0.5, 0.0]))
+        # A links each cell to its east neighbour: W[k] v for k = 0, 45 and 315 deg predicts it; the
+        # other headings predict nothing and are left out
+        a = np.zeros((8, 8))
+        for i in range(8):
+            if i % 4 < 3:
+                a[i + 1, i] = 1.0
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=np.zeros((8, 8)))
+        rho = np.full((2, 4), np.nan)
+        rho[:, 0] = -0.5                       # the west column misreads the map; its predictions, the
+        rho[:, 1] = 0.9                        # next column, stay west of the wall; the next column reads
+        out = why.predicted_places(ms, net, world, "large", rho, every=1)   # it, and predicts through the wall
+        self.assertEqual(out["misreads"], (6, 0.0, 1.0))
+        self.assertEqual(out["reads"], (6, 1.0, 1.0))
+        out = why.predicted_places(ms, net, world, "large", rho, every=2)   # cells 0 and 4: both misread
+        self.assertEqual(out["misreads"], (6, 0.0, 1.0))
+        self.assertEqual(out["reads"][0], 0)
+
+
 class TrapTest(unittest.TestCase):
     def test_the_verdict_allows_one_predicted_seed_the_other_way(self):
         from msnav import fidelity_report as fr
