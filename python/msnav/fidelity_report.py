@@ -1999,8 +1999,8 @@ def through_wall_test(results):
                 f"({', '.join(map(str, higher)) or 'none'}), so it {'held' if held else 'did not hold'}.\n\n")
     return ["#### The through-wall test\n\n",
             "Where the stored preplay sends the large scale's prediction (the stored-preplay test's networks and "
-            f"maps): from one in every {why.EVERY_NTH_CELL} open cells of the start's side (in grid order), for each basis "
-            "heading whose prediction is not empty, the place predicted, the grid cell whose place-cell rates "
+            f"maps): from one in every {why.EVERY_NTH_CELL} open cells of the start's side (in grid order), for "
+            "each basis "            "heading whose prediction is not empty, the place predicted, the grid cell whose place-cell rates "
             "match the prediction best (cosine similarity); from the cells that misread the map (the stored-preplay "
             f"rank correlation below {why.MISREADS_BELOW:g}) and from those that read it (above "
             f"{why.READS_MAP_ABOVE:g}), the predictions, the share lying through the wall (the straight line to "

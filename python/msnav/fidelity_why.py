@@ -216,9 +216,9 @@ def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES, ahead=MAP_AHEAD_
     [the angle between the map's best heading ahead and the way round, deg])}}, side
     "start" or "goal" of the wall's line, over the drives of first-attempt trial `trial` of
     `world`, from a file run with `decisions: true` and maps; the Q values and the map
-    (after goal discovery) are `scale`'s, the map read `ahead` m ahead. A correlation needs LEAST_SHARED headings open to
-    both (Q above 0, the map finite) and values that are not all tied; an angle, one
-    finite map value."""
+    (after goal discovery) are `scale`'s, the map read `ahead` m ahead. A correlation
+    needs LEAST_SHARED headings open to both (Q above 0, the map finite) and values that
+    are not all tied; an angle, one finite map value."""
     w = res.world_data[world]
     out = {}
     for (variant, seed, _), idx, traj, _, _ in _episode_paths(res, world=world):
@@ -343,7 +343,8 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
         side = open_cells & start & np.isfinite(rho)
         by_band = {b: float(np.median(rho[side & (band == b)])) for b in np.unique(band[side])}
         cell = {"start": list(rho[open_cells & start]), "goal": list(rho[open_cells & ~start]),
-                "drives": [], "matched": [], "live": [], "map_error": error, "grid": rho.reshape(ny, nx), "path": traj[:, :2],
+                "drives": [], "matched": [], "live": [], "map_error": error, "grid": rho.reshape(ny, nx),
+                "path": traj[:, :2],
                 "map": ms}
         d = res.decisions(idx)
         d = d[d.outcome == "drive"]
