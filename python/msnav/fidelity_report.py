@@ -1887,7 +1887,7 @@ def map_reading_test(results):
     check = "".join(repeat_check(mine, here, "path_efficiency", stage, f"These trials repeat the {what}'s")
                     for stage, what in (("history_decisions", "history-decisions stage"),
                                         ("history_decisions_more", "heading test")))
-    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
+    med = _nanmedian
     fmt = lambda x, unit="": "-" if not np.isfinite(x) else (f"{x:.0f}{unit}" if unit else f"{x:.2f}")  # noqa: E731
     rows, table = {}, []
     for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
@@ -1933,6 +1933,20 @@ def map_reading_test(results):
                    [f"goal's side, {r:g} m" for r in READING_DISTANCES_M], by_distance), "\n"]
 
 
+def _nanmedian(xs):
+    """The median of the finite values, NaN without any."""
+    xs = np.asarray(xs, float)
+    return float(np.nanmedian(xs)) if np.isfinite(xs).any() else np.nan
+
+
+def _map_reading_files(results, stage):
+    """(result file, network file) of a history map-reading stage, as strings (the caches'
+    keys), or None before both exist."""
+    here = results / "history"
+    path, nets = merged_file(here, "path_efficiency", stage), here / f"exp1_{stage}_networks.h5"
+    return None if path is None or not nets.exists() else (str(path), str(nets))
+
+
 @functools.lru_cache(maxsize=None)
 def _stored_preplay(path, nets_path):
     """(fidelity_why.stored_preplay, Env 4, the trials table) of the large scale for a
@@ -1968,15 +1982,13 @@ def through_wall_test(results):
     start's-side cells that misread the map and from those that read it, at seeds 1-9
     (looked at) and 10-15 (predicted)."""
     from . import fidelity_why as why
-    here = results / "history"
     parts, verdict = [], None
     for stage, what in (("history_map_reading", "looked at after the trap test, not part of a prediction"),
                         ("history_map_reading_more", "the predicted seeds")):
-        path = merged_file(here, "path_efficiency", stage)
-        nets_path = here / f"exp1_{stage}_networks.h5"
-        if path is None or not nets_path.exists():
+        files = _map_reading_files(results, stage)
+        if files is None:
             continue
-        places = _predicted_places(str(path), str(nets_path))
+        places = _predicted_places(*files)
         fmt = lambda x, f: "-" if not np.isfinite(x) else format(x, f)  # noqa: E731
         rows = [[str(seed)] + [x for side in ("misreads", "reads") for x in
                                (str(p[side][0]), fmt(100 * p[side][1], ".0f") + "%", fmt(p[side][2], ".1f") + " m")]
@@ -2026,12 +2038,11 @@ def stored_preplay_test(results, out_dir=None, figures=None):
     networks after goal discovery read their own map on the start's side of the Env 4
     wall."""
     from . import fidelity_why as why
-    here = results / "history"
-    path = merged_file(here, "path_efficiency", "history_map_reading")
-    nets_path = here / "exp1_history_map_reading_networks.h5"
-    if path is None or not nets_path.exists():
+    files = _map_reading_files(results, "history_map_reading")
+    if files is None:
         return []
-    cells, world, _ = _stored_preplay(str(path), str(nets_path))
+    cells, world, _ = _stored_preplay(*files)
+    here = results / "history"
     figure = ""
     if out_dir is not None:
         name = "history_env4_stored_preplay.png"
@@ -2040,7 +2051,7 @@ def stored_preplay_test(results, out_dir=None, figures=None):
                   f"headings as the map does; red: against it), with trial 0's path.\n\n"
                   f"![the stored preplay's reading, seeds {min(k[1] for k in cells)}-{max(k[1] for k in cells)}]"
                   f"(fidelity/{name})\n\n")
-    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
+    med = _nanmedian
     fmt = lambda x: "-" if not np.isfinite(x) else f"{x:.2f}"  # noqa: E731
     rows, table = {}, []
     for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
@@ -2096,14 +2107,13 @@ def trap_test(results):
     """The trap test (the history_map_reading_more stage): whether e97aea1's failing
     large scale spends its trial where its stored preplay disagrees with its map, at new
     seeds."""
-    here = results / "history"
-    path = merged_file(here, "path_efficiency", "history_map_reading_more")
-    nets_path = here / "exp1_history_map_reading_more_networks.h5"
-    if path is None or not nets_path.exists():
+    files = _map_reading_files(results, "history_map_reading_more")
+    if files is None:
         return []
-    cells, _, trials = _stored_preplay(str(path), str(nets_path))
+    cells, _, trials = _stored_preplay(*files)
+    here = results / "history"
     t = trials[(trials.attempt == 0) & (trials["index"] == 0)]
-    med = lambda xs: float(np.nanmedian(xs)) if np.isfinite(np.asarray(xs, float)).any() else np.nan  # noqa: E731
+    med = _nanmedian
     rows, table = {}, []
     for (variant, seed), c in sorted(cells.items(), key=lambda kv: kv[0][1]):
         out = bool(t[(t.variant == variant) & (t.root_seed == seed)].timed_out.any())
