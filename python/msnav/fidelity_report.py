@@ -1657,6 +1657,7 @@ def why_section(root, results):
     parts.extend(stored_preplay_test(results, out_dir, figures))
     parts.extend(trap_test(results))
     parts.extend(through_wall_test(results))
+    parts.extend(horizon_section(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1948,14 +1949,16 @@ def _map_reading_files(results, stage):
 
 
 @functools.lru_cache(maxsize=None)
-def _stored_preplay(path, nets_path):
+def _stored_preplay(path, nets_path, ahead=None):
     """(fidelity_why.stored_preplay, Env 4, the trials table) of the large scale for a
-    map-reading stage's file and its networks (paths as strings), computed once per report:
-    three sections read them. The cells' map sets are closed with the file."""
+    map-reading stage's file and its networks (paths as strings), with the map read `ahead`
+    m ahead (None: the tests' MAP_AHEAD_M), computed once per report: several sections read
+    them. The cells' map sets are closed with the file."""
     from . import fidelity_why as why
     from .networks import load_networks
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY)
+        cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY,
+                                   ahead=why.MAP_AHEAD_M if ahead is None else ahead)
         return cells, res.world_data["env4_occluded_goal"], res.trials
 
 
@@ -2012,11 +2015,51 @@ def through_wall_test(results):
     return ["#### The through-wall test\n\n",
             "Where the stored preplay sends the large scale's prediction (the stored-preplay test's networks and "
             f"maps): from one in every {why.EVERY_NTH_CELL} open cells of the start's side (in grid order), for "
-            "each basis "            "heading whose prediction is not empty, the place predicted, the grid cell whose place-cell rates "
+            "each basis heading whose prediction is not empty, the place predicted, the grid cell whose "
+            "place-cell rates "
             "match the prediction best (cosine similarity); from the cells that misread the map (the stored-preplay "
             f"rank correlation below {why.MISREADS_BELOW:g}) and from those that read it (above "
             f"{why.READS_MAP_ABOVE:g}), the predictions, the share lying through the wall (the straight line to "
             "them crosses it) and their median distance.\n\n"] + parts + [said]
+
+
+HORIZONS_M = (2.5, 4.5)  # the horizon look: the map read this far ahead too (4.5 m: the predicted places')
+
+
+def horizon_section(results):
+    """The stored preplay's reading of its map at the distance its predicted places lie,
+    beside the tests' 1 m (looked at after the through-wall test; not a test)."""
+    from . import fidelity_why as why
+    rows = []
+    for stage in ("history_map_reading", "history_map_reading_more"):
+        files = _map_reading_files(results, stage)
+        if files is None:
+            continue
+        near, world, _ = _stored_preplay(*files)
+        far = {r: _stored_preplay(*files, r)[0] for r in HORIZONS_M}
+        for key in sorted(near, key=lambda k: k[1]):
+            grid = near[key]["grid"].ravel()
+            ms = near[key]["map"]
+            gx, gy = np.meshgrid(ms.x, ms.y)
+            start = why.on_start_side(np.stack([gx.ravel(), gy.ravel()], axis=1), world)
+            misreads = start & (grid < why.MISREADS_BELOW)
+            fmt = lambda x: "-" if not np.isfinite(x) else f"{x:.2f}"  # noqa: E731
+            rows.append([str(key[1])] +
+                        [fmt(_nanmedian(c[key]["start"])) for c in [near] + [far[r] for r in HORIZONS_M]] +
+                        [fmt(_nanmedian(far[r][key]["grid"].ravel()[misreads])) for r in HORIZONS_M] +
+                        [fmt(_nanmedian(c[key]["drives"])) for c in [near] + [far[r] for r in HORIZONS_M]])
+    if not rows:
+        return []
+    at = [f"{why.MAP_AHEAD_M:g} m"] + [f"{r:g} m" for r in HORIZONS_M]
+    return ["#### How far ahead the preplay reads\n\n",
+            "Looked at after the through-wall test, and not a test: the stored-preplay rank correlation with the "
+            f"map read {', '.join(at[1:])} ahead as well as the tests' {at[0]} (the through-wall test's predicted "
+            f"places lie about {HORIZONS_M[-1]:g} m ahead), over the start's side's cells, over the cells that "
+            f"misread the map at {at[0]} (below {why.MISREADS_BELOW:g} there), and over the cells trial 0 drove "
+            "from on the start's side (once per drive), seeds 1-15.\n\n",
+            _table(["seed"] + [f"start's side, {a}" for a in at] +
+                   [f"misreading at {at[0]}, read at {a}" for a in at[1:]] + [f"trial 0's drives, {a}" for a in at],
+                   rows), "\n"]
 
 
 STORED_BELOW = 0.5  # the stored-preplay test: a start's-side median below this does not read the map
