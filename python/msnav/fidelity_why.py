@@ -83,17 +83,26 @@ def _near(traj, point, radius):
     return float(np.mean(np.hypot(traj[:, 0] - point[0], traj[:, 1] - point[1]) <= radius))
 
 
+def _to_centre_line(points, wall):
+    """Each point's distance (m) to an obstacle wall's centre line segment."""
+    cx, cy, length, _, yaw = wall
+    u = np.array([np.cos(yaw), np.sin(yaw)])
+    along = np.clip((points[:, :2] - [cx, cy]) @ u, -length / 2, length / 2)
+    return np.hypot(*(points[:, :2] - (np.array([cx, cy]) + along[:, None] * u)).T)
+
+
+def _wall_ends(wall, beyond):
+    """The two ends of an obstacle wall's centre line, each extended by `beyond` m."""
+    cx, cy, length, _, yaw = wall
+    u = np.array([np.cos(yaw), np.sin(yaw)]) * (length / 2 + beyond)
+    return np.array([cx, cy]) - u, np.array([cx, cy]) + u
+
+
 def _near_walls(traj, world, radius):
     """Share of steps within `radius` of any obstacle wall's centre line segment."""
     if not len(world.walls):
         return 0.0
-    best = np.full(len(traj), np.inf)
-    for cx, cy, length, _, yaw in world.walls:
-        u = np.array([np.cos(yaw), np.sin(yaw)])
-        rel = traj[:, :2] - np.array([cx, cy])
-        along = np.clip(rel @ u, -length / 2, length / 2)
-        nearest = np.array([cx, cy]) + along[:, None] * u
-        best = np.minimum(best, np.hypot(*(traj[:, :2] - nearest).T))
+    best = np.min([_to_centre_line(traj, wall) for wall in world.walls], axis=0)
     return float(np.mean(best <= radius))
 
 
@@ -136,7 +145,7 @@ def decisions_by_side(res, world, scale):
         d = res.decisions(idx)
         where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
         start = on_start_side(where, w)
-        q = d[[f"q_{scale}_{k}" for k in range(8)]].to_numpy()
+        q = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
         outcome = d.outcome.to_numpy()
         bearing = np.arctan2(goal[1] - where[:, 1], goal[0] - where[:, 0])
         off = [_turn_deg(b, h) for b, h in zip(bearing, d.heading.to_numpy())]
@@ -170,25 +179,44 @@ LEAST_SHARED = 4  # a decision's rank correlation needs this many headings open 
 FIRST_DRIVES = 100  # the map-reading table's early column: the first drives of the trial
 
 
-def map_ahead(ms, reward, point, ahead=MAP_AHEAD_M):
-    """The map's value `ahead` m from `point` along each basis heading (k x 45 deg): the
-    grid cell nearest that point; NaN inside an obstacle (NaN in the map) or off the grid."""
-    out = np.full(HEADINGS, np.nan)
+def _cell_index(ms, points):
+    """(row, column) of the map grid cell nearest each point (rows of x, y), unclipped:
+    off the grid where either lies outside 0..n-1."""
     step = lambda axis: axis[1] - axis[0] if axis.size > 1 else 1.0  # noqa: E731
-    for k in range(HEADINGS):
-        a = k * 2 * np.pi / HEADINGS
-        px, py = point[0] + ahead * np.cos(a), point[1] + ahead * np.sin(a)
-        i, j = int(round((py - ms.y[0]) / step(ms.y))), int(round((px - ms.x[0]) / step(ms.x)))
-        if 0 <= i < ms.y.size and 0 <= j < ms.x.size:
-            out[k] = reward[i, j]
+    pts = np.asarray(points, float)
+    return (np.rint((pts[..., 1] - ms.y[0]) / step(ms.y)).astype(int),
+            np.rint((pts[..., 0] - ms.x[0]) / step(ms.x)).astype(int))
+
+
+def _ahead_points(points, ahead):
+    """The points `ahead` m from each of `points` (N x 2) along each basis heading: N x 8 x 2."""
+    a = np.arange(HEADINGS) * 2 * np.pi / HEADINGS
+    return np.asarray(points, float)[:, None, :2] + ahead * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+
+def maps_ahead(ms, reward, points, ahead=MAP_AHEAD_M):
+    """map_ahead for each of `points` (N x 2): N x HEADINGS."""
+    i, j = _cell_index(ms, _ahead_points(points, ahead))
+    on = (i >= 0) & (i < ms.y.size) & (j >= 0) & (j < ms.x.size)
+    out = np.full(i.shape, np.nan)
+    out[on] = reward[i[on], j[on]]
     return out
 
 
+def map_ahead(ms, reward, point, ahead=MAP_AHEAD_M):
+    """The map's value `ahead` m from `point` along each basis heading (k x 45 deg): the
+    grid cell nearest that point; NaN inside an obstacle (NaN in the map) or off the grid."""
+    return maps_ahead(ms, reward, np.asarray(point, float)[None, :2], ahead)[0]
+
+
 def _crosses(p, q, a, b):
-    """Whether segments p-q and a-b cross (touching counts)."""
-    cross = lambda o, u, v: (u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0])  # noqa: E731
+    """Whether segments p-q and a-b cross (touching counts); p and q may be arrays of
+    points (... x 2), the answer then one per pair."""
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    cross = lambda o, u, v: (u[..., 0] - o[..., 0]) * (v[..., 1] - o[..., 1]) - \
+        (u[..., 1] - o[..., 1]) * (v[..., 0] - o[..., 0])  # noqa: E731
     d1, d2, d3, d4 = cross(a, b, p), cross(a, b, q), cross(p, q, a), cross(p, q, b)
-    return d1 * d2 <= 0 and d3 * d4 <= 0
+    return (d1 * d2 <= 0) & (d3 * d4 <= 0)
 
 
 def way_round(point, world, margin=WALL_END_MARGIN_M):
@@ -201,9 +229,7 @@ def way_round(point, world, margin=WALL_END_MARGIN_M):
     bearing = lambda q: float(np.arctan2(q[1] - p[1], q[0] - p[0]))  # noqa: E731
     if not len(world.walls):
         return bearing(g)
-    cx, cy, length, _, yaw = world.walls[0]
-    u = np.array([np.cos(yaw), np.sin(yaw)]) * (length / 2 + margin)
-    ends = [np.array([cx, cy]) - u, np.array([cx, cy]) + u]
+    ends = _wall_ends(world.walls[0], margin)
     if not _crosses(p, g, *ends):
         return bearing(g)
     paths = [np.hypot(*(e - p)) + np.hypot(*(g - e)) for e in ends]
@@ -263,12 +289,11 @@ def preplay_q(net, v, epsilon, clamp):
 
 def _crosses_a_wall(p, q, world):
     """Whether segment p-q crosses an obstacle wall's centre line (extended by half the
-    wall's thickness at each end)."""
-    for cx, cy, length, thickness, yaw in world.walls:
-        u = np.array([np.cos(yaw), np.sin(yaw)]) * (length + thickness) / 2
-        if _crosses(p, q, np.array([cx, cy]) - u, np.array([cx, cy]) + u):
-            return True
-    return False
+    wall's thickness at each end); p and q may be arrays of points, as for _crosses."""
+    out = np.zeros(np.broadcast_shapes(np.shape(p)[:-1], np.shape(q)[:-1]), bool)
+    for wall in world.walls:
+        out |= _crosses(p, q, *_wall_ends(wall, wall[3] / 2))
+    return out
 
 
 def _rank_correlation(a, b, least=LEAST_SHARED):
@@ -290,11 +315,8 @@ def wall_distance(points, world):
     pts = np.asarray(points, float)[:, :2]
     sx, sy = world.arena_size
     d = np.minimum.reduce([pts[:, 0] + sx / 2, sx / 2 - pts[:, 0], pts[:, 1] + sy / 2, sy / 2 - pts[:, 1]])
-    for cx, cy, length, thickness, yaw in world.walls:
-        u = np.array([np.cos(yaw), np.sin(yaw)])
-        along = np.clip((pts - [cx, cy]) @ u, -length / 2, length / 2)
-        nearest = np.array([cx, cy]) + along[:, None] * u
-        d = np.minimum(d, np.hypot(*(pts - nearest).T) - thickness / 2)
+    for wall in world.walls:
+        d = np.minimum(d, _to_centre_line(pts, wall) - wall[3] / 2)
     return d
 
 
@@ -330,14 +352,11 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
         open_cells = np.isfinite(v).all(axis=0)
         q = np.full((ny * nx, HEADINGS), np.nan)
         q[open_cells] = preplay_q(net, v[:, open_cells], eps, clamp)
+        values = maps_ahead(ms, reward, points, ahead)
+        values[_crosses_a_wall(points[:, None, :], _ahead_points(points, ahead), w)] = np.nan
         rho = np.full(ny * nx, np.nan)
         for c in np.flatnonzero(open_cells):
-            values = map_ahead(ms, reward, points[c], ahead)
-            for k in range(HEADINGS):
-                a = k * 2 * np.pi / HEADINGS
-                if _crosses_a_wall(points[c], points[c] + ahead * np.array([np.cos(a), np.sin(a)]), w):
-                    values[k] = np.nan
-            rho[c] = _rank_correlation(q[c], values)
+            rho[c] = _rank_correlation(q[c], values[c])
         start = on_start_side(points, w)
         band = (wall_distance(points, w) // BAND_M).astype(int)
         side = open_cells & start & np.isfinite(rho)
@@ -350,12 +369,12 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
         d = d[d.outcome == "drive"]
         where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
         live = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
-        for point, qs in zip(where[on_start_side(where, w)], live[on_start_side(where, w)]):
-            i = int(np.clip(round((point[1] - ms.y[0]) / (ms.y[1] - ms.y[0])), 0, ny - 1))
-            j = int(np.clip(round((point[0] - ms.x[0]) / (ms.x[1] - ms.x[0])), 0, nx - 1))
-            cell["drives"].append(rho[i * nx + j])
-            cell["matched"].append(by_band.get(band[i * nx + j], np.nan))
-            cell["live"].append(_rank_correlation(q[i * nx + j], np.where(qs > 0, qs, np.nan)))
+        there = on_start_side(where, w)
+        i, j = _cell_index(ms, where[there])
+        for c, qs in zip(np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1), live[there]):
+            cell["drives"].append(rho[c])
+            cell["matched"].append(by_band.get(band[c], np.nan))
+            cell["live"].append(_rank_correlation(q[c], np.where(qs > 0, qs, np.nan)))
         out[(variant, seed)] = cell
     return out
 
@@ -391,9 +410,8 @@ def predicted_places(ms, net, world, scale, rho_grid, every=EVERY_NTH_CELL):
         u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - here))
         some = u.sum(axis=0) > 0
         best = points[open_cells][np.argmax(unit(u).T @ grid, axis=1)]
-        for c in np.flatnonzero(some):
-            dist[k, c] = float(np.hypot(*(best[c] - points[chosen[c]])))
-            through[k, c] = _crosses_a_wall(points[chosen[c]], best[c], world)
+        dist[k, some] = np.hypot(*(best[some] - points[chosen[some]]).T)
+        through[k, some] = _crosses_a_wall(points[chosen[some]], best[some], world)
     out = {}
     for name, mask in (("misreads", rho[chosen] < MISREADS_BELOW), ("reads", rho[chosen] > READS_MAP_ABOVE)):
         d = dist[:, mask]
