@@ -1658,6 +1658,7 @@ def why_section(root, results):
     parts.extend(trap_test(results))
     parts.extend(through_wall_test(results))
     parts.extend(horizon_section(results))
+    parts.extend(last_commit_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -1949,16 +1950,17 @@ def _map_reading_files(results, stage):
 
 
 @functools.lru_cache(maxsize=None)
-def _stored_preplay(path, nets_path, ahead=None):
+def _stored_preplay(path, nets_path, ahead=None, led=False):
     """(fidelity_why.stored_preplay, Env 4, the trials table) of the large scale for a
     map-reading stage's file and its networks (paths as strings), with the map read `ahead`
-    m ahead (None: the tests' MAP_AHEAD_M), computed once per report: several sections read
-    them. The cells' map sets are closed with the file."""
+    m ahead (None: the tests' MAP_AHEAD_M), over the drives it led only if `led`, computed
+    once per report: several sections read them. The cells' map sets are closed with the
+    file."""
     from . import fidelity_why as why
     from .networks import load_networks
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         cells = why.stored_preplay(res, nets, "env4_occluded_goal", HISTORY_PATHS_STRATEGY,
-                                   ahead=why.MAP_AHEAD_M if ahead is None else ahead)
+                                   ahead=why.MAP_AHEAD_M if ahead is None else ahead, led=led)
         return cells, res.world_data["env4_occluded_goal"], res.trials
 
 
@@ -2181,6 +2183,87 @@ def trap_test(results):
             "The prediction of docs/fidelity-why.md (\"the trap test\"), written before the run: at every "
             f"predicted seed but at most {TRAP_EXCEPTIONS}, the drives' median lies below the side's by more than "
             f"{TRAP_MARGIN:g}; {said}.\n\n"]
+
+
+LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side
+
+
+def last_commit_verdict(rows, side=LAST_COMMIT_SIDE_AT_LEAST, margin=TRAP_MARGIN, exceptions=TRAP_EXCEPTIONS):
+    """The last commit's trap test's prediction (docs/fidelity-why.md): at every seed where
+    trial 0 timed out, (1) it spent at least `side` of its steps on the start's side, and
+    (2) at all of them but at most `exceptions`, the median over the drives the large
+    scale led there lies below the start's side's by more than `margin` (trap_verdict).
+    rows: {seed: (trial 0 timed out, its share on the start's side, the side's median, the
+    led drives' median)}. (predicted seeds, first part held, second part held): both None
+    when no seed is predicted."""
+    seeds = sorted(s for s, r in rows.items() if r[0])
+    if not seeds:
+        return seeds, None, None
+    first = all(rows[s][1] >= side for s in seeds)
+    _, second = trap_verdict({s: (r[0], r[2], r[3]) for s, r in rows.items()}, margin, exceptions)
+    return seeds, first, second
+
+
+def last_commit_test(results):
+    """The last commit's trap test (the history_last_commit stage): whether the profile's
+    multiscale agent fails in Env 4 where its large scale's stored preplay misreads the map
+    at the preplay's horizon, as e97aea1's large scale does."""
+    from . import fidelity_why as why
+    files = _map_reading_files(results, "history_last_commit")
+    if files is None:
+        return []
+    far_m = HORIZONS_M[-1]
+    far, world, trials = _stored_preplay(*files, far_m, True)
+    near = _stored_preplay(*files, None, True)[0]
+    every = _stored_preplay(*files, far_m, False)[0]
+    with load(Path(files[0])) as res:
+        where = {(v, seed): (steps, out, side) for v, seed, _, i, steps, out, _, side, _, _
+                 in why.where_trials(res, "env4_occluded_goal") if i == 0}
+        variant = next(iter(dict.fromkeys(res.trials.variant)))
+        check = repeat_check(res.trials, results / "loops", "path_efficiency", "loop_detector_final",
+                             "These trials repeat the loops study's full-size trials of the same seeds (its code, "
+                             "commit 41d995f's)")
+    here = results / "history"
+    med, fmt = _nanmedian, lambda x: "-" if not np.isfinite(x) else f"{x:.2f}"  # noqa: E731
+    rows, table = {}, []
+    for key, c in sorted(far.items(), key=lambda kv: kv[0][1]):
+        seed = key[1]
+        steps, out, side = where[key]
+        rows[seed] = (out, side, med(c["start"]), med(c["drives"]))
+        table.append([str(seed), str(steps), "yes" if out else "no",
+                      "yes" if out else "no (trial 0 reached the goal)", _pct(side),
+                      f"{len(c['drives'])} of {len(every[key]['drives'])}", fmt(rows[seed][2]), fmt(rows[seed][3]),
+                      fmt(rows[seed][2] - rows[seed][3]), fmt(med(near[key]["start"])),
+                      fmt(med(near[key]["drives"])), f"{c['map_error']:.1g}"])
+    seeds, first, second = last_commit_verdict(rows)
+    if first is None:
+        said = "no seed was predicted"
+    else:
+        said = (f"the first part {'held' if first else 'did not hold'} and the second "
+                f"{'held' if second else 'did not hold'} (the predicted seeds: {', '.join(map(str, seeds))})")
+    at = f"{far_m:g} m"
+    return ["#### The last commit's trap test\n\n",
+            "From `scripts/fidelity --stage history_last_commit` (the history study's code; the finals' name, so "
+            f"the finals' mappings): `{variant}`, the profile as the authors' last commit has it, its multiscale "
+            "agent's first three Env 4 trials (first attempts) at root seeds "
+            f"{', '.join(map(str, sorted(rows)))}, with their decisions, the maps after goal discovery and the "
+            "networks. Each seed: trial 0's steps, whether it timed out, its share of steps on the start's side "
+            "of the wall's line; of its drives on the start's side, those the large scale led (the decision's "
+            "dominant scale); the large scale's stored-preplay rank correlation (as in the stored-preplay test) "
+            f"with the map read {at} ahead, the preplay's horizon: its median over the start's side's cells and "
+            "over the cells of those drives (once per drive), and how far the second lies below the first; "
+            f"beside them, not predicted, the same two medians with the map read {why.MAP_AHEAD_M:g} m ahead; "
+            "and the map check. Wall time: "
+            f"{_wall_time(_times(here), 'exp1_history_last_commit')}, and "
+            f"{_wall_time(_times(here), 'exp1_history_last_commit_networks')} for `msnav map`.{check}\n\n",
+            _table(["seed", "trial 0's steps", "timed out", "predicted", "start's side",
+                    "start's-side drives the large scale led", f"start's side, {at}", f"their cells, {at}",
+                    "below the side by", f"start's side, {why.MAP_AHEAD_M:g} m",
+                    f"their cells, {why.MAP_AHEAD_M:g} m", "map check"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the last commit's trap test\"), written before the run: at "
+            f"every predicted seed, (1) trial 0 spends at least {_pct(LAST_COMMIT_SIDE_AT_LEAST)} of its steps on "
+            f"the start's side, and (2) at all of them but at most {TRAP_EXCEPTIONS}, the led drives' median at "
+            f"{at} lies below the side's by more than {TRAP_MARGIN:g}; {said}.\n\n"]
 
 
 NAVIGATED_BELOW = 0.5  # an episode that explores for less than this share of its steps navigated

@@ -320,7 +320,7 @@ def wall_distance(points, world):
     return d
 
 
-def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
+def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M, led=False):
     """The stored networks' reading of their map: {(variant, root seed): {"start", "goal":
     [each open grid cell's rank correlation between the stored preplay's Q values there
     and the map `ahead` m ahead, over the headings whose way there crosses no wall and
@@ -332,7 +332,9 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
     difference between the stored map and the stored reward weights over its place
     fields, "grid": the cells' correlations (ny x nx), "path": trial `trial`'s path (x, y),
     "map": the map set}}, of a file run with `decisions: true` and maps and the networks
-    file `nets` of its mappings (networks.Networks); `scale`'s."""
+    file `nets` of its mappings (networks.Networks); `scale`'s. led: of trial `trial`'s
+    drives, only those `scale` led (the decision's dominant scale: in a fusion, the drives
+    whose heading it set)."""
     from .networks import reward_rates
     w = res.world_data[world]
     params = _params(res)
@@ -366,7 +368,10 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M):
                 "path": traj[:, :2],
                 "map": ms}
         d = res.decisions(idx)
-        d = d[d.outcome == "drive"]
+        keep = d.outcome == "drive"
+        if led:
+            keep &= d.dominant_scale == res.scale_names.index(scale)
+        d = d[keep]
         where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
         live = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
         there = on_start_side(where, w)

@@ -177,6 +177,10 @@ HISTORY_MAP_READING = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strate
 MAP_READING_SEEDS = list(range(1, 10))
 # The trap test: the same at root seeds new to the study.
 TRAP_SEEDS = list(range(10, 16))
+# The last commit's trap test: the profile as it stands (LOOP_DETECTOR's variant) in the
+# same way, its multiscale agent's first three Env 4 trials, led mostly by the large scale.
+HISTORY_LAST_COMMIT = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["multiscale"]},
+                                           {"resolution": 0.25})}
 HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
             "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
                     "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
@@ -286,6 +290,10 @@ STAGES = {
                                       study="history", paths=True, tracked=False, decisions=True, networks=True,
                                       label="full mapping, Env 4, the large scale with decisions, maps and "
                                             "networks at more seeds (the trap test)"),
+    "history_last_commit": Stage(HISTORY_LAST_COMMIT, 0, "loop_detector_only", seeds=MAP_READING_SEEDS, name="final",
+                                 study="history", paths=True, tracked=False, decisions=True, networks=True,
+                                 label="full mapping, Env 4, the last commit's multiscale agent with decisions, maps "
+                                       "and networks (the last commit's trap test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

@@ -1675,6 +1675,66 @@ class TrapTest(unittest.TestCase):
         self.assertEqual(fr.trap_verdict({12: (False, 0.6, 0.2)}), ([], None))
 
 
+class LastCommitTrapTest(unittest.TestCase):
+    def fake(self):
+        """A result file of one first-attempt trial with two drives on a 3 x 3 grid (1 m
+        apart), the first led by the large scale from the centre, the second by the small
+        from (1, 0), and networks of 4 place cells; a wall far north, so every cell lies on
+        the start's side."""
+        import pandas as pd
+        import yaml
+        from types import SimpleNamespace
+        rng = np.random.default_rng(3)
+        grid = np.arange(-1.0, 1.01, 1.0)
+        reward = rng.random((3, 3))
+        rates = rng.random((4, 3, 3))
+        ms = SimpleNamespace(x=grid, y=grid, reward=lambda scale: reward, place_rates=lambda scale: rates)
+        net = SimpleNamespace(adjacency_a=rng.random((4, 4)).astype(np.float32),
+                              adjacency_b=rng.random((4, 4)).astype(np.float32),
+                              reward=rng.random(4).astype(np.float32))
+        nets = SimpleNamespace(network=lambda world, root_seed, variant: SimpleNamespace(scales={"large": net}))
+        world = SimpleNamespace(walls=np.array([[0.0, 8.0, 1.0, 0.1, 0.0]]), start=np.array([0.0, -1.0, 0.0]),
+                                goal=np.array([0.0, 9.0, 0.5]), arena_size=(20.0, 20.0))
+        traj = np.zeros((6, 3))
+        traj[3:, 0] = 1.0                                                   # steps 4-6 at (1, 0)
+        q = rng.random((2, 8))
+        d = pd.DataFrame({"step": [1, 4], "outcome": ["drive", "drive"], "dominant_scale": [2, 0],
+                          **{f"q_large_{k}": q[:, k] for k in range(8)}})
+        trials = pd.DataFrame({"attempt": [0], "failed": [False], "index": [0], "world": ["env4"],
+                               "variant": ["v"], "root_seed": [2], "strategy": ["multiscale"]})
+        config = yaml.safe_dump({"variants": [{"name": "v", "config": {"params": {"reward_epsilon": 1e-4,
+                                                                                   "reward_clamp": 1e6}}}]})
+        res = SimpleNamespace(world_data={"env4": world}, trials=trials, decisions=lambda idx: d,
+                              trajectory_arrays=lambda idx: ((traj, np.zeros(6, int)), None),
+                              map_set=lambda world, variant, root_seed: ms, attrs={"config_yaml": config},
+                              scale_names=["small", "medium", "large"])
+        return res, nets
+
+    def test_led_keeps_only_the_drives_the_scale_led(self):
+        from msnav import fidelity_why as why
+        res, nets = self.fake()
+        every = why.stored_preplay(res, nets, "env4", "large")[("v", 2)]
+        led = why.stored_preplay(res, nets, "env4", "large", led=True)[("v", 2)]
+        centre, east = every["grid"][1, 1], every["grid"][1, 2]
+        self.assertTrue(np.isfinite(centre) and np.isfinite(east) and centre != east)
+        np.testing.assert_array_equal(every["drives"], [centre, east])
+        np.testing.assert_array_equal(led["drives"], [centre])             # the small scale's drive left out
+        self.assertEqual(len(led["live"]), 1)
+        np.testing.assert_array_equal(led["grid"], every["grid"])          # the cells' reading is the same
+
+    def test_the_verdict_asks_the_side_at_every_predicted_seed_and_the_trap_at_all_but_one(self):
+        from msnav import fidelity_report as fr
+        side, margin = fr.LAST_COMMIT_SIDE_AT_LEAST, fr.TRAP_MARGIN
+        rows = {1: (True, 0.99, 0.7, 0.3), 2: (True, side, 0.6, 0.6),      # seed 2: the one trap exception
+                3: (False, 0.5, 0.7, 0.9)}                                  # trial 0 reached the goal: not asked
+        self.assertEqual(fr.last_commit_verdict(rows), ([1, 2], True, True))
+        rows[4] = (True, side - 0.01, 0.7, 0.7 - margin - 0.01)            # off the start's side too often
+        self.assertEqual(fr.last_commit_verdict(rows), ([1, 2, 4], False, True))
+        rows[4] = (True, 1.0, 0.7, 0.7 - margin)                           # by the margin exactly: a second exception
+        self.assertEqual(fr.last_commit_verdict(rows), ([1, 2, 4], True, False))
+        self.assertEqual(fr.last_commit_verdict({3: rows[3]}), ([], None, None))
+
+
 class UnfinishedStage(unittest.TestCase):
     def test_a_stage_with_journals_and_no_finished_seed_is_running_not_unrun(self):
         import tempfile
