@@ -287,6 +287,20 @@ def preplay_q(net, v, epsilon, clamp):
     return out
 
 
+def grid_preplay_q(ms, rates, net, epsilon, clamp):
+    """The stored preplay's Q values at every cell of a map grid (preplay_q of the map's
+    place-cell rates `rates`, n_place x ny x nx, there): (the cells' points, ny*nx x 2;
+    which cells are open, the rates finite; their Q values, ny*nx x HEADINGS, NaN at the
+    closed ones)."""
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    v = rates.reshape(rates.shape[0], -1)
+    open_cells = np.isfinite(v).all(axis=0)
+    q = np.full((v.shape[1], HEADINGS), np.nan)
+    q[open_cells] = preplay_q(net, v[:, open_cells], epsilon, clamp)
+    return points, open_cells, q
+
+
 def _crosses_a_wall(p, q, world):
     """Whether segment p-q crosses an obstacle wall's centre line (extended by half the
     wall's thickness at each end); p and q may be arrays of points, as for _crosses."""
@@ -348,12 +362,7 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M, led=Fals
         eps, clamp = float(params[variant]["reward_epsilon"]), float(params[variant]["reward_clamp"])
         error = float(np.nanmax(np.abs(reward_rates(net.reward, rates, eps, clamp) - reward)))
         ny, nx = reward.shape
-        gx, gy = np.meshgrid(ms.x, ms.y)
-        points = np.stack([gx.ravel(), gy.ravel()], axis=1)
-        v = rates.reshape(rates.shape[0], -1)
-        open_cells = np.isfinite(v).all(axis=0)
-        q = np.full((ny * nx, HEADINGS), np.nan)
-        q[open_cells] = preplay_q(net, v[:, open_cells], eps, clamp)
+        points, open_cells, q = grid_preplay_q(ms, rates, net, eps, clamp)
         values = maps_ahead(ms, reward, points, ahead)
         values[_crosses_a_wall(points[:, None, :], _ahead_points(points, ahead), w)] = np.nan
         rho = np.full(ny * nx, np.nan)
@@ -424,6 +433,130 @@ def predicted_places(ms, net, world, scale, rho_grid, every=EVERY_NTH_CELL):
         out[name] = (int(made.sum()), float(through[:, mask][made].mean()) if made.any() else np.nan,
                      float(np.median(d[made])) if made.any() else np.nan)
     return out
+
+
+BEAMS = 720  # the rangefinder's beams, beam j at world angle 2 pi j / BEAMS (sim/rangefinder.h)
+BODY_RADIUS_M = 0.1675  # the robot's body (sim/simulation.h): a drive stops short of a wall by this
+FLOW_RING_M = 0.5  # the static-flow test: flows start at the start and at FLOW_RING_POINTS this far around it
+FLOW_RING_POINTS = 16
+
+
+def _wall_segments(world):
+    """The segments (S x 2 x 2) a beam can hit: the arena boundary's inner faces and each
+    obstacle box's four edges."""
+    sx, sy = np.asarray(world.arena_size, float) / 2
+    corners = [np.array([[-sx, -sy], [sx, -sy], [sx, sy], [-sx, sy]])]
+    for cx, cy, length, thick, yaw in world.walls:
+        u, n = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
+        corners.append(np.array([[cx, cy] + a * length / 2 * u + b * thick / 2 * n
+                                 for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]))
+    return np.array([[c[i], c[(i + 1) % 4]] for c in corners for i in range(4)])
+
+
+def ranges_at(points, world, beams=BEAMS, reach=np.inf):
+    """The ranges a rangefinder at each of `points` (N x 2) would read: the distance along
+    each beam's world angle 2 pi j / beams to the nearest wall, at most `reach` (N x beams)."""
+    a = 2 * np.pi * np.arange(beams) / beams
+    d = np.stack([np.cos(a), np.sin(a)], axis=1)                        # beams x 2
+    seg = _wall_segments(world)
+    o = np.asarray(points, float)[:, None, None, :2]                    # N x 1 x 1 x 2
+    a0, e = seg[None, None, :, 0], (seg[:, 1] - seg[:, 0])[None, None]  # 1 x 1 x S x 2
+    dd = d[None, :, None, :]                                            # 1 x beams x 1 x 2
+    cross = lambda u, v: u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]  # noqa: E731
+    denom = cross(dd, e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t, s = cross(a0 - o, e) / denom, cross(a0 - o, dd) / denom
+    hit = (denom != 0) & (t >= 0) & (s >= 0) & (s <= 1)
+    return np.minimum(np.where(hit, t, np.inf).min(axis=2), reach)
+
+
+def obstacle_mask(ranges, d_safe, sector_deg, from_heading):
+    """Which basis headings the agent leaves open (N x HEADINGS) given ranges (N x beams),
+    as model/fusion.cpp's obstacle_mask: a heading is open when its sector's nearest range
+    is at least d_safe; the sector is centred on the heading, or (from_heading) the beams
+    from the heading clockwise over the sector's width less one beam."""
+    beams = ranges.shape[1]
+    spacing, half = 2 * np.pi / beams, np.radians(sector_deg) / 2
+    j = spacing * np.arange(beams)
+    out = np.empty((ranges.shape[0], HEADINGS), bool)
+    for k in range(HEADINGS):
+        theta = k * 2 * np.pi / HEADINGS
+        mid, width = (theta - half + spacing / 2, half - spacing / 2) if from_heading else (theta, half)
+        sector = np.abs(np.angle(np.exp(1j * (j - mid)))) <= width + 1e-9
+        out[:, k] = ranges[:, sector].min(axis=1) >= d_safe
+    return out
+
+
+def flow_starts(world, ring=FLOW_RING_M, points=FLOW_RING_POINTS):
+    """The static-flow test's starting points: the start and `points` around it, `ring` m away."""
+    a = 2 * np.pi * np.arange(points) / points
+    s = np.asarray(world.start[:2], float)
+    return np.vstack([s, s + ring * np.stack([np.cos(a), np.sin(a)], axis=1)])
+
+
+def _in_goal(points, world, params):
+    r, g = float(params["goal_radius"]), np.asarray(world.goal[:2], float)
+    off = np.abs(np.asarray(points, float) - g)
+    return (off.max(axis=-1) if params["goal_shape"] == "square" else np.hypot(*off.T)) <= r
+
+
+def static_flow(ms, q, world, params, starts, drive_m, decisions):
+    """The stored network's decisions followed with nothing a trial adds (no learning, no
+    noise, no loop escapes), from each of `starts` (N x 2): at a point, the Q values `q`
+    (ny*nx x HEADINGS, NaN at closed cells) of the nearest open map cell, each heading the
+    obstacle rule closes at that point zeroed (the variant's d_safe and sector, from
+    ranges_at); if the largest reaches the validity threshold, a drive of `drive_m` along
+    the Q-weighted mean heading, or no move if that would end within the body's radius of
+    a wall. Runs `decisions` decisions, or until the point is in the goal (the variant's
+    goal test) or no heading is valid. Returns, per start: (outcome "goal", "no valid
+    heading" or "held", decisions made, the share of them on the start's side of the
+    wall's line, the end point)."""
+    from scipy.ndimage import distance_transform_edt
+    ny, nx = ms.y.size, ms.x.size
+    closed = ~np.isfinite(q).all(axis=1).reshape(ny, nx)
+    _, (ni, nj) = distance_transform_edt(closed, return_indices=True)
+    nearest_open = (ni * nx + nj).ravel()
+    a = np.arange(HEADINGS) * 2 * np.pi / HEADINGS
+    sector_rule = params["obstacle_sector"] == "from_heading"
+    threshold = float(params["validity_threshold"])
+    p = np.asarray(starts, float)[:, :2].copy()
+    live = np.ones(len(p), bool)
+    outcome = np.full(len(p), "held", dtype=object)
+    made, on_start = np.zeros(len(p), int), np.zeros(len(p), int)
+    for _ in range(decisions):
+        done = _in_goal(p, world, params) & live
+        outcome[done], live[done] = "goal", False
+        if not live.any():
+            break
+        idx = np.flatnonzero(live)
+        i, j = _cell_index(ms, p[idx])
+        cells = nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
+        mask = obstacle_mask(ranges_at(p[idx], world, reach=float(params["d_safe"]) + 1.0),
+                             float(params["d_safe"]), float(params["obstacle_sector_deg"]), sector_rule)
+        qs = np.where(mask, q[cells], 0.0)
+        valid = qs.max(axis=1) >= threshold
+        outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
+        idx, qs = idx[valid], qs[valid]
+        heading = np.arctan2(qs @ np.sin(a), qs @ np.cos(a))
+        to = p[idx] + drive_m * np.stack([np.cos(heading), np.sin(heading)], axis=1)
+        free = wall_distance(to, world) >= BODY_RADIUS_M
+        made[idx] += 1
+        on_start[idx] += on_start_side(p[idx], world)
+        p[idx[free]] = to[free]
+    done = _in_goal(p, world, params) & live
+    outcome[done] = "goal"
+    share = np.where(made > 0, on_start / np.maximum(made, 1), np.nan)
+    return [(o, int(m), float(sh), pt) for o, m, sh, pt in zip(outcome, made, share, p)]
+
+
+def drive_length(res, idx, traj):
+    """The median distance (m) a trial's drives covered: from a drive's first step to
+    decision_steps steps on, over its decisions with outcome "drive"."""
+    steps = _drive_steps(res)[res.trials.loc[idx, "variant"]]
+    d = res.decisions(idx)
+    s = d[d.outcome == "drive"].step.to_numpy() - 1
+    s = s[s + steps < len(traj)]
+    return float(np.median(np.hypot(*(traj[s + steps, :2] - traj[s, :2]).T))) if len(s) else np.nan
 
 
 def stored_preplay_figure(cells, world, out_dir, figures, name):

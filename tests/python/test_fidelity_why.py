@@ -1738,6 +1738,89 @@ class LastCommitTrapTest(unittest.TestCase):
         self.assertEqual(fr.last_commit_verdict({3: rows[3]}), ([], None, None))
 
 
+class StaticFlow(unittest.TestCase):
+    # A 20 x 20 m arena with one wall box 4 m long and 0.4 m thick along x at the origin.
+    @staticmethod
+    def world(walls=((0.0, 0.0, 4.0, 0.4, 0.0),), start=(-5.0, 0.0), goal=(-3.0, 0.0)):
+        from types import SimpleNamespace
+        return SimpleNamespace(walls=np.array(walls), arena_size=(20.0, 20.0), start=np.array([*start, 0.0]),
+                               goal=np.array([*goal, 0.5]))
+
+    def test_a_range_is_the_distance_to_the_nearest_face_along_the_beam(self):
+        from msnav import fidelity_why as why
+        r = why.ranges_at([(0.0, -3.0)], self.world(), beams=8)[0]
+        # east to x = 10; north-east misses the box (it would meet y = -0.2 at x = 2.8) and meets
+        # x = 10 at t = 10 sqrt 2; north the box's lower face at y = -0.2; west x = -10; south y = -10
+        np.testing.assert_allclose(r[[0, 1, 2, 4, 6]], [10.0, 10 * np.sqrt(2), 2.8, 10.0, 7.0])
+        self.assertAlmostEqual(why.ranges_at([(0.0, -3.0)], self.world(), beams=8, reach=5.0)[0, 0], 5.0)
+
+    def test_the_mask_closes_a_heading_whose_sector_holds_a_near_range(self):
+        from msnav import fidelity_why as why
+        ranges = np.array([[2.0] * 7 + [0.5]])                  # 8 beams, 45 deg apart: beam 7 (315 deg) near
+        # centred, 90 deg wide: heading k's sector is beams k-1, k, k+1
+        np.testing.assert_array_equal(why.obstacle_mask(ranges, 1.0, 90.0, False)[0],
+                                      [False, True, True, True, True, True, False, False])
+        # from the heading clockwise, one beam less than 90 deg: beams k-1 and k
+        np.testing.assert_array_equal(why.obstacle_mask(ranges, 1.0, 90.0, True)[0],
+                                      [False, True, True, True, True, True, True, False])
+
+    def test_a_flow_drives_the_mean_heading_until_the_goal_a_closed_way_or_the_limit(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q = np.zeros((grid.size, grid.size, 8))
+        q[grid > -4, :, 0] = 1.0                                 # east, north of y = -4; nothing south of it
+        q = q.reshape(-1, 8)
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))  # far north: every start on the start's side
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1,
+                      goal_shape="square", goal_radius=0.5)
+        starts = [(-5.0, 0.0), (-5.0, 2.0), (0.0, -6.0)]
+        flows = why.static_flow(ms, q, world, params, starts, 0.6, 40)
+        # -5, -4.4, -3.8, -3.2: in the goal square after 3 drives
+        self.assertEqual(flows[0][:3], ("goal", 3, 1.0))
+        np.testing.assert_allclose(flows[0][3], (-3.2, 0.0), atol=1e-12)
+        # 2 m north of it: east to x = 9.4 after 24 drives, where the east wall lies 0.6 m ahead
+        self.assertEqual(flows[1][:2], ("no valid heading", 24))
+        np.testing.assert_allclose(flows[1][3], (9.4, 2.0), atol=1e-9)
+        self.assertEqual(flows[2][:2], ("no valid heading", 0))  # no Q value there
+        # with no safe distance the 25th drive would end 0 m from the wall: it stays, held to the limit
+        flows = why.static_flow(ms, q, world, dict(params, d_safe=0.0), starts[1:2], 0.6, 40)
+        self.assertEqual(flows[0][:2], ("held", 40))
+        np.testing.assert_allclose(flows[0][3], (9.4, 2.0), atol=1e-9)
+
+    def test_the_verdict_asks_most_timed_out_seeds_held_and_every_other_led(self):
+        from msnav import fidelity_report as fr
+        least = fr.FLOW_HELD_AT_LEAST
+        rows = {s: (True, 8, 17) for s in range(1, least + 1)}               # 8 of 17: fewer than half
+        rows[least + 1] = (True, 9, 17)                                      # a timed-out seed led: allowed
+        rows[50] = (False, 9, 17)                                            # at least half
+        (out, held), (reached, led), a, b = fr.static_flow_verdict(rows)
+        self.assertEqual((len(out), len(held), reached, led, a, b), (least + 1, least, [50], [50], True, True))
+        rows[1] = (True, 9, 17)                                              # one held seed fewer
+        self.assertEqual(fr.static_flow_verdict(rows)[2:], (False, True))
+        rows[51] = (False, 8, 17)                                            # a seed that reached the goal, held
+        self.assertEqual(fr.static_flow_verdict(rows)[2:], (False, False))
+        self.assertEqual(fr.static_flow_verdict({50: (False, 9, 17)})[2:], (None, True))
+
+    def test_the_drive_length_is_the_median_distance_of_a_drives_steps(self):
+        import pandas as pd
+        import yaml
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        traj = np.zeros((45, 3))
+        traj[:, 0] = 0.1 * np.arange(45)                         # 0.1 m a step
+        traj[20:, 0] = traj[20, 0]                               # standing still from step 21
+        d = pd.DataFrame({"step": [1, 11, 21, 31, 37], "outcome": ["drive", "loop", "drive", "drive", "drive"]})
+        config = yaml.safe_dump({"variants": [{"name": "v", "config": {"params": {"decision_steps": 10}}}]})
+        res = SimpleNamespace(trials=pd.DataFrame({"variant": ["v"]}), decisions=lambda idx: d,
+                              attrs={"config_yaml": config})
+        # drives from steps 1 (1.0 m), 21 and 31 (0 m); the one at 37 runs past the path's end
+        self.assertAlmostEqual(why.drive_length(res, 0, traj), 0.0)
+        d.loc[3, "outcome"] = "loop"
+        self.assertAlmostEqual(why.drive_length(res, 0, traj), 0.5)
+
+
 class UnfinishedStage(unittest.TestCase):
     def test_a_stage_with_journals_and_no_finished_seed_is_running_not_unrun(self):
         import tempfile
