@@ -2251,8 +2251,9 @@ def static_flow_test(results):
         rows[seed] = (timed_out, len(goal), len(fl))
         table.append([str(seed), "yes" if timed_out else "no", f"{drive:.3f} m", str(decisions),
                       f"{len(goal)} of {len(fl)}", str(int(np.median(goal))) if goal else "-",
-                      str(outcomes.count("no valid heading")), str(len(held_flows)),
-                      _pct(np.median([f[2] for f in held_flows])) if held_flows else "-"])
+                      str(outcomes.count("no valid heading")), str(len(held_flows))] +
+                     ([_pct(np.median([f[2] for f in held_flows])), f"{np.median([f[4] for f in held_flows]):.1f} m",
+                       f"{np.median([f[5] for f in held_flows]):.1f} m"] if held_flows else ["-"] * 3))
     (out, held), (reached, led), a, b = static_flow_verdict(rows)
     part = lambda ok: "no seed to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The static-flow test\n\n",
@@ -2269,10 +2270,13 @@ def static_flow_test(results):
             "the goal (the variant's goal test) or meet a point where no heading is valid (where the agent "
             "would explore). Each seed: whether trial 0 timed out, the drive length, the decisions allowed, "
             "the flows that reached the goal and their median decisions, the flows that met no valid heading, "
-            "those held to the limit, and the median share of a held flow's decisions on the start's side of "
-            "the wall's line.\n\n",
+            "those held to the limit, and of the held flows (medians; the last two columns added after the "
+            "computation, not part of the prediction): the share of decisions on the start's side of the wall's "
+            f"line, and over their last {why.FLOW_TAIL} decisions, the extent of the points reached (the larger "
+            "of their x and y ranges) and the length of the path between them.\n\n",
             _table(["seed", "trial 0 timed out", "drive", "decisions allowed", "flows reaching the goal",
-                    "their decisions", "no valid heading", "held", "held: start's side"], table), "\n",
+                    "their decisions", "no valid heading", "held", "held: start's side",
+                    f"last {why.FLOW_TAIL} decisions: extent", "path"], table), "\n",
             "The prediction of docs/fidelity-why.md (\"the static-flow test\"), written before its computation: "
             f"(a) at {FLOW_HELD_AT_LEAST} or more of the seeds whose trial 0 timed out, fewer than half the flows "
             f"reach the goal: it is so at {len(held)} of {len(out)} ({', '.join(map(str, held)) or 'none'}), so "

@@ -500,7 +500,10 @@ def _in_goal(points, world, params):
     return (off.max(axis=-1) if params["goal_shape"] == "square" else np.hypot(*off.T)) <= r
 
 
-def static_flow(ms, q, world, params, starts, drive_m, decisions):
+FLOW_TAIL = 12  # the static-flow test: a held flow's last decisions, over which its extent and path are measured
+
+
+def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL):
     """The stored network's decisions followed with nothing a trial adds (no learning, no
     noise, no loop escapes), from each of `starts` (N x 2): at a point, the Q values `q`
     (ny*nx x HEADINGS, NaN at closed cells) of the nearest open map cell, each heading the
@@ -510,7 +513,9 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions):
     a wall. Runs `decisions` decisions, or until the point is in the goal (the variant's
     goal test) or no heading is valid. Returns, per start: (outcome "goal", "no valid
     heading" or "held", decisions made, the share of them on the start's side of the
-    wall's line, the end point)."""
+    wall's line, the end point, and over the last `tail` decisions (or as many as it made)
+    the extent of the points it reached (the larger of their x and y ranges) and the
+    length of its path between them)."""
     from scipy.ndimage import distance_transform_edt
     ny, nx = ms.y.size, ms.x.size
     closed = ~np.isfinite(q).all(axis=1).reshape(ny, nx)
@@ -523,6 +528,8 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions):
     live = np.ones(len(p), bool)
     outcome = np.full(len(p), "held", dtype=object)
     made, on_start = np.zeros(len(p), int), np.zeros(len(p), int)
+    last = np.full((tail + 1, len(p), 2), np.nan)   # the points after each of the last decisions, oldest first
+    last[-1] = p
     for _ in range(decisions):
         done = _in_goal(p, world, params) & live
         outcome[done], live[done] = "goal", False
@@ -543,10 +550,15 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions):
         made[idx] += 1
         on_start[idx] += on_start_side(p[idx], world)
         p[idx[free]] = to[free]
+        last[:-1, idx], last[-1, idx] = last[1:, idx], p[idx]
     done = _in_goal(p, world, params) & live
     outcome[done] = "goal"
     share = np.where(made > 0, on_start / np.maximum(made, 1), np.nan)
-    return [(o, int(m), float(sh), pt) for o, m, sh, pt in zip(outcome, made, share, p)]
+    with np.errstate(invalid="ignore"):
+        extent = np.nanmax(np.nanmax(last, axis=0) - np.nanmin(last, axis=0), axis=1)
+    path = np.nansum(np.hypot(*np.moveaxis(np.diff(last, axis=0), -1, 0)), axis=0)
+    return [(o, int(m), float(sh), pt, float(e), float(ln))
+            for o, m, sh, pt, e, ln in zip(outcome, made, share, p, extent, path)]
 
 
 def drive_length(res, idx, traj):

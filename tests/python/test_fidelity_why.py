@@ -1776,18 +1776,21 @@ class StaticFlow(unittest.TestCase):
         params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1,
                       goal_shape="square", goal_radius=0.5)
         starts = [(-5.0, 0.0), (-5.0, 2.0), (0.0, -6.0)]
-        flows = why.static_flow(ms, q, world, params, starts, 0.6, 40)
+        flows = why.static_flow(ms, q, world, params, starts, 0.6, 40, tail=2)
         # -5, -4.4, -3.8, -3.2: in the goal square after 3 drives
         self.assertEqual(flows[0][:3], ("goal", 3, 1.0))
         np.testing.assert_allclose(flows[0][3], (-3.2, 0.0), atol=1e-12)
+        np.testing.assert_allclose(flows[0][4:], (1.2, 1.2), atol=1e-9)   # its last 2 drives: -4.4 to -3.2
         # 2 m north of it: east to x = 9.4 after 24 drives, where the east wall lies 0.6 m ahead
         self.assertEqual(flows[1][:2], ("no valid heading", 24))
         np.testing.assert_allclose(flows[1][3], (9.4, 2.0), atol=1e-9)
         self.assertEqual(flows[2][:2], ("no valid heading", 0))  # no Q value there
+        self.assertEqual(flows[2][4:], (0.0, 0.0))
         # with no safe distance the 25th drive would end 0 m from the wall: it stays, held to the limit
         flows = why.static_flow(ms, q, world, dict(params, d_safe=0.0), starts[1:2], 0.6, 40)
         self.assertEqual(flows[0][:2], ("held", 40))
         np.testing.assert_allclose(flows[0][3], (9.4, 2.0), atol=1e-9)
+        self.assertEqual(flows[0][4:], (0.0, 0.0))               # standing at the wall for its last decisions
 
     def test_the_verdict_asks_most_timed_out_seeds_held_and_every_other_led(self):
         from msnav import fidelity_report as fr
