@@ -1660,6 +1660,7 @@ def why_section(root, results):
     parts.extend(horizon_section(results))
     parts.extend(last_commit_test(results))
     parts.extend(static_flow_test(results))
+    parts.extend(last_commit_flow_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2189,25 +2190,26 @@ def trap_test(results):
 @functools.lru_cache(maxsize=None)
 def _static_flows(path, nets_path):
     """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
-    fidelity_why.static_flow from flow_starts)} of the large scale for a map-reading
-    stage's file and its networks; the flows may make as many decisions as the median
-    timed-out trial of the file (its steps over the variant's decision steps)."""
+    fidelity_why.static_flow from flow_starts)} of a map-reading stage's file and its
+    networks, each trial 0's strategy's scales fused; the flows may make as many decisions
+    as the median timed-out trial of the file (its steps over the variant's decision
+    steps)."""
     from . import fidelity_why as why
     from .networks import load_networks
     world_name = "env4_occluded_goal"
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world, params, t = res.world_data[world_name], why._params(res), res.trials
-        for (variant, seed, _), idx, traj, _, _ in why._episode_paths(res, world=world_name):
+        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=world_name):
             if int(t.loc[idx, "index"]) != 0:
                 continue
             p = params[variant]
             out_of_time = t[(t.variant == variant) & t.timed_out & (t.world == world_name)]
             decisions = int(np.median(out_of_time.steps) // int(p["decision_steps"]))
             ms = res.map_set(world_name, variant=variant, root_seed=seed)
-            net = nets.network(world_name, root_seed=seed, variant=variant).scales[HISTORY_PATHS_STRATEGY]
-            _, _, q = why.grid_preplay_q(ms, ms.place_rates(HISTORY_PATHS_STRATEGY), net,
-                                         float(p["reward_epsilon"]), float(p["reward_clamp"]))
+            networks = nets.network(world_name, root_seed=seed, variant=variant).scales
+            q = [why.grid_preplay_q(ms, ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
+                                    float(p["reward_clamp"]))[2] for scale in res.strategy_scales(variant, strategy)]
             drive = why.drive_length(res, idx, traj)
             out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions,
                          why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions))
@@ -2215,34 +2217,28 @@ def _static_flows(path, nets_path):
 
 
 FLOW_HELD_AT_LEAST = 10  # the static-flow test: timed-out seeds where fewer than half the flows reach the goal
+FLOW_EXCEPTIONS = 1  # the last commit's static-flow test: seeds of each kind that may go the other way
 
 
-def static_flow_verdict(rows, least=FLOW_HELD_AT_LEAST):
-    """The static-flow test's prediction (docs/fidelity-why.md): (a) at `least` or more of
-    the seeds whose trial 0 timed out, fewer than half the flows reach the goal; (b) at
-    every seed whose trial 0 reached it, at least half do. rows: {seed: (trial 0 timed
-    out, flows that reached the goal, flows)}. ((timed-out seeds, those held), (the other
+def static_flow_verdict(rows, least=FLOW_HELD_AT_LEAST, exceptions=None):
+    """A static-flow test's prediction (docs/fidelity-why.md): (a) at `least` or more of
+    the seeds whose trial 0 timed out (or, given `exceptions`, at all of them but that
+    many), fewer than half the flows reach the goal; (b) at every seed whose trial 0
+    reached it (but `exceptions`), at least half do. rows: {seed: (trial 0 timed out,
+    flows that reached the goal, flows)}. ((timed-out seeds, those held), (the other
     seeds, those reached), (a), (b)): (a) or (b) None without seeds to ask."""
     out = sorted(s for s, r in rows.items() if r[0])
     reached = sorted(s for s, r in rows.items() if not r[0])
     held = [s for s in out if 2 * rows[s][1] < rows[s][2]]
     led = [s for s in reached if 2 * rows[s][1] >= rows[s][2]]
-    return ((out, held), (reached, led), len(held) >= least if out else None,
-            len(led) == len(reached) if reached else None)
+    spare = exceptions or 0
+    a = (len(held) >= (len(out) - exceptions if exceptions is not None else least)) if out else None
+    return ((out, held), (reached, led), a, len(led) >= len(reached) - spare if reached else None)
 
 
-def static_flow_test(results):
-    """The static-flow test (the history map-reading stages' networks and maps): whether
-    the networks e97aea1's large scale starts trial 0 from, followed alone, reach the Env 4
-    goal where the trial did and are held where it timed out."""
+def _flow_section(title, opening, flows, exceptions=None):
+    """A static-flow test's section: its table of `flows` (_static_flows) and verdict."""
     from . import fidelity_why as why
-    flows = {}
-    for stage in ("history_map_reading", "history_map_reading_more"):
-        files = _map_reading_files(results, stage)
-        if files is not None:
-            flows.update(_static_flows(*files))
-    if not flows:
-        return []
     rows, table = {}, []
     for seed, (timed_out, drive, decisions, fl) in sorted(flows.items()):
         outcomes = [f[0] for f in fl]
@@ -2254,34 +2250,71 @@ def static_flow_test(results):
                       str(outcomes.count("no valid heading")), str(len(held_flows))] +
                      ([_pct(np.median([f[2] for f in held_flows])), f"{np.median([f[4] for f in held_flows]):.1f} m",
                        f"{np.median([f[5] for f in held_flows]):.1f} m"] if held_flows else ["-"] * 3))
-    (out, held), (reached, led), a, b = static_flow_verdict(rows)
+    (out, held), (reached, led), a, b = static_flow_verdict(rows, exceptions=exceptions)
     part = lambda ok: "no seed to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
-    return ["#### The static-flow test\n\n",
-            "The networks `authors_at_e97aea1`'s large scale starts trial 0 from (the map-reading stages' "
-            "networks and maps, root seeds "
-            f"{', '.join(map(str, sorted(rows)))}), followed with nothing a trial adds: no learning, no noise, "
-            "no loop escapes. At each point a decision takes the stored preplay's Q values at the nearest open "
-            "map cell, zeroes the headings whose obstacle sector holds a wall within the safe distance (the "
-            "variant's rule, from the ranges a rangefinder would read at the point), and, if one reaches the "
-            "validity threshold, drives the Q-weighted mean heading for one drive's length (the median "
-            "distance trial 0's drives covered); a drive that would end within the robot's radius of a wall "
-            f"stays put. The flows start at the start and at {why.FLOW_RING_POINTS} points {why.FLOW_RING_M:g} "
-            "m around it, and run for as many decisions as the median timed-out trial makes, until they reach "
-            "the goal (the variant's goal test) or meet a point where no heading is valid (where the agent "
-            "would explore). Each seed: whether trial 0 timed out, the drive length, the decisions allowed, "
-            "the flows that reached the goal and their median decisions, the flows that met no valid heading, "
-            "those held to the limit, and of the held flows (medians; the last two columns added after the "
-            "computation, not part of the prediction): the share of decisions on the start's side of the wall's "
+    ask_a = f"{FLOW_HELD_AT_LEAST} or more of" if exceptions is None else f"all but at most {exceptions} of"
+    ask_b = "each seed" if exceptions is None else f"all but at most {exceptions} of the seeds"
+    return [f"#### {title}\n\n", opening,
+            "Each seed: whether trial 0 timed out, the drive length, the decisions allowed, the flows that "
+            "reached the goal and their median decisions, the flows that met no valid heading, those held to the "
+            "limit, and of the held flows (medians; the last two columns added after the static-flow test's "
+            "computation, not part of its prediction): the share of decisions on the start's side of the wall's "
             f"line, and over their last {why.FLOW_TAIL} decisions, the extent of the points reached (the larger "
             "of their x and y ranges) and the length of the path between them.\n\n",
             _table(["seed", "trial 0 timed out", "drive", "decisions allowed", "flows reaching the goal",
                     "their decisions", "no valid heading", "held", "held: start's side",
                     f"last {why.FLOW_TAIL} decisions: extent", "path"], table), "\n",
-            "The prediction of docs/fidelity-why.md (\"the static-flow test\"), written before its computation: "
-            f"(a) at {FLOW_HELD_AT_LEAST} or more of the seeds whose trial 0 timed out, fewer than half the flows "
-            f"reach the goal: it is so at {len(held)} of {len(out)} ({', '.join(map(str, held)) or 'none'}), so "
-            f"(a) {part(a)}; (b) at each seed whose trial 0 reached the goal, at least half do: at "
-            f"{len(led)} of {len(reached)} ({', '.join(map(str, led)) or 'none'}), so (b) {part(b)}.\n\n"]
+            f"The prediction of docs/fidelity-why.md (\"{title[0].lower() + title[1:]}\"), written before its "
+            "computation: "
+            f"(a) at {ask_a} the seeds whose trial 0 timed out, fewer than half the flows reach the goal: it is so "
+            f"at {len(held)} of {len(out)} ({', '.join(map(str, held)) or 'none'}), so (a) {part(a)}; (b) at "
+            f"{ask_b} whose trial 0 reached the goal, at least half do: at {len(led)} of {len(reached)} "
+            f"({', '.join(map(str, led)) or 'none'}), so (b) {part(b)}.\n\n"]
+
+
+def _flow_rule():
+    """How a static flow decides, as the sections say it."""
+    from . import fidelity_why as why
+    return ("followed with nothing a trial adds: no learning, no noise, no loop escapes (so no scale cooldown). "
+            "At each point a decision takes each scale's stored-preplay Q values at the nearest open map cell, "
+            "zeroes the headings whose obstacle sector holds a wall within the safe distance (the variant's rule, "
+            "from the ranges a rangefinder would read at the point), and fuses them as the agent does (the scales "
+            "below the validity threshold left out, the others normalised and weighted by their directional "
+            "variation in the variant's pair order; one scale alone is the same); if that names a heading, the "
+            "point moves along it by one drive's length (the median distance trial 0's drives covered); a drive "
+            "that would end within the robot's radius of a wall stays put. The flows start at the start and at "
+            f"{why.FLOW_RING_POINTS} points {why.FLOW_RING_M:g} m around it, and run for as many decisions as "
+            "the median timed-out trial makes, until they reach the goal (the variant's goal test) or meet a "
+            "point where no heading is named (where the agent would explore). ")
+
+
+def static_flow_test(results):
+    """The static-flow test (the history map-reading stages' networks and maps): whether
+    the networks e97aea1's large scale starts trial 0 from, followed alone, reach the Env 4
+    goal where the trial did and are held where it timed out."""
+    flows = {}
+    for stage in ("history_map_reading", "history_map_reading_more"):
+        files = _map_reading_files(results, stage)
+        if files is not None:
+            flows.update(_static_flows(*files))
+    if not flows:
+        return []
+    opening = (f"The networks `{HISTORY[0]['name']}`'s large scale starts trial 0 from (the map-reading stages' "
+               f"networks and maps, root seeds {', '.join(map(str, sorted(flows)))}), " + _flow_rule())
+    return _flow_section("The static-flow test", opening, flows)
+
+
+def last_commit_flow_test(results):
+    """The last commit's static-flow test (the history_last_commit stage's networks and
+    maps): the same for the profile's three-scale fusion."""
+    files = _map_reading_files(results, "history_last_commit")
+    if files is None:
+        return []
+    flows = _static_flows(*files)
+    opening = ("The networks the last commit's multiscale agent (`authors_with_loop_detector_as_coded`) starts "
+               "trial 0 from (the last commit's trap test's networks and maps, root seeds "
+               f"{', '.join(map(str, sorted(flows)))}), its three scales fused, " + _flow_rule())
+    return _flow_section("The last commit's static-flow test", opening, flows, exceptions=FLOW_EXCEPTIONS)
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -503,27 +503,52 @@ def _in_goal(points, world, params):
 FLOW_TAIL = 12  # the static-flow test: a held flow's last decisions, over which its extent and path are measured
 
 
+def fuse(q, threshold, pairs):
+    """The fusion's decision (model/fusion.cpp, fuse) over the masked Q values q (scales x
+    N x HEADINGS): the scales whose largest Q reaches `threshold` are valid, each
+    normalised by its peak and weighted by its directional variation (the sum of the
+    differences of neighbouring headings, in the order "ccw" 0..7 or "as_coded" 0, 7,
+    ..., 1) over all valid scales' sum; the heading is the fused profile's circular mean.
+    Returns (whether a heading is named, N; the heading, rad, N; the dominant scale's
+    index, the valid scale of the largest weight, -1 without one, N)."""
+    q = np.asarray(q, float)
+    peak = q.max(axis=2)
+    ok = peak >= threshold
+    qn = q / (peak[..., None] + 1e-6)
+    order = np.arange(HEADINGS) if pairs == "ccw" else (HEADINGS - np.arange(HEADINGS)) % HEADINGS
+    variation = np.where(ok, np.abs(np.diff(qn[..., order], axis=2)).sum(axis=2), 0.0)
+    alpha = np.where(ok, variation / (variation.sum(axis=0) + 1e-6), 0.0)
+    fused = (alpha[..., None] * np.where(ok[..., None], qn, 0.0)).sum(axis=0)
+    a = np.arange(HEADINGS) * 2 * np.pi / HEADINGS
+    sx, sy = fused @ np.cos(a), fused @ np.sin(a)
+    dominant = np.where(ok.any(axis=0), np.argmax(np.where(ok, alpha, -1.0), axis=0), -1)
+    named = (dominant >= 0) & ((sx != 0) | (sy != 0))
+    return named, np.where(named, np.arctan2(sy, sx), 0.0), np.where(named, dominant, -1)
+
+
 def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL):
-    """The stored network's decisions followed with nothing a trial adds (no learning, no
-    noise, no loop escapes), from each of `starts` (N x 2): at a point, the Q values `q`
-    (ny*nx x HEADINGS, NaN at closed cells) of the nearest open map cell, each heading the
-    obstacle rule closes at that point zeroed (the variant's d_safe and sector, from
-    ranges_at); if the largest reaches the validity threshold, a drive of `drive_m` along
-    the Q-weighted mean heading, or no move if that would end within the body's radius of
-    a wall. Runs `decisions` decisions, or until the point is in the goal (the variant's
-    goal test) or no heading is valid. Returns, per start: (outcome "goal", "no valid
-    heading" or "held", decisions made, the share of them on the start's side of the
-    wall's line, the end point, and over the last `tail` decisions (or as many as it made)
-    the extent of the points it reached (the larger of their x and y ranges) and the
+    """The stored networks' decisions followed with nothing a trial adds (no learning, no
+    noise, no loop escapes, so no scale cooldown), from each of `starts` (N x 2): at a
+    point, each scale's Q values (q: one array, ny*nx x HEADINGS with NaN at closed
+    cells, or a list of them, one per scale of the strategy) at the nearest open map
+    cell, each heading the obstacle rule closes at that point zeroed (the variant's d_safe
+    and sector, from ranges_at), fused as the agent fuses them (fuse, the variant's
+    validity threshold and pair order; one scale is the same with one); if that names a
+    heading, a drive of `drive_m` along it, or no move if that would end within the body's
+    radius of a wall. Runs `decisions` decisions, or until the point is in the goal (the
+    variant's goal test) or no heading is named. Returns, per start: (outcome "goal", "no
+    valid heading" or "held", decisions made, the share of them on the start's side of
+    the wall's line, the end point, and over the last `tail` decisions (or as many as it
+    made) the extent of the points it reached (the larger of their x and y ranges) and the
     length of its path between them)."""
     from scipy.ndimage import distance_transform_edt
+    qs_by_scale = np.stack([q] if np.ndim(q) == 2 else list(q))       # scales x ny*nx x HEADINGS
     ny, nx = ms.y.size, ms.x.size
-    closed = ~np.isfinite(q).all(axis=1).reshape(ny, nx)
+    closed = ~np.isfinite(qs_by_scale).all(axis=(0, 2)).reshape(ny, nx)
     _, (ni, nj) = distance_transform_edt(closed, return_indices=True)
     nearest_open = (ni * nx + nj).ravel()
-    a = np.arange(HEADINGS) * 2 * np.pi / HEADINGS
     sector_rule = params["obstacle_sector"] == "from_heading"
-    threshold = float(params["validity_threshold"])
+    threshold, pairs = float(params["validity_threshold"]), params.get("variation_pairs", "ccw")
     p = np.asarray(starts, float)[:, :2].copy()
     live = np.ones(len(p), bool)
     outcome = np.full(len(p), "held", dtype=object)
@@ -540,11 +565,9 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
         cells = nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
         mask = obstacle_mask(ranges_at(p[idx], world, reach=float(params["d_safe"]) + 1.0),
                              float(params["d_safe"]), float(params["obstacle_sector_deg"]), sector_rule)
-        qs = np.where(mask, q[cells], 0.0)
-        valid = qs.max(axis=1) >= threshold
+        valid, heading, _ = fuse(np.where(mask, qs_by_scale[:, cells], 0.0), threshold, pairs)
         outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
-        idx, qs = idx[valid], qs[valid]
-        heading = np.arctan2(qs @ np.sin(a), qs @ np.cos(a))
+        idx, heading = idx[valid], heading[valid]
         to = p[idx] + drive_m * np.stack([np.cos(heading), np.sin(heading)], axis=1)
         free = wall_distance(to, world) >= BODY_RADIUS_M
         made[idx] += 1

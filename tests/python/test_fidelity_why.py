@@ -1805,6 +1805,39 @@ class StaticFlow(unittest.TestCase):
         rows[51] = (False, 8, 17)                                            # a seed that reached the goal, held
         self.assertEqual(fr.static_flow_verdict(rows)[2:], (False, False))
         self.assertEqual(fr.static_flow_verdict({50: (False, 9, 17)})[2:], (None, True))
+        # with one exception allowed of each kind: 2 of 3 held and 1 of 2 led pass, 1 of 3 does not
+        rows = {1: (True, 0, 17), 2: (True, 3, 17), 3: (True, 9, 17), 4: (False, 9, 17), 5: (False, 0, 17)}
+        self.assertEqual(fr.static_flow_verdict(rows, exceptions=1)[2:], (True, True))
+        rows[2] = (True, 12, 17)
+        self.assertEqual(fr.static_flow_verdict(rows, exceptions=1)[2:], (False, True))
+        rows[4] = (False, 8, 17)
+        self.assertEqual(fr.static_flow_verdict(rows, exceptions=1)[2:], (False, False))
+
+    def test_the_fusion_weights_the_valid_scales_by_their_variation_in_the_pair_order(self):
+        from msnav import fidelity_why as why
+        a = np.array([1.0, 0, 0, 0, 0, 0, 0, 1.0])               # east and south-east
+        b = np.array([0.0, 0, 2.0, 2.0, 0, 0, 0, 0])             # north and north-west
+        c = np.full(8, 0.05)                                     # below the threshold: left out
+        q = np.stack([a, b, c])[:, None, :]
+        # ccw pairs 0-1 .. 6-7: a varies by 2 (0-1, 6-7), b by 2 (1-2, 3-4): alpha 1/2 each
+        named, heading, dominant = why.fuse(q, 0.1, "ccw")
+        fused = 0.5 * a + 0.5 * b / 2
+        theta = np.arange(8) * np.pi / 4
+        self.assertTrue(named[0])
+        self.assertAlmostEqual(heading[0], np.arctan2(fused @ np.sin(theta), fused @ np.cos(theta)), places=5)
+        # b's values normalise to 2 / (2 + 1e-6), nearer 1 than a's 1 / (1 + 1e-6): b leads by a hair
+        self.assertEqual(dominant[0], 1)
+        self.assertEqual(why.fuse(q[[0, 0]], 0.1, "ccw")[2][0], 0)    # an exact tie: the first
+        # the code's order 0, 7, 6, ..., 1: a varies by 1 (7-6), b by 2 (4-3, 2-1): alpha 1/3, 2/3
+        named, heading, dominant = why.fuse(q, 0.1, "as_coded")
+        fused = a / 3 + 2 / 3 * b / 2
+        self.assertAlmostEqual(heading[0], np.arctan2(fused @ np.sin(theta), fused @ np.cos(theta)), places=5)
+        self.assertAlmostEqual(np.degrees(heading[0]), np.degrees(np.arctan2(2 / 3 * (1 + np.sqrt(0.5)) - np.sqrt(0.5) / 3,
+                                                                             1 / 3 * (1 + np.sqrt(0.5)) - 2 / 3 * np.sqrt(0.5))),
+                               places=3)
+        self.assertEqual(dominant[0], 1)
+        named, _, dominant = why.fuse(c[None, None, :], 0.1, "ccw")
+        self.assertEqual((bool(named[0]), int(dominant[0])), (False, -1))
 
     def test_the_drive_length_is_the_median_distance_of_a_drives_steps(self):
         import pandas as pd
