@@ -2208,8 +2208,8 @@ def _static_flows(path, nets_path):
             decisions = int(np.median(out_of_time.steps) // int(p["decision_steps"]))
             ms = res.map_set(world_name, variant=variant, root_seed=seed)
             networks = nets.network(world_name, root_seed=seed, variant=variant).scales
-            q = [why.grid_preplay_q(ms, ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
-                                    float(p["reward_clamp"]))[2] for scale in res.strategy_scales(variant, strategy)]
+            q = [why.PreplayGrid(ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
+                                 float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
             drive = why.drive_length(res, idx, traj)
             out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions,
                          why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions))

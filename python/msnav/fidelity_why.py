@@ -503,6 +503,31 @@ def _in_goal(points, world, params):
 FLOW_TAIL = 12  # the static-flow test: a held flow's last decisions, over which its extent and path are measured
 
 
+class PreplayGrid:
+    """A scale's stored-preplay Q values over a map grid (grid_preplay_q's), each cell's
+    computed when first asked for: a flow visits few of the grid's cells, and at a scale of
+    thousands of place cells the whole grid takes a minute. grid[cells] gives the cells'
+    Q values (len(cells) x HEADINGS, NaN at closed cells); open: which cells are open."""
+
+    def __init__(self, rates, net, epsilon, clamp):
+        from types import SimpleNamespace
+        self.v = rates.reshape(rates.shape[0], -1)
+        self.open = np.isfinite(self.v).all(axis=0)
+        self.net = SimpleNamespace(adjacency_a=net.adjacency_a.astype(float), adjacency_b=net.adjacency_b.astype(float),
+                                   reward=net.reward.astype(float))
+        self.epsilon, self.clamp = epsilon, clamp
+        self.q = np.full((self.v.shape[1], HEADINGS), np.nan)
+        self.known = ~self.open
+
+    def __getitem__(self, cells):
+        cells = np.asarray(cells, int)
+        need = np.unique(cells[~self.known[cells]])
+        if need.size:
+            self.q[need] = preplay_q(self.net, self.v[:, need], self.epsilon, self.clamp)
+            self.known[need] = True
+        return self.q[cells]
+
+
 def fuse(q, threshold, pairs):
     """The fusion's decision (model/fusion.cpp, fuse) over the masked Q values q (scales x
     N x HEADINGS): the scales whose largest Q reaches `threshold` are valid, each
@@ -530,9 +555,9 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
     """The stored networks' decisions followed with nothing a trial adds (no learning, no
     noise, no loop escapes, so no scale cooldown), from each of `starts` (N x 2): at a
     point, each scale's Q values (q: one array, ny*nx x HEADINGS with NaN at closed
-    cells, or a list of them, one per scale of the strategy) at the nearest open map
-    cell, each heading the obstacle rule closes at that point zeroed (the variant's d_safe
-    and sector, from ranges_at), fused as the agent fuses them (fuse, the variant's
+    cells, or a PreplayGrid, or a list of either, one per scale of the strategy) at the
+    nearest open map cell, each heading the obstacle rule closes at that point zeroed (the
+    variant's d_safe and sector, from ranges_at), fused as the agent fuses them (fuse, the variant's
     validity threshold and pair order; one scale is the same with one); if that names a
     heading, a drive of `drive_m` along it, or no move if that would end within the body's
     radius of a wall. Runs `decisions` decisions, or until the point is in the goal (the
@@ -542,9 +567,10 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
     made) the extent of the points it reached (the larger of their x and y ranges) and the
     length of its path between them)."""
     from scipy.ndimage import distance_transform_edt
-    qs_by_scale = np.stack([q] if np.ndim(q) == 2 else list(q))       # scales x ny*nx x HEADINGS
+    grids = [q] if isinstance(q, (np.ndarray, PreplayGrid)) else list(q)
     ny, nx = ms.y.size, ms.x.size
-    closed = ~np.isfinite(qs_by_scale).all(axis=(0, 2)).reshape(ny, nx)
+    closed = ~np.logical_and.reduce([g.open if isinstance(g, PreplayGrid) else np.isfinite(g).all(axis=1)
+                                     for g in grids]).reshape(ny, nx)
     _, (ni, nj) = distance_transform_edt(closed, return_indices=True)
     nearest_open = (ni * nx + nj).ravel()
     sector_rule = params["obstacle_sector"] == "from_heading"
@@ -565,7 +591,7 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
         cells = nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
         mask = obstacle_mask(ranges_at(p[idx], world, reach=float(params["d_safe"]) + 1.0),
                              float(params["d_safe"]), float(params["obstacle_sector_deg"]), sector_rule)
-        valid, heading, _ = fuse(np.where(mask, qs_by_scale[:, cells], 0.0), threshold, pairs)
+        valid, heading, _ = fuse(np.where(mask, np.stack([g[cells] for g in grids]), 0.0), threshold, pairs)
         outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
         idx, heading = idx[valid], heading[valid]
         to = p[idx] + drive_m * np.stack([np.cos(heading), np.sin(heading)], axis=1)

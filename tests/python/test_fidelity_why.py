@@ -1832,12 +1832,29 @@ class StaticFlow(unittest.TestCase):
         named, heading, dominant = why.fuse(q, 0.1, "as_coded")
         fused = a / 3 + 2 / 3 * b / 2
         self.assertAlmostEqual(heading[0], np.arctan2(fused @ np.sin(theta), fused @ np.cos(theta)), places=5)
-        self.assertAlmostEqual(np.degrees(heading[0]), np.degrees(np.arctan2(2 / 3 * (1 + np.sqrt(0.5)) - np.sqrt(0.5) / 3,
-                                                                             1 / 3 * (1 + np.sqrt(0.5)) - 2 / 3 * np.sqrt(0.5))),
-                               places=3)
+        # fused (1/3, 0, 2/3, 2/3, 0, 0, 0, 1/3): y = 2/3 (1 + r) - r/3, x = 1/3 (1 + r) - 2/3 r, r = sqrt 1/2
+        r = np.sqrt(0.5)
+        self.assertAlmostEqual(heading[0], np.arctan2(2 / 3 * (1 + r) - r / 3, (1 + r) / 3 - 2 / 3 * r), places=5)
         self.assertEqual(dominant[0], 1)
         named, _, dominant = why.fuse(c[None, None, :], 0.1, "ccw")
         self.assertEqual((bool(named[0]), int(dominant[0])), (False, -1))
+
+    def test_a_preplay_grid_gives_the_whole_grids_q_values_cell_by_cell(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        rng = np.random.default_rng(5)
+        rates = rng.random((6, 3, 4))
+        rates[:, 1, 2] = np.nan                                   # a closed cell
+        net = SimpleNamespace(adjacency_a=rng.random((6, 6)).astype(np.float32),
+                              adjacency_b=rng.random((6, 6)).astype(np.float32),
+                              reward=rng.random(6).astype(np.float32))
+        ms = SimpleNamespace(x=np.arange(4.0), y=np.arange(3.0))
+        _, open_cells, whole = why.grid_preplay_q(ms, rates, net, 1e-4, 1e6)
+        grid = why.PreplayGrid(rates, net, 1e-4, 1e6)
+        np.testing.assert_array_equal(grid.open, open_cells)
+        np.testing.assert_allclose(grid[[3, 6, 3]], whole[[3, 6, 3]], rtol=1e-12)
+        self.assertTrue(np.isnan(grid[[6]]).all())                 # row 1, column 2: closed
+        np.testing.assert_allclose(grid[np.arange(12)], whole, rtol=1e-12)
 
     def test_the_drive_length_is_the_median_distance_of_a_drives_steps(self):
         import pandas as pd
