@@ -185,6 +185,10 @@ HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
             "set": {"params.scale_cooldown": "off", "params.exploit_speed": 8, "params.validity_threshold": 0.01,
                     "scales.medium.place_cells": 500, "params.goal_radius": 0.5, "params.reward_init_sigma": 0.01,
                     "params.trial_protocol": "count_timeouts", "params.trial_learning": "oja_and_adjacency"}}]
+# The trial-learning test: e97aea1's variant with its trials' learning off (MODEL.md's frozen trials).
+HISTORY_FROZEN = [{"name": "authors_at_e97aea1_frozen", "profile": "authors_code",
+                   "set": {**HISTORY[0]["set"], "params.trial_learning": "frozen"}}]
+HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
        "policy_learning": COOLDOWN_KEY + ["default_with_td_schedule", "default_with_replay_norm"]}
@@ -294,6 +298,9 @@ STAGES = {
                                  study="history", paths=True, tracked=False, decisions=True, networks=True,
                                  label="full mapping, Env 4, the last commit's multiscale agent with decisions, maps "
                                        "and networks (the last commit's trap test)"),
+    "history_frozen": Stage(HISTORY_TRIALS, 0, "history_frozen", seeds=MAP_READING_SEEDS + TRAP_SEEDS, name="final",
+                            study="history", label="full mapping, Env 4, the large scale of e97aea1 with its trials "
+                                                   "frozen (the trial-learning test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
