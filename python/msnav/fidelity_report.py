@@ -1661,6 +1661,7 @@ def why_section(root, results):
     parts.extend(last_commit_test(results))
     parts.extend(static_flow_test(results))
     parts.extend(last_commit_flow_test(results))
+    parts.extend(trial_learning_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2315,6 +2316,61 @@ def last_commit_flow_test(results):
                "trial 0 from (the last commit's trap test's networks and maps, root seeds "
                f"{', '.join(map(str, sorted(flows)))}), its three scales fused, " + _flow_rule())
     return _flow_section("The last commit's static-flow test", opening, flows, exceptions=FLOW_EXCEPTIONS)
+
+
+FROZEN_AT_LEAST = 5  # the trial-learning test: the frozen trials that reach the goal, of the 45
+
+
+def reached_by_seed(*tables):
+    """{root seed: one (trials that reached the goal, trials, their mean steps) per trials
+    table}, over the seeds of any of them."""
+    seeds = sorted(set().union(*(set(t.root_seed) for t in tables)))
+    out = {}
+    for seed in seeds:
+        groups = [t[t.root_seed == seed] for t in tables]
+        out[int(seed)] = tuple((int((~g.timed_out).sum()), len(g), float(g.steps.mean()) if len(g) else np.nan)
+                               for g in groups)
+    return out
+
+
+def trial_learning_test(results):
+    """The trial-learning test (the history_frozen stage): e97aea1's large scale in Env 4
+    with its trials' learning off, beside the same trials with it on (the map-reading
+    stages')."""
+    import pandas as pd
+    here = results / "history"
+    frozen_path = merged_file(here, "path_efficiency", "history_frozen")
+    learning = [merged_file(here, "path_efficiency", st) for st in ("history_map_reading", "history_map_reading_more")]
+    if frozen_path is None or None in learning:
+        return []
+
+    def firsts(path):
+        with load(path) as res:
+            t = res.trials
+            return t[(t.attempt == 0) & (t.world == "env4_occluded_goal") & (t.strategy == HISTORY_PATHS_STRATEGY)]
+    on = pd.concat([firsts(p) for p in learning])
+    off = firsts(frozen_path)
+    counts = reached_by_seed(on, off)
+    cell = lambda c: [f"{c[0]} of {c[1]}", "-" if not np.isfinite(c[2]) else f"{c[2]:.0f}"]  # noqa: E731
+    rows = [[str(seed)] + cell(a) + cell(b) for seed, (a, b) in counts.items()]
+    total = {k: len(t) for k, t in (("on", on), ("off", off))}
+    reached = {"on": sum(a[0] for a, _ in counts.values()), "off": sum(b[0] for _, b in counts.values())}
+    rows.append(["all"] + cell((reached["on"], total["on"], on.steps.mean())) +
+                cell((reached["off"], total["off"], off.steps.mean())))
+    held = reached["off"] >= FROZEN_AT_LEAST
+    variant = next(iter(dict.fromkeys(off.variant)))
+    return ["#### The trial-learning test\n\n",
+            f"From `scripts/fidelity --stage history_frozen` (the history study's code; the finals' name, so the "
+            f"map-reading stages' mappings and trial seeds): `{variant}`, `{HISTORY[0]['name']}` with "
+            "`trial_learning: frozen` (no Oja or adjacency learning within a trial), its large scale's first three "
+            "Env 4 trials (first attempts), beside the same trials with the trials' learning on (the map-reading "
+            "and trap tests'). Each seed: the trials that reached the goal, and the mean steps (time-outs at the "
+            f"limit). Wall time: {_wall_time(_times(here), 'exp1_history_frozen')}.\n\n",
+            _table(["seed", "learning: reached the goal", "mean steps", "frozen: reached the goal", "mean steps"],
+                   rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the trial-learning test\"), written before the run: frozen, "
+            f"at least {FROZEN_AT_LEAST} of the {total['off']} trials reach the goal; {reached['off']} do, so it "
+            f"{'held' if held else 'did not hold'}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -1874,6 +1874,22 @@ class StaticFlow(unittest.TestCase):
         self.assertAlmostEqual(why.drive_length(res, 0, traj), 0.5)
 
 
+class TrialLearning(unittest.TestCase):
+    def test_each_seed_counts_the_trials_that_reached_the_goal_in_each_table(self):
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        on = pd.DataFrame({"root_seed": [1, 1, 1, 2], "timed_out": [False, True, True, False],
+                           "steps": [100, 400, 400, 50]})
+        off = pd.DataFrame({"root_seed": [1, 1, 3], "timed_out": [True, True, False], "steps": [400, 400, 70]})
+        got = fr.reached_by_seed(on, off)
+        self.assertEqual(list(got), [1, 2, 3])
+        self.assertEqual(got[1], ((1, 3, 300.0), (0, 2, 400.0)))
+        self.assertEqual(got[2][0], (1, 1, 50.0))
+        self.assertEqual(got[2][1][:2], (0, 0))                  # seed 2 not in the second table
+        self.assertTrue(np.isnan(got[2][1][2]))
+        self.assertEqual(got[3], ((0, 0, got[3][0][2]), (1, 1, 70.0)))
+
+
 class UnfinishedStage(unittest.TestCase):
     def test_a_stage_with_journals_and_no_finished_seed_is_running_not_unrun(self):
         import tempfile
