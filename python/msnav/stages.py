@@ -188,6 +188,9 @@ HISTORY = [{"name": "authors_at_e97aea1", "profile": "authors_code",
 # The trial-learning test: e97aea1's variant with its trials' learning off (MODEL.md's frozen trials).
 HISTORY_FROZEN = [{"name": "authors_at_e97aea1_frozen", "profile": "authors_code",
                    "set": {**HISTORY[0]["set"], "params.trial_learning": "frozen"}}]
+# The escape test under e97aea1: the same with no loop ever counted to its limit.
+HISTORY_NO_ESCAPES = [{"name": "authors_at_e97aea1_frozen_no_escapes", "profile": "authors_code",
+                       "set": {**HISTORY_FROZEN[0]["set"], "params.loop_limit": 100000}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
@@ -301,6 +304,10 @@ STAGES = {
     "history_frozen": Stage(HISTORY_TRIALS, 0, "history_frozen", seeds=MAP_READING_SEEDS + TRAP_SEEDS, name="final",
                             study="history", label="full mapping, Env 4, the large scale of e97aea1 with its trials "
                                                    "frozen (the trial-learning test)"),
+    "history_no_escapes": Stage(HISTORY_TRIALS, 0, "history_no_escapes", seeds=MAP_READING_SEEDS + TRAP_SEEDS,
+                                name="final", study="history",
+                                label="full mapping, Env 4, the large scale of e97aea1 frozen and without loop "
+                                      "escapes (the escape test under e97aea1)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
