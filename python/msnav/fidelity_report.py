@@ -1662,6 +1662,7 @@ def why_section(root, results):
     parts.extend(static_flow_test(results))
     parts.extend(last_commit_flow_test(results))
     parts.extend(trial_learning_test(results))
+    parts.extend(no_escapes_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2333,31 +2334,48 @@ def reached_by_seed(*tables):
     return out
 
 
+def _history_firsts(results, stages):
+    """The first attempts of e97aea1's large scale in Env 4 in the history study's files of
+    `stages`, one trials table; None if one of them is missing."""
+    import pandas as pd
+    here = results / "history"
+    paths = [merged_file(here, "path_efficiency", st) for st in stages]
+    if None in paths:
+        return None
+    tables = []
+    for path in paths:
+        with load(path) as res:
+            t = res.trials
+            tables.append(t[(t.attempt == 0) & (t.world == "env4_occluded_goal") &
+                            (t.strategy == HISTORY_PATHS_STRATEGY)])
+    return pd.concat(tables)
+
+
+LEARNING_STAGES = ("history_map_reading", "history_map_reading_more")  # e97aea1's trials, learning on
+
+
+def _reached_table(columns):
+    """The table of trials that reached the goal, per seed and in all, one pair of columns
+    (reached, mean steps) per trials table of `columns` ({title: table}); and the totals
+    reached, per title."""
+    counts = reached_by_seed(*columns.values())
+    cell = lambda c: [f"{c[0]} of {c[1]}", "-" if not np.isfinite(c[2]) else f"{c[2]:.0f}"]  # noqa: E731
+    rows = [[str(seed)] + [x for c in cs for x in cell(c)] for seed, cs in counts.items()]
+    reached = {title: sum(cs[k][0] for cs in counts.values()) for k, title in enumerate(columns)}
+    rows.append(["all"] + [x for title, t in columns.items() for x in cell((reached[title], len(t), t.steps.mean()))])
+    head = ["seed"] + [x for title in columns for x in (f"{title}: reached the goal", "mean steps")]
+    return _table(head, rows), reached
+
+
 def trial_learning_test(results):
     """The trial-learning test (the history_frozen stage): e97aea1's large scale in Env 4
     with its trials' learning off, beside the same trials with it on (the map-reading
     stages')."""
-    import pandas as pd
-    here = results / "history"
-    frozen_path = merged_file(here, "path_efficiency", "history_frozen")
-    learning = [merged_file(here, "path_efficiency", st) for st in ("history_map_reading", "history_map_reading_more")]
-    if frozen_path is None or None in learning:
+    on, off = _history_firsts(results, LEARNING_STAGES), _history_firsts(results, ("history_frozen",))
+    if on is None or off is None:
         return []
-
-    def firsts(path):
-        with load(path) as res:
-            t = res.trials
-            return t[(t.attempt == 0) & (t.world == "env4_occluded_goal") & (t.strategy == HISTORY_PATHS_STRATEGY)]
-    on = pd.concat([firsts(p) for p in learning])
-    off = firsts(frozen_path)
-    counts = reached_by_seed(on, off)
-    cell = lambda c: [f"{c[0]} of {c[1]}", "-" if not np.isfinite(c[2]) else f"{c[2]:.0f}"]  # noqa: E731
-    rows = [[str(seed)] + cell(a) + cell(b) for seed, (a, b) in counts.items()]
-    total = {k: len(t) for k, t in (("on", on), ("off", off))}
-    reached = {"on": sum(a[0] for a, _ in counts.values()), "off": sum(b[0] for _, b in counts.values())}
-    rows.append(["all"] + cell((reached["on"], total["on"], on.steps.mean())) +
-                cell((reached["off"], total["off"], off.steps.mean())))
-    held = reached["off"] >= FROZEN_AT_LEAST
+    table, reached = _reached_table({"learning": on, "frozen": off})
+    held = reached["frozen"] >= FROZEN_AT_LEAST
     variant = next(iter(dict.fromkeys(off.variant)))
     return ["#### The trial-learning test\n\n",
             f"From `scripts/fidelity --stage history_frozen` (the history study's code; the finals' name, so the "
@@ -2365,12 +2383,36 @@ def trial_learning_test(results):
             "`trial_learning: frozen` (no Oja or adjacency learning within a trial), its large scale's first three "
             "Env 4 trials (first attempts), beside the same trials with the trials' learning on (the map-reading "
             "and trap tests'). Each seed: the trials that reached the goal, and the mean steps (time-outs at the "
-            f"limit). Wall time: {_wall_time(_times(here), 'exp1_history_frozen')}.\n\n",
-            _table(["seed", "learning: reached the goal", "mean steps", "frozen: reached the goal", "mean steps"],
-                   rows), "\n",
+            f"limit). Wall time: {_wall_time(_times(results / 'history'), 'exp1_history_frozen')}.\n\n",
+            table, "\n",
             "The prediction of docs/fidelity-why.md (\"the trial-learning test\"), written before the run: frozen, "
-            f"at least {FROZEN_AT_LEAST} of the {total['off']} trials reach the goal; {reached['off']} do, so it "
+            f"at least {FROZEN_AT_LEAST} of the {len(off)} trials reach the goal; {reached['frozen']} do, so it "
             f"{'held' if held else 'did not hold'}.\n\n"]
+
+
+NO_ESCAPES_AT_MOST = 2  # the escape test under e97aea1: the trials that reach the goal without loop escapes, of the 45
+
+
+def no_escapes_test(results):
+    """The escape test under e97aea1 (the history_no_escapes stage): the frozen variant
+    without loop escapes, beside it and the learning trials."""
+    on = _history_firsts(results, LEARNING_STAGES)
+    off = _history_firsts(results, ("history_frozen",))
+    none = _history_firsts(results, ("history_no_escapes",))
+    if on is None or off is None or none is None:
+        return []
+    table, reached = _reached_table({"learning": on, "frozen": off, "frozen, no loop escapes": none})
+    n = reached["frozen, no loop escapes"]
+    variant = next(iter(dict.fromkeys(none.variant)))
+    return ["#### The escape test under e97aea1\n\n",
+            f"From `scripts/fidelity --stage history_no_escapes` (the same mappings and trial seeds): `{variant}`, "
+            "the trial-learning test's frozen variant with `loop_limit: 100000`, so that no loop is ever counted "
+            "to its limit and no loop escape runs, beside the frozen and the learning trials. Each seed as in the "
+            f"trial-learning test. Wall time: {_wall_time(_times(results / 'history'), 'exp1_history_no_escapes')}."
+            "\n\n", table, "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape test under e97aea1\"), written before the run: at "
+            f"most {NO_ESCAPES_AT_MOST} of the {len(none)} trials reach the goal without loop escapes; {n} do, so it "
+            f"{'held' if n <= NO_ESCAPES_AT_MOST else 'did not hold'}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -191,6 +191,9 @@ HISTORY_FROZEN = [{"name": "authors_at_e97aea1_frozen", "profile": "authors_code
 # The escape test under e97aea1: the same with no loop ever counted to its limit.
 HISTORY_NO_ESCAPES = [{"name": "authors_at_e97aea1_frozen_no_escapes", "profile": "authors_code",
                        "set": {**HISTORY_FROZEN[0]["set"], "params.loop_limit": 100000}}]
+# The last commit's escape test: the last commit's profile with no loop ever counted to its limit.
+LAST_COMMIT_NO_ESCAPES = [{"name": "authors_with_loop_detector_as_coded_no_escapes", "profile": "authors_code",
+                           "set": {"params.loop_detector": "as_coded", "params.loop_limit": 100000}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
@@ -308,6 +311,11 @@ STAGES = {
                                 name="final", study="history",
                                 label="full mapping, Env 4, the large scale of e97aea1 frozen and without loop "
                                       "escapes (the escape test under e97aea1)"),
+    "history_last_commit_no_escapes": Stage({"path_efficiency": (HISTORY_LAST_COMMIT["path_efficiency"][0], None)}, 0,
+                                            "last_commit_no_escapes", seeds=MAP_READING_SEEDS, name="final",
+                                            study="history",
+                                            label="full mapping, Env 4, the last commit's multiscale agent without "
+                                                  "loop escapes or cooldowns (the last commit's escape test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
