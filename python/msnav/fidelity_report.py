@@ -1663,6 +1663,7 @@ def why_section(root, results):
     parts.extend(last_commit_flow_test(results))
     parts.extend(trial_learning_test(results))
     parts.extend(no_escapes_test(results))
+    parts.extend(last_commit_escape_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2334,9 +2335,9 @@ def reached_by_seed(*tables):
     return out
 
 
-def _history_firsts(results, stages):
-    """The first attempts of e97aea1's large scale in Env 4 in the history study's files of
-    `stages`, one trials table; None if one of them is missing."""
+def _history_firsts(results, stages, strategy=HISTORY_PATHS_STRATEGY):
+    """The first attempts of `strategy` (e97aea1's: the large scale) in Env 4 in the history
+    study's files of `stages`, one trials table; None if one of them is missing."""
     import pandas as pd
     here = results / "history"
     paths = [merged_file(here, "path_efficiency", st) for st in stages]
@@ -2347,7 +2348,7 @@ def _history_firsts(results, stages):
         with load(path) as res:
             t = res.trials
             tables.append(t[(t.attempt == 0) & (t.world == "env4_occluded_goal") &
-                            (t.strategy == HISTORY_PATHS_STRATEGY)])
+                            (t.strategy == strategy)])
     return pd.concat(tables)
 
 
@@ -2412,6 +2413,29 @@ def no_escapes_test(results):
             "\n\n", table, "\n",
             "The prediction of docs/fidelity-why.md (\"the escape test under e97aea1\"), written before the run: at "
             f"most {NO_ESCAPES_AT_MOST} of the {len(none)} trials reach the goal without loop escapes; {n} do, so it "
+            f"{'held' if n <= NO_ESCAPES_AT_MOST else 'did not hold'}.\n\n"]
+
+
+def last_commit_escape_test(results):
+    """The last commit's escape test (the history_last_commit_no_escapes stage): the last
+    commit's multiscale agent in Env 4 without loop escapes or cooldowns, beside its trials
+    with them (the last commit's trap test's)."""
+    on = _history_firsts(results, ("history_last_commit",), "multiscale")
+    off = _history_firsts(results, ("history_last_commit_no_escapes",), "multiscale")
+    if on is None or off is None:
+        return []
+    table, reached = _reached_table({"with loop escapes": on, "without": off})
+    n = reached["without"]
+    variant = next(iter(dict.fromkeys(off.variant)))
+    return ["#### The last commit's escape test\n\n",
+            f"From `scripts/fidelity --stage history_last_commit_no_escapes` (the history study's code; the same "
+            f"mappings and trial seeds as the last commit's trap test): `{variant}`, the last commit's profile with "
+            "`loop_limit: 100000`, so that no loop is ever counted to its limit and neither a loop escape nor a "
+            "scale cooldown runs, its multiscale agent's first three Env 4 trials (first attempts), beside the same "
+            "trials with them. Each seed as in the trial-learning test. Wall time: "
+            f"{_wall_time(_times(results / 'history'), 'exp1_history_last_commit_no_escapes')}.\n\n", table, "\n",
+            "The prediction of docs/fidelity-why.md (\"the last commit's escape test\"), written before the run: at "
+            f"most {NO_ESCAPES_AT_MOST} of the {len(off)} trials reach the goal without loop escapes; {n} do, so it "
             f"{'held' if n <= NO_ESCAPES_AT_MOST else 'did not hold'}.\n\n"]
 
 
