@@ -2368,16 +2368,28 @@ def _reached_table(columns):
     return _table(head, rows), reached
 
 
+def _reached_beside(results, columns):
+    """(_reached_table of `columns`, its totals, the variant of the last column, {title:
+    its trials table}) for {title: (the history study's stages, strategy)}, the first
+    attempts in Env 4 of each (_history_firsts); None while a stage's file is missing."""
+    tables = {title: _history_firsts(results, stages, strategy) for title, (stages, strategy) in columns.items()}
+    if any(t is None for t in tables.values()):
+        return None
+    table, reached = _reached_table(tables)
+    return table, reached, next(iter(dict.fromkeys(list(tables.values())[-1].variant))), tables
+
+
 def trial_learning_test(results):
     """The trial-learning test (the history_frozen stage): e97aea1's large scale in Env 4
     with its trials' learning off, beside the same trials with it on (the map-reading
     stages')."""
-    on, off = _history_firsts(results, LEARNING_STAGES), _history_firsts(results, ("history_frozen",))
-    if on is None or off is None:
+    got = _reached_beside(results, {"learning": (LEARNING_STAGES, HISTORY_PATHS_STRATEGY),
+                                    "frozen": (("history_frozen",), HISTORY_PATHS_STRATEGY)})
+    if got is None:
         return []
-    table, reached = _reached_table({"learning": on, "frozen": off})
+    table, reached, variant, tables = got
+    off = tables["frozen"]
     held = reached["frozen"] >= FROZEN_AT_LEAST
-    variant = next(iter(dict.fromkeys(off.variant)))
     return ["#### The trial-learning test\n\n",
             f"From `scripts/fidelity --stage history_frozen` (the history study's code; the finals' name, so the "
             f"map-reading stages' mappings and trial seeds): `{variant}`, `{HISTORY[0]['name']}` with "
@@ -2397,14 +2409,14 @@ NO_ESCAPES_AT_MOST = 2  # the escape test under e97aea1: the trials that reach t
 def no_escapes_test(results):
     """The escape test under e97aea1 (the history_no_escapes stage): the frozen variant
     without loop escapes, beside it and the learning trials."""
-    on = _history_firsts(results, LEARNING_STAGES)
-    off = _history_firsts(results, ("history_frozen",))
-    none = _history_firsts(results, ("history_no_escapes",))
-    if on is None or off is None or none is None:
+    got = _reached_beside(results, {"learning": (LEARNING_STAGES, HISTORY_PATHS_STRATEGY),
+                                    "frozen": (("history_frozen",), HISTORY_PATHS_STRATEGY),
+                                    "frozen, no loop escapes": (("history_no_escapes",), HISTORY_PATHS_STRATEGY)})
+    if got is None:
         return []
-    table, reached = _reached_table({"learning": on, "frozen": off, "frozen, no loop escapes": none})
+    table, reached, variant, tables = got
+    none = tables["frozen, no loop escapes"]
     n = reached["frozen, no loop escapes"]
-    variant = next(iter(dict.fromkeys(none.variant)))
     return ["#### The escape test under e97aea1\n\n",
             f"From `scripts/fidelity --stage history_no_escapes` (the same mappings and trial seeds): `{variant}`, "
             "the trial-learning test's frozen variant with `loop_limit: 100000`, so that no loop is ever counted "
@@ -2420,13 +2432,13 @@ def last_commit_escape_test(results):
     """The last commit's escape test (the history_last_commit_no_escapes stage): the last
     commit's multiscale agent in Env 4 without loop escapes or cooldowns, beside its trials
     with them (the last commit's trap test's)."""
-    on = _history_firsts(results, ("history_last_commit",), "multiscale")
-    off = _history_firsts(results, ("history_last_commit_no_escapes",), "multiscale")
-    if on is None or off is None:
+    got = _reached_beside(results, {"with loop escapes": (("history_last_commit",), "multiscale"),
+                                    "without": (("history_last_commit_no_escapes",), "multiscale")})
+    if got is None:
         return []
-    table, reached = _reached_table({"with loop escapes": on, "without": off})
+    table, reached, variant, tables = got
+    off = tables["without"]
     n = reached["without"]
-    variant = next(iter(dict.fromkeys(off.variant)))
     return ["#### The last commit's escape test\n\n",
             f"From `scripts/fidelity --stage history_last_commit_no_escapes` (the history study's code; the same "
             f"mappings and trial seeds as the last commit's trap test): `{variant}`, the last commit's profile with "

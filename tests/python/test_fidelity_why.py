@@ -1888,6 +1888,11 @@ class TrialLearning(unittest.TestCase):
         self.assertEqual(got[2][1][:2], (0, 0))                  # seed 2 not in the second table
         self.assertTrue(np.isnan(got[2][1][2]))
         self.assertEqual(got[3], ((0, 0, got[3][0][2]), (1, 1, 70.0)))
+        table, reached = fr._reached_table({"on": on, "off": off})
+        self.assertEqual(reached, {"on": 2, "off": 1})
+        # the last row: every trial of each table, 2 of 4 (mean 237.5 -> 238) and 1 of 3 (290)
+        self.assertEqual(table.strip().splitlines()[-1], "| all | 2 of 4 | 238 | 1 of 3 | 290 |")
+        self.assertIn("| 2 | 1 of 1 | 50 | 0 of 0 | - |", table)
 
 
 class UnfinishedStage(unittest.TestCase):
