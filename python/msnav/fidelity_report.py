@@ -2406,6 +2406,13 @@ def trial_learning_test(results):
 NO_ESCAPES_AT_MOST = 2  # the escape test under e97aea1: the trials that reach the goal without loop escapes, of the 45
 
 
+def _no_escapes_said(name, trials, reached):
+    """An escape test's verdict: at most NO_ESCAPES_AT_MOST of `trials` reach the goal."""
+    return (f"The prediction of docs/fidelity-why.md (\"{name}\"), written before the run: at most "
+            f"{NO_ESCAPES_AT_MOST} of the {trials} trials reach the goal without loop escapes; {reached} do, so it "
+            f"{'held' if reached <= NO_ESCAPES_AT_MOST else 'did not hold'}.\n\n")
+
+
 def no_escapes_test(results):
     """The escape test under e97aea1 (the history_no_escapes stage): the frozen variant
     without loop escapes, beside it and the learning trials."""
@@ -2415,17 +2422,13 @@ def no_escapes_test(results):
     if got is None:
         return []
     table, reached, variant, tables = got
-    none = tables["frozen, no loop escapes"]
-    n = reached["frozen, no loop escapes"]
+    none, n = tables["frozen, no loop escapes"], reached["frozen, no loop escapes"]
     return ["#### The escape test under e97aea1\n\n",
             f"From `scripts/fidelity --stage history_no_escapes` (the same mappings and trial seeds): `{variant}`, "
             "the trial-learning test's frozen variant with `loop_limit: 100000`, so that no loop is ever counted "
             "to its limit and no loop escape runs, beside the frozen and the learning trials. Each seed as in the "
             f"trial-learning test. Wall time: {_wall_time(_times(results / 'history'), 'exp1_history_no_escapes')}."
-            "\n\n", table, "\n",
-            "The prediction of docs/fidelity-why.md (\"the escape test under e97aea1\"), written before the run: at "
-            f"most {NO_ESCAPES_AT_MOST} of the {len(none)} trials reach the goal without loop escapes; {n} do, so it "
-            f"{'held' if n <= NO_ESCAPES_AT_MOST else 'did not hold'}.\n\n"]
+            "\n\n", table, "\n", _no_escapes_said("the escape test under e97aea1", len(none), n)]
 
 
 def last_commit_escape_test(results):
@@ -2437,8 +2440,7 @@ def last_commit_escape_test(results):
     if got is None:
         return []
     table, reached, variant, tables = got
-    off = tables["without"]
-    n = reached["without"]
+    off, n = tables["without"], reached["without"]
     return ["#### The last commit's escape test\n\n",
             f"From `scripts/fidelity --stage history_last_commit_no_escapes` (the history study's code; the same "
             f"mappings and trial seeds as the last commit's trap test): `{variant}`, the last commit's profile with "
@@ -2446,9 +2448,7 @@ def last_commit_escape_test(results):
             "scale cooldown runs, its multiscale agent's first three Env 4 trials (first attempts), beside the same "
             "trials with them. Each seed as in the trial-learning test. Wall time: "
             f"{_wall_time(_times(results / 'history'), 'exp1_history_last_commit_no_escapes')}.\n\n", table, "\n",
-            "The prediction of docs/fidelity-why.md (\"the last commit's escape test\"), written before the run: at "
-            f"most {NO_ESCAPES_AT_MOST} of the {len(off)} trials reach the goal without loop escapes; {n} do, so it "
-            f"{'held' if n <= NO_ESCAPES_AT_MOST else 'did not hold'}.\n\n"]
+            _no_escapes_said("the last commit's escape test", len(off), n)]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side
