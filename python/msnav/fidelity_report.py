@@ -1661,6 +1661,7 @@ def why_section(root, results):
     parts.extend(last_commit_test(results))
     parts.extend(static_flow_test(results))
     parts.extend(last_commit_flow_test(results))
+    parts.extend(safe_distance_test(results))
     parts.extend(trial_learning_test(results))
     parts.extend(no_escapes_test(results))
     parts.extend(last_commit_escape_test(results))
@@ -2318,6 +2319,68 @@ def last_commit_flow_test(results):
                "trial 0 from (the last commit's trap test's networks and maps, root seeds "
                f"{', '.join(map(str, sorted(flows)))}), its three scales fused, " + _flow_rule())
     return _flow_section("The last commit's static-flow test", opening, flows, exceptions=FLOW_EXCEPTIONS)
+
+
+SAFE_BAND_M = 0.5  # the safe-distance test: a trap within this of the safe distance from a wall face
+SAFE_BAND_AT_LEAST = {"e97aea1": 12, "last commit": 7}  # ... at this many seeds of each code's flows
+
+
+def _world_and_safe_distance(path):
+    """(Env 4's world, the variant's d_safe) of a map-reading stage's file."""
+    from . import fidelity_why as why
+    with load(Path(path)) as res:
+        return res.world_data["env4_occluded_goal"], {float(p["d_safe"]) for p in why._params(res).values()}.pop()
+
+
+def safe_band(world, d_safe, flows):
+    """{seed: (held flows, the median distance of their end points from the nearest wall
+    face, the share of them within SAFE_BAND_M of the safe distance d_safe)} of
+    _static_flows' {seed: (..., flows)}."""
+    from . import fidelity_why as why
+    out = {}
+    for seed, (_, _, _, fl) in flows.items():
+        ends = np.array([f[3] for f in fl if f[0] == "held"]).reshape(-1, 2)
+        d = why.wall_distance(ends, world) if len(ends) else np.array([])
+        out[seed] = (len(ends), float(np.median(d)) if len(d) else np.nan,
+                     float(np.mean(np.abs(d - d_safe) <= SAFE_BAND_M)) if len(d) else np.nan)
+    return out
+
+
+def safe_distance_test(results):
+    """The safe-distance test (the static-flow tests' flows): whether the traps lie where
+    the obstacle mask switches, about the safe distance from a wall."""
+    parts, verdicts, rows = [], [], []
+    for code, stages in (("e97aea1", ("history_map_reading", "history_map_reading_more")),
+                         ("last commit", ("history_last_commit",))):
+        band, timed_out = {}, {}
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                break
+            flows = _static_flows(*files)
+            band.update(safe_band(*_world_and_safe_distance(files[0]), flows))
+            timed_out.update({seed: f[0] for seed, f in flows.items()})
+        else:
+            inside = [s for s, b in band.items() if b[2] > 0.5]
+            verdicts.append((code, len(band), sorted(inside), len(inside) >= SAFE_BAND_AT_LEAST[code]))
+            rows += [[code, str(seed), "yes" if timed_out[seed] else "no", str(n), f"{med:.2f} m", _pct(share)]
+                     for seed, (n, med, share) in sorted(band.items())]
+    if not rows:
+        return []
+    said = "; ".join(f"under {code}, at {len(inside)} of {n} seeds ({', '.join(map(str, inside)) or 'none'}; "
+                     f"predicted: {SAFE_BAND_AT_LEAST[code]} or more), so it {'held' if ok else 'did not hold'}"
+                     for code, n, inside, ok in verdicts)
+    parts += ["#### The safe-distance test\n\n",
+              "Where the static-flow tests' held flows end: at each seed, the held flows, the median distance of "
+              "their end points from the nearest wall face (the arena's boundary or the obstacle wall's), and the "
+              f"share of them within {SAFE_BAND_M:g} m of the safe distance (the band where the obstacle mask "
+              "opens and closes a heading).\n\n",
+              _table(["code", "seed", "trial 0 timed out", "held flows", "median distance from a wall",
+                      "in the band"], rows), "\n",
+              "The prediction of docs/fidelity-why.md (\"the safe-distance test\"), written before its computation: "
+              "more than half of the held flows end in the band at 12 or more of e97aea1's seeds and 7 or more of "
+              f"the last commit's: {said}.\n\n"]
+    return parts
 
 
 FROZEN_AT_LEAST = 5  # the trial-learning test: the frozen trials that reach the goal, of the 45

@@ -1856,6 +1856,20 @@ class StaticFlow(unittest.TestCase):
         self.assertTrue(np.isnan(grid[[6]]).all())                 # row 1, column 2: closed
         np.testing.assert_allclose(grid[np.arange(12)], whole, rtol=1e-12)
 
+    def test_the_safe_band_counts_the_held_flows_ending_near_the_safe_distance_from_a_wall(self):
+        from msnav import fidelity_report as fr
+        world = self.world()                                     # the box's faces at y = -/+ 0.2 for |x| <= 2
+        flow = lambda outcome, x, y: (outcome, 10, 1.0, np.array([x, y]), 0.0, 0.0)  # noqa: E731
+        flows = {4: (True, 0.5, 10, [flow("held", 0.0, -1.2),       # 1.0 m below the box's face: in the band
+                                     flow("held", -9.2, 5.0),       # 0.8 m from the west boundary: in it
+                                     flow("held", 0.0, 5.0),        # 4.8 m from the box, 5 m from the north: out
+                                     flow("goal", 0.0, -1.0)])}     # not held: not counted
+        n, median, share = fr.safe_band(world, 1.0, flows)[4]
+        self.assertEqual(n, 3)
+        self.assertAlmostEqual(median, 1.0)
+        self.assertAlmostEqual(share, 2 / 3)
+        self.assertTrue(np.isnan(fr.safe_band(world, 1.0, {5: (True, 0.5, 10, [flow("goal", 0, 0)])})[5][1]))
+
     def test_the_drive_length_is_the_median_distance_of_a_drives_steps(self):
         import pandas as pd
         import yaml
