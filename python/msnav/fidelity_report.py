@@ -2322,7 +2322,7 @@ def last_commit_flow_test(results):
 
 
 SAFE_BAND_M = 0.5  # the safe-distance test: a trap within this of the safe distance from a wall face
-SAFE_BAND_AT_LEAST = {"e97aea1": 12, "last commit": 7}  # ... at this many seeds of each code's flows
+SAFE_BAND_AT_LEAST = {"e97aea1": 12, "the last commit": 7}  # ... at this many seeds of each code's flows
 
 
 def _world_and_safe_distance(path):
@@ -2351,7 +2351,7 @@ def safe_distance_test(results):
     the obstacle mask switches, about the safe distance from a wall."""
     parts, verdicts, rows = [], [], []
     for code, stages in (("e97aea1", ("history_map_reading", "history_map_reading_more")),
-                         ("last commit", ("history_last_commit",))):
+                         ("the last commit", ("history_last_commit",))):
         band, timed_out = {}, {}
         for stage in stages:
             files = _map_reading_files(results, stage)
