@@ -1662,6 +1662,7 @@ def why_section(root, results):
     parts.extend(static_flow_test(results))
     parts.extend(last_commit_flow_test(results))
     parts.extend(safe_distance_test(results))
+    parts.extend(goal_basin_test(results))
     parts.extend(trial_learning_test(results))
     parts.extend(no_escapes_test(results))
     parts.extend(last_commit_escape_test(results))
@@ -2192,12 +2193,12 @@ def trap_test(results):
 
 
 @functools.lru_cache(maxsize=None)
-def _static_flows(path, nets_path):
+def _static_flows(path, nets_path, starts="start"):
     """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
-    fidelity_why.static_flow from flow_starts)} of a map-reading stage's file and its
-    networks, each trial 0's strategy's scales fused; the flows may make as many decisions
-    as the median timed-out trial of the file (its steps over the variant's decision
-    steps)."""
+    fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points)}
+    of a map-reading stage's file and its networks, each trial 0's strategy's scales
+    fused; the flows may make as many decisions as the median timed-out trial of the file
+    (its steps over the variant's decision steps)."""
     from . import fidelity_why as why
     from .networks import load_networks
     world_name = "env4_occluded_goal"
@@ -2216,7 +2217,8 @@ def _static_flows(path, nets_path):
                                  float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
             drive = why.drive_length(res, idx, traj)
             out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions,
-                         why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions))
+                         why.static_flow(ms, q, world, p, why.basin_points(ms, world) if starts == "basin"
+                                         else why.flow_starts(world), drive, decisions))
     return out
 
 
@@ -2319,6 +2321,51 @@ def last_commit_flow_test(results):
                "trial 0 from (the last commit's trap test's networks and maps, root seeds "
                f"{', '.join(map(str, sorted(flows)))}), its three scales fused, " + _flow_rule())
     return _flow_section("The last commit's static-flow test", opening, flows, exceptions=FLOW_EXCEPTIONS)
+
+
+BASIN_RHO_ABOVE = 0.5  # the goal-basin test: the rank correlation of basin share and successes
+
+
+def goal_basin_test(results):
+    """The goal-basin test (the history map-reading stages' networks and maps): whether
+    the share of the start's side from which e97aea1's stored policy reaches the goal
+    ranks its mappings by how many of their trials reached it."""
+    from scipy.stats import spearmanr
+    from . import fidelity_why as why
+    flows = {}
+    for stage in LEARNING_STAGES:
+        files = _map_reading_files(results, stage)
+        if files is None:
+            return []
+        flows.update(_static_flows(*files, "basin"))
+    got = _reached_beside(results, {"learning": (LEARNING_STAGES, HISTORY_PATHS_STRATEGY),
+                                    "frozen": (("history_frozen",), HISTORY_PATHS_STRATEGY)})
+    if got is None:
+        return []
+    counts = reached_by_seed(*got[3].values())
+    rows, share, reached = [], [], []
+    for seed, (_, drive, decisions, fl) in sorted(flows.items()):
+        goal = [f for f in fl if f[0] == "goal"]
+        share.append(len(goal) / len(fl))
+        reached.append(sum(c[0] for c in counts[seed]))
+        rows.append([str(seed), str(len(fl)), str(len(goal)), _pct(share[-1]),
+                     str(int(np.median([f[1] for f in goal]))) if goal else "-",
+                     f"{reached[-1]} of {sum(c[1] for c in counts[seed])}"])
+    rho = float(spearmanr(share, reached)[0]) if np.ptp(share) > 0 and np.ptp(reached) > 0 else np.nan
+    held = bool(np.isfinite(rho) and rho > BASIN_RHO_ABOVE)
+    return ["#### The goal-basin test\n\n",
+            f"The static-flow test's flows of `{HISTORY[0]['name']}`'s large scale (the same rule and networks), "
+            f"started from every {why.BASIN_EVERY}th map cell each way on the start's side of the wall's line (a "
+            f"{why.BASIN_EVERY * 0.25:g} m lattice, off the walls by the robot's radius) instead of from the start. "
+            "Each seed: the flows, those that reached the goal, the basin's share (the second over the first), "
+            "their median decisions, and the mapping's trials that reached the goal (three learning, three "
+            "frozen: the trial-learning test's).\n\n",
+            _table(["seed", "flows", "reached the goal", "basin's share", "their decisions",
+                    "trials that reached the goal"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the goal-basin test\"), written before its computation: "
+            f"over the mappings, the rank correlation between the basin's share and the trials that reached the "
+            f"goal is above {BASIN_RHO_ABOVE:g}; it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so it {'held' if held else 'did not hold'}.\n\n"]
 
 
 SAFE_BAND_M = 0.5  # the safe-distance test: a trap within this of the safe distance from a wall face

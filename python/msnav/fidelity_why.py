@@ -494,6 +494,19 @@ def flow_starts(world, ring=FLOW_RING_M, points=FLOW_RING_POINTS):
     return np.vstack([s, s + ring * np.stack([np.cos(a), np.sin(a)], axis=1)])
 
 
+BASIN_EVERY = 4  # the goal-basin test: its flows start from every 4th map cell each way (1 m at 0.25 m cells)
+
+
+def basin_points(ms, world, every=BASIN_EVERY):
+    """The goal-basin test's starting points: the map cells of every `every`-th row and
+    column that lie on the start's side of the wall's line, off the walls by the body's
+    radius (N x 2)."""
+    gx, gy = np.meshgrid(ms.x[::every], ms.y[::every])
+    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    keep = on_start_side(points, world) & (wall_distance(points, world) >= BODY_RADIUS_M)
+    return points[keep]
+
+
 def _in_goal(points, world, params):
     r, g = float(params["goal_radius"]), np.asarray(world.goal[:2], float)
     off = np.abs(np.asarray(points, float) - g)

@@ -1870,6 +1870,18 @@ class StaticFlow(unittest.TestCase):
         self.assertAlmostEqual(share, 2 / 3)
         self.assertTrue(np.isnan(fr.safe_band(world, 1.0, {5: (True, 0.5, 10, [flow("goal", 0, 0)])})[5][1]))
 
+    def test_the_basin_points_are_the_lattice_cells_on_the_start_side_clear_of_the_walls(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        world = self.world(start=(0.0, -5.0))                    # the box along y = 0: the start's side is y < 0
+        grid = np.arange(-10.0, 10.01, 0.25)
+        points = why.basin_points(SimpleNamespace(x=grid, y=grid), world)
+        # every 4th cell: x, y in -10, -9, ..., 10; y < 0 leaves y = -10..-1; the boundary rows and
+        # columns (0 m from a wall) are dropped, so x in -9..9 and y in -9..-1: 19 x 9
+        self.assertEqual(len(points), 19 * 9)
+        self.assertEqual(set(np.unique(points[:, 1])), set(np.arange(-9.0, -0.5, 1.0)))
+        self.assertTrue(np.all(why.wall_distance(points, world) >= why.BODY_RADIUS_M))
+
     def test_the_drive_length_is_the_median_distance_of_a_drives_steps(self):
         import pandas as pd
         import yaml
