@@ -2591,7 +2591,6 @@ def last_commit_test(results):
     far_m = HORIZONS_M[-1]
     far, world, trials = _stored_preplay(*files, far_m, True)
     near = _stored_preplay(*files, None, True)[0]
-    every = _stored_preplay(*files, far_m, False)[0]
     with load(Path(files[0])) as res:
         where = {(v, seed): (steps, out, side) for v, seed, _, i, steps, out, _, side, _, _
                  in why.where_trials(res, "env4_occluded_goal") if i == 0}
@@ -2608,7 +2607,7 @@ def last_commit_test(results):
         rows[seed] = (out, side, med(c["start"]), med(c["drives"]))
         table.append([str(seed), str(steps), "yes" if out else "no",
                       "yes" if out else "no (trial 0 reached the goal)", _pct(side),
-                      f"{len(c['drives'])} of {len(every[key]['drives'])}", fmt(rows[seed][2]), fmt(rows[seed][3]),
+                      f"{len(c['drives'])} of {c['start_drives']}", fmt(rows[seed][2]), fmt(rows[seed][3]),
                       fmt(rows[seed][2] - rows[seed][3]), fmt(med(near[key]["start"])),
                       fmt(med(near[key]["drives"])), f"{c['map_error']:.1g}"])
     seeds, first, second = last_commit_verdict(rows)

@@ -278,8 +278,9 @@ def preplay_q(net, v, epsilon, clamp):
     clamp], of the preplay's prediction u = tanh(max(0, W_k v - v)) (model/adjacency.cpp,
     preplay; model/reward_cells.cpp, reward_rate). Returns m x HEADINGS."""
     from .networks import BASIS_COS, BASIS_SIN
-    a, b = net.adjacency_a.astype(float) @ v, net.adjacency_b.astype(float) @ v
-    w = net.reward.astype(float)
+    as_float = lambda m: np.asarray(m, dtype=float)  # noqa: E731  (no copy of weights already float64)
+    a, b = as_float(net.adjacency_a) @ v, as_float(net.adjacency_b) @ v
+    w = as_float(net.reward)
     out = np.empty((v.shape[1], HEADINGS))
     for k in range(HEADINGS):
         u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v))
@@ -339,7 +340,8 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M, led=Fals
     [each open grid cell's rank correlation between the stored preplay's Q values there
     and the map `ahead` m ahead, over the headings whose way there crosses no wall and
     stays on the grid], "drives": [the start's-side cell's of each of trial `trial`'s
-    drives there], "matched": [for each of those drives, the median over the start's side's
+    drives there], "start_drives": how many of trial `trial`'s drives lie on the start's side
+    (before `led` keeps some), "matched": [for each of those drives, the median over the start's side's
     cells as far from a wall as the drive's cell, within BAND_M], "live": [there, the rank
     correlation between the stored preplay's Q and the drive's own, over the headings open
     to the drive], "map_error": the largest
@@ -377,13 +379,14 @@ def stored_preplay(res, nets, world, scale, trial=0, ahead=MAP_AHEAD_M, led=Fals
                 "path": traj[:, :2],
                 "map": ms}
         d = res.decisions(idx)
-        keep = d.outcome == "drive"
-        if led:
-            keep &= d.dominant_scale == res.scale_names.index(scale)
-        d = d[keep]
+        d = d[d.outcome == "drive"]
         where = traj[np.clip(d.step.to_numpy() - 1, 0, len(traj) - 1)]
-        live = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
         there = on_start_side(where, w)
+        cell["start_drives"] = int(there.sum())
+        if led:
+            mine = (d.dominant_scale == res.scale_names.index(scale)).to_numpy()
+            d, where, there = d[mine], where[mine], there[mine]
+        live = d[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()
         i, j = _cell_index(ms, where[there])
         for c, qs in zip(np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1), live[there]):
             cell["drives"].append(rho[c])

@@ -193,7 +193,7 @@ HISTORY_NO_ESCAPES = [{"name": "authors_at_e97aea1_frozen_no_escapes", "profile"
                        "set": {**HISTORY_FROZEN[0]["set"], "params.loop_limit": 100000}}]
 # The last commit's escape test: the last commit's profile with no loop ever counted to its limit.
 LAST_COMMIT_NO_ESCAPES = [{"name": "authors_with_loop_detector_as_coded_no_escapes", "profile": "authors_code",
-                           "set": {"params.loop_detector": "as_coded", "params.loop_limit": 100000}}]
+                           "set": {**LOOP_DETECTOR[0]["set"], "params.loop_limit": 100000}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,

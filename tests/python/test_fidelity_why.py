@@ -1722,6 +1722,7 @@ class LastCommitTrapTest(unittest.TestCase):
         self.assertTrue(np.isfinite(centre) and np.isfinite(east) and centre != east)
         np.testing.assert_array_equal(every["drives"], [centre, east])
         np.testing.assert_array_equal(led["drives"], [centre])             # the small scale's drive left out
+        self.assertEqual((every["start_drives"], led["start_drives"]), (2, 2))   # counted before the filter
         self.assertEqual(len(led["live"]), 1)
         np.testing.assert_array_equal(led["grid"], every["grid"])          # the cells' reading is the same
 
