@@ -1666,6 +1666,7 @@ def why_section(root, results):
     parts.extend(trial_learning_test(results))
     parts.extend(no_escapes_test(results))
     parts.extend(last_commit_escape_test(results))
+    parts.extend(escape_end_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2195,10 +2196,12 @@ def trap_test(results):
 @functools.lru_cache(maxsize=None)
 def _static_flows(path, nets_path, starts="start"):
     """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
-    fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points)}
-    of a map-reading stage's file and its networks, each trial 0's strategy's scales
-    fused; the flows may make as many decisions as the median timed-out trial of the file
-    (its steps over the variant's decision steps)."""
+    fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points,
+    or with starts "escapes" from trial 0's escape ends, each flow's tuple then ending
+    with whether that escape let the agent out: fidelity_why.escape_ends)} of a
+    map-reading stage's file and its networks, each trial 0's strategy's scales fused;
+    the flows may make as many decisions as the median timed-out trial of the file (its
+    steps over the variant's decision steps)."""
     from . import fidelity_why as why
     from .networks import load_networks
     world_name = "env4_occluded_goal"
@@ -2216,9 +2219,14 @@ def _static_flows(path, nets_path, starts="start"):
             q = [why.PreplayGrid(ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
                                  float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
             drive = why.drive_length(res, idx, traj)
-            out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions,
-                         why.static_flow(ms, q, world, p, why.basin_points(ms, world) if starts == "basin"
-                                         else why.flow_starts(world), drive, decisions))
+            if starts == "escapes":
+                points, lets_out = why.escape_ends(res, idx, traj, world.start)
+            else:
+                points = why.basin_points(ms, world) if starts == "basin" else why.flow_starts(world)
+            flows = why.static_flow(ms, q, world, p, points, drive, decisions)
+            if starts == "escapes":
+                flows = [f + (bool(o),) for f, o in zip(flows, lets_out)]
+            out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, flows)
     return out
 
 
@@ -2559,6 +2567,67 @@ def last_commit_escape_test(results):
             "trials with them. Each seed as in the trial-learning test. Wall time: "
             f"{_wall_time(_times(results / 'history'), 'exp1_history_last_commit_no_escapes')}.\n\n", table, "\n",
             _no_escapes_said("the last commit's escape test", len(off), n)]
+
+
+ESCAPES_OUT_AT_MOST = 0.5  # the escape-end test: (a) the escapes letting the agent out whose flows reach the goal
+ESCAPES_CAUGHT_AT_MOST = 0.2  # ... (b) the escapes catching it again whose flows do
+
+
+def escape_end_verdict(out, caught, a=ESCAPES_OUT_AT_MOST, b=ESCAPES_CAUGHT_AT_MOST):
+    """The escape-end test's prediction (docs/fidelity-why.md): (a) of the escapes that
+    let the agent out, at most a share `a` start a static flow reaching the goal; (b) of
+    those that catch it again, at most `b`. out, caught: (flows reaching the goal,
+    escapes). ((a), (b)), each None without escapes of its kind."""
+    ask = lambda k, most: None if not k[1] else k[0] <= most * k[1]  # noqa: E731
+    return ask(out, a), ask(caught, b)
+
+
+def escape_end_test(results):
+    """The escape-end test (the static-flow tests' files): whether the settled-rate policy
+    leads the agent out from where its loop escapes leave it, where the agent got out."""
+    from . import fidelity_why as why
+    rows, totals = [], {True: [0, 0], False: [0, 0]}
+    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                return []
+            world, _ = _world_and_safe_distance(files[0])
+            for seed, (timed_out, _, decisions, fl) in sorted(_static_flows(*files, "escapes").items()):
+                cells = []
+                for lets_out in (True, False):
+                    kind = [f for f in fl if f[-1] == lets_out]
+                    goal = sum(f[0] == "goal" for f in kind)
+                    totals[lets_out][0] += goal
+                    totals[lets_out][1] += len(kind)
+                    side = why.on_start_side(np.array([f[3] for f in kind]).reshape(-1, 2), world) if kind else []
+                    cells += [str(len(kind)), str(int(np.sum(~np.asarray(side, bool)))), str(goal)]
+                walked = [f for f in fl if f[-1] and f[0] == "goal" and f[1] == 0]
+                rows.append([code, str(seed), "no" if timed_out else "yes", str(decisions)] + cells +
+                            ["yes" if walked else "-"])
+    (out_goal, out_n), (caught_goal, caught_n) = totals[True], totals[False]
+    a, b = escape_end_verdict((out_goal, out_n), (caught_goal, caught_n))
+    part = lambda ok: "no escape to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The escape-end test\n\n",
+            "Where trial 0's loop escapes leave the agent, in the static-flow tests' files (e97aea1's large scale "
+            "and the last commit's multiscale agent, the same trials, networks and maps), and where the "
+            "settled-rate policy goes from there: an escape ends at the agent's next decision (its pose before "
+            "that decision's first step; the trial's last pose if none followed), and a static flow starts there "
+            "with the static-flow tests' rule, networks and decision budget. An escape *lets the agent out* if its "
+            "trial reached the goal with no loop escape after it (so a trial has at most one), and *catches it "
+            "again* otherwise. Each seed: whether trial 0 reached the goal, the flows' decision budget, and for "
+            "the escapes of each kind, how many, how many ended off the start's side of the wall's line, and how "
+            "many start a flow that reaches the goal; and whether the escape that let the agent out reached the "
+            "goal on its own walk (its flow needed no decision).\n\n",
+            _table(["code", "seed", "trial 0 reached the goal", "decisions allowed", "escapes letting it out",
+                    "off the start's side", "their flows reaching the goal", "escapes catching it again",
+                    "off the start's side", "their flows reaching the goal", "the walk itself reached the goal"],
+                   rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape-end test\"), written before its computation, "
+            f"pooled over both codes: (a) of the escapes that let the agent out, at most "
+            f"{ESCAPES_OUT_AT_MOST:.0%} start a flow that reaches the goal: {out_goal} of {out_n}, so (a) "
+            f"{part(a)}; (b) of those that catch it again, at most {ESCAPES_CAUGHT_AT_MOST:.0%}: {caught_goal} of "
+            f"{caught_n}, so (b) {part(b)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -636,6 +636,22 @@ def drive_length(res, idx, traj):
     return float(np.median(np.hypot(*(traj[s + steps, :2] - traj[s, :2]).T))) if len(s) else np.nan
 
 
+def escape_ends(res, idx, traj, start):
+    """Where each of a trial's loop escapes left the agent, and what followed: (the point,
+    N x 2: the pose before the step of the first decision after the escape's loop
+    decision, or the trial's last pose if none followed; whether the escape let the agent
+    out, N: the trial reached the goal with no loop decision after it). `start`: the
+    trial's start pose, the pose before its first step."""
+    d = res.decisions(idx)
+    steps, loops = d.step.to_numpy(), np.flatnonzero(d.outcome.to_numpy() == "loop")
+    poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])  # poses[k]: after k counted steps
+    ends = [poses[steps[k + 1] - 1] if k + 1 < len(steps) else poses[-1] for k in loops]
+    out = np.zeros(len(loops), bool)
+    if len(loops) and bool(res.trials.loc[idx, "reached_goal"]):
+        out[-1] = True
+    return np.asarray(ends, float).reshape(-1, 2), out
+
+
 def stored_preplay_figure(cells, world, out_dir, figures, name):
     """Each seed's stored-preplay reading of its map (stored_preplay: the rank correlation
     at each grid cell, -1 to 1) with its trial's path over it, one panel a seed."""

@@ -1900,6 +1900,36 @@ class StaticFlow(unittest.TestCase):
         d.loc[3, "outcome"] = "loop"
         self.assertAlmostEqual(why.drive_length(res, 0, traj), 0.5)
 
+    def test_an_escape_ends_at_the_next_decision_and_only_the_last_lets_a_successful_trial_out(self):
+        import pandas as pd
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        traj = np.zeros((60, 3))
+        traj[:, 0] = 0.1 * np.arange(1, 61)                      # after step k (1-based): x = 0.1 k
+        start = np.array([0.0, 0.0, 0.0])
+        d = pd.DataFrame({"step": [1, 11, 31, 41, 51], "outcome": ["drive", "loop", "no valid scale", "loop", "loop"]})
+        trials = pd.DataFrame({"reached_goal": [True]})
+        res = SimpleNamespace(trials=trials, decisions=lambda idx: d)
+        ends, out = why.escape_ends(res, 0, traj, start)
+        # the loop at step 11 ends at the decision of step 31 (its pose after step 30: x = 3.0),
+        # the one at 41 at step 51's (x = 5.0), the last at the trial's last pose (x = 6.0)
+        np.testing.assert_allclose(ends, [[3.0, 0.0], [5.0, 0.0], [6.0, 0.0]])
+        self.assertEqual(list(out), [False, False, True])
+        trials.loc[0, "reached_goal"] = False                     # a timed-out trial: every escape caught it
+        self.assertEqual(list(why.escape_ends(res, 0, traj, start)[1]), [False] * 3)
+        d.loc[1, "step"] = 1                                      # a decision at the first step: the start pose
+        d.loc[0, "outcome"] = "loop"
+        self.assertEqual(list(why.escape_ends(res, 0, traj, start)[0][0]), [0.0, 0.0])
+        d["outcome"] = "drive"                                    # no escape at all
+        ends, out = why.escape_ends(res, 0, traj, start)
+        self.assertEqual((ends.shape, out.shape), ((0, 2), (0,)))
+
+    def test_the_escape_end_verdict_bounds_each_kinds_share_of_flows_reaching_the_goal(self):
+        from msnav import fidelity_report as fr
+        self.assertEqual(fr.escape_end_verdict((5, 10), (2, 10)), (True, True))     # exactly the bounds
+        self.assertEqual(fr.escape_end_verdict((6, 10), (3, 10)), (False, False))   # one more of each
+        self.assertEqual(fr.escape_end_verdict((0, 0), (0, 4)), (None, True))       # no escape let it out
+
 
 class TrialLearning(unittest.TestCase):
     def test_each_seed_counts_the_trials_that_reached_the_goal_in_each_table(self):
