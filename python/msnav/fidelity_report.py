@@ -1667,6 +1667,7 @@ def why_section(root, results):
     parts.extend(no_escapes_test(results))
     parts.extend(last_commit_escape_test(results))
     parts.extend(escape_end_test(results))
+    parts.extend(wall_end_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2198,7 +2199,7 @@ def _static_flows(path, nets_path, starts="start"):
     """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
     fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points,
     or with starts "escapes" from trial 0's escape ends, each flow's tuple then ending
-    with whether that escape let the agent out: fidelity_why.escape_ends)} of a
+    with whether that escape let the agent out and where it started: escape_ends)} of a
     map-reading stage's file and its networks, each trial 0's strategy's scales fused;
     the flows may make as many decisions as the median timed-out trial of the file (its
     steps over the variant's decision steps)."""
@@ -2220,12 +2221,12 @@ def _static_flows(path, nets_path, starts="start"):
                                  float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
             drive = why.drive_length(res, idx, traj)
             if starts == "escapes":
-                points, lets_out = why.escape_ends(res, idx, traj, world.start)
+                begun, points, lets_out = why.escape_ends(res, idx, traj, world.start)
             else:
                 points = why.basin_points(ms, world) if starts == "basin" else why.flow_starts(world)
             flows = why.static_flow(ms, q, world, p, points, drive, decisions)
             if starts == "escapes":
-                flows = [f + (bool(o),) for f, o in zip(flows, lets_out)]
+                flows = [f + (bool(o), b) for f, o, b in zip(flows, lets_out, begun)]
             out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, flows)
     return out
 
@@ -2596,13 +2597,13 @@ def escape_end_test(results):
             for seed, (timed_out, _, decisions, fl) in sorted(_static_flows(*files, "escapes").items()):
                 cells = []
                 for lets_out in (True, False):
-                    kind = [f for f in fl if f[-1] == lets_out]
+                    kind = [f for f in fl if f[-2] == lets_out]
                     goal = sum(f[0] == "goal" for f in kind)
                     totals[lets_out][0] += goal
                     totals[lets_out][1] += len(kind)
                     side = why.on_start_side(np.array([f[3] for f in kind]).reshape(-1, 2), world) if kind else []
                     cells += [str(len(kind)), str(int(np.sum(~np.asarray(side, bool)))), str(goal)]
-                walked = [f for f in fl if f[-1] and f[0] == "goal" and f[1] == 0]
+                walked = [f for f in fl if f[-2] and f[0] == "goal" and f[1] == 0]
                 rows.append([code, str(seed), "no" if timed_out else "yes", str(decisions)] + cells +
                             ["yes" if walked else "-"])
     (out_goal, out_n), (caught_goal, caught_n) = totals[True], totals[False]
@@ -2628,6 +2629,82 @@ def escape_end_test(results):
             f"{ESCAPES_OUT_AT_MOST:.0%} start a flow that reaches the goal: {out_goal} of {out_n}, so (a) "
             f"{part(a)}; (b) of those that catch it again, at most {ESCAPES_CAUGHT_AT_MOST:.0%}: {caught_goal} of "
             f"{caught_n}, so (b) {part(b)}.\n\n"]
+
+
+WALL_END_WITHIN_M = 3.0  # the wall-end test: (a) an escape ending off the start's side started this near a wall's end
+WALL_END_RHO_BELOW = -0.5  # ... (b) the rank correlation of the escapes' start distance and the other trials' successes
+
+
+def wall_end_verdict(off_side, distance_and_reached, within=WALL_END_WITHIN_M, below=WALL_END_RHO_BELOW):
+    """The wall-end test's prediction (docs/fidelity-why.md): (a) every escape that ended
+    off the start's side started within `within` m of a wall's end (off_side: their start
+    distances; None without one); (b) the Spearman rank correlation over the mappings of
+    (the median start distance of trial 0's escapes, the other trials that reached the
+    goal), distance_and_reached's pairs, is below `below` (NaN, and not held, when either
+    is constant). ((a), rho, (b))."""
+    from scipy.stats import spearmanr
+    a = None if not len(off_side) else bool(np.max(off_side) <= within)
+    d, r = np.array(distance_and_reached, float).reshape(-1, 2).T
+    rho = float(spearmanr(d, r)[0]) if len(d) > 2 and np.ptp(d) > 0 and np.ptp(r) > 0 else np.nan
+    return a, rho, bool(np.isfinite(rho) and rho < below)
+
+
+def wall_end_test(results):
+    """The wall-end test (the escape-end test's escapes): whether the escapes that get the
+    agent off the start's side start near a wall's end, and whether mappings whose traps
+    lie nearer one let their trials out more often."""
+    from . import fidelity_why as why
+    learning = _history_firsts(results, LEARNING_STAGES)
+    frozen = _history_firsts(results, ("history_frozen",))
+    if learning is None or frozen is None:
+        return []
+    others = reached_by_seed(learning[learning["index"] > 0], frozen)
+    rows, off_side, pairs = [], [], []
+    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                return []
+            world, _ = _world_and_safe_distance(files[0])
+            for seed, (timed_out, _, _, fl) in sorted(_static_flows(*files, "escapes").items()):
+                if not fl:
+                    rows.append([code, str(seed), "no" if timed_out else "yes", "0"] + ["-"] * 6)
+                    continue
+                begun = why.wall_end_distance(np.array([f[-1] for f in fl]), world)
+                gap = why.gap_distance(np.array([f[-1] for f in fl]), world)
+                off = ~why.on_start_side(np.array([f[3] for f in fl]), world)
+                off_side += list(begun[off])
+                med = float(np.median(begun))
+                cell = "-"
+                if code == "e97aea1":
+                    c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
+                    pairs.append((med, c[0][0] + c[1][0]))
+                    cell = f"{c[0][0] + c[1][0]} of {c[0][1] + c[1][1]}"
+                farthest = lambda d: f"{d[off].max():.1f} m" if off.any() else "-"  # noqa: E731
+                rows.append([code, str(seed), "no" if timed_out else "yes", str(len(fl)), f"{med:.1f} m",
+                             str(int(off.sum())), farthest(begun), cell, f"{np.median(gap):.1f} m", farthest(gap)])
+    a, rho, b = wall_end_verdict(off_side, pairs)
+    far = sum(d > WALL_END_WITHIN_M for d in off_side)
+    said_a = "no escape ended off the start's side" if a is None else \
+        (f"{len(off_side) - far} of {len(off_side)} did, so (a) {'held' if a else 'did not hold'}")
+    return ["#### The wall-end test\n\n",
+            "The escape-end test's escapes, by where they started: each escape starts at its loop decision (the "
+            "pose before that decision's first step), and its distance from the nearer end of the wall's centre "
+            "line is measured. Each seed: whether trial 0 reached the goal, its escapes, their median start "
+            "distance, those that ended off the start's side of the wall's line and the farthest start among "
+            "them, and (e97aea1) the mapping's other trials that reached the goal (learning trials 1 and 2 and "
+            "the three frozen trials, the trial-learning test's); then, added after this computation and not "
+            "part of its prediction, the same two distances measured from the gaps instead (the wall's line "
+            "beyond its ends, inside the arena: where the way to the other side does not cross the wall).\n\n",
+            _table(["code", "seed", "trial 0 reached the goal", "escapes", "median start from a wall's end",
+                    "ended off the start's side", "farthest start of those", "other trials that reached the goal",
+                    "median start from the gaps", "farthest start of those off the side"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the wall-end test\"), written after the escape-end test's "
+            f"table and before this computation: (a) every escape that ended off the start's side started within "
+            f"{WALL_END_WITHIN_M:g} m of a wall's end: {said_a}; (b) over e97aea1's mappings, the rank "
+            f"correlation of the median start distance and the other trials that reached the goal is below "
+            f"{WALL_END_RHO_BELOW:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (b) "
+            f"{'held' if b else 'did not hold'}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -637,19 +637,47 @@ def drive_length(res, idx, traj):
 
 
 def escape_ends(res, idx, traj, start):
-    """Where each of a trial's loop escapes left the agent, and what followed: (the point,
-    N x 2: the pose before the step of the first decision after the escape's loop
-    decision, or the trial's last pose if none followed; whether the escape let the agent
-    out, N: the trial reached the goal with no loop decision after it). `start`: the
-    trial's start pose, the pose before its first step."""
+    """Where each of a trial's loop escapes started and where it left the agent, and what
+    followed: (the starts, N x 2: the pose before the step of the escape's loop decision;
+    the ends, N x 2: the pose before the step of the first decision after it, or the
+    trial's last pose if none followed; whether the escape let the agent out, N: the trial
+    reached the goal with no loop decision after it). `start`: the trial's start pose, the
+    pose before its first step."""
     d = res.decisions(idx)
     steps, loops = d.step.to_numpy(), np.flatnonzero(d.outcome.to_numpy() == "loop")
     poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])  # poses[k]: after k counted steps
+    starts = poses[steps[loops] - 1].reshape(-1, 2)
     ends = [poses[steps[k + 1] - 1] if k + 1 < len(steps) else poses[-1] for k in loops]
     out = np.zeros(len(loops), bool)
     if len(loops) and bool(res.trials.loc[idx, "reached_goal"]):
         out[-1] = True
-    return np.asarray(ends, float).reshape(-1, 2), out
+    return starts, np.asarray(ends, float).reshape(-1, 2), out
+
+
+def wall_end_distance(points, world):
+    """Each point's distance (m) from the nearer end of the world's first obstacle wall's
+    centre line."""
+    a, b = _wall_ends(world.walls[0], 0.0)
+    p = np.asarray(points, float).reshape(-1, 2)
+    return np.minimum(np.hypot(*(p - a).T), np.hypot(*(p - b).T))
+
+
+GAP_SAMPLE_M = 0.05  # gap_distance: the spacing of the points sampled along the gaps
+
+
+def gap_distance(points, world, every=GAP_SAMPLE_M):
+    """Each point's distance (m) from the gaps: the line of the world's first obstacle
+    wall's centre line, beyond the wall's ends, inside the arena (the way from one side
+    of that line to the other that does not cross the wall)."""
+    cx, cy, length, _, yaw = world.walls[0]
+    u = np.array([np.cos(yaw), np.sin(yaw)])
+    half = np.asarray(world.arena_size, float) / 2
+    beyond = length / 2 + np.arange(0.0, 2 * np.hypot(*half), every)
+    s = np.concatenate([-beyond, beyond])
+    line = np.array([cx, cy]) + s[:, None] * u
+    keep = np.all(np.abs(line) <= half, axis=1)
+    p = np.asarray(points, float).reshape(-1, 2)
+    return np.min(np.hypot(*(p[:, None, :] - line[keep][None]).transpose(2, 0, 1)), axis=1)
 
 
 def stored_preplay_figure(cells, world, out_dir, figures, name):

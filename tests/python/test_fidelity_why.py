@@ -1910,25 +1910,58 @@ class StaticFlow(unittest.TestCase):
         d = pd.DataFrame({"step": [1, 11, 31, 41, 51], "outcome": ["drive", "loop", "no valid scale", "loop", "loop"]})
         trials = pd.DataFrame({"reached_goal": [True]})
         res = SimpleNamespace(trials=trials, decisions=lambda idx: d)
-        ends, out = why.escape_ends(res, 0, traj, start)
-        # the loop at step 11 ends at the decision of step 31 (its pose after step 30: x = 3.0),
-        # the one at 41 at step 51's (x = 5.0), the last at the trial's last pose (x = 6.0)
+        starts, ends, out = why.escape_ends(res, 0, traj, start)
+        # the loop at step 11 starts after step 10 (x = 1.0) and ends at the decision of step 31
+        # (its pose after step 30: x = 3.0), the one at 41 (x = 4.0) at step 51's (x = 5.0), the
+        # last (x = 5.0) at the trial's last pose (x = 6.0)
+        np.testing.assert_allclose(starts[:, 0], [1.0, 4.0, 5.0])
         np.testing.assert_allclose(ends, [[3.0, 0.0], [5.0, 0.0], [6.0, 0.0]])
         self.assertEqual(list(out), [False, False, True])
         trials.loc[0, "reached_goal"] = False                     # a timed-out trial: every escape caught it
-        self.assertEqual(list(why.escape_ends(res, 0, traj, start)[1]), [False] * 3)
-        d.loc[1, "step"] = 1                                      # a decision at the first step: the start pose
-        d.loc[0, "outcome"] = "loop"
+        self.assertEqual(list(why.escape_ends(res, 0, traj, start)[2]), [False] * 3)
+        d.loc[0, "outcome"] = "loop"                              # a loop at the first step: from the start pose
         self.assertEqual(list(why.escape_ends(res, 0, traj, start)[0][0]), [0.0, 0.0])
         d["outcome"] = "drive"                                    # no escape at all
-        ends, out = why.escape_ends(res, 0, traj, start)
-        self.assertEqual((ends.shape, out.shape), ((0, 2), (0,)))
+        starts, ends, out = why.escape_ends(res, 0, traj, start)
+        self.assertEqual((starts.shape, ends.shape, out.shape), ((0, 2), (0, 2), (0,)))
+
+    def test_the_wall_end_distance_is_to_the_nearer_end_of_the_centre_line(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 8.0, 0.4, np.pi / 2]]))   # ends (0, -4) and (0, 4)
+        got = why.wall_end_distance(np.array([[3.0, 4.0], [0.0, -1.0], [0.0, 0.0]]), world)
+        np.testing.assert_allclose(got, [3.0, 3.0, 4.0], atol=1e-12)
+
+    def test_the_gap_distance_is_to_the_walls_line_beyond_its_ends_inside_the_arena(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # a wall from (0, -4) to (0, 4) in a 20 m arena: the gaps are x = 0, 4 <= |y| <= 10
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 8.0, 0.4, np.pi / 2]]), arena_size=np.array([20.0, 20.0]))
+        got = why.gap_distance(np.array([[3.0, 6.0], [2.0, 0.0], [0.0, -9.0], [1.0, 11.0]]), world)
+        # the last point lies outside the arena: the gap ends at its boundary, (0, 10)
+        np.testing.assert_allclose(got, [3.0, np.hypot(2.0, 4.0), 0.0, np.hypot(1.0, 1.0)], atol=1e-9)
 
     def test_the_escape_end_verdict_bounds_each_kinds_share_of_flows_reaching_the_goal(self):
         from msnav import fidelity_report as fr
         self.assertEqual(fr.escape_end_verdict((5, 10), (2, 10)), (True, True))     # exactly the bounds
         self.assertEqual(fr.escape_end_verdict((6, 10), (3, 10)), (False, False))   # one more of each
         self.assertEqual(fr.escape_end_verdict((0, 0), (0, 4)), (None, True))       # no escape let it out
+
+    def test_the_wall_end_verdict_bounds_the_off_side_starts_and_the_rank_correlation(self):
+        from msnav import fidelity_report as fr
+        pairs = [(1.0, 5), (2.0, 3), (3.0, 2), (4.0, 0)]           # nearer traps, more trials out: rho -1
+        a, rho, b = fr.wall_end_verdict([0.5, 3.0], pairs)
+        self.assertEqual((a, b), (True, True))
+        self.assertAlmostEqual(rho, -1.0)
+        self.assertEqual(fr.wall_end_verdict([3.01], pairs)[0], False)            # one start beyond 3 m
+        self.assertIsNone(fr.wall_end_verdict([], pairs)[0])
+        # ranks 1 2 3 4 against 2 1 4 3: rho = 1 - 6 * 4 / (4 * 15) = 0.6, not below -0.5
+        a, rho, b = fr.wall_end_verdict([1.0], [(1.0, 1), (2.0, 0), (3.0, 3), (4.0, 2)])
+        self.assertAlmostEqual(rho, 0.6)
+        self.assertFalse(b)
+        a, rho, b = fr.wall_end_verdict([1.0], [(1.0, 0), (2.0, 0), (3.0, 0)])   # constant: no correlation
+        self.assertTrue(np.isnan(rho))
+        self.assertFalse(b)
 
 
 class TrialLearning(unittest.TestCase):
