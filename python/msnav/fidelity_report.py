@@ -2194,12 +2194,56 @@ def trap_test(results):
             f"{TRAP_MARGIN:g}; {said}.\n\n"]
 
 
-@functools.lru_cache(maxsize=None)
+FLOW_CACHE = ".cache"  # the static flows' cache, a folder beside each stage's files (untracked)
+
+
+def content_key(paths, *texts):
+    """A hex digest of the files at `paths` (their bytes) and of `texts`: the same only
+    while every input is the same."""
+    import hashlib
+    h = hashlib.sha256()
+    for p in paths:
+        with open(p, "rb") as f:
+            for block in iter(lambda: f.read(1 << 22), b""):
+                h.update(block)
+        h.update(b"\0")
+    for text in texts:
+        h.update(text.encode() + b"\0")
+    return h.hexdigest()
+
+
+def disk_cached(fn):
+    """`fn(path, nets_path, *rest)` remembered on disk, in FLOW_CACHE beside `path`, keyed by
+    both files' contents, the arguments, fn's source and fidelity_why's, so that a report
+    rerun over unchanged files and code does not recompute it; and in memory for the run."""
+    import inspect
+    import pickle
+    from . import fidelity_why
+    code = inspect.getsource(fn) + inspect.getsource(fidelity_why)
+
+    @functools.lru_cache(maxsize=None)
+    def wrapper(path, nets_path, *rest):
+        where = Path(path).parent / FLOW_CACHE / f"{fn.__name__}-{content_key((path, nets_path), repr(rest), code)}.pkl"
+        if where.exists():
+            with open(where, "rb") as f:
+                return pickle.load(f)
+        out = fn(path, nets_path, *rest)
+        where.parent.mkdir(exist_ok=True)
+        part = where.with_suffix(".part")
+        with open(part, "wb") as f:
+            pickle.dump(out, f)
+        part.replace(where)
+        return out
+    return wrapper
+
+
+@disk_cached
 def _static_flows(path, nets_path, starts="start"):
     """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
     fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points,
     or with starts "escapes" from trial 0's escape ends, each flow's tuple then ending
-    with whether that escape let the agent out and where it started: escape_ends)} of a
+    with whether that escape let the agent out, where it started and where it ended:
+    fidelity_why.escape_ends)} of a
     map-reading stage's file and its networks, each trial 0's strategy's scales fused;
     the flows may make as many decisions as the median timed-out trial of the file (its
     steps over the variant's decision steps)."""
@@ -2226,7 +2270,7 @@ def _static_flows(path, nets_path, starts="start"):
                 points = why.basin_points(ms, world) if starts == "basin" else why.flow_starts(world)
             flows = why.static_flow(ms, q, world, p, points, drive, decisions)
             if starts == "escapes":
-                flows = [f + (bool(o), b) for f, o, b in zip(flows, lets_out, begun)]
+                flows = [f + (bool(o), b, e) for f, o, b, e in zip(flows, lets_out, begun, points)]
             out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, flows)
     return out
 
@@ -2597,13 +2641,13 @@ def escape_end_test(results):
             for seed, (timed_out, _, decisions, fl) in sorted(_static_flows(*files, "escapes").items()):
                 cells = []
                 for lets_out in (True, False):
-                    kind = [f for f in fl if f[-2] == lets_out]
+                    kind = [f for f in fl if f[-3] == lets_out]
                     goal = sum(f[0] == "goal" for f in kind)
                     totals[lets_out][0] += goal
                     totals[lets_out][1] += len(kind)
-                    side = why.on_start_side(np.array([f[3] for f in kind]).reshape(-1, 2), world) if kind else []
+                    side = why.on_start_side(np.array([f[-1] for f in kind]).reshape(-1, 2), world) if kind else []
                     cells += [str(len(kind)), str(int(np.sum(~np.asarray(side, bool)))), str(goal)]
-                walked = [f for f in fl if f[-2] and f[0] == "goal" and f[1] == 0]
+                walked = [f for f in fl if f[-3] and f[0] == "goal" and f[1] == 0]
                 rows.append([code, str(seed), "no" if timed_out else "yes", str(decisions)] + cells +
                             ["yes" if walked else "-"])
     (out_goal, out_n), (caught_goal, caught_n) = totals[True], totals[False]
@@ -2668,11 +2712,12 @@ def wall_end_test(results):
             world, _ = _world_and_safe_distance(files[0])
             for seed, (timed_out, _, _, fl) in sorted(_static_flows(*files, "escapes").items()):
                 if not fl:
-                    rows.append([code, str(seed), "no" if timed_out else "yes", "0"] + ["-"] * 6)
+                    rows.append([code, str(seed), "no" if timed_out else "yes", "0"] + ["-"] * 7)
                     continue
-                begun = why.wall_end_distance(np.array([f[-1] for f in fl]), world)
-                gap = why.gap_distance(np.array([f[-1] for f in fl]), world)
-                off = ~why.on_start_side(np.array([f[3] for f in fl]), world)
+                begun = why.wall_end_distance(np.array([f[-2] for f in fl]), world)
+                gap = why.gap_distance(np.array([f[-2] for f in fl]), world)
+                off = ~why.on_start_side(np.array([f[-1] for f in fl]), world)
+                already = off & ~why.on_start_side(np.array([f[-2] for f in fl]), world)
                 off_side += list(begun[off])
                 med = float(np.median(begun))
                 cell = "-"
@@ -2682,7 +2727,8 @@ def wall_end_test(results):
                     cell = f"{c[0][0] + c[1][0]} of {c[0][1] + c[1][1]}"
                 farthest = lambda d: f"{d[off].max():.1f} m" if off.any() else "-"  # noqa: E731
                 rows.append([code, str(seed), "no" if timed_out else "yes", str(len(fl)), f"{med:.1f} m",
-                             str(int(off.sum())), farthest(begun), cell, f"{np.median(gap):.1f} m", farthest(gap)])
+                             str(int(off.sum())), str(int(already.sum())), farthest(begun), cell,
+                             f"{np.median(gap):.1f} m", farthest(gap)])
     a, rho, b = wall_end_verdict(off_side, pairs)
     far = sum(d > WALL_END_WITHIN_M for d in off_side)
     said_a = "no escape ended off the start's side" if a is None else \
@@ -2691,13 +2737,15 @@ def wall_end_test(results):
             "The escape-end test's escapes, by where they started: each escape starts at its loop decision (the "
             "pose before that decision's first step), and its distance from the nearer end of the wall's centre "
             "line is measured. Each seed: whether trial 0 reached the goal, its escapes, their median start "
-            "distance, those that ended off the start's side of the wall's line and the farthest start among "
-            "them, and (e97aea1) the mapping's other trials that reached the goal (learning trials 1 and 2 and "
-            "the three frozen trials, the trial-learning test's); then, added after this computation and not "
-            "part of its prediction, the same two distances measured from the gaps instead (the wall's line "
-            "beyond its ends, inside the arena: where the way to the other side does not cross the wall).\n\n",
+            "distance, those that ended off the start's side of the wall's line, how many of those had started "
+            "off it already (the agent was round the wall when it looped; added after this computation, not part "
+            "of its prediction), the farthest start among them, and (e97aea1) the mapping's other trials that "
+            "reached the goal (learning trials 1 and 2 and the three frozen trials, the trial-learning test's); "
+            "then, also added after, the two distances measured from the gaps instead (the wall's line beyond "
+            "its ends, inside the arena: where the way to the other side does not cross the wall).\n\n",
             _table(["code", "seed", "trial 0 reached the goal", "escapes", "median start from a wall's end",
-                    "ended off the start's side", "farthest start of those", "other trials that reached the goal",
+                    "ended off the start's side", "started off it", "farthest start of those",
+                    "other trials that reached the goal",
                     "median start from the gaps", "farthest start of those off the side"], rows), "\n",
             "The prediction of docs/fidelity-why.md (\"the wall-end test\"), written after the escape-end test's "
             f"table and before this computation: (a) every escape that ended off the start's side started within "

@@ -1964,6 +1964,85 @@ class StaticFlow(unittest.TestCase):
         self.assertFalse(b)
 
 
+class EscapeSections(unittest.TestCase):
+    """The escape-end and wall-end sections, over made-up flows: each side is read at the
+    escape's own end (the flow's start), not where its flow ended."""
+
+    def sections(self):
+        import pandas as pd
+        from types import SimpleNamespace
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        # the wall from (-3, -3) to (3, 3) (length 6 sqrt 2); the start's side is y > x
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
+                                start=np.array([-8.0, 8.0, 0.0]), arena_size=np.array([20.0, 20.0]))
+        # flow tuple: (outcome, decisions, share, flow's end, extent, path, lets out, escape start, escape end)
+        out = ("goal", 0, np.nan, np.array([2.0, -2.0]), 0.0, 0.0, True, np.array([-3.0, -5.0]), np.array([2.0, -2.0]))
+        caught = [("held", 9, 1.0, np.array([2.0, -2.5]), 1.0, 1.0, False, np.array([-3.0, -1.0]),
+                   np.array([-4.0, -2.0])),                        # ends on the start's side; its flow ends off it
+                  ("goal", 5, 1.0, np.array([2.0, -2.0]), 1.0, 1.0, False, np.array([-3.0, 2.0]),
+                   np.array([-1.0, 0.0]))]
+        flows = {"a": {1: (False, 0.45, 100, [out] + caught)}, "b": {7: (True, 0.45, 100, [])},
+                 "c": {2: (True, 0.8, 90, caught[:1])}}
+        firsts = pd.DataFrame({"root_seed": [1, 1, 1, 7], "index": [0, 1, 2, 1], "timed_out": [False, False, True, True],
+                               "steps": [10, 20, 30, 40]})
+        with mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")), \
+                mock.patch.object(fr, "_map_reading_files", lambda results, stage: {"history_last_commit": "c"}.get(
+                    stage, stage)), \
+                mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)), \
+                mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]), \
+                mock.patch.object(fr, "_history_firsts", lambda results, stages: firsts):
+            return "".join(fr.escape_end_test(None)), "".join(fr.wall_end_test(None))
+
+    def test_each_kind_of_escape_is_counted_where_it_ended(self):
+        escape, _ = self.sections()
+        self.assertIn("| e97aea1 | 1 | yes | 100 | 1 | 1 | 1 | 2 | 0 | 1 | yes |", escape)
+        self.assertIn("| e97aea1 | 7 | no | 100 | 0 | 0 | 0 | 0 | 0 | 0 | - |", escape)
+        self.assertIn("| the last commit | 2 | no | 90 | 0 | 0 | 0 | 1 | 0 | 0 | - |", escape)
+        # (a) 1 of 1 letting it out reaches the goal (> 50%); (b) 1 of 3 caught (> 20%)
+        self.assertIn("1 of 1, so (a) did not hold", escape)
+        self.assertIn("1 of 3, so (b) did not hold", escape)
+
+    def test_the_wall_end_table_measures_each_escapes_start(self):
+        _, wall = self.sections()
+        # seed 1's starts lie 2, 2 and 5 m from the nearer end (-3, -3): median 2; one ended off
+        # the side (started off it too, 2 m from the end); other trials: seed 1's trials 1, 2 of
+        # the learning table (one reached the goal) and its three of the frozen one (two did).
+        # From the gaps (the line y = x beyond (-3, -3) and (3, 3)): 1.41 m for (-3, -5) (its
+        # nearest gap point (-4, -4)), 2 m for (-3, -1), 5 m for (-3, 2): median 2
+        self.assertIn("| e97aea1 | 1 | yes | 3 | 2.0 m | 1 | 1 | 2.0 m | 3 of 5 | 2.0 m | 1.4 m |", wall)
+        self.assertIn("| e97aea1 | 7 | no | 0 | - |", wall)
+        self.assertIn("1 of 1 did, so (a) held", wall)
+
+
+class FlowCache(unittest.TestCase):
+    def test_a_result_is_recomputed_only_when_a_file_or_an_argument_changes(self):
+        import tempfile
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        calls = []
+
+        def flows(path, nets_path, starts="start"):
+            calls.append(starts)
+            return {1: (Path(path).read_text(), starts)}
+
+        with tempfile.TemporaryDirectory() as d:
+            path, nets = Path(d) / "a.h5", Path(d) / "a_networks.h5"
+            path.write_text("one")
+            nets.write_text("nets")
+            self.assertEqual(fr.disk_cached(flows)(str(path), str(nets)), {1: ("one", "start")})
+            again = fr.disk_cached(flows)                        # a new run: its memory is empty
+            self.assertEqual(again(str(path), str(nets)), {1: ("one", "start")})
+            self.assertEqual(calls, ["start"])                   # read back from the disk
+            self.assertEqual(again(str(path), str(nets), "basin"), {1: ("one", "basin")})
+            path.write_text("two")                               # the same name, other contents
+            self.assertEqual(fr.disk_cached(flows)(str(path), str(nets)), {1: ("two", "start")})
+            self.assertEqual(calls, ["start", "basin", "start"])
+            self.assertEqual(len(list((Path(d) / fr.FLOW_CACHE).glob("*.pkl"))), 3)
+            self.assertEqual(list((Path(d) / fr.FLOW_CACHE).glob("*.part")), [])
+        self.assertNotEqual(fr.content_key([], "a", "b"), fr.content_key([], "ab"))
+
+
 class TrialLearning(unittest.TestCase):
     def test_each_seed_counts_the_trials_that_reached_the_goal_in_each_table(self):
         import pandas as pd
