@@ -1668,6 +1668,7 @@ def why_section(root, results):
     parts.extend(last_commit_escape_test(results))
     parts.extend(escape_end_test(results))
     parts.extend(wall_end_test(results))
+    parts.extend(crossing_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2243,7 +2244,9 @@ def _static_flows(path, nets_path, starts="start"):
     fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points,
     or with starts "escapes" from trial 0's escape ends, each flow's tuple then ending
     with whether that escape let the agent out, where it started and where it ended:
-    fidelity_why.escape_ends)} of a
+    fidelity_why.escape_ends; or with starts "crossing", for each trial 0 that reached the
+    goal only, (fidelity_why.crossing_decision, the flows from its pose if the crossing
+    was in a drive) in place of the flows)} of a
     map-reading stage's file and its networks, each trial 0's strategy's scales fused;
     the flows may make as many decisions as the median timed-out trial of the file (its
     steps over the variant's decision steps)."""
@@ -2253,7 +2256,7 @@ def _static_flows(path, nets_path, starts="start"):
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world, params, t = res.world_data[world_name], why._params(res), res.trials
-        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=world_name):
+        for (variant, seed, strategy), idx, traj, dominant, _ in why._episode_paths(res, world=world_name):
             if int(t.loc[idx, "index"]) != 0:
                 continue
             p = params[variant]
@@ -2264,6 +2267,15 @@ def _static_flows(path, nets_path, starts="start"):
             q = [why.PreplayGrid(ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
                                  float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
             drive = why.drive_length(res, idx, traj)
+            if starts == "crossing":
+                if not bool(t.loc[idx, "reached_goal"]):
+                    continue
+                cross = why.crossing_decision(res, idx, traj, dominant, world, world.start,
+                                              why.SettledDecision(ms, q, world, p))
+                points = [cross["pose"]] if cross and cross["driving"] else np.zeros((0, 2))
+                out[seed] = (False, drive, decisions, (cross, why.static_flow(ms, q, world, p, points, drive,
+                                                                               decisions)))
+                continue
             if starts == "escapes":
                 begun, points, lets_out = why.escape_ends(res, idx, traj, world.start)
             else:
@@ -2753,6 +2765,74 @@ def wall_end_test(results):
             f"correlation of the median start distance and the other trials that reached the goal is below "
             f"{WALL_END_RHO_BELOW:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (b) "
             f"{'held' if b else 'did not hold'}.\n\n"]
+
+
+CROSSING_FLOWS_AT_MOST = 0.5  # the crossing test: (a) the crossings in a drive whose flows reach the goal
+
+
+def crossing_verdict(rows, most=CROSSING_FLOWS_AT_MOST):
+    """The crossing test's prediction (docs/fidelity-why.md) over the crossings in a drive,
+    rows: [(its static flow reached the goal, the settled heading's difference from the
+    agent's, deg (NaN if none named), the trial's start's-side median of it)]: (a) at most
+    a share `most` of the flows reach the goal; (b) at more than half, the difference
+    exceeds the median (an unnamed settled heading counts as exceeding it). ((a), (b),
+    the flows that reached the goal, the crossings farther off): (a), (b) None without
+    crossings in a drive."""
+    goal = sum(r[0] for r in rows)
+    farther = sum(not np.isfinite(r[1]) or r[1] > r[2] for r in rows)
+    if not rows:
+        return None, None, goal, farther
+    return goal <= most * len(rows), 2 * farther > len(rows), goal, farther
+
+
+def crossing_test(results):
+    """The crossing test (the static-flow tests' files): whether the settled-rate policy
+    would have made the drives on which the trials that reached the goal got round the
+    wall."""
+    rows, asked = [], []
+    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                return []
+            for seed, (_, _, _, (cross, fl)) in sorted(_static_flows(*files, "crossing").items()):
+                if cross is None:
+                    rows.append([code, str(seed), "-", "never left the start's side"] + ["-"] * 5)
+                    continue
+                kind = {"loop": "a loop escape", "no valid scale": "the fallback (no valid scale)"}
+                how = "a drive" if cross["driving"] else f"exploring: {kind.get(cross['after'], 'before a decision')}"
+                head = [code, str(seed), str(cross["step"]), how]
+                median = f"{cross['start_deg']:.0f}"
+                if not cross["driving"]:
+                    rows.append(head + ["-", "-", "-", median, "-"])
+                    continue
+                off = cross["off_deg"]
+                asked.append((fl[0][0] == "goal", off, cross["start_deg"]))
+                rows.append(head + [f"{np.degrees(cross['live']):.0f}",
+                                    "none named" if not np.isfinite(cross["settled"]) else
+                                    f"{np.degrees(cross['settled']):.0f}",
+                                    "-" if not np.isfinite(off) else f"{off:.0f}", median,
+                                    fl[0][0] + ("" if fl[0][0] != "goal" else f" ({fl[0][1]} decisions)")])
+    a, b, goal, farther = crossing_verdict(asked)
+    part = lambda ok: "no crossing to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The crossing test\n\n",
+            "How each trial 0 of the static-flow tests' files that reached the goal got round the wall: the "
+            "crossing is the step at which its path last passed from the start's side of the wall's line to the "
+            "other, on a decision's drive or while exploring (a loop escape or the fallback when no scale is "
+            "valid, told apart by the last decision before it: added after the computation). At a crossing in a "
+            "drive: that decision's heading (deg, counterclockwise from +x), the settled-rate heading at its pose "
+            "(the static flows' rule, one decision), their difference, the median of that difference over the "
+            "trial's drives on the start's side, and the outcome of a static flow started at the decision's pose "
+            "with the static-flow tests' networks and budget. The settled-rate decision leaves out what a trial "
+            "adds: the running rates, the trial's own learning, and under the last commit the scale its cooldown "
+            "leaves out.\n\n",
+            _table(["code", "seed", "crossing step", "in", "the agent's heading", "settled-rate heading",
+                    "difference (deg)", "median on the start's side (deg)", "static flow from there"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the crossing test\"), written before its computation, over "
+            f"the {len(asked)} crossings in a drive: (a) at most {CROSSING_FLOWS_AT_MOST:.0%} start a static flow "
+            f"that reaches the goal: {goal} do, so (a) {part(a)}; (b) at more than half, the settled-rate heading "
+            f"lies farther from the agent's than the trial's median on the start's side: at {farther}, so (b) "
+            f"{part(b)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -567,6 +567,38 @@ def fuse(q, threshold, pairs):
     return named, np.where(named, np.arctan2(sy, sx), 0.0), np.where(named, dominant, -1)
 
 
+class SettledDecision:
+    """The static flows' decision at points, reading settled rates: each scale's Q values
+    (q: one array, ny*nx x HEADINGS with NaN at closed cells, or a PreplayGrid, or a list
+    of either, one per scale of the strategy) at the nearest open map cell, each heading
+    the obstacle rule closes there zeroed (the variant's d_safe and sector, from
+    ranges_at), fused as the agent fuses them (fuse: the variant's validity threshold and
+    pair order). decide(points) gives (whether a heading is named, N; the heading, rad, N)."""
+
+    def __init__(self, ms, q, world, params):
+        from scipy.ndimage import distance_transform_edt
+        self.grids = [q] if isinstance(q, (np.ndarray, PreplayGrid)) else list(q)
+        self.ms, self.world = ms, world
+        ny, nx = ms.y.size, ms.x.size
+        closed = ~np.logical_and.reduce([g.open if isinstance(g, PreplayGrid) else np.isfinite(g).all(axis=1)
+                                         for g in self.grids]).reshape(ny, nx)
+        _, (ni, nj) = distance_transform_edt(closed, return_indices=True)
+        self.nearest_open = (ni * nx + nj).ravel()
+        self.sector_rule = params["obstacle_sector"] == "from_heading"
+        self.d_safe, self.sector = float(params["d_safe"]), float(params["obstacle_sector_deg"])
+        self.threshold, self.pairs = float(params["validity_threshold"]), params.get("variation_pairs", "ccw")
+
+    def __call__(self, points):
+        ny, nx = self.ms.y.size, self.ms.x.size
+        i, j = _cell_index(self.ms, points)
+        cells = self.nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
+        mask = obstacle_mask(ranges_at(points, self.world, reach=self.d_safe + 1.0), self.d_safe, self.sector,
+                             self.sector_rule)
+        valid, heading, _ = fuse(np.where(mask, np.stack([g[cells] for g in self.grids]), 0.0), self.threshold,
+                                 self.pairs)
+        return valid, heading
+
+
 def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL):
     """The stored networks' decisions followed with nothing a trial adds (no learning, no
     noise, no loop escapes, so no scale cooldown), from each of `starts` (N x 2): at a
@@ -582,15 +614,7 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
     the wall's line, the end point, and over the last `tail` decisions (or as many as it
     made) the extent of the points it reached (the larger of their x and y ranges) and the
     length of its path between them)."""
-    from scipy.ndimage import distance_transform_edt
-    grids = [q] if isinstance(q, (np.ndarray, PreplayGrid)) else list(q)
-    ny, nx = ms.y.size, ms.x.size
-    closed = ~np.logical_and.reduce([g.open if isinstance(g, PreplayGrid) else np.isfinite(g).all(axis=1)
-                                     for g in grids]).reshape(ny, nx)
-    _, (ni, nj) = distance_transform_edt(closed, return_indices=True)
-    nearest_open = (ni * nx + nj).ravel()
-    sector_rule = params["obstacle_sector"] == "from_heading"
-    threshold, pairs = float(params["validity_threshold"]), params.get("variation_pairs", "ccw")
+    decide = SettledDecision(ms, q, world, params)
     p = np.asarray(starts, float)[:, :2].copy()
     live = np.ones(len(p), bool)
     outcome = np.full(len(p), "held", dtype=object)
@@ -603,11 +627,7 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
         if not live.any():
             break
         idx = np.flatnonzero(live)
-        i, j = _cell_index(ms, p[idx])
-        cells = nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
-        mask = obstacle_mask(ranges_at(p[idx], world, reach=float(params["d_safe"]) + 1.0),
-                             float(params["d_safe"]), float(params["obstacle_sector_deg"]), sector_rule)
-        valid, heading, _ = fuse(np.where(mask, np.stack([g[cells] for g in grids]), 0.0), threshold, pairs)
+        valid, heading = decide(p[idx])
         outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
         idx, heading = idx[valid], heading[valid]
         to = p[idx] + drive_m * np.stack([np.cos(heading), np.sin(heading)], axis=1)
@@ -678,6 +698,52 @@ def gap_distance(points, world, every=GAP_SAMPLE_M):
     keep = np.all(np.abs(line) <= half, axis=1)
     p = np.asarray(points, float).reshape(-1, 2)
     return np.min(np.hypot(*(p[:, None, :] - line[keep][None]).transpose(2, 0, 1)), axis=1)
+
+
+def last_crossing(traj, world, start):
+    """The counted step (1-based, as decisions number them) at which a path last passed
+    from the start's side of the wall's line to the other side, or None if it ends on the
+    start's side or never left it. `start`: the pose before the first step."""
+    side = on_start_side(np.vstack([np.asarray(start, float)[:2], traj[:, :2]]), world)
+    if side[-1]:
+        return None
+    back = np.flatnonzero(side[:-1] & ~side[1:])  # poses k -> k + 1: step k + 1 left the side
+    return int(back[-1]) + 1 if len(back) else None
+
+
+def _angle_deg(a, b):
+    """The absolute difference of two headings (rad), in degrees, 0 to 180."""
+    return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b))))))
+
+
+def crossing_decision(res, idx, traj, dominant, world, start, decide):
+    """How a trial's path last got off the start's side (last_crossing), and what the
+    settled-rate policy (decide: a SettledDecision) says at the agent's drives: None if it
+    never did; else {"step": the crossing's step, "driving": whether the agent was on a
+    decision's drive then (not exploring), "after": the outcome of the last decision at or
+    before that step (None before the first), and if driving: "pose": that decision's pose (x, y),
+    "live": its recorded heading, "settled": the settled-rate heading there (NaN if none
+    is named), "off_deg": the two's difference, "start_deg": the median of that
+    difference over the trial's drives on the start's side}."""
+    k = last_crossing(traj, world, start)
+    if k is None:
+        return None
+    out = {"step": k, "driving": bool(dominant[k - 1] >= 0)}
+    d = res.decisions(idx)
+    before = np.flatnonzero(d.step.to_numpy() <= k)
+    out["after"] = d.outcome.iloc[before[-1]] if len(before) else None
+    drives = d[d.outcome == "drive"]
+    poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])
+    at = poses[drives.step.to_numpy() - 1]
+    named, settled = decide(at)
+    off = np.where(named, _angle_deg(settled, drives.heading.to_numpy()), np.nan)
+    on_start = on_start_side(at, world)
+    out["start_deg"] = float(np.nanmedian(off[on_start])) if np.isfinite(off[on_start]).any() else np.nan
+    if out["driving"]:
+        j = int(np.flatnonzero(drives.step.to_numpy() <= k)[-1])
+        out.update(pose=at[j], live=float(drives.heading.iloc[j]), settled=float(settled[j]) if named[j] else np.nan,
+                   off_deg=float(off[j]))
+    return out
 
 
 def stored_preplay_figure(cells, world, out_dir, figures, name):

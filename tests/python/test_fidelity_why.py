@@ -1793,6 +1793,69 @@ class StaticFlow(unittest.TestCase):
         np.testing.assert_allclose(flows[0][3], (9.4, 2.0), atol=1e-9)
         self.assertEqual(flows[0][4:], (0.0, 0.0))               # standing at the wall for its last decisions
 
+    def test_the_settled_decision_reads_the_nearest_open_cell_and_the_mask(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q = np.zeros((grid.size, grid.size, 8))
+        q[:, :, 2] = 1.0                                         # north everywhere
+        q[:, grid > 5, :] = np.nan                                # closed cells east of x = 5
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1)
+        decide = why.SettledDecision(ms, q.reshape(-1, 8), world, params)
+        # north in the open; at (7, 0), closed, the nearest open cell's Q (north); under the
+        # wall box (its lower face at y = 7.8, 0.8 m ahead) north is closed: nothing named
+        named, heading = decide(np.array([[0.0, 0.0], [7.0, 0.0], [0.0, 7.0]]))
+        self.assertEqual(list(named), [True, True, False])
+        np.testing.assert_allclose(heading[:2], [np.pi / 2, np.pi / 2])
+
+    def test_the_last_crossing_is_the_last_step_off_the_start_side(self):
+        from msnav import fidelity_why as why
+        world = self.world(walls=((0.0, 0.0, 4.0, 0.4, 0.0),))    # the wall's line y = 0
+        world.start = np.array([-5.0, 1.0, 0.0])                  # the start's side: y > 0
+        traj = np.zeros((6, 3))
+        traj[:, 1] = [0.5, -0.5, 0.5, 0.2, -0.1, -0.3]           # off after step 2, back at 3, off again at 5
+        self.assertEqual(why.last_crossing(traj, world, world.start), 5)
+        self.assertIsNone(why.last_crossing(traj[:4], world, world.start))      # ends on the start's side
+        self.assertEqual(why.last_crossing(traj[:2], world, world.start), 2)
+
+    def test_the_crossing_decision_compares_the_agents_heading_with_the_settled_one(self):
+        import pandas as pd
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        world = self.world()
+        world.start = np.array([-5.0, 1.0, 0.0])                  # the wall's line y = 0; the start's side y > 0
+        traj = np.zeros((30, 3))
+        traj[:, 1] = 0.85 - 0.1 * np.arange(30)                  # after step k: y = 0.85 - 0.1 (k - 1)
+        traj[:, 0] = -5.0
+        dominant = np.zeros(30, int)
+        d = pd.DataFrame({"step": [1, 6, 11, 21], "outcome": ["drive", "drive", "loop", "drive"],
+                          "heading": [0.0, np.pi / 2, np.nan, -np.pi / 2]})
+        res = SimpleNamespace(decisions=lambda idx: d)
+        decide = lambda points: (np.array([True] * len(points)), np.full(len(points), np.pi / 4))  # noqa: E731
+        got = why.crossing_decision(res, 0, traj, dominant, world, world.start, decide)
+        # off the side at step 10 (y -0.05), in the drive of the decision at step 6 (heading 90 deg
+        # against the settled 45);
+        # the start's-side drives, at steps 1 and 6: 45 and 45 deg off: median 45
+        self.assertEqual((got["step"], got["driving"]), (10, True))
+        self.assertAlmostEqual(got["off_deg"], 45.0)
+        self.assertAlmostEqual(got["start_deg"], 45.0)
+        np.testing.assert_allclose(got["pose"], traj[4, :2])     # the pose after step 5
+        dominant[9] = -1                                          # exploring at the crossing
+        got = why.crossing_decision(res, 0, traj, dominant, world, world.start, decide)
+        self.assertEqual((got["driving"], "pose" in got, got["after"]), (False, False, "drive"))
+        traj[:, 1] = 1.0                                          # never off the start's side
+        self.assertIsNone(why.crossing_decision(res, 0, traj, dominant, world, world.start, decide))
+
+    def test_the_crossing_verdict_counts_flows_to_the_goal_and_headings_farther_off(self):
+        from msnav import fidelity_report as fr
+        rows = [(True, 10.0, 20.0), (False, 30.0, 20.0), (False, np.nan, 20.0)]
+        # 1 of 3 flows reach the goal (at most half: held); 2 of 3 farther off (an unnamed one counts)
+        self.assertEqual(fr.crossing_verdict(rows), (True, True, 1, 2))
+        self.assertEqual(fr.crossing_verdict(rows[:2]), (True, False, 1, 1))    # half: (a) held, (b) not
+        self.assertEqual(fr.crossing_verdict([]), (None, None, 0, 0))
+
     def test_the_verdict_asks_most_timed_out_seeds_held_and_every_other_led(self):
         from msnav import fidelity_report as fr
         least = fr.FLOW_HELD_AT_LEAST
