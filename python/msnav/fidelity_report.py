@@ -1669,6 +1669,7 @@ def why_section(root, results):
     parts.extend(escape_end_test(results))
     parts.extend(wall_end_test(results))
     parts.extend(crossing_test(results))
+    parts.extend(perturbed_flow_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2195,6 +2196,7 @@ def trap_test(results):
             f"{TRAP_MARGIN:g}; {said}.\n\n"]
 
 
+PERTURBED_FLOWS = 16  # the perturbed-flow test: flows from each escape end, each with its own perturbations
 FLOW_CACHE = ".cache"  # the static flows' cache, a folder beside each stage's files (untracked)
 
 
@@ -2246,7 +2248,10 @@ def _static_flows(path, nets_path, starts="start"):
     with whether that escape let the agent out, where it started and where it ended:
     fidelity_why.escape_ends; or with starts "crossing", for each trial 0 that reached the
     goal only, (fidelity_why.crossing_decision, the flows from its pose if the crossing
-    was in a drive) in place of the flows)} of a
+    was in a drive) in place of the flows; or with starts "perturbed", for each trial 0
+    that reached the goal and crossed on a drive, (crossing_decision, [(the escape's index,
+    whether it is the last before the crossing, PERTURBED_FLOWS perturbed flows from its
+    end)] over its escapes that ended on the start's side))} of a
     map-reading stage's file and its networks, each trial 0's strategy's scales fused;
     the flows may make as many decisions as the median timed-out trial of the file (its
     steps over the variant's decision steps)."""
@@ -2275,6 +2280,25 @@ def _static_flows(path, nets_path, starts="start"):
                 points = [cross["pose"]] if cross and cross["driving"] else np.zeros((0, 2))
                 out[seed] = (False, drive, decisions, (cross, why.static_flow(ms, q, world, p, points, drive,
                                                                                decisions)))
+                continue
+            if starts == "perturbed":
+                cross = why.crossing_decision(res, idx, traj, dominant, world, world.start,
+                                              why.SettledDecision(ms, q, world, p)) \
+                    if bool(t.loc[idx, "reached_goal"]) else None
+                if cross is None or not cross["driving"]:
+                    continue
+                d = res.decisions(idx)
+                loop_steps = d.step[d.outcome == "loop"].to_numpy()
+                _, ends, _ = why.escape_ends(res, idx, traj, world.start)
+                before = int(np.flatnonzero(loop_steps < cross["step"])[-1])
+                kept = np.flatnonzero(why.on_start_side(ends, world))
+                turns, drives = zip(*(why.perturbations(PERTURBED_FLOWS, decisions, cross["start_deg"],
+                                                        why.drive_lengths(res, idx, traj), (seed, k)) for k in kept))
+                flows = why.static_flow(ms, q, world, p, np.repeat(ends[kept], PERTURBED_FLOWS, axis=0), drive,
+                                        decisions, perturb=(np.vstack(turns), np.vstack(drives)))
+                out[seed] = (False, drive, decisions,
+                             (cross, [(int(k), int(k) == before, flows[i * PERTURBED_FLOWS:(i + 1) * PERTURBED_FLOWS])
+                                      for i, k in enumerate(kept)]))
                 continue
             if starts == "escapes":
                 begun, points, lets_out = why.escape_ends(res, idx, traj, world.start)
@@ -2833,6 +2857,76 @@ def crossing_test(results):
             f"that reaches the goal: {goal} do, so (a) {part(a)}; (b) at more than half, the settled-rate heading "
             f"lies farther from the agent's than the trial's median on the start's side: at {farther}, so (b) "
             f"{part(b)}.\n\n"]
+
+
+PERTURBED_RATIO_AT_LEAST = 2.0  # the perturbed-flow test: (b) the escapes before a crossing against the others
+
+
+def perturbed_verdict(rows, ratio=PERTURBED_RATIO_AT_LEAST):
+    """The perturbed-flow test's prediction (docs/fidelity-why.md), rows: one per trial,
+    ((flows from the escape before the crossing that reached the goal, its flows), (the
+    same over the trial's other escapes)): (a) in every trial at least one flow from the
+    escape before the crossing reaches the goal; (b) pooled, the share of those flows
+    reaching the goal is at least `ratio` times the other escapes' (and above 0). ((a),
+    (b), the pooled shares before and other): (a), (b) None without trials."""
+    if not rows:
+        return None, None, np.nan, np.nan
+    before = [r[0] for r in rows]
+    other = [r[1] for r in rows]
+    share = lambda pairs: sum(p[0] for p in pairs) / max(sum(p[1] for p in pairs), 1)  # noqa: E731
+    a = all(b[0] >= 1 for b in before)
+    sb, so = share(before), share(other)
+    return a, bool(sb > 0 and sb >= ratio * so), sb, so
+
+
+def perturbed_flow_test(results):
+    """The perturbed-flow test (the static-flow tests' files): whether a trial's own small
+    differences take the static flows round the wall from where the escape before its
+    crossing left it."""
+    from . import fidelity_why as why
+    rows, asked = [], []
+    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                return []
+            world, _ = _world_and_safe_distance(files[0])
+            def off(fl, world=world):
+                return int(np.sum(~why.on_start_side(np.array([f[3] for f in fl]).reshape(-1, 2), world)))
+            for seed, (_, drive, decisions, (cross, escapes)) in sorted(_static_flows(*files, "perturbed").items()):
+                goal = lambda fl: sum(f[0] == "goal" for f in fl)  # noqa: E731
+                before = [fl for _, b, fl in escapes if b]
+                other = [f for _, b, fl in escapes if not b for f in fl]
+                b_pair = (goal(before[0]), len(before[0])) if before else (0, 0)
+                asked.append((b_pair, (goal(other), len(other))))
+                rows.append([code, str(seed), f"{cross['start_deg']:.0f}", str(len(escapes)),
+                             "yes" if before else "no (it ended off the start's side)",
+                             f"{b_pair[0]} of {b_pair[1]}", f"{goal(other)} of {len(other)}",
+                             _pct(goal(other) / len(other)) if other else "-",
+                             str(off(before[0])) if before else "-", str(off(other))])
+    if not rows:
+        return []
+    a, b, sb, so = perturbed_verdict(asked)
+    part = lambda ok: "no trial to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The perturbed-flow test\n\n",
+            "The trial 0s of the crossing test that got round the wall on a drive. From each of their escape ends on "
+            f"the start's side, {PERTURBED_FLOWS} static flows (the static-flow tests' rule, networks and budget), "
+            "each perturbed by what the trial itself shows: each decision's heading turned by a normal deviate "
+            "whose median size is the trial's median heading difference on the start's side (the crossing test's), "
+            "and each drive's length drawn from the trial's own drives, each flow from its own seeded generator. "
+            "Each trial: that median, its escape ends on the start's side, whether the escape before the crossing "
+            "(the last loop decision before the crossing step) is among them, its flows that reached the goal, and "
+            "the other escape ends' flows that did; then (added after the computation, not part of its "
+            "prediction) the flows of each that ended off the start's side of the wall's line, in the goal or "
+            "where no heading is named (where the agent would explore).\n\n",
+            _table(["code", "seed", "median heading difference (deg)", "escape ends on the start's side",
+                    "the escape before the crossing among them", "its flows reaching the goal",
+                    "the others' flows reaching the goal", "their share", "its flows ending off the start's side",
+                    "the others'"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the perturbed-flow test\"), written before its computation: "
+            "(a) in each trial, at least one flow from the escape before the crossing reaches the goal: "
+            f"{part(a)}; (b) pooled, the share of those flows reaching the goal ({_pct(sb)}) is at least "
+            f"{PERTURBED_RATIO_AT_LEAST:g} times the other escape ends' ({_pct(so)}): {part(b)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

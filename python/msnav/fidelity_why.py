@@ -599,7 +599,7 @@ class SettledDecision:
         return valid, heading
 
 
-def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL):
+def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL, perturb=None):
     """The stored networks' decisions followed with nothing a trial adds (no learning, no
     noise, no loop escapes, so no scale cooldown), from each of `starts` (N x 2): at a
     point, each scale's Q values (q: one array, ny*nx x HEADINGS with NaN at closed
@@ -613,7 +613,9 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
     valid heading" or "held", decisions made, the share of them on the start's side of
     the wall's line, the end point, and over the last `tail` decisions (or as many as it
     made) the extent of the points it reached (the larger of their x and y ranges) and the
-    length of its path between them)."""
+    length of its path between them). `perturb`: None, or (turns, drive lengths), each
+    len(starts) x decisions (perturbations): a flow's k-th decision then turns its heading
+    by its turns[k] and drives its lengths[k] instead of `drive_m`."""
     decide = SettledDecision(ms, q, world, params)
     p = np.asarray(starts, float)[:, :2].copy()
     live = np.ones(len(p), bool)
@@ -630,7 +632,10 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
         valid, heading = decide(p[idx])
         outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
         idx, heading = idx[valid], heading[valid]
-        to = p[idx] + drive_m * np.stack([np.cos(heading), np.sin(heading)], axis=1)
+        drive = drive_m
+        if perturb is not None:  # each flow's own turn and drive length at its decision
+            heading, drive = heading + perturb[0][idx, made[idx]], perturb[1][idx, made[idx]][:, None]
+        to = p[idx] + drive * np.stack([np.cos(heading), np.sin(heading)], axis=1)
         free = wall_distance(to, world) >= BODY_RADIUS_M
         made[idx] += 1
         on_start[idx] += on_start_side(p[idx], world)
@@ -646,14 +651,36 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
             for o, m, sh, pt, e, ln in zip(outcome, made, share, p, extent, path)]
 
 
-def drive_length(res, idx, traj):
-    """The median distance (m) a trial's drives covered: from a drive's first step to
-    decision_steps steps on, over its decisions with outcome "drive"."""
+def drive_lengths(res, idx, traj):
+    """The distances (m) a trial's drives covered: from a drive's first step to
+    decision_steps steps on, for each of its decisions with outcome "drive" whose span
+    the path holds."""
     steps = _drive_steps(res)[res.trials.loc[idx, "variant"]]
     d = res.decisions(idx)
     s = d[d.outcome == "drive"].step.to_numpy() - 1
     s = s[s + steps < len(traj)]
-    return float(np.median(np.hypot(*(traj[s + steps, :2] - traj[s, :2]).T))) if len(s) else np.nan
+    return np.hypot(*(traj[s + steps, :2] - traj[s, :2]).T)
+
+
+def drive_length(res, idx, traj):
+    """The median of drive_lengths (NaN without a drive)."""
+    lengths = drive_lengths(res, idx, traj)
+    return float(np.median(lengths)) if len(lengths) else np.nan
+
+
+def perturbations(n, decisions, median_deg, lengths, seed):
+    """Perturbations for `n` static flows of up to `decisions` decisions, each flow's from
+    its own generator (seeded by (seed, its index); seed an int or a sequence of them):
+    (heading turns, rad, n x decisions:
+    normal deviates whose median size is `median_deg`; drive lengths, m, n x decisions:
+    drawn from `lengths`)."""
+    from scipy.stats import norm
+    sd = np.radians(median_deg) / norm.ppf(0.75)
+    turns, drives = np.zeros((n, decisions)), np.zeros((n, decisions))
+    for i in range(n):
+        g = np.random.default_rng([*np.atleast_1d(seed).tolist(), i])
+        turns[i], drives[i] = g.normal(0.0, sd, decisions), g.choice(np.asarray(lengths, float), decisions)
+    return turns, drives
 
 
 def escape_ends(res, idx, traj, start):

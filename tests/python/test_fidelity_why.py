@@ -707,6 +707,7 @@ sys.exit(3)
         import signal
         import time
         child = self.run_child("sleep")
+        self.addCleanup(child.stdout.close)
         pid = int(child.stdout.readline().split()[0])
         child.send_signal(signal.SIGTERM)
         self.assertEqual(child.wait(timeout=600), -signal.SIGTERM)
@@ -1856,6 +1857,47 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.crossing_verdict(rows[:2]), (True, False, 1, 1))    # half: (a) held, (b) not
         self.assertEqual(fr.crossing_verdict([]), (None, None, 0, 0))
 
+    def test_a_perturbed_flow_turns_and_drives_by_its_own_draws(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q = np.zeros((grid.size, grid.size, 8))
+        q[:, :, 0] = 1.0                                         # east everywhere
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1,
+                      goal_shape="square", goal_radius=0.5)
+        turns, drives = np.zeros((2, 3)), np.ones((2, 3))
+        turns[1, 0] = np.pi / 2                                  # the second flow's first decision turns north
+        flows = why.static_flow(ms, q.reshape(-1, 8), world, params, [(-5.0, 0.0)] * 2, 0.6, 3,
+                                perturb=(turns, drives))
+        # 1 m drives east: -5, -4, -3 (in the goal after 2); the other north to (-5, 1), then east
+        self.assertEqual(flows[0][:2], ("goal", 2))
+        self.assertEqual(flows[1][:2], ("held", 3))
+        np.testing.assert_allclose(flows[1][3], (-3.0, 1.0), atol=1e-9)
+
+    def test_perturbations_have_the_asked_median_and_each_flow_its_own_stream(self):
+        from msnav import fidelity_why as why
+        turns, drives = why.perturbations(2, 40001, 4.0, [0.4, 0.5], 7)
+        self.assertAlmostEqual(np.degrees(np.median(np.abs(turns[0]))), 4.0, delta=0.1)
+        self.assertEqual(set(np.unique(drives)), {0.4, 0.5})
+        again = why.perturbations(1, 40001, 4.0, [0.4, 0.5], 7)
+        np.testing.assert_array_equal(again[0][0], turns[0])    # flow 0's draws do not depend on the others
+        self.assertFalse(np.array_equal(turns[0], turns[1]))
+        self.assertFalse(np.array_equal(why.perturbations(1, 5, 4.0, [0.4], (7, 1))[0], turns[:1, :5]))
+
+    def test_the_perturbed_verdict_asks_every_trial_and_the_pooled_ratio(self):
+        from msnav import fidelity_report as fr
+        rows = [((1, 16), (2, 64)), ((3, 16), (0, 32))]           # before 4/32 = 12.5%, others 2/96
+        a, b, sb, so = fr.perturbed_verdict(rows)
+        self.assertEqual((a, b), (True, True))
+        self.assertAlmostEqual(sb, 4 / 32)
+        self.assertAlmostEqual(so, 2 / 96)
+        self.assertEqual(fr.perturbed_verdict([((0, 16), (0, 16)), ((3, 16), (0, 32))])[:2], (False, True))
+        self.assertEqual(fr.perturbed_verdict([((1, 16), (8, 64))])[:2], (True, False))   # 6.25% < 2 x 12.5%
+        self.assertEqual(fr.perturbed_verdict([((0, 16), (0, 16))])[:2], (False, False))  # nothing reaches it
+        self.assertEqual(fr.perturbed_verdict([])[:2], (None, None))
+
     def test_the_verdict_asks_most_timed_out_seeds_held_and_every_other_led(self):
         from msnav import fidelity_report as fr
         least = fr.FLOW_HELD_AT_LEAST
@@ -2076,6 +2118,30 @@ class EscapeSections(unittest.TestCase):
         self.assertIn("| e97aea1 | 1 | yes | 3 | 2.0 m | 1 | 1 | 2.0 m | 3 of 5 | 2.0 m | 1.4 m |", wall)
         self.assertIn("| e97aea1 | 7 | no | 0 | - |", wall)
         self.assertIn("1 of 1 did, so (a) held", wall)
+
+
+class PerturbedSection(unittest.TestCase):
+    def test_each_trial_counts_its_flows_by_escape_and_where_they_ended(self):
+        from types import SimpleNamespace
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
+                                start=np.array([-8.0, 8.0, 0.0]))    # the start's side: y > x
+        flow = lambda outcome, end: (outcome, 5, 1.0, np.array(end), 0.0, 0.0)  # noqa: E731
+        before = [flow("goal", [2.0, -2.0]), flow("no valid heading", [4.0, 3.0]), flow("held", [-4.0, 0.0])]
+        other = [flow("held", [-4.0, 0.0])] * 4 + [flow("goal", [2.0, -2.0])]
+        cross = {"start_deg": 3.2}
+        flows = {"a": {15: (False, 0.45, 100, (cross, [(0, False, other[:2]), (1, True, before),
+                                                         (2, False, other[2:])]))}, "b": {}, "c": {}}
+        with mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")), \
+                mock.patch.object(fr, "_map_reading_files", lambda results, stage: {"history_last_commit": "c"}.get(
+                    stage, stage)), \
+                mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)), \
+                mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]):
+            text = "".join(fr.perturbed_flow_test(None))
+        # before: 1 of 3 reach the goal, 2 end off the side (the goal and (4, 3)); the others 1 of 5, 1 off
+        self.assertIn("| e97aea1 | 15 | 3 | 3 | yes | 1 of 3 | 1 of 5 | 20% | 2 | 1 |", text)
+        self.assertIn("(33%) is at least 2 times the other escape ends' (20%): did not hold", text)
 
 
 class FlowCache(unittest.TestCase):
