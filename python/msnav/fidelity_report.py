@@ -1670,6 +1670,7 @@ def why_section(root, results):
     parts.extend(wall_end_test(results))
     parts.extend(crossing_test(results))
     parts.extend(perturbed_flow_test(results))
+    parts.extend(escape_basin_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2197,6 +2198,7 @@ def trap_test(results):
 
 
 PERTURBED_FLOWS = 16  # the perturbed-flow test: flows from each escape end, each with its own perturbations
+BASIN_FLOWS = 4  # the escape-basin test: perturbed flows from each of trial 0's escape ends
 FLOW_CACHE = ".cache"  # the static flows' cache, a folder beside each stage's files (untracked)
 
 
@@ -2251,7 +2253,9 @@ def _static_flows(path, nets_path, starts="start"):
     was in a drive) in place of the flows; or with starts "perturbed", for each trial 0
     that reached the goal and crossed on a drive, (crossing_decision, [(the escape's index,
     whether it is the last before the crossing, PERTURBED_FLOWS perturbed flows from its
-    end)] over its escapes that ended on the start's side))} of a
+    end)] over its escapes that ended on the start's side); or with starts
+    "escape_basin", for each trial 0, (its start_side_median, BASIN_FLOWS perturbed flows
+    from each of its escape ends on the start's side, in order))} of a
     map-reading stage's file and its networks, each trial 0's strategy's scales fused;
     the flows may make as many decisions as the median timed-out trial of the file (its
     steps over the variant's decision steps)."""
@@ -2299,6 +2303,22 @@ def _static_flows(path, nets_path, starts="start"):
                 out[seed] = (False, drive, decisions,
                              (cross, [(int(k), int(k) == before, flows[i * PERTURBED_FLOWS:(i + 1) * PERTURBED_FLOWS])
                                       for i, k in enumerate(kept)]))
+                continue
+            if starts == "escape_basin":
+                decide = why.SettledDecision(ms, q, world, p)
+                _, _, _, off, on_start = why.heading_differences(res, idx, traj, world, world.start, decide)
+                median = why.start_side_median(off, on_start)
+                _, ends, _ = why.escape_ends(res, idx, traj, world.start)
+                kept = ends[why.on_start_side(ends, world)]
+                if not len(kept) or not np.isfinite(median):
+                    out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, (median, []))
+                    continue
+                turns, drives = zip(*(why.perturbations(BASIN_FLOWS, decisions, median,
+                                                        why.drive_lengths(res, idx, traj), (seed, k))
+                                      for k in range(len(kept))))
+                flows = why.static_flow(ms, q, world, p, np.repeat(kept, BASIN_FLOWS, axis=0), drive, decisions,
+                                        perturb=(np.vstack(turns), np.vstack(drives)))
+                out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, (median, flows))
                 continue
             if starts == "escapes":
                 begun, points, lets_out = why.escape_ends(res, idx, traj, world.start)
@@ -2927,6 +2947,67 @@ def perturbed_flow_test(results):
             "(a) in each trial, at least one flow from the escape before the crossing reaches the goal: "
             f"{part(a)}; (b) pooled, the share of those flows reaching the goal ({_pct(sb)}) is at least "
             f"{PERTURBED_RATIO_AT_LEAST:g} times the other escape ends' ({_pct(so)}): {part(b)}.\n\n"]
+
+
+ESCAPE_BASIN_RHO_ABOVE = 0.5  # the escape-basin test: the rank correlation over e97aea1's mappings
+
+
+def escape_basin_test(results):
+    """The escape-basin test (the static-flow tests' files): whether the share of perturbed
+    flows from trial 0's escape ends that get round the wall ranks e97aea1's mappings by
+    their other trials' successes."""
+    from scipy.stats import spearmanr
+    from . import fidelity_why as why
+    learning = _history_firsts(results, LEARNING_STAGES)
+    frozen = _history_firsts(results, ("history_frozen",))
+    if learning is None or frozen is None:
+        return []
+    others = reached_by_seed(learning[learning["index"] > 0], frozen)
+    rows, pairs = [], []
+    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                return []
+            world, _ = _world_and_safe_distance(files[0])
+            with load(Path(files[0])) as res:
+                t = res.trials
+                t = t[(t.attempt == 0) & (t.world == "env4_occluded_goal") & (t["index"] > 0)]
+                later = {int(s): g for s, g in t.groupby("root_seed")}
+            for seed, (timed_out, _, _, (median, fl)) in sorted(_static_flows(*files, "escape_basin").items()):
+                ends = np.array([f[3] for f in fl]).reshape(-1, 2)
+                round_ = int(np.sum(~why.on_start_side(ends, world))) if len(fl) else 0
+                share = round_ / len(fl) if fl else np.nan
+                if code == "e97aea1":
+                    c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
+                    n_reached, n = c[0][0] + c[1][0], c[0][1] + c[1][1]
+                    pairs.append((share, n_reached))
+                else:
+                    g = later.get(seed)
+                    n_reached, n = (int(g.reached_goal.sum()), len(g)) if g is not None else (0, 0)
+                rows.append([code, str(seed), "no" if timed_out else "yes", f"{median:.0f}",
+                             str(len(fl) // BASIN_FLOWS), str(len(fl)), str(round_), _pct(share),
+                             str(sum(f[0] == "goal" for f in fl)), f"{n_reached} of {n}"])
+    s, r = np.array(pairs, float).reshape(-1, 2).T
+    ok = np.isfinite(s)
+    rho = float(spearmanr(s[ok], r[ok])[0]) if ok.sum() > 2 and np.ptp(s[ok]) > 0 and np.ptp(r[ok]) > 0 else np.nan
+    held = bool(np.isfinite(rho) and rho > ESCAPE_BASIN_RHO_ABOVE)
+    return ["#### The escape-basin test\n\n",
+            f"From each of trial 0's escape ends on the start's side, at every mapping of the static-flow tests' "
+            f"files, {BASIN_FLOWS} static flows perturbed as in the perturbed-flow test, by the trial's own median "
+            "heading difference on the start's side and its own drive lengths. A flow gets round if it ends off the "
+            "start's side of the wall's line: in the goal, or where no heading is named (where the agent would "
+            "explore). Each mapping: whether trial 0 reached the goal, that median (deg), its escape ends on the "
+            "start's side, the flows, those that got round, their share, those that reached the goal, and the "
+            "mapping's other trials that reached the goal (e97aea1: learning trials 1 and 2 and the three frozen "
+            "trials, the trial-learning test's; the last commit: its trials 1 and 2).\n\n",
+            _table(["code", "seed", "trial 0 reached the goal", "median heading difference (deg)",
+                    "escape ends on the start's side", "flows", "got round", "their share", "reached the goal",
+                    "other trials that reached the goal"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape-basin test\"), written before its computation: "
+            "over e97aea1's mappings, the rank correlation between the share of flows that got round and the "
+            f"other trials that reached the goal is above {ESCAPE_BASIN_RHO_ABOVE:g}; it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so it {'held' if held else 'did not hold'}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -743,15 +743,36 @@ def _angle_deg(a, b):
     return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b))))))
 
 
+def heading_differences(res, idx, traj, world, start, decide):
+    """The agent's drives beside the settled-rate policy (decide: a SettledDecision): (the
+    drives, DataFrame rows of res.decisions; their poses, N x 2; the settled-rate headings
+    there, rad, NaN where none is named; each drive's heading difference from it, deg,
+    NaN where none is named; whether each lies on the start's side)."""
+    d = res.decisions(idx)
+    drives = d[d.outcome == "drive"]
+    poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])
+    at = poses[drives.step.to_numpy() - 1]
+    named, settled = decide(at)
+    settled = np.where(named, settled, np.nan)
+    off = np.where(named, _angle_deg(settled, drives.heading.to_numpy()), np.nan)
+    return drives, at, settled, off, on_start_side(at, world)
+
+
+def start_side_median(off, on_start):
+    """The median of heading_differences' differences over the drives on the start's side
+    (NaN without one named there)."""
+    return float(np.nanmedian(off[on_start])) if np.isfinite(off[on_start]).any() else np.nan
+
+
 def crossing_decision(res, idx, traj, dominant, world, start, decide):
     """How a trial's path last got off the start's side (last_crossing), and what the
     settled-rate policy (decide: a SettledDecision) says at the agent's drives: None if it
     never did; else {"step": the crossing's step, "driving": whether the agent was on a
     decision's drive then (not exploring), "after": the outcome of the last decision at or
-    before that step (None before the first), and if driving: "pose": that decision's pose (x, y),
+    before that step (None before the first), "start_deg": start_side_median of the
+    trial's heading_differences, and if driving: "pose": that decision's pose (x, y),
     "live": its recorded heading, "settled": the settled-rate heading there (NaN if none
-    is named), "off_deg": the two's difference, "start_deg": the median of that
-    difference over the trial's drives on the start's side}."""
+    is named), "off_deg": the two's difference}."""
     k = last_crossing(traj, world, start)
     if k is None:
         return None
@@ -759,17 +780,11 @@ def crossing_decision(res, idx, traj, dominant, world, start, decide):
     d = res.decisions(idx)
     before = np.flatnonzero(d.step.to_numpy() <= k)
     out["after"] = d.outcome.iloc[before[-1]] if len(before) else None
-    drives = d[d.outcome == "drive"]
-    poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])
-    at = poses[drives.step.to_numpy() - 1]
-    named, settled = decide(at)
-    off = np.where(named, _angle_deg(settled, drives.heading.to_numpy()), np.nan)
-    on_start = on_start_side(at, world)
-    out["start_deg"] = float(np.nanmedian(off[on_start])) if np.isfinite(off[on_start]).any() else np.nan
+    drives, at, settled, off, on_start = heading_differences(res, idx, traj, world, start, decide)
+    out["start_deg"] = start_side_median(off, on_start)
     if out["driving"]:
         j = int(np.flatnonzero(drives.step.to_numpy() <= k)[-1])
-        out.update(pose=at[j], live=float(drives.heading.iloc[j]), settled=float(settled[j]) if named[j] else np.nan,
-                   off_deg=float(off[j]))
+        out.update(pose=at[j], live=float(drives.heading.iloc[j]), settled=float(settled[j]), off_deg=float(off[j]))
     return out
 
 

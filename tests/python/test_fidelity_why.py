@@ -2144,6 +2144,49 @@ class PerturbedSection(unittest.TestCase):
         self.assertIn("(33%) is at least 2 times the other escape ends' (20%): did not hold", text)
 
 
+class EscapeBasinSection(unittest.TestCase):
+    def test_each_mapping_counts_the_flows_that_got_round_and_the_rank_correlation(self):
+        import contextlib
+        import pandas as pd
+        from types import SimpleNamespace
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
+                                start=np.array([-8.0, 8.0, 0.0]))    # the start's side: y > x
+        flow = lambda outcome, end: (outcome, 5, 1.0, np.array(end), 0.0, 0.0)  # noqa: E731
+        held, off, goal = flow("held", [-4.0, 0.0]), flow("no valid heading", [4.0, 3.0]), flow("goal", [2.0, -2.0])
+        # three mappings: 0, 1 and 3 of 4 flows got round (the goal counts), against 0, 2 and 5 other trials
+        flows = {"a": {1: (True, 0.45, 100, (3.0, [held] * 4)), 2: (True, 0.45, 100, (5.0, [held] * 3 + [off])),
+                       3: (False, 0.45, 100, (2.6, [held, off, off, goal]))}, "b": {}, "c": {}}
+        reached = {1: 0, 2: 2, 3: 5}
+        # per seed six rows: learning trials 0, 1, 2 then frozen trials 0, 1, 2; of the five but the
+        # learning trial 0, the first reached[s] reached the goal
+        firsts = pd.DataFrame({"root_seed": [s for s in reached for _ in range(6)], "index": [0, 1, 2] * 6,
+                               "timed_out": [False] * 18, "steps": [100] * 18})
+        for s, n in reached.items():
+            rows = firsts.index[firsts.root_seed == s]
+            firsts.loc[rows, "timed_out"] = [True] + [k >= n for k in range(5)]
+        learning, frozen = firsts[firsts.index % 6 < 3], firsts[firsts.index % 6 >= 3]
+
+        @contextlib.contextmanager
+        def trials(path):
+            yield SimpleNamespace(trials=pd.DataFrame({"attempt": [], "world": [], "index": [], "root_seed": [],
+                                                       "reached_goal": []}))
+        with mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")), \
+                mock.patch.object(fr, "_map_reading_files", lambda results, stage: {"history_last_commit": "c"}.get(
+                    stage, stage)), \
+                mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)), \
+                mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]), \
+                mock.patch.object(fr, "load", trials), \
+                mock.patch.object(fr, "_history_firsts", lambda results, stages: frozen if stages == ("history_frozen",)
+                                  else learning):
+            text = "".join(fr.escape_basin_test(None))
+        self.assertIn("| e97aea1 | 1 | no | 3 | 1 | 4 | 0 | 0% | 0 | 0 of 5 |", text)
+        self.assertIn("| e97aea1 | 2 | no | 5 | 1 | 4 | 1 | 25% | 0 | 2 of 5 |", text)
+        self.assertIn("| e97aea1 | 3 | yes | 3 | 1 | 4 | 3 | 75% | 1 | 5 of 5 |", text)
+        self.assertIn("it is 1.00, so it held", text)
+
+
 class FlowCache(unittest.TestCase):
     def test_a_result_is_recomputed_only_when_a_file_or_an_argument_changes(self):
         import tempfile
