@@ -17,7 +17,7 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT,
+from .stages import (HISTORY, HISTORY_FROZEN, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT,
                      STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
@@ -1671,6 +1671,7 @@ def why_section(root, results):
     parts.extend(crossing_test(results))
     parts.extend(perturbed_flow_test(results))
     parts.extend(escape_basin_test(results))
+    parts.extend(wall_end_replication(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2749,16 +2750,25 @@ def wall_end_verdict(off_side, distance_and_reached, within=WALL_END_WITHIN_M, b
     return a, rho, bool(np.isfinite(rho) and rho < below)
 
 
+def _other_five(results):
+    """{root seed: ((reached, trials, mean steps) of e97aea1's learning trials 1 and 2,
+    the same of its three frozen trials)}, the wall-end test's other trials of each
+    mapping; None while a stage's file is missing."""
+    learning = _history_firsts(results, LEARNING_STAGES)
+    frozen = _history_firsts(results, ("history_frozen",))
+    if learning is None or frozen is None:
+        return None
+    return reached_by_seed(learning[learning["index"] > 0], frozen)
+
+
 def wall_end_test(results):
     """The wall-end test (the escape-end test's escapes): whether the escapes that get the
     agent off the start's side start near a wall's end, and whether mappings whose traps
     lie nearer one let their trials out more often."""
     from . import fidelity_why as why
-    learning = _history_firsts(results, LEARNING_STAGES)
-    frozen = _history_firsts(results, ("history_frozen",))
-    if learning is None or frozen is None:
+    others = _other_five(results)
+    if others is None:
         return []
-    others = reached_by_seed(learning[learning["index"] > 0], frozen)
     rows, off_side, pairs = [], [], []
     for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
         for stage in stages:
@@ -2958,11 +2968,9 @@ def escape_basin_test(results):
     their other trials' successes."""
     from scipy.stats import spearmanr
     from . import fidelity_why as why
-    learning = _history_firsts(results, LEARNING_STAGES)
-    frozen = _history_firsts(results, ("history_frozen",))
-    if learning is None or frozen is None:
+    others = _other_five(results)
+    if others is None:
         return []
-    others = reached_by_seed(learning[learning["index"] > 0], frozen)
     rows, pairs = [], []
     for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
         for stage in stages:
@@ -3008,6 +3016,70 @@ def escape_basin_test(results):
             "over e97aea1's mappings, the rank correlation between the share of flows that got round and the "
             f"other trials that reached the goal is above {ESCAPE_BASIN_RHO_ABOVE:g}; it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so it {'held' if held else 'did not hold'}.\n\n"]
+
+
+REPLICATION_RHO = (-0.5, 0.5)  # the wall-end replication: (a) below the first, (b) above the second
+REPLICATION_NEW_FROM = 3  # its new trials: from this index on
+
+
+def _rho(a, b):
+    """Spearman's rank correlation of a and b, NaN when either is constant or too short."""
+    from scipy.stats import spearmanr
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(spearmanr(a, b)[0]) if len(a) > 2 and np.ptp(a) > 0 and np.ptp(b) > 0 else np.nan
+
+
+def wall_end_replication(results):
+    """The wall-end replication (the history_frozen_more stage): whether the wall-end test's
+    rank correlation holds over new trials at the same mappings, and whether the mappings'
+    successes are a property of the mapping."""
+    from . import fidelity_why as why
+    more = _history_firsts(results, ("history_frozen_more",))
+    frozen = _history_firsts(results, ("history_frozen",))
+    others = _other_five(results)
+    if more is None or frozen is None or others is None:
+        return []
+    fields = ["root_seed", "index", "steps", "timed_out"]
+    old = more[more["index"] < REPLICATION_NEW_FROM].sort_values(fields[:2])[fields]
+    same = old.to_numpy().tolist() == frozen.sort_values(fields[:2])[fields].to_numpy().tolist()
+    new = more[more["index"] >= REPLICATION_NEW_FROM]
+    rows, dist, five, fresh = [], [], [], []
+    for stage in LEARNING_STAGES:
+        files = _map_reading_files(results, stage)
+        if files is None:
+            return []
+        world, _ = _world_and_safe_distance(files[0])
+        for seed, (timed_out, _, _, fl) in sorted(_static_flows(*files, "escapes").items()):
+            med = float(np.median(why.wall_end_distance(np.array([f[-2] for f in fl]), world))) if fl else np.nan
+            g = new[new.root_seed == seed]
+            c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
+            dist.append(med)
+            five.append(c[0][0] + c[1][0])
+            fresh.append(int(g.reached_goal.sum()))
+            rows.append([str(seed), "-" if not np.isfinite(med) else f"{med:.1f} m",
+                         f"{five[-1]} of {c[0][1] + c[1][1]}", f"{fresh[-1]} of {len(g)}",
+                         "-" if not (~g.timed_out).any() else f"{g[~g.timed_out].steps.mean():.0f}"])
+    ok = np.isfinite(dist)
+    rho_a, rho_b = _rho(np.array(dist)[ok], np.array(fresh)[ok]), _rho(five, fresh)
+    a = bool(np.isfinite(rho_a) and rho_a < REPLICATION_RHO[0])
+    b = bool(np.isfinite(rho_b) and rho_b > REPLICATION_RHO[1])
+    said = lambda rho: "-" if not np.isfinite(rho) else f"{rho:.2f}"  # noqa: E731
+    return ["#### The wall-end replication\n\n",
+            "From `scripts/fidelity --stage history_frozen_more` (the history study's code; the finals' name, so "
+            f"the map-reading stages' mappings and trial seeds): `{HISTORY_FROZEN[0]['name']}`'s large scale, 20 "
+            f"first Env 4 trials at each mapping. Its trials 0-2 repeat the trial-learning test's frozen trials "
+            f"({'step for step, with the same outcomes' if same else 'NOT step for step: the stages differ'}); "
+            f"trials {REPLICATION_NEW_FROM}-19 are new. Wall time: "
+            f"{_wall_time(_times(results / 'history'), 'exp1_history_frozen_more')}. Each mapping: the wall-end "
+            "test's median start distance of trial 0's escapes from a wall's end, its other five trials that "
+            "reached the goal, the new trials that did, and their mean steps.\n\n",
+            _table(["seed", "median escape start from a wall's end", "the wall-end test's other trials reached",
+                    "new trials reached", "their mean steps"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the wall-end replication\"), written before its run: (a) "
+            "the rank correlation between the median start distance and the new trials that reached the goal is "
+            f"below {REPLICATION_RHO[0]:g}: it is {said(rho_a)}, so (a) {'held' if a else 'did not hold'}; (b) the "
+            "rank correlation between the other five trials' counts and the new trials' is above "
+            f"{REPLICATION_RHO[1]:g}: it is {said(rho_b)}, so (b) {'held' if b else 'did not hold'}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side
