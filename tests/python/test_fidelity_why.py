@@ -2187,6 +2187,54 @@ class EscapeBasinSection(unittest.TestCase):
         self.assertIn("it is 1.00, so it held", text)
 
 
+class WallEndReplication(unittest.TestCase):
+    def test_the_new_trials_are_counted_beside_the_old_and_the_repeat_is_checked(self):
+        import pandas as pd
+        from pathlib import Path
+        from types import SimpleNamespace
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]))  # ends (+-3, +-3)
+        esc = lambda start: ("held", 5, 1.0, np.zeros(2), 0.0, 0.0, False, np.array(start), np.zeros(2))  # noqa: E731
+        # three mappings whose escapes start 1, 2 and 4 m from the end (-3, -3)
+        flows = {"a": {1: (True, 0.45, 100, [esc([-3.0, -2.0])] * 3), 2: (True, 0.45, 100, [esc([-3.0, -1.0])]),
+                       3: (True, 0.45, 100, [esc([-3.0, 1.0])] * 2)}, "b": {}}
+        new = {1: 6, 2: 3, 3: 0}                                # new trials reaching the goal, of 17
+        more = pd.DataFrame([{"root_seed": s, "index": k, "steps": 100 + k, "timed_out": not (k >= 3 and k - 3 < n),
+                              "reached_goal": k >= 3 and k - 3 < n} for s, n in new.items() for k in range(20)])
+        frozen = more[more["index"] < 3].copy()
+        others = {1: ((2, 2, 1.0), (3, 3, 1.0)), 2: ((1, 2, 1.0), (0, 3, 1.0)), 3: ((0, 2, 1.0), (0, 3, 1.0))}
+
+        def firsts(results, stages):
+            return more if stages == ("history_frozen_more",) else frozen
+
+        patches = [mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")),
+                   mock.patch.object(fr, "_map_reading_files", lambda results, stage: stage),
+                   mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)),
+                   mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]),
+                   mock.patch.object(fr, "_history_firsts", firsts),
+                   mock.patch.object(fr, "_other_five", lambda results: others),
+                   mock.patch.object(fr, "_times", lambda here: {}),
+                   mock.patch.object(fr, "_wall_time", lambda times, name: "-")]
+        for p in patches:
+            p.start()
+            self.addCleanup(p.stop)
+        text = "".join(fr.wall_end_replication(Path("/nonexistent")))
+        self.assertIn("| 1 | 1.0 m | 5 of 5 | 6 of 17 | 106 |", text)      # trials 3-8: steps 103..108
+        self.assertIn("| 3 | 4.0 m | 0 of 5 | 0 of 17 | - |", text)
+        self.assertIn("step for step, with the same outcomes", text)
+        self.assertIn("it is -1.00, so (a) held", text)                 # nearer, more new trials out
+        self.assertIn("it is 1.00, so (b) held", text)
+        frozen.loc[frozen.index[0], "steps"] = 99                      # a trial that does not repeat
+        self.assertIn("NOT step for step", "".join(fr.wall_end_replication(Path("/nonexistent"))))
+
+    def test_the_rank_correlation_is_nan_when_a_side_is_constant_or_short(self):
+        from msnav import fidelity_report as fr
+        self.assertAlmostEqual(fr._rho([1, 2, 3], [3, 2, 1]), -1.0)
+        self.assertTrue(np.isnan(fr._rho([1, 2, 3], [0, 0, 0])))
+        self.assertTrue(np.isnan(fr._rho([1, 2], [1, 2])))
+
+
 class FlowCache(unittest.TestCase):
     def test_a_result_is_recomputed_only_when_a_file_or_an_argument_changes(self):
         import tempfile
