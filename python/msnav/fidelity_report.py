@@ -2352,6 +2352,11 @@ def static_flow_verdict(rows, least=FLOW_HELD_AT_LEAST, exceptions=None):
     return ((out, held), (reached, led), a, len(led) >= len(reached) - spare if reached else None)
 
 
+def _part(ok, none):
+    """A prediction part's verdict: "held", "did not hold", or `none` when ok is None."""
+    return none if ok is None else ("held" if ok else "did not hold")
+
+
 def _flow_section(title, opening, flows, exceptions=None):
     """A static-flow test's section: its table of `flows` (_static_flows) and verdict."""
     from . import fidelity_why as why
@@ -2367,7 +2372,7 @@ def _flow_section(title, opening, flows, exceptions=None):
                      ([_pct(np.median([f[2] for f in held_flows])), f"{np.median([f[4] for f in held_flows]):.1f} m",
                        f"{np.median([f[5] for f in held_flows]):.1f} m"] if held_flows else ["-"] * 3))
     (out, held), (reached, led), a, b = static_flow_verdict(rows, exceptions=exceptions)
-    part = lambda ok: "no seed to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    part = functools.partial(_part, none="no seed to ask")
     ask_a = f"{FLOW_HELD_AT_LEAST} or more of" if exceptions is None else f"all but at most {exceptions} of"
     ask_b = "each seed" if exceptions is None else f"all but at most {exceptions} of the seeds"
     return [f"#### {title}\n\n", opening,
@@ -2671,6 +2676,38 @@ def last_commit_escape_test(results):
             _no_escapes_said("the last commit's escape test", len(off), n)]
 
 
+def _code_flows(results, starts, last_commit=True):
+    """[(code, (result file, network file), Env 4's world, root seed, _static_flows(...,
+    starts)'s entry for that seed)] over the static-flow tests' files, e97aea1's and (if
+    `last_commit`) the last commit's, each file's seeds in order; None while a file is
+    missing."""
+    out = []
+    codes = (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",)))
+    for code, stages in codes[:1 + last_commit]:
+        for stage in stages:
+            files = _map_reading_files(results, stage)
+            if files is None:
+                return None
+            world, _ = _world_and_safe_distance(files[0])
+            out += [(code, files, world, seed, entry) for seed, entry in sorted(_static_flows(*files, starts).items())]
+    return out
+
+
+def _ended_off(flows, world):
+    """How many of `flows` (static_flow's tuples) ended off the start's side of the wall's line."""
+    from . import fidelity_why as why
+    return int(np.sum(~why.on_start_side(np.array([f[3] for f in flows]).reshape(-1, 2), world)))
+
+
+@functools.lru_cache(maxsize=None)
+def _later_firsts(path):
+    """{root seed: the first attempts in Env 4 of its trials after trial 0} of a result file."""
+    with load(Path(path)) as res:
+        t = res.trials
+        t = t[(t.attempt == 0) & (t.world == "env4_occluded_goal") & (t["index"] > 0)]
+        return {int(seed): g for seed, g in t.groupby("root_seed")}
+
+
 ESCAPES_OUT_AT_MOST = 0.5  # the escape-end test: (a) the escapes letting the agent out whose flows reach the goal
 ESCAPES_CAUGHT_AT_MOST = 0.2  # ... (b) the escapes catching it again whose flows do
 
@@ -2689,27 +2726,24 @@ def escape_end_test(results):
     leads the agent out from where its loop escapes leave it, where the agent got out."""
     from . import fidelity_why as why
     rows, totals = [], {True: [0, 0], False: [0, 0]}
-    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
-        for stage in stages:
-            files = _map_reading_files(results, stage)
-            if files is None:
-                return []
-            world, _ = _world_and_safe_distance(files[0])
-            for seed, (timed_out, _, decisions, fl) in sorted(_static_flows(*files, "escapes").items()):
-                cells = []
-                for lets_out in (True, False):
-                    kind = [f for f in fl if f[-3] == lets_out]
-                    goal = sum(f[0] == "goal" for f in kind)
-                    totals[lets_out][0] += goal
-                    totals[lets_out][1] += len(kind)
-                    side = why.on_start_side(np.array([f[-1] for f in kind]).reshape(-1, 2), world) if kind else []
-                    cells += [str(len(kind)), str(int(np.sum(~np.asarray(side, bool)))), str(goal)]
-                walked = [f for f in fl if f[-3] and f[0] == "goal" and f[1] == 0]
-                rows.append([code, str(seed), "no" if timed_out else "yes", str(decisions)] + cells +
-                            ["yes" if walked else "-"])
+    got = _code_flows(results, "escapes")
+    if got is None:
+        return []
+    for code, files, world, seed, (timed_out, _, decisions, fl) in got:
+        cells = []
+        for lets_out in (True, False):
+            kind = [f for f in fl if f[-3] == lets_out]
+            goal = sum(f[0] == "goal" for f in kind)
+            totals[lets_out][0] += goal
+            totals[lets_out][1] += len(kind)
+            side = why.on_start_side(np.array([f[-1] for f in kind]).reshape(-1, 2), world) if kind else []
+            cells += [str(len(kind)), str(int(np.sum(~np.asarray(side, bool)))), str(goal)]
+        walked = [f for f in fl if f[-3] and f[0] == "goal" and f[1] == 0]
+        rows.append([code, str(seed), "no" if timed_out else "yes", str(decisions)] + cells +
+                    ["yes" if walked else "-"])
     (out_goal, out_n), (caught_goal, caught_n) = totals[True], totals[False]
     a, b = escape_end_verdict((out_goal, out_n), (caught_goal, caught_n))
-    part = lambda ok: "no escape to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    part = functools.partial(_part, none="no escape to ask")
     return ["#### The escape-end test\n\n",
             "Where trial 0's loop escapes leave the agent, in the static-flow tests' files (e97aea1's large scale "
             "and the last commit's multiscale agent, the same trials, networks and maps), and where the "
@@ -2770,31 +2804,28 @@ def wall_end_test(results):
     if others is None:
         return []
     rows, off_side, pairs = [], [], []
-    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
-        for stage in stages:
-            files = _map_reading_files(results, stage)
-            if files is None:
-                return []
-            world, _ = _world_and_safe_distance(files[0])
-            for seed, (timed_out, _, _, fl) in sorted(_static_flows(*files, "escapes").items()):
-                if not fl:
-                    rows.append([code, str(seed), "no" if timed_out else "yes", "0"] + ["-"] * 7)
-                    continue
-                begun = why.wall_end_distance(np.array([f[-2] for f in fl]), world)
-                gap = why.gap_distance(np.array([f[-2] for f in fl]), world)
-                off = ~why.on_start_side(np.array([f[-1] for f in fl]), world)
-                already = off & ~why.on_start_side(np.array([f[-2] for f in fl]), world)
-                off_side += list(begun[off])
-                med = float(np.median(begun))
-                cell = "-"
-                if code == "e97aea1":
-                    c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
-                    pairs.append((med, c[0][0] + c[1][0]))
-                    cell = f"{c[0][0] + c[1][0]} of {c[0][1] + c[1][1]}"
-                farthest = lambda d: f"{d[off].max():.1f} m" if off.any() else "-"  # noqa: E731
-                rows.append([code, str(seed), "no" if timed_out else "yes", str(len(fl)), f"{med:.1f} m",
-                             str(int(off.sum())), str(int(already.sum())), farthest(begun), cell,
-                             f"{np.median(gap):.1f} m", farthest(gap)])
+    got = _code_flows(results, "escapes")
+    if got is None:
+        return []
+    for code, files, world, seed, (timed_out, _, _, fl) in got:
+        if not fl:
+            rows.append([code, str(seed), "no" if timed_out else "yes", "0"] + ["-"] * 7)
+            continue
+        begun = why.wall_end_distance(np.array([f[-2] for f in fl]), world)
+        gap = why.gap_distance(np.array([f[-2] for f in fl]), world)
+        off = ~why.on_start_side(np.array([f[-1] for f in fl]), world)
+        already = off & ~why.on_start_side(np.array([f[-2] for f in fl]), world)
+        off_side += list(begun[off])
+        med = float(np.median(begun))
+        cell = "-"
+        if code == "e97aea1":
+            c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
+            pairs.append((med, c[0][0] + c[1][0]))
+            cell = f"{c[0][0] + c[1][0]} of {c[0][1] + c[1][1]}"
+        farthest = lambda d: f"{d[off].max():.1f} m" if off.any() else "-"  # noqa: E731
+        rows.append([code, str(seed), "no" if timed_out else "yes", str(len(fl)), f"{med:.1f} m",
+                     str(int(off.sum())), str(int(already.sum())), farthest(begun), cell,
+                     f"{np.median(gap):.1f} m", farthest(gap)])
     a, rho, b = wall_end_verdict(off_side, pairs)
     far = sum(d > WALL_END_WITHIN_M for d in off_side)
     said_a = "no escape ended off the start's side" if a is None else \
@@ -2844,31 +2875,29 @@ def crossing_test(results):
     would have made the drives on which the trials that reached the goal got round the
     wall."""
     rows, asked = [], []
-    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
-        for stage in stages:
-            files = _map_reading_files(results, stage)
-            if files is None:
-                return []
-            for seed, (_, _, _, (cross, fl)) in sorted(_static_flows(*files, "crossing").items()):
-                if cross is None:
-                    rows.append([code, str(seed), "-", "never left the start's side"] + ["-"] * 5)
-                    continue
-                kind = {"loop": "a loop escape", "no valid scale": "the fallback (no valid scale)"}
-                how = "a drive" if cross["driving"] else f"exploring: {kind.get(cross['after'], 'before a decision')}"
-                head = [code, str(seed), str(cross["step"]), how]
-                median = f"{cross['start_deg']:.0f}"
-                if not cross["driving"]:
-                    rows.append(head + ["-", "-", "-", median, "-"])
-                    continue
-                off = cross["off_deg"]
-                asked.append((fl[0][0] == "goal", off, cross["start_deg"]))
-                rows.append(head + [f"{np.degrees(cross['live']):.0f}",
-                                    "none named" if not np.isfinite(cross["settled"]) else
-                                    f"{np.degrees(cross['settled']):.0f}",
-                                    "-" if not np.isfinite(off) else f"{off:.0f}", median,
-                                    fl[0][0] + ("" if fl[0][0] != "goal" else f" ({fl[0][1]} decisions)")])
+    got = _code_flows(results, "crossing")
+    if got is None:
+        return []
+    for code, files, world, seed, (_, _, _, (cross, fl)) in got:
+        if cross is None:
+            rows.append([code, str(seed), "-", "never left the start's side"] + ["-"] * 5)
+            continue
+        kind = {"loop": "a loop escape", "no valid scale": "the fallback (no valid scale)"}
+        how = "a drive" if cross["driving"] else f"exploring: {kind.get(cross['after'], 'before a decision')}"
+        head = [code, str(seed), str(cross["step"]), how]
+        median = f"{cross['start_deg']:.0f}"
+        if not cross["driving"]:
+            rows.append(head + ["-", "-", "-", median, "-"])
+            continue
+        off = cross["off_deg"]
+        asked.append((fl[0][0] == "goal", off, cross["start_deg"]))
+        rows.append(head + [f"{np.degrees(cross['live']):.0f}",
+                            "none named" if not np.isfinite(cross["settled"]) else
+                            f"{np.degrees(cross['settled']):.0f}",
+                            "-" if not np.isfinite(off) else f"{off:.0f}", median,
+                            fl[0][0] + ("" if fl[0][0] != "goal" else f" ({fl[0][1]} decisions)")])
     a, b, goal, farther = crossing_verdict(asked)
-    part = lambda ok: "no crossing to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    part = functools.partial(_part, none="no crossing to ask")
     return ["#### The crossing test\n\n",
             "How each trial 0 of the static-flow tests' files that reached the goal got round the wall: the "
             "crossing is the step at which its path last passed from the start's side of the wall's line to the "
@@ -2913,31 +2942,25 @@ def perturbed_flow_test(results):
     """The perturbed-flow test (the static-flow tests' files): whether a trial's own small
     differences take the static flows round the wall from where the escape before its
     crossing left it."""
-    from . import fidelity_why as why
     rows, asked = [], []
-    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
-        for stage in stages:
-            files = _map_reading_files(results, stage)
-            if files is None:
-                return []
-            world, _ = _world_and_safe_distance(files[0])
-            def off(fl, world=world):
-                return int(np.sum(~why.on_start_side(np.array([f[3] for f in fl]).reshape(-1, 2), world)))
-            for seed, (_, drive, decisions, (cross, escapes)) in sorted(_static_flows(*files, "perturbed").items()):
-                goal = lambda fl: sum(f[0] == "goal" for f in fl)  # noqa: E731
-                before = [fl for _, b, fl in escapes if b]
-                other = [f for _, b, fl in escapes if not b for f in fl]
-                b_pair = (goal(before[0]), len(before[0])) if before else (0, 0)
-                asked.append((b_pair, (goal(other), len(other))))
-                rows.append([code, str(seed), f"{cross['start_deg']:.0f}", str(len(escapes)),
-                             "yes" if before else "no (it ended off the start's side)",
-                             f"{b_pair[0]} of {b_pair[1]}", f"{goal(other)} of {len(other)}",
-                             _pct(goal(other) / len(other)) if other else "-",
-                             str(off(before[0])) if before else "-", str(off(other))])
+    got = _code_flows(results, "perturbed")
+    if got is None:
+        return []
+    for code, files, world, seed, (_, drive, decisions, (cross, escapes)) in got:
+        goal = lambda fl: sum(f[0] == "goal" for f in fl)  # noqa: E731
+        before = [fl for _, b, fl in escapes if b]
+        other = [f for _, b, fl in escapes if not b for f in fl]
+        b_pair = (goal(before[0]), len(before[0])) if before else (0, 0)
+        asked.append((b_pair, (goal(other), len(other))))
+        rows.append([code, str(seed), f"{cross['start_deg']:.0f}", str(len(escapes)),
+                     "yes" if before else "no (it ended off the start's side)",
+                     f"{b_pair[0]} of {b_pair[1]}", f"{goal(other)} of {len(other)}",
+                     _pct(goal(other) / len(other)) if other else "-",
+                     str(_ended_off(before[0], world)) if before else "-", str(_ended_off(other, world))])
     if not rows:
         return []
     a, b, sb, so = perturbed_verdict(asked)
-    part = lambda ok: "no trial to ask" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    part = functools.partial(_part, none="no trial to ask")
     return ["#### The perturbed-flow test\n\n",
             "The trial 0s of the crossing test that got round the wall on a drive. From each of their escape ends on "
             f"the start's side, {PERTURBED_FLOWS} static flows (the static-flow tests' rule, networks and budget), "
@@ -2966,39 +2989,31 @@ def escape_basin_test(results):
     """The escape-basin test (the static-flow tests' files): whether the share of perturbed
     flows from trial 0's escape ends that get round the wall ranks e97aea1's mappings by
     their other trials' successes."""
-    from scipy.stats import spearmanr
     from . import fidelity_why as why
     others = _other_five(results)
     if others is None:
         return []
     rows, pairs = [], []
-    for code, stages in (("e97aea1", LEARNING_STAGES), ("the last commit", ("history_last_commit",))):
-        for stage in stages:
-            files = _map_reading_files(results, stage)
-            if files is None:
-                return []
-            world, _ = _world_and_safe_distance(files[0])
-            with load(Path(files[0])) as res:
-                t = res.trials
-                t = t[(t.attempt == 0) & (t.world == "env4_occluded_goal") & (t["index"] > 0)]
-                later = {int(s): g for s, g in t.groupby("root_seed")}
-            for seed, (timed_out, _, _, (median, fl)) in sorted(_static_flows(*files, "escape_basin").items()):
-                ends = np.array([f[3] for f in fl]).reshape(-1, 2)
-                round_ = int(np.sum(~why.on_start_side(ends, world))) if len(fl) else 0
-                share = round_ / len(fl) if fl else np.nan
-                if code == "e97aea1":
-                    c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
-                    n_reached, n = c[0][0] + c[1][0], c[0][1] + c[1][1]
-                    pairs.append((share, n_reached))
-                else:
-                    g = later.get(seed)
-                    n_reached, n = (int(g.reached_goal.sum()), len(g)) if g is not None else (0, 0)
-                rows.append([code, str(seed), "no" if timed_out else "yes", f"{median:.0f}",
-                             str(len(fl) // BASIN_FLOWS), str(len(fl)), str(round_), _pct(share),
-                             str(sum(f[0] == "goal" for f in fl)), f"{n_reached} of {n}"])
+    got = _code_flows(results, "escape_basin")
+    if got is None:
+        return []
+    for code, files, world, seed, (timed_out, _, _, (median, fl)) in got:
+        ends = np.array([f[3] for f in fl]).reshape(-1, 2)
+        round_ = int(np.sum(~why.on_start_side(ends, world))) if len(fl) else 0
+        share = round_ / len(fl) if fl else np.nan
+        if code == "e97aea1":
+            c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
+            n_reached, n = c[0][0] + c[1][0], c[0][1] + c[1][1]
+            pairs.append((share, n_reached))
+        else:
+            g = _later_firsts(files[0]).get(seed)
+            n_reached, n = (int(g.reached_goal.sum()), len(g)) if g is not None else (0, 0)
+        rows.append([code, str(seed), "no" if timed_out else "yes", f"{median:.0f}",
+                     str(len(fl) // BASIN_FLOWS), str(len(fl)), str(round_), _pct(share),
+                     str(sum(f[0] == "goal" for f in fl)), f"{n_reached} of {n}"])
     s, r = np.array(pairs, float).reshape(-1, 2).T
     ok = np.isfinite(s)
-    rho = float(spearmanr(s[ok], r[ok])[0]) if ok.sum() > 2 and np.ptp(s[ok]) > 0 and np.ptp(r[ok]) > 0 else np.nan
+    rho = _rho(s[ok], r[ok])
     held = bool(np.isfinite(rho) and rho > ESCAPE_BASIN_RHO_ABOVE)
     return ["#### The escape-basin test\n\n",
             f"From each of trial 0's escape ends on the start's side, at every mapping of the static-flow tests' "
@@ -3044,21 +3059,19 @@ def wall_end_replication(results):
     same = old.to_numpy().tolist() == frozen.sort_values(fields[:2])[fields].to_numpy().tolist()
     new = more[more["index"] >= REPLICATION_NEW_FROM]
     rows, dist, five, fresh = [], [], [], []
-    for stage in LEARNING_STAGES:
-        files = _map_reading_files(results, stage)
-        if files is None:
-            return []
-        world, _ = _world_and_safe_distance(files[0])
-        for seed, (timed_out, _, _, fl) in sorted(_static_flows(*files, "escapes").items()):
-            med = float(np.median(why.wall_end_distance(np.array([f[-2] for f in fl]), world))) if fl else np.nan
-            g = new[new.root_seed == seed]
-            c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
-            dist.append(med)
-            five.append(c[0][0] + c[1][0])
-            fresh.append(int(g.reached_goal.sum()))
-            rows.append([str(seed), "-" if not np.isfinite(med) else f"{med:.1f} m",
-                         f"{five[-1]} of {c[0][1] + c[1][1]}", f"{fresh[-1]} of {len(g)}",
-                         "-" if not (~g.timed_out).any() else f"{g[~g.timed_out].steps.mean():.0f}"])
+    got = _code_flows(results, "escapes", last_commit=False)
+    if got is None:
+        return []
+    for code, files, world, seed, (timed_out, _, _, fl) in got:
+        med = float(np.median(why.wall_end_distance(np.array([f[-2] for f in fl]), world))) if fl else np.nan
+        g = new[new.root_seed == seed]
+        c = others.get(seed, ((0, 0, np.nan), (0, 0, np.nan)))
+        dist.append(med)
+        five.append(c[0][0] + c[1][0])
+        fresh.append(int(g.reached_goal.sum()))
+        rows.append([str(seed), "-" if not np.isfinite(med) else f"{med:.1f} m",
+                     f"{five[-1]} of {c[0][1] + c[1][1]}", f"{fresh[-1]} of {len(g)}",
+                     "-" if not (~g.timed_out).any() else f"{g[~g.timed_out].steps.mean():.0f}"])
     ok = np.isfinite(dist)
     rho_a, rho_b = _rho(np.array(dist)[ok], np.array(fresh)[ok]), _rho(five, fresh)
     a = bool(np.isfinite(rho_a) and rho_a < REPLICATION_RHO[0])

@@ -2069,18 +2069,43 @@ class StaticFlow(unittest.TestCase):
         self.assertFalse(b)
 
 
+def wall_world():
+    """A world whose wall runs from (-3, -3) to (3, 3), the start at (-8, 8): the start's side is y > x."""
+    from types import SimpleNamespace
+    return SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
+                           start=np.array([-8.0, 8.0, 0.0]), arena_size=np.array([20.0, 20.0]))
+
+
+def made_flow(outcome, end):
+    """A static_flow tuple of `outcome` ending at `end`, 5 decisions made."""
+    return (outcome, 5, 1.0, np.array(end), 0.0, 0.0)
+
+
+def patch_flows(test, flows, world, **more):
+    """Patch fidelity_report for a section over made-up flows, undone at the test's end:
+    the stages "a" and "b" (e97aea1's) and "c" (the last commit's), each file named as its
+    stage, `world` for each, _static_flows from `flows` ({file: its dict}), and each of
+    `more` (name: value)."""
+    from unittest import mock
+    from msnav import fidelity_report as fr
+    patches = {"LEARNING_STAGES": ("a", "b"),
+               "_map_reading_files": lambda results, stage: {"history_last_commit": "c"}.get(stage, stage),
+               "_world_and_safe_distance": lambda path: (world, 0.5),
+               "_static_flows": lambda files, starts: flows[files], **more}
+    for name, value in patches.items():
+        patch = mock.patch.object(fr, name, value)
+        patch.start()
+        test.addCleanup(patch.stop)
+
+
 class EscapeSections(unittest.TestCase):
     """The escape-end and wall-end sections, over made-up flows: each side is read at the
     escape's own end (the flow's start), not where its flow ended."""
 
     def sections(self):
         import pandas as pd
-        from types import SimpleNamespace
-        from unittest import mock
         from msnav import fidelity_report as fr
-        # the wall from (-3, -3) to (3, 3) (length 6 sqrt 2); the start's side is y > x
-        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
-                                start=np.array([-8.0, 8.0, 0.0]), arena_size=np.array([20.0, 20.0]))
+        world = wall_world()
         # flow tuple: (outcome, decisions, share, flow's end, extent, path, lets out, escape start, escape end)
         out = ("goal", 0, np.nan, np.array([2.0, -2.0]), 0.0, 0.0, True, np.array([-3.0, -5.0]), np.array([2.0, -2.0]))
         caught = [("held", 9, 1.0, np.array([2.0, -2.5]), 1.0, 1.0, False, np.array([-3.0, -1.0]),
@@ -2091,13 +2116,8 @@ class EscapeSections(unittest.TestCase):
                  "c": {2: (True, 0.8, 90, caught[:1])}}
         firsts = pd.DataFrame({"root_seed": [1, 1, 1, 7], "index": [0, 1, 2, 1], "timed_out": [False, False, True, True],
                                "steps": [10, 20, 30, 40]})
-        with mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")), \
-                mock.patch.object(fr, "_map_reading_files", lambda results, stage: {"history_last_commit": "c"}.get(
-                    stage, stage)), \
-                mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)), \
-                mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]), \
-                mock.patch.object(fr, "_history_firsts", lambda results, stages: firsts):
-            return "".join(fr.escape_end_test(None)), "".join(fr.wall_end_test(None))
+        patch_flows(self, flows, world, _history_firsts=lambda results, stages: firsts)
+        return "".join(fr.escape_end_test(None)), "".join(fr.wall_end_test(None))
 
     def test_each_kind_of_escape_is_counted_where_it_ended(self):
         escape, _ = self.sections()
@@ -2122,23 +2142,15 @@ class EscapeSections(unittest.TestCase):
 
 class PerturbedSection(unittest.TestCase):
     def test_each_trial_counts_its_flows_by_escape_and_where_they_ended(self):
-        from types import SimpleNamespace
-        from unittest import mock
         from msnav import fidelity_report as fr
-        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
-                                start=np.array([-8.0, 8.0, 0.0]))    # the start's side: y > x
-        flow = lambda outcome, end: (outcome, 5, 1.0, np.array(end), 0.0, 0.0)  # noqa: E731
+        world, flow = wall_world(), made_flow
         before = [flow("goal", [2.0, -2.0]), flow("no valid heading", [4.0, 3.0]), flow("held", [-4.0, 0.0])]
         other = [flow("held", [-4.0, 0.0])] * 4 + [flow("goal", [2.0, -2.0])]
         cross = {"start_deg": 3.2}
         flows = {"a": {15: (False, 0.45, 100, (cross, [(0, False, other[:2]), (1, True, before),
                                                          (2, False, other[2:])]))}, "b": {}, "c": {}}
-        with mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")), \
-                mock.patch.object(fr, "_map_reading_files", lambda results, stage: {"history_last_commit": "c"}.get(
-                    stage, stage)), \
-                mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)), \
-                mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]):
-            text = "".join(fr.perturbed_flow_test(None))
+        patch_flows(self, flows, world)
+        text = "".join(fr.perturbed_flow_test(None))
         # before: 1 of 3 reach the goal, 2 end off the side (the goal and (4, 3)); the others 1 of 5, 1 off
         self.assertIn("| e97aea1 | 15 | 3 | 3 | yes | 1 of 3 | 1 of 5 | 20% | 2 | 1 |", text)
         self.assertIn("(33%) is at least 2 times the other escape ends' (20%): did not hold", text)
@@ -2146,14 +2158,9 @@ class PerturbedSection(unittest.TestCase):
 
 class EscapeBasinSection(unittest.TestCase):
     def test_each_mapping_counts_the_flows_that_got_round_and_the_rank_correlation(self):
-        import contextlib
         import pandas as pd
-        from types import SimpleNamespace
-        from unittest import mock
         from msnav import fidelity_report as fr
-        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]),
-                                start=np.array([-8.0, 8.0, 0.0]))    # the start's side: y > x
-        flow = lambda outcome, end: (outcome, 5, 1.0, np.array(end), 0.0, 0.0)  # noqa: E731
+        world, flow = wall_world(), made_flow
         held, off, goal = flow("held", [-4.0, 0.0]), flow("no valid heading", [4.0, 3.0]), flow("goal", [2.0, -2.0])
         # three mappings: 0, 1 and 3 of 4 flows got round (the goal counts), against 0, 2 and 5 other trials
         flows = {"a": {1: (True, 0.45, 100, (3.0, [held] * 4)), 2: (True, 0.45, 100, (5.0, [held] * 3 + [off])),
@@ -2167,20 +2174,9 @@ class EscapeBasinSection(unittest.TestCase):
             rows = firsts.index[firsts.root_seed == s]
             firsts.loc[rows, "timed_out"] = [True] + [k >= n for k in range(5)]
         learning, frozen = firsts[firsts.index % 6 < 3], firsts[firsts.index % 6 >= 3]
-
-        @contextlib.contextmanager
-        def trials(path):
-            yield SimpleNamespace(trials=pd.DataFrame({"attempt": [], "world": [], "index": [], "root_seed": [],
-                                                       "reached_goal": []}))
-        with mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")), \
-                mock.patch.object(fr, "_map_reading_files", lambda results, stage: {"history_last_commit": "c"}.get(
-                    stage, stage)), \
-                mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)), \
-                mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]), \
-                mock.patch.object(fr, "load", trials), \
-                mock.patch.object(fr, "_history_firsts", lambda results, stages: frozen if stages == ("history_frozen",)
-                                  else learning):
-            text = "".join(fr.escape_basin_test(None))
+        patch_flows(self, flows, world,
+                    _history_firsts=lambda results, stages: frozen if stages == ("history_frozen",) else learning)
+        text = "".join(fr.escape_basin_test(None))
         self.assertIn("| e97aea1 | 1 | no | 3 | 1 | 4 | 0 | 0% | 0 | 0 of 5 |", text)
         self.assertIn("| e97aea1 | 2 | no | 5 | 1 | 4 | 1 | 25% | 0 | 2 of 5 |", text)
         self.assertIn("| e97aea1 | 3 | yes | 3 | 1 | 4 | 3 | 75% | 1 | 5 of 5 |", text)
@@ -2191,10 +2187,8 @@ class WallEndReplication(unittest.TestCase):
     def test_the_new_trials_are_counted_beside_the_old_and_the_repeat_is_checked(self):
         import pandas as pd
         from pathlib import Path
-        from types import SimpleNamespace
-        from unittest import mock
         from msnav import fidelity_report as fr
-        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 6 * np.sqrt(2), 0.4, np.pi / 4]]))  # ends (+-3, +-3)
+        world = wall_world()
         esc = lambda start: ("held", 5, 1.0, np.zeros(2), 0.0, 0.0, False, np.array(start), np.zeros(2))  # noqa: E731
         # three mappings whose escapes start 1, 2 and 4 m from the end (-3, -3)
         flows = {"a": {1: (True, 0.45, 100, [esc([-3.0, -2.0])] * 3), 2: (True, 0.45, 100, [esc([-3.0, -1.0])]),
@@ -2208,17 +2202,8 @@ class WallEndReplication(unittest.TestCase):
         def firsts(results, stages):
             return more if stages == ("history_frozen_more",) else frozen
 
-        patches = [mock.patch.object(fr, "LEARNING_STAGES", ("a", "b")),
-                   mock.patch.object(fr, "_map_reading_files", lambda results, stage: stage),
-                   mock.patch.object(fr, "_world_and_safe_distance", lambda path: (world, 0.5)),
-                   mock.patch.object(fr, "_static_flows", lambda files, starts: flows[files]),
-                   mock.patch.object(fr, "_history_firsts", firsts),
-                   mock.patch.object(fr, "_other_five", lambda results: others),
-                   mock.patch.object(fr, "_times", lambda here: {}),
-                   mock.patch.object(fr, "_wall_time", lambda times, name: "-")]
-        for p in patches:
-            p.start()
-            self.addCleanup(p.stop)
+        patch_flows(self, flows, world, _history_firsts=firsts, _other_five=lambda results: others,
+                    _times=lambda here: {}, _wall_time=lambda times, name: "-")
         text = "".join(fr.wall_end_replication(Path("/nonexistent")))
         self.assertIn("| 1 | 1.0 m | 5 of 5 | 6 of 17 | 106 |", text)      # trials 3-8: steps 103..108
         self.assertIn("| 3 | 4.0 m | 0 of 5 | 0 of 17 | - |", text)
