@@ -1672,6 +1672,7 @@ def why_section(root, results):
     parts.extend(perturbed_flow_test(results))
     parts.extend(escape_basin_test(results))
     parts.extend(wall_end_replication(results))
+    parts.extend(drift_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2200,6 +2201,7 @@ def trap_test(results):
 
 PERTURBED_FLOWS = 16  # the perturbed-flow test: flows from each escape end, each with its own perturbations
 BASIN_FLOWS = 4  # the escape-basin test: perturbed flows from each of trial 0's escape ends
+DRIFT_DRIVES = 200  # the drift test: the first and the last this many drives on the start's side
 FLOW_CACHE = ".cache"  # the static flows' cache, a folder beside each stage's files (untracked)
 
 
@@ -2256,7 +2258,10 @@ def _static_flows(path, nets_path, starts="start"):
     whether it is the last before the crossing, PERTURBED_FLOWS perturbed flows from its
     end)] over its escapes that ended on the start's side); or with starts
     "escape_basin", for each trial 0, (its start_side_median, BASIN_FLOWS perturbed flows
-    from each of its escape ends on the start's side, in order))} of a
+    from each of its escape ends on the start's side, in order); or with starts "drift",
+    for each trial 0, no flows but (its drives on the start's side, the median heading
+    difference over the first DRIFT_DRIVES of them, over the last: NaN with fewer than
+    twice that many))} of a
     map-reading stage's file and its networks, each trial 0's strategy's scales fused;
     the flows may make as many decisions as the median timed-out trial of the file (its
     steps over the variant's decision steps)."""
@@ -2304,6 +2309,15 @@ def _static_flows(path, nets_path, starts="start"):
                 out[seed] = (False, drive, decisions,
                              (cross, [(int(k), int(k) == before, flows[i * PERTURBED_FLOWS:(i + 1) * PERTURBED_FLOWS])
                                       for i, k in enumerate(kept)]))
+                continue
+            if starts == "drift":
+                _, _, _, off, on_start = why.heading_differences(res, idx, traj, world, world.start,
+                                                                 why.SettledDecision(ms, q, world, p))
+                side, n = off[on_start], DRIFT_DRIVES
+                every = np.ones(n, bool)
+                halves = (why.start_side_median(side[:n], every), why.start_side_median(side[-n:], every)) \
+                    if len(side) >= 2 * n else (np.nan, np.nan)
+                out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, (len(side),) + halves)
                 continue
             if starts == "escape_basin":
                 decide = why.SettledDecision(ms, q, world, p)
@@ -3093,6 +3107,37 @@ def wall_end_replication(results):
             f"below {REPLICATION_RHO[0]:g}: it is {said(rho_a)}, so (a) {'held' if a else 'did not hold'}; (b) the "
             "rank correlation between the other five trials' counts and the new trials' is above "
             f"{REPLICATION_RHO[1]:g}: it is {said(rho_b)}, so (b) {'held' if b else 'did not hold'}.\n\n"]
+
+
+DRIFT_RATIO, DRIFT_AT_LEAST = 2.0, 10  # the drift test: the last drives' median this many times the first's, at
+
+
+def drift_test(results):
+    """The drift test (the static-flow tests' files): whether the agent's heading drifts from
+    the settled-rate one over a trial, as its own learning would make it."""
+    got = _code_flows(results, "drift")
+    if got is None:
+        return []
+    rows, grown, asked = [], [], 0
+    for code, _, _, seed, (timed_out, _, _, (n, first, last)) in got:
+        ratio = last / first if np.isfinite(first) and first > 0 else np.nan
+        if code == "e97aea1" and timed_out:
+            asked += 1
+            grown += [seed] if np.isfinite(ratio) and ratio >= DRIFT_RATIO else []
+        rows.append([code, str(seed), "no" if timed_out else "yes", str(n)] +
+                    (["-"] * 3 if not np.isfinite(first) else [f"{first:.1f}", f"{last:.1f}", f"{ratio:.1f}"]))
+    held = len(grown) >= DRIFT_AT_LEAST
+    return ["#### The drift test\n\n",
+            "In each trial 0 of the static-flow tests' files, the agent's drives on the start's side beside the "
+            "settled-rate decision at each drive's pose (as in the crossing test): their number, and the median "
+            f"heading difference (deg) over the first {DRIFT_DRIVES} and over the last {DRIFT_DRIVES} of them "
+            f"(for trials with at least {2 * DRIFT_DRIVES}), and the second over the first.\n\n",
+            _table(["code", "seed", "trial 0 reached the goal", "drives on the start's side",
+                    f"first {DRIFT_DRIVES}: median difference", f"last {DRIFT_DRIVES}", "ratio"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the drift test\"), written before its computation: at "
+            f"{DRIFT_AT_LEAST} or more of e97aea1's timed-out trials the ratio is at least {DRIFT_RATIO:g}: it is at "
+            f"{len(grown)} of {asked} ({', '.join(map(str, grown)) or 'none'}), so it "
+            f"{'held' if held else 'did not hold'}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

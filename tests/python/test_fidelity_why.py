@@ -2220,6 +2220,20 @@ class WallEndReplication(unittest.TestCase):
         self.assertTrue(np.isnan(fr._rho([1, 2], [1, 2])))
 
 
+class DriftSection(unittest.TestCase):
+    def test_the_ratio_of_the_last_drives_median_to_the_first_is_asked_of_timed_out_trials(self):
+        from msnav import fidelity_report as fr
+        flows = {"a": {1: (True, 0.45, 100, (900, 5.0, 12.0)), 2: (True, 0.45, 100, (500, 4.0, 6.0)),
+                       3: (False, 0.45, 100, (300, np.nan, np.nan))},
+                 "b": {}, "c": {4: (True, 0.8, 90, (800, 2.0, 8.0))}}
+        patch_flows(self, flows, wall_world(), DRIFT_AT_LEAST=1)
+        text = "".join(fr.drift_test(None))
+        self.assertIn("| e97aea1 | 1 | no | 900 | 5.0 | 12.0 | 2.4 |", text)
+        self.assertIn("| e97aea1 | 3 | yes | 300 | - | - | - |", text)
+        # seed 1 grew 2.4 times, seed 2 1.5 times; the last commit's seed 4 is not asked
+        self.assertIn("it is at 1 of 2 (1), so it held", text)
+
+
 class FlowCache(unittest.TestCase):
     def test_a_result_is_recomputed_only_when_a_file_or_an_argument_changes(self):
         import tempfile
