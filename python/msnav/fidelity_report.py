@@ -2459,7 +2459,6 @@ def goal_basin_test(results):
     """The goal-basin test (the history map-reading stages' networks and maps): whether
     the share of the start's side from which e97aea1's stored policy reaches the goal
     ranks its mappings by how many of their trials reached it."""
-    from scipy.stats import spearmanr
     from . import fidelity_why as why
     flows = {}
     for stage in LEARNING_STAGES:
@@ -2480,7 +2479,7 @@ def goal_basin_test(results):
         rows.append([str(seed), str(len(fl)), str(len(goal)), _pct(share[-1]),
                      str(int(np.median([f[1] for f in goal]))) if goal else "-",
                      f"{reached[-1]} of {sum(c[1] for c in counts[seed])}"])
-    rho = float(spearmanr(share, reached)[0]) if np.ptp(share) > 0 and np.ptp(reached) > 0 else np.nan
+    rho = _rho(share, reached)
     held = bool(np.isfinite(rho) and rho > BASIN_RHO_ABOVE)
     return ["#### The goal-basin test\n\n",
             f"The static-flow test's flows of `{HISTORY[0]['name']}`'s large scale (the same rule and networks), "
@@ -2645,6 +2644,18 @@ def trial_learning_test(results):
 NO_ESCAPES_AT_MOST = 2  # the escape test under e97aea1: the trials that reach the goal without loop escapes, of the 45
 
 
+def _reached_without(results, columns):
+    """(_reached_beside's table of `columns`, the variant of its last column, that column's
+    trials and those that reached the goal), the last column being the trials without loop
+    escapes; None while a stage's file is missing."""
+    got = _reached_beside(results, columns)
+    if got is None:
+        return None
+    table, reached, variant, tables = got
+    last = list(columns)[-1]
+    return table, variant, len(tables[last]), reached[last]
+
+
 def _no_escapes_said(name, trials, reached):
     """An escape test's verdict: at most NO_ESCAPES_AT_MOST of `trials` reach the goal."""
     return (f"The prediction of docs/fidelity-why.md (\"{name}\"), written before the run: at most "
@@ -2655,31 +2666,29 @@ def _no_escapes_said(name, trials, reached):
 def no_escapes_test(results):
     """The escape test under e97aea1 (the history_no_escapes stage): the frozen variant
     without loop escapes, beside it and the learning trials."""
-    got = _reached_beside(results, {"learning": (LEARNING_STAGES, HISTORY_PATHS_STRATEGY),
-                                    "frozen": (("history_frozen",), HISTORY_PATHS_STRATEGY),
-                                    "frozen, no loop escapes": (("history_no_escapes",), HISTORY_PATHS_STRATEGY)})
+    got = _reached_without(results, {"learning": (LEARNING_STAGES, HISTORY_PATHS_STRATEGY),
+                                     "frozen": (("history_frozen",), HISTORY_PATHS_STRATEGY),
+                                     "frozen, no loop escapes": (("history_no_escapes",), HISTORY_PATHS_STRATEGY)})
     if got is None:
         return []
-    table, reached, variant, tables = got
-    none, n = tables["frozen, no loop escapes"], reached["frozen, no loop escapes"]
+    table, variant, trials, n = got
     return ["#### The escape test under e97aea1\n\n",
             f"From `scripts/fidelity --stage history_no_escapes` (the same mappings and trial seeds): `{variant}`, "
             "the trial-learning test's frozen variant with `loop_limit: 100000`, so that no loop is ever counted "
             "to its limit and no loop escape runs, beside the frozen and the learning trials. Each seed as in the "
             f"trial-learning test. Wall time: {_wall_time(_times(results / 'history'), 'exp1_history_no_escapes')}."
-            "\n\n", table, "\n", _no_escapes_said("the escape test under e97aea1", len(none), n)]
+            "\n\n", table, "\n", _no_escapes_said("the escape test under e97aea1", trials, n)]
 
 
 def last_commit_escape_test(results):
     """The last commit's escape test (the history_last_commit_no_escapes stage): the last
     commit's multiscale agent in Env 4 without loop escapes or cooldowns, beside its trials
     with them (the last commit's trap test's)."""
-    got = _reached_beside(results, {"with loop escapes": (("history_last_commit",), "multiscale"),
-                                    "without": (("history_last_commit_no_escapes",), "multiscale")})
+    got = _reached_without(results, {"with loop escapes": (("history_last_commit",), "multiscale"),
+                                     "without": (("history_last_commit_no_escapes",), "multiscale")})
     if got is None:
         return []
-    table, reached, variant, tables = got
-    off, n = tables["without"], reached["without"]
+    table, variant, trials, n = got
     return ["#### The last commit's escape test\n\n",
             f"From `scripts/fidelity --stage history_last_commit_no_escapes` (the history study's code; the same "
             f"mappings and trial seeds as the last commit's trap test): `{variant}`, the last commit's profile with "
@@ -2687,7 +2696,7 @@ def last_commit_escape_test(results):
             "scale cooldown runs, its multiscale agent's first three Env 4 trials (first attempts), beside the same "
             "trials with them. Each seed as in the trial-learning test. Wall time: "
             f"{_wall_time(_times(results / 'history'), 'exp1_history_last_commit_no_escapes')}.\n\n", table, "\n",
-            _no_escapes_said("the last commit's escape test", len(off), n)]
+            _no_escapes_said("the last commit's escape test", trials, n)]
 
 
 def _code_flows(results, starts, last_commit=True):
@@ -2711,15 +2720,6 @@ def _ended_off(flows, world):
     """How many of `flows` (static_flow's tuples) ended off the start's side of the wall's line."""
     from . import fidelity_why as why
     return int(np.sum(~why.on_start_side(np.array([f[3] for f in flows]).reshape(-1, 2), world)))
-
-
-@functools.lru_cache(maxsize=None)
-def _later_firsts(path):
-    """{root seed: the first attempts in Env 4 of its trials after trial 0} of a result file."""
-    with load(Path(path)) as res:
-        t = res.trials
-        t = t[(t.attempt == 0) & (t.world == "env4_occluded_goal") & (t["index"] > 0)]
-        return {int(seed): g for seed, g in t.groupby("root_seed")}
 
 
 ESCAPES_OUT_AT_MOST = 0.5  # the escape-end test: (a) the escapes letting the agent out whose flows reach the goal
@@ -2791,10 +2791,8 @@ def wall_end_verdict(off_side, distance_and_reached, within=WALL_END_WITHIN_M, b
     (the median start distance of trial 0's escapes, the other trials that reached the
     goal), distance_and_reached's pairs, is below `below` (NaN, and not held, when either
     is constant). ((a), rho, (b))."""
-    from scipy.stats import spearmanr
     a = None if not len(off_side) else bool(np.max(off_side) <= within)
-    d, r = np.array(distance_and_reached, float).reshape(-1, 2).T
-    rho = float(spearmanr(d, r)[0]) if len(d) > 2 and np.ptp(d) > 0 and np.ptp(r) > 0 else np.nan
+    rho = _rho(*np.array(distance_and_reached, float).reshape(-1, 2).T)
     return a, rho, bool(np.isfinite(rho) and rho < below)
 
 
@@ -3005,12 +3003,12 @@ def escape_basin_test(results):
     their other trials' successes."""
     from . import fidelity_why as why
     others = _other_five(results)
-    if others is None:
-        return []
-    rows, pairs = [], []
+    later = _history_firsts(results, ("history_last_commit",), "multiscale")
     got = _code_flows(results, "escape_basin")
-    if got is None:
+    if others is None or later is None or got is None:
         return []
+    later = later[later["index"] > 0]
+    rows, pairs = [], []
     for code, files, world, seed, (timed_out, _, _, (median, fl)) in got:
         ends = np.array([f[3] for f in fl]).reshape(-1, 2)
         round_ = int(np.sum(~why.on_start_side(ends, world))) if len(fl) else 0
@@ -3020,8 +3018,8 @@ def escape_basin_test(results):
             n_reached, n = c[0][0] + c[1][0], c[0][1] + c[1][1]
             pairs.append((share, n_reached))
         else:
-            g = _later_firsts(files[0]).get(seed)
-            n_reached, n = (int(g.reached_goal.sum()), len(g)) if g is not None else (0, 0)
+            g = later[later.root_seed == seed]
+            n_reached, n = int(g.reached_goal.sum()), len(g)
         rows.append([code, str(seed), "no" if timed_out else "yes", f"{median:.0f}",
                      str(len(fl) // BASIN_FLOWS), str(len(fl)), str(round_), _pct(share),
                      str(sum(f[0] == "goal" for f in fl)), f"{n_reached} of {n}"])

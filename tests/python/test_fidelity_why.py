@@ -2114,8 +2114,8 @@ class EscapeSections(unittest.TestCase):
                    np.array([-1.0, 0.0]))]
         flows = {"a": {1: (False, 0.45, 100, [out] + caught)}, "b": {7: (True, 0.45, 100, [])},
                  "c": {2: (True, 0.8, 90, caught[:1])}}
-        firsts = pd.DataFrame({"root_seed": [1, 1, 1, 7], "index": [0, 1, 2, 1], "timed_out": [False, False, True, True],
-                               "steps": [10, 20, 30, 40]})
+        firsts = pd.DataFrame({"root_seed": [1, 1, 1, 7], "index": [0, 1, 2, 1],
+                               "timed_out": [False, False, True, True], "steps": [10, 20, 30, 40]})
         patch_flows(self, flows, world, _history_firsts=lambda results, stages: firsts)
         return "".join(fr.escape_end_test(None)), "".join(fr.wall_end_test(None))
 
@@ -2174,8 +2174,8 @@ class EscapeBasinSection(unittest.TestCase):
             rows = firsts.index[firsts.root_seed == s]
             firsts.loc[rows, "timed_out"] = [True] + [k >= n for k in range(5)]
         learning, frozen = firsts[firsts.index % 6 < 3], firsts[firsts.index % 6 >= 3]
-        patch_flows(self, flows, world,
-                    _history_firsts=lambda results, stages: frozen if stages == ("history_frozen",) else learning)
+        firsts = lambda results, stages, *strategy: frozen if stages == ("history_frozen",) else learning  # noqa: E731
+        patch_flows(self, flows, world, _history_firsts=firsts)
         text = "".join(fr.escape_basin_test(None))
         self.assertIn("| e97aea1 | 1 | no | 3 | 1 | 4 | 0 | 0% | 0 | 0 of 5 |", text)
         self.assertIn("| e97aea1 | 2 | no | 5 | 1 | 4 | 1 | 25% | 0 | 2 of 5 |", text)
