@@ -2220,14 +2220,18 @@ def content_key(paths, *texts):
     return h.hexdigest()
 
 
-def disk_cached(fn):
+def disk_cached(fn=None, *, uses=()):
     """`fn(path, nets_path, *rest)` remembered on disk, in FLOW_CACHE beside `path`, keyed by
-    both files' contents, the arguments, fn's source and fidelity_why's, so that a report
-    rerun over unchanged files and code does not recompute it; and in memory for the run."""
+    both files' contents, the arguments, fn's source, that of each of `uses` (the helpers
+    it relies on) and fidelity_why's, so that a report rerun over unchanged files and code
+    does not recompute it; and in memory for the run. Used bare or as
+    disk_cached(uses=...)."""
+    if fn is None:
+        return functools.partial(disk_cached, uses=uses)
     import inspect
     import pickle
     from . import fidelity_why
-    code = inspect.getsource(fn) + inspect.getsource(fidelity_why)
+    code = "".join(inspect.getsource(f) for f in (fn, *uses)) + inspect.getsource(fidelity_why)
 
     @functools.lru_cache(maxsize=None)
     def wrapper(path, nets_path, *rest):
@@ -2245,105 +2249,191 @@ def disk_cached(fn):
     return wrapper
 
 
-@disk_cached
-def _static_flows(path, nets_path, starts="start"):
-    """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
-    fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points,
-    or with starts "escapes" from trial 0's escape ends, each flow's tuple then ending
-    with whether that escape let the agent out, where it started and where it ended:
-    fidelity_why.escape_ends; or with starts "crossing", for each trial 0 that reached the
-    goal only, (fidelity_why.crossing_decision, the flows from its pose if the crossing
-    was in a drive) in place of the flows; or with starts "perturbed", for each trial 0
-    that reached the goal and crossed on a drive, (crossing_decision, [(the escape's index,
-    whether it is the last before the crossing, PERTURBED_FLOWS perturbed flows from its
-    end)] over its escapes that ended on the start's side); or with starts
-    "escape_basin", for each trial 0, (its start_side_median, BASIN_FLOWS perturbed flows
-    from each of its escape ends on the start's side, in order); or with starts "drift",
-    for each trial 0, no flows but (its drives on the start's side, the median heading
-    difference over the first DRIFT_DRIVES of them, over the last: NaN with fewer than
-    twice that many))} of a
-    map-reading stage's file and its networks, each trial 0's strategy's scales fused;
-    the flows may make as many decisions as the median timed-out trial of the file (its
-    steps over the variant's decision steps)."""
+class _FlowTrial:
+    """One trial 0 of a map-reading stage's file, with what the static flows from it need:
+    its seed, row, path and dominant scales, res (the open results), its world and
+    variant's params, whether it timed out or reached the goal, its strategy's scales'
+    PreplayGrids over the map's settled rates (q), its median drive length (m) and the
+    decisions a flow may make (the median timed-out trial's of the file: its steps over
+    the variant's decision steps)."""
+
+    def __init__(self, res, nets, world, params, key, idx, traj, dominant):
+        from . import fidelity_why as why
+        variant, self.seed, strategy = key
+        t = res.trials
+        self.res, self.world, self.idx, self.traj, self.dominant = res, world, idx, traj, dominant
+        self.params = p = params[variant]
+        self.timed_out, self.reached = bool(t.loc[idx, "timed_out"]), bool(t.loc[idx, "reached_goal"])
+        out_of_time = t[(t.variant == variant) & t.timed_out & (t.world == FLOW_WORLD)]
+        self.decisions = int(np.median(out_of_time.steps) // int(p["decision_steps"]))
+        self.ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=self.seed)
+        networks = nets.network(FLOW_WORLD, root_seed=self.seed, variant=variant).scales
+        self.q = [why.PreplayGrid(self.ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
+                                  float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
+        self.lengths = why.drive_lengths(res, idx, traj)
+        self.drive = why.finite_median(self.lengths)  # drive_length's
+
+    def decide(self):
+        """The settled-rate policy here: a fidelity_why.SettledDecision."""
+        from . import fidelity_why as why
+        return why.SettledDecision(self.ms, self.q, self.world, self.params)
+
+    def flows(self, points, perturb=None):
+        """fidelity_why.static_flow from `points`."""
+        from . import fidelity_why as why
+        return why.static_flow(self.ms, self.q, self.world, self.params, points, self.drive, self.decisions,
+                               perturb=perturb)
+
+    def perturbed(self, ends, keys, n, median_deg):
+        """n perturbed flows from each of `ends` (N x 2), in order, end i's perturbations
+        those of fidelity_why.perturbations with median turn `median_deg` and drive lengths
+        drawn from this trial's, from generators seeded by (seed, keys[i])."""
+        from . import fidelity_why as why
+        turns, drives = zip(*(why.perturbations(n, self.decisions, median_deg, self.lengths, (self.seed, k))
+                              for k in keys))
+        return self.flows(np.repeat(ends, n, axis=0), perturb=(np.vstack(turns), np.vstack(drives)))
+
+
+FLOW_WORLD = "env4_occluded_goal"  # the world of the static-flow tests
+
+
+def _flow_trials(path, nets_path):
+    """Each trial 0 of a map-reading stage's file and its networks as a _FlowTrial, in the
+    file's order, the files open while the caller iterates."""
     from . import fidelity_why as why
     from .networks import load_networks
-    world_name = "env4_occluded_goal"
-    out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params, t = res.world_data[world_name], why._params(res), res.trials
-        for (variant, seed, strategy), idx, traj, dominant, _ in why._episode_paths(res, world=world_name):
-            if int(t.loc[idx, "index"]) != 0:
-                continue
-            p = params[variant]
-            out_of_time = t[(t.variant == variant) & t.timed_out & (t.world == world_name)]
-            decisions = int(np.median(out_of_time.steps) // int(p["decision_steps"]))
-            ms = res.map_set(world_name, variant=variant, root_seed=seed)
-            networks = nets.network(world_name, root_seed=seed, variant=variant).scales
-            q = [why.PreplayGrid(ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
-                                 float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
-            drive = why.drive_length(res, idx, traj)
-            if starts == "crossing":
-                if not bool(t.loc[idx, "reached_goal"]):
-                    continue
-                cross = why.crossing_decision(res, idx, traj, dominant, world, world.start,
-                                              why.SettledDecision(ms, q, world, p))
-                points = [cross["pose"]] if cross and cross["driving"] else np.zeros((0, 2))
-                out[seed] = (False, drive, decisions, (cross, why.static_flow(ms, q, world, p, points, drive,
-                                                                               decisions)))
-                continue
-            if starts == "perturbed":
-                cross = why.crossing_decision(res, idx, traj, dominant, world, world.start,
-                                              why.SettledDecision(ms, q, world, p)) \
-                    if bool(t.loc[idx, "reached_goal"]) else None
-                if cross is None or not cross["driving"]:
-                    continue
-                d = res.decisions(idx)
-                loop_steps = d.step[d.outcome == "loop"].to_numpy()
-                _, ends, _ = why.escape_ends(res, idx, traj, world.start)
-                before = int(np.flatnonzero(loop_steps < cross["step"])[-1])
-                kept = np.flatnonzero(why.on_start_side(ends, world))
-                turns, drives = zip(*(why.perturbations(PERTURBED_FLOWS, decisions, cross["start_deg"],
-                                                        why.drive_lengths(res, idx, traj), (seed, k)) for k in kept))
-                flows = why.static_flow(ms, q, world, p, np.repeat(ends[kept], PERTURBED_FLOWS, axis=0), drive,
-                                        decisions, perturb=(np.vstack(turns), np.vstack(drives)))
-                out[seed] = (False, drive, decisions,
-                             (cross, [(int(k), int(k) == before, flows[i * PERTURBED_FLOWS:(i + 1) * PERTURBED_FLOWS])
-                                      for i, k in enumerate(kept)]))
-                continue
-            if starts == "drift":
-                _, _, _, off, on_start = why.heading_differences(res, idx, traj, world, world.start,
-                                                                 why.SettledDecision(ms, q, world, p))
-                side, n = off[on_start], DRIFT_DRIVES
-                every = np.ones(n, bool)
-                halves = (why.start_side_median(side[:n], every), why.start_side_median(side[-n:], every)) \
-                    if len(side) >= 2 * n else (np.nan, np.nan)
-                out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, (len(side),) + halves)
-                continue
-            if starts == "escape_basin":
-                decide = why.SettledDecision(ms, q, world, p)
-                _, _, _, off, on_start = why.heading_differences(res, idx, traj, world, world.start, decide)
-                median = why.start_side_median(off, on_start)
-                _, ends, _ = why.escape_ends(res, idx, traj, world.start)
-                kept = ends[why.on_start_side(ends, world)]
-                if not len(kept) or not np.isfinite(median):
-                    out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, (median, []))
-                    continue
-                turns, drives = zip(*(why.perturbations(BASIN_FLOWS, decisions, median,
-                                                        why.drive_lengths(res, idx, traj), (seed, k))
-                                      for k in range(len(kept))))
-                flows = why.static_flow(ms, q, world, p, np.repeat(kept, BASIN_FLOWS, axis=0), drive, decisions,
-                                        perturb=(np.vstack(turns), np.vstack(drives)))
-                out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, (median, flows))
-                continue
-            if starts == "escapes":
-                begun, points, lets_out = why.escape_ends(res, idx, traj, world.start)
-            else:
-                points = why.basin_points(ms, world) if starts == "basin" else why.flow_starts(world)
-            flows = why.static_flow(ms, q, world, p, points, drive, decisions)
-            if starts == "escapes":
-                flows = [f + (bool(o), b, e) for f, o, b, e in zip(flows, lets_out, begun, points)]
-            out[seed] = (bool(t.loc[idx, "timed_out"]), drive, decisions, flows)
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        for key, idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if int(t.loc[idx, "index"]) == 0:
+                yield _FlowTrial(res, nets, world, params, key, idx, traj, dominant)
+
+
+FLOWS_USE = (_FlowTrial, _flow_trials)  # the helpers every static-flow computation below relies on
+
+
+@disk_cached(uses=FLOWS_USE)
+def _point_flows(path, nets_path, starts):
+    """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
+    fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points)}."""
+    from . import fidelity_why as why
+    out = {}
+    for tr in _flow_trials(path, nets_path):
+        points = why.basin_points(tr.ms, tr.world) if starts == "basin" else why.flow_starts(tr.world)
+        out[tr.seed] = (tr.timed_out, tr.drive, tr.decisions, tr.flows(points))
     return out
+
+
+@disk_cached(uses=FLOWS_USE)
+def _escape_flows(path, nets_path):
+    """As _point_flows, the flows from trial 0's escape ends, each flow's tuple then ending
+    with whether that escape let the agent out, where it started and where it ended
+    (fidelity_why.escape_ends)."""
+    from . import fidelity_why as why
+    out = {}
+    for tr in _flow_trials(path, nets_path):
+        begun, points, lets_out = why.escape_ends(tr.res, tr.idx, tr.traj, tr.world.start)
+        out[tr.seed] = (tr.timed_out, tr.drive, tr.decisions,
+                        [f + (bool(o), b, e) for f, o, b, e in zip(tr.flows(points), lets_out, begun, points)])
+    return out
+
+
+def _crossing(tr):
+    """fidelity_why.crossing_decision of a _FlowTrial (None unless it reached the goal)."""
+    from . import fidelity_why as why
+    return why.crossing_decision(tr.res, tr.idx, tr.traj, tr.dominant, tr.world, tr.world.start, tr.decide()) \
+        if tr.reached else None
+
+
+@disk_cached(uses=FLOWS_USE + (_crossing,))
+def _crossing_flows(path, nets_path):
+    """As _point_flows, for each trial 0 that reached the goal only, with (its
+    fidelity_why.crossing_decision, None if it never left the start's side; the flows from
+    its pose if the crossing was in a drive) in place of the flows; its timed-out entry
+    False."""
+    out = {}
+    for tr in _flow_trials(path, nets_path):
+        if not tr.reached:
+            continue
+        cross = _crossing(tr)
+        points = [cross["pose"]] if cross and cross["driving"] else np.zeros((0, 2))
+        out[tr.seed] = (False, tr.drive, tr.decisions, (cross, tr.flows(points)))
+    return out
+
+
+@disk_cached(uses=FLOWS_USE + (_crossing,))
+def _perturbed_flows(path, nets_path):
+    """As _crossing_flows, for each trial 0 that reached the goal and crossed on a drive,
+    with (its crossing_decision, [(the escape's index, whether it is the last before the
+    crossing, PERTURBED_FLOWS perturbed flows from its end)] over its escapes that ended on
+    the start's side)."""
+    from . import fidelity_why as why
+    out = {}
+    for tr in _flow_trials(path, nets_path):
+        cross = _crossing(tr)
+        if cross is None or not cross["driving"]:
+            continue
+        d = tr.res.decisions(tr.idx)
+        loop_steps = d.step[d.outcome == "loop"].to_numpy()
+        _, ends, _ = why.escape_ends(tr.res, tr.idx, tr.traj, tr.world.start)
+        before = int(np.flatnonzero(loop_steps < cross["step"])[-1])
+        kept = np.flatnonzero(why.on_start_side(ends, tr.world))
+        flows = tr.perturbed(ends[kept], kept, PERTURBED_FLOWS, cross["start_deg"])
+        out[tr.seed] = (False, tr.drive, tr.decisions,
+                        (cross, [(int(k), int(k) == before, flows[i * PERTURBED_FLOWS:(i + 1) * PERTURBED_FLOWS])
+                                 for i, k in enumerate(kept)]))
+    return out
+
+
+@disk_cached(uses=FLOWS_USE)
+def _escape_basin_flows(path, nets_path):
+    """As _point_flows, with (trial 0's start_side_median, BASIN_FLOWS perturbed flows from
+    each of its escape ends on the start's side, in order) in place of the flows."""
+    from . import fidelity_why as why
+    out = {}
+    for tr in _flow_trials(path, nets_path):
+        _, _, _, off, on_start = why.heading_differences(tr.res, tr.idx, tr.traj, tr.world, tr.world.start,
+                                                         tr.decide())
+        median = why.start_side_median(off, on_start)
+        _, ends, _ = why.escape_ends(tr.res, tr.idx, tr.traj, tr.world.start)
+        kept = ends[why.on_start_side(ends, tr.world)]
+        flows = tr.perturbed(kept, range(len(kept)), BASIN_FLOWS, median) \
+            if len(kept) and np.isfinite(median) else []
+        out[tr.seed] = (tr.timed_out, tr.drive, tr.decisions, (median, flows))
+    return out
+
+
+@disk_cached(uses=FLOWS_USE)
+def _drift(path, nets_path):
+    """As _point_flows, with no flows but (trial 0's drives on the start's side, the median
+    heading difference over the first DRIFT_DRIVES of them, over the last: NaN with fewer
+    than twice that many)."""
+    from . import fidelity_why as why
+    out = {}
+    for tr in _flow_trials(path, nets_path):
+        _, _, _, off, on_start = why.heading_differences(tr.res, tr.idx, tr.traj, tr.world, tr.world.start,
+                                                         tr.decide())
+        side, n = off[on_start], DRIFT_DRIVES
+        halves = (why.finite_median(side[:n]), why.finite_median(side[-n:])) if len(side) >= 2 * n \
+            else (np.nan, np.nan)
+        out[tr.seed] = (tr.timed_out, tr.drive, tr.decisions, (len(side),) + halves)
+    return out
+
+
+FLOW_MODES = {"escapes": _escape_flows, "crossing": _crossing_flows, "perturbed": _perturbed_flows,
+              "escape_basin": _escape_basin_flows, "drift": _drift}
+
+
+def _static_flows(path, nets_path, starts="start"):
+    """{root seed: (trial 0 timed out, its drive length in m, the decisions the flows may
+    make, what `starts` asks)} of a map-reading stage's file and its networks, each trial
+    0's strategy's scales fused: the flows from the start's ring ("start") or the basin's
+    points ("basin", _point_flows), or from trial 0's escape ends ("escapes",
+    _escape_flows), its crossing ("crossing", _crossing_flows), perturbed from its escape
+    ends ("perturbed", "escape_basin") or its drift ("drift"): FLOW_MODES. Each mode is
+    cached on its own (disk_cached)."""
+    return _point_flows(path, nets_path, starts) if starts in ("start", "basin") \
+        else FLOW_MODES[starts](path, nets_path)
 
 
 FLOW_HELD_AT_LEAST = 10  # the static-flow test: timed-out seeds where fewer than half the flows reach the goal

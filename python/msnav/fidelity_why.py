@@ -664,8 +664,7 @@ def drive_lengths(res, idx, traj):
 
 def drive_length(res, idx, traj):
     """The median of drive_lengths (NaN without a drive)."""
-    lengths = drive_lengths(res, idx, traj)
-    return float(np.median(lengths)) if len(lengths) else np.nan
+    return finite_median(drive_lengths(res, idx, traj))
 
 
 def perturbations(n, decisions, median_deg, lengths, seed):
@@ -743,12 +742,13 @@ def _angle_deg(a, b):
     return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b))))))
 
 
-def heading_differences(res, idx, traj, world, start, decide):
+def heading_differences(res, idx, traj, world, start, decide, decisions=None):
     """The agent's drives beside the settled-rate policy (decide: a SettledDecision): (the
-    drives, DataFrame rows of res.decisions; their poses, N x 2; the settled-rate headings
-    there, rad, NaN where none is named; each drive's heading difference from it, deg,
-    NaN where none is named; whether each lies on the start's side)."""
-    d = res.decisions(idx)
+    drives, DataFrame rows of res.decisions (or of `decisions`, the trial's, if given);
+    their poses, N x 2; the settled-rate headings there, rad, NaN where none is named; each
+    drive's heading difference from it, deg, NaN where none is named; whether each lies on
+    the start's side)."""
+    d = res.decisions(idx) if decisions is None else decisions
     drives = d[d.outcome == "drive"]
     poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])
     at = poses[drives.step.to_numpy() - 1]
@@ -758,10 +758,16 @@ def heading_differences(res, idx, traj, world, start, decide):
     return drives, at, settled, off, on_start_side(at, world)
 
 
+def finite_median(values):
+    """The median of `values`' finite entries (NaN without one)."""
+    values = np.asarray(values, float)
+    return float(np.median(values[np.isfinite(values)])) if np.isfinite(values).any() else np.nan
+
+
 def start_side_median(off, on_start):
     """The median of heading_differences' differences over the drives on the start's side
     (NaN without one named there)."""
-    return float(np.nanmedian(off[on_start])) if np.isfinite(off[on_start]).any() else np.nan
+    return finite_median(off[on_start])
 
 
 def crossing_decision(res, idx, traj, dominant, world, start, decide):
@@ -780,7 +786,7 @@ def crossing_decision(res, idx, traj, dominant, world, start, decide):
     d = res.decisions(idx)
     before = np.flatnonzero(d.step.to_numpy() <= k)
     out["after"] = d.outcome.iloc[before[-1]] if len(before) else None
-    drives, at, settled, off, on_start = heading_differences(res, idx, traj, world, start, decide)
+    drives, at, settled, off, on_start = heading_differences(res, idx, traj, world, start, decide, decisions=d)
     out["start_deg"] = start_side_median(off, on_start)
     if out["driving"]:
         j = int(np.flatnonzero(drives.step.to_numpy() <= k)[-1])

@@ -1833,9 +1833,11 @@ class StaticFlow(unittest.TestCase):
         dominant = np.zeros(30, int)
         d = pd.DataFrame({"step": [1, 6, 11, 21], "outcome": ["drive", "drive", "loop", "drive"],
                           "heading": [0.0, np.pi / 2, np.nan, -np.pi / 2]})
-        res = SimpleNamespace(decisions=lambda idx: d)
+        reads = []
+        res = SimpleNamespace(decisions=lambda idx: reads.append(idx) or d)
         decide = lambda points: (np.array([True] * len(points)), np.full(len(points), np.pi / 4))  # noqa: E731
         got = why.crossing_decision(res, 0, traj, dominant, world, world.start, decide)
+        self.assertEqual(reads, [0])                              # the decisions read once
         # off the side at step 10 (y -0.05), in the drive of the decision at step 6 (heading 90 deg
         # against the settled 45);
         # the start's-side drives, at steps 1 and 6: 45 and 45 deg off: median 45
@@ -1848,6 +1850,13 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual((got["driving"], "pose" in got, got["after"]), (False, False, "drive"))
         traj[:, 1] = 1.0                                          # never off the start's side
         self.assertIsNone(why.crossing_decision(res, 0, traj, dominant, world, world.start, decide))
+
+    def test_the_finite_median_leaves_out_what_is_not_finite(self):
+        from msnav import fidelity_why as why
+        self.assertEqual(why.finite_median([4.0, np.nan, 1.0, 10.0, np.inf]), 4.0)
+        self.assertEqual(why.finite_median([2.0, 1.0]), 1.5)
+        self.assertTrue(np.isnan(why.finite_median([np.nan, np.nan])))
+        self.assertTrue(np.isnan(why.finite_median([])))
 
     def test_the_crossing_verdict_counts_flows_to_the_goal_and_headings_farther_off(self):
         from msnav import fidelity_report as fr
@@ -2260,6 +2269,31 @@ class FlowCache(unittest.TestCase):
             self.assertEqual(len(list((Path(d) / fr.FLOW_CACHE).glob("*.pkl"))), 3)
             self.assertEqual(list((Path(d) / fr.FLOW_CACHE).glob("*.part")), [])
         self.assertNotEqual(fr.content_key([], "a", "b"), fr.content_key([], "ab"))
+
+    def test_a_change_in_a_helper_it_uses_recomputes(self):
+        import tempfile
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        calls = []
+
+        def flows(path, nets_path):
+            calls.append(path)
+            return len(calls)
+
+        def helper_one():
+            return 1
+
+        def helper_two():
+            return 2
+
+        with tempfile.TemporaryDirectory() as d:
+            path, nets = Path(d) / "a.h5", Path(d) / "a_networks.h5"
+            path.write_text("one")
+            nets.write_text("nets")
+            self.assertEqual(fr.disk_cached(uses=(helper_one,))(flows)(str(path), str(nets)), 1)
+            self.assertEqual(fr.disk_cached(uses=(helper_one,))(flows)(str(path), str(nets)), 1)  # from the disk
+            self.assertEqual(fr.disk_cached(uses=(helper_two,))(flows)(str(path), str(nets)), 2)  # another key
+            self.assertEqual(len(calls), 2)
 
 
 class TrialLearning(unittest.TestCase):
