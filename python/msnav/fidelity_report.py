@@ -1673,6 +1673,7 @@ def why_section(root, results):
     parts.extend(escape_basin_test(results))
     parts.extend(wall_end_replication(results))
     parts.extend(drift_test(results))
+    parts.extend(escape_rate_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -3226,6 +3227,90 @@ def drift_test(results):
             f"{DRIFT_AT_LEAST} or more of e97aea1's timed-out trials the ratio is at least {DRIFT_RATIO:g}: it is at "
             f"{len(grown)} of {asked} ({', '.join(map(str, grown)) or 'none'}), so it "
             f"{'held' if held else 'did not hold'}.\n\n"]
+
+
+ESCAPE_RATE_RHO = 0.5  # the escape-rate test: (a) the escape rate's rank correlation with the trials out, in size below
+ESCAPE_WALL_RHO = -0.5  # (b) the pooled escape starts' distance from a wall's end: its rank correlation, below
+
+
+@functools.lru_cache(maxsize=None)
+def _escape_rates(path):
+    """({root seed: [(trials row index, trial index, steps, timed out, reached the goal,
+    fidelity_why.start_side_escapes)] over its first attempts in Env 4, in trial order},
+    Env 4's world) of a stage's file with paths and decisions."""
+    from . import fidelity_why as why
+    out = {}
+    with load(Path(path)) as res:
+        world, t = res.world_data[FLOW_WORLD], res.trials
+        for (_, seed, _), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+            out.setdefault(seed, []).append((idx, int(t.loc[idx, "index"]), int(t.loc[idx, "steps"]),
+                                             bool(t.loc[idx, "timed_out"]), bool(t.loc[idx, "reached_goal"]),
+                                             why.start_side_escapes(res, idx, traj, world)))
+    return {s: sorted(v, key=lambda e: e[1]) for s, v in out.items()}, world
+
+
+def escape_rate_verdict(rows, rate_rho=ESCAPE_RATE_RHO, wall_rho=ESCAPE_WALL_RHO):
+    """The escape-rate test's prediction (docs/fidelity-why.md): over the mappings, (a) the
+    rank correlation of the escape rate (escapes begun on the start's side per decision
+    made there) with the trials that reached the goal is below `rate_rho` in size; (b) that
+    of the pooled escape starts' median distance from a wall's end is below `wall_rho`.
+    rows: [(trials reached, escape rate, median distance)]. (rho of (a), rho of (b), (a),
+    (b)); a part None when its correlation cannot be computed (a constant column)."""
+    reached, rate, dist = (np.array(c, float) for c in zip(*rows)) if rows else (np.zeros(0),) * 3
+    ok = np.isfinite(dist)
+    rho_a, rho_b = _rho(rate, reached), _rho(dist[ok], reached[ok])
+    return (rho_a, rho_b, bool(abs(rho_a) < rate_rho) if np.isfinite(rho_a) else None,
+            bool(rho_b < wall_rho) if np.isfinite(rho_b) else None)
+
+
+def escape_rate_test(results):
+    """The escape-rate test (the history_frozen_paths stage): whether a mapping's rate of
+    letting its trials round the Env 4 wall comes from how often its agent escapes a loop
+    on the start's side, or from where its escapes begin."""
+    from . import fidelity_why as why
+    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
+    more = _history_firsts(results, ("history_frozen_more",))
+    if path is None or more is None:
+        return []
+    by_seed, world = _escape_rates(str(path))
+    fields = ["root_seed", "index", "steps", "timed_out"]
+    mine = sorted([s, e[1], e[2], e[3]] for s, es in by_seed.items() for e in es)
+    same = mine == more.sort_values(fields[:2])[fields].to_numpy().tolist()
+    rows, table = [], []
+    for seed, es in sorted(by_seed.items()):
+        made, escapes = sum(e[5][0] for e in es), sum(e[5][1] for e in es)
+        starts = np.vstack([e[5][2] for e in es])
+        dist = float(np.median(why.wall_end_distance(starts, world))) if len(starts) else np.nan
+        reached = sum(e[4] for e in es)
+        rate = escapes / made if made else np.nan
+        before = [e[5][1] for e in es if e[4]]
+        rows.append((reached, rate, dist))
+        table.append([str(seed), f"{reached} of {len(es)}", str(made), str(escapes),
+                      "-" if not np.isfinite(rate) else f"{100 * rate:.1f}",
+                      "-" if not np.isfinite(dist) else f"{dist:.1f} m",
+                      "-" if not before else f"{np.median(before):.0f}"])
+    rho_a, rho_b, a, b = escape_rate_verdict(rows)
+    said = lambda rho: "-" if not np.isfinite(rho) else f"{rho:.2f}"  # noqa: E731
+    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The escape-rate test\n\n",
+            "From `scripts/fidelity --stage history_frozen_paths` (the history study's code; the finals' name): the "
+            f"wall-end replication's trials again, `{HISTORY_FROZEN[0]['name']}`'s large scale, 20 first Env 4 "
+            "trials at each of 15 mappings, with their paths and decisions. They repeat `history_frozen_more`'s "
+            f"trials {'step for step, with the same outcomes' if same else 'NOT step for step: the stages differ'}. "
+            f"Wall time: {_wall_time(_times(results / 'history'), 'exp1_history_frozen_paths')}. Each mapping, "
+            "pooled over its 20 trials: the trials that reached the goal; the decisions made on the start's side of "
+            "the wall's line and the loop escapes begun there (a decision's pose: the pose before its command's "
+            "first step); the escapes per 100 of those decisions; the median distance of those escapes' starts "
+            "from the nearer end of the wall's centre line; and, not predicted, the median number of escapes on "
+            "the start's side in the trials that reached the goal.\n\n",
+            _table(["seed", "reached the goal", "decisions on the start's side", "escapes begun there",
+                    "escapes per 100 decisions", "median escape start from a wall's end",
+                    "escapes there in a trial that reached the goal (median)"], table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape-rate test\"), written before its run: (a) the "
+            "rank correlation between the escape rate and the trials that reached the goal is below "
+            f"{ESCAPE_RATE_RHO:g} in size: it is {said(rho_a)}, so (a) {verdict(a)}; (b) the rank correlation "
+            "between the escapes' median start distance from a wall's end and the trials that reached the goal is "
+            f"below {ESCAPE_WALL_RHO:g}: it is {said(rho_b)}, so (b) {verdict(b)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -700,6 +700,18 @@ def escape_ends(res, idx, traj, start):
     return starts, np.asarray(ends, float).reshape(-1, 2), out
 
 
+def start_side_escapes(res, idx, traj, world):
+    """A trial's decisions on the start's side of the wall's line, and its loop escapes
+    begun there (a decision's pose: the pose before the step of its command, as
+    escape_ends has it): (the decisions made there, the escapes begun there, those
+    escapes' starts, N x 2)."""
+    d = res.decisions(idx)
+    at = np.vstack([np.asarray(world.start, float)[:2], traj[:, :2]])[d.step.to_numpy() - 1].reshape(-1, 2)
+    side = on_start_side(at, world)
+    loop = side & (d.outcome.to_numpy() == "loop")
+    return int(side.sum()), int(loop.sum()), at[loop]
+
+
 def wall_end_distance(points, world):
     """Each point's distance (m) from the nearer end of the world's first obstacle wall's
     centre line."""

@@ -195,7 +195,8 @@ HISTORY_NO_ESCAPES = [{"name": "authors_at_e97aea1_frozen_no_escapes", "profile"
 LAST_COMMIT_NO_ESCAPES = [{"name": "authors_with_loop_detector_as_coded_no_escapes", "profile": "authors_code",
                            "set": {**LOOP_DETECTOR[0]["set"], "params.loop_limit": 100000}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
-# The wall-end replication: the same with 20 trials, its trials 3-19 new.
+# The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
+# trials again with their paths and decisions (the escape-rate test).
 HISTORY_MORE_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 20, "strategies": ["large"]}, None)}
 COOLDOWN_KEY = ["authors_without_scale_cooldown", "default_with_scale_cooldown"]
 KEY = {"path_efficiency": COOLDOWN_KEY,
@@ -313,6 +314,10 @@ STAGES = {
                                  name="final", study="history",
                                  label="full mapping, Env 4, the large scale of e97aea1 with its trials frozen, 20 "
                                        "trials a mapping (the wall-end replication)"),
+    "history_frozen_paths": Stage(HISTORY_MORE_TRIALS, 0, "history_frozen", seeds=MAP_READING_SEEDS + TRAP_SEEDS,
+                                  name="final", study="history", paths=True, tracked=False, decisions=True,
+                                  label="full mapping, Env 4, the wall-end replication's trials with paths and "
+                                        "decisions (the escape-rate test)"),
     "history_no_escapes": Stage(HISTORY_TRIALS, 0, "history_no_escapes", seeds=MAP_READING_SEEDS + TRAP_SEEDS,
                                 name="final", study="history",
                                 label="full mapping, Env 4, the large scale of e97aea1 frozen and without loop "

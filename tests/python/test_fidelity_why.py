@@ -2243,6 +2243,70 @@ class DriftSection(unittest.TestCase):
         self.assertIn("it is at 1 of 2 (1), so it held", text)
 
 
+class EscapeRate(unittest.TestCase):
+    def test_the_start_sides_decisions_and_the_escapes_begun_there_are_counted(self):
+        import pandas as pd
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        world = wall_world()                                     # the start's side: y > x
+        traj = np.zeros((8, 3))
+        traj[1, :2], traj[3, :2], traj[5, :2] = (-1.0, 2.0), (2.0, -1.0), (0.0, 5.0)
+        d = pd.DataFrame({"step": [1, 3, 5, 7], "outcome": ["drive", "loop", "loop", "drive"]})
+        res = SimpleNamespace(decisions=lambda idx: d)
+        made, escapes, starts = why.start_side_escapes(res, 0, traj, world)
+        # step 1 at the start (-8, 8), step 3 at (-1, 2) (a loop), step 5 at (2, -1) off the side
+        # (a loop, not counted), step 7 at (0, 5)
+        self.assertEqual((made, escapes), (3, 1))
+        np.testing.assert_allclose(starts, [[-1.0, 2.0]])
+
+    def test_the_verdict_asks_no_rank_of_the_rate_and_a_negative_one_of_the_distance(self):
+        from msnav import fidelity_report as fr
+        # ranks of the rate 2 4 1 3 against 1 2 3 4: rho = 1 - 6 * 10 / (4 * 15) = 0; nearer, more out: -1
+        rows = [(0, 0.02, 6.0), (3, 0.04, 4.0), (10, 0.01, 2.0), (17, 0.03, 1.0)]
+        rho_a, rho_b, a, b = fr.escape_rate_verdict(rows)
+        self.assertAlmostEqual(rho_a, 0.0)
+        self.assertAlmostEqual(rho_b, -1.0)
+        self.assertEqual((a, b), (True, True))
+        rows = [(0, 0.01, 1.0), (3, 0.02, 2.0), (10, 0.03, np.nan), (17, 0.04, 4.0)]
+        rho_a, rho_b, a, b = fr.escape_rate_verdict(rows)        # a rate that ranks them; the NaN left out
+        self.assertAlmostEqual(rho_a, 1.0)
+        self.assertAlmostEqual(rho_b, 1.0)
+        self.assertEqual((a, b), (False, False))
+        self.assertEqual(fr.escape_rate_verdict([(0, 0.01, 1.0), (0, 0.02, 2.0), (0, 0.03, 3.0)])[2:],
+                         (None, None))                           # no trial out anywhere: nothing to rank
+
+    def test_the_section_pools_each_mappings_trials_and_checks_the_repeat(self):
+        import pandas as pd
+        from pathlib import Path
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        world = wall_world()                                     # the wall's ends at (-3, -3) and (3, 3)
+        at = lambda *p: np.array(p, float).reshape(-1, 2)        # noqa: E731
+        by_seed = {1: [(0, 0, 100, True, False, (40, 4, at(-3, -2, -3, -1, -3, 0, -3, 1))),
+                       (1, 1, 50, False, True, (10, 1, at(-3, -2)))],
+                   2: [(2, 0, 100, True, False, (50, 1, at(-3, 2))), (3, 1, 100, True, False, (50, 1, at(-3, 3)))],
+                   3: [(4, 0, 30, False, True, (10, 3, at(-3, -2.5, -3, -2.5, -3, -2.5)))] * 2}
+        more = pd.DataFrame([{"root_seed": s, "index": e[1], "steps": e[2], "timed_out": e[3]}
+                             for s, es in by_seed.items() for e in es])
+        patches = {"merged_file": lambda *a: Path("x.h5"), "_history_firsts": lambda results, stages: more,
+                   "_escape_rates": lambda path: (by_seed, world), "_times": lambda here: {},
+                   "_wall_time": lambda times, name: "-"}
+        for name, value in patches.items():
+            patch = mock.patch.object(fr, name, value)
+            patch.start()
+            self.addCleanup(patch.stop)
+        text = "".join(fr.escape_rate_test(Path("/nonexistent")))
+        # seed 1: 5 escapes in 50 decisions; starts 1, 2, 3, 4, 1 m from (-3, -3): median 2
+        self.assertIn("| 1 | 1 of 2 | 50 | 5 | 10.0 | 2.0 m | 1 |", text)
+        self.assertIn("| 2 | 0 of 2 | 100 | 2 | 2.0 | 5.5 m | - |", text)
+        self.assertIn("step for step, with the same outcomes", text)
+        self.assertIn("| 3 | 2 of 2 | 20 | 6 | 30.0 | 0.5 m | 3 |", text)
+        self.assertIn("it is 1.00, so (a) did not hold", text)   # the higher rate, the more out
+        self.assertIn("it is -1.00, so (b) held", text)          # the nearer, the more out
+        more.loc[0, "steps"] = 99
+        self.assertIn("NOT step for step", "".join(fr.escape_rate_test(Path("/nonexistent"))))
+
+
 class FlowCache(unittest.TestCase):
     def test_a_result_is_recomputed_only_when_a_file_or_an_argument_changes(self):
         import tempfile
