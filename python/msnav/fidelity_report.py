@@ -1674,6 +1674,7 @@ def why_section(root, results):
     parts.extend(wall_end_replication(results))
     parts.extend(drift_test(results))
     parts.extend(escape_rate_test(results))
+    parts.extend(escape_start_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -3236,8 +3237,9 @@ ESCAPE_WALL_RHO = -0.5  # (b) the pooled escape starts' distance from a wall's e
 @functools.lru_cache(maxsize=None)
 def _escape_rates(path):
     """({root seed: [(trials row index, trial index, steps, timed out, reached the goal,
-    fidelity_why.start_side_escapes)] over its first attempts in Env 4, in trial order},
-    Env 4's world) of a stage's file with paths and decisions."""
+    fidelity_why.start_side_escapes, fidelity_why.escape_before_crossing)] over its first
+    attempts in Env 4, in trial order}, Env 4's world) of a stage's file with paths and
+    decisions."""
     from . import fidelity_why as why
     out = {}
     with load(Path(path)) as res:
@@ -3245,7 +3247,8 @@ def _escape_rates(path):
         for (_, seed, _), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
             out.setdefault(seed, []).append((idx, int(t.loc[idx, "index"]), int(t.loc[idx, "steps"]),
                                              bool(t.loc[idx, "timed_out"]), bool(t.loc[idx, "reached_goal"]),
-                                             why.start_side_escapes(res, idx, traj, world)))
+                                             why.start_side_escapes(res, idx, traj, world),
+                                             why.escape_before_crossing(res, idx, traj, world)))
     return {s: sorted(v, key=lambda e: e[1]) for s, v in out.items()}, world
 
 
@@ -3288,6 +3291,7 @@ def escape_rate_test(results):
         table.append([str(seed), f"{reached} of {len(es)}", str(made), str(escapes),
                       "-" if not np.isfinite(rate) else f"{100 * rate:.1f}",
                       "-" if not np.isfinite(dist) else f"{dist:.1f} m",
+                      "-" if not escapes else f"{100 * reached / escapes:.1f}",
                       "-" if not before else f"{np.median(before):.0f}"])
     rho_a, rho_b, a, b = escape_rate_verdict(rows)
     said = lambda rho: "-" if not np.isfinite(rho) else f"{rho:.2f}"  # noqa: E731
@@ -3301,16 +3305,84 @@ def escape_rate_test(results):
             "pooled over its 20 trials: the trials that reached the goal; the decisions made on the start's side of "
             "the wall's line and the loop escapes begun there (a decision's pose: the pose before its command's "
             "first step); the escapes per 100 of those decisions; the median distance of those escapes' starts "
-            "from the nearer end of the wall's centre line; and, not predicted, the median number of escapes on "
-            "the start's side in the trials that reached the goal.\n\n",
+            "from the nearer end of the wall's centre line; and, not predicted, the trials that reached the goal "
+            "per 100 of those escapes and the median number of escapes on the start's side in the trials that "
+            "reached the goal.\n\n",
             _table(["seed", "reached the goal", "decisions on the start's side", "escapes begun there",
                     "escapes per 100 decisions", "median escape start from a wall's end",
+                    "trials reached per 100 escapes",
                     "escapes there in a trial that reached the goal (median)"], table), "\n",
             "The prediction of docs/fidelity-why.md (\"the escape-rate test\"), written before its run: (a) the "
             "rank correlation between the escape rate and the trials that reached the goal is below "
             f"{ESCAPE_RATE_RHO:g} in size: it is {said(rho_a)}, so (a) {verdict(a)}; (b) the rank correlation "
             "between the escapes' median start distance from a wall's end and the trials that reached the goal is "
             f"below {ESCAPE_WALL_RHO:g}: it is {said(rho_b)}, so (b) {verdict(b)}.\n\n"]
+
+
+ESCAPE_START_LEAST = 4  # the escape-start test: the mappings asked, those with at least this many trials out
+ESCAPE_START_SHARE = 0.75  # its prediction: at least this share of the escapes before a crossing lie nearer
+
+
+def escape_start_verdict(rows, share=ESCAPE_START_SHARE):
+    """The escape-start test's prediction (docs/fidelity-why.md) for one kind of point (the
+    escapes' starts, or their ends): pooled over the mappings asked, at least `share` of the
+    escapes before a crossing lie nearer a wall's end than the median of their mapping's
+    other escapes on the start's side. rows: [(the distances of a mapping's escapes before
+    its crossings, the median distance of its other escapes)]. (those nearer, those asked,
+    held: None without one asked)."""
+    near = sum(int(np.sum(np.asarray(d, float) < m)) for d, m in rows)
+    asked = sum(len(d) for d, _ in rows)
+    return near, asked, (near >= share * asked) if asked else None
+
+
+def escape_start_test(results):
+    """The escape-start test (the history_frozen_paths stage): within each mapping that lets
+    several trials round the Env 4 wall, whether the escape before a trial's crossing began
+    (and ended) nearer a wall's end than the mapping's other escapes on the start's side."""
+    from . import fidelity_why as why
+    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
+    if path is None:
+        return []
+    by_seed, world = _escape_rates(str(path))
+    rows, kinds = [], ([], [])
+    for seed, es in sorted(by_seed.items()):
+        reached = sum(e[4] for e in es)
+        if reached < ESCAPE_START_LEAST:
+            continue
+        before, other = [], []
+        for e in es:
+            starts, ends, k = e[6]
+            picked = k if e[4] else None
+            before += [(starts[k], ends[k])] if picked is not None else []
+            other += [(s, n) for j, (s, n) in enumerate(zip(starts, ends)) if j != picked]
+        cells = [str(seed), f"{reached} of {len(es)}", str(len(before)), str(len(other))]
+        for kind, rows_of in enumerate(kinds):
+            mine = why.wall_end_distance(np.array([b[kind] for b in before]).reshape(-1, 2), world)
+            theirs = float(np.median(why.wall_end_distance(np.array([o[kind] for o in other]), world))) \
+                if other else np.nan
+            rows_of.append((mine, theirs))
+            cells += ["-" if not np.isfinite(theirs) else f"{theirs:.1f} m",
+                      "-" if not len(mine) else f"{np.median(mine):.1f} m", f"{int(np.sum(mine < theirs))}"]
+        rows.append(cells)
+    (sn, sa, s_ok), (en, ea, e_ok) = (escape_start_verdict(k) for k in kinds)
+    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The escape-start test\n\n",
+            "The escape-rate test's trials (`scripts/fidelity --stage history_frozen_paths`), at each mapping where "
+            f"at least {ESCAPE_START_LEAST} of its trials reached the goal. In each trial that reached it, the escape "
+            "before the crossing is the last loop escape begun on the start's side at or before the step at which "
+            "the path last left that side (as in the crossing test); the mapping's other escapes are all its other "
+            "escapes begun on the start's side, in all its trials. Each mapping: the trials that reached the goal, "
+            "those with an escape before the crossing, the other escapes; then for the escapes' starts and for "
+            "their ends (where the next decision found the agent), the other escapes' median distance from the "
+            "nearer end of the wall's centre line, the escapes before the crossings' median distance, and how many "
+            "of them lie nearer than the other escapes' median.\n\n",
+            _table(["seed", "reached the goal", "with an escape before the crossing", "other escapes",
+                    "starts: the others' median", "starts: before the crossings (median)", "starts nearer",
+                    "ends: the others' median", "ends: before the crossings (median)", "ends nearer"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape-start test\"), written before its computation: "
+            f"pooled over those mappings, at least {ESCAPE_START_SHARE:.0%} of the escapes before a crossing lie "
+            f"nearer a wall's end than their mapping's other escapes' median: (a) by their starts, {sn} of {sa}, so "
+            f"(a) {verdict(s_ok)}; (b) by their ends, {en} of {ea}, so (b) {verdict(e_ok)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -712,6 +712,20 @@ def start_side_escapes(res, idx, traj, world):
     return int(side.sum()), int(loop.sum()), at[loop]
 
 
+def escape_before_crossing(res, idx, traj, world):
+    """A trial's loop escapes begun on the start's side of the wall's line, and which of them
+    came last at or before the path's last crossing off that side (last_crossing): (their
+    starts, N x 2, and ends, N x 2, as escape_ends has them; the index of that escape among
+    them, None if the path never crossed or no such escape came before)."""
+    starts, ends, _ = escape_ends(res, idx, traj, world.start)
+    d = res.decisions(idx)
+    steps = d.step.to_numpy()[d.outcome.to_numpy() == "loop"]
+    side = on_start_side(starts, world) if len(starts) else np.zeros(0, bool)
+    k = last_crossing(traj, world, world.start)
+    before = np.flatnonzero(steps[side] <= k) if k is not None else []
+    return starts[side], ends[side], int(before[-1]) if len(before) else None
+
+
 def wall_end_distance(points, world):
     """Each point's distance (m) from the nearer end of the world's first obstacle wall's
     centre line."""

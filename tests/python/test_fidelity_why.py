@@ -2297,14 +2297,66 @@ class EscapeRate(unittest.TestCase):
             self.addCleanup(patch.stop)
         text = "".join(fr.escape_rate_test(Path("/nonexistent")))
         # seed 1: 5 escapes in 50 decisions; starts 1, 2, 3, 4, 1 m from (-3, -3): median 2
-        self.assertIn("| 1 | 1 of 2 | 50 | 5 | 10.0 | 2.0 m | 1 |", text)
-        self.assertIn("| 2 | 0 of 2 | 100 | 2 | 2.0 | 5.5 m | - |", text)
+        self.assertIn("| 1 | 1 of 2 | 50 | 5 | 10.0 | 2.0 m | 20.0 | 1 |", text)
+        self.assertIn("| 2 | 0 of 2 | 100 | 2 | 2.0 | 5.5 m | 0.0 | - |", text)
         self.assertIn("step for step, with the same outcomes", text)
-        self.assertIn("| 3 | 2 of 2 | 20 | 6 | 30.0 | 0.5 m | 3 |", text)
+        self.assertIn("| 3 | 2 of 2 | 20 | 6 | 30.0 | 0.5 m | 33.3 | 3 |", text)
         self.assertIn("it is 1.00, so (a) did not hold", text)   # the higher rate, the more out
         self.assertIn("it is -1.00, so (b) held", text)          # the nearer, the more out
         more.loc[0, "steps"] = 99
         self.assertIn("NOT step for step", "".join(fr.escape_rate_test(Path("/nonexistent"))))
+
+
+class EscapeStart(unittest.TestCase):
+    def test_the_escape_before_the_crossing_is_the_last_begun_on_the_start_side_before_it(self):
+        import pandas as pd
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        world = wall_world()                                     # the start's side: y > x
+        traj = np.tile([-1.0, 2.0, 0.0], (10, 1))
+        traj[3, :2], traj[5, :2], traj[6:, :2] = (-2.0, 1.0), (2.0, -1.0), (3.0, 0.0)
+        d = pd.DataFrame({"step": [1, 3, 5, 7, 9], "outcome": ["drive", "loop", "loop", "loop", "drive"]})
+        res = SimpleNamespace(decisions=lambda idx: d, trials=pd.DataFrame({"reached_goal": [True]}))
+        starts, ends, k = why.escape_before_crossing(res, 0, traj, world)
+        # loops at steps 3, 5, 7 begin at the poses after steps 2, 4, 6: (-1, 2), (-2, 1), (2, -1),
+        # the last off the side; each ends at the next decision's pose; the path leaves the side
+        # at step 6, so the loop at step 5 is the last before it
+        np.testing.assert_allclose(starts, [[-1.0, 2.0], [-2.0, 1.0]])
+        np.testing.assert_allclose(ends, [[-2.0, 1.0], [2.0, -1.0]])
+        self.assertEqual(k, 1)
+        traj[:, :2] = (-1.0, 2.0)                                # never off the side
+        self.assertIsNone(why.escape_before_crossing(res, 0, traj, world)[2])
+
+    def test_the_verdict_pools_the_escapes_nearer_than_their_mappings_median(self):
+        from msnav import fidelity_report as fr
+        rows = [([1.0, 2.0, 5.0], 3.0), ([0.5], 1.0)]           # 3 of 4 nearer
+        self.assertEqual(fr.escape_start_verdict(rows), (3, 4, True))
+        self.assertEqual(fr.escape_start_verdict(rows, share=0.8), (3, 4, False))
+        self.assertEqual(fr.escape_start_verdict([([], 1.0)]), (0, 0, None))
+
+    def test_the_section_sets_each_crossings_escape_beside_the_mappings_others(self):
+        from pathlib import Path
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        world = wall_world()                                     # the wall's ends at (-3, -3) and (3, 3)
+        at = lambda *p: np.array(p, float).reshape(-1, 2)        # noqa: E731
+        # seed 1: a trial out whose first escape came before its crossing (start 1 m, end 0.5 m from
+        # (-3, -3)) and one other (3 m, 4 m); a trial timed out with one escape (5 m, 6 m)
+        by_seed = {1: [(0, 0, 100, False, True, None, (at(-3, -2, -3, 0), at(-3, -2.5, -3, 1), 0)),
+                       (1, 1, 200, True, False, None, (at(-3, 2), at(-3, 3), None))],
+                   2: [(2, 0, 200, True, False, None, (at(-3, 2), at(-3, 3), None))]}
+        patches = {"merged_file": lambda *a: Path("x.h5"), "_escape_rates": lambda path: (by_seed, world),
+                   "ESCAPE_START_LEAST": 1}
+        for name, value in patches.items():
+            patch = mock.patch.object(fr, name, value)
+            patch.start()
+            self.addCleanup(patch.stop)
+        text = "".join(fr.escape_start_test(Path("/nonexistent")))
+        # the others' medians: starts of 3 and 5 m, 4 m; ends of 4 and 6 m, 5 m; seed 2 not asked
+        self.assertIn("| 1 | 1 of 2 | 1 | 2 | 4.0 m | 1.0 m | 1 | 5.0 m | 0.5 m | 1 |", text)
+        self.assertNotIn("\n| 2 |", text)
+        self.assertIn("by their starts, 1 of 1, so (a) held", text)
+        self.assertIn("by their ends, 1 of 1, so (b) held", text)
 
 
 class FlowCache(unittest.TestCase):
