@@ -3355,7 +3355,8 @@ def escape_start_test(results):
             picked = k if e[4] else None
             before += [(starts[k], ends[k])] if picked is not None else []
             other += [(s, n) for j, (s, n) in enumerate(zip(starts, ends)) if j != picked]
-        cells = [str(seed), f"{reached} of {len(es)}", str(len(before)), str(len(other))]
+        crossed = int(np.sum(~why.on_start_side(np.array([b[1] for b in before]).reshape(-1, 2), world)))
+        cells = [str(seed), f"{reached} of {len(es)}", str(len(before)), str(crossed), str(len(other))]
         for kind, rows_of in enumerate(kinds):
             mine = why.wall_end_distance(np.array([b[kind] for b in before]).reshape(-1, 2), world)
             theirs = float(np.median(why.wall_end_distance(np.array([o[kind] for o in other]), world))) \
@@ -3372,11 +3373,13 @@ def escape_start_test(results):
             "before the crossing is the last loop escape begun on the start's side at or before the step at which "
             "the path last left that side (as in the crossing test); the mapping's other escapes are all its other "
             "escapes begun on the start's side, in all its trials. Each mapping: the trials that reached the goal, "
-            "those with an escape before the crossing, the other escapes; then for the escapes' starts and for "
+            "those with an escape before the crossing and, not predicted, how many of those escapes ended off the "
+            "start's side (their own walk crossed), the other escapes; then for the escapes' starts and for "
             "their ends (where the next decision found the agent), the other escapes' median distance from the "
             "nearer end of the wall's centre line, the escapes before the crossings' median distance, and how many "
             "of them lie nearer than the other escapes' median.\n\n",
-            _table(["seed", "reached the goal", "with an escape before the crossing", "other escapes",
+            _table(["seed", "reached the goal", "with an escape before the crossing", "it ended off the side",
+                    "other escapes",
                     "starts: the others' median", "starts: before the crossings (median)", "starts nearer",
                     "ends: the others' median", "ends: before the crossings (median)", "ends nearer"], rows), "\n",
             "The prediction of docs/fidelity-why.md (\"the escape-start test\"), written before its computation: "

@@ -2353,7 +2353,8 @@ class EscapeStart(unittest.TestCase):
             self.addCleanup(patch.stop)
         text = "".join(fr.escape_start_test(Path("/nonexistent")))
         # the others' medians: starts of 3 and 5 m, 4 m; ends of 4 and 6 m, 5 m; seed 2 not asked
-        self.assertIn("| 1 | 1 of 2 | 1 | 2 | 4.0 m | 1.0 m | 1 | 5.0 m | 0.5 m | 1 |", text)
+        # the escape before the crossing ended at (-3, -2.5), on the start's side (y > x)
+        self.assertIn("| 1 | 1 of 2 | 1 | 0 | 2 | 4.0 m | 1.0 m | 1 | 5.0 m | 0.5 m | 1 |", text)
         self.assertNotIn("\n| 2 |", text)
         self.assertIn("by their starts, 1 of 1, so (a) held", text)
         self.assertIn("by their ends, 1 of 1, so (b) held", text)
