@@ -1675,6 +1675,7 @@ def why_section(root, results):
     parts.extend(drift_test(results))
     parts.extend(escape_rate_test(results))
     parts.extend(escape_start_test(results))
+    parts.extend(landing_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2222,32 +2223,86 @@ def content_key(paths, *texts):
     return h.hexdigest()
 
 
-def disk_cached(fn=None, *, uses=()):
-    """`fn(path, nets_path, *rest)` remembered on disk, in FLOW_CACHE beside `path`, keyed by
-    both files' contents, the arguments, fn's source, that of each of `uses` (the helpers
-    it relies on) and fidelity_why's, so that a report rerun over unchanged files and code
-    does not recompute it; and in memory for the run. Used bare or as
-    disk_cached(uses=...)."""
-    if fn is None:
-        return functools.partial(disk_cached, uses=uses)
+def _plain(value):
+    """Whether `value` is plain data (numbers, strings, None, and tuples, lists, dicts and
+    arrays of them), whose repr says all of it."""
+    if value is None or isinstance(value, (bool, int, float, str, np.generic)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype != object
+    if isinstance(value, (tuple, list)):
+        return all(_plain(v) for v in value)
+    if isinstance(value, dict):
+        return all(_plain(k) and _plain(v) for k, v in value.items())
+    return False
+
+
+def code_closure(fn, modules):
+    """What `fn` computes with, within `modules`, as text: its source and that of every
+    function and class of those modules it reaches by name, transitively (a cached function
+    through the function it wraps), with the value of each other plain name it
+    reaches there (constants; anything else by its type alone) and of each function's
+    defaults. A cached result of fn is stale only when this changes, or what it reads does."""
     import inspect
+    import types
+
+    def names(obj):
+        funcs = [obj] if inspect.isfunction(obj) else \
+            [m for m in vars(obj).values() if inspect.isfunction(m)]
+        codes, out = [f.__code__ for f in funcs], set()
+        while codes:
+            code = codes.pop()
+            out.update(code.co_names)
+            codes += [c for c in code.co_consts if isinstance(c, types.CodeType)]
+        return out, [f.__defaults__ for f in funcs]
+
+    parts, seen, todo = [], set(), [fn]
+    while todo:
+        obj = todo.pop(0)
+        reached, defaults = names(obj)
+        parts += [inspect.getsource(obj), repr(defaults) if _plain(defaults) else ""]
+        for name in sorted(reached):
+            for m in modules:
+                if name not in vars(m) or (m.__name__, name) in seen:
+                    continue
+                seen.add((m.__name__, name))
+                v = vars(m)[name]
+                v = getattr(v, "cached", None) or getattr(v, "__wrapped__", None) or v  # a cached function's own
+                if (inspect.isfunction(v) or inspect.isclass(v)) and v.__module__ == m.__name__:
+                    todo.append(v)
+                elif not (inspect.ismodule(v) or inspect.isfunction(v) or inspect.isclass(v)):
+                    parts.append(f"{m.__name__}.{name} = {v!r}" if _plain(v) else f"{m.__name__}.{name}: {type(v)}")
+    return "\n".join(parts)
+
+
+def disk_cached(fn=None, *, files=2):
+    """`fn(path, nets_path, *rest)` remembered on disk, in FLOW_CACHE beside `path`, keyed by
+    the contents of its first `files` arguments (files: the result file and its networks,
+    and any more), the other arguments, and the code it computes with in this module and
+    fidelity_why (code_closure), so that a report rerun over unchanged files and code does
+    not recompute it, while a change elsewhere in those modules leaves it kept; and in
+    memory for the run. Used bare or as disk_cached(files=...)."""
+    if fn is None:
+        return functools.partial(disk_cached, files=files)
     import pickle
     from . import fidelity_why
-    code = "".join(inspect.getsource(f) for f in (fn, *uses)) + inspect.getsource(fidelity_why)
 
     @functools.lru_cache(maxsize=None)
-    def wrapper(path, nets_path, *rest):
-        where = Path(path).parent / FLOW_CACHE / f"{fn.__name__}-{content_key((path, nets_path), repr(rest), code)}.pkl"
+    def wrapper(*args):
+        code = code_closure(fn, (sys.modules[__name__], fidelity_why))
+        key = content_key(args[:files], repr(args[files:]), code)
+        where = Path(args[0]).parent / FLOW_CACHE / f"{fn.__name__}-{key}.pkl"
         if where.exists():
             with open(where, "rb") as f:
                 return pickle.load(f)
-        out = fn(path, nets_path, *rest)
+        out = fn(*args)
         where.parent.mkdir(exist_ok=True)
         part = where.with_suffix(".part")
         with open(part, "wb") as f:
             pickle.dump(out, f)
         part.replace(where)
         return out
+    wrapper.cached = fn
     return wrapper
 
 
@@ -2311,10 +2366,7 @@ def _flow_trials(path, nets_path):
                 yield _FlowTrial(res, nets, world, params, key, idx, traj, dominant)
 
 
-FLOWS_USE = (_FlowTrial, _flow_trials)  # the helpers every static-flow computation below relies on
-
-
-@disk_cached(uses=FLOWS_USE)
+@disk_cached
 def _point_flows(path, nets_path, starts):
     """{seed: (trial 0 timed out, its drive length in m, the decisions the flows may make,
     fidelity_why.static_flow from flow_starts, or with starts "basin" from basin_points)}."""
@@ -2326,7 +2378,7 @@ def _point_flows(path, nets_path, starts):
     return out
 
 
-@disk_cached(uses=FLOWS_USE)
+@disk_cached
 def _escape_flows(path, nets_path):
     """As _point_flows, the flows from trial 0's escape ends, each flow's tuple then ending
     with whether that escape let the agent out, where it started and where it ended
@@ -2347,7 +2399,7 @@ def _crossing(tr):
         if tr.reached else None
 
 
-@disk_cached(uses=FLOWS_USE + (_crossing,))
+@disk_cached
 def _crossing_flows(path, nets_path):
     """As _point_flows, for each trial 0 that reached the goal only, with (its
     fidelity_why.crossing_decision, None if it never left the start's side; the flows from
@@ -2363,7 +2415,7 @@ def _crossing_flows(path, nets_path):
     return out
 
 
-@disk_cached(uses=FLOWS_USE + (_crossing,))
+@disk_cached
 def _perturbed_flows(path, nets_path):
     """As _crossing_flows, for each trial 0 that reached the goal and crossed on a drive,
     with (its crossing_decision, [(the escape's index, whether it is the last before the
@@ -2387,7 +2439,7 @@ def _perturbed_flows(path, nets_path):
     return out
 
 
-@disk_cached(uses=FLOWS_USE)
+@disk_cached
 def _escape_basin_flows(path, nets_path):
     """As _point_flows, with (trial 0's start_side_median, BASIN_FLOWS perturbed flows from
     each of its escape ends on the start's side, in order) in place of the flows."""
@@ -2405,7 +2457,7 @@ def _escape_basin_flows(path, nets_path):
     return out
 
 
-@disk_cached(uses=FLOWS_USE)
+@disk_cached
 def _drift(path, nets_path):
     """As _point_flows, with no flows but (trial 0's drives on the start's side, the median
     heading difference over the first DRIFT_DRIVES of them, over the last: NaN with fewer
@@ -3386,6 +3438,126 @@ def escape_start_test(results):
             f"pooled over those mappings, at least {ESCAPE_START_SHARE:.0%} of the escapes before a crossing lie "
             f"nearer a wall's end than their mapping's other escapes' median: (a) by their starts, {sn} of {sa}, so "
             f"(a) {verdict(s_ok)}; (b) by their ends, {en} of {ea}, so (b) {verdict(e_ok)}.\n\n"]
+
+
+LANDING_ENDS = 200  # the landing test: escape ends sampled a mapping, from all its trials' ends on the start's side
+LANDING_FLOWS = 2  # perturbed flows from each
+LANDING_SEED = 20261222  # the sample's generator, with the root seed
+LANDING_RHO = 0.5  # (a): the rank correlation with the trials out per escape, above
+LANDING_FACTOR = 2.0  # (b): the ends before the crossings get round at least this many times as often
+
+
+@disk_cached(files=3)
+def _landing_flows(path, nets_path, frozen_path):
+    """{root seed: (the median heading difference (deg) of the frozen trials' drives on the
+    start's side from the settled-rate ones, their escape ends on the start's side, the
+    LANDING_FLOWS perturbed flows from each of LANDING_ENDS of them sampled, those from each
+    end of an escape before a crossing that lay on the start's side, whether the map-reading
+    file's trial 0 and the frozen file's make the same first decision)} of a map-reading
+    stage's file and its networks (each mapping's stored networks and settled rates) and the
+    history_frozen_paths file (its trials at the same mappings). The flows are perturbed as
+    in the perturbed-flow test, by that median and by drive lengths drawn from the frozen
+    trials' drives, pooled."""
+    from . import fidelity_why as why
+    out = {}
+    with load(Path(frozen_path)) as fz:
+        for tr in _flow_trials(path, nets_path):
+            decide, offs, lengths, ends, before, first = tr.decide(), [], [], [], [], None
+            for (_, seed, _), idx, traj, _, _ in why._episode_paths(fz, world=FLOW_WORLD):
+                if seed != tr.seed:
+                    continue
+                _, _, _, off, on_start = why.heading_differences(fz, idx, traj, tr.world, tr.world.start, decide)
+                offs.append(off[on_start])
+                lengths.append(why.drive_lengths(fz, idx, traj))
+                _, e, k = why.escape_before_crossing(fz, idx, traj, tr.world)
+                side = why.on_start_side(e, tr.world) if len(e) else np.zeros(0, bool)
+                picked = k if bool(fz.trials.loc[idx, "reached_goal"]) and k is not None else None
+                ends += [p for j, p in enumerate(e) if side[j] and j != picked]
+                before += [e[picked]] if picked is not None and side[picked] else []
+                if int(fz.trials.loc[idx, "index"]) == 0:
+                    q = [c for c in fz.decisions(idx).columns if c.startswith("q_")]
+                    mine = tr.res.decisions(tr.idx)
+                    first = bool(np.array_equal(fz.decisions(idx)[q].iloc[0].to_numpy(), mine[q].iloc[0].to_numpy(),
+                                                equal_nan=True))
+            median = why.finite_median(np.concatenate(offs)) if offs else np.nan
+            tr.lengths = np.concatenate(lengths)  # the perturbations' drive lengths: the frozen trials'
+            ends, before = np.array(ends).reshape(-1, 2), np.array(before).reshape(-1, 2)
+            g = np.random.default_rng([LANDING_SEED, tr.seed])
+            sample = ends[np.sort(g.choice(len(ends), min(LANDING_ENDS, len(ends)), replace=False))]
+            def flow(points, key):  # each end's generator keyed by its place: the sample's from 0, the others' after
+                return tr.perturbed(points, range(key, key + len(points)), LANDING_FLOWS, median) if len(points) else []
+            out[tr.seed] = (median, len(ends), flow(sample, 0), flow(before, LANDING_ENDS), first)
+    return out
+
+
+def _pct1(part, whole):
+    """part / whole as a percentage to a tenth ("-" for none)."""
+    return "-" if not whole or not np.isfinite(part / whole) else f"{100 * part / whole:.1f}%"
+
+
+def landing_verdict(rows, rho_above=LANDING_RHO, factor=LANDING_FACTOR):
+    """The landing test's prediction (docs/fidelity-why.md): (a) over the mappings, the rank
+    correlation between the share of flows from the sampled escape ends that get round and
+    the trials out per escape is above `rho_above`; (b) pooled over the mappings with ends
+    of escapes before crossings, the flows from those get round at least `factor` times as
+    often as those from the same mappings' sampled ends. rows: [(round, flows from the
+    sampled ends, round, flows from the ends before crossings, trials out per escape)].
+    (rho, (a), the two pooled shares, (b)); (b) None without flows from such ends."""
+    share = [r[0] / r[1] if r[1] else np.nan for r in rows]
+    ok = np.isfinite(share)
+    rho = _rho(np.array(share)[ok], np.array([r[4] for r in rows], float)[ok])
+    asked = [r for r in rows if r[3]]
+    got = (sum(r[2] for r in asked) / sum(r[3] for r in asked), sum(r[0] for r in asked) / sum(r[1] for r in asked)) \
+        if asked else (np.nan, np.nan)
+    b = bool(got[0] >= factor * got[1]) if asked else None
+    return rho, bool(np.isfinite(rho) and rho > rho_above), got, b
+
+
+def landing_test(results):
+    """The landing test (the history_frozen_paths stage with the map-reading stages'
+    networks): whether the stored policy, perturbed as the trials are, gets round from a
+    mapping's escape ends as often as its trials get out."""
+    frozen = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
+    files = [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
+    if frozen is None or None in files:
+        return []
+    by_seed, world = _escape_rates(str(frozen))
+    rows, table = [], []
+    for f in files:
+        for seed, (median, n_ends, fl, fb, first) in sorted(_landing_flows(*f, str(frozen)).items()):
+            es = by_seed[seed]
+            reached, escapes = sum(e[4] for e in es), sum(e[5][1] for e in es)
+            per = reached / escapes if escapes else np.nan
+            r = (_ended_off(fl, world) if fl else 0, len(fl), _ended_off(fb, world) if fb else 0, len(fb), per)
+            rows.append(r)
+            table.append([str(seed), f"{reached} of {len(es)}", "-" if not np.isfinite(per) else f"{100 * per:.1f}",
+                          f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]),
+                          str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]),
+                          "same" if first else "DIFFERS"])
+    rho, a, (s_before, s_sampled), b = landing_verdict(rows)
+    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The landing test\n\n",
+            "The escape-rate test's frozen trials with each mapping's stored networks and settled rates (the "
+            "map-reading stages' files, the same mappings). Each mapping: its trials that reached the goal and the "
+            "trials out per 100 escapes on the start's side (the escape-rate table's); the median heading difference "
+            "(deg) of its trials' drives on the start's side from the settled-rate decision there; its trials' escape "
+            f"ends on the start's side (those of escapes begun there, but for those before a crossing); "
+            f"{LANDING_FLOWS} static flows from each of {LANDING_ENDS} of them sampled at random, perturbed as in the "
+            "perturbed-flow test by that median and by drive lengths drawn from its trials' drives, those that got "
+            "round (ended off the start's side: in the goal, or where no heading is named) and their share; the same "
+            "from each end of an escape before a crossing (as in the escape-start test) that lay on the start's "
+            "side; and whether its trial 0 here and in the map-reading file make the same first decision (the "
+            "same Q values), which says the stored networks are the ones these trials ran from.\n\n",
+            _table(["seed", "reached the goal", "trials out per 100 escapes", "median heading difference (deg)",
+                    "escape ends on the start's side", "flows from a sample", "got round", "their share",
+                    "ends before crossings", "their flows", "got round", "their share", "first decision"],
+                   table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the landing test\"), written before its computation: (a) the "
+            "rank correlation between the share of the sampled ends' flows that got round and the trials out per "
+            f"escape is above {LANDING_RHO:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (a) "
+            f"{verdict(a)}; (b) pooled over the mappings with ends before crossings, the flows from those get round "
+            f"at least {LANDING_FACTOR:g} times as often as those from the same mappings' sample: {_pct1(s_before, 1)} "
+            f"against {_pct1(s_sampled, 1)}, so (b) {verdict(b)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -2360,6 +2360,49 @@ class EscapeStart(unittest.TestCase):
         self.assertIn("by their ends, 1 of 1, so (b) held", text)
 
 
+class Landing(unittest.TestCase):
+    def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
+        from msnav import fidelity_report as fr
+        # shares 0, 0.1, 0.5 against trials out per escape 0, 0.02, 0.5: rho 1; before-crossing
+        # ends at the last two mappings: 6 of 10 round against 55 of 200 (27.5%): 2.2 times
+        rows = [(0, 100, 0, 0, 0.0), (10, 100, 2, 4, 0.02), (50, 100, 4, 6, 0.5)]
+        rho, a, (before, sampled), b = fr.landing_verdict(rows)
+        self.assertAlmostEqual(rho, 1.0)
+        self.assertTrue(a)
+        self.assertAlmostEqual(before, 0.6)
+        self.assertAlmostEqual(sampled, 0.3)
+        self.assertTrue(b)
+        self.assertFalse(fr.landing_verdict(rows, factor=2.5)[3])
+        self.assertIsNone(fr.landing_verdict([(0, 100, 0, 0, 0.0)] * 3)[3])   # no such ends
+        self.assertFalse(fr.landing_verdict([(0, 100, 0, 0, 0.0)] * 3)[1])    # a constant share: no rho
+
+    def test_the_section_counts_the_flows_that_get_round_beside_the_trials_out(self):
+        from pathlib import Path
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        world = wall_world()                                     # the start's side: y > x
+        on, off = made_flow("held", (-5.0, 5.0)), made_flow("no valid heading", (5.0, -5.0))
+        es = lambda out, escapes: [(0, k, 100, k >= out, k < out, (100, escapes[k], None), None)  # noqa: E731
+                                   for k in range(len(escapes))]
+        by_seed = {1: es(0, [30, 20]), 2: es(1, [5, 15]), 3: es(2, [1, 3])}   # out per escape 0, 1/20, 2/4
+        landing = {"a": {1: (3.0, 50, [on] * 4, [], True), 2: (4.0, 30, [on] * 3 + [off], [off, on], True)},
+                   "b": {3: (5.0, 9, [on, off, off, off], [off, off], False)}}
+        patches = {"merged_file": lambda *a: Path("x.h5"), "_escape_rates": lambda path: (by_seed, world),
+                   "LEARNING_STAGES": ("a", "b"), "_map_reading_files": lambda results, stage: (stage, "nets"),
+                   "_landing_flows": lambda path, nets, frozen: landing[path], "LANDING_FLOWS": 2}
+        for name, value in patches.items():
+            patch = mock.patch.object(fr, name, value)
+            patch.start()
+            self.addCleanup(patch.stop)
+        text = "".join(fr.landing_test(Path("/nonexistent")))
+        self.assertIn("| 1 | 0 of 2 | 0.0 | 3.0 | 50 | 4 | 0 | 0.0% | 0 | 0 | 0 | - | same |", text)
+        self.assertIn("| 2 | 1 of 2 | 5.0 | 4.0 | 30 | 4 | 1 | 25.0% | 1 | 2 | 1 | 50.0% | same |", text)
+        self.assertIn("| 3 | 2 of 2 | 50.0 | 5.0 | 9 | 4 | 3 | 75.0% | 1 | 2 | 2 | 100.0% | DIFFERS |", text)
+        self.assertIn("it is 1.00, so (a) held", text)
+        # pooled over seeds 2 and 3: 3 of 4 before-crossing flows round against 4 of 8 sampled
+        self.assertIn("75.0% against 50.0%, so (b) did not hold", text)
+
+
 class FlowCache(unittest.TestCase):
     def test_a_result_is_recomputed_only_when_a_file_or_an_argument_changes(self):
         import tempfile
@@ -2387,30 +2430,22 @@ class FlowCache(unittest.TestCase):
             self.assertEqual(list((Path(d) / fr.FLOW_CACHE).glob("*.part")), [])
         self.assertNotEqual(fr.content_key([], "a", "b"), fr.content_key([], "ab"))
 
-    def test_a_change_in_a_helper_it_uses_recomputes(self):
-        import tempfile
-        from pathlib import Path
-        from msnav import fidelity_report as fr
-        calls = []
-
-        def flows(path, nets_path):
-            calls.append(path)
-            return len(calls)
-
-        def helper_one():
-            return 1
-
-        def helper_two():
-            return 2
-
-        with tempfile.TemporaryDirectory() as d:
-            path, nets = Path(d) / "a.h5", Path(d) / "a_networks.h5"
-            path.write_text("one")
-            nets.write_text("nets")
-            self.assertEqual(fr.disk_cached(uses=(helper_one,))(flows)(str(path), str(nets)), 1)
-            self.assertEqual(fr.disk_cached(uses=(helper_one,))(flows)(str(path), str(nets)), 1)  # from the disk
-            self.assertEqual(fr.disk_cached(uses=(helper_two,))(flows)(str(path), str(nets)), 2)  # another key
-            self.assertEqual(len(calls), 2)
+    def test_the_code_closure_follows_names_into_the_modules_and_reads_constants(self):
+        import inspect
+        from unittest import mock
+        from msnav import fidelity_report as fr, fidelity_why as why
+        modules = (fr, why)
+        text = fr.code_closure(fr._escape_flows.cached, modules)
+        for reached in (why.escape_ends, why.static_flow, why.ranges_at, fr._flow_trials, fr._FlowTrial):
+            self.assertIn(inspect.getsource(reached), text)
+        self.assertNotIn(inspect.getsource(why.trough), text)            # not reached from the flows
+        self.assertIn("msnav.fidelity_why.BODY_RADIUS_M = 0.1675", text)  # a constant static_flow reads
+        self.assertIn(repr(why.static_flow.__defaults__), text)          # its defaults (FLOW_TAIL)
+        self.assertEqual(text, fr.code_closure(fr._escape_flows.cached, modules))   # no addresses
+        with mock.patch.object(why, "BODY_RADIUS_M", 0.2):
+            self.assertNotEqual(fr.code_closure(fr._escape_flows.cached, modules), text)
+        with mock.patch.object(why, "trough", lambda: None):              # an unrelated change
+            self.assertEqual(fr.code_closure(fr._escape_flows.cached, modules), text)
 
 
 class TrialLearning(unittest.TestCase):
