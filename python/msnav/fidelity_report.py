@@ -3452,8 +3452,7 @@ def _landing_flows(path, nets_path, frozen_path):
     """{root seed: (the median heading difference (deg) of the frozen trials' drives on the
     start's side from the settled-rate ones, their escape ends on the start's side, the
     LANDING_FLOWS perturbed flows from each of LANDING_ENDS of them sampled, those from each
-    end of an escape before a crossing that lay on the start's side, whether the map-reading
-    file's trial 0 and the frozen file's make the same first decision)} of a map-reading
+    end of an escape before a crossing that lay on the start's side)} of a map-reading
     stage's file and its networks (each mapping's stored networks and settled rates) and the
     history_frozen_paths file (its trials at the same mappings). The flows are perturbed as
     in the perturbed-flow test, by that median and by drive lengths drawn from the frozen
@@ -3462,7 +3461,7 @@ def _landing_flows(path, nets_path, frozen_path):
     out = {}
     with load(Path(frozen_path)) as fz:
         for tr in _flow_trials(path, nets_path):
-            decide, offs, lengths, ends, before, first = tr.decide(), [], [], [], [], None
+            decide, offs, lengths, ends, before = tr.decide(), [], [], [], []
             for (_, seed, _), idx, traj, _, _ in why._episode_paths(fz, world=FLOW_WORLD):
                 if seed != tr.seed:
                     continue
@@ -3474,11 +3473,6 @@ def _landing_flows(path, nets_path, frozen_path):
                 picked = k if bool(fz.trials.loc[idx, "reached_goal"]) and k is not None else None
                 ends += [p for j, p in enumerate(e) if side[j] and j != picked]
                 before += [e[picked]] if picked is not None and side[picked] else []
-                if int(fz.trials.loc[idx, "index"]) == 0:
-                    q = [c for c in fz.decisions(idx).columns if c.startswith("q_")]
-                    mine = tr.res.decisions(tr.idx)
-                    first = bool(np.array_equal(fz.decisions(idx)[q].iloc[0].to_numpy(), mine[q].iloc[0].to_numpy(),
-                                                equal_nan=True))
             median = why.finite_median(np.concatenate(offs)) if offs else np.nan
             tr.lengths = np.concatenate(lengths)  # the perturbations' drive lengths: the frozen trials'
             ends, before = np.array(ends).reshape(-1, 2), np.array(before).reshape(-1, 2)
@@ -3486,8 +3480,28 @@ def _landing_flows(path, nets_path, frozen_path):
             sample = ends[np.sort(g.choice(len(ends), min(LANDING_ENDS, len(ends)), replace=False))]
             def flow(points, key):  # each end's generator keyed by its place: the sample's from 0, the others' after
                 return tr.perturbed(points, range(key, key + len(points)), LANDING_FLOWS, median) if len(points) else []
-            out[tr.seed] = (median, len(ends), flow(sample, 0), flow(before, LANDING_ENDS), first)
+            out[tr.seed] = (median, len(ends), flow(sample, 0), flow(before, LANDING_ENDS))
     return out
+
+
+@functools.lru_cache(maxsize=None)
+def _first_predictions(path, other):
+    """{root seed: (the largest difference between the predictions (the predicted_ columns:
+    each heading's predicted place-cell rates) of trial 0's first decision in the file at
+    `path` and in the file at `other`, over the largest of the latter; the same against the
+    next root seed's trial 0 in `other`, cyclically: another mapping's)} over the root
+    seeds both hold, Env 4's first attempts of the one strategy each has there."""
+    firsts = []
+    for p in (path, other):
+        with load(Path(p)) as res:
+            t = res.trials
+            t = t[(t.world == FLOW_WORLD) & (t["index"] == 0) & (t.attempt == 0)]
+            firsts.append({int(row.root_seed): res.decisions(idx).filter(like="predicted_").iloc[0].to_numpy()
+                           for idx, row in t.iterrows()})
+    theirs = sorted(firsts[1])
+    differ = lambda v, s: float(np.max(np.abs(v - firsts[1][s])) / np.max(np.abs(firsts[1][s])))  # noqa: E731
+    return {s: (differ(v, s), differ(v, theirs[(theirs.index(s) + 1) % len(theirs)]))
+            for s, v in firsts[0].items() if s in firsts[1]}
 
 
 def _pct1(part, whole):
@@ -3524,7 +3538,8 @@ def landing_test(results):
     by_seed, world = _escape_rates(str(frozen))
     rows, table = [], []
     for f in files:
-        for seed, (median, n_ends, fl, fb, first) in sorted(_landing_flows(*f, str(frozen)).items()):
+        first = _first_predictions(str(frozen), f[0])
+        for seed, (median, n_ends, fl, fb) in sorted(_landing_flows(*f, str(frozen)).items()):
             es = by_seed[seed]
             reached, escapes = sum(e[4] for e in es), sum(e[5][1] for e in es)
             per = reached / escapes if escapes else np.nan
@@ -3533,7 +3548,7 @@ def landing_test(results):
             table.append([str(seed), f"{reached} of {len(es)}", "-" if not np.isfinite(per) else f"{100 * per:.1f}",
                           f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]),
                           str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]),
-                          "same" if first else "DIFFERS"])
+                          *([_pct1(x, 1) for x in first[seed]] if seed in first else ["-", "-"])])
     rho, a, (s_before, s_sampled), b = landing_verdict(rows)
     verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The landing test\n\n",
@@ -3546,11 +3561,16 @@ def landing_test(results):
             "perturbed-flow test by that median and by drive lengths drawn from its trials' drives, those that got "
             "round (ended off the start's side: in the goal, or where no heading is named) and their share; the same "
             "from each end of an escape before a crossing (as in the escape-start test) that lay on the start's "
-            "side; and whether its trial 0 here and in the map-reading file make the same first decision (the "
-            "same Q values), which says the stored networks are the ones these trials ran from.\n\n",
+            "side; and a check that these trials ran from those stored networks: the largest difference between "
+            "the place-cell rates each heading's preplay predicts at trial 0's first decision here and in the "
+            "map-reading file, over the largest of them there (the same mapping by construction: the variants "
+            "differ only in the trials' learning, which the map-reading trials run during their first sensing "
+            "steps, so the two are close, not equal), beside the same against the next seed's trial 0 there, "
+            "another mapping's.\n\n",
             _table(["seed", "reached the goal", "trials out per 100 escapes", "median heading difference (deg)",
                     "escape ends on the start's side", "flows from a sample", "got round", "their share",
-                    "ends before crossings", "their flows", "got round", "their share", "first decision"],
+                    "ends before crossings", "their flows", "got round", "their share",
+                    "first decision's predictions differ by", "from the next seed's mapping's"],
                    table), "\n",
             "The prediction of docs/fidelity-why.md (\"the landing test\"), written before its computation: (a) the "
             "rank correlation between the share of the sampled ends' flows that got round and the trials out per "
