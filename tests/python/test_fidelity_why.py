@@ -634,7 +634,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_map_reading.h5", "history/exp1_history_map_reading_networks.h5",
                               "history/exp1_history_map_reading_more.h5",
                               "history/exp1_history_map_reading_more_networks.h5",
-                              "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5"])
+                              "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
+                              "history/exp1_history_frozen_paths.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
@@ -645,7 +646,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_map_reading_networks.h5",
                               "history/exp1_history_map_reading_more.h5",
                               "history/exp1_history_map_reading_more_networks.h5",
-                              "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5"])
+                              "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
+                              "history/exp1_history_frozen_paths.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -657,9 +659,10 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`, "
                           "`history/exp1_history_map_reading_networks.h5`, `history/exp1_history_map_reading_more.h5`, "
                           "`history/exp1_history_map_reading_more_networks.h5`, `history/exp1_history_last_commit.h5`, "
-                          "`history/exp1_history_last_commit_networks.h5`.", text)
+                          "`history/exp1_history_last_commit_networks.h5`, `history/exp1_history_frozen_paths.h5`.",
+                          text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage history_map_reading_more` and `--stage history_last_commit` make them again", text)
+            self.assertIn("`--stage history_last_commit` and `--stage history_frozen_paths` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
