@@ -3289,18 +3289,21 @@ ESCAPE_WALL_RHO = -0.5  # (b) the pooled escape starts' distance from a wall's e
 @functools.lru_cache(maxsize=None)
 def _escape_rates(path):
     """({root seed: [(trials row index, trial index, steps, timed out, reached the goal,
-    fidelity_why.start_side_escapes, fidelity_why.escape_before_crossing)] over its first
-    attempts in Env 4, in trial order}, Env 4's world) of a stage's file with paths and
-    decisions."""
+    fidelity_why.start_side_escapes, fidelity_why.escape_before_crossing, whether the path's
+    last crossing off the start's side came while exploring: None without one)] over its
+    first attempts in Env 4, in trial order}, Env 4's world) of a stage's file with paths
+    and decisions."""
     from . import fidelity_why as why
     out = {}
     with load(Path(path)) as res:
         world, t = res.world_data[FLOW_WORLD], res.trials
-        for (_, seed, _), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+        for (_, seed, _), idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
+            k = why.last_crossing(traj, world, world.start)
             out.setdefault(seed, []).append((idx, int(t.loc[idx, "index"]), int(t.loc[idx, "steps"]),
                                              bool(t.loc[idx, "timed_out"]), bool(t.loc[idx, "reached_goal"]),
                                              why.start_side_escapes(res, idx, traj, world),
-                                             why.escape_before_crossing(res, idx, traj, world)))
+                                             why.escape_before_crossing(res, idx, traj, world),
+                                             None if k is None else bool(dominant[k - 1] < 0)))
     return {s: sorted(v, key=lambda e: e[1]) for s, v in out.items()}, world
 
 
@@ -3531,6 +3534,7 @@ def landing_test(results):
     """The landing test (the history_frozen_paths stage with the map-reading stages'
     networks): whether the stored policy, perturbed as the trials are, gets round from a
     mapping's escape ends as often as its trials get out."""
+    from . import fidelity_why as why
     frozen = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
     files = [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
     if frozen is None or None in files:
@@ -3545,9 +3549,12 @@ def landing_test(results):
             per = reached / escapes if escapes else np.nan
             r = (_ended_off(fl, world) if fl else 0, len(fl), _ended_off(fb, world) if fb else 0, len(fb), per)
             rows.append(r)
+            exploring = sum(bool(e[7]) for e in es if e[4])
+            stopped = sum(f[0] == "no valid heading" and why.on_start_side(f[3][None], world)[0] for f in fb)
             table.append([str(seed), f"{reached} of {len(es)}", "-" if not np.isfinite(per) else f"{100 * per:.1f}",
                           f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]),
-                          str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]),
+                          str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]), str(stopped),
+                          str(exploring),
                           *([_pct1(x, 1) for x in first[seed]] if seed in first else ["-", "-"])])
     rho, a, (s_before, s_sampled), b = landing_verdict(rows)
     verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
@@ -3561,7 +3568,10 @@ def landing_test(results):
             "perturbed-flow test by that median and by drive lengths drawn from its trials' drives, those that got "
             "round (ended off the start's side: in the goal, or where no heading is named) and their share; the same "
             "from each end of an escape before a crossing (as in the escape-start test) that lay on the start's "
-            "side; and a check that these trials ran from those stored networks: the largest difference between "
+            "side, and, not predicted, how many of those flows stopped on the start's side where no heading is "
+            "named (where the agent explores) and how many of the trials that reached the goal last crossed the "
+            "wall's line while exploring (a loop escape or the fallback when no scale is valid); and a check that "
+            "these trials ran from those stored networks: the largest difference between "
             "the place-cell rates each heading's preplay predicts at trial 0's first decision here and in the "
             "map-reading file, over the largest of them there (the same mapping by construction: the variants "
             "differ only in the trials' learning, which the map-reading trials run during their first sensing "
@@ -3570,6 +3580,7 @@ def landing_test(results):
             _table(["seed", "reached the goal", "trials out per 100 escapes", "median heading difference (deg)",
                     "escape ends on the start's side", "flows from a sample", "got round", "their share",
                     "ends before crossings", "their flows", "got round", "their share",
+                    "stopped on the start's side, no heading named", "trials that crossed while exploring",
                     "first decision's predictions differ by", "from the next seed's mapping's"],
                    table), "\n",
             "The prediction of docs/fidelity-why.md (\"the landing test\"), written before its computation: (a) the "

@@ -2385,10 +2385,12 @@ class Landing(unittest.TestCase):
         from msnav import fidelity_report as fr
         world = wall_world()                                     # the start's side: y > x
         on, off = made_flow("held", (-5.0, 5.0)), made_flow("no valid heading", (5.0, -5.0))
-        es = lambda out, escapes: [(0, k, 100, k >= out, k < out, (100, escapes[k], None), None)  # noqa: E731
+        stuck = made_flow("no valid heading", (-5.0, 5.0))      # stopped on the start's side
+        # trial k of two: out if k < `out`; trial 0 crossed while exploring
+        es = lambda out, escapes: [(0, k, 100, k >= out, k < out, (100, escapes[k], None), None, k == 0)  # noqa: E731
                                    for k in range(len(escapes))]
         by_seed = {1: es(0, [30, 20]), 2: es(1, [5, 15]), 3: es(2, [1, 3])}   # out per escape 0, 1/20, 2/4
-        landing = {"a": {1: (3.0, 50, [on] * 4, []), 2: (4.0, 30, [on] * 3 + [off], [off, on])},
+        landing = {"a": {1: (3.0, 50, [on] * 4, []), 2: (4.0, 30, [on] * 3 + [off], [off, stuck])},
                    "b": {3: (5.0, 9, [on, off, off, off], [off, off])}}
         patches = {"merged_file": lambda *a: Path("x.h5"), "_escape_rates": lambda path: (by_seed, world),
                    "LEARNING_STAGES": ("a", "b"), "_map_reading_files": lambda results, stage: (stage, "nets"),
@@ -2399,9 +2401,12 @@ class Landing(unittest.TestCase):
             patch.start()
             self.addCleanup(patch.stop)
         text = "".join(fr.landing_test(Path("/nonexistent")))
-        self.assertIn("| 1 | 0 of 2 | 0.0 | 3.0 | 50 | 4 | 0 | 0.0% | 0 | 0 | 0 | - | 1.0% | 40.0% |", text)
-        self.assertIn("| 2 | 1 of 2 | 5.0 | 4.0 | 30 | 4 | 1 | 25.0% | 1 | 2 | 1 | 50.0% | 2.0% | 50.0% |", text)
-        self.assertIn("| 3 | 2 of 2 | 50.0 | 5.0 | 9 | 4 | 3 | 75.0% | 1 | 2 | 2 | 100.0% | 50.0% | 60.0% |", text)
+        self.assertIn("| 1 | 0 of 2 | 0.0 | 3.0 | 50 | 4 | 0 "
+                      "| 0.0% | 0 | 0 | 0 | - | 0 | 0 | 1.0% | 40.0% |", text)
+        self.assertIn("| 2 | 1 of 2 | 5.0 | 4.0 | 30 | 4 | 1 "
+                      "| 25.0% | 1 | 2 | 1 | 50.0% | 1 | 1 | 2.0% | 50.0% |", text)
+        self.assertIn("| 3 | 2 of 2 | 50.0 | 5.0 | 9 | 4 | 3 "
+                      "| 75.0% | 1 | 2 | 2 | 100.0% | 0 | 1 | 50.0% | 60.0% |", text)
         self.assertIn("it is 1.00, so (a) held", text)
         # pooled over seeds 2 and 3: 3 of 4 before-crossing flows round against 4 of 8 sampled
         self.assertIn("75.0% against 50.0%, so (b) did not hold", text)
