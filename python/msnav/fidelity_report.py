@@ -1676,6 +1676,7 @@ def why_section(root, results):
     parts.extend(escape_rate_test(results))
     parts.extend(escape_start_test(results))
     parts.extend(landing_test(results))
+    parts.extend(exploring_flow_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -2335,20 +2336,26 @@ class _FlowTrial:
         from . import fidelity_why as why
         return why.SettledDecision(self.ms, self.q, self.world, self.params)
 
-    def flows(self, points, perturb=None):
+    def flows(self, points, perturb=None, explore=None):
         """fidelity_why.static_flow from `points`."""
         from . import fidelity_why as why
         return why.static_flow(self.ms, self.q, self.world, self.params, points, self.drive, self.decisions,
-                               perturb=perturb)
+                               perturb=perturb, explore=explore)
 
-    def perturbed(self, ends, keys, n, median_deg):
+    def perturbed(self, ends, keys, n, median_deg, segments=None):
         """n perturbed flows from each of `ends` (N x 2), in order, end i's perturbations
         those of fidelity_why.perturbations with median turn `median_deg` and drive lengths
-        drawn from this trial's, from generators seeded by (seed, keys[i])."""
+        drawn from this trial's, from generators seeded by (seed, keys[i]); given `segments`
+        (exploration segment lengths, m), flows that explore where no heading is named
+        (fidelity_why.explorations, with the variant's turn at a segment's end, from the
+        same seeds)."""
         from . import fidelity_why as why
-        turns, drives = zip(*(why.perturbations(n, self.decisions, median_deg, self.lengths, (self.seed, k))
-                              for k in keys))
-        return self.flows(np.repeat(ends, n, axis=0), perturb=(np.vstack(turns), np.vstack(drives)))
+        draws = [why.perturbations(n, self.decisions, median_deg, self.lengths, (self.seed, k)) for k in keys]
+        explore = None if segments is None else tuple(np.concatenate(part) for part in zip(*(
+            why.explorations(n, self.decisions, float(self.params["explore_turn_sigma_deg"]), segments,
+                             (self.seed, k)) for k in keys)))
+        return self.flows(np.repeat(ends, n, axis=0), perturb=tuple(np.vstack(d) for d in zip(*draws)),
+                          explore=explore)
 
 
 FLOW_WORLD = "env4_occluded_goal"  # the world of the static-flow tests
@@ -3451,7 +3458,7 @@ LANDING_FACTOR = 2.0  # (b): the ends before the crossings get round at least th
 
 
 @disk_cached(files=3)
-def _landing_flows(path, nets_path, frozen_path):
+def _landing_flows(path, nets_path, frozen_path, explore=False):
     """{root seed: (the median heading difference (deg) of the frozen trials' drives on the
     start's side from the settled-rate ones, their escape ends on the start's side, the
     LANDING_FLOWS perturbed flows from each of LANDING_ENDS of them sampled, those from each
@@ -3459,15 +3466,17 @@ def _landing_flows(path, nets_path, frozen_path):
     stage's file and its networks (each mapping's stored networks and settled rates) and the
     history_frozen_paths file (its trials at the same mappings). The flows are perturbed as
     in the perturbed-flow test, by that median and by drive lengths drawn from the frozen
-    trials' drives, pooled."""
+    trials' drives, pooled; and if `explore`, they explore where no heading is named, by
+    segments drawn from the frozen trials' own (fidelity_why.segment_lengths), pooled."""
     from . import fidelity_why as why
     out = {}
     with load(Path(frozen_path)) as fz:
         for tr in _flow_trials(path, nets_path):
-            decide, offs, lengths, ends, before = tr.decide(), [], [], [], []
-            for (_, seed, _), idx, traj, _, _ in why._episode_paths(fz, world=FLOW_WORLD):
+            decide, offs, lengths, ends, before, segments = tr.decide(), [], [], [], [], []
+            for (_, seed, _), idx, traj, dominant, _ in why._episode_paths(fz, world=FLOW_WORLD):
                 if seed != tr.seed:
                     continue
+                segments.append(why.segment_lengths(traj, dominant, int(tr.params["segment_steps"])))
                 _, _, _, off, on_start = why.heading_differences(fz, idx, traj, tr.world, tr.world.start, decide)
                 offs.append(off[on_start])
                 lengths.append(why.drive_lengths(fz, idx, traj))
@@ -3481,8 +3490,11 @@ def _landing_flows(path, nets_path, frozen_path):
             ends, before = np.array(ends).reshape(-1, 2), np.array(before).reshape(-1, 2)
             g = np.random.default_rng([LANDING_SEED, tr.seed])
             sample = ends[np.sort(g.choice(len(ends), min(LANDING_ENDS, len(ends)), replace=False))]
+            segments = np.concatenate(segments) if explore else None
+
             def flow(points, key):  # each end's generator keyed by its place: the sample's from 0, the others' after
-                return tr.perturbed(points, range(key, key + len(points)), LANDING_FLOWS, median) if len(points) else []
+                return tr.perturbed(points, range(key, key + len(points)), LANDING_FLOWS, median, segments) \
+                    if len(points) else []
             out[tr.seed] = (median, len(ends), flow(sample, 0), flow(before, LANDING_ENDS))
     return out
 
@@ -3530,32 +3542,47 @@ def landing_verdict(rows, rho_above=LANDING_RHO, factor=LANDING_FACTOR):
     return rho, bool(np.isfinite(rho) and rho > rho_above), got, b
 
 
+def _landing_rows(results, explore=False):
+    """Each mapping's landing flows (_landing_flows, exploring or not) beside its trials, in
+    root-seed order: [(seed, its escape-rate entries, median, escape ends on the start's
+    side, sampled flows, flows from the ends before crossings, _first_predictions' entry or
+    None, landing_verdict's row)], and Env 4's world; None while a file is missing."""
+    frozen = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
+    files = [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
+    if frozen is None or None in files:
+        return None
+    by_seed, world = _escape_rates(str(frozen))
+    out = []
+    for f in files:
+        first = _first_predictions(str(frozen), f[0])
+        for seed, (median, n_ends, fl, fb) in sorted(_landing_flows(*f, str(frozen), explore).items()):
+            es = by_seed[seed]
+            reached, escapes = sum(e[4] for e in es), sum(e[5][1] for e in es)
+            row = (_ended_off(fl, world) if fl else 0, len(fl), _ended_off(fb, world) if fb else 0, len(fb),
+                   reached / escapes if escapes else np.nan)
+            out.append((seed, es, median, n_ends, fl, fb, first.get(seed), row))
+    return out, world
+
+
 def landing_test(results):
     """The landing test (the history_frozen_paths stage with the map-reading stages'
     networks): whether the stored policy, perturbed as the trials are, gets round from a
     mapping's escape ends as often as its trials get out."""
     from . import fidelity_why as why
-    frozen = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
-    files = [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
-    if frozen is None or None in files:
+    got = _landing_rows(results)
+    if got is None:
         return []
-    by_seed, world = _escape_rates(str(frozen))
     rows, table = [], []
-    for f in files:
-        first = _first_predictions(str(frozen), f[0])
-        for seed, (median, n_ends, fl, fb) in sorted(_landing_flows(*f, str(frozen)).items()):
-            es = by_seed[seed]
-            reached, escapes = sum(e[4] for e in es), sum(e[5][1] for e in es)
-            per = reached / escapes if escapes else np.nan
-            r = (_ended_off(fl, world) if fl else 0, len(fl), _ended_off(fb, world) if fb else 0, len(fb), per)
-            rows.append(r)
-            exploring = sum(bool(e[7]) for e in es if e[4])
-            stopped = sum(f[0] == "no valid heading" and why.on_start_side(f[3][None], world)[0] for f in fb)
-            table.append([str(seed), f"{reached} of {len(es)}", "-" if not np.isfinite(per) else f"{100 * per:.1f}",
-                          f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]),
-                          str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]), str(stopped),
-                          str(exploring),
-                          *([_pct1(x, 1) for x in first[seed]] if seed in first else ["-", "-"])])
+    for seed, es, median, n_ends, fl, fb, first, r in got[0]:
+        world, per = got[1], r[4]
+        rows.append(r)
+        exploring = sum(bool(e[7]) for e in es if e[4])
+        stopped = sum(f[0] == "no valid heading" and why.on_start_side(f[3][None], world)[0] for f in fb)
+        table.append([str(seed), f"{sum(e[4] for e in es)} of {len(es)}",
+                      "-" if not np.isfinite(per) else f"{100 * per:.1f}",
+                      f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]),
+                      str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]), str(stopped),
+                      str(exploring), *([_pct1(x, 1) for x in first] if first else ["-", "-"])])
     rho, a, (s_before, s_sampled), b = landing_verdict(rows)
     verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The landing test\n\n",
@@ -3589,6 +3616,46 @@ def landing_test(results):
             f"{verdict(a)}; (b) pooled over the mappings with ends before crossings, the flows from those get round "
             f"at least {LANDING_FACTOR:g} times as often as those from the same mappings' sample: {_pct1(s_before, 1)} "
             f"against {_pct1(s_sampled, 1)}, so (b) {verdict(b)}.\n\n"]
+
+
+def exploring_flow_test(results):
+    """The exploring-flow test (the landing test's flows, exploring where no heading is
+    named as the agent's fallback does): whether the stored policy with its fallback gets
+    round from a mapping's escape ends as often as its trials get out."""
+    got, plain = _landing_rows(results, explore=True), _landing_rows(results)
+    if got is None or plain is None:
+        return []
+    rows, table = [], []
+    goal = lambda flows: sum(f[0] == "goal" for f in flows)  # noqa: E731
+    for (seed, es, _, _, fl, fb, _, r), (_, _, _, _, _, _, _, p) in zip(got[0], plain[0]):
+        rows.append(r)
+        table.append([str(seed), f"{sum(e[4] for e in es)} of {len(es)}",
+                      "-" if not np.isfinite(r[4]) else f"{100 * r[4]:.1f}", str(len(fl)), str(r[0]),
+                      _pct1(r[0], r[1]), _pct1(goal(fl), len(fl)), _pct1(p[0], p[1]), str(len(fb)), str(r[2]),
+                      _pct1(r[2], r[3]), _pct1(goal(fb), len(fb)), _pct1(p[2], p[3])])
+    rho, a, (s_before, s_sampled), b = landing_verdict(rows)
+    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
+    return ["#### The exploring-flow test\n\n",
+            "The landing test's flows again, from the same escape ends with the same perturbations, but where no "
+            "heading is named a flow explores one segment, as the agent's fallback does, instead of stopping: it "
+            "moves along its heading, turned at a segment's end by the variant's exploration turn "
+            "(`explore_turn_sigma_deg`), a segment length drawn from its mapping's trials' own exploration segments; "
+            "a segment that would end against a wall or pass through one does not move and turns the heading at "
+            "random, as the bumper does. The flows still have no loop escapes. Each mapping: its trials that "
+            "reached the goal and the trials out per 100 escapes (the escape-rate table's); for the sampled ends "
+            "and for the ends before crossings, the flows, those that got round (ended off the start's side) and "
+            "their share, the share that reached the goal, and beside it the landing test's share that got round "
+            "(not exploring).\n\n",
+            _table(["seed", "reached the goal", "trials out per 100 escapes", "flows from a sample", "got round",
+                    "their share", "reached the goal", "not exploring: got round", "flows from the ends before "
+                    "crossings", "got round", "their share", "reached the goal", "not exploring: got round"],
+                   table), "\n",
+            "The prediction of docs/fidelity-why.md (\"the exploring-flow test\"), written before its computation: "
+            "(a) the rank correlation between the share of the sampled ends' flows that got round and the trials "
+            f"out per escape is above {LANDING_RHO:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so "
+            f"(a) {verdict(a)}; (b) pooled over the mappings with ends before crossings, the flows from those get "
+            f"round at least {LANDING_FACTOR:g} times as often as those from the same mappings' sample: "
+            f"{_pct1(s_before, 1)} against {_pct1(s_sampled, 1)}, so (b) {verdict(b)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -599,7 +599,7 @@ class SettledDecision:
         return valid, heading
 
 
-def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL, perturb=None):
+def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL, perturb=None, explore=None):
     """The stored networks' decisions followed with nothing a trial adds (no learning, no
     noise, no loop escapes, so no scale cooldown), from each of `starts` (N x 2): at a
     point, each scale's Q values (q: one array, ny*nx x HEADINGS with NaN at closed
@@ -615,7 +615,16 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
     made) the extent of the points it reached (the larger of their x and y ranges) and the
     length of its path between them). `perturb`: None, or (turns, drive lengths), each
     len(starts) x decisions (perturbations): a flow's k-th decision then turns its heading
-    by its turns[k] and drives its lengths[k] instead of `drive_m`."""
+    by its turns[k] and drives its lengths[k] instead of `drive_m`. `explore`: None, or
+    (turns, lengths, bump turns: each len(starts) x decisions; first headings, len(starts))
+    (explorations): a decision that names no heading then explores one segment, as the
+    agent's fallback does, instead of ending the flow: the flow moves lengths[k] along its
+    heading (its first heading, or its last move's), turned by turns[k] if its last move was
+    a segment too; a segment that would end within the body's radius of a wall, or pass
+    through an obstacle wall, does not move and turns the heading by bump turns[k] (the
+    bumper's random turn). A flow that
+    explores is then never "no valid heading": "held" means it was not in the goal when its
+    decisions ran out."""
     decide = SettledDecision(ms, q, world, params)
     p = np.asarray(starts, float)[:, :2].copy()
     live = np.ones(len(p), bool)
@@ -623,6 +632,8 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
     made, on_start = np.zeros(len(p), int), np.zeros(len(p), int)
     last = np.full((tail + 1, len(p), 2), np.nan)   # the points after each of the last decisions, oldest first
     last[-1] = p
+    if explore is not None:
+        now, roamed = np.asarray(explore[3], float).copy(), np.zeros(len(p), bool)
     for _ in range(decisions):
         done = _in_goal(p, world, params) & live
         outcome[done], live[done] = "goal", False
@@ -630,13 +641,23 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
             break
         idx = np.flatnonzero(live)
         valid, heading = decide(p[idx])
-        outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
-        idx, heading = idx[valid], heading[valid]
+        if explore is None:
+            outcome[idx[~valid]], live[idx[~valid]] = "no valid heading", False
+            idx, heading = idx[valid], heading[valid]
         drive = drive_m
         if perturb is not None:  # each flow's own turn and drive length at its decision
             heading, drive = heading + perturb[0][idx, made[idx]], perturb[1][idx, made[idx]][:, None]
+        if explore is not None:  # no heading named: one segment from the flow's own heading
+            k = made[idx]
+            roam = now[idx] + np.where(roamed[idx], explore[0][idx, k], 0.0)
+            heading = np.where(valid, heading, roam)
+            drive = np.where(valid[:, None], drive, explore[1][idx, k][:, None])
         to = p[idx] + drive * np.stack([np.cos(heading), np.sin(heading)], axis=1)
         free = wall_distance(to, world) >= BODY_RADIUS_M
+        if explore is not None:  # nor may a segment pass through an obstacle wall
+            free &= valid | ~_crosses_a_wall(p[idx], to, world)
+            now[idx] = np.where(valid | free, heading, heading + explore[2][idx, k])
+            roamed[idx] = ~valid
         made[idx] += 1
         on_start[idx] += on_start_side(p[idx], world)
         p[idx[free]] = to[free]
@@ -680,6 +701,38 @@ def perturbations(n, decisions, median_deg, lengths, seed):
         g = np.random.default_rng([*np.atleast_1d(seed).tolist(), i])
         turns[i], drives[i] = g.normal(0.0, sd, decisions), g.choice(np.asarray(lengths, float), decisions)
     return turns, drives
+
+
+def explorations(n, decisions, sigma_deg, lengths, seed):
+    """Exploration for `n` static flows of up to `decisions` decisions (static_flow's
+    `explore`), each flow's from its own generator, seeded by (seed, its index, 1) (so
+    apart from its perturbations'): (turns, rad, n x decisions: normal, sd `sigma_deg`;
+    segment lengths, m, n x decisions: drawn from `lengths`; bump turns, rad, n x
+    decisions: uniform on (-pi, pi); first headings, rad, n: uniform)."""
+    turns, segments, bumps = (np.zeros((n, decisions)) for _ in range(3))
+    first = np.zeros(n)
+    for i in range(n):
+        g = np.random.default_rng([*np.atleast_1d(seed).tolist(), i, 1])
+        turns[i], segments[i] = g.normal(0.0, np.radians(sigma_deg), decisions), g.choice(
+            np.asarray(lengths, float), decisions)
+        bumps[i], first[i] = g.uniform(-np.pi, np.pi, decisions), g.uniform(-np.pi, np.pi)
+    return turns, segments, bumps, first
+
+
+def segment_lengths(traj, dominant, steps):
+    """The distances (m) a path covered over each full exploration segment: each run of
+    steps with no scale leading (dominant -1) cut into pieces of `steps` steps from its
+    first, a piece's distance from the pose before it to its last (runs from the first
+    step, which has no pose before it in the path, left out)."""
+    explore = np.asarray(dominant) < 0
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], explore.astype(int), [0]])))
+    out = []
+    for a, b in zip(edges[::2], edges[1::2]):
+        if a < 1:
+            continue
+        for s in range(a, b - steps + 1, steps):
+            out.append(np.hypot(*(traj[s + steps - 1, :2] - traj[s - 1, :2])))
+    return np.asarray(out, float)
 
 
 def escape_ends(res, idx, traj, start):

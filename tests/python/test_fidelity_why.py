@@ -1888,6 +1888,72 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(flows[1][:2], ("held", 3))
         np.testing.assert_allclose(flows[1][3], (-3.0, 1.0), atol=1e-9)
 
+    def test_an_exploring_flow_walks_where_no_heading_is_named_and_turns_after_a_segment(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q = np.zeros((grid.size, grid.size, 8))
+        q[:, grid >= -4.0, 0] = 1.0                              # east from x = -4 on; nothing named west of it
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1,
+                      goal_shape="square", goal_radius=0.5)
+        n, k = 2, 3
+        turns, lengths, bumps, first = np.zeros((n, k)), np.ones((n, k)), np.zeros((n, k)), np.zeros(n)
+        turns[:, 0] = np.pi / 2                                  # not used: the first segment keeps its heading
+        turns[1, 1], turns[1, 2] = np.pi / 2, -np.pi / 2         # the second flow: north, then east again
+        starts = [(-6.0, 0.0)] * n
+        flows = why.static_flow(ms, q.reshape(-1, 8), world, params, starts, 0.6, k,
+                                explore=(turns, lengths, bumps, first))
+        # the first: segments to (-5, 0) and (-4, 0), then a 0.6 m drive east into the goal at (-3, 0)
+        self.assertEqual(flows[0][:2], ("goal", 3))
+        np.testing.assert_allclose(flows[0][3], (-3.4, 0.0), atol=1e-9)
+        # the second: (-5, 0), north to (-5, 1), east to (-4, 1): its decisions run out there
+        self.assertEqual(flows[1][:2], ("held", 3))
+        np.testing.assert_allclose(flows[1][3], (-4.0, 1.0), atol=1e-9)
+        self.assertEqual(why.static_flow(ms, q.reshape(-1, 8), world, params, starts[:1], 0.6, k)[0][:2],
+                         ("no valid heading", 0))                # without exploring it stops at once
+
+    def test_an_exploring_segment_neither_leaves_the_arena_nor_passes_through_a_wall(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q = np.zeros((grid.size * grid.size, 8))                 # nothing named anywhere
+        world = self.world(walls=((0.0, 5.0, 4.0, 0.4, 0.0),), goal=(8.0, -8.0))   # a wall along y = 5
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1,
+                      goal_shape="square", goal_radius=0.5)
+        lengths, bumps = np.ones((2, 1)), np.full((2, 1), np.pi)
+        first = np.array([np.pi / 2, np.pi / 2])                 # both head north
+        flows = why.static_flow(ms, q, world, params, [(0.0, 4.5), (-6.0, 9.5)], 0.6, 1,
+                                explore=(np.zeros((2, 1)), lengths, bumps, first))
+        # (0, 4.5) -> (0, 5.5) would pass through the wall; (-6, 9.5) -> (-6, 10.5) leaves the arena
+        np.testing.assert_allclose([f[3] for f in flows], [(0.0, 4.5), (-6.0, 9.5)], atol=1e-9)
+
+    def test_explorations_keep_their_own_streams_and_shapes(self):
+        from msnav import fidelity_why as why
+        turns, lengths, bumps, first = why.explorations(3, 5000, 30.0, [0.8, 0.9], 7)
+        self.assertEqual((turns.shape, lengths.shape, bumps.shape, first.shape), ((3, 5000),) * 3 + ((3,),))
+        self.assertAlmostEqual(np.degrees(turns.std()), 30.0, delta=1.0)
+        self.assertTrue(set(np.unique(lengths)) <= {0.8, 0.9})
+        self.assertTrue(np.all(np.abs(bumps) <= np.pi) and np.all(np.abs(first) <= np.pi))
+        again = why.explorations(1, 5000, 30.0, [0.8, 0.9], 7)
+        np.testing.assert_array_equal(again[0][0], turns[0])     # a flow's draws do not depend on n
+        turned, _ = why.perturbations(1, 5000, 4.0, [0.4], 7)
+        self.assertFalse(np.allclose(np.sign(turned[0]), np.sign(turns[0])))   # apart from the perturbations
+
+    def test_segment_lengths_cut_each_exploring_run_into_full_segments(self):
+        from msnav import fidelity_why as why
+        traj = np.zeros((30, 3))
+        traj[:, 0] = np.arange(30) * 0.1                          # 0.1 m a step along x
+        dominant = np.zeros(30, int)
+        dominant[5:27] = -1                                       # 22 steps exploring: two full segments of 10
+        got = why.segment_lengths(traj, dominant, 10)
+        # from the pose before step index 5 (index 4) to index 14, and from 14 to 24: 1 m each
+        np.testing.assert_allclose(got, [1.0, 1.0])
+        dominant[:] = -1                                          # from the first step: no pose before it
+        self.assertEqual(len(why.segment_lengths(traj, dominant, 10)), 0)
+
     def test_perturbations_have_the_asked_median_and_each_flow_its_own_stream(self):
         from msnav import fidelity_why as why
         turns, drives = why.perturbations(2, 40001, 4.0, [0.4, 0.5], 7)
@@ -2392,9 +2458,13 @@ class Landing(unittest.TestCase):
         by_seed = {1: es(0, [30, 20]), 2: es(1, [5, 15]), 3: es(2, [1, 3])}   # out per escape 0, 1/20, 2/4
         landing = {"a": {1: (3.0, 50, [on] * 4, []), 2: (4.0, 30, [on] * 3 + [off], [off, stuck])},
                    "b": {3: (5.0, 9, [on, off, off, off], [off, off])}}
+        goal = made_flow("goal", (5.0, -5.0))
+        exploring = {"a": {1: (3.0, 50, [on, on, off, goal], []), 2: (4.0, 30, [off] * 4, [goal, goal])},
+                     "b": {3: (5.0, 9, [off, off, off, off], [off, goal])}}
         patches = {"merged_file": lambda *a: Path("x.h5"), "_escape_rates": lambda path: (by_seed, world),
                    "LEARNING_STAGES": ("a", "b"), "_map_reading_files": lambda results, stage: (stage, "nets"),
-                   "_landing_flows": lambda path, nets, frozen: landing[path], "LANDING_FLOWS": 2,
+                   "_landing_flows": lambda path, nets, frozen, explore: (exploring if explore else landing)[path],
+                   "LANDING_FLOWS": 2,
                    "_first_predictions": lambda path, other: {1: (0.01, 0.4), 2: (0.02, 0.5), 3: (0.5, 0.6)}}
         for name, value in patches.items():
             patch = mock.patch.object(fr, name, value)
@@ -2410,6 +2480,15 @@ class Landing(unittest.TestCase):
         self.assertIn("it is 1.00, so (a) held", text)
         # pooled over seeds 2 and 3: 3 of 4 before-crossing flows round against 4 of 8 sampled
         self.assertIn("75.0% against 50.0%, so (b) did not hold", text)
+        text = "".join(fr.exploring_flow_test(Path("/nonexistent")))
+        # seed 1: 2 of 4 round, 1 in the goal; beside the landing test's 0 of 4
+        self.assertIn("| 1 | 0 of 2 | 0.0 | 4 | 2 | 50.0% | 25.0% | 0.0% | 0 | 0 | - | - | - |", text)
+        self.assertIn("| 2 | 1 of 2 | 5.0 | 4 | 4 | 100.0% | 0.0% | 25.0% "
+                      "| 2 | 2 | 100.0% | 100.0% | 50.0% |", text)
+        self.assertIn("| 3 | 2 of 2 | 50.0 | 4 | 4 | 100.0% | 0.0% | 75.0% "
+                      "| 2 | 2 | 100.0% | 50.0% | 100.0% |", text)
+        self.assertIn("it is 0.87, so (a) held", text)          # shares 0.5, 1, 1 against 0, 0.05, 0.5
+        self.assertIn("100.0% against 100.0%, so (b) did not hold", text)
 
 
 class FlowCache(unittest.TestCase):
