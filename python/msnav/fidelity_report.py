@@ -3577,11 +3577,12 @@ def landing_test(results):
         world, per = got[1], r[4]
         rows.append(r)
         exploring = sum(bool(e[7]) for e in es if e[4])
-        stopped = sum(f[0] == "no valid heading" and why.on_start_side(f[3][None], world)[0] for f in fb)
+        stopped = lambda flows: sum(  # noqa: E731
+            f[0] == "no valid heading" and why.on_start_side(f[3][None], world)[0] for f in flows)
         table.append([str(seed), f"{sum(e[4] for e in es)} of {len(es)}",
                       "-" if not np.isfinite(per) else f"{100 * per:.1f}",
-                      f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]),
-                      str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]), str(stopped),
+                      f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]), str(stopped(fl)),
+                      str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]), str(stopped(fb)),
                       str(exploring), *([_pct1(x, 1) for x in first] if first else ["-", "-"])])
     rho, a, (s_before, s_sampled), b = landing_verdict(rows)
     verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
@@ -3595,9 +3596,9 @@ def landing_test(results):
             "perturbed-flow test by that median and by drive lengths drawn from its trials' drives, those that got "
             "round (ended off the start's side: in the goal, or where no heading is named) and their share; the same "
             "from each end of an escape before a crossing (as in the escape-start test) that lay on the start's "
-            "side, and, not predicted, how many of those flows stopped on the start's side where no heading is "
-            "named (where the agent explores) and how many of the trials that reached the goal last crossed the "
-            "wall's line while exploring (a loop escape or the fallback when no scale is valid); and a check that "
+            "side, and, not predicted, how many of the flows of each kind stopped on the start's side where no "
+            "heading is named (where the agent explores) and how many of the trials that reached the goal last "
+            "crossed the wall's line while exploring (a loop escape or the fallback when no scale is valid); and a check that "
             "these trials ran from those stored networks: the largest difference between "
             "the place-cell rates each heading's preplay predicts at trial 0's first decision here and in the "
             "map-reading file, over the largest of them there (the same mapping by construction: the variants "
@@ -3606,8 +3607,8 @@ def landing_test(results):
             "another mapping's.\n\n",
             _table(["seed", "reached the goal", "trials out per 100 escapes", "median heading difference (deg)",
                     "escape ends on the start's side", "flows from a sample", "got round", "their share",
-                    "ends before crossings", "their flows", "got round", "their share",
-                    "stopped on the start's side, no heading named", "trials that crossed while exploring",
+                    "stopped on the start's side, no heading named", "ends before crossings", "their flows",
+                    "got round", "their share", "stopped so", "trials that crossed while exploring",
                     "first decision's predictions differ by", "from the next seed's mapping's"],
                    table), "\n",
             "The prediction of docs/fidelity-why.md (\"the landing test\"), written before its computation: (a) the "

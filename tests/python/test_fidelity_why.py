@@ -2456,7 +2456,7 @@ class Landing(unittest.TestCase):
         es = lambda out, escapes: [(0, k, 100, k >= out, k < out, (100, escapes[k], None), None, k == 0)  # noqa: E731
                                    for k in range(len(escapes))]
         by_seed = {1: es(0, [30, 20]), 2: es(1, [5, 15]), 3: es(2, [1, 3])}   # out per escape 0, 1/20, 2/4
-        landing = {"a": {1: (3.0, 50, [on] * 4, []), 2: (4.0, 30, [on] * 3 + [off], [off, stuck])},
+        landing = {"a": {1: (3.0, 50, [on] * 3 + [stuck], []), 2: (4.0, 30, [on] * 3 + [off], [off, stuck])},
                    "b": {3: (5.0, 9, [on, off, off, off], [off, off])}}
         goal = made_flow("goal", (5.0, -5.0))
         exploring = {"a": {1: (3.0, 50, [on, on, off, goal], []), 2: (4.0, 30, [off] * 4, [goal, goal])},
@@ -2472,11 +2472,11 @@ class Landing(unittest.TestCase):
             self.addCleanup(patch.stop)
         text = "".join(fr.landing_test(Path("/nonexistent")))
         self.assertIn("| 1 | 0 of 2 | 0.0 | 3.0 | 50 | 4 | 0 "
-                      "| 0.0% | 0 | 0 | 0 | - | 0 | 0 | 1.0% | 40.0% |", text)
+                      "| 0.0% | 1 | 0 | 0 | 0 | - | 0 | 0 | 1.0% | 40.0% |", text)
         self.assertIn("| 2 | 1 of 2 | 5.0 | 4.0 | 30 | 4 | 1 "
-                      "| 25.0% | 1 | 2 | 1 | 50.0% | 1 | 1 | 2.0% | 50.0% |", text)
+                      "| 25.0% | 0 | 1 | 2 | 1 | 50.0% | 1 | 1 | 2.0% | 50.0% |", text)
         self.assertIn("| 3 | 2 of 2 | 50.0 | 5.0 | 9 | 4 | 3 "
-                      "| 75.0% | 1 | 2 | 2 | 100.0% | 0 | 1 | 50.0% | 60.0% |", text)
+                      "| 75.0% | 0 | 1 | 2 | 2 | 100.0% | 0 | 1 | 50.0% | 60.0% |", text)
         self.assertIn("it is 1.00, so (a) held", text)
         # pooled over seeds 2 and 3: 3 of 4 before-crossing flows round against 4 of 8 sampled
         self.assertIn("75.0% against 50.0%, so (b) did not hold", text)
