@@ -3598,13 +3598,12 @@ def landing_test(results):
             "from each end of an escape before a crossing (as in the escape-start test) that lay on the start's "
             "side, and, not predicted, how many of the flows of each kind stopped on the start's side where no "
             "heading is named (where the agent explores) and how many of the trials that reached the goal last "
-            "crossed the wall's line while exploring (a loop escape or the fallback when no scale is valid); and a check that "
-            "these trials ran from those stored networks: the largest difference between "
-            "the place-cell rates each heading's preplay predicts at trial 0's first decision here and in the "
-            "map-reading file, over the largest of them there (the same mapping by construction: the variants "
-            "differ only in the trials' learning, which the map-reading trials run during their first sensing "
-            "steps, so the two are close, not equal), beside the same against the next seed's trial 0 there, "
-            "another mapping's.\n\n",
+            "crossed the wall's line while exploring (a loop escape or the fallback when no scale is valid); and a "
+            "check that these trials ran from those stored networks: the largest difference between the place-cell "
+            "rates each heading's preplay predicts at trial 0's first decision here and in the map-reading file, "
+            "over the largest of them there (the same mapping by construction: the variants differ only in the "
+            "trials' learning, which the map-reading trials run during their first sensing steps, so the two are "
+            "close, not equal), beside the same against the next seed's trial 0 there, another mapping's.\n\n",
             _table(["seed", "reached the goal", "trials out per 100 escapes", "median heading difference (deg)",
                     "escape ends on the start's side", "flows from a sample", "got round", "their share",
                     "stopped on the start's side, no heading named", "ends before crossings", "their flows",
