@@ -3289,6 +3289,12 @@ def drift_test(results):
             f"{'held' if held else 'did not hold'}.\n\n"]
 
 
+def _verdict(ok):
+    """A prediction's part as the sections say it: held, did not hold, or could not be
+    asked (None)."""
+    return "could not be asked" if ok is None else ("held" if ok else "did not hold")
+
+
 ESCAPE_RATE_RHO = 0.5  # the escape-rate test: (a) the escape rate's rank correlation with the trials out, in size below
 ESCAPE_WALL_RHO = -0.5  # (b) the pooled escape starts' distance from a wall's end: its rank correlation, below
 
@@ -3357,7 +3363,6 @@ def escape_rate_test(results):
                       "-" if not before else f"{np.median(before):.0f}"])
     rho_a, rho_b, a, b = escape_rate_verdict(rows)
     said = lambda rho: "-" if not np.isfinite(rho) else f"{rho:.2f}"  # noqa: E731
-    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The escape-rate test\n\n",
             "From `scripts/fidelity --stage history_frozen_paths` (the history study's code; the finals' name): the "
             f"wall-end replication's trials again, `{HISTORY_FROZEN[0]['name']}`'s large scale, 20 first Env 4 "
@@ -3376,9 +3381,9 @@ def escape_rate_test(results):
                     "escapes there in a trial that reached the goal (median)"], table), "\n",
             "The prediction of docs/fidelity-why.md (\"the escape-rate test\"), written before its run: (a) the "
             "rank correlation between the escape rate and the trials that reached the goal is below "
-            f"{ESCAPE_RATE_RHO:g} in size: it is {said(rho_a)}, so (a) {verdict(a)}; (b) the rank correlation "
+            f"{ESCAPE_RATE_RHO:g} in size: it is {said(rho_a)}, so (a) {_verdict(a)}; (b) the rank correlation "
             "between the escapes' median start distance from a wall's end and the trials that reached the goal is "
-            f"below {ESCAPE_WALL_RHO:g}: it is {said(rho_b)}, so (b) {verdict(b)}.\n\n"]
+            f"below {ESCAPE_WALL_RHO:g}: it is {said(rho_b)}, so (b) {_verdict(b)}.\n\n"]
 
 
 ESCAPE_START_LEAST = 4  # the escape-start test: the mappings asked, those with at least this many trials out
@@ -3428,7 +3433,6 @@ def escape_start_test(results):
                       "-" if not len(mine) else f"{np.median(mine):.1f} m", f"{int(np.sum(mine < theirs))}"]
         rows.append(cells)
     (sn, sa, s_ok), (en, ea, e_ok) = (escape_start_verdict(k) for k in kinds)
-    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The escape-start test\n\n",
             "The escape-rate test's trials (`scripts/fidelity --stage history_frozen_paths`), at each mapping where "
             f"at least {ESCAPE_START_LEAST} of its trials reached the goal. In each trial that reached it, the escape "
@@ -3447,7 +3451,7 @@ def escape_start_test(results):
             "The prediction of docs/fidelity-why.md (\"the escape-start test\"), written before its computation: "
             f"pooled over those mappings, at least {ESCAPE_START_SHARE:.0%} of the escapes before a crossing lie "
             f"nearer a wall's end than their mapping's other escapes' median: (a) by their starts, {sn} of {sa}, so "
-            f"(a) {verdict(s_ok)}; (b) by their ends, {en} of {ea}, so (b) {verdict(e_ok)}.\n\n"]
+            f"(a) {_verdict(s_ok)}; (b) by their ends, {en} of {ea}, so (b) {_verdict(e_ok)}.\n\n"]
 
 
 LANDING_ENDS = 200  # the landing test: escape ends sampled a mapping, from all its trials' ends on the start's side
@@ -3542,6 +3546,19 @@ def landing_verdict(rows, rho_above=LANDING_RHO, factor=LANDING_FACTOR):
     return rho, bool(np.isfinite(rho) and rho > rho_above), got, b
 
 
+def _landing_prediction(name, rows):
+    """The landing test's prediction, as asked of its flows or of the exploring-flow test's
+    (docs/fidelity-why.md, `name`), over landing_verdict's `rows`: the sentence that says
+    whether each part held."""
+    rho, a, (s_before, s_sampled), b = landing_verdict(rows)
+    return (f"The prediction of docs/fidelity-why.md (\"{name}\"), written before its computation: (a) the rank "
+            "correlation between the share of the sampled ends' flows that got round and the trials out per escape "
+            f"is above {LANDING_RHO:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (a) {_verdict(a)}; "
+            "(b) pooled over the mappings with ends before crossings, the flows from those get round at least "
+            f"{LANDING_FACTOR:g} times as often as those from the same mappings' sample: {_pct1(s_before, 1)} against "
+            f"{_pct1(s_sampled, 1)}, so (b) {_verdict(b)}.\n\n")
+
+
 def _landing_rows(results, explore=False):
     """Each mapping's landing flows (_landing_flows, exploring or not) beside its trials, in
     root-seed order: [(seed, its escape-rate entries, median, escape ends on the start's
@@ -3584,8 +3601,6 @@ def landing_test(results):
                       f"{median:.1f}", str(n_ends), str(len(fl)), str(r[0]), _pct1(r[0], r[1]), str(stopped(fl)),
                       str(len(fb) // LANDING_FLOWS), str(len(fb)), str(r[2]), _pct1(r[2], r[3]), str(stopped(fb)),
                       str(exploring), *([_pct1(x, 1) for x in first] if first else ["-", "-"])])
-    rho, a, (s_before, s_sampled), b = landing_verdict(rows)
-    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The landing test\n\n",
             "The escape-rate test's frozen trials with each mapping's stored networks and settled rates (the "
             "map-reading stages' files, the same mappings). Each mapping: its trials that reached the goal and the "
@@ -3610,12 +3625,7 @@ def landing_test(results):
                     "got round", "their share", "stopped so", "trials that crossed while exploring",
                     "first decision's predictions differ by", "from the next seed's mapping's"],
                    table), "\n",
-            "The prediction of docs/fidelity-why.md (\"the landing test\"), written before its computation: (a) the "
-            "rank correlation between the share of the sampled ends' flows that got round and the trials out per "
-            f"escape is above {LANDING_RHO:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (a) "
-            f"{verdict(a)}; (b) pooled over the mappings with ends before crossings, the flows from those get round "
-            f"at least {LANDING_FACTOR:g} times as often as those from the same mappings' sample: {_pct1(s_before, 1)} "
-            f"against {_pct1(s_sampled, 1)}, so (b) {verdict(b)}.\n\n"]
+            _landing_prediction("the landing test", rows)]
 
 
 def exploring_flow_test(results):
@@ -3633,8 +3643,6 @@ def exploring_flow_test(results):
                       "-" if not np.isfinite(r[4]) else f"{100 * r[4]:.1f}", str(len(fl)), str(r[0]),
                       _pct1(r[0], r[1]), _pct1(goal(fl), len(fl)), _pct1(p[0], p[1]), str(len(fb)), str(r[2]),
                       _pct1(r[2], r[3]), _pct1(goal(fb), len(fb)), _pct1(p[2], p[3])])
-    rho, a, (s_before, s_sampled), b = landing_verdict(rows)
-    verdict = lambda ok: "could not be asked" if ok is None else ("held" if ok else "did not hold")  # noqa: E731
     return ["#### The exploring-flow test\n\n",
             "The landing test's flows again, from the same escape ends with the same perturbations, but where no "
             "heading is named a flow explores one segment, as the agent's fallback does, instead of stopping: it "
@@ -3650,12 +3658,7 @@ def exploring_flow_test(results):
                     "their share", "reached the goal", "not exploring: got round", "flows from the ends before "
                     "crossings", "got round", "their share", "reached the goal", "not exploring: got round"],
                    table), "\n",
-            "The prediction of docs/fidelity-why.md (\"the exploring-flow test\"), written before its computation: "
-            "(a) the rank correlation between the share of the sampled ends' flows that got round and the trials "
-            f"out per escape is above {LANDING_RHO:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so "
-            f"(a) {verdict(a)}; (b) pooled over the mappings with ends before crossings, the flows from those get "
-            f"round at least {LANDING_FACTOR:g} times as often as those from the same mappings' sample: "
-            f"{_pct1(s_before, 1)} against {_pct1(s_sampled, 1)}, so (b) {verdict(b)}.\n\n"]
+            _landing_prediction("the exploring-flow test", rows)]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -2159,21 +2159,26 @@ def made_flow(outcome, end):
     return (outcome, 5, 1.0, np.array(end), 0.0, 0.0)
 
 
+def patch_all(test, module, patches):
+    """Patch each of `patches` (name: value) in `module`, undone at the test's end."""
+    from unittest import mock
+    for name, value in patches.items():
+        patch = mock.patch.object(module, name, value)
+        patch.start()
+        test.addCleanup(patch.stop)
+
+
 def patch_flows(test, flows, world, **more):
     """Patch fidelity_report for a section over made-up flows, undone at the test's end:
     the stages "a" and "b" (e97aea1's) and "c" (the last commit's), each file named as its
     stage, `world` for each, _static_flows from `flows` ({file: its dict}), and each of
     `more` (name: value)."""
-    from unittest import mock
     from msnav import fidelity_report as fr
     patches = {"LEARNING_STAGES": ("a", "b"),
                "_map_reading_files": lambda results, stage: {"history_last_commit": "c"}.get(stage, stage),
                "_world_and_safe_distance": lambda path: (world, 0.5),
                "_static_flows": lambda files, starts: flows[files], **more}
-    for name, value in patches.items():
-        patch = mock.patch.object(fr, name, value)
-        patch.start()
-        test.addCleanup(patch.stop)
+    patch_all(test, fr, patches)
 
 
 class EscapeSections(unittest.TestCase):
@@ -2347,7 +2352,6 @@ class EscapeRate(unittest.TestCase):
     def test_the_section_pools_each_mappings_trials_and_checks_the_repeat(self):
         import pandas as pd
         from pathlib import Path
-        from unittest import mock
         from msnav import fidelity_report as fr
         world = wall_world()                                     # the wall's ends at (-3, -3) and (3, 3)
         at = lambda *p: np.array(p, float).reshape(-1, 2)        # noqa: E731
@@ -2360,10 +2364,7 @@ class EscapeRate(unittest.TestCase):
         patches = {"merged_file": lambda *a: Path("x.h5"), "_history_firsts": lambda results, stages: more,
                    "_escape_rates": lambda path: (by_seed, world), "_times": lambda here: {},
                    "_wall_time": lambda times, name: "-"}
-        for name, value in patches.items():
-            patch = mock.patch.object(fr, name, value)
-            patch.start()
-            self.addCleanup(patch.stop)
+        patch_all(self, fr, patches)
         text = "".join(fr.escape_rate_test(Path("/nonexistent")))
         # seed 1: 5 escapes in 50 decisions; starts 1, 2, 3, 4, 1 m from (-3, -3): median 2
         self.assertIn("| 1 | 1 of 2 | 50 | 5 | 10.0 | 2.0 m | 20.0 | 1 |", text)
@@ -2405,7 +2406,6 @@ class EscapeStart(unittest.TestCase):
 
     def test_the_section_sets_each_crossings_escape_beside_the_mappings_others(self):
         from pathlib import Path
-        from unittest import mock
         from msnav import fidelity_report as fr
         world = wall_world()                                     # the wall's ends at (-3, -3) and (3, 3)
         at = lambda *p: np.array(p, float).reshape(-1, 2)        # noqa: E731
@@ -2416,10 +2416,7 @@ class EscapeStart(unittest.TestCase):
                    2: [(2, 0, 200, True, False, None, (at(-3, 2), at(-3, 3), None))]}
         patches = {"merged_file": lambda *a: Path("x.h5"), "_escape_rates": lambda path: (by_seed, world),
                    "ESCAPE_START_LEAST": 1}
-        for name, value in patches.items():
-            patch = mock.patch.object(fr, name, value)
-            patch.start()
-            self.addCleanup(patch.stop)
+        patch_all(self, fr, patches)
         text = "".join(fr.escape_start_test(Path("/nonexistent")))
         # the others' medians: starts of 3 and 5 m, 4 m; ends of 4 and 6 m, 5 m; seed 2 not asked
         # the escape before the crossing ended at (-3, -2.5), on the start's side (y > x)
@@ -2447,7 +2444,6 @@ class Landing(unittest.TestCase):
 
     def test_the_section_counts_the_flows_that_get_round_beside_the_trials_out(self):
         from pathlib import Path
-        from unittest import mock
         from msnav import fidelity_report as fr
         world = wall_world()                                     # the start's side: y > x
         on, off = made_flow("held", (-5.0, 5.0)), made_flow("no valid heading", (5.0, -5.0))
@@ -2466,10 +2462,7 @@ class Landing(unittest.TestCase):
                    "_landing_flows": lambda path, nets, frozen, explore: (exploring if explore else landing)[path],
                    "LANDING_FLOWS": 2,
                    "_first_predictions": lambda path, other: {1: (0.01, 0.4), 2: (0.02, 0.5), 3: (0.5, 0.6)}}
-        for name, value in patches.items():
-            patch = mock.patch.object(fr, name, value)
-            patch.start()
-            self.addCleanup(patch.stop)
+        patch_all(self, fr, patches)
         text = "".join(fr.landing_test(Path("/nonexistent")))
         self.assertIn("| 1 | 0 of 2 | 0.0 | 3.0 | 50 | 4 | 0 "
                       "| 0.0% | 1 | 0 | 0 | 0 | - | 0 | 0 | 1.0% | 40.0% |", text)
