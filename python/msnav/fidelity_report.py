@@ -1675,6 +1675,7 @@ def why_section(root, results):
     parts.extend(drift_test(results))
     parts.extend(escape_rate_test(results))
     parts.extend(escape_start_test(results))
+    parts.extend(escape_walk_test(results))
     parts.extend(landing_test(results))
     parts.extend(exploring_flow_test(results))
     parts.extend(first_turn_section(results))
@@ -3659,6 +3660,58 @@ def exploring_flow_test(results):
                     "crossings", "got round", "their share", "reached the goal", "not exploring: got round"],
                    table), "\n",
             _landing_prediction("the exploring-flow test", rows)]
+
+
+ESCAPE_WALK_BINS_M = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, np.inf)  # the escape-walk test's bins of start distance
+ESCAPE_WALK_NEAR_M, ESCAPE_WALK_FAR_M = 2.0, 4.0  # its prediction: escapes begun nearer than this against beyond that
+ESCAPE_WALK_FACTOR = 10.0  # the near escapes' share ending off the start's side at least this many times the far's
+
+
+def escape_walk_verdict(dist, off, near=ESCAPE_WALK_NEAR_M, far=ESCAPE_WALK_FAR_M, factor=ESCAPE_WALK_FACTOR):
+    """The escape-walk test's prediction (docs/fidelity-why.md): of the escapes begun on the
+    start's side, those begun within `near` m of a wall's end end off that side at least
+    `factor` times as often as those begun beyond `far` m. dist: each escape's start
+    distance; off: whether it ended off the side. (the near share, the far share, held:
+    None without escapes on either side)."""
+    dist, off = np.asarray(dist, float), np.asarray(off, bool)
+    n, f = dist < near, dist > far
+    if not n.any() or not f.any():
+        return np.nan, np.nan, None
+    a, b = off[n].mean(), off[f].mean()
+    return float(a), float(b), bool(a >= factor * b)
+
+
+def escape_walk_test(results):
+    """The escape-walk test (the history_frozen_paths stage): how the chance that a loop
+    escape's own walk takes the agent off the start's side falls with the distance of the
+    trap it began in from a wall's end."""
+    from . import fidelity_why as why
+    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
+    if path is None:
+        return []
+    by_seed, world = _escape_rates(str(path))
+    trials = [(s, e[6]) for s, es in by_seed.items() for e in es]
+    starts, ends = (np.vstack([e[part] for _, e in trials]).reshape(-1, 2) for part in (0, 1))
+    seeds = np.concatenate([np.full(len(e[0]), s) for s, e in trials])
+    dist = why.wall_end_distance(starts, world)
+    off = ~why.on_start_side(ends, world) if len(ends) else np.zeros(0, bool)
+    rows = []
+    for lo, hi in zip(ESCAPE_WALK_BINS_M[:-1], ESCAPE_WALK_BINS_M[1:]):
+        k = (dist >= lo) & (dist < hi)
+        rows.append([f"{lo:g}-{hi:g} m" if np.isfinite(hi) else f"{lo:g} m and more", str(int(k.sum())),
+                     str(int(off[k].sum())), _pct1(int(off[k].sum()), int(k.sum())), str(len(set(seeds[k])))])
+    near, far, held = escape_walk_verdict(dist, off)
+    return ["#### The escape-walk test\n\n",
+            "The escape-rate test's trials (`scripts/fidelity --stage history_frozen_paths`), every loop escape "
+            "begun on the start's side at all 15 mappings, pooled: by the distance of its start from the nearer "
+            "end of the wall's centre line, the escapes, those whose own walk ended off the start's side (where "
+            "the next decision found the agent), their share, and the mappings they came from.\n\n",
+            _table(["start from a wall's end", "escapes", "ended off the start's side", "their share",
+                    "mappings"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape-walk test\"), written before its computation: the "
+            f"escapes begun within {ESCAPE_WALK_NEAR_M:g} m of a wall's end end off the start's side at least "
+            f"{ESCAPE_WALK_FACTOR:g} times as often as those begun beyond {ESCAPE_WALK_FAR_M:g} m: "
+            f"{_pct1(near, 1)} against {_pct1(far, 1)}, so it {_verdict(held)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

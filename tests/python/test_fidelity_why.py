@@ -2426,6 +2426,36 @@ class EscapeStart(unittest.TestCase):
         self.assertIn("by their ends, 1 of 1, so (b) held", text)
 
 
+class EscapeWalk(unittest.TestCase):
+    def test_the_verdict_sets_the_near_escapes_share_against_the_far(self):
+        from msnav import fidelity_report as fr
+        dist = [0.5, 1.5, 1.9, 3.0, 5.0, 6.0, 7.0, 9.0, 9.5, 10.0]
+        off = [True, False, False, True, False, False, False, False, False, True]
+        # within 2 m: 1 of 3; beyond 4 m: 1 of 6; 3 m is neither
+        near, far, held = fr.escape_walk_verdict(dist, off)
+        self.assertAlmostEqual(near, 1 / 3)
+        self.assertAlmostEqual(far, 1 / 6)
+        self.assertFalse(held)                                   # 2 times, not 10
+        self.assertTrue(fr.escape_walk_verdict(dist, off, factor=2.0)[2])
+        self.assertIsNone(fr.escape_walk_verdict([0.5], [True])[2])
+
+    def test_the_section_bins_every_escape_by_its_start(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        world = wall_world()                                     # the wall's ends at (-3, -3) and (3, 3)
+        at = lambda *p: np.array(p, float).reshape(-1, 2)        # noqa: E731
+        # seed 1: escapes from 0.5 m (ending off the side, y < x) and from 5 m (back on it);
+        # seed 2: one from 0.5 m that stays on the side
+        by_seed = {1: [(0, 0, 100, False, True, None, (at(-3, -2.5, -3, 2), at(0, -2, -3, 3), 0), True)],
+                   2: [(1, 0, 100, True, False, None, (at(-3, -2.5), at(-4, 0), None), None)]}
+        patch_all(self, fr, {"merged_file": lambda *a: Path("x.h5"), "_escape_rates": lambda path: (by_seed, world)})
+        text = "".join(fr.escape_walk_test(Path("/nonexistent")))
+        self.assertIn("| 0-1 m | 2 | 1 | 50.0% | 2 |", text)
+        self.assertIn("| 4-6 m | 1 | 0 | 0.0% | 1 |", text)
+        self.assertIn("| 8 m and more | 0 | 0 | - | 0 |", text)
+        self.assertIn("50.0% against 0.0%, so it held", text)
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
