@@ -2288,11 +2288,18 @@ def disk_cached(fn=None, *, files=2):
         return functools.partial(disk_cached, files=files)
     import pickle
     from . import fidelity_why
+    held = {}
+
+    def seal():
+        """The code fn rests on (code_closure), read once: for this module's functions as
+        it is imported (_seal_cache_keys), while the source on disk is the code that runs."""
+        if "code" not in held:
+            held["code"] = code_closure(fn, (sys.modules[__name__], fidelity_why))
+        return held["code"]
 
     @functools.lru_cache(maxsize=None)
     def wrapper(*args):
-        code = code_closure(fn, (sys.modules[__name__], fidelity_why))
-        key = content_key(args[:files], repr(args[files:]), code)
+        key = content_key(args[:files], repr(args[files:]), seal())
         where = Path(args[0]).parent / FLOW_CACHE / f"{fn.__name__}-{key}.pkl"
         if where.exists():
             with open(where, "rb") as f:
@@ -2304,8 +2311,13 @@ def disk_cached(fn=None, *, files=2):
             pickle.dump(out, f)
         part.replace(where)
         return out
-    wrapper.cached = fn
+    wrapper.cached, wrapper.seal = fn, seal
+    if fn.__module__ == __name__:
+        _CACHED.append(seal)
     return wrapper
+
+
+_CACHED = []  # the seal of each disk_cached function of this module, for _seal_cache_keys
 
 
 class _FlowTrial:
@@ -4245,3 +4257,15 @@ def code_history_section(results):
             "the seeds at which the paper's mean lies between the two versions' means.\n\n",
             _table(["view", "strategy", "paper", f"{new} (`{after_v}`)", f"{old} (`{before_v}`)",
                     "paper between them"], rows), "\n"]
+
+
+def _seal_cache_keys():
+    """Read the code each disk_cached function of this module rests on now, at the end of
+    its import: inspect reads source from the file on disk, so read later, during a long
+    report whose module file has been edited since, it would key a result by code that is
+    not the code that computed it."""
+    for seal in _CACHED:
+        seal()
+
+
+_seal_cache_keys()

@@ -2541,6 +2541,15 @@ class FlowCache(unittest.TestCase):
             self.assertEqual(list((Path(d) / fr.FLOW_CACHE).glob("*.part")), [])
         self.assertNotEqual(fr.content_key([], "a", "b"), fr.content_key([], "ab"))
 
+    def test_the_keys_code_is_read_once_as_the_module_is_imported(self):
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        sealed = {f: f.seal() for f in (fr._point_flows, fr._landing_flows)}
+        self.assertIn(fr._landing_flows.seal, fr._CACHED)
+        with mock.patch.object(fr, "code_closure", side_effect=AssertionError("read again")):
+            for f, code in sealed.items():
+                self.assertIs(f.seal(), code)                    # not read again from the disk
+
     def test_the_code_closure_follows_names_into_the_modules_and_reads_constants(self):
         import inspect
         from unittest import mock
