@@ -3333,6 +3333,13 @@ def _escape_rates(path):
     return {s: sorted(v, key=lambda e: e[1]) for s, v in out.items()}, world
 
 
+def _frozen_escapes(results):
+    """(the history_frozen_paths stage's merged file, as a string; _escape_rates of it: by
+    root seed, and Env 4's world), or None before its run has finished."""
+    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
+    return None if path is None else (str(path),) + _escape_rates(str(path))
+
+
 def escape_rate_verdict(rows, rate_rho=ESCAPE_RATE_RHO, wall_rho=ESCAPE_WALL_RHO):
     """The escape-rate test's prediction (docs/fidelity-why.md): over the mappings, (a) the
     rank correlation of the escape rate (escapes begun on the start's side per decision
@@ -3352,11 +3359,10 @@ def escape_rate_test(results):
     letting its trials round the Env 4 wall comes from how often its agent escapes a loop
     on the start's side, or from where its escapes begin."""
     from . import fidelity_why as why
-    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
-    more = _history_firsts(results, ("history_frozen_more",))
-    if path is None or more is None:
+    got, more = _frozen_escapes(results), _history_firsts(results, ("history_frozen_more",))
+    if got is None or more is None:
         return []
-    by_seed, world = _escape_rates(str(path))
+    _, by_seed, world = got
     fields = ["root_seed", "index", "steps", "timed_out"]
     mine = sorted([s, e[1], e[2], e[3]] for s, es in by_seed.items() for e in es)
     same = mine == more.sort_values(fields[:2])[fields].to_numpy().tolist()
@@ -3420,10 +3426,10 @@ def escape_start_test(results):
     several trials round the Env 4 wall, whether the escape before a trial's crossing began
     (and ended) nearer a wall's end than the mapping's other escapes on the start's side."""
     from . import fidelity_why as why
-    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
-    if path is None:
+    got = _frozen_escapes(results)
+    if got is None:
         return []
-    by_seed, world = _escape_rates(str(path))
+    _, by_seed, world = got
     rows, kinds = [], ([], [])
     for seed, es in sorted(by_seed.items()):
         reached = sum(e[4] for e in es)
@@ -3577,15 +3583,14 @@ def _landing_rows(results, explore=False):
     root-seed order: [(seed, its escape-rate entries, median, escape ends on the start's
     side, sampled flows, flows from the ends before crossings, _first_predictions' entry or
     None, landing_verdict's row)], and Env 4's world; None while a file is missing."""
-    frozen = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
-    files = [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
-    if frozen is None or None in files:
+    got, files = _frozen_escapes(results), [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
+    if got is None or None in files:
         return None
-    by_seed, world = _escape_rates(str(frozen))
+    frozen, by_seed, world = got
     out = []
     for f in files:
-        first = _first_predictions(str(frozen), f[0])
-        for seed, (median, n_ends, fl, fb) in sorted(_landing_flows(*f, str(frozen), explore).items()):
+        first = _first_predictions(frozen, f[0])
+        for seed, (median, n_ends, fl, fb) in sorted(_landing_flows(*f, frozen, explore).items()):
             es = by_seed[seed]
             reached, escapes = sum(e[4] for e in es), sum(e[5][1] for e in es)
             row = (_ended_off(fl, world) if fl else 0, len(fl), _ended_off(fb, world) if fb else 0, len(fb),
@@ -3698,10 +3703,10 @@ def escape_walk_test(results):
     escape's own walk takes the agent off the start's side falls with the distance of the
     trap it began in from a wall's end."""
     from . import fidelity_why as why
-    path = merged_file(results / "history", "path_efficiency", "history_frozen_paths")
-    if path is None:
+    got = _frozen_escapes(results)
+    if got is None:
         return []
-    by_seed, world = _escape_rates(str(path))
+    _, by_seed, world = got
     trials = [(s, e[6]) for s, es in by_seed.items() for e in es]
     starts, ends = (np.vstack([e[part] for _, e in trials]).reshape(-1, 2) for part in (0, 1))
     seeds = np.concatenate([np.full(len(e[0]), s) for s, e in trials])
