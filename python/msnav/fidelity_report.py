@@ -1678,6 +1678,7 @@ def why_section(root, results):
     parts.extend(escape_walk_test(results))
     parts.extend(landing_test(results))
     parts.extend(exploring_flow_test(results))
+    parts.extend(whole_mean_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -3729,6 +3730,141 @@ def escape_walk_test(results):
             f"escapes begun within {ESCAPE_WALK_NEAR_M:g} m of a wall's end end off the start's side at least "
             f"{ESCAPE_WALK_FACTOR:g} times as often as those begun beyond {ESCAPE_WALK_FAR_M:g} m: "
             f"{_pct1(near, 1)} against {_pct1(far, 1)}, so it {_verdict(held)}.\n\n"]
+
+
+WHOLE_STAGES = FULL_STAGES + ("top_two",)  # the whole-mean test's main-study files (with the history and loops ones)
+WHOLE_CHANCE = 1 / 20  # a varying cell's chance of a whole-number mean of 20 trials
+WHOLE_SHARE = (0.02, 0.10)  # its prediction (a): the varying cells' share of whole means lies in this range
+WHOLE_DRAW_FREE_AT_MOST = 0.05  # (c): the code's Env 4 small, medium and multiscale trials' draw-free share at most
+WHOLE_CODE = (HISTORY[0]["name"], LOOP_DETECTOR[0]["name"])  # (c)'s variants: e97aea1's and the last commit's code
+WHOLE_SHOWN = ("default", "authors_code") + WHOLE_CODE  # the variants the table shows one by one
+WHOLE_KEYS = ["variant", "root_seed", "world", "strategy"]
+
+
+def _whole_trials(results):
+    """Experiment 1's /trials rows of every full-size file of the study (WHOLE_STAGES, the
+    history stage's and the loops study's full-size one) that did not fail, each with
+    `draw_free`: its exploring steps are its variant's sensing-only steps alone; None
+    before any."""
+    import pandas as pd
+    paths = [p for s in WHOLE_STAGES for p in stage_files(results, "path_efficiency", s)]
+    paths += [p for p in (merged_file(results / "history", "path_efficiency", "history"),
+                          merged_file(results / "loops", "path_efficiency", "loop_detector_final")) if p]
+    from . import fidelity_why as why
+    tables = []
+    for path in paths:
+        with load(path) as res:
+            t, params = res.trials.copy(), why._params(res)
+        t["draw_free"] = t.exploring_steps == t.variant.map({v: int(p["sensing_steps"]) for v, p in params.items()})
+        tables.append(t[~t.failed])
+    if not tables:
+        return None
+    t = pd.concat(tables, ignore_index=True)
+    return t.drop_duplicates(WHOLE_KEYS + ["index", "attempt"])
+
+
+def whole_cells(trials, n=paper.PATH_EFFICIENCY_TRIALS):
+    """Each cell (variant, root seed, world, strategy) of `trials` (rows with draw_free),
+    counted as the paper counts its means: each trial index's last attempt. {cell:
+    {"complete": n indices, each last attempt reaching the goal; "identical": complete and
+    all took the same steps; "whole": complete with a whole-number mean; "explored":
+    complete, identical and exploring beyond the sensing-only steps; "draw_free": the
+    draw-free attempts, "attempts": all of them; "free_steps": the distinct steps of its
+    draw-free attempts}}."""
+    out = {}
+    for key, g in trials.groupby(WHOLE_KEYS):
+        last = g.sort_values("attempt").groupby("index").tail(1)
+        complete = len(last) == n and bool(last.reached_goal.all())
+        identical = complete and last.steps.nunique() == 1
+        out[key] = {"complete": complete, "identical": identical,
+                    "whole": complete and int(last.steps.sum()) % n == 0,
+                    "explored": identical and not bool(last.draw_free.all()),
+                    "draw_free": int(g.draw_free.sum()), "attempts": len(g),
+                    "free_steps": g.steps[g.draw_free].nunique()}
+    return out
+
+
+def whole_mean_verdict(cells, share=WHOLE_SHARE, at_most=WHOLE_DRAW_FREE_AT_MOST, code=WHOLE_CODE,
+                       world="env4_occluded_goal", strategies=("small", "medium", "multiscale")):
+    """The whole-mean test's predictions (docs/fidelity-why.md): (a) of the complete cells
+    whose trials are not identical, the share with a whole mean lies within `share`; (b)
+    every complete cell whose attempts are all draw-free is identical, and every cell's
+    draw-free attempts take one number of steps; (c) under each `code` variant, at every
+    root seed, at most `at_most` of the attempts of `strategies` in `world` are draw-free.
+    cells: whole_cells. (a's share, a's cells, a, b, c's largest share, c): a part None
+    when it cannot be asked."""
+    varying = [c for c in cells.values() if c["complete"] and not c["identical"]]
+    a_share = np.mean([c["whole"] for c in varying]) if varying else np.nan
+    a = bool(share[0] <= a_share <= share[1]) if varying else None
+    b = all(c["identical"] for c in cells.values() if c["complete"] and c["draw_free"] == c["attempts"]) and \
+        all(c["free_steps"] <= 1 for c in cells.values())
+    by_seed = {}
+    for (v, seed, w, s), c in cells.items():
+        if v in code and w == world and s in strategies:
+            d, n = by_seed.get((v, seed), (0, 0))
+            by_seed[(v, seed)] = (d + c["draw_free"], n + c["attempts"])
+    shares = [d / n for d, n in by_seed.values() if n]
+    worst = max(shares) if shares else np.nan
+    return a_share, len(varying), a, b, worst, bool(worst <= at_most) if shares else None
+
+
+def whole_mean_test(results):
+    """The whole-mean test (the study's full-size Experiment 1 files): whether the paper's
+    agents explored where msnav's meet the traps, read from its whole-number means."""
+    from scipy.stats import binom
+    trials = _whole_trials(results)
+    if trials is None:
+        return []
+    cells = whole_cells(trials)
+    a_share, varying, a, b, worst, c = whole_mean_verdict(cells)
+    paper_cells = [(w, s, m) for w, by in paper.PATH_EFFICIENCY.items() for s, m in by.items()]
+    given = [m for _, _, m in paper_cells if m is not None]
+    whole = sum(float(m).is_integer() for m in given)
+    variants = list(dict.fromkeys(v for v, _, _, _ in cells))
+    others = [v for v in variants if v not in WHOLE_SHOWN]
+    shown = [v for v in WHOLE_SHOWN if v in variants]
+    rows = []
+    for w, s, m in paper_cells:
+        row = [_short_world(w), s, "not given" if m is None else f"{m:.{0 if float(m).is_integer() else 2}f}",
+               "-" if m is None else ("yes" if float(m).is_integer() else "no")]
+        for group in [[v] for v in shown] + [others]:
+            here = [c for (v, _, cw, cs), c in cells.items() if v in group and (cw, cs) == (w, s)]
+            row.append(f"{sum(c['identical'] for c in here)} of {len(here)}")
+        rows.append(row)
+    tails = [(p, binom.sf(whole - 1, len(given), p)) for p in (WHOLE_CHANCE, a_share) if np.isfinite(p)]
+    parts = [m for m in given if not float(m).is_integer()]
+    n = paper.PATH_EFFICIENCY_TRIALS
+    exact = sum(abs(m * n - round(m * n)) < 1e-6 for m in parts)  # a mean of n whole counts: a multiple of 1/n
+    explored = sum(c["explored"] for c in cells.values())
+    identical = sum(c["identical"] for c in cells.values())
+    worst_said = "-" if not np.isfinite(worst) else f"{100 * worst:.0f}%"
+    return ["#### The whole-mean test\n\n",
+            f"Every full-size Experiment 1 file of the study (the {_and(list(WHOLE_STAGES))} stages, the history "
+            "stage's and the loops study's full-size trials): a cell is a variant, root seed, world and strategy; its "
+            f"counted trials are each trial's last attempt, as the paper counts successes, and it is complete when "
+            f"all {paper.PATH_EFFICIENCY_TRIALS} reached the goal, identical when they all took the same steps. "
+            "Beside each of the paper's means and whether it is a whole number, the identical cells of each variant "
+            f"over its cells (one per root seed), and over the other {len(others)} variants' cells together "
+            f"({_and([f'`{v}`' for v in others]) if others else 'none'}).\n\n",
+            _table(["world", "strategy", "paper", "whole"] + [f"`{v}`" for v in shown] + ["the others"], rows),
+            "\n",
+            f"{whole} of the paper's {len(given)} means are whole numbers; with every cell's trials varying, "
+            f"{whole} or more would have a chance of "
+            + " and ".join(f"{t:.1g} at {100 * p:.1f}% each" for p, t in tails)
+            + f". The other {len(parts)} are all printed to hundredths, and {exact} of them are multiples of "
+            f"1/{n}, as exact means of {n} whole step counts are (were their hundredths arbitrary, all "
+            f"{len(parts)} would be with a chance of {(n / 100) ** len(parts):.1g}), which fits a text that prints "
+            f"its means exactly. In msnav's files {identical} of {len(cells)} cells are identical, {explored} of "
+            "them with trials that explored beyond the sensing-only steps.\n\n",
+            "The predictions of docs/fidelity-why.md (\"the whole-mean test\"), written before their computation: "
+            f"(a) of the {varying} complete cells whose trials are not identical, between "
+            f"{100 * WHOLE_SHARE[0]:g}% and {100 * WHOLE_SHARE[1]:g}% have a whole-number mean: "
+            f"{'-' if not np.isfinite(a_share) else f'{100 * a_share:.1f}%'}, so (a) {_verdict(a)}; (b) every "
+            "complete cell whose trials are all draw-free (no exploring step but the sensing-only ones) is "
+            f"identical, and every cell's draw-free trials take one number of steps: (b) {_verdict(b)}; (c) under "
+            f"{_and([f'`{v}`' for v in WHOLE_CODE])}, at every root seed at most "
+            f"{100 * WHOLE_DRAW_FREE_AT_MOST:g}% of the Env 4 small, medium and multiscale trials are draw-free: "
+            f"at most {worst_said}, so (c) {_verdict(c)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

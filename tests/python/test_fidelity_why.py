@@ -2456,6 +2456,92 @@ class EscapeWalk(unittest.TestCase):
         self.assertIn("50.0% against 0.0%, so it held", text)
 
 
+
+def whole_rows(variant, seed, world, strategy, steps, draw_free=True, reached=True, attempts=None):
+    """Trials rows of one cell: trial i took steps[i] (attempt 0), or, given attempts[i], a
+    list of (steps, reached) attempts of trial i, the last one counted."""
+    import pandas as pd
+    rows = []
+    for i, st in enumerate(steps):
+        for k, (n, ok) in enumerate((attempts or {}).get(i, [(st, reached)])):
+            rows.append({"variant": variant, "root_seed": seed, "world": world, "strategy": strategy, "index": i,
+                         "attempt": k, "steps": n, "reached_goal": ok, "draw_free": draw_free})
+    return pd.DataFrame(rows)
+
+
+class WholeMean(unittest.TestCase):
+    def test_cells_count_each_trials_last_attempt_as_the_paper_does(self):
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        t = pd.concat([
+            # 20 trials of 376 steps, trial 3 after a timed-out attempt of 900: identical, whole
+            whole_rows("v", 1, "w", "medium", [376] * 20, draw_free=False, attempts={3: [(900, False), (376, True)]}),
+            # 19 of 100 and one of 120: sum 2020, a whole mean of 101, not identical
+            whole_rows("v", 1, "w", "small", [100] * 19 + [120]),
+            # 19 of 100 and one of 110: sum 2010, mean 100.5
+            whole_rows("v", 2, "w", "small", [100] * 19 + [110], draw_free=False),
+            # a trial that never reached the goal: not complete
+            whole_rows("v", 3, "w", "small", [100] * 20, attempts={0: [(900, False)]})], ignore_index=True)
+        cells = fr.whole_cells(t)
+        c = cells[("v", 1, "w", "medium")]
+        self.assertEqual((c["complete"], c["identical"], c["whole"], c["explored"]), (True, True, True, True))
+        self.assertEqual((c["draw_free"], c["attempts"], c["free_steps"]), (0, 21, 0))
+        c = cells[("v", 1, "w", "small")]
+        self.assertEqual((c["complete"], c["identical"], c["whole"], c["free_steps"]), (True, False, True, 2))
+        c = cells[("v", 2, "w", "small")]
+        self.assertEqual((c["complete"], c["identical"], c["whole"]), (True, False, False))
+        c = cells[("v", 3, "w", "small")]
+        self.assertEqual((c["complete"], c["identical"], c["whole"]), (False, False, False))
+
+    def test_the_verdict_asks_the_three_parts(self):
+        from msnav import fidelity_report as fr
+        cell = lambda complete, identical, whole, free, n, steps: {  # noqa: E731
+            "complete": complete, "identical": identical, "whole": whole, "explored": False, "draw_free": free,
+            "attempts": n, "free_steps": steps}
+        cells = {("a", 1, "e", "small"): cell(True, False, True, 0, 20, 0),     # varying, whole
+                 ("a", 2, "e", "small"): cell(True, False, False, 0, 20, 0),    # varying, not
+                 ("a", 3, "e", "small"): cell(True, True, True, 20, 20, 1),     # draw-free and identical
+                 ("code", 1, "env4_occluded_goal", "medium"): cell(False, False, False, 1, 20, 1),
+                 ("code", 1, "env4_occluded_goal", "small"): cell(False, False, False, 0, 20, 0),
+                 ("code", 1, "env4_occluded_goal", "large"): cell(False, False, False, 20, 20, 1)}
+        share, n, a, b, worst, c = fr.whole_mean_verdict(cells, share=(0.4, 0.6), code=("code",))
+        self.assertEqual((share, n, a, b), (0.5, 2, True, True))
+        self.assertAlmostEqual(worst, 1 / 40)                     # the large scale's trials not asked
+        self.assertTrue(c)
+        self.assertFalse(fr.whole_mean_verdict(cells, share=(0.4, 0.6), code=("code",), at_most=0.01)[5])
+        self.assertFalse(fr.whole_mean_verdict(cells, share=(0.6, 0.9))[2])
+        cells[("a", 4, "e", "small")] = cell(True, False, False, 20, 20, 3)   # draw-free, varying
+        self.assertFalse(fr.whole_mean_verdict(cells)[3])
+        share, n, a, b, worst, c = fr.whole_mean_verdict({})
+        self.assertEqual((n, a, b, c), (0, None, True, None))
+
+    def test_the_section_sets_msnavs_identical_cells_beside_the_papers_whole_means(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        t = pd.concat([whole_rows("default", 1, "env4_occluded_goal", "medium", [500] * 20),
+                       whole_rows("default", 2, "env4_occluded_goal", "medium", [500] * 19 + [520],
+                                  draw_free=False),
+                       whole_rows("mine", 1, "env4_occluded_goal", "medium", [400] * 20, draw_free=False)],
+                      ignore_index=True)
+        patch_all(self, fr, {"_whole_trials": lambda results: t})
+        text = "".join(fr.whole_mean_test(Path("/nonexistent")))
+        # the paper's Env 4 medium mean 2616 is whole; default identical at 1 of its 2 seeds; the
+        # table's columns: the shown variants present, then the others
+        self.assertIn("| world | strategy | paper | whole | `default` | the others |", text)
+        self.assertIn("| env4 | medium | 2616 | yes | 1 of 2 | 1 of 1 |", text)
+        self.assertIn("| env4 | small | 995 | yes | 0 of 0 | 0 of 0 |", text)
+        self.assertIn("| env3 | small | 838.90 | no |", text)
+        self.assertIn("| env2 | medium | not given | - |", text)
+        self.assertIn("the other 1 variants' cells together (`mine`)", text)
+        # 7 whole of 15: binom.sf(6, 15, 0.05) = 3.5e-6; the varying cell's share (1 of 1) gives 1
+        self.assertIn("a chance of 4e-06 at 5.0% each and 1 at 100.0% each", text)
+        self.assertIn("2 of 3 cells are identical, 1 of them with trials that explored", text)
+        self.assertIn("1 complete cells whose trials are not identical", text)
+        self.assertIn("100.0%, so (a) did not hold", text)
+        self.assertIn("(b) held", text)
+        self.assertIn("so (c) could not be asked", text)
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
