@@ -2343,7 +2343,7 @@ class _FlowTrial:
         self.q = [why.PreplayGrid(self.ms.place_rates(scale), networks[scale], float(p["reward_epsilon"]),
                                   float(p["reward_clamp"])) for scale in res.strategy_scales(variant, strategy)]
         self.lengths = why.drive_lengths(res, idx, traj)
-        self.drive = why.finite_median(self.lengths)  # drive_length's
+        self.drive = why.finite_median(self.lengths)
 
     def decide(self):
         """The settled-rate policy here: a fidelity_why.SettledDecision."""
@@ -2356,15 +2356,17 @@ class _FlowTrial:
         return why.static_flow(self.ms, self.q, self.world, self.params, points, self.drive, self.decisions,
                                perturb=perturb, explore=explore)
 
-    def perturbed(self, ends, keys, n, median_deg, segments=None):
+    def perturbed(self, ends, keys, n, median_deg, segments=None, lengths=None):
         """n perturbed flows from each of `ends` (N x 2), in order, end i's perturbations
         those of fidelity_why.perturbations with median turn `median_deg` and drive lengths
-        drawn from this trial's, from generators seeded by (seed, keys[i]); given `segments`
+        drawn from this trial's (or from `lengths`, m, if given), from generators seeded by
+        (seed, keys[i]); given `segments`
         (exploration segment lengths, m), flows that explore where no heading is named
         (fidelity_why.explorations, with the variant's turn at a segment's end, from the
         same seeds)."""
         from . import fidelity_why as why
-        draws = [why.perturbations(n, self.decisions, median_deg, self.lengths, (self.seed, k)) for k in keys]
+        lengths = self.lengths if lengths is None else lengths
+        draws = [why.perturbations(n, self.decisions, median_deg, lengths, (self.seed, k)) for k in keys]
         explore = None if segments is None else tuple(np.concatenate(part) for part in zip(*(
             why.explorations(n, self.decisions, float(self.params["explore_turn_sigma_deg"]), segments,
                              (self.seed, k)) for k in keys)))
@@ -3325,11 +3327,11 @@ def _escape_rates(path):
     with load(Path(path)) as res:
         world, t = res.world_data[FLOW_WORLD], res.trials
         for (_, seed, _), idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
-            k = why.last_crossing(traj, world, world.start)
+            k, d = why.last_crossing(traj, world, world.start), res.decisions(idx)
             out.setdefault(seed, []).append((idx, int(t.loc[idx, "index"]), int(t.loc[idx, "steps"]),
                                              bool(t.loc[idx, "timed_out"]), bool(t.loc[idx, "reached_goal"]),
-                                             why.start_side_escapes(res, idx, traj, world),
-                                             why.escape_before_crossing(res, idx, traj, world),
+                                             why.start_side_escapes(res, idx, traj, world, decisions=d),
+                                             why.escape_before_crossing(res, idx, traj, world, decisions=d),
                                              None if k is None else bool(dominant[k - 1] < 0)))
     return {s: sorted(v, key=lambda e: e[1]) for s, v in out.items()}, world
 
@@ -3497,28 +3499,27 @@ def _landing_flows(path, nets_path, frozen_path, explore=False):
     with load(Path(frozen_path)) as fz:
         for tr in _flow_trials(path, nets_path):
             decide, offs, lengths, ends, before, segments = tr.decide(), [], [], [], [], []
-            for (_, seed, _), idx, traj, dominant, _ in why._episode_paths(fz, world=FLOW_WORLD):
-                if seed != tr.seed:
-                    continue
+            for _, idx, traj, dominant, _ in why._episode_paths(fz, world=FLOW_WORLD, seed=tr.seed):
+                d = fz.decisions(idx)
                 segments.append(why.segment_lengths(traj, dominant, int(tr.params["segment_steps"])))
-                _, _, _, off, on_start = why.heading_differences(fz, idx, traj, tr.world, tr.world.start, decide)
+                _, _, _, off, on_start = why.heading_differences(fz, idx, traj, tr.world, tr.world.start, decide,
+                                                                 decisions=d)
                 offs.append(off[on_start])
-                lengths.append(why.drive_lengths(fz, idx, traj))
-                _, e, k = why.escape_before_crossing(fz, idx, traj, tr.world)
+                lengths.append(why.drive_lengths(fz, idx, traj, decisions=d))
+                _, e, k = why.escape_before_crossing(fz, idx, traj, tr.world, decisions=d)
                 side = why.on_start_side(e, tr.world) if len(e) else np.zeros(0, bool)
                 picked = k if bool(fz.trials.loc[idx, "reached_goal"]) and k is not None else None
                 ends += [p for j, p in enumerate(e) if side[j] and j != picked]
                 before += [e[picked]] if picked is not None and side[picked] else []
             median = why.finite_median(np.concatenate(offs)) if offs else np.nan
-            tr.lengths = np.concatenate(lengths)  # the perturbations' drive lengths: the frozen trials'
             ends, before = np.array(ends).reshape(-1, 2), np.array(before).reshape(-1, 2)
             g = np.random.default_rng([LANDING_SEED, tr.seed])
             sample = ends[np.sort(g.choice(len(ends), min(LANDING_ENDS, len(ends)), replace=False))]
             segments = np.concatenate(segments) if explore else None
 
             def flow(points, key):  # each end's generator keyed by its place: the sample's from 0, the others' after
-                return tr.perturbed(points, range(key, key + len(points)), LANDING_FLOWS, median, segments) \
-                    if len(points) else []
+                return tr.perturbed(points, range(key, key + len(points)), LANDING_FLOWS, median, segments,
+                                    lengths=np.concatenate(lengths)) if len(points) else []
             out[tr.seed] = (median, len(ends), flow(sample, 0), flow(before, LANDING_ENDS))
     return out
 

@@ -672,20 +672,15 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
             for o, m, sh, pt, e, ln in zip(outcome, made, share, p, extent, path)]
 
 
-def drive_lengths(res, idx, traj):
+def drive_lengths(res, idx, traj, decisions=None):
     """The distances (m) a trial's drives covered: from a drive's first step to
     decision_steps steps on, for each of its decisions with outcome "drive" whose span
-    the path holds."""
+    the path holds (its decisions: res.decisions, or `decisions` if given)."""
     steps = _drive_steps(res)[res.trials.loc[idx, "variant"]]
-    d = res.decisions(idx)
+    d = res.decisions(idx) if decisions is None else decisions
     s = d[d.outcome == "drive"].step.to_numpy() - 1
     s = s[s + steps < len(traj)]
     return np.hypot(*(traj[s + steps, :2] - traj[s, :2]).T)
-
-
-def drive_length(res, idx, traj):
-    """The median of drive_lengths (NaN without a drive)."""
-    return finite_median(drive_lengths(res, idx, traj))
 
 
 def perturbations(n, decisions, median_deg, lengths, seed):
@@ -735,14 +730,14 @@ def segment_lengths(traj, dominant, steps):
     return np.asarray(out, float)
 
 
-def escape_ends(res, idx, traj, start):
+def escape_ends(res, idx, traj, start, decisions=None):
     """Where each of a trial's loop escapes started and where it left the agent, and what
     followed: (the starts, N x 2: the pose before the step of the escape's loop decision;
     the ends, N x 2: the pose before the step of the first decision after it, or the
     trial's last pose if none followed; whether the escape let the agent out, N: the trial
     reached the goal with no loop decision after it). `start`: the trial's start pose, the
-    pose before its first step."""
-    d = res.decisions(idx)
+    pose before its first step. `decisions`: the trial's res.decisions, if read already."""
+    d = res.decisions(idx) if decisions is None else decisions
     steps, loops = d.step.to_numpy(), np.flatnonzero(d.outcome.to_numpy() == "loop")
     poses = np.vstack([np.asarray(start, float)[:2], traj[:, :2]])  # poses[k]: after k counted steps
     starts = poses[steps[loops] - 1].reshape(-1, 2)
@@ -753,25 +748,26 @@ def escape_ends(res, idx, traj, start):
     return starts, np.asarray(ends, float).reshape(-1, 2), out
 
 
-def start_side_escapes(res, idx, traj, world):
+def start_side_escapes(res, idx, traj, world, decisions=None):
     """A trial's decisions on the start's side of the wall's line, and its loop escapes
     begun there (a decision's pose: the pose before the step of its command, as
     escape_ends has it): (the decisions made there, the escapes begun there, those
-    escapes' starts, N x 2)."""
-    d = res.decisions(idx)
+    escapes' starts, N x 2). `decisions`: the trial's res.decisions, if read already."""
+    d = res.decisions(idx) if decisions is None else decisions
     at = np.vstack([np.asarray(world.start, float)[:2], traj[:, :2]])[d.step.to_numpy() - 1].reshape(-1, 2)
     side = on_start_side(at, world)
     loop = side & (d.outcome.to_numpy() == "loop")
     return int(side.sum()), int(loop.sum()), at[loop]
 
 
-def escape_before_crossing(res, idx, traj, world):
+def escape_before_crossing(res, idx, traj, world, decisions=None):
     """A trial's loop escapes begun on the start's side of the wall's line, and which of them
     came last at or before the path's last crossing off that side (last_crossing): (their
     starts, N x 2, and ends, N x 2, as escape_ends has them; the index of that escape among
-    them, None if the path never crossed or no such escape came before)."""
-    starts, ends, _ = escape_ends(res, idx, traj, world.start)
-    d = res.decisions(idx)
+    them, None if the path never crossed or no such escape came before). `decisions`: the
+    trial's res.decisions, if read already."""
+    d = res.decisions(idx) if decisions is None else decisions
+    starts, ends, _ = escape_ends(res, idx, traj, world.start, decisions=d)
     steps = d.step.to_numpy()[d.outcome.to_numpy() == "loop"]
     side = on_start_side(starts, world) if len(starts) else np.zeros(0, bool)
     k = last_crossing(traj, world, world.start)
@@ -1110,14 +1106,16 @@ def reversals_before(traj, dominant, step, drive_steps, last=LAST_DECISIONS):
     return len(turns), sum(t > REVERSAL_DEG for t in turns)
 
 
-def _episode_paths(res, first_episode=0, world=None):
+def _episode_paths(res, first_episode=0, world=None, seed=None):
     """((variant, seed, strategy), trials row, path, dominant scales, goal) of each first
-    attempt that did not fail, from `first_episode` on (of `world` alone, if given), in a
-    file that keeps paths."""
+    attempt that did not fail, from `first_episode` on (of `world` alone, and of root seed
+    `seed` alone, if given), in a file that keeps paths."""
     t = res.trials
     t = t[(t.attempt == 0) & ~t.failed & (t["index"] >= first_episode)]
     if world is not None:
         t = t[t.world == world]
+    if seed is not None:
+        t = t[t.root_seed == seed]
     for idx, row in t.iterrows():
         data, _ = res.trajectory_arrays(idx)
         if data is not None:

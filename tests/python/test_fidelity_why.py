@@ -2066,7 +2066,7 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(set(np.unique(points[:, 1])), set(np.arange(-9.0, -0.5, 1.0)))
         self.assertTrue(np.all(why.wall_distance(points, world) >= why.BODY_RADIUS_M))
 
-    def test_the_drive_length_is_the_median_distance_of_a_drives_steps(self):
+    def test_the_drive_lengths_are_the_distances_of_the_drives_steps(self):
         import pandas as pd
         import yaml
         from types import SimpleNamespace
@@ -2079,9 +2079,13 @@ class StaticFlow(unittest.TestCase):
         res = SimpleNamespace(trials=pd.DataFrame({"variant": ["v"]}), decisions=lambda idx: d,
                               attrs={"config_yaml": config})
         # drives from steps 1 (1.0 m), 21 and 31 (0 m); the one at 37 runs past the path's end
-        self.assertAlmostEqual(why.drive_length(res, 0, traj), 0.0)
-        d.loc[3, "outcome"] = "loop"
-        self.assertAlmostEqual(why.drive_length(res, 0, traj), 0.5)
+        np.testing.assert_allclose(why.drive_lengths(res, 0, traj), [1.0, 0.0, 0.0], atol=1e-12)
+        self.assertAlmostEqual(why.finite_median(why.drive_lengths(res, 0, traj)), 0.0)
+        # decisions given are read instead of the file's
+        given = d.copy()
+        given.loc[3, "outcome"] = "loop"
+        res.decisions = lambda idx: self.fail("read the file's decisions")
+        np.testing.assert_allclose(why.drive_lengths(res, 0, traj, decisions=given), [1.0, 0.0], atol=1e-12)
 
     def test_an_escape_ends_at_the_next_decision_and_only_the_last_lets_a_successful_trial_out(self):
         import pandas as pd
@@ -2332,6 +2336,8 @@ class EscapeRate(unittest.TestCase):
         # (a loop, not counted), step 7 at (0, 5)
         self.assertEqual((made, escapes), (3, 1))
         np.testing.assert_allclose(starts, [[-1.0, 2.0]])
+        read = SimpleNamespace(decisions=lambda idx: self.fail("read the file's decisions"))
+        self.assertEqual(why.start_side_escapes(read, 0, traj, world, decisions=d)[:2], (3, 1))
 
     def test_the_verdict_asks_no_rank_of_the_rate_and_a_negative_one_of_the_distance(self):
         from msnav import fidelity_report as fr
@@ -2394,6 +2400,12 @@ class EscapeStart(unittest.TestCase):
         np.testing.assert_allclose(starts, [[-1.0, 2.0], [-2.0, 1.0]])
         np.testing.assert_allclose(ends, [[-2.0, 1.0], [2.0, -1.0]])
         self.assertEqual(k, 1)
+        # the trial's decisions given, the file's are not read, and the answer is the same
+        read = SimpleNamespace(decisions=lambda idx: self.fail("read the file's decisions"), trials=res.trials)
+        given = why.escape_before_crossing(read, 0, traj, world, decisions=d)
+        np.testing.assert_allclose(given[0], starts)
+        np.testing.assert_allclose(given[1], ends)
+        self.assertEqual(given[2], 1)
         traj[:, :2] = (-1.0, 2.0)                                # never off the side
         self.assertIsNone(why.escape_before_crossing(res, 0, traj, world)[2])
 
