@@ -2281,21 +2281,22 @@ def code_closure(fn, modules):
 def disk_cached(fn=None, *, files=2):
     """`fn(path, nets_path, *rest)` remembered on disk, in FLOW_CACHE beside `path`, keyed by
     the contents of its first `files` arguments (files: the result file and its networks,
-    and any more), the other arguments, and the code it computes with in this module and
-    fidelity_why (code_closure), so that a report rerun over unchanged files and code does
-    not recompute it, while a change elsewhere in those modules leaves it kept; and in
-    memory for the run. Used bare or as disk_cached(files=...)."""
+    and any more), the other arguments, and the code it computes with in this module,
+    fidelity_why and the modules that read the files (results, networks, maps:
+    code_closure), so that a report rerun over unchanged files and code does not recompute
+    it, while a change elsewhere in those modules leaves it kept; and in memory for the
+    run. Used bare or as disk_cached(files=...)."""
     if fn is None:
         return functools.partial(disk_cached, files=files)
     import pickle
-    from . import fidelity_why
+    from . import fidelity_why, maps, networks, results
     held = {}
 
     def seal():
         """The code fn rests on (code_closure), read once: for this module's functions as
         it is imported (_seal_cache_keys), while the source on disk is the code that runs."""
         if "code" not in held:
-            held["code"] = code_closure(fn, (sys.modules[__name__], fidelity_why))
+            held["code"] = code_closure(fn, (sys.modules[__name__], fidelity_why, results, networks, maps))
         return held["code"]
 
     @functools.lru_cache(maxsize=None)

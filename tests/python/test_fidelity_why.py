@@ -2665,6 +2665,13 @@ class FlowCache(unittest.TestCase):
         with mock.patch.object(why, "trough", lambda: None):              # an unrelated change
             self.assertEqual(fr.code_closure(fr._escape_flows.cached, modules), text)
 
+    def test_the_cache_key_covers_the_code_that_reads_the_files(self):
+        import inspect
+        from msnav import fidelity_report as fr, networks, results
+        sealed = fr._landing_flows.seal()
+        for reached in (results.load, results.Results, networks.load_networks, networks.Networks):
+            self.assertIn(inspect.getsource(reached), sealed)
+
 
 class TrialLearning(unittest.TestCase):
     def test_each_seed_counts_the_trials_that_reached_the_goal_in_each_table(self):
