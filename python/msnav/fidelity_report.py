@@ -1555,7 +1555,9 @@ def why_section(root, results):
         parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the {_and(makers)} "
                      "stages' files (they hold maps or every trial's path), so a new checkout lacks them; "
                      f"{_and(commands)} make them again, the same trials (a trial depends on its configuration "
-                     "and seed alone), and then `--stage report` writes this section whole.\n\n")
+                     "and seed alone), and then `--stage report` writes this section whole; `scripts/fidelity "
+                     "--stage all` does it all in one command, building and running only the stages whose files "
+                     "are missing.\n\n")
     if exp1.exists() or exp2.exists():
         parts.append("From the small runs with maps of `scripts/fidelity --stage why` (msnav's default and "
                      "`authors_code`, one root seed; figures in `docs/fidelity/`).\n\n")

@@ -108,6 +108,43 @@ def assert_the_stage_but_its_output(test, fid, stage, variants, base="screen"):
         test.assertEqual(mine, screen)
 
 
+class StageBuild(unittest.TestCase):
+    """A stage whose files are all there builds and runs nothing (so --stage all on a
+    checkout with some stages done builds only the pinned commits still needed); one
+    with a file missing builds its study's msnav and runs."""
+
+    def main(self, stage, present):
+        import tempfile
+        from unittest import mock
+        fid = load_fidelity_script()
+        calls = []
+        with tempfile.TemporaryDirectory() as tmp:
+            root = Path(tmp)
+            fid.MAIN_RESULTS = root
+            study = fid.study_dir(stage)
+            study.mkdir(parents=True, exist_ok=True)
+            fid.use_study(study)
+            for path in fid.stage_outputs(stage, ["path_efficiency", "policy_learning"])[:present]:
+                path.write_bytes(b"")
+            fakes = {"setup_and_build": lambda: calls.append("build"),
+                     "write_stage": lambda *a: root / "x.yaml", "check_source": lambda *a: None,
+                     "msnav_binary": lambda: "msnav", "log_invocation": lambda *a: None,
+                     "run": lambda *a: calls.append("run"), "map_networks": lambda *a: calls.append("networks")}
+            with mock.patch.multiple(fid, **fakes), mock.patch.object(sys, "argv", ["fidelity", "--stage", stage]):
+                fid.main()
+        return calls
+
+    def test_a_finished_stage_builds_nothing(self):
+        fid = load_fidelity_script()
+        fid.use_study(fid.study_dir("history_map_reading"))
+        outputs = fid.stage_outputs("history_map_reading", ["path_efficiency", "policy_learning"])
+        self.assertEqual([p.name for p in outputs], ["exp1_history_map_reading.h5",
+                                                     "exp1_history_map_reading_networks.h5"])
+        self.assertEqual(self.main("history_map_reading", 2), [])
+        self.assertEqual(self.main("history_map_reading", 1), ["build", "networks"])
+        self.assertEqual(self.main("history_map_reading", 0), ["build", "run", "networks"])
+
+
 class StudySource(unittest.TestCase):
     """The study's pin: the first stage records the binary's commit; a binary of a dirty
     tree, or of a commit whose src/ differs from the pinned one, is refused; one of the
@@ -664,6 +701,7 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_last_commit` and `--stage history_frozen_paths` make them again", text)
             self.assertIn("scripts/fidelity --stage why", text)
+            self.assertIn("`scripts/fidelity --stage all` does it all in one command", text)
             self.assertNotIn("###", text)  # no table without its file
             self.assertIn("exp1_why.h5", err.getvalue())
 
