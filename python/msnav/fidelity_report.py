@@ -3839,6 +3839,10 @@ def whole_mean_test(results):
     parts = [m for m in given if not float(m).is_integer()]
     n = paper.PATH_EFFICIENCY_TRIALS
     exact = sum(abs(m * n - round(m * n)) < 1e-6 for m in parts)  # a mean of n whole counts: a multiple of 1/n
+    # the share of the paper's cells identical that its share of whole means implies, and so the
+    # chance that a whole mean is an identical cell's (a varying cell's mean whole at WHOLE_CHANCE)
+    prior = max(0.0, (whole / len(given) - WHOLE_CHANCE) / (1 - WHOLE_CHANCE))
+    posterior = prior / (prior + (1 - prior) * WHOLE_CHANCE) if prior > 0 else 0.0
     explored = sum(c["explored"] for c in cells.values())
     identical = sum(c["identical"] for c in cells.values())
     worst_said = "-" if not np.isfinite(worst) else f"{100 * worst:.0f}%"
@@ -3858,7 +3862,10 @@ def whole_mean_test(results):
             + f". The other {len(parts)} are all printed to hundredths, and {exact} of them are multiples of "
             f"1/{n}, as exact means of {n} whole step counts are (were their hundredths arbitrary, all "
             f"{len(parts)} would be with a chance of {(n / 100) ** len(parts):.1g}), which fits a text that prints "
-            f"its means exactly. In msnav's files {identical} of {len(cells)} cells are identical, {explored} of "
+            f"its means exactly. If a varying cell's mean is whole one time in {1 / WHOLE_CHANCE:g}, {whole} whole "
+            f"means in {len(given)} say that {100 * prior:.0f}% of the paper's cells were identical, and each whole "
+            f"mean an identical cell's with a chance of {posterior:.2f}. In msnav's files {identical} of "
+            f"{len(cells)} cells are identical, {explored} of "
             "them with trials that explored beyond the sensing-only steps.\n\n",
             "The predictions of docs/fidelity-why.md (\"the whole-mean test\"), written before their computation: "
             f"(a) of the {varying} complete cells whose trials are not identical, between "

@@ -2587,6 +2587,9 @@ class WholeMean(unittest.TestCase):
         # 7 whole of 15: binom.sf(6, 15, 0.05) = 3.5e-6; the varying cell's share (1 of 1) gives 1
         self.assertIn("a chance of 4e-06 at 5.0% each and 1 at 100.0% each", text)
         self.assertIn("2 of 3 cells are identical, 1 of them with trials that explored", text)
+        # 7 of 15 whole: (7/15 - 0.05) / 0.95 = 0.439 identical; 0.439 / (0.439 + 0.561 * 0.05) = 0.94
+        self.assertIn("44% of the paper's cells were identical, and each whole mean an identical cell's with a "
+                      "chance of 0.94", text)
         self.assertIn("1 complete cells whose trials are not identical", text)
         self.assertIn("100.0%, so (a) did not hold", text)
         self.assertIn("(b) held", text)
