@@ -3788,6 +3788,23 @@ def whole_cells(trials, n=paper.PATH_EFFICIENCY_TRIALS):
     return out
 
 
+def whole_agreement(cells, means=paper.PATH_EFFICIENCY):
+    """How each variant's cells match the paper's whole and other means, seed by seed:
+    {variant: [(root seed, the paper's cells where msnav's is identical exactly where the
+    paper's mean is whole, the whole ones of them, the others of them)]}, over the cells
+    with a paper mean."""
+    given = {(w, s): float(m).is_integer() for w, by in means.items() for s, m in by.items() if m is not None}
+    out = {}
+    for (v, seed, w, s), c in sorted(cells.items()):
+        if (w, s) not in given:
+            continue
+        rows = out.setdefault(v, {})
+        agree, whole, other = rows.get(seed, (0, 0, 0))
+        match = c["identical"] == given[(w, s)]
+        rows[seed] = (agree + match, whole + (match and given[(w, s)]), other + (match and not given[(w, s)]))
+    return {v: [(seed,) + r for seed, r in sorted(rows.items())] for v, rows in out.items()}
+
+
 def whole_mean_verdict(cells, share=WHOLE_SHARE, at_most=WHOLE_DRAW_FREE_AT_MOST, code=WHOLE_CODE,
                        world="env4_occluded_goal", strategies=("small", "medium", "multiscale")):
     """The whole-mean test's predictions (docs/fidelity-why.md): (a) of the complete cells
@@ -3846,6 +3863,9 @@ def whole_mean_test(results):
     explored = sum(c["explored"] for c in cells.values())
     identical = sum(c["identical"] for c in cells.values())
     worst_said = "-" if not np.isfinite(worst) else f"{100 * worst:.0f}%"
+    agreement = [[f"`{v}`", ", ".join(str(seed) for seed, *_ in r), ", ".join(str(a) for _, a, _, _ in r),
+                  ", ".join(str(w) for _, _, w, _ in r), ", ".join(str(o) for _, _, _, o in r)]
+                 for v, r in whole_agreement(cells).items()]
     return ["#### The whole-mean test\n\n",
             f"Every full-size Experiment 1 file of the study (the {_and(list(WHOLE_STAGES))} stages, the history "
             "stage's and the loops study's full-size trials): a cell is a variant, root seed, world and strategy; its "
@@ -3867,6 +3887,11 @@ def whole_mean_test(results):
             f"mean an identical cell's with a chance of {posterior:.2f}. In msnav's files {identical} of "
             f"{len(cells)} cells are identical, {explored} of "
             "them with trials that explored beyond the sensing-only steps.\n\n",
+            f"Each variant seed by seed: of the paper's {len(given)} cells, those where msnav's cell is identical "
+            f"exactly where the paper's mean is whole, and of them the {whole} whole ones (identical in msnav) and "
+            f"the {len(given) - whole} others (varying in msnav). A rule that called every cell varying would "
+            f"match {len(given) - whole}.\n\n",
+            _table(["variant", "root seeds", "cells matched", "whole ones", "others"], agreement), "\n",
             "The predictions of docs/fidelity-why.md (\"the whole-mean test\"), written before their computation: "
             f"(a) of the {varying} complete cells whose trials are not identical, between "
             f"{100 * WHOLE_SHARE[0]:g}% and {100 * WHOLE_SHARE[1]:g}% have a whole-number mean: "

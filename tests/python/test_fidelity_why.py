@@ -2594,6 +2594,10 @@ class WholeMean(unittest.TestCase):
         self.assertIn("100.0%, so (a) did not hold", text)
         self.assertIn("(b) held", text)
         self.assertIn("so (c) could not be asked", text)
+        # default: seed 1's Env 4 medium identical where the paper's 2616 is whole; seed 2's not
+        self.assertIn("| `default` | 1, 2 | 1, 0 | 1, 0 | 0, 0 |", text)
+        self.assertIn("| `mine` | 1 | 1 | 1 | 0 |", text)
+        self.assertIn("A rule that called every cell varying would match 8.", text)
 
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
