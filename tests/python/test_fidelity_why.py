@@ -2576,28 +2576,31 @@ class WholeMean(unittest.TestCase):
                       ignore_index=True)
         patch_all(self, fr, {"_whole_trials": lambda results: t})
         text = "".join(fr.whole_mean_test(Path("/nonexistent")))
-        # the paper's Env 4 medium mean 2616 is whole; default identical at 1 of its 2 seeds; the
-        # table's columns: the shown variants present, then the others
-        self.assertIn("| world | strategy | paper | whole | `default` | the others |", text)
-        self.assertIn("| env4 | medium | 2616 | yes | 1 of 2 | 1 of 1 |", text)
-        self.assertIn("| env4 | small | 995 | yes | 0 of 0 | 0 of 0 |", text)
-        self.assertIn("| env3 | small | 838.90 | no |", text)
-        self.assertIn("| env2 | medium | not given | - |", text)
-        self.assertIn("the other 1 variants' cells together (`mine`)", text)
-        # 7 whole of 15: binom.sf(6, 15, 0.05) = 3.5e-6; the varying cell's share (1 of 1) gives 1
-        self.assertIn("a chance of 4e-06 at 5.0% each and 1 at 100.0% each", text)
-        self.assertIn("2 of 3 cells are identical, 1 of them with trials that explored", text)
-        # 7 of 15 whole: (7/15 - 0.05) / 0.95 = 0.439 identical; 0.439 / (0.439 + 0.561 * 0.05) = 0.94
-        self.assertIn("44% of the paper's cells were identical, and each whole mean an identical cell's with a "
-                      "chance of 0.94", text)
-        self.assertIn("1 complete cells whose trials are not identical", text)
-        self.assertIn("100.0%, so (a) did not hold", text)
-        self.assertIn("(b) held", text)
-        self.assertIn("so (c) could not be asked", text)
-        # default: seed 1's Env 4 medium identical where the paper's 2616 is whole; seed 2's not
-        self.assertIn("| `default` | 1, 2 | 1, 0 | 1, 0 | 0, 0 |", text)
-        self.assertIn("| `mine` | 1 | 1 | 1 | 0 |", text)
-        self.assertIn("A rule that called every cell varying would match 8.", text)
+        expected = (
+            # the table's columns: the shown variants present, then the others; the paper's Env 4
+            # medium mean 2616 is whole, and default is identical there at 1 of its 2 seeds
+            "| world | strategy | paper | whole | `default` | the others |",
+            "| env4 | medium | 2616 | yes | 1 of 2 | 1 of 1 |",
+            "| env4 | small | 995 | yes | 0 of 0 | 0 of 0 |",
+            "| env3 | small | 838.90 | no |",
+            "| env2 | medium | not given | - |",
+            "the other 1 variants' cells together (`mine`)",
+            # 7 whole of 15: binom.sf(6, 15, 0.05) = 3.5e-6; the varying cell's share (1 of 1) gives 1
+            "a chance of 4e-06 at 5.0% each and 1 at 100.0% each",
+            "2 of 3 cells are identical, 1 of them with trials that explored",
+            # (7/15 - 0.05) / 0.95 = 0.439 identical; 0.439 / (0.439 + 0.561 * 0.05) = 0.94
+            "44% of the paper's cells were identical, and each whole mean an identical cell's with a chance of 0.94",
+            "1 complete cells whose trials are not identical",
+            "100.0%, so (a) did not hold",
+            "(b) held",
+            "so (c) could not be asked",
+            # default: seed 1's Env 4 medium identical where the paper's 2616 is whole; seed 2's not
+            "| `default` | 1, 2 | 1, 0 | 1, 0 | 0, 0 |",
+            "| `mine` | 1 | 1 | 1 | 0 |",
+            "A rule that called every cell varying would match 8.")
+        for part in expected:
+            self.assertIn(part, text)
+
 
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
