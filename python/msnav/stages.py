@@ -332,11 +332,17 @@ STAGES = {
 }
 
 
-def untracked_files():
-    """(file, stage) of the merged files of the stages git does not track, in stage order:
-    {exp1,exp2}_<stage>.h5 for the kinds each runs (and its _networks.h5 where it writes
-    them), below its study's directory (the main study's, results/fidelity/, or its own
-    there)."""
-    return [(f"{st.study + '/' if st.study else ''}{SHORT[kind]}_{name}{part}.h5", name)
-            for name, st in STAGES.items() if not st.tracked for kind in SHORT if kind in st.sizes
+def stage_outputs(name, kinds=tuple(SHORT)):
+    """The merged files a stage writes for `kinds`, in its study's directory:
+    {exp1,exp2}_<stage>.h5 for the kinds it runs, and its _networks.h5 where it writes them."""
+    st = STAGES[name]
+    return [f"{SHORT[kind]}_{name}{part}.h5" for kind in kinds if kind in st.sizes
             for part in ("", "_networks")[:1 + st.networks]]
+
+
+def untracked_files():
+    """(file, stage) of the merged files of the stages git does not track, in stage order
+    (stage_outputs), below its study's directory (the main study's, results/fidelity/, or
+    its own there)."""
+    return [(f"{st.study + '/' if st.study else ''}{file}", name)
+            for name, st in STAGES.items() if not st.tracked for file in stage_outputs(name)]

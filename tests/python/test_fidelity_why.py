@@ -124,8 +124,8 @@ class StageBuild(unittest.TestCase):
             study = fid.study_dir(stage)
             study.mkdir(parents=True, exist_ok=True)
             fid.use_study(study)
-            for path in fid.stage_outputs(stage, ["path_efficiency", "policy_learning"])[:present]:
-                path.write_bytes(b"")
+            for name in fid.stage_outputs(stage, ["path_efficiency", "policy_learning"])[:present]:
+                (study / name).write_bytes(b"")
             fakes = {"setup_and_build": lambda: calls.append("build"),
                      "write_stage": lambda *a: root / "x.yaml", "check_source": lambda *a: None,
                      "msnav_binary": lambda: "msnav", "log_invocation": lambda *a: None,
@@ -135,11 +135,9 @@ class StageBuild(unittest.TestCase):
         return calls
 
     def test_a_finished_stage_builds_nothing(self):
-        fid = load_fidelity_script()
-        fid.use_study(fid.study_dir("history_map_reading"))
-        outputs = fid.stage_outputs("history_map_reading", ["path_efficiency", "policy_learning"])
-        self.assertEqual([p.name for p in outputs], ["exp1_history_map_reading.h5",
-                                                     "exp1_history_map_reading_networks.h5"])
+        self.assertEqual(stages.stage_outputs("history_map_reading"), ["exp1_history_map_reading.h5",
+                                                                        "exp1_history_map_reading_networks.h5"])
+        self.assertEqual(stages.stage_outputs("final", ["policy_learning"]), ["exp2_final.h5"])
         self.assertEqual(self.main("history_map_reading", 2), [])
         self.assertEqual(self.main("history_map_reading", 1), ["build", "networks"])
         self.assertEqual(self.main("history_map_reading", 0), ["build", "run", "networks"])
