@@ -194,6 +194,15 @@ HISTORY_NO_ESCAPES = [{"name": "authors_at_e97aea1_frozen_no_escapes", "profile"
 # The last commit's escape test: the last commit's profile with no loop ever counted to its limit.
 LAST_COMMIT_NO_ESCAPES = [{"name": "authors_with_loop_detector_as_coded_no_escapes", "profile": "authors_code",
                            "set": {**LOOP_DETECTOR[0]["set"], "params.loop_limit": 100000}}]
+# The mask test: the decision rule of the driver that first set up Experiment 1's saved trials
+# (0db6241: a heading masked within 1.5 m, every scale fused with no validity threshold;
+# docs/experiments.md) on e97aea1's variant, so on the history stage's mappings and trial
+# seeds, in Env 4, every strategy. Its prediction is written in docs/fidelity-why.md before the run.
+HISTORY_MASK = [{"name": "authors_at_e97aea1_mask_1_5", "profile": "authors_code",
+                 "set": {**HISTORY[0]["set"], "params.d_safe": 1.5}},
+                {"name": "authors_at_e97aea1_rule_of_0db6241", "profile": "authors_code",
+                 "set": {**HISTORY[0]["set"], "params.d_safe": 1.5, "params.validity_threshold": 0.0}}]
+HISTORY_MASK_SIZES = {"path_efficiency": ({"worlds": ENV4, **FULL["path_efficiency"]}, None)}
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -327,6 +336,9 @@ STAGES = {
                                             study="history",
                                             label="full mapping, Env 4, the last commit's multiscale agent without "
                                                   "loop escapes or cooldowns (the last commit's escape test)"),
+    "history_mask": Stage(HISTORY_MASK_SIZES, 10, "history_mask", name="final", study="history",
+                          label="full, Env 4, e97aea1's variant with 0db6241's 1.5 m mask, and with no validity "
+                                "threshold too (the mask test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
