@@ -573,6 +573,37 @@ class StudyFiles(unittest.TestCase):
                 self.assertIn("trial_learning: oja_and_adjacency", out.stdout)
                 self.assertIn("place_cells: 500", out.stdout)
 
+    def test_the_mask_stage_changes_e97aea1s_decision_rule_alone_on_the_history_stages_trials(self):
+        """The mask test: the history study, tracked, the history stage's name, size and seeds
+        (so its mappings and trial seeds) in Env 4 alone, and e97aea1's variant with 0db6241's
+        1.5 m mask, then that with no validity threshold: nothing else changed."""
+        import tempfile
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_mask"]
+        self.assertEqual(fid.study_dir("history_mask"), fid.MAIN_RESULTS / "history")
+        self.assertEqual((st.tracked, st.paths, st.name, st.seeds), (True, False, "final", None))
+        variants = fid.stage_variants("path_efficiency", "history_mask")
+        self.assertEqual(variants, stages.HISTORY_MASK)
+        base = stages.HISTORY[0]["set"]
+        changed = [{k: v for k, v in variant["set"].items() if base.get(k) != v} for variant in variants]
+        self.assertEqual(changed, [{"params.d_safe": 1.5}, {"params.d_safe": 1.5, "params.validity_threshold": 0.0}])
+        self.assertTrue(all(variant["profile"] == "authors_code" for variant in variants))
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            history = yaml.safe_load(fid.write_stage("history", "path_efficiency", [1, 2, 3], stages.HISTORY)
+                                     .read_text())
+            path = fid.write_stage("history_mask", "path_efficiency", [1, 2, 3], variants)
+            doc = yaml.safe_load(path.read_text())
+            self.assertEqual([Path(w).name for w in doc["worlds"]], ["env4_occluded_goal.yaml"])
+            self.assertEqual({k: v for k, v in doc.items() if k not in ("output", "worlds", "variants")},
+                             {k: v for k, v in history.items() if k not in ("output", "worlds", "variants")})
+            msnav = os.environ.get("MSNAV_BIN")
+            if msnav:   # every key resolves: config refuses an unknown key with exit 2
+                out = subprocess.run([msnav, "config", str(path)], capture_output=True, text=True)
+                self.assertEqual(out.returncode, 0, out.stderr)
+                self.assertIn("d_safe: 1.5", out.stdout)
+
     def test_git_ignores_the_files_with_paths_and_tracks_the_rest(self):
         """Every file a stage writes (the merged file, its shards, their journals and locks):
         ignored for the stages that keep paths or maps, tracked for the others (locks
