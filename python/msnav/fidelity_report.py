@@ -17,8 +17,8 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, HISTORY_FROZEN, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT,
-                     STAGES, untracked_files)
+from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MASK, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS,
+                     SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1681,6 +1681,7 @@ def why_section(root, results):
     parts.extend(landing_test(results))
     parts.extend(exploring_flow_test(results))
     parts.extend(whole_mean_test(results))
+    parts.extend(mask_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -3754,17 +3755,21 @@ def _whole_trials(results):
     paths = [p for s in WHOLE_STAGES for p in stage_files(results, "path_efficiency", s)]
     paths += [p for p in (merged_file(results / "history", "path_efficiency", "history"),
                           merged_file(results / "loops", "path_efficiency", "loop_detector_final")) if p]
-    from . import fidelity_why as why
-    tables = []
-    for path in paths:
-        with load(path) as res:
-            t, params = res.trials.copy(), why._params(res)
-        t["draw_free"] = t.exploring_steps == t.variant.map({v: int(p["sensing_steps"]) for v, p in params.items()})
-        tables.append(t[~t.failed])
+    tables = [_draw_free_trials(path) for path in paths]
     if not tables:
         return None
     t = pd.concat(tables, ignore_index=True)
     return t.drop_duplicates(WHOLE_KEYS + ["index", "attempt"])
+
+
+def _draw_free_trials(path):
+    """A result file's /trials rows that did not fail, each with `draw_free`: its exploring
+    steps are its variant's sensing-only steps alone."""
+    from . import fidelity_why as why
+    with load(path) as res:
+        t, params = res.trials.copy(), why._params(res)
+    t["draw_free"] = t.exploring_steps == t.variant.map({v: int(p["sensing_steps"]) for v, p in params.items()})
+    return t[~t.failed]
 
 
 def whole_cells(trials, n=paper.PATH_EFFICIENCY_TRIALS):
@@ -3901,6 +3906,99 @@ def whole_mean_test(results):
             f"{_and([f'`{v}`' for v in WHOLE_CODE])}, at every root seed at most "
             f"{100 * WHOLE_DRAW_FREE_AT_MOST:g}% of the Env 4 small, medium and multiscale trials are draw-free: "
             f"at most {worst_said}, so (c) {_verdict(c)}.\n\n"]
+
+
+MASK_IDENTICAL_AT_MOST = 1  # the mask test: (a) a variant's identical Env 4 small, medium and multiscale cells
+MASK_LARGE_TIMEOUTS = (25, 55)  # (b): the large scale's Env 4 time-outs under each variant, of its trials
+MASK_RATIO_ABOVE, MASK_RATIO_SEEDS = 1.1, 2  # (c): multiscale / best single above this at this many seeds or more
+MASK_WHOLE = ("small", "medium", "multiscale")  # the strategies whose paper means in Env 4 are whole
+
+
+def mask_rows(trials, limit_steps=None):
+    """The mask test's cells from Env 4 trials (rows with draw_free, one attempt each under
+    count_timeouts): {(variant, root seed, strategy): {"mean": mean steps, time-outs at the
+    limit; "timeouts"; "trials"; "identical": whole_cells' verdict}} and {(variant, root
+    seed): the multiscale mean over the best single scale's}."""
+    cells = whole_cells(trials)
+    out = {}
+    for (v, seed, _w, s), g in trials.groupby(WHOLE_KEYS):
+        last = g.sort_values("attempt").groupby("index").tail(1)
+        out[(v, seed, s)] = {"mean": float(last.steps.mean()), "timeouts": int(last.timed_out.sum()),
+                             "trials": len(last), "identical": cells[(v, seed, _w, s)]["identical"]}
+    ratios = {}
+    for (v, seed, s), c in out.items():
+        singles = [out[(v, seed, k)]["mean"] for k in ("small", "medium", "large") if (v, seed, k) in out]
+        if s == "multiscale" and singles:
+            ratios[(v, seed)] = c["mean"] / min(singles)
+    return out, ratios
+
+
+def mask_verdict(cells, ratios, variants, identical=MASK_IDENTICAL_AT_MOST, timeouts=MASK_LARGE_TIMEOUTS,
+                 above=MASK_RATIO_ABOVE, seeds=MASK_RATIO_SEEDS, whole=MASK_WHOLE):
+    """The mask test's predictions (docs/fidelity-why.md) for each of `variants`: (a) at most
+    `identical` of its cells of `whole` are identical; (b) its large scale's time-outs lie in
+    `timeouts`; (c) its multiscale ratio is above `above` at `seeds` root seeds or more.
+    {variant: ((a's count, a), (b's count, b), (c's count, c))}."""
+    out = {}
+    for v in variants:
+        n_id = sum(c["identical"] for (cv, _, s), c in cells.items() if cv == v and s in whole)
+        n_to = sum(c["timeouts"] for (cv, _, s), c in cells.items() if cv == v and s == "large")
+        n_r = sum(r > above for (rv, _), r in ratios.items() if rv == v)
+        out[v] = ((n_id, n_id <= identical), (n_to, timeouts[0] <= n_to <= timeouts[1]), (n_r, n_r >= seeds))
+    return out
+
+
+def mask_test(results):
+    """The mask test (the history_mask stage): e97aea1's variant in Env 4 with 0db6241's
+    1.5 m mask, and with no validity threshold too, beside the history stage's Env 4 trials
+    (the same mappings and trial seeds)."""
+    import pandas as pd
+    history = results / "history"
+    paths = [merged_file(history, "path_efficiency", s) for s in ("history", "history_mask")]
+    if None in paths:
+        return []
+    world = "env4_occluded_goal"
+    trials = pd.concat([t[t.world == world] for t in map(_draw_free_trials, paths)], ignore_index=True)
+    seeds = sorted(set(trials[trials.variant.isin([v["name"] for v in HISTORY_MASK])].root_seed))
+    trials = trials[trials.root_seed.isin(seeds)]
+    cells, ratios = mask_rows(trials)
+    variants = [HISTORY[0]["name"]] + [v["name"] for v in HISTORY_MASK]
+    strategies = ["small", "medium", "large", "multiscale"]
+    paper_env4 = paper.PATH_EFFICIENCY[world]
+    rows = []
+    for s in strategies:
+        for seed in seeds:
+            row = [s, str(seed)]
+            for v in variants:
+                c = cells.get((v, seed, s))
+                row.append("-" if c is None else f"{c['mean']:.0f} ({c['timeouts']}; "
+                           f"{'identical' if c['identical'] else 'varying'})")
+            rows.append(row)
+    ratio_rows = [[str(seed)] + [f"{ratios[(v, seed)]:.2f}" if (v, seed) in ratios else "-" for v in variants]
+                  for seed in seeds]
+    verdicts = mask_verdict(cells, ratios, variants[1:])
+    said = "; ".join(
+        f"`{v}`: (a) {a[0]} identical, so (a) {_verdict(a[1])}; (b) {b[0]} time-outs, so (b) {_verdict(b[1])}; "
+        f"(c) above {MASK_RATIO_ABOVE:g} at {c[0]} of {len(seeds)} seeds, so (c) {_verdict(c[1])}"
+        for v, (a, b, c) in verdicts.items())
+    trials_each = int(trials.groupby(WHOLE_KEYS).index.nunique().max())
+    return ["#### The mask test\n\n",
+            "From `scripts/fidelity --stage history_mask` (the history study's code; the history stage's name, so "
+            f"its mappings and trial seeds): e97aea1's variant `{variants[0]}` (the history stage's Env 4 trials), "
+            f"`{variants[1]}` (the same with `d_safe: 1.5`, the mask of 0db6241's driver) and `{variants[2]}` (that "
+            "with `validity_threshold: 0` too, 0db6241's rule: every scale fused), Env 4, every strategy, "
+            f"{trials_each} trials, time-outs counted at the limit as e97aea1's code counts them. Each cell: the "
+            "mean steps (time-outs at the limit), in brackets the time-outs and whether the 20 trials took the same "
+            f"steps. The paper's Env 4 means: {', '.join(f'{k} {m:g}' for k, m in paper_env4.items())}. Wall time: "
+            f"{_wall_time(_times(history), 'exp1_history_mask')}.\n\n",
+            _table(["strategy", "root seed"] + [f"`{v}`" for v in variants], rows), "\n",
+            "The multiscale agent's mean over the best single scale's, seed by seed:\n\n",
+            _table(["root seed"] + [f"`{v}`" for v in variants], ratio_rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the mask test\"), written before the run, under each "
+            f"variant: (a) at most {MASK_IDENTICAL_AT_MOST} of the {len(MASK_WHOLE) * len(seeds)} Env 4 "
+            f"{_and(list(MASK_WHOLE))} cells identical; (b) the large scale's time-outs between "
+            f"{MASK_LARGE_TIMEOUTS[0]} and {MASK_LARGE_TIMEOUTS[1]} of {trials_each * len(seeds)}; (c) the "
+            f"multiscale ratio above {MASK_RATIO_ABOVE:g} at {MASK_RATIO_SEEDS} seeds or more. {said}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -2631,6 +2631,70 @@ class WholeMean(unittest.TestCase):
             self.assertIn(part, text)
 
 
+def mask_cell(variant, seed, strategy, steps, timed_out=()):
+    """One Env 4 cell's trials for the mask test: trial i took steps[i], timed out where its
+    index is in `timed_out`."""
+    t = whole_rows(variant, seed, "env4_occluded_goal", strategy, steps)
+    t["timed_out"] = t["index"].isin(list(timed_out))
+    t["reached_goal"] = ~t.timed_out
+    return t
+
+
+class Mask(unittest.TestCase):
+    def cells(self, variant="m", seed=1):
+        import pandas as pd
+        return pd.concat([mask_cell(variant, seed, "small", [100] * 20),                 # identical
+                          mask_cell(variant, seed, "medium", [200] * 19 + [260]),        # varying, mean 203
+                          mask_cell(variant, seed, "large", [1000] * 10 + [500] * 10,    # 10 time-outs, mean 750
+                                    timed_out=range(10)),
+                          mask_cell(variant, seed, "multiscale", [300] * 20)], ignore_index=True)
+
+    def test_rows_count_time_outs_at_the_limit_and_the_ratio_to_the_best_single_scale(self):
+        from msnav import fidelity_report as fr
+        cells, ratios = fr.mask_rows(self.cells())
+        self.assertEqual(cells[("m", 1, "medium")], {"mean": 203.0, "timeouts": 0, "trials": 20, "identical": False})
+        self.assertEqual(cells[("m", 1, "large")], {"mean": 750.0, "timeouts": 10, "trials": 20, "identical": False})
+        self.assertTrue(cells[("m", 1, "small")]["identical"] and cells[("m", 1, "multiscale")]["identical"])
+        self.assertEqual(ratios, {("m", 1): 3.0})                   # 300 over the small scale's 100
+
+    def test_the_verdict_asks_each_variant_the_three_parts(self):
+        from msnav import fidelity_report as fr
+        cells, ratios = fr.mask_rows(self.cells())
+        # two identical cells of the three asked; 10 time-outs; the ratio 3 above 1.1 at one seed
+        self.assertEqual(fr.mask_verdict(cells, ratios, ["m"]), {"m": ((2, False), (10, False), (1, False))})
+        self.assertEqual(fr.mask_verdict(cells, ratios, ["m"], identical=2, timeouts=(5, 15), seeds=1),
+                         {"m": ((2, True), (10, True), (1, True))})
+        self.assertEqual(fr.mask_verdict(cells, ratios, ["m"], whole=("medium",), above=3.0)["m"][0::2],
+                         ((0, True), (0, False)))                  # the ratio must lie above, not at
+
+    def test_the_section_sets_each_variant_beside_the_history_stages_trials(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        base, wide = stages.HISTORY[0]["name"], stages.HISTORY_MASK[0]["name"]
+        files = {"history": pd.concat([self.cells(base, 1), self.cells(base, 9),      # seed 9: not the test's
+                                       mask_cell(base, 1, "small", [5] * 20).assign(world="env1_open")]),
+                 "history_mask": self.cells(wide, 1)}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
+                             "_draw_free_trials": lambda path: files[path.name], "_times": lambda d: {}})
+        text = "".join(fr.mask_test(Path("/nonexistent")))
+        for part in ("| strategy | root seed | `authors_at_e97aea1` | `authors_at_e97aea1_mask_1_5` | "
+                     "`authors_at_e97aea1_rule_of_0db6241` |",
+                     "| large | 1 | 750 (10; varying) | 750 (10; varying) | - |",
+                     "| small | 1 | 100 (0; identical) | 100 (0; identical) | - |",
+                     "| 1 | 3.00 | 3.00 | - |",
+                     "The paper's Env 4 means: small 995, medium 2616, large 3752.35, multiscale 780",
+                     "`authors_at_e97aea1_mask_1_5`: (a) 2 identical, so (a) did not hold; (b) 10 time-outs, so (b) "
+                     "did not hold; (c) above 1.1 at 1 of 1 seeds, so (c) did not hold",
+                     "(b) the large scale's time-outs between 25 and 55 of 20"):
+            self.assertIn(part, text)
+        self.assertNotIn("| 9 |", text)
+        files.pop("history_mask")
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: None if stage == "history_mask" else stage})
+        self.assertEqual(fr.mask_test(Path("/nonexistent")), [])
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
