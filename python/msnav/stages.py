@@ -203,6 +203,11 @@ HISTORY_MASK = [{"name": "authors_at_e97aea1_mask_1_5", "profile": "authors_code
                 {"name": "authors_at_e97aea1_rule_of_0db6241", "profile": "authors_code",
                  "set": {**HISTORY[0]["set"], "params.d_safe": 1.5, "params.validity_threshold": 0.0}}]
 HISTORY_MASK_SIZES = {"path_efficiency": ({"worlds": ENV4, **FULL["path_efficiency"]}, None)}
+# The mapping-hours test: e97aea1's variant mapped for the 4 h + 4 h its controller set when
+# Experiment 1's saved trials were set up (docs/fidelity-why.md), at the history stage's name,
+# size and seeds, every world. Its prediction is written in docs/fidelity-why.md before the run.
+HISTORY_MAPPED_4H = [{"name": "authors_at_e97aea1_mapped_4h", "profile": "authors_code",
+                      "set": {**HISTORY[0]["set"], "mapping.oja_hours": 4.0, "mapping.adjacency_hours": 4.0}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -339,6 +344,10 @@ STAGES = {
     "history_mask": Stage(HISTORY_MASK_SIZES, 10, "history_mask", name="final", study="history",
                           label="full, Env 4, e97aea1's variant with 0db6241's 1.5 m mask, and with no validity "
                                 "threshold too (the mask test)"),
+    "history_mapped_4h": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 10, "history_mapped_4h",
+                               name="final", study="history",
+                               label="full, Experiment 1 as e97aea1 ran it, mapped for 4 h + 4 h (the mapping-hours "
+                                     "test)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
