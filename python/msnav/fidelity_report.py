@@ -17,8 +17,8 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MASK, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS,
-                     SHORT, STAGES, untracked_files)
+from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MASK, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
+                     LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1682,6 +1682,7 @@ def why_section(root, results):
     parts.extend(exploring_flow_test(results))
     parts.extend(whole_mean_test(results))
     parts.extend(mask_test(results))
+    parts.extend(mapping_hours_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -3999,6 +4000,59 @@ def mask_test(results):
             f"{_and(list(MASK_WHOLE))} cells identical; (b) the large scale's time-outs between "
             f"{MASK_LARGE_TIMEOUTS[0]} and {MASK_LARGE_TIMEOUTS[1]} of {trials_each * len(seeds)}; (c) the "
             f"multiscale ratio above {MASK_RATIO_ABOVE:g} at {MASK_RATIO_SEEDS} seeds or more. {said}.\n\n"]
+
+
+MAPPED_MATCH_AT_MOST = 10  # the mapping-hours test: (d) the paper's cells a variant matches at most, at every seed
+
+
+def mapping_hours_verdict(cells, ratios, agreement, variant, at_most=MAPPED_MATCH_AT_MOST):
+    """The mapping-hours test's predictions (docs/fidelity-why.md) for `variant`: the mask
+    test's three parts in Env 4 (mask_verdict over mask_rows' `cells` and `ratios`), and (d)
+    at every root seed it matches at most `at_most` of the paper's cells (whole_agreement's
+    rows). ((a), (b), (c), (d's largest match, d)): d None when it cannot be asked."""
+    a, b, c = mask_verdict(cells, ratios, [variant])[variant]
+    matched = [m for _, m, _, _ in agreement.get(variant, [])]
+    return a, b, c, (max(matched) if matched else None, all(m <= at_most for m in matched) if matched else None)
+
+
+def mapping_hours_test(results):
+    """The mapping-hours test (the history_mapped_4h stage): e97aea1's variant mapped for
+    4 h + 4 h beside the history stage's 3 h + 3 h, on the same trial seeds."""
+    import pandas as pd
+    history = results / "history"
+    paths = [merged_file(history, "path_efficiency", s) for s in ("history", "history_mapped_4h")]
+    if None in paths:
+        return []
+    base, longer = HISTORY[0]["name"], HISTORY_MAPPED_4H[0]["name"]
+    trials = pd.concat(map(_draw_free_trials, paths), ignore_index=True)
+    seeds = sorted(set(trials[trials.variant == longer].root_seed))
+    trials = trials[trials.root_seed.isin(seeds) & trials.variant.isin([base, longer])]
+    claims = _claims_of(history, "path_efficiency", ("history", "history_mapped_4h")).get("at_limit", {})
+    claims = {v: {s: c for s, c in claims[v].items() if s in seeds} for v in (base, longer) if v in claims}
+    order = [v for v in (base, longer) if v in claims]
+    cells, ratios = mask_rows(trials[trials.world == "env4_occluded_goal"])
+    agreement = whole_agreement(whole_cells(trials))
+    a, b, c, d = mapping_hours_verdict(cells, ratios, agreement, longer)
+    rows = [[f"`{v}`", ", ".join(str(seed) for seed, *_ in r), ", ".join(str(m) for _, m, _, _ in r),
+             ", ".join(str(w) for _, _, w, _ in r)] for v, r in agreement.items()]
+    n = len(seeds)
+    return ["#### The mapping-hours test\n\n",
+            "From `scripts/fidelity --stage history_mapped_4h` (the history study's code; the history stage's name, "
+            f"so its trial seeds and mapping seeds): `{longer}`, e97aea1's variant with each world mapped for 4 h + "
+            f"4 h (`mapping.oja_hours` and `mapping.adjacency_hours` 4), beside `{base}`, the history stage's 3 h + "
+            f"3 h, at root seeds {', '.join(map(str, seeds))}, every world and strategy, 20 trials, time-outs "
+            f"counted at the limit. Wall time: {_wall_time(_times(history), 'exp1_history_mapped_4h')}.\n\n",
+            exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+            "Each variant seed by seed, as in the whole-mean test: of the paper's cells, those where msnav's cell is "
+            "identical exactly where the paper's mean is whole, and of them the whole ones.\n\n",
+            _table(["variant", "root seeds", "cells matched", "whole ones"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the mapping-hours test\"), written before the run: (a) at "
+            f"most {MASK_IDENTICAL_AT_MOST} of the {len(MASK_WHOLE) * n} Env 4 {_and(list(MASK_WHOLE))} cells "
+            f"identical: {a[0]}, so (a) {_verdict(a[1])}; (b) the large scale's Env 4 time-outs between "
+            f"{MASK_LARGE_TIMEOUTS[0]} and {MASK_LARGE_TIMEOUTS[1]}: {b[0]}, so (b) {_verdict(b[1])}; (c) the "
+            f"multiscale ratio in Env 4 above {MASK_RATIO_ABOVE:g} at {MASK_RATIO_SEEDS} seeds or more: at {c[0]} of "
+            f"{n}, so (c) {_verdict(c[1])}; (d) at most {MAPPED_MATCH_AT_MOST} of the paper's cells matched at "
+            f"every seed: at most {'-' if d[0] is None else d[0]}, so (d) {_verdict(d[1])}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -2695,6 +2695,50 @@ class Mask(unittest.TestCase):
         self.assertEqual(fr.mask_test(Path("/nonexistent")), [])
 
 
+class MappingHours(unittest.TestCase):
+    def test_the_verdict_adds_the_cells_matched_to_the_mask_tests_parts(self):
+        from msnav import fidelity_report as fr
+        cells, ratios = fr.mask_rows(Mask().cells("m4"))
+        agreement = {"m4": [(1, 9, 2, 7), (2, 11, 4, 7)], "other": [(1, 15, 7, 8)]}
+        a, b, c, d = fr.mapping_hours_verdict(cells, ratios, agreement, "m4")
+        self.assertEqual((a, b, c), ((2, False), (10, False), (1, False)))
+        self.assertEqual(d, (11, False))                           # 11 matched at seed 2, above 10
+        self.assertEqual(fr.mapping_hours_verdict(cells, ratios, agreement, "m4", at_most=11)[3], (11, True))
+        self.assertEqual(fr.mapping_hours_verdict(cells, ratios, {}, "m4")[3], (None, None))
+
+    def test_the_section_sets_the_longer_mapping_beside_the_history_stage_at_its_seeds(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        base, longer = stages.HISTORY[0]["name"], stages.HISTORY_MAPPED_4H[0]["name"]
+        # the paper's Env 1 medium mean (480) is whole: identical there matches; its small (1605.35) is not
+        env1 = lambda v, seed, strategy, steps: mask_cell(v, seed, strategy, steps).assign(world="env1_open")  # noqa
+        files = {"history": pd.concat([Mask().cells(base, 1), Mask().cells(base, 2),
+                                       env1(base, 1, "medium", [480] * 20)]),
+                 "history_mapped_4h": pd.concat([Mask().cells(longer, 1), env1(longer, 1, "medium", [470] * 19 + [490]),
+                                                 env1(longer, 1, "small", [1600] * 20)])}
+        claims = {"at_limit": {base: {1: "c1", 2: "c2"}, longer: {1: "c3"}}}
+        seen = {}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
+                             "_draw_free_trials": lambda path: files[path.name], "_times": lambda d: {},
+                             "_claims_of": lambda where, kind, st: claims,
+                             "exp1_section": lambda c, order: seen.setdefault("claims", (c, order)) and "CLAIMS",
+                             "exp1_means": lambda c, order: "MEANS"})
+        text = "".join(fr.mapping_hours_test(Path("/nonexistent")))
+        self.assertEqual(seen["claims"], ({base: {1: "c1"}, longer: {1: "c3"}}, [base, longer]))  # seed 2: not run
+        for part in ("CLAIMS", "MEANS", f"beside `{base}`, the history stage's 3 h + 3 h, at root seeds 1,",
+                     # base at seed 1: Env 4 small and multiscale identical where whole (2), Env 4 medium and
+                     # large varying (large's paper mean is not whole: 1 match), Env 1 medium identical (1),
+                     # and the other 10 cells of the paper, absent, not counted
+                     f"| `{base}` | 1 | 4 | 3 |", f"| `{longer}` | 1 | 3 | 2 |",
+                     "(a) at most 1 of the 3 Env 4 small, medium and multiscale cells identical: 2, so (a) did not",
+                     "(d) at most 10 of the paper's cells matched at every seed: at most 3, so (d) held"):
+            self.assertIn(part, text)
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: None if stage == "history" else stage})
+        self.assertEqual(fr.mapping_hours_test(Path("/nonexistent")), [])
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
