@@ -208,6 +208,8 @@ HISTORY_MASK_SIZES = {"path_efficiency": ({"worlds": ENV4, **FULL["path_efficien
 # size and seeds, every world. Its prediction is written in docs/fidelity-why.md before the run.
 HISTORY_MAPPED_4H = [{"name": "authors_at_e97aea1_mapped_4h", "profile": "authors_code",
                       "set": {**HISTORY[0]["set"], "mapping.oja_hours": 4.0, "mapping.adjacency_hours": 4.0}}]
+# Its replication: both mappings at root seeds new to both (RIVAL_SEEDS), on the same trials.
+HISTORY_MAPPINGS = HISTORY + HISTORY_MAPPED_4H
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -348,6 +350,10 @@ STAGES = {
                                name="final", study="history",
                                label="full, Experiment 1 as e97aea1 ran it, mapped for 4 h + 4 h (the mapping-hours "
                                      "test)"),
+    "history_mapped_4h_more": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 10, "history_mappings",
+                                    seeds=RIVAL_SEEDS, name="final", study="history",
+                                    label="full, Experiment 1 as e97aea1 ran it, mapped for 3 h + 3 h and for 4 h "
+                                          "+ 4 h, at more seeds (the mapping-hours replication)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
