@@ -1683,6 +1683,7 @@ def why_section(root, results):
     parts.extend(whole_mean_test(results))
     parts.extend(mask_test(results))
     parts.extend(mapping_hours_test(results))
+    parts.extend(mapping_hours_replication(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4053,6 +4054,89 @@ def mapping_hours_test(results):
             f"multiscale ratio in Env 4 above {MASK_RATIO_ABOVE:g} at {MASK_RATIO_SEEDS} seeds or more: at {c[0]} of "
             f"{n}, so (c) {_verdict(c[1])}; (d) at most {MAPPED_MATCH_AT_MOST} of the paper's cells matched at "
             f"every seed: at most {'-' if d[0] is None else d[0]}, so (d) {_verdict(d[1])}.\n\n"]
+
+
+REPLICATION_FEWER_AT_LEAST = 4  # the mapping-hours replication: (R1) seeds with fewer large Env 4 time-outs at 4 h
+REPLICATION_RATIO_AT_LEAST = 4  # (R2) seeds with the 4 h multiscale Env 4 ratio above MASK_RATIO_ABOVE
+REPLICATION_IDENTICAL_AT_MOST = 3  # (R3) identical Env 4 MASK_WHOLE cells under the 4 h mapping
+REPLICATION_MATCH_WITHIN = 1.0  # (R4) the two mappings' mean cells matched differ by at most this
+
+
+def mapping_replication_rows(trials, short, longer):
+    """{root seed: {"timeouts", "ratio", "identical", "matched": {variant: value}}} for the
+    variants `short` and `longer` of `trials` (rows with draw_free, every world): the large
+    scale's Env 4 time-outs, the multiscale Env 4 ratio (mask_rows), the identical Env 4
+    MASK_WHOLE cells and the paper's cells matched (whole_agreement)."""
+    cells, ratios = mask_rows(trials[trials.world == "env4_occluded_goal"])
+    agreement = whole_agreement(whole_cells(trials))
+    out = {}
+    for v in (short, longer):
+        for seed, matched, _, _ in agreement.get(v, []):
+            out.setdefault(seed, {}).setdefault("matched", {})[v] = matched
+    for (v, seed, s), c in cells.items():
+        row = out.setdefault(seed, {})
+        if s == "large":
+            row.setdefault("timeouts", {})[v] = c["timeouts"]
+        row.setdefault("identical", {}).setdefault(v, 0)
+        row["identical"][v] += int(s in MASK_WHOLE and c["identical"])
+    for (v, seed), r in ratios.items():
+        out.setdefault(seed, {}).setdefault("ratio", {})[v] = r
+    return out
+
+
+def mapping_replication_verdict(rows, short, longer, fewer=REPLICATION_FEWER_AT_LEAST,
+                                ratio=REPLICATION_RATIO_AT_LEAST, identical=REPLICATION_IDENTICAL_AT_MOST,
+                                within=REPLICATION_MATCH_WITHIN):
+    """The replication's predictions (docs/fidelity-why.md) over mapping_replication_rows:
+    (R1) at `fewer` seeds or more the large scale's Env 4 time-outs are fewer under `longer`
+    than under `short`; (R2) at `ratio` seeds or more `longer`'s multiscale ratio is above
+    MASK_RATIO_ABOVE; (R3) at most `identical` identical cells under `longer`; (R4) the two
+    mean counts of cells matched differ by at most `within`. [(its count, held)] for each."""
+    get = lambda key, v, seed: rows[seed].get(key, {}).get(v)  # noqa: E731
+    both = [s for s in rows if get("timeouts", short, s) is not None and get("timeouts", longer, s) is not None]
+    n1 = sum(get("timeouts", longer, s) < get("timeouts", short, s) for s in both)
+    n2 = sum((get("ratio", longer, s) or 0) > MASK_RATIO_ABOVE for s in rows)
+    n3 = sum(get("identical", longer, s) or 0 for s in rows)
+    means = [np.mean([m for s in rows if (m := get("matched", v, s)) is not None] or [np.nan]) for v in (short, longer)]
+    gap = float(means[1] - means[0])
+    return [(n1, n1 >= fewer), (n2, n2 >= ratio), (n3, n3 <= identical),
+            (gap, bool(abs(gap) <= within) if np.isfinite(gap) else None)]
+
+
+def mapping_hours_replication(results):
+    """The mapping-hours replication (the history_mapped_4h_more stage): both mappings of
+    e97aea1's variant at root seeds new to both."""
+    history = results / "history"
+    path = merged_file(history, "path_efficiency", "history_mapped_4h_more")
+    if path is None:
+        return []
+    short, longer = HISTORY[0]["name"], HISTORY_MAPPED_4H[0]["name"]
+    rows = mapping_replication_rows(_draw_free_trials(path), short, longer)
+    claims = _claims_of(history, "path_efficiency", ("history_mapped_4h_more",)).get("at_limit", {})
+    order = [v for v in (short, longer) if v in claims]
+    fmt = lambda x: "-" if x is None else (f"{x:.2f}" if isinstance(x, float) else str(x))  # noqa: E731
+    table = [[str(seed)] + [fmt(r.get(key, {}).get(v)) for key in ("timeouts", "ratio", "identical", "matched")
+                            for v in (short, longer)] for seed, r in sorted(rows.items())]
+    header = ["root seed"] + [f"{what}, {h}" for what in ("large t/o", "ratio", "identical", "matched")
+                              for h in ("3 h", "4 h")]
+    (n1, r1), (n2, r2), (n3, r3), (gap, r4) = mapping_replication_verdict(rows, short, longer)
+    return ["#### The mapping-hours replication\n\n",
+            "From `scripts/fidelity --stage history_mapped_4h_more` (the history study's code; the history stage's "
+            f"name): `{short}` (3 h + 3 h) and `{longer}` (4 h + 4 h) at root seeds "
+            f"{', '.join(map(str, sorted(rows)))}, new to both, every world and strategy, 20 trials, time-outs counted "
+            f"at the limit. Wall time: {_wall_time(_times(history), 'exp1_history_mapped_4h_more')}.\n\n",
+            exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+            "Seed by seed, under each mapping: the large scale's Env 4 time-outs (of 20), the multiscale agent's Env 4 "
+            f"mean over the best single scale's, the identical Env 4 {_and(list(MASK_WHOLE))} cells, and the paper's "
+            "cells matched as in the whole-mean test.\n\n",
+            _table(header, table), "\n",
+            "The predictions of docs/fidelity-why.md (\"the mapping-hours replication\"), written before the run: "
+            f"(R1) fewer large-scale Env 4 time-outs under 4 h at {REPLICATION_FEWER_AT_LEAST} seeds or more: at "
+            f"{n1}, so (R1) {_verdict(r1)}; (R2) the 4 h multiscale ratio above {MASK_RATIO_ABOVE:g} at "
+            f"{REPLICATION_RATIO_AT_LEAST} seeds or more: at {n2}, so (R2) {_verdict(r2)}; (R3) at most "
+            f"{REPLICATION_IDENTICAL_AT_MOST} identical cells under 4 h: {n3}, so (R3) {_verdict(r3)}; (R4) the mean "
+            f"cells matched within {REPLICATION_MATCH_WITHIN:g} of each other: 4 h minus 3 h is {gap:+.2f}, so (R4) "
+            f"{_verdict(r4)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -2739,6 +2739,54 @@ class MappingHours(unittest.TestCase):
         self.assertEqual(fr.mapping_hours_test(Path("/nonexistent")), [])
 
 
+class MappingReplication(unittest.TestCase):
+    def trials(self):
+        import pandas as pd
+        longer = lambda seed: pd.concat([  # noqa: E731
+            mask_cell("m4", seed, "small", [100] * 20),                                     # identical
+            mask_cell("m4", seed, "medium", [200] * 19 + [260]),
+            mask_cell("m4", seed, "large", [1000] * 5 + [500] * 15, timed_out=range(5)),    # 5 time-outs
+            mask_cell("m4", seed, "multiscale", [300] * 19 + [310])])                       # varying: 300.5
+        return pd.concat([Mask().cells("m3", 4), Mask().cells("m3", 5), longer(4), longer(5)], ignore_index=True)
+
+    def test_rows_read_each_seeds_time_outs_ratio_identical_cells_and_matches(self):
+        from msnav import fidelity_report as fr
+        rows = fr.mapping_replication_rows(self.trials(), "m3", "m4")
+        self.assertEqual(sorted(rows), [4, 5])
+        r = rows[4]
+        self.assertEqual((r["timeouts"], r["identical"]), ({"m3": 10, "m4": 5}, {"m3": 2, "m4": 1}))
+        self.assertAlmostEqual(r["ratio"]["m4"], 300.5 / 100)
+        # Env 4 alone: small and large match under both; multiscale too under m3 (identical, whole)
+        self.assertEqual(r["matched"], {"m3": 3, "m4": 2})
+
+    def test_the_verdict_asks_the_four_parts(self):
+        from msnav import fidelity_report as fr
+        rows = fr.mapping_replication_rows(self.trials(), "m3", "m4")
+        self.assertEqual(fr.mapping_replication_verdict(rows, "m3", "m4"),
+                         [(2, False), (2, False), (2, True), (-1.0, True)])
+        self.assertEqual(fr.mapping_replication_verdict(rows, "m3", "m4", fewer=2, ratio=2, identical=1, within=0.5),
+                         [(2, True), (2, True), (2, False), (-1.0, False)])
+
+    def test_the_section_tables_the_seeds_and_says_the_verdict(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        t = self.trials().replace({"variant": {"m3": stages.HISTORY[0]["name"],
+                                               "m4": stages.HISTORY_MAPPED_4H[0]["name"]}})
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
+                             "_draw_free_trials": lambda path: t, "_times": lambda d: {},
+                             "_claims_of": lambda where, kind, st: {}, "exp1_section": lambda c, order: "",
+                             "exp1_means": lambda c, order: ""})
+        text = "".join(fr.mapping_hours_replication(Path("/nonexistent")))
+        for part in ("| root seed | large t/o, 3 h | large t/o, 4 h | ratio, 3 h | ratio, 4 h | identical, 3 h |",
+                     "| 4 | 10 | 5 | 3.00 | 3.00 | 2 | 1 | 3 | 2 |",      # 300.5 / 100 printed to hundredths
+                     "at root seeds 4, 5, new to both",
+                     "at 2, so (R1) did not hold", "4 h minus 3 h is -1.00, so (R4) held"):
+            self.assertIn(part, text)
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: None})
+        self.assertEqual(fr.mapping_hours_replication(Path("/nonexistent")), [])
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
