@@ -4120,6 +4120,14 @@ def mapping_hours_replication(results):
     header = ["root seed"] + [f"{what}, {h}" for what in ("large t/o", "ratio", "identical", "matched")
                               for h in ("3 h", "4 h")]
     (n1, r1), (n2, r2), (n3, r3), (gap, r4) = mapping_replication_verdict(rows, short, longer)
+    every = dict(rows)  # with the mapping-hours test's seeds too, for the pooled counts
+    first = [merged_file(history, "path_efficiency", s) for s in ("history", "history_mapped_4h")]
+    if None not in first:
+        import pandas as pd
+        both = pd.concat(map(_draw_free_trials, first), ignore_index=True)
+        seeds = set(both[both.variant == longer].root_seed)
+        every = {**mapping_replication_rows(both[both.root_seed.isin(seeds)], short, longer), **rows}
+    pooled = mapping_pooled(every, short, longer)
     return ["#### The mapping-hours replication\n\n",
             "From `scripts/fidelity --stage history_mapped_4h_more` (the history study's code; the history stage's "
             f"name): `{short}` (3 h + 3 h) and `{longer}` (4 h + 4 h) at root seeds "
@@ -4136,7 +4144,25 @@ def mapping_hours_replication(results):
             f"{REPLICATION_RATIO_AT_LEAST} seeds or more: at {n2}, so (R2) {_verdict(r2)}; (R3) at most "
             f"{REPLICATION_IDENTICAL_AT_MOST} identical cells under 4 h: {n3}, so (R3) {_verdict(r3)}; (R4) the mean "
             f"cells matched within {REPLICATION_MATCH_WITHIN:g} of each other: 4 h minus 3 h is {gap:+.2f}, so (R4) "
-            f"{_verdict(r4)}.\n\n"]
+            f"{_verdict(r4)}.\n\n",
+            f"Over both tests' seeds ({', '.join(map(str, sorted(every)))}): the large scale's Env 4 time-outs are "
+            f"{pooled['timeouts'][0]} of {pooled['trials']} under 3 h and {pooled['timeouts'][1]} under 4 h, fewer "
+            f"under 4 h at {pooled['fewer']} seeds and more at {pooled['more']}; the multiscale agent's Env 4 mean is at "
+            f"most {MASK_RATIO_ABOVE:g} times the best single scale's at {pooled['passed'][0]} seeds under 3 h and "
+            f"{pooled['passed'][1]} under 4 h.\n\n"]
+
+
+def mapping_pooled(rows, short, longer, trials=paper.PATH_EFFICIENCY_TRIALS):
+    """mapping_replication_rows pooled over their seeds: {"timeouts": (short's, longer's)
+    large-scale Env 4 time-outs, "trials": the large scale's trials under each, "fewer" and
+    "more": the seeds with fewer or more under `longer`, "passed": (short's, longer's) seeds
+    whose multiscale Env 4 ratio is at most MASK_RATIO_ABOVE}."""
+    to = [[r.get("timeouts", {}).get(v) for r in rows.values()] for v in (short, longer)]
+    pairs = [(a, b) for a, b in zip(*to) if a is not None and b is not None]
+    passed = tuple(sum(r.get("ratio", {}).get(v, np.inf) <= MASK_RATIO_ABOVE for r in rows.values())
+                   for v in (short, longer))
+    return {"timeouts": (sum(a for a, _ in pairs), sum(b for _, b in pairs)), "trials": trials * len(pairs),
+            "fewer": sum(b < a for a, b in pairs), "more": sum(b > a for a, b in pairs), "passed": passed}
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

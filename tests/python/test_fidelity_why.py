@@ -2767,13 +2767,23 @@ class MappingReplication(unittest.TestCase):
         self.assertEqual(fr.mapping_replication_verdict(rows, "m3", "m4", fewer=2, ratio=2, identical=1, within=0.5),
                          [(2, True), (2, True), (2, False), (-1.0, False)])
 
+    def test_the_pooled_counts_sum_the_seeds_both_mappings_ran(self):
+        from msnav import fidelity_report as fr
+        rows = {1: {"timeouts": {"a": 10, "b": 4}, "ratio": {"a": 2.0, "b": 1.1}},
+                2: {"timeouts": {"a": 3, "b": 5}, "ratio": {"a": 1.05, "b": 3.0}},
+                3: {"timeouts": {"a": 7, "b": 7}},                    # no multiscale row: not passed
+                4: {"timeouts": {"a": 20}, "ratio": {"b": 0.5}}}      # b's large scale absent: not pooled
+        self.assertEqual(fr.mapping_pooled(rows, "a", "b"),
+                         {"timeouts": (20, 16), "trials": 60, "fewer": 1, "more": 1, "passed": (1, 2)})
+
     def test_the_section_tables_the_seeds_and_says_the_verdict(self):
         from pathlib import Path
         from msnav import fidelity_report as fr
         from msnav import stages
         t = self.trials().replace({"variant": {"m3": stages.HISTORY[0]["name"],
                                                "m4": stages.HISTORY_MAPPED_4H[0]["name"]}})
-        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
+        more = lambda results, kind, stage: Path(stage) if stage.endswith("_more") else None  # noqa: E731
+        patch_all(self, fr, {"merged_file": more,
                              "_draw_free_trials": lambda path: t, "_times": lambda d: {},
                              "_claims_of": lambda where, kind, st: {}, "exp1_section": lambda c, order: "",
                              "exp1_means": lambda c, order: ""})
@@ -2781,7 +2791,9 @@ class MappingReplication(unittest.TestCase):
         for part in ("| root seed | large t/o, 3 h | large t/o, 4 h | ratio, 3 h | ratio, 4 h | identical, 3 h |",
                      "| 4 | 10 | 5 | 3.00 | 3.00 | 2 | 1 | 3 | 2 |",      # 300.5 / 100 printed to hundredths
                      "at root seeds 4, 5, new to both",
-                     "at 2, so (R1) did not hold", "4 h minus 3 h is -1.00, so (R4) held"):
+                     "at 2, so (R1) did not hold", "4 h minus 3 h is -1.00, so (R4) held",
+                     # without the first test's files, pooled over the replication's seeds alone
+                     "Over both tests' seeds (4, 5): the large scale's Env 4 time-outs are 20 of 40 under 3 h and 10"):
             self.assertIn(part, text)
         patch_all(self, fr, {"merged_file": lambda results, kind, stage: None})
         self.assertEqual(fr.mapping_hours_replication(Path("/nonexistent")), [])
