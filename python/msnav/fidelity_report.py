@@ -724,7 +724,8 @@ def history_section(results, kinds):
              "trials (docs/experiments.md, \"The code's history\"), at the paper's full size under the finals' name "
              "(their trial seeds), beside the finals' `default` and `authors_code` rows (`scripts/fidelity --stage "
              f"history`), by the code of commit {commit} (`results/fidelity/history/source.json`). Wall times: "
-             f"{walls}.\n\n"]
+             f"{walls}. Its mappings are MODEL.md's 3 h + 3 h; that commit's controller mapped for 4 h + 4 h "
+             "(docs/experiments.md), which \"The mapping-hours test\" runs.\n\n"]
     parts += _claims_tables(claims, "path_efficiency")
     held = history_verdict(claims.get(variant, {}))
     if held is not None:
@@ -4147,8 +4148,8 @@ def mapping_hours_replication(results):
             f"{_verdict(r4)}.\n\n",
             f"Over both tests' seeds ({', '.join(map(str, sorted(every)))}): the large scale's Env 4 time-outs are "
             f"{pooled['timeouts'][0]} of {pooled['trials']} under 3 h and {pooled['timeouts'][1]} under 4 h, fewer "
-            f"under 4 h at {pooled['fewer']} seeds and more at {pooled['more']}; the multiscale agent's Env 4 mean is at "
-            f"most {MASK_RATIO_ABOVE:g} times the best single scale's at {pooled['passed'][0]} seeds under 3 h and "
+            f"under 4 h at {pooled['fewer']} seeds and more at {pooled['more']}; the multiscale agent's Env 4 mean is "
+            f"at most {MASK_RATIO_ABOVE:g} times the best single scale's at {pooled['passed'][0]} seeds under 3 h and "
             f"{pooled['passed'][1]} under 4 h.\n\n"]
 
 
