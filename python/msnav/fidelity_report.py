@@ -17,8 +17,8 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MASK, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files)
+from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK, LOOP_DETECTOR,
+                     LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1685,6 +1685,7 @@ def why_section(root, results):
     parts.extend(mask_test(results))
     parts.extend(mapping_hours_test(results))
     parts.extend(mapping_hours_replication(results))
+    parts.extend(mapping_length_probe(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4164,6 +4165,63 @@ def mapping_pooled(rows, short, longer, trials=paper.PATH_EFFICIENCY_TRIALS):
                    for v in (short, longer))
     return {"timeouts": (sum(a for a, _ in pairs), sum(b for _, b in pairs)), "trials": trials * len(pairs),
             "fewer": sum(b < a for a, b in pairs), "more": sum(b > a for a, b in pairs), "passed": passed}
+
+
+PROBE_FEWER_SEEDS = 6  # the mapping-length probe: (P2) seeds where 6 h's large-scale time-outs are at most 4 h's
+
+
+def probe_timeouts(trials):
+    """{(variant, root seed, strategy): time-outs} of the Env 4 rows of `trials`, each trial
+    index's last attempt."""
+    t = trials[trials.world == "env4_occluded_goal"]
+    last = t.sort_values("attempt").groupby(["variant", "root_seed", "strategy", "index"]).tail(1)
+    return {k: int(v) for k, v in last.groupby(["variant", "root_seed", "strategy"]).timed_out.sum().items()}
+
+
+def probe_verdict(timeouts, four, six, seeds, at_least=PROBE_FEWER_SEEDS):
+    """The probe's predictions (docs/fidelity-why.md) over probe_timeouts at `seeds`, the 4 h
+    variant `four` against the 6 h `six`: (P1) the large scale's pooled time-outs fewer under
+    `six`; (P2) at most `four`'s at `at_least` seeds or more; (P3) the multiscale agent's
+    pooled time-outs fewer under `six`. [(counts, held)]."""
+    get = lambda v, s, k: timeouts.get((v, s, k), 0)  # noqa: E731
+    large = [(get(four, s, "large"), get(six, s, "large")) for s in seeds]
+    multi = [(get(four, s, "multiscale"), get(six, s, "multiscale")) for s in seeds]
+    pooled = lambda pairs: (sum(a for a, _ in pairs), sum(b for _, b in pairs))  # noqa: E731
+    n2 = sum(b <= a for a, b in large)
+    return [(pooled(large), pooled(large)[1] < pooled(large)[0]), (n2, n2 >= at_least),
+            (pooled(multi), pooled(multi)[1] < pooled(multi)[0])]
+
+
+def mapping_length_probe(results):
+    """The mapping-length probe (the history_mapped_6h stage): e97aea1's large and
+    multiscale agents in Env 4 mapped 6 h + 6 h, beside the same mapped 3 h and 4 h (the
+    history and mapping-hours stages) at the same seeds."""
+    import pandas as pd
+    history = results / "history"
+    stages = ("history", "history_mapped_4h", "history_mapped_4h_more", "history_mapped_6h")
+    paths = [merged_file(history, "path_efficiency", s) for s in stages]
+    if None in paths:
+        return []
+    names = [HISTORY[0]["name"], HISTORY_MAPPED_4H[0]["name"], HISTORY_MAPPED_6H[0]["name"]]
+    trials = pd.concat([_draw_free_trials(p) for p in paths], ignore_index=True)
+    timeouts = probe_timeouts(trials.drop_duplicates(WHOLE_KEYS + ["index", "attempt"]))
+    seeds = sorted({s for v, s, _ in timeouts if v == names[2]})
+    rows = [[str(seed)] + [str(timeouts.get((v, seed, k), "-")) for k in ("large", "multiscale") for v in names]
+            for seed in seeds]
+    (p1c, p1), (p2c, p2), (p3c, p3) = probe_verdict(timeouts, names[1], names[2], seeds)
+    return ["#### The mapping-length probe\n\n",
+            "From `scripts/fidelity --stage history_mapped_6h` (the history study's code; the history stage's name): "
+            f"`{names[2]}`, e97aea1's variant mapped for 6 h + 6 h, a diagnostic with no source, its large and "
+            "multiscale agents in Env 4, 20 trials, beside the same trials mapped for 3 h + 3 h and 4 h + 4 h (the "
+            "history and mapping-hours stages). Each seed: the trials that timed out, of 20. Wall time: "
+            f"{_wall_time(_times(history), 'exp1_history_mapped_6h')}.\n\n",
+            _table(["root seed"] + [f"{k}, {h}" for k in ("large", "multiscale") for h in ("3 h", "4 h", "6 h")], rows),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the mapping-length probe\"), written before the run: (P1) the "
+            f"large scale's time-outs pooled over the seeds fewer under 6 h than under 4 h: {p1c[1]} against "
+            f"{p1c[0]}, so (P1) {_verdict(p1)}; (P2) at most 4 h's at {PROBE_FEWER_SEEDS} seeds or more: at {p2c}, "
+            f"so (P2) {_verdict(p2)}; (P3) the multiscale agent's pooled time-outs fewer under 6 h: {p3c[1]} against "
+            f"{p3c[0]}, so (P3) {_verdict(p3)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -210,6 +210,12 @@ HISTORY_MAPPED_4H = [{"name": "authors_at_e97aea1_mapped_4h", "profile": "author
                       "set": {**HISTORY[0]["set"], "mapping.oja_hours": 4.0, "mapping.adjacency_hours": 4.0}}]
 # Its replication: both mappings at root seeds new to both (RIVAL_SEEDS), on the same trials.
 HISTORY_MAPPINGS = HISTORY + HISTORY_MAPPED_4H
+# The mapping-length probe: the same mapped for 6 h + 6 h, a diagnostic with no source
+# (docs/fidelity-why.md), in Env 4, the large and multiscale agents, at the tests' seeds 1-9.
+HISTORY_MAPPED_6H = [{"name": "authors_at_e97aea1_mapped_6h", "profile": "authors_code",
+                      "set": {**HISTORY[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 6.0}}]
+HISTORY_MAPPED_6H_SIZES = {"path_efficiency": ({"worlds": ENV4, "trials": 20, "strategies": ["large", "multiscale"]},
+                                               None)}
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -354,6 +360,10 @@ STAGES = {
                                     seeds=RIVAL_SEEDS, name="final", study="history",
                                     label="full, Experiment 1 as e97aea1 ran it, mapped for 3 h + 3 h and for 4 h "
                                           "+ 4 h, at more seeds (the mapping-hours replication)"),
+    "history_mapped_6h": Stage(HISTORY_MAPPED_6H_SIZES, 10, "history_mapped_6h", seeds=MAP_READING_SEEDS,
+                               name="final", study="history",
+                               label="full mapping of 6 h + 6 h, Env 4, e97aea1's large and multiscale agents (the "
+                                     "mapping-length probe, no source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

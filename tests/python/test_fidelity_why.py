@@ -2799,6 +2799,48 @@ class MappingReplication(unittest.TestCase):
         self.assertEqual(fr.mapping_hours_replication(Path("/nonexistent")), [])
 
 
+class MappingLength(unittest.TestCase):
+    def test_time_outs_count_each_trials_last_attempt_in_env4(self):
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        t = pd.concat([mask_cell("a", 1, "large", [900] * 3 + [100] * 17, timed_out=range(3)),
+                       mask_cell("a", 1, "small", [900] * 5 + [100] * 15, timed_out=range(5)).assign(world="env1_open"),
+                       whole_rows("a", 1, "env4_occluded_goal", "multiscale", [100] * 20,
+                                  attempts={0: [(900, False), (100, True)]})])
+        t["timed_out"] = t.timed_out.fillna(~t.reached_goal).astype(bool)
+        # the Env 1 cell is not counted; the multiscale trial that timed out once, then reached it, counts once
+        self.assertEqual(fr.probe_timeouts(t), {("a", 1, "large"): 3, ("a", 1, "multiscale"): 0})
+
+    def test_the_verdict_pools_the_seeds_and_counts_those_no_worse(self):
+        from msnav import fidelity_report as fr
+        timeouts = {("4", 1, "large"): 10, ("6", 1, "large"): 4, ("4", 2, "large"): 3, ("6", 2, "large"): 5,
+                    ("4", 1, "multiscale"): 2, ("6", 1, "multiscale"): 2}        # seed 2's multiscale: none
+        self.assertEqual(fr.probe_verdict(timeouts, "4", "6", [1, 2]),
+                         [((13, 9), True), (1, False), ((2, 2), False)])
+        self.assertEqual(fr.probe_verdict(timeouts, "4", "6", [1, 2], at_least=1)[1], (1, True))
+
+    def test_the_section_sets_the_three_mappings_side_by_side(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        v3, v4, v6 = (v[0]["name"] for v in (stages.HISTORY, stages.HISTORY_MAPPED_4H, stages.HISTORY_MAPPED_6H))
+        large = lambda v, seed, n: mask_cell(v, seed, "large", [900] * n + [100] * (20 - n), timed_out=range(n))  # noqa
+        files = {"history": large(v3, 1, 18), "history_mapped_4h": large(v4, 1, 12),
+                 "history_mapped_4h_more": pd.concat([large(v3, 4, 20), large(v4, 4, 20)]),
+                 "history_mapped_6h": pd.concat([large(v6, 1, 5), large(v6, 4, 19)])}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
+                             "_draw_free_trials": lambda path: files[path.name], "_times": lambda d: {}})
+        text = "".join(fr.mapping_length_probe(Path("/nonexistent")))
+        for part in ("| root seed | large, 3 h | large, 4 h | large, 6 h | multiscale, 3 h |",
+                     "| 1 | 18 | 12 | 5 | - | - | - |", "| 4 | 20 | 20 | 19 | - | - | - |",
+                     "6 h than under 4 h: 24 against 32, so (P1) held", "at 2, so (P2) did not hold"):
+            self.assertIn(part, text)
+        files.pop("history_mapped_6h")
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: None if stage.endswith("6h") else Path(stage)})
+        self.assertEqual(fr.mapping_length_probe(Path("/nonexistent")), [])
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
