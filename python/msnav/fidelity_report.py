@@ -4206,16 +4206,23 @@ def mapping_length_probe(results):
     trials = pd.concat([_draw_free_trials(p) for p in paths], ignore_index=True)
     timeouts = probe_timeouts(trials.drop_duplicates(WHOLE_KEYS + ["index", "attempt"]))
     seeds = sorted({s for v, s, _ in timeouts if v == names[2]})
+    six = trials[(trials.variant == names[2]) & (trials.world == "env4_occluded_goal")]
+    multi = {seed: (g.steps.mean(), g.steps.nunique() == 1 and bool(g.reached_goal.all()))
+             for seed, g in six[six.strategy == "multiscale"].groupby("root_seed")}
     rows = [[str(seed)] + [str(timeouts.get((v, seed, k), "-")) for k in ("large", "multiscale") for v in names]
+            + ([f"{multi[seed][0]:.0f}", "yes" if multi[seed][1] else "no"] if seed in multi else ["-", "-"])
             for seed in seeds]
     (p1c, p1), (p2c, p2), (p3c, p3) = probe_verdict(timeouts, names[1], names[2], seeds)
     return ["#### The mapping-length probe\n\n",
             "From `scripts/fidelity --stage history_mapped_6h` (the history study's code; the history stage's name): "
             f"`{names[2]}`, e97aea1's variant mapped for 6 h + 6 h, a diagnostic with no source, its large and "
             "multiscale agents in Env 4, 20 trials, beside the same trials mapped for 3 h + 3 h and 4 h + 4 h (the "
-            "history and mapping-hours stages). Each seed: the trials that timed out, of 20. Wall time: "
-            f"{_wall_time(_times(history), 'exp1_history_mapped_6h')}.\n\n",
-            _table(["root seed"] + [f"{k}, {h}" for k in ("large", "multiscale") for h in ("3 h", "4 h", "6 h")], rows),
+            "history and mapping-hours stages). Each seed: the trials that timed out, of 20, and the multiscale "
+            "agent's mean steps under 6 h (time-outs at the limit) and whether its 20 trials took the same steps. "
+            f"The paper's Env 4 multiscale mean: {paper.PATH_EFFICIENCY['env4_occluded_goal']['multiscale']:g}. Wall "
+            f"time: {_wall_time(_times(history), 'exp1_history_mapped_6h')}.\n\n",
+            _table(["root seed"] + [f"{k}, {h}" for k in ("large", "multiscale") for h in ("3 h", "4 h", "6 h")]
+                   + ["multiscale mean, 6 h", "identical, 6 h"], rows),
             "\n",
             "The predictions of docs/fidelity-why.md (\"the mapping-length probe\"), written before the run: (P1) the "
             f"large scale's time-outs pooled over the seeds fewer under 6 h than under 4 h: {p1c[1]} against "

@@ -2828,13 +2828,16 @@ class MappingLength(unittest.TestCase):
         large = lambda v, seed, n: mask_cell(v, seed, "large", [900] * n + [100] * (20 - n), timed_out=range(n))  # noqa
         files = {"history": large(v3, 1, 18), "history_mapped_4h": large(v4, 1, 12),
                  "history_mapped_4h_more": pd.concat([large(v3, 4, 20), large(v4, 4, 20)]),
-                 "history_mapped_6h": pd.concat([large(v6, 1, 5), large(v6, 4, 19)])}
+                 "history_mapped_6h": pd.concat([large(v6, 1, 5), large(v6, 4, 19),
+                                                 mask_cell(v6, 9, "multiscale", [663] * 20)])}
         patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
                              "_draw_free_trials": lambda path: files[path.name], "_times": lambda d: {}})
         text = "".join(fr.mapping_length_probe(Path("/nonexistent")))
         for part in ("| root seed | large, 3 h | large, 4 h | large, 6 h | multiscale, 3 h |",
-                     "| 1 | 18 | 12 | 5 | - | - | - |", "| 4 | 20 | 20 | 19 | - | - | - |",
-                     "6 h than under 4 h: 24 against 32, so (P1) held", "at 2, so (P2) did not hold"):
+                     "| 1 | 18 | 12 | 5 | - | - | - | - | - |", "| 4 | 20 | 20 | 19 | - | - | - | - | - |",
+                     "| 9 | - | - | - | - | - | 0 | 663 | yes |",        # seed 9: its multiscale cell alone
+                     "The paper's Env 4 multiscale mean: 780.",
+                     "6 h than under 4 h: 24 against 32, so (P1) held", "at 3, so (P2) did not hold"):
             self.assertIn(part, text)
         files.pop("history_mapped_6h")
         patch_all(self, fr, {"merged_file": lambda results, kind, stage: None if stage.endswith("6h") else Path(stage)})
