@@ -216,6 +216,12 @@ HISTORY_MAPPED_6H = [{"name": "authors_at_e97aea1_mapped_6h", "profile": "author
                       "set": {**HISTORY[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 6.0}}]
 HISTORY_MAPPED_6H_SIZES = {"path_efficiency": ({"worlds": ENV4, "trials": 20, "strategies": ["large", "multiscale"]},
                                                None)}
+# The last commit's mapping-length probe: the profile as it stands (LOOP_DETECTOR's variant)
+# with MODEL.md's mapping and mapped for 6 h + 6 h, in Env 4, every strategy, first attempts.
+LAST_COMMIT_MAPPINGS = LOOP_DETECTOR + [
+    {"name": "authors_with_loop_detector_as_coded_mapped_6h", "profile": "authors_code",
+     "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 6.0}}]
+LAST_COMMIT_PROBE_SEEDS = list(range(1, 7))
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -364,6 +370,12 @@ STAGES = {
                                name="final", study="history",
                                label="full mapping of 6 h + 6 h, Env 4, e97aea1's large and multiscale agents (the "
                                      "mapping-length probe, no source)"),
+    "history_last_commit_6h": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
+                                    "last_commit_mappings", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
+                                    study="history",
+                                    label="full mapping of 3 h + 3 h and 6 h + 6 h, Env 4, the last commit's "
+                                          "profile, first attempts (the last commit's mapping-length probe, no "
+                                          "source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
