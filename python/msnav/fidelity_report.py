@@ -17,8 +17,8 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK, LOOP_DETECTOR,
-                     LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files)
+from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK, LAST_COMMIT_MAPPINGS,
+                     LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1686,6 +1686,7 @@ def why_section(root, results):
     parts.extend(mapping_hours_test(results))
     parts.extend(mapping_hours_replication(results))
     parts.extend(mapping_length_probe(results))
+    parts.extend(last_commit_mapping_probe(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4229,6 +4230,60 @@ def mapping_length_probe(results):
             f"{p1c[0]}, so (P1) {_verdict(p1)}; (P2) at most 4 h's at {PROBE_FEWER_SEEDS} seeds or more: at {p2c}, "
             f"so (P2) {_verdict(p2)}; (P3) the multiscale agent's pooled time-outs fewer under 6 h: {p3c[1]} against "
             f"{p3c[0]}, so (P3) {_verdict(p3)}.\n\n"]
+
+
+LAST_PROBE_CLEAN_AT_LEAST = 3  # the last commit's probe: (Q3) seeds with no multiscale time-out under 6 h
+
+
+def last_commit_probe_verdict(cells, ratios, short, longer, seeds, clean=LAST_PROBE_CLEAN_AT_LEAST):
+    """The last commit's mapping-length probe's predictions (docs/fidelity-why.md) over
+    mask_rows' `cells` and `ratios` at `seeds`: (Q1) the multiscale agent's pooled time-outs
+    fewer under `longer` than under `short`; (Q2) the Env 4 ratio at most MASK_RATIO_ABOVE at
+    more seeds under `longer`; (Q3) no multiscale time-out under `longer` at `clean` seeds or
+    more. [(counts, held)]."""
+    to = [sum(cells[(v, s, "multiscale")]["timeouts"] for s in seeds if (v, s, "multiscale") in cells)
+          for v in (short, longer)]
+    passed = [sum(ratios.get((v, s), np.inf) <= MASK_RATIO_ABOVE for s in seeds) for v in (short, longer)]
+    n3 = sum((longer, s, "multiscale") in cells and cells[(longer, s, "multiscale")]["timeouts"] == 0 for s in seeds)
+    return [(tuple(to), to[1] < to[0]), (tuple(passed), passed[1] > passed[0]), (n3, n3 >= clean)]
+
+
+def last_commit_mapping_probe(results):
+    """The last commit's mapping-length probe (the history_last_commit_6h stage): the last
+    commit's profile in Env 4 mapped 3 h + 3 h and 6 h + 6 h, first attempts."""
+    history = results / "history"
+    path = merged_file(history, "path_efficiency", "history_last_commit_6h")
+    if path is None:
+        return []
+    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
+    trials = _draw_free_trials(path)
+    trials = trials[trials.attempt == 0]
+    cells, ratios = mask_rows(trials)
+    seeds = sorted({s for _, s, _ in cells})
+    fmt = lambda c, key: "-" if c is None else f"{c[key]:.0f}"  # noqa: E731
+    rows = []
+    for seed in seeds:
+        got = [cells.get((v, seed, "multiscale")) for v in (short, longer)]
+        rows.append([str(seed)] + [fmt(c, "timeouts") for c in got] + [fmt(c, "mean") for c in got]
+                    + [f"{ratios[(v, seed)]:.2f}" if (v, seed) in ratios else "-" for v in (short, longer)]
+                    + ["-" if got[1] is None else ("yes" if got[1]["identical"] else "no")])
+    (to, q1), (passed, q2), (n3, q3) = last_commit_probe_verdict(cells, ratios, short, longer, seeds)
+    header = ["root seed", "multiscale t/o, 3 h", "6 h", "multiscale mean, 3 h", "6 h", "ratio, 3 h", "6 h",
+              "identical, 6 h"]
+    return ["#### The last commit's mapping-length probe\n\n",
+            "From `scripts/fidelity --stage history_last_commit_6h` (the history study's code; the history stage's "
+            f"name): `{short}`, the last commit's profile, mapped for MODEL.md's 3 h + 3 h and for 6 h + 6 h "
+            f"(`{longer}`, a diagnostic with no source), in Env 4, every strategy, 20 first attempts each. Each "
+            "seed: the multiscale agent's time-outs (of 20) and mean steps (time-outs at the limit), its mean over "
+            "the best single scale's, and whether its 20 trials under 6 h took the same steps. The paper's Env 4 "
+            f"multiscale mean: {paper.PATH_EFFICIENCY['env4_occluded_goal']['multiscale']:g}. Wall time: "
+            f"{_wall_time(_times(history), 'exp1_history_last_commit_6h')}.\n\n",
+            _table(header, rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the last commit's mapping-length probe\"), written before "
+            f"the run: (Q1) the multiscale agent's time-outs pooled fewer under 6 h: {to[1]} against {to[0]}, so (Q1) "
+            f"{_verdict(q1)}; (Q2) the ratio at most {MASK_RATIO_ABOVE:g} at more seeds under 6 h: at {passed[1]} "
+            f"against {passed[0]}, so (Q2) {_verdict(q2)}; (Q3) no multiscale time-out under 6 h at "
+            f"{LAST_PROBE_CLEAN_AT_LEAST} seeds or more: at {n3}, so (Q3) {_verdict(q3)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

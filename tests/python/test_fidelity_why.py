@@ -2844,6 +2844,43 @@ class MappingLength(unittest.TestCase):
         self.assertEqual(fr.mapping_length_probe(Path("/nonexistent")), [])
 
 
+class LastCommitMappingProbe(unittest.TestCase):
+    def trials(self, short, longer):
+        import pandas as pd
+        six = lambda seed, steps, out=(): [  # noqa: E731
+            mask_cell(longer, seed, "small", [1000] * 20), mask_cell(longer, seed, "medium", [1200] * 20),
+            mask_cell(longer, seed, "large", [900] * 20), mask_cell(longer, seed, "multiscale", steps, timed_out=out)]
+        return pd.concat([Mask().cells(short, 1), Mask().cells(short, 2)]      # ratio 3 at both, no t/o
+                         + six(1, [800] * 20) + six(2, [5000] * 2 + [700] * 18, range(2)), ignore_index=True)
+
+    def test_the_verdict_reads_time_outs_ratios_and_clean_seeds(self):
+        from msnav import fidelity_report as fr
+        cells, ratios = fr.mask_rows(self.trials("a", "b"))
+        # b: seed 1 800 / 900 = 0.89 passes; seed 2 (10000 + 12600) / 20 = 1130 over 900 does not
+        self.assertAlmostEqual(ratios[("b", 2)], 1130 / 900)
+        self.assertEqual(fr.last_commit_probe_verdict(cells, ratios, "a", "b", [1, 2]),
+                         [((0, 2), False), ((0, 1), True), (1, False)])
+        self.assertEqual(fr.last_commit_probe_verdict(cells, ratios, "a", "b", [1, 2], clean=1)[2], (1, True))
+
+    def test_the_section_counts_first_attempts(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+        import pandas as pd
+        t = self.trials(short, longer)
+        t = pd.concat([t, t.head(1).assign(attempt=1, steps=1)], ignore_index=True)  # a replacement: not counted
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage),
+                             "_draw_free_trials": lambda path: t, "_times": lambda d: {}})
+        text = "".join(fr.last_commit_mapping_probe(Path("/nonexistent")))
+        for part in ("| 1 | 0 | 0 | 300 | 800 | 3.00 | 0.89 | yes |", "| 2 | 0 | 2 | 300 | 1130 | 3.00 | 1.26 | no |",
+                     "The paper's Env 4 multiscale mean: 780.", "2 against 0, so (Q1) did not hold",
+                     "at 1 against 0, so (Q2) held", "at 1, so (Q3) did not hold"):
+            self.assertIn(part, text)
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: None})
+        self.assertEqual(fr.last_commit_mapping_probe(Path("/nonexistent")), [])
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
