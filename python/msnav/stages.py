@@ -376,6 +376,10 @@ STAGES = {
                                     label="full mapping of 3 h + 3 h and 6 h + 6 h, Env 4, the last commit's "
                                           "profile, first attempts (the last commit's mapping-length probe, no "
                                           "source)"),
+    "history_last_commit_6h_worlds": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0,
+                                           "last_commit_6h", name="final", study="history",
+                                           label="full size, mapping of 6 h + 6 h, the last commit's profile, first "
+                                                 "attempts (its mapping-length probe in every world, no source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
