@@ -1687,6 +1687,7 @@ def why_section(root, results):
     parts.extend(mapping_hours_replication(results))
     parts.extend(mapping_length_probe(results))
     parts.extend(last_commit_mapping_probe(results))
+    parts.extend(last_commit_worlds_probe(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4284,6 +4285,48 @@ def last_commit_mapping_probe(results):
             f"{_verdict(q1)}; (Q2) the ratio at most {MASK_RATIO_ABOVE:g} at more seeds under 6 h: at {passed[1]} "
             f"against {passed[0]}, so (Q2) {_verdict(q2)}; (Q3) no multiscale time-out under 6 h at "
             f"{LAST_PROBE_CLEAN_AT_LEAST} seeds or more: at {n3}, so (Q3) {_verdict(q3)}.\n\n"]
+
+
+WORLDS_ENV4_AT_LEAST, WORLDS_ALL_AT_LEAST = 2, 1  # the probe in every world: (W1) and (W2)'s seeds at least
+
+
+def worlds_probe_verdict(per_seed, env4=WORLDS_ENV4_AT_LEAST, every=WORLDS_ALL_AT_LEAST):
+    """The probe in every world's predictions (docs/fidelity-why.md) over one variant's
+    Experiment 1 claims {seed: claims}: (W1) Env 4's ratio claim holds at `env4` seeds or
+    more; (W2) the ratio claim holds in every world at once at `every` seeds or more.
+    [(seeds, held)]."""
+    n1 = sum(bool(c["env4_occluded_goal"]["passes_ratio"]) for c in per_seed.values() if "env4_occluded_goal" in c)
+    n2 = sum(all(c[w]["passes_ratio"] for w in c) for c in per_seed.values())
+    return [(n1, n1 >= env4), (n2, n2 >= every)]
+
+
+def last_commit_worlds_probe(results):
+    """The last commit's mapping-length probe in every world (the history_last_commit_6h_worlds
+    stage), beside the loops study's full-size rows of the same profile with MODEL.md's mapping."""
+    history = results / "history"
+    if merged_file(history, "path_efficiency", "history_last_commit_6h_worlds") is None:
+        return []
+    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
+    claims = _claims_of(history, "path_efficiency", ("history_last_commit_6h_worlds",)).get("at_limit", {})
+    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
+    if longer not in claims:
+        return []
+    seeds = set(claims[longer])
+    if short in base:
+        claims[short] = {s: c for s, c in base[short].items() if s in seeds}
+    order = [v for v in (short, longer) if v in claims]
+    (n1, w1), (n2, w2) = worlds_probe_verdict(claims[longer])
+    return ["#### The last commit's mapping-length probe in every world\n\n",
+            "From `scripts/fidelity --stage history_last_commit_6h_worlds` (the history study's code; the finals' "
+            f"name): `{longer}`, the last commit's profile mapped for 6 h + 6 h (a diagnostic with no source), every "
+            f"world and strategy, 20 first attempts, beside `{short}` with MODEL.md's mapping from the loops study's "
+            "full-size stage (its own pinned code; the same trial seeds, time-outs at the limit). Wall time: "
+            f"{_wall_time(_times(history), 'exp1_history_last_commit_6h_worlds')}.\n\n",
+            exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+            "The predictions of docs/fidelity-why.md (\"the last commit's mapping-length probe in every world\"), "
+            f"written before the run, under 6 h: (W1) Env 4's ratio claim at {WORLDS_ENV4_AT_LEAST} seeds or more: "
+            f"at {n1}, so (W1) {_verdict(w1)}; (W2) the ratio claim in every world at once at {WORLDS_ALL_AT_LEAST} "
+            f"seed or more: at {n2}, so (W2) {_verdict(w2)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

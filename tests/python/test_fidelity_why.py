@@ -2881,6 +2881,37 @@ class LastCommitMappingProbe(unittest.TestCase):
         self.assertEqual(fr.last_commit_mapping_probe(Path("/nonexistent")), [])
 
 
+class WorldsProbe(unittest.TestCase):
+    def claims(self, env4, others=True):
+        return {"env1_open": {"passes_ratio": others}, "env4_occluded_goal": {"passes_ratio": env4}}
+
+    def test_the_verdict_counts_env4s_seeds_and_those_passing_everywhere(self):
+        from msnav import fidelity_report as fr
+        per_seed = {1: self.claims(True), 2: self.claims(True, others=False), 3: self.claims(False)}
+        self.assertEqual(fr.worlds_probe_verdict(per_seed), [(2, True), (1, True)])
+        self.assertEqual(fr.worlds_probe_verdict(per_seed, env4=3, every=2), [(2, False), (1, False)])
+
+    def test_the_section_sets_the_loops_studys_rows_beside_at_the_probes_seeds(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+        seen = {}
+        mine = {"at_limit": {longer: {1: self.claims(True), 2: self.claims(False)}}}
+        loops = {"at_limit": {short: {1: self.claims(False), 2: self.claims(False), 3: self.claims(True)}}}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage), "_times": lambda d: {},
+                             "_claims_of": lambda where, kind, st: loops if where.name == "loops" else mine,
+                             "exp1_section": lambda c, order: seen.setdefault("claims", (c, order)) and "",
+                             "exp1_means": lambda c, order: ""})
+        text = "".join(fr.last_commit_worlds_probe(Path("/results")))
+        self.assertEqual(seen["claims"][1], [short, longer])
+        self.assertEqual(sorted(seen["claims"][0][short]), [1, 2])          # the loops study's seed 3: not run here
+        self.assertIn("at 1, so (W1) did not hold", text)
+        self.assertIn("at 1, so (W2) held", text)
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: None})
+        self.assertEqual(fr.last_commit_worlds_probe(Path("/results")), [])
+
+
 class Landing(unittest.TestCase):
     def test_the_verdict_ranks_the_shares_and_pools_the_ends_before_crossings(self):
         from msnav import fidelity_report as fr
