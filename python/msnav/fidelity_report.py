@@ -3770,9 +3770,17 @@ def _whole_trials(results):
 
 def _draw_free_trials(path):
     """A result file's /trials rows that did not fail, each with `draw_free`: its exploring
-    steps are its variant's sensing-only steps alone."""
+    steps are its variant's sensing-only steps alone. Read once per report for each
+    (modification time, size) of the file, as several sections read the same files; each
+    call has its own copy."""
+    st = Path(path).stat()
+    return _draw_free_read(str(path), (st.st_mtime_ns, st.st_size)).copy()
+
+
+@functools.lru_cache(maxsize=None)
+def _draw_free_read(path, stamp):
     from . import fidelity_why as why
-    with load(path) as res:
+    with load(Path(path)) as res:
         t, params = res.trials.copy(), why._params(res)
     t["draw_free"] = t.exploring_steps == t.variant.map({v: int(p["sensing_steps"]) for v, p in params.items()})
     return t[~t.failed]
@@ -3920,7 +3928,7 @@ MASK_RATIO_ABOVE, MASK_RATIO_SEEDS = 1.1, 2  # (c): multiscale / best single abo
 MASK_WHOLE = ("small", "medium", "multiscale")  # the strategies whose paper means in Env 4 are whole
 
 
-def mask_rows(trials, limit_steps=None):
+def mask_rows(trials):
     """The mask test's cells from Env 4 trials (rows with draw_free, one attempt each under
     count_timeouts): {(variant, root seed, strategy): {"mean": mean steps, time-outs at the
     limit; "timeouts"; "trials"; "identical": whole_cells' verdict}} and {(variant, root
@@ -4172,12 +4180,9 @@ def mapping_pooled(rows, short, longer, trials=paper.PATH_EFFICIENCY_TRIALS):
 PROBE_FEWER_SEEDS = 6  # the mapping-length probe: (P2) seeds where 6 h's large-scale time-outs are at most 4 h's
 
 
-def probe_timeouts(trials):
-    """{(variant, root seed, strategy): time-outs} of the Env 4 rows of `trials`, each trial
-    index's last attempt."""
-    t = trials[trials.world == "env4_occluded_goal"]
-    last = t.sort_values("attempt").groupby(["variant", "root_seed", "strategy", "index"]).tail(1)
-    return {k: int(v) for k, v in last.groupby(["variant", "root_seed", "strategy"]).timed_out.sum().items()}
+def probe_timeouts(cells):
+    """{(variant, root seed, strategy): time-outs} of mask_rows' `cells`."""
+    return {k: c["timeouts"] for k, c in cells.items()}
 
 
 def probe_verdict(timeouts, four, six, seeds, at_least=PROBE_FEWER_SEEDS):
@@ -4206,13 +4211,14 @@ def mapping_length_probe(results):
         return []
     names = [HISTORY[0]["name"], HISTORY_MAPPED_4H[0]["name"], HISTORY_MAPPED_6H[0]["name"]]
     trials = pd.concat([_draw_free_trials(p) for p in paths], ignore_index=True)
-    timeouts = probe_timeouts(trials.drop_duplicates(WHOLE_KEYS + ["index", "attempt"]))
+    trials = trials.drop_duplicates(WHOLE_KEYS + ["index", "attempt"])
+    cells, _ = mask_rows(trials[trials.world == "env4_occluded_goal"])
+    timeouts = probe_timeouts(cells)
     seeds = sorted({s for v, s, _ in timeouts if v == names[2]})
-    six = trials[(trials.variant == names[2]) & (trials.world == "env4_occluded_goal")]
-    multi = {seed: (g.steps.mean(), g.steps.nunique() == 1 and bool(g.reached_goal.all()))
-             for seed, g in six[six.strategy == "multiscale"].groupby("root_seed")}
+    multi = {seed: cells[(names[2], seed, "multiscale")] for seed in seeds if (names[2], seed, "multiscale") in cells}
     rows = [[str(seed)] + [str(timeouts.get((v, seed, k), "-")) for k in ("large", "multiscale") for v in names]
-            + ([f"{multi[seed][0]:.0f}", "yes" if multi[seed][1] else "no"] if seed in multi else ["-", "-"])
+            + ([f"{multi[seed]['mean']:.0f}", "yes" if multi[seed]["identical"] else "no"] if seed in multi
+               else ["-", "-"])
             for seed in seeds]
     (p1c, p1), (p2c, p2), (p3c, p3) = probe_verdict(timeouts, names[1], names[2], seeds)
     return ["#### The mapping-length probe\n\n",

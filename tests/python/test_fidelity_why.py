@@ -2809,7 +2809,8 @@ class MappingLength(unittest.TestCase):
                                   attempts={0: [(900, False), (100, True)]})])
         t["timed_out"] = t.timed_out.fillna(~t.reached_goal).astype(bool)
         # the Env 1 cell is not counted; the multiscale trial that timed out once, then reached it, counts once
-        self.assertEqual(fr.probe_timeouts(t), {("a", 1, "large"): 3, ("a", 1, "multiscale"): 0})
+        cells, _ = fr.mask_rows(t[t.world == "env4_occluded_goal"])
+        self.assertEqual(fr.probe_timeouts(cells), {("a", 1, "large"): 3, ("a", 1, "multiscale"): 0})
 
     def test_the_verdict_pools_the_seeds_and_counts_those_no_worse(self):
         from msnav import fidelity_report as fr
