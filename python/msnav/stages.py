@@ -222,6 +222,15 @@ LAST_COMMIT_MAPPINGS = LOOP_DETECTOR + [
     {"name": "authors_with_loop_detector_as_coded_mapped_6h", "profile": "authors_code",
      "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 6.0}}]
 LAST_COMMIT_PROBE_SEEDS = list(range(1, 7))
+# The mapping-length curve: the same profile mapped for each of these hours per phase (every
+# length but MODEL.md's 3 h a diagnostic with no source), at the probe's name and seeds, with
+# each mapping's networks written (docs/fidelity-why.md). Its 3 h and 6 h variants are the
+# probe's, so their rows come back bit for bit.
+CURVE_HOURS = [1, 2, 3, 4, 6, 8, 12]
+LAST_COMMIT_CURVE = [{"name": LOOP_DETECTOR[0]["name"] + ("" if h == 3 else f"_mapped_{h}h"),
+                      "profile": "authors_code",
+                      "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": float(h),
+                              "mapping.adjacency_hours": float(h)}} for h in CURVE_HOURS]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -380,6 +389,12 @@ STAGES = {
                                            "last_commit_6h", name="final", study="history",
                                            label="full size, mapping of 6 h + 6 h, the last commit's profile, first "
                                                  "attempts (its mapping-length probe in every world, no source)"),
+    "history_mapping_curve": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
+                                   "last_commit_curve", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
+                                   study="history", networks=True,
+                                   label="full mapping of 1 to 12 h per phase, Env 4, the last commit's profile, "
+                                         "first attempts, with networks (the mapping-length curve, no source but "
+                                         "3 h)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
@@ -394,8 +409,9 @@ def stage_outputs(name, kinds=tuple(SHORT)):
 
 
 def untracked_files():
-    """(file, stage) of the merged files of the stages git does not track, in stage order
-    (stage_outputs), below its study's directory (the main study's, results/fidelity/, or
-    its own there)."""
+    """(file, stage) of the merged files git does not track, in stage order (stage_outputs),
+    below its study's directory (the main study's, results/fidelity/, or its own there):
+    every file of a stage git does not track, and every stage's networks (tens of MB each)."""
     return [(f"{st.study + '/' if st.study else ''}{file}", name)
-            for name, st in STAGES.items() if not st.tracked for file in stage_outputs(name)]
+            for name, st in STAGES.items() for file in stage_outputs(name)
+            if not st.tracked or file.endswith("_networks.h5")]
