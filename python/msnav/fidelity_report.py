@@ -17,8 +17,9 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK, LAST_COMMIT_MAPPINGS,
-                     LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES, untracked_files)
+from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK, LAST_COMMIT_CURVE,
+                     LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES,
+                     untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1688,6 +1689,7 @@ def why_section(root, results):
     parts.extend(mapping_length_probe(results))
     parts.extend(last_commit_mapping_probe(results))
     parts.extend(last_commit_worlds_probe(results))
+    parts.extend(mapping_curve(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4333,6 +4335,179 @@ def last_commit_worlds_probe(results):
             f"written before the run, under 6 h: (W1) Env 4's ratio claim at {WORLDS_ENV4_AT_LEAST} seeds or more: "
             f"at {n1}, so (W1) {_verdict(w1)}; (W2) the ratio claim in every world at once at {WORLDS_ALL_AT_LEAST} "
             f"seed or more: at {n2}, so (W2) {_verdict(w2)}.\n\n"]
+
+
+CURVE_LONG_AT_LEAST, CURVE_SHORT_AT_MOST = 3, 1  # the mapping-length curve: (M2)'s seeds at 8 and 12 h, 1 and 2 h
+CODE_EXTRA_S = 0.0192  # the pace bound: the code's two extra 96 ms ticks a segment, over its 10 updates
+
+
+def curve_hours():
+    """{variant: its hours per phase} of the mapping-length curve (LAST_COMMIT_CURVE)."""
+    return {v["name"]: v["set"]["mapping.oja_hours"] for v in LAST_COMMIT_CURVE}
+
+
+def code_pace_bound(steps_per_hour, extra=CODE_EXTRA_S):
+    """The most learning updates per simulated hour the code's exploration can make on a walk
+    of the same draws as msnav's at `steps_per_hour` (docs/fidelity-why.md, the pace bound):
+    each update takes msnav's time and at least `extra` more."""
+    return 3600.0 / (3600.0 / steps_per_hour + extra)
+
+
+def weight_change(before, after, hours):
+    """The Frobenius norm of after - before over after's, per hour of the `hours` between them."""
+    after = np.asarray(after, dtype=float)
+    return float(np.linalg.norm(after - np.asarray(before, dtype=float)) / np.linalg.norm(after) / hours)
+
+
+def curve_networks(path):
+    """The curve's networks, read once per report for each stamp of the file: {(hours, seed):
+    {"pace": msnav's discovery steps per simulated hour, "scales": {scale: {"adjacency": the
+    Frobenius norm of A and B together, "change": weight_change from the next shorter length
+    (None at the shortest)}}}}."""
+    st = Path(path).stat()
+    return _curve_networks_read(str(path), (st.st_mtime_ns, st.st_size))
+
+
+@functools.lru_cache(maxsize=None)
+def _curve_networks_read(path, stamp):
+    from .networks import load_networks
+    hours = curve_hours()
+    out = {}
+    with load_networks(path) as nets:
+        keys = sorted((hours[v], seed, v, w) for v, seed, w in nets.keys if v in hours)
+        previous = {}
+        for h, seed, v, world in keys:
+            net = nets.network(world, seed, v)
+            d = net.discovery
+            row = {"pace": float(d["steps"]) / float(d["sim_time_s"]) * 3600.0, "scales": {}}
+            for name, s in net.scales.items():
+                before = previous.get((seed, name))
+                row["scales"][name] = {
+                    "adjacency": float(np.sqrt(np.sum(s.adjacency_a.astype(float) ** 2)
+                                               + np.sum(s.adjacency_b.astype(float) ** 2))),
+                    "change": None if before is None else weight_change(before[1], s.w_pb, h - before[0])}
+                previous[(seed, name)] = (h, s.w_pb)
+            out[(h, seed)] = row
+    return out
+
+
+def curve_verdict(timeouts, passed, nets, long=CURVE_LONG_AT_LEAST, short=CURVE_SHORT_AT_MOST):
+    """The mapping-length curve's predictions (docs/fidelity-why.md). timeouts, passed: {hours:
+    the multiscale agent's pooled time-outs; the seeds where Env 4's ratio claim holds}; nets:
+    curve_networks' rows. (M1) time-outs fewer at 8 and 12 h than at 3 h and more at 1 and 2 h
+    than at 6 h; (M2) the claim at `long` seeds or more at 8 and 12 h and at `short` or fewer
+    at 1 and 2 h; (M3) at every seed and scale, the weights change less per hour from 8 to 12 h
+    than from 1 to 2 h; (M4) at every seed and scale, the adjacency's norm grows from each
+    length to the next. [held] (None: not all the lengths the part reads are there)."""
+    have = lambda *hs: all(h in timeouts for h in hs)  # noqa: E731
+    m1 = (timeouts[8] < timeouts[3] > timeouts[12] and timeouts[1] > timeouts[6] < timeouts[2]) \
+        if have(1, 2, 3, 6, 8, 12) else None
+    m2 = (min(passed[8], passed[12]) >= long and max(passed[1], passed[2]) <= short) \
+        if have(1, 2, 8, 12) else None
+    seeds = sorted({seed for _, seed in nets})
+    lengths = sorted({h for h, _ in nets})
+    m3 = m4 = None
+    complete = len(lengths) > 1 and all((h, s) in nets for h in lengths for s in seeds)
+    if complete and {1, 2, 8, 12} <= set(lengths):
+        m3 = all(nets[(12, s)]["scales"][k]["change"] < nets[(2, s)]["scales"][k]["change"]
+                 for s in seeds for k in nets[(12, s)]["scales"])
+    if complete:
+        m4 = all(nets[(b, s)]["scales"][k]["adjacency"] > nets[(a, s)]["scales"][k]["adjacency"]
+                 for s in seeds for a, b in zip(lengths, lengths[1:]) for k in nets[(b, s)]["scales"])
+    return [m1, m2, m3, m4]
+
+
+def _median_range(values, digits=0):
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    f = f"{{:.{digits}f}}"
+    return f"{f.format(np.median(values))} ({f.format(min(values))}-{f.format(max(values))})"
+
+
+def mapping_curve(results):
+    """The mapping-length curve (the history_mapping_curve stage): the last commit's profile in
+    Env 4 mapped for 1 to 12 h per phase, first attempts, and its networks: how far they settle
+    and msnav's exploring pace against the bound the code's loop sets."""
+    history = results / "history"
+    path = merged_file(history, "path_efficiency", "history_mapping_curve")
+    if path is None:
+        return []
+    hours = curve_hours()
+    trials = _draw_free_trials(path)
+    trials = trials[(trials.attempt == 0) & trials.variant.isin(list(hours))]
+    cells, ratios = mask_rows(trials)
+    seeds = sorted({s for _, s, _ in cells})
+    lengths = sorted({hours[v] for v, _, _ in cells})
+    by_h = {h: [v for v in hours if hours[v] == h][0] for h in lengths}
+    pooled = lambda h, k: sum(cells[(by_h[h], s, k)]["timeouts"] for s in seeds if (by_h[h], s, k) in cells)  # noqa
+    timeouts = {h: pooled(h, "multiscale") for h in lengths}
+    passed = {h: sum(ratios.get((by_h[h], s), np.inf) <= MASK_RATIO_ABOVE for s in seeds) for h in lengths}
+    n = {h: sum(cells[(by_h[h], s, "multiscale")]["trials"] for s in seeds if (by_h[h], s, "multiscale") in cells)
+         for h in lengths}
+    rows = [[f"{h:g}", f"{timeouts[h]} of {n[h]}",
+             str(sum(cells.get((by_h[h], s, "multiscale"), {}).get("timeouts", 1) == 0 for s in seeds)),
+             str(passed[h]), _median_range([ratios.get((by_h[h], s)) for s in seeds], 2),
+             _median_range([cells[(by_h[h], s, "multiscale")]["mean"] for s in seeds
+                            if (by_h[h], s, "multiscale") in cells])]
+            + [str(pooled(h, k)) for k in ("small", "medium", "large")] for h in lengths]
+    parts = ["#### The mapping-length curve\n\n",
+             "From `scripts/fidelity --stage history_mapping_curve` (the history study's code; the history stage's "
+             f"name, root seeds {', '.join(map(str, seeds))}): the last commit's profile "
+             f"(`{LOOP_DETECTOR[0]['name']}`) mapped for each length per phase (both phases alike; every length but "
+             "MODEL.md's 3 h a diagnostic with no source), in Env 4, every strategy, 20 first attempts. Each length: "
+             "the multiscale agent's time-outs pooled over the seeds, the seeds where it never timed out and where "
+             f"Env 4's ratio claim holds (its mean over the best single scale's at most {MASK_RATIO_ABOVE:g}, "
+             "time-outs at the limit), the ratio's and its mean's median over the seeds (range), and the single "
+             "scales' pooled time-outs. The paper's Env 4 multiscale mean: "
+             f"{paper.PATH_EFFICIENCY['env4_occluded_goal']['multiscale']:g}. Wall time: "
+             f"{_wall_time(_times(history), 'exp1_history_mapping_curve')}, and "
+             f"{_wall_time(_times(history), 'exp1_history_mapping_curve_networks')} for `msnav map`.\n\n",
+             _table(["hours per phase", "multiscale t/o", "seeds with none", "ratio claim at seeds",
+                     "ratio", "multiscale mean", "small t/o", "medium t/o", "large t/o"], rows), "\n"]
+    probe = merged_file(history, "path_efficiency", "history_last_commit_6h")
+    if probe is not None:
+        keys = ["variant", "root_seed", "strategy", "index", "attempt"]
+        mine = trials[trials.variant.isin([v["name"] for v in LAST_COMMIT_MAPPINGS])]
+        theirs = _draw_free_trials(probe)
+        theirs = theirs[theirs.attempt == 0]
+        a, b = (t.sort_values(keys)[keys + ["steps", "timed_out"]].reset_index(drop=True) for t in (mine, theirs))
+        same = len(a) == len(b) and a.equals(b)
+        parts.append(f"The 3 h and 6 h rows against the last commit's mapping-length probe's, the same variants, "
+                     f"seeds and trial seeds run by the same code: {len(a)} first attempts here, {len(b)} there, "
+                     f"{'every one with the same steps' if same else 'not the same steps'}.\n\n")
+    nets_path = history / "exp1_history_mapping_curve_networks.h5"
+    nets = curve_networks(nets_path) if nets_path.exists() else {}
+    if nets:
+        scales = list(next(iter(nets.values()))["scales"])
+        net_rows = []
+        for h in sorted({h for h, _ in nets}):
+            here = [nets[(h, s)] for s in seeds if (h, s) in nets]
+            pace = [r["pace"] for r in here]
+            net_rows.append([f"{h:g}", _median_range(pace), _median_range([code_pace_bound(p) for p in pace])]
+                            + [_median_range([r["scales"][k]["change"] for r in here], 4) for k in scales]
+                            + [_median_range([r["scales"][k]["adjacency"] for r in here]) for k in scales])
+        parts += ["The networks (`msnav map` of the same mappings; the state after phases A and B, goal discovery "
+                  "and the replay), each length's median over the seeds (range): msnav's pace, its goal-discovery "
+                  "exploration's counted steps, each one learning update, per simulated hour; the most the code's "
+                  f"exploration could make on a walk of the same draws (3600 / (3600 / pace + {CODE_EXTRA_S:g}): its "
+                  "two extra ticks a segment, docs/fidelity-why.md); each scale's BVC-to-place-cell weights' change "
+                  "from the next shorter length (the Frobenius norm of the difference over this length's, per hour "
+                  "between them); and each scale's adjacency norm (A and B together, Frobenius).\n\n",
+                  _table(["hours per phase", "pace (steps/h)", "code's at most"]
+                         + [f"{k} change/h" for k in scales] + [f"{k} adjacency" for k in scales], net_rows), "\n"]
+    m1, m2, m3, m4 = curve_verdict(timeouts, passed, nets)
+    t_, p_ = (lambda d, h: d.get(h, "-")), (lambda h: passed.get(h, "-"))  # noqa: E731
+    parts.append("The predictions of docs/fidelity-why.md (\"the mapping-length curve\"), written before the run: (M1) "
+                 f"the multiscale agent's pooled time-outs fewer at 8 h ({t_(timeouts, 8)}) and 12 h "
+                 f"({t_(timeouts, 12)}) than at 3 h ({t_(timeouts, 3)}), and more at 1 h ({t_(timeouts, 1)}) and 2 h "
+                 f"({t_(timeouts, 2)}) than at 6 h ({t_(timeouts, 6)}), so (M1) {_verdict(m1)}; (M2) the ratio claim "
+                 f"at {CURVE_LONG_AT_LEAST} seeds or more at 8 h ({p_(8)}) and 12 h ({p_(12)}), and at "
+                 f"{CURVE_SHORT_AT_MOST} or fewer at 1 h ({p_(1)}) and 2 h ({p_(2)}), so (M2) {_verdict(m2)}; (M3) "
+                 "every seed's and scale's weights changing less per hour from 8 h to 12 h than from 1 h to 2 h: "
+                 f"(M3) {_verdict(m3)}; (M4) every seed's and scale's adjacency norm growing from each length to "
+                 f"the next: (M4) {_verdict(m4)}.\n\n")
+    return parts
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

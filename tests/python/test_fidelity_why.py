@@ -3157,3 +3157,110 @@ class HistoryTest(unittest.TestCase):
         self.assertFalse(fr.history_verdict({1: seed(), 2: seed(ratio_env4=True)}))
         self.assertFalse(fr.history_verdict({1: seed(sd_env1=True), 2: seed()}))
         self.assertIsNone(fr.history_verdict({}))
+
+
+class MappingCurve(unittest.TestCase):
+    def nets(self, lengths=(1, 2, 8, 12), seeds=(1, 2), change=None, adjacency=None):
+        """curve_networks' rows: the weights change 0.1 / h per hour and the adjacency norm is
+        10 h, unless `change` or `adjacency` (hours, seed) -> value says otherwise."""
+        change, adjacency = change or {}, adjacency or {}
+        return {(h, s): {"pace": 16000.0, "scales": {"small": {
+            "change": None if h == lengths[0] else change.get((h, s), 0.1 / h),
+            "adjacency": adjacency.get((h, s), 10.0 * h)}}} for h in lengths for s in seeds}
+
+    def test_the_pace_bound_adds_the_codes_two_ticks_a_segment_to_each_update(self):
+        from msnav import fidelity_report as fr
+        # 3600 / 16000 = 0.225 s an update in msnav; the code's at least 0.225 + 0.192 / 10
+        self.assertAlmostEqual(fr.code_pace_bound(16000), 3600 / 0.2442)
+        self.assertLess(fr.code_pace_bound(16000), 16000)
+        self.assertAlmostEqual(fr.code_pace_bound(16000, extra=0), 16000)
+
+    def test_the_weight_change_is_relative_to_the_longer_mapping_and_per_hour(self):
+        from msnav import fidelity_report as fr
+        self.assertAlmostEqual(fr.weight_change([[0, 0]], [[3, 4]], 4), 0.25)   # |(3, 4)| / 5 / 4 h
+        self.assertAlmostEqual(fr.weight_change([[3, 0]], [[3, 4]], 2), 0.4)    # 4 / 5 / 2 h
+
+    def test_the_verdict_reads_the_four_parts(self):
+        from msnav import fidelity_report as fr
+        timeouts = {1: 50, 2: 40, 3: 30, 4: 25, 6: 20, 8: 10, 12: 5}
+        passed = {1: 0, 2: 1, 3: 0, 4: 1, 6: 3, 8: 3, 12: 4}
+        self.assertEqual(fr.curve_verdict(timeouts, passed, self.nets()), [True, True, True, True])
+        self.assertEqual(fr.curve_verdict({**timeouts, 12: 30}, passed, self.nets())[0], False)  # not below 3 h's
+        self.assertEqual(fr.curve_verdict({**timeouts, 2: 20}, passed, self.nets())[0], False)   # not above 6 h's
+        self.assertEqual(fr.curve_verdict(timeouts, {**passed, 8: 2}, self.nets())[1], False)
+        self.assertEqual(fr.curve_verdict(timeouts, {**passed, 1: 2}, self.nets())[1], False)
+        # seed 2's small scale changes 0.06 / h from 8 to 12 h, more than 0.05 from 1 to 2 h
+        self.assertEqual(fr.curve_verdict(timeouts, passed, self.nets(change={(12, 2): 0.06}))[2:], [False, True])
+        self.assertEqual(fr.curve_verdict(timeouts, passed, self.nets(adjacency={(12, 1): 80.0}))[2:],
+                         [True, False])                                      # 80 is not above 8 h's 80
+        no_12 = {h: v for h, v in timeouts.items() if h != 12}
+        self.assertEqual(fr.curve_verdict(no_12, passed, self.nets(lengths=(1, 2, 8))), [None, None, None, True])
+        self.assertEqual(fr.curve_verdict(timeouts, passed, {}), [True, True, None, None])
+
+    def test_the_section_reads_first_attempts_by_length_and_checks_the_probes_rows(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        names = {v["set"]["mapping.oja_hours"]: v["name"] for v in stages.LAST_COMMIT_CURVE}
+        self.assertEqual(names[3.0], stages.LAST_COMMIT_MAPPINGS[0]["name"])
+        self.assertEqual(names[6.0], stages.LAST_COMMIT_MAPPINGS[1]["name"])
+
+        def cell(h, seed, multi, out=()):
+            return [mask_cell(names[h], seed, "small", [1000] * 20), mask_cell(names[h], seed, "medium", [1200] * 20),
+                    mask_cell(names[h], seed, "large", [900] * 20),
+                    mask_cell(names[h], seed, "multiscale", multi, timed_out=out)]
+        # 3 h: seed 1 times out twice (mean (2 x 5000 + 18 x 700) / 20 = 1130, ratio 1.26); 6 h: 800, ratio 0.89
+        t = pd.concat(cell(3, 1, [5000] * 2 + [700] * 18, range(2)) + cell(3, 2, [800] * 20)
+                      + cell(6, 1, [800] * 20) + cell(6, 2, [800] * 20), ignore_index=True)
+        probe = t.copy()
+        t = pd.concat([t, t.head(1).assign(attempt=1, steps=1)], ignore_index=True)   # a replacement: not counted
+        files = {"history_mapping_curve": t, "history_last_commit_6h": probe}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage) if stage in files else None,
+                             "_draw_free_trials": lambda path: files[str(path)], "_times": lambda d: {}})
+        text = "".join(fr.mapping_curve(Path("/nonexistent")))
+        for part in ("| 3 | 2 of 40 | 1 | 1 | 1.07 (0.89-1.26) | 965 (800-1130) | 0 | 0 | 0 |",
+                     "| 6 | 0 of 40 | 2 | 2 | 0.89 (0.89-0.89) | 800 (800-800) | 0 | 0 | 0 |",
+                     "root seeds 1, 2", "320 first attempts here, 320 there, every one with the same steps",
+                     "so (M1) could not be asked", "(M3) could not be asked"):
+            self.assertIn(part, text)
+        self.assertNotIn("The networks", text)                             # no network file here
+        files["history_last_commit_6h"] = probe.assign(steps=probe.steps + 1)
+        self.assertIn("not the same steps", "".join(fr.mapping_curve(Path("/nonexistent"))))
+        files.pop("history_mapping_curve")
+        self.assertEqual(fr.mapping_curve(Path("/nonexistent")), [])
+
+    def test_the_stage_changes_the_mapping_alone_and_keeps_the_probes_names(self):
+        """The curve: the history study, tracked (its networks not), the probe's name, seeds and
+        size, and the last commit's profile with each length for both phases and nothing else;
+        MODEL.md's 3 h under the probe's own name, so its rows are the probe's."""
+        import tempfile
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_mapping_curve"]
+        self.assertEqual((st.tracked, st.paths, st.networks, st.name, st.seeds),
+                         (True, False, True, "final", stages.LAST_COMMIT_PROBE_SEEDS))
+        self.assertIn(("history/exp1_history_mapping_curve_networks.h5", "history_mapping_curve"),
+                      stages.untracked_files())
+        self.assertNotIn(("history/exp1_history_mapping_curve.h5", "history_mapping_curve"), stages.untracked_files())
+        variants = fid.stage_variants("path_efficiency", "history_mapping_curve")
+        self.assertEqual([v["set"]["mapping.oja_hours"] for v in variants], [1, 2, 3, 4, 6, 8, 12])
+        base = stages.LOOP_DETECTOR[0]["set"]
+        for v in variants:
+            h = v["set"]["mapping.oja_hours"]
+            self.assertEqual(v["set"], {**base, "mapping.oja_hours": h, "mapping.adjacency_hours": h})
+        self.assertEqual([v["name"] for v in variants if v["set"]["mapping.oja_hours"] in (3, 6)],
+                         [v["name"] for v in stages.LAST_COMMIT_MAPPINGS])
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.EXPERIMENTS = Path(tmp)
+            fid.use_study(Path(tmp))
+            probe = yaml.safe_load(fid.write_stage("history_last_commit_6h", "path_efficiency", [1],
+                                                   stages.LAST_COMMIT_MAPPINGS).read_text())
+            path = fid.write_stage("history_mapping_curve", "path_efficiency", [1], variants)
+            doc = yaml.safe_load(path.read_text())
+            self.assertEqual({k: v for k, v in doc.items() if k not in ("output", "variants")},
+                             {k: v for k, v in probe.items() if k not in ("output", "variants")})
+            msnav = os.environ.get("MSNAV_BIN")
+            if msnav:   # every key resolves, and the 3 h variant's mapping is MODEL.md's
+                out = subprocess.run([msnav, "config", str(path)], capture_output=True, text=True)
+                self.assertEqual(out.returncode, 0, out.stderr)
+                self.assertIn("oja_hours: 12", out.stdout)
