@@ -4338,7 +4338,9 @@ def last_commit_worlds_probe(results):
 
 
 CURVE_LONG_AT_LEAST, CURVE_SHORT_AT_MOST = 3, 1  # the mapping-length curve: (M2)'s seeds at 8 and 12 h, 1 and 2 h
-CODE_EXTRA_S = 0.0192  # the pace bound: the code's two extra 96 ms ticks a segment, over its 10 updates
+CODE_STEP_S, CODE_TURN_TICKS_S = 0.192, 0.192  # the pace bound: the code's update and its two ticks around a turn
+CODE_TURN_RATE = 2 * 0.031 * 8 / 0.271756  # rad/s: its odometry's rate at 8 rad/s (DRV:87-88, 952-953)
+TURN_SEEN_DEG, TURN_TOLERANCE_DEG = 0.5, 0.25  # a turn between two steps; msnav's turn tolerance
 
 
 def curve_hours():
@@ -4346,11 +4348,18 @@ def curve_hours():
     return {v["name"]: v["set"]["mapping.oja_hours"] for v in LAST_COMMIT_CURVE}
 
 
-def code_pace_bound(steps_per_hour, extra=CODE_EXTRA_S):
-    """The most learning updates per simulated hour the code's exploration can make on a walk
-    of the same draws as msnav's at `steps_per_hour` (docs/fidelity-why.md, the pace bound):
-    each update takes msnav's time and at least `extra` more."""
-    return 3600.0 / (3600.0 / steps_per_hour + extra)
+def exploring_pace(headings, sim_time_s):
+    """msnav's pace on an exploration (its counted steps' headings, rad, and the simulated
+    seconds they took), and the most the code's exploration could make on a walk of the same
+    draws (docs/fidelity-why.md, the pace bound), both in updates per simulated hour: (pace,
+    bound, turns). The code takes at least CODE_STEP_S an update, each turn's angle (less
+    msnav's tolerance) at CODE_TURN_RATE, and CODE_TURN_TICKS_S more a turn."""
+    h = np.asarray(headings, dtype=float)
+    d = np.abs(np.angle(np.exp(1j * np.diff(h))))
+    turns = d[d > np.deg2rad(TURN_SEEN_DEG)]
+    least = (len(h) * CODE_STEP_S + np.sum(turns - np.deg2rad(TURN_TOLERANCE_DEG)) / CODE_TURN_RATE
+             + len(turns) * CODE_TURN_TICKS_S)
+    return 3600.0 * len(h) / sim_time_s, 3600.0 * len(h) / least, len(turns)
 
 
 def weight_change(before, after, hours):
@@ -4361,7 +4370,7 @@ def weight_change(before, after, hours):
 
 def curve_networks(path):
     """The curve's networks, read once per report for each stamp of the file: {(hours, seed):
-    {"pace": msnav's discovery steps per simulated hour, "scales": {scale: {"adjacency": the
+    {"pace", "bound", "turns": exploring_pace of its goal discovery, "scales": {scale: {"adjacency": the
     Frobenius norm of A and B together, "change": weight_change from the next shorter length
     (None at the shortest)}}}}."""
     st = Path(path).stat()
@@ -4379,7 +4388,8 @@ def _curve_networks_read(path, stamp):
         for h, seed, v, world in keys:
             net = nets.network(world, seed, v)
             d = net.discovery
-            row = {"pace": float(d["steps"]) / float(d["sim_time_s"]) * 3600.0, "scales": {}}
+            pace, bound, turns = exploring_pace(np.asarray(d["trajectory"])[:, 2], float(d["sim_time_s"]))
+            row = {"pace": pace, "bound": bound, "turns": turns, "scales": {}}
             for name, s in net.scales.items():
                 before = previous.get((seed, name))
                 row["scales"][name] = {
@@ -4484,17 +4494,19 @@ def mapping_curve(results):
         for h in sorted({h for h, _ in nets}):
             here = [nets[(h, s)] for s in seeds if (h, s) in nets]
             pace = [r["pace"] for r in here]
-            net_rows.append([f"{h:g}", _median_range(pace), _median_range([code_pace_bound(p) for p in pace])]
+            net_rows.append([f"{h:g}", _median_range(pace), _median_range([r["bound"] for r in here]),
+                             str(sum(r["bound"] < r["pace"] for r in here))]
                             + [_median_range([r["scales"][k]["change"] for r in here], 4) for k in scales]
                             + [_median_range([r["scales"][k]["adjacency"] for r in here]) for k in scales])
         parts += ["The networks (`msnav map` of the same mappings; the state after phases A and B, goal discovery "
                   "and the replay), each length's median over the seeds (range): msnav's pace, its goal-discovery "
                   "exploration's counted steps, each one learning update, per simulated hour; the most the code's "
-                  f"exploration could make on a walk of the same draws (3600 / (3600 / pace + {CODE_EXTRA_S:g}): its "
-                  "two extra ticks a segment, docs/fidelity-why.md); each scale's BVC-to-place-cell weights' change "
+                  "exploration could make on a walk of the same draws and turns (docs/fidelity-why.md, the pace "
+                  f"bound: {CODE_STEP_S:g} s an update, each turn at {CODE_TURN_RATE:.3f} rad/s and "
+                  f"{CODE_TURN_TICKS_S:g} s more) and at how many seeds that lies below msnav's; each scale's BVC-to-place-cell weights' change "
                   "from the next shorter length (the Frobenius norm of the difference over this length's, per hour "
                   "between them); and each scale's adjacency norm (A and B together, Frobenius).\n\n",
-                  _table(["hours per phase", "pace (steps/h)", "code's at most"]
+                  _table(["hours per phase", "pace (steps/h)", "code's at most", "below at seeds"]
                          + [f"{k} change/h" for k in scales] + [f"{k} adjacency" for k in scales], net_rows), "\n"]
     m1, m2, m3, m4 = curve_verdict(timeouts, passed, nets)
     t_, p_ = (lambda d, h: d.get(h, "-")), (lambda h: passed.get(h, "-"))  # noqa: E731

@@ -3168,12 +3168,23 @@ class MappingCurve(unittest.TestCase):
             "change": None if h == lengths[0] else change.get((h, s), 0.1 / h),
             "adjacency": adjacency.get((h, s), 10.0 * h)}}} for h in lengths for s in seeds}
 
-    def test_the_pace_bound_adds_the_codes_two_ticks_a_segment_to_each_update(self):
+    def test_the_pace_bound_gives_the_code_each_turn_at_its_rate_and_two_ticks_more(self):
+        import math
         from msnav import fidelity_report as fr
-        # 3600 / 16000 = 0.225 s an update in msnav; the code's at least 0.225 + 0.192 / 10
-        self.assertAlmostEqual(fr.code_pace_bound(16000), 3600 / 0.2442)
-        self.assertLess(fr.code_pace_bound(16000), 16000)
-        self.assertAlmostEqual(fr.code_pace_bound(16000, extra=0), 16000)
+        # 10 steps heading 0, a 30 deg turn, 10 steps heading 30 deg (a drift of 0.001 rad is no turn),
+        # in 20 x 0.192 s of driving and 0.4 s of turning
+        headings = [0.0] * 9 + [0.001] + [math.pi / 6] * 10
+        pace, bound, turns = fr.exploring_pace(headings, 20 * 0.192 + 0.4)
+        self.assertEqual(turns, 1)
+        self.assertAlmostEqual(pace, 3600 * 20 / 4.24)
+        rate = 2 * 0.031 * 8 / 0.271756                   # 1.825 rad/s at 8 rad/s
+        turned = math.pi / 6 - 0.001 - math.radians(0.25)  # the angle less the tolerance, at 1.825 rad/s
+        self.assertAlmostEqual(bound, 3600 * 20 / (20 * 0.192 + turned / rate + 0.192))
+        self.assertLess(bound, pace)                       # msnav's 0.4 s turn is under the code's 0.47 s
+        # a turn across +-pi is the short way round: 0.083 rad, not 6.2
+        _, across, n = fr.exploring_pace([3.1, -3.1], 0.384)
+        self.assertEqual(n, 1)
+        self.assertAlmostEqual(across, 3600 * 2 / (2 * 0.192 + (2 * math.pi - 6.2 - math.radians(0.25)) / rate + 0.192))
 
     def test_the_weight_change_is_relative_to_the_longer_mapping_and_per_hour(self):
         from msnav import fidelity_report as fr
@@ -3264,3 +3275,26 @@ class MappingCurve(unittest.TestCase):
                 out = subprocess.run([msnav, "config", str(path)], capture_output=True, text=True)
                 self.assertEqual(out.returncode, 0, out.stderr)
                 self.assertIn("oja_hours: 12", out.stdout)
+
+    def test_the_networks_table_reads_each_lengths_medians_over_the_seeds(self):
+        import tempfile
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        nets = self.nets(lengths=(3, 6))
+        nets[(6, 2)] = {"pace": 17000.0, "bound": 17500.0, "turns": 9,
+                        "scales": {"small": {"change": 0.02, "adjacency": 70.0}}}
+        for (h, s), row in nets.items():
+            row.setdefault("bound", 15000.0)
+        t = LastCommitMappingProbe().trials(*(v["name"] for v in stages.LAST_COMMIT_MAPPINGS))
+        with tempfile.TemporaryDirectory() as tmp:
+            (Path(tmp) / "history").mkdir()
+            (Path(tmp) / "history" / "exp1_history_mapping_curve_networks.h5").write_bytes(b"")
+            patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage)
+                                 if stage == "history_mapping_curve" else None,
+                                 "_draw_free_trials": lambda path: t, "_times": lambda d: {},
+                                 "curve_networks": lambda path: nets})
+            text = "".join(fr.mapping_curve(Path(tmp)))
+        # 3 h: no change row (the shortest), 30 norm at both seeds; 6 h: seed 1 0.1 / 6, seed 2 0.02
+        self.assertIn("| 3 | 16000 (16000-16000) | 15000 (15000-15000) | 2 | - | 30 (30-30) |", text)
+        self.assertIn("| 6 | 16500 (16000-17000) | 16250 (15000-17500) | 1 | 0.0183 (0.0167-0.0200) | 65 (60-70) |", text)
+        self.assertIn("(M4) held", text)
