@@ -3296,5 +3296,6 @@ class MappingCurve(unittest.TestCase):
             text = "".join(fr.mapping_curve(Path(tmp)))
         # 3 h: no change row (the shortest), 30 norm at both seeds; 6 h: seed 1 0.1 / 6, seed 2 0.02
         self.assertIn("| 3 | 16000 (16000-16000) | 15000 (15000-15000) | 2 | - | 30 (30-30) |", text)
-        self.assertIn("| 6 | 16500 (16000-17000) | 16250 (15000-17500) | 1 | 0.0183 (0.0167-0.0200) | 65 (60-70) |", text)
+        self.assertIn("| 6 | 16500 (16000-17000) | 16250 (15000-17500) | 1 | 0.0183 (0.0167-0.0200) | 65 (60-70) |",
+                      text)
         self.assertIn("(M4) held", text)
