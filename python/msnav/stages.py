@@ -231,6 +231,16 @@ LAST_COMMIT_CURVE = [{"name": LOOP_DETECTOR[0]["name"] + ("" if h == 3 else f"_m
                       "profile": "authors_code",
                       "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": float(h),
                               "mapping.adjacency_hours": float(h)}} for h in CURVE_HOURS]
+# The adjacency-strength test: the curve's 3 h mapping with the adjacency learned at twice the
+# rate, and its 6 h mapping at half the rate. Exploring does not read the adjacency and its
+# rule does not read its own weights, so each is that mapping's adjacency scaled by the factor,
+# with its place fields and walk unchanged: a longer mapping's adjacency size without its
+# fields, and its fields without that size (docs/fidelity-why.md).
+ADJACENCY_STRENGTH = [
+    {"name": LOOP_DETECTOR[0]["name"] + "_adjacency_2x", "profile": "authors_code",
+     "set": {**LOOP_DETECTOR[0]["set"], "params.r_pp": 2.0}},
+    {"name": LOOP_DETECTOR[0]["name"] + "_mapped_6h_adjacency_half", "profile": "authors_code",
+     "set": {**LAST_COMMIT_MAPPINGS[1]["set"], "params.r_pp": 0.5}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -395,6 +405,12 @@ STAGES = {
                                    label="full mapping of 1 to 12 h per phase, Env 4, the last commit's profile, "
                                          "first attempts, with networks (the mapping-length curve, no source but "
                                          "3 h)"),
+    "history_adjacency_strength": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
+                                        "adjacency_strength", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
+                                        study="history", networks=True,
+                                        label="full mapping, Env 4, the last commit's profile mapped 3 h with twice "
+                                              "the adjacency rate and 6 h with half, first attempts, with networks "
+                                              "(the adjacency-strength test, no source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
