@@ -17,9 +17,9 @@ import numpy as np
 from . import paper, study
 from .report import table
 from .results import load
-from .stages import (HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK, LAST_COMMIT_CURVE,
-                     LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS, SHORT, STAGES,
-                     untracked_files)
+from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
+                     LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS,
+                     SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1690,6 +1690,7 @@ def why_section(root, results):
     parts.extend(last_commit_mapping_probe(results))
     parts.extend(last_commit_worlds_probe(results))
     parts.extend(mapping_curve(results))
+    parts.extend(adjacency_strength_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4503,9 +4504,10 @@ def mapping_curve(results):
                   "exploration's counted steps, each one learning update, per simulated hour; the most the code's "
                   "exploration could make on a walk of the same draws and turns (docs/fidelity-why.md, the pace "
                   f"bound: {CODE_STEP_S:g} s an update, each turn at {CODE_TURN_RATE:.3f} rad/s and "
-                  f"{CODE_TURN_TICKS_S:g} s more) and at how many seeds that lies below msnav's; each scale's BVC-to-place-cell weights' change "
-                  "from the next shorter length (the Frobenius norm of the difference over this length's, per hour "
-                  "between them); and each scale's adjacency norm (A and B together, Frobenius).\n\n",
+                  f"{CODE_TURN_TICKS_S:g} s more) and at how many seeds that lies below msnav's; each scale's "
+                  "BVC-to-place-cell weights' change from the next shorter length (the Frobenius norm of the "
+                  "difference over this length's, per hour between them); and each scale's adjacency norm (A and B "
+                  "together, Frobenius).\n\n",
                   _table(["hours per phase", "pace (steps/h)", "code's at most", "below at seeds"]
                          + [f"{k} change/h" for k in scales] + [f"{k} adjacency" for k in scales], net_rows), "\n"]
     m1, m2, m3, m4 = curve_verdict(timeouts, passed, nets)
@@ -4519,6 +4521,109 @@ def mapping_curve(results):
                  "every seed's and scale's weights changing less per hour from 8 h to 12 h than from 1 h to 2 h: "
                  f"(M3) {_verdict(m3)}; (M4) every seed's and scale's adjacency norm growing from each length to "
                  f"the next: (M4) {_verdict(m4)}.\n\n")
+    return parts
+
+
+def strength_pairs():
+    """The adjacency-strength test's variants, each with the curve's variant whose mapping it
+    scales and the factor: [(variant, base variant, factor)] (ADJACENCY_STRENGTH)."""
+    base = {v["set"]["mapping.oja_hours"]: v["name"] for v in LAST_COMMIT_CURVE}
+    return [(v["name"], base[v["set"].get("mapping.oja_hours", 3.0)], v["set"]["params.r_pp"])
+            for v in ADJACENCY_STRENGTH]
+
+
+def scaled_exactly(mine, base, factor):
+    """Whether one scale's network `mine` has `base`'s place fields and `factor` times its
+    adjacency, bit for bit, and how far it is from that: (fields equal, adjacency exactly
+    scaled, the largest difference from factor times base's over the largest of those)."""
+    fields = np.array_equal(mine.w_pb, base.w_pb)
+    pairs = [(getattr(mine, k), np.float32(factor) * getattr(base, k)) for k in ("adjacency_a", "adjacency_b")]
+    adjacency = all(np.array_equal(m, b) for m, b in pairs)
+    top = max(float(np.max(np.abs(b), initial=0.0)) for _, b in pairs)
+    off = max(float(np.max(np.abs(m.astype(float) - b), initial=0.0)) for m, b in pairs)
+    return fields, adjacency, off / top if top else off
+
+
+def strength_networks(path, curve_path):
+    """(S1)'s check of the adjacency-strength test's networks against the curve's: {(variant,
+    seed): (every scale's fields equal, every scale's adjacency exactly scaled, the largest
+    relative difference from the scaled adjacency over its scales)}."""
+    from .networks import load_networks
+    out = {}
+    with load_networks(path) as nets, load_networks(curve_path) as curve:
+        held = set(curve.keys)
+        for variant, base, factor in strength_pairs():
+            for v, seed, world in nets.keys:
+                if v != variant or (base, seed, world) not in held:
+                    continue
+                mine, theirs = nets.network(world, seed, v), curve.network(world, seed, base)
+                checks = [scaled_exactly(mine.scales[k], theirs.scales[k], factor) for k in mine.scales]
+                out[(variant, seed)] = (all(c[0] for c in checks), all(c[1] for c in checks), max(c[2] for c in checks))
+    return out
+
+
+def strength_verdict(timeouts, short, longer, doubled, halved):
+    """(S2) the doubled adjacency's pooled multiscale time-outs below halfway between the
+    short and the long mapping's; (S3) the halved one's above it. timeouts: {variant: pooled}.
+    [(count, held)]."""
+    half = (timeouts[short] + timeouts[longer]) / 2
+    return [(timeouts[doubled], timeouts[doubled] < half), (timeouts[halved], timeouts[halved] > half)]
+
+
+def adjacency_strength_test(results):
+    """The adjacency-strength test (the history_adjacency_strength stage): the last commit's
+    profile in Env 4 mapped 3 h with twice the adjacency and 6 h with half, beside the 3 h and
+    6 h mappings (the probe's rows), first attempts; and its networks against the curve's."""
+    import pandas as pd
+    history = results / "history"
+    paths = [merged_file(history, "path_efficiency", s) for s in ("history_adjacency_strength",
+                                                                   "history_last_commit_6h")]
+    if None in paths:
+        return []
+    (doubled, _, _), (halved, _, _) = strength_pairs()
+    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
+    order = [short, doubled, halved, longer]
+    trials = pd.concat([_draw_free_trials(p) for p in paths], ignore_index=True)
+    trials = trials[(trials.attempt == 0) & trials.variant.isin(order)]
+    cells, ratios = mask_rows(trials)
+    seeds = sorted({s for v, s, _ in cells if v == doubled})
+    multi = lambda v, s: cells.get((v, s, "multiscale"))  # noqa: E731
+    rows = [[str(s)] + [str(multi(v, s)["timeouts"]) if multi(v, s) else "-" for v in order]
+            + [f"{ratios[(v, s)]:.2f}" if (v, s) in ratios else "-" for v in order] for s in seeds]
+    timeouts = {v: sum(multi(v, s)["timeouts"] for s in seeds if multi(v, s)) for v in order}
+    rows.append(["pooled"] + [str(timeouts[v]) for v in order]
+                + [f"{sum(ratios.get((v, s), np.inf) <= MASK_RATIO_ABOVE for s in seeds)} seeds at most "
+                   f"{MASK_RATIO_ABOVE:g}" for v in order])
+    labels = ["3 h", "3 h, adjacency x2", "6 h, adjacency x0.5", "6 h"]
+    parts = ["#### The adjacency-strength test\n\n",
+             "From `scripts/fidelity --stage history_adjacency_strength` (the history study's code; the history "
+             f"stage's name): `{doubled}`, the last commit's profile mapped for MODEL.md's 3 h with the adjacency "
+             f"learned at twice the rate (r_pp 2), and `{halved}`, mapped for 6 h at half the rate (r_pp 0.5), a "
+             "diagnostic with no source, in Env 4, every strategy, 20 first attempts, beside the 3 h and 6 h rows of "
+             "the last commit's mapping-length probe (the same trial seeds). Each seed: the multiscale agent's "
+             "time-outs (of 20), then its mean over the best single scale's (time-outs at the limit). Wall time: "
+             f"{_wall_time(_times(history), 'exp1_history_adjacency_strength')}, and "
+             f"{_wall_time(_times(history), 'exp1_history_adjacency_strength_networks')} for `msnav map`.\n\n",
+             _table(["root seed"] + [f"t/o, {x}" for x in labels] + [f"ratio, {x}" for x in labels], rows), "\n"]
+    nets = history / "exp1_history_adjacency_strength_networks.h5"
+    curve = history / "exp1_history_mapping_curve_networks.h5"
+    s1 = None
+    if nets.exists() and curve.exists():
+        checked = strength_networks(nets, curve)
+        s1 = bool(checked) and all(f and a for f, a, _ in checked.values())
+        worst = max((r for _, _, r in checked.values()), default=0.0)
+        parts.append(f"The networks against the curve's of the same seed and mapping ({len(checked)} pairs): place "
+                     f"fields equal in {sum(f for f, _, _ in checked.values())}, the adjacency exactly the factor "
+                     f"times in {sum(a for _, a, _ in checked.values())}, and at most {worst:.1e} of its largest "
+                     "weight from it.\n\n")
+    (c2, s2), (c3, s3) = strength_verdict(timeouts, short, longer, doubled, halved)
+    half = (timeouts[short] + timeouts[longer]) / 2
+    parts.append("The predictions of docs/fidelity-why.md (\"the adjacency-strength test\"), written before the run: "
+                 f"(S1) each network the curve's fields and the factor times its adjacency, bit for bit: (S1) "
+                 f"{_verdict(s1)}; (S2) twice the adjacency on the 3 h fields below halfway ({half:g}) between the "
+                 f"3 h and 6 h mappings' pooled multiscale time-outs ({timeouts[short]} and {timeouts[longer]}): {c2}, "
+                 f"so (S2) {_verdict(s2)}; (S3) half the adjacency on the 6 h fields above it: {c3}, so (S3) "
+                 f"{_verdict(s3)}.\n\n")
     return parts
 
 

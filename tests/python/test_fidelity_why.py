@@ -3299,3 +3299,62 @@ class MappingCurve(unittest.TestCase):
         self.assertIn("| 6 | 16500 (16000-17000) | 16250 (15000-17500) | 1 | 0.0183 (0.0167-0.0200) | 65 (60-70) |",
                       text)
         self.assertIn("(M4) held", text)
+
+
+class AdjacencyStrength(unittest.TestCase):
+    def test_the_variants_scale_the_curves_3_h_and_6_h_mappings_alone(self):
+        from msnav import fidelity_report as fr
+        doubled, halved = stages.ADJACENCY_STRENGTH
+        base3, base6 = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+        self.assertEqual(fr.strength_pairs(), [(doubled["name"], base3, 2.0), (halved["name"], base6, 0.5)])
+        self.assertEqual(doubled["set"], {**stages.LOOP_DETECTOR[0]["set"], "params.r_pp": 2.0})
+        self.assertEqual(halved["set"], {**stages.LAST_COMMIT_MAPPINGS[1]["set"], "params.r_pp": 0.5})
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_adjacency_strength"]
+        self.assertEqual((st.tracked, st.networks, st.name, st.seeds), (True, True, "final",
+                                                                        stages.LAST_COMMIT_PROBE_SEEDS))
+        self.assertEqual(fid.stage_variants("path_efficiency", "history_adjacency_strength"),
+                         stages.ADJACENCY_STRENGTH)
+
+    def test_scaled_exactly_wants_equal_fields_and_the_factor_bit_for_bit(self):
+        from msnav import fidelity_report as fr
+        from msnav.networks import ScaleNetwork
+        a = np.array([[0.0, 0.3], [-0.1, 0.0]], dtype=np.float32)
+        net = lambda w, k, j=0.0: ScaleNetwork("s", w_pb=np.float32(w) * np.ones((2, 3), np.float32),  # noqa: E731
+                                               adjacency_a=np.float32(k) * a, adjacency_b=np.float32(k) * a + j,
+                                               reward=np.zeros(2), reward_lasting=np.zeros(2), activity={})
+        self.assertEqual(fr.scaled_exactly(net(1, 2), net(1, 1), 2.0), (True, True, 0.0))
+        self.assertEqual(fr.scaled_exactly(net(1, 0.5), net(1, 1), 0.5), (True, True, 0.0))
+        self.assertEqual(fr.scaled_exactly(net(2, 2), net(1, 1), 2.0), (False, True, 0.0))
+        fields, exact, off = fr.scaled_exactly(net(1, 2, 1e-3), net(1, 1), 2.0)
+        self.assertEqual((fields, exact), (True, False))
+        self.assertAlmostEqual(off, 1e-3 / 0.6, delta=1e-6)   # 1e-3 off, over the largest weight 2 x 0.3
+
+    def test_the_section_sets_the_doubled_and_halved_beside_the_probes_rows(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        (doubled, _, _), (halved, _, _) = fr.strength_pairs()
+        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+
+        def cell(v, seed, out):
+            return [mask_cell(v, seed, "small", [1000] * 20), mask_cell(v, seed, "medium", [1200] * 20),
+                    mask_cell(v, seed, "large", [900] * 20),
+                    mask_cell(v, seed, "multiscale", [5000] * out + [700] * (20 - out), timed_out=range(out))]
+        # pooled multiscale time-outs: 3 h 20, 6 h 4, so halfway 12; doubled 6 (below), halved 10 (not above)
+        probe = pd.concat(cell(short, 1, 12) + cell(short, 2, 8) + cell(longer, 1, 4) + cell(longer, 2, 0),
+                          ignore_index=True)
+        mine = pd.concat(cell(doubled, 1, 6) + cell(doubled, 2, 0) + cell(halved, 1, 10) + cell(halved, 2, 0),
+                         ignore_index=True)
+        files = {"history_adjacency_strength": mine, "history_last_commit_6h": probe}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage) if stage in files else None,
+                             "_draw_free_trials": lambda path: files[str(path)], "_times": lambda d: {}})
+        text = "".join(fr.mapping_curve(Path("/nonexistent")) + fr.adjacency_strength_test(Path("/nonexistent")))
+        # seed 1, 3 h: (12 x 5000 + 8 x 700) / 20 = 3280 over 900
+        self.assertIn(f"| 1 | 12 | 6 | 10 | 4 | {3280 / 900:.2f} |", text)
+        self.assertIn("| pooled | 20 | 6 | 10 | 4 |", text)
+        for part in ("below halfway (12) between the 3 h and 6 h mappings' pooled multiscale time-outs (20 and 4): 6, "
+                     "so (S2) held", "above it: 10, so (S3) did not hold", "(S1) could not be asked"):
+            self.assertIn(part, text)
+        files.pop("history_adjacency_strength")
+        self.assertEqual(fr.adjacency_strength_test(Path("/nonexistent")), [])
