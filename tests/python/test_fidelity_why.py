@@ -701,7 +701,9 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_map_reading_more.h5",
                               "history/exp1_history_map_reading_more_networks.h5",
                               "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
-                              "history/exp1_history_frozen_paths.h5"])
+                              "history/exp1_history_frozen_paths.h5",
+                              "history/exp1_history_mapping_curve_networks.h5",
+                              "history/exp1_history_adjacency_strength_networks.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
@@ -713,7 +715,9 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_map_reading_more.h5",
                               "history/exp1_history_map_reading_more_networks.h5",
                               "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
-                              "history/exp1_history_frozen_paths.h5"])
+                              "history/exp1_history_frozen_paths.h5",
+                              "history/exp1_history_mapping_curve_networks.h5",
+                              "history/exp1_history_adjacency_strength_networks.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -725,7 +729,9 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`, "
                           "`history/exp1_history_map_reading_networks.h5`, `history/exp1_history_map_reading_more.h5`, "
                           "`history/exp1_history_map_reading_more_networks.h5`, `history/exp1_history_last_commit.h5`, "
-                          "`history/exp1_history_last_commit_networks.h5`, `history/exp1_history_frozen_paths.h5`.",
+                          "`history/exp1_history_last_commit_networks.h5`, `history/exp1_history_frozen_paths.h5`, "
+                          "`history/exp1_history_mapping_curve_networks.h5`, "
+                          "`history/exp1_history_adjacency_strength_networks.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_last_commit` and `--stage history_frozen_paths` make them again", text)
