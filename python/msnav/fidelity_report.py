@@ -1555,7 +1555,8 @@ def why_section(root, results):
         commands = [f"`--stage {m}`" for m in makers]
         commands[0] = f"`scripts/fidelity {commands[0][1:]}"
         parts.append(f"Not here: {', '.join(f'`{m}`' for m in missing)}. Git does not track the {_and(makers)} "
-                     "stages' files (they hold maps or every trial's path), so a new checkout lacks them; "
+                     "stages' files (they hold maps, every trial's path or the mappings' networks), so a new "
+                     "checkout lacks them; "
                      f"{_and(commands)} make them again, the same trials (a trial depends on its configuration "
                      "and seed alone), and then `--stage report` writes this section whole; `scripts/fidelity "
                      "--stage all` does it all in one command, building and running only the stages whose files "

@@ -734,7 +734,9 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_adjacency_strength_networks.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage history_last_commit` and `--stage history_frozen_paths` make them again", text)
+            self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve` and "
+                          "`--stage history_adjacency_strength` make them again", text)
+            self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertIn("`scripts/fidelity --stage all` does it all in one command", text)
             self.assertNotIn("###", text)  # no table without its file
