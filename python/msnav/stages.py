@@ -241,6 +241,14 @@ ADJACENCY_STRENGTH = [
      "set": {**LOOP_DETECTOR[0]["set"], "params.r_pp": 2.0}},
     {"name": LOOP_DETECTOR[0]["name"] + "_mapped_6h_adjacency_half", "profile": "authors_code",
      "set": {**LAST_COMMIT_MAPPINGS[1]["set"], "params.r_pp": 0.5}}]
+# The phase test: which phase's length the longer mapping acts through, phase A's (Oja: the
+# place fields) or phase B's (the adjacency, learned on those fields): 6 h of one and MODEL.md's
+# 3 h of the other (docs/fidelity-why.md).
+PHASE_LENGTHS = [
+    {"name": LOOP_DETECTOR[0]["name"] + "_oja_6h", "profile": "authors_code",
+     "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 3.0}},
+    {"name": LOOP_DETECTOR[0]["name"] + "_adjacency_6h", "profile": "authors_code",
+     "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 3.0, "mapping.adjacency_hours": 6.0}}]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -411,6 +419,10 @@ STAGES = {
                                         label="full mapping, Env 4, the last commit's profile mapped 3 h with twice "
                                               "the adjacency rate and 6 h with half, first attempts, with networks "
                                               "(the adjacency-strength test, no source)"),
+    "history_phase_lengths": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
+                                   "phase_lengths", seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="history",
+                                   label="full mapping, Env 4, the last commit's profile with 6 h of one mapping "
+                                         "phase and 3 h of the other, first attempts (the phase test, no source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
