@@ -19,7 +19,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS,
-                     SHORT, STAGES, untracked_files)
+                     PHASE_LENGTHS, SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1692,6 +1692,7 @@ def why_section(root, results):
     parts.extend(last_commit_worlds_probe(results))
     parts.extend(mapping_curve(results))
     parts.extend(adjacency_strength_test(results))
+    parts.extend(phase_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4563,31 +4564,21 @@ def strength_networks(path, curve_path):
     return out
 
 
-def strength_verdict(timeouts, short, longer, doubled, halved):
-    """(S2) the doubled adjacency's pooled multiscale time-outs below halfway between the
-    short and the long mapping's; (S3) the halved one's above it. timeouts: {variant: pooled}.
-    [(count, held)]."""
-    half = (timeouts[short] + timeouts[longer]) / 2
-    return [(timeouts[doubled], timeouts[doubled] < half), (timeouts[halved], timeouts[halved] > half)]
-
-
-def adjacency_strength_test(results):
-    """The adjacency-strength test (the history_adjacency_strength stage): the last commit's
-    profile in Env 4 mapped 3 h with twice the adjacency and 6 h with half, beside the 3 h and
-    6 h mappings (the probe's rows), first attempts; and its networks against the curve's."""
+def beside_probe(history, stage, variants):
+    """A stage's Env 4 variants between the last commit's probe's 3 h and 6 h rows (the same
+    trial seeds), first attempts: (per-seed and pooled rows of the multiscale agent's time-outs,
+    then its ratio to the best single scale, in the order 3 h, `variants`, 6 h; {variant: the
+    pooled time-outs}), or None before both files are there."""
     import pandas as pd
-    history = results / "history"
-    paths = [merged_file(history, "path_efficiency", s) for s in ("history_adjacency_strength",
-                                                                   "history_last_commit_6h")]
+    paths = [merged_file(history, "path_efficiency", s) for s in (stage, "history_last_commit_6h")]
     if None in paths:
-        return []
-    (doubled, _, _), (halved, _, _) = strength_pairs()
+        return None
     short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
-    order = [short, doubled, halved, longer]
+    order = [short, *variants, longer]
     trials = pd.concat([_draw_free_trials(p) for p in paths], ignore_index=True)
     trials = trials[(trials.attempt == 0) & trials.variant.isin(order)]
     cells, ratios = mask_rows(trials)
-    seeds = sorted({s for v, s, _ in cells if v == doubled})
+    seeds = sorted({s for v, s, _ in cells if v == variants[0]})
     multi = lambda v, s: cells.get((v, s, "multiscale"))  # noqa: E731
     rows = [[str(s)] + [str(multi(v, s)["timeouts"]) if multi(v, s) else "-" for v in order]
             + [f"{ratios[(v, s)]:.2f}" if (v, s) in ratios else "-" for v in order] for s in seeds]
@@ -4595,7 +4586,38 @@ def adjacency_strength_test(results):
     rows.append(["pooled"] + [str(timeouts[v]) for v in order]
                 + [f"{sum(ratios.get((v, s), np.inf) <= MASK_RATIO_ABOVE for s in seeds)} seeds at most "
                    f"{MASK_RATIO_ABOVE:g}" for v in order])
-    labels = ["3 h", "3 h, adjacency x2", "6 h, adjacency x0.5", "6 h"]
+    return rows, timeouts
+
+
+def halfway_verdict(timeouts, below, above):
+    """(1) `below`'s pooled multiscale time-outs below halfway between the probe's 3 h and 6 h
+    mappings'; (2) `above`'s above it. timeouts: {variant: pooled}. [(count, held)]."""
+    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
+    half = (timeouts[short] + timeouts[longer]) / 2
+    return [(timeouts[below], timeouts[below] < half), (timeouts[above], timeouts[above] > half)]
+
+
+def _halfway_text(timeouts):
+    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
+    return (f"halfway ({(timeouts[short] + timeouts[longer]) / 2:g}) between the 3 h and 6 h mappings' pooled "
+            f"multiscale time-outs ({timeouts[short]} and {timeouts[longer]})")
+
+
+def _beside_header(labels):
+    return ["root seed"] + [f"t/o, {x}" for x in ["3 h", *labels, "6 h"]] + [f"ratio, {x}" for x in ["3 h", *labels,
+                                                                                                        "6 h"]]
+
+
+def adjacency_strength_test(results):
+    """The adjacency-strength test (the history_adjacency_strength stage): the last commit's
+    profile in Env 4 mapped 3 h with twice the adjacency and 6 h with half, beside the 3 h and
+    6 h mappings (the probe's rows), first attempts; and its networks against the curve's."""
+    history = results / "history"
+    (doubled, _, _), (halved, _, _) = strength_pairs()
+    got = beside_probe(history, "history_adjacency_strength", [doubled, halved])
+    if got is None:
+        return []
+    rows, timeouts = got
     parts = ["#### The adjacency-strength test\n\n",
              "From `scripts/fidelity --stage history_adjacency_strength` (the history study's code; the history "
              f"stage's name): `{doubled}`, the last commit's profile mapped for MODEL.md's 3 h with the adjacency "
@@ -4605,7 +4627,7 @@ def adjacency_strength_test(results):
              "time-outs (of 20), then its mean over the best single scale's (time-outs at the limit). Wall time: "
              f"{_wall_time(_times(history), 'exp1_history_adjacency_strength')}, and "
              f"{_wall_time(_times(history), 'exp1_history_adjacency_strength_networks')} for `msnav map`.\n\n",
-             _table(["root seed"] + [f"t/o, {x}" for x in labels] + [f"ratio, {x}" for x in labels], rows), "\n"]
+             _table(_beside_header(["3 h, adjacency x2", "6 h, adjacency x0.5"]), rows), "\n"]
     nets = history / "exp1_history_adjacency_strength_networks.h5"
     curve = history / "exp1_history_mapping_curve_networks.h5"
     s1 = None
@@ -4617,15 +4639,38 @@ def adjacency_strength_test(results):
                      f"fields equal in {sum(f for f, _, _ in checked.values())}, the adjacency exactly the factor "
                      f"times in {sum(a for _, a, _ in checked.values())}, and at most {worst:.1e} of its largest "
                      "weight from it.\n\n")
-    (c2, s2), (c3, s3) = strength_verdict(timeouts, short, longer, doubled, halved)
-    half = (timeouts[short] + timeouts[longer]) / 2
+    (c2, s2), (c3, s3) = halfway_verdict(timeouts, doubled, halved)
     parts.append("The predictions of docs/fidelity-why.md (\"the adjacency-strength test\"), written before the run: "
                  f"(S1) each network the curve's fields and the factor times its adjacency, bit for bit: (S1) "
-                 f"{_verdict(s1)}; (S2) twice the adjacency on the 3 h fields below halfway ({half:g}) between the "
-                 f"3 h and 6 h mappings' pooled multiscale time-outs ({timeouts[short]} and {timeouts[longer]}): {c2}, "
+                 f"{_verdict(s1)}; (S2) twice the adjacency on the 3 h fields below {_halfway_text(timeouts)}: {c2}, "
                  f"so (S2) {_verdict(s2)}; (S3) half the adjacency on the 6 h fields above it: {c3}, so (S3) "
                  f"{_verdict(s3)}.\n\n")
     return parts
+
+
+def phase_test(results):
+    """The phase test (the history_phase_lengths stage): the last commit's profile in Env 4
+    with 6 h of one mapping phase and 3 h of the other, beside the 3 h and 6 h mappings (the
+    probe's rows), first attempts."""
+    history = results / "history"
+    oja6, adjacency6 = (v["name"] for v in PHASE_LENGTHS)
+    got = beside_probe(history, "history_phase_lengths", [oja6, adjacency6])
+    if got is None:
+        return []
+    rows, timeouts = got
+    (c1, f1), (c2, f2) = halfway_verdict(timeouts, adjacency6, oja6)
+    return ["#### The phase test\n\n",
+            "From `scripts/fidelity --stage history_phase_lengths` (the history study's code; the history stage's "
+            f"name): `{oja6}`, the last commit's profile with 6 h of mapping phase A (Oja: the place fields) and 3 h "
+            f"of phase B (the adjacency), and `{adjacency6}`, 3 h of A and 6 h of B, a diagnostic with no source, in "
+            "Env 4, every strategy, 20 first attempts, beside the 3 h and 6 h rows of the last commit's "
+            "mapping-length probe (the same trial seeds). Each seed: the multiscale agent's time-outs (of 20), then "
+            "its mean over the best single scale's (time-outs at the limit). Wall time: "
+            f"{_wall_time(_times(history), 'exp1_history_phase_lengths')}.\n\n",
+            _table(_beside_header(["A 6 h, B 3 h", "A 3 h, B 6 h"]), rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the phase test\"), written before the run: (F1) 3 h of A and "
+            f"6 h of B below {_halfway_text(timeouts)}: {c1}, so (F1) {_verdict(f1)}; (F2) 6 h of A and 3 h of B "
+            f"above it: {c2}, so (F2) {_verdict(f2)}.\n\n"]
 
 
 LAST_COMMIT_SIDE_AT_LEAST = 0.9  # the last commit's trap test: a timed-out trial 0's share on the start's side

@@ -3366,3 +3366,44 @@ class AdjacencyStrength(unittest.TestCase):
             self.assertIn(part, text)
         files.pop("history_adjacency_strength")
         self.assertEqual(fr.adjacency_strength_test(Path("/nonexistent")), [])
+
+
+class PhaseTest(unittest.TestCase):
+    def test_the_variants_cross_the_two_phases_lengths(self):
+        oja6, adjacency6 = stages.PHASE_LENGTHS
+        base = stages.LOOP_DETECTOR[0]["set"]
+        self.assertEqual(oja6["set"], {**base, "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 3.0})
+        self.assertEqual(adjacency6["set"], {**base, "mapping.oja_hours": 3.0, "mapping.adjacency_hours": 6.0})
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_phase_lengths"]
+        self.assertEqual((st.tracked, st.networks, st.name, st.seeds), (True, False, "final",
+                                                                         stages.LAST_COMMIT_PROBE_SEEDS))
+        self.assertEqual(fid.stage_variants("path_efficiency", "history_phase_lengths"), stages.PHASE_LENGTHS)
+
+    def test_the_section_asks_which_side_of_halfway_each_falls(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        oja6, adjacency6 = (v["name"] for v in stages.PHASE_LENGTHS)
+        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+
+        def cell(v, seed, out):
+            return [mask_cell(v, seed, "large", [900] * 20),
+                    mask_cell(v, seed, "multiscale", [5000] * out + [700] * (20 - out), timed_out=range(out))]
+        # 3 h 30, 6 h 10: halfway 20; 6 h of B 19 (below), 6 h of A 21 (above)
+        probe = pd.concat(cell(short, 1, 20) + cell(short, 2, 10) + cell(longer, 1, 10) + cell(longer, 2, 0),
+                          ignore_index=True)
+        mine = pd.concat(cell(adjacency6, 1, 19) + cell(adjacency6, 2, 0) + cell(oja6, 1, 20) + cell(oja6, 2, 1),
+                         ignore_index=True)
+        files = {"history_phase_lengths": mine, "history_last_commit_6h": probe}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage) if stage in files else None,
+                             "_draw_free_trials": lambda path: files[str(path)], "_times": lambda d: {}})
+        text = "".join(fr.phase_test(Path("/nonexistent")))
+        self.assertIn("| pooled | 30 | 21 | 19 | 10 |", text)
+        self.assertIn("| 2 | 10 | 1 | 0 | 0 |", text)
+        self.assertIn("below halfway (20) between the 3 h and 6 h mappings' pooled multiscale time-outs (30 and 10): "
+                      "19, so (F1) held; (F2) 6 h of A and 3 h of B above it: 21, so (F2) held", text)
+        self.assertEqual(fr.halfway_verdict({short: 30, longer: 10, oja6: 20, adjacency6: 20}, adjacency6, oja6),
+                         [(20, False), (20, False)])                           # halfway itself is neither
+        files.pop("history_phase_lengths")
+        self.assertEqual(fr.phase_test(Path("/nonexistent")), [])
