@@ -286,6 +286,15 @@ class Stage(NamedTuple):
 
 
 FIRST_SEED = "first"
+
+
+def probe_stage(variants, label, networks=False):
+    """A stage beside the last commit's mapping-length probe: its name (the finals'), seeds,
+    world and size (Env 4, 20 first attempts), in the history study, tracked."""
+    return Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, variants,
+                 seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="history", label=label, networks=networks)
+
+
 BOTH = lambda sizes: {kind: (sizes[kind], None) for kind in SHORT}  # noqa: E731
 # In the order --stage all runs them, and the report's run table lists them. The screen,
 # replay and own stages, at reduced size, replace a timed-out trial 3 times at most; the
@@ -407,22 +416,18 @@ STAGES = {
                                            "last_commit_6h", name="final", study="history",
                                            label="full size, mapping of 6 h + 6 h, the last commit's profile, first "
                                                  "attempts (its mapping-length probe in every world, no source)"),
-    "history_mapping_curve": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
-                                   "last_commit_curve", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
-                                   study="history", networks=True,
-                                   label="full mapping of 1 to 12 h per phase, Env 4, the last commit's profile, "
-                                         "first attempts, with networks (the mapping-length curve, no source but "
-                                         "3 h)"),
-    "history_adjacency_strength": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
-                                        "adjacency_strength", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
-                                        study="history", networks=True,
-                                        label="full mapping, Env 4, the last commit's profile mapped 3 h with twice "
-                                              "the adjacency rate and 6 h with half, first attempts, with networks "
-                                              "(the adjacency-strength test, no source)"),
-    "history_phase_lengths": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
-                                   "phase_lengths", seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="history",
-                                   label="full mapping, Env 4, the last commit's profile with 6 h of one mapping "
-                                         "phase and 3 h of the other, first attempts (the phase test, no source)"),
+    "history_mapping_curve": probe_stage("last_commit_curve", networks=True,
+                                         label="full mapping of 1 to 12 h per phase, Env 4, the last commit's "
+                                               "profile, first attempts, with networks (the mapping-length curve, "
+                                               "no source but 3 h)"),
+    "history_adjacency_strength": probe_stage("adjacency_strength", networks=True,
+                                              label="full mapping, Env 4, the last commit's profile mapped 3 h with "
+                                                    "twice the adjacency rate and 6 h with half, first attempts, "
+                                                    "with networks (the adjacency-strength test, no source)"),
+    "history_phase_lengths": probe_stage("phase_lengths",
+                                         label="full mapping, Env 4, the last commit's profile with 6 h of one "
+                                               "mapping phase and 3 h of the other, first attempts (the phase "
+                                               "test, no source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

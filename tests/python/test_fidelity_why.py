@@ -3309,6 +3309,28 @@ class MappingCurve(unittest.TestCase):
         self.assertIn("(M4) held", text)
 
 
+def patch_beside(test, fr, stage, mine, short, longer, singles=("large",)):
+    """Patch the report to read `stage`'s trials and the probe's, Env 4 at root seeds 1 and 2:
+    each variant's multiscale agent times out in the first (time-outs) of its 20 trials at each
+    seed ({variant: (seed 1's, seed 2's)}; the probe's 3 h and 6 h: `short`, `longer`), at 5000
+    steps, and reaches the goal in 700 in the rest; each of `singles` takes 900 (1000, 1200 for
+    the small and medium scales). The files, by stage."""
+    from pathlib import Path
+    import pandas as pd
+    steps = {"small": 1000, "medium": 1200, "large": 900}
+
+    def cells(variants):
+        return pd.concat([mask_cell(v, seed, s, [steps[s]] * 20) for v, outs in variants.items()
+                          for seed in (1, 2) for s in singles]
+                         + [mask_cell(v, seed, "multiscale", [5000] * out + [700] * (20 - out), timed_out=range(out))
+                            for v, outs in variants.items() for seed, out in zip((1, 2), outs)], ignore_index=True)
+    base3, base6 = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+    files = {stage: cells(mine), "history_last_commit_6h": cells({base3: short, base6: longer})}
+    patch_all(test, fr, {"merged_file": lambda results, kind, st: Path(st) if st in files else None,
+                         "_draw_free_trials": lambda path: files[str(path)], "_times": lambda d: {}})
+    return files
+
+
 class AdjacencyStrength(unittest.TestCase):
     def test_the_variants_scale_the_curves_3_h_and_6_h_mappings_alone(self):
         from msnav import fidelity_report as fr
@@ -3340,23 +3362,11 @@ class AdjacencyStrength(unittest.TestCase):
 
     def test_the_section_sets_the_doubled_and_halved_beside_the_probes_rows(self):
         from pathlib import Path
-        import pandas as pd
         from msnav import fidelity_report as fr
         (doubled, _, _), (halved, _, _) = fr.strength_pairs()
-        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
-
-        def cell(v, seed, out):
-            return [mask_cell(v, seed, "small", [1000] * 20), mask_cell(v, seed, "medium", [1200] * 20),
-                    mask_cell(v, seed, "large", [900] * 20),
-                    mask_cell(v, seed, "multiscale", [5000] * out + [700] * (20 - out), timed_out=range(out))]
         # pooled multiscale time-outs: 3 h 20, 6 h 4, so halfway 12; doubled 6 (below), halved 10 (not above)
-        probe = pd.concat(cell(short, 1, 12) + cell(short, 2, 8) + cell(longer, 1, 4) + cell(longer, 2, 0),
-                          ignore_index=True)
-        mine = pd.concat(cell(doubled, 1, 6) + cell(doubled, 2, 0) + cell(halved, 1, 10) + cell(halved, 2, 0),
-                         ignore_index=True)
-        files = {"history_adjacency_strength": mine, "history_last_commit_6h": probe}
-        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage) if stage in files else None,
-                             "_draw_free_trials": lambda path: files[str(path)], "_times": lambda d: {}})
+        files = patch_beside(self, fr, "history_adjacency_strength", {doubled: (6, 0), halved: (10, 0)},
+                             (12, 8), (4, 0), singles=("small", "medium", "large"))
         text = "".join(fr.mapping_curve(Path("/nonexistent")) + fr.adjacency_strength_test(Path("/nonexistent")))
         # seed 1, 3 h: (12 x 5000 + 8 x 700) / 20 = 3280 over 900
         self.assertIn(f"| 1 | 12 | 6 | 10 | 4 | {3280 / 900:.2f} |", text)
@@ -3382,22 +3392,12 @@ class PhaseTest(unittest.TestCase):
 
     def test_the_section_asks_which_side_of_halfway_each_falls(self):
         from pathlib import Path
-        import pandas as pd
         from msnav import fidelity_report as fr
         oja6, adjacency6 = (v["name"] for v in stages.PHASE_LENGTHS)
         short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
-
-        def cell(v, seed, out):
-            return [mask_cell(v, seed, "large", [900] * 20),
-                    mask_cell(v, seed, "multiscale", [5000] * out + [700] * (20 - out), timed_out=range(out))]
         # 3 h 30, 6 h 10: halfway 20; 6 h of B 19 (below), 6 h of A 21 (above)
-        probe = pd.concat(cell(short, 1, 20) + cell(short, 2, 10) + cell(longer, 1, 10) + cell(longer, 2, 0),
-                          ignore_index=True)
-        mine = pd.concat(cell(adjacency6, 1, 19) + cell(adjacency6, 2, 0) + cell(oja6, 1, 20) + cell(oja6, 2, 1),
-                         ignore_index=True)
-        files = {"history_phase_lengths": mine, "history_last_commit_6h": probe}
-        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage) if stage in files else None,
-                             "_draw_free_trials": lambda path: files[str(path)], "_times": lambda d: {}})
+        files = patch_beside(self, fr, "history_phase_lengths", {adjacency6: (19, 0), oja6: (20, 1)}, (20, 10),
+                             (10, 0))
         text = "".join(fr.phase_test(Path("/nonexistent")))
         self.assertIn("| pooled | 30 | 21 | 19 | 10 |", text)
         self.assertIn("| 2 | 10 | 1 | 0 | 0 |", text)
