@@ -113,11 +113,20 @@ class StageBuild(unittest.TestCase):
     checkout with some stages done builds only the pinned commits still needed); one
     with a file missing builds its study's msnav and runs."""
 
-    def main(self, stage, present):
+    def main(self, stage, present, mapped=True):
+        """The calls --stage `stage` makes with its first `present` outputs there: build, map
+        (networks), run (with the network file it reads, if any). `mapped`: msnav map succeeds
+        (and writes the file)."""
         import tempfile
         from unittest import mock
         fid = load_fidelity_script()
-        calls = []
+        calls = self.calls = []
+
+        def map_networks(experiment, output, threads):
+            calls.append("networks")
+            if mapped:
+                Path(output).write_bytes(b"")
+            return mapped
         with tempfile.TemporaryDirectory() as tmp:
             root = Path(tmp)
             fid.MAIN_RESULTS = root
@@ -129,7 +138,7 @@ class StageBuild(unittest.TestCase):
             fakes = {"setup_and_build": lambda: calls.append("build"),
                      "write_stage": lambda *a: root / "x.yaml", "check_source": lambda *a: None,
                      "msnav_binary": lambda: "msnav", "log_invocation": lambda *a: None,
-                     "run": lambda *a: calls.append("run"), "map_networks": lambda *a: calls.append("networks")}
+                     "run": lambda *a: calls.append(("run", a[4] and Path(a[4]).name)), "map_networks": map_networks}
             with mock.patch.multiple(fid, **fakes), mock.patch.object(sys, "argv", ["fidelity", "--stage", stage]):
                 fid.main()
         return calls
@@ -140,7 +149,18 @@ class StageBuild(unittest.TestCase):
         self.assertEqual(stages.stage_outputs("final", ["policy_learning"]), ["exp2_final.h5"])
         self.assertEqual(self.main("history_map_reading", 2), [])
         self.assertEqual(self.main("history_map_reading", 1), ["build", "networks"])
-        self.assertEqual(self.main("history_map_reading", 0), ["build", "run", "networks"])
+        # both missing: it maps first and the run reads the networks, so each mapping runs once
+        self.assertEqual(self.main("history_map_reading", 0),
+                         ["build", "networks", ("run", "exp1_history_map_reading_networks.h5")])
+        self.assertEqual(self.main("history_mask", 0), ["build", ("run", None)])   # a stage without networks
+
+    def test_a_failed_mapping_runs_without_networks_and_then_fails(self):
+        """msnav map exits 1 when a mapping's goal discovery fails and writes nothing: the run
+        then maps itself and records the failed trials, and the stage exits with a message."""
+        with self.assertRaises(SystemExit) as cm:
+            self.main("history_map_reading", 0, mapped=False)
+        self.assertIn("a mapping failed", str(cm.exception))
+        self.assertEqual(self.calls, ["build", "networks", ("run", None)])
 
 
 class StudySource(unittest.TestCase):
