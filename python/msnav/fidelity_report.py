@@ -4591,21 +4591,17 @@ def beside_probe(history, stage, variants):
 
 def halfway_verdict(timeouts, below, above):
     """(1) `below`'s pooled multiscale time-outs below halfway between the probe's 3 h and 6 h
-    mappings'; (2) `above`'s above it. timeouts: {variant: pooled}. [(count, held)]."""
-    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
-    half = (timeouts[short] + timeouts[longer]) / 2
-    return [(timeouts[below], timeouts[below] < half), (timeouts[above], timeouts[above] > half)]
-
-
-def _halfway_text(timeouts):
-    short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
-    return (f"halfway ({(timeouts[short] + timeouts[longer]) / 2:g}) between the 3 h and 6 h mappings' pooled "
-            f"multiscale time-outs ({timeouts[short]} and {timeouts[longer]})")
+    mappings'; (2) `above`'s above it. timeouts: {variant: pooled}. (the sections' words for
+    that halfway, [(count, held)])."""
+    short, longer = (timeouts[v["name"]] for v in LAST_COMMIT_MAPPINGS)
+    half = (short + longer) / 2
+    text = f"halfway ({half:g}) between the 3 h and 6 h mappings' pooled multiscale time-outs ({short} and {longer})"
+    return text, [(timeouts[below], timeouts[below] < half), (timeouts[above], timeouts[above] > half)]
 
 
 def _beside_header(labels):
-    return ["root seed"] + [f"t/o, {x}" for x in ["3 h", *labels, "6 h"]] + [f"ratio, {x}" for x in ["3 h", *labels,
-                                                                                                        "6 h"]]
+    columns = ["3 h", *labels, "6 h"]
+    return ["root seed"] + [f"t/o, {x}" for x in columns] + [f"ratio, {x}" for x in columns]
 
 
 def adjacency_strength_test(results):
@@ -4639,10 +4635,10 @@ def adjacency_strength_test(results):
                      f"fields equal in {sum(f for f, _, _ in checked.values())}, the adjacency exactly the factor "
                      f"times in {sum(a for _, a, _ in checked.values())}, and at most {worst:.1e} of its largest "
                      "weight from it.\n\n")
-    (c2, s2), (c3, s3) = halfway_verdict(timeouts, doubled, halved)
+    halfway, [(c2, s2), (c3, s3)] = halfway_verdict(timeouts, doubled, halved)
     parts.append("The predictions of docs/fidelity-why.md (\"the adjacency-strength test\"), written before the run: "
                  f"(S1) each network the curve's fields and the factor times its adjacency, bit for bit: (S1) "
-                 f"{_verdict(s1)}; (S2) twice the adjacency on the 3 h fields below {_halfway_text(timeouts)}: {c2}, "
+                 f"{_verdict(s1)}; (S2) twice the adjacency on the 3 h fields below {halfway}: {c2}, "
                  f"so (S2) {_verdict(s2)}; (S3) half the adjacency on the 6 h fields above it: {c3}, so (S3) "
                  f"{_verdict(s3)}.\n\n")
     return parts
@@ -4658,7 +4654,7 @@ def phase_test(results):
     if got is None:
         return []
     rows, timeouts = got
-    (c1, f1), (c2, f2) = halfway_verdict(timeouts, adjacency6, oja6)
+    halfway, [(c1, f1), (c2, f2)] = halfway_verdict(timeouts, adjacency6, oja6)
     return ["#### The phase test\n\n",
             "From `scripts/fidelity --stage history_phase_lengths` (the history study's code; the history stage's "
             f"name): `{oja6}`, the last commit's profile with 6 h of mapping phase A (Oja: the place fields) and 3 h "
@@ -4669,7 +4665,7 @@ def phase_test(results):
             f"{_wall_time(_times(history), 'exp1_history_phase_lengths')}.\n\n",
             _table(_beside_header(["A 6 h, B 3 h", "A 3 h, B 6 h"]), rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the phase test\"), written before the run: (F1) 3 h of A and "
-            f"6 h of B below {_halfway_text(timeouts)}: {c1}, so (F1) {_verdict(f1)}; (F2) 6 h of A and 3 h of B "
+            f"6 h of B below {halfway}: {c1}, so (F1) {_verdict(f1)}; (F2) 6 h of A and 3 h of B "
             f"above it: {c2}, so (F2) {_verdict(f2)}.\n\n"]
 
 

@@ -218,19 +218,24 @@ HISTORY_MAPPED_6H_SIZES = {"path_efficiency": ({"worlds": ENV4, "trials": 20, "s
                                                None)}
 # The last commit's mapping-length probe: the profile as it stands (LOOP_DETECTOR's variant)
 # with MODEL.md's mapping and mapped for 6 h + 6 h, in Env 4, every strategy, first attempts.
-LAST_COMMIT_MAPPINGS = LOOP_DETECTOR + [
-    {"name": "authors_with_loop_detector_as_coded_mapped_6h", "profile": "authors_code",
-     "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 6.0}}]
+def last_commit_mapped(hours, suffix=None, adjacency_hours=None):
+    """The last commit's profile (LOOP_DETECTOR's variant) with `hours` of mapping phase A and
+    `adjacency_hours` (the same unless given) of phase B, named by `suffix` (_mapped_<hours>h
+    unless given; none for MODEL.md's 3 h + 3 h, which is LOOP_DETECTOR's own mapping)."""
+    b = hours if adjacency_hours is None else adjacency_hours
+    suffix = ("" if hours == b == 3 else f"_mapped_{hours:g}h") if suffix is None else suffix
+    return {"name": LOOP_DETECTOR[0]["name"] + suffix, "profile": "authors_code",
+            "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": float(hours), "mapping.adjacency_hours": float(b)}}
+
+
+LAST_COMMIT_MAPPINGS = LOOP_DETECTOR + [last_commit_mapped(6)]
 LAST_COMMIT_PROBE_SEEDS = list(range(1, 7))
 # The mapping-length curve: the same profile mapped for each of these hours per phase (every
 # length but MODEL.md's 3 h a diagnostic with no source), at the probe's name and seeds, with
 # each mapping's networks written (docs/fidelity-why.md). Its 3 h and 6 h variants are the
 # probe's, so their rows come back bit for bit.
 CURVE_HOURS = [1, 2, 3, 4, 6, 8, 12]
-LAST_COMMIT_CURVE = [{"name": LOOP_DETECTOR[0]["name"] + ("" if h == 3 else f"_mapped_{h}h"),
-                      "profile": "authors_code",
-                      "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": float(h),
-                              "mapping.adjacency_hours": float(h)}} for h in CURVE_HOURS]
+LAST_COMMIT_CURVE = [last_commit_mapped(h) for h in CURVE_HOURS]
 # The adjacency-strength test: the curve's 3 h mapping with the adjacency learned at twice the
 # rate, and its 6 h mapping at half the rate. Exploring does not read the adjacency and its
 # rule does not read its own weights, so each is that mapping's adjacency scaled by the factor,
@@ -244,11 +249,8 @@ ADJACENCY_STRENGTH = [
 # The phase test: which phase's length the longer mapping acts through, phase A's (Oja: the
 # place fields) or phase B's (the adjacency, learned on those fields): 6 h of one and MODEL.md's
 # 3 h of the other (docs/fidelity-why.md).
-PHASE_LENGTHS = [
-    {"name": LOOP_DETECTOR[0]["name"] + "_oja_6h", "profile": "authors_code",
-     "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 6.0, "mapping.adjacency_hours": 3.0}},
-    {"name": LOOP_DETECTOR[0]["name"] + "_adjacency_6h", "profile": "authors_code",
-     "set": {**LOOP_DETECTOR[0]["set"], "mapping.oja_hours": 3.0, "mapping.adjacency_hours": 6.0}}]
+PHASE_LENGTHS = [last_commit_mapped(6, "_oja_6h", adjacency_hours=3),
+                 last_commit_mapped(3, "_adjacency_6h", adjacency_hours=6)]
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -289,8 +291,9 @@ FIRST_SEED = "first"
 
 
 def probe_stage(variants, label, networks=False):
-    """A stage beside the last commit's mapping-length probe: its name (the finals'), seeds,
-    world and size (Env 4, 20 first attempts), in the history study, tracked."""
+    """The last commit's mapping-length probe's shape, and that of the stages set beside it:
+    the finals' name, LAST_COMMIT_PROBE_SEEDS, Env 4, 20 first attempts, in the history
+    study, tracked."""
     return Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, variants,
                  seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="history", label=label, networks=networks)
 
@@ -406,12 +409,10 @@ STAGES = {
                                name="final", study="history",
                                label="full mapping of 6 h + 6 h, Env 4, e97aea1's large and multiscale agents (the "
                                      "mapping-length probe, no source)"),
-    "history_last_commit_6h": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0,
-                                    "last_commit_mappings", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
-                                    study="history",
-                                    label="full mapping of 3 h + 3 h and 6 h + 6 h, Env 4, the last commit's "
-                                          "profile, first attempts (the last commit's mapping-length probe, no "
-                                          "source)"),
+    "history_last_commit_6h": probe_stage("last_commit_mappings",
+                                          label="full mapping of 3 h + 3 h and 6 h + 6 h, Env 4, the last commit's "
+                                                "profile, first attempts (the last commit's mapping-length probe, "
+                                                "no source)"),
     "history_last_commit_6h_worlds": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0,
                                            "last_commit_6h", name="final", study="history",
                                            label="full size, mapping of 6 h + 6 h, the last commit's profile, first "

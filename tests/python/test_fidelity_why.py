@@ -3423,7 +3423,7 @@ class PhaseTest(unittest.TestCase):
         self.assertIn("| 2 | 10 | 1 | 0 | 0 |", text)
         self.assertIn("below halfway (20) between the 3 h and 6 h mappings' pooled multiscale time-outs (30 and 10): "
                       "19, so (F1) held; (F2) 6 h of A and 3 h of B above it: 21, so (F2) held", text)
-        self.assertEqual(fr.halfway_verdict({short: 30, longer: 10, oja6: 20, adjacency6: 20}, adjacency6, oja6),
+        self.assertEqual(fr.halfway_verdict({short: 30, longer: 10, oja6: 20, adjacency6: 20}, adjacency6, oja6)[1],
                          [(20, False), (20, False)])                           # halfway itself is neither
         files.pop("history_phase_lengths")
         self.assertEqual(fr.phase_test(Path("/nonexistent")), [])
