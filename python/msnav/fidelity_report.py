@@ -1693,6 +1693,7 @@ def why_section(root, results):
     parts.extend(mapping_curve(results))
     parts.extend(adjacency_strength_test(results))
     parts.extend(phase_test(results))
+    parts.extend(curve_flow_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4642,6 +4643,114 @@ def adjacency_strength_test(results):
                  f"so (S2) {_verdict(s2)}; (S3) half the adjacency on the 6 h fields above it: {c3}, so (S3) "
                  f"{_verdict(s3)}.\n\n")
     return parts
+
+
+CURVE_FLOW_STAGE = "history_curve_flows"
+CURVE_FLOWS_LONG_AT_LEAST = 4  # (C1): seeds at 12 h where at least half the flows reach the goal
+CURVE_FLOWS_SHORT_AT_MOST = 1  # ... and at most this many at each of 1, 2 and 3 h
+CURVE_FLOWS_RHO_ABOVE = 0.5  # (C2): the rank correlation of flows reaching the goal and the curve's successes
+
+
+def pooled_flow_decisions(trials, steps):
+    """The decisions a curve flow may make: the median timed-out trial 0's steps over the
+    decision steps `steps`, pooled over every variant of `trials` (at 12 h none times out)."""
+    out = trials[trials.timed_out & (trials["index"] == 0) & (trials.attempt == 0)]
+    return int(np.median(out.steps) // steps)
+
+
+@disk_cached
+def _curve_flows(path, nets_path):
+    """{(variant, seed): (trial 0 timed out, its steps, its drive length in m, the decisions
+    the flows may make, fidelity_why.static_flow from flow_starts)} of the curve's static-flow
+    stage's file and its networks, the multiscale agent's three scales fused as _FlowTrial's."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        steps = {int(p["decision_steps"]) for p in params.values()}
+        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
+        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+            p = params[variant]
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            q = [why.PreplayGrid(ms.place_rates(k), scales[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
+                 for k in res.strategy_scales(variant, strategy)]
+            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+            flows = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+            out[(variant, seed)] = (bool(t.loc[idx, "timed_out"]), int(t.loc[idx, "steps"]), drive, decisions, flows)
+    return out
+
+
+def curve_flow_verdict(led, rho):
+    """(C1) and (C2) of the curve's static-flow test (docs/fidelity-why.md): led {hours: the
+    seeds where at least half the flows reach the goal}, rho the rank correlation over the
+    mappings. [(C1), (C2)], each None without the lengths or the correlation to ask."""
+    short = (1, 2, 3)
+    c1 = (led[12] >= CURVE_FLOWS_LONG_AT_LEAST and all(led[h] <= CURVE_FLOWS_SHORT_AT_MOST for h in short)) \
+        if all(h in led for h in (12,) + short) else None
+    return [c1, bool(rho > CURVE_FLOWS_RHO_ABOVE) if np.isfinite(rho) else None]
+
+
+def curve_flow_test(results):
+    """The curve's static-flow test (the history_curve_flows stage beside the curve): whether
+    the networks the multiscale agent starts trial 0 from at each mapping length, followed
+    alone, reach the Env 4 goal, and whether they follow the curve's first attempts."""
+    history = results / "history"
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    curve = merged_file(history, "path_efficiency", "history_mapping_curve")
+    if files is None or curve is None:
+        return []
+    flows, hours = _curve_flows(*files), curve_hours()
+    t = _draw_free_trials(curve)
+    t = t[(t.attempt == 0) & (t.strategy == "multiscale") & (t.world == FLOW_WORLD)]
+    seeds = sorted({s for _, s in flows})
+    lengths = sorted({hours[v] for v, _ in flows})
+    by_h = {hours[v]: v for v, _ in flows}
+    goal = {k: sum(f[0] == "goal" for f in fl[4]) for k, fl in flows.items()}
+    ring = {k: len(fl[4]) for k, fl in flows.items()}
+    firsts = {k: t[(t.variant == k[0]) & (t.root_seed == k[1])] for k in flows}
+    same = sum(len(g) and int(g[g["index"] == 0].steps.iloc[0]) == flows[k][1] for k, g in firsts.items())
+    led = {h: sum(2 * goal[(by_h[h], s)] >= ring[(by_h[h], s)] for s in seeds if (by_h[h], s) in flows)
+           for h in lengths}
+    keys = sorted(flows)
+    rho = _rho([goal[k] for k in keys], [int(firsts[k].reached_goal.sum()) for k in keys])
+    grid = [[str(s)] + [f"{goal[(by_h[h], s)]} of {ring[(by_h[h], s)]} ({int(firsts[(by_h[h], s)].reached_goal.sum())})"
+                        if (by_h[h], s) in flows else "-" for h in lengths] for s in seeds]
+    rows = []
+    for h in lengths:
+        mine = [flows[(by_h[h], s)] for s in seeds if (by_h[h], s) in flows]
+        fl = [f for m in mine for f in m[4]]
+        reached = [f[1] for f in fl if f[0] == "goal"]
+        rows.append([f"{h:g}", str(sum(m[0] for m in mine)), str(led[h]), f"{len(reached)} of {len(fl)}",
+                     str(int(np.median(reached))) if reached else "-",
+                     str(sum(f[0] == "no valid heading" for f in fl)), str(sum(f[0] == "held" for f in fl))])
+    c1, c2 = curve_flow_verdict(led, rho)
+    decisions = sorted({m[3] for m in flows.values()})
+    return ["#### The curve's static-flow test\n\n",
+            f"From `scripts/fidelity --stage {CURVE_FLOW_STAGE}` (the history study's code): the mapping-length "
+            f"curve's mappings again, root seeds {', '.join(map(str, seeds))}, their networks written anew, and the "
+            "multiscale agent's trial 0 at each, with its path, decisions and the maps after goal discovery; its "
+            f"steps are those of the curve's first attempt at {same} of {len(flows)} mappings. From the networks "
+            "each trial 0 starts from, the last commit's static-flow test's flows, its three scales fused: "
+            + _flow_rule().replace("the median timed-out trial makes",
+                                   "the median timed-out trial 0 of the stage makes, pooled over the lengths "
+                                   f"({', '.join(map(str, decisions))})")
+            + "Each seed and length: the flows that reached the goal, and in brackets the curve's multiscale first "
+            "attempts that reached it (of 20).\n\n",
+            _table(["seed"] + [f"{h:g} h" for h in lengths], grid), "\n",
+            "Each length, over the seeds: the trial 0s that timed out, the seeds where at least half the flows "
+            "reached the goal, the flows that did and their median decisions, and those that met no valid heading "
+            "or were held to the limit.\n\n",
+            _table(["hours per phase", "trial 0 timed out", "seeds led", "flows reaching the goal",
+                    "their decisions", "no valid heading", "held"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the curve's static-flow test\"), written before the run: "
+            f"(C1) at least half the flows reach the goal at {CURVE_FLOWS_LONG_AT_LEAST} or more of the seeds at "
+            f"12 h ({led.get(12, '-')}) and at {CURVE_FLOWS_SHORT_AT_MOST} or fewer at each of 1 h "
+            f"({led.get(1, '-')}), 2 h ({led.get(2, '-')}) and 3 h ({led.get(3, '-')}), so (C1) {_verdict(c1)}; "
+            "(C2) over the mappings, the rank correlation between the flows reaching the goal and the curve's "
+            f"multiscale first attempts reaching it above {CURVE_FLOWS_RHO_ABOVE:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (C2) {_verdict(c2)}.\n\n"]
 
 
 def phase_test(results):

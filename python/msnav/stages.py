@@ -251,6 +251,11 @@ ADJACENCY_STRENGTH = [
 # 3 h of the other (docs/fidelity-why.md).
 PHASE_LENGTHS = [last_commit_mapped(6, "_oja_6h", adjacency_hours=3),
                  last_commit_mapped(3, "_adjacency_6h", adjacency_hours=6)]
+# The curve's static-flow test: the curve's mappings again (its networks, bit for bit), the
+# multiscale agent's trial 0 alone (the curve's first attempt) with its path, decisions and
+# the maps after goal discovery, for static flows from each length's stored networks.
+CURVE_FLOWS = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies": ["multiscale"]},
+                                   {"resolution": 0.25})}
 HISTORY_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 3, "strategies": ["large"]}, None)}
 # The wall-end replication: the same with 20 trials, its trials 3-19 new; and the same
 # trials again with their paths and decisions (the escape-rate test).
@@ -429,6 +434,11 @@ STAGES = {
                                          label="full mapping, Env 4, the last commit's profile with 6 h of one "
                                                "mapping phase and 3 h of the other, first attempts (the phase "
                                                "test, no source)"),
+    "history_curve_flows": Stage(CURVE_FLOWS, 0, "last_commit_curve", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
+                                 study="history", paths=True, tracked=False, decisions=True, networks=True,
+                                 label="full mapping of 1 to 12 h per phase, Env 4, the last commit's multiscale "
+                                       "agent's trial 0 with decisions, maps and networks (the curve's static-flow "
+                                       "test, no source but 3 h)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }

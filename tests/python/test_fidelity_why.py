@@ -723,7 +723,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
                               "history/exp1_history_frozen_paths.h5",
                               "history/exp1_history_mapping_curve_networks.h5",
-                              "history/exp1_history_adjacency_strength_networks.h5"])
+                              "history/exp1_history_adjacency_strength_networks.h5",
+                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
@@ -737,7 +738,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
                               "history/exp1_history_frozen_paths.h5",
                               "history/exp1_history_mapping_curve_networks.h5",
-                              "history/exp1_history_adjacency_strength_networks.h5"])
+                              "history/exp1_history_adjacency_strength_networks.h5",
+                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -751,11 +753,13 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_map_reading_more_networks.h5`, `history/exp1_history_last_commit.h5`, "
                           "`history/exp1_history_last_commit_networks.h5`, `history/exp1_history_frozen_paths.h5`, "
                           "`history/exp1_history_mapping_curve_networks.h5`, "
-                          "`history/exp1_history_adjacency_strength_networks.h5`.",
+                          "`history/exp1_history_adjacency_strength_networks.h5`, "
+                          "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
-            self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve` and "
-                          "`--stage history_adjacency_strength` make them again", text)
+            self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
+                          "`--stage history_adjacency_strength` and `--stage history_curve_flows` make them again",
+                          text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertIn("`scripts/fidelity --stage all` does it all in one command", text)
@@ -3427,3 +3431,66 @@ class PhaseTest(unittest.TestCase):
                          [(20, False), (20, False)])                           # halfway itself is neither
         files.pop("history_phase_lengths")
         self.assertEqual(fr.phase_test(Path("/nonexistent")), [])
+
+
+class CurveFlows(unittest.TestCase):
+    def test_the_stage_runs_the_curves_mappings_trial_0_with_what_the_flows_read(self):
+        fid = load_fidelity_script()
+        st = fid.STAGES["history_curve_flows"]
+        self.assertEqual((st.tracked, st.networks, st.paths, st.decisions, st.name, st.seeds),
+                         (False, True, True, True, "final", stages.LAST_COMMIT_PROBE_SEEDS))
+        self.assertEqual(st.sizes["path_efficiency"][0]["trials"], 1)
+        self.assertEqual(st.sizes["path_efficiency"][1], {"resolution": 0.25})
+        self.assertEqual(fid.stage_variants("path_efficiency", "history_curve_flows"), stages.LAST_COMMIT_CURVE)
+        self.assertIn(("history/exp1_history_curve_flows.h5", "history_curve_flows"), stages.untracked_files())
+
+    def test_the_flows_decisions_pool_every_lengths_timed_out_trial_0(self):
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        t = pd.DataFrame({"timed_out": [True, True, True, False, True, True],
+                          "index": [0, 0, 0, 0, 1, 0], "attempt": [0, 0, 0, 0, 0, 1],
+                          "steps": [13009, 13200, 12900, 500, 20000, 30000]})
+        self.assertEqual(fr.pooled_flow_decisions(t, 10), 1300)   # median of 13009, 13200, 12900; a trial 1 and
+        #                                                            a replacement left out
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        led = {1: 0, 2: 1, 3: 1, 4: 2, 12: 4}
+        self.assertEqual(fr.curve_flow_verdict(led, 0.6), [True, True])
+        self.assertEqual(fr.curve_flow_verdict({**led, 12: 3}, 0.6), [False, True])
+        self.assertEqual(fr.curve_flow_verdict({**led, 2: 2}, 0.5), [False, False])   # 0.5 is not above 0.5
+        self.assertEqual(fr.curve_flow_verdict({1: 0, 12: 6}, np.nan), [None, None])
+
+    def test_the_section_counts_each_mappings_flows_beside_the_curves_first_attempts(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        names = {v["set"]["mapping.oja_hours"]: v["name"] for v in stages.LAST_COMMIT_CURVE}
+        goal, held = made_flow("goal", [5.0, -5.0]), made_flow("held", [-6.0, 6.0])
+        # (variant, seed): (timed out, steps, drive, decisions, flows); 17 flows each
+        flows = {(names[3.0], 1): (True, 13000, 0.4, 1300, [held] * 17),
+                 (names[3.0], 2): (False, 900, 0.4, 1300, [goal] * 9 + [held] * 8),
+                 (names[12.0], 1): (False, 700, 0.5, 1300, [goal] * 17),
+                 (names[12.0], 2): (False, 650, 0.5, 1300, [goal] * 8 + [made_flow("no valid heading", [0, 0])] * 9)}
+        curve = pd.concat([mask_cell(names[3.0], 1, "multiscale", [13000] * 20, timed_out=range(20)),
+                           mask_cell(names[3.0], 2, "multiscale", [900] * 20, timed_out=range(5, 20)),
+                           mask_cell(names[12.0], 1, "multiscale", [700] * 20),
+                           mask_cell(names[12.0], 2, "multiscale", [651] + [650] * 19),
+                           mask_cell(names[3.0], 1, "large", [1] * 20)], ignore_index=True)
+        patch_all(self, fr, {"_map_reading_files": lambda results, stage: ("r", "n"),
+                             "merged_file": lambda results, kind, stage: Path(stage),
+                             "_curve_flows": lambda path, nets: flows,
+                             "_draw_free_trials": lambda path: curve})
+        text = "".join(fr.curve_flow_test(Path("/nonexistent")))
+        self.assertIn("| 1 | 0 of 17 (0) | 17 of 17 (20) |", text)
+        self.assertIn("| 2 | 9 of 17 (5) | 8 of 17 (20) |", text)
+        # seed 2's 12 h trial 0 took 651 steps in the curve, 650 here: 3 of 4 the same
+        self.assertIn("those of the curve's first attempt at 3 of 4 mappings", text)
+        self.assertIn("| 3 | 1 | 1 | 9 of 34 | 5 | 0 | 25 |", text)
+        self.assertIn("| 12 | 0 | 1 | 25 of 34 | 5 | 9 | 0 |", text)
+        # flows reaching the goal 0, 9, 17, 8 against successes 0, 5, 20, 20: ranks 1 3 4 2 and 1 2 3.5 3.5,
+        # deviations (-1.5, 0.5, 1.5, -0.5) and (-1.5, -0.5, 1, 1): rho = 3 / sqrt(5 x 4.5) = 0.63
+        self.assertIn("it is 0.63, so (C2) held", text)
+        self.assertIn("(C1) at least half the flows reach the goal at 4 or more of the seeds at 12 h (1)", text)
+        self.assertIn("so (C1) could not be asked", text)                       # no 1 h or 2 h mappings here
+        self.assertIn("pooled over the lengths (1300)", text)
