@@ -1694,6 +1694,7 @@ def why_section(root, results):
     parts.extend(adjacency_strength_test(results))
     parts.extend(phase_test(results))
     parts.extend(curve_flow_test(results))
+    parts.extend(curve_fields_test(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4751,6 +4752,80 @@ def curve_flow_test(results):
             "(C2) over the mappings, the rank correlation between the flows reaching the goal and the curve's "
             f"multiscale first attempts reaching it above {CURVE_FLOWS_RHO_ABOVE:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (C2) {_verdict(c2)}.\n\n"]
+
+
+@disk_cached(files=1)
+def _curve_fields(path):
+    """{(variant, seed): {scale: (its silent share over Env 4's open map cells, its reward
+    map's way-round reading)}} of the maps after goal discovery in the curve's static-flow
+    stage's file (fidelity_why.silent_share, way_round_reading)."""
+    from . import fidelity_why as why
+    out = {}
+    with load(Path(path)) as res:
+        world, t = res.world_data[FLOW_WORLD], res.trials
+        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            here = {}
+            for scale in ms.scales:
+                reward = ms.reward(scale)
+                here[scale] = (why.silent_share(ms.place_rates(scale), np.isfinite(reward)),
+                               why.way_round_reading(ms, reward, world))
+            out[(variant, seed)] = here
+    return out
+
+
+CURVE_FIELDS_RHO_ABOVE = 0.5  # (G3): the large scale's reading against the flows reaching the goal
+
+
+def curve_fields_verdict(fields, goal, hours):
+    """(G1)-(G3) of the curve's fields test (docs/fidelity-why.md): fields {(variant, seed):
+    {scale: (silent share, reading)}}, goal {(variant, seed): flows that reached the goal},
+    hours {variant: its hours}. ([(G1), (G2), (G3)], G3's rank correlation); a part None
+    without the lengths or mappings to ask it."""
+    at = {h: {s: f for (v, s), f in fields.items() if hours[v] == h} for h in (3, 12)}
+    both = sorted(set(at[3]) & set(at[12]))
+    g1 = all(at[12][s]["small"][0] < at[3][s]["small"][0] for s in both) if both else None
+    med = lambda h, k: np.nanmedian([f[k][1] for f in at[h].values()])  # noqa: E731
+    scales = sorted(set().union(*(f.keys() for f in fields.values()))) if fields else []
+    g2 = all(med(12, k) > med(3, k) for k in scales) if at[3] and at[12] else None
+    keys = sorted(k for k in fields if k in goal and "large" in fields[k])
+    rho = _rho([fields[k]["large"][1] for k in keys], [goal[k] for k in keys])
+    return [g1, g2, bool(rho > CURVE_FIELDS_RHO_ABOVE) if np.isfinite(rho) else None], rho
+
+
+def curve_fields_test(results):
+    """The curve's fields test (the history_curve_flows stage's maps): how the place fields'
+    cover and the reward maps' reading of the way round the wall change with the mapping's
+    length, and whether that reading follows the curve's static flows."""
+    from . import fidelity_why as why
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    fields, flows, hours = _curve_fields(files[0]), _curve_flows(*files), curve_hours()
+    goal = {k: sum(f[0] == "goal" for f in fl[4]) for k, fl in flows.items()}
+    scales = list(next(iter(fields.values())))
+    rows = []
+    for h in sorted({hours[v] for v, _ in fields}):
+        here = [f for (v, _), f in fields.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([100 * f[k][0] for f in here]) + "%" for k in scales]
+                    + [_median_range([f[k][1] for f in here], 2) for k in scales])
+    (g1, g2, g3), rho = curve_fields_verdict(fields, goal, hours)
+    return ["#### The curve's fields test\n\n",
+            f"From the maps after goal discovery of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` (the curve's "
+            f"mappings, root seeds {', '.join(map(str, sorted({s for _, s in fields})))}, 0.25 m cells). Each "
+            "length, the median over the seeds (range) of each scale's silent share, the share of Env 4's open map "
+            "cells where every place cell's settled rate is 0, and of its way-round reading, the rank correlation "
+            "over the open cells on the start's side of the wall's line between its reward map and the closeness "
+            "to the goal along the shortest way round the wall (straight where that clears the wall's centre line "
+            f"extended by {why.WALL_END_MARGIN_M:g} m at each end, otherwise by the nearer end).\n\n",
+            _table(["hours per phase"] + [f"{k} silent" for k in scales] + [f"{k} reading" for k in scales], rows),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the curve's fields test\"), written before the computation: "
+            f"(G1) the small scale's silent share lower at 12 h than at 3 h at every seed: (G1) {_verdict(g1)}; "
+            f"(G2) each scale's median reading higher at 12 h than at 3 h: (G2) {_verdict(g2)}; (G3) over the "
+            "mappings, the large scale's reading against the flows reaching the goal (\"The curve's static-flow "
+            f"test\"), a rank correlation above {CURVE_FIELDS_RHO_ABOVE:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (G3) {_verdict(g3)}.\n\n"]
 
 
 def phase_test(results):

@@ -236,6 +236,40 @@ def way_round(point, world, margin=WALL_END_MARGIN_M):
     return bearing(ends[int(np.argmin(paths))])
 
 
+def way_round_length(points, world, margin=WALL_END_MARGIN_M):
+    """The length (m) of the shortest way from each of `points` (N x 2) to the goal past the
+    world's first obstacle wall, as way_round takes it: straight where the segment to the
+    goal clears the wall's centre line extended by `margin` at each end, otherwise by the
+    nearer of those ends; straight in a world without a wall."""
+    p, g = np.asarray(points, float)[:, :2], np.asarray(world.goal[:2], float)
+    straight = np.hypot(*(g - p).T)
+    if not len(world.walls):
+        return straight
+    ends = _wall_ends(world.walls[0], margin)
+    blocked = _crosses(p, np.broadcast_to(g, p.shape), *ends)
+    by_end = np.min([np.hypot(*(e - p).T) + np.hypot(*(g - e)) for e in ends], axis=0)
+    return np.where(blocked, by_end, straight)
+
+
+def silent_share(rates, open_cells):
+    """The share of the open map cells (`open_cells`, a ny x nx mask) where no place cell is
+    active: every one of `rates` (n_cells x ny x nx) exactly 0 there."""
+    silent = np.all(np.asarray(rates) == 0, axis=0) & open_cells
+    return float(silent.sum() / open_cells.sum())
+
+
+def way_round_reading(ms, reward, world, margin=WALL_END_MARGIN_M):
+    """How a reward map reads the way to the goal: the rank correlation, over its open map
+    cells (finite in `reward`, ny x nx) on the start's side of the wall's line, between the
+    map and the closeness to the goal along the way round the wall (way_round_length,
+    negated). NaN when either is constant."""
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    r = np.asarray(reward, float).ravel()
+    keep = on_start_side(points, world)
+    return _rank_correlation(r[keep], -way_round_length(points[keep], world, margin))
+
+
 def map_reading(res, world, scale, trial=0, first=FIRST_DRIVES, ahead=MAP_AHEAD_M):
     """{(variant, root seed): {side: ([each drive's rank correlation between its Q values
     and the map ahead], [the same over the trial's first `first` drives on that side],

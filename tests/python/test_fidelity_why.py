@@ -3494,3 +3494,84 @@ class CurveFlows(unittest.TestCase):
         self.assertIn("(C1) at least half the flows reach the goal at 4 or more of the seeds at 12 h (1)", text)
         self.assertIn("so (C1) could not be asked", text)                       # no 1 h or 2 h mappings here
         self.assertIn("pooled over the lengths (1300)", text)
+
+
+class CurveFields(unittest.TestCase):
+    def world(self):
+        w = wall_world()          # the wall from (-3, -3) to (3, 3); the start's side is y > x
+        w.goal = np.array([5.0, -5.0, 0.0])
+        return w
+
+    def test_the_way_round_goes_straight_where_it_clears_the_wall_and_by_the_nearer_end_where_not(self):
+        import math
+        from msnav import fidelity_why as why
+        w = self.world()
+        e = 3 * math.sqrt(2) + 0.5                      # each end 0.5 m beyond the wall's: +-(e, e) / sqrt(2)
+        a, b = np.array([-e, -e]) / math.sqrt(2), np.array([e, e]) / math.sqrt(2)
+        g = np.array([5.0, -5.0])
+        via = lambda p, end: math.dist(p, end) + math.dist(end, g)  # noqa: E731
+        # (-6, 2) to the goal crosses y = x at x = -1.1, on the wall: by the lower end; (-8, -6) crosses
+        # it at x = -5.8, beyond the end: straight
+        got = why.way_round_length(np.array([[-6.0, 2.0], [-8.0, -6.0]]), w)
+        self.assertAlmostEqual(got[0], min(via((-6, 2), a), via((-6, 2), b)))
+        self.assertAlmostEqual(got[0], 14.486, places=3)
+        self.assertAlmostEqual(got[1], math.hypot(13, 1))
+
+    def test_the_silent_share_counts_open_cells_where_every_cell_is_at_0(self):
+        from msnav import fidelity_why as why
+        rates = np.array([[[0.0, 1.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 2.0]]])
+        open_cells = np.array([[True, True], [False, True]])    # (1, 0) is inside an obstacle
+        self.assertAlmostEqual(why.silent_share(rates, open_cells), 1 / 3)   # only (0, 0) of three
+
+    def test_the_reading_ranks_the_start_sides_open_cells_by_closeness_along_the_way_round(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        w = self.world()
+        ms = SimpleNamespace(x=np.arange(-9.0, 10.0, 2.0), y=np.arange(-9.0, 10.0, 2.0))
+        gx, gy = np.meshgrid(ms.x, ms.y)
+        close = -why.way_round_length(np.stack([gx.ravel(), gy.ravel()], axis=1), w).reshape(gx.shape)
+        start_side = why.on_start_side(np.stack([gx, gy], axis=-1), w)   # y > x, and the diagonal's cells by
+        self.assertTrue(start_side[1, 0] and not start_side[0, 1])          # rounding; [row y, column x]
+        self.assertAlmostEqual(why.way_round_reading(ms, close, w), 1.0)
+        self.assertAlmostEqual(why.way_round_reading(ms, -close, w), -1.0)
+        # the goal's side and the obstacle cells (NaN) do not count
+        noisy = np.where(start_side, close, np.random.default_rng(1).normal(size=close.shape))
+        noisy[1, 0] = noisy[0, 1] = np.nan               # one cell on each side
+        self.assertAlmostEqual(why.way_round_reading(ms, noisy, w), 1.0)
+
+    def test_the_verdict_reads_the_three_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 3, "b": 12, "c": 6}
+        f = lambda small, large: {"small": (small, 0.1), "large": (0.0, large)}  # noqa: E731
+        fields = {("a", 1): f(0.3, 0.1), ("a", 2): f(0.2, 0.2), ("b", 1): f(0.1, 0.5), ("b", 2): f(0.1, 0.6),
+                  ("c", 1): f(0.2, 0.3)}
+        goal = {("a", 1): 0, ("a", 2): 1, ("b", 1): 10, ("b", 2): 17, ("c", 1): 5}
+        # small's median reading 0.1 at both lengths: (G2) fails on it; large readings rank as the goals do
+        parts, rho = fr.curve_fields_verdict(fields, goal, hours)
+        self.assertEqual(parts, [True, False, True])
+        self.assertAlmostEqual(rho, 1.0)
+        fields[("b", 2)] = f(0.25, 0.6)                 # seed 2's silent share rises from 0.2 to 0.25
+        self.assertEqual(fr.curve_fields_verdict(fields, goal, hours)[0][0], False)
+        parts, rho = fr.curve_fields_verdict({k: v for k, v in fields.items() if k[0] == "c"}, goal, hours)
+        self.assertEqual(parts, [None, None, None])
+
+    def test_the_section_gives_each_lengths_medians(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        names = {v["set"]["mapping.oja_hours"]: v["name"] for v in stages.LAST_COMMIT_CURVE}
+        f = lambda small, large: {"small": (small, 0.2), "large": (0.01, large)}  # noqa: E731
+        fields = {(names[3.0], 1): f(0.3, -0.2), (names[3.0], 2): f(0.1, 0.0),
+                  (names[12.0], 1): f(0.05, 0.4), (names[12.0], 2): f(0.07, 0.8)}
+        goal, held = made_flow("goal", [5.0, -5.0]), made_flow("held", [-6.0, 6.0])
+        flows = {k: (False, 1, 0.5, 100, [goal] * n + [held] * (17 - n))
+                 for k, n in zip(sorted(fields), (0, 3, 17, 10))}
+        patch_all(self, fr, {"_map_reading_files": lambda results, stage: ("r", "n"),
+                             "_curve_fields": lambda path: fields, "_curve_flows": lambda path, nets: flows})
+        text = "".join(fr.curve_fields_test(Path("/nonexistent")))
+        self.assertIn("| 3 | 20 (10-30)% | 1 (1-1)% | 0.20 (0.20-0.20) | -0.10 (-0.20-0.00) |", text)
+        self.assertIn("| 12 | 6 (5-7)% | 1 (1-1)% | 0.20 (0.20-0.20) | 0.60 (0.40-0.80) |", text)
+        self.assertIn("(G1) the small scale's silent share lower at 12 h than at 3 h at every seed: (G1) held", text)
+        self.assertIn("(G2) did not hold", text)
+        # large readings -0.2, 0.0, 0.4, 0.8 against 0, 3, 17 and 10 flows: ranks 1 2 3 4 and 1 2 4 3,
+        # rho = 1 - 6 x 2 / (4 x 15) = 0.8
+        self.assertIn("it is 0.80, so (G3) held", text)
