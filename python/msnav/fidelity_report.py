@@ -18,8 +18,8 @@ from . import paper, study
 from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
-                     LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE, LOOP_HELD_CLAIMS,
-                     PHASE_LENGTHS, SHORT, STAGES, untracked_files)
+                     LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
+                     LOOP_HELD_CLAIMS, PHASE_LENGTHS, SHORT, STAGES, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1695,6 +1695,7 @@ def why_section(root, results):
     parts.extend(phase_test(results))
     parts.extend(curve_flow_test(results))
     parts.extend(curve_fields_test(results))
+    parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
     parts.extend(reversals_section(results))
@@ -4340,6 +4341,68 @@ def last_commit_worlds_probe(results):
             f"written before the run, under 6 h: (W1) Env 4's ratio claim at {WORLDS_ENV4_AT_LEAST} seeds or more: "
             f"at {n1}, so (W1) {_verdict(w1)}; (W2) the ratio claim in every world at once at {WORLDS_ALL_AT_LEAST} "
             f"seed or more: at {n2}, so (W2) {_verdict(w2)}.\n\n"]
+
+
+def worlds_12h_verdict(longest, six):
+    """The 12 h mapping in every world's predictions (docs/fidelity-why.md), over its variant's
+    Experiment 1 claims and the 6 h one's ({seed: claims}, at the same seeds): (X1) in each
+    world but Env 4 the ratio claim holds at 12 h at as many seeds as at 6 h or more; (X2)
+    the whole claim (the ratio and the SD in every world at once) at fewer. ({world: (12 h's
+    seeds, 6 h's)}, (12 h's whole-claim seeds, 6 h's), (X1), (X2))."""
+    worlds = sorted({w for c in longest.values() for w in c if w != "env4_occluded_goal"})
+    ratio = lambda claims, w: sum(bool(c[w]["passes_ratio"]) for c in claims.values() if w in c)  # noqa: E731
+    whole = lambda claims: sum(all(c[w]["passes_ratio"] and c[w]["passes_sd"] for w in c)  # noqa: E731
+                               for c in claims.values())
+    per_world = {w: (ratio(longest, w), ratio(six, w)) for w in worlds}
+    both = (whole(longest), whole(six))
+    return per_world, both, all(a >= b for a, b in per_world.values()), both[0] < both[1]
+
+
+def last_commit_12h_worlds(results):
+    """The last commit's 12 h mapping in every world (the history_last_commit_12h_worlds stage),
+    beside the probe in every world's 6 h rows and the loops study's MODEL.md mapping rows, at
+    the same seeds and trial seeds; its Env 4 rows checked against the curve's 12 h ones."""
+    history = results / "history"
+    path = merged_file(history, "path_efficiency", "history_last_commit_12h_worlds")
+    if path is None:
+        return []
+    longest = LAST_COMMIT_12H[0]["name"]
+    short, six = (v["name"] for v in LAST_COMMIT_MAPPINGS)
+    claims = _claims_of(history, "path_efficiency", ("history_last_commit_12h_worlds",)).get("at_limit", {})
+    if longest not in claims:
+        return []
+    seeds = set(claims[longest])
+    beside = _claims_of(history, "path_efficiency", ("history_last_commit_6h_worlds",)).get("at_limit", {})
+    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
+    for name, got in ((six, beside), (short, base)):
+        if name in got:
+            claims[name] = {s: c for s, c in got[name].items() if s in seeds}
+    order = [v for v in (short, six, longest) if v in claims]
+    parts = ["#### The last commit's 12 h mapping in every world\n\n",
+             "From `scripts/fidelity --stage history_last_commit_12h_worlds` (the history study's code; the finals' "
+             f"name): `{longest}`, the last commit's profile mapped for 12 h + 12 h (the mapping-length curve's "
+             "longest, a diagnostic with no source), every world and strategy, 20 first attempts, beside the probe "
+             f"in every world's `{six}` and `{short}` with MODEL.md's mapping from the loops study's full-size stage "
+             "(the same trial seeds, time-outs at the limit). Wall time: "
+             f"{_wall_time(_times(history), 'exp1_history_last_commit_12h_worlds')}.\n\n",
+             exp1_section(claims, order), "\n", exp1_means(claims, order), "\n"]
+    curve = merged_file(history, "path_efficiency", "history_mapping_curve")
+    if curve is not None:
+        keys = ["root_seed", "strategy", "index"]
+        mine, theirs = (t[(t.variant == longest) & (t.world == "env4_occluded_goal") & (t.attempt == 0)
+                          & t.root_seed.isin(list(seeds))].sort_values(keys)[keys + ["steps", "timed_out"]]
+                        .reset_index(drop=True) for t in (_draw_free_trials(path), _draw_free_trials(curve)))
+        parts.append(f"Its Env 4 first attempts against the curve's 12 h ones at the same seeds: {len(mine)} here, "
+                     f"{len(theirs)} there, "
+                     f"{'every one with the same steps' if mine.equals(theirs) else 'not the same steps'}.\n\n")
+    if six in claims and len(claims[six]) == len(seeds):
+        per_world, (n12, n6), x1, x2 = worlds_12h_verdict(claims[longest], claims[six])
+        at = ", ".join(f"{_short_world(w)} {a} against {b}" for w, (a, b) in per_world.items())
+        parts.append("The predictions of docs/fidelity-why.md (\"the last commit's 12 h mapping in every world\"), "
+                     "written before the run: (X1) in each of the worlds but Env 4, the ratio claim at 12 h at as "
+                     f"many seeds as at 6 h or more: {at}, so (X1) {_verdict(x1)}; (X2) the whole claim at fewer "
+                     f"seeds at 12 h than at 6 h: {n12} against {n6}, so (X2) {_verdict(x2)}.\n\n")
+    return parts
 
 
 CURVE_LONG_AT_LEAST, CURVE_SHORT_AT_MOST = 3, 1  # the mapping-length curve: (M2)'s seeds at 8 and 12 h, 1 and 2 h

@@ -236,6 +236,9 @@ LAST_COMMIT_PROBE_SEEDS = list(range(1, 7))
 # probe's, so their rows come back bit for bit.
 CURVE_HOURS = [1, 2, 3, 4, 6, 8, 12]
 LAST_COMMIT_CURVE = [last_commit_mapped(h) for h in CURVE_HOURS]
+# The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
+# strategy, first attempts, at --seeds (docs/fidelity-why.md).
+LAST_COMMIT_12H = [last_commit_mapped(12)]
 # The adjacency-strength test: the curve's 3 h mapping with the adjacency learned at twice the
 # rate, and its 6 h mapping at half the rate. Exploring does not read the adjacency and its
 # rule does not read its own weights, so each is that mapping's adjacency scaled by the factor,
@@ -422,6 +425,10 @@ STAGES = {
                                            "last_commit_6h", name="final", study="history",
                                            label="full size, mapping of 6 h + 6 h, the last commit's profile, first "
                                                  "attempts (its mapping-length probe in every world, no source)"),
+    "history_last_commit_12h_worlds": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0,
+                                            "last_commit_12h", name="final", study="history",
+                                            label="full size, mapping of 12 h + 12 h, the last commit's profile, "
+                                                  "first attempts (its 12 h mapping in every world, no source)"),
     "history_mapping_curve": probe_stage("last_commit_curve", networks=True,
                                          label="full mapping of 1 to 12 h per phase, Env 4, the last commit's "
                                                "profile, first attempts, with networks (the mapping-length curve, "

@@ -3575,3 +3575,51 @@ class CurveFields(unittest.TestCase):
         # large readings -0.2, 0.0, 0.4, 0.8 against 0, 3, 17 and 10 flows: ranks 1 2 3 4 and 1 2 4 3,
         # rho = 1 - 6 x 2 / (4 x 15) = 0.8
         self.assertIn("it is 0.80, so (G3) held", text)
+
+
+class Worlds12h(unittest.TestCase):
+    def claims(self, env1, env4, sd=True):
+        return {"env1_open": {"passes_ratio": env1, "passes_sd": sd},
+                "env4_occluded_goal": {"passes_ratio": env4, "passes_sd": True}}
+
+    def test_the_verdict_compares_each_world_but_env4_and_the_whole_claim(self):
+        from msnav import fidelity_report as fr
+        six = {1: self.claims(True, True), 2: self.claims(True, True), 3: self.claims(False, False)}
+        longest = {1: self.claims(True, False), 2: self.claims(True, True, sd=False), 3: self.claims(True, True)}
+        # Env 1's ratio at 3 seeds against 2; whole claim (ratio and SD everywhere) at 1 (seed 3) against 2
+        self.assertEqual(fr.worlds_12h_verdict(longest, six), ({"env1_open": (3, 2)}, (1, 2), True, True))
+        fewer = {**longest, 3: self.claims(False, True)}
+        self.assertEqual(fr.worlds_12h_verdict(fewer, six), ({"env1_open": (2, 2)}, (0, 2), True, True))
+        self.assertEqual(fr.worlds_12h_verdict(six, longest)[2:], (False, False))
+
+    def test_the_section_sets_the_6h_and_loops_rows_beside_and_checks_env4_against_the_curve(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        short, six = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+        longest = stages.LAST_COMMIT_12H[0]["name"]
+        self.assertEqual(stages.LAST_COMMIT_12H[0], stages.LAST_COMMIT_CURVE[-1])   # the curve's own 12 h
+        c = self.claims
+        by_stage = {"history_last_commit_12h_worlds": {"at_limit": {longest: {1: c(True, True), 2: c(True, False)}}},
+                    "history_last_commit_6h_worlds": {"at_limit": {six: {1: c(False, True), 2: c(True, True),
+                                                                         3: c(True, True)}}},
+                    "loop_detector_final": {"at_limit": {short: {1: c(False, False), 2: c(False, False)}}}}
+        seen = {}
+        rows = pd.concat([mask_cell(longest, 1, "multiscale", [700] * 20), mask_cell(longest, 2, "small", [900] * 20)],
+                         ignore_index=True)
+        curve = pd.concat([rows, mask_cell(longest, 3, "small", [1] * 20)], ignore_index=True)  # seed 3: not run here
+        files = {"history_last_commit_12h_worlds": rows, "history_mapping_curve": curve}
+        patch_all(self, fr, {"merged_file": lambda results, kind, stage: Path(stage), "_times": lambda d: {},
+                             "_claims_of": lambda where, kind, st: by_stage[st[0]],
+                             "_draw_free_trials": lambda path: files[str(path)],
+                             "exp1_section": lambda cl, order: seen.setdefault("claims", (cl, order)) and "",
+                             "exp1_means": lambda cl, order: ""})
+        text = "".join(fr.last_commit_12h_worlds(Path("/results")))
+        self.assertEqual(seen["claims"][1], [short, six, longest])
+        self.assertEqual(sorted(seen["claims"][0][six]), [1, 2])            # the 6 h probe's seed 3: not run here
+        self.assertIn("40 here, 40 there, every one with the same steps", text)
+        # Env 1: 2 seeds against 1; whole: 1 (seed 1) against 1 (seed 2)
+        self.assertIn("env1 2 against 1, so (X1) held", text)
+        self.assertIn("1 against 1, so (X2) did not hold", text)
+        files["history_mapping_curve"] = curve.assign(steps=curve.steps + 1)
+        self.assertIn("not the same steps", "".join(fr.last_commit_12h_worlds(Path("/results"))))
