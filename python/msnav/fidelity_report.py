@@ -1695,6 +1695,7 @@ def why_section(root, results):
     parts.extend(phase_test(results))
     parts.extend(curve_flow_test(results))
     parts.extend(curve_fields_test(results))
+    parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -4818,10 +4819,11 @@ def curve_flow_test(results):
 
 
 @disk_cached(files=1)
-def _curve_fields(path):
+def _map_fields(path):
     """{(variant, seed): {scale: (its silent share over Env 4's open map cells, its reward
-    map's way-round reading)}} of the maps after goal discovery in the curve's static-flow
-    stage's file (fidelity_why.silent_share, way_round_reading)."""
+    map's way-round reading)}} of the Env 4 maps after goal discovery in a stage's file (the
+    curve's static-flow stage's, the map-reading stages'): fidelity_why.silent_share,
+    way_round_reading."""
     from . import fidelity_why as why
     out = {}
     with load(Path(path)) as res:
@@ -4864,7 +4866,7 @@ def curve_fields_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    fields, flows, hours = _curve_fields(files[0]), _curve_flows(*files), curve_hours()
+    fields, flows, hours = _map_fields(files[0]), _curve_flows(*files), curve_hours()
     goal = {k: sum(f[0] == "goal" for f in fl[4]) for k, fl in flows.items()}
     scales = list(next(iter(fields.values())))
     rows = []
@@ -4889,6 +4891,40 @@ def curve_fields_test(results):
             "mappings, the large scale's reading against the flows reaching the goal (\"The curve's static-flow "
             f"test\"), a rank correlation above {CURVE_FIELDS_RHO_ABOVE:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (G3) {_verdict(g3)}.\n\n"]
+
+
+READING_RHO_ABOVE = 0.5  # the reading test at one length: (R1)'s rank correlation
+
+
+def reading_test(results):
+    """The reading test at one length (the map-reading stages' maps beside the wall-end
+    replication's trials): whether the large scale's way-round reading ranks e97aea1's 3 h
+    mappings as their frozen trials' successes do."""
+    more = _history_firsts(results, ("history_frozen_more",))
+    files = [_map_reading_files(results, stage) for stage in LEARNING_STAGES]
+    if more is None or None in files:
+        return []
+    fields = {}
+    for f in files:
+        fields.update({seed: scales for (_, seed), scales in _map_fields(f[0]).items()})
+    seeds = sorted(s for s in fields if s in set(more.root_seed))
+    reached = [int(more[more.root_seed == s].reached_goal.sum()) for s in seeds]
+    reading = [fields[s]["large"][1] for s in seeds]
+    rows = [[str(s)] + [f"{fields[s][k][1]:.2f}" for k in fields[s]] + [f"{r} of {int((more.root_seed == s).sum())}"]
+            for s, r in zip(seeds, reached)]
+    rho = _rho(reading, reached)
+    held = bool(np.isfinite(rho) and rho > READING_RHO_ABOVE)
+    return ["#### The reading test at one length\n\n",
+            f"The maps after goal discovery of `{HISTORY[0]['name']}`'s 3 h mappings (the map-reading and trap "
+            f"tests' stages, root seeds {', '.join(map(str, seeds))}): each scale's way-round reading, as the "
+            "curve's fields test computes it, and the wall-end replication's frozen trials of the large scale at "
+            "that mapping that reached the goal.\n\n",
+            _table(["seed"] + [f"{k} reading" for k in next(iter(fields.values()))] + ["trials reached"], rows),
+            "\n",
+            "The prediction of docs/fidelity-why.md (\"the reading test at one length\"), written before its "
+            f"computation: (R1) the large scale's reading ranks the mappings as their trials that reached the goal "
+            f"do, a rank correlation above {READING_RHO_ABOVE:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (R1) {'held' if held else 'did not hold'}.\n\n"]
 
 
 def phase_test(results):

@@ -3566,7 +3566,7 @@ class CurveFields(unittest.TestCase):
         flows = {k: (False, 1, 0.5, 100, [goal] * n + [held] * (17 - n))
                  for k, n in zip(sorted(fields), (0, 3, 17, 10))}
         patch_all(self, fr, {"_map_reading_files": lambda results, stage: ("r", "n"),
-                             "_curve_fields": lambda path: fields, "_curve_flows": lambda path, nets: flows})
+                             "_map_fields": lambda path: fields, "_curve_flows": lambda path, nets: flows})
         text = "".join(fr.curve_fields_test(Path("/nonexistent")))
         self.assertIn("| 3 | 20 (10-30)% | 1 (1-1)% | 0.20 (0.20-0.20) | -0.10 (-0.20-0.00) |", text)
         self.assertIn("| 12 | 6 (5-7)% | 1 (1-1)% | 0.20 (0.20-0.20) | 0.60 (0.40-0.80) |", text)
@@ -3623,3 +3623,30 @@ class Worlds12h(unittest.TestCase):
         self.assertIn("1 against 1, so (X2) did not hold", text)
         files["history_mapping_curve"] = curve.assign(steps=curve.steps + 1)
         self.assertIn("not the same steps", "".join(fr.last_commit_12h_worlds(Path("/results"))))
+
+
+class ReadingTest(unittest.TestCase):
+    def test_the_large_scales_reading_is_ranked_against_each_mappings_frozen_trials(self):
+        from pathlib import Path
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        r = lambda large: {"small": (0.0, 0.1), "large": (0.0, large)}  # noqa: E731
+        maps = {"a": {("v", 1): r(0.2), ("v", 2): r(-0.1)}, "b": {("v", 3): r(0.5), ("v", 9): r(0.9)}}
+        # seeds 1-3 reach the goal 5, 0 and 20 times of 20; seed 9 has maps but no trials: left out
+        more = pd.concat([mask_cell("v", 1, "large", [1] * 20, timed_out=range(15)),
+                          mask_cell("v", 2, "large", [1] * 20, timed_out=range(20)),
+                          mask_cell("v", 3, "large", [1] * 20)], ignore_index=True)
+        patch_all(self, fr, {"LEARNING_STAGES": ("a", "b"), "_history_firsts": lambda results, stages: more,
+                             "_map_reading_files": lambda results, stage: (stage, stage + "_networks"),
+                             "_map_fields": lambda path: maps[path]})
+        text = "".join(fr.reading_test(Path("/nonexistent")))
+        self.assertIn("| 1 | 0.10 | 0.20 | 5 of 20 |", text)
+        self.assertIn("| 3 | 0.10 | 0.50 | 20 of 20 |", text)
+        self.assertNotIn("| 9 |", text)
+        # readings 0.2, -0.1, 0.5 against 5, 0, 20: the same ranks, rho 1
+        self.assertIn("it is 1.00, so (R1) held", text)
+        maps["b"][("v", 3)] = r(-0.5)          # ranks 3 2 1 against 2 1 3: rho = 1 - 6 x 6 / 24 = -0.5
+        fr_text = "".join(fr.reading_test(Path("/nonexistent")))
+        self.assertIn("it is -0.50, so (R1) did not hold", fr_text)
+        patch_all(self, fr, {"_history_firsts": lambda results, stages: None})
+        self.assertEqual(fr.reading_test(Path("/nonexistent")), [])
