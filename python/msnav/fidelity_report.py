@@ -2593,8 +2593,9 @@ def _flow_section(title, opening, flows, exceptions=None):
             f"({', '.join(map(str, led)) or 'none'}), so (b) {part(b)}.\n\n"]
 
 
-def _flow_rule():
-    """How a static flow decides, as the sections say it."""
+def _flow_rule(limit="the median timed-out trial makes"):
+    """How a static flow decides, as the sections say it, its flows allowed as many decisions
+    as `limit` says."""
     from . import fidelity_why as why
     return ("followed with nothing a trial adds: no learning, no noise, no loop escapes (so no scale cooldown). "
             "At each point a decision takes each scale's stored-preplay Q values at the nearest open map cell, "
@@ -2605,7 +2606,7 @@ def _flow_rule():
             "point moves along it by one drive's length (the median distance trial 0's drives covered); a drive "
             "that would end within the robot's radius of a wall stays put. The flows start at the start and at "
             f"{why.FLOW_RING_POINTS} points {why.FLOW_RING_M:g} m around it, and run for as many decisions as "
-            "the median timed-out trial makes, until they reach the goal (the variant's goal test) or meet a "
+            f"{limit}, until they reach the goal (the variant's goal test) or meet a "
             "point where no heading is named (where the agent would explore). ")
 
 
@@ -4798,9 +4799,8 @@ def curve_flow_test(results):
             "multiscale agent's trial 0 at each, with its path, decisions and the maps after goal discovery; its "
             f"steps are those of the curve's first attempt at {same} of {len(flows)} mappings. From the networks "
             "each trial 0 starts from, the last commit's static-flow test's flows, its three scales fused: "
-            + _flow_rule().replace("the median timed-out trial makes",
-                                   "the median timed-out trial 0 of the stage makes, pooled over the lengths "
-                                   f"({', '.join(map(str, decisions))})")
+            + _flow_rule("the median timed-out trial 0 of the stage makes, pooled over the lengths "
+                         f"({', '.join(map(str, decisions))})")
             + "Each seed and length: the flows that reached the goal, and in brackets the curve's multiscale first "
             "attempts that reached it (of 20).\n\n",
             _table(["seed"] + [f"{h:g} h" for h in lengths], grid), "\n",
