@@ -1695,6 +1695,7 @@ def why_section(root, results):
     parts.extend(phase_test(results))
     parts.extend(curve_flow_test(results))
     parts.extend(curve_fields_test(results))
+    parts.extend(two_sided_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -4821,20 +4822,20 @@ def curve_flow_test(results):
 @disk_cached(files=1)
 def _map_fields(path):
     """{(variant, seed): {scale: (its silent share over Env 4's open map cells, its reward
-    map's way-round reading)}} of the Env 4 maps after goal discovery in a stage's file (the
-    curve's static-flow stage's, the map-reading stages'): fidelity_why.silent_share,
-    way_round_reading."""
+    map's way-round reading, its two-sided share)}} of the Env 4 maps after goal discovery in
+    a stage's file (the curve's static-flow stage's, the map-reading stages'):
+    fidelity_why.silent_share, way_round_reading, two_sided_share."""
     from . import fidelity_why as why
     out = {}
     with load(Path(path)) as res:
         world, t = res.world_data[FLOW_WORLD], res.trials
         for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            here = {}
+            strips, here = why.wall_strips(ms, world), {}
             for scale in ms.scales:
-                reward = ms.reward(scale)
-                here[scale] = (why.silent_share(ms.place_rates(scale), np.isfinite(reward)),
-                               why.way_round_reading(ms, reward, world))
+                reward, rates = ms.reward(scale), ms.place_rates(scale)
+                here[scale] = (why.silent_share(rates, np.isfinite(reward)), why.way_round_reading(ms, reward, world),
+                               why.two_sided_share(rates, np.isfinite(reward), strips))
             out[(variant, seed)] = here
     return out
 
@@ -4891,6 +4892,49 @@ def curve_fields_test(results):
             "mappings, the large scale's reading against the flows reaching the goal (\"The curve's static-flow "
             f"test\"), a rank correlation above {CURVE_FIELDS_RHO_ABOVE:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (G3) {_verdict(g3)}.\n\n"]
+
+
+TWO_SIDED_RHO_BELOW = -0.5  # the two-sided-field test: (T2)'s rank correlation
+
+
+def two_sided_verdict(fields, hours):
+    """(T1) and (T2) of the two-sided-field test (docs/fidelity-why.md): fields {(variant,
+    seed): {scale: (silent share, reading, two-sided share)}}, hours {variant: its hours}.
+    ([(T1), (T2)], T2's rank correlation); (T1) None without both lengths."""
+    at = lambda h, k: [f[k][2] for (v, _), f in fields.items() if hours[v] == h]  # noqa: E731
+    t1 = all(np.nanmedian(at(12, k)) < np.nanmedian(at(3, k)) for k in ("small", "medium")) \
+        if at(3, "small") and at(12, "small") else None
+    keys = sorted(fields)
+    rho = _rho([fields[k]["small"][2] for k in keys], [fields[k]["small"][1] for k in keys])
+    return [t1, bool(rho < TWO_SIDED_RHO_BELOW) if np.isfinite(rho) else None], rho
+
+
+def two_sided_test(results):
+    """The two-sided-field test (the history_curve_flows stage's maps): whether the shorter
+    mappings' place fields lie on both sides of the Env 4 wall more often, and whether that
+    ranks the mappings against their reward maps' way-round reading."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    fields, hours = _map_fields(files[0]), curve_hours()
+    scales = list(next(iter(fields.values())))
+    rows = []
+    for h in sorted({hours[v] for v, _ in fields}):
+        here = [f for (v, _), f in fields.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([100 * f[k][2] for f in here]) + "%" for k in scales])
+    (t1, t2), rho = two_sided_verdict(fields, hours)
+    return ["#### The two-sided-field test\n\n",
+            f"From the same maps as the curve's fields test (`scripts/fidelity --stage {CURVE_FLOW_STAGE}`). A "
+            "place cell's field is the open map cells where its settled rate is at least half its largest; the "
+            "wall's two strips are the open cells whose position along the wall's axis lies within its length, on "
+            "either side of its line. Each length, the median over the seeds (range) of each scale's two-sided "
+            "share: of the cells whose field touches either strip, those whose field touches both.\n\n",
+            _table(["hours per phase"] + [f"{k} two-sided" for k in scales], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the two-sided-field test\"), written before the "
+            "computation: (T1) the small and medium scales' median two-sided share lower at 12 h than at 3 h: (T1) "
+            f"{_verdict(t1)}; (T2) over the mappings, the small scale's two-sided share against its way-round "
+            f"reading, a rank correlation below {TWO_SIDED_RHO_BELOW:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (T2) {_verdict(t2)}.\n\n"]
 
 
 READING_RHO_ABOVE = 0.5  # the reading test at one length: (R1)'s rank correlation

@@ -258,6 +258,31 @@ def silent_share(rates, open_cells):
     return float(silent.sum() / open_cells.sum())
 
 
+def wall_strips(ms, world):
+    """The first obstacle wall's two strips on a map grid, (start's side, other side), each a
+    ny x nx mask: the cells whose position along the wall's axis lies within its length, on
+    the start's side of its line and on the other (cells on the line in neither)."""
+    cx, cy, length, _, yaw = world.walls[0]
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    within = np.abs((gx - cx) * np.cos(yaw) + (gy - cy) * np.sin(yaw)) <= length / 2
+    side = np.sign((gy - cy) * np.cos(yaw) - (gx - cx) * np.sin(yaw))
+    start = np.sign((world.start[1] - cy) * np.cos(yaw) - (world.start[0] - cx) * np.sin(yaw))
+    return within & (side == start), within & (side == -start)
+
+
+def two_sided_share(rates, open_cells, strips):
+    """The share of place cells whose field touches either of the wall's `strips` (wall_strips)
+    that touches both: a cell's field is the open cells (`open_cells`, ny x nx) where its rate
+    (of `rates`, n_cells x ny x nx) is at least half its largest over them. NaN when no field
+    touches a strip."""
+    r = np.where(open_cells, np.asarray(rates), 0.0)
+    peak = r.max(axis=(1, 2))[:, None, None]
+    field = (peak > 0) & (r >= 0.5 * peak)
+    a, b = ((field & strip).any(axis=(1, 2)) for strip in strips)
+    touch = a | b
+    return float((a & b).sum() / touch.sum()) if touch.any() else np.nan
+
+
 def way_round_reading(ms, reward, world, margin=WALL_END_MARGIN_M):
     """How a reward map reads the way to the goal: the rank correlation, over its open map
     cells (finite in `reward`, ny x nx) on the start's side of the wall's line, between the

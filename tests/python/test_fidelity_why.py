@@ -3650,3 +3650,70 @@ class ReadingTest(unittest.TestCase):
         self.assertIn("it is -0.50, so (R1) did not hold", fr_text)
         patch_all(self, fr, {"_history_firsts": lambda results, stages: None})
         self.assertEqual(fr.reading_test(Path("/nonexistent")), [])
+
+
+class TwoSided(unittest.TestCase):
+    def grid(self):
+        """A 5 x 5 grid at 1 m, x and y from -2 to 2, and a world whose 2 m wall lies along the x axis
+        (yaw 0, so y > 0 is the start's side with the start at (0, 3))."""
+        from types import SimpleNamespace
+        ms = SimpleNamespace(x=np.arange(-2.0, 3.0), y=np.arange(-2.0, 3.0))
+        world = SimpleNamespace(walls=np.array([[0.0, 0.0, 2.0, 0.2, 0.0]]), start=np.array([0.0, 3.0, 0.0]))
+        return ms, world
+
+    def test_the_strips_lie_beside_the_wall_on_each_side_of_its_line(self):
+        from msnav import fidelity_why as why
+        ms, world = self.grid()
+        start, other = why.wall_strips(ms, world)
+        # columns x = -1, 0, 1 lie within the wall's length; rows y = 1, 2 on the start's side, y = -2, -1 on the
+        # other, y = 0 (the line) in neither
+        want = np.zeros((5, 5), bool)
+        want[3:, 1:4] = True
+        np.testing.assert_array_equal(start, want)
+        np.testing.assert_array_equal(other, want[::-1])
+        world.start = np.array([0.0, -3.0, 0.0])     # the start below the line: the strips swap
+        np.testing.assert_array_equal(why.wall_strips(ms, world)[0], want[::-1])
+
+    def test_a_cell_is_two_sided_when_its_half_maximum_field_reaches_both_strips(self):
+        from msnav import fidelity_why as why
+        ms, world = self.grid()
+        strips = why.wall_strips(ms, world)
+        open_cells = np.ones((5, 5), bool)
+        rates = np.zeros((4, 5, 5))
+        rates[0, 4, 2], rates[0, 0, 2] = 1.0, 0.5    # peaks above and at half below: two-sided
+        rates[1, 4, 2], rates[1, 0, 2] = 1.0, 0.4    # the other side under half: one-sided
+        rates[2, 2, 0] = 1.0                         # beyond the wall's end (x = -2): touches neither strip
+        rates[3, 3, 1], rates[3, 1, 3] = 1.0, 0.9    # (y 1, x -1) and (y -1, x 1): two-sided
+        self.assertAlmostEqual(why.two_sided_share(rates, open_cells, strips), 2 / 3)
+        open_cells[0, 2] = False                     # cell 0's lower peak inside an obstacle: it no longer counts
+        self.assertAlmostEqual(why.two_sided_share(rates, open_cells, strips), 1 / 3)
+        self.assertTrue(np.isnan(why.two_sided_share(rates[2:3], open_cells, strips)))
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 3, "b": 12}
+        f = lambda small, medium, reading: {"small": (0, reading, small), "medium": (0, 0, medium)}  # noqa: E731
+        fields = {("a", 1): f(0.3, 0.2, 0.1), ("a", 2): f(0.4, 0.3, 0.0), ("b", 1): f(0.1, 0.1, 0.8),
+                  ("b", 2): f(0.2, 0.1, 0.7)}
+        parts, rho = fr.two_sided_verdict(fields, hours)
+        self.assertEqual(parts, [True, True])
+        self.assertAlmostEqual(rho, -1.0)            # shares 0.3 0.4 0.1 0.2 against readings 0.1 0.0 0.8 0.7
+        fields[("b", 2)] = f(0.2, 0.4, 0.7)          # medium's median 0.25 at both lengths: not lower
+        self.assertEqual(fr.two_sided_verdict(fields, hours)[0][0], False)
+        self.assertEqual(fr.two_sided_verdict({k: v for k, v in fields.items() if k[0] == "a"}, hours)[0][0], None)
+
+    def test_the_section_gives_each_lengths_medians_and_the_verdict(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        names = {v["set"]["mapping.oja_hours"]: v["name"] for v in stages.LAST_COMMIT_CURVE}
+        f = lambda small, reading: {"small": (0, reading, small), "medium": (0, 0, 0.5 * small)}  # noqa: E731
+        fields = {(names[3.0], 1): f(0.3, 0.1), (names[3.0], 2): f(0.5, 0.2),
+                  (names[12.0], 1): f(0.1, 0.8), (names[12.0], 2): f(0.2, 0.6)}
+        patch_all(self, fr, {"_map_reading_files": lambda results, stage: ("r", "n"),
+                             "_map_fields": lambda path: fields})
+        text = "".join(fr.two_sided_test(Path("/nonexistent")))
+        self.assertIn("| 3 | 40 (30-50)% | 20 (15-25)% |", text)
+        self.assertIn("| 12 | 15 (10-20)% | 8 (5-10)% |", text)
+        # shares 0.3 0.5 0.1 0.2 (ranks 3 4 1 2) against readings 0.1 0.2 0.8 0.6 (ranks 1 2 4 3): rho = 1 - 6 x 18 / 60
+        self.assertIn("(T1) held", text)
+        self.assertIn("it is -0.80, so (T2) held", text)
