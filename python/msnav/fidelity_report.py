@@ -1696,6 +1696,7 @@ def why_section(root, results):
     parts.extend(curve_flow_test(results))
     parts.extend(curve_fields_test(results))
     parts.extend(two_sided_test(results))
+    parts.extend(replay_cut_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -4935,6 +4936,81 @@ def two_sided_test(results):
             f"{_verdict(t1)}; (T2) over the mappings, the small scale's two-sided share against its way-round "
             f"reading, a rank correlation below {TWO_SIDED_RHO_BELOW:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (T2) {_verdict(t2)}.\n\n"]
+
+
+REPLAY_CUT_RESIDUAL = 1e-3  # the replay-cut test: (V), the largest initial weight the replica may leave
+REPLAY_CUT_SHORT = (1, 2, 3)  # (P1)'s lengths
+
+
+@disk_cached
+def _replay_cuts(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.replay_cut}} of the curve's static-flow stage's
+    maps and networks, each mapping's control cells drawn from a generator seeded by (root
+    seed, its hours per phase, the scale's index)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            out[(variant, seed)] = {
+                k: why.replay_cut(ms, ms.place_rates(k), scales[k], world, params[variant],
+                                  np.random.default_rng([seed, int(hours[variant]), i]))
+                for i, k in enumerate(ms.scales)}
+    return out
+
+
+def replay_cut_verdict(cuts, hours):
+    """(V), (P1) and (P2) of the replay-cut test (docs/fidelity-why.md) over cuts {(variant,
+    seed): {scale: replay_cut}} and hours {variant: its hours}: [(V), (P1), (P2)], each None
+    without what it asks about."""
+    small = lambda h, key: [c["small"][key] for (v, _), c in cuts.items() if hours[v] == h]  # noqa: E731
+    med = lambda h, key: float(np.nanmedian(small(h, key)))  # noqa: E731
+    v = all(s["residual"] < REPLAY_CUT_RESIDUAL for c in cuts.values() for s in c.values()) if cuts else None
+    here = [h for h in REPLAY_CUT_SHORT if small(h, "stored")]
+    p1 = all(med(h, "cut") > med(h, "stored") and med(h, "cut") > med(h, "control")
+             for h in here) if len(here) == len(REPLAY_CUT_SHORT) else None
+    p2 = med(3, "cut") >= (med(3, "stored") + med(12, "stored")) / 2 if small(3, "stored") and small(12, "stored") \
+        else None
+    return [v, p1, p2]
+
+
+def replay_cut_test(results):
+    """The replay-cut test (the curve's static-flow stage's networks and maps): whether
+    replaying without the two-sided cells' adjacency makes the shorter mappings' reward maps
+    read the way round the wall."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    cuts, hours = _replay_cuts(*files), curve_hours()
+    scales = list(next(iter(cuts.values())))
+    rows = []
+    for h in sorted({hours[v] for v, _ in cuts}):
+        here = [c for (v, _), c in cuts.items() if hours[v] == h]
+        for k in scales:
+            rows.append([f"{h:g}", k, _median_range([c[k]["cells"] for c in here])]
+                        + [_median_range([c[k][key] for c in here if np.isfinite(c[k][key])], 2)
+                           for key in ("stored", "cut", "control", "dropped")])
+    v, p1, p2 = replay_cut_verdict(cuts, hours)
+    residual = max(s["residual"] for c in cuts.values() for s in c.values())
+    return ["#### The replay-cut test\n\n",
+            f"From the networks and maps of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: each scale's replay "
+            "recomputed from its stored rates at the goal (the profile's graph replay, in float64), and again with "
+            "the two-sided cells' rows and columns of the replay's matrix set to 0 (cut), with as many one-sided "
+            "cells' instead (control, drawn at random), and cut with the two-sided cells' reward weights set to 0 "
+            "(dropped); each reward map read as the curve's fields test reads it. Each length and scale, the "
+            "median over the seeds (range) of the two-sided cells and of the four readings. The largest weight the "
+            f"recomputed replay leaves of the stored lasting weights, over every network and scale: {residual:.1e} "
+            "(the initial weights are drawn N(0, 1e-4)).\n\n",
+            _table(["hours per phase", "scale", "two-sided cells", "stored", "cut", "control", "dropped"], rows),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the replay-cut test\"), written before the computation: (V) "
+            f"the replica leaves under {REPLAY_CUT_RESIDUAL:g} at every network: (V) {_verdict(v)}; (P1) at each of "
+            f"{', '.join(f'{h} h' for h in REPLAY_CUT_SHORT)} the cut raises the small scale's median reading, and "
+            f"by more than the control: (P1) {_verdict(p1)}; (P2) at 3 h it raises it at least halfway towards the "
+            f"12 h median reading: (P2) {_verdict(p2)}.\n\n"]
 
 
 READING_RHO_ABOVE = 0.5  # the reading test at one length: (R1)'s rank correlation

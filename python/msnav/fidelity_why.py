@@ -270,17 +270,51 @@ def wall_strips(ms, world):
     return within & (side == start), within & (side == -start)
 
 
-def two_sided_share(rates, open_cells, strips):
-    """The share of place cells whose field touches either of the wall's `strips` (wall_strips)
-    that touches both: a cell's field is the open cells (`open_cells`, ny x nx) where its rate
-    (of `rates`, n_cells x ny x nx) is at least half its largest over them. NaN when no field
-    touches a strip."""
+def strip_cells(rates, open_cells, strips):
+    """(the place cells whose field touches both of the wall's `strips` (wall_strips), those
+    whose field touches either), two n_cells masks: a cell's field is the open cells
+    (`open_cells`, ny x nx) where its rate (of `rates`, n_cells x ny x nx) is at least half its
+    largest over them."""
     r = np.where(open_cells, np.asarray(rates), 0.0)
     peak = r.max(axis=(1, 2))[:, None, None]
     field = (peak > 0) & (r >= 0.5 * peak)
     a, b = ((field & strip).any(axis=(1, 2)) for strip in strips)
-    touch = a | b
-    return float((a & b).sum() / touch.sum()) if touch.any() else np.nan
+    return a & b, a | b
+
+
+def two_sided_share(rates, open_cells, strips):
+    """The share of place cells whose field touches either of the wall's `strips` that touches
+    both (strip_cells). NaN when no field touches a strip."""
+    both, touch = strip_cells(rates, open_cells, strips)
+    return float(both.sum() / touch.sum()) if touch.any() else np.nan
+
+
+def graph_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, cut=None):
+    """The graph replay's accumulator D from the rates at the goal `v_goal` (model/reward_cells.cpp,
+    replay_through_graph and replay_accumulator, in float64): vbar(0) = v_goal, vbar(t+1) =
+    tanh(max(0, M vbar(t) + vbar(t))) with M = max over the basis headings of the adjacency,
+    D = sum over t < steps of exp(-t / tau) vbar(t) / |vbar(t)| (norm "l2" or "linf"; a zero
+    vbar adds nothing). `cut` (an n_place mask): those cells' rows and columns of M set to 0,
+    so the replay cannot pass through them."""
+    from .networks import BASIS_COS, BASIS_SIN
+    a, b = np.asarray(adjacency_a, float), np.asarray(adjacency_b, float)
+    m = np.max([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)], axis=0)
+    if cut is not None:
+        m[cut, :] = 0.0
+        m[:, cut] = 0.0
+    vbar, d = np.asarray(v_goal, float), np.zeros(len(v_goal))
+    for t in range(steps):
+        size = np.linalg.norm(vbar) if norm == "l2" else np.max(np.abs(vbar))
+        if size > 0:
+            d += np.exp(-t / tau) * vbar / size
+        vbar = np.tanh(np.maximum(0.0, m @ vbar + vbar))
+    return d
+
+
+def replay_update(d):
+    """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
+    peak = np.max(np.abs(d), initial=0.0)
+    return d / peak if peak > 0 else d
 
 
 def way_round_reading(ms, reward, world, margin=WALL_END_MARGIN_M):
@@ -1274,3 +1308,36 @@ def reversal_decisions(res, first_episode=1):
         rev, other = out.get(key, ([], []))
         out[key] = (rev + list(weakest[last & (turns > REVERSAL_DEG)]), other + list(weakest[~last]))
     return out
+
+
+def replay_cut(ms, rates, net, world, params, rng):
+    """The replay-cut test at one scale of one mapping (docs/fidelity-why.md): the stored
+    network `net` (networks.ScaleNetwork) replayed again from its rates at the goal with the
+    two-sided cells' adjacency removed (graph_replay's cut), with as many one-sided cells' drawn
+    by `rng` removed instead, and with the two-sided cells' reward weights also set to 0, each
+    reward map over the map grid's place-cell `rates` read by way_round_reading. Returns
+    {"residual": the largest stored lasting weight less the recomputed replay's update (the
+    initial weights), "cells": the two-sided cells, "stored", "cut", "control", "dropped": the
+    readings}; the control NaN with fewer one-sided cells than two-sided ones."""
+    from .networks import reward_rates
+    eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
+    steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
+    open_cells = np.isfinite(rates).all(axis=0)
+    both, touch = strip_cells(rates, open_cells, wall_strips(ms, world))
+    one_sided = np.flatnonzero(touch & ~both)
+    lasting = np.asarray(net.reward_lasting, float)
+    w0 = lasting - replay_update(graph_replay(net.adjacency_a, net.adjacency_b, net.activity["v"], steps, tau, norm))
+    reading = lambda w: way_round_reading(ms, reward_rates(w, rates, eps, clamp), world)  # noqa: E731
+
+    def cut(cells):
+        return w0 + replay_update(graph_replay(net.adjacency_a, net.adjacency_b, net.activity["v"], steps, tau,
+                                               norm, cut=cells))
+    control = np.nan
+    if len(one_sided) >= both.sum():
+        picked = np.zeros(len(lasting), bool)
+        picked[rng.choice(one_sided, size=int(both.sum()), replace=False)] = True
+        control = reading(cut(picked))
+    without = cut(both)
+    dropped = np.where(both, 0.0, without)
+    return {"residual": float(np.max(np.abs(w0))), "cells": int(both.sum()), "stored": reading(lasting),
+            "cut": reading(without), "control": control, "dropped": reading(dropped)}

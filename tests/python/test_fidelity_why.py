@@ -3717,3 +3717,67 @@ class TwoSided(unittest.TestCase):
         # shares 0.3 0.5 0.1 0.2 (ranks 3 4 1 2) against readings 0.1 0.2 0.8 0.6 (ranks 1 2 4 3): rho = 1 - 6 x 18 / 60
         self.assertIn("(T1) held", text)
         self.assertIn("it is -0.80, so (T2) held", text)
+
+
+class ReplayCut(unittest.TestCase):
+    def test_the_graph_replay_spreads_through_the_max_over_headings_and_a_cut_stops_it(self):
+        import math
+        from msnav import fidelity_why as why
+        a, b = np.array([[0.0, 1.0], [0.0, 0.0]]), np.zeros((2, 2))   # M[0][1] = max_k cos(k 45 deg) = 1
+        e = math.exp(-1 / 6)
+        # t = 0: (0, 1); t = 1: tanh((1, 1)) = (0.76, 0.76), over its L2 norm (0.71, 0.71), weighted e^(-1/6)
+        np.testing.assert_allclose(why.graph_replay(a, b, [0.0, 1.0], 2, 6.0, "l2"),
+                                   [e / math.sqrt(2), 1 + e / math.sqrt(2)])
+        np.testing.assert_allclose(why.graph_replay(a, b, [0.0, 1.0], 2, 6.0, "linf"), [e, 1 + e])
+        # cell 0 cut: nothing reaches it; cell 1 keeps its own activity, tanh(1) over itself
+        np.testing.assert_allclose(why.graph_replay(a, b, [0.0, 1.0], 2, 6.0, "l2", cut=np.array([True, False])),
+                                   [0.0, 1 + e])
+        # B alone: W[k] = sin(k 45 deg) B, largest at k = 2 (1); a negative weight's largest is at k = 6
+        np.testing.assert_allclose(why.graph_replay(b, -a, [0.0, 1.0], 2, 6.0, "linf"), [e, 1 + e])
+        np.testing.assert_allclose(why.replay_update(np.array([1.0, -2.0])), [0.5, -1.0])
+
+    def test_the_cut_replays_from_the_stored_rates_without_the_two_sided_cells(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        from msnav.networks import reward_rates
+        ms, world = TwoSided().grid()                 # the 2 m wall along the x axis, the start's side y > 0
+        world.goal = np.array([0.0, -2.0, 0.0])
+        rates = np.zeros((3, 5, 5))
+        rates[0, 3, 2], rates[0, 1, 2] = 1.0, 0.8     # cell 0: both strips (two-sided)
+        rates[1, 0, 2], rates[1, 0, 1] = 1.0, 0.6     # cell 1: at the goal, the other strip only (one-sided)
+        rates[2, 4, 0], rates[2, 3, 1] = 1.0, 0.3     # cell 2: the start's corner, its field (x = -2) off the strips
+        a = np.zeros((3, 3))
+        a[0, 1] = a[2, 0] = 1.0                       # the replay goes 1 -> 0 -> 2
+        w0 = np.array([1e-4, -1e-4, 2e-4])
+        params = {"reward_epsilon": 1e-4, "reward_clamp": 1e6, "replay_steps": 3, "replay_tau": 6.0,
+                  "replay_norm": "l2"}
+        v = np.array([0.0, 1.0, 0.0])
+        full = why.replay_update(why.graph_replay(a, np.zeros((3, 3)), v, 3, 6.0, "l2"))
+        self.assertTrue((full > 0).all())             # three steps reach cell 2
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=np.zeros((3, 3)), activity={"v": v}, reward_lasting=w0 + full)
+        got = why.replay_cut(ms, rates, net, world, params, np.random.default_rng(1))
+        self.assertAlmostEqual(got["residual"], 2e-4)
+        self.assertEqual(got["cells"], 1)
+        read = lambda w: why.way_round_reading(ms, reward_rates(w, rates), world)  # noqa: E731
+        self.assertAlmostEqual(got["stored"], read(w0 + full))
+        # cut at cell 0, the replay stays on cell 1: its update is (0, 1, 0)
+        self.assertAlmostEqual(got["cut"], read(w0 + np.array([0.0, 1.0, 0.0])))
+        self.assertAlmostEqual(got["dropped"], read(np.array([0.0, 1.0 - 1e-4, 2e-4])))
+        # the control removes the one one-sided cell, cell 1 (the goal's): the replay then stays in the
+        # goal's rates, cell 1 with no M in or out, so the same (0, 1, 0)
+        self.assertAlmostEqual(got["control"], read(w0 + np.array([0.0, 1.0, 0.0])))
+        rates[1, 0, 2] = rates[1, 0, 1] = 0.0         # no one-sided cell left to draw: no control
+        rates[1, 2, 4] = 1.0
+        self.assertTrue(np.isnan(why.replay_cut(ms, rates, net, world, params, np.random.default_rng(1))["control"]))
+
+    def test_the_verdict_reads_the_three_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 1, "b": 2, "c": 3, "d": 12}
+        r = lambda stored, cut, control, residual=1e-4: {"small": {  # noqa: E731
+            "residual": residual, "stored": stored, "cut": cut, "control": control}}
+        cuts = {("a", 1): r(0.0, 0.1, 0.05), ("b", 1): r(0.1, 0.2, 0.1), ("c", 1): r(0.1, 0.5, 0.2),
+                ("d", 1): r(0.8, 0.8, 0.8)}
+        self.assertEqual(fr.replay_cut_verdict(cuts, hours), [True, True, True])   # 0.5 is above (0.1 + 0.8) / 2
+        cuts[("c", 1)] = r(0.1, 0.4, 0.5, residual=2e-3)
+        self.assertEqual(fr.replay_cut_verdict(cuts, hours), [False, False, False])
+        self.assertEqual(fr.replay_cut_verdict({("d", 1): r(0.8, 0.8, 0.8)}, hours), [True, None, None])
