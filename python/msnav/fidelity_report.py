@@ -1696,6 +1696,7 @@ def why_section(root, results):
     parts.extend(curve_flow_test(results))
     parts.extend(curve_fields_test(results))
     parts.extend(two_sided_test(results))
+    parts.extend(reach_test(results))
     parts.extend(replay_cut_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
@@ -4823,9 +4824,9 @@ def curve_flow_test(results):
 @disk_cached(files=1)
 def _map_fields(path):
     """{(variant, seed): {scale: (its silent share over Env 4's open map cells, its reward
-    map's way-round reading, its two-sided share)}} of the Env 4 maps after goal discovery in
-    a stage's file (the curve's static-flow stage's, the map-reading stages'):
-    fidelity_why.silent_share, way_round_reading, two_sided_share."""
+    map's way-round reading, its two-sided share, its replay's reach)}} of the Env 4 maps after
+    goal discovery in a stage's file (the curve's static-flow stage's, the map-reading
+    stages'): fidelity_why.silent_share, way_round_reading, two_sided_share, replay_reach."""
     from . import fidelity_why as why
     out = {}
     with load(Path(path)) as res:
@@ -4836,7 +4837,8 @@ def _map_fields(path):
             for scale in ms.scales:
                 reward, rates = ms.reward(scale), ms.place_rates(scale)
                 here[scale] = (why.silent_share(rates, np.isfinite(reward)), why.way_round_reading(ms, reward, world),
-                               why.two_sided_share(rates, np.isfinite(reward), strips))
+                               why.two_sided_share(rates, np.isfinite(reward), strips),
+                               why.replay_reach(ms, reward, world))
             out[(variant, seed)] = here
     return out
 
@@ -4936,6 +4938,47 @@ def two_sided_test(results):
             f"{_verdict(t1)}; (T2) over the mappings, the small scale's two-sided share against its way-round "
             f"reading, a rank correlation below {TWO_SIDED_RHO_BELOW:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (T2) {_verdict(t2)}.\n\n"]
+
+
+REACH_RHO_ABOVE = 0.5  # the replay-reach test: (Q2)'s rank correlation
+
+
+def reach_verdict(fields, hours):
+    """(Q1) and (Q2) of the replay-reach test (docs/fidelity-why.md) over fields {(variant,
+    seed): {scale: (silent share, reading, two-sided share, reach)}}: ([(Q1), (Q2)], Q2's rank
+    correlation); (Q1) None without both lengths."""
+    at = lambda h: [f["small"][3] for (v, _), f in fields.items() if hours[v] == h]  # noqa: E731
+    q1 = (np.median(at(3)) < np.median(at(12)) and np.median(at(3)) < 0.5) if at(3) and at(12) else None
+    keys = sorted(fields)
+    rho = _rho([fields[k]["small"][3] for k in keys], [fields[k]["small"][1] for k in keys])
+    return [q1, bool(rho > REACH_RHO_ABOVE) if np.isfinite(rho) else None], rho
+
+
+def reach_test(results):
+    """The replay-reach test (the curve's static-flow stage's maps): how much of the start's
+    side each scale's replay reaches at each mapping length."""
+    from . import fidelity_why as why
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    fields, hours = _map_fields(files[0]), curve_hours()
+    scales = list(next(iter(fields.values())))
+    rows = []
+    for h in sorted({hours[v] for v, _ in fields}):
+        here = [f for (v, _), f in fields.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([100 * f[k][3] for f in here]) + "%" for k in scales])
+    (q1, q2), rho = reach_verdict(fields, hours)
+    return ["#### The replay-reach test\n\n",
+            f"From the same maps as the curve's fields test (`scripts/fidelity --stage {CURVE_FLOW_STAGE}`). Each "
+            "length, the median over the seeds (range) of each scale's reach: the share of the open map cells on "
+            f"the start's side of the wall's line where its reward map is above {why.REACHED_ABOVE:g}, ten times "
+            "the initial reward weights' spread.\n\n",
+            _table(["hours per phase"] + [f"{k} reach" for k in scales], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the replay-reach test\"), written before the computation: "
+            f"(Q1) the small scale's median reach lower at 3 h than at 12 h, and under one half at 3 h: (Q1) "
+            f"{_verdict(q1)}; (Q2) over the mappings, its reach against its way-round reading, a rank correlation "
+            f"above {REACH_RHO_ABOVE:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (Q2) "
+            f"{_verdict(q2)}.\n\n"]
 
 
 REPLAY_CUT_RESIDUAL = 1e-3  # the replay-cut test: (V), the largest initial weight the replica may leave

@@ -317,6 +317,19 @@ def replay_update(d):
     return d / peak if peak > 0 else d
 
 
+REACHED_ABOVE = 1e-3  # the replay-reach test: a reward rate above this is the replay's (ten times the initial spread)
+
+
+def replay_reach(ms, reward, world, above=REACHED_ABOVE):
+    """The share of a reward map's open cells (finite in `reward`, ny x nx) on the start's side
+    of the wall's line where it is above `above`. NaN with no such open cell."""
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    side = on_start_side(np.stack([gx, gy], axis=-1), world)
+    r = np.asarray(reward, float)
+    here = side & np.isfinite(r)
+    return float((r[here] > above).mean()) if here.any() else np.nan
+
+
 def way_round_reading(ms, reward, world, margin=WALL_END_MARGIN_M):
     """How a reward map reads the way to the goal: the rank correlation, over its open map
     cells (finite in `reward`, ny x nx) on the start's side of the wall's line, between the

@@ -3781,3 +3781,26 @@ class ReplayCut(unittest.TestCase):
         cuts[("c", 1)] = r(0.1, 0.4, 0.5, residual=2e-3)
         self.assertEqual(fr.replay_cut_verdict(cuts, hours), [False, False, False])
         self.assertEqual(fr.replay_cut_verdict({("d", 1): r(0.8, 0.8, 0.8)}, hours), [True, None, None])
+
+
+class ReplayReach(unittest.TestCase):
+    def test_the_reach_counts_the_start_sides_open_cells_above_the_initial_weights(self):
+        from msnav import fidelity_why as why
+        ms, world = TwoSided().grid()                 # the start's side: y > 0, rows 3 and 4 (10 cells)
+        reward = np.full((5, 5), 1e-4)
+        reward[4, :] = 0.5                             # 5 of them above 1e-3
+        reward[3, 0] = np.nan                          # one inside an obstacle: 5 of 9
+        reward[0, :] = 1.0                             # the other side does not count
+        self.assertAlmostEqual(why.replay_reach(ms, reward, world), 5 / 9)
+        self.assertAlmostEqual(why.replay_reach(ms, reward, world, above=0.6), 0.0)
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 3, "b": 12}
+        f = lambda reach, reading: {"small": (0, reading, 0, reach)}  # noqa: E731
+        fields = {("a", 1): f(0.2, 0.1), ("a", 2): f(0.4, 0.2), ("b", 1): f(0.9, 0.7), ("b", 2): f(1.0, 0.8)}
+        parts, rho = fr.reach_verdict(fields, hours)
+        self.assertEqual(parts, [True, True])
+        self.assertAlmostEqual(rho, 1.0)
+        fields[("a", 2)] = f(0.9, 0.2)                # 3 h's median 0.55: not under one half
+        self.assertEqual(fr.reach_verdict(fields, hours)[0], [False, True])
