@@ -1698,6 +1698,7 @@ def why_section(root, results):
     parts.extend(two_sided_test(results))
     parts.extend(reach_test(results))
     parts.extend(replay_cut_test(results))
+    parts.extend(multi_field_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -4986,12 +4987,14 @@ REPLAY_CUT_SHORT = (1, 2, 3)  # (P1)'s lengths
 
 
 @disk_cached
-def _replay_cuts(path, nets_path):
-    """{(variant, seed): {scale: fidelity_why.replay_cut}} of the curve's static-flow stage's
-    maps and networks, each mapping's control cells drawn from a generator seeded by (root
-    seed, its hours per phase, the scale's index)."""
+def _replay_cuts(path, nets_path, kind="two_sided"):
+    """{(variant, seed): {scale: fidelity_why.two_sided_cut, or with kind "multi_field"
+    multi_field_cut}} of the curve's static-flow stage's maps and networks, each mapping's
+    control cells drawn from a generator seeded by (root seed, its hours per phase, the
+    scale's index)."""
     from . import fidelity_why as why
     from .networks import load_networks
+    cut = why.multi_field_cut if kind == "multi_field" else why.two_sided_cut
     hours, out = curve_hours(), {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
@@ -4999,8 +5002,8 @@ def _replay_cuts(path, nets_path):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
             scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
             out[(variant, seed)] = {
-                k: why.replay_cut(ms, ms.place_rates(k), scales[k], world, params[variant],
-                                  np.random.default_rng([seed, int(hours[variant]), i]))
+                k: cut(ms, ms.place_rates(k), scales[k], world, params[variant],
+                       np.random.default_rng([seed, int(hours[variant]), i]))
                 for i, k in enumerate(ms.scales)}
     return out
 
@@ -5020,6 +5023,47 @@ def replay_cut_verdict(cuts, hours):
     return [v, p1, p2]
 
 
+def _cut_rows(cuts, hours, share=False):
+    """A replay-cut table's rows: each length and scale, the medians over the seeds (range) of
+    the cut cells (and their share, given `share`) and of the four readings."""
+    scales, rows = list(next(iter(cuts.values()))), []
+    for h in sorted({hours[v] for v, _ in cuts}):
+        here = [c for (v, _), c in cuts.items() if hours[v] == h]
+        for k in scales:
+            rows.append([f"{h:g}", k] + ([_median_range([100 * c[k]["share"] for c in here]) + "%"] if share else [])
+                        + [_median_range([c[k]["cells"] for c in here])]
+                        + [_median_range([c[k][key] for c in here if np.isfinite(c[k][key])], 2)
+                           for key in ("stored", "cut", "control", "dropped")])
+    return rows
+
+
+def multi_field_test(results):
+    """The multi-field cut test (the curve's static-flow stage's networks and maps): whether
+    replaying without the cells of several fields makes the shorter mappings' reward maps read
+    the way round the wall."""
+    from . import fidelity_why as why
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    cuts, hours = _replay_cuts(*files, "multi_field"), curve_hours()
+    share = lambda h: [c["small"]["share"] for (v, _), c in cuts.items() if hours[v] == h]  # noqa: E731
+    mf1 = bool(np.median(share(3)) > np.median(share(12))) if share(3) and share(12) else None
+    _, mf2, mf3 = replay_cut_verdict(cuts, hours)
+    return ["#### The multi-field cut test\n\n",
+            "The replay-cut test's replays (the same networks and maps) with the multi-field cells cut: a cell's "
+            f"fields are the connected pieces (8-neighbour) of at least {why.FIELD_LEAST_CELLS} map cells of its "
+            "half-maximum field, and a multi-field cell has two or more; the control cuts as many single-field "
+            "cells, drawn at random. Each length and scale, the median over the seeds (range) of the multi-field "
+            "share of the cells with a field, of the multi-field cells, and of the four readings.\n\n",
+            _table(["hours per phase", "scale", "multi-field share", "multi-field cells", "stored", "cut", "control",
+                    "dropped"], _cut_rows(cuts, hours, share=True)), "\n",
+            "The predictions of docs/fidelity-why.md (\"the multi-field cut test\"), written before the "
+            f"computation: (MF1) the small scale's median multi-field share higher at 3 h than at 12 h: (MF1) "
+            f"{_verdict(mf1)}; (MF2) at each of {', '.join(f'{h} h' for h in REPLAY_CUT_SHORT)} the cut raises the "
+            f"small scale's median reading, and by more than the control: (MF2) {_verdict(mf2)}; (MF3) at 3 h it "
+            f"raises it at least halfway towards the 12 h median reading: (MF3) {_verdict(mf3)}.\n\n"]
+
+
 def replay_cut_test(results):
     """The replay-cut test (the curve's static-flow stage's networks and maps): whether
     replaying without the two-sided cells' adjacency makes the shorter mappings' reward maps
@@ -5028,14 +5072,7 @@ def replay_cut_test(results):
     if files is None:
         return []
     cuts, hours = _replay_cuts(*files), curve_hours()
-    scales = list(next(iter(cuts.values())))
-    rows = []
-    for h in sorted({hours[v] for v, _ in cuts}):
-        here = [c for (v, _), c in cuts.items() if hours[v] == h]
-        for k in scales:
-            rows.append([f"{h:g}", k, _median_range([c[k]["cells"] for c in here])]
-                        + [_median_range([c[k][key] for c in here if np.isfinite(c[k][key])], 2)
-                           for key in ("stored", "cut", "control", "dropped")])
+    rows = _cut_rows(cuts, hours)
     v, p1, p2 = replay_cut_verdict(cuts, hours)
     residual = max(s["residual"] for c in cuts.values() for s in c.values())
     return ["#### The replay-cut test\n\n",

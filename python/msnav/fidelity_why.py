@@ -1323,34 +1323,62 @@ def reversal_decisions(res, first_episode=1):
     return out
 
 
-def replay_cut(ms, rates, net, world, params, rng):
-    """The replay-cut test at one scale of one mapping (docs/fidelity-why.md): the stored
+FIELD_LEAST_CELLS = 4  # the multi-field cut test: a field's piece counts from this many map cells
+
+
+def field_pieces(rates, open_cells, least=FIELD_LEAST_CELLS):
+    """How many fields each place cell has: the connected pieces (8-neighbour) of at least
+    `least` map cells of its half-maximum field (strip_cells' field) over the open cells. An
+    n_cells int array."""
+    from scipy import ndimage
+    r = np.where(open_cells, np.asarray(rates), 0.0)
+    peak = r.max(axis=(1, 2))
+    out = np.zeros(len(r), int)
+    for i in np.flatnonzero(peak > 0):
+        labels, _ = ndimage.label(r[i] >= 0.5 * peak[i], structure=np.ones((3, 3)))
+        out[i] = int((np.bincount(labels.ravel())[1:] >= least).sum())
+    return out
+
+
+def replay_cut(ms, rates, net, world, params, rng, cut, pool):
+    """The replay-cut tests at one scale of one mapping (docs/fidelity-why.md): the stored
     network `net` (networks.ScaleNetwork) replayed again from its rates at the goal with the
-    two-sided cells' adjacency removed (graph_replay's cut), with as many one-sided cells' drawn
-    by `rng` removed instead, and with the two-sided cells' reward weights also set to 0, each
-    reward map over the map grid's place-cell `rates` read by way_round_reading. Returns
-    {"residual": the largest stored lasting weight less the recomputed replay's update (the
-    initial weights), "cells": the two-sided cells, "stored", "cut", "control", "dropped": the
-    readings}; the control NaN with fewer one-sided cells than two-sided ones."""
+    `cut` cells' adjacency removed (an n_place mask; graph_replay's cut), with as many cells of
+    `pool` (a mask) drawn by `rng` removed instead, and with the cut cells' reward weights also
+    set to 0, each reward map over the map grid's place-cell `rates` read by
+    way_round_reading. Returns {"residual": the largest stored lasting weight less the
+    recomputed replay's update (the initial weights), "cells": the cut cells, "stored", "cut",
+    "control", "dropped": the readings}; the control NaN with fewer pool cells than cut ones."""
     from .networks import reward_rates
     eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
-    open_cells = np.isfinite(rates).all(axis=0)
-    both, touch = strip_cells(rates, open_cells, wall_strips(ms, world))
-    one_sided = np.flatnonzero(touch & ~both)
     lasting = np.asarray(net.reward_lasting, float)
     w0 = lasting - replay_update(graph_replay(net.adjacency_a, net.adjacency_b, net.activity["v"], steps, tau, norm))
     reading = lambda w: way_round_reading(ms, reward_rates(w, rates, eps, clamp), world)  # noqa: E731
 
-    def cut(cells):
+    def replayed(cells):
         return w0 + replay_update(graph_replay(net.adjacency_a, net.adjacency_b, net.activity["v"], steps, tau,
                                                norm, cut=cells))
-    control = np.nan
-    if len(one_sided) >= both.sum():
+    control, candidates = np.nan, np.flatnonzero(pool)
+    if len(candidates) >= cut.sum():
         picked = np.zeros(len(lasting), bool)
-        picked[rng.choice(one_sided, size=int(both.sum()), replace=False)] = True
-        control = reading(cut(picked))
-    without = cut(both)
-    dropped = np.where(both, 0.0, without)
-    return {"residual": float(np.max(np.abs(w0))), "cells": int(both.sum()), "stored": reading(lasting),
-            "cut": reading(without), "control": control, "dropped": reading(dropped)}
+        picked[rng.choice(candidates, size=int(cut.sum()), replace=False)] = True
+        control = reading(replayed(picked))
+    without = replayed(cut)
+    return {"residual": float(np.max(np.abs(w0))), "cells": int(cut.sum()), "stored": reading(lasting),
+            "cut": reading(without), "control": control, "dropped": reading(np.where(cut, 0.0, without))}
+
+
+def two_sided_cut(ms, rates, net, world, params, rng):
+    """replay_cut of the two-sided cells (strip_cells), the control drawn from the one-sided."""
+    both, touch = strip_cells(rates, np.isfinite(rates).all(axis=0), wall_strips(ms, world))
+    return replay_cut(ms, rates, net, world, params, rng, both, touch & ~both)
+
+
+def multi_field_cut(ms, rates, net, world, params, rng):
+    """replay_cut of the multi-field cells (field_pieces: two or more), the control drawn from
+    the single-field ones, with "share": the multi-field cells over the cells with a field."""
+    pieces = field_pieces(rates, np.isfinite(rates).all(axis=0))
+    out = replay_cut(ms, rates, net, world, params, rng, pieces >= 2, pieces == 1)
+    out["share"] = float((pieces >= 2).sum() / max((pieces >= 1).sum(), 1))
+    return out

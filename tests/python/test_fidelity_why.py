@@ -3755,7 +3755,7 @@ class ReplayCut(unittest.TestCase):
         full = why.replay_update(why.graph_replay(a, np.zeros((3, 3)), v, 3, 6.0, "l2"))
         self.assertTrue((full > 0).all())             # three steps reach cell 2
         net = SimpleNamespace(adjacency_a=a, adjacency_b=np.zeros((3, 3)), activity={"v": v}, reward_lasting=w0 + full)
-        got = why.replay_cut(ms, rates, net, world, params, np.random.default_rng(1))
+        got = why.two_sided_cut(ms, rates, net, world, params, np.random.default_rng(1))
         self.assertAlmostEqual(got["residual"], 2e-4)
         self.assertEqual(got["cells"], 1)
         read = lambda w: why.way_round_reading(ms, reward_rates(w, rates), world)  # noqa: E731
@@ -3768,7 +3768,7 @@ class ReplayCut(unittest.TestCase):
         self.assertAlmostEqual(got["control"], read(w0 + np.array([0.0, 1.0, 0.0])))
         rates[1, 0, 2] = rates[1, 0, 1] = 0.0         # no one-sided cell left to draw: no control
         rates[1, 2, 4] = 1.0
-        self.assertTrue(np.isnan(why.replay_cut(ms, rates, net, world, params, np.random.default_rng(1))["control"]))
+        self.assertTrue(np.isnan(why.two_sided_cut(ms, rates, net, world, params, np.random.default_rng(1))["control"]))
 
     def test_the_verdict_reads_the_three_parts(self):
         from msnav import fidelity_report as fr
@@ -3804,3 +3804,36 @@ class ReplayReach(unittest.TestCase):
         self.assertAlmostEqual(rho, 1.0)
         fields[("a", 2)] = f(0.9, 0.2)                # 3 h's median 0.55: not under one half
         self.assertEqual(fr.reach_verdict(fields, hours)[0], [False, True])
+
+
+class MultiField(unittest.TestCase):
+    def test_a_cells_fields_are_its_half_maximum_pieces_of_at_least_four_map_cells(self):
+        from msnav import fidelity_why as why
+        rates = np.zeros((3, 6, 6))
+        rates[0, 0:2, 0:2] = 1.0                       # one 2 x 2 piece
+        rates[0, 4:6, 4:6] = 0.6                       # and another at 0.6 (above half): two fields
+        rates[1, 0:2, 0:2] = 1.0
+        rates[1, 2, 2] = 0.9                           # touches the first diagonally: one piece of 5
+        rates[1, 5, 0:3] = 0.8                         # a piece of 3 cells: too small to count
+        rates[2, 3, 3] = 1.0                           # a single cell: no field of 4
+        open_cells = np.ones((6, 6), bool)
+        np.testing.assert_array_equal(why.field_pieces(rates, open_cells), [2, 1, 0])
+        open_cells[4, 4] = False                       # the second piece of cell 0 loses a cell: 3, too small
+        np.testing.assert_array_equal(why.field_pieces(rates, open_cells), [1, 1, 0])
+
+    def test_the_section_reports_the_share_and_the_verdict(self):
+        from pathlib import Path
+        from msnav import fidelity_report as fr
+        names = {v["set"]["mapping.oja_hours"]: v["name"] for v in stages.LAST_COMMIT_CURVE}
+        c = lambda share, stored, cut, control: {"small": {  # noqa: E731
+            "share": share, "cells": 10, "residual": 0.0, "stored": stored, "cut": cut, "control": control,
+            "dropped": cut}}
+        cuts = {(names[h], 1): c(share, 0.1 * h, 0.1 * h + 0.01, 0.1 * h)
+                for h, share in ((1.0, 0.1), (2.0, 0.1), (3.0, 0.2), (12.0, 0.0))}
+        patch_all(self, fr, {"_map_reading_files": lambda results, stage: ("r", "n"),
+                             "_replay_cuts": lambda path, nets, kind: cuts})
+        text = "".join(fr.multi_field_test(Path("/nonexistent")))
+        self.assertIn("| 3 | small | 20 (20-20)% | 10 (10-10) | 0.30 (0.30-0.30) | 0.31 (0.31-0.31) |", text)
+        self.assertIn("(MF1) held", text)
+        self.assertIn("(MF2) held", text)
+        self.assertIn("(MF3) did not hold", text)                # 0.31 is under (0.3 + 1.2) / 2
