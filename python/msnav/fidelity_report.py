@@ -1699,6 +1699,7 @@ def why_section(root, results):
     parts.extend(reach_test(results))
     parts.extend(replay_cut_test(results))
     parts.extend(multi_field_test(results))
+    parts.extend(front_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -5035,6 +5036,73 @@ def _cut_rows(cuts, hours, share=False):
                         + [_median_range([c[k][key] for c in here if np.isfinite(c[k][key])], 2)
                            for key in ("stored", "cut", "control", "dropped")])
     return rows
+
+
+FRONT_SHORT_BELOW, FRONT_LONG_ABOVE = 0.4, 0.6  # the replay-front test: (A1)'s medians at 3 h and 12 h
+FRONT_RHO_ABOVE = 0.8  # (A2)'s rank correlation
+
+
+@disk_cached
+def _replay_fronts(path, nets_path):
+    """{(variant, seed): {scale: (its reward map's way-round reading, its replay front's,
+    fidelity_why.front_reading)}} of the curve's static-flow stage's maps and networks."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
+            for k in ms.scales:
+                rates, net = ms.place_rates(k), scales[k]
+                arrival = why.replay_arrival(net.adjacency_a, net.adjacency_b, net.activity["v"],
+                                             int(params[variant]["replay_steps"]))
+                here[k] = (why.way_round_reading(ms, ms.reward(k), world), why.front_reading(ms, rates, arrival, world))
+            out[(variant, seed)] = here
+    return out
+
+
+def front_verdict(fronts, hours):
+    """(A1) and (A2) of the replay-front test (docs/fidelity-why.md) over fronts {(variant,
+    seed): {scale: (reward reading, front reading)}}: ([(A1), (A2)], A2's rank correlation);
+    (A1) None without both lengths."""
+    at = lambda h: [f["small"][1] for (v, _), f in fronts.items() if hours[v] == h]  # noqa: E731
+    a1 = (np.nanmedian(at(3)) < FRONT_SHORT_BELOW and np.nanmedian(at(12)) > FRONT_LONG_ABOVE) \
+        if at(3) and at(12) else None
+    keys = [k for k in sorted(fronts) if np.isfinite(fronts[k]["small"][1]) and np.isfinite(fronts[k]["small"][0])]
+    rho = _rho([fronts[k]["small"][1] for k in keys], [fronts[k]["small"][0] for k in keys])
+    return [a1, bool(rho > FRONT_RHO_ABOVE) if np.isfinite(rho) else None], rho
+
+
+def front_test(results):
+    """The replay-front test (the curve's static-flow stage's networks and maps): whether the
+    replay's graph order, with no weighting, reads the way round the wall where the reward
+    maps do not."""
+    from . import fidelity_why as why
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    fronts, hours = _replay_fronts(*files), curve_hours()
+    scales, rows = list(next(iter(fronts.values()))), []
+    for h in sorted({hours[v] for v, _ in fronts}):
+        here = [f for (v, _), f in fronts.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([f[k][i] for f in here if np.isfinite(f[k][i])], 2)
+                                  for k in scales for i in (0, 1)])
+    (a1, a2), rho = front_verdict(fronts, hours)
+    return ["#### The replay-front test\n\n",
+            f"From the networks and maps of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: each scale's replay run "
+            "again from its stored rates at the goal, each place cell's arrival the first replay step at which its "
+            f"replayed rate reaches {why.FRONT_RATE:g} (the replay's length if never), each open map cell taking the "
+            "arrival of the place cell most active there. Each length, the median over the seeds (range) of each "
+            "scale's reward map's way-round reading (the curve's fields test's) and its front's: the same rank "
+            "correlation with the arrival, negated, in place of the map.\n\n",
+            _table(["hours per phase"] + [f"{k} {what}" for k in scales for what in ("map", "front")], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the replay-front test\"), written before the computation: "
+            f"(A1) the small scale's median front reading below {FRONT_SHORT_BELOW:g} at 3 h and above "
+            f"{FRONT_LONG_ABOVE:g} at 12 h: (A1) {_verdict(a1)}; (A2) over the mappings, its front reading against "
+            f"its map's, a rank correlation above {FRONT_RHO_ABOVE:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (A2) {_verdict(a2)}.\n\n"]
 
 
 def multi_field_test(results):

@@ -1382,3 +1382,33 @@ def multi_field_cut(ms, rates, net, world, params, rng):
     out = replay_cut(ms, rates, net, world, params, rng, pieces >= 2, pieces == 1)
     out["share"] = float((pieces >= 2).sum() / max((pieces >= 1).sum(), 1))
     return out
+
+
+FRONT_RATE = 0.5  # the replay-front test: a cell's arrival is the first replay step its replayed rate reaches this
+
+
+def replay_arrival(adjacency_a, adjacency_b, v_goal, steps, at=FRONT_RATE):
+    """Each place cell's arrival in the graph replay from `v_goal` (graph_replay's spread): the
+    first step t < steps at which its replayed rate vbar(t) reaches `at`, or `steps` if it
+    never does. An n_place int array."""
+    from .networks import BASIS_COS, BASIS_SIN
+    a, b = np.asarray(adjacency_a, float), np.asarray(adjacency_b, float)
+    m = np.max([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)], axis=0)
+    vbar = np.asarray(v_goal, float)
+    out = np.full(len(vbar), steps)
+    for t in range(steps):
+        out[(out == steps) & (vbar >= at)] = t
+        vbar = np.tanh(np.maximum(0.0, m @ vbar + vbar))
+    return out
+
+
+def front_reading(ms, rates, arrival, world, margin=WALL_END_MARGIN_M):
+    """The replay front's reading of the way round: each open map cell takes the `arrival` of
+    the place cell most active there (of `rates`, n_place x ny x nx; NaN inside obstacles, and
+    at cells where no place cell is active), and way_round_reading reads that arrival, negated."""
+    r = np.asarray(rates, float)
+    open_cells = np.isfinite(r).all(axis=0)
+    filled = np.where(open_cells, r, -np.inf)
+    front = -np.asarray(arrival, float)[np.argmax(filled, axis=0)]
+    front[~open_cells | ~(np.where(open_cells, r, 0.0) > 0).any(axis=0)] = np.nan
+    return way_round_reading(ms, front, world, margin)

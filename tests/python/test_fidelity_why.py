@@ -3837,3 +3837,52 @@ class MultiField(unittest.TestCase):
         self.assertIn("(MF1) held", text)
         self.assertIn("(MF2) held", text)
         self.assertIn("(MF3) did not hold", text)                # 0.31 is under (0.3 + 1.2) / 2
+
+
+class ReplayFront(unittest.TestCase):
+    def test_a_cells_arrival_is_the_first_replay_step_its_rate_reaches_one_half(self):
+        from msnav import fidelity_why as why
+        a = np.zeros((3, 3))
+        a[1, 0] = 1.0                                  # 0 -> 1 strongly: tanh(1) = 0.76 at step 1
+        a[2, 1] = 0.1                                  # 1 -> 2 weakly: tanh(0.076) at step 2, then growing
+        got = why.replay_arrival(a, np.zeros((3, 3)), [1.0, 0.0, 0.0], 20)
+        self.assertEqual(list(got[:2]), [0, 1])
+        # cell 2: x(t+1) = tanh(0.1 x1(t) + x2(t)); hand-iterated with x1 = 0.76 then 0.88, 0.94, ...:
+        # 0, 0.076, 0.236, ... reaches 0.5 at a later step, still within 20
+        x1, x2, t = 0.0, 0.0, 0
+        x0 = 1.0
+        while x2 < 0.5:
+            x0, x1, x2, t = np.tanh(x0), np.tanh(1.0 * x0 + x1), np.tanh(0.1 * x1 + x2), t + 1
+        self.assertEqual(got[2], t)
+        self.assertEqual(list(why.replay_arrival(a, np.zeros((3, 3)), [1.0, 0.0, 0.0], 2)), [0, 1, 2])  # never: 2
+
+    def test_the_front_reads_the_arrival_of_the_most_active_cell(self):
+        from msnav import fidelity_why as why
+        from types import SimpleNamespace
+        ms, world = TwoSided().grid()
+        world.goal = np.array([0.0, -2.0, 0.0])
+        # two cells: cell 0 most active at the start's side's left half (x < 0), cell 1 at its right half
+        rates = np.zeros((2, 5, 5))
+        rates[0, :, :2], rates[1, :, 2:] = 1.0, 1.0
+        gx, gy = np.meshgrid(ms.x, ms.y)
+        front = -np.where(gx < 0, 3.0, 1.0)            # arrivals 3 (left) and 1 (right), negated
+        self.assertAlmostEqual(why.front_reading(ms, rates, np.array([3, 1]), world),
+                               why.way_round_reading(ms, front, world))
+        # the right half (x = 0, 1, 2) arrives first, but holds x = 0, the farthest from either way round: negative
+        self.assertLess(why.front_reading(ms, rates, np.array([3, 1]), world), 0.0)
+        rates[:, 4, 4] = 0.0                           # no cell active there: the cell is left out
+        rates[:, 4, 3] = np.nan                        # and an obstacle cell
+        front[4, 4] = front[4, 3] = np.nan
+        self.assertAlmostEqual(why.front_reading(SimpleNamespace(x=ms.x, y=ms.y), rates, np.array([3, 1]), world),
+                               why.way_round_reading(ms, front, world))
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 3, "b": 12}
+        fronts = {("a", 1): {"small": (0.1, 0.1)}, ("a", 2): {"small": (0.2, 0.3)},
+                  ("b", 1): {"small": (0.7, 0.65)}, ("b", 2): {"small": (0.8, 0.7)}}
+        parts, rho = fr.front_verdict(fronts, hours)
+        self.assertEqual(parts, [True, True])
+        self.assertAlmostEqual(rho, 1.0)
+        fronts[("b", 1)] = {"small": (0.7, 0.4)}       # 12 h's median front 0.55: not above 0.6
+        self.assertEqual(fr.front_verdict(fronts, hours)[0][0], False)
