@@ -1700,6 +1700,7 @@ def why_section(root, results):
     parts.extend(replay_cut_test(results))
     parts.extend(multi_field_test(results))
     parts.extend(front_test(results))
+    parts.extend(edge_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -4914,6 +4915,16 @@ def two_sided_verdict(fields, hours):
     return [t1, bool(rho < TWO_SIDED_RHO_BELOW) if np.isfinite(rho) else None], rho
 
 
+def _share_rows(fields, hours, index):
+    """(scales, rows) of a table of the curve's map measures: each length, the median over the
+    seeds (range) of each scale's element `index` of _map_fields, as a percentage."""
+    scales, rows = list(next(iter(fields.values()))), []
+    for h in sorted({hours[v] for v, _ in fields}):
+        here = [f for (v, _), f in fields.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([100 * f[k][index] for f in here]) + "%" for k in scales])
+    return scales, rows
+
+
 def two_sided_test(results):
     """The two-sided-field test (the history_curve_flows stage's maps): whether the shorter
     mappings' place fields lie on both sides of the Env 4 wall more often, and whether that
@@ -4922,11 +4933,7 @@ def two_sided_test(results):
     if files is None:
         return []
     fields, hours = _map_fields(files[0]), curve_hours()
-    scales = list(next(iter(fields.values())))
-    rows = []
-    for h in sorted({hours[v] for v, _ in fields}):
-        here = [f for (v, _), f in fields.items() if hours[v] == h]
-        rows.append([f"{h:g}"] + [_median_range([100 * f[k][2] for f in here]) + "%" for k in scales])
+    scales, rows = _share_rows(fields, hours, 2)
     (t1, t2), rho = two_sided_verdict(fields, hours)
     return ["#### The two-sided-field test\n\n",
             f"From the same maps as the curve's fields test (`scripts/fidelity --stage {CURVE_FLOW_STAGE}`). A "
@@ -4964,11 +4971,7 @@ def reach_test(results):
     if files is None:
         return []
     fields, hours = _map_fields(files[0]), curve_hours()
-    scales = list(next(iter(fields.values())))
-    rows = []
-    for h in sorted({hours[v] for v, _ in fields}):
-        here = [f for (v, _), f in fields.items() if hours[v] == h]
-        rows.append([f"{h:g}"] + [_median_range([100 * f[k][3] for f in here]) + "%" for k in scales])
+    scales, rows = _share_rows(fields, hours, 3)
     (q1, q2), rho = reach_verdict(fields, hours)
     return ["#### The replay-reach test\n\n",
             f"From the same maps as the curve's fields test (`scripts/fidelity --stage {CURVE_FLOW_STAGE}`). Each "
@@ -5103,6 +5106,74 @@ def front_test(results):
             f"{FRONT_LONG_ABOVE:g} at 12 h: (A1) {_verdict(a1)}; (A2) over the mappings, its front reading against "
             f"its map's, a rank correlation above {FRONT_RHO_ABOVE:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (A2) {_verdict(a2)}.\n\n"]
+
+
+EDGE_RHO_BELOW = -0.5  # the edge-length test: (E3)'s rank correlation
+
+
+@disk_cached
+def _edge_lengths(path, nets_path):
+    """{(variant, seed): {scale: (the median field area of its cells with a field, m2, its
+    replay graph's edge length, m)}} of the curve's static-flow stage's maps and networks
+    (fidelity_why.field_areas, edge_length)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        t = res.trials
+        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
+            for k in ms.scales:
+                rates = ms.place_rates(k)
+                areas = why.field_areas(rates, np.isfinite(rates).all(axis=0))
+                here[k] = (float(np.median(areas[areas > 0])) if (areas > 0).any() else np.nan,
+                           why.edge_length(ms, rates, scales[k].adjacency_a, scales[k].adjacency_b))
+            out[(variant, seed)] = here
+    return out
+
+
+def edge_verdict(edges, fronts, hours):
+    """(E1)-(E3) of the edge-length test (docs/fidelity-why.md) over edges {(variant, seed):
+    {scale: (field area, edge length)}} and fronts (_replay_fronts'): ([(E1), (E2), (E3)],
+    E3's rank correlation over the mappings where both are finite); (E1) and (E2) None without
+    both lengths."""
+    at = lambda h, i: np.nanmedian([e["small"][i] for (v, _), e in edges.items() if hours[v] == h])  # noqa: E731
+    both = any(hours[v] == 3 for v, _ in edges) and any(hours[v] == 12 for v, _ in edges)
+    e1, e2 = (bool(at(3, 0) > at(12, 0)), bool(at(3, 1) > at(12, 1))) if both else (None, None)
+    keys = [k for k in sorted(edges) if k in fronts and np.isfinite(edges[k]["small"][1])
+            and np.isfinite(fronts[k]["small"][1])]
+    rho = _rho([edges[k]["small"][1] for k in keys], [fronts[k]["small"][1] for k in keys])
+    return [e1, e2, bool(rho < EDGE_RHO_BELOW) if np.isfinite(rho) else None], rho
+
+
+def edge_test(results):
+    """The edge-length test (the curve's static-flow stage's networks and maps): whether the
+    shorter mappings' fields are broader and their replay graph's links span farther."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    edges, fronts, hours = _edge_lengths(*files), _replay_fronts(*files), curve_hours()
+    scales, rows = list(next(iter(edges.values()))), []
+    for h in sorted({hours[v] for v, _ in edges}):
+        here = [e for (v, _), e in edges.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([e[k][i] for e in here if np.isfinite(e[k][i])], 1)
+                                  for k in scales for i in (0, 1)])
+    (e1, e2, e3), rho = edge_verdict(edges, fronts, hours)
+    return ["#### The edge-length test\n\n",
+            f"From the networks and maps of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`. Each length, the median "
+            "over the seeds (range) of each scale's field area (the median over its cells with a field of the area "
+            "where the cell's settled rate is at least half its largest, m2) and of its replay graph's edge length "
+            "(the mean distance between the places, each cell's map cell of largest rate, of the cells each "
+            "positive entry of the replay's matrix links, weighted by the entry, m).\n\n",
+            _table(["hours per phase"] + [f"{k} {what}" for k in scales for what in ("field area", "edge length")],
+                   rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the edge-length test\"), written before the computation: "
+            f"(E1) the small scale's median field area larger at 3 h than at 12 h: (E1) {_verdict(e1)}; (E2) its "
+            f"median edge length longer at 3 h than at 12 h: (E2) {_verdict(e2)}; (E3) over the mappings (those "
+            "where the front's reading is defined), its edge length against its replay front's reading, a rank "
+            f"correlation below {EDGE_RHO_BELOW:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (E3) {_verdict(e3)}.\n\n"]
 
 
 def multi_field_test(results):

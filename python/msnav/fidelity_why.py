@@ -289,6 +289,14 @@ def two_sided_share(rates, open_cells, strips):
     return float(both.sum() / touch.sum()) if touch.any() else np.nan
 
 
+def replay_matrix(adjacency_a, adjacency_b):
+    """The graph replay's matrix M: the adjacency's max over the basis headings, M[i][j] =
+    max_k W[k][i][j] (model/reward_cells.cpp, max_over_headings), in float64."""
+    from .networks import BASIS_COS, BASIS_SIN
+    a, b = np.asarray(adjacency_a, float), np.asarray(adjacency_b, float)
+    return np.max([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)], axis=0)
+
+
 def graph_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, cut=None):
     """The graph replay's accumulator D from the rates at the goal `v_goal` (model/reward_cells.cpp,
     replay_through_graph and replay_accumulator, in float64): vbar(0) = v_goal, vbar(t+1) =
@@ -296,9 +304,7 @@ def graph_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, cut=None):
     D = sum over t < steps of exp(-t / tau) vbar(t) / |vbar(t)| (norm "l2" or "linf"; a zero
     vbar adds nothing). `cut` (an n_place mask): those cells' rows and columns of M set to 0,
     so the replay cannot pass through them."""
-    from .networks import BASIS_COS, BASIS_SIN
-    a, b = np.asarray(adjacency_a, float), np.asarray(adjacency_b, float)
-    m = np.max([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)], axis=0)
+    m = replay_matrix(adjacency_a, adjacency_b)
     if cut is not None:
         m[cut, :] = 0.0
         m[:, cut] = 0.0
@@ -1391,9 +1397,7 @@ def replay_arrival(adjacency_a, adjacency_b, v_goal, steps, at=FRONT_RATE):
     """Each place cell's arrival in the graph replay from `v_goal` (graph_replay's spread): the
     first step t < steps at which its replayed rate vbar(t) reaches `at`, or `steps` if it
     never does. An n_place int array."""
-    from .networks import BASIS_COS, BASIS_SIN
-    a, b = np.asarray(adjacency_a, float), np.asarray(adjacency_b, float)
-    m = np.max([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)], axis=0)
+    m = replay_matrix(adjacency_a, adjacency_b)
     vbar = np.asarray(v_goal, float)
     out = np.full(len(vbar), steps)
     for t in range(steps):
@@ -1412,3 +1416,32 @@ def front_reading(ms, rates, arrival, world, margin=WALL_END_MARGIN_M):
     front = -np.asarray(arrival, float)[np.argmax(filled, axis=0)]
     front[~open_cells | ~(np.where(open_cells, r, 0.0) > 0).any(axis=0)] = np.nan
     return way_round_reading(ms, front, world, margin)
+
+
+MAP_CELL_AREA_M2 = 0.0625  # the edge-length test's field areas: a 0.25 m map cell
+
+
+def field_areas(rates, open_cells, cell_area=MAP_CELL_AREA_M2):
+    """Each place cell's field area (m2): the open cells (`open_cells`, ny x nx) where its rate
+    (of `rates`, n_cells x ny x nx) is at least half its largest over them, times `cell_area`;
+    0 for a cell silent everywhere."""
+    r = np.where(open_cells, np.asarray(rates), 0.0)
+    peak = r.max(axis=(1, 2))[:, None, None]
+    return ((peak > 0) & (r >= 0.5 * peak)).sum(axis=(1, 2)) * cell_area
+
+
+def edge_length(ms, rates, adjacency_a, adjacency_b):
+    """The replay graph's edge length (m): the mean distance between the places (each cell's
+    map cell of largest rate, of `rates`, n_place x ny x nx) of the cells each positive entry of
+    the replay's matrix (the adjacency's max over the basis headings) links, weighted by the
+    entry, the diagonal and the cells silent everywhere left out. NaN with no such entry."""
+    r = np.nan_to_num(np.asarray(rates, float), nan=0.0).reshape(len(rates), -1)
+    active = r.max(axis=1) > 0
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    place = np.stack([gx.ravel(), gy.ravel()], axis=1)[np.argmax(r, axis=1)]
+    m = replay_matrix(adjacency_a, adjacency_b)
+    m = np.where((m > 0) & active[:, None] & active[None, :], m, 0.0)
+    np.fill_diagonal(m, 0.0)
+    d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
+    total = m.sum()
+    return float((m * d).sum() / total) if total > 0 else np.nan

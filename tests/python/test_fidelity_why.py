@@ -3886,3 +3886,39 @@ class ReplayFront(unittest.TestCase):
         self.assertAlmostEqual(rho, 1.0)
         fronts[("b", 1)] = {"small": (0.7, 0.4)}       # 12 h's median front 0.55: not above 0.6
         self.assertEqual(fr.front_verdict(fronts, hours)[0][0], False)
+
+
+class EdgeLength(unittest.TestCase):
+    def test_the_field_area_counts_the_half_maximum_cells(self):
+        from msnav import fidelity_why as why
+        rates = np.zeros((2, 4, 4))
+        rates[0, 0, :3] = [1.0, 0.5, 0.4]             # 2 cells at or above half
+        open_cells = np.ones((4, 4), bool)
+        np.testing.assert_allclose(why.field_areas(rates, open_cells), [2 * 0.0625, 0.0])
+
+    def test_the_edge_length_weights_each_links_distance_by_its_entry(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        ms = SimpleNamespace(x=np.arange(0.0, 4.0), y=np.arange(0.0, 2.0))
+        rates = np.zeros((4, 2, 4))
+        rates[0, 0, 0] = rates[1, 0, 3] = rates[2, 1, 0] = 1.0   # places (0, 0), (3, 0), (0, 1); cell 3 silent
+        a = np.zeros((4, 4))
+        a[1, 0], a[2, 0], a[0, 0], a[3, 0] = 1.0, 3.0, 5.0, 9.0   # the diagonal and the silent cell left out
+        # (1 x 3 m + 3 x 1 m) / 4 = 1.5 m
+        self.assertAlmostEqual(why.edge_length(ms, rates, a, np.zeros((4, 4))), 1.5)
+        self.assertTrue(np.isnan(why.edge_length(ms, rates, np.zeros((4, 4)), np.zeros((4, 4)))))
+
+    def test_the_verdict_reads_the_three_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 3, "b": 12}
+        edges = {("a", 1): {"small": (0.8, 4.0)}, ("a", 2): {"small": (0.9, 4.5)},
+                 ("b", 1): {"small": (0.6, 2.5)}, ("b", 2): {"small": (0.5, 2.6)}}
+        fronts = {("a", 1): {"small": (0, 0.0)}, ("a", 2): {"small": (0, np.nan)},
+                  ("b", 1): {"small": (0, 0.4)}, ("b", 2): {"small": (0, 0.3)}}
+        parts, rho = fr.edge_verdict(edges, fronts, hours)
+        self.assertEqual(parts, [True, True, True])   # seed 2's 3 h front left out: 4.0, 2.5, 2.6 against 0, 0.4, 0.3
+        self.assertAlmostEqual(rho, -1.0)
+        edges[("b", 2)] = {"small": (0.95, 2.6)}      # 12 h's median area 0.775, 3 h's 0.85: still larger at 3 h
+        self.assertEqual(fr.edge_verdict(edges, fronts, hours)[0][0], True)
+        edges[("b", 1)] = {"small": (0.95, 2.5)}
+        self.assertEqual(fr.edge_verdict(edges, fronts, hours)[0][0], False)
