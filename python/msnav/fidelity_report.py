@@ -1701,6 +1701,7 @@ def why_section(root, results):
     parts.extend(multi_field_test(results))
     parts.extend(front_test(results))
     parts.extend(edge_test(results))
+    parts.extend(spill_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -5114,8 +5115,9 @@ EDGE_RHO_BELOW = -0.5  # the edge-length test: (E3)'s rank correlation
 @disk_cached
 def _edge_lengths(path, nets_path):
     """{(variant, seed): {scale: (the median field area of its cells with a field, m2, its
-    replay graph's edge length, m)}} of the curve's static-flow stage's maps and networks
-    (fidelity_why.field_areas, edge_length)."""
+    replay graph's edge length, m, the median spill of its cells with a field)}} of the
+    curve's static-flow stage's maps and networks (fidelity_why.field_areas, edge_length,
+    field_spill)."""
     from . import fidelity_why as why
     from .networks import load_networks
     out = {}
@@ -5126,9 +5128,11 @@ def _edge_lengths(path, nets_path):
             scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
             for k in ms.scales:
                 rates = ms.place_rates(k)
-                areas = why.field_areas(rates, np.isfinite(rates).all(axis=0))
+                open_cells = np.isfinite(rates).all(axis=0)
+                areas, spill = why.field_areas(rates, open_cells), why.field_spill(rates, open_cells)
                 here[k] = (float(np.median(areas[areas > 0])) if (areas > 0).any() else np.nan,
-                           why.edge_length(ms, rates, scales[k].adjacency_a, scales[k].adjacency_b))
+                           why.edge_length(ms, rates, scales[k].adjacency_a, scales[k].adjacency_b),
+                           float(np.nanmedian(spill)) if np.isfinite(spill).any() else np.nan)
             out[(variant, seed)] = here
     return out
 
@@ -5174,6 +5178,46 @@ def edge_test(results):
             "where the front's reading is defined), its edge length against its replay front's reading, a rank "
             f"correlation below {EDGE_RHO_BELOW:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (E3) {_verdict(e3)}.\n\n"]
+
+
+SPILL_RHO_ABOVE = 0.5  # the spill test: (L2)'s rank correlation
+
+
+def spill_verdict(edges, hours):
+    """(L1) and (L2) of the spill test (docs/fidelity-why.md) over edges {(variant, seed):
+    {scale: (field area, edge length, spill)}}: ([(L1), (L2)], L2's rank correlation); (L1)
+    None without the lengths it compares."""
+    at = lambda h: [e["small"][2] for (v, _), e in edges.items() if hours[v] == h]  # noqa: E731
+    l1 = all(np.nanmedian(at(h)) > np.nanmedian(at(12)) for h in REPLAY_CUT_SHORT) \
+        if all(at(h) for h in REPLAY_CUT_SHORT + (12,)) else None
+    keys = sorted(edges)
+    rho = _rho([edges[k]["small"][2] for k in keys], [edges[k]["small"][1] for k in keys])
+    return [l1, bool(rho > SPILL_RHO_ABOVE) if np.isfinite(rho) else None], rho
+
+
+def spill_test(results):
+    """The spill test (the curve's static-flow stage's maps): whether the shorter mappings'
+    cells are active farther outside their fields, as their replay graph's long links ask."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    edges, hours = _edge_lengths(*files), curve_hours()
+    scales, rows = list(next(iter(edges.values()))), []
+    for h in sorted({hours[v] for v, _ in edges}):
+        here = [e for (v, _), e in edges.items() if hours[v] == h]
+        rows.append([f"{h:g}"] + [_median_range([100 * e[k][2] for e in here if np.isfinite(e[k][2])]) + "%"
+                                  for k in scales])
+    (l1, l2), rho = spill_verdict(edges, hours)
+    return ["#### The spill test\n\n",
+            f"From the maps of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`. Each length, the median over the seeds "
+            "(range) of each scale's spill: the median over its cells with a field of the share of the cell's "
+            "settled rate, summed over the open map cells, outside its half-maximum field.\n\n",
+            _table(["hours per phase"] + [f"{k} spill" for k in scales], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the spill test\"), written before the computation: (L1) "
+            f"the small scale's median spill higher at each of {', '.join(f'{h} h' for h in REPLAY_CUT_SHORT)} than "
+            f"at 12 h: (L1) {_verdict(l1)}; (L2) over the mappings, its spill against its replay graph's edge length "
+            f"(\"The edge-length test\"), a rank correlation above {SPILL_RHO_ABOVE:g}: it is "
+            f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (L2) {_verdict(l2)}.\n\n"]
 
 
 def multi_field_test(results):

@@ -1445,3 +1445,15 @@ def edge_length(ms, rates, adjacency_a, adjacency_b):
     d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
     total = m.sum()
     return float((m * d).sum() / total) if total > 0 else np.nan
+
+
+def field_spill(rates, open_cells):
+    """Each place cell's spill: the share of its rate (of `rates`, n_cells x ny x nx), summed
+    over the open cells (`open_cells`, ny x nx), that lies outside its half-maximum field
+    (field_areas'); NaN for a cell silent everywhere."""
+    r = np.where(open_cells, np.asarray(rates), 0.0)
+    peak = r.max(axis=(1, 2))[:, None, None]
+    total = r.sum(axis=(1, 2))
+    inside = np.where(r >= 0.5 * peak, r, 0.0).sum(axis=(1, 2))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0, 1.0 - inside / total, np.nan)

@@ -3922,3 +3922,27 @@ class EdgeLength(unittest.TestCase):
         self.assertEqual(fr.edge_verdict(edges, fronts, hours)[0][0], True)
         edges[("b", 1)] = {"small": (0.95, 2.5)}
         self.assertEqual(fr.edge_verdict(edges, fronts, hours)[0][0], False)
+
+
+class Spill(unittest.TestCase):
+    def test_the_spill_is_the_rate_outside_the_half_maximum_field(self):
+        from msnav import fidelity_why as why
+        rates = np.zeros((2, 2, 3))
+        rates[0, 0] = [1.0, 0.6, 0.4]                  # inside 1.6, outside 0.4: spill 0.2
+        rates[0, 1, 2] = np.nan                        # inside an obstacle: not counted
+        open_cells = np.ones((2, 3), bool)
+        open_cells[1, 2] = False
+        spill = why.field_spill(rates, open_cells)
+        self.assertAlmostEqual(spill[0], 0.2)
+        self.assertTrue(np.isnan(spill[1]))            # silent everywhere
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 1, "b": 2, "c": 3, "d": 12}
+        edges = {(v, 1): {"small": (0.5, length, spill)}
+                 for v, length, spill in (("a", 6.0, 0.3), ("b", 5.0, 0.28), ("c", 4.0, 0.27), ("d", 2.5, 0.24))}
+        parts, rho = fr.spill_verdict(edges, hours)
+        self.assertEqual(parts, [True, True])
+        self.assertAlmostEqual(rho, 1.0)
+        edges[("b", 1)] = {"small": (0.5, 5.0, 0.24)}  # 2 h's spill no higher than 12 h's
+        self.assertEqual(fr.spill_verdict(edges, hours)[0][0], False)
