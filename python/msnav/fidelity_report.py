@@ -4825,6 +4825,11 @@ def curve_flow_test(results):
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (C2) {_verdict(c2)}.\n\n"]
 
 
+def _mappings(trials):
+    """The (variant, root seed) of each mapping in a trials table, in order."""
+    return sorted({(v, int(s)) for v, s in zip(trials.variant, trials.root_seed)})
+
+
 @disk_cached(files=1)
 def _map_fields(path):
     """{(variant, seed): {scale: (its silent share over Env 4's open map cells, its reward
@@ -4835,7 +4840,7 @@ def _map_fields(path):
     out = {}
     with load(Path(path)) as res:
         world, t = res.world_data[FLOW_WORLD], res.trials
-        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+        for variant, seed in _mappings(t):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
             strips, here = why.wall_strips(ms, world), {}
             for scale in ms.scales:
@@ -5003,7 +5008,7 @@ def _replay_cuts(path, nets_path, kind="two_sided"):
     hours, out = curve_hours(), {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
-        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+        for variant, seed in _mappings(t):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
             scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
             out[(variant, seed)] = {
@@ -5055,7 +5060,7 @@ def _replay_fronts(path, nets_path):
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
-        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+        for variant, seed in _mappings(t):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
             scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
             for k in ms.scales:
@@ -5123,7 +5128,7 @@ def _edge_lengths(path, nets_path):
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         t = res.trials
-        for variant, seed in sorted({(v, int(s)) for v, s in zip(t.variant, t.root_seed)}):
+        for variant, seed in _mappings(t):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
             scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
             for k in ms.scales:

@@ -270,14 +270,19 @@ def wall_strips(ms, world):
     return within & (side == start), within & (side == -start)
 
 
-def strip_cells(rates, open_cells, strips):
-    """(the place cells whose field touches both of the wall's `strips` (wall_strips), those
-    whose field touches either), two n_cells masks: a cell's field is the open cells
-    (`open_cells`, ny x nx) where its rate (of `rates`, n_cells x ny x nx) is at least half its
-    largest over them."""
+def half_max_fields(rates, open_cells):
+    """Each place cell's field: (its rates, of `rates` (n_cells x ny x nx), over the open cells
+    (`open_cells`, ny x nx) and 0 elsewhere; the open cells where its rate is at least half its
+    largest over them, n_cells x ny x nx, none for a cell silent everywhere)."""
     r = np.where(open_cells, np.asarray(rates), 0.0)
     peak = r.max(axis=(1, 2))[:, None, None]
-    field = (peak > 0) & (r >= 0.5 * peak)
+    return r, (peak > 0) & (r >= 0.5 * peak)
+
+
+def strip_cells(rates, open_cells, strips):
+    """(the place cells whose field (half_max_fields) touches both of the wall's `strips`
+    (wall_strips), those whose field touches either), two n_cells masks."""
+    _, field = half_max_fields(rates, open_cells)
     a, b = ((field & strip).any(axis=(1, 2)) for strip in strips)
     return a & b, a | b
 
@@ -1334,14 +1339,13 @@ FIELD_LEAST_CELLS = 4  # the multi-field cut test: a field's piece counts from t
 
 def field_pieces(rates, open_cells, least=FIELD_LEAST_CELLS):
     """How many fields each place cell has: the connected pieces (8-neighbour) of at least
-    `least` map cells of its half-maximum field (strip_cells' field) over the open cells. An
+    `least` map cells of its half-maximum field (half_max_fields) over the open cells. An
     n_cells int array."""
     from scipy import ndimage
-    r = np.where(open_cells, np.asarray(rates), 0.0)
-    peak = r.max(axis=(1, 2))
-    out = np.zeros(len(r), int)
-    for i in np.flatnonzero(peak > 0):
-        labels, _ = ndimage.label(r[i] >= 0.5 * peak[i], structure=np.ones((3, 3)))
+    _, field = half_max_fields(rates, open_cells)
+    out = np.zeros(len(field), int)
+    for i in np.flatnonzero(field.any(axis=(1, 2))):
+        labels, _ = ndimage.label(field[i], structure=np.ones((3, 3)))
         out[i] = int((np.bincount(labels.ravel())[1:] >= least).sum())
     return out
 
@@ -1422,12 +1426,9 @@ MAP_CELL_AREA_M2 = 0.0625  # the edge-length test's field areas: a 0.25 m map ce
 
 
 def field_areas(rates, open_cells, cell_area=MAP_CELL_AREA_M2):
-    """Each place cell's field area (m2): the open cells (`open_cells`, ny x nx) where its rate
-    (of `rates`, n_cells x ny x nx) is at least half its largest over them, times `cell_area`;
-    0 for a cell silent everywhere."""
-    r = np.where(open_cells, np.asarray(rates), 0.0)
-    peak = r.max(axis=(1, 2))[:, None, None]
-    return ((peak > 0) & (r >= 0.5 * peak)).sum(axis=(1, 2)) * cell_area
+    """Each place cell's field area (m2): its half-maximum field's cells (half_max_fields) times
+    `cell_area`; 0 for a cell silent everywhere."""
+    return half_max_fields(rates, open_cells)[1].sum(axis=(1, 2)) * cell_area
 
 
 def edge_length(ms, rates, adjacency_a, adjacency_b):
@@ -1450,10 +1451,9 @@ def edge_length(ms, rates, adjacency_a, adjacency_b):
 def field_spill(rates, open_cells):
     """Each place cell's spill: the share of its rate (of `rates`, n_cells x ny x nx), summed
     over the open cells (`open_cells`, ny x nx), that lies outside its half-maximum field
-    (field_areas'); NaN for a cell silent everywhere."""
-    r = np.where(open_cells, np.asarray(rates), 0.0)
-    peak = r.max(axis=(1, 2))[:, None, None]
+    (half_max_fields); NaN for a cell silent everywhere."""
+    r, field = half_max_fields(rates, open_cells)
     total = r.sum(axis=(1, 2))
-    inside = np.where(r >= 0.5 * peak, r, 0.0).sum(axis=(1, 2))
+    inside = np.where(field, r, 0.0).sum(axis=(1, 2))
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0, 1.0 - inside / total, np.nan)
