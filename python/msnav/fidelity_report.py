@@ -1702,6 +1702,7 @@ def why_section(root, results):
     parts.extend(front_test(results))
     parts.extend(edge_test(results))
     parts.extend(spill_test(results))
+    parts.extend(overlap_test(results))
     parts.extend(reading_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
@@ -5223,6 +5224,59 @@ def spill_test(results):
             f"at 12 h: (L1) {_verdict(l1)}; (L2) over the mappings, its spill against its replay graph's edge length "
             f"(\"The edge-length test\"), a rank correlation above {SPILL_RHO_ABOVE:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (L2) {_verdict(l2)}.\n\n"]
+
+
+OVERLAP_RHO_ABOVE = 0.8  # the overlap test: (O2)'s rank correlation
+
+
+@disk_cached(files=1)
+def _overlap_lengths(path):
+    """{(variant, seed): {scale: fidelity_why.overlap_length}} of the curve's static-flow
+    stage's maps."""
+    from . import fidelity_why as why
+    out = {}
+    with load(Path(path)) as res:
+        for variant, seed in _mappings(res.trials):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            out[(variant, seed)] = {k: why.overlap_length(ms, ms.place_rates(k)) for k in ms.scales}
+    return out
+
+
+def overlap_verdict(overlaps, edges, hours):
+    """(O1) and (O2) of the overlap test (docs/fidelity-why.md) over overlaps {(variant, seed):
+    {scale: overlap length}} and edges (_edge_lengths'): ([(O1), (O2)], O2's rank correlation);
+    (O1) None without both lengths."""
+    at = lambda h: [o["small"] for (v, _), o in overlaps.items() if hours[v] == h]  # noqa: E731
+    o1 = bool(np.nanmedian(at(3)) > np.nanmedian(at(12))) if at(3) and at(12) else None
+    keys = [k for k in sorted(overlaps) if k in edges]
+    rho = _rho([overlaps[k]["small"] for k in keys], [edges[k]["small"][1] for k in keys])
+    return [o1, bool(rho > OVERLAP_RHO_ABOVE) if np.isfinite(rho) else None], rho
+
+
+def overlap_test(results):
+    """The overlap test (the curve's static-flow stage's maps): whether the fields' overlap
+    alone gives the replay graph's links their length."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    overlaps, edges, hours = _overlap_lengths(files[0]), _edge_lengths(*files), curve_hours()
+    scales, rows = list(next(iter(overlaps.values()))), []
+    for h in sorted({hours[v] for v, _ in overlaps}):
+        here = [(overlaps[k], edges[k]) for k in overlaps if hours[k[0]] == h]
+        rows.append([f"{h:g}"] + [_median_range([pair[i][k] if i == 0 else pair[1][k][1] for pair in here], 1)
+                                  for k in scales for i in (0, 1)])
+    (o1, o2), rho = overlap_verdict(overlaps, edges, hours)
+    return ["#### The overlap test\n\n",
+            f"From the maps of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`. Each length, the median over the seeds "
+            "(range) of each scale's overlap length (the mean distance between the places of every two of its "
+            "cells, weighted by the overlap of their settled rates over the open map cells, m) beside its replay "
+            "graph's edge length (\"The edge-length test\").\n\n",
+            _table(["hours per phase"] + [f"{k} {what}" for k in scales for what in ("overlap", "edge length")],
+                   rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the overlap test\"), written before the computation: (O1) "
+            f"the small scale's median overlap length longer at 3 h than at 12 h: (O1) {_verdict(o1)}; (O2) over the "
+            f"mappings, its overlap length against its edge length, a rank correlation above {OVERLAP_RHO_ABOVE:g}: "
+            f"it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (O2) {_verdict(o2)}.\n\n"]
 
 
 def multi_field_test(results):

@@ -1431,21 +1431,40 @@ def field_areas(rates, open_cells, cell_area=MAP_CELL_AREA_M2):
     return half_max_fields(rates, open_cells)[1].sum(axis=(1, 2)) * cell_area
 
 
+def _places(ms, rates):
+    """(each place cell's place, its map cell of largest rate (n_place x 2, m), which cells are
+    active somewhere, the rates flattened with NaN as 0 (n_place x cells))."""
+    r = np.nan_to_num(np.asarray(rates, float), nan=0.0).reshape(len(rates), -1)
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)[np.argmax(r, axis=1)], r.max(axis=1) > 0, r
+
+
+def _weighted_distance(place, active, weights):
+    """The mean distance between the places of the cells every positive entry of `weights`
+    (n_place x n_place) links, weighted by the entry, the diagonal and inactive cells left out;
+    NaN with no such entry."""
+    w = np.where((weights > 0) & active[:, None] & active[None, :], weights, 0.0)
+    np.fill_diagonal(w, 0.0)
+    d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
+    total = w.sum()
+    return float((w * d).sum() / total) if total > 0 else np.nan
+
+
+def overlap_length(ms, rates):
+    """The fields' overlap length (m): _weighted_distance with every two cells weighted by the
+    overlap of their rates (of `rates`, n_place x ny x nx; the sum over the open map cells of the
+    product of the two)."""
+    place, active, r = _places(ms, rates)
+    return _weighted_distance(place, active, r @ r.T)
+
+
 def edge_length(ms, rates, adjacency_a, adjacency_b):
     """The replay graph's edge length (m): the mean distance between the places (each cell's
     map cell of largest rate, of `rates`, n_place x ny x nx) of the cells each positive entry of
     the replay's matrix (the adjacency's max over the basis headings) links, weighted by the
     entry, the diagonal and the cells silent everywhere left out. NaN with no such entry."""
-    r = np.nan_to_num(np.asarray(rates, float), nan=0.0).reshape(len(rates), -1)
-    active = r.max(axis=1) > 0
-    gx, gy = np.meshgrid(ms.x, ms.y)
-    place = np.stack([gx.ravel(), gy.ravel()], axis=1)[np.argmax(r, axis=1)]
-    m = replay_matrix(adjacency_a, adjacency_b)
-    m = np.where((m > 0) & active[:, None] & active[None, :], m, 0.0)
-    np.fill_diagonal(m, 0.0)
-    d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
-    total = m.sum()
-    return float((m * d).sum() / total) if total > 0 else np.nan
+    place, active, _ = _places(ms, rates)
+    return _weighted_distance(place, active, replay_matrix(adjacency_a, adjacency_b))
 
 
 def field_spill(rates, open_cells):

@@ -3946,3 +3946,31 @@ class Spill(unittest.TestCase):
         self.assertAlmostEqual(rho, 1.0)
         edges[("b", 1)] = {"small": (0.5, 5.0, 0.24)}  # 2 h's spill no higher than 12 h's
         self.assertEqual(fr.spill_verdict(edges, hours)[0][0], False)
+
+
+class Overlap(unittest.TestCase):
+    def test_the_overlap_length_weights_each_pairs_distance_by_their_rates_product(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        ms = SimpleNamespace(x=np.arange(0.0, 4.0), y=np.arange(0.0, 1.0))
+        rates = np.zeros((3, 1, 4))
+        rates[0, 0] = [1.0, 0.5, 0.0, 0.0]            # place x = 0
+        rates[1, 0] = [0.0, 1.0, 0.0, 0.5]            # place x = 1: overlaps cell 0 by 0.5
+        rates[2, 0] = [0.0, 0.0, 0.0, 1.0]            # place x = 3: overlaps cell 1 by 0.5, cell 0 by 0
+        # pairs (0, 1) and (1, 0) at 1 m, weight 0.5 each; (1, 2) and (2, 1) at 2 m, weight 0.5: mean 1.5 m
+        self.assertAlmostEqual(why.overlap_length(ms, rates), 1.5)
+        rates[1, 0, 3] = np.nan                        # an obstacle cell counts as 0: cell 1 no longer meets 2
+        self.assertAlmostEqual(why.overlap_length(ms, rates), 1.0)
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        hours = {"a": 3, "b": 12}
+        overlaps = {("a", 1): {"small": 2.3}, ("a", 2): {"small": 2.0}, ("b", 1): {"small": 0.6}}
+        edges = {("a", 1): {"small": (0.8, 4.2)}, ("a", 2): {"small": (0.8, 4.0)}, ("b", 1): {"small": (0.6, 2.5)}}
+        parts, rho = fr.overlap_verdict(overlaps, edges, hours)
+        self.assertEqual(parts, [True, True])
+        self.assertAlmostEqual(rho, 1.0)
+        overlaps[("b", 1)] = {"small": 2.4}            # 12 h's longer than 3 h's median 2.15; ranks 2 1 3 against 3 2 1
+        parts, rho = fr.overlap_verdict(overlaps, edges, hours)
+        self.assertEqual(parts, [False, False])
+        self.assertAlmostEqual(rho, -0.5)
