@@ -5053,9 +5053,13 @@ FRONT_RHO_ABOVE = 0.8  # (A2)'s rank correlation
 
 
 @disk_cached
-def _replay_fronts(path, nets_path):
-    """{(variant, seed): {scale: (its reward map's way-round reading, its replay front's,
-    fidelity_why.front_reading)}} of the curve's static-flow stage's maps and networks."""
+def _curve_graphs(path, nets_path):
+    """{(variant, seed): {scale: {"front": its replay front's way-round reading
+    (fidelity_why.front_reading), "area": the median field area of its cells with a field (m2,
+    field_areas), "edge": its replay graph's edge length (m, edge_length), "spill": the median
+    spill of its cells with a field (field_spill), "overlap": its fields' overlap length (m,
+    overlap_length)}}} of the curve's static-flow stage's maps and networks, in one pass over
+    them."""
     from . import fidelity_why as why
     from .networks import load_networks
     out = {}
@@ -5066,11 +5070,30 @@ def _replay_fronts(path, nets_path):
             scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
             for k in ms.scales:
                 rates, net = ms.place_rates(k), scales[k]
+                open_cells = np.isfinite(rates).all(axis=0)
                 arrival = why.replay_arrival(net.adjacency_a, net.adjacency_b, net.activity["v"],
                                              int(params[variant]["replay_steps"]))
-                here[k] = (why.way_round_reading(ms, ms.reward(k), world), why.front_reading(ms, rates, arrival, world))
+                areas, spill = why.field_areas(rates, open_cells), why.field_spill(rates, open_cells)
+                here[k] = {"front": why.front_reading(ms, rates, arrival, world),
+                           "area": float(np.median(areas[areas > 0])) if (areas > 0).any() else np.nan,
+                           "edge": why.edge_length(ms, rates, net.adjacency_a, net.adjacency_b),
+                           "spill": float(np.nanmedian(spill)) if np.isfinite(spill).any() else np.nan,
+                           "overlap": why.overlap_length(ms, rates)}
             out[(variant, seed)] = here
     return out
+
+
+def _graph_views(files):
+    """The curve's graph measures as the replay-front, edge-length, spill and overlap tests'
+    verdicts take them, from _curve_graphs and _map_fields of a stage's (result file, network
+    file): (fronts {(variant, seed): {scale: (its reward map's way-round reading, its front's)}},
+    edges {...: {scale: (field area, edge length, spill)}}, overlaps {...: {scale: overlap
+    length}})."""
+    graphs, fields = _curve_graphs(*files), _map_fields(files[0])
+    fronts = {k: {s: (fields[k][s][1], g["front"]) for s, g in gs.items()} for k, gs in graphs.items()}
+    edges = {k: {s: (g["area"], g["edge"], g["spill"]) for s, g in gs.items()} for k, gs in graphs.items()}
+    overlaps = {k: {s: g["overlap"] for s, g in gs.items()} for k, gs in graphs.items()}
+    return fronts, edges, overlaps
 
 
 def front_verdict(fronts, hours):
@@ -5093,7 +5116,7 @@ def front_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    fronts, hours = _replay_fronts(*files), curve_hours()
+    fronts, hours = _graph_views(files)[0], curve_hours()
     scales, rows = list(next(iter(fronts.values()))), []
     for h in sorted({hours[v] for v, _ in fronts}):
         here = [f for (v, _), f in fronts.items() if hours[v] == h]
@@ -5118,34 +5141,9 @@ def front_test(results):
 EDGE_RHO_BELOW = -0.5  # the edge-length test: (E3)'s rank correlation
 
 
-@disk_cached
-def _edge_lengths(path, nets_path):
-    """{(variant, seed): {scale: (the median field area of its cells with a field, m2, its
-    replay graph's edge length, m, the median spill of its cells with a field)}} of the
-    curve's static-flow stage's maps and networks (fidelity_why.field_areas, edge_length,
-    field_spill)."""
-    from . import fidelity_why as why
-    from .networks import load_networks
-    out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        t = res.trials
-        for variant, seed in _mappings(t):
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales, here = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, {}
-            for k in ms.scales:
-                rates = ms.place_rates(k)
-                open_cells = np.isfinite(rates).all(axis=0)
-                areas, spill = why.field_areas(rates, open_cells), why.field_spill(rates, open_cells)
-                here[k] = (float(np.median(areas[areas > 0])) if (areas > 0).any() else np.nan,
-                           why.edge_length(ms, rates, scales[k].adjacency_a, scales[k].adjacency_b),
-                           float(np.nanmedian(spill)) if np.isfinite(spill).any() else np.nan)
-            out[(variant, seed)] = here
-    return out
-
-
 def edge_verdict(edges, fronts, hours):
     """(E1)-(E3) of the edge-length test (docs/fidelity-why.md) over edges {(variant, seed):
-    {scale: (field area, edge length)}} and fronts (_replay_fronts'): ([(E1), (E2), (E3)],
+    {scale: (field area, edge length, spill)}} and fronts (_graph_views'): ([(E1), (E2), (E3)],
     E3's rank correlation over the mappings where both are finite); (E1) and (E2) None without
     both lengths."""
     at = lambda h, i: np.nanmedian([e["small"][i] for (v, _), e in edges.items() if hours[v] == h])  # noqa: E731
@@ -5163,7 +5161,7 @@ def edge_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    edges, fronts, hours = _edge_lengths(*files), _replay_fronts(*files), curve_hours()
+    (fronts, edges, _), hours = _graph_views(files), curve_hours()
     scales, rows = list(next(iter(edges.values()))), []
     for h in sorted({hours[v] for v, _ in edges}):
         here = [e for (v, _), e in edges.items() if hours[v] == h]
@@ -5207,7 +5205,7 @@ def spill_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    edges, hours = _edge_lengths(*files), curve_hours()
+    edges, hours = _graph_views(files)[1], curve_hours()
     scales, rows = list(next(iter(edges.values()))), []
     for h in sorted({hours[v] for v, _ in edges}):
         here = [e for (v, _), e in edges.items() if hours[v] == h]
@@ -5229,22 +5227,9 @@ def spill_test(results):
 OVERLAP_RHO_ABOVE = 0.8  # the overlap test: (O2)'s rank correlation
 
 
-@disk_cached(files=1)
-def _overlap_lengths(path):
-    """{(variant, seed): {scale: fidelity_why.overlap_length}} of the curve's static-flow
-    stage's maps."""
-    from . import fidelity_why as why
-    out = {}
-    with load(Path(path)) as res:
-        for variant, seed in _mappings(res.trials):
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            out[(variant, seed)] = {k: why.overlap_length(ms, ms.place_rates(k)) for k in ms.scales}
-    return out
-
-
 def overlap_verdict(overlaps, edges, hours):
     """(O1) and (O2) of the overlap test (docs/fidelity-why.md) over overlaps {(variant, seed):
-    {scale: overlap length}} and edges (_edge_lengths'): ([(O1), (O2)], O2's rank correlation);
+    {scale: overlap length}} and edges (_graph_views'): ([(O1), (O2)], O2's rank correlation);
     (O1) None without both lengths."""
     at = lambda h: [o["small"] for (v, _), o in overlaps.items() if hours[v] == h]  # noqa: E731
     o1 = bool(np.nanmedian(at(3)) > np.nanmedian(at(12))) if at(3) and at(12) else None
@@ -5259,7 +5244,7 @@ def overlap_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    overlaps, edges, hours = _overlap_lengths(files[0]), _edge_lengths(*files), curve_hours()
+    (_, edges, overlaps), hours = _graph_views(files), curve_hours()
     scales, rows = list(next(iter(overlaps.values()))), []
     for h in sorted({hours[v] for v, _ in overlaps}):
         here = [(overlaps[k], edges[k]) for k in overlaps if hours[k[0]] == h]
