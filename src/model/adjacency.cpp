@@ -36,6 +36,20 @@ void project(const Adjacency& adj, const Eigen::VectorXf& v, const std::vector<i
 float basis_cos(int k) { return kCos[k]; }
 float basis_sin(int k) { return kSin[k]; }
 
+void rate_share_view(double share, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& out,
+                     std::vector<int>& kept) {
+  float top = 0.0f;
+  for (int i : active) top = std::max(top, v[i]);
+  const float least = static_cast<float>(share) * top;
+  out.setZero(v.size());
+  kept.clear();
+  for (int i : active) {
+    if (v[i] < least) continue;
+    out[i] = v[i];
+    kept.push_back(i);
+  }
+}
+
 void update_place_traces(const ModelParams& p, const Eigen::VectorXf& v, const std::vector<int>& active,
                          Eigen::VectorXf& u, std::vector<int>& traced) {
   // Cells neither active nor traced have U = 0 and v = 0: their update is 0.

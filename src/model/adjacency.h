@@ -38,6 +38,12 @@ struct Adjacency {
   Eigen::MatrixXf slice(int k) const;
 };
 
+// The rates the adjacency rule sees under stdp_rate_share (`share`): v_i where v_i is at
+// least share times the largest of v, else 0, into `out`, with its active cells (ascending)
+// in `kept`. A share of 0 keeps every rate.
+void rate_share_view(double share, const Eigen::VectorXf& v, const std::vector<int>& active, Eigen::VectorXf& out,
+                     std::vector<int>& kept);
+
 // U += r_m (v - U) on the cells in `traced` or `active`; traces under trace_floor
 // become 0. `traced` (ascending) is updated to the cells whose trace is non-zero.
 void update_place_traces(const ModelParams& p, const Eigen::VectorXf& v, const std::vector<int>& active,

@@ -52,12 +52,19 @@ void Agent::perceive(const Sensation& s) {
     if (learning.adjacency) {
       // The traces (head direction and place cells) move while the adjacency learns:
       // every step, or (when_active) only on steps with a firing cell and no bumper.
+      // The rule sees every rate, or under stdp_rate_share only the step's strongest.
+      thread_local Eigen::VectorXf shared_v;
+      thread_local std::vector<int> shared_active;
+      const bool cut = p.stdp_rate_share > 0;
+      if (cut) rate_share_view(p.stdp_rate_share, a.v, a.active, shared_v, shared_active);
+      const Eigen::VectorXf& v = cut ? shared_v : a.v;
+      const std::vector<int>& active = cut ? shared_active : a.active;
       if (p.trace_update == TraceUpdate::every_step || (!a.active.empty() && !s.bumper)) {
         for (int k = 0; k < kHeadings; ++k) a.hd_trace[k] += p.r_m * (hd[k] - a.hd_trace[k]);
-        update_place_traces(p, a.v, a.active, a.u, a.traced);
+        update_place_traces(p, v, active, a.u, a.traced);
       }
       const HeadingArray& gate = p.stdp_gate == StdpGate::trace ? a.hd_trace : hd;
-      if (!s.bumper) adjacency_update(p, sc.learnable->adjacency, a.v, a.active, a.u, a.traced, gate);
+      if (!s.bumper) adjacency_update(p, sc.learnable->adjacency, v, active, a.u, a.traced, gate);
     }
     // Reward: TD after every step (td_schedule step; decision runs it in act()).
     if (learning.td && p.td_schedule == TdSchedule::step && a.has_prev && td_applies(sc)) {

@@ -90,6 +90,8 @@ const std::map<std::string, Entry>& table() {
     d("r_pp", &ModelParams::r_pp);
     m["stdp_gate"] = enum_entry(&ModelParams::stdp_gate, {{"trace", StdpGate::trace}, {"instant", StdpGate::instant}}, "stdp_gate");
     d("trace_floor", &ModelParams::trace_floor);
+    d("stdp_rate_share", &ModelParams::stdp_rate_share);
+    m.at("stdp_rate_share").only_when_set = true;
     d("reward_init_sigma", &ModelParams::reward_init_sigma);
     d("reward_epsilon", &ModelParams::reward_epsilon);
     d("reward_clamp", &ModelParams::reward_clamp);
@@ -199,6 +201,7 @@ void validate(const ModelParams& p) {
   require(p.r_m > 0 && p.r_m <= 1, "r_m", "must be in (0, 1]");
   require(p.r_pp >= 0, "r_pp", "must not be negative");
   require(p.trace_floor >= 0 && p.trace_floor < 1, "trace_floor", "must be in [0, 1)");
+  require(p.stdp_rate_share >= 0 && p.stdp_rate_share <= 1, "stdp_rate_share", "must be in [0, 1]");
   require(p.reward_init_sigma >= 0, "reward_init_sigma", "must not be negative");
   require(p.reward_epsilon > 0, "reward_epsilon", "must be positive");
   require(p.reward_clamp > 0, "reward_clamp", "must be positive");

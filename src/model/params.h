@@ -61,6 +61,10 @@ struct ModelParams {
   // every_step: traces follow the rates on every step; when_active: a scale's place
   // and HD traces move only on steps where one of its cells fires and no bumper is hit.
   TraceUpdate trace_update = TraceUpdate::every_step;
+  // A diagnostic of msnav's own (no source; docs/experiments.md): the adjacency rule (its
+  // place-cell traces and its update) sees a place cell's rate only on steps where it is at
+  // least this share of the scale's largest rate, and 0 elsewhere; 0 sees every rate.
+  double stdp_rate_share = 0.0;
   BvcAngleGrid bvc_angle_grid = BvcAngleGrid::exact;
   // Reward cells.
   double reward_init_sigma = 1e-4;

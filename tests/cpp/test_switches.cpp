@@ -570,6 +570,61 @@ TEST(Switches, TracesMoveOnlyWhenACellFiresAndNoBumper) {
   }
 }
 
+TEST(Switches, StdpRateShareHidesTheStepsWeakRatesFromTheAdjacencyRule) {
+  // v = (0.8, 0.3, 0.5, 0) and a share of 0.5: the rule sees the rates of at least
+  // 0.5 * 0.8 = 0.4, (0.8, 0, 0.5, 0), on cells 0 and 2; a share of 0 sees them all.
+  const Eigen::VectorXf v = (Eigen::VectorXf(4) << 0.8f, 0.3f, 0.5f, 0.0f).finished();
+  const std::vector<int> active{0, 1, 2};
+  Eigen::VectorXf seen;
+  std::vector<int> kept;
+  rate_share_view(0.5, v, active, seen, kept);
+  EXPECT_EQ(kept, (std::vector<int>{0, 2}));
+  EXPECT_EQ(seen, (Eigen::VectorXf(4) << 0.8f, 0.0f, 0.5f, 0.0f).finished());
+  rate_share_view(0.0, v, active, seen, kept);
+  EXPECT_EQ(kept, active);
+  EXPECT_EQ(seen, v);
+  // One step of the rule from the traces U = (0.1, 0.2, 0.05, 0), r_m = 0.032, the gate
+  // cos(theta_k) (C = 1, S = 0, so W[0] = A). Every rate: U' = U + 0.032 (v - U) and
+  // W[0][0][1] = v_0 U'_1 - v_1 U'_0 = (1 - 0.032)(v_0 U_1 - v_1 U_0) = 0.968 * 0.13 = 0.12584.
+  // Share 0.5: v_1 counts as 0, U'_1 = 0.968 * 0.2 = 0.1936 and W[0][0][1] = 0.8 * 0.1936 = 0.15488.
+  HeadingArray gate{};
+  for (int k = 0; k < kHeadings; ++k) gate[k] = basis_cos(k);
+  for (double share : {0.0, 0.5}) {
+    ModelParams p;
+    p.stdp_rate_share = share;
+    Eigen::VectorXf u = (Eigen::VectorXf(4) << 0.1f, 0.2f, 0.05f, 0.0f).finished();
+    std::vector<int> traced{0, 1, 2};
+    rate_share_view(share, v, active, seen, kept);
+    update_place_traces(p, seen, kept, u, traced);
+    Adjacency adj(4);
+    adjacency_update(p, adj, seen, kept, u, traced, gate);
+    EXPECT_NEAR(u[1], share > 0 ? 0.1936 : 0.2032, 1e-7);
+    EXPECT_NEAR(adj.a(0, 1), share > 0 ? 0.15488 : 0.12584, 1e-6);
+    EXPECT_NEAR(adj.a(1, 0), -adj.a(0, 1), 1e-7);
+  }
+  // It reaches the agent: the same walk learns another adjacency, and the traces of the
+  // weak cells lag behind every rate's.
+  std::vector<Eigen::MatrixXf> learned;
+  for (double share : {0.0, 0.5}) {
+    ModelParams p;
+    p.stdp_rate_share = share;
+    HandAgent h(p);
+    h.agent.learning = {false, true, false, false};
+    h.agent.mode = Mode::explore;
+    for (int i = 0; i < 40; ++i) h.step();
+    learned.push_back(h.agent.scales()[0].weights->adjacency.ab);
+  }
+  EXPECT_GT((learned[0] - learned[1]).cwiseAbs().maxCoeff(), 1e-4f);
+  // A diagnostic emitted only when set, so configs without it keep their keys; its range is [0, 1].
+  ModelParams p;
+  EXPECT_FALSE(is_emitted("stdp_rate_share", p));
+  p.stdp_rate_share = 0.5;
+  EXPECT_TRUE(is_emitted("stdp_rate_share", p));
+  EXPECT_FALSE(is_exploit_only_param("stdp_rate_share"));  // it shapes the mapping
+  p.stdp_rate_share = 1.5;
+  EXPECT_THROW(validate(p), std::invalid_argument);
+}
+
 TEST(Switches, EpisodeActivityCarriedOrReset) {
   for (EpisodeActivity mode : {EpisodeActivity::reset, EpisodeActivity::carried}) {
     ModelParams p;
