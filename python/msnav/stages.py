@@ -258,12 +258,13 @@ PHASE_LENGTHS = [last_commit_mapped(6, "_oja_6h", adjacency_hours=3),
 # only the place-cell rates of at least a share of the scale's largest (params.stdp_rate_share,
 # a diagnostic of msnav's own, no source): exploring reads no adjacency and Oja's rule no share,
 # so the same place fields and walk, with the adjacency learned on a narrower overlap. The
-# shares are a dose series from the field tests' half-maximum up (docs/fidelity-why.md). Its
-# maps stage runs the uncut 3 h mapping beside them, a control of the code that runs the test:
-# it must give the curve's trial 0 and maps again.
+# shares are a dose series from the field tests' half-maximum up (docs/fidelity-why.md). The
+# uncut 3 h mapping runs first, a control of the code that runs the test: it must give the
+# probe's first attempts, the curve's networks and the curve flows' trial 0 and maps again.
 OVERLAP_CUT_SHARES = [0.5, 0.75, 0.9]
-OVERLAP_CUT = [{"name": LOOP_DETECTOR[0]["name"] + f"_stdp_share_{share:g}", "profile": "authors_code",
-                "set": {**LOOP_DETECTOR[0]["set"], "params.stdp_rate_share": share}} for share in OVERLAP_CUT_SHARES]
+OVERLAP_CUT = LAST_COMMIT_MAPPINGS[:1] + [
+    {"name": LOOP_DETECTOR[0]["name"] + f"_stdp_share_{share:g}", "profile": "authors_code",
+     "set": {**LOOP_DETECTOR[0]["set"], "params.stdp_rate_share": share}} for share in OVERLAP_CUT_SHARES]
 # The curve's static-flow test: the curve's mappings again (its networks, bit for bit), the
 # multiscale agent's trial 0 alone (the curve's first attempt) with its path, decisions and
 # the maps after goal discovery, for static flows from each length's stored networks.
@@ -459,11 +460,11 @@ STAGES = {
     "overlap_cut": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, "overlap_cut",
                          seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="overlap", networks=True,
                          label="full mapping, Env 4, the last commit's profile mapped 3 h with the adjacency rule "
-                               "seeing only each step's strongest rates, first attempts, with networks (the "
-                               "overlap-cut test, no source)"),
-    "overlap_cut_maps": Stage(CURVE_FLOWS, 0, "overlap_cut_maps", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
+                               "seeing only each step's strongest rates and uncut, first attempts, with networks "
+                               "(the overlap-cut test, no source)"),
+    "overlap_cut_maps": Stage(CURVE_FLOWS, 0, "overlap_cut", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
                               study="overlap", paths=True, tracked=False,
-                              label="full mapping, Env 4, the overlap-cut test's mappings and the uncut 3 h one, the "
+                              label="full mapping, Env 4, the overlap-cut test's mappings, the "
                                     "multiscale agent's trial 0 with the maps after goal discovery (its maps, no "
                                     "source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
