@@ -1476,3 +1476,20 @@ def field_spill(rates, open_cells):
     inside = np.where(field, r, 0.0).sum(axis=(1, 2))
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0, 1.0 - inside / total, np.nan)
+
+
+def cut_rates(rates, share):
+    """The settled rates as the overlap-cut test's rule would see them at each map cell: a
+    place cell's rate (of `rates`, n_place x ny x nx) where it is at least `share` times the
+    largest rate there, else 0; NaN (obstacles) as 0."""
+    r = np.nan_to_num(np.asarray(rates, float), nan=0.0)
+    return np.where(r >= share * r.max(axis=0, keepdims=True), r, 0.0)
+
+
+def cut_overlap_length(ms, rates, share):
+    """overlap_length of the cut rates (cut_rates at `share`), each cell's place kept at the
+    largest of its uncut rates: the fields' overlap as the cut rule sees it (m)."""
+    from scipy import sparse
+    place, active, _ = _places(ms, rates)
+    cut = sparse.csr_matrix(cut_rates(rates, share).reshape(len(rates), -1))
+    return _weighted_distance(place, active, (cut @ cut.T).toarray())

@@ -263,7 +263,7 @@ PHASE_LENGTHS = [last_commit_mapped(6, "_oja_6h", adjacency_hours=3),
 # probe's first attempts, the curve's networks and the curve flows' trial 0 and maps again.
 OVERLAP_CUT_SHARES = [0.5, 0.75, 0.9]
 OVERLAP_CUT = LAST_COMMIT_MAPPINGS[:1] + [
-    {"name": LOOP_DETECTOR[0]["name"] + f"_stdp_share_{share:g}", "profile": "authors_code",
+    {"name": LOOP_DETECTOR[0]["name"] + f"_stdp_share_{round(100 * share)}", "profile": "authors_code",
      "set": {**LOOP_DETECTOR[0]["set"], "params.stdp_rate_share": share}} for share in OVERLAP_CUT_SHARES]
 # The curve's static-flow test: the curve's mappings again (its networks, bit for bit), the
 # multiscale agent's trial 0 alone (the curve's first attempt) with its path, decisions and
