@@ -19,7 +19,8 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     LOOP_HELD_CLAIMS, PHASE_LENGTHS, SHORT, STAGES, untracked_files)
+                     LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, PHASE_LENGTHS, SHORT, STAGES,
+                     last_commit_mapped, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
 VIEW_TITLE = {"at_limit": "time-outs counted at the limit (msnav's protocol)",
@@ -1704,6 +1705,7 @@ def why_section(root, results):
     parts.extend(spill_test(results))
     parts.extend(overlap_test(results))
     parts.extend(reading_test(results))
+    parts.extend(overlap_cut_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -4639,18 +4641,21 @@ def strength_networks(path, curve_path):
     return out
 
 
-def beside_probe(history, stage, variants):
+def beside_probe(history, stage, variants, here=None):
     """A stage's Env 4 variants between the last commit's probe's 3 h and 6 h rows (the same
     trial seeds), first attempts: (per-seed and pooled rows of the multiscale agent's time-outs,
     then its ratio to the best single scale, in the order 3 h, `variants`, 6 h; {variant: the
-    pooled time-outs}), or None before both files are there."""
+    pooled time-outs}), or None before both files are there. The stage's file is in `here`
+    (its study's directory; the history study's unless given), and only its `variants` are read."""
     import pandas as pd
-    paths = [merged_file(history, "path_efficiency", s) for s in (stage, "history_last_commit_6h")]
+    paths = [merged_file(here or history, "path_efficiency", stage),
+             merged_file(history, "path_efficiency", "history_last_commit_6h")]
     if None in paths:
         return None
     short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
     order = [short, *variants, longer]
-    trials = pd.concat([_draw_free_trials(p) for p in paths], ignore_index=True)
+    mine = _draw_free_trials(paths[0])
+    trials = pd.concat([mine[mine.variant.isin(variants)], _draw_free_trials(paths[1])], ignore_index=True)
     trials = trials[(trials.attempt == 0) & trials.variant.isin(order)]
     cells, ratios = mask_rows(trials)
     seeds = sorted({s for v, s, _ in cells if v == variants[0]})
@@ -5352,6 +5357,166 @@ def reading_test(results):
             f"computation: (R1) the large scale's reading ranks the mappings as their trials that reached the goal "
             f"do, a rank correlation above {READING_RHO_ABOVE:g}: it is "
             f"{'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (R1) {'held' if held else 'did not hold'}.\n\n"]
+
+
+OVERLAP_STUDY = "overlap"  # the overlap-cut test's study (results/fidelity/overlap/)
+OVERLAP_CUT_READING_ABOVE = 0.4  # (K3): the small scale's median way-round reading at the strongest share
+
+
+def _overlap_cut_files(results):
+    """(first-attempt file, its networks, the maps stage's file) of the overlap-cut test, as
+    strings, or None before all three exist."""
+    here = results / OVERLAP_STUDY
+    path, maps = (merged_file(here, "path_efficiency", s) for s in ("overlap_cut", "overlap_cut_maps"))
+    nets = here / "exp1_overlap_cut_networks.h5"
+    return None if path is None or maps is None or not nets.exists() else (str(path), str(nets), str(maps))
+
+
+@disk_cached
+def _overlap_cut_networks(nets_path, curve_nets_path):
+    """{(variant, seed): (every scale's BVC-to-place-cell weights equal to the curve's 3 h
+    mapping's of that seed, every array of every scale equal to it, {scale: its adjacency norm,
+    A and B together (Frobenius)})} of the overlap-cut test's networks."""
+    from .networks import load_networks
+    base, out = LAST_COMMIT_MAPPINGS[0]["name"], {}
+    with load_networks(nets_path) as nets, load_networks(curve_nets_path) as curve:
+        for variant, seed, world in nets.keys:
+            mine, theirs = nets.network(world, seed, variant).scales, curve.network(world, seed, base).scales
+            fields = all(np.array_equal(mine[k].w_pb, theirs[k].w_pb) for k in mine)
+            whole = fields and all(np.array_equal(getattr(mine[k], a), getattr(theirs[k], a)) for k in mine
+                                   for a in ("adjacency_a", "adjacency_b", "reward", "reward_lasting"))
+            norms = {k: float(np.hypot(np.linalg.norm(np.asarray(n.adjacency_a, float)),
+                                       np.linalg.norm(np.asarray(n.adjacency_b, float)))) for k, n in mine.items()}
+            out[(variant, seed)] = (fields, whole, norms)
+    return out
+
+
+@disk_cached
+def _overlap_cut_maps(maps_path, curve_maps_path):
+    """The overlap-cut test's uncut maps against the curve flows' 3 h ones, and the fields'
+    overlap as each share's rule sees it: ({seed: (trial 0's steps equal, every scale's place
+    rates and reward map equal)}, {seed: {share: the small scale's cut_overlap_length}})."""
+    from . import fidelity_why as why
+    base, same, cut = LAST_COMMIT_MAPPINGS[0]["name"], {}, {}
+    with load(Path(maps_path)) as res, load(Path(curve_maps_path)) as curve:
+        for variant, seed in _mappings(res.trials):
+            if variant != base:
+                continue
+            firsts = [t[(t.variant == base) & (t.root_seed == seed) & (t["index"] == 0)].steps.tolist()
+                      for t in (res.trials, curve.trials)]
+            ms, theirs = (r.map_set(FLOW_WORLD, variant=base, root_seed=seed) for r in (res, curve))
+            maps = all(np.array_equal(ms.place_rates(k), theirs.place_rates(k), equal_nan=True)
+                       and np.array_equal(ms.reward(k), theirs.reward(k), equal_nan=True) for k in ms.scales)
+            same[seed] = (firsts[0] == firsts[1] and len(firsts[0]) == 1, maps)
+            rates = ms.place_rates("small")
+            cut[seed] = {share: why.cut_overlap_length(ms, rates, share) for share in OVERLAP_CUT_SHARES}
+    return same, cut
+
+
+def overlap_cut_verdict(timeouts, graphs, nets, control):
+    """(K0)-(K4) of the overlap-cut test (docs/fidelity-why.md). timeouts: {variant: the pooled
+    multiscale time-outs} (beside_probe's); graphs: {(variant, seed): {scale: (way-round
+    reading, front reading, edge length)}}; nets: _overlap_cut_networks; control: (the uncut
+    first attempts equal the probe's, _overlap_cut_maps' first part). [(K0), ..., (K4)], each
+    None without its input."""
+    base, cuts = OVERLAP_CUT[0]["name"], [v["name"] for v in OVERLAP_CUT[1:]]
+    uncut_nets = [whole for (v, _), (_, whole, _) in nets.items() if v == base]
+    k0 = (control[0] and bool(uncut_nets) and all(uncut_nets) and bool(control[1])
+          and all(a and b for a, b in control[1].values()))
+    k1 = all(fields for (v, _), (fields, _, _) in nets.items() if v in cuts) if nets else None
+    edge = {v: np.nanmedian([g["small"][2] for (w, _), g in graphs.items() if w == v]) for v in [base, *cuts]}
+    k2 = all(edge[a] > edge[b] for a, b in zip([base, *cuts], cuts))
+    reading = np.nanmedian([g["small"][0] for (w, _), g in graphs.items() if w == cuts[-1]])
+    short, longer = (timeouts[v["name"]] for v in LAST_COMMIT_MAPPINGS)
+    k4 = timeouts[cuts[-1]] < (short + longer) / 2
+    return [bool(k0), k1, bool(k2), bool(reading > OVERLAP_CUT_READING_ABOVE), bool(k4)]
+
+
+def overlap_cut_test(results):
+    """The overlap-cut test (the overlap study's overlap_cut and overlap_cut_maps stages):
+    whether the 3 h mapping's adjacency, learned on only each step's strongest rates, gives the
+    longer mappings' replay graph, reward maps and first attempts."""
+    files = _overlap_cut_files(results)
+    history = results / "history"
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    curve_nets = history / "exp1_history_mapping_curve_networks.h5"
+    if files is None or curve is None or not curve_nets.exists():
+        return []
+    path, nets_path, maps_path = files
+    base, cuts = OVERLAP_CUT[0]["name"], [v["name"] for v in OVERLAP_CUT[1:]]
+    got = beside_probe(history, "overlap_cut", cuts, here=results / OVERLAP_STUDY)
+    if got is None:
+        return []
+    rows, timeouts = got
+    # The uncut rows against the probe's 3 h ones, the same trial seeds.
+    keys = ["root_seed", "strategy", "index"]
+    probe = merged_file(history, "path_efficiency", "history_last_commit_6h")
+    mine, theirs = (t[(t.variant == base) & (t.attempt == 0)].sort_values(keys)[keys + ["steps", "timed_out"]]
+                    .reset_index(drop=True) for t in (_draw_free_trials(path), _draw_free_trials(probe)))
+    theirs = theirs[theirs.root_seed.isin(set(mine.root_seed))].reset_index(drop=True)
+    firsts_same = len(mine) > 0 and mine.equals(theirs)
+    nets = _overlap_cut_networks(nets_path, str(curve_nets))
+    same, cut_overlap = _overlap_cut_maps(maps_path, curve[0])
+    fronts, edges, overlaps = _graph_views((maps_path, nets_path))
+    graphs = {k: {s: (fronts[k][s][0], fronts[k][s][1], edges[k][s][1]) for s in fronts[k]} for k in fronts}
+    verdicts = overlap_cut_verdict(timeouts, graphs, nets, (firsts_same, same))
+    long_fronts, long_edges, long_overlaps = _graph_views(curve)
+    longest = last_commit_mapped(12)["name"]
+    scales = list(next(iter(fronts.values())))
+    med = lambda xs, digits: _median_range([x for x in xs if np.isfinite(x)], digits)  # noqa: E731
+    table = []
+    for label, v, share in [("3 h, uncut", base, None)] + [(f"3 h, share {s:g}", n, s) for s, n in
+                                                            zip(OVERLAP_CUT_SHARES, cuts)]:
+        keys_v = sorted(k for k in fronts if k[0] == v)
+        seen = [overlaps[k]["small"] if share is None else cut_overlap[k[1]][share] for k in keys_v]
+        table.append([label, med(seen, 2), med([edges[k]["small"][1] for k in keys_v], 1),
+                      med([fronts[k]["small"][1] for k in keys_v], 2)]
+                     + [med([fronts[k][s][0] for k in keys_v], 2) for s in scales]
+                     + [med([nets[k][2][s] for k in keys_v if k in nets], 0) for s in scales])
+    keys_12 = sorted(k for k in long_fronts if k[0] == longest)
+    table.append(["12 h, uncut (the curve's)", med([long_overlaps[k]["small"] for k in keys_12], 2),
+                  med([long_edges[k]["small"][1] for k in keys_12], 1),
+                  med([long_fronts[k]["small"][1] for k in keys_12], 2)]
+                 + [med([long_fronts[k][s][0] for k in keys_12], 2) for s in scales] + ["-"] * len(scales))
+    maps_same = sum(a and b for a, b in same.values())
+    uncut_whole = sum(whole for (v, _), (_, whole, _) in nets.items() if v == base)
+    fields_kept = sum(fields for (v, _), (fields, _, _) in nets.items() if v in cuts)
+    short, longer = (timeouts[v["name"]] for v in LAST_COMMIT_MAPPINGS)
+    k = [_verdict(x) for x in verdicts]
+    here = results / OVERLAP_STUDY
+    return ["#### The overlap-cut test\n\n",
+            "From `scripts/fidelity --stage overlap_cut` and `--stage overlap_cut_maps` (a study of its own, "
+            "results/fidelity/overlap/, whose code adds `params.stdp_rate_share`; the finals' name, so the "
+            f"probe's mapping and trial seeds): `{base}`, the last commit's profile with MODEL.md's 3 h mapping, "
+            "and the same with the adjacency rule seeing, on each step, only the place-cell rates of at least a "
+            f"share ({', '.join(f'{x:g}' for x in OVERLAP_CUT_SHARES)}) of the scale's largest (a diagnostic "
+            "of msnav's own with no source), in Env 4, every strategy, 20 first attempts, beside the probe's 6 h "
+            "rows. Each seed: the multiscale agent's time-outs (of 20), then its mean over the best single "
+            f"scale's (time-outs at the limit). Wall time: {_wall_time(_times(here), 'exp1_overlap_cut')}, and "
+            f"{_wall_time(_times(here), 'exp1_overlap_cut_networks')} for `msnav map`; the maps stage "
+            f"{_wall_time(_times(here), 'exp1_overlap_cut_maps')}.\n\n",
+            _table(_beside_header([f"share {x:g}" for x in OVERLAP_CUT_SHARES]), rows), "\n",
+            f"The control: the uncut rows against the probe's 3 h ones, {len(mine)} first attempts here, "
+            f"{len(theirs)} there, {'every one with the same steps' if firsts_same else 'not the same steps'}; "
+            f"its networks equal to the curve's 3 h ones, every array of every scale, at {uncut_whole} of "
+            f"{sum(v == base for v, _ in nets)} seeds; its trial 0 and maps after goal discovery equal to the "
+            f"curve flows' at {maps_same} of {len(same)} seeds. The cuts' BVC-to-place-cell weights equal to the "
+            f"curve's 3 h ones at {fields_kept} of {sum(v in cuts for v, _ in nets)} mappings.\n\n",
+            "Each mapping, the median over the seeds (range): the small scale's fields' overlap as its rule sees "
+            "it (the overlap test's length over the settled rates cut at the share at each map cell, the places "
+            "kept; uncut at 3 h and 12 h), its replay graph's edge length (m) and replay front's reading, each "
+            "scale's reward-map way-round reading, and each scale's adjacency norm (A and B together; the "
+            "mapping-length curve's table gives 12 h's).\n\n",
+            _table(["mapping", "small overlap seen (m)", "small edge length (m)", "small front reading"]
+                   + [f"{s} reading" for s in scales] + [f"{s} adjacency" for s in scales], table), "\n",
+            "The predictions of docs/fidelity-why.md (\"the overlap-cut test\"), written before the run: (K0) the "
+            f"uncut control the probe's first attempts, the curve's networks and the curve flows' trial 0 and maps "
+            f"again, bit for bit: (K0) {k[0]}; (K1) every cut mapping's fields the curve's 3 h ones: (K1) {k[1]}; "
+            "(K2) the small scale's median edge length falling from uncut through each share: (K2) "
+            f"{k[2]}; (K3) its median way-round reading at share {OVERLAP_CUT_SHARES[-1]:g} above "
+            f"{OVERLAP_CUT_READING_ABOVE:g}: (K3) {k[3]}; (K4) the multiscale agent's pooled time-outs at share "
+            f"{OVERLAP_CUT_SHARES[-1]:g} ({timeouts[cuts[-1]]}) below halfway ({(short + longer) / 2:g}) between "
+            f"the probe's 3 h and 6 h mappings' ({short} and {longer}): (K4) {k[4]}.\n\n"]
 
 
 def phase_test(results):

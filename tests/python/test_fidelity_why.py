@@ -724,7 +724,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_frozen_paths.h5",
                               "history/exp1_history_mapping_curve_networks.h5",
                               "history/exp1_history_adjacency_strength_networks.h5",
-                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5"])
+                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
+                              "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
@@ -739,7 +740,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_frozen_paths.h5",
                               "history/exp1_history_mapping_curve_networks.h5",
                               "history/exp1_history_adjacency_strength_networks.h5",
-                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5"])
+                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
+                              "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -754,12 +756,13 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_last_commit_networks.h5`, `history/exp1_history_frozen_paths.h5`, "
                           "`history/exp1_history_mapping_curve_networks.h5`, "
                           "`history/exp1_history_adjacency_strength_networks.h5`, "
-                          "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`.",
+                          "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`, "
+                          "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
-                          "`--stage history_adjacency_strength` and `--stage history_curve_flows` make them again",
-                          text)
+                          "`--stage history_adjacency_strength`, `--stage history_curve_flows`, `--stage overlap_cut` "
+                          "and `--stage overlap_cut_maps` make them again", text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertIn("`scripts/fidelity --stage all` does it all in one command", text)
@@ -3974,3 +3977,63 @@ class Overlap(unittest.TestCase):
         parts, rho = fr.overlap_verdict(overlaps, edges, hours)
         self.assertEqual(parts, [False, False])
         self.assertAlmostEqual(rho, -0.5)
+
+
+class OverlapCut(unittest.TestCase):
+    def test_the_stages_run_the_uncut_3h_mapping_and_the_cuts_in_a_study_of_their_own(self):
+        fid = load_fidelity_script()
+        first, maps = fid.STAGES["overlap_cut"], fid.STAGES["overlap_cut_maps"]
+        self.assertEqual((first.study, first.tracked, first.networks, first.name, first.seeds),
+                         ("overlap", True, True, "final", stages.LAST_COMMIT_PROBE_SEEDS))
+        self.assertEqual((maps.study, maps.tracked, maps.networks, maps.sizes["path_efficiency"][1]),
+                         ("overlap", False, False, {"resolution": 0.25}))
+        variants = fid.stage_variants("path_efficiency", "overlap_cut")
+        self.assertEqual(variants, fid.stage_variants("path_efficiency", "overlap_cut_maps"))
+        self.assertEqual(variants[0], stages.LAST_COMMIT_MAPPINGS[0])        # the control: MODEL.md's 3 h
+        self.assertEqual([v["set"]["params.stdp_rate_share"] for v in variants[1:]], [0.5, 0.75, 0.9])
+        for v in variants[1:]:                                               # nothing else differs
+            self.assertEqual({k: x for k, x in v["set"].items() if k != "params.stdp_rate_share"},
+                             stages.LAST_COMMIT_MAPPINGS[0]["set"])
+        self.assertEqual(variants[3]["name"], "authors_with_loop_detector_as_coded_stdp_share_90")
+        self.assertIn(("overlap/exp1_overlap_cut_networks.h5", "overlap_cut"), stages.untracked_files())
+        self.assertIn(("overlap/exp1_overlap_cut_maps.h5", "overlap_cut_maps"), stages.untracked_files())
+
+    def test_the_cut_keeps_at_each_map_cell_the_rates_of_at_least_the_share_of_its_largest(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        rates = np.zeros((3, 1, 4))
+        rates[0, 0] = [1.0, 0.5, 0.0, 0.0]
+        rates[1, 0] = [0.4, 1.0, 0.0, 0.5]
+        rates[2, 0] = [0.0, 0.2, np.nan, 1.0]
+        # share 0.5: at x = 0 the largest is 1.0, so 0.4 goes; at x = 1, 0.5 stays and 0.2 goes;
+        # at x = 3, 0.5 stays; the obstacle cell counts as 0
+        np.testing.assert_array_equal(why.cut_rates(rates, 0.5)[:, 0],
+                                      [[1.0, 0.5, 0.0, 0.0], [0.0, 1.0, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0]])
+        ms = SimpleNamespace(x=np.arange(0.0, 4.0), y=np.arange(0.0, 1.0))
+        # cut at 0.5: places 0, 1, 3; pairs (0, 1) overlap 0.5 at 1 m, (1, 2) 0.5 at 2 m: 1.5 m, as uncut
+        # rates with the same products (the overlap test's case); at 0.6, 0.5 goes everywhere: no pair
+        self.assertAlmostEqual(why.cut_overlap_length(ms, rates, 0.5), 1.5)
+        self.assertTrue(np.isnan(why.cut_overlap_length(ms, rates, 0.6)))
+        # share 0 keeps every rate: the overlap test's own length
+        self.assertAlmostEqual(why.cut_overlap_length(ms, rates, 0.0), why.overlap_length(ms, rates))
+
+    def test_the_verdict_reads_each_part(self):
+        from msnav import fidelity_report as fr
+        base, *cuts = (v["name"] for v in stages.OVERLAP_CUT)
+        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+        timeouts = {short: 93, longer: 36, **{c: 60 for c in cuts}}
+        # {scale: (way-round reading, front reading, edge length)}, edge falling 4.2, 3.5, 3.0, 2.6
+        graphs = {(v, s): {"small": (0.5 if v == cuts[-1] else 0.1, 0.0, e + 0.1 * s)}
+                  for v, e in zip([base, *cuts], (4.2, 3.5, 3.0, 2.6)) for s in (1, 2)}
+        nets = {(base, 1): (True, True, {}), (cuts[0], 1): (True, False, {}), (cuts[-1], 1): (True, False, {})}
+        control = (True, {1: (True, True)})
+        self.assertEqual(fr.overlap_cut_verdict(timeouts, graphs, nets, control), [True, True, True, True, True])
+        timeouts[cuts[-1]] = 65                                   # halfway is 64.5: not below
+        nets[(cuts[0], 1)] = (False, False, {})                   # a cut changed the fields
+        graphs[(cuts[1], 1)]["small"] = (0.1, 0.0, 9.0)           # 0.75's median edge now above 0.5's
+        graphs[(cuts[1], 2)]["small"] = (0.1, 0.0, 9.0)
+        self.assertEqual(fr.overlap_cut_verdict(timeouts, graphs, nets, (True, {1: (True, False)})),
+                         [False, False, False, True, False])
+        graphs[(cuts[-1], 1)]["small"] = (0.3, 0.0, 2.6)          # the strongest cut's median reading 0.4: not above
+        self.assertFalse(fr.overlap_cut_verdict(timeouts, graphs, nets, control)[3])
+        self.assertTrue(fr.overlap_cut_verdict(timeouts, graphs, nets, control)[0])   # the control alone holds
