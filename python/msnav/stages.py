@@ -292,7 +292,9 @@ class Stage(NamedTuple):
     study: the directory and pin of the study it belongs to (None: results/fidelity/);
     label: what the report's run table says of its size; decisions: it keeps each
     trial's decisions too (with its path); networks: it also writes its mappings' networks
-    (`msnav map`, into {exp1,exp2}_<stage>_networks.h5 beside its result file)."""
+    (`msnav map`, into {exp1,exp2}_<stage>_networks.h5 beside its result file); networks_from:
+    the stage of its study whose networks its run reads instead of mapping again (the same
+    mappings: the same name, variants' mapping parts and seeds)."""
     sizes: dict
     cap: object
     variants: str
@@ -304,6 +306,7 @@ class Stage(NamedTuple):
     label: str = "full"
     decisions: bool = False
     networks: bool = False
+    networks_from: str = None
 
 
 FIRST_SEED = "first"
@@ -463,7 +466,7 @@ STAGES = {
                                "seeing only each step's strongest rates and uncut, first attempts, with networks "
                                "(the overlap-cut test, no source)"),
     "overlap_cut_maps": Stage(CURVE_FLOWS, 0, "overlap_cut", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
-                              study="overlap", paths=True, tracked=False,
+                              study="overlap", paths=True, tracked=False, networks_from="overlap_cut",
                               label="full mapping, Env 4, the overlap-cut test's mappings, the "
                                     "multiscale agent's trial 0 with the maps after goal discovery (its maps, no "
                                     "source)"),

@@ -113,7 +113,7 @@ class StageBuild(unittest.TestCase):
     checkout with some stages done builds only the pinned commits still needed); one
     with a file missing builds its study's msnav and runs."""
 
-    def main(self, stage, present, mapped=True):
+    def main(self, stage, present, mapped=True, also=()):
         """The calls --stage `stage` makes with its first `present` outputs there: build, map
         (networks), run (with the network file it reads, if any). `mapped`: msnav map succeeds
         (and writes the file)."""
@@ -133,7 +133,7 @@ class StageBuild(unittest.TestCase):
             study = fid.study_dir(stage)
             study.mkdir(parents=True, exist_ok=True)
             fid.use_study(study)
-            for name in fid.stage_outputs(stage, ["path_efficiency", "policy_learning"])[:present]:
+            for name in [*fid.stage_outputs(stage, ["path_efficiency", "policy_learning"])[:present], *also]:
                 (study / name).write_bytes(b"")
             fakes = {"setup_and_build": lambda: calls.append("build"),
                      "write_stage": lambda *a: root / "x.yaml", "check_source": lambda *a: None,
@@ -153,6 +153,13 @@ class StageBuild(unittest.TestCase):
         self.assertEqual(self.main("history_map_reading", 0),
                          ["build", "networks", ("run", "exp1_history_map_reading_networks.h5")])
         self.assertEqual(self.main("history_mask", 0), ["build", ("run", None)])   # a stage without networks
+        # one that reads another stage's networks maps nothing, and needs that stage's file
+        self.assertEqual(self.main("overlap_cut_maps", 0, also=["exp1_overlap_cut_networks.h5"]),
+                         ["build", ("run", "exp1_overlap_cut_networks.h5")])
+        with self.assertRaises(SystemExit) as cm:
+            self.main("overlap_cut_maps", 0)
+        self.assertIn("--stage overlap_cut writes", str(cm.exception))
+        self.assertEqual(self.main("overlap_cut_maps", 1), [])
 
     def test_a_failed_mapping_runs_without_networks_and_then_fails(self):
         """msnav map exits 1 when a mapping's goal discovery fails and writes nothing: the run
