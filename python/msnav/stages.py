@@ -265,6 +265,15 @@ OVERLAP_CUT_SHARES = [0.5, 0.75, 0.9]
 OVERLAP_CUT = LAST_COMMIT_MAPPINGS[:1] + [
     {"name": LOOP_DETECTOR[0]["name"] + f"_stdp_share_{round(100 * share)}", "profile": "authors_code",
      "set": {**LOOP_DETECTOR[0]["set"], "params.stdp_rate_share": share}} for share in OVERLAP_CUT_SHARES]
+# The size-matched cut: the strongest cut with each scale's adjacency rate raised by the median
+# over the seeds of its uncut adjacency norm over the cut one's (the overlap-cut test's
+# networks, rounded to 0.01), so that the cut orders the adjacency without shrinking it. The
+# rule is linear in r_pp and nothing it reads depends on the adjacency, so each scale's
+# adjacency is the cut one times its factor (docs/fidelity-why.md).
+OVERLAP_SIZE_FACTORS = {"small": 4.17, "medium": 5.01, "large": 1.96}
+OVERLAP_CUT_SIZED = [{"name": OVERLAP_CUT[-1]["name"] + "_size_matched", "profile": "authors_code",
+                      "set": {**OVERLAP_CUT[-1]["set"],
+                              **{f"scales.{k}.params.r_pp": f for k, f in OVERLAP_SIZE_FACTORS.items()}}}]
 # The curve's static-flow test: the curve's mappings again (its networks, bit for bit), the
 # multiscale agent's trial 0 alone (the curve's first attempt) with its path, decisions and
 # the maps after goal discovery, for static flows from each length's stored networks.
@@ -470,6 +479,16 @@ STAGES = {
                               label="full mapping, Env 4, the overlap-cut test's mappings, the "
                                     "multiscale agent's trial 0 with the maps after goal discovery (its maps, no "
                                     "source)"),
+    "overlap_cut_sized": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, "overlap_cut_sized",
+                               seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="overlap", networks=True,
+                               label="full mapping, Env 4, the overlap-cut test's strongest cut with each scale's "
+                                     "adjacency rate raised to its uncut size, first attempts, with networks (the "
+                                     "size-matched cut, no source)"),
+    "overlap_cut_sized_maps": Stage(CURVE_FLOWS, 0, "overlap_cut_sized", seeds=LAST_COMMIT_PROBE_SEEDS,
+                                    name="final", study="overlap", paths=True, tracked=False,
+                                    networks_from="overlap_cut_sized",
+                                    label="full mapping, Env 4, the size-matched cut's mappings, the multiscale "
+                                          "agent's trial 0 with the maps after goal discovery (its maps, no source)"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
