@@ -19,7 +19,8 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, PHASE_LENGTHS, SHORT, STAGES,
+                     LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
+                     PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
 
 TITLE = {"path_efficiency": "Experiment 1: path efficiency", "policy_learning": "Experiment 2: policy learning"}
@@ -1706,6 +1707,7 @@ def why_section(root, results):
     parts.extend(overlap_test(results))
     parts.extend(reading_test(results))
     parts.extend(overlap_cut_test(results))
+    parts.extend(size_matched_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -4645,17 +4647,18 @@ def beside_probe(history, stage, variants, here=None):
     """A stage's Env 4 variants between the last commit's probe's 3 h and 6 h rows (the same
     trial seeds), first attempts: (per-seed and pooled rows of the multiscale agent's time-outs,
     then its ratio to the best single scale, in the order 3 h, `variants`, 6 h; {variant: the
-    pooled time-outs}), or None before both files are there. The stage's file is in `here`
-    (its study's directory; the history study's unless given), and only its `variants` are read."""
+    pooled time-outs}), or None before the files are there. `stage`: a stage, or a list of
+    stages of one study, whose files are in `here` (its study's directory; the history study's
+    unless given); only their `variants` are read."""
     import pandas as pd
-    paths = [merged_file(here or history, "path_efficiency", stage),
-             merged_file(history, "path_efficiency", "history_last_commit_6h")]
-    if None in paths:
+    paths = [merged_file(here or history, "path_efficiency", s) for s in ([stage] if isinstance(stage, str) else stage)]
+    probe = merged_file(history, "path_efficiency", "history_last_commit_6h")
+    if None in paths or probe is None:
         return None
     short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
     order = [short, *variants, longer]
-    mine = _draw_free_trials(paths[0])
-    trials = pd.concat([mine[mine.variant.isin(variants)], _draw_free_trials(paths[1])], ignore_index=True)
+    mine = [t[t.variant.isin(variants)] for t in map(_draw_free_trials, paths)]
+    trials = pd.concat([*mine, _draw_free_trials(probe)], ignore_index=True)
     trials = trials[(trials.attempt == 0) & trials.variant.isin(order)]
     cells, ratios = mask_rows(trials)
     seeds = sorted({s for v, s, _ in cells if v == variants[0]})
@@ -5413,6 +5416,19 @@ def _overlap_cut_maps(maps_path, curve_maps_path):
     return same, cut
 
 
+def _cut_graph_row(label, keys, views, seen, norms):
+    """A row of the overlap-cut tests' graph table over the mappings `keys` ((variant, seed)):
+    the small scale's overlap as its rule sees it (`seen`, one per key), its edge length and
+    front reading, each scale's way-round reading (views: _graph_views' fronts, edges), and
+    each scale's adjacency norm ({key: {scale: norm}}, or None: dashes)."""
+    fronts, edges = views
+    med = lambda xs, digits: _median_range([x for x in xs if np.isfinite(x)], digits)  # noqa: E731
+    scales = list(fronts[keys[0]])
+    return ([label, med(seen, 2), med([edges[k]["small"][1] for k in keys], 1),
+             med([fronts[k]["small"][1] for k in keys], 2)] + [med([fronts[k][s][0] for k in keys], 2) for s in scales]
+            + [med([norms[k][s] for k in keys], 0) if norms else "-" for s in scales])
+
+
 def overlap_cut_verdict(timeouts, graphs, nets, control):
     """(K0)-(K4) of the overlap-cut test (docs/fidelity-why.md). timeouts: {variant: the pooled
     multiscale time-outs} (beside_probe's); graphs: {(variant, seed): {scale: (way-round
@@ -5430,6 +5446,13 @@ def overlap_cut_verdict(timeouts, graphs, nets, control):
     short, longer = (timeouts[v["name"]] for v in LAST_COMMIT_MAPPINGS)
     k4 = timeouts[cuts[-1]] < (short + longer) / 2
     return [bool(k0), k1, bool(k2), bool(reading > OVERLAP_CUT_READING_ABOVE), bool(k4)]
+
+
+def _long_cut_row(fronts, edges, overlaps):
+    """The overlap-cut tests' graph-table row of the curve's uncut 12 h mapping (_graph_views)."""
+    keys = sorted(k for k in fronts if k[0] == last_commit_mapped(12)["name"])
+    return _cut_graph_row("12 h, uncut (the curve's)", keys, (fronts, edges), [overlaps[k]["small"] for k in keys],
+                          None)
 
 
 def overlap_cut_test(results):
@@ -5461,23 +5484,15 @@ def overlap_cut_test(results):
     graphs = {k: {s: (fronts[k][s][0], fronts[k][s][1], edges[k][s][1]) for s in fronts[k]} for k in fronts}
     verdicts = overlap_cut_verdict(timeouts, graphs, nets, (firsts_same, same))
     long_fronts, long_edges, long_overlaps = _graph_views(curve)
-    longest = last_commit_mapped(12)["name"]
     scales = list(next(iter(fronts.values())))
-    med = lambda xs, digits: _median_range([x for x in xs if np.isfinite(x)], digits)  # noqa: E731
+    norms = {k: n for k, (_, _, n) in nets.items()}
     table = []
     for label, v, share in [("3 h, uncut", base, None)] + [(f"3 h, share {s:g}", n, s) for s, n in
                                                             zip(OVERLAP_CUT_SHARES, cuts)]:
         keys_v = sorted(k for k in fronts if k[0] == v)
         seen = [overlaps[k]["small"] if share is None else cut_overlap[k[1]][share] for k in keys_v]
-        table.append([label, med(seen, 2), med([edges[k]["small"][1] for k in keys_v], 1),
-                      med([fronts[k]["small"][1] for k in keys_v], 2)]
-                     + [med([fronts[k][s][0] for k in keys_v], 2) for s in scales]
-                     + [med([nets[k][2][s] for k in keys_v if k in nets], 0) for s in scales])
-    keys_12 = sorted(k for k in long_fronts if k[0] == longest)
-    table.append(["12 h, uncut (the curve's)", med([long_overlaps[k]["small"] for k in keys_12], 2),
-                  med([long_edges[k]["small"][1] for k in keys_12], 1),
-                  med([long_fronts[k]["small"][1] for k in keys_12], 2)]
-                 + [med([long_fronts[k][s][0] for k in keys_12], 2) for s in scales] + ["-"] * len(scales))
+        table.append(_cut_graph_row(label, keys_v, (fronts, edges), seen, norms))
+    table.append(_long_cut_row(long_fronts, long_edges, long_overlaps))
     maps_same = sum(a and b for a, b in same.values())
     uncut_whole = sum(whole for (v, _), (_, whole, _) in nets.items() if v == base)
     fields_kept = sum(fields for (v, _), (fields, _, _) in nets.items() if v in cuts)
@@ -5517,6 +5532,79 @@ def overlap_cut_test(results):
             f"{OVERLAP_CUT_READING_ABOVE:g}: (K3) {k[3]}; (K4) the multiscale agent's pooled time-outs at share "
             f"{OVERLAP_CUT_SHARES[-1]:g} ({timeouts[cuts[-1]]}) below halfway ({(short + longer) / 2:g}) between "
             f"the probe's 3 h and 6 h mappings' ({short} and {longer}): (K4) {k[4]}.\n\n"]
+
+
+OVERLAP_SIZE_WITHIN = 0.1  # (N1): each scale's size-matched adjacency norm within this share of its uncut one
+
+
+def size_matched_verdict(timeouts, readings, nets, uncut):
+    """(N1)-(N3) of the size-matched cut (docs/fidelity-why.md). timeouts: beside_probe's;
+    readings: the small scale's way-round reading at each seed; nets: _overlap_cut_networks of
+    the size-matched networks; uncut: {seed: {scale: the uncut adjacency norm}}. [(N1), (N2),
+    (N3)]."""
+    sized = OVERLAP_CUT_SIZED[0]["name"]
+    n1 = bool(nets) and all(fields and all(abs(norm[k] / uncut[seed][k] - 1) <= OVERLAP_SIZE_WITHIN for k in norm)
+                            for (_, seed), (fields, _, norm) in nets.items())
+    short, longer = (timeouts[v["name"]] for v in LAST_COMMIT_MAPPINGS)
+    return [n1, bool(np.nanmedian(readings) > OVERLAP_CUT_READING_ABOVE) if readings else None,
+            bool(timeouts[sized] < (short + longer) / 2)]
+
+
+def size_matched_test(results):
+    """The size-matched cut (the overlap study's overlap_cut_sized stages): the strongest cut
+    with each scale's adjacency at its uncut size, beside the cut and uncut 3 h mappings."""
+    files, here = _overlap_cut_files(results), results / OVERLAP_STUDY
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    curve_nets = results / "history" / "exp1_history_mapping_curve_networks.h5"
+    sized_maps = merged_file(here, "path_efficiency", "overlap_cut_sized_maps")
+    sized_nets = here / "exp1_overlap_cut_sized_networks.h5"
+    if files is None or curve is None or sized_maps is None or not sized_nets.exists():
+        return []
+    sized, strongest, base = OVERLAP_CUT_SIZED[0]["name"], OVERLAP_CUT[-1]["name"], OVERLAP_CUT[0]["name"]
+    got = beside_probe(results / "history", ["overlap_cut", "overlap_cut_sized"], [strongest, sized], here=here)
+    if got is None:
+        return []
+    rows, timeouts = got
+    nets = _overlap_cut_networks(files[1], str(curve_nets))
+    mine = _overlap_cut_networks(str(sized_nets), str(curve_nets))
+    _, cut_overlap = _overlap_cut_maps(files[2], curve[0])
+    views, sized_views = _graph_views(files[2:0:-1]), _graph_views((str(sized_maps), str(sized_nets)))
+    share = OVERLAP_CUT_SHARES[-1]
+    table = []
+    for label, v, (fronts, edges, overlaps), norms in [
+            ("3 h, uncut", base, views, nets), (f"3 h, share {share:g}", strongest, views, nets),
+            (f"3 h, share {share:g}, size-matched", sized, sized_views, mine)]:
+        keys = sorted(k for k in fronts if k[0] == v)
+        seen = [overlaps[k]["small"] if v == base else cut_overlap[k[1]][share] for k in keys]
+        table.append(_cut_graph_row(label, keys, (fronts, edges), seen, {k: n for k, (_, _, n) in norms.items()}))
+    table.append(_long_cut_row(*_graph_views(curve)))
+    uncut = {seed: n for (v, seed), (_, _, n) in nets.items() if v == base}
+    readings = [f["small"][0] for (v, _), f in sized_views[0].items() if v == sized]
+    k = [_verdict(x) for x in size_matched_verdict(timeouts, readings, mine, uncut)]
+    worst = max(abs(n[s] / uncut[seed][s] - 1) for (_, seed), (_, _, n) in mine.items() for s in n)
+    short, longer = (timeouts[v["name"]] for v in LAST_COMMIT_MAPPINGS)
+    factors = ", ".join(f"{s} {f:g}" for s, f in OVERLAP_SIZE_FACTORS.items())
+    return ["#### The size-matched cut\n\n",
+            "From `scripts/fidelity --stage overlap_cut_sized` and `--stage overlap_cut_sized_maps` (the overlap "
+            f"study's code, the same seeds and sizes): `{sized}`, the overlap-cut test's strongest cut (share "
+            f"{share:g}) with each scale's adjacency rate raised by the median over the seeds of its uncut "
+            f"adjacency norm over its cut one's ({factors}; a diagnostic with no source), beside the cut and the "
+            "probe's 3 h and 6 h rows. Each seed: the multiscale agent's time-outs (of 20), then its mean over the "
+            "best single scale's (time-outs at the limit). Wall time: "
+            f"{_wall_time(_times(here), 'exp1_overlap_cut_sized')}, "
+            f"and {_wall_time(_times(here), 'exp1_overlap_cut_sized_networks')} for `msnav map`; the maps stage "
+            f"{_wall_time(_times(here), 'exp1_overlap_cut_sized_maps')}.\n\n",
+            _table(_beside_header([f"share {share:g}", "size-matched"]), rows), "\n",
+            "The graph measures as in the overlap-cut test, the median over the seeds (range).\n\n",
+            _table(["mapping", "small overlap seen (m)", "small edge length (m)", "small front reading"]
+                   + [f"{s} reading" for s in OVERLAP_SIZE_FACTORS] + [f"{s} adjacency" for s in OVERLAP_SIZE_FACTORS],
+                   table), "\n",
+            "The predictions of docs/fidelity-why.md (\"the size-matched cut\"), written before the run: (N1) the "
+            "fields the curve's 3 h ones and each scale's adjacency norm within "
+            f"{100 * OVERLAP_SIZE_WITHIN:g}% of its uncut one's at every seed (at most {100 * worst:.1f}% from it): "
+            f"(N1) {k[0]}; (N2) the small scale's median way-round reading above {OVERLAP_CUT_READING_ABOVE:g}: (N2) "
+            f"{k[1]}; (N3) the multiscale agent's pooled time-outs ({timeouts[sized]}) below halfway "
+            f"({(short + longer) / 2:g}) between the probe's 3 h and 6 h mappings': (N3) {k[2]}.\n\n"]
 
 
 def phase_test(results):

@@ -4044,3 +4044,28 @@ class OverlapCut(unittest.TestCase):
         graphs[(cuts[-1], 1)]["small"] = (0.3, 0.0, 2.6)          # the strongest cut's median reading 0.4: not above
         self.assertFalse(fr.overlap_cut_verdict(timeouts, graphs, nets, control)[3])
         self.assertTrue(fr.overlap_cut_verdict(timeouts, graphs, nets, control)[0])   # the control alone holds
+
+    def test_the_size_matched_cut_is_the_strongest_cut_with_each_scales_adjacency_rate_raised(self):
+        fid = load_fidelity_script()
+        [sized] = fid.stage_variants("path_efficiency", "overlap_cut_sized")
+        self.assertEqual(fid.stage_variants("path_efficiency", "overlap_cut_sized_maps"), [sized])
+        self.assertEqual(sized["set"], {**stages.OVERLAP_CUT[-1]["set"], "scales.small.params.r_pp": 4.17,
+                                        "scales.medium.params.r_pp": 5.01, "scales.large.params.r_pp": 1.96})
+        self.assertEqual(fid.STAGES["overlap_cut_sized_maps"].networks_from, "overlap_cut_sized")
+        self.assertIn(("overlap/exp1_overlap_cut_sized_networks.h5", "overlap_cut_sized"), stages.untracked_files())
+
+    def test_the_size_matched_verdict_reads_each_part(self):
+        from msnav import fidelity_report as fr
+        sized = stages.OVERLAP_CUT_SIZED[0]["name"]
+        short, longer = (v["name"] for v in stages.LAST_COMMIT_MAPPINGS)
+        timeouts = {short: 93, longer: 36, sized: 40}
+        uncut = {1: {"small": 80.0, "large": 10.0}, 2: {"small": 90.0, "large": 10.0}}
+        # norms 87 of 80 (8.75% over) and 9.2 of 10 (8% under) are within 10%; readings' median 0.45
+        nets = {(sized, 1): (True, False, {"small": 87.0, "large": 9.2}),
+                (sized, 2): (True, False, {"small": 90.0, "large": 10.0})}
+        self.assertEqual(fr.size_matched_verdict(timeouts, [0.5, 0.4], nets, uncut), [True, True, True])
+        nets[(sized, 2)] = (True, False, {"small": 100.0, "large": 10.0})   # 11% over at seed 2
+        timeouts[sized] = 65                                                 # halfway 64.5: not below
+        self.assertEqual(fr.size_matched_verdict(timeouts, [0.5, 0.3], nets, uncut), [False, False, False])
+        nets[(sized, 2)] = (False, False, {"small": 90.0, "large": 10.0})   # the fields changed
+        self.assertFalse(fr.size_matched_verdict(timeouts, [0.5], nets, uncut)[0])
