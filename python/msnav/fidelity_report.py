@@ -1708,6 +1708,7 @@ def why_section(root, results):
     parts.extend(reading_test(results))
     parts.extend(overlap_cut_test(results))
     parts.extend(size_matched_test(results))
+    parts.extend(readout_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5605,6 +5606,92 @@ def size_matched_test(results):
             f"(N1) {k[0]}; (N2) the small scale's median way-round reading above {OVERLAP_CUT_READING_ABOVE:g}: (N2) "
             f"{k[1]}; (N3) the multiscale agent's pooled time-outs ({timeouts[sized]}) below halfway "
             f"({(short + longer) / 2:g}) between the probe's 3 h and 6 h mappings': (N3) {k[2]}.\n\n"]
+
+
+READOUT_LONG_ABOVE, READOUT_SHORT_BELOW = 0.8, 0.6  # (W1): the ideal readout's median at 12 h and at 3 h
+READOUT_GAP_AT_LEAST = 0.2  # (W2): the weights' own reading over the map's at the strongest cut
+
+
+@disk_cached
+def _readouts(path, nets_path):
+    """{(variant, seed): {scale: (its ideal readout, its weights' own reading)}} of a stage's
+    Env 4 maps after goal discovery and networks (fidelity_why.ideal_readout, weight_reading;
+    the weights the network's after goal discovery)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params = res.world_data[FLOW_WORLD], why._params(res)
+        for variant, seed in _mappings(res.trials):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            eps, clamp = float(params[variant]["reward_epsilon"]), float(params[variant]["reward_clamp"])
+            out[(variant, seed)] = {k: (why.ideal_readout(ms, ms.place_rates(k), world, eps, clamp),
+                                        why.weight_reading(ms, ms.place_rates(k), scales[k].reward, world))
+                                    for k in ms.scales}
+    return out
+
+
+def readout_verdict(rows):
+    """(W1) and (W2) of the readout test (docs/fidelity-why.md) over rows {mapping label: {scale:
+    ([ideal readouts], [weights' readings], [map readings]) over the seeds}}, labels "3 h",
+    "12 h" and "share 0.9" (the strongest cut); each None without its rows."""
+    med = lambda label, i: float(np.nanmedian(rows[label]["small"][i]))  # noqa: E731
+    cut = f"share {OVERLAP_CUT_SHARES[-1]:g}"
+    w1 = (med("12 h", 0) > READOUT_LONG_ABOVE and med("3 h", 0) < READOUT_SHORT_BELOW) \
+        if "3 h" in rows and "12 h" in rows else None
+    w2 = med(cut, 1) - med(cut, 2) >= READOUT_GAP_AT_LEAST if cut in rows else None
+    return [w1, w2]
+
+
+def readout_test(results):
+    """The readout test (the curve flows' and the overlap study's maps and networks): whether
+    the 3 h fields blur any reward map read through them, and whether the cut's weights are
+    ordered better than their maps read."""
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if curve is None:
+        return []
+    here = results / OVERLAP_STUDY
+    sources = [(curve, lambda v: f"{curve_hours()[v]:g} h")]
+    files = _overlap_cut_files(results)
+    if files is not None:
+        sources.append(((files[2], files[1]), {OVERLAP_CUT[-1]["name"]: f"share {OVERLAP_CUT_SHARES[-1]:g}"}.get))
+    sized_maps = merged_file(here, "path_efficiency", "overlap_cut_sized_maps")
+    if sized_maps is not None and (here / "exp1_overlap_cut_sized_networks.h5").exists():
+        sources.append(((str(sized_maps), str(here / "exp1_overlap_cut_sized_networks.h5")),
+                        lambda v: f"share {OVERLAP_CUT_SHARES[-1]:g}, size-matched"))
+    rows = {}
+    for (maps, nets), label in sources:
+        fields = _map_fields(maps)
+        for (v, seed), scales in _readouts(maps, nets).items():
+            if label(v) is None:
+                continue
+            for k, (ideal, weights) in scales.items():
+                cell = rows.setdefault(label(v), {}).setdefault(k, ([], [], []))
+                for i, x in enumerate((ideal, weights, fields[(v, seed)][k][1])):
+                    cell[i].append(x)
+    scales = list(next(iter(rows.values())))
+    order = sorted((x for x in rows if x.endswith(" h")), key=lambda x: float(x[:-2])) + \
+        [x for x in rows if not x.endswith(" h")]
+    med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
+    table = [[x] + [med(rows[x][k][i]) for k in scales for i in range(3)] for x in order]
+    w1, w2 = (_verdict(x) for x in readout_verdict(rows))
+    cut = f"share {OVERLAP_CUT_SHARES[-1]:g}"
+    return ["#### The readout test\n\n",
+            f"From the maps after goal discovery and the networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` "
+            "(each mapping length) and of the overlap study's maps stages (the strongest cut, alone and "
+            "size-matched). Each mapping and scale, the median over the seeds of: the ideal readout (the reward "
+            "weights set to each cell's closeness to the goal along the way round at its place, read through the "
+            "mapping's rates as the model reads a reward map, then by the way-round reading), the weights' own "
+            "reading (over the cells with a field placed on the start's side, the rank correlation between the "
+            "stored weights after goal discovery and that closeness), and the map's way-round reading (\"The "
+            "curve's fields test\").\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("ideal", "weights", "map")], table),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the readout test\"), written before the computation: (W1) "
+            f"the small scale's ideal readout above {READOUT_LONG_ABOVE:g} at 12 h and below "
+            f"{READOUT_SHORT_BELOW:g} at 3 h: (W1) {w1}; (W2) at the strongest cut ({cut}) its weights' own reading "
+            f"above its map's by at least {READOUT_GAP_AT_LEAST:g}: (W2) {w2}.\n\n"]
 
 
 def phase_test(results):

@@ -1493,3 +1493,31 @@ def cut_overlap_length(ms, rates, share):
     place, active, _ = _places(ms, rates)
     cut = sparse.csr_matrix(cut_rates(rates, share).reshape(len(rates), -1))
     return _weighted_distance(place, active, (cut @ cut.T).toarray())
+
+
+def _way_round_closeness(ms, rates, world):
+    """(each cell's closeness to the goal along the way round at its place: the longest
+    way_round_length among the cells with a field less its own, 0 for a silent cell; its
+    place; which cells have a field) over a mapping's settled `rates` (n_place x ny x nx)."""
+    place, active, _ = _places(ms, rates)
+    length = way_round_length(place, world)
+    top = length[active].max() if active.any() else 0.0
+    return np.where(active, top - length, 0.0), place, active
+
+
+def ideal_readout(ms, rates, world, epsilon=1e-4, clamp=1e6):
+    """The readout test's ideal reading: the reward weights set to each cell's way-round
+    closeness (_way_round_closeness), read over the map through `rates` as the model reads a
+    reward map (networks.reward_rates), then by way_round_reading."""
+    from .networks import reward_rates
+    w, _, _ = _way_round_closeness(ms, rates, world)
+    return way_round_reading(ms, reward_rates(w, rates, epsilon, clamp), world)
+
+
+def weight_reading(ms, rates, weights, world):
+    """The readout test's reading of the reward weights themselves: the rank correlation, over
+    the cells with a field whose place lies on the start's side, between `weights` and each
+    cell's way-round closeness (_way_round_closeness)."""
+    closeness, place, active = _way_round_closeness(ms, rates, world)
+    keep = active & on_start_side(place, world)
+    return _rank_correlation(np.asarray(weights, float)[keep], closeness[keep])

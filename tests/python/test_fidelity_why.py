@@ -4069,3 +4069,49 @@ class OverlapCut(unittest.TestCase):
         self.assertEqual(fr.size_matched_verdict(timeouts, [0.5, 0.3], nets, uncut), [False, False, False])
         nets[(sized, 2)] = (False, False, {"small": 90.0, "large": 10.0})   # the fields changed
         self.assertFalse(fr.size_matched_verdict(timeouts, [0.5], nets, uncut)[0])
+
+
+class Readout(unittest.TestCase):
+    """A 7 x 7 m map, one cell a place, a 2 m wall along y = 0 between the start (y < 0) and the goal."""
+
+    def setUp(self):
+        from types import SimpleNamespace
+        self.ms = SimpleNamespace(x=np.arange(-3.0, 4.0), y=np.arange(-3.0, 4.0))
+        self.world = SimpleNamespace(walls=np.array([[0.0, 0.0, 2.0, 0.1, 0.0]]), start=np.array([0.0, -2.0, 0.0]),
+                                     goal=np.array([0.0, 2.0, 0.3]))
+        self.rates = np.zeros((49, 7, 7))
+        for i in range(49):
+            self.rates[i, i // 7, i % 7] = 1.0              # cell i fires at map cell i alone
+
+    def test_the_ideal_readout_is_exact_through_point_fields_and_blurred_across_the_wall(self):
+        from msnav import fidelity_why as why
+        self.assertAlmostEqual(why.ideal_readout(self.ms, self.rates, self.world), 1.0)
+        # each cell fires at half its rate at its mirror place across the wall: the start's side
+        # reads some of the goal side's closeness, which does not follow the way round
+        blur = self.rates.copy()
+        for i in range(49):
+            blur[i, 6 - i // 7, i % 7] += 0.5
+        self.assertLess(why.ideal_readout(self.ms, blur, self.world), 0.95)
+
+    def test_the_weights_reading_ranks_the_start_sides_cells_by_their_closeness(self):
+        from msnav import fidelity_why as why
+        closeness, place, active = why._way_round_closeness(self.ms, self.rates, self.world)
+        self.assertTrue(active.all())
+        # the cell at (0, -1) is 1 + 1.5 + ... : by the wall's end (1.5, 0): hypot(1.5, 1) + hypot(1.5, 2)
+        at = np.flatnonzero((place[:, 0] == 0) & (place[:, 1] == -1))[0]
+        top = why.way_round_length(place, self.world).max()
+        self.assertAlmostEqual(closeness[at], top - (np.hypot(1.5, 1.0) + np.hypot(1.5, 2.0)))
+        self.assertAlmostEqual(why.weight_reading(self.ms, self.rates, closeness, self.world), 1.0)
+        self.assertAlmostEqual(why.weight_reading(self.ms, self.rates, -closeness, self.world), -1.0)
+        w = np.where(place[:, 1] > 0, -closeness, closeness)   # the goal side's weights are not read
+        self.assertAlmostEqual(why.weight_reading(self.ms, self.rates, w, self.world), 1.0)
+
+    def test_the_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        rows = {"3 h": {"small": ([0.5, 0.55], [0.2], [0.1])}, "12 h": {"small": ([0.9, 0.85], [0.8], [0.8])},
+                "share 0.9": {"small": ([0.5], [0.6, 0.5], [0.3, 0.3])}}
+        self.assertEqual(fr.readout_verdict(rows), [True, True])       # 0.55 - 0.3 = 0.25 >= 0.2
+        rows["3 h"]["small"] = ([0.6, 0.7], [0.2], [0.1])              # 3 h's median 0.65: not below 0.6
+        rows["share 0.9"]["small"] = ([0.5], [0.45], [0.3])            # a gap of 0.15
+        self.assertEqual(fr.readout_verdict(rows), [False, False])
+        self.assertEqual(fr.readout_verdict({"3 h": rows["3 h"]}), [None, None])
