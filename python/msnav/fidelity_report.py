@@ -5610,13 +5610,15 @@ def size_matched_test(results):
 
 READOUT_LONG_ABOVE, READOUT_SHORT_BELOW = 0.8, 0.6  # (W1): the ideal readout's median at 12 h and at 3 h
 READOUT_GAP_AT_LEAST = 0.2  # (W2): the weights' own reading over the map's at the strongest cut
+ARRIVAL_RHO_ABOVE, ARRIVAL_LONG_ABOVE = 0.8, 0.6  # (W3): against the weights' over the curve; (W4): at 12 h
 
 
 @disk_cached
 def _readouts(path, nets_path):
-    """{(variant, seed): {scale: (its ideal readout, its weights' own reading)}} of a stage's
-    Env 4 maps after goal discovery and networks (fidelity_why.ideal_readout, weight_reading;
-    the weights the network's after goal discovery)."""
+    """{(variant, seed): {scale: (its ideal readout, its weights' own reading, its replay's
+    arrival's own reading)}} of a stage's Env 4 maps after goal discovery and networks
+    (fidelity_why.ideal_readout; weight_reading of the network's weights after goal discovery,
+    and of its replay's arrival, negated: fidelity_why.replay_arrival from its rates at the goal)."""
     from . import fidelity_why as why
     from .networks import load_networks
     out = {}
@@ -5626,22 +5628,35 @@ def _readouts(path, nets_path):
             ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
             scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
             eps, clamp = float(params[variant]["reward_epsilon"]), float(params[variant]["reward_clamp"])
-            out[(variant, seed)] = {k: (why.ideal_readout(ms, ms.place_rates(k), world, eps, clamp),
-                                        why.weight_reading(ms, ms.place_rates(k), scales[k].reward, world))
-                                    for k in ms.scales}
+            here = out[(variant, seed)] = {}
+            for k in ms.scales:
+                rates, net = ms.place_rates(k), scales[k]
+                arrival = why.replay_arrival(net.adjacency_a, net.adjacency_b, net.activity["v"],
+                                             int(params[variant]["replay_steps"]))
+                here[k] = (why.ideal_readout(ms, rates, world, eps, clamp),
+                           why.weight_reading(ms, rates, net.reward, world),
+                           why.weight_reading(ms, rates, -arrival.astype(float), world))
     return out
 
 
 def readout_verdict(rows):
-    """(W1) and (W2) of the readout test (docs/fidelity-why.md) over rows {mapping label: {scale:
-    ([ideal readouts], [weights' readings], [map readings]) over the seeds}}, labels "3 h",
-    "12 h" and "share 0.9" (the strongest cut); each None without its rows."""
+    """(W1)-(W4) of the readout and arrival tests (docs/fidelity-why.md) over rows {mapping
+    label: {scale: ([ideal readouts], [weights' readings], [map readings], [arrivals'
+    readings]) over the seeds}}, labels "<hours> h" (the curve's) and "share 0.9" (the
+    strongest cut): ([(W1), (W2), (W3), (W4)], (W3)'s rank correlation); each None without its
+    rows."""
     med = lambda label, i: float(np.nanmedian(rows[label]["small"][i]))  # noqa: E731
     cut = f"share {OVERLAP_CUT_SHARES[-1]:g}"
     w1 = (med("12 h", 0) > READOUT_LONG_ABOVE and med("3 h", 0) < READOUT_SHORT_BELOW) \
         if "3 h" in rows and "12 h" in rows else None
     w2 = med(cut, 1) - med(cut, 2) >= READOUT_GAP_AT_LEAST if cut in rows else None
-    return [w1, w2]
+    curve = [x for x in rows if x.endswith(" h")]
+    pairs = [(w, a) for x in curve for w, a in zip(rows[x]["small"][1], rows[x]["small"][3])
+             if np.isfinite(w) and np.isfinite(a)]
+    rho = _rho(*zip(*pairs)) if len(pairs) > 2 else np.nan
+    w3 = bool(rho > ARRIVAL_RHO_ABOVE) if np.isfinite(rho) else None
+    w4 = med("12 h", 3) > ARRIVAL_LONG_ABOVE if "12 h" in rows else None
+    return [w1, w2, w3, w4], rho
 
 
 def readout_test(results):
@@ -5666,16 +5681,17 @@ def readout_test(results):
         for (v, seed), scales in _readouts(maps, nets).items():
             if label(v) is None:
                 continue
-            for k, (ideal, weights) in scales.items():
-                cell = rows.setdefault(label(v), {}).setdefault(k, ([], [], []))
-                for i, x in enumerate((ideal, weights, fields[(v, seed)][k][1])):
+            for k, (ideal, weights, arrival) in scales.items():
+                cell = rows.setdefault(label(v), {}).setdefault(k, ([], [], [], []))
+                for i, x in enumerate((ideal, weights, fields[(v, seed)][k][1], arrival)):
                     cell[i].append(x)
     scales = list(next(iter(rows.values())))
     order = sorted((x for x in rows if x.endswith(" h")), key=lambda x: float(x[:-2])) + \
         [x for x in rows if not x.endswith(" h")]
     med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
-    table = [[x] + [med(rows[x][k][i]) for k in scales for i in range(3)] for x in order]
-    w1, w2 = (_verdict(x) for x in readout_verdict(rows))
+    table = [[x] + [med(rows[x][k][i]) for k in scales for i in (0, 1, 3, 2)] for x in order]
+    verdicts, rho = readout_verdict(rows)
+    w1, w2, w3, w4 = (_verdict(x) for x in verdicts)
     cut = f"share {OVERLAP_CUT_SHARES[-1]:g}"
     return ["#### The readout test\n\n",
             f"From the maps after goal discovery and the networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` "
@@ -5684,14 +5700,19 @@ def readout_test(results):
             "weights set to each cell's closeness to the goal along the way round at its place, read through the "
             "mapping's rates as the model reads a reward map, then by the way-round reading), the weights' own "
             "reading (over the cells with a field placed on the start's side, the rank correlation between the "
-            "stored weights after goal discovery and that closeness), and the map's way-round reading (\"The "
-            "curve's fields test\").\n\n",
-            _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("ideal", "weights", "map")], table),
+            "stored weights after goal discovery and that closeness), the replay's arrival's own reading (the "
+            "same, of each cell's arrival in the replay from the stored rates at the goal, negated: \"The "
+            "replay-front test\"), and the map's way-round reading (\"The curve's fields test\").\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("ideal", "weights", "arrival", "map")],
+                   table),
             "\n",
             "The predictions of docs/fidelity-why.md (\"the readout test\"), written before the computation: (W1) "
             f"the small scale's ideal readout above {READOUT_LONG_ABOVE:g} at 12 h and below "
             f"{READOUT_SHORT_BELOW:g} at 3 h: (W1) {w1}; (W2) at the strongest cut ({cut}) its weights' own reading "
-            f"above its map's by at least {READOUT_GAP_AT_LEAST:g}: (W2) {w2}.\n\n"]
+            f"above its map's by at least {READOUT_GAP_AT_LEAST:g}: (W2) {w2}. And of the arrival test: (W3) over the "
+            "curve's mappings, the small scale's arrival's own reading against its weights', a rank correlation "
+            f"above {ARRIVAL_RHO_ABOVE:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (W3) {w3}; (W4) "
+            f"its median at 12 h above {ARRIVAL_LONG_ABOVE:g}: (W4) {w4}.\n\n"]
 
 
 def phase_test(results):

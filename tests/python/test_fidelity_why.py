@@ -4108,10 +4108,15 @@ class Readout(unittest.TestCase):
 
     def test_the_verdict_reads_both_parts(self):
         from msnav import fidelity_report as fr
-        rows = {"3 h": {"small": ([0.5, 0.55], [0.2], [0.1])}, "12 h": {"small": ([0.9, 0.85], [0.8], [0.8])},
-                "share 0.9": {"small": ([0.5], [0.6, 0.5], [0.3, 0.3])}}
-        self.assertEqual(fr.readout_verdict(rows), [True, True])       # 0.55 - 0.3 = 0.25 >= 0.2
-        rows["3 h"]["small"] = ([0.6, 0.7], [0.2], [0.1])              # 3 h's median 0.65: not below 0.6
-        rows["share 0.9"]["small"] = ([0.5], [0.45], [0.3])            # a gap of 0.15
-        self.assertEqual(fr.readout_verdict(rows), [False, False])
-        self.assertEqual(fr.readout_verdict({"3 h": rows["3 h"]}), [None, None])
+        # (ideal, weights, map, arrival) over the seeds; the curve's weights and arrivals rank alike
+        rows = {"3 h": {"small": ([0.5, 0.55], [0.2, 0.1], [0.1, 0.1], [0.3, 0.2])},
+                "12 h": {"small": ([0.9, 0.85], [0.8, 0.7], [0.8, 0.8], [0.7, 0.65])},
+                "share 0.9": {"small": ([0.5], [0.6, 0.5], [0.3, 0.3], [0.0, 0.0])}}
+        self.assertEqual(fr.readout_verdict(rows), ([True, True, True, True], 1.0))   # 0.55 - 0.3 >= 0.2
+        rows["3 h"]["small"] = ([0.6, 0.7], [0.2, 0.1], [0.1, 0.1], [0.9, 0.95])   # 3 h's ideal 0.65; arrivals reversed
+        rows["12 h"]["small"] = ([0.9, 0.85], [0.8, 0.7], [0.8, 0.8], [0.5, 0.6])  # 12 h's arrival 0.55
+        rows["share 0.9"]["small"] = ([0.5], [0.45], [0.3], [0.0])                 # a gap of 0.15
+        verdicts, rho = fr.readout_verdict(rows)
+        self.assertEqual(verdicts, [False, False, False, False])
+        self.assertAlmostEqual(rho, -1.0)
+        self.assertEqual(fr.readout_verdict({"3 h": rows["3 h"]})[0], [None, None, None, None])
