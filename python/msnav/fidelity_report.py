@@ -1709,6 +1709,7 @@ def why_section(root, results):
     parts.extend(overlap_cut_test(results))
     parts.extend(size_matched_test(results))
     parts.extend(readout_test(results))
+    parts.extend(start_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5663,33 +5664,22 @@ def readout_test(results):
     """The readout test (the curve flows' and the overlap study's maps and networks): whether
     the 3 h fields blur any reward map read through them, and whether the cut's weights are
     ordered better than their maps read."""
-    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
-    if curve is None:
+    sources = _readout_sources(results)
+    if not sources:
         return []
-    here = results / OVERLAP_STUDY
-    sources = [(curve, lambda v: f"{curve_hours()[v]:g} h")]
-    files = _overlap_cut_files(results)
-    if files is not None:
-        sources.append(((files[2], files[1]), {OVERLAP_CUT[-1]["name"]: f"share {OVERLAP_CUT_SHARES[-1]:g}"}.get))
-    sized_maps = merged_file(here, "path_efficiency", "overlap_cut_sized_maps")
-    if sized_maps is not None and (here / "exp1_overlap_cut_sized_networks.h5").exists():
-        sources.append(((str(sized_maps), str(here / "exp1_overlap_cut_sized_networks.h5")),
-                        lambda v: f"share {OVERLAP_CUT_SHARES[-1]:g}, size-matched"))
     rows = {}
-    for (maps, nets), label in sources:
+    for (maps, nets), labels in sources:
         fields = _map_fields(maps)
         for (v, seed), scales in _readouts(maps, nets).items():
-            if label(v) is None:
+            if v not in labels:
                 continue
             for k, (ideal, weights, arrival) in scales.items():
-                cell = rows.setdefault(label(v), {}).setdefault(k, ([], [], [], []))
+                cell = rows.setdefault(labels[v], {}).setdefault(k, ([], [], [], []))
                 for i, x in enumerate((ideal, weights, fields[(v, seed)][k][1], arrival)):
                     cell[i].append(x)
     scales = list(next(iter(rows.values())))
-    order = sorted((x for x in rows if x.endswith(" h")), key=lambda x: float(x[:-2])) + \
-        [x for x in rows if not x.endswith(" h")]
     med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
-    table = [[x] + [med(rows[x][k][i]) for k in scales for i in (0, 1, 3, 2)] for x in order]
+    table = [[x] + [med(rows[x][k][i]) for k in scales for i in (0, 1, 3, 2)] for x in _row_order(rows)]
     verdicts, rho = readout_verdict(rows)
     w1, w2, w3, w4 = (_verdict(x) for x in verdicts)
     cut = f"share {OVERLAP_CUT_SHARES[-1]:g}"
@@ -5713,6 +5703,96 @@ def readout_test(results):
             "curve's mappings, the small scale's arrival's own reading against its weights', a rank correlation "
             f"above {ARRIVAL_RHO_ABOVE:g}: it is {'-' if not np.isfinite(rho) else f'{rho:.2f}'}, so (W3) {w3}; (W4) "
             f"its median at 12 h above {ARRIVAL_LONG_ABOVE:g}: (W4) {w4}.\n\n"]
+
+
+START_GAIN_AT_LEAST = 0.2  # (V1): the cut start's gain in the 3 h weights' own reading
+START_SHARE = 0.9  # the start test's cut of the rates at the goal (the overlap-cut test's strongest share)
+
+
+@disk_cached
+def _start_cuts(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.start_cut at START_SHARE}} of a stage's Env 4 maps
+    after goal discovery and networks."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params = res.world_data[FLOW_WORLD], why._params(res)
+        for variant, seed in _mappings(res.trials):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            out[(variant, seed)] = {k: why.start_cut(ms, ms.place_rates(k), scales[k], world, params[variant],
+                                                     START_SHARE) for k in ms.scales}
+    return out
+
+
+def _readout_sources(results):
+    """[((maps file, networks file), {variant: its row's label})] of the readout and start tests:
+    the curve flows' mappings by their length, and the overlap study's strongest cut, alone and
+    size-matched, where their files are there."""
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if curve is None:
+        return []
+    here, cut = results / OVERLAP_STUDY, f"share {OVERLAP_CUT_SHARES[-1]:g}"
+    sources = [(curve, {v: f"{h:g} h" for v, h in curve_hours().items()})]
+    files = _overlap_cut_files(results)
+    if files is not None:
+        sources.append(((files[2], files[1]), {OVERLAP_CUT[-1]["name"]: cut}))
+    sized_maps, sized_nets = merged_file(here, "path_efficiency", "overlap_cut_sized_maps"), \
+        here / "exp1_overlap_cut_sized_networks.h5"
+    if sized_maps is not None and sized_nets.exists():
+        sources.append(((str(sized_maps), str(sized_nets)), {OVERLAP_CUT_SIZED[0]["name"]: f"{cut}, size-matched"}))
+    return sources
+
+
+def _row_order(labels):
+    """The readout and start tests' rows: the curve's lengths in order, then the cuts."""
+    return sorted((x for x in labels if x.endswith(" h")), key=lambda x: float(x[:-2])) + \
+        [x for x in labels if not x.endswith(" h")]
+
+
+def start_verdict(rows):
+    """(V1) and (V2) of the start test (docs/fidelity-why.md) over rows {label: {scale: ([stored
+    weights' readings], [the cut start's], [stored maps' readings], [the cut start's])}}; each
+    None without its row."""
+    med = lambda label, i: float(np.nanmedian(rows[label]["small"][i]))  # noqa: E731
+    cut = f"share {OVERLAP_CUT_SHARES[-1]:g}"
+    v1 = med("3 h", 1) - med("3 h", 0) >= START_GAIN_AT_LEAST if "3 h" in rows else None
+    v2 = med(cut, 3) > OVERLAP_CUT_READING_ABOVE if cut in rows else None
+    return [v1, v2]
+
+
+def start_test(results):
+    """The start test (the readout test's maps and networks): whether replaying from only the
+    strongest rates at the goal orders the shorter mappings' reward weights."""
+    sources = _readout_sources(results)
+    if not sources:
+        return []
+    rows = {}
+    for (maps, nets), labels in sources:
+        stored, fields = _readouts(maps, nets), _map_fields(maps)
+        for key, scales in _start_cuts(maps, nets).items():
+            if key[0] not in labels:
+                continue
+            for k, (weights, reading) in scales.items():
+                cell = rows.setdefault(labels[key[0]], {}).setdefault(k, ([], [], [], []))
+                for i, x in enumerate((stored[key][k][1], weights, fields[key][k][1], reading)):
+                    cell[i].append(x)
+    scales = list(next(iter(rows.values())))
+    med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
+    table = [[x] + [med(rows[x][k][i]) for k in scales for i in range(4)] for x in _row_order(rows)]
+    v1, v2 = (_verdict(x) for x in start_verdict(rows))
+    return ["#### The start test\n\n",
+            "The readout test's maps and networks, each scale's stored network replayed again (float64) from its "
+            f"rates at the goal cut at {START_SHARE:g} of their largest (the cells below set to 0), the update added "
+            "to the weights before the stored replay. Each mapping and scale, the median over the seeds of the "
+            "weights' own reading and the map's way-round reading, stored and from the cut start.\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in
+                                  ("weights", "weights, cut start", "map", "map, cut start")], table), "\n",
+            "The predictions of docs/fidelity-why.md (\"the start test\"), written before the computation: (V1) at "
+            "3 h the cut start raising the small scale's median weights' own reading by at least "
+            f"{START_GAIN_AT_LEAST:g}: (V1) {v1}; (V2) at the strongest cut its median map reading from the cut start "
+            f"above {OVERLAP_CUT_READING_ABOVE:g}: (V2) {v2}.\n\n"]
 
 
 def phase_test(results):

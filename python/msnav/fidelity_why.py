@@ -1350,6 +1350,30 @@ def field_pieces(rates, open_cells, least=FIELD_LEAST_CELLS):
     return out
 
 
+def initial_reward(net, params):
+    """The reward weights before a stored network's replay: its lasting weights less the update
+    of the replay from its rates at the goal (graph_replay, replay_update; float64), under the
+    variant's `params`."""
+    steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
+    d = graph_replay(net.adjacency_a, net.adjacency_b, net.activity["v"], steps, tau, norm)
+    return np.asarray(net.reward_lasting, float) - replay_update(d)
+
+
+def start_cut(ms, rates, net, world, params, share):
+    """The start test at one scale: the stored network `net` replayed again from its rates at
+    the goal cut at `share` of their largest (the cells below it set to 0), the update added to
+    initial_reward: (the weights' own reading, weight_reading; the reward map's, over the map
+    grid's place-cell `rates`, way_round_reading)."""
+    from .networks import reward_rates
+    v = np.asarray(net.activity["v"], float)
+    start = np.where(v >= share * v.max(), v, 0.0)
+    steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
+    w = initial_reward(net, params) + replay_update(graph_replay(net.adjacency_a, net.adjacency_b, start, steps,
+                                                                 tau, norm))
+    eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
+    return weight_reading(ms, rates, w, world), way_round_reading(ms, reward_rates(w, rates, eps, clamp), world)
+
+
 def replay_cut(ms, rates, net, world, params, rng, cut, pool):
     """The replay-cut tests at one scale of one mapping (docs/fidelity-why.md): the stored
     network `net` (networks.ScaleNetwork) replayed again from its rates at the goal with the
@@ -1363,7 +1387,7 @@ def replay_cut(ms, rates, net, world, params, rng, cut, pool):
     eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
     lasting = np.asarray(net.reward_lasting, float)
-    w0 = lasting - replay_update(graph_replay(net.adjacency_a, net.adjacency_b, net.activity["v"], steps, tau, norm))
+    w0 = initial_reward(net, params)
     reading = lambda w: way_round_reading(ms, reward_rates(w, rates, eps, clamp), world)  # noqa: E731
 
     def replayed(cells):

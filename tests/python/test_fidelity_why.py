@@ -4120,3 +4120,40 @@ class Readout(unittest.TestCase):
         self.assertEqual(verdicts, [False, False, False, False])
         self.assertAlmostEqual(rho, -1.0)
         self.assertEqual(fr.readout_verdict({"3 h": rows["3 h"]})[0], [None, None, None, None])
+
+    def test_the_start_cut_replays_from_the_strongest_rates_at_the_goal(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        from msnav.networks import reward_rates
+        params = {"replay_steps": 5, "replay_tau": 6.0, "replay_norm": "l2", "reward_epsilon": 1e-4,
+                  "reward_clamp": 1e6}
+        rng = np.random.default_rng(3)
+        n = 49
+        a, b = rng.uniform(0, 0.2, (n, n)), np.zeros((n, n))
+        v = np.zeros(n)
+        v[[45, 46, 47]] = [1.0, 0.5, 0.95]                 # the goal's cells, near (0, 2) and (1, 2)
+        w0 = rng.normal(0, 1e-4, n)
+        update = why.replay_update(why.graph_replay(a, b, v, 5, 6.0, "l2"))
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": v}, reward_lasting=w0 + update)
+        np.testing.assert_allclose(why.initial_reward(net, params), w0, atol=1e-15)
+        # share 0 replays the stored start: the stored weights' readings
+        lasting = w0 + update
+        self.assertEqual(why.start_cut(self.ms, self.rates, net, self.world, params, 0.0),
+                         (why.weight_reading(self.ms, self.rates, lasting, self.world),
+                          why.way_round_reading(self.ms, reward_rates(lasting, self.rates), self.world)))
+        # share 0.9 drops cell 46 (0.5 < 0.9): the same as replaying from (1, 0, 0.95) by hand
+        cut = v.copy()
+        cut[46] = 0.0
+        by_hand = w0 + why.replay_update(why.graph_replay(a, b, cut, 5, 6.0, "l2"))
+        self.assertEqual(why.start_cut(self.ms, self.rates, net, self.world, params, 0.9)[0],
+                         why.weight_reading(self.ms, self.rates, by_hand, self.world))
+
+    def test_the_start_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        rows = {"3 h": {"small": ([0.1, 0.1], [0.3, 0.4], [0.1], [0.2])},
+                "share 0.9": {"small": ([0.3], [0.5], [0.3], [0.45, 0.5])}}
+        self.assertEqual(fr.start_verdict(rows), [True, True])          # 0.35 - 0.1 >= 0.2; 0.475 > 0.4
+        rows["3 h"]["small"] = ([0.1, 0.1], [0.2, 0.25], [0.1], [0.2])  # a gain of 0.125
+        rows["share 0.9"]["small"] = ([0.3], [0.5], [0.3], [0.4])
+        self.assertEqual(fr.start_verdict(rows), [False, False])
+        self.assertEqual(fr.start_verdict({}), [None, None])
