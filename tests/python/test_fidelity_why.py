@@ -732,7 +732,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_mapping_curve_networks.h5",
                               "history/exp1_history_adjacency_strength_networks.h5",
                               "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
-                              "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5"])
+                              "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
+                              "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
                              ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
@@ -748,7 +749,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_mapping_curve_networks.h5",
                               "history/exp1_history_adjacency_strength_networks.h5",
                               "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
-                              "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5"])
+                              "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
+                              "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
@@ -764,12 +766,14 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_mapping_curve_networks.h5`, "
                           "`history/exp1_history_adjacency_strength_networks.h5`, "
                           "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`, "
-                          "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`.",
+                          "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
+                          "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
-                          "`--stage history_adjacency_strength`, `--stage history_curve_flows`, `--stage overlap_cut` "
-                          "and `--stage overlap_cut_maps` make them again", text)
+                          "`--stage history_adjacency_strength`, `--stage history_curve_flows`, `--stage overlap_cut`, "
+                          "`--stage overlap_cut_maps`, `--stage overlap_cut_sized` and `--stage overlap_cut_sized_maps` "
+                          "make them again", text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
             self.assertIn("scripts/fidelity --stage why", text)
             self.assertIn("`scripts/fidelity --stage all` does it all in one command", text)
