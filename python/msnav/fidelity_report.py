@@ -1710,6 +1710,7 @@ def why_section(root, results):
     parts.extend(size_matched_test(results))
     parts.extend(readout_test(results))
     parts.extend(start_test(results))
+    parts.extend(size_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5382,6 +5383,7 @@ def _overlap_cut_networks(nets_path, curve_nets_path):
     """{(variant, seed): (every scale's BVC-to-place-cell weights equal to the curve's 3 h
     mapping's of that seed, every array of every scale equal to it, {scale: its adjacency norm,
     A and B together (Frobenius)})} of the overlap-cut test's networks."""
+    from . import fidelity_why as why
     from .networks import load_networks
     base, out = LAST_COMMIT_MAPPINGS[0]["name"], {}
     with load_networks(nets_path) as nets, load_networks(curve_nets_path) as curve:
@@ -5390,8 +5392,7 @@ def _overlap_cut_networks(nets_path, curve_nets_path):
             fields = all(np.array_equal(mine[k].w_pb, theirs[k].w_pb) for k in mine)
             whole = fields and all(np.array_equal(getattr(mine[k], a), getattr(theirs[k], a)) for k in mine
                                    for a in ("adjacency_a", "adjacency_b", "reward", "reward_lasting"))
-            norms = {k: float(np.hypot(np.linalg.norm(np.asarray(n.adjacency_a, float)),
-                                       np.linalg.norm(np.asarray(n.adjacency_b, float)))) for k, n in mine.items()}
+            norms = {k: why.adjacency_norm(n) for k, n in mine.items()}
             out[(variant, seed)] = (fields, whole, norms)
     return out
 
@@ -5793,6 +5794,65 @@ def start_test(results):
             "3 h the cut start raising the small scale's median weights' own reading by at least "
             f"{START_GAIN_AT_LEAST:g}: (V1) {v1}; (V2) at the strongest cut its median map reading from the cut start "
             f"above {OVERLAP_CUT_READING_ABOVE:g}: (V2) {v2}.\n\n"]
+
+
+SIZE_GAIN_AT_LEAST = 0.2  # (Z1): the 12 h size's gain in the 3 h weights' own reading
+
+
+@disk_cached
+def _sized_replays(path, nets_path):
+    """{(variant, seed): {scale: (fidelity_why.replay_again with the adjacency times the ratio of
+    its seed's 12 h adjacency norm to its own, that ratio)}} of the curve flows' mappings."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    longest, out = last_commit_mapped(12)["name"], {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params = res.world_data[FLOW_WORLD], why._params(res)
+        for variant, seed in _mappings(res.trials):
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            long_scales = nets.network(FLOW_WORLD, root_seed=seed, variant=longest).scales
+            here = out[(variant, seed)] = {}
+            for k in ms.scales:
+                factor = why.adjacency_norm(long_scales[k]) / why.adjacency_norm(scales[k])
+                here[k] = (why.replay_again(ms, ms.place_rates(k), scales[k], world, params[variant], factor=factor),
+                           factor)
+    return out
+
+
+def size_test(results):
+    """The size test (the curve flows' maps and networks): whether 12 h's adjacency size alone
+    orders the shorter mappings' reward weights."""
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if curve is None:
+        return []
+    hours, stored, fields, sized = curve_hours(), _readouts(*curve), _map_fields(curve[0]), _sized_replays(*curve)
+    scales = list(next(iter(sized.values())))
+    rows, gain = [], None
+    med = lambda xs, digits=2: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.{digits}f}"  # noqa: E731
+    for h in sorted({hours[v] for v, _ in sized}):
+        keys = sorted(k for k in sized if hours[k[0]] == h)
+        cells = []
+        for s in scales:
+            columns = ([stored[k][s][1] for k in keys], [sized[k][s][0][0] for k in keys],
+                       [fields[k][s][1] for k in keys], [sized[k][s][0][1] for k in keys])
+            cells += [med([sized[k][s][1] for k in keys], 1)] + [med(c) for c in columns]
+            if h == 3 and s == "small":
+                gain = float(np.nanmedian(columns[1]) - np.nanmedian(columns[0]))
+        rows.append([f"{h:g} h"] + cells)
+    z1 = None if gain is None else gain >= SIZE_GAIN_AT_LEAST
+    return ["#### The size test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: each mapping's stored "
+            "networks replayed again (float64, from the stored rates at the goal) with each scale's adjacency "
+            "multiplied by the ratio of its seed's 12 h adjacency norm to its own, the update added to the weights "
+            "before the stored replay. Each length and scale, the median over the seeds of that ratio, and of the "
+            "weights' own reading and the map's way-round reading, stored and at the 12 h size.\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in
+                                  ("size ratio", "weights", "weights, 12 h size", "map", "map, 12 h size")], rows),
+            "\n",
+            "The prediction of docs/fidelity-why.md (\"the size test\"), written before the computation: (Z1) at "
+            "3 h the 12 h size raising the small scale's median weights' own reading by at least "
+            f"{SIZE_GAIN_AT_LEAST:g}: it gains {'-' if gain is None else f'{gain:.2f}'}, so (Z1) {_verdict(z1)}.\n\n"]
 
 
 def phase_test(results):

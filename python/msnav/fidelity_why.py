@@ -1359,19 +1359,31 @@ def initial_reward(net, params):
     return np.asarray(net.reward_lasting, float) - replay_update(d)
 
 
-def start_cut(ms, rates, net, world, params, share):
-    """The start test at one scale: the stored network `net` replayed again from its rates at
-    the goal cut at `share` of their largest (the cells below it set to 0), the update added to
+def replay_again(ms, rates, net, world, params, start=None, factor=1.0):
+    """The stored network `net` replayed again (graph_replay, float64) from `start` (its rates at
+    the goal unless given) with its adjacency times `factor`, the update added to
     initial_reward: (the weights' own reading, weight_reading; the reward map's, over the map
     grid's place-cell `rates`, way_round_reading)."""
     from .networks import reward_rates
-    v = np.asarray(net.activity["v"], float)
-    start = np.where(v >= share * v.max(), v, 0.0)
+    v = np.asarray(net.activity["v"], float) if start is None else start
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
-    w = initial_reward(net, params) + replay_update(graph_replay(net.adjacency_a, net.adjacency_b, start, steps,
-                                                                 tau, norm))
+    a, b = (factor * np.asarray(m, float) for m in (net.adjacency_a, net.adjacency_b))
+    w = initial_reward(net, params) + replay_update(graph_replay(a, b, v, steps, tau, norm))
     eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
     return weight_reading(ms, rates, w, world), way_round_reading(ms, reward_rates(w, rates, eps, clamp), world)
+
+
+def start_cut(ms, rates, net, world, params, share):
+    """The start test at one scale: replay_again from the stored rates at the goal cut at
+    `share` of their largest (the cells below it set to 0)."""
+    v = np.asarray(net.activity["v"], float)
+    return replay_again(ms, rates, net, world, params, start=np.where(v >= share * v.max(), v, 0.0))
+
+
+def adjacency_norm(net):
+    """A scale's adjacency norm: A and B together (Frobenius), in float64."""
+    return float(np.hypot(np.linalg.norm(np.asarray(net.adjacency_a, float)),
+                          np.linalg.norm(np.asarray(net.adjacency_b, float))))
 
 
 def replay_cut(ms, rates, net, world, params, rng, cut, pool):

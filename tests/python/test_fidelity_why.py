@@ -4161,3 +4161,22 @@ class Readout(unittest.TestCase):
         rows["share 0.9"]["small"] = ([0.3], [0.5], [0.3], [0.4])
         self.assertEqual(fr.start_verdict(rows), [False, False])
         self.assertEqual(fr.start_verdict({}), [None, None])
+
+    def test_the_sized_replay_multiplies_the_adjacency(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        self.assertAlmostEqual(why.adjacency_norm(SimpleNamespace(adjacency_a=np.array([[3.0]]),
+                                                                  adjacency_b=np.array([[0.0, 4.0]]))), 5.0)
+        params = {"replay_steps": 4, "replay_tau": 6.0, "replay_norm": "linf", "reward_epsilon": 1e-4,
+                  "reward_clamp": 1e6}
+        rng = np.random.default_rng(5)
+        a, b = rng.uniform(0, 0.1, (49, 49)), rng.uniform(-0.05, 0.05, (49, 49))
+        v = np.zeros(49)
+        v[[45, 46]] = [1.0, 0.6]
+        w0 = rng.normal(0, 1e-4, 49)
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": v},
+                              reward_lasting=w0 + why.replay_update(why.graph_replay(a, b, v, 4, 6.0, "linf")))
+        # factor 3: the replay of 3 A and 3 B from the same start, added to the same initial weights
+        by_hand = w0 + why.replay_update(why.graph_replay(3 * a, 3 * b, v, 4, 6.0, "linf"))
+        self.assertEqual(why.replay_again(self.ms, self.rates, net, self.world, params, factor=3.0)[0],
+                         why.weight_reading(self.ms, self.rates, by_hand, self.world))
