@@ -5615,6 +5615,16 @@ READOUT_GAP_AT_LEAST = 0.2  # (W2): the weights' own reading over the map's at t
 ARRIVAL_RHO_ABOVE, ARRIVAL_LONG_ABOVE = 0.8, 0.6  # (W3): against the weights' over the curve; (W4): at 12 h
 
 
+def _mapping_scales(res, nets):
+    """(variant, seed, its Env 4 map set, its network's scales, its variant's params) of each
+    mapping in an open result file with maps after goal discovery and its open network file."""
+    from . import fidelity_why as why
+    params = why._params(res)
+    for variant, seed in _mappings(res.trials):
+        yield (variant, seed, res.map_set(FLOW_WORLD, variant=variant, root_seed=seed),
+               nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, params[variant])
+
+
 @disk_cached
 def _readouts(path, nets_path):
     """{(variant, seed): {scale: (its ideal readout, its weights' own reading, its replay's
@@ -5625,16 +5635,14 @@ def _readouts(path, nets_path):
     from .networks import load_networks
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params = res.world_data[FLOW_WORLD], why._params(res)
-        for variant, seed in _mappings(res.trials):
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
-            eps, clamp = float(params[variant]["reward_epsilon"]), float(params[variant]["reward_clamp"])
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, params in _mapping_scales(res, nets):
+            eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
             here = out[(variant, seed)] = {}
             for k in ms.scales:
                 rates, net = ms.place_rates(k), scales[k]
                 arrival = why.replay_arrival(net.adjacency_a, net.adjacency_b, net.activity["v"],
-                                             int(params[variant]["replay_steps"]))
+                                             int(params["replay_steps"]))
                 here[k] = (why.ideal_readout(ms, rates, world, eps, clamp),
                            why.weight_reading(ms, rates, net.reward, world),
                            why.weight_reading(ms, rates, -arrival.astype(float), world))
@@ -5718,12 +5726,10 @@ def _start_cuts(path, nets_path):
     from .networks import load_networks
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params = res.world_data[FLOW_WORLD], why._params(res)
-        for variant, seed in _mappings(res.trials):
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
-            out[(variant, seed)] = {k: why.start_cut(ms, ms.place_rates(k), scales[k], world, params[variant],
-                                                     START_SHARE) for k in ms.scales}
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, params in _mapping_scales(res, nets):
+            out[(variant, seed)] = {k: why.start_cut(ms, ms.place_rates(k), scales[k], world, params, START_SHARE)
+                                    for k in ms.scales}
     return out
 
 
@@ -5807,16 +5813,13 @@ def _sized_replays(path, nets_path):
     from .networks import load_networks
     longest, out = last_commit_mapped(12)["name"], {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params = res.world_data[FLOW_WORLD], why._params(res)
-        for variant, seed in _mappings(res.trials):
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, params in _mapping_scales(res, nets):
             long_scales = nets.network(FLOW_WORLD, root_seed=seed, variant=longest).scales
             here = out[(variant, seed)] = {}
             for k in ms.scales:
                 factor = why.adjacency_norm(long_scales[k]) / why.adjacency_norm(scales[k])
-                here[k] = (why.replay_again(ms, ms.place_rates(k), scales[k], world, params[variant], factor=factor),
-                           factor)
+                here[k] = (why.replay_again(ms, ms.place_rates(k), scales[k], world, params, factor=factor), factor)
     return out
 
 

@@ -329,6 +329,21 @@ def probe_stage(variants, label, networks=False):
                  seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="history", label=label, networks=networks)
 
 
+def overlap_stages(name, what, test):
+    """The overlap study's pair of stages for the variants `name` names (stage_variants):
+    `name`, Env 4 with 20 first attempts and its networks (tracked, but for the networks), and
+    `name`_maps, the multiscale agent's trial 0 of the same mappings with the maps after goal
+    discovery, read from its networks (untracked), at LAST_COMMIT_PROBE_SEEDS and the finals'
+    name. what, test: the run table's words for its variants and its test."""
+    first = Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, name, seeds=LAST_COMMIT_PROBE_SEEDS,
+                  name="final", study="overlap", networks=True,
+                  label=f"full mapping, Env 4, {what}, first attempts, with networks ({test}, no source)")
+    maps = first._replace(sizes=CURVE_FLOWS, networks=False, networks_from=name, paths=True, tracked=False,
+                          label=f"full mapping, Env 4, {test}'s mappings, the multiscale agent's trial 0 with the "
+                                "maps after goal discovery (its maps, no source)")
+    return {name: first, f"{name}_maps": maps}
+
+
 BOTH = lambda sizes: {kind: (sizes[kind], None) for kind in SHORT}  # noqa: E731
 # In the order --stage all runs them, and the report's run table lists them. The screen,
 # replay and own stages, at reduced size, replace a timed-out trial 3 times at most; the
@@ -469,26 +484,10 @@ STAGES = {
                                  label="full mapping of 1 to 12 h per phase, Env 4, the last commit's multiscale "
                                        "agent's trial 0 with decisions, maps and networks (the curve's static-flow "
                                        "test, no source but 3 h)"),
-    "overlap_cut": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, "overlap_cut",
-                         seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="overlap", networks=True,
-                         label="full mapping, Env 4, the last commit's profile mapped 3 h with the adjacency rule "
-                               "seeing only each step's strongest rates and uncut, first attempts, with networks "
-                               "(the overlap-cut test, no source)"),
-    "overlap_cut_maps": Stage(CURVE_FLOWS, 0, "overlap_cut", seeds=LAST_COMMIT_PROBE_SEEDS, name="final",
-                              study="overlap", paths=True, tracked=False, networks_from="overlap_cut",
-                              label="full mapping, Env 4, the overlap-cut test's mappings, the "
-                                    "multiscale agent's trial 0 with the maps after goal discovery (its maps, no "
-                                    "source)"),
-    "overlap_cut_sized": Stage({"path_efficiency": ({"worlds": ENV4, "trials": 20}, None)}, 0, "overlap_cut_sized",
-                               seeds=LAST_COMMIT_PROBE_SEEDS, name="final", study="overlap", networks=True,
-                               label="full mapping, Env 4, the overlap-cut test's strongest cut with each scale's "
-                                     "adjacency rate raised to its uncut size, first attempts, with networks (the "
-                                     "size-matched cut, no source)"),
-    "overlap_cut_sized_maps": Stage(CURVE_FLOWS, 0, "overlap_cut_sized", seeds=LAST_COMMIT_PROBE_SEEDS,
-                                    name="final", study="overlap", paths=True, tracked=False,
-                                    networks_from="overlap_cut_sized",
-                                    label="full mapping, Env 4, the size-matched cut's mappings, the multiscale "
-                                          "agent's trial 0 with the maps after goal discovery (its maps, no source)"),
+    **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
+                                    "each step's strongest rates and uncut", "the overlap-cut test"),
+    **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
+                                          "raised to its uncut size", "the size-matched cut"),
     "loop_detector_final": Stage(BOTH(FULL), 10, "loop_detector_only", name="final", study="loops",
                                  label="full, the authors' loop detector on the finals' trials"),
 }
