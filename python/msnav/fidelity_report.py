@@ -4428,6 +4428,12 @@ CODE_TURN_RATE = 2 * 0.031 * 8 / 0.271756  # rad/s: its odometry's rate at 8 rad
 TURN_SEEN_DEG, TURN_TOLERANCE_DEG = 0.5, 0.25  # a turn between two steps; msnav's turn tolerance
 
 
+def _by_length(views, hours):
+    """[(hours per phase, the values of `views` {(variant, seed): value} at the mappings of that
+    length, hours: {variant: its hours})], the shortest length first."""
+    return [(h, [x for (v, _), x in views.items() if hours[v] == h]) for h in sorted({hours[v] for v, _ in views})]
+
+
 def curve_hours():
     """{variant: its hours per phase} of the mapping-length curve (LAST_COMMIT_CURVE)."""
     return {v["name"]: v["set"]["mapping.oja_hours"] for v in LAST_COMMIT_CURVE}
@@ -4895,8 +4901,7 @@ def curve_fields_test(results):
     goal = {k: sum(f[0] == "goal" for f in fl[4]) for k, fl in flows.items()}
     scales = list(next(iter(fields.values())))
     rows = []
-    for h in sorted({hours[v] for v, _ in fields}):
-        here = [f for (v, _), f in fields.items() if hours[v] == h]
+    for h, here in _by_length(fields, hours):
         rows.append([f"{h:g}"] + [_median_range([100 * f[k][0] for f in here]) + "%" for k in scales]
                     + [_median_range([f[k][1] for f in here], 2) for k in scales])
     (g1, g2, g3), rho = curve_fields_verdict(fields, goal, hours)
@@ -4937,8 +4942,7 @@ def _share_rows(fields, hours, index):
     """(scales, rows) of a table of the curve's map measures: each length, the median over the
     seeds (range) of each scale's element `index` of _map_fields, as a percentage."""
     scales, rows = list(next(iter(fields.values()))), []
-    for h in sorted({hours[v] for v, _ in fields}):
-        here = [f for (v, _), f in fields.items() if hours[v] == h]
+    for h, here in _by_length(fields, hours):
         rows.append([f"{h:g}"] + [_median_range([100 * f[k][index] for f in here]) + "%" for k in scales])
     return scales, rows
 
@@ -5049,8 +5053,7 @@ def _cut_rows(cuts, hours, share=False):
     """A replay-cut table's rows: each length and scale, the medians over the seeds (range) of
     the cut cells (and their share, given `share`) and of the four readings."""
     scales, rows = list(next(iter(cuts.values()))), []
-    for h in sorted({hours[v] for v, _ in cuts}):
-        here = [c for (v, _), c in cuts.items() if hours[v] == h]
+    for h, here in _by_length(cuts, hours):
         for k in scales:
             rows.append([f"{h:g}", k] + ([_median_range([100 * c[k]["share"] for c in here]) + "%"] if share else [])
                         + [_median_range([c[k]["cells"] for c in here])]
@@ -5129,8 +5132,7 @@ def front_test(results):
         return []
     fronts, hours = _graph_views(files)[0], curve_hours()
     scales, rows = list(next(iter(fronts.values()))), []
-    for h in sorted({hours[v] for v, _ in fronts}):
-        here = [f for (v, _), f in fronts.items() if hours[v] == h]
+    for h, here in _by_length(fronts, hours):
         rows.append([f"{h:g}"] + [_median_range([f[k][i] for f in here if np.isfinite(f[k][i])], 2)
                                   for k in scales for i in (0, 1)])
     (a1, a2), rho = front_verdict(fronts, hours)
@@ -5174,8 +5176,7 @@ def edge_test(results):
         return []
     (fronts, edges, _), hours = _graph_views(files), curve_hours()
     scales, rows = list(next(iter(edges.values()))), []
-    for h in sorted({hours[v] for v, _ in edges}):
-        here = [e for (v, _), e in edges.items() if hours[v] == h]
+    for h, here in _by_length(edges, hours):
         rows.append([f"{h:g}"] + [_median_range([e[k][i] for e in here if np.isfinite(e[k][i])], 1)
                                   for k in scales for i in (0, 1)])
     (e1, e2, e3), rho = edge_verdict(edges, fronts, hours)
@@ -5218,8 +5219,7 @@ def spill_test(results):
         return []
     edges, hours = _graph_views(files)[1], curve_hours()
     scales, rows = list(next(iter(edges.values()))), []
-    for h in sorted({hours[v] for v, _ in edges}):
-        here = [e for (v, _), e in edges.items() if hours[v] == h]
+    for h, here in _by_length(edges, hours):
         rows.append([f"{h:g}"] + [_median_range([100 * e[k][2] for e in here if np.isfinite(e[k][2])]) + "%"
                                   for k in scales])
     (l1, l2), rho = spill_verdict(edges, hours)
@@ -5257,8 +5257,7 @@ def overlap_test(results):
         return []
     (_, edges, overlaps), hours = _graph_views(files), curve_hours()
     scales, rows = list(next(iter(overlaps.values()))), []
-    for h in sorted({hours[v] for v, _ in overlaps}):
-        here = [(overlaps[k], edges[k]) for k in overlaps if hours[k[0]] == h]
+    for h, here in _by_length({k: (overlaps[k], edges[k]) for k in overlaps}, hours):
         rows.append([f"{h:g}"] + [_median_range([pair[i][k] if i == 0 else pair[1][k][1] for pair in here], 1)
                                   for k in scales for i in (0, 1)])
     (o1, o2), rho = overlap_verdict(overlaps, edges, hours)
