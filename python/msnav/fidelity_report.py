@@ -1711,6 +1711,7 @@ def why_section(root, results):
     parts.extend(readout_test(results))
     parts.extend(start_test(results))
     parts.extend(size_test(results))
+    parts.extend(far_link_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5855,6 +5856,91 @@ def size_test(results):
             "The prediction of docs/fidelity-why.md (\"the size test\"), written before the computation: (Z1) at "
             "3 h the 12 h size raising the small scale's median weights' own reading by at least "
             f"{SIZE_GAIN_AT_LEAST:g}: it gains {'-' if gain is None else f'{gain:.2f}'}, so (Z1) {_verdict(z1)}.\n\n"]
+
+
+@disk_cached
+def _far_links(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.far_link_replay}} of the curve flows' mappings."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, params in _mapping_scales(res, nets):
+            out[(variant, seed)] = {k: why.far_link_replay(ms, ms.place_rates(k), scales[k], world, params)
+                                    for k in ms.scales}
+    return out
+
+
+FAR_SPREAD_AT_LEAST = 0.9  # (F1): the stored update's rank correlation with the two-step spread
+FAR_BETTER_SEEDS = 5       # (F3): seeds of 6 at each length from 3 h on where the near links read better
+
+
+def far_link_verdict(rows):
+    """(F1)-(F5) of the far-link test (docs/fidelity-why.md) over rows {hours: {scale: {"spread",
+    "weights", "map", "stored", "stored map": [values over the seeds]}}} ("stored": the stored
+    weights' own reading, "stored map": the stored map's way-round reading; "weights", "map":
+    the near-link replay's), each None without its rows."""
+    med = lambda h, k, what: float(np.nanmedian(rows[h][k][what]))  # noqa: E731
+    spread = [med(h, k, "spread") for h in rows for k in rows[h]]
+    f1 = all(x >= FAR_SPREAD_AT_LEAST for x in spread) if spread else None
+    both = 3 in rows and 12 in rows
+    f2 = med(3, "small", "weights") >= med(12, "small", "stored") if both else None
+    longer = [h for h in rows if h >= 3]
+    f3 = all(sum(n > o for n, o in zip(rows[h]["small"]["weights"], rows[h]["small"]["stored"])) >= FAR_BETTER_SEEDS
+             for h in longer) if longer else None
+    f4 = med(3, "medium", "weights") >= med(12, "medium", "stored") if both else None
+    f5 = med(3, "small", "map") >= med(12, "small", "stored map") if both else None
+    return [f1, f2, f3, f4, f5]
+
+
+def far_link_test(results):
+    """The far-link test (the curve flows' maps and networks): whether the replay's weights are
+    its two-step spread, and whether the 3 h weights read the way round with the far links
+    left out of the replay."""
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if curve is None:
+        return []
+    from . import fidelity_why as why
+    hours, stored, fields, far = curve_hours(), _readouts(*curve), _map_fields(curve[0]), _far_links(*curve)
+    rows = {}
+    for (v, seed), scales in sorted(far.items(), key=lambda x: x[0][1]):
+        for k, x in scales.items():
+            cell = rows.setdefault(hours[v], {}).setdefault(k, {})
+            for what, value in (("spread", x["spread"]), ("kept", x["kept"]), ("diameter", x["diameter"]),
+                                ("stored", stored[(v, seed)][k][1]), ("weights", x["weights"]),
+                                ("stored map", fields[(v, seed)][k][1]), ("map", x["map"])):
+                cell.setdefault(what, []).append(value)
+    scales = list(next(iter(rows.values())))
+    med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
+    columns = ("diameter", "kept", "spread", "stored", "weights", "stored map", "map")
+    table = [[f"{h:g} h"] + [med(rows[h][k][c]) for k in scales for c in columns] for h in sorted(rows)]
+    f1, f2, f3, f4, f5 = (_verdict(x) for x in far_link_verdict(rows))
+    better = {h: sum(n > o for n, o in zip(rows[h]["small"]["weights"], rows[h]["small"]["stored"]))
+              for h in sorted(rows) if h >= 3}
+    return ["#### The far-link test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: each mapping's stored "
+            "networks replayed again (float64, from the stored rates at the goal, the update added to the weights "
+            "before the stored replay) with the replay's matrix kept only between cells whose places (each cell's "
+            f"map cell of largest rate) lie within {why.NEAR_LINK_DIAMETERS:g} of the scale's median field diameters "
+            "(the circle as large as a half-maximum field, that mapping and scale) of each other. Each length and "
+            "scale, the median over the seeds of: that diameter (m); the share of the replay matrix's positive mass "
+            "the near links keep; the rank correlation, over the cells with a field placed on the start's side, "
+            "between the stored replay's update and its two-step spread M tanh(max(0, M v_goal + v_goal)); the "
+            "weights' own reading, stored and with the near links only; and the map's way-round reading, stored and "
+            "with the near links only.\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in
+                                  ("diameter", "kept", "two-step", "weights", "weights, near links", "map",
+                                   "map, near links")], table),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the far-link test\"), written before the computation: (F1) at "
+            f"every length and scale the two-step spread's rank correlation at least {FAR_SPREAD_AT_LEAST:g}: (F1) "
+            f"{f1}; (F2) at 3 h the near links' small weights reading at least as well as 12 h's stored ones: (F2) "
+            f"{f2}; (F3) from 3 h on, the near links reading better than the stored small weights at "
+            f"{FAR_BETTER_SEEDS} seeds or more at each length (" +
+            ", ".join(f"{h:g} h: {n} of {len(rows[h]['small']['weights'])}" for h, n in better.items()) +
+            f"): (F3) {f3}; (F4) the same as (F2) at the medium scale: (F4) {f4}; (F5) at 3 h the near links' small "
+            f"map reading at least as well as 12 h's stored small map: (F5) {f5}.\n\n"]
 
 
 def phase_test(results):

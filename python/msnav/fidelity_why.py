@@ -302,17 +302,20 @@ def replay_matrix(adjacency_a, adjacency_b):
     return np.max([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)], axis=0)
 
 
-def graph_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, cut=None):
+def graph_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, cut=None, links=None):
     """The graph replay's accumulator D from the rates at the goal `v_goal` (model/reward_cells.cpp,
     replay_through_graph and replay_accumulator, in float64): vbar(0) = v_goal, vbar(t+1) =
     tanh(max(0, M vbar(t) + vbar(t))) with M = max over the basis headings of the adjacency,
     D = sum over t < steps of exp(-t / tau) vbar(t) / |vbar(t)| (norm "l2" or "linf"; a zero
     vbar adds nothing). `cut` (an n_place mask): those cells' rows and columns of M set to 0,
-    so the replay cannot pass through them."""
+    so the replay cannot pass through them. `links` (an n_place x n_place mask): M kept only
+    where it is set."""
     m = replay_matrix(adjacency_a, adjacency_b)
     if cut is not None:
         m[cut, :] = 0.0
         m[:, cut] = 0.0
+    if links is not None:
+        m = np.where(links, m, 0.0)
     vbar, d = np.asarray(v_goal, float), np.zeros(len(v_goal))
     for t in range(steps):
         size = np.linalg.norm(vbar) if norm == "l2" else np.max(np.abs(vbar))
@@ -1359,16 +1362,16 @@ def initial_reward(net, params):
     return np.asarray(net.reward_lasting, float) - replay_update(d)
 
 
-def replay_again(ms, rates, net, world, params, start=None, factor=1.0):
+def replay_again(ms, rates, net, world, params, start=None, factor=1.0, links=None):
     """The stored network `net` replayed again (graph_replay, float64) from `start` (its rates at
-    the goal unless given) with its adjacency times `factor`, the update added to
-    initial_reward: (the weights' own reading, weight_reading; the reward map's, over the map
-    grid's place-cell `rates`, way_round_reading)."""
+    the goal unless given) with its adjacency times `factor` and only its `links` (graph_replay;
+    all unless given), the update added to initial_reward: (the weights' own reading,
+    weight_reading; the reward map's, over the map grid's place-cell `rates`, way_round_reading)."""
     from .networks import reward_rates
     v = np.asarray(net.activity["v"], float) if start is None else start
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
     a, b = (factor * np.asarray(m, float) for m in (net.adjacency_a, net.adjacency_b))
-    w = initial_reward(net, params) + replay_update(graph_replay(a, b, v, steps, tau, norm))
+    w = initial_reward(net, params) + replay_update(graph_replay(a, b, v, steps, tau, norm, links=links))
     eps, clamp = float(params["reward_epsilon"]), float(params["reward_clamp"])
     return weight_reading(ms, rates, w, world), way_round_reading(ms, reward_rates(w, rates, eps, clamp), world)
 
@@ -1378,6 +1381,50 @@ def start_cut(ms, rates, net, world, params, share):
     `share` of their largest (the cells below it set to 0)."""
     v = np.asarray(net.activity["v"], float)
     return replay_again(ms, rates, net, world, params, start=np.where(v >= share * v.max(), v, 0.0))
+
+
+def two_step_spread(adjacency_a, adjacency_b, v_goal):
+    """The far-link test's two-step spread of the graph replay from `v_goal`: M vbar(1), with
+    vbar(1) = tanh(max(0, M v_goal + v_goal)) and M the replay's matrix (replay_matrix)."""
+    m = replay_matrix(adjacency_a, adjacency_b)
+    v = np.asarray(v_goal, float)
+    return m @ np.tanh(np.maximum(0.0, m @ v + v))
+
+
+NEAR_LINK_DIAMETERS = 2.0  # the far-link test: links kept between cells within this many field diameters
+
+
+def near_links(ms, rates, diameters=NEAR_LINK_DIAMETERS):
+    """The far-link test's near links of a mapping's scale: (an n_place x n_place mask of the
+    pairs of cells whose places (each cell's map cell of largest rate, of `rates`, n_place x ny x
+    nx) lie within `diameters` times the median field diameter of each other, that median
+    diameter (m): over the cells with a field, of the circle as large as its half-maximum field,
+    field_areas)."""
+    place, _, _ = _places(ms, rates)
+    area = field_areas(rates, np.isfinite(np.asarray(rates, float)).all(axis=0))
+    diameter = float(np.median(2.0 * np.sqrt(area[area > 0] / np.pi)))
+    d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
+    return d <= diameters * diameter, diameter
+
+
+def far_link_replay(ms, rates, net, world, params, diameters=NEAR_LINK_DIAMETERS):
+    """The far-link test at one scale of one mapping: {"spread": the rank correlation over the
+    cells with a field placed on the start's side between the stored replay's update (recomputed,
+    graph_replay) and the two-step spread (two_step_spread), "weights", "map": replay_again with
+    only the near links (near_links), "kept": the share of the replay matrix's positive mass
+    between cells with a field that those links keep, "diameter": the median field diameter}."""
+    steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
+    v = np.asarray(net.activity["v"], float)
+    update = graph_replay(net.adjacency_a, net.adjacency_b, v, steps, tau, norm)
+    spread = two_step_spread(net.adjacency_a, net.adjacency_b, v)
+    _, place, active = _way_round_closeness(ms, rates, world)
+    keep = active & on_start_side(place, world)
+    links, diameter = near_links(ms, rates, diameters)
+    m = np.maximum(replay_matrix(net.adjacency_a, net.adjacency_b), 0.0)[np.ix_(active, active)]
+    weights, reward_map = replay_again(ms, rates, net, world, params, links=links)
+    return {"spread": _rank_correlation(update[keep], spread[keep]), "weights": weights, "map": reward_map,
+            "kept": float(m[links[np.ix_(active, active)]].sum() / m.sum()) if m.sum() > 0 else np.nan,
+            "diameter": diameter}
 
 
 def adjacency_norm(net):

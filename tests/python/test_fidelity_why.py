@@ -4162,6 +4162,73 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.start_verdict(rows), [False, False])
         self.assertEqual(fr.start_verdict({}), [None, None])
 
+    def test_the_two_step_spread_is_two_hops_of_the_replay(self):
+        from msnav import fidelity_why as why
+        # a chain 0 -> 1 -> 2 (M[i][j] from j to i; B = 0, so M = A): M v = (0, 1, 0), plus v and
+        # through tanh (t, t, 0) with t = tanh(1), and M of that (0, t, t)
+        a = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+        t = np.tanh(1.0)
+        np.testing.assert_allclose(why.two_step_spread(a, np.zeros((3, 3)), np.array([1.0, 0, 0])), [0.0, t, t])
+        # graph_replay's links keep M where set: with the link 1 -> 2 left out, the spread stops at 1
+        links = np.array([[1, 1, 1], [1, 1, 1], [1, 0, 1]], bool)
+        d = why.graph_replay(a, np.zeros((3, 3)), np.array([1.0, 0, 0]), 3, 6.0, "linf", links=links)
+        self.assertEqual(d[2], 0.0)
+        self.assertGreater(d[1], 0.0)
+
+    def test_the_near_links_join_the_places_within_the_field_diameters(self):
+        from msnav import fidelity_why as why
+        # each field is one map cell, of the 0.25 m map's area (field_areas): a diameter of
+        # 2 sqrt(0.0625 / pi) m; 1.5 m of it keeps the eight neighbours (1 and 1.41 m) and not 2 m
+        one = 2 * np.sqrt(0.0625 / np.pi)
+        links, diameter = why.near_links(self.ms, self.rates, 1.5 / one)
+        self.assertAlmostEqual(diameter, one)
+        centre = 3 * 7 + 3
+        self.assertEqual(links[centre].sum(), 9)              # itself and its eight neighbours
+        self.assertTrue(links[centre, centre + 8] and not links[centre, centre + 2])
+        np.testing.assert_array_equal(links, links.T)
+
+    def test_the_far_link_replay_keeps_the_near_links_only(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        params = {"replay_steps": 4, "replay_tau": 6.0, "replay_norm": "l2", "reward_epsilon": 1e-4,
+                  "reward_clamp": 1e6}
+        rng = np.random.default_rng(7)
+        a, b = rng.uniform(0, 0.1, (49, 49)), np.zeros((49, 49))
+        v = np.zeros(49)
+        v[[45, 46]] = [1.0, 0.7]
+        w0 = rng.normal(0, 1e-4, 49)
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": v},
+                              reward_lasting=w0 + why.replay_update(why.graph_replay(a, b, v, 4, 6.0, "l2")))
+        # links wider than the map keep every link: the stored weights again, all the mass kept
+        whole = why.far_link_replay(self.ms, self.rates, net, self.world, params, diameters=100.0)
+        self.assertEqual(whole["weights"], why.weight_reading(self.ms, self.rates, net.reward_lasting, self.world))
+        self.assertAlmostEqual(whole["kept"], 1.0)
+        # the eight neighbours' links only: the replay by hand through A kept there, and their share of A
+        one = 2 * np.sqrt(0.0625 / np.pi)
+        near = why.far_link_replay(self.ms, self.rates, net, self.world, params, diameters=1.5 / one)
+        links, _ = why.near_links(self.ms, self.rates, 1.5 / one)
+        by_hand = w0 + why.replay_update(why.graph_replay(np.where(links, a, 0.0), b, v, 4, 6.0, "l2"))
+        self.assertEqual(near["weights"], why.weight_reading(self.ms, self.rates, by_hand, self.world))
+        self.assertAlmostEqual(near["kept"], a[links].sum() / a.sum())
+        self.assertLess(near["kept"], 0.25)                 # at most 9 of 49 links a cell
+
+    def test_the_far_link_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        cell = lambda spread, stored, weights, stored_map, reading: {  # noqa: E731
+            "spread": spread, "stored": stored, "weights": weights, "stored map": stored_map, "map": reading}
+        rows = {3: {"small": cell([0.95] * 6, [0.1] * 6, [0.8] * 6, [0.1] * 6, [0.7] * 6),
+                    "medium": cell([0.92] * 6, [0.1] * 6, [0.6] * 6, [0.2] * 6, [0.5] * 6)},
+                12: {"small": cell([0.99] * 6, [0.75] * 6, [0.9] * 5 + [0.7], [0.7] * 6, [0.9] * 6),
+                     "medium": cell([0.9] * 6, [0.6] * 6, [0.8] * 6, [0.6] * 6, [0.8] * 6)}}
+        self.assertEqual(fr.far_link_verdict(rows), [True, True, True, True, True])
+        rows[3]["medium"]["spread"] = [0.85] * 6            # one scale's spread below 0.9
+        rows[12]["small"]["weights"] = [0.9] * 4 + [0.7] * 2  # better at 4 seeds of 6 only
+        rows[3]["medium"]["weights"] = [0.5] * 6            # below 12 h's stored 0.6
+        rows[3]["small"]["map"] = [0.65] * 6                # below 12 h's stored map 0.7
+        rows[3]["small"]["weights"] = [0.7] * 6             # below 12 h's stored 0.75
+        self.assertEqual(fr.far_link_verdict(rows), [False, False, False, False, False])
+        self.assertEqual(fr.far_link_verdict({}), [None, None, None, None, None])
+
     def test_the_sized_replay_multiplies_the_adjacency(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
