@@ -1712,6 +1712,7 @@ def why_section(root, results):
     parts.extend(start_test(results))
     parts.extend(size_test(results))
     parts.extend(far_link_test(results))
+    parts.extend(near_flow_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5872,6 +5873,39 @@ def _far_links(path, nets_path):
     return out
 
 
+NEAR_FLOW_HOURS = (3, 12)  # the near-link flow test's mapping lengths
+
+
+@disk_cached
+def _near_flows(path, nets_path):
+    """{(variant, seed): {"weights", "whole": fidelity_why.static_flow from flow_starts}} of the
+    curve flows' NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as
+    _curve_flows fuses them, each scale's network fidelity_why.near_link_network: "weights" with
+    its preplay through the stored adjacency, "whole" through the near links."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        steps = {int(p["decision_steps"]) for p in params.values()}
+        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
+        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours[variant] not in NEAR_FLOW_HOURS:
+                continue
+            p = params[variant]
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+            here = out[(variant, seed)] = {}
+            for name, preplay in (("weights", False), ("whole", True)):
+                q = [why.PreplayGrid(ms.place_rates(k), why.near_link_network(ms, ms.place_rates(k), scales[k], p,
+                                                                              preplay),
+                                     float(p["reward_epsilon"]), float(p["reward_clamp"]))
+                     for k in res.strategy_scales(variant, strategy)]
+                here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+    return out
+
+
 FAR_SPREAD_AT_LEAST = 0.9  # (F1): the stored update's rank correlation with the two-step spread
 FAR_BETTER_SEEDS = 5       # (F3): seeds of 6 at each length from 3 h on where the near links read better
 
@@ -5916,6 +5950,7 @@ def far_link_test(results):
     columns = ("diameter", "kept", "spread", "stored", "weights", "stored map", "map")
     table = [[f"{h:g} h"] + [med(rows[h][k][c]) for k in scales for c in columns] for h in sorted(rows)]
     f1, f2, f3, f4, f5 = (_verdict(x) for x in far_link_verdict(rows))
+    cuts = _far_link_cuts(results, scales)
     better = {h: sum(n > o for n, o in zip(rows[h]["small"]["weights"], rows[h]["small"]["stored"]))
               for h in sorted(rows) if h >= 3}
     return ["#### The far-link test\n\n",
@@ -5940,7 +5975,91 @@ def far_link_test(results):
             f"{FAR_BETTER_SEEDS} seeds or more at each length (" +
             ", ".join(f"{h:g} h: {n} of {len(rows[h]['small']['weights'])}" for h, n in better.items()) +
             f"): (F3) {f3}; (F4) the same as (F2) at the medium scale: (F4) {f4}; (F5) at 3 h the near links' small "
-            f"map reading at least as well as 12 h's stored small map: (F5) {f5}.\n\n"]
+            f"map reading at least as well as 12 h's stored small map: (F5) {f5}.\n\n"] + cuts
+
+
+def _far_link_cuts(results, scales):
+    """The far-link test's second table, not predicted: the overlap study's maps stages (the 3 h
+    mapping uncut, each share and the size-matched cut), each mapping's medians over the seeds
+    of the near links' kept mass, the stored weights' own reading and the near-link replay's."""
+    here = results / OVERLAP_STUDY
+    stages = [("overlap_cut_maps", "exp1_overlap_cut_networks.h5"),
+              ("overlap_cut_sized_maps", "exp1_overlap_cut_sized_networks.h5")]
+    labels = {OVERLAP_CUT[0]["name"]: "3 h, uncut",
+              **{v["name"]: f"share {x:g}" for v, x in zip(OVERLAP_CUT[1:], OVERLAP_CUT_SHARES)},
+              OVERLAP_CUT_SIZED[0]["name"]: f"share {OVERLAP_CUT_SHARES[-1]:g}, size-matched"}
+    rows = {}
+    for stage, nets in stages:
+        maps = merged_file(here, "path_efficiency", stage)
+        if maps is None or not (here / nets).exists():
+            return []
+        stored, far = _readouts(str(maps), str(here / nets)), _far_links(str(maps), str(here / nets))
+        for (v, seed), cells in far.items():
+            for k, x in cells.items():
+                for i, value in enumerate((x["kept"], stored[(v, seed)][k][1], x["weights"])):
+                    rows.setdefault(labels[v], {}).setdefault(k, ([], [], []))[i].append(value)
+    med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
+    order = [x for x in labels.values() if x in rows]
+    return ["The overlap study's maps stages (\"The overlap-cut test\"), not predicted: each mapping and scale, the "
+            "median over the seeds of the share of the replay matrix's positive mass the near links keep, and of the "
+            "weights' own reading, stored and with the near links only.\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("kept", "weights", "weights, near links")],
+                   [[x] + [med(rows[x][k][i]) for k in scales for i in range(3)] for x in order]), "\n"]
+
+
+NEAR_FLOWS_SHORT_AT_LEAST = 1 / 3  # (L1): the share of the 3 h flows reaching the goal under (b)
+
+
+def near_flow_verdict(goal, stored):
+    """(L1)-(L3) of the near-link flow test (docs/fidelity-why.md) from goal {(hours, "weights"
+    or "whole"): (flows reaching the goal, flows)} over the seeds and stored {hours: (the same,
+    of the stored networks: the curve's static-flow test)}, each None without its counts."""
+    at = lambda h, what: goal.get((h, what))  # noqa: E731
+    l1 = at(3, "whole")[0] >= NEAR_FLOWS_SHORT_AT_LEAST * at(3, "whole")[1] if at(3, "whole") else None
+    l2 = at(3, "weights")[0] < at(3, "whole")[0] if at(3, "weights") and at(3, "whole") else None
+    l3 = at(12, "whole")[0] >= stored[12][0] if at(12, "whole") and 12 in stored else None
+    return [l1, l2, l3]
+
+
+def near_flow_test(results):
+    """The near-link flow test (the curve flows' maps and networks): whether networks without
+    their far links lead the multiscale agent round the Env 4 wall, followed alone."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    hours, near, stored = curve_hours(), _near_flows(*files), _curve_flows(*files)
+    goal, kept = {}, {}
+    for (v, _), fl in sorted(stored.items()):
+        n, total = kept.get(hours[v], (0, 0))
+        kept[hours[v]] = (n + sum(f[0] == "goal" for f in fl[4]), total + len(fl[4]))
+    for (v, _), flows in sorted(near.items()):
+        for what, fl in flows.items():
+            n, total = goal.get((hours[v], what), (0, 0))
+            goal[(hours[v], what)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
+    seeds = sorted({s for _, s in near})
+    by_h = {hours[v]: v for v, _ in near}
+    count = lambda fl: f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"  # noqa: E731
+    grid = [[str(s)] + [count(fl) for h in NEAR_FLOW_HOURS if (by_h.get(h), s) in near
+                        for fl in (stored[(by_h[h], s)][4], near[(by_h[h], s)]["weights"],
+                                   near[(by_h[h], s)]["whole"])] for s in seeds]
+    total = ["all"] + [_frac(x) for h in NEAR_FLOW_HOURS if h in kept
+                       for x in (kept[h], goal.get((h, "weights"), (0, 0)), goal.get((h, "whole"), (0, 0)))]
+    l1, l2, l3 = (_verdict(x) for x in near_flow_verdict(goal, kept))
+    return ["#### The near-link flow test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the curve's static-flow test's flows "
+            "(the multiscale agent's three scales fused, no learning, noise or loop escapes, from the same starts "
+            "and for as many decisions) through each scale's stored network, and through two altered ones: "
+            "(a) the weights of the far-link test's near-link replay (the stored weights plus that replay's update "
+            "less the stored replay's), the preplay through the stored adjacency; (b) the same weights, the "
+            "preplay through the near links only as well. Each seed: the flows that reached the goal.\n\n",
+            _table(["seed"] + [f"{h:g} h {what}" for h in NEAR_FLOW_HOURS
+                               for what in ("stored", "(a) near-link weights", "(b) near links")], grid + [total]),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the near-link flow test\"), written before the computation: "
+            f"(L1) under (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching the goal: (L1) {l1}; "
+            f"(L2) under (a) fewer 3 h flows reaching it than under (b): (L2) {l2}; (L3) under (b) at least as many "
+            f"12 h flows reaching it as through the stored networks: (L3) {l3}.\n\n"]
 
 
 def phase_test(results):

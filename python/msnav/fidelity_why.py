@@ -1427,6 +1427,21 @@ def far_link_replay(ms, rates, net, world, params, diameters=NEAR_LINK_DIAMETERS
             "diameter": diameter}
 
 
+def near_link_network(ms, rates, net, params, preplay, diameters=NEAR_LINK_DIAMETERS):
+    """The near-link flow test's network of one scale: `net`'s weights plus the near-link
+    replay's update (graph_replay through near_links, from its stored rates at the goal) less
+    the stored replay's; its adjacency the near links only if `preplay`, else its own. A
+    SimpleNamespace of adjacency_a, adjacency_b and reward (float64), as PreplayGrid reads."""
+    from types import SimpleNamespace
+    links, _ = near_links(ms, rates, diameters)
+    steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
+    a, b, v = (np.asarray(x, float) for x in (net.adjacency_a, net.adjacency_b, net.activity["v"]))
+    near_a, near_b = np.where(links, a, 0.0), np.where(links, b, 0.0)
+    reward = (np.asarray(net.reward, float) + replay_update(graph_replay(near_a, near_b, v, steps, tau, norm))
+              - replay_update(graph_replay(a, b, v, steps, tau, norm)))
+    return SimpleNamespace(adjacency_a=near_a if preplay else a, adjacency_b=near_b if preplay else b, reward=reward)
+
+
 def adjacency_norm(net):
     """A scale's adjacency norm: A and B together (Frobenius), in float64."""
     return float(np.hypot(np.linalg.norm(np.asarray(net.adjacency_a, float)),

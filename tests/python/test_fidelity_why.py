@@ -4212,6 +4212,41 @@ class Readout(unittest.TestCase):
         self.assertAlmostEqual(near["kept"], a[links].sum() / a.sum())
         self.assertLess(near["kept"], 0.25)                 # at most 9 of 49 links a cell
 
+    def test_the_near_link_network_swaps_the_replays_update(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        params = {"replay_steps": 4, "replay_tau": 6.0, "replay_norm": "l2"}
+        rng = np.random.default_rng(11)
+        a, b = rng.uniform(0, 0.1, (49, 49)), rng.uniform(-0.02, 0.02, (49, 49))
+        v = np.zeros(49)
+        v[[44, 45]] = [0.8, 1.0]
+        w = rng.normal(0, 1e-4, 49) + why.replay_update(why.graph_replay(a, b, v, 4, 6.0, "l2"))
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": v}, reward=w)
+        # every link near: the stored network again
+        whole = why.near_link_network(self.ms, self.rates, net, params, preplay=True, diameters=100.0)
+        np.testing.assert_allclose(whole.reward, w, atol=1e-15)
+        np.testing.assert_array_equal(whole.adjacency_a, a)
+        # the eight neighbours' links: the update through them in place of the stored one
+        one = 2 * np.sqrt(0.0625 / np.pi)
+        links, _ = why.near_links(self.ms, self.rates, 1.5 / one)
+        near_a, near_b = np.where(links, a, 0.0), np.where(links, b, 0.0)
+        by_hand = (w + why.replay_update(why.graph_replay(near_a, near_b, v, 4, 6.0, "l2"))
+                   - why.replay_update(why.graph_replay(a, b, v, 4, 6.0, "l2")))
+        both = why.near_link_network(self.ms, self.rates, net, params, preplay=True, diameters=1.5 / one)
+        np.testing.assert_allclose(both.reward, by_hand, atol=1e-15)
+        np.testing.assert_array_equal(both.adjacency_b, near_b)
+        weights = why.near_link_network(self.ms, self.rates, net, params, preplay=False, diameters=1.5 / one)
+        np.testing.assert_allclose(weights.reward, by_hand, atol=1e-15)
+        np.testing.assert_array_equal(weights.adjacency_a, a)   # the preplay through the stored adjacency
+
+    def test_the_near_flow_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        goal = {(3, "whole"): (34, 102), (3, "weights"): (10, 102), (12, "whole"): (56, 102)}
+        self.assertEqual(fr.near_flow_verdict(goal, {12: (56, 102)}), [True, True, True])
+        goal = {(3, "whole"): (33, 102), (3, "weights"): (33, 102), (12, "whole"): (55, 102)}
+        self.assertEqual(fr.near_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
+        self.assertEqual(fr.near_flow_verdict({}, {}), [None, None, None])
+
     def test_the_far_link_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         cell = lambda spread, stored, weights, stored_map, reading: {  # noqa: E731
