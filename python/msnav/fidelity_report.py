@@ -5877,11 +5877,12 @@ NEAR_FLOW_HOURS = (3, 12)  # the near-link flow test's mapping lengths
 
 
 @disk_cached
-def _near_flows(path, nets_path):
+def _near_flows(path, nets_path, alone=None):
     """{(variant, seed): {"weights", "whole": fidelity_why.static_flow from flow_starts}} of the
     curve flows' NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as
-    _curve_flows fuses them, each scale's network fidelity_why.near_link_network: "weights" with
-    its preplay through the stored adjacency, "whole" through the near links."""
+    _curve_flows fuses them (or the scale `alone`, with "stored": its stored network too), each
+    scale's network fidelity_why.near_link_network: "weights" with its preplay through the
+    stored adjacency, "whole" through the near links."""
     from . import fidelity_why as why
     from .networks import load_networks
     hours, out = curve_hours(), {}
@@ -5897,11 +5898,11 @@ def _near_flows(path, nets_path):
             scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
             drive = why.finite_median(why.drive_lengths(res, idx, traj))
             here = out[(variant, seed)] = {}
-            for name, preplay in (("weights", False), ("whole", True)):
-                q = [why.PreplayGrid(ms.place_rates(k), why.near_link_network(ms, ms.place_rates(k), scales[k], p,
-                                                                              preplay),
-                                     float(p["reward_epsilon"]), float(p["reward_clamp"]))
-                     for k in res.strategy_scales(variant, strategy)]
+            fused = res.strategy_scales(variant, strategy) if alone is None else [alone]
+            for name, preplay in (("weights", False), ("whole", True)) + ((("stored", None),) if alone else ()):
+                q = [why.PreplayGrid(ms.place_rates(k), scales[k] if preplay is None else
+                                     why.near_link_network(ms, ms.place_rates(k), scales[k], p, preplay),
+                                     float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
                 here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
     return out
 
@@ -6059,7 +6060,43 @@ def near_flow_test(results):
             "The predictions of docs/fidelity-why.md (\"the near-link flow test\"), written before the computation: "
             f"(L1) under (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching the goal: (L1) {l1}; "
             f"(L2) under (a) fewer 3 h flows reaching it than under (b): (L2) {l2}; (L3) under (b) at least as many "
-            f"12 h flows reaching it as through the stored networks: (L3) {l3}.\n\n"]
+            f"12 h flows reaching it as through the stored networks: (L3) {l3}.\n\n"] + _small_flows(files, hours)
+
+
+SMALL_FLOWS_STORED_AT_MOST = 0.1  # (S2): the share of the 3 h flows the stored small network leads to the goal
+
+
+def small_flow_verdict(goal):
+    """(S1) and (S2) of the small-scale flow test from goal {(hours, "stored", "weights" or
+    "whole"): (flows reaching the goal, flows)}, each None without its counts."""
+    whole, stored = goal.get((3, "whole")), goal.get((3, "stored"))
+    return [whole[0] >= NEAR_FLOWS_SHORT_AT_LEAST * whole[1] if whole else None,
+            stored[0] <= SMALL_FLOWS_STORED_AT_MOST * stored[1] if stored else None]
+
+
+def _small_flows(files, hours):
+    """The small-scale flow test's table and verdicts (the near-link flow test's flows through
+    the small scale alone)."""
+    flows = _near_flows(*files, "small")
+    kinds = ("stored", "weights", "whole")
+    goal, grid = {}, {}
+    for (v, seed), by in sorted(flows.items()):
+        for what in kinds:
+            fl = by[what]
+            n, none, total = goal.get((hours[v], what), (0, 0, 0))
+            goal[(hours[v], what)] = (n + sum(f[0] == "goal" for f in fl),
+                                      none + sum(f[0] == "no valid heading" for f in fl), total + len(fl))
+    s1, s2 = (_verdict(x) for x in small_flow_verdict({k: (x[0], x[2]) for k, x in goal.items()}))
+    for (h, what), (n, none, total) in goal.items():
+        grid.setdefault(h, []).append(f"{n} of {total} ({none})")
+    return ["The small-scale flow test: the same flows through the small scale alone (the small strategy's "
+            "decisions), through its stored network and the two altered ones. Each length, over the seeds: the flows "
+            "that reached the goal, and in brackets those that met no valid heading.\n\n",
+            _table(["mapping", "stored", "(a) near-link weights", "(b) near links"],
+                   [[f"{h:g} h"] + grid[h] for h in sorted(grid)]), "\n",
+            "The predictions of docs/fidelity-why.md (\"the small-scale flow test\"), written before the computation: "
+            f"(S1) through (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching the goal: (S1) {s1}; "
+            f"(S2) through the stored 3 h network at most {SMALL_FLOWS_STORED_AT_MOST:.0%} of them: (S2) {s2}.\n\n"]
 
 
 def phase_test(results):

@@ -4246,6 +4246,10 @@ class Readout(unittest.TestCase):
         goal = {(3, "whole"): (33, 102), (3, "weights"): (33, 102), (12, "whole"): (55, 102)}
         self.assertEqual(fr.near_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
         self.assertEqual(fr.near_flow_verdict({}, {}), [None, None, None])
+        # the small-scale flow test: (b) at a third or more, the stored network at a tenth or less
+        self.assertEqual(fr.small_flow_verdict({(3, "whole"): (34, 102), (3, "stored"): (10, 102)}), [True, True])
+        self.assertEqual(fr.small_flow_verdict({(3, "whole"): (33, 102), (3, "stored"): (11, 102)}), [False, False])
+        self.assertEqual(fr.small_flow_verdict({}), [None, None])
 
     def test_the_far_link_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
