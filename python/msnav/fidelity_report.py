@@ -1713,6 +1713,7 @@ def why_section(root, results):
     parts.extend(size_test(results))
     parts.extend(far_link_test(results))
     parts.extend(near_flow_test(results))
+    parts.extend(way_round_link_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5860,16 +5861,17 @@ def size_test(results):
 
 
 @disk_cached
-def _far_links(path, nets_path):
-    """{(variant, seed): {scale: fidelity_why.far_link_replay}} of the curve flows' mappings."""
+def _far_links(path, nets_path, way_round=False):
+    """{(variant, seed): {scale: fidelity_why.far_link_replay (its links near by the way round
+    the wall if `way_round`)}} of a maps stage's mappings."""
     from . import fidelity_why as why
     from .networks import load_networks
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world = res.world_data[FLOW_WORLD]
         for variant, seed, ms, scales, params in _mapping_scales(res, nets):
-            out[(variant, seed)] = {k: why.far_link_replay(ms, ms.place_rates(k), scales[k], world, params)
-                                    for k in ms.scales}
+            out[(variant, seed)] = {k: why.far_link_replay(ms, ms.place_rates(k), scales[k], world, params,
+                                                           way_round=way_round) for k in ms.scales}
     return out
 
 
@@ -5877,12 +5879,13 @@ NEAR_FLOW_HOURS = (3, 12)  # the near-link flow test's mapping lengths
 
 
 @disk_cached
-def _near_flows(path, nets_path, alone=None):
+def _near_flows(path, nets_path, alone=None, way_round=False):
     """{(variant, seed): {"weights", "whole": fidelity_why.static_flow from flow_starts}} of the
     curve flows' NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as
     _curve_flows fuses them (or the scale `alone`, with "stored": its stored network too), each
-    scale's network fidelity_why.near_link_network: "weights" with its preplay through the
-    stored adjacency, "whole" through the near links."""
+    scale's network fidelity_why.near_link_network (its links near by the way round the wall if
+    `way_round`): "weights" with its preplay through the stored adjacency, "whole" through the
+    near links."""
     from . import fidelity_why as why
     from .networks import load_networks
     hours, out = curve_hours(), {}
@@ -5901,7 +5904,8 @@ def _near_flows(path, nets_path, alone=None):
             fused = res.strategy_scales(variant, strategy) if alone is None else [alone]
             for name, preplay in (("weights", False), ("whole", True)) + ((("stored", None),) if alone else ()):
                 q = [why.PreplayGrid(ms.place_rates(k), scales[k] if preplay is None else
-                                     why.near_link_network(ms, ms.place_rates(k), scales[k], p, preplay),
+                                     why.near_link_network(ms, ms.place_rates(k), scales[k], p, preplay,
+                                                           world=world if way_round else None),
                                      float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
                 here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
     return out
@@ -6097,6 +6101,73 @@ def _small_flows(files, hours):
             "The predictions of docs/fidelity-why.md (\"the small-scale flow test\"), written before the computation: "
             f"(S1) through (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching the goal: (S1) {s1}; "
             f"(S2) through the stored 3 h network at most {SMALL_FLOWS_STORED_AT_MOST:.0%} of them: (S2) {s2}.\n\n"]
+
+
+def way_round_verdict(rows, goal):
+    """(R1)-(R3) of the way-round link test (docs/fidelity-why.md) over rows {hours: {scale:
+    {"stored", "round": [weights' own readings over the seeds]}}} and goal {hours: (the flows
+    through the way-round near-link networks reaching the goal, flows)}, each None without its
+    rows."""
+    med = lambda h, k, what: float(np.nanmedian(rows[h][k][what]))  # noqa: E731
+    both = 3 in rows and 12 in rows
+    r1, r2 = ((med(3, k, "round") >= med(12, k, "stored")) if both else None for k in ("medium", "large"))
+    r3 = goal[3][0] >= NEAR_FLOWS_SHORT_AT_LEAST * goal[3][1] if 3 in goal else None
+    return [r1, r2, r3]
+
+
+def way_round_link_test(results):
+    """The way-round link test (the curve flows' maps and networks): the far-link and near-link
+    flow tests again with the links near by the way round the wall, not in a straight line."""
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if curve is None:
+        return []
+    from . import fidelity_why as why
+    hours, stored, fields = curve_hours(), _readouts(*curve), _map_fields(curve[0])
+    straight, rounded = _far_links(*curve), _far_links(*curve, True)
+    rows = {}
+    for key, scales in sorted(rounded.items(), key=lambda x: x[0][1]):
+        for k, x in scales.items():
+            cell = rows.setdefault(hours[key[0]], {}).setdefault(k, {})
+            for what, value in (("kept", x["kept"]), ("stored", stored[key][k][1]),
+                                ("straight", straight[key][k]["weights"]), ("round", x["weights"]),
+                                ("stored map", fields[key][k][1]), ("round map", x["map"])):
+                cell.setdefault(what, []).append(value)
+    scales = list(next(iter(rows.values())))
+    med = lambda xs: "-" if not np.isfinite(xs).any() else f"{np.nanmedian(xs):.2f}"  # noqa: E731
+    columns = ("kept", "stored", "straight", "round", "stored map", "round map")
+    table = [[f"{h:g} h"] + [med(rows[h][k][c]) for k in scales for c in columns] for h in sorted(rows)]
+    goal, flows = {}, {"stored": _curve_flows(*curve), "straight": _near_flows(*curve),
+                       "round": _near_flows(*curve, None, True)}
+    for what, by in flows.items():
+        for (v, _), fl in by.items():
+            fl = fl[4] if what == "stored" else fl["whole"]
+            if hours[v] in NEAR_FLOW_HOURS:
+                n, total = goal.setdefault(what, {}).get(hours[v], (0, 0))
+                goal[what][hours[v]] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
+    r1, r2, r3 = (_verdict(x) for x in way_round_verdict(rows, goal.get("round", {})))
+    counts = [[f"{h:g} h"] + [_frac(goal[w][h]) if h in goal.get(w, {}) else "-" for w in flows]
+              for h in NEAR_FLOW_HOURS]
+    return ["#### The way-round link test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: the far-link test's "
+            f"replay again, with the replay's matrix kept only between cells whose places lie within "
+            f"{why.NEAR_LINK_DIAMETERS:g} median field diameters of each other by the way round the wall (straight "
+            f"where the segment between them clears the wall's line extended by {why.WALL_END_MARGIN_M:g} m at each "
+            "end, else by the nearer end). Each length and scale, the median over the seeds of: the share of the "
+            "replay matrix's positive mass those links keep; the weights' own reading, stored, with the straight near "
+            "links (the far-link test's) and with the way-round ones; and the map's way-round reading, stored and "
+            "with the way-round links.\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in
+                                  ("kept", "weights", "weights, straight", "weights, way round", "map",
+                                   "map, way round")], table),
+            "\n",
+            "The fused flows of the near-link flow test, over the seeds: through the stored networks, through the "
+            "straight near links (its (b)), and through the way-round ones (their weights and their preplay).\n\n",
+            _table(["mapping", "stored", "straight near links", "way-round near links"], counts), "\n",
+            "The predictions of docs/fidelity-why.md (\"the way-round link test\"), written before the computation: "
+            "(R1) at 3 h the medium scale's weights with the way-round links reading at least as well as 12 h's "
+            f"stored medium weights: (R1) {r1}; (R2) the same at the large scale: (R2) {r2}; (R3) at least "
+            f"{NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows through the way-round networks reaching the goal: "
+            f"(R3) {r3}.\n\n"]
 
 
 def phase_test(results):

@@ -1394,32 +1394,53 @@ def two_step_spread(adjacency_a, adjacency_b, v_goal):
 NEAR_LINK_DIAMETERS = 2.0  # the far-link test: links kept between cells within this many field diameters
 
 
-def near_links(ms, rates, diameters=NEAR_LINK_DIAMETERS):
+def way_round_pairs(points, world, margin=WALL_END_MARGIN_M):
+    """The way-round length (m) between every two of `points` (N x 2) past the world's first
+    obstacle wall, as way_round_length takes it to the goal: straight where the segment
+    between them clears the wall's centre line extended by `margin` at each end, otherwise by
+    the nearer of those ends. N x N."""
+    p = np.asarray(points, float)[:, :2]
+    straight = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
+    if not len(world.walls):
+        return straight
+    ends = _wall_ends(world.walls[0], margin)
+    blocked = _crosses(np.broadcast_to(p[:, None, :], straight.shape + (2,)),
+                       np.broadcast_to(p[None, :, :], straight.shape + (2,)), *ends)
+    to_end = [np.hypot(*(e - p).T) for e in ends]
+    return np.where(blocked, np.minimum(*(d[:, None] + d[None, :] for d in to_end)), straight)
+
+
+def near_links(ms, rates, diameters=NEAR_LINK_DIAMETERS, world=None):
     """The far-link test's near links of a mapping's scale: (an n_place x n_place mask of the
     pairs of cells whose places (each cell's map cell of largest rate, of `rates`, n_place x ny x
-    nx) lie within `diameters` times the median field diameter of each other, that median
-    diameter (m): over the cells with a field, of the circle as large as its half-maximum field,
+    nx) lie within `diameters` times the median field diameter of each other, in a straight
+    line, or by the way round `world`'s wall if given (way_round_pairs); that median diameter
+    (m): over the cells with a field, of the circle as large as its half-maximum field,
     field_areas)."""
     place, _, _ = _places(ms, rates)
     area = field_areas(rates, np.isfinite(np.asarray(rates, float)).all(axis=0))
     diameter = float(np.median(2.0 * np.sqrt(area[area > 0] / np.pi)))
-    d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
+    if world is None:
+        d = np.hypot(place[:, None, 0] - place[None, :, 0], place[:, None, 1] - place[None, :, 1])
+    else:
+        d = way_round_pairs(place, world)
     return d <= diameters * diameter, diameter
 
 
-def far_link_replay(ms, rates, net, world, params, diameters=NEAR_LINK_DIAMETERS):
+def far_link_replay(ms, rates, net, world, params, diameters=NEAR_LINK_DIAMETERS, way_round=False):
     """The far-link test at one scale of one mapping: {"spread": the rank correlation over the
     cells with a field placed on the start's side between the stored replay's update (recomputed,
     graph_replay) and the two-step spread (two_step_spread), "weights", "map": replay_again with
-    only the near links (near_links), "kept": the share of the replay matrix's positive mass
-    between cells with a field that those links keep, "diameter": the median field diameter}."""
+    only the near links (near_links, by the way round the wall if `way_round`), "kept": the
+    share of the replay matrix's positive mass between cells with a field that those links keep,
+    "diameter": the median field diameter}."""
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
     v = np.asarray(net.activity["v"], float)
     update = graph_replay(net.adjacency_a, net.adjacency_b, v, steps, tau, norm)
     spread = two_step_spread(net.adjacency_a, net.adjacency_b, v)
     _, place, active = _way_round_closeness(ms, rates, world)
     keep = active & on_start_side(place, world)
-    links, diameter = near_links(ms, rates, diameters)
+    links, diameter = near_links(ms, rates, diameters, world if way_round else None)
     m = np.maximum(replay_matrix(net.adjacency_a, net.adjacency_b), 0.0)[np.ix_(active, active)]
     weights, reward_map = replay_again(ms, rates, net, world, params, links=links)
     return {"spread": _rank_correlation(update[keep], spread[keep]), "weights": weights, "map": reward_map,
@@ -1427,13 +1448,14 @@ def far_link_replay(ms, rates, net, world, params, diameters=NEAR_LINK_DIAMETERS
             "diameter": diameter}
 
 
-def near_link_network(ms, rates, net, params, preplay, diameters=NEAR_LINK_DIAMETERS):
+def near_link_network(ms, rates, net, params, preplay, diameters=NEAR_LINK_DIAMETERS, world=None):
     """The near-link flow test's network of one scale: `net`'s weights plus the near-link
-    replay's update (graph_replay through near_links, from its stored rates at the goal) less
-    the stored replay's; its adjacency the near links only if `preplay`, else its own. A
-    SimpleNamespace of adjacency_a, adjacency_b and reward (float64), as PreplayGrid reads."""
+    replay's update (graph_replay through near_links, by the way round `world`'s wall if given,
+    from its stored rates at the goal) less the stored replay's; its adjacency the near links
+    only if `preplay`, else its own. A SimpleNamespace of adjacency_a, adjacency_b and reward
+    (float64), as PreplayGrid reads."""
     from types import SimpleNamespace
-    links, _ = near_links(ms, rates, diameters)
+    links, _ = near_links(ms, rates, diameters, world)
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
     a, b, v = (np.asarray(x, float) for x in (net.adjacency_a, net.adjacency_b, net.activity["v"]))
     near_a, near_b = np.where(links, a, 0.0), np.where(links, b, 0.0)

@@ -4187,6 +4187,23 @@ class Readout(unittest.TestCase):
         self.assertTrue(links[centre, centre + 8] and not links[centre, centre + 2])
         np.testing.assert_array_equal(links, links.T)
 
+    def test_the_way_round_pairs_go_by_the_walls_ends(self):
+        from msnav import fidelity_why as why
+        # the 2 m wall along y = 0, its ends at x = -1 and 1, the way round 0.5 m beyond them
+        points = np.array([[0.0, -1.0], [0.0, 1.0], [-3.0, -1.0], [-3.0, 1.0]])
+        d = why.way_round_pairs(points, self.world)
+        self.assertAlmostEqual(d[0, 1], 2 * np.hypot(1.5, 1.0))     # across the wall: by an end
+        self.assertAlmostEqual(d[2, 3], 2.0)                        # beside it: straight
+        self.assertAlmostEqual(d[0, 2], np.hypot(3.0, 0.0))         # both on the start's side
+        np.testing.assert_allclose(d, d.T)
+        # the near links by the way round drop the links across the wall that a straight line keeps
+        one = 2 * np.sqrt(0.0625 / np.pi)
+        straight, _ = why.near_links(self.ms, self.rates, 2.5 / one)
+        rounded, _ = why.near_links(self.ms, self.rates, 2.5 / one, self.world)
+        below, above = 2 * 7 + 3, 4 * 7 + 3                         # the places (0, -1) and (0, 1)
+        self.assertTrue(straight[below, above] and not rounded[below, above])
+        self.assertTrue(rounded[below, below - 1] and not (rounded & ~straight).any())
+
     def test_the_far_link_replay_keeps_the_near_links_only(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
@@ -4250,6 +4267,16 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.small_flow_verdict({(3, "whole"): (34, 102), (3, "stored"): (10, 102)}), [True, True])
         self.assertEqual(fr.small_flow_verdict({(3, "whole"): (33, 102), (3, "stored"): (11, 102)}), [False, False])
         self.assertEqual(fr.small_flow_verdict({}), [None, None])
+
+    def test_the_way_round_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        rows = {3: {"medium": {"round": [0.6, 0.7], "stored": [0.1, 0.1]}, "large": {"round": [0.4], "stored": [0.0]}},
+                12: {"medium": {"round": [0.9], "stored": [0.6, 0.6]}, "large": {"round": [0.5], "stored": [0.4]}}}
+        self.assertEqual(fr.way_round_verdict(rows, {3: (34, 102)}), [True, True, True])
+        rows[3]["medium"]["round"] = [0.5, 0.6]                     # a median of 0.55, below 0.6
+        rows[3]["large"]["round"] = [0.3]
+        self.assertEqual(fr.way_round_verdict(rows, {3: (33, 102)}), [False, False, False])
+        self.assertEqual(fr.way_round_verdict({}, {}), [None, None, None])
 
     def test_the_far_link_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
