@@ -1714,6 +1714,7 @@ def why_section(root, results):
     parts.extend(far_link_test(results))
     parts.extend(near_flow_test(results))
     parts.extend(way_round_link_test(results))
+    parts.extend(ideal_flow_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6101,6 +6102,92 @@ def _small_flows(files, hours):
             "The predictions of docs/fidelity-why.md (\"the small-scale flow test\"), written before the computation: "
             f"(S1) through (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching the goal: (S1) {s1}; "
             f"(S2) through the stored 3 h network at most {SMALL_FLOWS_STORED_AT_MOST:.0%} of them: (S2) {s2}.\n\n"]
+
+
+IDEAL_FLOWS = {"large": ("large",), "every": ("small", "medium", "large")}  # the ideal-map flow test's (i), (ii)
+
+
+@disk_cached
+def _ideal_flows(path, nets_path):
+    """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
+    NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as _curve_flows fuses
+    them, for each IDEAL_FLOWS name the scales it names through fidelity_why.ideal_network, the
+    others through their stored networks."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        steps = {int(p["decision_steps"]) for p in params.values()}
+        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
+        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours[variant] not in NEAR_FLOW_HOURS:
+                continue
+            p = params[variant]
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+            here = out[(variant, seed)] = {}
+            for name, ideal in IDEAL_FLOWS.items():
+                q = [why.PreplayGrid(ms.place_rates(k), why.ideal_network(ms, ms.place_rates(k), scales[k], world)
+                                     if k in ideal else scales[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
+                     for k in res.strategy_scales(variant, strategy)]
+                here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+    return out
+
+
+IDEAL_FLOWS_EVERY_AT_LEAST = 0.5  # (I1): the share of the 3 h flows reaching the goal with every map ideal
+
+
+def ideal_flow_verdict(goal, stored):
+    """(I1)-(I3) of the ideal-map flow test (docs/fidelity-why.md) from goal {(hours, IDEAL_FLOWS
+    name): (flows reaching the goal, flows)} and stored {hours: (the same through the stored
+    networks)}, each None without its counts."""
+    every, large, long = goal.get((3, "every")), goal.get((3, "large")), goal.get((12, "every"))
+    return [every[0] >= IDEAL_FLOWS_EVERY_AT_LEAST * every[1] if every else None,
+            large[0] >= NEAR_FLOWS_SHORT_AT_LEAST * large[1] if large else None,
+            long[0] >= stored[12][0] if long and 12 in stored else None]
+
+
+def ideal_flow_test(results):
+    """The ideal-map flow test (the curve flows' maps and networks): whether the stored preplay
+    leads the fused flows round the Env 4 wall when the large scale's map, or every scale's, is
+    ideal."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    hours, ideal, stored = curve_hours(), _ideal_flows(*files), _curve_flows(*files)
+    goal, base, grid = {}, {}, {}
+    for (v, seed), fl in sorted(stored.items()):
+        if (v, seed) in ideal:
+            n, total = base.get(hours[v], (0, 0))
+            base[hours[v]] = (n + sum(f[0] == "goal" for f in fl[4]), total + len(fl[4]))
+            grid.setdefault(seed, {})[(hours[v], "stored")] = fl[4]
+    for (v, seed), flows in sorted(ideal.items()):
+        for name, fl in flows.items():
+            n, total = goal.get((hours[v], name), (0, 0))
+            goal[(hours[v], name)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
+            grid.setdefault(seed, {})[(hours[v], name)] = fl
+    kinds = ("stored",) + tuple(IDEAL_FLOWS)
+    count = lambda fl: f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"  # noqa: E731
+    rows = [[str(s)] + [count(grid[s][(h, k)]) if (h, k) in grid[s] else "-" for h in NEAR_FLOW_HOURS for k in kinds]
+            for s in sorted(grid)]
+    rows.append(["all"] + [_frac(base[h] if k == "stored" else goal[(h, k)]) if (h, k) in grid[min(grid)] else "-"
+                           for h in NEAR_FLOW_HOURS for k in kinds])
+    i1, i2, i3 = (_verdict(x) for x in ideal_flow_verdict(goal, base))
+    return ["#### The ideal-map flow test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, and with the readout test's ideal weights (each cell's closeness to the "
+            "goal along the way round at its place, over the largest) in place of (i) the large scale's stored weights "
+            "and (ii) every scale's, each scale's preplay through its stored adjacency. Each seed: the flows that "
+            "reached the goal.\n\n",
+            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
+                               ("stored", "(i) large ideal", "(ii) every map ideal")], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the ideal-map flow test\"), written before the computation: "
+            f"(I1) under (ii) at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the goal: (I1) {i1}; "
+            f"(I2) under (i) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of them: (I2) {i2}; (I3) under (ii) at least as "
+            f"many 12 h flows reaching it as through the stored networks: (I3) {i3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -1634,6 +1634,17 @@ def ideal_readout(ms, rates, world, epsilon=1e-4, clamp=1e6):
     return way_round_reading(ms, reward_rates(w, rates, epsilon, clamp), world)
 
 
+def ideal_network(ms, rates, net, world):
+    """The ideal-map flow test's network of one scale: `net`'s adjacency, its reward weights each
+    cell's way-round closeness (_way_round_closeness) over the largest, so that the goal's cells
+    weigh 1. A SimpleNamespace of adjacency_a, adjacency_b and reward, as PreplayGrid reads."""
+    from types import SimpleNamespace
+    closeness, _, _ = _way_round_closeness(ms, rates, world)
+    top = closeness.max()
+    return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b,
+                           reward=closeness / top if top > 0 else closeness)
+
+
 def weight_reading(ms, rates, weights, world):
     """The readout test's reading of the reward weights themselves: the rank correlation, over
     the cells with a field whose place lies on the start's side, between `weights` and each

@@ -4268,6 +4268,29 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.small_flow_verdict({(3, "whole"): (33, 102), (3, "stored"): (11, 102)}), [False, False])
         self.assertEqual(fr.small_flow_verdict({}), [None, None])
 
+    def test_the_ideal_network_weighs_each_cell_by_its_closeness(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        a, b = np.eye(49), np.zeros((49, 49))
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, reward=np.zeros(49))
+        ideal = why.ideal_network(self.ms, self.rates, net, self.world)
+        closeness, place, _ = why._way_round_closeness(self.ms, self.rates, self.world)
+        self.assertIs(ideal.adjacency_a, a)
+        self.assertAlmostEqual(ideal.reward.max(), 1.0)
+        # the goal's place (0, 2) weighs 1; the cell at (0, -1), behind the wall, by its way round
+        at = lambda x, y: np.flatnonzero((place[:, 0] == x) & (place[:, 1] == y))[0]  # noqa: E731
+        self.assertAlmostEqual(ideal.reward[at(0, 2)], 1.0)
+        self.assertAlmostEqual(ideal.reward[at(0, -1)], closeness[at(0, -1)] / closeness.max())
+        self.assertLess(ideal.reward[at(0, -1)], ideal.reward[at(-3, -1)])   # beside the wall is nearer the goal
+
+    def test_the_ideal_flow_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        goal = {(3, "every"): (51, 102), (3, "large"): (34, 102), (12, "every"): (56, 102)}
+        self.assertEqual(fr.ideal_flow_verdict(goal, {12: (56, 102)}), [True, True, True])
+        goal = {(3, "every"): (50, 102), (3, "large"): (33, 102), (12, "every"): (55, 102)}
+        self.assertEqual(fr.ideal_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
+        self.assertEqual(fr.ideal_flow_verdict({}, {}), [None, None, None])
+
     def test_the_way_round_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         rows = {3: {"medium": {"round": [0.6, 0.7], "stored": [0.1, 0.1]}, "large": {"round": [0.4], "stored": [0.0]}},
