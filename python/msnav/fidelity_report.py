@@ -1715,6 +1715,7 @@ def why_section(root, results):
     parts.extend(near_flow_test(results))
     parts.extend(way_round_link_test(results))
     parts.extend(ideal_flow_test(results))
+    parts.extend(direction_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6188,6 +6189,70 @@ def ideal_flow_test(results):
             f"(I1) under (ii) at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the goal: (I1) {i1}; "
             f"(I2) under (i) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of them: (I2) {i2}; (I3) under (ii) at least as "
             f"many 12 h flows reaching it as through the stored networks: (I3) {i3}.\n\n"]
+
+
+@disk_cached
+def _directions(path, nets_path):
+    """{(variant, seed): {scale: (the median direction error, deg, and the median reach, m, of
+    fidelity_why.preplay_directions at fidelity_why.basin_points over its points and
+    headings)}} of the curve flows' mappings."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, _ in _mapping_scales(res, nets):
+            points = why.basin_points(ms, world)
+            here = out[(variant, seed)] = {}
+            for k in ms.scales:
+                error, reach = why.preplay_directions(ms, ms.place_rates(k), scales[k], points)
+                here[k] = (float(np.degrees(np.nanmedian(error))), float(np.nanmedian(reach)))
+    return out
+
+
+DIRECTION_LONG_BELOW_DEG = 45  # (D1): the 12 h median direction error at every scale
+DIRECTION_GAP_AT_LEAST_DEG = 10  # (D2): 3 h's over 12 h's at every scale
+
+
+def direction_verdict(rows):
+    """(D1) and (D2) of the direction test from rows {hours: {scale: [median direction errors
+    over the seeds, deg]}}, each None without its lengths."""
+    if 3 not in rows or 12 not in rows:
+        return [None, None]
+    med = lambda h, k: float(np.nanmedian(rows[h][k]))  # noqa: E731
+    return [all(med(12, k) < DIRECTION_LONG_BELOW_DEG for k in rows[12]),
+            all(med(3, k) - med(12, k) >= DIRECTION_GAP_AT_LEAST_DEG for k in rows[12])]
+
+
+def direction_test(results):
+    """The direction test (the curve flows' maps and networks): whether the stored preplay's
+    predictions lie ahead along the headings they are made for, at each mapping length."""
+    curve = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if curve is None:
+        return []
+    hours, found = curve_hours(), _directions(*curve)
+    errors, reaches = {}, {}
+    for (v, _), scales in sorted(found.items()):
+        for k, (error, reach) in scales.items():
+            errors.setdefault(hours[v], {}).setdefault(k, []).append(error)
+            reaches.setdefault(hours[v], {}).setdefault(k, []).append(reach)
+    scales = list(next(iter(errors.values())))
+    table = [[f"{h:g} h"] + [f"{np.nanmedian(x[h][k]):.{d}f}" for k in scales for x, d in ((errors, 0), (reaches, 1))]
+             for h in sorted(errors)]
+    d1, d2 = (_verdict(x) for x in direction_verdict(errors))
+    return ["#### The direction test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: at the goal-basin test's "
+            "points (the start's side, every metre, off the walls), each scale's preplayed prediction along each basis "
+            "heading k from the settled rates of the point's map cell, u_k = tanh(max(0, W_k v - v)), and the centroid "
+            "of the cells' places (each cell's map cell of largest rate) weighted by it. Each length and scale, the "
+            "median over the seeds of the medians over the points and headings of the direction error (the angle "
+            "between the centroid's offset from the point and heading k, deg) and of the reach (that offset's length, "
+            "m).\n\n",
+            _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("direction error", "reach")], table),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the direction test\"), written before the computation: (D1) "
+            f"at 12 h the direction error below {DIRECTION_LONG_BELOW_DEG} deg at every scale: (D1) {d1}; (D2) at 3 h "
+            f"it exceeding 12 h's by at least {DIRECTION_GAP_AT_LEAST_DEG} deg at every scale: (D2) {d2}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -1645,6 +1645,31 @@ def ideal_network(ms, rates, net, world):
                            reward=closeness / top if top > 0 else closeness)
 
 
+def preplay_directions(ms, rates, net, points):
+    """The direction test at one scale: at each of `points` (N x 2), from the settled rates v of
+    its map cell (of `rates`, n_place x ny x nx; NaN as 0), each basis heading k's preplayed
+    prediction u_k = tanh(max(0, W_k v - v)) (preplay_q's) and the centroid of the cells' places
+    (_places) weighted by it. Returns (the angle between the centroid's offset from the point
+    and heading k, rad, in [0, pi]; the offset's length, m), each N x HEADINGS, NaN where u_k is
+    0 everywhere."""
+    from .networks import BASIS_COS, BASIS_SIN
+    place, _, _ = _places(ms, rates)
+    rows, cols = _cell_index(ms, points)
+    v = np.nan_to_num(np.asarray(rates, float), nan=0.0)[:, rows, cols]
+    a, b = np.asarray(net.adjacency_a, float) @ v, np.asarray(net.adjacency_b, float) @ v
+    p = np.asarray(points, float)[:, :2]
+    error, reach = np.full((len(p), HEADINGS), np.nan), np.full((len(p), HEADINGS), np.nan)
+    for k in range(HEADINGS):
+        u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v))
+        total = u.sum(axis=0)
+        seen = total > 0
+        offset = (u.T @ place)[seen] / total[seen, None] - p[seen]
+        turn = np.arctan2(offset[:, 1], offset[:, 0]) - k * np.pi / 4
+        error[seen, k] = np.abs(np.angle(np.exp(1j * turn)))
+        reach[seen, k] = np.hypot(*offset.T)
+    return error, reach
+
+
 def weight_reading(ms, rates, weights, world):
     """The readout test's reading of the reward weights themselves: the rank correlation, over
     the cells with a field whose place lies on the start's side, between `weights` and each

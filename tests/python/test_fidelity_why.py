@@ -4283,6 +4283,32 @@ class Readout(unittest.TestCase):
         self.assertAlmostEqual(ideal.reward[at(0, -1)], closeness[at(0, -1)] / closeness.max())
         self.assertLess(ideal.reward[at(0, -1)], ideal.reward[at(-3, -1)])   # beside the wall is nearer the goal
 
+    def test_the_preplay_directions_point_where_the_adjacency_leads(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # W = cos(k 45 deg) A: A links each cell to the cell 1 m along +x (from j to i)
+        a = np.zeros((49, 49))
+        for j in range(49):
+            if j % 7 < 6:
+                a[j + 1, j] = 1.0
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=np.zeros((49, 49)))
+        error, reach = why.preplay_directions(self.ms, self.rates, net, np.array([[0.0, -2.0], [3.0, 1.0]]))
+        # from (0, -2): heading 0 predicts (1, -2), straight ahead; 45 and 315 deg the same place, 45 deg
+        # off; the headings whose cosine is 0 or less predict nothing
+        np.testing.assert_allclose(error[0, [0, 1, 7]], [0.0, np.pi / 4, np.pi / 4], atol=1e-12)
+        np.testing.assert_allclose(reach[0, [0, 1, 7]], 1.0)
+        self.assertTrue(np.isnan(error[0, [2, 3, 4, 5, 6]]).all())
+        self.assertTrue(np.isnan(error[1]).all())                   # at the map's +x edge: no cell ahead
+
+    def test_the_direction_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        rows = {3: {"small": [40, 50], "large": [40]}, 12: {"small": [20, 30], "large": [30]}}
+        self.assertEqual(fr.direction_verdict(rows), [True, True])   # 45 - 25 and 40 - 30 >= 10
+        rows[3]["large"] = [39]
+        rows[12]["small"] = [50, 40]
+        self.assertEqual(fr.direction_verdict(rows), [False, False])
+        self.assertEqual(fr.direction_verdict({}), [None, None])
+
     def test_the_ideal_flow_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         goal = {(3, "every"): (51, 102), (3, "large"): (34, 102), (12, "every"): (56, 102)}
