@@ -1716,6 +1716,7 @@ def why_section(root, results):
     parts.extend(way_round_link_test(results))
     parts.extend(ideal_flow_test(results))
     parts.extend(direction_test(results))
+    parts.extend(screened_flow_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6191,6 +6192,39 @@ def ideal_flow_test(results):
             f"many 12 h flows reaching it as through the stored networks: (I3) {i3}.\n\n"]
 
 
+SCREENED_FLOWS = ("ideal", "stored")  # the screened-preplay flow test's (ii') and (s)
+
+
+@disk_cached
+def _screened_flows(path, nets_path):
+    """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
+    NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as _curve_flows fuses
+    them, each scale's preplay screened by the wall (fidelity_why.ScreenedPreplayGrid), its
+    weights fidelity_why.ideal_network's ("ideal") or its stored ones ("stored")."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
+        steps = {int(p["decision_steps"]) for p in params.values()}
+        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
+        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours[variant] not in NEAR_FLOW_HOURS:
+                continue
+            p = params[variant]
+            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+            here = out[(variant, seed)] = {}
+            for name in SCREENED_FLOWS:
+                q = [why.ScreenedPreplayGrid(ms.place_rates(k), why.ideal_network(ms, ms.place_rates(k), scales[k], world)
+                                             if name == "ideal" else scales[k], float(p["reward_epsilon"]),
+                                             float(p["reward_clamp"]), ms, world)
+                     for k in res.strategy_scales(variant, strategy)]
+                here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+    return out
+
+
 @disk_cached
 def _directions(path, nets_path):
     """{(variant, seed): {scale: (the median direction error, deg, and the median reach, m, of
@@ -6253,6 +6287,57 @@ def direction_test(results):
             "The predictions of docs/fidelity-why.md (\"the direction test\"), written before the computation: (D1) "
             f"at 12 h the direction error below {DIRECTION_LONG_BELOW_DEG} deg at every scale: (D1) {d1}; (D2) at 3 h "
             f"it exceeding 12 h's by at least {DIRECTION_GAP_AT_LEAST_DEG} deg at every scale: (D2) {d2}.\n\n"]
+
+
+def screened_flow_verdict(goal, stored):
+    """(X1)-(X3) of the screened-preplay flow test from goal {(hours, SCREENED_FLOWS name):
+    (flows reaching the goal, flows)} and stored {hours: (the same through the stored
+    networks)}, each None without its counts."""
+    ideal, long, kept = goal.get((3, "ideal")), goal.get((12, "ideal")), goal.get((3, "stored"))
+    return [ideal[0] >= IDEAL_FLOWS_EVERY_AT_LEAST * ideal[1] if ideal else None,
+            long[0] >= stored[12][0] if long and 12 in stored else None,
+            kept[0] >= NEAR_FLOWS_SHORT_AT_LEAST * kept[1] if kept else None]
+
+
+def screened_flow_test(results):
+    """The screened-preplay flow test (the curve flows' maps and networks): the fused flows with
+    every scale's preplay screened by the wall, every map ideal or stored."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    hours, screened, stored = curve_hours(), _screened_flows(*files), _curve_flows(*files)
+    goal, base, grid = {}, {}, {}
+    for (v, seed), fl in sorted(stored.items()):
+        if (v, seed) in screened:
+            n, total = base.get(hours[v], (0, 0))
+            base[hours[v]] = (n + sum(f[0] == "goal" for f in fl[4]), total + len(fl[4]))
+            grid.setdefault(seed, {})[(hours[v], "unscreened")] = fl[4]
+    for (v, seed), flows in sorted(screened.items()):
+        for name, fl in flows.items():
+            n, total = goal.get((hours[v], name), (0, 0))
+            goal[(hours[v], name)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
+            grid.setdefault(seed, {})[(hours[v], name)] = fl
+    kinds = ("unscreened",) + SCREENED_FLOWS
+    count = lambda fl: f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"  # noqa: E731
+    rows = [[str(s)] + [count(grid[s][(h, k)]) if (h, k) in grid[s] else "-" for h in NEAR_FLOW_HOURS for k in kinds]
+            for s in sorted(grid)]
+    rows.append(["all"] + [_frac(base[h] if k == "unscreened" else goal[(h, k)]) if (h, k) in grid[min(grid)] else "-"
+                           for h in NEAR_FLOW_HOURS for k in kinds])
+    x1, x2, x3 = (_verdict(x) for x in screened_flow_verdict(goal, base))
+    return ["#### The screened-preplay flow test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, and with every scale's preplay screened by the wall (at each point, the "
+            "predicted rates of the cells whose places lie across the wall's centre line from it set to 0 before the Q "
+            "value is read), (ii') with every map ideal (the ideal-map flow test's weights) and (s) with the stored "
+            "maps. Each seed: the flows that reached the goal.\n\n",
+            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
+                               ("stored", "(ii') screened, ideal maps", "(s) screened, stored maps")], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the screened-preplay flow test\"), written before the "
+            f"computation: (X1) under (ii') at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the "
+            f"goal: (X1) {x1}; (X2) under (ii') at least as many 12 h flows reaching it as through the stored networks: "
+            f"(X2) {x2}; (X3) under (s) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching it: "
+            f"(X3) {x3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

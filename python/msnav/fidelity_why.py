@@ -664,6 +664,38 @@ class PreplayGrid:
         return self.q[cells]
 
 
+class ScreenedPreplayGrid(PreplayGrid):
+    """A PreplayGrid whose preplay is screened by the wall (the screened-preplay flow test): at
+    each map cell, the predicted rates of the place cells whose places (_places, of `ms`'s map
+    of `rates`) lie across `world`'s first wall's centre line from the cell are set to 0 before
+    the Q value is read."""
+
+    def __init__(self, rates, net, epsilon, clamp, ms, world):
+        super().__init__(rates, net, epsilon, clamp)
+        gx, gy = np.meshgrid(ms.x, ms.y)
+        self.points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        self.place = _places(ms, rates)[0]
+        self.ends = _wall_ends(world.walls[0], 0.0) if len(world.walls) else None
+
+    def __getitem__(self, cells):
+        from .networks import BASIS_COS, BASIS_SIN
+        cells = np.asarray(cells, int)
+        need = np.unique(cells[~self.known[cells]])
+        if need.size:
+            v, net = self.v[:, need], self.net
+            shape = (len(self.place), len(need), 2)
+            keep = np.ones(shape[:2], bool) if self.ends is None else ~_crosses(
+                np.broadcast_to(self.place[:, None, :], shape), np.broadcast_to(self.points[need][None, :, :], shape),
+                *self.ends)
+            a, b = net.adjacency_a @ v, net.adjacency_b @ v
+            for k in range(HEADINGS):
+                u = np.where(keep, np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v)), 0.0)
+                self.q[need, k] = np.clip((net.reward @ u) / np.maximum(np.abs(u).sum(axis=0), self.epsilon), 0.0,
+                                          self.clamp)
+            self.known[need] = True
+        return self.q[cells]
+
+
 def fuse(q, threshold, pairs):
     """The fusion's decision (model/fusion.cpp, fuse) over the masked Q values q (scales x
     N x HEADINGS): the scales whose largest Q reaches `threshold` are valid, each

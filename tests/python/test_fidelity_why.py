@@ -4300,6 +4300,30 @@ class Readout(unittest.TestCase):
         self.assertTrue(np.isnan(error[0, [2, 3, 4, 5, 6]]).all())
         self.assertTrue(np.isnan(error[1]).all())                   # at the map's +x edge: no cell ahead
 
+    def test_the_screened_preplay_drops_the_predictions_across_the_wall(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        at = lambda x, y: int((y + 3) * 7 + (x + 3))                 # noqa: E731  the cell placed at (x, y)
+        b, w = np.zeros((49, 49)), np.zeros(49)
+        b[at(0, 1), at(0, -1)] = 1.0                                 # 90 deg from (0, -1) across the wall
+        b[at(-3, 1), at(-3, -1)] = 1.0                               # 90 deg from (-3, -1) beside it
+        w[[at(0, 1), at(-3, 1)]] = 1.0
+        net = SimpleNamespace(adjacency_a=np.zeros((49, 49)), adjacency_b=b, reward=w)
+        plain = why.PreplayGrid(self.rates, net, 1e-4, 1e6)
+        screened = why.ScreenedPreplayGrid(self.rates, net, 1e-4, 1e6, self.ms, self.world)
+        cells = [at(0, -1), at(-3, -1)]
+        np.testing.assert_allclose(plain[cells][:, 2], [1.0, 1.0])
+        np.testing.assert_allclose(screened[cells][:, 2], [0.0, 1.0])  # the prediction across the wall is gone
+        np.testing.assert_allclose(screened[cells][:, [0, 4, 6]], 0.0)
+
+    def test_the_screened_flow_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        goal = {(3, "ideal"): (51, 102), (12, "ideal"): (56, 102), (3, "stored"): (34, 102)}
+        self.assertEqual(fr.screened_flow_verdict(goal, {12: (56, 102)}), [True, True, True])
+        goal = {(3, "ideal"): (50, 102), (12, "ideal"): (55, 102), (3, "stored"): (33, 102)}
+        self.assertEqual(fr.screened_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
+        self.assertEqual(fr.screened_flow_verdict({}, {}), [None, None, None])
+
     def test_the_direction_verdict_reads_both_parts(self):
         from msnav import fidelity_report as fr
         rows = {3: {"small": [40, 50], "large": [40]}, 12: {"small": [20, 30], "large": [30]}}
