@@ -6217,10 +6217,10 @@ def _screened_flows(path, nets_path):
             drive = why.finite_median(why.drive_lengths(res, idx, traj))
             here = out[(variant, seed)] = {}
             for name in SCREENED_FLOWS:
-                q = [why.ScreenedPreplayGrid(ms.place_rates(k), why.ideal_network(ms, ms.place_rates(k), scales[k], world)
-                                             if name == "ideal" else scales[k], float(p["reward_epsilon"]),
-                                             float(p["reward_clamp"]), ms, world)
-                     for k in res.strategy_scales(variant, strategy)]
+                rates = {k: ms.place_rates(k) for k in res.strategy_scales(variant, strategy)}
+                q = [why.ScreenedPreplayGrid(r, why.ideal_network(ms, r, scales[k], world) if name == "ideal"
+                                             else scales[k], float(p["reward_epsilon"]), float(p["reward_clamp"]), ms,
+                                             world) for k, r in rates.items()]
                 here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
     return out
 
@@ -6335,8 +6335,8 @@ def screened_flow_test(results):
                                ("stored", "(ii') screened, ideal maps", "(s) screened, stored maps")], rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the screened-preplay flow test\"), written before the "
             f"computation: (X1) under (ii') at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the "
-            f"goal: (X1) {x1}; (X2) under (ii') at least as many 12 h flows reaching it as through the stored networks: "
-            f"(X2) {x2}; (X3) under (s) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching it: "
+            f"goal: (X1) {x1}; (X2) under (ii') at least as many 12 h flows reaching it as through the stored "
+            f"networks: (X2) {x2}; (X3) under (s) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching it: "
             f"(X3) {x3}.\n\n"]
 
 
