@@ -5881,36 +5881,63 @@ def _far_links(path, nets_path, way_round=False):
 NEAR_FLOW_HOURS = (3, 12)  # the near-link flow test's mapping lengths
 
 
+def _near_flow_inputs(res, nets):
+    """Each NEAR_FLOW_HOURS trial 0 of the curve flows' open result file and networks as the
+    near-link, ideal-map and screened-preplay flow tests follow it: (variant, seed, its Env 4 map
+    set, its network's scales, its variant's params, its strategy's scales, the flows' starts,
+    drive length and decisions: fidelity_why.flow_starts, its median drive in m,
+    pooled_flow_decisions)."""
+    from . import fidelity_why as why
+    hours, params, t = curve_hours(), why._params(res), res.trials
+    steps = {int(p["decision_steps"]) for p in params.values()}
+    decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
+    starts = why.flow_starts(res.world_data[FLOW_WORLD])
+    for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+        if hours[variant] in NEAR_FLOW_HOURS:
+            yield (variant, seed, res.map_set(FLOW_WORLD, variant=variant, root_seed=seed),
+                   nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales, params[variant],
+                   res.strategy_scales(variant, strategy),
+                   (starts, why.finite_median(why.drive_lengths(res, idx, traj)), decisions))
+
+
+def _flow_tally(stored, altered, kinds):
+    """The flow tests' counts: (goal {(hours, name): (flows reaching the goal, flows)} of the
+    `altered` flows {(variant, seed): {name: flows}}, and under kinds[0] of the `stored` curve
+    flows (_curve_flows) at the same mappings; the table's rows: each seed's flows reaching the
+    goal, then all seeds', at each NEAR_FLOW_HOURS length and each of `kinds`)."""
+    hours, goal, grid = curve_hours(), {}, {}
+    for (v, seed), flows in sorted(altered.items()):
+        for name, fl in {kinds[0]: stored[(v, seed)][4], **flows}.items():
+            n, total = goal.get((hours[v], name), (0, 0))
+            goal[(hours[v], name)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
+            grid.setdefault(seed, {})[(hours[v], name)] = f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"
+    cells = [(h, k) for h in NEAR_FLOW_HOURS for k in kinds]
+    rows = [[str(s)] + [grid[s].get(c, "-") for c in cells] for s in sorted(grid)]
+    return goal, rows + [["all"] + [_frac(goal[c]) if c in goal else "-" for c in cells]]
+
+
 @disk_cached
 def _near_flows(path, nets_path, alone=None, way_round=False):
     """{(variant, seed): {"weights", "whole": fidelity_why.static_flow from flow_starts}} of the
-    curve flows' NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as
-    _curve_flows fuses them (or the scale `alone`, with "stored": its stored network too), each
-    scale's network fidelity_why.near_link_network (its links near by the way round the wall if
-    `way_round`): "weights" with its preplay through the stored adjacency, "whole" through the
-    near links."""
+    curve flows' NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three
+    scales fused as _curve_flows fuses them (or the scale `alone`, with "stored": its stored
+    network too), each scale's network fidelity_why.near_link_network (its links near by the way
+    round the wall if `way_round`): "weights" with its preplay through the stored adjacency,
+    "whole" through the near links."""
     from . import fidelity_why as why
     from .networks import load_networks
-    hours, out = curve_hours(), {}
+    out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
-        steps = {int(p["decision_steps"]) for p in params.values()}
-        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
-        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
-            if hours[variant] not in NEAR_FLOW_HOURS:
-                continue
-            p = params[variant]
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
-            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
             here = out[(variant, seed)] = {}
-            fused = res.strategy_scales(variant, strategy) if alone is None else [alone]
             for name, preplay in (("weights", False), ("whole", True)) + ((("stored", None),) if alone else ()):
                 q = [why.PreplayGrid(ms.place_rates(k), scales[k] if preplay is None else
                                      why.near_link_network(ms, ms.place_rates(k), scales[k], p, preplay,
                                                            world=world if way_round else None),
-                                     float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
-                here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+                                     float(p["reward_epsilon"]), float(p["reward_clamp"]))
+                     for k in (fused if alone is None else [alone])]
+                here[name] = why.static_flow(ms, q, world, p, *flow)
     return out
 
 
@@ -6035,23 +6062,9 @@ def near_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    hours, near, stored = curve_hours(), _near_flows(*files), _curve_flows(*files)
-    goal, kept = {}, {}
-    for (v, _), fl in sorted(stored.items()):
-        n, total = kept.get(hours[v], (0, 0))
-        kept[hours[v]] = (n + sum(f[0] == "goal" for f in fl[4]), total + len(fl[4]))
-    for (v, _), flows in sorted(near.items()):
-        for what, fl in flows.items():
-            n, total = goal.get((hours[v], what), (0, 0))
-            goal[(hours[v], what)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
-    seeds = sorted({s for _, s in near})
-    by_h = {hours[v]: v for v, _ in near}
-    count = lambda fl: f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"  # noqa: E731
-    grid = [[str(s)] + [count(fl) for h in NEAR_FLOW_HOURS if (by_h.get(h), s) in near
-                        for fl in (stored[(by_h[h], s)][4], near[(by_h[h], s)]["weights"],
-                                   near[(by_h[h], s)]["whole"])] for s in seeds]
-    total = ["all"] + [_frac(x) for h in NEAR_FLOW_HOURS if h in kept
-                       for x in (kept[h], goal.get((h, "weights"), (0, 0)), goal.get((h, "whole"), (0, 0)))]
+    hours = curve_hours()
+    goal, rows = _flow_tally(_curve_flows(*files), _near_flows(*files), ("stored", "weights", "whole"))
+    kept = {h: goal[(h, "stored")] for h in NEAR_FLOW_HOURS if (h, "stored") in goal}
     l1, l2, l3 = (_verdict(x) for x in near_flow_verdict(goal, kept))
     return ["#### The near-link flow test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
@@ -6062,7 +6075,7 @@ def near_flow_test(results):
             "less the stored replay's), the preplay through the stored adjacency; (b) the same weights, the "
             "preplay through the near links only as well. Each seed: the flows that reached the goal.\n\n",
             _table(["seed"] + [f"{h:g} h {what}" for h in NEAR_FLOW_HOURS
-                               for what in ("stored", "(a) near-link weights", "(b) near links")], grid + [total]),
+                               for what in ("stored", "(a) near-link weights", "(b) near links")], rows),
             "\n",
             "The predictions of docs/fidelity-why.md (\"the near-link flow test\"), written before the computation: "
             f"(L1) under (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching the goal: (L1) {l1}; "
@@ -6112,29 +6125,21 @@ IDEAL_FLOWS = {"large": ("large",), "every": ("small", "medium", "large")}  # th
 @disk_cached
 def _ideal_flows(path, nets_path):
     """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
-    NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as _curve_flows fuses
-    them, for each IDEAL_FLOWS name the scales it names through fidelity_why.ideal_network, the
-    others through their stored networks."""
+    NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
+    _curve_flows fuses them, for each IDEAL_FLOWS name the scales it names through
+    fidelity_why.ideal_network, the others through their stored networks."""
     from . import fidelity_why as why
     from .networks import load_networks
-    hours, out = curve_hours(), {}
+    out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
-        steps = {int(p["decision_steps"]) for p in params.values()}
-        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
-        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
-            if hours[variant] not in NEAR_FLOW_HOURS:
-                continue
-            p = params[variant]
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
-            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
             here = out[(variant, seed)] = {}
             for name, ideal in IDEAL_FLOWS.items():
                 q = [why.PreplayGrid(ms.place_rates(k), why.ideal_network(ms, ms.place_rates(k), scales[k], world)
                                      if k in ideal else scales[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
-                     for k in res.strategy_scales(variant, strategy)]
-                here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+                     for k in fused]
+                here[name] = why.static_flow(ms, q, world, p, *flow)
     return out
 
 
@@ -6158,24 +6163,8 @@ def ideal_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    hours, ideal, stored = curve_hours(), _ideal_flows(*files), _curve_flows(*files)
-    goal, base, grid = {}, {}, {}
-    for (v, seed), fl in sorted(stored.items()):
-        if (v, seed) in ideal:
-            n, total = base.get(hours[v], (0, 0))
-            base[hours[v]] = (n + sum(f[0] == "goal" for f in fl[4]), total + len(fl[4]))
-            grid.setdefault(seed, {})[(hours[v], "stored")] = fl[4]
-    for (v, seed), flows in sorted(ideal.items()):
-        for name, fl in flows.items():
-            n, total = goal.get((hours[v], name), (0, 0))
-            goal[(hours[v], name)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
-            grid.setdefault(seed, {})[(hours[v], name)] = fl
-    kinds = ("stored",) + tuple(IDEAL_FLOWS)
-    count = lambda fl: f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"  # noqa: E731
-    rows = [[str(s)] + [count(grid[s][(h, k)]) if (h, k) in grid[s] else "-" for h in NEAR_FLOW_HOURS for k in kinds]
-            for s in sorted(grid)]
-    rows.append(["all"] + [_frac(base[h] if k == "stored" else goal[(h, k)]) if (h, k) in grid[min(grid)] else "-"
-                           for h in NEAR_FLOW_HOURS for k in kinds])
+    goal, rows = _flow_tally(_curve_flows(*files), _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS))
+    base = {h: goal[(h, "stored")] for h in NEAR_FLOW_HOURS if (h, "stored") in goal}
     i1, i2, i3 = (_verdict(x) for x in ideal_flow_verdict(goal, base))
     return ["#### The ideal-map flow test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
@@ -6198,30 +6187,23 @@ SCREENED_FLOWS = ("ideal", "stored")  # the screened-preplay flow test's (ii') a
 @disk_cached
 def _screened_flows(path, nets_path):
     """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
-    NEAR_FLOW_HOURS mappings, the multiscale agent's three scales fused as _curve_flows fuses
-    them, each scale's preplay screened by the wall (fidelity_why.ScreenedPreplayGrid), its
-    weights fidelity_why.ideal_network's ("ideal") or its stored ones ("stored")."""
+    NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
+    _curve_flows fuses them, each scale's preplay screened by the wall
+    (fidelity_why.ScreenedPreplayGrid), its weights fidelity_why.ideal_network's ("ideal") or its
+    stored ones ("stored")."""
     from . import fidelity_why as why
     from .networks import load_networks
-    hours, out = curve_hours(), {}
+    out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world, params, t = res.world_data[FLOW_WORLD], why._params(res), res.trials
-        steps = {int(p["decision_steps"]) for p in params.values()}
-        decisions = pooled_flow_decisions(t[t.world == FLOW_WORLD], steps.pop()) if len(steps) == 1 else None
-        for (variant, seed, strategy), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
-            if hours[variant] not in NEAR_FLOW_HOURS:
-                continue
-            p = params[variant]
-            ms = res.map_set(FLOW_WORLD, variant=variant, root_seed=seed)
-            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
-            drive = why.finite_median(why.drive_lengths(res, idx, traj))
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
             here = out[(variant, seed)] = {}
             for name in SCREENED_FLOWS:
-                rates = {k: ms.place_rates(k) for k in res.strategy_scales(variant, strategy)}
+                rates = {k: ms.place_rates(k) for k in fused}
                 q = [why.ScreenedPreplayGrid(r, why.ideal_network(ms, r, scales[k], world) if name == "ideal"
                                              else scales[k], float(p["reward_epsilon"]), float(p["reward_clamp"]), ms,
                                              world) for k, r in rates.items()]
-                here[name] = why.static_flow(ms, q, world, p, why.flow_starts(world), drive, decisions)
+                here[name] = why.static_flow(ms, q, world, p, *flow)
     return out
 
 
@@ -6305,24 +6287,8 @@ def screened_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    hours, screened, stored = curve_hours(), _screened_flows(*files), _curve_flows(*files)
-    goal, base, grid = {}, {}, {}
-    for (v, seed), fl in sorted(stored.items()):
-        if (v, seed) in screened:
-            n, total = base.get(hours[v], (0, 0))
-            base[hours[v]] = (n + sum(f[0] == "goal" for f in fl[4]), total + len(fl[4]))
-            grid.setdefault(seed, {})[(hours[v], "unscreened")] = fl[4]
-    for (v, seed), flows in sorted(screened.items()):
-        for name, fl in flows.items():
-            n, total = goal.get((hours[v], name), (0, 0))
-            goal[(hours[v], name)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
-            grid.setdefault(seed, {})[(hours[v], name)] = fl
-    kinds = ("unscreened",) + SCREENED_FLOWS
-    count = lambda fl: f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"  # noqa: E731
-    rows = [[str(s)] + [count(grid[s][(h, k)]) if (h, k) in grid[s] else "-" for h in NEAR_FLOW_HOURS for k in kinds]
-            for s in sorted(grid)]
-    rows.append(["all"] + [_frac(base[h] if k == "unscreened" else goal[(h, k)]) if (h, k) in grid[min(grid)] else "-"
-                           for h in NEAR_FLOW_HOURS for k in kinds])
+    goal, rows = _flow_tally(_curve_flows(*files), _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS)
+    base = {h: goal[(h, "unscreened")] for h in NEAR_FLOW_HOURS if (h, "unscreened") in goal}
     x1, x2, x3 = (_verdict(x) for x in screened_flow_verdict(goal, base))
     return ["#### The screened-preplay flow test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
