@@ -252,12 +252,15 @@ def _screen_caveat(claims_by_kind):
 
 def _wall_time(times, key):
     """A stage's wall time: its completed invocations' minutes, and how many invocations
-    were cut short (by a session's end: not timed)."""
+    were cut short (by a session's end) or stopped on an error, neither timed."""
     secs = times.get(key)
-    cut = sum("end" not in r for r in times.get("invocations", {}).get(key, []))
+    runs = times.get("invocations", {}).get(key, [])
+    cut, failed = (sum("end" not in r and ("failed" in r) == f for r in runs) for f in (False, True))
     text = f"{secs / 60:.0f} min" if secs else "-"
     if cut:
         text += f" (+ {cut} run{'s' if cut > 1 else ''} cut short or still going, not timed)"
+    if failed:
+        text += f" (+ {failed} run{'s' if failed > 1 else ''} stopped on an error, not timed)"
     return text
 
 

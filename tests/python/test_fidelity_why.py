@@ -683,6 +683,27 @@ class StudyFiles(unittest.TestCase):
                              "90 min (+ 1 run cut short or still going, not timed)")
             self.assertEqual(fidelity_report._wall_time(times, "exp1_screen"), "-")
 
+    def test_a_run_that_stops_on_an_error_is_logged_as_failed_and_not_timed(self):
+        import json
+        import tempfile
+        from msnav import fidelity_report
+        fid = load_fidelity_script()
+        with tempfile.TemporaryDirectory() as tmp:
+            fid.RESULTS = Path(tmp)
+            from unittest import mock
+            clock = iter([1000.0, 1000.0 + 30, 2000.0, 2000.0 + 5 * 60])
+            with mock.patch.object(fid.time, "time", lambda: next(clock)):
+                with self.assertRaises(SystemExit):                         # a failed msnav command
+                    fid.timed("maps", "path_efficiency", lambda: sys.exit("fidelity: msnav map exited with 2"))
+                self.assertEqual(fid.timed("maps", "path_efficiency", lambda: "done"), "done")
+            times = json.loads((Path(tmp) / "times.json").read_text())
+            self.assertEqual(times["invocations"]["exp1_maps"][0],
+                             {"start": "1970-01-01T00:16:40Z", "failed": "1970-01-01T00:17:10Z"})
+            self.assertEqual(times["exp1_maps"], 5 * 60)                    # the failed run adds nothing
+            self.assertNotIn("remade", times)
+            self.assertEqual(fidelity_report._wall_time(times, "exp1_maps"),
+                             "5 min (+ 1 run stopped on an error, not timed)")
+
     def test_a_stage_run_again_after_completing_is_remade_and_keeps_its_first_time(self):
         import json
         import tempfile
