@@ -5903,20 +5903,35 @@ def _near_flow_inputs(res, nets):
                    (starts, why.finite_median(why.drive_lengths(res, idx, traj)), decisions))
 
 
-def _flow_tally(stored, altered, kinds):
+def _flow_world(files):
+    """The static-flow tests' world (FLOW_WORLD) of a map-reading stage's (file, networks)."""
+    with load(Path(files[0])) as res:
+        return res.world_data[FLOW_WORLD]
+
+
+def _past_the_wall(flow, world):
+    """Whether a static flow (fidelity_why.static_flow's) reached the goal or ended past the wall's
+    line, off the start's side (fidelity_why.on_start_side)."""
+    from . import fidelity_why as why
+    return flow[0] == "goal" or not bool(why.on_start_side(np.asarray(flow[3], float)[None, :2], world)[0])
+
+
+def _flow_tally(stored, altered, kinds, world):
     """The flow tests' counts: (goal {(hours, name): (flows reaching the goal, flows)} of the
     `altered` flows {(variant, seed): {name: flows}}, and under kinds[0] of the `stored` curve
     flows (_curve_flows) at the same mappings; the table's rows: each seed's flows reaching the
-    goal, then all seeds', at each NEAR_FLOW_HOURS length and each of `kinds`)."""
-    hours, goal, grid = curve_hours(), {}, {}
+    goal, and in brackets those that reached it or ended past `world`'s wall's line
+    (_past_the_wall), then all seeds', at each NEAR_FLOW_HOURS length and each of `kinds`)."""
+    hours, goal, past, grid = curve_hours(), {}, {}, {}
     for (v, seed), flows in sorted(altered.items()):
         for name, fl in {kinds[0]: stored[(v, seed)][4], **flows}.items():
-            n, total = goal.get((hours[v], name), (0, 0))
-            goal[(hours[v], name)] = (n + sum(f[0] == "goal" for f in fl), total + len(fl))
-            grid.setdefault(seed, {})[(hours[v], name)] = f"{sum(f[0] == 'goal' for f in fl)} of {len(fl)}"
+            key, n, out = (hours[v], name), sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl)
+            goal[key] = (goal.get(key, (0, 0))[0] + n, goal.get(key, (0, 0))[1] + len(fl))
+            past[key] = past.get(key, 0) + out
+            grid.setdefault(seed, {})[key] = f"{n} of {len(fl)} ({out})"
     cells = [(h, k) for h in NEAR_FLOW_HOURS for k in kinds]
     rows = [[str(s)] + [grid[s].get(c, "-") for c in cells] for s in sorted(grid)]
-    return goal, rows + [["all"] + [_frac(goal[c]) if c in goal else "-" for c in cells]]
+    return goal, rows + [["all"] + [f"{_frac(goal[c])} ({past[c]})" if c in goal else "-" for c in cells]]
 
 
 @disk_cached
@@ -6066,7 +6081,7 @@ def near_flow_test(results):
     if files is None:
         return []
     hours = curve_hours()
-    goal, rows = _flow_tally(_curve_flows(*files), _near_flows(*files), ("stored", "weights", "whole"))
+    goal, rows = _flow_tally(_curve_flows(*files), _near_flows(*files), ("stored", "weights", "whole"), _flow_world(files))
     kept = {h: goal[(h, "stored")] for h in NEAR_FLOW_HOURS if (h, "stored") in goal}
     l1, l2, l3 = (_verdict(x) for x in near_flow_verdict(goal, kept))
     return ["#### The near-link flow test\n\n",
@@ -6076,7 +6091,8 @@ def near_flow_test(results):
             "and for as many decisions) through each scale's stored network, and through two altered ones: "
             "(a) the weights of the far-link test's near-link replay (the stored weights plus that replay's update "
             "less the stored replay's), the preplay through the stored adjacency; (b) the same weights, the "
-            "preplay through the near links only as well. Each seed: the flows that reached the goal.\n\n",
+            "preplay through the near links only as well. Each seed: the flows that reached the goal, and in "
+            "brackets those that reached it or ended past the wall's line (off the start's side).\n\n",
             _table(["seed"] + [f"{h:g} h {what}" for h in NEAR_FLOW_HOURS
                                for what in ("stored", "(a) near-link weights", "(b) near links")], rows),
             "\n",
@@ -6166,7 +6182,7 @@ def ideal_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    goal, rows = _flow_tally(_curve_flows(*files), _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS))
+    goal, rows = _flow_tally(_curve_flows(*files), _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS), _flow_world(files))
     base = {h: goal[(h, "stored")] for h in NEAR_FLOW_HOURS if (h, "stored") in goal}
     i1, i2, i3 = (_verdict(x) for x in ideal_flow_verdict(goal, base))
     return ["#### The ideal-map flow test\n\n",
@@ -6175,7 +6191,7 @@ def ideal_flow_test(results):
             "through the stored networks, and with the readout test's ideal weights (each cell's closeness to the "
             "goal along the way round at its place, over the largest) in place of (i) the large scale's stored weights "
             "and (ii) every scale's, each scale's preplay through its stored adjacency. Each seed: the flows that "
-            "reached the goal.\n\n",
+            "reached the goal, and in brackets those that reached it or ended past the wall's line.\n\n",
             _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
                                ("stored", "(i) large ideal", "(ii) every map ideal")], rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the ideal-map flow test\"), written before the computation: "
@@ -6290,7 +6306,7 @@ def screened_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    goal, rows = _flow_tally(_curve_flows(*files), _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS)
+    goal, rows = _flow_tally(_curve_flows(*files), _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS, _flow_world(files))
     base = {h: goal[(h, "unscreened")] for h in NEAR_FLOW_HOURS if (h, "unscreened") in goal}
     x1, x2, x3 = (_verdict(x) for x in screened_flow_verdict(goal, base))
     return ["#### The screened-preplay flow test\n\n",
@@ -6299,7 +6315,8 @@ def screened_flow_test(results):
             "through the stored networks, and with every scale's preplay screened by the wall (at each point, the "
             "predicted rates of the cells whose places lie across the wall's centre line from it set to 0 before the Q "
             "value is read), (ii') with every map ideal (the ideal-map flow test's weights) and (s) with the stored "
-            "maps. Each seed: the flows that reached the goal.\n\n",
+            "maps. Each seed: the flows that reached the goal, and in brackets those that reached it or ended past "
+            "the wall's line.\n\n",
             _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
                                ("stored", "(ii') screened, ideal maps", "(s) screened, stored maps")], rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the screened-preplay flow test\"), written before the "
