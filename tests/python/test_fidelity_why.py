@@ -4354,6 +4354,22 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.direction_verdict(rows), [False, False])
         self.assertEqual(fr.direction_verdict({}), [None, None])
 
+    def test_the_flow_tally_counts_the_goal_and_past_the_wall(self):
+        from msnav import fidelity_report as fr
+        by_hours = {h: v for v, h in fr.curve_hours().items()}
+        flow = lambda outcome, end: (outcome, 5, 0.5, np.array(end), 1.0, 2.0)  # noqa: E731
+        held_start, held_past, goal = flow("held", [0.0, -2.0]), flow("held", [0.0, 2.5]), flow("goal", [0.0, 2.0])
+        stored = {(by_hours[3], 1): (True, 100, 0.5, 10, [held_start, held_start]),
+                  (by_hours[12], 1): (False, 50, 0.5, 10, [goal, held_past])}
+        altered = {(by_hours[3], 1): {"ideal": [goal, held_past]}, (by_hours[12], 1): {"ideal": [held_start, goal]}}
+        self.assertFalse(fr._past_the_wall(held_start, self.world))
+        self.assertTrue(fr._past_the_wall(held_past, self.world) and fr._past_the_wall(goal, self.world))
+        goal_counts, rows = fr._flow_tally(stored, altered, ("stored", "ideal"), self.world)
+        self.assertEqual(goal_counts, {(3, "stored"): (0, 2), (3, "ideal"): (1, 2), (12, "stored"): (1, 2),
+                                       (12, "ideal"): (1, 2)})
+        self.assertEqual(rows, [["1", "0 of 2 (0)", "1 of 2 (2)", "1 of 2 (2)", "1 of 2 (1)"],
+                                ["all", "0/2 (0)", "1/2 (2)", "1/2 (2)", "1/2 (1)"]])
+
     def test_the_ideal_flow_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         goal = {(3, "every"): (51, 102), (3, "large"): (34, 102), (12, "every"): (56, 102)}
