@@ -5903,10 +5903,14 @@ def _near_flow_inputs(res, nets):
                    (starts, why.finite_median(why.drive_lengths(res, idx, traj)), decisions))
 
 
-def _flow_world(files):
-    """The static-flow tests' world (FLOW_WORLD) of a map-reading stage's (file, networks)."""
+def _flow_counts(files, altered, kinds):
+    """_flow_tally of a map-reading stage's (file, networks) `files`, against their stored curve
+    flows (_curve_flows) in their world: (goal, the stored flows' counts alone {hours: (flows
+    reaching the goal, flows)}, the table's rows)."""
     with load(Path(files[0])) as res:
-        return res.world_data[FLOW_WORLD]
+        world = res.world_data[FLOW_WORLD]
+    goal, rows = _flow_tally(_curve_flows(*files), altered, kinds, world)
+    return goal, {h: goal[(h, kinds[0])] for h in NEAR_FLOW_HOURS if (h, kinds[0]) in goal}, rows
 
 
 def _past_the_wall(flow, world):
@@ -6081,8 +6085,7 @@ def near_flow_test(results):
     if files is None:
         return []
     hours = curve_hours()
-    goal, rows = _flow_tally(_curve_flows(*files), _near_flows(*files), ("stored", "weights", "whole"), _flow_world(files))
-    kept = {h: goal[(h, "stored")] for h in NEAR_FLOW_HOURS if (h, "stored") in goal}
+    goal, kept, rows = _flow_counts(files, _near_flows(*files), ("stored", "weights", "whole"))
     l1, l2, l3 = (_verdict(x) for x in near_flow_verdict(goal, kept))
     return ["#### The near-link flow test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
@@ -6182,8 +6185,7 @@ def ideal_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    goal, rows = _flow_tally(_curve_flows(*files), _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS), _flow_world(files))
-    base = {h: goal[(h, "stored")] for h in NEAR_FLOW_HOURS if (h, "stored") in goal}
+    goal, base, rows = _flow_counts(files, _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS))
     i1, i2, i3 = (_verdict(x) for x in ideal_flow_verdict(goal, base))
     return ["#### The ideal-map flow test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
@@ -6306,8 +6308,7 @@ def screened_flow_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    goal, rows = _flow_tally(_curve_flows(*files), _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS, _flow_world(files))
-    base = {h: goal[(h, "unscreened")] for h in NEAR_FLOW_HOURS if (h, "unscreened") in goal}
+    goal, base, rows = _flow_counts(files, _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS)
     x1, x2, x3 = (_verdict(x) for x in screened_flow_verdict(goal, base))
     return ["#### The screened-preplay flow test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
@@ -6322,8 +6323,8 @@ def screened_flow_test(results):
             "The predictions of docs/fidelity-why.md (\"the screened-preplay flow test\"), written before the "
             f"computation: (X1) under (ii') at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the "
             f"goal: (X1) {x1}; (X2) under (ii') at least as many 12 h flows reaching it as through the stored "
-            f"networks: (X2) {x2}; (X3) under (s) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching it: "
-            f"(X3) {x3}.\n\n"]
+            f"networks: (X2) {x2}; (X3) under (s) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows "
+            f"reaching it: (X3) {x3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):
