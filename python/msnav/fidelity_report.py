@@ -5967,6 +5967,11 @@ FAR_SPREAD_AT_LEAST = 0.9  # (F1): the stored update's rank correlation with the
 FAR_BETTER_SEEDS = 5       # (F3): seeds of 6 at each length from 3 h on where the near links read better
 
 
+def _seed_list(by_mapping):
+    """"root seeds 1, 2, 3" of the mappings {(variant, seed): ...} of a section."""
+    return "root seeds " + ", ".join(str(x) for x in sorted({seed for _, seed in by_mapping}))
+
+
 def far_link_verdict(rows):
     """(F1)-(F5) of the far-link test (docs/fidelity-why.md) over rows {hours: {scale: {"spread",
     "weights", "map", "stored", "stored map": [values over the seeds]}}} ("stored": the stored
@@ -6016,7 +6021,7 @@ def far_link_test(results):
             "before the stored replay) with the replay's matrix kept only between cells whose places (each cell's "
             f"map cell of largest rate) lie within {why.NEAR_LINK_DIAMETERS:g} of the scale's median field diameters "
             "(the circle as large as a half-maximum field, that mapping and scale) of each other. Each length and "
-            "scale, the median over the seeds of: that diameter (m); the share of the replay matrix's positive mass "
+            f"scale, the median over the seeds ({_seed_list(far)}) of: that diameter (m); the share of the replay matrix's positive mass "
             "the near links keep; the rank correlation, over the cells with a field placed on the start's side, "
             "between the stored replay's update and its two-step spread M tanh(max(0, M v_goal + v_goal)); the "
             "weights' own reading, stored and with the near links only; and the map's way-round reading, stored and "
@@ -6282,7 +6287,7 @@ def direction_test(results):
             "points (the start's side, every metre, off the walls), each scale's preplayed prediction along each basis "
             "heading k from the settled rates of the point's map cell, u_k = tanh(max(0, W_k v - v)), and the centroid "
             "of the cells' places (each cell's map cell of largest rate) weighted by it. Each length and scale, the "
-            "median over the seeds of the medians over the points and headings of the direction error (the angle "
+            f"median over the seeds ({_seed_list(found)}) of the medians over the points and headings of the direction error (the angle "
             "between the centroid's offset from the point and heading k, deg) and of the reach (that offset's length, "
             "m).\n\n",
             _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("direction error", "reach")], table),
@@ -6376,7 +6381,8 @@ def way_round_link_test(results):
             f"replay again, with the replay's matrix kept only between cells whose places lie within "
             f"{why.NEAR_LINK_DIAMETERS:g} median field diameters of each other by the way round the wall (straight "
             f"where the segment between them clears the wall's line extended by {why.WALL_END_MARGIN_M:g} m at each "
-            "end, else by the nearer end). Each length and scale, the median over the seeds of: the share of the "
+            f"end, else by the nearer end). Each length and scale, the median over the seeds ({_seed_list(rounded)}) "
+            "of: the share of the "
             "replay matrix's positive mass those links keep; the weights' own reading, stored, with the straight near "
             "links (the far-link test's) and with the way-round ones; and the map's way-round reading, stored and "
             "with the way-round links.\n\n",
