@@ -1720,6 +1720,7 @@ def why_section(root, results):
     parts.extend(ideal_flow_test(results))
     parts.extend(direction_test(results))
     parts.extend(screened_flow_test(results))
+    parts.extend(order_values_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -5928,6 +5929,8 @@ def _flow_tally(stored, altered, kinds, world):
     (_past_the_wall), then all seeds', at each NEAR_FLOW_HOURS length and each of `kinds`)."""
     hours, goal, past, grid = curve_hours(), {}, {}, {}
     for (v, seed), flows in sorted(altered.items()):
+        if kinds[0] in flows:
+            raise ValueError(f"_flow_tally: the altered flows' name {kinds[0]!r} is the stored flows' column")
         for name, fl in {kinds[0]: stored[(v, seed)][4], **flows}.items():
             key, n, out = (hours[v], name), sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl)
             goal[key] = (goal.get(key, (0, 0))[0] + n, goal.get(key, (0, 0))[1] + len(fl))
@@ -6330,6 +6333,109 @@ def screened_flow_test(results):
             f"goal: (X1) {x1}; (X2) under (ii') at least as many 12 h flows reaching it as through the stored "
             f"networks: (X2) {x2}; (X3) under (s) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows "
             f"reaching it: (X3) {x3}.\n\n"]
+
+
+# the order-and-values test's (q) and (r): each flow's name and the order its maps take (reordered_network)
+REORDERED_FLOWS = {"ideal order": "ideal", "stored order": "stored"}
+
+
+@disk_cached
+def _reordered_flows(path, nets_path):
+    """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
+    NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
+    _curve_flows fuses them, every scale's weights fidelity_why.reordered_network's in each
+    REORDERED_FLOWS name's order, its preplay through its stored adjacency."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            here = out[(variant, seed)] = {}
+            for name, order in REORDERED_FLOWS.items():
+                q = [why.PreplayGrid(ms.place_rates(k), why.reordered_network(ms, ms.place_rates(k), scales[k],
+                                                                              world, order),
+                                     float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
+                here[name] = why.static_flow(ms, q, world, p, *flow)
+    return out
+
+
+@disk_cached
+def _start_side_levels(path, nets_path):
+    """{(variant, seed): {scale: (the median over the cells with a field on the start's side of
+    the stored weights over their largest, the same of the ideal map's)}} of the curve flows'
+    NEAR_FLOW_HOURS mappings (fidelity_why.ideal_network, on_start_side)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, _ in _mapping_scales(res, nets):
+            if hours[variant] not in NEAR_FLOW_HOURS:
+                continue
+            here = out[(variant, seed)] = {}
+            for k in ms.scales:
+                rates = ms.place_rates(k)
+                _, place, active = why._way_round_closeness(ms, rates, world)
+                keep = active & why.on_start_side(place, world)
+                stored, ideal = np.asarray(scales[k].reward, float), why.ideal_network(ms, rates, scales[k], world)
+                here[k] = tuple(float(np.median(w[keep]) / w[active].max()) if keep.any() else float("nan")
+                                for w in (stored, ideal.reward))
+    return out
+
+
+REORDERED_RAMP_AT_MOST = 0.5  # (M3): the 12 h flows reaching the goal under (r), over the stored networks'
+
+
+def reordered_flow_verdict(goal, stored):
+    """(M1)-(M3) of the order-and-values test from goal {(hours, REORDERED_FLOWS name): (flows
+    reaching the goal, flows)} and stored {hours: (the same through the stored networks)}, each
+    None without its counts."""
+    long, short, ramp = goal.get((12, "ideal order")), goal.get((3, "ideal order")), goal.get((12, "stored order"))
+    return [long[0] >= stored[12][0] if long and 12 in stored else None,
+            short[0] >= NEAR_FLOWS_SHORT_AT_LEAST * short[1] if short else None,
+            ramp[0] <= REORDERED_RAMP_AT_MOST * stored[12][0] if ramp and 12 in stored else None]
+
+
+def order_values_test(results):
+    """The order-and-values test (the curve flows' maps and networks): the fused flows with every
+    scale's map in the way-round order with its stored values, and in its stored order with the
+    ideal map's values, beside the stored and the ideal maps."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    ramp = _ideal_flows(*files)
+    altered = {key: {"ramp": ramp[key]["every"], **flows} for key, flows in _reordered_flows(*files).items()}
+    goal, base, rows = _flow_counts(files, altered, ("stored", "ramp") + tuple(REORDERED_FLOWS))
+    m1, m2, m3 = (_verdict(x) for x in reordered_flow_verdict(goal, base))
+    hours, levels = curve_hours(), {}
+    for (v, _), scales in sorted(_start_side_levels(*files).items()):
+        for k, pair in scales.items():
+            levels.setdefault(hours[v], {}).setdefault(k, []).append(pair)
+    scales = list(next(iter(levels.values()))) if levels else []
+    level_rows = [[f"{h:g} h"] + [f"{np.nanmedian([x[i] for x in levels[h][k]]):.2f}" for k in scales for i in (0, 1)]
+                  for h in sorted(levels)]
+    return ["#### The order-and-values test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks; with every scale's map the ideal ramp (the ideal-map flow test's (ii)); "
+            "(q) with every scale's stored values given to its cells with a field in the order of their way-round "
+            "closeness (an ideal order, the stored values); (r) with the ramp's values given to them in the order of "
+            "their stored weights (the stored order, the ramp's values). Each preplay runs through its stored "
+            "adjacency. Each seed: the flows that reached the goal, and in brackets those that reached it or ended "
+            "past the wall's line.\n\n",
+            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
+                               ("stored", "ramp", "(q) ideal order, stored values", "(r) stored order, ramp values")],
+                   rows), "\n",
+            "The values the two maps give the start's side: each length and scale, the median over the seeds "
+            f"({_seed_list(_start_side_levels(*files))}) of the median weight over the cells with a field whose "
+            "place lies on the start's side, over the scale's largest weight, stored and in the ramp.\n\n",
+            _table(["mapping"] + [f"{k} {m}" for k in scales for m in ("stored", "ramp")], level_rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the order-and-values test\"), written before the computation: "
+            "(M1) under (q) at least as many 12 h flows reaching the goal as through the stored networks: "
+            f"(M1) {m1}; (M2) under (q) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching it: (M2) "
+            f"{m2}; (M3) under (r) at most {REORDERED_RAMP_AT_MOST:.0%} as many 12 h flows reaching it as through the "
+            f"stored networks: (M3) {m3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -1677,6 +1677,24 @@ def ideal_network(ms, rates, net, world):
                            reward=closeness / top if top > 0 else closeness)
 
 
+def reordered_network(ms, rates, net, world, order):
+    """The order-and-values test's network of one scale: `net`'s adjacency, and over the cells
+    with a field one map's values given to the cells in the other's order, the largest value
+    to the first cell. `order` "ideal": the stored weights' values in the order of the cells'
+    way-round closeness (_way_round_closeness), the cells without a field keeping their stored
+    weights; "stored": the ideal map's values (ideal_network's) in the order of the stored
+    weights, the cells without a field at 0 as there. Ties keep the cells' index order."""
+    from types import SimpleNamespace
+    ideal = ideal_network(ms, rates, net, world)
+    _, _, active = _way_round_closeness(ms, rates, world)
+    stored = np.asarray(net.reward, float)
+    source, ranker = {"ideal": (stored, ideal.reward), "stored": (ideal.reward, stored)}[order]
+    reward = source.copy()
+    cells = np.flatnonzero(active)
+    reward[cells[np.argsort(-ranker[cells], kind="stable")]] = np.sort(source[cells])[::-1]
+    return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b, reward=reward)
+
+
 def preplay_directions(ms, rates, net, points):
     """The direction test at one scale: at each of `points` (N x 2), from the settled rates v of
     its map cell (of `rates`, n_place x ny x nx; NaN as 0), each basis heading k's preplayed

@@ -4369,6 +4369,9 @@ class Readout(unittest.TestCase):
                                        (12, "ideal"): (1, 2)})
         self.assertEqual(rows, [["1", "0 of 2 (0)", "1 of 2 (2)", "1 of 2 (2)", "1 of 2 (1)"],
                                 ["all", "0/2 (0)", "1/2 (2)", "1/2 (2)", "1/2 (1)"]])
+        with self.assertRaisesRegex(ValueError, "'stored'"):   # an altered column named as the stored one
+            fr._flow_tally(stored, {key: {"stored": fl["ideal"]} for key, fl in altered.items()}, ("stored",),
+                           self.world)
 
     def test_the_ideal_flow_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
@@ -4377,6 +4380,40 @@ class Readout(unittest.TestCase):
         goal = {(3, "every"): (50, 102), (3, "large"): (33, 102), (12, "every"): (55, 102)}
         self.assertEqual(fr.ideal_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
         self.assertEqual(fr.ideal_flow_verdict({}, {}), [None, None, None])
+
+    def test_the_reordered_networks_swap_the_maps_order_and_values(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        rates = self.rates.copy()
+        rates[48] = 0.0                                        # cell 48 has no field
+        stored = np.random.default_rng(3).permutation(49) / 48.0
+        net = SimpleNamespace(adjacency_a=np.eye(49), adjacency_b=np.zeros((49, 49)), reward=stored)
+        ideal = why.ideal_network(self.ms, rates, net, self.world).reward
+        closeness, place, active = why._way_round_closeness(self.ms, rates, self.world)
+        at = lambda x, y: np.flatnonzero((place[:, 0] == x) & (place[:, 1] == y))[0]  # noqa: E731
+        q = why.reordered_network(self.ms, rates, net, self.world, "ideal")
+        self.assertIs(q.adjacency_a, net.adjacency_a)
+        # (q): the stored values, the goal's cell the largest of the 48 with a field, in closeness order
+        np.testing.assert_array_equal(np.sort(q.reward[active]), np.sort(stored[active]))
+        self.assertEqual(q.reward[at(0, 2)], stored[active].max())
+        self.assertEqual(q.reward[48], stored[48])
+        nearer = closeness[active][:, None] > closeness[active][None, :]
+        self.assertTrue((q.reward[active][:, None] > q.reward[active][None, :])[nearer].all())
+        # (r): the ramp's values in the stored order; the cell without a field at 0
+        r = why.reordered_network(self.ms, rates, net, self.world, "stored")
+        np.testing.assert_array_equal(np.sort(r.reward[active]), np.sort(ideal[active]))
+        self.assertEqual(r.reward[48], 0.0)
+        higher = stored[active][:, None] > stored[active][None, :]
+        self.assertTrue((r.reward[active][:, None] >= r.reward[active][None, :])[higher].all())
+        self.assertEqual(r.reward[np.argmax(np.where(active, stored, -1))], ideal.max())
+
+    def test_the_reordered_flow_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        goal = {(12, "ideal order"): (56, 102), (3, "ideal order"): (34, 102), (12, "stored order"): (28, 102)}
+        self.assertEqual(fr.reordered_flow_verdict(goal, {12: (56, 102)}), [True, True, True])
+        goal = {(12, "ideal order"): (55, 102), (3, "ideal order"): (33, 102), (12, "stored order"): (29, 102)}
+        self.assertEqual(fr.reordered_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
+        self.assertEqual(fr.reordered_flow_verdict({}, {}), [None, None, None])
 
     def test_the_way_round_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
