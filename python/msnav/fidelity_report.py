@@ -1721,6 +1721,7 @@ def why_section(root, results):
     parts.extend(direction_test(results))
     parts.extend(screened_flow_test(results))
     parts.extend(order_values_test(results))
+    parts.extend(field_order_test(results, out_dir, figures))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6436,6 +6437,159 @@ def order_values_test(results):
             f"(M1) {m1}; (M2) under (q) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the 3 h flows reaching it: (M2) "
             f"{m2}; (M3) under (r) at most {REORDERED_RAMP_AT_MOST:.0%} as many 12 h flows reaching it as through the "
             f"stored networks: (M3) {m3}.\n\n"]
+
+
+@disk_cached
+def _field_flows(path, nets_path):
+    """{(variant, seed): {"field order": fidelity_why.static_flow from flow_starts}} of the curve
+    flows' NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused
+    as _curve_flows fuses them, every scale's weights fidelity_why.reordered_network's in the
+    field order, its preplay through its stored adjacency."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            q = [why.PreplayGrid(ms.place_rates(k), why.reordered_network(ms, ms.place_rates(k), scales[k], world,
+                                                                          "field"),
+                                 float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
+            out[(variant, seed)] = {"field order": why.static_flow(ms, q, world, p, *flow)}
+    return out
+
+
+@disk_cached
+def _field_agreements(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.field_order_agreement of its stored weights}} of the
+    curve flows' NEAR_FLOW_HOURS mappings."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, _ in _mapping_scales(res, nets):
+            if hours[variant] in NEAR_FLOW_HOURS:
+                out[(variant, seed)] = {k: why.field_order_agreement(ms, ms.place_rates(k), scales[k].reward, world)
+                                        for k in ms.scales}
+    return out
+
+
+
+POLICY_FIGURE_SEED = 1  # the field-order test's figure draws the first root seed's mappings
+POLICY_MAPS = ("stored", "ramp", "stored order", "field order")  # its columns, reordered_network's orders after
+
+
+@disk_cached
+def _policy_fields(path, nets_path, seed):
+    """{(hours, POLICY_MAPS name): fidelity_why.decision_field} of the curve flows' NEAR_FLOW_HOURS
+    mappings at root seed `seed`, the multiscale agent's three scales fused, every scale's weights
+    stored, the ideal ramp (fidelity_why.ideal_network), or fidelity_why.reordered_network's in
+    the stored or the field order, each preplay through its stored adjacency."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, s, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
+            if s != seed:
+                continue
+            for name in POLICY_MAPS:
+                maps = {k: scales[k] if name == "stored" else
+                        why.ideal_network(ms, ms.place_rates(k), scales[k], world) if name == "ramp" else
+                        why.reordered_network(ms, ms.place_rates(k), scales[k], world, name.split()[0])
+                        for k in fused}
+                q = [why.PreplayGrid(ms.place_rates(k), maps[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
+                     for k in fused]
+                out[(hours[variant], name)] = why.decision_field(ms, q, world, p)
+    return out
+
+
+def _policy_figure(files, flows, out_dir, figures):
+    """The field-order test's figure of POLICY_FIGURE_SEED's decision fields (_policy_fields) and
+    its flows' end points, {(variant, seed): {POLICY_MAPS name: flows}}; its name, or None."""
+    from . import fidelity_why as why
+    fields, hours = _policy_fields(*files, POLICY_FIGURE_SEED), curve_hours()
+    if not fields:
+        return None
+    with load(Path(files[0])) as res:
+        world = res.world_data[FLOW_WORLD]
+    panels = []
+    for (v, seed), by_name in sorted(flows.items(), key=lambda x: hours[x[0][0]]):
+        if seed != POLICY_FIGURE_SEED:
+            continue
+        row = []
+        for name in POLICY_MAPS:
+            fl = by_name[name]
+            outcome = ["goal" if f[0] == "goal" else "past" if _past_the_wall(f, world) else "held" for f in fl]
+            points, valid, heading = fields[(hours[v], name)]
+            row.append({"title": f"{hours[v]:g} h, {name}: {outcome.count('goal')} of {len(fl)} in the goal",
+                        "points": points, "valid": valid, "heading": heading,
+                        "ends": np.array([f[3] for f in fl]), "outcome": outcome})
+        panels.append(row)
+    name = "history_env4_policies.png"
+    why.policy_figure(panels, world, out_dir, figures, name)
+    return name
+
+def field_order_verdict(goal, agreements):
+    """(A1) and (A2) of the field-order test from goal {(hours, name): (flows reaching the goal,
+    flows)} ("field order", and "stored order" the order-and-values test's (r)) and agreements
+    {hours: {scale: [(the one-place order's, the field order's rank correlation) over the
+    seeds]}}, each None without its counts."""
+    field, ramp = goal.get((12, "field order")), goal.get((12, "stored order"))
+    a1 = field[0] >= ramp[0] if field and ramp else None
+    a2 = (all(np.nanmedian([x[1] for x in pairs]) > np.nanmedian([x[0] for x in pairs])
+              for pairs in agreements[12].values()) if agreements.get(12) else None)
+    return [a1, a2]
+
+
+def field_order_test(results, out_dir=None, figures=None):
+    """The field-order test (the curve flows' maps and networks): the fused flows with every
+    scale's map the ramp's values in the order of its cells' field closeness, and how the stored
+    weights' order agrees with that order and with the one-place order; with `out_dir`, the
+    figure of one seed's decisions under each map."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    ramp, reordered, stored = _ideal_flows(*files), _reordered_flows(*files), _curve_flows(*files)
+    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **flows}
+               for key, flows in _field_flows(*files).items()}
+    goal, _, rows = _flow_counts(files, altered, POLICY_MAPS)
+    figure = ""
+    if out_dir is not None:
+        name = _policy_figure(files, {key: {"stored": stored[key][4], **by_name} for key, by_name in altered.items()},
+                              out_dir, figures)
+        figure = ("" if name is None else
+                  f"The figure: at root seed {POLICY_FIGURE_SEED}, the first, each length's decisions under each map "
+                  "(the heading the fused scales name at each metre, a grey dot where they name none) and the "
+                  "flows' end points (green: in the goal; orange: past the wall's line; red: held on the start's "
+                  f"side).\n\n![the decisions under each map, seed {POLICY_FIGURE_SEED}](fidelity/{name})\n\n")
+    hours, found, agreements = curve_hours(), _field_agreements(*files), {}
+    for (v, _), scales in sorted(found.items()):
+        for k, pair in scales.items():
+            agreements.setdefault(hours[v], {}).setdefault(k, []).append(pair)
+    a1, a2 = (_verdict(x) for x in field_order_verdict(goal, agreements))
+    scales = list(next(iter(agreements.values()))) if agreements else []
+    table = [[f"{h:g} h"] + [f"{np.nanmedian([x[i] for x in agreements[h][k]]):.2f}" for k in scales for i in (0, 1)]
+             for h in sorted(agreements)]
+    return ["#### The field-order test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, with every scale's map the ideal ramp, with the ramp's values in the "
+            "stored order (the order-and-values test's (r)), and (f) with the ramp's values given to the cells with "
+            "a field in the order of their field closeness (the mean of the way-round closeness over the map's cells, "
+            "weighted by the cell's settled rates there). Each preplay runs through its stored adjacency. Each seed: "
+            "the flows that reached the goal, and in brackets those that reached it or ended past the wall's "
+            "line.\n\n",
+            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
+                               ("stored", "ramp", "(r) stored order", "(f) field order")], rows), "\n",
+            "How the stored weights' order agrees with the two orders: each length and scale, the median over the "
+            f"seeds ({_seed_list(found)}) of the rank correlation, over the cells with a field, of the stored "
+            "weights with each cell's one-place way-round closeness and with its field closeness.\n\n",
+            _table(["mapping"] + [f"{k} {o}" for k in scales for o in ("one place", "field")], table), "\n",
+            "The predictions of docs/fidelity-why.md (\"the field-order test\"), written before the computation: (A1) "
+            "under (f) at least as many 12 h flows reaching the goal as under (r): "
+            f"(A1) {a1}; (A2) at 12 h, at every scale, the stored weights agreeing better with the field order than "
+            f"with the one-place order: (A2) {a2}.\n\n", figure]
 
 
 def way_round_verdict(rows, goal):

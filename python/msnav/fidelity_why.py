@@ -824,6 +824,53 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
             for o, m, sh, pt, e, ln in zip(outcome, made, share, p, extent, path)]
 
 
+
+def decision_field(ms, q, world, params, step_m=1.0):
+    """The static flows' decisions (SettledDecision, from `q` as static_flow reads it) at the
+    points of a `step_m` lattice over the arena, those within the body's radius of a wall left
+    out: (the points, N x 2; whether a heading is named, N; the heading, rad, N)."""
+    sx, sy = world.arena_size
+    gx, gy = np.meshgrid(np.arange(-sx / 2 + step_m / 2, sx / 2, step_m),
+                         np.arange(-sy / 2 + step_m / 2, sy / 2, step_m))
+    points = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    points = points[wall_distance(points, world) >= BODY_RADIUS_M]
+    valid, heading = SettledDecision(ms, q, world, params)(points)
+    return points, valid, heading
+
+
+def policy_figure(panels, world, out_dir, figures, name):
+    """Rows of panels, each {"title", "points", "valid", "heading": decision_field's; "ends": the
+    flows' end points, N x 2; "outcome": each flow's, "goal", "past" (the wall's line) or
+    "held"}: the heading named at each point as an arrow (a grey dot where none is), and each
+    flow's end point by its outcome."""
+    from .figures import draw_arena
+    rows, cols = len(panels), max(len(r) for r in panels)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.1 * cols, 3.2 * rows), squeeze=False)
+    marks = {"goal": ("o", "tab:green"), "past": ("s", "tab:orange"), "held": ("x", "tab:red")}
+    for ax_row, row in zip(axes, panels):
+        for ax, c in zip(ax_row, row):
+            draw_arena(ax, world)
+            v, pts = np.asarray(c["valid"], bool), np.asarray(c["points"], float)
+            ax.quiver(pts[v, 0], pts[v, 1], np.cos(c["heading"][v]), np.sin(c["heading"][v]), angles="xy",
+                      scale_units="xy", scale=1.4, width=0.006, color="tab:blue", zorder=2)
+            ax.plot(pts[~v, 0], pts[~v, 1], ".", color="0.6", ms=2, zorder=2)
+            ends = np.asarray(c["ends"], float)
+            for outcome, (marker, colour) in marks.items():
+                at = np.asarray(c["outcome"]) == outcome
+                ax.plot(ends[at, 0], ends[at, 1], marker, color=colour, ms=4, mew=1.2, zorder=4, ls="none",
+                        label=f"flow ends: {outcome}")
+            ax.set_title(c["title"], fontsize=8)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_xlabel("")
+            ax.set_ylabel("")
+        for ax in ax_row[len(row):]:
+            ax.axis("off")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(marks), fontsize=8, frameon=False)
+    fig.subplots_adjust(bottom=0.07, top=0.95, wspace=0.05, hspace=0.15)
+    save(fig, out_dir, name, figures, tight=False)
+
 def drive_lengths(res, idx, traj, decisions=None):
     """The distances (m) a trial's drives covered: from a drive's first step to
     decision_steps steps on, for each of its decisions with outcome "drive" whose span
@@ -1677,18 +1724,46 @@ def ideal_network(ms, rates, net, world):
                            reward=closeness / top if top > 0 else closeness)
 
 
+def field_closeness(ms, rates, world):
+    """(each cell's field closeness: the largest way_round_length among the cells' places, as in
+    _way_round_closeness, less the mean way_round_length over the map's cells weighted by the
+    cell's settled `rates` there, 0 for a silent cell; which cells have a field)."""
+    place, active, r = _places(ms, rates)
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    length = way_round_length(np.stack([gx.ravel(), gy.ravel()], axis=1), world)
+    if not active.any():
+        return np.zeros(len(r)), active
+    mean = (r @ length) / np.where(active, r.sum(axis=1), 1.0)
+    return np.where(active, way_round_length(place, world)[active].max() - mean, 0.0), active
+
+
+def field_order_agreement(ms, rates, weights, world):
+    """The field-order test's agreement of `weights` with the two orders: (their rank
+    correlation with the one-place way-round closeness, with the field closeness), over the
+    cells with a field (_way_round_closeness, field_closeness)."""
+    place_order, _, active = _way_round_closeness(ms, rates, world)
+    field_order, _ = field_closeness(ms, rates, world)
+    w = np.asarray(weights, float)[active]
+    return _rank_correlation(w, place_order[active]), _rank_correlation(w, field_order[active])
+
+
 def reordered_network(ms, rates, net, world, order):
-    """The order-and-values test's network of one scale: `net`'s adjacency, and over the cells
-    with a field one map's values given to the cells in the other's order, the largest value
-    to the first cell. `order` "ideal": the stored weights' values in the order of the cells'
-    way-round closeness (_way_round_closeness), the cells without a field keeping their stored
-    weights; "stored": the ideal map's values (ideal_network's) in the order of the stored
-    weights, the cells without a field at 0 as there. Ties keep the cells' index order."""
+    """The order-and-values and field-order tests' network of one scale: `net`'s adjacency, and
+    over the cells with a field one map's values given to the cells in another's order, the
+    largest value to the first cell. `order` "ideal": the stored weights' values in the order
+    of the cells' way-round closeness (_way_round_closeness), the cells without a field keeping
+    their stored weights; "stored": the ideal map's values (ideal_network's) in the order of the
+    stored weights, the cells without a field at 0 as there; "field": the ideal map's values in
+    the order of the cells' field closeness (field_closeness), the same 0s. Ties keep the
+    cells' index order."""
     from types import SimpleNamespace
     ideal = ideal_network(ms, rates, net, world)
     _, _, active = _way_round_closeness(ms, rates, world)
     stored = np.asarray(net.reward, float)
-    source, ranker = {"ideal": (stored, ideal.reward), "stored": (ideal.reward, stored)}[order]
+    if order == "field":
+        source, ranker = ideal.reward, field_closeness(ms, rates, world)[0]
+    else:
+        source, ranker = {"ideal": (stored, ideal.reward), "stored": (ideal.reward, stored)}[order]
     reward = source.copy()
     cells = np.flatnonzero(active)
     reward[cells[np.argsort(-ranker[cells], kind="stable")]] = np.sort(source[cells])[::-1]

@@ -4407,6 +4407,41 @@ class Readout(unittest.TestCase):
         self.assertTrue((r.reward[active][:, None] >= r.reward[active][None, :])[higher].all())
         self.assertEqual(r.reward[np.argmax(np.where(active, stored, -1))], ideal.max())
 
+    def test_the_field_closeness_reads_each_cells_whole_field(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # point fields: each cell's field closeness is its one place's
+        one, _, _ = why._way_round_closeness(self.ms, self.rates, self.world)
+        field, active = why.field_closeness(self.ms, self.rates, self.world)
+        np.testing.assert_allclose(field, one)
+        net = SimpleNamespace(adjacency_a=np.eye(49), adjacency_b=np.zeros((49, 49)), reward=np.zeros(49))
+        np.testing.assert_array_equal(why.reordered_network(self.ms, self.rates, net, self.world, "field").reward,
+                                      why.ideal_network(self.ms, self.rates, net, self.world).reward)
+        # the goal's cell (0, 2) fires at (0, -2) as well, first in the map's order: its one place is
+        # (0, -2), 5 m from the goal by the wall's end (1.5, 0); its field lies half at the goal
+        rates = self.rates.copy()
+        rates[38, 1, 3] = 1.0
+        one, place, _ = why._way_round_closeness(self.ms, rates, self.world)
+        field, _ = why.field_closeness(self.ms, rates, self.world)
+        top = why.way_round_length(place, self.world).max()
+        np.testing.assert_allclose(place[38], [0.0, -2.0])
+        self.assertAlmostEqual(one[38], top - 5.0)
+        self.assertAlmostEqual(field[38], top - 2.5)
+        np.testing.assert_allclose(np.delete(field, 38), np.delete(one, 38))
+        place_corr, field_corr = why.field_order_agreement(self.ms, rates, field, self.world)
+        self.assertAlmostEqual(field_corr, 1.0)
+        self.assertLess(place_corr, 1.0)
+
+    def test_the_field_order_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        goal = {(12, "field order"): (51, 102), (12, "stored order"): (51, 102)}
+        agreements = {12: {"small": [(0.2, 0.3), (0.4, 0.5)], "large": [(0.1, 0.2)]}}
+        self.assertEqual(fr.field_order_verdict(goal, agreements), [True, True])
+        goal[(12, "field order")] = (50, 102)
+        agreements[12]["large"] = [(0.2, 0.2)]
+        self.assertEqual(fr.field_order_verdict(goal, agreements), [False, False])
+        self.assertEqual(fr.field_order_verdict({}, {}), [None, None])
+
     def test_the_reordered_flow_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         goal = {(12, "ideal order"): (56, 102), (3, "ideal order"): (34, 102), (12, "stored order"): (28, 102)}
