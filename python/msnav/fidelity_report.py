@@ -1722,6 +1722,7 @@ def why_section(root, results):
     parts.extend(screened_flow_test(results))
     parts.extend(order_values_test(results))
     parts.extend(field_order_test(results, out_dir, figures))
+    parts.extend(goal_crossing_check(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6494,14 +6495,88 @@ def _policy_fields(path, nets_path, seed):
             if s != seed:
                 continue
             for name in POLICY_MAPS:
-                maps = {k: scales[k] if name == "stored" else
-                        why.ideal_network(ms, ms.place_rates(k), scales[k], world) if name == "ramp" else
-                        why.reordered_network(ms, ms.place_rates(k), scales[k], world, name.split()[0])
-                        for k in fused}
-                q = [why.PreplayGrid(ms.place_rates(k), maps[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
-                     for k in fused]
-                out[(hours[variant], name)] = why.decision_field(ms, q, world, p)
+                out[(hours[variant], name)] = why.decision_field(ms, _policy_grids(ms, scales, p, world, fused, name),
+                                                                 world, p)
     return out
+
+
+def _policy_grids(ms, scales, p, world, fused, name):
+    """The `fused` scales' fidelity_why.PreplayGrid under the POLICY_MAPS map `name`: each scale's
+    weights stored, the ideal ramp (fidelity_why.ideal_network), or reordered_network's in the
+    stored or the field order; each preplay through its stored adjacency."""
+    from . import fidelity_why as why
+    maps = {k: scales[k] if name == "stored" else
+            why.ideal_network(ms, ms.place_rates(k), scales[k], world) if name == "ramp" else
+            why.reordered_network(ms, ms.place_rates(k), scales[k], world, name.split()[0]) for k in fused}
+    return [why.PreplayGrid(ms.place_rates(k), maps[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
+            for k in fused]
+
+
+def _policy_flows(files):
+    """{(variant, seed): {POLICY_MAPS name: flows}} of the curve flows' NEAR_FLOW_HOURS mappings:
+    the stored curve flows, the ideal-map flow test's (ii), the order-and-values test's (r) and
+    the field-order test's (f)."""
+    ramp, reordered, stored = _ideal_flows(*files), _reordered_flows(*files), _curve_flows(*files)
+    return {key: {"stored": stored[key][4], "ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"],
+                  **flows} for key, flows in _field_flows(*files).items()}
+
+
+@disk_cached
+def _goal_crossings(path, nets_path):
+    """{(variant, seed): {POLICY_MAPS name: (its flows held past the wall's line, those of them
+    fidelity_why.goal_crossings finds crossing the goal)}} of the curve flows' NEAR_FLOW_HOURS
+    mappings (_policy_flows, _policy_grids), each from its end point at its flows' drive length."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    flows, out = _policy_flows((path, nets_path)), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, (_, drive, _) in _near_flow_inputs(res, nets):
+            here = out[(variant, seed)] = {}
+            for name in POLICY_MAPS:
+                ends = [f[3] for f in flows[(variant, seed)][name] if f[0] != "goal" and _past_the_wall(f, world)]
+                crossed = (why.goal_crossings(ms, _policy_grids(ms, scales, p, world, fused, name), world, p,
+                                              np.array(ends), drive) if ends else np.zeros(0, bool))
+                here[name] = (len(ends), int(crossed.sum()))
+    return out
+
+
+GOAL_CROSSING_AT_MOST = 0.1  # (G): the share of the held flows past the wall that cross the goal
+
+
+def goal_crossing_verdict(counts):
+    """(G) of the goal-crossing check from counts {(hours, name): (held flows past the wall, those
+    crossing the goal)}: None without a held flow."""
+    held = [(n, c) for n, c in counts.values() if n]
+    return all(c <= GOAL_CROSSING_AT_MOST * n for n, c in held) if held else None
+
+
+def goal_crossing_check(results):
+    """The goal-crossing check (the curve flows' maps and networks): whether the flows held past the
+    wall's line under each POLICY_MAPS map cross the goal in mid-drive over their next decisions."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    from . import fidelity_why as why
+    hours, found, counts = curve_hours(), _goal_crossings(*files), {}
+    for (v, _), by_name in found.items():
+        for name, (n, c) in by_name.items():
+            was = counts.get((hours[v], name), (0, 0))
+            counts[(hours[v], name)] = (was[0] + n, was[1] + c)
+    g = _verdict(goal_crossing_verdict(counts))
+    rows = [[f"{h:g} h"] + [f"{counts[(h, k)][1]} of {counts[(h, k)][0]}" if (h, k) in counts else "-"
+                            for k in POLICY_MAPS] for h in NEAR_FLOW_HOURS]
+    return ["#### The goal-crossing check\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: each flow of the "
+            "field-order test held past the wall's line (not in the goal), followed from its end point for "
+            f"{why.FLOW_TAIL} more decisions as the static flows decide, at its flows' drive length. Each length and "
+            f"map, over the seeds ({_seed_list(found)}): the flows whose drives passed through the goal (the "
+            f"variant's goal test at points every {why.GOAL_CROSSING_STEP_M * 100:g} cm along each drive), of those "
+            "held past the wall.\n\n",
+            _table(["mapping"] + list(POLICY_MAPS), rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the goal-crossing check\"), written before the computation: "
+            f"(G) under each map and at each length at most {GOAL_CROSSING_AT_MOST:.0%} of those flows crossing the "
+            f"goal: (G) {g}.\n\n"]
 
 
 def _policy_figure(files, flows, out_dir, figures):
@@ -6550,14 +6625,12 @@ def field_order_test(results, out_dir=None, figures=None):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    ramp, reordered, stored = _ideal_flows(*files), _reordered_flows(*files), _curve_flows(*files)
-    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **flows}
-               for key, flows in _field_flows(*files).items()}
-    goal, _, rows = _flow_counts(files, altered, POLICY_MAPS)
+    flows = _policy_flows(files)
+    goal, _, rows = _flow_counts(files, {key: {k: f for k, f in by_name.items() if k != "stored"}
+                                         for key, by_name in flows.items()}, POLICY_MAPS)
     figure = ""
     if out_dir is not None:
-        name = _policy_figure(files, {key: {"stored": stored[key][4], **by_name} for key, by_name in altered.items()},
-                              out_dir, figures)
+        name = _policy_figure(files, flows, out_dir, figures)
         figure = ("" if name is None else
                   f"The figure: at root seed {POLICY_FIGURE_SEED}, the first, each length's decisions under each map "
                   "(the heading the fused scales name at each metre, a grey dot where they name none) and the "

@@ -825,6 +825,34 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
 
 
 
+GOAL_CROSSING_STEP_M = 5e-2  # the goal-crossing check: the goal test's points along a drive
+
+
+def goal_crossings(ms, q, world, params, starts, drive_m, decisions=FLOW_TAIL, step_m=GOAL_CROSSING_STEP_M):
+    """The goal-crossing check: from each of `starts` (N x 2), `decisions` more of static_flow's
+    decisions (from `q` as it reads it, with nothing added: no perturbation or exploring), and
+    whether any drive passes through the goal (the variant's goal test, _in_goal, at points every
+    `step_m` along its segment). A flow stops at its first crossing, or where no heading is
+    named; a drive that static_flow would not make (ending within the body's radius of a wall)
+    crosses nothing. Returns N bools."""
+    decide = SettledDecision(ms, q, world, params)
+    p = np.asarray(starts, float)[:, :2].copy()
+    live, crossed = np.ones(len(p), bool), np.zeros(len(p), bool)
+    along = np.linspace(0.0, 1.0, int(np.ceil(drive_m / step_m)) + 1)
+    for _ in range(decisions):
+        idx = np.flatnonzero(live & ~crossed)
+        if not idx.size:
+            break
+        valid, heading = decide(p[idx])
+        live[idx[~valid]] = False
+        idx, heading = idx[valid], heading[valid]
+        to = p[idx] + drive_m * np.stack([np.cos(heading), np.sin(heading)], axis=1)
+        free = wall_distance(to, world) >= BODY_RADIUS_M
+        segment = p[idx, None, :] + along[None, :, None] * (to - p[idx])[:, None, :]
+        crossed[idx] |= free & _in_goal(segment.reshape(-1, 2), world, params).reshape(len(idx), -1).any(axis=1)
+        p[idx[free]] = to[free]
+    return crossed
+
 def decision_field(ms, q, world, params, step_m=1.0):
     """The static flows' decisions (SettledDecision, from `q` as static_flow reads it) at the
     points of a `step_m` lattice over the arena, those within the body's radius of a wall left

@@ -1931,6 +1931,39 @@ class StaticFlow(unittest.TestCase):
         np.testing.assert_allclose(flows[0][3], (9.4, 2.0), atol=1e-9)
         self.assertEqual(flows[0][4:], (0.0, 0.0))               # standing at the wall for its last decisions
 
+    def test_a_goal_crossing_is_a_drive_through_the_goal_that_the_flow_makes(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q = np.zeros((grid.size, grid.size, 8))
+        q[:, :, 0] = 1.0                                         # east everywhere
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1,
+                      goal_shape="square", goal_radius=0.5)
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))  # the goal square: x and y within 0.5 of (-3, 0)
+        # a 2 m drive from (-4, 0) ends at (-2, 0), outside the square, through it; 2 m north of it, past it
+        crossed = why.goal_crossings(ms, q.reshape(-1, 8), world, params, [(-4.0, 0.0), (-4.0, 2.0)], 2.0, 3)
+        np.testing.assert_array_equal(crossed, [True, False])
+        self.assertEqual(why.static_flow(ms, q.reshape(-1, 8), world, params, [(-4.0, 0.0)], 2.0, 1)[0][0], "held")
+        # by the east wall: the drive from (8, 0) would end at x = 10, on the wall, so it is not made
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),), goal=(9.0, 0.0))
+        np.testing.assert_array_equal(why.goal_crossings(ms, q.reshape(-1, 8), world, params, [(8.0, 0.0)], 2.0),
+                                      [False])
+        np.testing.assert_array_equal(why.goal_crossings(ms, q.reshape(-1, 8), world, params, [(7.5, 0.0)], 1.0),
+                                      [True])                    # 1 m: to 8.5, inside the square at 9
+        # the decisions on a 5 m lattice: 16 points, none within the body's radius of a wall, all east
+        points, valid, heading = why.decision_field(ms, q.reshape(-1, 8), world, params, step_m=5.0)
+        np.testing.assert_allclose(np.unique(points[:, 0]), [-7.5, -2.5, 2.5, 7.5])
+        self.assertEqual(len(points), 16)
+        self.assertTrue(valid.all())
+        np.testing.assert_allclose(heading, 0.0, atol=1e-12)
+
+    def test_the_goal_crossing_verdict_reads_every_count(self):
+        from msnav import fidelity_report as fr
+        self.assertTrue(fr.goal_crossing_verdict({(3, "ramp"): (10, 1), (12, "stored"): (0, 0)}))
+        self.assertFalse(fr.goal_crossing_verdict({(3, "ramp"): (10, 1), (12, "stored"): (9, 1)}))
+        self.assertIsNone(fr.goal_crossing_verdict({(3, "ramp"): (0, 0)}))
+
     def test_the_settled_decision_reads_the_nearest_open_cell_and_the_mask(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
