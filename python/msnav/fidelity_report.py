@@ -1723,6 +1723,7 @@ def why_section(root, results):
     parts.extend(order_values_test(results))
     parts.extend(field_order_test(results, out_dir, figures))
     parts.extend(goal_crossing_check(results))
+    parts.extend(near_goal_decisions_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6540,6 +6541,64 @@ def _goal_crossings(path, nets_path):
                 here[name] = (len(ends), int(crossed.sum()))
     return out
 
+
+
+@disk_cached
+def _near_goal_shares(path, nets_path):
+    """{(variant, seed): {POLICY_MAPS name: fidelity_why.near_goal_pointing of its decision field
+    (_policy_fields)}} of the curve flows' NEAR_FLOW_HOURS mappings."""
+    from . import fidelity_why as why
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res:
+        world, params = res.world_data[FLOW_WORLD], why._params(res)
+        keys = [key for key in _mappings(res.trials) if hours[key[0]] in NEAR_FLOW_HOURS]
+    for variant, seed in keys:
+        fields = _policy_fields(path, nets_path, seed)
+        out[(variant, seed)] = {name: why.near_goal_pointing(*fields[(hours[variant], name)], world, params[variant])
+                                for name in POLICY_MAPS}
+    return out
+
+
+NEAR_GOAL_SHORT_BELOW = 0.5     # (N1), (N3): the 3 h share of the near-goal points pointing at the goal
+NEAR_GOAL_LONG_AT_LEAST = 0.75  # (N2): the 12 h share under the stored maps
+
+
+def near_goal_decisions_verdict(shares):
+    """(N1)-(N3) of the near-goal decisions test from shares {hours: {POLICY_MAPS name: [shares over
+    the seeds]}}, each None without its shares."""
+    med = lambda h, k: float(np.nanmedian(shares[h][k]))  # noqa: E731
+    short, long = shares.get(3, {}), shares.get(12, {})
+    return [med(3, "ramp") < NEAR_GOAL_SHORT_BELOW if "ramp" in short else None,
+            med(12, "stored") >= NEAR_GOAL_LONG_AT_LEAST if "stored" in long else None,
+            all(med(3, k) < NEAR_GOAL_SHORT_BELOW for k in POLICY_MAPS) if all(k in short for k in POLICY_MAPS)
+            else None]
+
+
+def near_goal_decisions_test(results):
+    """The near-goal decisions test (the curve flows' maps and networks): how often the decisions
+    beside the goal, past the wall, point at it under each POLICY_MAPS map."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    from . import fidelity_why as why
+    hours, found, shares = curve_hours(), _near_goal_shares(*files), {}
+    for (v, _), by_name in sorted(found.items()):
+        for name, share in by_name.items():
+            shares.setdefault(hours[v], {}).setdefault(name, []).append(share)
+    n1, n2, n3 = (_verdict(x) for x in near_goal_decisions_verdict(shares))
+    rows = [[f"{h:g} h"] + [f"{np.nanmedian(shares[h][k]):.2f}" if k in shares.get(h, {}) else "-"
+                            for k in POLICY_MAPS] for h in NEAR_FLOW_HOURS]
+    return ["#### The near-goal decisions test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`: the decisions of the "
+            "field-order test's figure, under each of its maps, at the points of a 1 m lattice past the wall's line "
+            f"within {why.NEAR_GOAL_RADIUS_M:g} m of the goal's centre and outside the goal. Each length and map, the "
+            f"median over the seeds ({_seed_list(found)}) of the share of those points where the fused scales name "
+            f"a heading within {why.NEAR_GOAL_WITHIN_DEG:g} deg of the direction to the goal's centre.\n\n",
+            _table(["mapping"] + list(POLICY_MAPS), rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the near-goal decisions test\"), written before the "
+            f"computation: (N1) at 3 h under the ramp fewer than {NEAR_GOAL_SHORT_BELOW:.0%} pointing at the goal: "
+            f"(N1) {n1}; (N2) at 12 h under the stored maps at least {NEAR_GOAL_LONG_AT_LEAST:.0%}: (N2) {n2}; (N3) "
+            f"at 3 h under each map fewer than {NEAR_GOAL_SHORT_BELOW:.0%}: (N3) {n3}.\n\n"]
 
 GOAL_CROSSING_AT_MOST = 0.1  # (G): the share of the held flows past the wall that cross the goal
 

@@ -866,6 +866,25 @@ def decision_field(ms, q, world, params, step_m=1.0):
     return points, valid, heading
 
 
+
+NEAR_GOAL_RADIUS_M = 3.0  # the near-goal decisions test: the points within this of the goal's centre
+NEAR_GOAL_WITHIN_DEG = 45.0  # ... point at the goal when the heading named lies within this of its direction
+
+
+def near_goal_pointing(points, valid, heading, world, params, radius_m=NEAR_GOAL_RADIUS_M,
+                       within_deg=NEAR_GOAL_WITHIN_DEG):
+    """The near-goal decisions test at one map (decision_field's points, valid, heading): the share
+    of the points past the wall's line (off on_start_side), within `radius_m` of the goal's centre
+    and outside the goal (the variant's goal test), where a heading is named within `within_deg` of
+    the direction to the goal's centre; NaN with no such point."""
+    pts = np.asarray(points, float)
+    off = np.asarray(world.goal[:2], float) - pts
+    keep = ~on_start_side(pts, world) & (np.hypot(*off.T) <= radius_m) & ~_in_goal(pts, world, params)
+    if not keep.any():
+        return float("nan")
+    turn = np.angle(np.exp(1j * (np.asarray(heading, float) - np.arctan2(off[:, 1], off[:, 0]))))
+    return float(np.mean((np.asarray(valid, bool) & (np.abs(turn) <= np.radians(within_deg)))[keep]))
+
 def policy_figure(panels, world, out_dir, figures, name):
     """Rows of panels, each {"title", "points", "valid", "heading": decision_field's; "ends": the
     flows' end points, N x 2; "outcome": each flow's, "goal", "past" (the wall's line) or

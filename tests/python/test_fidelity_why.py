@@ -1958,6 +1958,26 @@ class StaticFlow(unittest.TestCase):
         self.assertTrue(valid.all())
         np.testing.assert_allclose(heading, 0.0, atol=1e-12)
 
+    def test_the_near_goal_share_counts_the_points_past_the_wall_that_point_at_the_goal(self):
+        from msnav import fidelity_why as why
+        world = self.world(start=(0.0, -5.0), goal=(0.0, 3.0))   # the wall's line y = 0 between them
+        params = dict(goal_shape="square", goal_radius=0.5)
+        points = [(0.0, 1.0), (1.0, 3.0), (-1.0, 3.0), (2.0, 1.0), (0.0, -1.0), (0.0, 3.2), (0.0, 6.5)]
+        valid = [True, True, False, True, True, True, True]
+        # north at (0, 1) and west at (1, 3) point at the goal; 80 deg at (2, 1) is 55 deg off its 135;
+        # (0, -1) is on the start's side, (0, 3.2) in the goal square, (0, 6.5) 3.5 m away
+        heading = np.radians([90.0, 180.0, 0.0, 80.0, 90.0, 0.0, 0.0])
+        self.assertAlmostEqual(why.near_goal_pointing(points, valid, heading, world, params), 2 / 4)
+        self.assertTrue(np.isnan(why.near_goal_pointing(points[4:], valid[4:], heading[4:], world, params)))
+
+    def test_the_near_goal_decisions_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        shares = {3: {k: [0.4, 0.3] for k in fr.POLICY_MAPS}, 12: {"stored": [0.8, 0.75]}}
+        self.assertEqual(fr.near_goal_decisions_verdict(shares), [True, True, True])
+        shares[3]["ramp"], shares[3]["stored"], shares[12]["stored"] = [0.5], [0.4, 0.6], [0.7]
+        self.assertEqual(fr.near_goal_decisions_verdict(shares), [False, False, False])
+        self.assertEqual(fr.near_goal_decisions_verdict({}), [None, None, None])
+
     def test_the_goal_crossing_verdict_reads_every_count(self):
         from msnav import fidelity_report as fr
         self.assertTrue(fr.goal_crossing_verdict({(3, "ramp"): (10, 1), (12, "stored"): (0, 0)}))
