@@ -1724,6 +1724,7 @@ def why_section(root, results):
     parts.extend(field_order_test(results, out_dir, figures))
     parts.extend(goal_crossing_check(results))
     parts.extend(near_goal_decisions_test(results))
+    parts.extend(one_scale_order_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6722,6 +6723,73 @@ def field_order_test(results, out_dir=None, figures=None):
             "under (f) at least as many 12 h flows reaching the goal as under (r): "
             f"(A1) {a1}; (A2) at 12 h, at every scale, the stored weights agreeing better with the field order than "
             f"with the one-place order: (A2) {a2}.\n\n", figure]
+
+
+ONE_SCALE_ORDER = ("small", "medium", "large")  # the one-scale order test: the scale in its stored order
+
+
+@disk_cached
+def _one_scale_order_flows(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.static_flow from flow_starts}} of the curve flows'
+    NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
+    _curve_flows fuses them, for each ONE_SCALE_ORDER scale that scale's weights
+    fidelity_why.reordered_network's in the stored order and the others' the ideal ramp
+    (fidelity_why.ideal_network), each preplay through its stored adjacency."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            here = out[(variant, seed)] = {}
+            for alone in ONE_SCALE_ORDER:
+                maps = {k: why.reordered_network(ms, ms.place_rates(k), scales[k], world, "stored") if k == alone
+                        else why.ideal_network(ms, ms.place_rates(k), scales[k], world) for k in fused}
+                q = [why.PreplayGrid(ms.place_rates(k), maps[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
+                     for k in fused]
+                here[alone] = why.static_flow(ms, q, world, p, *flow)
+    return out
+
+
+ONE_SCALE_OTHERS_BELOW = 0.5  # (O2): the small or medium scale alone, over every scale's stored order
+
+
+def one_scale_order_verdict(goal):
+    """(O1) and (O2) of the one-scale order test from goal {(hours, name): (flows reaching the
+    goal, flows)} (ONE_SCALE_ORDER scales, and "stored order" the order-and-values test's (r)),
+    each None without its counts."""
+    every, large = goal.get((12, "stored order")), goal.get((12, "large"))
+    others = [goal.get((12, k)) for k in ("small", "medium")]
+    return [large[0] >= every[0] if every and large else None,
+            all(x[0] < ONE_SCALE_OTHERS_BELOW * every[0] for x in others) if every and all(others) else None]
+
+
+def one_scale_order_test(results):
+    """The one-scale order test (the curve flows' maps and networks): the fused flows with every
+    scale's map the ramp's values, one scale's in its stored order, for each scale in turn."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    ramp, reordered = _ideal_flows(*files), _reordered_flows(*files)
+    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **flows}
+               for key, flows in _one_scale_order_flows(*files).items()}
+    goal, _, rows = _flow_counts(files, altered, ("stored", "ramp", "stored order") + ONE_SCALE_ORDER)
+    o1, o2 = (_verdict(x) for x in one_scale_order_verdict(goal))
+    return ["#### The one-scale order test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, with every scale's map the ideal ramp, with every scale's map the ramp's "
+            "values in its stored order (the order-and-values test's (r)), and with one scale's map in its stored "
+            "order and the other two the ramp, for each scale. Each preplay runs through its stored adjacency. Each "
+            "seed: the flows that reached the goal, and in brackets those that reached it or ended past the wall's "
+            "line.\n\n",
+            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
+                               ("stored", "ramp", "every scale's order") + tuple(f"{k}'s order" for k in
+                                                                                ONE_SCALE_ORDER)], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the one-scale order test\"), written before the computation: "
+            "(O1) at 12 h with the large scale alone in its stored order at least as many flows reaching the goal as "
+            f"with every scale's: (O1) {o1}; (O2) at 12 h with the small or the medium scale alone fewer than "
+            f"{ONE_SCALE_OTHERS_BELOW:.0%} as many: (O2) {o2}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -4503,6 +4503,15 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.reordered_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
         self.assertEqual(fr.reordered_flow_verdict({}, {}), [None, None, None])
 
+    def test_the_one_scale_order_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        goal = {(12, "stored order"): (51, 102), (12, "large"): (51, 102), (12, "small"): (25, 102),
+                (12, "medium"): (0, 102)}
+        self.assertEqual(fr.one_scale_order_verdict(goal), [True, True])     # 25 < 25.5
+        goal[(12, "large")], goal[(12, "medium")] = (50, 102), (26, 102)
+        self.assertEqual(fr.one_scale_order_verdict(goal), [False, False])
+        self.assertEqual(fr.one_scale_order_verdict({}), [None, None])
+
     def test_the_way_round_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         rows = {3: {"medium": {"round": [0.6, 0.7], "stored": [0.1, 0.1]}, "large": {"round": [0.4], "stored": [0.0]}},
