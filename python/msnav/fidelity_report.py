@@ -1725,6 +1725,7 @@ def why_section(root, results):
     parts.extend(goal_crossing_check(results))
     parts.extend(near_goal_decisions_test(results))
     parts.extend(one_scale_order_test(results))
+    parts.extend(two_sides_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6790,6 +6791,76 @@ def one_scale_order_test(results):
             "(O1) at 12 h with the large scale alone in its stored order at least as many flows reaching the goal as "
             f"with every scale's: (O1) {o1}; (O2) at 12 h with the small or the medium scale alone fewer than "
             f"{ONE_SCALE_OTHERS_BELOW:.0%} as many: (O2) {o2}.\n\n"]
+
+
+# the two-sides order test's (a)-(c): each flow's name and its (start's side, other side) orders
+TWO_SIDES_ORDERS = {"stored within both sides": ("stored", "stored"), "stored past the wall": ("ideal", "stored"),
+                    "stored on the start's side": ("stored", "ideal")}
+
+
+@disk_cached
+def _two_sides_flows(path, nets_path):
+    """{(variant, seed): {TWO_SIDES_ORDERS name: fidelity_why.static_flow from flow_starts}} of the
+    curve flows' NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales
+    fused as _curve_flows fuses them, every scale's weights fidelity_why.side_ordered_network's in
+    the name's orders, each preplay through its stored adjacency."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            here = out[(variant, seed)] = {}
+            for name, orders in TWO_SIDES_ORDERS.items():
+                q = [why.PreplayGrid(ms.place_rates(k), why.side_ordered_network(ms, ms.place_rates(k), scales[k],
+                                                                                 world, *orders),
+                                     float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
+                here[name] = why.static_flow(ms, q, world, p, *flow)
+    return out
+
+
+TWO_SIDES_START_AT_MOST = 0.1  # (T2): the share of the 3 h flows reaching the goal under (c)
+
+
+def two_sides_verdict(goal):
+    """(T1)-(T3) of the two-sides order test from goal {(hours, name): (flows reaching the goal,
+    flows)} (TWO_SIDES_ORDERS names, and "stored order" the order-and-values test's (r)), each
+    None without its counts."""
+    past, start = goal.get((3, "stored past the wall")), goal.get((3, "stored on the start's side"))
+    long, every = goal.get((12, "stored on the start's side")), goal.get((12, "stored order"))
+    return [past[0] >= NEAR_FLOWS_SHORT_AT_LEAST * past[1] if past else None,
+            start[0] <= TWO_SIDES_START_AT_MOST * start[1] if start else None,
+            long[0] >= every[0] if long and every else None]
+
+
+def two_sides_test(results):
+    """The two-sides order test (the curve flows' maps and networks): the fused flows with every
+    scale's map the ramp's values on each side of the wall's line, in the stored or the way-round
+    order within each side."""
+    files = _map_reading_files(results, CURVE_FLOW_STAGE)
+    if files is None:
+        return []
+    ramp, reordered = _ideal_flows(*files), _reordered_flows(*files)
+    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **flows}
+               for key, flows in _two_sides_flows(*files).items()}
+    goal, _, rows = _flow_counts(files, altered, ("stored", "ramp", "stored order") + tuple(TWO_SIDES_ORDERS))
+    t1, t2, t3 = (_verdict(x) for x in two_sides_verdict(goal))
+    return ["#### The two-sides order test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, with every scale's map the ideal ramp, with the ramp's values in the "
+            "stored order (the order-and-values test's (r)), and with the ramp's values kept on each side of the "
+            "wall's line (a cell's side its place's) and given to that side's cells (a) in their stored order on "
+            "both sides, (b) in the stored order past the wall and the way-round order on the start's side, (c) the "
+            "other way about. Each preplay runs through its stored adjacency. Each seed: the flows that reached the "
+            "goal, and in brackets those that reached it or ended past the wall's line.\n\n",
+            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
+                               ("stored", "ramp", "(r) stored order", "(a) stored within both sides",
+                                "(b) stored past the wall", "(c) stored on the start's side")], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the two-sides order test\"), written before the computation: "
+            f"(T1) at 3 h under (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the flows reaching the goal: (T1) "
+            f"{t1}; (T2) at 3 h under (c) at most {TWO_SIDES_START_AT_MOST:.0%}: (T2) {t2}; (T3) at 12 h under (c) at "
+            f"least as many as under (r): (T3) {t3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -1817,6 +1817,25 @@ def reordered_network(ms, rates, net, world, order):
     return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b, reward=reward)
 
 
+
+def side_ordered_network(ms, rates, net, world, start_order, goal_order):
+    """The two-sides order test's network of one scale: `net`'s adjacency, and the ideal map's
+    values (ideal_network's) kept on each side of the wall's line, a cell's side its place's
+    (on_start_side): within the start's side given to its cells with a field in `start_order`,
+    within the other side in `goal_order`, each "ideal" (the way-round order, the ideal map's
+    own) or "stored" (the order of the stored weights), the largest value to the first cell.
+    The cells without a field weigh 0, as in the ideal map; ties keep the cells' index order."""
+    from types import SimpleNamespace
+    ideal = ideal_network(ms, rates, net, world)
+    _, place, active = _way_round_closeness(ms, rates, world)
+    start = on_start_side(place, world)
+    rankers = {"ideal": ideal.reward, "stored": np.asarray(net.reward, float)}
+    reward = ideal.reward.copy()
+    for side, order in ((start, start_order), (~start, goal_order)):
+        cells = np.flatnonzero(active & side)
+        reward[cells[np.argsort(-rankers[order][cells], kind="stable")]] = np.sort(ideal.reward[cells])[::-1]
+    return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b, reward=reward)
+
 def preplay_directions(ms, rates, net, points):
     """The direction test at one scale: at each of `points` (N x 2), from the settled rates v of
     its map cell (of `rates`, n_place x ny x nx; NaN as 0), each basis heading k's preplayed

@@ -4503,6 +4503,34 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.reordered_flow_verdict(goal, {12: (56, 102)}), [False, False, False])
         self.assertEqual(fr.reordered_flow_verdict({}, {}), [None, None, None])
 
+    def test_the_side_ordered_network_reorders_within_each_side_alone(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        stored = np.random.default_rng(5).permutation(49) / 48.0
+        net = SimpleNamespace(adjacency_a=np.eye(49), adjacency_b=np.zeros((49, 49)), reward=stored)
+        ideal = why.ideal_network(self.ms, self.rates, net, self.world).reward
+        _, place, _ = why._way_round_closeness(self.ms, self.rates, self.world)
+        start = why.on_start_side(place, self.world)
+        self.assertTrue(start.any() and (~start).any())
+        np.testing.assert_array_equal(why.side_ordered_network(self.ms, self.rates, net, self.world, "ideal",
+                                                               "ideal").reward, ideal)
+        for start_order, goal_order, moved in (("stored", "ideal", start), ("ideal", "stored", ~start)):
+            w = why.side_ordered_network(self.ms, self.rates, net, self.world, start_order, goal_order).reward
+            np.testing.assert_array_equal(w[~moved], ideal[~moved])            # the other side as in the ramp
+            np.testing.assert_array_equal(np.sort(w[moved]), np.sort(ideal[moved]))  # this side's ramp values
+            higher = stored[moved][:, None] > stored[moved][None, :]
+            self.assertTrue((w[moved][:, None] >= w[moved][None, :])[higher].all())  # in the stored order
+
+    def test_the_two_sides_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        goal = {(3, "stored past the wall"): (34, 102), (3, "stored on the start's side"): (10, 102),
+                (12, "stored on the start's side"): (51, 102), (12, "stored order"): (51, 102)}
+        self.assertEqual(fr.two_sides_verdict(goal), [True, True, True])
+        goal.update({(3, "stored past the wall"): (33, 102), (3, "stored on the start's side"): (11, 102),
+                     (12, "stored on the start's side"): (50, 102)})
+        self.assertEqual(fr.two_sides_verdict(goal), [False, False, False])
+        self.assertEqual(fr.two_sides_verdict({}), [None, None, None])
+
     def test_the_one_scale_order_verdict_reads_both_parts(self):
         from msnav import fidelity_report as fr
         goal = {(12, "stored order"): (51, 102), (12, "large"): (51, 102), (12, "small"): (25, 102),
