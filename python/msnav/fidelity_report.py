@@ -6295,7 +6295,8 @@ def direction_test(results):
             "points (the start's side, every metre, off the walls), each scale's preplayed prediction along each basis "
             "heading k from the settled rates of the point's map cell, u_k = tanh(max(0, W_k v - v)), and the centroid "
             "of the cells' places (each cell's map cell of largest rate) weighted by it. Each length and scale, the "
-            f"median over the seeds ({_seed_list(found)}) of the medians over the points and headings of the direction error (the angle "
+            f"median over the seeds ({_seed_list(found)}) of the medians over the points and headings of the direction "
+            "error (the angle "
             "between the centroid's offset from the point and heading k, deg) and of the reach (that offset's length, "
             "m).\n\n",
             _table(["mapping"] + [f"{k} {what}" for k in scales for what in ("direction error", "reach")], table),
