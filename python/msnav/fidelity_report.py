@@ -6157,25 +6157,39 @@ def _small_flows(files, hours):
 IDEAL_FLOWS = {"large": ("large",), "every": ("small", "medium", "large")}  # the ideal-map flow test's (i), (ii)
 
 
-@disk_cached
-def _ideal_flows(path, nets_path):
+
+def _altered_flows(path, nets_path, networks):
     """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
     NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
-    _curve_flows fuses them, for each IDEAL_FLOWS name the scales it names through
-    fidelity_why.ideal_network, the others through their stored networks."""
-    from . import fidelity_why as why
+    _curve_flows fuses them, for each name of `networks` {name: make(ms, rates, net, world,
+    scale), each scale's network}: _preplay_grids of those networks."""
     from .networks import load_networks
+    from . import fidelity_why as why
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world = res.world_data[FLOW_WORLD]
         for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
-            here = out[(variant, seed)] = {}
-            for name, ideal in IDEAL_FLOWS.items():
-                q = [why.PreplayGrid(ms.place_rates(k), why.ideal_network(ms, ms.place_rates(k), scales[k], world)
-                                     if k in ideal else scales[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
-                     for k in fused]
-                here[name] = why.static_flow(ms, q, world, p, *flow)
+            out[(variant, seed)] = {name: why.static_flow(ms, _preplay_grids(ms, scales, p, world, fused, make), world,
+                                                          p, *flow) for name, make in networks.items()}
     return out
+
+
+def _preplay_grids(ms, scales, p, world, fused, make):
+    """The `fused` scales' fidelity_why.PreplayGrid over the map set `ms`, each scale k's network
+    make(ms, its settled rates, its stored network scales[k], world, k), each preplay through
+    that network's adjacency."""
+    from . import fidelity_why as why
+    return [why.PreplayGrid(ms.place_rates(k), make(ms, ms.place_rates(k), scales[k], world, k),
+                            float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
+
+@disk_cached
+def _ideal_flows(path, nets_path):
+    """_altered_flows of the curve flows' file and networks: for each IDEAL_FLOWS name, the scales
+    it names through fidelity_why.ideal_network, the others through their stored networks."""
+    from . import fidelity_why as why
+    return _altered_flows(path, nets_path, {
+        name: lambda ms, rates, net, world, k, ideal=ideal: why.ideal_network(ms, rates, net, world) if k in ideal
+        else net for name, ideal in IDEAL_FLOWS.items()})
 
 
 IDEAL_FLOWS_EVERY_AT_LEAST = 0.5  # (I1): the share of the 3 h flows reaching the goal with every map ideal
@@ -6347,23 +6361,12 @@ REORDERED_FLOWS = {"ideal order": "ideal", "stored order": "stored"}
 
 @disk_cached
 def _reordered_flows(path, nets_path):
-    """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
-    NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
-    _curve_flows fuses them, every scale's weights fidelity_why.reordered_network's in each
-    REORDERED_FLOWS name's order, its preplay through its stored adjacency."""
+    """_altered_flows of the curve flows' file and networks: every scale's weights
+    fidelity_why.reordered_network's in each REORDERED_FLOWS name's order."""
     from . import fidelity_why as why
-    from .networks import load_networks
-    out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
-            here = out[(variant, seed)] = {}
-            for name, order in REORDERED_FLOWS.items():
-                q = [why.PreplayGrid(ms.place_rates(k), why.reordered_network(ms, ms.place_rates(k), scales[k],
-                                                                              world, order),
-                                     float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
-                here[name] = why.static_flow(ms, q, world, p, *flow)
-    return out
+    return _altered_flows(path, nets_path, {
+        name: lambda ms, rates, net, world, k, order=order: why.reordered_network(ms, rates, net, world, order)
+        for name, order in REORDERED_FLOWS.items()})
 
 
 @disk_cached
@@ -6446,21 +6449,11 @@ def order_values_test(results):
 
 @disk_cached
 def _field_flows(path, nets_path):
-    """{(variant, seed): {"field order": fidelity_why.static_flow from flow_starts}} of the curve
-    flows' NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused
-    as _curve_flows fuses them, every scale's weights fidelity_why.reordered_network's in the
-    field order, its preplay through its stored adjacency."""
+    """_altered_flows of the curve flows' file and networks, "field order": every scale's weights
+    fidelity_why.reordered_network's in the field order."""
     from . import fidelity_why as why
-    from .networks import load_networks
-    out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
-            q = [why.PreplayGrid(ms.place_rates(k), why.reordered_network(ms, ms.place_rates(k), scales[k], world,
-                                                                          "field"),
-                                 float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
-            out[(variant, seed)] = {"field order": why.static_flow(ms, q, world, p, *flow)}
-    return out
+    return _altered_flows(path, nets_path, {
+        "field order": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "field")})
 
 
 @disk_cached
@@ -6505,15 +6498,12 @@ def _policy_fields(path, nets_path, seed):
 
 
 def _policy_grids(ms, scales, p, world, fused, name):
-    """The `fused` scales' fidelity_why.PreplayGrid under the POLICY_MAPS map `name`: each scale's
-    weights stored, the ideal ramp (fidelity_why.ideal_network), or reordered_network's in the
-    stored or the field order; each preplay through its stored adjacency."""
+    """_preplay_grids under the POLICY_MAPS map `name`: each scale's weights stored, the ideal ramp
+    (fidelity_why.ideal_network), or reordered_network's in the stored or the field order."""
     from . import fidelity_why as why
-    maps = {k: scales[k] if name == "stored" else
-            why.ideal_network(ms, ms.place_rates(k), scales[k], world) if name == "ramp" else
-            why.reordered_network(ms, ms.place_rates(k), scales[k], world, name.split()[0]) for k in fused}
-    return [why.PreplayGrid(ms.place_rates(k), maps[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
-            for k in fused]
+    return _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: (
+        net if name == "stored" else why.ideal_network(ms, rates, net, world) if name == "ramp" else
+        why.reordered_network(ms, rates, net, world, name.split()[0])))
 
 
 def _policy_flows(files):
@@ -6732,25 +6722,13 @@ ONE_SCALE_ORDER = ("small", "medium", "large")  # the one-scale order test: the 
 
 @disk_cached
 def _one_scale_order_flows(path, nets_path):
-    """{(variant, seed): {scale: fidelity_why.static_flow from flow_starts}} of the curve flows'
-    NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
-    _curve_flows fuses them, for each ONE_SCALE_ORDER scale that scale's weights
-    fidelity_why.reordered_network's in the stored order and the others' the ideal ramp
-    (fidelity_why.ideal_network), each preplay through its stored adjacency."""
+    """_altered_flows of the curve flows' file and networks: for each ONE_SCALE_ORDER scale, that
+    scale's weights fidelity_why.reordered_network's in the stored order and the others' the
+    ideal ramp (fidelity_why.ideal_network)."""
     from . import fidelity_why as why
-    from .networks import load_networks
-    out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
-            here = out[(variant, seed)] = {}
-            for alone in ONE_SCALE_ORDER:
-                maps = {k: why.reordered_network(ms, ms.place_rates(k), scales[k], world, "stored") if k == alone
-                        else why.ideal_network(ms, ms.place_rates(k), scales[k], world) for k in fused}
-                q = [why.PreplayGrid(ms.place_rates(k), maps[k], float(p["reward_epsilon"]), float(p["reward_clamp"]))
-                     for k in fused]
-                here[alone] = why.static_flow(ms, q, world, p, *flow)
-    return out
+    return _altered_flows(path, nets_path, {
+        alone: lambda ms, rates, net, world, k, alone=alone: why.reordered_network(ms, rates, net, world, "stored")
+        if k == alone else why.ideal_network(ms, rates, net, world) for alone in ONE_SCALE_ORDER})
 
 
 ONE_SCALE_OTHERS_BELOW = 0.5  # (O2): the small or medium scale alone, over every scale's stored order
@@ -6801,23 +6779,12 @@ TWO_SIDES_ORDERS = {"stored within both sides": ("stored", "stored"), "stored pa
 
 @disk_cached
 def _two_sides_flows(path, nets_path):
-    """{(variant, seed): {TWO_SIDES_ORDERS name: fidelity_why.static_flow from flow_starts}} of the
-    curve flows' NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales
-    fused as _curve_flows fuses them, every scale's weights fidelity_why.side_ordered_network's in
-    the name's orders, each preplay through its stored adjacency."""
+    """_altered_flows of the curve flows' file and networks: for each TWO_SIDES_ORDERS name, every
+    scale's weights fidelity_why.side_ordered_network's in the name's orders."""
     from . import fidelity_why as why
-    from .networks import load_networks
-    out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
-            here = out[(variant, seed)] = {}
-            for name, orders in TWO_SIDES_ORDERS.items():
-                q = [why.PreplayGrid(ms.place_rates(k), why.side_ordered_network(ms, ms.place_rates(k), scales[k],
-                                                                                 world, *orders),
-                                     float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
-                here[name] = why.static_flow(ms, q, world, p, *flow)
-    return out
+    return _altered_flows(path, nets_path, {
+        name: lambda ms, rates, net, world, k, orders=orders: why.side_ordered_network(ms, rates, net, world, *orders)
+        for name, orders in TWO_SIDES_ORDERS.items()})
 
 
 TWO_SIDES_START_AT_MOST = 0.1  # (T2): the share of the 3 h flows reaching the goal under (c)
