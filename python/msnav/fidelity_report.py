@@ -6157,7 +6157,6 @@ def _small_flows(files, hours):
 IDEAL_FLOWS = {"large": ("large",), "every": ("small", "medium", "large")}  # the ideal-map flow test's (i), (ii)
 
 
-
 def _altered_flows(path, nets_path, networks):
     """{(variant, seed): {name: fidelity_why.static_flow from flow_starts}} of the curve flows'
     NEAR_FLOW_HOURS mappings (_near_flow_inputs), the multiscale agent's three scales fused as
@@ -6181,6 +6180,7 @@ def _preplay_grids(ms, scales, p, world, fused, make):
     from . import fidelity_why as why
     return [why.PreplayGrid(ms.place_rates(k), make(ms, ms.place_rates(k), scales[k], world, k),
                             float(p["reward_epsilon"]), float(p["reward_clamp"])) for k in fused]
+
 
 @disk_cached
 def _ideal_flows(path, nets_path):
@@ -6472,7 +6472,6 @@ def _field_agreements(path, nets_path):
     return out
 
 
-
 POLICY_FIGURE_SEED = 1  # the field-order test's figure draws the first root seed's mappings
 POLICY_MAPS = ("stored", "ramp", "stored order", "field order")  # its columns, reordered_network's orders after
 
@@ -6533,7 +6532,6 @@ def _goal_crossings(path, nets_path):
                                               np.array(ends), drive) if ends else np.zeros(0, bool))
                 here[name] = (len(ends), int(crossed.sum()))
     return out
-
 
 
 @disk_cached
@@ -6656,6 +6654,7 @@ def _policy_figure(files, flows, out_dir, figures):
     name = "history_env4_policies.png"
     why.policy_figure(panels, world, out_dir, figures, name)
     return name
+
 
 def field_order_verdict(goal, agreements):
     """(A1) and (A2) of the field-order test from goal {(hours, name): (flows reaching the goal,
@@ -7198,7 +7197,6 @@ def near_goal_section(results):
             "scale led; its lock-out begins at the step after the last one a scale led.\n\n",
             _table(["variant", "seed", "strategy", "episodes", "locked out", f"of those, within {NEAR_GOAL_M:g} m",
                     "median distance at the onset"], rows), "\n", f"The prediction: {said}.\n\n"]
-
 
 
 REVERSALS_MOST = ("large",)  # the scales predicted to end most lock-outs in reversals

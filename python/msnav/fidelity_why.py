@@ -824,7 +824,6 @@ def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL
             for o, m, sh, pt, e, ln in zip(outcome, made, share, p, extent, path)]
 
 
-
 GOAL_CROSSING_STEP_M = 5e-2  # the goal-crossing check: the goal test's points along a drive
 
 
@@ -853,6 +852,7 @@ def goal_crossings(ms, q, world, params, starts, drive_m, decisions=FLOW_TAIL, s
         p[idx[free]] = to[free]
     return crossed
 
+
 def decision_field(ms, q, world, params, step_m=1.0):
     """The static flows' decisions (SettledDecision, from `q` as static_flow reads it) at the
     points of a `step_m` lattice over the arena, those within the body's radius of a wall left
@@ -864,7 +864,6 @@ def decision_field(ms, q, world, params, step_m=1.0):
     points = points[wall_distance(points, world) >= BODY_RADIUS_M]
     valid, heading = SettledDecision(ms, q, world, params)(points)
     return points, valid, heading
-
 
 
 NEAR_GOAL_RADIUS_M = 3.0  # the near-goal decisions test: the points within this of the goal's centre
@@ -884,6 +883,7 @@ def near_goal_pointing(points, valid, heading, world, params, radius_m=NEAR_GOAL
         return float("nan")
     turn = np.angle(np.exp(1j * (np.asarray(heading, float) - np.arctan2(off[:, 1], off[:, 0]))))
     return float(np.mean((np.asarray(valid, bool) & (np.abs(turn) <= np.radians(within_deg)))[keep]))
+
 
 def policy_figure(panels, world, out_dir, figures, name):
     """Rows of panels, each {"title", "points", "valid", "heading": decision_field's; "ends": the
@@ -917,6 +917,7 @@ def policy_figure(panels, world, out_dir, figures, name):
     fig.legend(handles, labels, loc="lower center", ncol=len(marks), fontsize=8, frameon=False)
     fig.subplots_adjust(bottom=0.07, top=0.95, wspace=0.05, hspace=0.15)
     save(fig, out_dir, name, figures, tight=False)
+
 
 def drive_lengths(res, idx, traj, decisions=None):
     """The distances (m) a trial's drives covered: from a drive's first step to
@@ -1817,7 +1818,6 @@ def reordered_network(ms, rates, net, world, order):
     return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b, reward=reward)
 
 
-
 def side_ordered_network(ms, rates, net, world, start_order, goal_order):
     """The two-sides order test's network of one scale: `net`'s adjacency, and the ideal map's
     values (ideal_network's) kept on each side of the wall's line, a cell's side its place's
@@ -1835,6 +1835,7 @@ def side_ordered_network(ms, rates, net, world, start_order, goal_order):
         cells = np.flatnonzero(active & side)
         reward[cells[np.argsort(-rankers[order][cells], kind="stable")]] = np.sort(ideal.reward[cells])[::-1]
     return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b, reward=reward)
+
 
 def preplay_directions(ms, rates, net, points):
     """The direction test at one scale: at each of `points` (N x 2), from the settled rates v of
