@@ -6393,6 +6393,19 @@ def _start_side_levels(path, nets_path):
     return out
 
 
+
+def _paired_medians(found):
+    """({hours: {scale: [pairs over the seeds]}} of found {(variant, seed): {scale: a pair of
+    values}}, its scales, and the rows of a table of them: each length, each scale's median over
+    the seeds of each value of its pair, to two places)."""
+    hours, by = curve_hours(), {}
+    for (v, _), scales in sorted(found.items()):
+        for k, pair in scales.items():
+            by.setdefault(hours[v], {}).setdefault(k, []).append(pair)
+    scales = list(next(iter(by.values()))) if by else []
+    return by, scales, [[f"{h:g} h"] + [f"{np.nanmedian([x[i] for x in by[h][k]]):.2f}" for k in scales for i in (0, 1)]
+                        for h in sorted(by)]
+
 REORDERED_RAMP_AT_MOST = 0.5  # (M3): the 12 h flows reaching the goal under (r), over the stored networks'
 
 
@@ -6417,13 +6430,7 @@ def order_values_test(results):
     altered = {key: {"ramp": ramp[key]["every"], **flows} for key, flows in _reordered_flows(*files).items()}
     goal, base, rows = _flow_counts(files, altered, ("stored", "ramp") + tuple(REORDERED_FLOWS))
     m1, m2, m3 = (_verdict(x) for x in reordered_flow_verdict(goal, base))
-    hours, levels = curve_hours(), {}
-    for (v, _), scales in sorted(_start_side_levels(*files).items()):
-        for k, pair in scales.items():
-            levels.setdefault(hours[v], {}).setdefault(k, []).append(pair)
-    scales = list(next(iter(levels.values()))) if levels else []
-    level_rows = [[f"{h:g} h"] + [f"{np.nanmedian([x[i] for x in levels[h][k]]):.2f}" for k in scales for i in (0, 1)]
-                  for h in sorted(levels)]
+    _, scales, level_rows = _paired_medians(_start_side_levels(*files))
     return ["#### The order-and-values test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
             f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
@@ -6687,14 +6694,9 @@ def field_order_test(results, out_dir=None, figures=None):
                   "(the heading the fused scales name at each metre, a grey dot where they name none) and the "
                   "flows' end points (green: in the goal; orange: past the wall's line; red: held on the start's "
                   f"side).\n\n![the decisions under each map, seed {POLICY_FIGURE_SEED}](fidelity/{name})\n\n")
-    hours, found, agreements = curve_hours(), _field_agreements(*files), {}
-    for (v, _), scales in sorted(found.items()):
-        for k, pair in scales.items():
-            agreements.setdefault(hours[v], {}).setdefault(k, []).append(pair)
+    found = _field_agreements(*files)
+    agreements, scales, table = _paired_medians(found)
     a1, a2 = (_verdict(x) for x in field_order_verdict(goal, agreements))
-    scales = list(next(iter(agreements.values()))) if agreements else []
-    table = [[f"{h:g} h"] + [f"{np.nanmedian([x[i] for x in agreements[h][k]]):.2f}" for k in scales for i in (0, 1)]
-             for h in sorted(agreements)]
     return ["#### The field-order test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
             f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
