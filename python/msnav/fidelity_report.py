@@ -6154,6 +6154,21 @@ def _small_flows(files, hours):
             f"(S2) through the stored 3 h network at most {SMALL_FLOWS_STORED_AT_MOST:.0%} of them: (S2) {s2}.\n\n"]
 
 
+def _flow_intro(what):
+    """The opening paragraph of a flow test that follows the near-link flow test's fused flows at
+    the NEAR_FLOW_HOURS mappings: `what` they are followed through, then how the table counts."""
+    return (f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            f"{what} Each seed: the flows that reached the goal, and in brackets those that reached it or ended "
+            "past the wall's line.\n\n")
+
+
+def _flow_table(columns, rows):
+    """_flow_tally's rows as a table: a seed's column under each NEAR_FLOW_HOURS length and each of
+    `columns`."""
+    return _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in columns], rows)
+
+
 IDEAL_FLOWS = {"large": ("large",), "every": ("small", "medium", "large")}  # the ideal-map flow test's (i), (ii)
 
 
@@ -6215,14 +6230,11 @@ def ideal_flow_test(results):
     goal, base, rows = _flow_counts(files, _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS))
     i1, i2, i3 = (_verdict(x) for x in ideal_flow_verdict(goal, base))
     return ["#### The ideal-map flow test\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
-            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
-            "through the stored networks, and with the readout test's ideal weights (each cell's closeness to the "
-            "goal along the way round at its place, over the largest) in place of (i) the large scale's stored weights "
-            "and (ii) every scale's, each scale's preplay through its stored adjacency. Each seed: the flows that "
-            "reached the goal, and in brackets those that reached it or ended past the wall's line.\n\n",
-            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
-                               ("stored", "(i) large ideal", "(ii) every map ideal")], rows), "\n",
+            _flow_intro("through the stored networks, and with the readout test's ideal weights (each cell's "
+                        "closeness to the goal along the way round at its place, over the largest) in place of (i) "
+                        "the large scale's stored weights and (ii) every scale's, each scale's preplay through its "
+                        "stored adjacency."),
+            _flow_table(("stored", "(i) large ideal", "(ii) every map ideal"), rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the ideal-map flow test\"), written before the computation: "
             f"(I1) under (ii) at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the goal: (I1) {i1}; "
             f"(I2) under (i) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of them: (I2) {i2}; (I3) under (ii) at least as "
@@ -6339,15 +6351,11 @@ def screened_flow_test(results):
     goal, base, rows = _flow_counts(files, _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS)
     x1, x2, x3 = (_verdict(x) for x in screened_flow_verdict(goal, base))
     return ["#### The screened-preplay flow test\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
-            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
-            "through the stored networks, and with every scale's preplay screened by the wall (at each point, the "
-            "predicted rates of the cells whose places lie across the wall's centre line from it set to 0 before the Q "
-            "value is read), (ii') with every map ideal (the ideal-map flow test's weights) and (s) with the stored "
-            "maps. Each seed: the flows that reached the goal, and in brackets those that reached it or ended past "
-            "the wall's line.\n\n",
-            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
-                               ("stored", "(ii') screened, ideal maps", "(s) screened, stored maps")], rows), "\n",
+            _flow_intro("through the stored networks, and with every scale's preplay screened by the wall (at each "
+                        "point, the predicted rates of the cells whose places lie across the wall's centre line from "
+                        "it set to 0 before the Q value is read), (ii') with every map ideal (the ideal-map flow "
+                        "test's weights) and (s) with the stored maps."),
+            _flow_table(("stored", "(ii') screened, ideal maps", "(s) screened, stored maps"), rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the screened-preplay flow test\"), written before the "
             f"computation: (X1) under (ii') at least {IDEAL_FLOWS_EVERY_AT_LEAST:.0%} of the 3 h flows reaching the "
             f"goal: (X1) {x1}; (X2) under (ii') at least as many 12 h flows reaching it as through the stored "
@@ -6432,17 +6440,13 @@ def order_values_test(results):
     m1, m2, m3 = (_verdict(x) for x in reordered_flow_verdict(goal, base))
     _, scales, level_rows = _paired_medians(_start_side_levels(*files))
     return ["#### The order-and-values test\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
-            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
-            "through the stored networks; with every scale's map the ideal ramp (the ideal-map flow test's (ii)); "
-            "(q) with every scale's stored values given to its cells with a field in the order of their way-round "
-            "closeness (an ideal order, the stored values); (r) with the ramp's values given to them in the order of "
-            "their stored weights (the stored order, the ramp's values). Each preplay runs through its stored "
-            "adjacency. Each seed: the flows that reached the goal, and in brackets those that reached it or ended "
-            "past the wall's line.\n\n",
-            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
-                               ("stored", "ramp", "(q) ideal order, stored values", "(r) stored order, ramp values")],
-                   rows), "\n",
+            _flow_intro("through the stored networks; with every scale's map the ideal ramp (the ideal-map flow "
+                        "test's (ii)); (q) with every scale's stored values given to its cells with a field in the "
+                        "order of their way-round closeness (an ideal order, the stored values); (r) with the ramp's "
+                        "values given to them in the order of their stored weights (the stored order, the ramp's "
+                        "values). Each preplay runs through its stored adjacency."),
+            _flow_table(("stored", "ramp", "(q) ideal order, stored values", "(r) stored order, ramp values"),
+                        rows), "\n",
             "The values the two maps give the start's side: each length and scale, the median over the seeds "
             f"({_seed_list(_start_side_levels(*files))}) of the median weight over the cells with a field whose "
             "place lies on the start's side, over the scale's largest weight, stored and in the ramp.\n\n",
@@ -6698,16 +6702,12 @@ def field_order_test(results, out_dir=None, figures=None):
     agreements, scales, table = _paired_medians(found)
     a1, a2 = (_verdict(x) for x in field_order_verdict(goal, agreements))
     return ["#### The field-order test\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
-            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
-            "through the stored networks, with every scale's map the ideal ramp, with the ramp's values in the "
-            "stored order (the order-and-values test's (r)), and (f) with the ramp's values given to the cells with "
-            "a field in the order of their field closeness (the mean of the way-round closeness over the map's cells, "
-            "weighted by the cell's settled rates there). Each preplay runs through its stored adjacency. Each seed: "
-            "the flows that reached the goal, and in brackets those that reached it or ended past the wall's "
-            "line.\n\n",
-            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
-                               ("stored", "ramp", "(r) stored order", "(f) field order")], rows), "\n",
+            _flow_intro("through the stored networks, with every scale's map the ideal ramp, with the ramp's values "
+                        "in the stored order (the order-and-values test's (r)), and (f) with the ramp's values given "
+                        "to the cells with a field in the order of their field closeness (the mean of the way-round "
+                        "closeness over the map's cells, weighted by the cell's settled rates there). Each preplay "
+                        "runs through its stored adjacency."),
+            _flow_table(("stored", "ramp", "(r) stored order", "(f) field order"), rows), "\n",
             "How the stored weights' order agrees with the two orders: each length and scale, the median over the "
             f"seeds ({_seed_list(found)}) of the rank correlation, over the cells with a field, of the stored "
             "weights with each cell's one-place way-round closeness and with its field closeness.\n\n",
@@ -6757,16 +6757,12 @@ def one_scale_order_test(results):
     goal, _, rows = _flow_counts(files, altered, ("stored", "ramp", "stored order") + ONE_SCALE_ORDER)
     o1, o2 = (_verdict(x) for x in one_scale_order_verdict(goal))
     return ["#### The one-scale order test\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
-            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
-            "through the stored networks, with every scale's map the ideal ramp, with every scale's map the ramp's "
-            "values in its stored order (the order-and-values test's (r)), and with one scale's map in its stored "
-            "order and the other two the ramp, for each scale. Each preplay runs through its stored adjacency. Each "
-            "seed: the flows that reached the goal, and in brackets those that reached it or ended past the wall's "
-            "line.\n\n",
-            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
-                               ("stored", "ramp", "every scale's order") + tuple(f"{k}'s order" for k in
-                                                                                ONE_SCALE_ORDER)], rows), "\n",
+            _flow_intro("through the stored networks, with every scale's map the ideal ramp, with every scale's map "
+                        "the ramp's values in its stored order (the order-and-values test's (r)), and with one "
+                        "scale's map in its stored order and the other two the ramp, for each scale. Each preplay "
+                        "runs through its stored adjacency."),
+            _flow_table(("stored", "ramp", "every scale's order") + tuple(f"{k}'s order" for k in
+                                                                                ONE_SCALE_ORDER), rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the one-scale order test\"), written before the computation: "
             "(O1) at 12 h with the large scale alone in its stored order at least as many flows reaching the goal as "
             f"with every scale's: (O1) {o1}; (O2) at 12 h with the small or the medium scale alone fewer than "
@@ -6815,17 +6811,14 @@ def two_sides_test(results):
     goal, _, rows = _flow_counts(files, altered, ("stored", "ramp", "stored order") + tuple(TWO_SIDES_ORDERS))
     t1, t2, t3 = (_verdict(x) for x in two_sides_verdict(goal))
     return ["#### The two-sides order test\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}`, at the "
-            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
-            "through the stored networks, with every scale's map the ideal ramp, with the ramp's values in the "
-            "stored order (the order-and-values test's (r)), and with the ramp's values kept on each side of the "
-            "wall's line (a cell's side its place's) and given to that side's cells (a) in their stored order on "
-            "both sides, (b) in the stored order past the wall and the way-round order on the start's side, (c) the "
-            "other way about. Each preplay runs through its stored adjacency. Each seed: the flows that reached the "
-            "goal, and in brackets those that reached it or ended past the wall's line.\n\n",
-            _table(["seed"] + [f"{h:g} h {k}" for h in NEAR_FLOW_HOURS for k in
-                               ("stored", "ramp", "(r) stored order", "(a) stored within both sides",
-                                "(b) stored past the wall", "(c) stored on the start's side")], rows), "\n",
+            _flow_intro("through the stored networks, with every scale's map the ideal ramp, with the ramp's values "
+                        "in the stored order (the order-and-values test's (r)), and with the ramp's values kept on "
+                        "each side of the wall's line (a cell's side its place's) and given to that side's cells (a) "
+                        "in their stored order on both sides, (b) in the stored order past the wall and the way-round"
+                        " order on the start's side, (c) the other way about. Each preplay runs through its stored "
+                        "adjacency."),
+            _flow_table(("stored", "ramp", "(r) stored order", "(a) stored within both sides",
+                                "(b) stored past the wall", "(c) stored on the start's side"), rows), "\n",
             "The predictions of docs/fidelity-why.md (\"the two-sides order test\"), written before the computation: "
             f"(T1) at 3 h under (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the flows reaching the goal: (T1) "
             f"{t1}; (T2) at 3 h under (c) at most {TWO_SIDES_START_AT_MOST:.0%}: (T2) {t2}; (T3) at 12 h under (c) at "
