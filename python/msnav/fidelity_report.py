@@ -1726,6 +1726,7 @@ def why_section(root, results):
     parts.extend(near_goal_decisions_test(results))
     parts.extend(one_scale_order_test(results))
     parts.extend(two_sides_test(results))
+    parts.extend(seed_replication_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6129,18 +6130,24 @@ def small_flow_verdict(goal):
             stored[0] <= SMALL_FLOWS_STORED_AT_MOST * stored[1] if stored else None]
 
 
-def _small_flows(files, hours):
-    """The small-scale flow test's table and verdicts (the near-link flow test's flows through
-    the small scale alone)."""
-    flows = _near_flows(*files, "small")
-    kinds = ("stored", "weights", "whole")
-    goal, grid = {}, {}
-    for (v, seed), by in sorted(flows.items()):
-        for what in kinds:
+def _small_goal(files, hours):
+    """The small-scale flow test's counts {(hours, "stored", "weights" or "whole"): (flows
+    reaching the goal, flows meeting no valid heading, flows)} over the seeds (the near-link
+    flow test's flows through the small scale alone)."""
+    goal = {}
+    for (v, seed), by in sorted(_near_flows(*files, "small").items()):
+        for what in ("stored", "weights", "whole"):
             fl = by[what]
             n, none, total = goal.get((hours[v], what), (0, 0, 0))
             goal[(hours[v], what)] = (n + sum(f[0] == "goal" for f in fl),
                                       none + sum(f[0] == "no valid heading" for f in fl), total + len(fl))
+    return goal
+
+
+def _small_flows(files, hours):
+    """The small-scale flow test's table and verdicts (the near-link flow test's flows through
+    the small scale alone)."""
+    goal, grid = _small_goal(files, hours), {}
     s1, s2 = (_verdict(x) for x in small_flow_verdict({k: (x[0], x[2]) for k, x in goal.items()}))
     for (h, what), (n, none, total) in goal.items():
         grid.setdefault(h, []).append(f"{n} of {total} ({none})")
@@ -6427,6 +6434,14 @@ def reordered_flow_verdict(goal, stored):
             ramp[0] <= REORDERED_RAMP_AT_MOST * stored[12][0] if ramp and 12 in stored else None]
 
 
+def _order_values_flows(files):
+    """The order-and-values test's altered flows {(variant, seed): {name: flows}} (the ideal-map
+    flow test's (ii) as "ramp", and each REORDERED_FLOWS name's) and its columns."""
+    ramp = _ideal_flows(*files)
+    return ({key: {"ramp": ramp[key]["every"], **flows} for key, flows in _reordered_flows(*files).items()},
+            ("stored", "ramp") + tuple(REORDERED_FLOWS))
+
+
 def order_values_test(results):
     """The order-and-values test (the curve flows' maps and networks): the fused flows with every
     scale's map in the way-round order with its stored values, and in its stored order with the
@@ -6434,9 +6449,7 @@ def order_values_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    ramp = _ideal_flows(*files)
-    altered = {key: {"ramp": ramp[key]["every"], **flows} for key, flows in _reordered_flows(*files).items()}
-    goal, base, rows = _flow_counts(files, altered, ("stored", "ramp") + tuple(REORDERED_FLOWS))
+    goal, base, rows = _flow_counts(files, *_order_values_flows(files))
     m1, m2, m3 = (_verdict(x) for x in reordered_flow_verdict(goal, base))
     _, scales, level_rows = _paired_medians(_start_side_levels(*files))
     return ["#### The order-and-values test\n\n",
@@ -6679,6 +6692,12 @@ def field_order_verdict(goal, agreements):
     return [a1, a2]
 
 
+def _field_order_flows(flows):
+    """The field-order test's altered flows {(variant, seed): {name: flows}} of _policy_flows'
+    `flows` (all but the stored ones) and its columns, POLICY_MAPS."""
+    return {key: {k: f for k, f in by_name.items() if k != "stored"} for key, by_name in flows.items()}, POLICY_MAPS
+
+
 def field_order_test(results, out_dir=None, figures=None):
     """The field-order test (the curve flows' maps and networks): the fused flows with every
     scale's map the ramp's values in the order of its cells' field closeness, and how the stored
@@ -6688,8 +6707,7 @@ def field_order_test(results, out_dir=None, figures=None):
     if files is None:
         return []
     flows = _policy_flows(files)
-    goal, _, rows = _flow_counts(files, {key: {k: f for k, f in by_name.items() if k != "stored"}
-                                         for key, by_name in flows.items()}, POLICY_MAPS)
+    goal, _, rows = _flow_counts(files, *_field_order_flows(flows))
     figure = ""
     if out_dir is not None:
         name = _policy_figure(files, flows, out_dir, figures)
@@ -6745,16 +6763,23 @@ def one_scale_order_verdict(goal):
             all(x[0] < ONE_SCALE_OTHERS_BELOW * every[0] for x in others) if every and all(others) else None]
 
 
+def _beside_ramp_and_order(files, flows):
+    """A test's altered `flows` {(variant, seed): {name: flows}} beside the ideal-map flow test's
+    (ii) ("ramp") and the order-and-values test's (r) ("stored order"), and its columns: the
+    stored flows', those two, then the test's own names."""
+    ramp, reordered = _ideal_flows(*files), _reordered_flows(*files)
+    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **by_name}
+               for key, by_name in flows.items()}
+    return altered, ("stored", "ramp", "stored order") + tuple(next(iter(flows.values()), {}))
+
+
 def one_scale_order_test(results):
     """The one-scale order test (the curve flows' maps and networks): the fused flows with every
     scale's map the ramp's values, one scale's in its stored order, for each scale in turn."""
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    ramp, reordered = _ideal_flows(*files), _reordered_flows(*files)
-    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **flows}
-               for key, flows in _one_scale_order_flows(*files).items()}
-    goal, _, rows = _flow_counts(files, altered, ("stored", "ramp", "stored order") + ONE_SCALE_ORDER)
+    goal, _, rows = _flow_counts(files, *_beside_ramp_and_order(files, _one_scale_order_flows(*files)))
     o1, o2 = (_verdict(x) for x in one_scale_order_verdict(goal))
     return ["#### The one-scale order test\n\n",
             _flow_intro("through the stored networks, with every scale's map the ideal ramp, with every scale's map "
@@ -6805,10 +6830,7 @@ def two_sides_test(results):
     files = _map_reading_files(results, CURVE_FLOW_STAGE)
     if files is None:
         return []
-    ramp, reordered = _ideal_flows(*files), _reordered_flows(*files)
-    altered = {key: {"ramp": ramp[key]["every"], "stored order": reordered[key]["stored order"], **flows}
-               for key, flows in _two_sides_flows(*files).items()}
-    goal, _, rows = _flow_counts(files, altered, ("stored", "ramp", "stored order") + tuple(TWO_SIDES_ORDERS))
+    goal, _, rows = _flow_counts(files, *_beside_ramp_and_order(files, _two_sides_flows(*files)))
     t1, t2, t3 = (_verdict(x) for x in two_sides_verdict(goal))
     return ["#### The two-sides order test\n\n",
             _flow_intro("through the stored networks, with every scale's map the ideal ramp, with the ramp's values "
@@ -6823,6 +6845,140 @@ def two_sides_test(results):
             f"(T1) at 3 h under (b) at least {NEAR_FLOWS_SHORT_AT_LEAST:.0%} of the flows reaching the goal: (T1) "
             f"{t1}; (T2) at 3 h under (c) at most {TWO_SIDES_START_AT_MOST:.0%}: (T2) {t2}; (T3) at 12 h under (c) at "
             f"least as many as under (r): (T3) {t3}.\n\n"]
+
+
+CURVE_FLOW_MORE_STAGE = "history_curve_flows_more"  # the flow tests' seed replication's mappings
+REPLICATION_SAME_AT_LEAST = 17  # (P1): the flow tests' verdicts that come out at the new seeds as at the first
+REPLICATION_WITHIN_AT_MOST = 0.1  # (P5): the share of the 3 h flows reaching the goal under (a)
+# the seed replication's maps: each column's name and what it is
+REPLICATION_MAPS = {"stored": "the stored networks", "ramp": "every map the ideal ramp",
+                    "(q)": "the stored values in the way-round order", "(r)": "the ramp's values in the stored order",
+                    "(f)": "the ramp's values in the field order",
+                    "large": "the large scale's stored order, the others the ramp",
+                    "(a)": "the stored order within both sides", "(b)": "the stored order past the wall",
+                    "(c)": "the stored order on the start's side"}
+
+
+def _flow_verdicts(files):
+    """Every flow test's verdicts on the curve-flow mappings of `files` (result file, networks):
+    [(the test, its predictions' letter, [each prediction held, or None where it cannot be
+    asked])], each from the same counts and bounds as its section."""
+    near = _flow_counts(files, _near_flows(*files), ("stored", "weights", "whole"))
+    small = _small_goal(files, curve_hours())
+    ideal = _flow_counts(files, _ideal_flows(*files), ("stored",) + tuple(IDEAL_FLOWS))
+    screened = _flow_counts(files, _screened_flows(*files), ("unscreened",) + SCREENED_FLOWS)
+    order = _flow_counts(files, *_order_values_flows(files))
+    field = _flow_counts(files, *_field_order_flows(_policy_flows(files)))
+    one = _flow_counts(files, *_beside_ramp_and_order(files, _one_scale_order_flows(*files)))
+    two = _flow_counts(files, *_beside_ramp_and_order(files, _two_sides_flows(*files)))
+    return [("the near-link flow test", "L", near_flow_verdict(*near[:2])),
+            ("the small-scale flow test", "S", small_flow_verdict({k: (x[0], x[2]) for k, x in small.items()})),
+            ("the ideal-map flow test", "I", ideal_flow_verdict(*ideal[:2])),
+            ("the screened-preplay flow test", "X", screened_flow_verdict(*screened[:2])),
+            ("the order-and-values test", "M", reordered_flow_verdict(*order[:2])),
+            ("the field-order test", "A",
+             field_order_verdict(field[0], _paired_medians(_field_agreements(*files))[0])),
+            ("the one-scale order test", "O", one_scale_order_verdict(one[0])),
+            ("the two-sides order test", "T", two_sides_verdict(two[0]))]
+
+
+def _replication_counts(files):
+    """The seed replication's counts of the curve-flow mappings of `files`: ({(hours,
+    REPLICATION_MAPS name): (flows reaching the goal, those or ending past the wall's line,
+    flows)} over the seeds, the same {(seed, hours, name): ...} of each seed, and {(seed, hours):
+    (trial 0's steps, it timed out)})."""
+    with load(Path(files[0])) as res:
+        world = res.world_data[FLOW_WORLD]
+    return _replication_tally(_curve_flows(*files), _order_values_flows(files)[0], _field_flows(*files),
+                              _one_scale_order_flows(*files), _two_sides_flows(*files), world)
+
+
+def _replication_tally(stored, order, field, one, two, world):
+    """_replication_counts of the stored curve flows (_curve_flows), the order-and-values test's
+    altered flows (_order_values_flows), the field-order, one-scale and two-sides tests' own, in
+    `world`."""
+    names = dict(zip(("(a)", "(b)", "(c)"), TWO_SIDES_ORDERS))
+    hours, total, each, trials = curve_hours(), {}, {}, {}
+    for (v, seed), by in sorted(order.items()):
+        maps = {"stored": stored[(v, seed)][4], "ramp": by["ramp"], "(q)": by["ideal order"],
+                "(r)": by["stored order"], "(f)": field[(v, seed)]["field order"], "large": one[(v, seed)]["large"],
+                **{k: two[(v, seed)][name] for k, name in names.items()}}
+        trials[(seed, hours[v])] = (stored[(v, seed)][1], stored[(v, seed)][0])
+        for name, fl in maps.items():
+            n = (sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl), len(fl))
+            each[(seed, hours[v], name)] = n
+            total[(hours[v], name)] = tuple(a + b for a, b in zip(total.get((hours[v], name), (0, 0, 0)), n))
+    return total, each, trials
+
+
+def replication_verdict(first, new, counts):
+    """(P1)-(P5) of the flow tests' seed replication from the first and the new seeds'
+    _flow_verdicts and the new seeds' _replication_counts totals, each None without its
+    counts: (P1) as (the verdicts asked at both, those alike, held)."""
+    pairs = [(a, b) for (_, _, xs), (_, _, ys) in zip(first, new) for a, b in zip(xs, ys)
+             if a is not None and b is not None]
+    same = sum(a == b for a, b in pairs)
+    at = counts.get
+    p2 = at((12, "stored"))[0] > at((3, "stored"))[0] if at((12, "stored")) and at((3, "stored")) else None
+    p3 = (at((12, "(r)"))[0] > max(at((12, "ramp"))[0], at((12, "(q)"))[0])
+          if all(at((12, k)) for k in ("(r)", "ramp", "(q)")) else None)
+    p4 = at((12, "(c)"))[0] >= at((12, "stored"))[0] if at((12, "(c)")) and at((12, "stored")) else None
+    within, r = at((3, "(a)")), at((3, "(r)"))
+    p5 = within[0] <= REPLICATION_WITHIN_AT_MOST * within[2] and within[1] > r[1] if within and r else None
+    return [(len(pairs), same, same >= REPLICATION_SAME_AT_LEAST if pairs else None), p2, p3, p4, p5]
+
+
+def _count_cell(n):
+    """A seed replication count as the flow tables write it: reaching the goal of all, and in
+    brackets reaching it or ending past the wall's line."""
+    return f"{n[0]} of {n[2]} ({n[1]})"
+
+
+def seed_replication_test(results):
+    """The flow tests' seed replication (the history_curve_flows_more stage): every flow test's
+    verdicts, and the order tests' maps' counts, at the curve's 3 h and 12 h mappings at new
+    root seeds beside the first ones."""
+    first, new = (_map_reading_files(results, stage) for stage in (CURVE_FLOW_STAGE, CURVE_FLOW_MORE_STAGE))
+    if first is None or new is None:
+        return []
+    verdicts = [_flow_verdicts(files) for files in (first, new)]
+    counts = [_replication_counts(files) for files in (first, new)]
+    seeds = [_seed_list(_curve_flows(*files)) for files in (first, new)]
+    (asked, same, p1), p2, p3, p4, p5 = replication_verdict(*verdicts, counts[1][0])
+    rows = [[f"({letter}{i + 1})", f"{test}"] + [_verdict(by[j][2][i]) for by in verdicts]
+            for j, (test, letter, xs) in enumerate(verdicts[0]) for i in range(len(xs))]
+    totals = [[f"{name}: {what}"] + [_count_cell(c[0][(h, name)]) if (h, name) in c[0] else "-"
+                                     for h in NEAR_FLOW_HOURS for c in counts]
+              for name, what in REPLICATION_MAPS.items()]
+    each = {**counts[0][1], **counts[1][1]}
+    trials = {**counts[0][2], **counts[1][2]}
+    per_seed = [[str(seed)] + [f"{trials[(seed, h)][0]}{' (timed out)' if trials[(seed, h)][1] else ''}"
+                               for h in NEAR_FLOW_HOURS] +
+                [_count_cell(each[(seed, h, name)]) if (seed, h, name) in each else "-"
+                 for h in NEAR_FLOW_HOURS for name in ("stored", "ramp", "(r)", "(c)")]
+                for seed in sorted({seed for seed, _ in trials})]
+    lengths = [f"{h:g} h" for h in NEAR_FLOW_HOURS]
+    return ["#### The flow tests' seed replication\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_MORE_STAGE}`: the curve's "
+            f"{' and '.join(lengths)} mappings again at new root seeds, with the same code, profile, name and trial as "
+            f"`scripts/fidelity --stage {CURVE_FLOW_STAGE}`. Every flow test's predictions, each with its section's "
+            f"counts and bounds, at {seeds[0]} (the sections above) and at {seeds[1]}:\n\n",
+            _table(["prediction", "test", seeds[0], seeds[1]], rows), "\n",
+            "The order tests' maps over each set of seeds: the fused flows that reached the goal, and in brackets "
+            "those that reached it or ended past the wall's line.\n\n",
+            _table(["map"] + [f"{h} {s}" for h in lengths for s in seeds], totals), "\n",
+            "Each seed: the multiscale agent's trial 0 (steps) after each mapping, then the flows through the stored "
+            "networks, the ramp, (r) and (c) at each length.\n\n",
+            _table(["seed"] + [f"{h} trial 0" for h in lengths] +
+                   [f"{h} {name}" for h in lengths for name in ("stored", "ramp", "(r)", "(c)")], per_seed), "\n",
+            "The predictions of docs/fidelity-why.md (\"the flow tests' seed replication\"), written before the run: "
+            f"(P1) at least {REPLICATION_SAME_AT_LEAST} of the verdicts coming out alike at both sets of seeds "
+            f"({same} of the {asked} asked at both): (P1) {_verdict(p1)}; (P2) at 12 h more flows through the stored "
+            f"networks reaching the goal than at 3 h: (P2) {_verdict(p2)}; (P3) at 12 h more under (r) than under the "
+            f"ramp and under (q): (P3) {_verdict(p3)}; (P4) at 12 h at least as many under (c) as through the stored "
+            f"networks: (P4) {_verdict(p4)}; (P5) at 3 h at most {REPLICATION_WITHIN_AT_MOST:.0%} under (a), and more "
+            f"of them reaching the goal or ending past the wall's line than under (r): (P5) {_verdict(p5)}. (P2)-(P5) "
+            f"are asked at {seeds[1]}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -236,6 +236,10 @@ LAST_COMMIT_PROBE_SEEDS = list(range(1, 7))
 # probe's, so their rows come back bit for bit.
 CURVE_HOURS = [1, 2, 3, 4, 6, 8, 12]
 LAST_COMMIT_CURVE = [last_commit_mapped(h) for h in CURVE_HOURS]
+# The flow tests' seed replication: the curve's 3 h and 12 h mappings (the flow tests' lengths)
+# at six new root seeds, after the probe's (docs/fidelity-why.md).
+CURVE_ENDS = [v for v in LAST_COMMIT_CURVE if v["set"]["mapping.oja_hours"] in (3.0, 12.0)]
+CURVE_FLOW_MORE_SEEDS = list(range(7, 13))
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -484,6 +488,12 @@ STAGES = {
                                  label="full mapping of 1 to 12 h per phase, Env 4, the last commit's multiscale "
                                        "agent's trial 0 with decisions, maps and networks (the curve's static-flow "
                                        "test, no source but 3 h)"),
+    "history_curve_flows_more": Stage(CURVE_FLOWS, 0, "last_commit_curve_ends", seeds=CURVE_FLOW_MORE_SEEDS,
+                                      name="final", study="history", paths=True, tracked=False, decisions=True,
+                                      networks=True,
+                                      label="full mapping of 3 and 12 h per phase, Env 4, the last commit's "
+                                            "multiscale agent's trial 0 with decisions, maps and networks, at new "
+                                            "root seeds (the flow tests' seed replication, no source but 3 h)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -753,6 +753,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_mapping_curve_networks.h5",
                               "history/exp1_history_adjacency_strength_networks.h5",
                               "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
+                              "history/exp1_history_curve_flows_more.h5",
+                              "history/exp1_history_curve_flows_more_networks.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -770,6 +772,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_mapping_curve_networks.h5",
                               "history/exp1_history_adjacency_strength_networks.h5",
                               "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
+                              "history/exp1_history_curve_flows_more.h5",
+                              "history/exp1_history_curve_flows_more_networks.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -787,12 +791,15 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_mapping_curve_networks.h5`, "
                           "`history/exp1_history_adjacency_strength_networks.h5`, "
                           "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`, "
+                          "`history/exp1_history_curve_flows_more.h5`, "
+                          "`history/exp1_history_curve_flows_more_networks.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
-                          "`--stage history_adjacency_strength`, `--stage history_curve_flows`, `--stage overlap_cut`, "
+                          "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
+                          "`--stage history_curve_flows_more`, `--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, `--stage overlap_cut_sized` and `--stage overlap_cut_sized_maps` "
                           "make them again", text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
@@ -3532,6 +3539,19 @@ class CurveFlows(unittest.TestCase):
         self.assertEqual(fid.stage_variants("path_efficiency", "history_curve_flows"), stages.LAST_COMMIT_CURVE)
         self.assertIn(("history/exp1_history_curve_flows.h5", "history_curve_flows"), stages.untracked_files())
 
+    def test_the_seed_replication_runs_the_curves_3_and_12_h_mappings_again_at_new_seeds(self):
+        fid = load_fidelity_script()
+        st, first = fid.STAGES["history_curve_flows_more"], fid.STAGES["history_curve_flows"]
+        self.assertEqual(st._replace(variants=first.variants, seeds=first.seeds, label=first.label), first)
+        self.assertEqual(st.seeds, list(range(7, 13)))
+        self.assertFalse(set(st.seeds) & set(first.seeds))
+        hours = [v["set"]["mapping.oja_hours"] for v in fid.stage_variants("path_efficiency", "history_curve_flows_more")]
+        self.assertEqual(hours, [3.0, 12.0])
+        self.assertEqual(fid.stage_variants("path_efficiency", "history_curve_flows_more"),
+                         [v for v in stages.LAST_COMMIT_CURVE if v["set"]["mapping.oja_hours"] in (3.0, 12.0)])
+        self.assertIn(("history/exp1_history_curve_flows_more.h5", "history_curve_flows_more"),
+                      stages.untracked_files())
+
     def test_the_flows_decisions_pool_every_lengths_timed_out_trial_0(self):
         import pandas as pd
         from msnav import fidelity_report as fr
@@ -4426,6 +4446,34 @@ class Readout(unittest.TestCase):
             fr._flow_tally(stored, {key: {"stored": fl["ideal"]} for key, fl in altered.items()}, ("stored",),
                            self.world)
 
+    def test_the_seed_replication_tallies_each_map_and_seed(self):
+        from msnav import fidelity_report as fr
+        by_hours = {h: v for v, h in fr.curve_hours().items()}
+        flow = lambda outcome, end: (outcome, 5, 0.5, np.array(end), 1.0, 2.0)  # noqa: E731
+        start, past, goal = flow("held", [0.0, -2.0]), flow("held", [0.0, 2.5]), flow("goal", [0.0, 2.0])
+        short, long = (by_hours[3], 7), (by_hours[12], 7)
+        stored = {short: (True, 100, 0.5, 10, [start, start]), long: (False, 50, 0.5, 10, [goal, past])}
+        order = {k: {"ramp": [past, start], "ideal order": [start, start], "stored order": [goal, goal]}
+                 for k in (short, long)}
+        field = {k: {"field order": [past, past]} for k in (short, long)}
+        one = {k: {"small": [goal, goal], "medium": [goal, goal], "large": [start, goal]} for k in (short, long)}
+        two = {k: {name: fl for name, fl in zip(fr.TWO_SIDES_ORDERS, ([goal, past], [start, past], [goal, start]))}
+               for k in (short, long)}
+        two[long]["stored on the start's side"] = [goal, goal]
+        total, each, trials = fr._replication_tally(stored, order, field, one, two, self.world)
+        self.assertEqual(set(total), {(h, name) for h in (3, 12) for name in fr.REPLICATION_MAPS})
+        self.assertEqual(total[(3, "stored")], (0, 0, 2))
+        self.assertEqual(total[(12, "stored")], (1, 2, 2))
+        self.assertEqual(total[(3, "ramp")], (0, 1, 2))
+        self.assertEqual(total[(3, "(q)")], (0, 0, 2))
+        self.assertEqual(total[(12, "(r)")], (2, 2, 2))
+        self.assertEqual(total[(3, "(f)")], (0, 2, 2))
+        self.assertEqual(total[(3, "large")], (1, 1, 2))
+        self.assertEqual([total[(3, k)] for k in ("(a)", "(b)", "(c)")], [(1, 2, 2), (0, 1, 2), (1, 1, 2)])
+        self.assertEqual(total[(12, "(c)")], (2, 2, 2))
+        self.assertEqual(each[(7, 12, "(c)")], (2, 2, 2))
+        self.assertEqual(trials, {(7, 3): (100, True), (7, 12): (50, False)})
+
     def test_the_ideal_flow_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
         goal = {(3, "every"): (51, 102), (3, "large"): (34, 102), (12, "every"): (56, 102)}
@@ -4530,6 +4578,37 @@ class Readout(unittest.TestCase):
                      (12, "stored on the start's side"): (50, 102)})
         self.assertEqual(fr.two_sides_verdict(goal), [False, False, False])
         self.assertEqual(fr.two_sides_verdict({}), [None, None, None])
+
+    def test_the_seed_replication_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        # 21 verdicts asked at both seed sets, 17 alike; one more pair not asked at the new seeds
+        first = [("a", "L", [True] * 10 + [False] * 11 + [True])]
+        new = [("a", "L", [True] * 10 + [False] * 7 + [True] * 4 + [None])]
+        counts = {(3, "stored"): (0, 30, 102), (12, "stored"): (1, 40, 102), (12, "(r)"): (11, 90, 102),
+                  (12, "ramp"): (10, 30, 102), (12, "(q)"): (5, 40, 102), (12, "(c)"): (1, 90, 102),
+                  (3, "(a)"): (10, 35, 102), (3, "(r)"): (0, 34, 102)}
+        self.assertEqual(fr.replication_verdict(first, new, counts), [(21, 17, True), True, True, True, True])
+        new[0][2][17] = False                                       # 18 alike
+        counts.update({(12, "stored"): (0, 40, 102), (12, "(q)"): (11, 40, 102), (12, "(c)"): (0, 90, 102)})
+        got = fr.replication_verdict(first, new, counts)
+        self.assertEqual(got[:4], [(21, 18, True), False, False, True])   # 0 > 0 fails; 11 > 11 fails
+        counts[(3, "(a)")] = (11, 35, 102)                          # 11 > 10.2
+        self.assertFalse(fr.replication_verdict(first, new, counts)[4])
+        counts[(3, "(a)")] = (10, 34, 102)                          # not more past the wall than (r)
+        self.assertFalse(fr.replication_verdict(first, new, counts)[4])
+        new[0][2][:5] = [False] * 5                                 # 13 alike
+        self.assertEqual(fr.replication_verdict(first, new, counts)[0], (21, 13, False))
+        self.assertEqual(fr.replication_verdict([], [], {}), [(0, 0, None), None, None, None, None])
+
+    def test_a_test_beside_the_ramp_and_the_stored_order_keeps_its_columns_in_order(self):
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        key = ("v", 1)
+        with mock.patch.object(fr, "_ideal_flows", return_value={key: {"every": ["r"], "large": ["x"]}}), \
+                mock.patch.object(fr, "_reordered_flows", return_value={key: {"stored order": ["o"]}}):
+            altered, kinds = fr._beside_ramp_and_order(("f", "n"), {key: {"b": ["b"], "a": ["a"]}})
+        self.assertEqual(kinds, ("stored", "ramp", "stored order", "b", "a"))
+        self.assertEqual(altered, {key: {"ramp": ["r"], "stored order": ["o"], "b": ["b"], "a": ["a"]}})
 
     def test_the_one_scale_order_verdict_reads_both_parts(self):
         from msnav import fidelity_report as fr
