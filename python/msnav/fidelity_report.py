@@ -6854,7 +6854,7 @@ REPLICATION_WITHIN_AT_MOST = 0.1  # (P5): the share of the 3 h flows reaching th
 REPLICATION_MAPS = {"stored": "the stored networks", "ramp": "every map the ideal ramp",
                     "(q)": "the stored values in the way-round order", "(r)": "the ramp's values in the stored order",
                     "(f)": "the ramp's values in the field order",
-                    "large": "the large scale's stored order, the others the ramp",
+                    **{k: f"the {k} scale's stored order, the others the ramp" for k in ONE_SCALE_ORDER},
                     "(a)": "the stored order within both sides", "(b)": "the stored order past the wall",
                     "(c)": "the stored order on the start's side"}
 
@@ -6901,7 +6901,8 @@ def _replication_tally(stored, order, field, one, two, world):
     hours, total, each, trials = curve_hours(), {}, {}, {}
     for (v, seed), by in sorted(order.items()):
         maps = {"stored": stored[(v, seed)][4], "ramp": by["ramp"], "(q)": by["ideal order"],
-                "(r)": by["stored order"], "(f)": field[(v, seed)]["field order"], "large": one[(v, seed)]["large"],
+                "(r)": by["stored order"], "(f)": field[(v, seed)]["field order"],
+                **{k: one[(v, seed)][k] for k in ONE_SCALE_ORDER},
                 **{k: two[(v, seed)][name] for k, name in names.items()}}
         trials[(seed, hours[v])] = (stored[(v, seed)][1], stored[(v, seed)][0])
         for name, fl in maps.items():

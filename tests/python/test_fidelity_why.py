@@ -4468,7 +4468,7 @@ class Readout(unittest.TestCase):
         self.assertEqual(total[(3, "(q)")], (0, 0, 2))
         self.assertEqual(total[(12, "(r)")], (2, 2, 2))
         self.assertEqual(total[(3, "(f)")], (0, 2, 2))
-        self.assertEqual(total[(3, "large")], (1, 1, 2))
+        self.assertEqual([total[(3, k)] for k in ("small", "medium", "large")], [(2, 2, 2), (2, 2, 2), (1, 1, 2)])
         self.assertEqual([total[(3, k)] for k in ("(a)", "(b)", "(c)")], [(1, 2, 2), (0, 1, 2), (1, 1, 2)])
         self.assertEqual(total[(12, "(c)")], (2, 2, 2))
         self.assertEqual(each[(7, 12, "(c)")], (2, 2, 2))
