@@ -1727,6 +1727,7 @@ def why_section(root, results):
     parts.extend(one_scale_order_test(results))
     parts.extend(two_sides_test(results))
     parts.extend(seed_replication_test(results))
+    parts.extend(escape_crossing_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -6980,6 +6981,109 @@ def seed_replication_test(results):
             f"networks: (P4) {_verdict(p4)}; (P5) at 3 h at most {REPLICATION_WITHIN_AT_MOST:.0%} under (a), and more "
             f"of them reaching the goal or ending past the wall's line than under (r): (P5) {_verdict(p5)}. (P2)-(P5) "
             f"are asked at {seeds[1]}.\n\n"]
+
+
+CURVE_FLOW_CROSSING_STAGE = "history_curve_flows_crossings"  # the escape-crossing test's mappings
+CROSSING_FLOWS_LEAVE_AT_LEAST = 0.5  # (E2), (E3): a mapping's stored flows leaving the start's side, of all
+
+
+class TrialCrossing(NamedTuple):
+    """A curve-flow mapping's trial 0 beside its stored flows, as the escape-crossing test reads
+    them: the trial timed out, its steps; its stored flows (_curve_flows) reaching the goal,
+    those reaching it or ending past the wall's line (_past_the_wall), all of them; its loop
+    escapes, those begun on the start's side; the counted step of its path's last crossing off
+    the start's side (fidelity_why.last_crossing; None if it ends there), the agent on a drive
+    then (not exploring), and a loop escape begun on the start's side at or before it
+    (fidelity_why.escape_before_crossing)."""
+    timed_out: bool
+    steps: int
+    goal: int
+    past: int
+    flows: int
+    loops: int
+    start_loops: int
+    crossing: object
+    driving: bool
+    escaped: bool
+
+
+def _trial_crossings(path, nets_path):
+    """{(hours, seed): TrialCrossing} of the curve flows' NEAR_FLOW_HOURS trial 0s in a curve-flow
+    stage's file and networks."""
+    from . import fidelity_why as why
+    hours, flows, out = curve_hours(), _curve_flows(path, nets_path), {}
+    with load(Path(path)) as res:
+        world = res.world_data[FLOW_WORLD]
+        for (variant, seed, _), idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours[variant] not in NEAR_FLOW_HOURS:
+                continue
+            d = res.decisions(idx)
+            timed_out, steps, _, _, fl = flows[(variant, seed)]
+            k = why.last_crossing(traj, world, world.start)
+            starts, _, before = why.escape_before_crossing(res, idx, traj, world, decisions=d)
+            out[(hours[variant], seed)] = TrialCrossing(
+                timed_out, steps, sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl), len(fl),
+                int((d.outcome == "loop").sum()), len(starts), k, bool(k is not None and dominant[k - 1] >= 0),
+                before is not None)
+    return out
+
+
+def escape_crossing_verdict(crossings):
+    """(E1)-(E3) of the escape-crossing test over {(hours, seed): TrialCrossing}, each None where
+    no trial 0 asks it."""
+    e1, e2, e3 = [], [], []
+    for (h, _), c in crossings.items():
+        if h == 3 and c.crossing is not None:
+            e1.append(c.escaped)
+        if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows:
+            e3.append(c.crossing is not None and not c.escaped)
+        else:
+            e2.append(c.crossing is None or c.escaped)
+    return [all(x) if x else None for x in (e1, e2, e3)]
+
+
+def _crossing_row(key, c):
+    """A trial 0's row of the escape-crossing test's table."""
+    crossed = c.crossing is not None
+    return [str(key[1]), f"{key[0]:g} h", f"{c.steps}{' (timed out)' if c.timed_out else ''}",
+            f"{c.goal} of {c.flows} ({c.past})", f"{c.loops} ({c.start_loops})", str(c.crossing) if crossed else "-",
+            ("on a drive" if c.driving else "exploring") if crossed else "-", ("yes" if c.escaped else "no")
+            if crossed else "-"]
+
+
+def escape_crossing_test(results):
+    """The escape-crossing test (the history_curve_flows_crossings stage, beside the curve flows'
+    and the seed replication's mappings): where each 3 h and 12 h trial 0 last got off the start's
+    side of the Env 4 wall, and whether a loop escape came before, beside its stored flows."""
+    files = [_map_reading_files(results, stage) for stage in
+             (CURVE_FLOW_STAGE, CURVE_FLOW_MORE_STAGE, CURVE_FLOW_CROSSING_STAGE)]
+    if files[-1] is None:
+        return []
+    found = [_trial_crossings(*f) if f else {} for f in files]
+    rows = [_crossing_row(key, c) for by in found for key, c in sorted(by.items(), key=lambda x: (x[0][1], x[0][0]))]
+    read = [_verdict(x) for x in escape_crossing_verdict({**found[0], **found[1]})]
+    asked = [_verdict(x) for x in escape_crossing_verdict(found[-1])]
+    seeds = [_seed_list({(None, seed) for _, seed in by}) if by else "-" for by in found]
+    cut = f"{CROSSING_FLOWS_LEAVE_AT_LEAST:.0%}"
+    return ["#### The escape-crossing test\n\n",
+            f"From `scripts/fidelity --stage {CURVE_FLOW_CROSSING_STAGE}` (the seed replication's mappings at "
+            f"{seeds[2]}), beside `--stage {CURVE_FLOW_STAGE}` ({seeds[0]}) and `--stage {CURVE_FLOW_MORE_STAGE}` "
+            f"({seeds[1]}): each {' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mapping's trial 0 of the "
+            "multiscale agent; its stored flows (the curve's static-flow test's, through its stored networks) that "
+            "reached the goal, and in brackets those that reached it or ended past the wall's line; its loop escapes, "
+            "and in brackets those begun on the start's side; the counted step of its path's last crossing off the "
+            "start's side (\"-\" if it ends there), whether the agent was on a decision's drive or exploring then, "
+            "and whether a loop escape begun on the start's side came at or before it.\n\n",
+            _table(["seed", "mapping", "trial 0", "stored flows", "loop escapes", "last crossing", "then",
+                    "escape before"], rows), "\n",
+            f"The predictions of docs/fidelity-why.md (\"the escape-crossing test\"), written after a reading of "
+            f"{seeds[0]} and {seeds[1]}, before the run of {seeds[2]}, and asked there: (E1) every 3 h trial 0 whose "
+            f"path ends off the start's side having crossed last after a loop escape begun there: (E1) {asked[0]}; "
+            f"(E2) every trial 0 whose stored flows mostly stay on the start's side (fewer than {cut} reaching the "
+            f"goal or ending past the wall's line) never getting off it or crossing last after such an escape: (E2) "
+            f"{asked[1]}; (E3) every trial 0 whose stored flows mostly leave it (at least {cut}) crossing last with "
+            f"no loop escape before: (E3) {asked[2]}. The same rules at the seeds read before (the reading, not a "
+            f"test): {read[0]}, {read[1]} and {read[2]}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

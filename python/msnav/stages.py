@@ -240,6 +240,9 @@ LAST_COMMIT_CURVE = [last_commit_mapped(h) for h in CURVE_HOURS]
 # at six new root seeds, after the probe's (docs/fidelity-why.md).
 CURVE_ENDS = [v for v in LAST_COMMIT_CURVE if v["set"]["mapping.oja_hours"] in (3.0, 12.0)]
 CURVE_FLOW_MORE_SEEDS = list(range(7, 13))
+# The escape-crossing test: the same mappings at six more root seeds, after the replication's,
+# for its predictions, written after a reading of seeds 1-12 (docs/fidelity-why.md).
+CURVE_FLOW_CROSSING_SEEDS = list(range(13, 19))
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -494,6 +497,13 @@ STAGES = {
                                       label="full mapping of 3 and 12 h per phase, Env 4, the last commit's "
                                             "multiscale agent's trial 0 with decisions, maps and networks, at new "
                                             "root seeds (the flow tests' seed replication, no source but 3 h)"),
+    "history_curve_flows_crossings": Stage(CURVE_FLOWS, 0, "last_commit_curve_ends", seeds=CURVE_FLOW_CROSSING_SEEDS,
+                                             name="final", study="history", paths=True, tracked=False, decisions=True,
+                                             networks=True,
+                                             label="full mapping of 3 and 12 h per phase, Env 4, the last "
+                                                   "commit's multiscale agent's trial 0 with decisions, maps and "
+                                                   "networks, at more root seeds (the escape-crossing test, no "
+                                                   "source but 3 h)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -755,6 +755,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
                               "history/exp1_history_curve_flows_more.h5",
                               "history/exp1_history_curve_flows_more_networks.h5",
+                              "history/exp1_history_curve_flows_crossings.h5",
+                              "history/exp1_history_curve_flows_crossings_networks.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -774,6 +776,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
                               "history/exp1_history_curve_flows_more.h5",
                               "history/exp1_history_curve_flows_more_networks.h5",
+                              "history/exp1_history_curve_flows_crossings.h5",
+                              "history/exp1_history_curve_flows_crossings_networks.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -793,13 +797,16 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`, "
                           "`history/exp1_history_curve_flows_more.h5`, "
                           "`history/exp1_history_curve_flows_more_networks.h5`, "
+                          "`history/exp1_history_curve_flows_crossings.h5`, "
+                          "`history/exp1_history_curve_flows_crossings_networks.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
                           "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
-                          "`--stage history_curve_flows_more`, `--stage overlap_cut`, "
+                          "`--stage history_curve_flows_more`, `--stage history_curve_flows_crossings`, "
+                          "`--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, `--stage overlap_cut_sized` and `--stage overlap_cut_sized_maps` "
                           "make them again", text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
@@ -3552,6 +3559,15 @@ class CurveFlows(unittest.TestCase):
         self.assertIn(("history/exp1_history_curve_flows_more.h5", "history_curve_flows_more"),
                       stages.untracked_files())
 
+    def test_the_escape_crossing_stage_maps_the_same_at_more_seeds(self):
+        fid = load_fidelity_script()
+        st, more = fid.STAGES["history_curve_flows_crossings"], fid.STAGES["history_curve_flows_more"]
+        self.assertEqual(st._replace(seeds=more.seeds, label=more.label), more)
+        self.assertEqual(st.seeds, list(range(13, 19)))
+        self.assertFalse(set(st.seeds) & (set(more.seeds) | set(fid.STAGES["history_curve_flows"].seeds)))
+        self.assertIn(("history/exp1_history_curve_flows_crossings.h5", "history_curve_flows_crossings"),
+                      stages.untracked_files())
+
     def test_the_flows_decisions_pool_every_lengths_timed_out_trial_0(self):
         import pandas as pd
         from msnav import fidelity_report as fr
@@ -4599,6 +4615,31 @@ class Readout(unittest.TestCase):
         new[0][2][:5] = [False] * 5                                 # 13 alike
         self.assertEqual(fr.replication_verdict(first, new, counts)[0], (21, 13, False))
         self.assertEqual(fr.replication_verdict([], [], {}), [(0, 0, None), None, None, None, None])
+
+    def test_the_escape_crossing_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        c = lambda past, crossing, escaped: fr.TrialCrossing(False, 500, 0, past, 17, 3, 2, crossing,  # noqa: E731
+                                                              True, escaped)
+        crossings = {(3, 1): c(0, 400, True),     # (E1), and (E2): its flows stay
+                     (3, 2): c(8, None, False),   # (E2): 8 of 17 is below half; never crossed
+                     (12, 1): c(9, 150, False),   # (E3): 9 of 17 leave; crossed with no escape
+                     (12, 2): c(0, 900, True)}    # (E2)
+        self.assertEqual(fr.escape_crossing_verdict(crossings), [True, True, True])
+        crossings[(3, 2)] = c(8, 300, False)      # a 3 h crossing with no escape breaks (E1) and (E2)
+        crossings[(12, 1)] = c(9, 150, True)      # an escape before a crossing its flows lead breaks (E3)
+        self.assertEqual(fr.escape_crossing_verdict(crossings), [False, False, False])
+        crossings[(12, 1)] = c(17, None, False)   # flows that leave but a trial that never does breaks (E3)
+        self.assertFalse(fr.escape_crossing_verdict(crossings)[2])
+        self.assertEqual(fr.escape_crossing_verdict({(12, 1): c(9, 150, False)}), [None, None, True])
+        self.assertEqual(fr.escape_crossing_verdict({}), [None, None, None])
+
+    def test_the_escape_crossing_row_says_what_the_trial_did(self):
+        from msnav import fidelity_report as fr
+        row = fr._crossing_row((3, 13), fr.TrialCrossing(True, 12000, 0, 2, 17, 50, 49, 11000, False, True))
+        self.assertEqual(row, ["13", "3 h", "12000 (timed out)", "0 of 17 (2)", "50 (49)", "11000", "exploring",
+                               "yes"])
+        row = fr._crossing_row((12, 14), fr.TrialCrossing(False, 240, 17, 17, 17, 0, 0, None, False, False))
+        self.assertEqual(row, ["14", "12 h", "240", "17 of 17 (17)", "0 (0)", "-", "-", "-"])
 
     def test_a_test_beside_the_ramp_and_the_stored_order_keeps_its_columns_in_order(self):
         from unittest import mock
