@@ -6849,6 +6849,7 @@ def two_sides_test(results):
 
 
 CURVE_FLOW_MORE_STAGE = "history_curve_flows_more"  # the flow tests' seed replication's mappings
+CURVE_FLOW_CROSSING_STAGE = "history_curve_flows_crossings"  # the escape-crossing test's mappings
 REPLICATION_SAME_AT_LEAST = 17  # (P1): the flow tests' verdicts that come out at the new seeds as at the first
 REPLICATION_WITHIN_AT_MOST = 0.1  # (P5): the share of the 3 h flows reaching the goal under (a)
 # the seed replication's maps: each column's name and what it is
@@ -6914,9 +6915,10 @@ def _replication_tally(stored, order, field, one, two, world):
 
 
 def replication_verdict(first, new, counts):
-    """(P1)-(P5) of the flow tests' seed replication from the first and the new seeds'
+    """(P1)-(P6) of the flow tests' seed replication from the first and the new seeds'
     _flow_verdicts and the new seeds' _replication_counts totals, each None without its
-    counts: (P1) as (the verdicts asked at both, those alike, held)."""
+    counts: (P1) as (the verdicts asked at both, those alike, held); (P6) the one-scale order
+    test's (O1) failing at the new seeds."""
     pairs = [(a, b) for (_, _, xs), (_, _, ys) in zip(first, new) for a, b in zip(xs, ys)
              if a is not None and b is not None]
     same = sum(a == b for a, b in pairs)
@@ -6927,7 +6929,9 @@ def replication_verdict(first, new, counts):
     p4 = at((12, "(c)"))[0] >= at((12, "stored"))[0] if at((12, "(c)")) and at((12, "stored")) else None
     within, r = at((3, "(a)")), at((3, "(r)"))
     p5 = within[0] <= REPLICATION_WITHIN_AT_MOST * within[2] and within[1] > r[1] if within and r else None
-    return [(len(pairs), same, same >= REPLICATION_SAME_AT_LEAST if pairs else None), p2, p3, p4, p5]
+    o1 = next((xs[0] for _, letter, xs in new if letter == "O"), None)
+    return [(len(pairs), same, same >= REPLICATION_SAME_AT_LEAST if pairs else None), p2, p3, p4, p5,
+            None if o1 is None else not o1]
 
 
 def _count_cell(n):
@@ -6936,36 +6940,62 @@ def _count_cell(n):
     return f"{n[0]} of {n[2]} ({n[1]})"
 
 
+# the seed replication's later sets of seeds: each stage and the predictions asked there (docs/fidelity-why.md)
+REPLICATION_STAGES = {CURVE_FLOW_MORE_STAGE: (1, 2, 3, 4, 5), CURVE_FLOW_CROSSING_STAGE: (1, 3, 4, 5, 6)}
+
+
+def _replication_predictions(asked, verdicts):
+    """The words of the seed replication's predictions `asked` (their numbers) at a later set of
+    seeds, from replication_verdict's `verdicts` there."""
+    (n, same, p1), *rest = verdicts
+    words = {1: f"at least {REPLICATION_SAME_AT_LEAST} of the verdicts coming out alike at this set and the first "
+                f"({same} of the {n} asked at both)",
+             2: "at 12 h more flows through the stored networks reaching the goal than at 3 h",
+             3: "at 12 h more under (r) than under the ramp and under (q)",
+             4: "at 12 h at least as many under (c) as through the stored networks",
+             5: f"at 3 h at most {REPLICATION_WITHIN_AT_MOST:.0%} under (a), and more of them reaching the goal or "
+                "ending past the wall's line than under (r)",
+             6: "(O1) failing"}
+    held = dict(zip(range(1, 7), [p1] + rest))
+    return "; ".join(f"(P{k}) {words[k]}: (P{k}) {_verdict(held[k])}" for k in asked)
+
+
 def seed_replication_test(results):
-    """The flow tests' seed replication (the history_curve_flows_more stage): every flow test's
-    verdicts, and the order tests' maps' counts, at the curve's 3 h and 12 h mappings at new
-    root seeds beside the first ones."""
-    first, new = (_map_reading_files(results, stage) for stage in (CURVE_FLOW_STAGE, CURVE_FLOW_MORE_STAGE))
-    if first is None or new is None:
+    """The flow tests' seed replication (the REPLICATION_STAGES, beside the curve flows'
+    mappings): every flow test's verdicts, and the order tests' maps' counts, at the curve's 3 h
+    and 12 h mappings at new root seeds beside the first ones."""
+    first = _map_reading_files(results, CURVE_FLOW_STAGE)
+    later = {stage: files for stage in REPLICATION_STAGES
+             if (files := _map_reading_files(results, stage)) is not None}
+    if first is None or not later:
         return []
-    verdicts = [_flow_verdicts(files) for files in (first, new)]
-    counts = [_replication_counts(files) for files in (first, new)]
-    seeds = [_seed_list(_curve_flows(*files)) for files in (first, new)]
-    (asked, same, p1), p2, p3, p4, p5 = replication_verdict(*verdicts, counts[1][0])
+    sets = [first] + list(later.values())
+    verdicts = [_flow_verdicts(files) for files in sets]
+    counts = [_replication_counts(files) for files in sets]
+    seeds = [_seed_list(_curve_flows(*files)) for files in sets]
     rows = [[f"({letter}{i + 1})", f"{test}"] + [_verdict(by[j][2][i]) for by in verdicts]
             for j, (test, letter, xs) in enumerate(verdicts[0]) for i in range(len(xs))]
     totals = [[f"{name}: {what}"] + [_count_cell(c[0][(h, name)]) if (h, name) in c[0] else "-"
                                      for h in NEAR_FLOW_HOURS for c in counts]
               for name, what in REPLICATION_MAPS.items()]
-    each = {**counts[0][1], **counts[1][1]}
-    trials = {**counts[0][2], **counts[1][2]}
+    each = {k: v for c in counts for k, v in c[1].items()}
+    trials = {k: v for c in counts for k, v in c[2].items()}
     per_seed = [[str(seed)] + [f"{trials[(seed, h)][0]}{' (timed out)' if trials[(seed, h)][1] else ''}"
                                for h in NEAR_FLOW_HOURS] +
                 [_count_cell(each[(seed, h, name)]) if (seed, h, name) in each else "-"
                  for h in NEAR_FLOW_HOURS for name in ("stored", "ramp", "(r)", "(c)")]
                 for seed in sorted({seed for seed, _ in trials})]
     lengths = [f"{h:g} h" for h in NEAR_FLOW_HOURS]
+    stages = ", ".join(f"`scripts/fidelity --stage {stage}`" for stage in later)
+    asked = ["At " + seed + " (`--stage " + stage + "`): " +
+             _replication_predictions(REPLICATION_STAGES[stage], replication_verdict(verdicts[0], v, c[0])) + ".\n\n"
+             for stage, seed, v, c in zip(later, seeds[1:], verdicts[1:], counts[1:])]
     return ["#### The flow tests' seed replication\n\n",
-            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_MORE_STAGE}`: the curve's "
-            f"{' and '.join(lengths)} mappings again at new root seeds, with the same code, profile, name and trial as "
-            f"`scripts/fidelity --stage {CURVE_FLOW_STAGE}`. Every flow test's predictions, each with its section's "
-            f"counts and bounds, at {seeds[0]} (the sections above) and at {seeds[1]}:\n\n",
-            _table(["prediction", "test", seeds[0], seeds[1]], rows), "\n",
+            f"From the maps and networks of {stages}: the curve's {' and '.join(lengths)} mappings again at new root "
+            f"seeds, with the same code, profile, name and trial as `scripts/fidelity --stage {CURVE_FLOW_STAGE}`. "
+            f"Every flow test's predictions, each with its section's counts and bounds, at {seeds[0]} (the sections "
+            f"above) and at each new set of seeds:\n\n",
+            _table(["prediction", "test"] + seeds, rows), "\n",
             "The order tests' maps over each set of seeds: the fused flows that reached the goal, and in brackets "
             "those that reached it or ended past the wall's line.\n\n",
             _table(["map"] + [f"{h} {s}" for h in lengths for s in seeds], totals), "\n",
@@ -6973,17 +7003,11 @@ def seed_replication_test(results):
             "networks, the ramp, (r) and (c) at each length.\n\n",
             _table(["seed"] + [f"{h} trial 0" for h in lengths] +
                    [f"{h} {name}" for h in lengths for name in ("stored", "ramp", "(r)", "(c)")], per_seed), "\n",
-            "The predictions of docs/fidelity-why.md (\"the flow tests' seed replication\"), written before the run: "
-            f"(P1) at least {REPLICATION_SAME_AT_LEAST} of the verdicts coming out alike at both sets of seeds "
-            f"({same} of the {asked} asked at both): (P1) {_verdict(p1)}; (P2) at 12 h more flows through the stored "
-            f"networks reaching the goal than at 3 h: (P2) {_verdict(p2)}; (P3) at 12 h more under (r) than under the "
-            f"ramp and under (q): (P3) {_verdict(p3)}; (P4) at 12 h at least as many under (c) as through the stored "
-            f"networks: (P4) {_verdict(p4)}; (P5) at 3 h at most {REPLICATION_WITHIN_AT_MOST:.0%} under (a), and more "
-            f"of them reaching the goal or ending past the wall's line than under (r): (P5) {_verdict(p5)}. (P2)-(P5) "
-            f"are asked at {seeds[1]}.\n\n"]
+            "The predictions of docs/fidelity-why.md (\"the flow tests' seed replication\" and \"the seed "
+            "replication at root seeds 13-18\"), each written before its set's computation, and asked at that "
+            "set:\n\n"] + asked
 
 
-CURVE_FLOW_CROSSING_STAGE = "history_curve_flows_crossings"  # the escape-crossing test's mappings
 CROSSING_FLOWS_LEAVE_AT_LEAST = 0.5  # (E2), (E3): a mapping's stored flows leaving the start's side, of all
 
 

@@ -351,6 +351,16 @@ def overlap_stages(name, what, test):
     return {name: first, f"{name}_maps": maps}
 
 
+def curve_ends_stage(seeds, which, test):
+    """The curve's 3 h and 12 h mappings (CURVE_ENDS) again at root seeds `seeds`, run as the
+    curve flows' stage runs them: the multiscale agent's trial 0 with decisions, maps and
+    networks. which, test: the run table's words for its seeds and its test."""
+    return Stage(CURVE_FLOWS, 0, "last_commit_curve_ends", seeds=seeds, name="final", study="history", paths=True,
+                 tracked=False, decisions=True, networks=True,
+                 label="full mapping of 3 and 12 h per phase, Env 4, the last commit's multiscale agent's trial 0 "
+                       f"with decisions, maps and networks, at {which} root seeds ({test}, no source but 3 h)")
+
+
 BOTH = lambda sizes: {kind: (sizes[kind], None) for kind in SHORT}  # noqa: E731
 # In the order --stage all runs them, and the report's run table lists them. The screen,
 # replay and own stages, at reduced size, replace a timed-out trial 3 times at most; the
@@ -491,19 +501,8 @@ STAGES = {
                                  label="full mapping of 1 to 12 h per phase, Env 4, the last commit's multiscale "
                                        "agent's trial 0 with decisions, maps and networks (the curve's static-flow "
                                        "test, no source but 3 h)"),
-    "history_curve_flows_more": Stage(CURVE_FLOWS, 0, "last_commit_curve_ends", seeds=CURVE_FLOW_MORE_SEEDS,
-                                      name="final", study="history", paths=True, tracked=False, decisions=True,
-                                      networks=True,
-                                      label="full mapping of 3 and 12 h per phase, Env 4, the last commit's "
-                                            "multiscale agent's trial 0 with decisions, maps and networks, at new "
-                                            "root seeds (the flow tests' seed replication, no source but 3 h)"),
-    "history_curve_flows_crossings": Stage(CURVE_FLOWS, 0, "last_commit_curve_ends", seeds=CURVE_FLOW_CROSSING_SEEDS,
-                                             name="final", study="history", paths=True, tracked=False, decisions=True,
-                                             networks=True,
-                                             label="full mapping of 3 and 12 h per phase, Env 4, the last "
-                                                   "commit's multiscale agent's trial 0 with decisions, maps and "
-                                                   "networks, at more root seeds (the escape-crossing test, no "
-                                                   "source but 3 h)"),
+    "history_curve_flows_more": curve_ends_stage(CURVE_FLOW_MORE_SEEDS, "new", "the flow tests' seed replication"),
+    "history_curve_flows_crossings": curve_ends_stage(CURVE_FLOW_CROSSING_SEEDS, "more", "the escape-crossing test"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

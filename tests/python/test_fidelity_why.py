@@ -4603,7 +4603,7 @@ class Readout(unittest.TestCase):
         counts = {(3, "stored"): (0, 30, 102), (12, "stored"): (1, 40, 102), (12, "(r)"): (11, 90, 102),
                   (12, "ramp"): (10, 30, 102), (12, "(q)"): (5, 40, 102), (12, "(c)"): (1, 90, 102),
                   (3, "(a)"): (10, 35, 102), (3, "(r)"): (0, 34, 102)}
-        self.assertEqual(fr.replication_verdict(first, new, counts), [(21, 17, True), True, True, True, True])
+        self.assertEqual(fr.replication_verdict(first, new, counts), [(21, 17, True), True, True, True, True, None])
         new[0][2][17] = False                                       # 18 alike
         counts.update({(12, "stored"): (0, 40, 102), (12, "(q)"): (11, 40, 102), (12, "(c)"): (0, 90, 102)})
         got = fr.replication_verdict(first, new, counts)
@@ -4614,7 +4614,20 @@ class Readout(unittest.TestCase):
         self.assertFalse(fr.replication_verdict(first, new, counts)[4])
         new[0][2][:5] = [False] * 5                                 # 13 alike
         self.assertEqual(fr.replication_verdict(first, new, counts)[0], (21, 13, False))
-        self.assertEqual(fr.replication_verdict([], [], {}), [(0, 0, None), None, None, None, None])
+        self.assertEqual(fr.replication_verdict([], [], {}), [(0, 0, None), None, None, None, None, None])
+        # (P6): the one-scale order test's (O1) failing at the new seeds
+        one = [("the one-scale order test", "O", [True, False])]
+        self.assertEqual(fr.replication_verdict(one, [("the one-scale order test", "O", [False, False])], {})[5], True)
+        self.assertEqual(fr.replication_verdict(one, one, {})[5], False)
+
+    def test_the_seed_replication_words_each_asked_prediction(self):
+        from msnav import fidelity_report as fr
+        text = fr._replication_predictions((1, 3, 6), [(21, 18, True), None, False, True, None, True])
+        self.assertEqual(text, "(P1) at least 17 of the verdicts coming out alike at this set and the first (18 of "
+                               "the 21 asked at both): (P1) held; (P3) at 12 h more under (r) than under the ramp and "
+                               "under (q): (P3) did not hold; (P6) (O1) failing: (P6) held")
+        self.assertEqual(set(fr.REPLICATION_STAGES), {fr.CURVE_FLOW_MORE_STAGE, fr.CURVE_FLOW_CROSSING_STAGE})
+        self.assertNotIn(2, fr.REPLICATION_STAGES[fr.CURVE_FLOW_CROSSING_STAGE])   # its stored flows were seen
 
     def test_the_escape_crossing_verdict_reads_every_part(self):
         from msnav import fidelity_report as fr
