@@ -1728,6 +1728,7 @@ def why_section(root, results):
     parts.extend(two_sides_test(results))
     parts.extend(seed_replication_test(results))
     parts.extend(escape_crossing_test(results))
+    parts.extend(start_side_level_test(results))
     parts.extend(last_commit_12h_worlds(results))
     parts.extend(first_turn_section(results))
     parts.extend(near_goal_section(results))
@@ -7108,6 +7109,74 @@ def escape_crossing_test(results):
             f"{asked[1]}; (E3) every trial 0 whose stored flows mostly leave it (at least {cut}) crossing last with "
             f"no loop escape before: (E3) {asked[2]}. The same rules at the seeds read before (the reading, not a "
             f"test): {read[0]}, {read[1]} and {read[2]}.\n\n"]
+
+
+LEVEL_P_BELOW = 0.05  # (V2): the one-sided Mann-Whitney test's p at one scale at least
+
+
+def _stored_flows_leaving(path, nets_path):
+    """{(hours, seed): (the stored curve flows (_curve_flows) that reached the goal or ended past
+    the wall's line (_past_the_wall), all of them)} of a curve-flow stage's file and networks."""
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res:
+        world = res.world_data[FLOW_WORLD]
+    for (variant, seed), (*_, flows) in _curve_flows(path, nets_path).items():
+        out[(hours[variant], seed)] = (sum(_past_the_wall(f, world) for f in flows), len(flows))
+    return out
+
+
+def level_verdict(stay, leave):
+    """(V1) and (V2) of the start-side level test from the start-side levels {scale: [one per
+    mapping]} of the mappings whose stored flows stay and of those whose flows leave: ([(V1),
+    (V2)], each None without both groups; {scale: the one-sided Mann-Whitney p, stay below
+    leave})."""
+    from scipy.stats import mannwhitneyu
+    scales = [k for k in stay if stay[k] and leave.get(k)]
+    if not scales:
+        return [None, None], {}
+    p = {k: float(mannwhitneyu(stay[k], leave[k], alternative="less").pvalue) for k in scales}
+    return [all(np.median(stay[k]) < np.median(leave[k]) for k in scales), min(p.values()) < LEVEL_P_BELOW], p
+
+
+def start_side_level_test(results):
+    """The start-side level test (the 12 h mappings of the curve flows and of the seed
+    replication's stages): whether the 12 h maps whose stored flows stay on the start's side are
+    more peaked there than those whose flows leave."""
+    found = [files for stage in (CURVE_FLOW_STAGE,) + tuple(REPLICATION_STAGES)
+             if (files := _map_reading_files(results, stage)) is not None]
+    if len(found) < 2:
+        return []
+    hours, rows, groups = curve_hours(), [], {"stay": {}, "leave": {}}
+    for files in found:
+        leaving = _stored_flows_leaving(*files)
+        for (variant, seed), scales in sorted(_start_side_levels(*files).items(), key=lambda x: x[0][1]):
+            if hours[variant] != 12:
+                continue
+            past, n = leaving[(12, seed)]
+            group = "leave" if past >= CROSSING_FLOWS_LEAVE_AT_LEAST * n else "stay"
+            for k, (level, _) in scales.items():
+                groups[group].setdefault(k, []).append(level)
+            rows.append([str(seed), f"{past} of {n}", group] + [f"{level:.2f}" for level, _ in scales.values()])
+    (v1, v2), p = level_verdict(groups["stay"], groups["leave"])
+    scales = list(groups["leave"] or groups["stay"])
+    medians = [[k, f"{np.median(groups['stay'][k]):.2f} ({len(groups['stay'][k])})" if groups["stay"].get(k) else "-",
+                f"{np.median(groups['leave'][k]):.2f} ({len(groups['leave'][k])})" if groups["leave"].get(k) else "-",
+                f"{p[k]:.3f}" if k in p else "-"] for k in scales]
+    return ["#### The start-side level test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages: each 12 h mapping's stored flows that reached the goal or ended past the wall's "
+            f"line (of its flows), whether they mostly stay on the start's side (fewer than "
+            f"{CROSSING_FLOWS_LEAVE_AT_LEAST:.0%}) or leave it, and at each scale the start-side level: the median "
+            "stored weight over the cells whose place lies on the start's side, over the scale's largest weight (the "
+            "order-and-values test's).\n\n",
+            _table(["seed", "stored flows leaving", "flows"] + [f"{k} level" for k in scales], rows), "\n",
+            "Each scale: the median level of the mappings whose flows stay and of those whose flows leave (in "
+            "brackets, how many mappings), and a one-sided Mann-Whitney test's p of the staying mappings' levels "
+            "lying lower.\n\n",
+            _table(["scale", "flows stay", "flows leave", "p"], medians), "\n",
+            "The predictions of docs/fidelity-why.md (\"the start-side level test\"), written before the computation: "
+            f"(V1) at every scale the staying mappings' median level below the leaving ones': (V1) {_verdict(v1)}; "
+            f"(V2) at one scale at least p < {LEVEL_P_BELOW:g}: (V2) {_verdict(v2)}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -4646,6 +4646,22 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.escape_crossing_verdict({(12, 1): c(9, 150, False)}), [None, None, True])
         self.assertEqual(fr.escape_crossing_verdict({}), [None, None, None])
 
+    def test_the_start_side_level_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        # every staying level below every leaving one: the exact one-sided p is 1 / C(7, 3) = 1/35
+        stay, leave = {"large": [0.1, 0.2, 0.3]}, {"large": [0.4, 0.5, 0.6, 0.7]}
+        (v1, v2), p = fr.level_verdict(stay, leave)
+        self.assertEqual((v1, v2), (True, True))
+        self.assertAlmostEqual(p["large"], 1 / 35)
+        # 3 vs 3 at best gives 1 / C(6, 3) = 0.05, not below it; medians 0.2 < 0.5 still
+        (v1, v2), p = fr.level_verdict({"large": [0.1, 0.2, 0.3]}, {"large": [0.4, 0.5, 0.6]})
+        self.assertEqual((v1, v2), (True, False))
+        self.assertAlmostEqual(p["large"], 0.05)
+        # a second scale whose staying median is the higher breaks (V1), not (V2)
+        (v1, v2), _ = fr.level_verdict({**stay, "small": [0.5, 0.6, 0.7]}, {**leave, "small": [0.1, 0.2, 0.3, 0.4]})
+        self.assertEqual((v1, v2), (False, True))
+        self.assertEqual(fr.level_verdict({"large": []}, leave), ([None, None], {}))
+
     def test_the_escape_crossing_row_says_what_the_trial_did(self):
         from msnav import fidelity_report as fr
         row = fr._crossing_row((3, 13), fr.TrialCrossing(True, 12000, 0, 2, 17, 50, 49, 11000, False, True))
