@@ -7076,6 +7076,64 @@ def _crossing_row(key, c):
             if crossed else "-"]
 
 
+LATER_CROSSING_STAGE = "history_last_commit"  # the escape-crossing test beyond trial 0: its trials after 0
+
+
+def _later_crossings(path):
+    """{(seed, trial): (timed out, steps, loop escapes, those begun on the start's side, the counted
+    step of the path's last crossing off the start's side or None, the agent on a drive then, a
+    loop escape begun on the start's side at or before it)} of the 3 h first attempts in a file
+    that keeps paths and decisions (fidelity_why.last_crossing, escape_before_crossing)."""
+    from . import fidelity_why as why
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res:
+        world = res.world_data[FLOW_WORLD]
+        for (variant, seed, _), idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours.get(variant) != 3:
+                continue
+            d = res.decisions(idx)
+            k = why.last_crossing(traj, world, world.start)
+            starts, _, before = why.escape_before_crossing(res, idx, traj, world, decisions=d)
+            out[(seed, int(res.trials.loc[idx, "index"]))] = (
+                bool(res.trials.loc[idx, "timed_out"]), int(res.trials.loc[idx, "steps"]),
+                int((d.outcome == "loop").sum()), len(starts), k, bool(k is not None and dominant[k - 1] >= 0),
+                before is not None)
+    return out
+
+
+def later_crossing_verdict(crossings):
+    """(E4) of the escape-crossing test over _later_crossings' {(seed, trial): ...}: every trial
+    after trial 0 whose path ends off the start's side crossed last after a loop escape begun
+    there; None where none does."""
+    asked = [c[6] for (_, trial), c in crossings.items() if trial > 0 and c[4] is not None]
+    return all(asked) if asked else None
+
+
+def _later_crossing_part(results, found):
+    """The escape-crossing test's part beyond trial 0 (LATER_CROSSING_STAGE's 3 h trials after
+    trial 0), beside `found`, the trial 0s of the curve-flow stages {(hours, seed): TrialCrossing}."""
+    path = merged_file(results / "history", "path_efficiency", LATER_CROSSING_STAGE)
+    if path is None:
+        return []
+    later = _later_crossings(str(path))
+    rows = [[str(seed), str(trial), f"{c[1]}{' (timed out)' if c[0] else ''}", f"{c[2]} ({c[3]})",
+             "-" if c[4] is None else str(c[4]), "-" if c[4] is None else ("on a drive" if c[5] else "exploring"),
+             "-" if c[4] is None else ("yes" if c[6] else "no")]
+            for (seed, trial), c in sorted(later.items()) if trial > 0]
+    zeros = [(seed, c[1]) for (seed, trial), c in later.items() if trial == 0 and (3, seed) in found]
+    same = sum(found[(3, seed)].steps == steps for seed, steps in zeros)
+    return [f"Beyond trial 0: the 3 h trials after trial 0 of `scripts/fidelity --stage {LATER_CROSSING_STAGE}` "
+            f"({_seed_list({(None, seed) for seed, _ in later})}, the same mappings), each started from the networks "
+            "the trials before it left, with the trial 0s' columns less the stored flows (the mapped networks', "
+            "which these trials no longer decide by). "
+            f"Its trial 0s took the same steps as the curve-flow stages' at {same} of the {len(zeros)} seeds both "
+            "ran.\n\n",
+            _table(["seed", "trial", "steps", "loop escapes", "last crossing", "then", "escape before"], rows), "\n",
+            "The prediction of docs/fidelity-why.md (\"the escape-crossing test beyond trial 0\"), written before the "
+            "computation: (E4) every one of these trials whose path ends off the start's side having crossed last "
+            f"after a loop escape begun there: (E4) {_verdict(later_crossing_verdict(later))}.\n\n"]
+
+
 def escape_crossing_test(results):
     """The escape-crossing test (the history_curve_flows_crossings stage, beside the curve flows'
     and the seed replication's mappings): where each 3 h and 12 h trial 0 last got off the start's
@@ -7108,7 +7166,7 @@ def escape_crossing_test(results):
             f"goal or ending past the wall's line) never getting off it or crossing last after such an escape: (E2) "
             f"{asked[1]}; (E3) every trial 0 whose stored flows mostly leave it (at least {cut}) crossing last with "
             f"no loop escape before: (E3) {asked[2]}. The same rules at the seeds read before (the reading, not a "
-            f"test): {read[0]}, {read[1]} and {read[2]}.\n\n"]
+            f"test): {read[0]}, {read[1]} and {read[2]}.\n\n"] + _later_crossing_part(results, {**found[0], **found[1]})
 
 
 LEVEL_P_BELOW = 0.05  # (V2): the one-sided Mann-Whitney test's p at one scale at least

@@ -4662,6 +4662,16 @@ class Readout(unittest.TestCase):
         self.assertEqual((v1, v2), (False, True))
         self.assertEqual(fr.level_verdict({"large": []}, leave), ([None, None], {}))
 
+    def test_the_later_crossing_verdict_asks_only_the_trials_after_trial_0_that_crossed(self):
+        from msnav import fidelity_report as fr
+        c = lambda crossing, escaped: (False, 900, 5, 5, crossing, True, escaped)  # noqa: E731
+        crossings = {(1, 0): c(300, False),                    # trial 0: not asked
+                     (1, 1): c(700, True), (1, 2): c(None, False), (2, 1): c(800, True)}
+        self.assertTrue(fr.later_crossing_verdict(crossings))
+        crossings[(2, 2)] = c(850, False)                        # a crossing with no escape before
+        self.assertFalse(fr.later_crossing_verdict(crossings))
+        self.assertIsNone(fr.later_crossing_verdict({(1, 0): c(300, True), (1, 1): c(None, False)}))
+
     def test_the_escape_crossing_row_says_what_the_trial_did(self):
         from msnav import fidelity_report as fr
         row = fr._crossing_row((3, 13), fr.TrialCrossing(True, 12000, 0, 2, 17, 50, 49, 11000, False, True))
