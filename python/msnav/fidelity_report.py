@@ -1657,83 +1657,26 @@ def why_section(root, results):
                      "the fallback when no scale is valid, and loop escapes.\n\n")
         parts.append(_table(["experiment", "variant", "strategy", "exploring"], rows))
         parts.append("\n")
-    parts.extend(episode_kinds_section(results))
-    parts.extend(random_walk_section(results))
-    parts.extend(code_history_section(results))
-    parts.extend(history_paths_test(results, out_dir, figures))
-    parts.extend(history_decisions_test(results))
-    parts.extend(heading_test(results))
-    parts.extend(map_reading_test(results))
-    parts.extend(stored_preplay_test(results, out_dir, figures))
-    parts.extend(trap_test(results))
-    parts.extend(through_wall_test(results))
-    parts.extend(horizon_section(results))
-    parts.extend(last_commit_test(results))
-    parts.extend(static_flow_test(results))
-    parts.extend(last_commit_flow_test(results))
-    parts.extend(safe_distance_test(results))
-    parts.extend(goal_basin_test(results))
-    parts.extend(trial_learning_test(results))
-    parts.extend(no_escapes_test(results))
-    parts.extend(last_commit_escape_test(results))
-    parts.extend(escape_end_test(results))
-    parts.extend(wall_end_test(results))
-    parts.extend(crossing_test(results))
-    parts.extend(perturbed_flow_test(results))
-    parts.extend(escape_basin_test(results))
-    parts.extend(wall_end_replication(results))
-    parts.extend(drift_test(results))
-    parts.extend(escape_rate_test(results))
-    parts.extend(escape_start_test(results))
-    parts.extend(escape_walk_test(results))
-    parts.extend(landing_test(results))
-    parts.extend(exploring_flow_test(results))
-    parts.extend(whole_mean_test(results))
-    parts.extend(mask_test(results))
-    parts.extend(mapping_hours_test(results))
-    parts.extend(mapping_hours_replication(results))
-    parts.extend(mapping_length_probe(results))
-    parts.extend(last_commit_mapping_probe(results))
-    parts.extend(last_commit_worlds_probe(results))
-    parts.extend(mapping_curve(results))
-    parts.extend(adjacency_strength_test(results))
-    parts.extend(phase_test(results))
-    parts.extend(curve_flow_test(results))
-    parts.extend(curve_fields_test(results))
-    parts.extend(two_sided_test(results))
-    parts.extend(reach_test(results))
-    parts.extend(replay_cut_test(results))
-    parts.extend(multi_field_test(results))
-    parts.extend(front_test(results))
-    parts.extend(edge_test(results))
-    parts.extend(spill_test(results))
-    parts.extend(overlap_test(results))
-    parts.extend(reading_test(results))
-    parts.extend(overlap_cut_test(results))
-    parts.extend(size_matched_test(results))
-    parts.extend(readout_test(results))
-    parts.extend(start_test(results))
-    parts.extend(size_test(results))
-    parts.extend(far_link_test(results))
-    parts.extend(near_flow_test(results))
-    parts.extend(way_round_link_test(results))
-    parts.extend(ideal_flow_test(results))
-    parts.extend(direction_test(results))
-    parts.extend(screened_flow_test(results))
-    parts.extend(order_values_test(results))
-    parts.extend(field_order_test(results, out_dir, figures))
-    parts.extend(goal_crossing_check(results))
-    parts.extend(near_goal_decisions_test(results))
-    parts.extend(one_scale_order_test(results))
-    parts.extend(two_sides_test(results))
-    parts.extend(seed_replication_test(results))
-    parts.extend(escape_crossing_test(results))
-    parts.extend(start_side_level_test(results))
-    parts.extend(last_commit_12h_worlds(results))
-    parts.extend(first_turn_section(results))
-    parts.extend(near_goal_section(results))
-    parts.extend(reversals_section(results))
-    parts.extend(reversal_decisions_section(results))
+    # the mechanism sections in the order docs/fidelity.md gives them; those that draw figures get
+    # out_dir and figures too
+    drawing = (history_paths_test, stored_preplay_test, field_order_test)
+    sections = (episode_kinds_section, random_walk_section, code_history_section, history_paths_test,
+                history_decisions_test, heading_test, map_reading_test, stored_preplay_test, trap_test,
+                through_wall_test, horizon_section, last_commit_test, static_flow_test, last_commit_flow_test,
+                safe_distance_test, goal_basin_test, trial_learning_test, no_escapes_test, last_commit_escape_test,
+                escape_end_test, wall_end_test, crossing_test, perturbed_flow_test, escape_basin_test,
+                wall_end_replication, drift_test, escape_rate_test, escape_start_test, escape_walk_test, landing_test,
+                exploring_flow_test, whole_mean_test, mask_test, mapping_hours_test, mapping_hours_replication,
+                mapping_length_probe, last_commit_mapping_probe, last_commit_worlds_probe, mapping_curve,
+                adjacency_strength_test, phase_test, curve_flow_test, curve_fields_test, two_sided_test, reach_test,
+                replay_cut_test, multi_field_test, front_test, edge_test, spill_test, overlap_test, reading_test,
+                overlap_cut_test, size_matched_test, readout_test, start_test, size_test, far_link_test, near_flow_test,
+                way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
+                field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
+                seed_replication_test, escape_crossing_test, start_side_level_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+    for section in sections:
+        parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
     if notes.exists() and (exp1.exists() or exp2.exists()):
         parts.append(notes.read_text())
