@@ -7115,17 +7115,6 @@ def escape_crossing_test(results):
 LEVEL_P_BELOW = 0.05  # (V2): the one-sided Mann-Whitney test's p at one scale at least
 
 
-def _stored_flows_leaving(path, nets_path):
-    """{(hours, seed): (the stored curve flows (_curve_flows) that reached the goal or ended past
-    the wall's line (_past_the_wall), all of them)} of a curve-flow stage's file and networks."""
-    hours, out = curve_hours(), {}
-    with load(Path(path)) as res:
-        world = res.world_data[FLOW_WORLD]
-    for (variant, seed), (*_, flows) in _curve_flows(path, nets_path).items():
-        out[(hours[variant], seed)] = (sum(_past_the_wall(f, world) for f in flows), len(flows))
-    return out
-
-
 def level_verdict(stay, leave):
     """(V1) and (V2) of the start-side level test from the start-side levels {scale: [one per
     mapping]} of the mappings whose stored flows stay and of those whose flows leave: ([(V1),
@@ -7149,11 +7138,11 @@ def start_side_level_test(results):
         return []
     hours, rows, groups = curve_hours(), [], {"stay": {}, "leave": {}}
     for files in found:
-        leaving = _stored_flows_leaving(*files)
+        crossings = _trial_crossings(*files)
         for (variant, seed), scales in sorted(_start_side_levels(*files).items(), key=lambda x: x[0][1]):
             if hours[variant] != 12:
                 continue
-            past, n = leaving[(12, seed)]
+            past, n = crossings[(12, seed)].past, crossings[(12, seed)].flows
             group = "leave" if past >= CROSSING_FLOWS_LEAVE_AT_LEAST * n else "stay"
             for k, (level, _) in scales.items():
                 groups[group].setdefault(k, []).append(level)
