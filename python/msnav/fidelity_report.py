@@ -1673,8 +1673,8 @@ def why_section(root, results):
                 overlap_cut_test, size_matched_test, readout_test, start_test, size_test, far_link_test, near_flow_test,
                 way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
-                seed_replication_test, escape_crossing_test, start_side_level_test, last_commit_12h_worlds,
-                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
+                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7167,6 +7167,156 @@ def start_side_level_test(results):
             "The predictions of docs/fidelity-why.md (\"the start-side level test\"), written before the computation: "
             f"(V1) at every scale the staying mappings' median level below the leaving ones': (V1) {_verdict(v1)}; "
             f"(V2) at one scale at least p < {LEVEL_P_BELOW:g}: (V2) {_verdict(v2)}.\n\n"]
+
+
+# the validity test's thresholds: each map's name and the threshold its stored networks are fused at
+VALIDITY_THRESHOLDS = {"(t1)": 0.01, "(t0)": 0.0}  # e97aea1's, and 0db6241's none (docs/experiments.md)
+VALIDITY_MAPS = ("stored", "(r)") + tuple(VALIDITY_THRESHOLDS) + ("(g)",)  # its columns, in order
+
+
+@disk_cached
+def _validity_flows(path, nets_path):
+    """{(variant, seed): {name: fidelity_why.static_flow}} of a curve-flow stage's NEAR_FLOW_HOURS
+    mappings, as _altered_flows follows them: each VALIDITY_THRESHOLDS name's through the stored
+    networks fused at its threshold, and "(g)" through the order-and-values test's (r) networks
+    (fidelity_why.reordered_network, the stored order), each scale gated by its stored networks
+    at the variant's own threshold (fidelity_why.GatedPreplayGrid)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            eps, clamp, threshold = float(p["reward_epsilon"]), float(p["reward_clamp"]), float(p["validity_threshold"])
+            stored = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            here = out[(variant, seed)] = {name: why.static_flow(ms, stored, world, {**p, "validity_threshold": t},
+                                                                 *flow)
+                                           for name, t in VALIDITY_THRESHOLDS.items()}
+            gated = [why.GatedPreplayGrid(ms.place_rates(k), why.reordered_network(ms, ms.place_rates(k), scales[k],
+                                                                                   world, "stored"),
+                                          grid, eps, clamp, threshold) for k, grid in zip(fused, stored)]
+            here["(g)"] = why.static_flow(ms, gated, world, p, *flow)
+    return out
+
+
+@disk_cached
+def _validity_shares(path, nets_path):
+    """{(variant, seed): {scale: (the share of the start's side where the scale alone names a
+    heading with its stored networks, the same with the order-and-values test's (r) network)}}
+    of a curve-flow stage's NEAR_FLOW_HOURS mappings: the points of fidelity_why.decision_field's
+    lattice on the start's side (on_start_side), each scale's decisions there at the variant's
+    threshold."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p in _mapping_scales(res, nets):
+            if hours[variant] not in NEAR_FLOW_HOURS:
+                continue
+            eps, clamp, here = float(p["reward_epsilon"]), float(p["reward_clamp"]), {}
+            for k in ms.scales:
+                rates = ms.place_rates(k)
+                shares = []
+                for net in (scales[k], why.reordered_network(ms, rates, scales[k], world, "stored")):
+                    points, named, _ = why.decision_field(ms, why.PreplayGrid(rates, net, eps, clamp), world, p)
+                    shares.append(float(named[why.on_start_side(points, world)].mean()))
+                here[k] = tuple(shares)
+            out[(variant, seed)] = here
+    return out
+
+
+VALIDITY_LEAVE_AT_LEAST = 0.5  # (W1), (W2): the staying mappings' 12 h flows reaching the goal or past the wall
+VALIDITY_SHORT_AT_MOST = 0.1  # (W3): the share of the 3 h flows reaching the goal under (t0)
+
+
+def validity_verdict(totals, shares):
+    """(W1)-(W4) of the validity test from totals {(hours, "stay" or "leave", VALIDITY_MAPS name):
+    (flows reaching the goal, those or ending past the wall's line, flows)} over the mappings of
+    each group, and shares {("stay" or "leave"): [the small scale's stored valid share at each 12
+    h mapping]}, each None without its counts."""
+    t1, g = totals.get((12, "stay", "(t1)")), totals.get((12, "stay", "(g)"))
+    short = [n for (h, _, name), n in totals.items() if h == 3 and name == "(t0)"]
+    goal, flows = sum(n[0] for n in short), sum(n[2] for n in short)
+    stay, leave = shares.get("stay"), shares.get("leave")
+    return [t1[1] >= VALIDITY_LEAVE_AT_LEAST * t1[2] if t1 else None,
+            g[1] < VALIDITY_LEAVE_AT_LEAST * g[2] if g else None,
+            goal <= VALIDITY_SHORT_AT_MOST * flows if flows else None,
+            bool(np.median(stay) < np.median(leave)) if stay and leave else None]
+
+
+def _validity_tally(files):
+    """The validity test's counts over curve-flow stages' (file, networks) `files`: ({(hours, group,
+    VALIDITY_MAPS name): (flows reaching the goal, those or ending past the wall's line, flows)},
+    {"stay" or "leave": [the small scale's stored valid share at each 12 h mapping]}, the seeds'
+    table rows), each mapping's group its stored flows' (the escape-crossing test's rule)."""
+    hours, totals, shares, rows = curve_hours(), {}, {}, []
+    for path, nets in files:
+        with load(Path(path)) as res:
+            world = res.world_data[FLOW_WORLD]
+        crossings, stored, reordered = _trial_crossings(path, nets), _curve_flows(path, nets), \
+            _reordered_flows(path, nets)
+        altered, valid = _validity_flows(path, nets), _validity_shares(path, nets)
+        for (variant, seed), by in sorted(altered.items(), key=lambda x: (x[0][1], hours[x[0][0]])):
+            h, c = hours[variant], crossings[(hours[variant], seed)]
+            group = "leave" if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows else "stay"
+            maps = {"stored": stored[(variant, seed)][4], "(r)": reordered[(variant, seed)]["stored order"], **by}
+            cells = []
+            for name in VALIDITY_MAPS:
+                fl = maps[name]
+                n = (sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl), len(fl))
+                totals[(h, group, name)] = tuple(a + b for a, b in zip(totals.get((h, group, name), (0, 0, 0)), n))
+                cells.append(_count_cell(n))
+            if h == 12:
+                shares.setdefault(group, []).append(valid[(variant, seed)]["small"][0])
+            rows.append([str(seed), f"{h:g} h", group] + cells +
+                        [f"{s:.2f} ({r:.2f})" for s, r in valid[(variant, seed)].values()])
+    return totals, shares, rows
+
+
+def validity_test(results):
+    """The validity test (the 3 h and 12 h mappings of the curve flows and of the seed
+    replication's stages): the static flows with the stored networks fused at e97aea1's and
+    0db6241's validity thresholds, and with the ramp's values in the stored order gated by the
+    stored networks' validity; each scale's valid share of the start's side."""
+    files = [found for stage in (CURVE_FLOW_STAGE,) + tuple(REPLICATION_STAGES)
+             if (found := _map_reading_files(results, stage)) is not None]
+    if len(files) < 2:
+        return []
+    totals, shares, rows = _validity_tally(files)
+    scales = list(_validity_shares(*files[0]).popitem()[1])
+    w1, w2, w3, w4 = (_verdict(x) for x in validity_verdict(totals, shares))
+    sums = [[f"{h:g} h", group] + [_count_cell(totals[(h, group, name)]) for name in VALIDITY_MAPS]
+            for h in NEAR_FLOW_HOURS for group in ("stay", "leave") if (h, group, "stored") in totals]
+    medians = [[group, f"{np.median(xs):.2f}", str(len(xs))] for group, xs in sorted(shares.items(), reverse=True)]
+    return ["#### The validity test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks (at the profile's validity threshold, 0.1); (r) with the ramp's values in the "
+            f"stored order (the order-and-values test's); (t1) through the stored networks fused at e97aea1's "
+            f"threshold, {VALIDITY_THRESHOLDS['(t1)']:g}; (t0) at 0db6241's, none (every scale fused where any of "
+            "its Q values is above 0); (g) through (r)'s networks, each scale's Q values set to 0 at the map cells "
+            "where its stored networks' largest Q value, before the obstacle mask, is below 0.1. Each mapping: its "
+            "group (whether its stored flows mostly stay on the start's side or leave it, the escape-crossing test's "
+            "rule), the flows that reached the goal of all and in brackets those that reached it or ended past the "
+            "wall's line, and each scale's valid share of the start's side: the share of the points of a 1 m lattice "
+            "there (those within the body's radius of a wall left out) where that scale alone names a heading, with "
+            "its stored networks, and in brackets with (r)'s.\n\n",
+            _table(["seed", "mapping", "flows"] + [f"{name}" for name in VALIDITY_MAPS] +
+                   [f"{k} valid share" for k in scales], rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows"] + list(VALIDITY_MAPS), sums), "\n",
+            "The small scale's stored valid share of the start's side: its median over the 12 h mappings of each "
+            "group, and how many mappings.\n\n",
+            _table(["flows", "median share", "mappings"], medians), "\n",
+            "The predictions of docs/fidelity-why.md (\"the validity test\"), written before the computation: (W1) at "
+            "the 12 h mappings whose stored flows stay on the start's side, under (t1) at least "
+            f"{VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or ending past the wall's line: (W1) "
+            f"{w1}; (W2) at the same mappings under (g) fewer than {VALIDITY_LEAVE_AT_LEAST:.0%}: (W2) {w2}; (W3) at "
+            f"3 h under (t0) at most {VALIDITY_SHORT_AT_MOST:.0%} of the flows reaching the goal: (W3) {w3}; (W4) the "
+            "small scale's median stored valid share of the start's side lower at the 12 h mappings whose flows stay "
+            f"than at those whose flows leave: (W4) {w4}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

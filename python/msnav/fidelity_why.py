@@ -696,6 +696,22 @@ class ScreenedPreplayGrid(PreplayGrid):
         return self.q[cells]
 
 
+class GatedPreplayGrid(PreplayGrid):
+    """A PreplayGrid of `net` gated by another scale's grid (the validity test's (g)): at each
+    map cell its Q values, or 0 at every heading where `gate`'s largest Q value there, before
+    the obstacle mask, is below `threshold`, so that the scale counts in the fusion only where
+    the gate's values would let it."""
+
+    def __init__(self, rates, net, gate, epsilon, clamp, threshold):
+        super().__init__(rates, net, epsilon, clamp)
+        self.gate, self.threshold = gate, threshold
+
+    def __getitem__(self, cells):
+        q = super().__getitem__(cells)
+        shut = self.gate[cells].max(axis=1) < self.threshold
+        return np.where(shut[:, None], 0.0, q)
+
+
 def fuse(q, threshold, pairs):
     """The fusion's decision (model/fusion.cpp, fuse) over the masked Q values q (scales x
     N x HEADINGS): the scales whose largest Q reaches `threshold` are valid, each

@@ -4662,6 +4662,47 @@ class Readout(unittest.TestCase):
         self.assertEqual((v1, v2), (False, True))
         self.assertEqual(fr.level_verdict({"large": []}, leave), ([None, None], {}))
 
+    def test_the_validity_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        totals = {(12, "stay", "(t1)"): (2, 60, 119),    # 60 of 119 is above half
+                  (12, "stay", "(g)"): (0, 59, 119),     # 59 is below half
+                  (12, "leave", "(g)"): (100, 187, 187),
+                  (3, "stay", "(t0)"): (20, 40, 204), (3, "leave", "(t0)"): (10, 17, 102)}  # 30 of 306, below 30.6
+        shares = {"stay": [0.2, 0.3, 0.9], "leave": [0.4, 0.5]}   # medians 0.3 < 0.45
+        self.assertEqual(fr.validity_verdict(totals, shares), [True, True, True, True])
+        totals.update({(12, "stay", "(t1)"): (0, 59, 119), (12, "stay", "(g)"): (0, 60, 119),
+                       (3, "leave", "(t0)"): (11, 17, 102)})
+        self.assertEqual(fr.validity_verdict(totals, {"stay": [0.45], "leave": [0.4, 0.5]}),
+                         [False, False, False, False])            # 31 of 306; 0.45 is not below 0.45
+        self.assertEqual(fr.validity_verdict({}, {"stay": [0.1]}), [None, None, None, None])
+
+    def test_the_validity_thresholds_are_the_codes_that_set_them(self):
+        from msnav import fidelity_report as fr
+        from msnav import stages
+        e97aea1 = next(v for v in stages.HISTORY if v["name"] == "authors_at_e97aea1")
+        self.assertEqual(fr.VALIDITY_THRESHOLDS["(t1)"], e97aea1["set"]["params.validity_threshold"])
+        rule = next(v for v in stages.HISTORY_MASK if v["name"] == "authors_at_e97aea1_rule_of_0db6241")
+        self.assertEqual(fr.VALIDITY_THRESHOLDS["(t0)"], rule["set"]["params.validity_threshold"])
+        self.assertEqual(fr.VALIDITY_MAPS, ("stored", "(r)", "(t1)", "(t0)", "(g)"))
+
+    def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        rng = np.random.default_rng(7)
+        rates = rng.random((6, 2, 3))
+        rates[:, 1, 2] = np.nan                                   # a closed cell
+        net = lambda scale: SimpleNamespace(  # noqa: E731
+            adjacency_a=rng.random((6, 6)), adjacency_b=rng.random((6, 6)), reward=scale * rng.random(6))
+        values, gate = why.PreplayGrid(rates, net(1.0), 1e-4, 1e6), why.PreplayGrid(rates, net(0.2), 1e-4, 1e6)
+        peak = gate[np.arange(5)].max(axis=1)
+        threshold = float(np.median(peak))                        # some cells at or above it, some below
+        gated = why.GatedPreplayGrid(rates, values.net, gate, 1e-4, 1e6, threshold)
+        got, want = gated[np.arange(5)], values[np.arange(5)]
+        np.testing.assert_allclose(got[peak >= threshold], want[peak >= threshold], rtol=1e-12)
+        self.assertTrue((got[peak < threshold] == 0).all() and (peak < threshold).any())
+        self.assertTrue((want[peak < threshold] > 0).any())       # the gate, not the values, made those 0s
+        np.testing.assert_array_equal(gated.open, values.open)
+
     def test_the_later_crossing_verdict_asks_only_the_trials_after_trial_0_that_crossed(self):
         from msnav import fidelity_report as fr
         c = lambda crossing, escaped: (False, 900, 5, 5, crossing, True, escaped)  # noqa: E731
