@@ -1674,7 +1674,8 @@ def why_section(root, results):
                 way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
-                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                one_scale_values_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7112,6 +7113,13 @@ def escape_crossing_test(results):
             f"test): {read[0]}, {read[1]} and {read[2]}.\n\n"] + _later_crossing_part(results, {**found[0], **found[1]})
 
 
+def _curve_flow_stage_files(results):
+    """The (result file, network file) of each curve-flow stage that has both: the curve flows' and
+    the seed replication's (REPLICATION_STAGES), in that order."""
+    return [found for stage in (CURVE_FLOW_STAGE,) + tuple(REPLICATION_STAGES)
+            if (found := _map_reading_files(results, stage)) is not None]
+
+
 LEVEL_P_BELOW = 0.05  # (V2): the one-sided Mann-Whitney test's p at one scale at least
 
 
@@ -7132,8 +7140,7 @@ def start_side_level_test(results):
     """The start-side level test (the 12 h mappings of the curve flows and of the seed
     replication's stages): whether the 12 h maps whose stored flows stay on the start's side are
     more peaked there than those whose flows leave."""
-    found = [files for stage in (CURVE_FLOW_STAGE,) + tuple(REPLICATION_STAGES)
-             if (files := _map_reading_files(results, stage)) is not None]
+    found = _curve_flow_stage_files(results)
     if len(found) < 2:
         return []
     hours, rows, groups = curve_hours(), [], {"stay": {}, "leave": {}}
@@ -7245,32 +7252,51 @@ def validity_verdict(totals, shares):
             bool(np.median(stay) < np.median(leave)) if stay and leave else None]
 
 
-def _validity_tally(files):
-    """The validity test's counts over curve-flow stages' (file, networks) `files`: ({(hours, group,
-    VALIDITY_MAPS name): (flows reaching the goal, those or ending past the wall's line, flows)},
-    {"stay" or "leave": [the small scale's stored valid share at each 12 h mapping]}, the seeds'
-    table rows), each mapping's group its stored flows' (the escape-crossing test's rule)."""
-    hours, totals, shares, rows = curve_hours(), {}, {}, []
+def _grouped_flow_counts(files, names, altered):
+    """The flows of curve-flow stages' (file, networks) `files` counted by mapping and by group: the
+    stored flows ("stored"), the order-and-values test's (r) ("(r)") and altered(path, nets)'s
+    {(variant, seed): {name: flows}}, each of `names` in turn. Returns ({(hours, group, name):
+    (flows reaching the goal, those or ending past the wall's line, flows)} over each group's
+    mappings, [(seed, hours, group, (variant, seed), [each name's counts])] by seed and length),
+    a mapping's group "stay" or "leave" by its stored flows (the escape-crossing test's rule)."""
+    hours, totals, found = curve_hours(), {}, []
     for path, nets in files:
         with load(Path(path)) as res:
             world = res.world_data[FLOW_WORLD]
         crossings, stored, reordered = _trial_crossings(path, nets), _curve_flows(path, nets), \
             _reordered_flows(path, nets)
-        altered, valid = _validity_flows(path, nets), _validity_shares(path, nets)
-        for (variant, seed), by in sorted(altered.items(), key=lambda x: (x[0][1], hours[x[0][0]])):
-            h, c = hours[variant], crossings[(hours[variant], seed)]
+        for key, by in altered(path, nets).items():
+            h, c = hours[key[0]], crossings[(hours[key[0]], key[1])]
             group = "leave" if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows else "stay"
-            maps = {"stored": stored[(variant, seed)][4], "(r)": reordered[(variant, seed)]["stored order"], **by}
-            cells = []
-            for name in VALIDITY_MAPS:
-                fl = maps[name]
-                n = (sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl), len(fl))
+            maps = {"stored": stored[key][4], "(r)": reordered[key]["stored order"], **by}
+            counts = [(sum(f[0] == "goal" for f in maps[name]), sum(_past_the_wall(f, world) for f in maps[name]),
+                       len(maps[name])) for name in names]
+            for name, n in zip(names, counts):
                 totals[(h, group, name)] = tuple(a + b for a, b in zip(totals.get((h, group, name), (0, 0, 0)), n))
-                cells.append(_count_cell(n))
-            if h == 12:
-                shares.setdefault(group, []).append(valid[(variant, seed)]["small"][0])
-            rows.append([str(seed), f"{h:g} h", group] + cells +
-                        [f"{s:.2f} ({r:.2f})" for s, r in valid[(variant, seed)].values()])
+            found.append((key[1], h, group, key, counts))
+    return totals, sorted(found, key=lambda x: x[:2])
+
+
+def _group_sums(totals, names):
+    """The rows of a grouped flow test's sums (_grouped_flow_counts' totals): each length and
+    group, each of `names`' counts."""
+    return [[f"{h:g} h", group] + [_count_cell(totals[(h, group, name)]) for name in names]
+            for h in NEAR_FLOW_HOURS for group in ("stay", "leave") if (h, group, names[0]) in totals]
+
+
+def _validity_tally(files):
+    """The validity test's counts over curve-flow stages' (file, networks) `files`: ({(hours, group,
+    VALIDITY_MAPS name): (flows reaching the goal, those or ending past the wall's line, flows)},
+    {"stay" or "leave": [the small scale's stored valid share at each 12 h mapping]}, the seeds'
+    table rows), each mapping's group its stored flows' (_grouped_flow_counts)."""
+    totals, found = _grouped_flow_counts(files, VALIDITY_MAPS, _validity_flows)
+    valid = {key: x for files_here in files for key, x in _validity_shares(*files_here).items()}
+    shares, rows = {}, []
+    for seed, h, group, key, counts in found:
+        if h == 12:
+            shares.setdefault(group, []).append(valid[key]["small"][0])
+        rows.append([str(seed), f"{h:g} h", group] + [_count_cell(n) for n in counts] +
+                    [f"{a:.2f} ({b:.2f})" for a, b in valid[key].values()])
     return totals, shares, rows
 
 
@@ -7279,15 +7305,13 @@ def validity_test(results):
     replication's stages): the static flows with the stored networks fused at e97aea1's and
     0db6241's validity thresholds, and with the ramp's values in the stored order gated by the
     stored networks' validity; each scale's valid share of the start's side."""
-    files = [found for stage in (CURVE_FLOW_STAGE,) + tuple(REPLICATION_STAGES)
-             if (found := _map_reading_files(results, stage)) is not None]
+    files = _curve_flow_stage_files(results)
     if len(files) < 2:
         return []
     totals, shares, rows = _validity_tally(files)
     scales = list(_validity_shares(*files[0]).popitem()[1])
     w1, w2, w3, w4 = (_verdict(x) for x in validity_verdict(totals, shares))
-    sums = [[f"{h:g} h", group] + [_count_cell(totals[(h, group, name)]) for name in VALIDITY_MAPS]
-            for h in NEAR_FLOW_HOURS for group in ("stay", "leave") if (h, group, "stored") in totals]
+    sums = _group_sums(totals, VALIDITY_MAPS)
     medians = [[group, f"{np.median(xs):.2f}", str(len(xs))] for group, xs in sorted(shares.items(), reverse=True)]
     return ["#### The validity test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
@@ -7317,6 +7341,59 @@ def validity_test(results):
             f"3 h under (t0) at most {VALIDITY_SHORT_AT_MOST:.0%} of the flows reaching the goal: (W3) {w3}; (W4) the "
             "small scale's median stored valid share of the start's side lower at the 12 h mappings whose flows stay "
             f"than at those whose flows leave: (W4) {w4}.\n\n"]
+
+
+@disk_cached
+def _one_scale_values_flows(path, nets_path):
+    """_altered_flows of a curve-flow stage's file and networks: for each ONE_SCALE_ORDER scale,
+    that scale's weights the order-and-values test's (r) (fidelity_why.reordered_network in the
+    stored order) and the others' stored."""
+    from . import fidelity_why as why
+    return _altered_flows(path, nets_path, {
+        alone: lambda ms, rates, net, world, k, alone=alone: why.reordered_network(ms, rates, net, world, "stored")
+        if k == alone else net for alone in ONE_SCALE_ORDER})
+
+
+def one_scale_values_verdict(totals):
+    """(U1)-(U3) of the one-scale values test from totals {(hours, "stay" or "leave", name):
+    (flows reaching the goal, those or ending past the wall's line, flows)} (ONE_SCALE_ORDER
+    names), each None without its counts: whether at the 12 h mappings whose flows stay at least
+    VALIDITY_LEAVE_AT_LEAST of them leave with the large scale's (r) alone, and fewer with the
+    small's, with the medium's."""
+    at = {k: totals.get((12, "stay", k)) for k in ONE_SCALE_ORDER}
+    leave = {k: n[1] >= VALIDITY_LEAVE_AT_LEAST * n[2] if n else None for k, n in at.items()}
+    return [leave["large"]] + [None if leave[k] is None else not leave[k] for k in ("small", "medium")]
+
+
+def one_scale_values_test(results):
+    """The one-scale values test (the 3 h and 12 h mappings of the curve flows and of the seed
+    replication's stages): the static flows with one scale's map the ramp's values in its
+    stored order and the others stored, for each scale in turn."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    names = ("stored", "(r)") + ONE_SCALE_ORDER
+    totals, found = _grouped_flow_counts(files, names, _one_scale_values_flows)
+    rows = [[str(seed), group] + [_count_cell(n) for n in counts] for seed, h, group, _, counts in found if h == 12]
+    u1, u2, u3 = (_verdict(x) for x in one_scale_values_verdict(totals))
+    sums = _group_sums(totals, names)
+    columns = ["stored", "(r) every scale"] + [f"(r) {k} alone" for k in ONE_SCALE_ORDER]
+    return ["#### The one-scale values test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks; with every scale's map the ramp's values in its stored order (the "
+            "order-and-values test's (r)); and with one scale's map so and the other two scales' stored, for each "
+            "scale. Each 12 h mapping: its group (the validity test's), the flows that reached the goal of all, and "
+            "in brackets those that reached it or ended past the wall's line.\n\n",
+            _table(["seed", "flows"] + columns, rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows"] + columns, sums), "\n",
+            "The predictions of docs/fidelity-why.md (\"the one-scale values test\"), written before the "
+            "computation, at the 12 h mappings whose stored flows stay on the start's side: (U1) with the large "
+            f"scale's map alone in (r) at least {VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or "
+            f"ending past the wall's line: (U1) {u1}; (U2) with the small scale's alone fewer: (U2) {u2}; (U3) with "
+            f"the medium scale's alone fewer: (U3) {u3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -4685,6 +4685,45 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.VALIDITY_THRESHOLDS["(t0)"], rule["set"]["params.validity_threshold"])
         self.assertEqual(fr.VALIDITY_MAPS, ("stored", "(r)", "(t1)", "(t0)", "(g)"))
 
+    def test_the_grouped_flow_counts_split_the_mappings_by_their_stored_flows(self):
+        import contextlib
+        from types import SimpleNamespace
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        v3, v12 = (next(n for n, h in fr.curve_hours().items() if h == hours) for hours in (3, 12))
+        goal, past, held = ("goal", True), ("held", True), ("held", False)       # (outcome, past the wall)
+        crossing = lambda past: fr.TrialCrossing(False, 500, 0, past, 4, 0, 0, None, False, False)  # noqa: E731
+        crossings = {(12, 1): crossing(2), (3, 1): crossing(1), (12, 2): crossing(1)}  # 2 of 4 leave, 1 stays
+        stored = {(v12, 1): (0, 0, 0, 0, [goal, past, held, held]), (v3, 1): (0, 0, 0, 0, [held] * 4),
+                  (v12, 2): (0, 0, 0, 0, [past, held, held, held])}
+        altered = {(v12, 2): {"x": [goal] * 4}, (v12, 1): {"x": [held] * 4}, (v3, 1): {"x": [past] * 4}}
+        res = SimpleNamespace(world_data={fr.FLOW_WORLD: None})
+        with mock.patch.object(fr, "load", lambda path: contextlib.nullcontext(res)), \
+                mock.patch.object(fr, "_trial_crossings", return_value=crossings), \
+                mock.patch.object(fr, "_curve_flows", return_value=stored), \
+                mock.patch.object(fr, "_reordered_flows", return_value={k: {"stored order": [goal, held, held, held]}
+                                                                        for k in stored}), \
+                mock.patch.object(fr, "_past_the_wall", lambda flow, world: flow[1]):
+            totals, found = fr._grouped_flow_counts([("f", "n")], ("stored", "(r)", "x"), lambda p, n: altered)
+        self.assertEqual([x[:3] for x in found], [(1, 3, "stay"), (1, 12, "leave"), (2, 12, "stay")])
+        self.assertEqual(found[1][4], [(1, 2, 4), (1, 1, 4), (0, 0, 4)])
+        self.assertEqual(totals[(12, "stay", "x")], (4, 4, 4))
+        self.assertEqual(totals[(3, "stay", "stored")], (0, 0, 4))
+        self.assertEqual(totals[(12, "stay", "(r)")], (1, 1, 4))
+        self.assertEqual(fr._group_sums(totals, ("stored", "x")),
+                         [["3 h", "stay", "0 of 4 (0)", "0 of 4 (4)"], ["12 h", "stay", "0 of 4 (1)", "4 of 4 (4)"],
+                          ["12 h", "leave", "1 of 4 (2)", "0 of 4 (0)"]])
+
+    def test_the_one_scale_values_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        totals = {(12, "stay", "large"): (0, 60, 119), (12, "stay", "small"): (50, 59, 119),
+                  (12, "stay", "medium"): (0, 0, 119), (12, "leave", "large"): (0, 0, 187)}
+        self.assertEqual(fr.one_scale_values_verdict(totals), [True, True, True])
+        totals.update({(12, "stay", "large"): (0, 59, 119), (12, "stay", "small"): (0, 60, 119),
+                       (12, "stay", "medium"): (60, 60, 119)})
+        self.assertEqual(fr.one_scale_values_verdict(totals), [False, False, False])
+        self.assertEqual(fr.one_scale_values_verdict({}), [None, None, None])
+
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
