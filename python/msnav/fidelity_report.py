@@ -1674,8 +1674,8 @@ def why_section(root, results):
                 way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
-                one_scale_values_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
-                reversal_decisions_section)
+                one_scale_values_test, medium_scale_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
+                reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7394,6 +7394,116 @@ def one_scale_values_test(results):
             f"scale's map alone in (r) at least {VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or "
             f"ending past the wall's line: (U1) {u1}; (U2) with the small scale's alone fewer: (U2) {u2}; (U3) with "
             f"the medium scale's alone fewer: (U3) {u3}.\n\n"]
+
+
+MEDIUM_SCALE = "medium"  # the medium-scale test's scale
+
+
+@disk_cached
+def _medium_flows(path, nets_path):
+    """{(variant, seed): {"stored": flows, "(r)": flows}} of a curve-flow stage's NEAR_FLOW_HOURS
+    mappings, as _altered_flows follows them but with MEDIUM_SCALE alone (a single-scale flow):
+    its stored networks, and the order-and-values test's (r) network of it
+    (fidelity_why.reordered_network in the stored order)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    makes = {"stored": lambda ms, rates, net, world, k: net,
+             "(r)": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "stored")}
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, _, flow in _near_flow_inputs(res, nets):
+            out[(variant, seed)] = {
+                name: why.static_flow(ms, _preplay_grids(ms, scales, p, world, (MEDIUM_SCALE,), make), world, p, *flow)
+                for name, make in makes.items()}
+    return out
+
+
+@disk_cached
+def _dominant_shares(path, nets_path):
+    """{(variant, seed): {"stored" or "(r) medium": {scale or "none": the share of the start's side's
+    points where the fused decision's dominant scale is it}}} of a curve-flow stage's
+    NEAR_FLOW_HOURS mappings, every scale's stored networks fused, or MEDIUM_SCALE's the
+    order-and-values test's (r) beside the others' stored: fidelity_why.DominantDecision at the
+    points of decision_field's lattice on the start's side (on_start_side)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    makes = {"stored": lambda ms, rates, net, world, k: net,
+             "(r) medium": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "stored")
+             if k == MEDIUM_SCALE else net}
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
+            here = out[(variant, seed)] = {}
+            for name, make in makes.items():
+                grids = _preplay_grids(ms, scales, p, world, fused, make)
+                points = why.decision_field(ms, grids, world, p)[0]
+                dominant = why.DominantDecision(ms, grids, world, p).dominant(points[why.on_start_side(points, world)])
+                here[name] = {**{k: float(np.mean(dominant == i)) for i, k in enumerate(fused)},
+                              "none": float(np.mean(dominant < 0))}
+    return out
+
+
+MEDIUM_DOMINANT_AT_LEAST = 0.5  # (H3): the medium scale's dominant share of the start's side, at the median
+
+
+def medium_scale_verdict(totals, shares):
+    """(H1)-(H3) of the medium-scale test from totals {(hours, "stay" or "leave", name): (flows
+    reaching the goal, those or ending past the wall's line, flows)} ("medium alone", "medium
+    alone (r)") and shares [the medium scale's dominant share of the start's side, every scale
+    stored, at each 12 h mapping whose flows stay], each None without its counts."""
+    alone, reordered = totals.get((12, "stay", "medium alone")), totals.get((12, "stay", "medium alone (r)"))
+    return [alone[1] < VALIDITY_LEAVE_AT_LEAST * alone[2] if alone else None,
+            reordered[1] >= VALIDITY_LEAVE_AT_LEAST * reordered[2] if reordered else None,
+            bool(np.median(shares) >= MEDIUM_DOMINANT_AT_LEAST) if shares else None]
+
+
+def medium_scale_test(results):
+    """The medium-scale test (the 3 h and 12 h mappings of the curve flows and of the seed
+    replication's stages): the medium scale alone, stored and in (r), and which scale the fused
+    decisions on the start's side rest on, every scale stored and the medium's map in (r)."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    names = ("stored", "(r) medium", "medium alone", "medium alone (r)")
+
+    def altered(path, nets):
+        one, alone = _one_scale_values_flows(path, nets), _medium_flows(path, nets)
+        return {key: {"(r) medium": one[key][MEDIUM_SCALE], "medium alone": alone[key]["stored"],
+                      "medium alone (r)": alone[key]["(r)"]} for key in alone}
+    totals, found = _grouped_flow_counts(files, names, altered)
+    dominant = {key: x for here in files for key, x in _dominant_shares(*here).items()}
+    shown = ("small", MEDIUM_SCALE, "large", "none")
+    rows = [[str(seed), group] + [_count_cell(n) for n in counts] +
+            [f"{dominant[key]['stored'][k]:.2f} ({dominant[key]['(r) medium'][k]:.2f})" for k in shown]
+            for seed, h, group, key, counts in found if h == 12]
+    stay = [dominant[key]["stored"][MEDIUM_SCALE] for _, h, group, key, _ in found if h == 12 and group == "stay"]
+    h1, h2, h3 = (_verdict(x) for x in medium_scale_verdict(totals, stay))
+    columns = ["stored", "(r) medium alone, the others stored", "medium scale alone", "medium scale alone, (r)"]
+    return ["#### The medium-scale test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, and with the medium scale's map the ramp's values in its stored order "
+            "(the order-and-values test's (r)) beside the other scales' stored ones (the one-scale values test's); "
+            "and the flows of the medium scale alone, with no fusion, through its stored networks and with (r)'s "
+            "map. Each 12 h mapping: its group (the validity test's), the flows that reached the goal of all and in "
+            "brackets those that reached it or ended past the wall's line, then each scale's dominant share of the "
+            "start's side: the share of the points of a 1 m lattice there (those within the body's radius of a wall "
+            "left out) where the fused decision's dominant scale (the valid scale of the largest weight) is that "
+            "scale, every scale stored, and in brackets with the medium scale's map in (r); \"none\" where no scale "
+            "is valid.\n\n",
+            _table(["seed", "flows"] + columns + [f"{k} dominant" for k in shown], rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows"] + columns, _group_sums(totals, names)), "\n",
+            "The predictions of docs/fidelity-why.md (\"the medium-scale test\"), written before the computation, at "
+            "the 12 h mappings whose stored flows stay on the start's side: (H1) with the medium scale alone and its "
+            f"stored networks fewer than {VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or ending "
+            f"past the wall's line: (H1) {h1}; (H2) with the medium scale alone and (r)'s map at least "
+            f"{VALIDITY_LEAVE_AT_LEAST:.0%}: (H2) {h2}; (H3) with every scale stored, the medium scale the dominant "
+            f"scale over at least {MEDIUM_DOMINANT_AT_LEAST:.0%} of the start's side's points at the median of "
+            f"those mappings: (H3) {h3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

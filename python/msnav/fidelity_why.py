@@ -767,6 +767,20 @@ class SettledDecision:
         return valid, heading
 
 
+class DominantDecision(SettledDecision):
+    """A SettledDecision that gives, at points, which scale its fused decision rests on most:
+    dominant(points) is fuse's dominant scale there (the index into its scales of the valid
+    scale of the largest weight, -1 where none is valid), from the same masked Q values."""
+
+    def dominant(self, points):
+        ny, nx = self.ms.y.size, self.ms.x.size
+        i, j = _cell_index(self.ms, points)
+        cells = self.nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
+        mask = obstacle_mask(ranges_at(points, self.world, reach=self.d_safe + 1.0), self.d_safe, self.sector,
+                             self.sector_rule)
+        return fuse(np.where(mask, np.stack([g[cells] for g in self.grids]), 0.0), self.threshold, self.pairs)[2]
+
+
 def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL, perturb=None, explore=None):
     """The stored networks' decisions followed with nothing a trial adds (no learning, no
     noise, no loop escapes, so no scale cooldown), from each of `starts` (N x 2): at a

@@ -2015,6 +2015,26 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(list(named), [True, True, False])
         np.testing.assert_allclose(heading[:2], [np.pi / 2, np.pi / 2])
 
+    def test_the_dominant_decision_names_the_valid_scale_of_the_largest_variation(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        q0, q1 = np.zeros((grid.size, grid.size, 8)), np.zeros((grid.size, grid.size, 8))
+        q0[:, :, 2] = 1.0                          # north: a variation of 2 over the 7 pairs
+        q1[:, :, [2, 4]] = 1.0                     # north and west: a variation of 4, so it leads where valid
+        q0[grid < -5, :, :] = 0.0                  # scale 0 silent south of y = -5
+        q1[:, grid < -5, :] = 0.0                  # scale 1 silent west of x = -5
+        world = self.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1)
+        decide = why.DominantDecision(ms, [q0.reshape(-1, 8), q1.reshape(-1, 8)], world, params)
+        # in the open scale 1; under the wall box north is closed, scale 0 has nothing left and
+        # scale 1 still leads; west of x = -5 scale 0 alone; south-west of both, none
+        points = np.array([[0.0, 0.0], [0.0, 7.0], [-7.0, 0.0], [-7.0, -7.0]])
+        np.testing.assert_array_equal(decide.dominant(points), [1, 1, 0, -1])
+        named, _ = decide(points)
+        self.assertEqual(list(named), [True, True, True, False])
+
     def test_the_last_crossing_is_the_last_step_off_the_start_side(self):
         from msnav import fidelity_why as why
         world = self.world(walls=((0.0, 0.0, 4.0, 0.4, 0.0),))    # the wall's line y = 0
@@ -4723,6 +4743,14 @@ class Readout(unittest.TestCase):
                        (12, "stay", "medium"): (60, 60, 119)})
         self.assertEqual(fr.one_scale_values_verdict(totals), [False, False, False])
         self.assertEqual(fr.one_scale_values_verdict({}), [None, None, None])
+
+    def test_the_medium_scale_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        totals = {(12, "stay", "medium alone"): (0, 59, 119), (12, "stay", "medium alone (r)"): (50, 60, 119)}
+        self.assertEqual(fr.medium_scale_verdict(totals, [0.2, 0.5, 0.9]), [True, True, True])   # median 0.5
+        totals = {(12, "stay", "medium alone"): (0, 60, 119), (12, "stay", "medium alone (r)"): (59, 59, 119)}
+        self.assertEqual(fr.medium_scale_verdict(totals, [0.2, 0.4, 0.9]), [False, False, False])
+        self.assertEqual(fr.medium_scale_verdict({}, []), [None, None, None])
 
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
