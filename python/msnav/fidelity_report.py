@@ -1674,8 +1674,8 @@ def why_section(root, results):
                 way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
-                one_scale_values_test, medium_scale_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
-                reversals_section, reversal_decisions_section)
+                one_scale_values_test, medium_scale_test, lead_test, last_commit_12h_worlds, first_turn_section,
+                near_goal_section, reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7504,6 +7504,99 @@ def medium_scale_test(results):
             f"{VALIDITY_LEAVE_AT_LEAST:.0%}: (H2) {h2}; (H3) with every scale stored, the medium scale the dominant "
             f"scale over at least {MEDIUM_DOMINANT_AT_LEAST:.0%} of the start's side's points at the median of "
             f"those mappings: (H3) {h3}.\n\n"]
+
+
+LEAD_SCALE = "large"  # the large-scale lead test: the scale the fusion leaves out, and whose lead it reads
+
+
+@disk_cached
+def _without_lead_flows(path, nets_path):
+    """{(variant, seed): flows} of a curve-flow stage's NEAR_FLOW_HOURS mappings, as _altered_flows
+    follows them but with the strategy's scales other than LEAD_SCALE fused, each through its
+    stored networks (the pairs test's small-and-medium agent)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            kept = tuple(k for k in fused if k != LEAD_SCALE)
+            out[(variant, seed)] = why.static_flow(
+                ms, _preplay_grids(ms, scales, p, world, kept, lambda ms, rates, net, world, k: net), world, p, *flow)
+    return out
+
+
+def _start_side_lead(path):
+    """{(hours, seed): (the counted steps a curve-flow stage's NEAR_FLOW_HOURS trial 0 spent on the
+    start's side with a scale leading, the share of them LEAD_SCALE led)}, from its path and
+    recorded dominant scales (fidelity_why.on_start_side of each step's position)."""
+    from . import fidelity_why as why
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res:
+        world, lead = res.world_data[FLOW_WORLD], res.scale_names.index(LEAD_SCALE)
+        for (variant, seed, _), _, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours[variant] in NEAR_FLOW_HOURS:
+                d = np.asarray(dominant)
+                led = why.on_start_side(np.asarray(traj)[:, :2], world) & (d >= 0)
+                out[(hours[variant], seed)] = (int(led.sum()), float(np.mean(d[led] == lead)) if led.any()
+                                               else float("nan"))
+    return out
+
+
+LEAD_AT_LEAST = 0.5  # (J3): the share of a trial 0's led start-side steps the large scale leads
+
+
+def lead_verdict(totals, leads):
+    """(J1)-(J3) of the large-scale lead test from totals {(hours, "stay" or "leave", name): (flows
+    reaching the goal, those or ending past the wall's line, flows)} ("stored", "without large")
+    and leads [the large scale's share of each 12 h trial 0's led start-side steps, NaN where it
+    has none: not asked], each None without its counts."""
+    stay, leave = totals.get((12, "stay", "without large")), totals.get((12, "leave", "without large"))
+    stored, asked = totals.get((12, "leave", "stored")), [x for x in leads if np.isfinite(x)]
+    return [stay[1] >= VALIDITY_LEAVE_AT_LEAST * stay[2] if stay else None,
+            leave[0] < stored[0] if leave and stored else None,
+            all(x > LEAD_AT_LEAST for x in asked) if asked else None]
+
+
+def lead_test(results):
+    """The large-scale lead test (the 3 h and 12 h mappings of the curve flows and of the seed
+    replication's stages): the static flows fused without the large scale, and the large
+    scale's lead at the steps each trial 0 spent on the start's side."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    names = ("stored", "without large")
+    totals, found = _grouped_flow_counts(files, names,
+                                         lambda path, nets: {key: {"without large": fl} for key, fl in
+                                                             _without_lead_flows(path, nets).items()})
+    led = {key: x for path, _ in files for key, x in _start_side_lead(path).items()}
+    rows, leads = [], []
+    for seed, h, group, _, counts in found:
+        steps, share = led[(h, seed)]
+        rows.append([str(seed), f"{h:g} h", group] + [_count_cell(n) for n in counts] +
+                    [str(steps), "-" if np.isnan(share) else f"{share:.2f}"])
+        if h == 12:
+            leads.append(share)
+    j1, j2, j3 = (_verdict(x) for x in lead_verdict(totals, leads))
+    return ["#### The large-scale lead test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks, and through the small and medium scales' stored networks fused without "
+            "the large scale (the pairs test's small-and-medium agent). Each mapping: its group (the validity "
+            "test's), the flows that reached the goal of all and in brackets those that reached it or ended past "
+            "the wall's line; then its trial 0's counted steps on the start's side with a scale leading (its "
+            "recorded dominant scale, not exploring), and the share of them the large scale led.\n\n",
+            _table(["seed", "mapping", "flows", "stored", "without the large scale", "trial 0's led steps on the "
+                    "start's side", "large scale's share"], rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows", "stored", "without the large scale"], _group_sums(totals, names)), "\n",
+            "The predictions of docs/fidelity-why.md (\"the large-scale lead test\"), written before the computation: "
+            "(J1) at the 12 h mappings whose stored flows stay on the start's side, without the large scale at least "
+            f"{VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or ending past the wall's line: (J1) "
+            f"{j1}; (J2) at the 12 h mappings whose flows leave, without the large scale fewer flows reaching the "
+            f"goal than with it: (J2) {j2}; (J3) in each 12 h trial 0, the large scale leading more than "
+            f"{LEAD_AT_LEAST:.0%} of the steps on the start's side with a scale leading: (J3) {j3}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

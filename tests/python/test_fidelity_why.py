@@ -2035,6 +2035,30 @@ class StaticFlow(unittest.TestCase):
         named, _ = decide(points)
         self.assertEqual(list(named), [True, True, True, False])
 
+    def test_the_start_side_lead_counts_the_led_steps_on_the_start_side(self):
+        import contextlib
+        from types import SimpleNamespace
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        from msnav import fidelity_why as why
+        world = self.world(walls=((0.0, 0.0, 4.0, 0.4, 0.0),))    # the wall's line y = 0
+        world.start = np.array([-5.0, 1.0, 0.0])                  # the start's side: y > 0
+        v3, v12 = (next(n for n, h in fr.curve_hours().items() if h == hours) for hours in (3, 12))
+        traj = np.zeros((6, 3))
+        traj[:, 1] = [0.5, 0.5, 0.5, 0.5, 0.5, -0.5]              # five steps on the start's side, then off
+        dominant = np.array([-1, 2, 2, 1, 2, 0])                  # exploring at the first; the last is off it
+        res = SimpleNamespace(world_data={fr.FLOW_WORLD: world}, scale_names=["small", "medium", "large"])
+        paths = [((v12, 4, "multiscale"), 0, traj, dominant, None),
+                 ((v3, 5, "multiscale"), 1, traj, np.full(6, -1), None)]   # exploring throughout
+        with mock.patch.object(fr, "load", lambda path: contextlib.nullcontext(res)), \
+                mock.patch.object(why, "_episode_paths", lambda res, world=None: iter(paths)):
+            got = fr._start_side_lead("f")
+        self.assertEqual(list(got), [(12, 4), (3, 5)])
+        self.assertEqual(got[(3, 5)][0], 0)                        # no led step: no share
+        self.assertTrue(np.isnan(got[(3, 5)][1]))
+        self.assertEqual(got[(12, 4)][0], 4)                       # steps 1-4: led, on the start's side
+        self.assertAlmostEqual(got[(12, 4)][1], 0.75)              # the large scale (index 2) led 3 of them
+
     def test_the_last_crossing_is_the_last_step_off_the_start_side(self):
         from msnav import fidelity_why as why
         world = self.world(walls=((0.0, 0.0, 4.0, 0.4, 0.0),))    # the wall's line y = 0
@@ -4751,6 +4775,15 @@ class Readout(unittest.TestCase):
         totals = {(12, "stay", "medium alone"): (0, 60, 119), (12, "stay", "medium alone (r)"): (59, 59, 119)}
         self.assertEqual(fr.medium_scale_verdict(totals, [0.2, 0.4, 0.9]), [False, False, False])
         self.assertEqual(fr.medium_scale_verdict({}, []), [None, None, None])
+
+    def test_the_lead_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        totals = {(12, "stay", "without large"): (0, 60, 119), (12, "leave", "without large"): (100, 150, 187),
+                  (12, "leave", "stored"): (128, 176, 187)}
+        self.assertEqual(fr.lead_verdict(totals, [0.6, 0.9, float("nan")]), [True, True, True])  # NaN: not asked
+        totals.update({(12, "stay", "without large"): (0, 59, 119), (12, "leave", "without large"): (128, 150, 187)})
+        self.assertEqual(fr.lead_verdict(totals, [0.6, 0.5]), [False, False, False])   # 0.5 is not most
+        self.assertEqual(fr.lead_verdict({}, [float("nan")]), [None, None, None])
 
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
