@@ -1674,8 +1674,8 @@ def why_section(root, results):
                 way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
-                one_scale_values_test, medium_scale_test, lead_test, last_commit_12h_worlds, first_turn_section,
-                near_goal_section, reversals_section, reversal_decisions_section)
+                one_scale_values_test, medium_scale_test, lead_test, large_map_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7597,6 +7597,62 @@ def lead_test(results):
             f"{j1}; (J2) at the 12 h mappings whose flows leave, without the large scale fewer flows reaching the "
             f"goal than with it: (J2) {j2}; (J3) in each 12 h trial 0, the large scale leading more than "
             f"{LEAD_AT_LEAST:.0%} of the steps on the start's side with a scale leading: (J3) {j3}.\n\n"]
+
+
+@disk_cached
+def _large_map_flows(path, nets_path):
+    """_altered_flows of a curve-flow stage's file and networks, "(l)": LEAD_SCALE's weights
+    fidelity_why.reordered_network's in the way-round order (its stored values; the
+    order-and-values test's (q) at that scale alone), the others' stored."""
+    from . import fidelity_why as why
+    return _altered_flows(path, nets_path, {
+        "(l)": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "ideal")
+        if k == LEAD_SCALE else net})
+
+
+def large_map_verdict(totals):
+    """(Y1) and (Y2) of the large-map test from totals {(hours, "stay" or "leave", name): (flows
+    reaching the goal, those or ending past the wall's line, flows)} ("(i)", "(l)"): whether at
+    the 12 h mappings whose flows stay at least VALIDITY_LEAVE_AT_LEAST of them leave, each None
+    without its counts."""
+    at = [totals.get((12, "stay", name)) for name in ("(i)", "(l)")]
+    return [n[1] >= VALIDITY_LEAVE_AT_LEAST * n[2] if n else None for n in at]
+
+
+def large_map_test(results):
+    """The large-map test (the 3 h and 12 h mappings of the curve flows and of the seed
+    replication's stages): the static flows with the large scale's map the ideal ramp, or its
+    stored values in the way-round order, beside the other scales' stored maps."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    names = ("stored", "(r)", "(i)", "(l)")
+
+    def altered(path, nets):
+        ideal, large = _ideal_flows(path, nets), _large_map_flows(path, nets)
+        return {key: {"(i)": ideal[key][LEAD_SCALE], "(l)": large[key]["(l)"]} for key in large}
+    totals, found = _grouped_flow_counts(files, names, altered)
+    rows = [[str(seed), group] + [_count_cell(n) for n in counts] for seed, h, group, _, counts in found if h == 12]
+    y1, y2 = (_verdict(x) for x in large_map_verdict(totals))
+    columns = ["stored", "(r) every scale", "(i) large ideal", "(l) large stored values, way-round order"]
+    return ["#### The large-map test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings: the near-link flow test's fused flows "
+            "through the stored networks; with every scale's map the ramp's values in its stored order (the "
+            "order-and-values test's (r)); (i) with the large scale's map the ideal ramp and the other scales' "
+            "stored (the ideal-map flow test's (i)); (l) with the large scale's stored values given to its cells "
+            "with a field in the order of their way-round closeness and the other scales' stored. Each preplay runs "
+            "through its stored adjacency. Each 12 h mapping: its group (the validity test's), the flows that "
+            "reached the goal of all, and in brackets those that reached it or ended past the wall's line.\n\n",
+            _table(["seed", "flows"] + columns, rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows"] + columns, _group_sums(totals, names)), "\n",
+            "The predictions of docs/fidelity-why.md (\"the large-map test\"), written before the computation (at "
+            "root seeds 4 and 5, (i)'s counts were in the ideal-map flow test's table), at the 12 h mappings whose "
+            f"stored flows stay on the start's side: (Y1) under (i) at least {VALIDITY_LEAVE_AT_LEAST:.0%} of their "
+            f"flows reaching the goal or ending past the wall's line: (Y1) {y1}; (Y2) under (l) at least "
+            f"{VALIDITY_LEAVE_AT_LEAST:.0%}: (Y2) {y2}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

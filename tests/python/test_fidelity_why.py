@@ -4785,6 +4785,13 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.lead_verdict(totals, [0.6, 0.5]), [False, False, False])   # 0.5 is not most
         self.assertEqual(fr.lead_verdict({}, [float("nan")]), [None, None, None])
 
+    def test_the_large_map_verdict_reads_both_parts(self):
+        from msnav import fidelity_report as fr
+        totals = {(12, "stay", "(i)"): (0, 60, 119), (12, "stay", "(l)"): (59, 59, 119),
+                  (12, "leave", "(l)"): (187, 187, 187)}                      # the leaving mappings not asked
+        self.assertEqual(fr.large_map_verdict(totals), [True, False])
+        self.assertEqual(fr.large_map_verdict({(12, "stay", "(l)"): (0, 60, 119)}), [None, True])
+
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
