@@ -1674,8 +1674,9 @@ def why_section(root, results):
                 way_round_link_test, ideal_flow_test, direction_test, screened_flow_test, order_values_test,
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
-                one_scale_values_test, medium_scale_test, lead_test, large_map_test, last_commit_12h_worlds,
-                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
+                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7136,6 +7137,32 @@ def level_verdict(stay, leave):
     return [all(np.median(stay[k]) < np.median(leave[k]) for k in scales), min(p.values()) < LEVEL_P_BELOW], p
 
 
+def _flows_group(crossing):
+    """A mapping's group by its stored flows (a TrialCrossing's): "leave" where at least
+    CROSSING_FLOWS_LEAVE_AT_LEAST of them reach the goal or end past the wall's line (the
+    escape-crossing test's rule), else "stay"."""
+    return "leave" if crossing.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * crossing.flows else "stay"
+
+
+def _twelve_hour_groups(files, read, value=lambda x: x):
+    """The 12 h mappings of curve-flow stages' (file, networks) `files`, each with read(path,
+    nets)'s {(variant, seed): {scale: x}} of it: ([(seed, its stored flows that reached the goal
+    or ended past the wall's line, its flows, its group, {scale: x})] by seed, {"stay" or
+    "leave": {scale: [value(x) over the group's mappings]}}), a mapping's group _flows_group's."""
+    hours, mappings, groups = curve_hours(), [], {"stay": {}, "leave": {}}
+    for path, nets in files:
+        crossings = _trial_crossings(path, nets)
+        for (variant, seed), by in sorted(read(path, nets).items(), key=lambda x: x[0][1]):
+            if hours[variant] != 12:
+                continue
+            c = crossings[(12, seed)]
+            past, n, group = c.past, c.flows, _flows_group(c)
+            for k, x in by.items():
+                groups[group].setdefault(k, []).append(value(x))
+            mappings.append((seed, past, n, group, by))
+    return mappings, groups
+
+
 def start_side_level_test(results):
     """The start-side level test (the 12 h mappings of the curve flows and of the seed
     replication's stages): whether the 12 h maps whose stored flows stay on the start's side are
@@ -7143,17 +7170,9 @@ def start_side_level_test(results):
     found = _curve_flow_stage_files(results)
     if len(found) < 2:
         return []
-    hours, rows, groups = curve_hours(), [], {"stay": {}, "leave": {}}
-    for files in found:
-        crossings = _trial_crossings(*files)
-        for (variant, seed), scales in sorted(_start_side_levels(*files).items(), key=lambda x: x[0][1]):
-            if hours[variant] != 12:
-                continue
-            past, n = crossings[(12, seed)].past, crossings[(12, seed)].flows
-            group = "leave" if past >= CROSSING_FLOWS_LEAVE_AT_LEAST * n else "stay"
-            for k, (level, _) in scales.items():
-                groups[group].setdefault(k, []).append(level)
-            rows.append([str(seed), f"{past} of {n}", group] + [f"{level:.2f}" for level, _ in scales.values()])
+    mappings, groups = _twelve_hour_groups(found, _start_side_levels, lambda pair: pair[0])
+    rows = [[str(seed), f"{past} of {n}", group] + [f"{level:.2f}" for level, _ in scales.values()]
+            for seed, past, n, group, scales in mappings]
     (v1, v2), p = level_verdict(groups["stay"], groups["leave"])
     scales = list(groups["leave"] or groups["stay"])
     medians = [[k, f"{np.median(groups['stay'][k]):.2f} ({len(groups['stay'][k])})" if groups["stay"].get(k) else "-",
@@ -7267,7 +7286,7 @@ def _grouped_flow_counts(files, names, altered):
             _reordered_flows(path, nets)
         for key, by in altered(path, nets).items():
             h, c = hours[key[0]], crossings[(hours[key[0]], key[1])]
-            group = "leave" if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows else "stay"
+            group = _flows_group(c)
             maps = {"stored": stored[key][4], "(r)": reordered[key]["stored order"], **by}
             counts = [(sum(f[0] == "goal" for f in maps[name]), sum(_past_the_wall(f, world) for f in maps[name]),
                        len(maps[name])) for name in names]
@@ -7653,6 +7672,65 @@ def large_map_test(results):
             f"stored flows stay on the start's side: (Y1) under (i) at least {VALIDITY_LEAVE_AT_LEAST:.0%} of their "
             f"flows reaching the goal or ending past the wall's line: (Y1) {y1}; (Y2) under (l) at least "
             f"{VALIDITY_LEAVE_AT_LEAST:.0%}: (Y2) {y2}.\n\n"]
+
+
+@disk_cached
+def _start_side_readings(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.weight_reading of its stored weights}} of a
+    curve-flow stage's NEAR_FLOW_HOURS mappings: each scale's start-side reading."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, _ in _mapping_scales(res, nets):
+            if hours[variant] in NEAR_FLOW_HOURS:
+                out[(variant, seed)] = {k: why.weight_reading(ms, ms.place_rates(k), scales[k].reward, world)
+                                        for k in ms.scales}
+    return out
+
+
+READING_P_AT_LEAST = 0.05  # (B1): the one-sided Mann-Whitney p of the large scale's readings, at least
+
+
+def large_reading_verdict(stay, leave):
+    """(B1) of the large reading test from the large scale's start-side readings at the 12 h
+    mappings whose flows stay and at those whose flows leave: (whether the one-sided
+    Mann-Whitney p of the staying ones lying lower is at least READING_P_AT_LEAST, that p),
+    (None, NaN) without both groups."""
+    from scipy.stats import mannwhitneyu
+    if not stay or not leave:
+        return None, float("nan")
+    p = float(mannwhitneyu(stay, leave, alternative="less").pvalue)
+    return p >= READING_P_AT_LEAST, p
+
+
+def large_reading_test(results):
+    """The large reading test (the 12 h mappings of the curve flows and of the seed replication's
+    stages): each scale's start-side reading, at the mappings whose stored flows stay on the
+    start's side and at those whose flows leave."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings, groups = _twelve_hour_groups(files, _start_side_readings)
+    rows = [[str(seed), group] + [f"{x:.2f}" for x in by.values()] for seed, _, _, group, by in mappings]
+    scales = list(groups["leave"] or groups["stay"])
+    held, p = large_reading_verdict(groups["stay"].get(LEAD_SCALE), groups["leave"].get(LEAD_SCALE))
+    medians = [[group] + [f"{np.nanmedian(groups[group][k]):.2f}" if groups[group].get(k) else "-" for k in scales] +
+               [str(len(groups[group].get(LEAD_SCALE, [])))] for group in ("stay", "leave")]
+    return ["#### The large reading test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the 12 h mappings: each mapping's group (the validity test's) and each "
+            "scale's start-side reading (the readout test's reading of the stored weights: their rank correlation, "
+            "over the cells with a field whose place lies on the start's side, with each cell's way-round "
+            "closeness).\n\n",
+            _table(["seed", "flows"] + [f"{k} reading" for k in scales], rows), "\n",
+            "Each group: each scale's median reading over its mappings, and how many mappings.\n\n",
+            _table(["flows"] + [f"{k} median" for k in scales] + ["mappings"], medians), "\n",
+            f"A one-sided Mann-Whitney test of the {LEAD_SCALE} scale's readings at the staying mappings lying lower "
+            f"gives p = {p:.3f}.\n\n",
+            "The prediction of docs/fidelity-why.md (\"the large reading test\"), written before the computation: (B1) "
+            f"at the large scale that p at least {READING_P_AT_LEAST:g}: (B1) {_verdict(held)}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -4792,6 +4792,34 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.large_map_verdict(totals), [True, False])
         self.assertEqual(fr.large_map_verdict({(12, "stay", "(l)"): (0, 60, 119)}), [None, True])
 
+    def test_the_large_reading_verdict_asks_that_the_readings_not_set_the_groups_apart(self):
+        from msnav import fidelity_report as fr
+        # every staying reading below every leaving one: the exact one-sided p is 1 / C(7, 3) = 1/35
+        held, p = fr.large_reading_verdict([0.1, 0.2, 0.3], [0.4, 0.5, 0.6, 0.7])
+        self.assertFalse(held)
+        self.assertAlmostEqual(p, 1 / 35)
+        held, p = fr.large_reading_verdict([0.5, 0.6, 0.7], [0.1, 0.2, 0.3, 0.4])   # the other way: p = 1
+        self.assertTrue(held)
+        self.assertAlmostEqual(p, 1.0)
+        held, p = fr.large_reading_verdict([], [0.4])
+        self.assertIsNone(held)
+        self.assertTrue(np.isnan(p))
+
+    def test_the_twelve_hour_groups_read_the_12_h_mappings_by_their_stored_flows(self):
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        v3, v12 = (next(n for n, h in fr.curve_hours().items() if h == hours) for hours in (3, 12))
+        crossing = lambda past: fr.TrialCrossing(False, 500, 0, past, 4, 0, 0, None, False, False)  # noqa: E731
+        crossings = {(12, 2): crossing(2), (12, 1): crossing(1), (3, 1): crossing(4)}   # 2 of 4: leave
+        read = {(v12, 2): {"small": (0.2, 9.0), "large": (0.5, 9.0)}, (v12, 1): {"small": (0.1, 9.0)},
+                (v3, 1): {"small": (0.9, 9.0)}}                     # 3 h: not read
+        with mock.patch.object(fr, "_trial_crossings", return_value=crossings):
+            mappings, groups = fr._twelve_hour_groups([("f", "n")], lambda p, n: read, lambda x: x[0])
+        self.assertEqual([m[:4] for m in mappings], [(1, 1, 4, "stay"), (2, 2, 4, "leave")])
+        self.assertEqual(groups, {"stay": {"small": [0.1]}, "leave": {"small": [0.2], "large": [0.5]}})
+        self.assertEqual(fr._flows_group(crossing(2)), "leave")
+        self.assertEqual(fr._flows_group(crossing(1)), "stay")
+
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
