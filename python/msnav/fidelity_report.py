@@ -1675,7 +1675,7 @@ def why_section(root, results):
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
-                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                lead_trials_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
                 reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
@@ -6977,6 +6977,19 @@ class TrialCrossing(NamedTuple):
     escaped: bool
 
 
+def _trial_crossing(res, idx, traj, dominant, world, flows):
+    """The TrialCrossing of one trial (its trials row `idx`, path and dominant scales, in an open
+    result file with its decisions) beside static `flows` of its mapping."""
+    from . import fidelity_why as why
+    t, d = res.trials, res.decisions(idx)
+    k = why.last_crossing(traj, world, world.start)
+    starts, _, before = why.escape_before_crossing(res, idx, traj, world, decisions=d)
+    return TrialCrossing(
+        bool(t.loc[idx, "timed_out"]), int(t.loc[idx, "steps"]), sum(f[0] == "goal" for f in flows),
+        sum(_past_the_wall(f, world) for f in flows), len(flows), int((d.outcome == "loop").sum()), len(starts), k,
+        bool(k is not None and dominant[k - 1] >= 0), before is not None)
+
+
 def _trial_crossings(path, nets_path):
     """{(hours, seed): TrialCrossing} of the curve flows' NEAR_FLOW_HOURS trial 0s in a curve-flow
     stage's file and networks."""
@@ -6985,16 +6998,9 @@ def _trial_crossings(path, nets_path):
     with load(Path(path)) as res:
         world = res.world_data[FLOW_WORLD]
         for (variant, seed, _), idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
-            if hours[variant] not in NEAR_FLOW_HOURS:
-                continue
-            d = res.decisions(idx)
-            timed_out, steps, _, _, fl = flows[(variant, seed)]
-            k = why.last_crossing(traj, world, world.start)
-            starts, _, before = why.escape_before_crossing(res, idx, traj, world, decisions=d)
-            out[(hours[variant], seed)] = TrialCrossing(
-                timed_out, steps, sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl), len(fl),
-                int((d.outcome == "loop").sum()), len(starts), k, bool(k is not None and dominant[k - 1] >= 0),
-                before is not None)
+            if hours[variant] in NEAR_FLOW_HOURS:
+                out[(hours[variant], seed)] = _trial_crossing(res, idx, traj, dominant, world,
+                                                              flows[(variant, seed)][4])
     return out
 
 
@@ -7731,6 +7737,87 @@ def large_reading_test(results):
             f"gives p = {p:.3f}.\n\n",
             "The prediction of docs/fidelity-why.md (\"the large reading test\"), written before the computation: (B1) "
             f"at the large scale that p at least {READING_P_AT_LEAST:g}: (B1) {_verdict(held)}.\n\n"]
+
+
+LEAD_TRIALS_STAGE = "history_lead_trials"  # the large-scale lead test in the trials: its stage
+WITHOUT_LEAD = "small_medium"  # ... and its agent fused without LEAD_SCALE
+
+
+def _lead_trials(path, flows):
+    """{(hours, seed, strategy): TrialCrossing} of the lead-trials stage's NEAR_FLOW_HOURS trial
+    0s (its result file), each beside its mapping's static flows of the same fusion: flows
+    {(hours, seed, strategy): flows}, from the curve-flow stages' networks of the same mappings."""
+    from . import fidelity_why as why
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res:
+        world = res.world_data[FLOW_WORLD]
+        for (variant, seed, strategy), idx, traj, dominant, _ in why._episode_paths(res, world=FLOW_WORLD):
+            key = (hours[variant], seed, strategy)
+            if key[0] in NEAR_FLOW_HOURS:
+                out[key] = _trial_crossing(res, idx, traj, dominant, world, flows[key])
+    return out
+
+
+def lead_trials_verdict(found):
+    """(J4)-(J6) of the large-scale lead test in the trials from found [(hours, group, the
+    curve-flow stage's multiscale trial 0, this stage's, its small-and-medium one: TrialCrossings,
+    the last beside its flows without the large scale)], each None where no mapping asks it."""
+    j4 = [c.crossing is not None and not c.escaped for h, group, _, _, c in found
+          if h == 12 and group == "stay" and c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows]
+    faster = [c.steps < multi.steps for h, group, _, multi, c in found if h == 12 and group == "stay"]
+    same = [curve.steps == multi.steps for _, _, curve, multi, _ in found]
+    return [all(j4) if j4 else None, sum(faster) > len(faster) / 2 if faster else None, all(same) if same else None]
+
+
+def lead_trials_test(results):
+    """The large-scale lead test in the trials (the lead-trials stage, beside the curve-flow
+    stages' mappings and trials): each mapping's trial 0 of the multiscale agent and of the
+    small-and-medium agent, the latter beside the static flows without the large scale."""
+    path = merged_file(results / "history", "path_efficiency", LEAD_TRIALS_STAGE)
+    files = _curve_flow_stage_files(results)
+    if path is None or len(files) < 2:
+        return []
+    hours, curve, flows = curve_hours(), {}, {}
+    for here in files:
+        curve.update(_trial_crossings(*here))
+        for (variant, seed), fl in _curve_flows(*here).items():
+            flows[(hours[variant], seed, "multiscale")] = fl[4]
+        for (variant, seed), fl in _without_lead_flows(*here).items():
+            flows[(hours[variant], seed, WITHOUT_LEAD)] = fl
+    trials = _lead_trials(str(path), flows)
+    found, rows = [], []
+    for (h, seed), c in sorted(curve.items(), key=lambda x: (x[0][1], x[0][0])):
+        multi, alone = trials.get((h, seed, "multiscale")), trials.get((h, seed, WITHOUT_LEAD))
+        if multi is None or alone is None:
+            continue
+        found.append((h, _flows_group(c), c, multi, alone))
+        cross = ("-" if alone.crossing is None else
+                 f"{alone.crossing} ({'after an escape' if alone.escaped else 'no escape before'})")
+        rows.append([str(seed), f"{h:g} h", _flows_group(c), f"{c.steps}{' (timed out)' if c.timed_out else ''}",
+                     str(multi.steps), f"{alone.goal} of {alone.flows} ({alone.past})",
+                     f"{alone.steps}{' (timed out)' if alone.timed_out else ''}",
+                     f"{alone.loops} ({alone.start_loops})", cross])
+    j4, j5, j6 = (_verdict(x) for x in lead_trials_verdict(found))
+    return ["#### The large-scale lead test in the trials\n\n",
+            f"From `scripts/fidelity --stage {LEAD_TRIALS_STAGE}` (the curve's 3 h and 12 h mappings again at every "
+            "flow test's root seed, the same pinned code, profile, name and trial as the curve-flow stages): trial 0 "
+            "of the multiscale agent and of the pairs test's small-and-medium agent. Each mapping: its group by its "
+            "stored flows (the validity test's); the multiscale agent's trial 0 in the curve-flow stages and here "
+            "(its steps; \"timed out\" where it did); the static flows without the large scale (the large-scale lead "
+            "test's: reaching the goal of all, and in brackets those reaching it or ending past the wall's line); "
+            "the small-and-medium agent's trial 0: its steps, its loop escapes (in brackets those begun on the "
+            "start's side), and its path's last crossing off the start's side (the counted step; \"-\" where it "
+            "ends there) with whether a loop escape begun there came at or before it.\n\n",
+            _table(["seed", "mapping", "flows", "multiscale trial 0, curve stages", "multiscale trial 0, here",
+                    "flows without the large scale", "small-and-medium trial 0", "its loop escapes",
+                    "its last crossing"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the large-scale lead test in the trials\"), written before the "
+            "run: (J4) at each 12 h mapping whose stored flows stay on the start's side and whose flows without the "
+            f"large scale mostly leave it (at least {CROSSING_FLOWS_LEAVE_AT_LEAST:.0%} reaching the goal or ending "
+            "past the wall's line), the small-and-medium agent's trial 0 crossing last with no loop escape before: "
+            f"(J4) {j4}; (J5) at most of the staying 12 h mappings that trial 0 taking fewer steps than the "
+            f"multiscale agent's: (J5) {j5}; (J6) every multiscale trial 0 taking the same steps as the curve-flow "
+            f"stages' at its mapping: (J6) {j6}.\n\n"]
 
 
 def way_round_verdict(rows, goal):

@@ -243,6 +243,11 @@ CURVE_FLOW_MORE_SEEDS = list(range(7, 13))
 # The escape-crossing test: the same mappings at six more root seeds, after the replication's,
 # for its predictions, written after a reading of seeds 1-12 (docs/fidelity-why.md).
 CURVE_FLOW_CROSSING_SEEDS = list(range(13, 19))
+# The large-scale lead test in the trials: the curve's 3 h and 12 h mappings at every root seed
+# the flow tests read, trial 0 of the multiscale agent and of the small-and-medium agent, the
+# pairs test's fusion without the large scale (docs/fidelity-why.md).
+LEAD_TRIAL_SEEDS = list(range(1, 19))
+LEAD_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies": ["multiscale", SMALL_MEDIUM]}, None)}
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -503,6 +508,11 @@ STAGES = {
                                        "test, no source but 3 h)"),
     "history_curve_flows_more": curve_ends_stage(CURVE_FLOW_MORE_SEEDS, "new", "the flow tests' seed replication"),
     "history_curve_flows_crossings": curve_ends_stage(CURVE_FLOW_CROSSING_SEEDS, "more", "the escape-crossing test"),
+    "history_lead_trials": Stage(LEAD_TRIALS, 0, "last_commit_curve_ends", seeds=LEAD_TRIAL_SEEDS, name="final",
+                                 study="history", paths=True, tracked=False, decisions=True,
+                                 label="full mapping of 3 and 12 h per phase, Env 4, the last commit's multiscale "
+                                       "and small-and-medium agents' trial 0 with decisions, at root seeds 1-18 (the "
+                                       "large-scale lead test in the trials, no source but 3 h)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

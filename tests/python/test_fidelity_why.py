@@ -757,6 +757,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_more_networks.h5",
                               "history/exp1_history_curve_flows_crossings.h5",
                               "history/exp1_history_curve_flows_crossings_networks.h5",
+                              "history/exp1_history_lead_trials.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -778,6 +779,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_more_networks.h5",
                               "history/exp1_history_curve_flows_crossings.h5",
                               "history/exp1_history_curve_flows_crossings_networks.h5",
+                              "history/exp1_history_lead_trials.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -799,6 +801,7 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_curve_flows_more_networks.h5`, "
                           "`history/exp1_history_curve_flows_crossings.h5`, "
                           "`history/exp1_history_curve_flows_crossings_networks.h5`, "
+                          "`history/exp1_history_lead_trials.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
@@ -806,7 +809,7 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
                           "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
                           "`--stage history_curve_flows_more`, `--stage history_curve_flows_crossings`, "
-                          "`--stage overlap_cut`, "
+                          "`--stage history_lead_trials`, `--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, `--stage overlap_cut_sized` and `--stage overlap_cut_sized_maps` "
                           "make them again", text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
@@ -3612,6 +3615,19 @@ class CurveFlows(unittest.TestCase):
         self.assertIn(("history/exp1_history_curve_flows_crossings.h5", "history_curve_flows_crossings"),
                       stages.untracked_files())
 
+    def test_the_lead_trials_stage_runs_both_agents_at_every_flow_tests_mapping(self):
+        fid = load_fidelity_script()
+        st, curve = fid.STAGES["history_lead_trials"], fid.STAGES["history_curve_flows_more"]
+        seeds = set(curve.seeds) | set(fid.STAGES["history_curve_flows"].seeds) | \
+            set(fid.STAGES["history_curve_flows_crossings"].seeds)
+        self.assertEqual(set(st.seeds), seeds)                     # every flow test's root seed, 1-18
+        self.assertEqual((st.variants, st.name, st.study, st.decisions, st.paths), (curve.variants, curve.name,
+                                                                                    curve.study, True, True))
+        sizes, maps = st.sizes["path_efficiency"]
+        self.assertEqual(sizes["strategies"], ["multiscale", stages.SMALL_MEDIUM])
+        self.assertEqual((sizes["trials"], maps), (1, None))
+        self.assertIn(("history/exp1_history_lead_trials.h5", "history_lead_trials"), stages.untracked_files())
+
     def test_the_flows_decisions_pool_every_lengths_timed_out_trial_0(self):
         import pandas as pd
         from msnav import fidelity_report as fr
@@ -4819,6 +4835,21 @@ class Readout(unittest.TestCase):
         self.assertEqual(groups, {"stay": {"small": [0.1]}, "leave": {"small": [0.2], "large": [0.5]}})
         self.assertEqual(fr._flows_group(crossing(2)), "leave")
         self.assertEqual(fr._flows_group(crossing(1)), "stay")
+
+    def test_the_lead_trials_verdict_reads_every_part(self):
+        from msnav import fidelity_report as fr
+        c = lambda steps, past, crossing, escaped: fr.TrialCrossing(  # noqa: E731
+            False, steps, 0, past, 17, 0, 0, crossing, True, escaped)
+        found = [(12, "stay", c(900, 0, None, False), c(900, 0, None, False), c(300, 9, 200, False)),  # (J4), faster
+                 (12, "stay", c(700, 0, None, False), c(700, 0, None, False), c(800, 8, None, False)),  # 8 of 17: not
+                 (12, "stay", c(600, 0, None, False), c(600, 0, None, False), c(500, 17, 150, False)),
+                 (12, "leave", c(200, 17, 150, False), c(200, 17, 150, False), c(9000, 17, None, False)),
+                 (3, "stay", c(9000, 0, None, False), c(9000, 0, None, False), c(100, 17, None, False))]
+        self.assertEqual(fr.lead_trials_verdict(found), [True, True, True])     # faster at 2 of 3
+        found[2] = (12, "stay", c(600, 0, None, False), c(601, 0, None, False), c(700, 17, 150, True))
+        # an escape before the crossing breaks (J4); slower at 2 of 3 breaks (J5); 600 != 601 breaks (J6)
+        self.assertEqual(fr.lead_trials_verdict(found), [False, False, False])
+        self.assertEqual(fr.lead_trials_verdict([]), [None, None, None])
 
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
