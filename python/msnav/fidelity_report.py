@@ -6427,20 +6427,27 @@ def _field_flows(path, nets_path):
         "field order": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "field")})
 
 
-@disk_cached
-def _field_agreements(path, nets_path):
-    """{(variant, seed): {scale: fidelity_why.field_order_agreement of its stored weights}} of the
-    curve flows' NEAR_FLOW_HOURS mappings."""
-    from . import fidelity_why as why
+def _scale_readings(path, nets_path, read):
+    """{(variant, seed): {scale: read(its map set, its settled rates, its stored network, the
+    world, the variant's params)}} of a curve-flow stage's NEAR_FLOW_HOURS mappings (its file and
+    networks)."""
     from .networks import load_networks
     hours, out = curve_hours(), {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, _ in _mapping_scales(res, nets):
+        for variant, seed, ms, scales, p in _mapping_scales(res, nets):
             if hours[variant] in NEAR_FLOW_HOURS:
-                out[(variant, seed)] = {k: why.field_order_agreement(ms, ms.place_rates(k), scales[k].reward, world)
-                                        for k in ms.scales}
+                out[(variant, seed)] = {k: read(ms, ms.place_rates(k), scales[k], world, p) for k in ms.scales}
     return out
+
+
+@disk_cached
+def _field_agreements(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.field_order_agreement of its stored weights}} of the
+    curve flows' NEAR_FLOW_HOURS mappings (_scale_readings)."""
+    from . import fidelity_why as why
+    return _scale_readings(path, nets_path,
+                           lambda ms, rates, net, world, p: why.field_order_agreement(ms, rates, net.reward, world))
 
 
 POLICY_FIGURE_SEED = 1  # the field-order test's figure draws the first root seed's mappings
@@ -7231,31 +7238,24 @@ def _validity_flows(path, nets_path):
     return out
 
 
+def _valid_shares(ms, rates, net, world, p):
+    """The validity test's valid shares of one scale (_validity_shares)."""
+    from . import fidelity_why as why
+    eps, clamp, shares = float(p["reward_epsilon"]), float(p["reward_clamp"]), []
+    for values in (net, why.reordered_network(ms, rates, net, world, "stored")):
+        points, named, _ = why.decision_field(ms, why.PreplayGrid(rates, values, eps, clamp), world, p)
+        shares.append(float(named[why.on_start_side(points, world)].mean()))
+    return tuple(shares)
+
+
 @disk_cached
 def _validity_shares(path, nets_path):
     """{(variant, seed): {scale: (the share of the start's side where the scale alone names a
     heading with its stored networks, the same with the order-and-values test's (r) network)}}
-    of a curve-flow stage's NEAR_FLOW_HOURS mappings: the points of fidelity_why.decision_field's
-    lattice on the start's side (on_start_side), each scale's decisions there at the variant's
-    threshold."""
-    from . import fidelity_why as why
-    from .networks import load_networks
-    hours, out = curve_hours(), {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p in _mapping_scales(res, nets):
-            if hours[variant] not in NEAR_FLOW_HOURS:
-                continue
-            eps, clamp, here = float(p["reward_epsilon"]), float(p["reward_clamp"]), {}
-            for k in ms.scales:
-                rates = ms.place_rates(k)
-                shares = []
-                for net in (scales[k], why.reordered_network(ms, rates, scales[k], world, "stored")):
-                    points, named, _ = why.decision_field(ms, why.PreplayGrid(rates, net, eps, clamp), world, p)
-                    shares.append(float(named[why.on_start_side(points, world)].mean()))
-                here[k] = tuple(shares)
-            out[(variant, seed)] = here
-    return out
+    of a curve-flow stage's NEAR_FLOW_HOURS mappings (_scale_readings): the points of
+    fidelity_why.decision_field's lattice on the start's side (on_start_side), each scale's
+    decisions there at the variant's threshold."""
+    return _scale_readings(path, nets_path, _valid_shares)
 
 
 VALIDITY_LEAVE_AT_LEAST = 0.5  # (W1), (W2): the staying mappings' 12 h flows reaching the goal or past the wall
@@ -7300,6 +7300,13 @@ def _grouped_flow_counts(files, names, altered):
                 totals[(h, group, name)] = tuple(a + b for a, b in zip(totals.get((h, group, name), (0, 0, 0)), n))
             found.append((key[1], h, group, key, counts))
     return totals, sorted(found, key=lambda x: x[:2])
+
+
+def _grouped_stage_counts(results, names, altered):
+    """_grouped_flow_counts over the curve-flow stages (_curve_flow_stage_files), or None before
+    two of them have both their files."""
+    files = _curve_flow_stage_files(results)
+    return _grouped_flow_counts(files, names, altered) if len(files) >= 2 else None
 
 
 def _group_sums(totals, names):
@@ -7394,11 +7401,11 @@ def one_scale_values_test(results):
     """The one-scale values test (the 3 h and 12 h mappings of the curve flows and of the seed
     replication's stages): the static flows with one scale's map the ramp's values in its
     stored order and the others stored, for each scale in turn."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
-        return []
     names = ("stored", "(r)") + ONE_SCALE_ORDER
-    totals, found = _grouped_flow_counts(files, names, _one_scale_values_flows)
+    got = _grouped_stage_counts(results, names, _one_scale_values_flows)
+    if got is None:
+        return []
+    totals, found = got
     rows = [[str(seed), group] + [_count_cell(n) for n in counts] for seed, h, group, _, counts in found if h == 12]
     u1, u2, u3 = (_verdict(x) for x in one_scale_values_verdict(totals))
     sums = _group_sums(totals, names)
@@ -7488,16 +7495,17 @@ def medium_scale_test(results):
     """The medium-scale test (the 3 h and 12 h mappings of the curve flows and of the seed
     replication's stages): the medium scale alone, stored and in (r), and which scale the fused
     decisions on the start's side rest on, every scale stored and the medium's map in (r)."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
-        return []
     names = ("stored", "(r) medium", "medium alone", "medium alone (r)")
 
     def altered(path, nets):
         one, alone = _one_scale_values_flows(path, nets), _medium_flows(path, nets)
         return {key: {"(r) medium": one[key][MEDIUM_SCALE], "medium alone": alone[key]["stored"],
                       "medium alone (r)": alone[key]["(r)"]} for key in alone}
-    totals, found = _grouped_flow_counts(files, names, altered)
+    got = _grouped_stage_counts(results, names, altered)
+    if got is None:
+        return []
+    totals, found = got
+    files = _curve_flow_stage_files(results)
     dominant = {key: x for here in files for key, x in _dominant_shares(*here).items()}
     shown = ("small", MEDIUM_SCALE, "large", "none")
     rows = [[str(seed), group] + [_count_cell(n) for n in counts] +
@@ -7587,13 +7595,12 @@ def lead_test(results):
     """The large-scale lead test (the 3 h and 12 h mappings of the curve flows and of the seed
     replication's stages): the static flows fused without the large scale, and the large
     scale's lead at the steps each trial 0 spent on the start's side."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
-        return []
     names = ("stored", "without large")
-    totals, found = _grouped_flow_counts(files, names,
-                                         lambda path, nets: {key: {"without large": fl} for key, fl in
-                                                             _without_lead_flows(path, nets).items()})
+    got = _grouped_stage_counts(results, names, lambda path, nets: {key: {"without large": fl} for key, fl in
+                                                                    _without_lead_flows(path, nets).items()})
+    if got is None:
+        return []
+    (totals, found), files = got, _curve_flow_stage_files(results)
     led = {key: x for path, _ in files for key, x in _start_side_lead(path).items()}
     rows, leads = [], []
     for seed, h, group, _, counts in found:
@@ -7648,15 +7655,15 @@ def large_map_test(results):
     """The large-map test (the 3 h and 12 h mappings of the curve flows and of the seed
     replication's stages): the static flows with the large scale's map the ideal ramp, or its
     stored values in the way-round order, beside the other scales' stored maps."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
-        return []
     names = ("stored", "(r)", "(i)", "(l)")
 
     def altered(path, nets):
         ideal, large = _ideal_flows(path, nets), _large_map_flows(path, nets)
         return {key: {"(i)": ideal[key][LEAD_SCALE], "(l)": large[key]["(l)"]} for key in large}
-    totals, found = _grouped_flow_counts(files, names, altered)
+    got = _grouped_stage_counts(results, names, altered)
+    if got is None:
+        return []
+    totals, found = got
     rows = [[str(seed), group] + [_count_cell(n) for n in counts] for seed, h, group, _, counts in found if h == 12]
     y1, y2 = (_verdict(x) for x in large_map_verdict(totals))
     columns = ["stored", "(r) every scale", "(i) large ideal", "(l) large stored values, way-round order"]
@@ -7683,17 +7690,10 @@ def large_map_test(results):
 @disk_cached
 def _start_side_readings(path, nets_path):
     """{(variant, seed): {scale: fidelity_why.weight_reading of its stored weights}} of a
-    curve-flow stage's NEAR_FLOW_HOURS mappings: each scale's start-side reading."""
+    curve-flow stage's NEAR_FLOW_HOURS mappings: each scale's start-side reading (_scale_readings)."""
     from . import fidelity_why as why
-    from .networks import load_networks
-    hours, out = curve_hours(), {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, _ in _mapping_scales(res, nets):
-            if hours[variant] in NEAR_FLOW_HOURS:
-                out[(variant, seed)] = {k: why.weight_reading(ms, ms.place_rates(k), scales[k].reward, world)
-                                        for k in ms.scales}
-    return out
+    return _scale_readings(path, nets_path,
+                           lambda ms, rates, net, world, p: why.weight_reading(ms, rates, net.reward, world))
 
 
 READING_P_AT_LEAST = 0.05  # (B1): the one-sided Mann-Whitney p of the large scale's readings, at least
