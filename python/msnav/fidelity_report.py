@@ -7018,11 +7018,19 @@ def escape_crossing_verdict(crossings):
     for (h, _), c in crossings.items():
         if h == 3 and c.crossing is not None:
             e1.append(c.escaped)
-        if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows:
-            e3.append(c.crossing is not None and not c.escaped)
-        else:
-            e2.append(c.crossing is None or c.escaped)
+        (e3 if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows else e2).append(follows_flows(c))
     return [all(x) if x else None for x in (e1, e2, e3)]
+
+
+def follows_flows(c):
+    """Whether a trial (a TrialCrossing) did as its static flows say, the escape-crossing test's
+    (E2) and (E3): where most of them reach the goal or end past the wall's line
+    (CROSSING_FLOWS_LEAVE_AT_LEAST), it crossed last with no loop escape begun on the start's
+    side before; where they mostly stay, it never got off that side or crossed after such an
+    escape."""
+    if c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows:
+        return c.crossing is not None and not c.escaped
+    return c.crossing is None or c.escaped
 
 
 def _crossing_row(key, c):
@@ -7798,6 +7806,8 @@ def lead_trials_test(results):
                      f"{alone.steps}{' (timed out)' if alone.timed_out else ''}",
                      f"{alone.loops} ({alone.start_loops})", cross])
     j4, j5, j6 = (_verdict(x) for x in lead_trials_verdict(found))
+    followed = {h: (sum(follows_flows(alone) for g, _, _, _, alone in found if g == h),
+                    sum(g == h for g, *_ in found)) for h in NEAR_FLOW_HOURS}
     return ["#### The large-scale lead test in the trials\n\n",
             f"From `scripts/fidelity --stage {LEAD_TRIALS_STAGE}` (the curve's 3 h and 12 h mappings again at every "
             "flow test's root seed, the same pinned code, profile, name and trial as the curve-flow stages): trial 0 "
@@ -7817,7 +7827,11 @@ def lead_trials_test(results):
             "past the wall's line), the small-and-medium agent's trial 0 crossing last with no loop escape before: "
             f"(J4) {j4}; (J5) at most of the staying 12 h mappings that trial 0 taking fewer steps than the "
             f"multiscale agent's: (J5) {j5}; (J6) every multiscale trial 0 taking the same steps as the curve-flow "
-            f"stages' at its mapping: (J6) {j6}.\n\n"]
+            f"stages' at its mapping: (J6) {j6}.\n\n",
+            "The escape-crossing test's rule read on the small-and-medium agent's trial 0s beside their flows "
+            "without the large scale (a reading, not a prediction: (E2) and (E3), the trial crossing with no "
+            "escape before where most of its flows leave the start's side, and after an escape or never where they "
+            "stay): " + ", ".join(f"at {h:g} h {n} of {total}" for h, (n, total) in followed.items()) + ".\n\n"]
 
 
 def way_round_verdict(rows, goal):

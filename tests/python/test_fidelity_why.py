@@ -4851,6 +4851,17 @@ class Readout(unittest.TestCase):
         self.assertEqual(fr.lead_trials_verdict(found), [False, False, False])
         self.assertEqual(fr.lead_trials_verdict([]), [None, None, None])
 
+    def test_a_trial_follows_its_flows_as_the_escape_crossing_rule_says(self):
+        from msnav import fidelity_report as fr
+        c = lambda past, crossing, escaped: fr.TrialCrossing(  # noqa: E731
+            False, 500, 0, past, 17, 0, 0, crossing, True, escaped)
+        self.assertTrue(fr.follows_flows(c(9, 150, False)))       # 9 of 17 leave: crossed, no escape before
+        self.assertFalse(fr.follows_flows(c(9, 150, True)))       # ... but after an escape
+        self.assertFalse(fr.follows_flows(c(9, None, False)))     # ... or never
+        self.assertTrue(fr.follows_flows(c(8, None, False)))      # 8 of 17 stay: never crossed
+        self.assertTrue(fr.follows_flows(c(8, 900, True)))        # ... or after an escape
+        self.assertFalse(fr.follows_flows(c(8, 150, False)))      # ... not on its own drives
+
     def test_a_gated_preplay_grid_keeps_its_q_values_only_where_the_gate_is_valid(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
