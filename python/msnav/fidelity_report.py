@@ -6997,6 +6997,7 @@ def _trial_crossing(res, idx, traj, dominant, world, flows):
         bool(k is not None and dominant[k - 1] >= 0), before is not None)
 
 
+@functools.lru_cache(maxsize=None)
 def _trial_crossings(path, nets_path):
     """{(hours, seed): TrialCrossing} of the curve flows' NEAR_FLOW_HOURS trial 0s in a curve-flow
     stage's file and networks."""
@@ -7270,6 +7271,13 @@ VALIDITY_LEAVE_AT_LEAST = 0.5  # (W1), (W2): the staying mappings' 12 h flows re
 VALIDITY_SHORT_AT_MOST = 0.1  # (W3): the share of the 3 h flows reaching the goal under (t0)
 
 
+def _most_leave(n):
+    """Whether at least VALIDITY_LEAVE_AT_LEAST of a group's flows reached the goal or ended past
+    the wall's line, from its counts n (flows reaching the goal, those or ending past the wall's
+    line, flows); None without them."""
+    return None if not n else n[1] >= VALIDITY_LEAVE_AT_LEAST * n[2]
+
+
 def validity_verdict(totals, shares):
     """(W1)-(W4) of the validity test from totals {(hours, "stay" or "leave", VALIDITY_MAPS name):
     (flows reaching the goal, those or ending past the wall's line, flows)} over the mappings of
@@ -7279,8 +7287,7 @@ def validity_verdict(totals, shares):
     short = [n for (h, _, name), n in totals.items() if h == 3 and name == "(t0)"]
     goal, flows = sum(n[0] for n in short), sum(n[2] for n in short)
     stay, leave = shares.get("stay"), shares.get("leave")
-    return [t1[1] >= VALIDITY_LEAVE_AT_LEAST * t1[2] if t1 else None,
-            g[1] < VALIDITY_LEAVE_AT_LEAST * g[2] if g else None,
+    return [_most_leave(t1), None if not g else not _most_leave(g),
             goal <= VALIDITY_SHORT_AT_MOST * flows if flows else None,
             bool(np.median(stay) < np.median(leave)) if stay and leave else None]
 
@@ -7311,10 +7318,10 @@ def _grouped_flow_counts(files, names, altered):
 
 
 def _grouped_stage_counts(results, names, altered):
-    """_grouped_flow_counts over the curve-flow stages (_curve_flow_stage_files), or None before
-    two of them have both their files."""
+    """_grouped_flow_counts over the curve-flow stages (_curve_flow_stage_files) and those stages'
+    files: (totals, found, files), or None before two of them have both their files."""
     files = _curve_flow_stage_files(results)
-    return _grouped_flow_counts(files, names, altered) if len(files) >= 2 else None
+    return (*_grouped_flow_counts(files, names, altered), files) if len(files) >= 2 else None
 
 
 def _group_sums(totals, names):
@@ -7401,7 +7408,7 @@ def one_scale_values_verdict(totals):
     VALIDITY_LEAVE_AT_LEAST of them leave with the large scale's (r) alone, and fewer with the
     small's, with the medium's."""
     at = {k: totals.get((12, "stay", k)) for k in ONE_SCALE_ORDER}
-    leave = {k: n[1] >= VALIDITY_LEAVE_AT_LEAST * n[2] if n else None for k, n in at.items()}
+    leave = {k: _most_leave(n) for k, n in at.items()}
     return [leave["large"]] + [None if leave[k] is None else not leave[k] for k in ("small", "medium")]
 
 
@@ -7413,7 +7420,7 @@ def one_scale_values_test(results):
     got = _grouped_stage_counts(results, names, _one_scale_values_flows)
     if got is None:
         return []
-    totals, found = got
+    totals, found, _ = got
     rows = [[str(seed), group] + [_count_cell(n) for n in counts] for seed, h, group, _, counts in found if h == 12]
     u1, u2, u3 = (_verdict(x) for x in one_scale_values_verdict(totals))
     sums = _group_sums(totals, names)
@@ -7494,8 +7501,7 @@ def medium_scale_verdict(totals, shares):
     alone (r)") and shares [the medium scale's dominant share of the start's side, every scale
     stored, at each 12 h mapping whose flows stay], each None without its counts."""
     alone, reordered = totals.get((12, "stay", "medium alone")), totals.get((12, "stay", "medium alone (r)"))
-    return [alone[1] < VALIDITY_LEAVE_AT_LEAST * alone[2] if alone else None,
-            reordered[1] >= VALIDITY_LEAVE_AT_LEAST * reordered[2] if reordered else None,
+    return [None if not alone else not _most_leave(alone), _most_leave(reordered),
             bool(np.median(shares) >= MEDIUM_DOMINANT_AT_LEAST) if shares else None]
 
 
@@ -7512,8 +7518,7 @@ def medium_scale_test(results):
     got = _grouped_stage_counts(results, names, altered)
     if got is None:
         return []
-    totals, found = got
-    files = _curve_flow_stage_files(results)
+    totals, found, files = got
     dominant = {key: x for here in files for key, x in _dominant_shares(*here).items()}
     shown = ("small", MEDIUM_SCALE, "large", "none")
     rows = [[str(seed), group] + [_count_cell(n) for n in counts] +
@@ -7594,7 +7599,7 @@ def lead_verdict(totals, leads):
     has none: not asked], each None without its counts."""
     stay, leave = totals.get((12, "stay", "without large")), totals.get((12, "leave", "without large"))
     stored, asked = totals.get((12, "leave", "stored")), [x for x in leads if np.isfinite(x)]
-    return [stay[1] >= VALIDITY_LEAVE_AT_LEAST * stay[2] if stay else None,
+    return [_most_leave(stay),
             leave[0] < stored[0] if leave and stored else None,
             all(x > LEAD_AT_LEAST for x in asked) if asked else None]
 
@@ -7608,7 +7613,7 @@ def lead_test(results):
                                                                     _without_lead_flows(path, nets).items()})
     if got is None:
         return []
-    (totals, found), files = got, _curve_flow_stage_files(results)
+    totals, found, files = got
     led = {key: x for path, _ in files for key, x in _start_side_lead(path).items()}
     rows, leads = [], []
     for seed, h, group, _, counts in found:
@@ -7656,7 +7661,7 @@ def large_map_verdict(totals):
     the 12 h mappings whose flows stay at least VALIDITY_LEAVE_AT_LEAST of them leave, each None
     without its counts."""
     at = [totals.get((12, "stay", name)) for name in ("(i)", "(l)")]
-    return [n[1] >= VALIDITY_LEAVE_AT_LEAST * n[2] if n else None for n in at]
+    return [_most_leave(n) for n in at]
 
 
 def large_map_test(results):
@@ -7671,7 +7676,7 @@ def large_map_test(results):
     got = _grouped_stage_counts(results, names, altered)
     if got is None:
         return []
-    totals, found = got
+    totals, found, _ = got
     rows = [[str(seed), group] + [_count_cell(n) for n in counts] for seed, h, group, _, counts in found if h == 12]
     y1, y2 = (_verdict(x) for x in large_map_verdict(totals))
     columns = ["stored", "(r) every scale", "(i) large ideal", "(l) large stored values, way-round order"]
