@@ -1675,8 +1675,8 @@ def why_section(root, results):
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
-                lead_trials_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
-                reversal_decisions_section)
+                lead_trials_test, variation_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
+                reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7750,6 +7750,136 @@ def large_reading_test(results):
             f"gives p = {p:.3f}.\n\n",
             "The prediction of docs/fidelity-why.md (\"the large reading test\"), written before the computation: (B1) "
             f"at the large scale that p at least {READING_P_AT_LEAST:g}: (B1) {_verdict(held)}.\n\n"]
+
+
+@disk_cached
+def _variation_parts(path, nets_path):
+    """{(variant, seed): {"closed points": the share of the start's side's points where the obstacle
+    mask closes some heading, "dominant" and "dominant (m)": {scale: the share of them where the fused
+    decision's dominant scale is it}, as the agent fuses and under the variation test's (m), scale:
+    {"valid": the share of them where it is valid, "closed" and "zero": the parts of its variation
+    summed over them, fidelity_why.variation_parts', "unmasked": its median variation before the
+    mask where the medium and large scales are both valid before it}}} of a curve-flow stage's
+    NEAR_FLOW_HOURS mappings, every scale's stored networks fused, at the points of decision_field's
+    lattice on the start's side (on_start_side)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
+            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            points = why.decision_field(ms, grids, world, p)[0]
+            decide = why.MaskedValues(ms, grids, world, p)
+            q, mask = decide.values(points[why.on_start_side(points, world)])
+            parts = why.variation_parts(q, mask, decide.threshold, decide.pairs)
+            both = parts["unmasked valid"][[fused.index(k) for k in (MEDIUM_SCALE, LEAD_SCALE)]].all(axis=0)
+            here = out[(variant, seed)] = {"closed points": float(np.mean(~mask.all(axis=1)))}
+            for name, values in (("dominant", np.where(mask, q, 0.0)), ("dominant (m)", q)):
+                dominant = why.fuse(values, decide.threshold, decide.pairs)[2]
+                here[name] = {**{k: float(np.mean(dominant == i)) for i, k in enumerate(fused)},
+                              "none": float(np.mean(dominant < 0))}
+            for i, k in enumerate(fused):
+                valid = parts["valid"][i]
+                here[k] = {"valid": float(np.mean(valid)),
+                           "closed": float(parts["closed"][i].sum() / max(parts["masked"][i].sum(), 1e-12)),
+                           "zero": float(parts["zero"][i].sum() / max(parts["unmasked"][i].sum(), 1e-12)),
+                           "unmasked": float(np.median(parts["unmasked"][i][both])) if both.any() else float("nan")}
+    return out
+
+
+@disk_cached
+def _mask_after_flows(path, nets_path):
+    """{(variant, seed): flows} of a curve-flow stage's NEAR_FLOW_HOURS mappings, as _altered_flows
+    follows them but under the variation test's (m): every scale's stored networks weighed before
+    the obstacle mask and the mask applied to their fused profile (fidelity_why.MaskAfterGrid)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            after = why.MaskAfterGrid(grids, float(p["validity_threshold"]), p.get("variation_pairs", "ccw"))
+            out[(variant, seed)] = why.static_flow(ms, after, world, p, *flow)
+    return out
+
+
+LARGE_DOMINANT_AT_LEAST = 0.5  # (Z2): the large scale's dominant share of a mapping's start side under (m)
+CLOSED_PART_BELOW = 0.5  # (Z4): the median share of the large scale's variation from pairs touching a closed heading
+
+
+def variation_verdict(totals, parts):
+    """(Z2)-(Z5) of the variation test from totals {(hours, "stay" or "leave", name): (flows reaching
+    the goal, those or ending past the wall's line, flows)} ("(m)") and parts [each 12 h mapping's
+    _variation_parts reading], each None without its counts."""
+    if parts:
+        z2 = sum(x["dominant (m)"][LEAD_SCALE] >= LARGE_DOMINANT_AT_LEAST for x in parts) > len(parts) / 2
+        larger = [x[LEAD_SCALE]["unmasked"] > x[MEDIUM_SCALE]["unmasked"] for x in parts
+                  if np.isfinite(x[LEAD_SCALE]["unmasked"]) and np.isfinite(x[MEDIUM_SCALE]["unmasked"])]
+        z3 = sum(larger) > len(parts) / 2
+        z4 = bool(np.median([x[LEAD_SCALE]["closed"] for x in parts]) < CLOSED_PART_BELOW)
+    else:
+        z2 = z3 = z4 = None
+    stay = _most_leave(totals.get((12, "stay", "(m)")))
+    return [z2, z3, z4, None if stay is None else not stay]
+
+
+def variation_test(results):
+    """The variation test (the 3 h and 12 h mappings of the curve flows and of the seed replication's
+    stages): what each scale's directional variation on the start's side is made of, which scale
+    leads with the fusion's weights read before the obstacle mask ((m)), and the static flows
+    under (m)."""
+    names = ("stored", "(m)")
+    got = _grouped_stage_counts(results, names, lambda path, nets: {key: {"(m)": fl} for key, fl in
+                                                                    _mask_after_flows(path, nets).items()})
+    if got is None:
+        return []
+    totals, found, files = got
+    parts = {key: x for here in files for key, x in _variation_parts(*here).items()}
+    scales = ("small", MEDIUM_SCALE, LEAD_SCALE)
+    rows, twelve = [], []
+    for seed, h, group, key, counts in found:
+        if h != 12:
+            continue
+        x = parts[key]
+        twelve.append(x)
+        rows.append([str(seed), group] + [_count_cell(n) for n in counts] + [f"{x['closed points']:.2f}"] +
+                    [f"{x[k]['valid']:.2f}" for k in scales] +
+                    [f"{x[k]['unmasked']:.2f}" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
+                    [f"{x[LEAD_SCALE][part]:.2f}" for part in ("closed", "zero")] +
+                    [f"{x['dominant'][LEAD_SCALE]:.2f} ({x['dominant (m)'][LEAD_SCALE]:.2f})"])
+    z2, z3, z4, z5 = (_verdict(v) for v in variation_verdict(totals, twelve))
+    columns = (["stored flows", "(m) flows", "points with a closed heading"] + [f"{k} valid" for k in scales] +
+               [f"{k} variation before the mask" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
+               [f"{LEAD_SCALE} variation: part at a closed heading", f"{LEAD_SCALE} variation: part at a zero Q",
+                f"{LEAD_SCALE} dominant ((m))"])
+    return ["#### The variation test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings, every scale's stored networks fused, "
+            "read at the points of the medium-scale test's lattice on the start's side. Each 12 h mapping: its "
+            "group (the validity test's); the near-link flow test's fused flows through the stored networks, and "
+            "under (m), the mask after the fusion (each scale's validity, normalisation and directional variation "
+            "read from its Q values before the obstacle mask, and the mask then applied to the fused profile), "
+            "each as the flows that reached the goal of all and in brackets those that reached it or ended past the "
+            "wall's line; the share of the points where the mask closes some heading; each scale's share of the "
+            "points where it is valid; the medium and large scales' median variation before the mask, over the "
+            "points where both are valid before it; the share of the large scale's variation, summed over the "
+            "points where it is valid, from the pairs of neighbouring headings that touch a closed heading, and "
+            "the share of its variation before the mask from the pairs that touch a heading whose Q is 0; and the "
+            "large scale's dominant share of the points as the agent fuses, and in brackets under (m).\n\n",
+            _table(["seed", "flows"] + columns, rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows"] + ["stored flows", "(m) flows"], _group_sums(totals, names)), "\n",
+            "The predictions of docs/fidelity-why.md (\"the variation test\"), written before the computation: "
+            f"(Z2) under (m) the large scale the dominant scale over at least {LARGE_DOMINANT_AT_LEAST:.0%} of the "
+            f"start's side's points at most of the 12 h mappings: (Z2) {z2}; (Z3) at most of them the large scale's "
+            f"median variation before the mask larger than the medium scale's: (Z3) {z3}; (Z4) at the median of "
+            f"them less than {CLOSED_PART_BELOW:.0%} of the large scale's variation from the pairs that touch a "
+            f"closed heading: (Z4) {z4}; (Z5) under (m), at the 12 h mappings whose stored flows stay on the start's "
+            f"side, fewer than {VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or ending past the "
+            f"wall's line: (Z5) {z5}.\n\n"]
 
 
 LEAD_TRIALS_STAGE = "history_lead_trials"  # the large-scale lead test in the trials: its stage

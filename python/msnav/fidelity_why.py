@@ -767,18 +767,93 @@ class SettledDecision:
         return valid, heading
 
 
-class DominantDecision(SettledDecision):
-    """A SettledDecision that gives, at points, which scale its fused decision rests on most:
-    dominant(points) is fuse's dominant scale there (the index into its scales of the valid
-    scale of the largest weight, -1 where none is valid), from the same masked Q values."""
+class MaskedValues(SettledDecision):
+    """A SettledDecision that gives, at points, what its fusion reads there: values(points) is
+    (each scale's Q values at the nearest open map cell before the obstacle mask, scales x N x
+    HEADINGS; the headings the mask leaves open, N x HEADINGS)."""
 
-    def dominant(self, points):
+    def values(self, points):
         ny, nx = self.ms.y.size, self.ms.x.size
         i, j = _cell_index(self.ms, points)
         cells = self.nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
         mask = obstacle_mask(ranges_at(points, self.world, reach=self.d_safe + 1.0), self.d_safe, self.sector,
                              self.sector_rule)
-        return fuse(np.where(mask, np.stack([g[cells] for g in self.grids]), 0.0), self.threshold, self.pairs)[2]
+        return np.stack([g[cells] for g in self.grids]), mask
+
+
+class DominantDecision(MaskedValues):
+    """A SettledDecision that gives, at points, which scale its fused decision rests on most:
+    dominant(points) is fuse's dominant scale there (the index into its scales of the valid
+    scale of the largest weight, -1 where none is valid), from the same masked Q values."""
+
+    def dominant(self, points):
+        q, mask = self.values(points)
+        return fuse(np.where(mask, q, 0.0), self.threshold, self.pairs)[2]
+
+
+def _pair_order(pairs):
+    """The headings in the order the variation pairs them (fuse's): "ccw" 0..7, "as_coded" 0, 7, ..., 1."""
+    return np.arange(HEADINGS) if pairs == "ccw" else (HEADINGS - np.arange(HEADINGS)) % HEADINGS
+
+
+def fusion_weights(q, threshold, pairs):
+    """fuse's weighing of Q values q (scales x N x HEADINGS): (each scale valid, its peak reaching
+    `threshold`; its profile normalised by its peak; its directional variation, 0 where invalid;
+    its weight, that variation over all valid scales' sum), each scales x N (the profile scales x
+    N x HEADINGS)."""
+    q = np.asarray(q, float)
+    peak = q.max(axis=2)
+    ok = peak >= threshold
+    qn = q / (peak[..., None] + 1e-6)
+    variation = np.where(ok, np.abs(np.diff(qn[..., _pair_order(pairs)], axis=2)).sum(axis=2), 0.0)
+    return ok, qn, variation, np.where(ok, variation / (variation.sum(axis=0) + 1e-6), 0.0)
+
+
+def variation_parts(q, mask, threshold, pairs):
+    """The variation test's reading of Q values q (scales x N x HEADINGS, before the obstacle mask)
+    at points whose open headings are `mask` (N x HEADINGS): {"valid": each scale valid as the
+    fusion reads it (masked), "masked": its variation as the fusion reads it, "closed": the part
+    of that from the pairs of neighbouring headings (fuse's pairs) that touch a closed heading,
+    "unmasked valid" and "unmasked": its validity and variation read before the mask, "zero": the
+    part of the latter from the pairs that touch a heading whose Q is 0}, each scales x N, the
+    variations 0 where the scale is invalid."""
+    q = np.asarray(q, float)
+    order = _pair_order(pairs)
+
+    def touching(flags):
+        f = flags[..., order]
+        return f[..., 1:] | f[..., :-1]
+
+    def parts(values, marks):
+        ok, qn, variation, _ = fusion_weights(values, threshold, pairs)
+        steps = np.abs(np.diff(qn[..., order], axis=2))
+        return ok, variation, np.where(ok, np.where(touching(marks), steps, 0.0).sum(axis=2), 0.0)
+
+    ok, masked, closed = parts(np.where(mask, q, 0.0), np.broadcast_to(~mask, q.shape))
+    free, unmasked, zero = parts(q, q == 0)
+    return {"valid": ok, "masked": masked, "closed": closed, "unmasked valid": free, "unmasked": unmasked,
+            "zero": zero}
+
+
+FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again
+
+
+class MaskAfterGrid(PreplayGrid):
+    """The variation test's (m), the mask after the fusion, as one grid a SettledDecision reads as
+    a single scale: at each map cell, `grids`' (PreplayGrids, one per scale) Q values weighed
+    before the obstacle mask (fusion_weights: each scale's validity, normalisation and variation
+    from its unmasked values), their fused profile times FUSED_SCALE, 0 where no scale is valid.
+    The decision then masks that profile and takes its circular mean, as the fusion does: a
+    single scale's weight is 1 wherever its masked profile varies, and scaling changes neither
+    the heading nor, past the threshold, the validity."""
+
+    def __init__(self, grids, threshold, pairs):
+        self.grids, self.threshold, self.pairs = list(grids), threshold, pairs
+        self.open = np.logical_and.reduce([g.open for g in self.grids])
+
+    def __getitem__(self, cells):
+        ok, qn, _, alpha = fusion_weights(np.stack([g[cells] for g in self.grids]), self.threshold, self.pairs)
+        return FUSED_SCALE * (alpha[..., None] * np.where(ok[..., None], qn, 0.0)).sum(axis=0)
 
 
 def static_flow(ms, q, world, params, starts, drive_m, decisions, tail=FLOW_TAIL, perturb=None, explore=None):

@@ -2038,6 +2038,73 @@ class StaticFlow(unittest.TestCase):
         named, _ = decide(points)
         self.assertEqual(list(named), [True, True, True, False])
 
+    def test_the_variation_parts_split_a_scales_variation_at_the_closed_and_the_zero_headings(self):
+        from msnav import fidelity_why as why
+        q = np.array([[[1.0] * 8], [[0.5, 1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0]]])   # 2 scales x 1 point
+        mask = np.ones((1, 8), bool)
+        mask[0, 2] = False                                          # north closed
+        got = why.variation_parts(q, mask, 0.1, "ccw")
+        # flat scale 0: masked [1, 1, 0, 1, ...] varies by 2, all at the pairs (1, 2) and (2, 3);
+        # unmasked it does not vary. Scale 1 masked [.5, 1, 0, 0, ...]: .5 + 1 = 1.5, of which 1
+        # at the closed pairs; unmasked .5 + .5 + .5 = 1.5, of which .5 at the pair (2, 3) touching
+        # the zero at heading 3
+        np.testing.assert_allclose(got["masked"][:, 0], [2.0, 1.5], rtol=1e-5)
+        np.testing.assert_allclose(got["closed"][:, 0], [2.0, 1.0], rtol=1e-5)
+        np.testing.assert_allclose(got["unmasked"][:, 0], [0.0, 1.5], rtol=1e-5)
+        np.testing.assert_allclose(got["zero"][:, 0], [0.0, 0.5], rtol=1e-5)
+        np.testing.assert_array_equal(got["valid"][:, 0], [True, True])
+        # the mask hands the flat scale the weight: 2 against 1.5 masked, 0 against 1.5 before it
+        self.assertEqual(why.fuse(np.where(mask, q, 0.0), 0.1, "ccw")[2][0], 0)
+        self.assertEqual(why.fuse(q, 0.1, "ccw")[2][0], 1)
+        # a scale whose peak is below the threshold is invalid, its variation 0
+        low = why.variation_parts(0.05 * q, mask, 0.1, "ccw")
+        self.assertFalse(low["valid"].any())
+        np.testing.assert_array_equal(low["masked"], 0.0)
+
+    def test_the_mask_after_the_fusion_weighs_the_scales_before_masking(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-10.0, 10.01, 0.5)
+        ms = SimpleNamespace(x=grid, y=grid)
+        flat, peaked = np.ones((grid.size ** 2, 8)), np.zeros((grid.size ** 2, 8))
+        peaked[:, [2, 3]] = 1.0                                      # north and north-west
+        net = SimpleNamespace(adjacency_a=np.zeros((1, 1)), adjacency_b=np.zeros((1, 1)), reward=np.zeros(1))
+        grids = [why.PreplayGrid(np.zeros((1, grid.size, grid.size)), net, 1e-3, 1.0) for _ in range(2)]
+        for g, q in zip(grids, (flat, peaked)):
+            g.q[:], g.known[:] = q, True                             # the Q values, already known
+        after = why.MaskAfterGrid(grids, 0.1, "ccw")
+        # before the mask the flat scale does not vary, so the fused profile is the peaked one's
+        np.testing.assert_allclose(after[[0]][0] / why.FUSED_SCALE, [0, 0, 1, 1, 0, 0, 0, 0], atol=1e-5)
+        world = StaticFlow.world(walls=((0.0, 8.0, 1.0, 0.4, 0.0),))
+        params = dict(obstacle_sector="centred", obstacle_sector_deg=45.0, d_safe=1.0, validity_threshold=0.1)
+        points = np.array([[0.0, 0.0], [0.0, 7.0]])
+        # in the open: between north and north-west, 112.5 deg, as the agent's fusion
+        named, heading = why.SettledDecision(ms, after, world, params)(points)
+        self.assertEqual(list(named), [True, False])
+        self.assertAlmostEqual(np.degrees(heading[0]), 112.5)
+        # under the wall box the mask closes north-east, north and north-west (the wall's face
+        # 0.8 m north, 0.87 m at 67.5 deg): the agent's masked fusion still leads, by the flat
+        # scale, south; after the fusion nothing is left open of the peaked profile
+        named, heading = why.SettledDecision(ms, grids, world, params)(points)
+        self.assertEqual(list(named), [True, True])
+        self.assertAlmostEqual(np.degrees(heading[1]) % 360, 270.0, places=4)
+
+    def test_the_variation_verdict_counts_the_mappings_and_the_staying_flows(self):
+        from msnav import fidelity_report as fr
+
+        def reading(large_m, large, medium, closed):
+            return {"dominant (m)": {"large": large_m}, "large": {"unmasked": large, "closed": closed},
+                    "medium": {"unmasked": medium}}
+        # three mappings: the large scale leads two of them under (m) and varies more before the
+        # mask at two (one medium reading missing); closed parts .2, .4, .9: median .4
+        parts = [reading(0.8, 1.2, 0.6, 0.2), reading(0.5, 1.0, float("nan"), 0.4), reading(0.3, 0.9, 0.4, 0.9)]
+        totals = {(12, "stay", "(m)"): (3, 40, 100)}                # 40 of 100 past the wall: fewer than half
+        self.assertEqual(fr.variation_verdict(totals, parts), [True, True, True, True])
+        parts[1]["dominant (m)"]["large"], parts[2]["large"]["unmasked"] = 0.4, 0.1   # one mapping led, one larger
+        totals[(12, "stay", "(m)")] = (3, 50, 100)                  # half: (Z5) fails
+        self.assertEqual(fr.variation_verdict(totals, parts), [False, False, True, False])
+        self.assertEqual(fr.variation_verdict({}, []), [None, None, None, None])
+
     def test_the_start_side_lead_counts_the_led_steps_on_the_start_side(self):
         import contextlib
         from types import SimpleNamespace
