@@ -1675,8 +1675,8 @@ def why_section(root, results):
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
-                lead_trials_test, variation_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
-                reversals_section, reversal_decisions_section)
+                lead_trials_test, variation_test, preplay_reach_test, last_commit_12h_worlds, first_turn_section,
+                near_goal_section, reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7880,6 +7880,90 @@ def variation_test(results):
             f"closed heading: (Z4) {z4}; (Z5) under (m), at the 12 h mappings whose stored flows stay on the start's "
             f"side, fewer than {VALIDITY_LEAVE_AT_LEAST:.0%} of their flows reaching the goal or ending past the "
             f"wall's line: (Z5) {z5}.\n\n"]
+
+
+@disk_cached
+def _reach_parts(path, nets_path):
+    """{(variant, seed): {"distance": the medium scale's median reach, "points": how many points the
+    map variations are read at, scale: {"reach": its median reach (fidelity_why.preplay_reach) over
+    the points where it is valid before the mask and the headings with a prediction, "common" and
+    "own": its map's median variation (fidelity_why.map_variation) read at "distance" and at its own
+    median reach}}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, at the variation test's points
+    (decision_field's lattice on the start's side), the map variations over those where the medium and
+    large scales are both valid before the mask and every reading lies on the map."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
+            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            points = why.decision_field(ms, grids, world, p)[0]
+            points = points[why.on_start_side(points, world)]
+            decide = why.MaskedValues(ms, grids, world, p)
+            q, cells = decide.values(points)[0], decide.cells(points)
+            valid = dict(zip(fused, q.max(axis=2) >= decide.threshold))
+            reach = {k: why.finite_median(why.preplay_reach(ms, ms.place_rates(k), scales[k], points[valid[k]],
+                                                            cells[valid[k]])) for k in fused}
+            both = points[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+            read = {(k, name): why.map_variation(ms, ms.reward(k), both, d, decide.pairs)
+                    for k in (MEDIUM_SCALE, LEAD_SCALE) for name, d in (("common", reach[MEDIUM_SCALE]),
+                                                                        ("own", reach[k]))}
+            whole = np.logical_and.reduce([np.isfinite(x) for x in read.values()])
+            here = out[(variant, seed)] = {"distance": reach[MEDIUM_SCALE], "points": int(whole.sum())}
+            for k in fused:
+                here[k] = {"reach": reach[k], **{name: float(np.median(read[(k, name)][whole])) if whole.any()
+                                                 else float("nan") for name in ("common", "own")
+                                                 if (k, name) in read}}
+    return out
+
+
+def preplay_reach_verdict(parts):
+    """(Z6)-(Z8) of the preplay-reach test from parts [each 12 h mapping's _reach_parts reading], each
+    None without a mapping: the large scale's reach larger than the medium's at every mapping, its map's
+    variation at the common distance no larger at most of them, at its own reach larger at most."""
+    if not parts:
+        return [None, None, None]
+    most = lambda flags: sum(flags) > len(parts) / 2  # noqa: E731
+    return [all(x[LEAD_SCALE]["reach"] > x[MEDIUM_SCALE]["reach"] for x in parts),
+            most(x[LEAD_SCALE]["common"] <= x[MEDIUM_SCALE]["common"] for x in parts),
+            most(x[LEAD_SCALE]["own"] > x[MEDIUM_SCALE]["own"] for x in parts)]
+
+
+def preplay_reach_test(results):
+    """The preplay-reach test (the 12 h mappings of the curve flows and of the seed replication's stages):
+    how far ahead each scale's preplay reads on the start's side, and how much the medium and large
+    scales' maps vary over the headings read at one distance ahead and at each one's own reach."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _reach_parts)[0]
+    scales = [k for k in ("small", MEDIUM_SCALE, LEAD_SCALE) if k in mappings[0][4]] if mappings else []
+    rows = [[str(seed), group] + [f"{by[k]['reach']:.1f}" for k in scales] + [f"{by['distance']:.1f}"] +
+            [f"{by[k][name]:.2f}" for name in ("common", "own") for k in (MEDIUM_SCALE, LEAD_SCALE)] +
+            [str(by["points"])] for seed, _, _, group, by in mappings]
+    z6, z7, z8 = (_verdict(v) for v in preplay_reach_verdict([by for *_, by in mappings]))
+    columns = ([f"{k} reach (m)" for k in scales] + ["distance (m)"] +
+               [f"{k} map variation at {where}" for where in ("the distance", "its own reach")
+                for k in (MEDIUM_SCALE, LEAD_SCALE)] + ["points"])
+    return ["#### The preplay-reach test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the 12 h mappings, read at the variation test's points on the start's side. "
+            "Each mapping: its group (the validity test's); each scale's median reach, the distance from a point "
+            "to the centre of a heading's stored-preplay prediction (its rates over the cells' places, each "
+            "cell's place its map cell of largest rate), over the points where the scale is valid before the "
+            "mask and the headings with a prediction; the distance the maps are read at, the medium scale's "
+            "median reach; the medium and large scales' maps (each its reward-cell rate over the map grid) read "
+            "that distance ahead along the eight headings, and then each at its own median reach, each profile "
+            "normalised by its largest value, as the median of its directional variation (as the fusion reads a "
+            "profile) over the points where the two scales are both valid before the mask and every reading "
+            "lies on the map; and how many points those are.\n\n",
+            _table(["seed", "flows"] + columns, rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the preplay-reach test\"), written before the computation: "
+            f"(Z6) the large scale's median reach larger than the medium scale's at every 12 h mapping: (Z6) {z6}; "
+            "(Z7) read at the same distance ahead, the large scale's map varying no more than the medium scale's "
+            f"at most of them: (Z7) {z7}; (Z8) read at each scale's own reach, the large scale's map varying more "
+            f"than the medium scale's at most of them: (Z8) {z8}.\n\n"]
 
 
 LEAD_TRIALS_STAGE = "history_lead_trials"  # the large-scale lead test in the trials: its stage

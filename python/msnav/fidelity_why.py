@@ -772,10 +772,14 @@ class MaskedValues(SettledDecision):
     (each scale's Q values at the nearest open map cell before the obstacle mask, scales x N x
     HEADINGS; the headings the mask leaves open, N x HEADINGS)."""
 
-    def values(self, points):
+    def cells(self, points):
+        """The nearest open map cell of each point (N), whose Q values the decision reads."""
         ny, nx = self.ms.y.size, self.ms.x.size
         i, j = _cell_index(self.ms, points)
-        cells = self.nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
+        return self.nearest_open[np.clip(i, 0, ny - 1) * nx + np.clip(j, 0, nx - 1)]
+
+    def values(self, points):
+        cells = self.cells(points)
         mask = obstacle_mask(ranges_at(points, self.world, reach=self.d_safe + 1.0), self.d_safe, self.sector,
                              self.sector_rule)
         return np.stack([g[cells] for g in self.grids]), mask
@@ -833,6 +837,37 @@ def variation_parts(q, mask, threshold, pairs):
     free, unmasked, zero = parts(q, q == 0)
     return {"valid": ok, "masked": masked, "closed": closed, "unmasked valid": free, "unmasked": unmasked,
             "zero": zero}
+
+
+def preplay_reach(ms, rates, net, points, cells):
+    """The preplay-reach test's reach: at each of `points` (N x 2), read at its map cell `cells` (N), the
+    distance (m) from the point to the centre of each basis heading's stored-preplay prediction
+    (preplay_q's u, from the settled rates `rates`, n_place x ny x nx, through `net`'s adjacency):
+    the prediction's rates over the cells' places (_places: each cell's map cell of largest rate).
+    N x HEADINGS, NaN where a heading predicts nothing."""
+    from .networks import BASIS_COS, BASIS_SIN
+    place = _places(ms, rates)[0]
+    v = np.asarray(rates, float).reshape(len(rates), -1)[:, cells]
+    a, b = net.adjacency_a.astype(float) @ v, net.adjacency_b.astype(float) @ v
+    points = np.asarray(points, float)[:, :2]
+    out = np.full((len(cells), HEADINGS), np.nan)
+    for k in range(HEADINGS):
+        u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v))
+        total = u.sum(axis=0)
+        some = total > 0
+        out[some, k] = np.hypot(*((u[:, some].T @ place) / total[some, None] - points[some]).T)
+    return out
+
+
+def map_variation(ms, reward, points, ahead, pairs):
+    """The preplay-reach test's map variation: a scale's map `reward` (ny x nx) read `ahead` m from each of
+    `points` (N x 2) along each basis heading (maps_ahead), normalised by its largest value there,
+    and its directional variation as the fusion reads a profile (fusion_weights, every profile
+    valid). N, NaN where a reading lies off the grid or inside an obstacle."""
+    m = maps_ahead(ms, reward, points, ahead)
+    whole = np.isfinite(m).all(axis=1)
+    variation = fusion_weights(np.where(whole[:, None], m, 0.0)[None], -np.inf, pairs)[2][0]
+    return np.where(whole, variation, np.nan)
 
 
 FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again

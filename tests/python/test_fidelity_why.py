@@ -2105,6 +2105,40 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.variation_verdict(totals, parts), [False, False, True, False])
         self.assertEqual(fr.variation_verdict({}, []), [None, None, None, None])
 
+    def test_the_preplay_reach_is_the_distance_to_the_predictions_centre(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-2.0, 2.01, 1.0)
+        ms = SimpleNamespace(x=grid, y=grid)
+        rates = np.full((3, 5, 5), 0.05)
+        rates[0, 2, 2], rates[1, 2, 4], rates[2, 4, 2] = 1.0, 1.0, 1.0   # places (0, 0), (2, 0), (0, 2)
+        rates[1:, 2, 2] = 0.2                                             # cells 1 and 2 at 0.2 at the origin
+        a, b = np.zeros((3, 3)), np.zeros((3, 3))
+        a[1, 0], b[2, 0] = 2.0, 1.6          # cell 0 predicts cell 1 eastwards, cell 2 northwards
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b)
+        got = why.preplay_reach(ms, rates, net, np.array([[0.0, 0.0]]), np.array([2 * 5 + 2]))[0]
+        # east: u = tanh(max(0, (0, 2, 0) - (1, .2, .2))) is cell 1 alone, 2 m off; west and south
+        # predict nothing; north-east: cells 1 and 2 at tanh(1.414 - .2) and tanh(1.131 - .2)
+        u1, u2 = np.tanh(2 * np.sqrt(0.5) - 0.2), np.tanh(1.6 * np.sqrt(0.5) - 0.2)
+        self.assertAlmostEqual(got[0], 2.0)
+        self.assertAlmostEqual(got[1], np.hypot(2 * u1, 2 * u2) / (u1 + u2))
+        self.assertTrue(np.isnan(got[[4, 5, 6]]).all())
+        self.assertAlmostEqual(got[2], 2.0)                 # north: cell 2 alone
+
+    def test_the_map_variation_reads_the_map_ahead_along_the_headings(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        grid = np.arange(-2.0, 2.01, 1.0)
+        ms = SimpleNamespace(x=grid, y=grid)
+        reward = np.tile(grid + 3.0, (5, 1))                 # x + 3: rising eastwards
+        # 1 m ahead, the nearest cells read E 4, NE 4, N 3, NW 2, W 2, SW 2, S 3, SE 4; normalised by
+        # 4, the neighbouring pairs differ by 0, .25, .25, 0, 0, .25, .25
+        got = why.map_variation(ms, reward, np.array([[0.0, 0.0], [2.0, 0.0]]), 1.0, "ccw")
+        self.assertAlmostEqual(got[0], 1.0, places=5)
+        self.assertTrue(np.isnan(got[1]))                    # east of (2, 0) lies off the grid
+        reward[2, 3] = np.nan                                # inside an obstacle: no reading
+        self.assertTrue(np.isnan(why.map_variation(ms, reward, np.array([[0.0, 0.0]]), 1.0, "ccw")[0]))
+
     def test_the_start_side_lead_counts_the_led_steps_on_the_start_side(self):
         import contextlib
         from types import SimpleNamespace
