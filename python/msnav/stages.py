@@ -248,6 +248,11 @@ CURVE_FLOW_CROSSING_SEEDS = list(range(13, 19))
 # pairs test's fusion without the large scale (docs/fidelity-why.md).
 LEAD_TRIAL_SEEDS = list(range(1, 19))
 LEAD_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies": ["multiscale", SMALL_MEDIUM]}, None)}
+# The lead across the worlds: the curve's 3 h and 12 h mappings in every world, the multiscale
+# agent's 20 trials with their paths, for the scale that leads each step, at the root seeds of
+# the 12 h mapping in every world (docs/fidelity-why.md).
+WORLD_LEAD_SEEDS = [1, 2, 3]
+WORLD_LEADS = {"path_efficiency": ({"strategies": ["multiscale"], **FULL["path_efficiency"]}, None)}
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -513,6 +518,11 @@ STAGES = {
                                  label="full mapping of 3 and 12 h per phase, Env 4, the last commit's multiscale "
                                        "and small-and-medium agents' trial 0 with decisions, at root seeds 1-18 (the "
                                        "large-scale lead test in the trials, no source but 3 h)"),
+    "history_world_leads": Stage(WORLD_LEADS, 0, "last_commit_curve_ends", seeds=WORLD_LEAD_SEEDS, name="final",
+                                 study="history", paths=True, tracked=False,
+                                 label="full size, mapping of 3 and 12 h per phase, every world, the last commit's "
+                                       "multiscale agent with paths, first attempts, at root seeds 1-3 (the lead "
+                                       "across the worlds, no source but 3 h)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -758,6 +758,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_crossings.h5",
                               "history/exp1_history_curve_flows_crossings_networks.h5",
                               "history/exp1_history_lead_trials.h5",
+                              "history/exp1_history_world_leads.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -780,6 +781,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_crossings.h5",
                               "history/exp1_history_curve_flows_crossings_networks.h5",
                               "history/exp1_history_lead_trials.h5",
+                              "history/exp1_history_world_leads.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -802,6 +804,7 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_curve_flows_crossings.h5`, "
                           "`history/exp1_history_curve_flows_crossings_networks.h5`, "
                           "`history/exp1_history_lead_trials.h5`, "
+                          "`history/exp1_history_world_leads.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
@@ -809,8 +812,9 @@ class StudyFiles(unittest.TestCase):
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
                           "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
                           "`--stage history_curve_flows_more`, `--stage history_curve_flows_crossings`, "
-                          "`--stage history_lead_trials`, `--stage overlap_cut`, "
-                          "`--stage overlap_cut_maps`, `--stage overlap_cut_sized` and `--stage overlap_cut_sized_maps` "
+                          "`--stage history_lead_trials`, `--stage history_world_leads`, "
+                          "`--stage overlap_cut`, `--stage overlap_cut_maps`, `--stage overlap_cut_sized` and "
+                          "`--stage overlap_cut_sized_maps` "
                           "make them again", text)
             self.assertIn("(they hold maps, every trial's path or the mappings' networks)", text)
             self.assertIn("scripts/fidelity --stage why", text)
@@ -3728,6 +3732,19 @@ class CurveFlows(unittest.TestCase):
         self.assertEqual(sizes["strategies"], ["multiscale", stages.SMALL_MEDIUM])
         self.assertEqual((sizes["trials"], maps), (1, None))
         self.assertIn(("history/exp1_history_lead_trials.h5", "history_lead_trials"), stages.untracked_files())
+
+    def test_the_world_leads_stage_runs_the_multiscale_agent_in_every_world_at_the_12h_worlds_seeds(self):
+        fid = load_fidelity_script()
+        st, lead = fid.STAGES["history_world_leads"], fid.STAGES["history_lead_trials"]
+        self.assertEqual(st.seeds, [1, 2, 3])                   # the 12 h mapping in every world's seeds
+        self.assertEqual((st.variants, st.name, st.study, st.paths, st.decisions), (lead.variants, lead.name,
+                                                                                  lead.study, True, False))
+        sizes, maps = st.sizes["path_efficiency"]
+        self.assertEqual((sizes["strategies"], sizes["trials"], maps), (["multiscale"], 20, None))
+        self.assertNotIn("worlds", sizes)                          # the paper's four
+        names = lambda stage: {v["name"] for v in fid.stage_variants("path_efficiency", stage)}  # noqa: E731
+        self.assertTrue(names("history_last_commit_12h_worlds") <= names("history_world_leads"))
+        self.assertIn(("history/exp1_history_world_leads.h5", "history_world_leads"), stages.untracked_files())
 
     def test_the_flows_decisions_pool_every_lengths_timed_out_trial_0(self):
         import pandas as pd
