@@ -1675,8 +1675,8 @@ def why_section(root, results):
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
-                lead_trials_test, variation_test, preplay_reach_test, last_commit_12h_worlds, first_turn_section,
-                near_goal_section, reversals_section, reversal_decisions_section)
+                lead_trials_test, variation_test, preplay_reach_test, world_leads_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -7964,6 +7964,73 @@ def preplay_reach_test(results):
             "(Z7) read at the same distance ahead, the large scale's map varying no more than the medium scale's "
             f"at most of them: (Z7) {z7}; (Z8) read at each scale's own reach, the large scale's map varying more "
             f"than the medium scale's at most of them: (Z8) {z8}.\n\n"]
+
+
+WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage
+TWELVE_HOUR_WORLDS_STAGE = "history_last_commit_12h_worlds"  # ... and the stage whose 12 h trials it runs again
+
+
+def _world_leads(path):
+    """{(hours, world, seed): (each scale's share and the exploring share of the multiscale agent's
+    steps over its trials, {scale or "exploring": share}; its mean steps; its time-outs; its trials'
+    steps by trial index)} of the lead across the worlds' file, the trials that did not fail."""
+    hours, out = curve_hours(), {}
+    with load(Path(path)) as res:
+        t = res.trials
+        names = res.scale_names + ["exploring"]
+        for (variant, world, seed), rows in t[(t.strategy == "multiscale") & ~t.failed].groupby(
+                ["variant", "world", "root_seed"]):
+            counts = np.zeros(len(names))
+            for idx in rows.index:
+                dominant = res.trajectory_arrays(idx)[0][1]
+                counts += np.bincount(np.where(dominant < 0, len(names) - 1, dominant), minlength=len(names))
+            out[(hours[variant], world, int(seed))] = (
+                dict(zip(names, counts / max(counts.sum(), 1))), float(rows.steps.mean()), int(rows.timed_out.sum()),
+                dict(zip(rows["index"].astype(int), rows.steps.astype(int))))
+    return out
+
+
+def world_leads_verdict(leads, twelve):
+    """(Z9) and (Z10) of the lead across the worlds from leads (_world_leads') and twelve {(world,
+    seed): {trial index: steps}} of the 12 h mapping in every world's multiscale trials, each None
+    without its rows: the large scale leading more steps than the small and medium scales together
+    everywhere, and every 12 h trial asked taking the same steps in both stages."""
+    z9 = [s["large"] > s["small"] + s["medium"] for s, *_ in leads.values()]
+    same = [steps == twelve[(w, seed)].get(i) for (h, w, seed), (*_, by) in leads.items()
+            if h == 12 and (w, seed) in twelve for i, steps in by.items()]
+    return [all(z9) if z9 else None, all(same) if same else None]
+
+
+def world_leads_test(results):
+    """The lead across the worlds (its stage, beside the 12 h mapping in every world's): which scale
+    leads the multiscale agent's steps in each world, at both mapping lengths and every root seed."""
+    path = merged_file(results / "history", "path_efficiency", WORLD_LEADS_STAGE)
+    if path is None:
+        return []
+    leads = _world_leads(path)
+    other, twelve = merged_file(results / "history", "path_efficiency", TWELVE_HOUR_WORLDS_STAGE), {}
+    if other is not None:
+        with load(other) as res:
+            t = res.trials
+            for (w, seed), rows in t[(t.strategy == "multiscale") & (t.variant.map(curve_hours()) == 12)].groupby(
+                    ["world", "root_seed"]):
+                twelve[(w, int(seed))] = dict(zip(rows["index"].astype(int), rows.steps.astype(int)))
+    scales = ("small", MEDIUM_SCALE, LEAD_SCALE, "exploring")
+    rows = [[f"{h:g} h", w, str(seed), f"{mean:.0f}", str(out), f"{paper.PATH_EFFICIENCY[w]['multiscale']:g}"] +
+            [f"{shares[k]:.0%}" for k in scales] for (h, w, seed), (shares, mean, out, _) in sorted(leads.items())]
+    z9, z10 = (_verdict(v) for v in world_leads_verdict(leads, twelve))
+    return ["#### The lead across the worlds\n\n",
+            f"From `scripts/fidelity --stage {WORLD_LEADS_STAGE}`: the last commit's profile mapped for 3 h and for 12 "
+            "h per phase in every world, the multiscale agent's 20 trials, first attempts. Each mapping length, world "
+            "and root seed: the agent's mean steps, its time-outs and the paper's multiscale mean, then the share of "
+            "all its steps, pooled over the trials, that each scale led (the step's dominant scale) and the share "
+            "exploring.\n\n",
+            _table(["mapping", "world", "seed", "mean steps", "timed out", "paper's mean"] +
+                   [f"{k} leads" if k != "exploring" else k for k in scales], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"the lead across the worlds\"), written before the run: (Z9) "
+            "in every world, at every root seed and both lengths, the large scale leading more of the agent's steps "
+            f"than the small and medium scales together: (Z9) {z9}; (Z10) at the 12 h mappings every multiscale "
+            f"trial taking the same steps as in `--stage {TWELVE_HOUR_WORLDS_STAGE}`: (Z10) {z10}.\n\n"]
 
 
 LEAD_TRIALS_STAGE = "history_lead_trials"  # the large-scale lead test in the trials: its stage

@@ -2143,6 +2143,42 @@ class StaticFlow(unittest.TestCase):
         reward[2, 3] = np.nan                                # inside an obstacle: no reading
         self.assertTrue(np.isnan(why.map_variation(ms, reward, np.array([[0.0, 0.0]]), 1.0, "ccw")[0]))
 
+    def test_the_world_leads_verdict_compares_the_large_lead_and_the_12h_trials(self):
+        from msnav import fidelity_report as fr
+        led = {"small": 0.1, "medium": 0.2, "large": 0.6, "exploring": 0.1}
+        leads = {(3, "env1_open", 1): (led, 240.0, 0, {0: 240}),
+                 (12, "env1_open", 1): (led, 233.0, 0, {0: 233, 1: 250})}
+        twelve = {("env1_open", 1): {0: 233, 1: 250}, ("env2_one_obstacle", 1): {0: 999}}
+        self.assertEqual(fr.world_leads_verdict(leads, twelve), [True, True])
+        # the large scale at .3 of the steps against .1 + .2: not more; one 12 h trial took other steps
+        leads[(3, "env1_open", 1)] = ({**led, "large": 0.3}, 240.0, 0, {0: 240})
+        twelve[("env1_open", 1)][1] = 251
+        self.assertEqual(fr.world_leads_verdict(leads, twelve), [False, False])
+        self.assertEqual(fr.world_leads_verdict({}, {}), [None, None])
+
+    def test_the_world_leads_pool_each_worlds_multiscale_steps_by_their_dominant_scale(self):
+        import contextlib
+        from types import SimpleNamespace
+        from unittest import mock
+        import pandas as pd
+        from msnav import fidelity_report as fr
+        v12 = next(n for n, h in fr.curve_hours().items() if h == 12)
+        trials = pd.DataFrame({"variant": [v12] * 4, "world": ["env1_open"] * 3 + ["env2_one_obstacle"],
+                               "root_seed": [1, 1, 1, 1],
+                               "strategy": ["multiscale", "multiscale", "large", "multiscale"],
+                               "failed": [False, False, False, True], "index": [0, 1, 0, 0],
+                               "steps": [4, 2, 9, 9], "timed_out": [False, True, False, False]})
+        dominant = {0: np.array([2, 2, -1, 1]), 1: np.array([0, 2])}     # row 0: large twice, exploring, medium
+        res = SimpleNamespace(trials=trials, scale_names=["small", "medium", "large"],
+                              trajectory_arrays=lambda idx: ((None, dominant[idx]), None))
+        with mock.patch.object(fr, "load", lambda path: contextlib.nullcontext(res)):
+            got = fr._world_leads("f")
+        # the large agent's row and the failed row left out: env1's two multiscale trials, 6 steps
+        self.assertEqual(list(got), [(12, "env1_open", 1)])
+        shares, mean, out, steps = got[(12, "env1_open", 1)]
+        self.assertEqual(shares, {"small": 1 / 6, "medium": 1 / 6, "large": 3 / 6, "exploring": 1 / 6})
+        self.assertEqual((mean, out, steps), (3.0, 1, {0: 4, 1: 2}))
+
     def test_the_start_side_lead_counts_the_led_steps_on_the_start_side(self):
         import contextlib
         from types import SimpleNamespace
