@@ -7752,6 +7752,22 @@ def large_reading_test(results):
             f"at the large scale that p at least {READING_P_AT_LEAST:g}: (B1) {_verdict(held)}.\n\n"]
 
 
+def _stored_start_side(path, nets_path):
+    """Each NEAR_FLOW_HOURS mapping of a curve-flow stage (its file and networks), every scale's
+    stored networks fused, read at the points of decision_field's lattice on the start's side
+    (on_start_side): (variant, seed, its map set, its network's scales, the fused scales, the
+    points, fidelity_why.MaskedValues of the stored networks' PreplayGrids)."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
+            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            points = why.decision_field(ms, grids, world, p)[0]
+            yield (variant, seed, ms, scales, fused, points[why.on_start_side(points, world)],
+                   why.MaskedValues(ms, grids, world, p))
+
+
 @disk_cached
 def _variation_parts(path, nets_path):
     """{(variant, seed): {"closed points": the share of the start's side's points where the obstacle
@@ -7763,28 +7779,21 @@ def _variation_parts(path, nets_path):
     NEAR_FLOW_HOURS mappings, every scale's stored networks fused, at the points of decision_field's
     lattice on the start's side (on_start_side)."""
     from . import fidelity_why as why
-    from .networks import load_networks
     out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
-            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
-            points = why.decision_field(ms, grids, world, p)[0]
-            decide = why.MaskedValues(ms, grids, world, p)
-            q, mask = decide.values(points[why.on_start_side(points, world)])
-            parts = why.variation_parts(q, mask, decide.threshold, decide.pairs)
-            both = parts["unmasked valid"][[fused.index(k) for k in (MEDIUM_SCALE, LEAD_SCALE)]].all(axis=0)
-            here = out[(variant, seed)] = {"closed points": float(np.mean(~mask.all(axis=1)))}
-            for name, values in (("dominant", np.where(mask, q, 0.0)), ("dominant (m)", q)):
-                dominant = why.fuse(values, decide.threshold, decide.pairs)[2]
-                here[name] = {**{k: float(np.mean(dominant == i)) for i, k in enumerate(fused)},
-                              "none": float(np.mean(dominant < 0))}
-            for i, k in enumerate(fused):
-                valid = parts["valid"][i]
-                here[k] = {"valid": float(np.mean(valid)),
-                           "closed": float(parts["closed"][i].sum() / max(parts["masked"][i].sum(), 1e-12)),
-                           "zero": float(parts["zero"][i].sum() / max(parts["unmasked"][i].sum(), 1e-12)),
-                           "unmasked": float(np.median(parts["unmasked"][i][both])) if both.any() else float("nan")}
+    for variant, seed, _, _, fused, points, decide in _stored_start_side(path, nets_path):
+        q, mask = decide.values(points)
+        parts = why.variation_parts(q, mask, decide.threshold, decide.pairs)
+        both = parts["unmasked valid"][[fused.index(k) for k in (MEDIUM_SCALE, LEAD_SCALE)]].all(axis=0)
+        here = out[(variant, seed)] = {"closed points": float(np.mean(~mask.all(axis=1)))}
+        for name, values in (("dominant", np.where(mask, q, 0.0)), ("dominant (m)", q)):
+            dominant = why.fuse(values, decide.threshold, decide.pairs)[2]
+            here[name] = {**{k: float(np.mean(dominant == i)) for i, k in enumerate(fused)},
+                          "none": float(np.mean(dominant < 0))}
+        for i, k in enumerate(fused):
+            here[k] = {"valid": float(np.mean(parts["valid"][i])),
+                       "closed": float(parts["closed"][i].sum() / max(parts["masked"][i].sum(), 1e-12)),
+                       "zero": float(parts["zero"][i].sum() / max(parts["unmasked"][i].sum(), 1e-12)),
+                       "unmasked": float(np.median(parts["unmasked"][i][both])) if both.any() else float("nan")}
     return out
 
 
@@ -7892,29 +7901,20 @@ def _reach_parts(path, nets_path):
     (decision_field's lattice on the start's side), the map variations over those where the medium and
     large scales are both valid before the mask and every reading lies on the map."""
     from . import fidelity_why as why
-    from .networks import load_networks
     out = {}
-    with load(Path(path)) as res, load_networks(nets_path) as nets:
-        world = res.world_data[FLOW_WORLD]
-        for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
-            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
-            points = why.decision_field(ms, grids, world, p)[0]
-            points = points[why.on_start_side(points, world)]
-            decide = why.MaskedValues(ms, grids, world, p)
-            q, cells = decide.values(points)[0], decide.cells(points)
-            valid = dict(zip(fused, q.max(axis=2) >= decide.threshold))
-            reach = {k: why.finite_median(why.preplay_reach(ms, ms.place_rates(k), scales[k], points[valid[k]],
-                                                            cells[valid[k]])) for k in fused}
-            both = points[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
-            read = {(k, name): why.map_variation(ms, ms.reward(k), both, d, decide.pairs)
-                    for k in (MEDIUM_SCALE, LEAD_SCALE) for name, d in (("common", reach[MEDIUM_SCALE]),
-                                                                        ("own", reach[k]))}
-            whole = np.logical_and.reduce([np.isfinite(x) for x in read.values()])
-            here = out[(variant, seed)] = {"distance": reach[MEDIUM_SCALE], "points": int(whole.sum())}
-            for k in fused:
-                here[k] = {"reach": reach[k], **{name: float(np.median(read[(k, name)][whole])) if whole.any()
-                                                 else float("nan") for name in ("common", "own")
-                                                 if (k, name) in read}}
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        q, cells = decide.values(points)[0], decide.cells(points)
+        valid = dict(zip(fused, q.max(axis=2) >= decide.threshold))
+        reach = {k: why.finite_median(why.preplay_reach(ms, ms.place_rates(k), scales[k], points[valid[k]],
+                                                        cells[valid[k]])) for k in fused}
+        both = points[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+        read = {(k, name): why.map_variation(ms, ms.reward(k), both, d, decide.pairs)
+                for k in (MEDIUM_SCALE, LEAD_SCALE) for name, d in (("common", reach[MEDIUM_SCALE]), ("own", reach[k]))}
+        whole = np.logical_and.reduce([np.isfinite(x) for x in read.values()])
+        here = out[(variant, seed)] = {"distance": reach[MEDIUM_SCALE], "points": int(whole.sum())}
+        for k in fused:
+            here[k] = {"reach": reach[k], **{name: float(np.median(read[(k, name)][whole])) if whole.any()
+                                             else float("nan") for name in ("common", "own") if (k, name) in read}}
     return out
 
 
