@@ -7859,6 +7859,17 @@ def variation_test(results):
                     [f"{x[LEAD_SCALE][part]:.2f}" for part in ("closed", "zero")] +
                     [f"{x['dominant'][LEAD_SCALE]:.2f} ({x['dominant (m)'][LEAD_SCALE]:.2f})"])
     z2, z3, z4, z5 = (_verdict(v) for v in variation_verdict(totals, twelve))
+    three = [parts[key] for _, h, _, key, _ in found if h == 3]
+    led = variation_verdict({}, three)[:2]
+    z11 = _verdict(None if None in led else all(led))
+    lengths = [[f"{h:g} h", str(len(by)),
+                f"{sum(x[LEAD_SCALE]['unmasked'] > x[MEDIUM_SCALE]['unmasked'] for x in by)} of {len(by)}",
+                f"{sum(x['dominant (m)'][LEAD_SCALE] >= LARGE_DOMINANT_AT_LEAST for x in by)} of {len(by)}"] +
+               [f"{np.nanmedian([x[k]['unmasked'] for x in by]):.2f}" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
+               [f"{np.median([x[LEAD_SCALE]['closed'] for x in by]):.2f}",
+                f"{np.median([x['dominant'][LEAD_SCALE] for x in by]):.2f} "
+                f"({np.median([x['dominant (m)'][LEAD_SCALE] for x in by]):.2f})"]
+               for h, by in ((12, twelve), (3, three)) if by]
     columns = (["stored flows", "(m) flows", "points with a closed heading"] + [f"{k} valid" for k in scales] +
                [f"{k} variation before the mask" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
                [f"{LEAD_SCALE} variation: part at a closed heading", f"{LEAD_SCALE} variation: part at a zero Q",
@@ -7881,6 +7892,19 @@ def variation_test(results):
             _table(["seed", "flows"] + columns, rows), "\n",
             "Each length and group, over its mappings:\n\n",
             _table(["mapping", "flows"] + ["stored flows", "(m) flows"], _group_sums(totals, names)), "\n",
+            "Each length, over its mappings: how many; at how many the large scale's median variation before the "
+            f"mask is larger than the medium scale's, and at how many under (m) it is the dominant scale over at least "
+            f"{LARGE_DOMINANT_AT_LEAST:.0%} of the points; the medians over the mappings of the medium and large "
+            "scales' variations before the mask, of the large scale's part at a closed heading, and of its dominant "
+            "share as the agent fuses and in brackets under (m).\n\n",
+            _table(["mapping", "mappings", "large varies more", "large leads under (m)",
+                    f"{MEDIUM_SCALE} variation before the mask", f"{LEAD_SCALE} variation before the mask",
+                    f"{LEAD_SCALE} variation: part at a closed heading", f"{LEAD_SCALE} dominant ((m))"],
+                   lengths), "\n",
+            "The prediction of docs/fidelity-why.md (\"the variation and preplay-reach tests at 3 h\"), written "
+            "before the computation: (Z11) at most of the 3 h mappings the large scale's median variation before the "
+            "mask larger than the medium scale's, and under (m) the large scale the dominant scale over at least "
+            f"{LARGE_DOMINANT_AT_LEAST:.0%} of the start's side's points: (Z11) {z11}.\n\n",
             "The predictions of docs/fidelity-why.md (\"the variation test\"), written before the computation: "
             f"(Z2) under (m) the large scale the dominant scale over at least {LARGE_DOMINANT_AT_LEAST:.0%} of the "
             f"start's side's points at most of the 12 h mappings: (Z2) {z2}; (Z3) at most of them the large scale's "
@@ -7943,6 +7967,15 @@ def preplay_reach_test(results):
             [f"{by[k][name]:.2f}" for name in ("common", "own") for k in (MEDIUM_SCALE, LEAD_SCALE)] +
             [str(by["points"])] for seed, _, _, group, by in mappings]
     z6, z7, z8 = (_verdict(v) for v in preplay_reach_verdict([by for *_, by in mappings]))
+    hours = curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _reach_parts(path, nets).items() if hours[variant] == 3]
+    more = [x[LEAD_SCALE]["common"] > x[MEDIUM_SCALE]["common"] for x in three]
+    z12 = _verdict(sum(more) > len(three) / 2 if three else None)
+    lengths = [[f"{h:g} h", str(len(by))] + [f"{np.nanmedian([x[k]['reach'] for x in by]):.1f}" for k in scales] +
+               [f"{np.nanmedian([x[k]['common'] for x in by]):.2f}" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
+               [f"{sum(x[LEAD_SCALE][name] > x[MEDIUM_SCALE][name] for x in by)} of {len(by)}"
+                for name in ("common", "own")]
+               for h, by in ((12, [by for *_, by in mappings]), (3, three)) if by]
     columns = ([f"{k} reach (m)" for k in scales] + ["distance (m)"] +
                [f"{k} map variation at {where}" for where in ("the distance", "its own reach")
                 for k in (MEDIUM_SCALE, LEAD_SCALE)] + ["points"])
@@ -7959,6 +7992,15 @@ def preplay_reach_test(results):
             "profile) over the points where the two scales are both valid before the mask and every reading "
             "lies on the map; and how many points those are.\n\n",
             _table(["seed", "flows"] + columns, rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings of each scale's reach and of the "
+            "medium and large scales' map variations at the distance; and at how many the large scale's map varies "
+            "more than the medium scale's, at the distance and each at its own reach.\n\n",
+            _table(["mapping", "mappings"] + [f"{k} reach (m)" for k in scales] +
+                   [f"{k} map variation at the distance" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
+                   ["large varies more at the distance", "large varies more at its own reach"], lengths), "\n",
+            "The prediction of docs/fidelity-why.md (\"the variation and preplay-reach tests at 3 h\"), written "
+            "before the computation: (Z12) at most of the 3 h mappings, read at the same distance ahead, the large "
+            f"scale's map varying more over the headings than the medium scale's: (Z12) {z12}.\n\n",
             "The predictions of docs/fidelity-why.md (\"the preplay-reach test\"), written before the computation: "
             f"(Z6) the large scale's median reach larger than the medium scale's at every 12 h mapping: (Z6) {z6}; "
             "(Z7) read at the same distance ahead, the large scale's map varying no more than the medium scale's "
