@@ -7324,6 +7324,12 @@ def _grouped_stage_counts(results, names, altered):
     return (*_grouped_flow_counts(files, names, altered), files) if len(files) >= 2 else None
 
 
+def _named_flows(name, flows):
+    """An `altered` for _grouped_stage_counts of one set of flows: (path, nets) -> {(variant, seed):
+    {name: flows(path, nets)'s flows of it}}."""
+    return lambda path, nets: {key: {name: fl} for key, fl in flows(path, nets).items()}
+
+
 def _group_sums(totals, names):
     """The rows of a grouped flow test's sums (_grouped_flow_counts' totals): each length and
     group, each of `names`' counts."""
@@ -7609,8 +7615,7 @@ def lead_test(results):
     replication's stages): the static flows fused without the large scale, and the large
     scale's lead at the steps each trial 0 spent on the start's side."""
     names = ("stored", "without large")
-    got = _grouped_stage_counts(results, names, lambda path, nets: {key: {"without large": fl} for key, fl in
-                                                                    _without_lead_flows(path, nets).items()})
+    got = _grouped_stage_counts(results, names, _named_flows("without large", _without_lead_flows))
     if got is None:
         return []
     totals, found, files = got
@@ -7840,8 +7845,7 @@ def variation_test(results):
     leads with the fusion's weights read before the obstacle mask ((m)), and the static flows
     under (m)."""
     names = ("stored", "(m)")
-    got = _grouped_stage_counts(results, names, lambda path, nets: {key: {"(m)": fl} for key, fl in
-                                                                    _mask_after_flows(path, nets).items()})
+    got = _grouped_stage_counts(results, names, _named_flows("(m)", _mask_after_flows))
     if got is None:
         return []
     totals, found, files = got
@@ -7955,9 +7959,10 @@ def preplay_reach_verdict(parts):
 
 
 def preplay_reach_test(results):
-    """The preplay-reach test (the 12 h mappings of the curve flows and of the seed replication's stages):
-    how far ahead each scale's preplay reads on the start's side, and how much the medium and large
-    scales' maps vary over the headings read at one distance ahead and at each one's own reach."""
+    """The preplay-reach test (the 12 h mappings of the curve flows and of the seed replication's stages,
+    and each length's summary, 3 h too): how far ahead each scale's preplay reads on the start's side,
+    and how much the medium and large scales' maps vary over the headings read at one distance ahead
+    and at each one's own reach."""
     files = _curve_flow_stage_files(results)
     if len(files) < 2:
         return []
