@@ -1675,8 +1675,9 @@ def why_section(root, results):
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
-                lead_trials_test, variation_test, preplay_reach_test, world_leads_test, last_commit_12h_worlds,
-                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, world_leads_test,
+                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                reversal_decisions_section)
     for section in sections:
         parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
     notes = root / "docs" / "fidelity-why.md"
@@ -8011,6 +8012,75 @@ def preplay_reach_test(results):
             "(Z7) read at the same distance ahead, the large scale's map varying no more than the medium scale's "
             f"at most of them: (Z7) {z7}; (Z8) read at each scale's own reach, the large scale's map varying more "
             f"than the medium scale's at most of them: (Z8) {z8}.\n\n"]
+
+
+@disk_cached
+def _profile_shapes(path, nets_path):
+    """{(variant, seed): {"points": how many points it is read at, scale: {"contrast", "shape": the
+    medians of fidelity_why.profile_shape's over them}}} of a curve-flow stage's NEAR_FLOW_HOURS
+    mappings: the stored networks' Q values before the mask at the variation test's points
+    (_stored_start_side) where the medium and large scales are both valid before it."""
+    from . import fidelity_why as why
+    out = {}
+    for variant, seed, _, _, fused, points, decide in _stored_start_side(path, nets_path):
+        contrast, shape = why.profile_shape(decide.values(points)[0], decide.threshold, decide.pairs)
+        both = np.isfinite(contrast[fused.index(MEDIUM_SCALE)]) & np.isfinite(contrast[fused.index(LEAD_SCALE)])
+        out[(variant, seed)] = {"points": int(both.sum()),
+                                **{k: {"contrast": why.finite_median(contrast[i][both]),
+                                       "shape": why.finite_median(shape[i][both])} for i, k in enumerate(fused)}}
+    return out
+
+
+def profile_shape_verdict(parts):
+    """(Z13) and (Z14) of the profile-shape test from parts [each 12 h mapping's _profile_shapes
+    reading], each None without a mapping: the large scale's median contrast larger than the medium
+    scale's at most of them, its median shape no larger at most of them."""
+    if not parts:
+        return [None, None]
+    most = lambda flags: sum(flags) > len(parts) / 2  # noqa: E731
+    return [most(x[LEAD_SCALE]["contrast"] > x[MEDIUM_SCALE]["contrast"] for x in parts),
+            most(x[LEAD_SCALE]["shape"] <= x[MEDIUM_SCALE]["shape"] for x in parts)]
+
+
+def profile_shape_test(results):
+    """The profile-shape test (the 12 h mappings of the curve flows and of the seed replication's
+    stages, and each length's summary, 3 h too): each scale's Q profiles' contrast and shape on the
+    start's side, where the medium and large scales are both valid before the mask."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _profile_shapes)[0]
+    scales = [k for k in ("small", MEDIUM_SCALE, LEAD_SCALE) if mappings and k in mappings[0][4]]
+    rows = [[str(seed), group] + [f"{by[k][part]:.2f}" for part in ("contrast", "shape") for k in scales] +
+            [str(by["points"])] for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _profile_shapes(path, nets).items()
+             if hours[variant] == 3]
+    z13, z14 = (_verdict(v) for v in profile_shape_verdict(twelve))
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+    lengths = [[f"{h:g} h", str(len(by))] +
+               [f"{np.nanmedian([x[k][part] for x in by]):.2f}" for part in ("contrast", "shape") for k in pair] +
+               [f"{sum(x[LEAD_SCALE][part] > x[MEDIUM_SCALE][part] for x in by)} of {len(by)}"
+                for part in ("contrast", "shape")]
+               for h, by in ((12, twelve), (3, three)) if by]
+    return ["#### The profile-shape test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages: the stored networks' Q profiles before the obstacle mask at the variation test's "
+            "points on the start's side where the medium and large scales are both valid before it. Each 12 h "
+            "mapping: its group (the validity test's), each scale's median contrast (one less a valid profile's "
+            "smallest value over its largest) and median shape (its directional variation over its contrast: "
+            "about 2 for one peak and one trough, more for more), each over those points where the scale is valid "
+            "(the shape where its contrast is above 0), and how many points.\n\n",
+            _table(["seed", "flows"] + [f"{k} {part}" for part in ("contrast", "shape") for k in scales] + ["points"],
+                   rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings of the medium and large "
+            "scales' contrasts and shapes; and at how many the large scale's is the larger.\n\n",
+            _table(["mapping", "mappings"] + [f"{k} {part}" for part in ("contrast", "shape") for k in pair] +
+                   ["large contrast larger", "large shape larger"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the profile-shape test\"), written before the computation, "
+            "at the 12 h mappings: (Z13) at most of them the large scale's median contrast larger than the medium "
+            f"scale's: (Z13) {z13}; (Z14) at most of them the large scale's median shape no larger than the medium "
+            f"scale's: (Z14) {z14}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -870,6 +870,19 @@ def map_variation(ms, reward, points, ahead, pairs):
     return np.where(whole, variation, np.nan)
 
 
+def profile_shape(q, threshold, pairs):
+    """The profile-shape test's reading of Q values q (scales x N x HEADINGS, before the obstacle
+    mask): (each valid profile's contrast, one less its smallest value over its largest; its shape,
+    its directional variation as the fusion reads it over that contrast), each scales x N, NaN where
+    the scale is invalid (and the shape where the contrast is 0)."""
+    q = np.asarray(q, float)
+    ok, _, variation, _ = fusion_weights(q, threshold, pairs)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        contrast = np.where(ok, 1.0 - q.min(axis=2) / q.max(axis=2), np.nan)
+        shape = np.where(ok & (contrast > 0), variation / contrast, np.nan)
+    return contrast, shape
+
+
 FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again
 
 

@@ -2179,6 +2179,30 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(shares, {"small": 1 / 6, "medium": 1 / 6, "large": 3 / 6, "exploring": 1 / 6})
         self.assertEqual((mean, out, steps), (3.0, 1, {0: 4, 1: 2}))
 
+    def test_the_profile_shape_splits_the_variation_into_contrast_and_shape(self):
+        from msnav import fidelity_why as why
+        one = [0.5, 0.5, 0.5, 1.0, 0.5, 0.5, 0.5, 0.5]            # one peak: variation .5 + .5 over contrast .5
+        two = [0.5, 1.0, 0.5, 1.0, 0.5, 0.5, 0.5, 0.5]            # two peaks: 2 over .5
+        q = np.array([[one, two, [0.3] * 8, [0.05] * 8]])         # 1 scale x 4 points
+        contrast, shape = why.profile_shape(q, 0.1, "ccw")
+        np.testing.assert_allclose(contrast[0, :3], [0.5, 0.5, 0.0])
+        np.testing.assert_allclose(shape[0, :2], [2.0, 4.0], rtol=1e-5)
+        self.assertTrue(np.isnan(shape[0, 2]))                    # flat: no contrast, no shape
+        self.assertTrue(np.isnan(contrast[0, 3]) and np.isnan(shape[0, 3]))   # below the threshold
+
+    def test_the_profile_shape_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(large, medium):
+            return {"large": {"contrast": large[0], "shape": large[1]},
+                    "medium": {"contrast": medium[0], "shape": medium[1]}}
+        # the large contrast larger at two of three; its shape no larger at two of three
+        parts = [reading((0.6, 2.0), (0.3, 2.5)), reading((0.5, 3.0), (0.2, 2.0)), reading((0.1, 2.0), (0.4, 2.0))]
+        self.assertEqual(fr.profile_shape_verdict(parts), [True, True])
+        parts[1]["large"]["contrast"], parts[2]["large"]["shape"] = 0.1, 2.1    # larger at one; no larger at one
+        self.assertEqual(fr.profile_shape_verdict(parts), [False, False])
+        self.assertEqual(fr.profile_shape_verdict([]), [None, None])
+
     def test_the_start_side_lead_counts_the_led_steps_on_the_start_side(self):
         import contextlib
         from types import SimpleNamespace
