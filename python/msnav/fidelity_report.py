@@ -3304,6 +3304,11 @@ def drift_test(results):
             f"{'held' if held else 'did not hold'}.\n\n"]
 
 
+def _most(flags, of):
+    """Whether more than half of the `of` cases asked are flagged: the verdicts' "at most of them"."""
+    return sum(flags) > of / 2
+
+
 def _verdict(ok):
     """A prediction's part as the sections say it: held, did not hold, or could not be
     asked (None)."""
@@ -6143,6 +6148,11 @@ def _altered_flows(path, nets_path, networks):
     return out
 
 
+def _stored_network(ms, rates, net, world, k):
+    """A `make` for _preplay_grids that keeps each scale's stored network as it is."""
+    return net
+
+
 def _preplay_grids(ms, scales, p, world, fused, make):
     """The `fused` scales' fidelity_why.PreplayGrid over the map set `ms`, each scale k's network
     make(ms, its settled rates, its stored network scales[k], world, k), each preplay through
@@ -7237,7 +7247,7 @@ def _validity_flows(path, nets_path):
         world = res.world_data[FLOW_WORLD]
         for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
             eps, clamp, threshold = float(p["reward_epsilon"]), float(p["reward_clamp"]), float(p["validity_threshold"])
-            stored = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            stored = _preplay_grids(ms, scales, p, world, fused, _stored_network)
             here = out[(variant, seed)] = {name: why.static_flow(ms, stored, world, {**p, "validity_threshold": t},
                                                                  *flow)
                                            for name, t in VALIDITY_THRESHOLDS.items()}
@@ -7461,7 +7471,7 @@ def _medium_flows(path, nets_path):
     (fidelity_why.reordered_network in the stored order)."""
     from . import fidelity_why as why
     from .networks import load_networks
-    makes = {"stored": lambda ms, rates, net, world, k: net,
+    makes = {"stored": _stored_network,
              "(r)": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "stored")}
     out = {}
     with load(Path(path)) as res, load_networks(nets_path) as nets:
@@ -7482,7 +7492,7 @@ def _dominant_shares(path, nets_path):
     points of decision_field's lattice on the start's side (on_start_side)."""
     from . import fidelity_why as why
     from .networks import load_networks
-    makes = {"stored": lambda ms, rates, net, world, k: net,
+    makes = {"stored": _stored_network,
              "(r) medium": lambda ms, rates, net, world, k: why.reordered_network(ms, rates, net, world, "stored")
              if k == MEDIUM_SCALE else net}
     out = {}
@@ -7575,7 +7585,7 @@ def _without_lead_flows(path, nets_path):
         for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
             kept = tuple(k for k in fused if k != LEAD_SCALE)
             out[(variant, seed)] = why.static_flow(
-                ms, _preplay_grids(ms, scales, p, world, kept, lambda ms, rates, net, world, k: net), world, p, *flow)
+                ms, _preplay_grids(ms, scales, p, world, kept, _stored_network), world, p, *flow)
     return out
 
 
@@ -7768,7 +7778,7 @@ def _stored_start_side(path, nets_path):
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world = res.world_data[FLOW_WORLD]
         for variant, seed, ms, scales, p, fused, _ in _near_flow_inputs(res, nets):
-            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            grids = _preplay_grids(ms, scales, p, world, fused, _stored_network)
             points = why.decision_field(ms, grids, world, p)[0]
             yield (variant, seed, ms, scales, fused, points[why.on_start_side(points, world)],
                    why.MaskedValues(ms, grids, world, p))
@@ -7814,7 +7824,7 @@ def _mask_after_flows(path, nets_path):
     with load(Path(path)) as res, load_networks(nets_path) as nets:
         world = res.world_data[FLOW_WORLD]
         for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
-            grids = _preplay_grids(ms, scales, p, world, fused, lambda ms, rates, net, world, k: net)
+            grids = _preplay_grids(ms, scales, p, world, fused, _stored_network)
             after = why.MaskAfterGrid(grids, float(p["validity_threshold"]), p.get("variation_pairs", "ccw"))
             out[(variant, seed)] = why.static_flow(ms, after, world, p, *flow)
     return out
@@ -7829,10 +7839,10 @@ def variation_verdict(totals, parts):
     the goal, those or ending past the wall's line, flows)} ("(m)") and parts [each 12 h mapping's
     _variation_parts reading], each None without its counts."""
     if parts:
-        z2 = sum(x["dominant (m)"][LEAD_SCALE] >= LARGE_DOMINANT_AT_LEAST for x in parts) > len(parts) / 2
+        z2 = _most((x["dominant (m)"][LEAD_SCALE] >= LARGE_DOMINANT_AT_LEAST for x in parts), len(parts))
         larger = [x[LEAD_SCALE]["unmasked"] > x[MEDIUM_SCALE]["unmasked"] for x in parts
                   if np.isfinite(x[LEAD_SCALE]["unmasked"]) and np.isfinite(x[MEDIUM_SCALE]["unmasked"])]
-        z3 = sum(larger) > len(parts) / 2
+        z3 = _most(larger, len(parts))
         z4 = bool(np.median([x[LEAD_SCALE]["closed"] for x in parts]) < CLOSED_PART_BELOW)
     else:
         z2 = z3 = z4 = None
@@ -7953,10 +7963,9 @@ def preplay_reach_verdict(parts):
     variation at the common distance no larger at most of them, at its own reach larger at most."""
     if not parts:
         return [None, None, None]
-    most = lambda flags: sum(flags) > len(parts) / 2  # noqa: E731
     return [all(x[LEAD_SCALE]["reach"] > x[MEDIUM_SCALE]["reach"] for x in parts),
-            most(x[LEAD_SCALE]["common"] <= x[MEDIUM_SCALE]["common"] for x in parts),
-            most(x[LEAD_SCALE]["own"] > x[MEDIUM_SCALE]["own"] for x in parts)]
+            _most((x[LEAD_SCALE]["common"] <= x[MEDIUM_SCALE]["common"] for x in parts), len(parts)),
+            _most((x[LEAD_SCALE]["own"] > x[MEDIUM_SCALE]["own"] for x in parts), len(parts))]
 
 
 def preplay_reach_test(results):
@@ -7976,7 +7985,7 @@ def preplay_reach_test(results):
     hours = curve_hours()
     three = [x for path, nets in files for (variant, _), x in _reach_parts(path, nets).items() if hours[variant] == 3]
     more = [x[LEAD_SCALE]["common"] > x[MEDIUM_SCALE]["common"] for x in three]
-    z12 = _verdict(sum(more) > len(three) / 2 if three else None)
+    z12 = _verdict(_most(more, len(three)) if three else None)
     lengths = [[f"{h:g} h", str(len(by))] + [f"{np.nanmedian([x[k]['reach'] for x in by]):.1f}" for k in scales] +
                [f"{np.nanmedian([x[k]['common'] for x in by]):.2f}" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
                [f"{sum(x[LEAD_SCALE][name] > x[MEDIUM_SCALE][name] for x in by)} of {len(by)}"
@@ -8037,9 +8046,8 @@ def profile_shape_verdict(parts):
     scale's at most of them, its median shape no larger at most of them."""
     if not parts:
         return [None, None]
-    most = lambda flags: sum(flags) > len(parts) / 2  # noqa: E731
-    return [most(x[LEAD_SCALE]["contrast"] > x[MEDIUM_SCALE]["contrast"] for x in parts),
-            most(x[LEAD_SCALE]["shape"] <= x[MEDIUM_SCALE]["shape"] for x in parts)]
+    return [_most((x[LEAD_SCALE]["contrast"] > x[MEDIUM_SCALE]["contrast"] for x in parts), len(parts)),
+            _most((x[LEAD_SCALE]["shape"] <= x[MEDIUM_SCALE]["shape"] for x in parts), len(parts))]
 
 
 def profile_shape_test(results):
@@ -8177,7 +8185,7 @@ def lead_trials_verdict(found):
           if h == 12 and group == "stay" and c.past >= CROSSING_FLOWS_LEAVE_AT_LEAST * c.flows]
     faster = [c.steps < multi.steps for h, group, _, multi, c in found if h == 12 and group == "stay"]
     same = [curve.steps == multi.steps for _, _, curve, multi, _ in found]
-    return [all(j4) if j4 else None, sum(faster) > len(faster) / 2 if faster else None, all(same) if same else None]
+    return [all(j4) if j4 else None, _most(faster, len(faster)) if faster else None, all(same) if same else None]
 
 
 def lead_trials_test(results):
