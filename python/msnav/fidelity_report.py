@@ -6,6 +6,7 @@ times from results/fidelity/times.json); nothing is typed by hand.
 
 import functools
 import json
+import os
 import re
 import subprocess
 import sys
@@ -394,7 +395,103 @@ def write(root, results, kinds):
     own_full = {k: _claims_of(results / "own", k, ("own_final",)).get("at_limit", {}) for k in kinds}
     parts[summary_at:summary_at] = summary_section(root, kinds, full, top_two, own_full)
     parts.extend(why_section(root, results))
-    (root / "docs" / "fidelity.md").write_text("".join(parts))
+    _write_whole(root / "docs" / "fidelity.md", "".join(parts))
+
+
+def _write_whole(path, text):
+    """Writes `text` to `path` through a file beside it, so that an interrupted write leaves the
+    old file whole."""
+    path = Path(path)
+    part = path.with_name(f".{path.name}.part")
+    part.write_text(text)
+    os.replace(part, path)
+
+
+SECTIONS_NOTE = "Computed again since, alone and in place (`scripts/fidelity --stage report --sections`): "
+
+
+def _heading_span(doc, heading, path):
+    """The (start, end) offsets in `doc` of the section whose heading line is `heading`: to the
+    next heading of its level or above, or the end; None where it is not in `doc`; an error naming
+    `path` where it is there twice."""
+    found = [m.start() + 1 for m in re.finditer("\n" + re.escape(heading) + "\n", doc)]
+    if len(found) > 1:
+        sys.exit(f"fidelity report --sections: {path} has the heading \"{heading}\" {len(found)} times: "
+                 "write the whole report (--stage report)")
+    if not found:
+        return None
+    level = len(heading) - len(heading.lstrip("#"))
+    after = re.compile(f"\\n#{{1,{level}}} ").search(doc, found[0])
+    return found[0], after.start() + 1 if after else len(doc)
+
+
+def write_sections(root, results, names):
+    """Computes the named mechanism sections (why_sections' function names) again and writes them
+    into docs/fidelity.md in place, with the current docs/fidelity-summary.md and
+    docs/fidelity-why.md, the header naming them and the commit: for a checkout that lacks some
+    stages' untracked files, where a whole report would leave out their sections. A named section
+    not yet in the file goes after the one before it in the report's order, which must be there
+    or named too. Any failure leaves the file as it was."""
+    root, results = Path(root), Path(results)
+    path = root / "docs" / "fidelity.md"
+    if not path.exists():
+        sys.exit(f"fidelity report --sections: no {path}: write the whole report first (--stage report)")
+    sections, drawing = why_sections()
+    index = {f.__name__: i for i, f in enumerate(sections)}
+    unknown = [n for n in names if n not in index]
+    if unknown or not names:
+        sys.exit(f"fidelity report --sections: no section {', '.join(unknown) or '(none named)'}; the sections are "
+                 f"{', '.join(index)}")
+    out_dir, figures, texts = root / "docs" / "fidelity", [], {}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for name in sorted(set(names), key=index.get):
+        f = sections[index[name]]
+        texts[name] = "".join(f(results, out_dir, figures) if f in drawing else f(results))
+        if not texts[name].startswith("#"):
+            sys.exit(f"fidelity report --sections: {name} has no result files here, so nothing was written "
+                     f"({path} is unchanged): `scripts/fidelity --stage all` makes the missing stages")
+    runs = []  # the named sections in runs of neighbours in the report's order
+    for name in texts:
+        if runs and index[name] == index[runs[-1][-1]] + 1:
+            runs[-1].append(name)
+        else:
+            runs.append([name])
+    doc, edits = path.read_text(), []
+    for run in runs:
+        spans = [x for n in run if (x := _heading_span(doc, texts[n].split("\n", 1)[0], path))]
+        if not spans:
+            before = sections[index[run[0]] - 1].__name__ if index[run[0]] else None
+            sys.exit(f"fidelity report --sections: none of {', '.join(run)} is in {path}" +
+                     (f": name {before} too, the section before it, so that it goes after that one" if before else ""))
+        start, end = min(a for a, _ in spans), max(b for _, b in spans)
+        if sum(b - a for a, b in spans) != end - start:
+            sys.exit(f"fidelity report --sections: {', '.join(run)} are not together in {path}: write the whole "
+                     "report (--stage report)")
+        edits.append((start, end, "".join(texts[n] for n in run).rstrip("\n") + "\n\n"))
+    for start, end, text in sorted(edits, reverse=True):
+        doc = doc[:start] + text + doc[end:]
+    notes = root / "docs" / "fidelity-why.md"
+    if notes.exists():
+        text = notes.read_text()
+        at = doc.rfind("\n" + text.split("\n", 1)[0] + "\n")
+        if at < 0:
+            sys.exit(f"fidelity report --sections: {path} lacks {notes.name}'s text: write the whole report")
+        doc = doc[:at + 1] + text
+    summary = root / "docs" / "fidelity-summary.md"
+    short, how = doc.find("## In short\n\n"), doc.find("\n## How the study ran\n")
+    if summary.exists() and 0 <= short < how:
+        begin = doc.index("\n\n", short + len("## In short\n\n")) + 2  # past its computed paragraph
+        doc = doc[:begin] + summary.read_text() + doc[how:]
+    commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
+                            text=True).stdout.strip()
+    entry = f"{', '.join(f'`{n}`' for n in texts)} (commit {commit})"
+    head = doc.index("Do not edit by hand.\n\n") + len("Do not edit by hand.\n\n")
+    if doc.startswith(SECTIONS_NOTE, head):
+        end = doc.index(".\n\n", head)
+        doc = doc[:end] + f"; {entry}" + doc[end:]
+    else:
+        doc = doc[:head] + f"{SECTIONS_NOTE}{entry}.\n\n" + doc[head:]
+    _write_whole(path, doc)
 
 
 SAME_TRIAL = ["variant", "root_seed", "world", "strategy", "run", "index", "attempt", "seed", "steps",
@@ -1657,8 +1754,18 @@ def why_section(root, results):
                      "the fallback when no scale is valid, and loop escapes.\n\n")
         parts.append(_table(["experiment", "variant", "strategy", "exploring"], rows))
         parts.append("\n")
-    # the mechanism sections in the order docs/fidelity.md gives them; those that draw figures get
-    # out_dir and figures too
+    sections, drawing = why_sections()
+    for section in sections:
+        parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
+    notes = root / "docs" / "fidelity-why.md"
+    if notes.exists() and (exp1.exists() or exp2.exists()):
+        parts.append(notes.read_text())
+    return parts if len(parts) > 1 else []  # the heading alone: no why, maps or full-size file yet
+
+
+def why_sections():
+    """(the mechanism sections in the order docs/fidelity.md gives them, those of them that draw
+    figures and so take out_dir and figures too)."""
     drawing = (history_paths_test, stored_preplay_test, field_order_test)
     sections = (episode_kinds_section, random_walk_section, code_history_section, history_paths_test,
                 history_decisions_test, heading_test, map_reading_test, stored_preplay_test, trap_test,
@@ -1675,15 +1782,10 @@ def why_section(root, results):
                 field_order_test, goal_crossing_check, near_goal_decisions_test, one_scale_order_test, two_sides_test,
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
-                lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, world_leads_test,
-                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
+                world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
                 reversal_decisions_section)
-    for section in sections:
-        parts.extend(section(results, out_dir, figures) if section in drawing else section(results))
-    notes = root / "docs" / "fidelity-why.md"
-    if notes.exists() and (exp1.exists() or exp2.exists()):
-        parts.append(notes.read_text())
-    return parts if len(parts) > 1 else []  # the heading alone: no why, maps or full-size file yet
+    return sections, drawing
 
 
 AWAY_NEAR_GOAL_BELOW = 0.1  # the history-paths test: a trial this little within NEAR_GOAL_M failed away
@@ -7930,6 +8032,19 @@ def variation_test(results):
             f"wall's line: (Z5) {z5}.\n\n"]
 
 
+def _reach_points(ms, scales, fused, points, decide):
+    """The preplay-reach test's reading at one mapping's start-side `points` (_stored_start_side's):
+    ({scale: its median reach, fidelity_why.preplay_reach's, over the points where it is valid before
+    the mask and the headings with a prediction}, the points where the medium and large scales are
+    both valid before the mask)."""
+    from . import fidelity_why as why
+    q, cells = decide.values(points)[0], decide.cells(points)
+    valid = dict(zip(fused, q.max(axis=2) >= decide.threshold))
+    reach = {k: why.finite_median(why.preplay_reach(ms, ms.place_rates(k), scales[k], points[valid[k]],
+                                                    cells[valid[k]])) for k in fused}
+    return reach, points[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+
+
 @disk_cached
 def _reach_parts(path, nets_path):
     """{(variant, seed): {"distance": the medium scale's median reach, "points": how many points the
@@ -7942,11 +8057,7 @@ def _reach_parts(path, nets_path):
     from . import fidelity_why as why
     out = {}
     for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
-        q, cells = decide.values(points)[0], decide.cells(points)
-        valid = dict(zip(fused, q.max(axis=2) >= decide.threshold))
-        reach = {k: why.finite_median(why.preplay_reach(ms, ms.place_rates(k), scales[k], points[valid[k]],
-                                                        cells[valid[k]])) for k in fused}
-        both = points[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+        reach, both = _reach_points(ms, scales, fused, points, decide)
         read = {(k, name): why.map_variation(ms, ms.reward(k), both, d, decide.pairs)
                 for k in (MEDIUM_SCALE, LEAD_SCALE) for name, d in (("common", reach[MEDIUM_SCALE]), ("own", reach[k]))}
         whole = np.logical_and.reduce([np.isfinite(x) for x in read.values()])
@@ -8089,6 +8200,114 @@ def profile_shape_test(results):
             "at the 12 h mappings: (Z13) at most of them the large scale's median contrast larger than the medium "
             f"scale's: (Z13) {z13}; (Z14) at most of them the large scale's median shape no larger than the medium "
             f"scale's: (Z14) {z14}.\n\n"]
+
+
+@disk_cached
+def _weight_slopes(path, nets_path):
+    """{(variant, seed): {"distance": the medium scale's median reach, "points": how many points the
+    maps are read at, scale: {"fall": its stored weights' fall per metre (fidelity_why.weight_fall),
+    "speed": its replay's metres per step (fidelity_why.replay_speed, the arrival from the stored
+    rates at the goal through the stored adjacency), and for the medium and large scales "stored" and
+    "ideal": the median variation of its stored map and of its ideal map (its weights
+    fidelity_why.ideal_network's) read at "distance" (fidelity_why.map_variation)}}} of a curve-flow
+    stage's NEAR_FLOW_HOURS mappings, the maps read at the preplay-reach test's points (_reach_points)
+    where every reading of both lies on the map."""
+    from . import fidelity_why as why
+    from .networks import reward_rates
+    with load(Path(path)) as res:
+        params = why._params(res)
+    out = {}
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        world, steps = decide.world, int(params[variant]["replay_steps"])
+        reach, both = _reach_points(ms, scales, fused, points, decide)
+        grids = dict(zip(fused, decide.grids))
+        read = {}
+        for k in (MEDIUM_SCALE, LEAD_SCALE):
+            rates, net = ms.place_rates(k), scales[k]
+            ideal = reward_rates(why.ideal_network(ms, rates, net, world).reward, rates, grids[k].epsilon,
+                                 grids[k].clamp)
+            for name, m in (("stored", ms.reward(k)), ("ideal", ideal)):
+                read[(k, name)] = why.map_variation(ms, m, both, reach[MEDIUM_SCALE], decide.pairs)
+        whole = np.logical_and.reduce([np.isfinite(x) for x in read.values()])
+        here = out[(variant, seed)] = {"distance": reach[MEDIUM_SCALE], "points": int(whole.sum())}
+        for k in fused:
+            rates, net = ms.place_rates(k), scales[k]
+            arrival = why.replay_arrival(net.adjacency_a, net.adjacency_b, net.activity["v"], steps)
+            here[k] = {"fall": why.weight_fall(ms, rates, net.reward, world),
+                       "speed": why.replay_speed(ms, rates, net.reward, arrival, steps, world),
+                       **{name: float(np.median(read[(k, name)][whole])) if whole.any() else float("nan")
+                          for name in ("stored", "ideal") if (k, name) in read}}
+    return out
+
+
+def weight_slope_verdict(parts):
+    """(Z15)-(Z17) of the weight-slope test from parts [each 12 h mapping's _weight_slopes reading],
+    each None without a mapping: at most of them the large scale's ideal map varying no more than the
+    medium scale's, its weights falling faster per metre, its replay advancing fewer metres per step."""
+    if not parts:
+        return [None, None, None]
+    n = len(parts)
+    return [_most((x[LEAD_SCALE]["ideal"] <= x[MEDIUM_SCALE]["ideal"] for x in parts), n),
+            _most((x[LEAD_SCALE]["fall"] > x[MEDIUM_SCALE]["fall"] for x in parts), n),
+            _most((x[LEAD_SCALE]["speed"] < x[MEDIUM_SCALE]["speed"] for x in parts), n)]
+
+
+def weight_slope_test(results):
+    """The weight-slope test (the 12 h mappings of the curve flows and of the seed replication's
+    stages, and each length's summary, 3 h too): whether the large map's sharpness on the start's side
+    is in its fields, its replayed weights' fall per metre, or its replay's speed."""
+    from . import fidelity_why as why
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _weight_slopes)[0]
+    scales = [k for k in ("small", MEDIUM_SCALE, LEAD_SCALE) if mappings and k in mappings[0][4]]
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+    rows = [[str(seed), group, f"{by['distance']:.1f}"] +
+            [f"{by[k][name]:.2f}" for name in ("stored", "ideal") for k in pair] +
+            [f"{by[k][name]:.2f}" for name in ("fall", "speed") for k in scales] + [str(by["points"])]
+            for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _weight_slopes(path, nets).items()
+             if hours[variant] == 3]
+    z15, z16, z17 = (_verdict(v) for v in weight_slope_verdict(twelve))
+    rules = (("ideal", lambda x: x[LEAD_SCALE]["ideal"] <= x[MEDIUM_SCALE]["ideal"]),
+             ("fall", lambda x: x[LEAD_SCALE]["fall"] > x[MEDIUM_SCALE]["fall"]),
+             ("speed", lambda x: x[LEAD_SCALE]["speed"] < x[MEDIUM_SCALE]["speed"]))
+    lengths = [[f"{h:g} h", str(len(by))] +
+               [f"{np.nanmedian([x[k][name] for x in by]):.2f}" for name in ("stored", "ideal", "fall", "speed")
+                for k in pair] + [f"{sum(rule(x) for x in by)} of {len(by)}" for _, rule in rules]
+               for h, by in ((12, twelve), (3, three)) if by]
+    return ["#### The weight-slope test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. Each 12 h mapping: its group (the validity test's); the distance the maps are "
+            "read at (the preplay-reach test's, the medium scale's median reach); the medium and large scales' "
+            "stored maps and ideal maps (each cell's weight its way-round closeness over the largest, read through "
+            "the scale's own place fields) read that distance ahead along the eight headings, as the median of "
+            "each profile's directional variation, normalised by its largest value, over the preplay-reach test's "
+            "points where every reading of the four lies on the map; each scale's weights' fall per metre (minus "
+            "the Theil-Sen slope of the logarithm of a cell's stored weight over the scale's largest against the "
+            "way-round length from its place to the goal, over the cells with a field whose place lies on the "
+            f"start's side and whose weight is above {why.WEIGHT_FLOOR:g} of the largest) and its replay's metres per "
+            "step (the Theil-Sen slope of the same cells' way-round lengths against their arrival, the first step "
+            "at which a cell's replayed rate reaches 0.5, over those the replay reaches); and how many points.\n\n",
+            _table(["seed", "flows", "distance (m)"] +
+                   [f"{k} {name} map variation" for name in ("stored", "ideal") for k in pair] +
+                   [f"{k} weight fall (1/m)" for k in scales] + [f"{k} replay (m per step)" for k in scales] +
+                   ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings of the medium and large "
+            "scales' readings; and at how many the large scale's ideal map varies no more than the medium "
+            "scale's, its weights fall faster per metre, and its replay advances fewer metres per step.\n\n",
+            _table(["mapping", "mappings"] +
+                   [f"{k} {name}" for name in ("stored map variation", "ideal map variation", "weight fall (1/m)",
+                                               "replay (m per step)") for k in pair] +
+                   ["large ideal varies no more", "large weights fall faster", "large replay slower"],
+                   lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the weight-slope test\"), written before the computation, "
+            "at the 12 h mappings: (Z15) at most of them the large scale's ideal map varying no more than the "
+            f"medium scale's: (Z15) {z15}; (Z16) at most of them the large scale's weights falling faster per metre "
+            f"than the medium scale's: (Z16) {z16}; (Z17) at most of them the large scale's replay advancing fewer "
+            f"metres per step than the medium scale's: (Z17) {z17}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -883,6 +883,46 @@ def profile_shape(q, threshold, pairs):
     return contrast, shape
 
 
+WEIGHT_FLOOR = 1e-3  # the weight-slope test: its cells' stored weights above this share of the scale's largest
+LEAST_SLOPE_CELLS = 3  # ... and the fewest cells a slope is read over
+
+
+def slope_cells(ms, rates, weights, world, floor=WEIGHT_FLOOR):
+    """The weight-slope test's cells of one scale: (which cells have a field whose place, _places',
+    lies on the start's side and whose weight of `weights` is above `floor` of the largest; each
+    cell's way-round length from its place to the goal, way_round_length, m)."""
+    place, active, _ = _places(ms, rates)
+    w = np.asarray(weights, float)
+    keep = active & on_start_side(place, world) & (w > floor * w.max()) if w.max() > 0 else np.zeros(len(w), bool)
+    return keep, way_round_length(place, world)
+
+
+def _theil_sen(y, x):
+    """The Theil-Sen slope of y against x, NaN over fewer than LEAST_SLOPE_CELLS points or one x alone."""
+    from scipy.stats import theilslopes
+    if len(x) < LEAST_SLOPE_CELLS or np.unique(x).size < 2:
+        return float("nan")
+    return float(theilslopes(y, x)[0])
+
+
+def weight_fall(ms, rates, weights, world, floor=WEIGHT_FLOOR):
+    """The weight-slope test's fall of a scale's `weights` per metre: over its slope_cells, minus
+    the Theil-Sen slope of the logarithm of each weight over the largest against the cell's
+    way-round length (1/m; NaN over too few cells)."""
+    keep, length = slope_cells(ms, rates, weights, world, floor)
+    w = np.asarray(weights, float)
+    return -_theil_sen(np.log(w[keep] / w.max()), length[keep]) if keep.any() else float("nan")
+
+
+def replay_speed(ms, rates, weights, arrival, steps, world, floor=WEIGHT_FLOOR):
+    """The weight-slope test's replay speed of a scale: over its slope_cells that the replay
+    reaches (`arrival`, replay_arrival's, below `steps`), the Theil-Sen slope of the cells'
+    way-round length against their arrival (m per replay step; NaN over too few cells)."""
+    keep, length = slope_cells(ms, rates, weights, world, floor)
+    keep &= np.asarray(arrival) < steps
+    return _theil_sen(length[keep], np.asarray(arrival, float)[keep])
+
+
 FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again
 
 
