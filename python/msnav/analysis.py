@@ -10,6 +10,8 @@ A file with one variant and one root seed gets the full report ("worlds_stats" i
 stats.json); a file with several gets a compact summary per (variant, root seed)
 ("slices"), unless --variant / --root-seed pick one. Under the `replace` protocol
 both readings are reported ("worlds_stats" at the limit, "worlds_stats_successes_only").
+"scale_leads" (per slice too): which scale led each multi-scale strategy's steps, from
+the paths (null for a file without them).
 A file that cannot be analysed is refused with one line on stderr and exit code 2.
 """
 
@@ -23,7 +25,7 @@ from .figures import Colours, bar_chart, median_row, needs_log, safe, trajectory
 from .learning_figures import convergence_figure, convergence_panels_figure, delta_figure
 from .map_figures import place_field_figure, reward_progress_figure
 from .report import (maps_report, path_efficiency_report, policy_learning_report, report_header,
-                     slices_report, summary_head, summary_lines)
+                     scale_leads_report, slices_report, summary_head, summary_lines)
 from .results import ResultsError, load
 
 
@@ -176,8 +178,9 @@ def analyze_slice(res, path, out_dir):
     successes = views.get(stats.VIEW_SUCCESSES)
     trials = stats.views(res.trials)[stats.VIEW_AT_LIMIT]
     figs, figures, notes = make_figures(res, trials, computed, out_dir, colours)
+    leads = stats.scale_leads(res, trials)
     doc = _document(res, path, colours, figures)
-    doc.update(variant=res.variants[0], root_seed=res.root_seeds[0], worlds_stats=computed,
+    doc.update(variant=res.variants[0], root_seed=res.root_seeds[0], worlds_stats=computed, scale_leads=leads,
                place_field_figures=figs["maps"], trajectory_panels=figs["trajectory_panels"],
                reward_map_ranges=figs["reward_map_ranges"], notes=notes)
     if successes:
@@ -185,6 +188,7 @@ def analyze_slice(res, path, out_dir):
     lines = report_header(res)
     report = path_efficiency_report if res.kind == "path_efficiency" else policy_learning_report
     lines += report(res, computed, figs, successes)
+    lines += scale_leads_report(res, leads)
     lines += maps_report(figs)
     if notes:
         lines += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
@@ -194,10 +198,11 @@ def analyze_slice(res, path, out_dir):
 def analyze_slices(res, path, out_dir):
     """A compact summary of each (variant, root seed) slice of a file that has several."""
     colours = Colours(res.strategies, res.scale_names)
-    figures, per_slice, bars, summary = [], {}, {}, [summary_head(res)]
+    figures, per_slice, leads, bars, summary = [], {}, {}, {}, [summary_head(res)]
     for variant, seed in res.slices():
         sub = res.select(variant, seed)
         views = per_slice[(variant, seed)] = _slice_stats(sub)
+        leads[(variant, seed)] = stats.scale_leads(sub, stats.views(sub.trials)[stats.VIEW_AT_LIMIT])
         at_limit = views[stats.VIEW_AT_LIMIT]
         groups = {w: at_limit[w]["groups"] for w in sub.worlds}
         bars[(variant, seed)] = bar_chart(
@@ -209,7 +214,7 @@ def analyze_slices(res, path, out_dir):
         summary += summary_lines(sub, at_limit, prefix=f"{variant} seed {seed}: ")
     doc = _document(res, path, colours, figures)
     doc["slices"] = [{"variant": v, "root_seed": s,
-                      "worlds_stats": views[stats.VIEW_AT_LIMIT],
+                      "worlds_stats": views[stats.VIEW_AT_LIMIT], "scale_leads": leads[(v, s)],
                       **({"worlds_stats_successes_only": views[stats.VIEW_SUCCESSES]}
                          if stats.VIEW_SUCCESSES in views else {})}
                      for (v, s), views in per_slice.items()]

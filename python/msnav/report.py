@@ -238,6 +238,46 @@ def policy_learning_report(res, pl_all, figs, successes=None):
     return lines
 
 
+def scale_leads_report(res, leads):
+    """The "Which scale led" section: per multi-scale strategy the shares of its steps each
+    scale led and the share exploring (stats.scale_leads), or one line for a file without paths."""
+    lines = ["## Which scale led", ""]
+    if leads is None:
+        return lines + ["The file was run with `trajectories: false`: it holds no paths, so which scale led "
+                        "each step is not known.", ""]
+    episodes = res.kind == "policy_learning"
+    unit = "episodes" if episodes else "trials"
+    entries = [(w, s, e) for w, per in leads.items() for s, e in per.items()]
+    shown = [(w, s, e) for w, s, e in entries if e.get("n")]
+    left_out = []
+    for w, s, e in entries:
+        if "skipped" in e:
+            left_out.append(f"{s} in {w} ({e['skipped']})")
+        elif e["n_without_path"]:
+            left_out.append(f"{e['n_without_path']} of the {unit} of {s} in {w}, which have no stored path")
+        elif not e["n"]:
+            left_out.append(f"{s} in {w} (no {unit} that did not fail)")
+    if not entries:
+        lines.append("No strategy here fuses more than one scale.")
+    if shown:
+        scales = [c for c in res.scale_names if any(c in e["scales"] for _, _, e in shown)]
+        rows = []
+        for w, s, e in shown:
+            window = [f"{e['episodes']['first']}..{e['episodes']['last']}"] if episodes else []
+            shares = [fmt_share(e["shares"][c]) if c in e["scales"] else "" for c in scales]
+            rows.append([w, s] + window + [e["n"], e["n_steps"]] + shares + [fmt_share(e["exploring"])])
+        lines += table(["world", "strategy"] + (["episodes", "n episodes"] if episodes else ["trials"])
+                       + ["steps"] + scales + ["exploring"], rows)
+        pooled = "episodes in the window (all runs)" if episodes else "trials"
+        lines += ["", "Per strategy that fuses several scales: the share of its counted steps whose decision "
+                      "each scale dominated (`dominant_scale`), and the share exploring (no scale leading), "
+                      f"pooled over the {pooled} that did not fail; {VIEW_AT_LIMIT}. Blank: a scale the "
+                      "strategy does not have."]
+    if left_out:
+        lines += ["", "Left out: " + "; ".join(left_out) + "."]
+    return lines + [""]
+
+
 def maps_report(figs):
     lines = ["## Maps", ""]
     if not figs["maps"] and not figs["reward_progress"]:

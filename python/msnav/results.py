@@ -342,15 +342,17 @@ class Results:
 
     def strategy_scales(self, variant, strategy):
         """The scale names of a strategy under a variant, in its agent's order (the order
-        of a decision row's per-scale columns), from the file's resolved config."""
+        of a decision row's per-scale columns), from the file's resolved config (a version 1
+        file's one config for its one variant)."""
         if "_config" not in self.__dict__:  # parsed once per Results (a later select copies it)
             import yaml
             self._config = yaml.safe_load(self.attrs.get("config_yaml", "")) or {}
-        for v in self._config.get("variants", []):
-            if v.get("name") == variant:
-                for st in v.get("config", {}).get("strategies", []):
-                    if isinstance(st, dict) and st.get("name") == strategy:
-                        return list(st["scales"])
+        configs = ([v.get("config", {}) for v in self._config.get("variants", []) if v.get("name") == variant]
+                   if self.format_version >= 2 else [self._config])
+        for config in configs:
+            for st in config.get("strategies", []):
+                if isinstance(st, dict) and st.get("name") == strategy:
+                    return list(st["scales"])
         raise ResultsError(f"the config of {self.path.name} names no strategy {strategy!r} under variant "
                            f"{variant!r}")
 

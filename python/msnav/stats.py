@@ -3,6 +3,7 @@
     from msnav import stats
     pe = stats.path_efficiency_stats(res.trials)      # {world: {"groups", "comparison"}}
     pl = stats.policy_learning_stats(res.trials)      # {world: {"window", "groups", ...}}
+    leads = stats.scale_leads(res, res.trials)        # {world: {strategy: shares}}: read the paths
 
 Per world, across strategies: one-way ANOVA, Welch's ANOVA, Levene's test
 (center='median'), Tukey HSD (statsmodels, the paper's labels and sign) and Cohen's d
@@ -20,6 +21,7 @@ from statsmodels.stats.multicomp import pairwise_tukeyhsd
 from statsmodels.stats.oneway import anova_oneway
 
 from . import paper
+from .results import ResultsError
 
 ALPHA = 0.05
 COHEN_D_FORMULA = ("d = (mean_A - mean_B) / s_pooled, s_pooled = sqrt(((n_A-1)s_A^2 + "
@@ -259,6 +261,51 @@ def policy_learning_stats(trials, strategies=None, worlds=None):
 def kind_stats(trials, kind, strategies=None, worlds=None):
     fn = path_efficiency_stats if kind == "path_efficiency" else policy_learning_stats
     return fn(trials, strategies=strategies, worlds=worlds)
+
+
+def scale_leads(res, trials):
+    """Which scale led the steps of each strategy that fuses more than one: per world and
+    strategy, the share of its counted steps whose `dominant_scale` is each of its scales and
+    the share exploring (-1), pooled over the rows that did not fail (policy learning: over
+    the episode window of policy_learning_stats). trials: one variant's rows of `res` (e.g. a
+    view's); res: the Results they are from, for their paths and the strategies' scales.
+    {world: {strategy: {...}}} ({"skipped": why} for a strategy the config does not name),
+    or None for a file run with `trajectories: false`."""
+    if not res.has_trajectories:
+        return None
+    out = {}
+    for world in _order(trials, "world", res.worlds):
+        rows = trials[trials.world == world]
+        window = episode_window(rows["index"].unique())[:2] if res.kind == "policy_learning" else None
+        out[world] = {}
+        for strategy in _order(rows, "strategy", res.strategies):
+            g = rows[rows.strategy == strategy]
+            try:
+                scales = res.strategy_scales(g.variant.iloc[0], strategy)
+            except ResultsError as err:
+                out[world][strategy] = {"skipped": str(err)}
+                continue
+            if len(scales) < 2:
+                continue
+            g = g if window is None else g[g["index"].between(*window)]
+            led, exploring, n_steps, n, n_without_path = dict.fromkeys(scales, 0), 0, 0, 0, 0
+            for _, row in g[~g.failed].iterrows():
+                data, _ = res.trajectory_arrays(row)
+                if data is None:
+                    n_without_path += 1
+                    continue
+                dominant = data[1]
+                n += 1
+                n_steps += dominant.size
+                exploring += int((dominant < 0).sum())
+                for s in scales:
+                    led[s] += int((dominant == res.scale_names.index(s)).sum())
+            share = lambda k: k / n_steps if n_steps else None  # noqa: E731
+            out[world][strategy] = {
+                "scales": scales, "episodes": None if window is None else dict(zip(("first", "last"), window)),
+                "n": n, "n_failed": int(g.failed.sum()), "n_without_path": n_without_path, "n_steps": n_steps,
+                "shares": {s: share(k) for s, k in led.items()}, "exploring": share(exploring)}
+    return out
 
 
 def uses_replace(trials):

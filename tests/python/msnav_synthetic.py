@@ -56,11 +56,27 @@ def _attr_strs(obj, name, values):
     obj.attrs.create(name, np.array(list(values), dtype=object), dtype=STR)
 
 
+def config_yaml(experiment, kind, scales, strategies, version=1, variants=None, root_seeds=(1,),
+                strategy_scales=None):
+    """A resolved config naming each strategy's scales (strategy_scales, default STRATEGY_SCALES,
+    else the first scale): version 1 one config, version 2 one per variant (docs/results-format.md,
+    config_yaml)."""
+    fused = strategy_scales or STRATEGY_SCALES
+    listed = "".join(f"  - {{name: {s}, scales: [{', '.join(fused.get(s, scales[:1]))}]}}\n"
+                     for s in strategies)
+    text = f"name: {experiment}\nkind: {kind}\nseed: {root_seeds[0]}\n"
+    if version < 2:
+        return text + "strategies:\n" + listed
+    return text + "variants:\n" + "".join(
+        f"  - name: {v}\n    config:\n      strategies:\n" + listed.replace("  - ", "        - ")
+        for v in variants)
+
+
 def write_root_attrs(f, kind, experiment, scales, strategies, worlds, task_count,
                      overrides=None, drop=(), version=1, variants=None, root_seeds=(1,)):
     attrs = {"file_type": "msnav-results", "format_version": np.int32(version), "kind": kind,
              "experiment": experiment,
-             "config_yaml": f"name: {experiment}\nkind: {kind}\nseed: {root_seeds[0]}\n",
+             "config_yaml": config_yaml(experiment, kind, scales, strategies, version, variants, root_seeds),
              "config_hash": "0123456789abcdef", "scale_names": list(scales),
              "strategy_names": list(strategies), "world_names": list(worlds),
              "task_count": np.int64(task_count), "shard_index": np.int32(0),

@@ -131,6 +131,18 @@ def make_inputs(tmp):
     files["variant_fast3"] = (path, tmp / "variant_fast3_out",
                               ["--variant", "fast", "--root-seed", "3"])
 
+    # Which scale led: hand-built dominant arrays (see ScaleLeads, ScaleLeadsPolicyLearning).
+    path = tmp / "leads.h5"
+    write_leads_file(path)
+    files["leads"] = (path, tmp / "leads_out")
+    path = tmp / "leads_pl.h5"
+    write_leads_policy_file(path)
+    files["leads_pl"] = (path, tmp / "leads_pl_out")
+    path = tmp / "no_paths.h5"  # as `trajectories: false` writes it: the root attribute 0, no groups
+    syn.write_path_efficiency(path, {"env1_open": {"small": [5, 6], "multiscale": [4, 6]}}, trajectories=False,
+                              maps=False, attrs={"trajectories": np.int64(0)}, version=2)
+    files["no_paths"] = (path, tmp / "no_paths_out")
+
     # Files to refuse.
     foreign = tmp / "foreign.h5"
     with h5py.File(foreign, "w") as f:
@@ -162,6 +174,63 @@ def _replace_trials(f, drop=None, rows=None):
         table = table[:rows]
     del f["trials"]
     f.create_dataset("trials", data=table, maxshape=(None,), chunks=(16,))
+
+
+def set_dominant(path, rows, dominant, leaf="trial", version=2):
+    """Gives the groups of `rows` chosen by `dominant` ({(world, strategy, run, index, attempt):
+    dominant_scale values}) those values and a trajectory as long; a failed row's group is made."""
+    with h5py.File(path, "r+") as f:
+        for r in rows:
+            key = (r["world"], r["strategy"], r["run"], r["index"], r.get("attempt", 0))
+            if key not in dominant:
+                continue
+            where = syn.trial_group(f.attrs["experiment"], r, leaf, version)
+            g = f.require_group(where)
+            for name in ("trajectory", "dominant_scale"):
+                if name in g:
+                    del g[name]
+            values = np.array(dominant[key], dtype=np.int8)
+            g["trajectory"] = np.zeros((len(values), 3), np.float32)
+            g["dominant_scale"] = values
+
+
+# Scale indices: small 0, medium 1, large 2; -1 exploring.
+LEADS_DOMINANT = {
+    ("env1_open", "multiscale", 0, 0, 0): [-1, 0, 2, 2],
+    ("env1_open", "multiscale", 0, 1, 0): [-1, -1, 1, 1, 1, 2],
+    ("env1_open", "multiscale", 0, 2, 0): [0, 0, 0, 0, 0],          # failed: left out
+    ("env1_open", "pair", 0, 0, 0): [0, 2],
+    ("env1_open", "pair", 0, 1, 0): [-1, 2],
+    ("env3_two_obstacles", "multiscale", 0, 0, 0): [1, 1, 1, -1],   # timed out, then replaced
+    ("env3_two_obstacles", "multiscale", 0, 0, 1): [2, 2, 2],       # the replacement: not at the limit
+    ("env3_two_obstacles", "multiscale", 0, 1, 0): [2, -1],
+}
+
+
+def write_leads_file(path):
+    """Version 2, the `replace` protocol in env3; "pair" fuses small and large, "small" one scale."""
+    steps = {"env1_open": {"small": [5, 6], "multiscale": [4, 6, 5], "pair": [2, 2]},
+             "env3_two_obstacles": {"multiscale": [3, 2]}}
+    fused = dict(syn.STRATEGY_SCALES, pair=["small", "large"])
+    config = syn.config_yaml("synthetic_pe", "path_efficiency", list(syn.SCALES), ["small", "multiscale", "pair"],
+                             version=2, variants=["default"], strategy_scales=fused)
+    rows = syn.write_path_efficiency_v2(
+        path, {("default", 1): steps}, failed={("default", 1, "env1_open", "multiscale", 2)},
+        replaced={("default", 1, "env3_two_obstacles", "multiscale", 0): [4]}, maps=False,
+        attrs={"config_yaml": config})
+    set_dominant(path, rows, LEADS_DOMINANT)
+
+
+def write_leads_policy_file(path):
+    """Version 1, 2 runs x 8 episodes (window 6..7): every episode before the window led by
+    small, so counting one would show; run 1's episode 7 failed."""
+    steps = {"medium": np.full((2, 8), 3), "multiscale": np.full((2, 8), 3)}
+    rows = syn.write_policy_learning(path, steps, failed={("multiscale", 1, 7)}, maps=False)
+    dominant = {("env1_open", "multiscale", run, e, 0): [0, 0, 0] for run in (0, 1) for e in range(8)}
+    dominant.update({("env1_open", "multiscale", 0, 6, 0): [1, 1, -1],
+                     ("env1_open", "multiscale", 0, 7, 0): [2, 2, 2],
+                     ("env1_open", "multiscale", 1, 6, 0): [0, -1, -1]})
+    set_dominant(path, rows, dominant, leaf="episode", version=1)
 
 
 _RNG = np.random.default_rng(7)
@@ -761,6 +830,149 @@ class OneVariantSelected(Base):
         self.assertEqual([m["map_set"] for m in self.doc["place_field_figures"]],
                          ["/maps/fast/seed_3/env1_open/mapping"] * 3)  # a soft link
         self.assertIn("steps_bar_log.png", self.doc["figures"])  # small vs multiscale: 15x
+
+
+# ----------------------------------------------------------------------------
+# Which scale led
+# ----------------------------------------------------------------------------
+
+def leads_from_hdf5(path, variant=None, root_seed=None, strategy="multiscale"):
+    """{world: (n, shares {scale index: share}, n_steps)} of a strategy, read directly: the first
+    attempts that did not fail, every step of their dominant_scale arrays pooled."""
+    counts = {}
+    with h5py.File(path, "r") as f:
+        version = int(f.attrs["format_version"])
+        for r in read_trials(path):
+            if (r["strategy"] != strategy or r["failed"] or r["attempt"] != 0
+                    or (variant is not None and (r["variant"], r["root_seed"]) != (variant, root_seed))):
+                continue
+            values = f[syn.trial_group(f.attrs["experiment"], r, "trial", version)]["dominant_scale"][()]
+            entry = counts.setdefault(r["world"], [0, []])
+            entry[0] += 1
+            entry[1].extend(int(v) for v in values)
+    return {w: (n, {k: pooled.count(k) / len(pooled) for k in set(pooled)}, len(pooled))
+            for w, (n, pooled) in counts.items()}
+
+
+def section(report, title="## Which scale led"):
+    return report.split(title, 1)[1].split("\n## ", 1)[0]
+
+
+class ScaleLeads(Base):
+    """Hand-built dominant arrays. env1_open multiscale: trials 0 and 1 pooled, 10 steps (the failed
+    trial 2's five small-led steps left out): small 1, medium 3, large 3, exploring 3. pair (small +
+    large): 4 steps, small 1, large 2, exploring 1. env3 multiscale at the limit: the timed-out first
+    attempt of trial 0 and trial 1 (its replacement left out), 6 steps: medium 3, large 1,
+    exploring 2. small fuses one scale: no row."""
+    name = "leads"
+
+    def test_shares_by_hand(self):
+        leads = self.doc["scale_leads"]
+        multi = leads["env1_open"]["multiscale"]
+        self.assertEqual(multi["shares"], {"small": 1 / 10, "medium": 3 / 10, "large": 3 / 10})
+        self.assertEqual(multi["exploring"], 3 / 10)
+        self.assertEqual((multi["n"], multi["n_failed"], multi["n_steps"], multi["n_without_path"]), (2, 1, 10, 0))
+        self.assertEqual(multi["scales"], ["small", "medium", "large"])
+        self.assertIsNone(multi["episodes"])
+        pair = leads["env1_open"]["pair"]
+        self.assertEqual(pair["shares"], {"small": 1 / 4, "large": 2 / 4})
+        self.assertEqual((pair["exploring"], pair["n"], pair["n_steps"]), (1 / 4, 2, 4))
+        env3 = leads["env3_two_obstacles"]["multiscale"]
+        self.assertEqual(env3["shares"], {"small": 0 / 6, "medium": 3 / 6, "large": 1 / 6})
+        self.assertEqual((env3["exploring"], env3["n"], env3["n_steps"]), (2 / 6, 2, 6))
+
+    def test_the_same_read_directly(self):
+        for world, (n, shares, n_steps) in leads_from_hdf5(self.h5).items():
+            got = self.doc["scale_leads"][world]["multiscale"]
+            self.assertEqual((got["n"], got["n_steps"]), (n, n_steps))
+            for k, scale in enumerate(("small", "medium", "large")):
+                self.assertEqual(got["shares"][scale], shares.get(k, 0.0), (world, scale))
+            self.assertEqual(got["exploring"], shares.get(-1, 0.0))
+
+    def test_one_scale_has_no_row(self):
+        self.assertEqual(list(self.doc["scale_leads"]["env1_open"]), ["multiscale", "pair"])
+        self.assertNotIn("| env1_open | small |", section(self.report))
+
+    def test_report_table(self):
+        text = section(self.report)
+        self.assertIn("| world | strategy | trials | steps | small | medium | large | exploring |", text)
+        self.assertIn("| env1_open | multiscale | 2 | 10 | 10% | 30% | 30% | 30% |", text)
+        self.assertIn("| env1_open | pair | 2 | 4 | 25% |  | 50% | 25% |", text)
+        self.assertIn("| env3_two_obstacles | multiscale | 2 | 6 | 0% | 50% | 17% | 33% |", text)
+        self.assertLess(self.report.index("## Which scale led"), self.report.index("## Maps"))
+
+
+class ScaleLeadsPolicyLearning(Base):
+    """Window 6..7 of 2 runs: run 0 episodes 6 and 7, run 1 episode 6 (its episode 7 failed):
+    9 steps, small 1, medium 2, large 3, exploring 3; the episodes before the window (all small)
+    left out."""
+    name = "leads_pl"
+
+    def test_window_shares_by_hand(self):
+        got = self.doc["scale_leads"]["env1_open"]
+        self.assertEqual(list(got), ["multiscale"])
+        m = got["multiscale"]
+        self.assertEqual(m["episodes"], {"first": 6, "last": 7})
+        self.assertEqual(m["episodes"], {k: self.world("env1_open")["window"][k] for k in ("first", "last")})
+        self.assertEqual(m["shares"], {"small": 1 / 9, "medium": 2 / 9, "large": 3 / 9})
+        self.assertEqual((m["exploring"], m["n"], m["n_failed"], m["n_steps"]), (3 / 9, 3, 1, 9))
+        text = section(self.report)
+        self.assertIn("| world | strategy | episodes | n episodes | steps | small | medium | large | exploring |",
+                      text)
+        self.assertIn("| env1_open | multiscale | 6..7 | 3 | 9 | 11% | 22% | 33% | 33% |", text)
+
+
+class ScaleLeadsOfOtherFiles(unittest.TestCase):
+    def test_no_paths_no_table(self):
+        proc, _, out = runs()["no_paths"]
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        self.assertIsNone(json.loads((out / "stats.json").read_text())["scale_leads"])
+        text = section((out / "report.md").read_text())
+        self.assertEqual(text.strip(), "The file was run with `trajectories: false`: it holds no paths, so which "
+                                       "scale led each step is not known.")
+
+    def test_groups_missing_no_table(self):
+        """pl20 lacks every group but not the `trajectories` attribute: its rows are named, not tabled."""
+        for name in ("pl20", "pl20_v2"):
+            proc, _, out = runs()[name]
+            self.assertEqual(proc.returncode, 0, proc.stderr)
+            got = json.loads((out / "stats.json").read_text())["scale_leads"]["env1_open"]
+            self.assertEqual(list(got), ["multiscale"])
+            self.assertEqual((got["multiscale"]["n"], got["multiscale"]["n_without_path"]), (0, 3 * 14))
+            self.assertEqual(got["multiscale"]["exploring"], None)
+            text = section((out / "report.md").read_text())
+            self.assertNotIn("|", text)
+            self.assertIn("Left out: 42 of the episodes of multiscale in env1_open, which have no stored path.",
+                          text)
+
+    def test_no_multiscale_strategy(self):
+        _, _, out = runs()["hand"]
+        self.assertEqual(json.loads((out / "stats.json").read_text())["scale_leads"], {"env1_open": {}})
+        self.assertIn("No strategy here fuses more than one scale.", section((out / "report.md").read_text()))
+
+    def test_failed_trial_left_out_of_a_larger_file(self):
+        _, h5, out = runs()["pe"]
+        leads = json.loads((out / "stats.json").read_text())["scale_leads"]
+        self.assertEqual(leads["env1_open"]["multiscale"]["n"], 19)  # trial 7 failed
+        for world, (n, shares, n_steps) in leads_from_hdf5(h5).items():
+            got = leads[world]["multiscale"]
+            self.assertEqual((got["n"], got["n_steps"]), (n, n_steps))
+            self.assertAlmostEqual(got["exploring"], shares.get(-1, 0.0), places=12)
+        self.assertEqual(set(leads["custom_corridor"]), set(), "small and large fuse one scale each")
+
+    def test_per_slice(self):
+        _, h5, out = runs()["variants"]
+        slices = json.loads((out / "stats.json").read_text())["slices"]
+        self.assertEqual(len(slices), 4)
+        for sl in slices:
+            want = leads_from_hdf5(h5, sl["variant"], sl["root_seed"])
+            self.assertEqual(set(sl["scale_leads"]), set(want))
+            for world, (n, shares, n_steps) in want.items():
+                got = sl["scale_leads"][world]
+                self.assertEqual(list(got), ["multiscale"])
+                self.assertEqual((got["multiscale"]["n"], got["multiscale"]["n_steps"]), (n, n_steps))
+                for k, scale in enumerate(("small", "medium", "large")):
+                    self.assertAlmostEqual(got["multiscale"]["shares"][scale], shares.get(k, 0.0), places=12)
 
 
 # ----------------------------------------------------------------------------
