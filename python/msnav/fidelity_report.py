@@ -8265,7 +8265,7 @@ def weight_slope_test(results):
     pair = (MEDIUM_SCALE, LEAD_SCALE)
     rows = [[str(seed), group, f"{by['distance']:.1f}"] +
             [f"{by[k][name]:.2f}" for name in ("stored", "ideal") for k in pair] +
-            [f"{by[k][name]:.2f}" for name in ("fall", "speed") for k in scales] + [str(by["points"])]
+            [f"{by[k]['fall']:.3f}" for k in scales] + [f"{by[k]['speed']:.2f}" for k in scales] + [str(by["points"])]
             for seed, _, _, group, by in mappings]
     twelve, hours = [by for *_, by in mappings], curve_hours()
     three = [x for path, nets in files for (variant, _), x in _weight_slopes(path, nets).items()
@@ -8275,8 +8275,8 @@ def weight_slope_test(results):
              ("fall", lambda x: x[LEAD_SCALE]["fall"] > x[MEDIUM_SCALE]["fall"]),
              ("speed", lambda x: x[LEAD_SCALE]["speed"] < x[MEDIUM_SCALE]["speed"]))
     lengths = [[f"{h:g} h", str(len(by))] +
-               [f"{np.nanmedian([x[k][name] for x in by]):.2f}" for name in ("stored", "ideal", "fall", "speed")
-                for k in pair] + [f"{sum(rule(x) for x in by)} of {len(by)}" for _, rule in rules]
+               [f"{np.nanmedian([x[k][name] for x in by]):.{3 if name == 'fall' else 2}f}"
+                for name in ("stored", "ideal", "fall", "speed") for k in pair] + [f"{sum(rule(x) for x in by)} of {len(by)}" for _, rule in rules]
                for h, by in ((12, twelve), (3, three)) if by]
     return ["#### The weight-slope test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
