@@ -1783,8 +1783,8 @@ def why_sections():
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
-                world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
-                reversal_decisions_section)
+                common_ramp_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
+                reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -8276,7 +8276,8 @@ def weight_slope_test(results):
              ("speed", lambda x: x[LEAD_SCALE]["speed"] < x[MEDIUM_SCALE]["speed"]))
     lengths = [[f"{h:g} h", str(len(by))] +
                [f"{np.nanmedian([x[k][name] for x in by]):.{3 if name == 'fall' else 2}f}"
-                for name in ("stored", "ideal", "fall", "speed") for k in pair] + [f"{sum(rule(x) for x in by)} of {len(by)}" for _, rule in rules]
+                for name in ("stored", "ideal", "fall", "speed") for k in pair] +
+               [f"{sum(rule(x) for x in by)} of {len(by)}" for _, rule in rules]
                for h, by in ((12, twelve), (3, three)) if by]
     return ["#### The weight-slope test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
@@ -8308,6 +8309,97 @@ def weight_slope_test(results):
             f"medium scale's: (Z15) {z15}; (Z16) at most of them the large scale's weights falling faster per metre "
             f"than the medium scale's: (Z16) {z16}; (Z17) at most of them the large scale's replay advancing fewer "
             f"metres per step than the medium scale's: (Z17) {z17}.\n\n"]
+
+
+@disk_cached
+def _common_ramps(path, nets_path):
+    """{(variant, seed): {"top": the ramp's top, "points": how many points the maps are read at, scale:
+    {"stored", "ramp": the median variation of its stored map and of its common-ramp map, read at the
+    medium scale's median reach (fidelity_why.map_variation), "ratio": the first over the second}}} of a
+    curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales: the common-ramp map's
+    weights fidelity_why.ramp_network's, both scales' top the larger of their open_top; read at the
+    preplay-reach test's points (_reach_points) where every reading lies on the map."""
+    from . import fidelity_why as why
+    from .networks import reward_rates
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        world, grids = decide.world, dict(zip(fused, decide.grids))
+        reach, both = _reach_points(ms, scales, fused, points, decide)
+        top = max(why.open_top(ms, ms.place_rates(k), world) for k in pair)
+        read = {}
+        for k in pair:
+            rates = ms.place_rates(k)
+            ramp = reward_rates(why.ramp_network(ms, rates, scales[k], world, top).reward, rates, grids[k].epsilon,
+                                grids[k].clamp)
+            for name, m in (("stored", ms.reward(k)), ("ramp", ramp)):
+                read[(k, name)] = why.map_variation(ms, m, both, reach[MEDIUM_SCALE], decide.pairs)
+        whole = np.logical_and.reduce([np.isfinite(x) for x in read.values()])
+        here = out[(variant, seed)] = {"top": top, "points": int(whole.sum())}
+        for k in pair:
+            m = {name: float(np.median(read[(k, name)][whole])) if whole.any() else float("nan")
+                 for name in ("stored", "ramp")}
+            here[k] = {**m, "ratio": m["stored"] / m["ramp"] if m["ramp"] > 0 else float("nan")}
+    return out
+
+
+def common_ramp_verdict(parts):
+    """(Z18) and (Z19) of the common-ramp test from parts [each 12 h mapping's _common_ramps reading],
+    each None without a mapping: at most of them the large scale's common-ramp map varying no more than
+    the medium scale's, the medium scale's stored-over-ramp ratio below the large scale's."""
+    if not parts:
+        return [None, None]
+    return [_most((x[LEAD_SCALE]["ramp"] <= x[MEDIUM_SCALE]["ramp"] for x in parts), len(parts)),
+            _most((x[MEDIUM_SCALE]["ratio"] < x[LEAD_SCALE]["ratio"] for x in parts), len(parts))]
+
+
+def common_ramp_test(results):
+    """The common-ramp test (the 12 h mappings of the curve flows and of the seed replication's stages,
+    and each length's summary, 3 h too): the medium and large scales' maps with both scales' weights one
+    ramp along the way round, beside their stored maps."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _common_ramps)[0]
+    pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "ramp", "ratio")
+    rows = [[str(seed), group, f"{by['top']:.1f}"] + [f"{by[k][name]:.2f}" for name in names for k in pair] +
+            [str(by["points"])] for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _common_ramps(path, nets).items()
+             if hours[variant] == 3]
+    z18, z19 = (_verdict(v) for v in common_ramp_verdict(twelve))
+    lengths = [[f"{h:g} h", str(len(by))] +
+               [f"{np.nanmedian([x[k][name] for x in by]):.2f}" for name in names for k in pair] +
+               [f"{np.nanmedian([x[LEAD_SCALE][name] / x[MEDIUM_SCALE][name] for x in by]):.2f}" for name in names] +
+               [f"{sum(x[LEAD_SCALE]['ramp'] <= x[MEDIUM_SCALE]['ramp'] for x in by)} of {len(by)}",
+                f"{sum(x[MEDIUM_SCALE]['ratio'] < x[LEAD_SCALE]['ratio'] for x in by)} of {len(by)}"]
+               for h, by in ((12, twelve), (3, three)) if by]
+    columns = [f"{k} {what}" for what in ("stored map variation", "common-ramp map variation", "stored over ramp")
+               for k in pair]
+    return ["#### The common-ramp test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. Each 12 h mapping: its group (the validity test's); the ramp's top, the largest "
+            "way-round length from the map's open cells to the goal; the medium and large scales' stored maps and "
+            "common-ramp maps (each cell's weight the top less the way-round length from its place, over the top, "
+            "the same function of place at both scales, read through the scale's own place fields), read at the "
+            "preplay-reach test's distance (the medium scale's median reach) along the eight headings, as the "
+            "median of each profile's directional variation, normalised by its largest value, over the "
+            "preplay-reach test's points where every reading of the four lies on the map; each scale's stored "
+            "map's variation over its common-ramp map's; and how many points.\n\n",
+            _table(["seed", "flows", "top (m)"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; the medians of the large "
+            "scale's reading over the medium scale's, for the stored maps (the gap), the common-ramp maps (the "
+            "fields' part of the gap) and the stored-over-ramp ratios (the weights' part: at each mapping the gap is "
+            "the fields' part times the weights' part); and at how many the large scale's common-ramp map varies no "
+            "more than the medium scale's, and the medium scale's stored map varies less relative to its "
+            "common-ramp map than the large scale's.\n\n",
+            _table(["mapping", "mappings"] + columns + ["large over medium: stored", "... ramp (fields)",
+                                                        "... ratio (weights)", "large ramp varies no more",
+                                                        "medium ratio lower"], lengths),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the common-ramp test\"), written before the computation, "
+            "at the 12 h mappings: (Z18) at most of them the large scale's common-ramp map varying no more than the "
+            f"medium scale's: (Z18) {z18}; (Z19) at most of them the medium scale's stored map varying less, "
+            f"relative to its common-ramp map, than the large scale's: (Z19) {z19}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

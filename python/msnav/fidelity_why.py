@@ -1957,12 +1957,31 @@ def ideal_readout(ms, rates, world, epsilon=1e-4, clamp=1e6):
 def ideal_network(ms, rates, net, world):
     """The ideal-map flow test's network of one scale: `net`'s adjacency, its reward weights each
     cell's way-round closeness (_way_round_closeness) over the largest, so that the goal's cells
-    weigh 1. A SimpleNamespace of adjacency_a, adjacency_b and reward, as PreplayGrid reads."""
+    weigh 1: ramp_network's, its top the largest way-round length of the cells' places. A
+    SimpleNamespace of adjacency_a, adjacency_b and reward, as PreplayGrid reads."""
+    place, active, _ = _places(ms, rates)
+    top = way_round_length(place, world)[active].max() if active.any() else 0.0
+    return ramp_network(ms, rates, net, world, top)
+
+
+def ramp_network(ms, rates, net, world, top):
+    """A network of one scale whose reward weights are a ramp along the way round: `net`'s
+    adjacency, each cell's weight `top` less the way-round length from its place (_places',
+    way_round_length), at least 0, over `top`; 0 for a cell without a field (all 0 if `top` is
+    not above 0). The common-ramp test gives both scales one `top` (open_top)."""
     from types import SimpleNamespace
-    closeness, _, _ = _way_round_closeness(ms, rates, world)
-    top = closeness.max()
+    place, active, _ = _places(ms, rates)
+    w = np.where(active, np.maximum(top - way_round_length(place, world), 0.0), 0.0)
     return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b,
-                           reward=closeness / top if top > 0 else closeness)
+                           reward=w / top if top > 0 else np.zeros_like(w))
+
+
+def open_top(ms, rates, world):
+    """The largest way-round length (way_round_length) from the open map cells of `rates`
+    (n_place x ny x nx, NaN inside obstacles)."""
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    cells = np.isfinite(np.asarray(rates, float)).all(axis=0).ravel()
+    return float(way_round_length(np.stack([gx.ravel(), gy.ravel()], axis=1)[cells], world).max())
 
 
 def field_closeness(ms, rates, world):

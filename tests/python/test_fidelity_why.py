@@ -2236,6 +2236,37 @@ class StaticFlow(unittest.TestCase):
         # every cell arriving at one step: no slope
         self.assertTrue(np.isnan(why.replay_speed(ms, rates, weights, np.full(6, 4), 20, world)))
 
+    def test_the_common_ramp_is_one_function_of_place_for_every_scale(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        ms, rates, _, world = self.slope_case()
+        net = SimpleNamespace(adjacency_a=np.eye(6), adjacency_b=np.eye(6))
+        rates[5] = 0.0                                              # cell 5 without a field
+        rates[:, :2, 0] = np.nan                                    # (0, -1) and (0, 0) inside an obstacle
+        # the open cells' farthest from (10, 1): (0, 1), 10 m straight; (1, -1) is hypot(9, 2) m, (1, 0)
+        # on the wall's line 1.5 m from its end, 1.5 + hypot(7.5, 1)
+        self.assertAlmostEqual(why.open_top(ms, rates, world), 10.0)
+        got = why.ramp_network(ms, rates, net, world, 8.0).reward
+        # cells 0-3 at 3, 5, 7 and 9 m: (8 - L) / 8, at least 0; cell 4 at (5, -1) is hypot(5, 2) m away
+        np.testing.assert_allclose(got, [5 / 8, 3 / 8, 1 / 8, 0.0, (8 - np.hypot(5.0, 2.0)) / 8, 0.0])
+        self.assertIs(got.__class__, np.ndarray)
+        np.testing.assert_array_equal(why.ramp_network(ms, rates, net, world, 0.0).reward, np.zeros(6))
+        # the ideal network is the ramp whose top is its own farthest place, cell 3's 9 m
+        np.testing.assert_allclose(why.ideal_network(ms, rates, net, world).reward,
+                                   why.ramp_network(ms, rates, net, world, 9.0).reward)
+
+    def test_the_common_ramp_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(large, medium):
+            return {k: dict(zip(("ramp", "ratio"), x)) for k, x in (("large", large), ("medium", medium))}
+        # the large ramp map varies no more at two of three; the medium ratio lower at two of three
+        parts = [reading((0.5, 0.9), (0.6, 0.3)), reading((0.7, 0.8), (0.7, 0.2)), reading((0.9, 0.1), (0.4, 0.5))]
+        self.assertEqual(fr.common_ramp_verdict(parts), [True, True])
+        parts[1]["large"].update(ramp=0.8, ratio=0.2)               # each now at one of three
+        self.assertEqual(fr.common_ramp_verdict(parts), [False, False])
+        self.assertEqual(fr.common_ramp_verdict([]), [None, None])
+
     def test_the_weight_slope_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
