@@ -8032,6 +8032,16 @@ def variation_test(results):
             f"wall's line: (Z5) {z5}.\n\n"]
 
 
+def _length_rows(groups, medians, counts):
+    """Each mapping length's summary row of a start-side test, over `groups` [(hours, [each mapping's
+    reading])] that have mappings: the length, how many mappings, the median over them of each of
+    `medians` [(read, digits): read(reading)], and at how many each of `counts` [rule(reading)] holds,
+    as "k of n"."""
+    return [[f"{h:g} h", str(len(by))] +
+            [f"{np.nanmedian([read(x) for x in by]):.{digits}f}" for read, digits in medians] +
+            [f"{sum(rule(x) for x in by)} of {len(by)}" for rule in counts] for h, by in groups if by]
+
+
 def _reach_points(ms, scales, fused, points, decide):
     """The preplay-reach test's reading at one mapping's start-side `points` (_stored_start_side's):
     ({scale: its median reach, fidelity_why.preplay_reach's, over the points where it is valid before
@@ -8097,11 +8107,10 @@ def preplay_reach_test(results):
     three = [x for path, nets in files for (variant, _), x in _reach_parts(path, nets).items() if hours[variant] == 3]
     more = [x[LEAD_SCALE]["common"] > x[MEDIUM_SCALE]["common"] for x in three]
     z12 = _verdict(_most(more, len(three)) if three else None)
-    lengths = [[f"{h:g} h", str(len(by))] + [f"{np.nanmedian([x[k]['reach'] for x in by]):.1f}" for k in scales] +
-               [f"{np.nanmedian([x[k]['common'] for x in by]):.2f}" for k in (MEDIUM_SCALE, LEAD_SCALE)] +
-               [f"{sum(x[LEAD_SCALE][name] > x[MEDIUM_SCALE][name] for x in by)} of {len(by)}"
-                for name in ("common", "own")]
-               for h, by in ((12, [by for *_, by in mappings]), (3, three)) if by]
+    lengths = _length_rows(((12, [by for *_, by in mappings]), (3, three)),
+                           [(lambda x, k=k: x[k]["reach"], 1) for k in scales] +
+                           [(lambda x, k=k: x[k]["common"], 2) for k in (MEDIUM_SCALE, LEAD_SCALE)],
+                           [lambda x, n=name: x[LEAD_SCALE][n] > x[MEDIUM_SCALE][n] for name in ("common", "own")])
     columns = ([f"{k} reach (m)" for k in scales] + ["distance (m)"] +
                [f"{k} map variation at {where}" for where in ("the distance", "its own reach")
                 for k in (MEDIUM_SCALE, LEAD_SCALE)] + ["points"])
@@ -8177,11 +8186,9 @@ def profile_shape_test(results):
              if hours[variant] == 3]
     z13, z14 = (_verdict(v) for v in profile_shape_verdict(twelve))
     pair = (MEDIUM_SCALE, LEAD_SCALE)
-    lengths = [[f"{h:g} h", str(len(by))] +
-               [f"{np.nanmedian([x[k][part] for x in by]):.2f}" for part in ("contrast", "shape") for k in pair] +
-               [f"{sum(x[LEAD_SCALE][part] > x[MEDIUM_SCALE][part] for x in by)} of {len(by)}"
-                for part in ("contrast", "shape")]
-               for h, by in ((12, twelve), (3, three)) if by]
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           [(lambda x, k=k, p=part: x[k][p], 2) for part in ("contrast", "shape") for k in pair],
+                           [lambda x, p=part: x[LEAD_SCALE][p] > x[MEDIUM_SCALE][p] for part in ("contrast", "shape")])
     return ["#### The profile-shape test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
             "replication's stages: the stored networks' Q profiles before the obstacle mask at the variation test's "
@@ -8274,11 +8281,10 @@ def weight_slope_test(results):
     rules = (("ideal", lambda x: x[LEAD_SCALE]["ideal"] <= x[MEDIUM_SCALE]["ideal"]),
              ("fall", lambda x: x[LEAD_SCALE]["fall"] > x[MEDIUM_SCALE]["fall"]),
              ("speed", lambda x: x[LEAD_SCALE]["speed"] < x[MEDIUM_SCALE]["speed"]))
-    lengths = [[f"{h:g} h", str(len(by))] +
-               [f"{np.nanmedian([x[k][name] for x in by]):.{3 if name == 'fall' else 2}f}"
-                for name in ("stored", "ideal", "fall", "speed") for k in pair] +
-               [f"{sum(rule(x) for x in by)} of {len(by)}" for _, rule in rules]
-               for h, by in ((12, twelve), (3, three)) if by]
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           [(lambda x, k=k, n=name: x[k][n], 3 if name == "fall" else 2)
+                            for name in ("stored", "ideal", "fall", "speed") for k in pair],
+                           [rule for _, rule in rules])
     return ["#### The weight-slope test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
             "replication's stages. Each 12 h mapping: its group (the validity test's); the distance the maps are "
@@ -8367,12 +8373,11 @@ def common_ramp_test(results):
     three = [x for path, nets in files for (variant, _), x in _common_ramps(path, nets).items()
              if hours[variant] == 3]
     z18, z19 = (_verdict(v) for v in common_ramp_verdict(twelve))
-    lengths = [[f"{h:g} h", str(len(by))] +
-               [f"{np.nanmedian([x[k][name] for x in by]):.2f}" for name in names for k in pair] +
-               [f"{np.nanmedian([x[LEAD_SCALE][name] / x[MEDIUM_SCALE][name] for x in by]):.2f}" for name in names] +
-               [f"{sum(x[LEAD_SCALE]['ramp'] <= x[MEDIUM_SCALE]['ramp'] for x in by)} of {len(by)}",
-                f"{sum(x[MEDIUM_SCALE]['ratio'] < x[LEAD_SCALE]['ratio'] for x in by)} of {len(by)}"]
-               for h, by in ((12, twelve), (3, three)) if by]
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           [(lambda x, k=k, n=name: x[k][n], 2) for name in names for k in pair] +
+                           [(lambda x, n=name: x[LEAD_SCALE][n] / x[MEDIUM_SCALE][n], 2) for name in names],
+                           [lambda x: x[LEAD_SCALE]["ramp"] <= x[MEDIUM_SCALE]["ramp"],
+                            lambda x: x[MEDIUM_SCALE]["ratio"] < x[LEAD_SCALE]["ratio"]])
     columns = [f"{k} {what}" for what in ("stored map variation", "common-ramp map variation", "stored over ramp")
                for k in pair]
     return ["#### The common-ramp test\n\n",
