@@ -410,19 +410,27 @@ def _write_whole(path, text):
 SECTIONS_NOTE = "Computed again since, alone and in place (`scripts/fidelity --stage report --sections`): "
 
 
-def _heading_span(doc, heading, path):
-    """The (start, end) offsets in `doc` of the section whose heading line is `heading`: to the
-    next heading of its level or above, or the end; None where it is not in `doc`; an error naming
-    `path` where it is there twice."""
+def _heading_span(doc, text, path):
+    """The (start, end) offsets in `doc` of the section that a section's new `text` replaces: from
+    the line of its first heading to the next heading of that level or above after as many such
+    headings as `text` has; None where the first is not in `doc`; an error naming `path` where it
+    is there twice, or where the headings there are not the text's."""
+    heading = text.split("\n", 1)[0]
+    level = len(heading) - len(heading.lstrip("#"))
+    rule = re.compile(f"(?m)^#{{1,{level}}} .*$")
+    wanted = rule.findall(text)
     found = [m.start() + 1 for m in re.finditer("\n" + re.escape(heading) + "\n", doc)]
     if len(found) > 1:
         sys.exit(f"fidelity report --sections: {path} has the heading \"{heading}\" {len(found)} times: "
                  "write the whole report (--stage report)")
     if not found:
         return None
-    level = len(heading) - len(heading.lstrip("#"))
-    after = re.compile(f"\\n#{{1,{level}}} ").search(doc, found[0])
-    return found[0], after.start() + 1 if after else len(doc)
+    after = [m for m in rule.finditer(doc, found[0])]
+    end = after[len(wanted)].start() if len(after) > len(wanted) else len(doc)
+    if [m.group(0) for m in after[:len(wanted)]] != wanted:
+        sys.exit(f"fidelity report --sections: the section of \"{heading}\" in {path} has other headings than "
+                 "it has now: write the whole report (--stage report)")
+    return found[0], end
 
 
 def write_sections(root, results, names):
@@ -458,7 +466,7 @@ def write_sections(root, results, names):
             runs.append([name])
     doc, edits = path.read_text(), []
     for run in runs:
-        spans = [x for n in run if (x := _heading_span(doc, texts[n].split("\n", 1)[0], path))]
+        spans = [x for n in run if (x := _heading_span(doc, texts[n], path))]
         if not spans:
             before = sections[index[run[0]] - 1].__name__ if index[run[0]] else None
             sys.exit(f"fidelity report --sections: none of {', '.join(run)} is in {path}" +

@@ -1957,23 +1957,25 @@ def ideal_readout(ms, rates, world, epsilon=1e-4, clamp=1e6):
 def ideal_network(ms, rates, net, world):
     """The ideal-map flow test's network of one scale: `net`'s adjacency, its reward weights each
     cell's way-round closeness (_way_round_closeness) over the largest, so that the goal's cells
-    weigh 1: ramp_network's, its top the largest way-round length of the cells' places. A
-    SimpleNamespace of adjacency_a, adjacency_b and reward, as PreplayGrid reads."""
+    weigh 1: ramp_network's, its top the largest way-round length of the cells' places, over its
+    largest weight. A SimpleNamespace of adjacency_a, adjacency_b and reward, as PreplayGrid reads."""
     place, active, _ = _places(ms, rates)
     top = way_round_length(place, world)[active].max() if active.any() else 0.0
-    return ramp_network(ms, rates, net, world, top)
+    return ramp_network(ms, rates, net, world, top, peak_one=True)
 
 
-def ramp_network(ms, rates, net, world, top):
+def ramp_network(ms, rates, net, world, top, peak_one=False):
     """A network of one scale whose reward weights are a ramp along the way round: `net`'s
     adjacency, each cell's weight `top` less the way-round length from its place (_places',
-    way_round_length), at least 0, over `top`; 0 for a cell without a field (all 0 if `top` is
-    not above 0). The common-ramp test gives both scales one `top` (open_top)."""
+    way_round_length), at least 0, over `top` (over the largest of them if `peak_one`); 0 for a
+    cell without a field, and every weight 0 where the divisor is not above 0. The common-ramp
+    test gives both scales one `top` (open_top)."""
     from types import SimpleNamespace
     place, active, _ = _places(ms, rates)
     w = np.where(active, np.maximum(top - way_round_length(place, world), 0.0), 0.0)
+    over = w.max() if peak_one else top
     return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b,
-                           reward=w / top if top > 0 else np.zeros_like(w))
+                           reward=w / over if over > 0 else np.zeros_like(w))
 
 
 def open_top(ms, rates, world):
