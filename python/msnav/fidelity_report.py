@@ -1791,8 +1791,8 @@ def why_sections():
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
-                common_ramp_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
-                reversals_section, reversal_decisions_section)
+                common_ramp_test, neighbour_test, world_leads_test, last_commit_12h_worlds, first_turn_section,
+                near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -8413,6 +8413,94 @@ def common_ramp_test(results):
             "at the 12 h mappings: (Z18) at most of them the large scale's common-ramp map varying no more than the "
             f"medium scale's: (Z18) {z18}; (Z19) at most of them the medium scale's stored map varying less, "
             f"relative to its common-ramp map, than the large scale's: (Z19) {z19}.\n\n"]
+
+
+NEIGHBOUR_FACTOR = 2.0  # (Z22): the neighbour weight contrast within this factor of the arrival model's
+
+
+@disk_cached
+def _neighbours(path, nets_path):
+    """{(variant, seed): {"distance": the medium scale's median reach (_reach_parts'), scale: {"contrast",
+    "spread", "model": fidelity_why.neighbour_readings' at that distance, the arrival the stored replay's
+    (replay_arrival, from the stored rates at the goal through the stored adjacency)}}} of a curve-flow
+    stage's NEAR_FLOW_HOURS mappings, for the medium and large scales."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    reach, out = _reach_parts(path, nets_path), {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, _, _ in _near_flow_inputs(res, nets):
+            steps, tau, distance = int(p["replay_steps"]), float(p["replay_tau"]), reach[(variant, seed)]["distance"]
+            here = out[(variant, seed)] = {"distance": distance}
+            for k in (MEDIUM_SCALE, LEAD_SCALE):
+                net = scales[k]
+                arrival = why.replay_arrival(net.adjacency_a, net.adjacency_b, net.activity["v"], steps)
+                here[k] = dict(zip(("contrast", "spread", "model"), why.neighbour_readings(
+                    ms, ms.place_rates(k), net.reward, arrival, steps, world, distance, tau)))
+    return out
+
+
+def _near_model(x, factor=NEIGHBOUR_FACTOR):
+    """Whether at a mapping's _neighbours reading both scales' neighbour weight contrast lies within
+    `factor` of the arrival model's."""
+    return all(x[k]["model"] > 0 and 1 / factor <= x[k]["contrast"] / x[k]["model"] <= factor
+               for k in (MEDIUM_SCALE, LEAD_SCALE))
+
+
+def neighbour_verdict(parts):
+    """(Z20)-(Z22) of the neighbour test from parts [each 12 h mapping's _neighbours reading], each None
+    without a mapping: at most of them the medium scale's neighbour weight contrast below the large
+    scale's, its arrival spread below the large scale's, and both scales' contrasts near the model's."""
+    if not parts:
+        return [None, None, None]
+    n = len(parts)
+    return [_most((x[MEDIUM_SCALE]["contrast"] < x[LEAD_SCALE]["contrast"] for x in parts), n),
+            _most((x[MEDIUM_SCALE]["spread"] < x[LEAD_SCALE]["spread"] for x in parts), n),
+            _most((_near_model(x) for x in parts), n)]
+
+
+def neighbour_test(results):
+    """The neighbour test (the 12 h mappings of the curve flows and of the seed replication's stages,
+    and each length's summary, 3 h too): how much the medium and large scales' stored weights differ
+    among neighbouring places on the start's side, and whether their replay's arrival accounts for it."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _neighbours)[0]
+    pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("contrast", "spread", "model")
+    rows = [[str(seed), group, f"{by['distance']:.1f}"] + [f"{by[k][name]:.2f}" for name in names for k in pair]
+            for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _neighbours(path, nets).items() if hours[variant] == 3]
+    z20, z21, z22 = (_verdict(v) for v in neighbour_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           [(lambda x, k=k, n=name: x[k][n], 2) for name in names for k in pair],
+                           [lambda x: x[MEDIUM_SCALE]["contrast"] < x[LEAD_SCALE]["contrast"],
+                            lambda x: x[MEDIUM_SCALE]["spread"] < x[LEAD_SCALE]["spread"], _near_model])
+    columns = [f"{k} {what}" for what in ("weight contrast", "arrival spread (steps)", "arrival model's contrast")
+               for k in pair]
+    return ["#### The neighbour test\n\n",
+            f"From the networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed replication's "
+            "stages. At each of the medium and large scales, the weight-slope test's cells (a field whose place "
+            "lies on the start's side, a stored weight above a thousandth of the largest), each with its "
+            "neighbours: those whose places lie within the preplay-reach test's distance (the medium scale's "
+            "median reach) of its place, itself included. Each 12 h mapping: its group (the validity test's), "
+            "the distance, and each scale's medians over the cells with another neighbour of the neighbours' "
+            "weight contrast (one less their smallest stored weight over their largest), their arrival spread "
+            "(the most replay steps between two of their arrivals, the first step a cell's replayed rate reaches "
+            "0.5, over those the replay reaches) and the arrival model's contrast (one less exp(-spread/6): the "
+            "contrast if each cell's weight were set by its arrival alone).\n\n",
+            _table(["seed", "flows", "distance (m)"] + columns, rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the medium "
+            "scale's weight contrast and arrival spread are below the large scale's, and both scales' weight "
+            f"contrasts lie within a factor {NEIGHBOUR_FACTOR:g} of their arrival model's.\n\n",
+            _table(["mapping", "mappings"] + columns + ["medium contrast smaller", "medium spread smaller",
+                                                        "both near the model"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the neighbour test\"), written before the computation, at "
+            "the 12 h mappings: (Z20) at most of them the medium scale's neighbour weight contrast smaller than the "
+            f"large scale's: (Z20) {z20}; (Z21) at most of them its arrival spread smaller than the large scale's: "
+            f"(Z21) {z21}; (Z22) at most of them, at both scales, the neighbour weight contrast within a factor "
+            f"{NEIGHBOUR_FACTOR:g} of the arrival model's: (Z22) {z22}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -923,6 +923,27 @@ def replay_speed(ms, rates, weights, arrival, steps, world, floor=WEIGHT_FLOOR):
     return _theil_sen(length[keep], np.asarray(arrival, float)[keep])
 
 
+def neighbour_readings(ms, rates, weights, arrival, steps, world, distance, tau, floor=WEIGHT_FLOOR):
+    """The neighbour test at one scale: over its slope_cells that have at least one other within
+    `distance` (m, between places, _places'), each with those neighbours (itself included), the
+    medians of (their weight contrast, one less the smallest of their `weights` over the largest;
+    their arrival spread, the most steps between two of their `arrival`s below `steps`; the arrival
+    model's contrast, one less exp(-spread / `tau`)), NaN without such a cell or arrival."""
+    keep, _ = slope_cells(ms, rates, weights, world, floor)
+    place = _places(ms, rates)[0][keep]
+    w, a = np.asarray(weights, float)[keep], np.asarray(arrival, float)[keep]
+    near = np.hypot(*(place[:, None, :] - place[None, :, :]).transpose(2, 0, 1)) <= distance
+    contrast, spread = [], []
+    for n in near[near.sum(axis=1) > 1]:
+        contrast.append(1.0 - w[n].min() / w[n].max())
+        r = a[n & (a < steps)]
+        spread.append(r.max() - r.min() if r.size else np.nan)
+    if not contrast:
+        return float("nan"), float("nan"), float("nan")
+    spread = np.asarray(spread)
+    return float(np.median(contrast)), finite_median(spread), finite_median(1.0 - np.exp(-spread / tau))
+
+
 FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again
 
 

@@ -2270,6 +2270,35 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.common_ramp_verdict(parts), [False, False])
         self.assertEqual(fr.common_ramp_verdict([]), [None, None])
 
+    def test_the_neighbours_weight_contrast_and_arrival_spread_are_read_within_the_distance(self):
+        from msnav import fidelity_why as why
+        ms, rates, weights, world = self.slope_case()
+        # the start side's cells 0-3 at x = 7, 5, 3, 1 (y = 1), weights exp(-L / 2); within 2 m the
+        # neighbourhoods {0, 1}, {0, 1, 2}, {1, 2, 3}, {2, 3}: spans of 2, 4, 4 and 2 m of L, contrasts
+        # 1 - exp(-1), 1 - exp(-2), 1 - exp(-2), 1 - exp(-1)
+        arrival = np.array([1, 3, 4, 20, 0, 0])            # cell 3 never reached
+        contrast, spread, model = why.neighbour_readings(ms, rates, weights, arrival, 20, world, 2.0, 6.0)
+        self.assertAlmostEqual(contrast, 1 - (np.exp(-1.0) + np.exp(-2.0)) / 2)
+        # neighbourhoods {0, 1}: spread 2; {0, 1, 2}: 3; {1, 2, 3}: 1 (3 unreached); {2, 3}: 0
+        self.assertAlmostEqual(spread, 1.5)
+        self.assertAlmostEqual(model, np.median(1 - np.exp(-np.array([2.0, 3.0, 1.0, 0.0]) / 6)))
+        # within 1 m no cell has another: nothing to read
+        self.assertTrue(np.isnan(why.neighbour_readings(ms, rates, weights, arrival, 20, world, 1.0, 6.0)).all())
+
+    def test_the_neighbour_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("contrast", "spread", "model"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the medium contrast and spread smaller at two of three; both near the model at two of three
+        parts = [reading((0.1, 1.0, 0.15), (0.4, 3.0, 0.39)), reading((0.2, 2.0, 0.28), (0.3, 2.5, 0.34)),
+                 reading((0.5, 4.0, 0.1), (0.3, 1.0, 0.2))]
+        self.assertEqual(fr.neighbour_verdict(parts), [True, True, True])
+        parts[1]["medium"].update(contrast=0.6, spread=3.0)    # smaller at one of three; 0.6 over 0.28 is off
+        self.assertEqual(fr.neighbour_verdict(parts), [False, False, False])
+        self.assertFalse(fr._near_model(reading((0.1, 0.0, 0.0), (0.3, 1.0, 0.3))))   # no spread: no model
+        self.assertEqual(fr.neighbour_verdict([]), [None, None, None])
+
     def test_the_weight_slope_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
