@@ -1791,8 +1791,8 @@ def why_sections():
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
-                common_ramp_test, neighbour_test, world_leads_test, last_commit_12h_worlds, first_turn_section,
-                near_goal_section, reversals_section, reversal_decisions_section)
+                common_ramp_test, neighbour_test, shuffle_test, world_leads_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -8501,6 +8501,86 @@ def neighbour_test(results):
             f"large scale's: (Z20) {z20}; (Z21) at most of them its arrival spread smaller than the large scale's: "
             f"(Z21) {z21}; (Z22) at most of them, at both scales, the neighbour weight contrast within a factor "
             f"{NEIGHBOUR_FACTOR:g} of the arrival model's: (Z22) {z22}.\n\n"]
+
+
+@disk_cached
+def _shuffles(path, nets_path):
+    """{(variant, seed): {"points": how many points the maps are read at, scale: {"stored": the median
+    variation of the map of its stored weights, "shuffled": the median over fidelity_why.SHUFFLES shuffles
+    (fidelity_why.shuffled_weights, a generator seeded by the root seed) of their maps' median variation,
+    "below": how many of those vary less than the stored map}}} of a curve-flow stage's NEAR_FLOW_HOURS
+    mappings, for the medium and large scales: each map read through the scale's rates as the model reads
+    one (networks.reward_rates) at the medium scale's median reach (fidelity_why.map_variation), at the
+    preplay-reach test's points (_reach_points) where every reading lies on the map."""
+    from . import fidelity_why as why
+    from .networks import reward_rates
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        world, grids, rng = decide.world, dict(zip(fused, decide.grids)), np.random.default_rng(seed)
+        reach, both = _reach_points(ms, scales, fused, points, decide)
+        read = {}
+        for k in pair:
+            rates, w = ms.place_rates(k), np.asarray(scales[k].reward, float)
+            weights = [w] + [why.shuffled_weights(ms, rates, w, world, rng) for _ in range(why.SHUFFLES)]
+            read[k] = np.array([why.map_variation(ms, reward_rates(x, rates, grids[k].epsilon, grids[k].clamp), both,
+                                                  reach[MEDIUM_SCALE], decide.pairs) for x in weights])
+        whole = np.logical_and.reduce([np.isfinite(x).all(axis=0) for x in read.values()])
+        here = out[(variant, seed)] = {"points": int(whole.sum())}
+        for k in pair:
+            m = np.median(read[k][:, whole], axis=1) if whole.any() else np.full(len(read[k]), np.nan)
+            here[k] = {"stored": float(m[0]), "shuffled": float(np.median(m[1:])), "below": int((m[1:] < m[0]).sum())}
+    return out
+
+
+def shuffle_verdict(parts):
+    """(Z23) and (Z24) of the shuffle test from parts [each 12 h mapping's _shuffles reading], each None
+    without a mapping: at most of them the medium scale's stored map varying no more than its shuffled
+    maps' median, the large scale's varying more than its shuffled maps' median."""
+    if not parts:
+        return [None, None]
+    return [_most((x[MEDIUM_SCALE]["stored"] <= x[MEDIUM_SCALE]["shuffled"] for x in parts), len(parts)),
+            _most((x[LEAD_SCALE]["stored"] > x[LEAD_SCALE]["shuffled"] for x in parts), len(parts))]
+
+
+def shuffle_test(results):
+    """The shuffle test (the 12 h mappings of the curve flows and of the seed replication's stages, and
+    each length's summary, 3 h too): whether the medium and large scales' start-side weights carry an
+    order of place that their maps read over the headings."""
+    from . import fidelity_why as why
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _shuffles)[0]
+    pair, n = (MEDIUM_SCALE, LEAD_SCALE), why.SHUFFLES
+    rows = [[str(seed), group] + [f"{by[k]['stored']:.2f}" for k in pair] + [f"{by[k]['shuffled']:.2f}" for k in pair] +
+            [f"{by[k]['below']} of {n}" for k in pair] + [str(by["points"])] for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _shuffles(path, nets).items() if hours[variant] == 3]
+    z23, z24 = (_verdict(v) for v in shuffle_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           [(lambda x, k=k, w=what: x[k][w], 2) for what in ("stored", "shuffled") for k in pair],
+                           [lambda x, k=k: x[k]["stored"] > x[k]["shuffled"] for k in pair])
+    columns = [f"{k} {what}" for what in ("stored map variation", "shuffled maps' variation") for k in pair]
+    return ["#### The shuffle test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. At each of the medium and large scales, the weight-slope test's cells (a field "
+            "whose place lies on the start's side, a stored weight above a thousandth of the largest) given their "
+            f"own stored weights in {n} random orders (a generator seeded by the mapping's root seed), the other "
+            "cells keeping theirs; each map, of the stored weights and of each shuffle, read through the scale's "
+            "rates as the model reads one, at the preplay-reach test's distance (the medium scale's median reach) "
+            "along the eight headings, as the median of each profile's directional variation, normalised by its "
+            "largest value, over the preplay-reach test's points where every reading lies on the map. Each 12 h "
+            "mapping: its group (the validity test's), each scale's stored map's variation, the median of its "
+            "shuffled maps', how many of those vary less than the stored map, and how many points.\n\n",
+            _table(["seed", "flows"] + columns + [f"{k} shuffles varying less" for k in pair] + ["points"], rows),
+            "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many each scale's "
+            "stored map varies more than the median of its shuffled maps.\n\n",
+            _table(["mapping", "mappings"] + columns + [f"{k} stored varies more" for k in pair], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the shuffle test\"), written before the computation, at the "
+            "12 h mappings: (Z23) at most of them the medium scale's stored map varying no more than the median of "
+            f"its shuffled maps: (Z23) {z23}; (Z24) at most of them the large scale's stored map varying more than "
+            f"the median of its shuffled maps: (Z24) {z24}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

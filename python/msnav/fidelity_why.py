@@ -944,6 +944,18 @@ def neighbour_readings(ms, rates, weights, arrival, steps, world, distance, tau,
     return float(np.median(contrast)), finite_median(spread), finite_median(1.0 - np.exp(-spread / tau))
 
 
+SHUFFLES = 20  # the shuffle test: the random orders of a scale's start-side weights read per mapping
+
+
+def shuffled_weights(ms, rates, weights, world, rng, floor=WEIGHT_FLOOR):
+    """The shuffle test's weights of one scale: `weights` with those of its slope_cells given to the
+    same cells in a random order drawn from `rng` (a numpy Generator), the other cells keeping theirs."""
+    keep, _ = slope_cells(ms, rates, weights, world, floor)
+    w, cells = np.asarray(weights, float).copy(), np.flatnonzero(keep)
+    w[cells] = w[rng.permutation(cells)]
+    return w
+
+
 FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again
 
 

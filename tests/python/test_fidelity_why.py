@@ -2299,6 +2299,32 @@ class StaticFlow(unittest.TestCase):
         self.assertFalse(fr._near_model(reading((0.1, 0.0, 0.0), (0.3, 1.0, 0.3))))   # no spread: no model
         self.assertEqual(fr.neighbour_verdict([]), [None, None, None])
 
+    def test_a_shuffle_reorders_the_start_sides_weights_alone(self):
+        from msnav import fidelity_why as why
+        ms, rates, weights, world = self.slope_case()
+        got = why.shuffled_weights(ms, rates, weights, world, np.random.default_rng(1))
+        # cells 0-3 trade their weights among themselves; 4 (past the wall's line) and 5 (below the
+        # floor) keep theirs
+        np.testing.assert_array_equal(np.sort(got[:4]), np.sort(weights[:4]))
+        np.testing.assert_array_equal(got[4:], weights[4:])
+        orders = {tuple(why.shuffled_weights(ms, rates, weights, world, np.random.default_rng(s))[:4])
+                  for s in range(20)}
+        self.assertGreater(len(orders), 1)                         # the orders differ with the generator
+        again = why.shuffled_weights(ms, rates, weights, world, np.random.default_rng(1))
+        np.testing.assert_array_equal(again, got)                  # and repeat with its seed
+
+    def test_the_shuffle_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("stored", "shuffled"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the medium stored map no more varied than its shuffles at two of three; the large more at two
+        parts = [reading((0.2, 0.3), (0.9, 0.5)), reading((0.4, 0.4), (0.8, 0.6)), reading((0.5, 0.3), (0.4, 0.6))]
+        self.assertEqual(fr.shuffle_verdict(parts), [True, True])
+        parts[1]["medium"]["stored"], parts[1]["large"]["stored"] = 0.5, 0.6     # each now at one of three
+        self.assertEqual(fr.shuffle_verdict(parts), [False, False])
+        self.assertEqual(fr.shuffle_verdict([]), [None, None])
+
     def test_the_weight_slope_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
