@@ -8050,6 +8050,12 @@ def _length_rows(groups, medians, counts):
             [f"{sum(rule(x) for x in by)} of {len(by)}" for rule in counts] for h, by in groups if by]
 
 
+def _per_scale(names, scales, digits=None):
+    """_length_rows' medians of a reading's x[scale][name] for each of `names`, each of `scales` within
+    it, to 2 places or as `digits` {name: places} gives them."""
+    return [(lambda x, k=k, n=name: x[k][n], (digits or {}).get(name, 2)) for name in names for k in scales]
+
+
 def _reach_points(ms, scales, fused, points, decide):
     """The preplay-reach test's reading at one mapping's start-side `points` (_stored_start_side's):
     ({scale: its median reach, fidelity_why.preplay_reach's, over the points where it is valid before
@@ -8195,7 +8201,7 @@ def profile_shape_test(results):
     z13, z14 = (_verdict(v) for v in profile_shape_verdict(twelve))
     pair = (MEDIUM_SCALE, LEAD_SCALE)
     lengths = _length_rows(((12, twelve), (3, three)),
-                           [(lambda x, k=k, p=part: x[k][p], 2) for part in ("contrast", "shape") for k in pair],
+                           _per_scale(("contrast", "shape"), pair),
                            [lambda x, p=part: x[LEAD_SCALE][p] > x[MEDIUM_SCALE][p] for part in ("contrast", "shape")])
     return ["#### The profile-shape test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
@@ -8290,8 +8296,7 @@ def weight_slope_test(results):
              ("fall", lambda x: x[LEAD_SCALE]["fall"] > x[MEDIUM_SCALE]["fall"]),
              ("speed", lambda x: x[LEAD_SCALE]["speed"] < x[MEDIUM_SCALE]["speed"]))
     lengths = _length_rows(((12, twelve), (3, three)),
-                           [(lambda x, k=k, n=name: x[k][n], 3 if name == "fall" else 2)
-                            for name in ("stored", "ideal", "fall", "speed") for k in pair],
+                           _per_scale(("stored", "ideal", "fall", "speed"), pair, {"fall": 3}),
                            [rule for _, rule in rules])
     return ["#### The weight-slope test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
@@ -8382,7 +8387,7 @@ def common_ramp_test(results):
              if hours[variant] == 3]
     z18, z19 = (_verdict(v) for v in common_ramp_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
-                           [(lambda x, k=k, n=name: x[k][n], 2) for name in names for k in pair] +
+                           _per_scale(names, pair) +
                            [(lambda x, n=name: x[LEAD_SCALE][n] / x[MEDIUM_SCALE][n], 2) for name in names],
                            [lambda x: x[LEAD_SCALE]["ramp"] <= x[MEDIUM_SCALE]["ramp"],
                             lambda x: x[MEDIUM_SCALE]["ratio"] < x[LEAD_SCALE]["ratio"]])
@@ -8474,7 +8479,7 @@ def neighbour_test(results):
     three = [x for path, nets in files for (variant, _), x in _neighbours(path, nets).items() if hours[variant] == 3]
     z20, z21, z22 = (_verdict(v) for v in neighbour_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
-                           [(lambda x, k=k, n=name: x[k][n], 2) for name in names for k in pair],
+                           _per_scale(names, pair),
                            [lambda x: x[MEDIUM_SCALE]["contrast"] < x[LEAD_SCALE]["contrast"],
                             lambda x: x[MEDIUM_SCALE]["spread"] < x[LEAD_SCALE]["spread"], _near_model])
     columns = [f"{k} {what}" for what in ("weight contrast", "arrival spread (steps)", "arrival model's contrast")
@@ -8558,7 +8563,7 @@ def shuffle_test(results):
     three = [x for path, nets in files for (variant, _), x in _shuffles(path, nets).items() if hours[variant] == 3]
     z23, z24 = (_verdict(v) for v in shuffle_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
-                           [(lambda x, k=k, w=what: x[k][w], 2) for what in ("stored", "shuffled") for k in pair],
+                           _per_scale(("stored", "shuffled"), pair),
                            [lambda x, k=k: x[k]["stored"] > x[k]["shuffled"] for k in pair])
     columns = [f"{k} {what}" for what in ("stored map variation", "shuffled maps' variation") for k in pair]
     return ["#### The shuffle test\n\n",
