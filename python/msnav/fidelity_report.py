@@ -1791,8 +1791,9 @@ def why_sections():
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
-                common_ramp_test, neighbour_test, shuffle_test, world_leads_test, last_commit_12h_worlds,
-                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, world_leads_test,
+                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                reversal_decisions_section)
     return sections, drawing
 
 
@@ -8586,6 +8587,97 @@ def shuffle_test(results):
             "12 h mappings: (Z23) at most of them the medium scale's stored map varying no more than the median of "
             f"its shuffled maps: (Z23) {z23}; (Z24) at most of them the large scale's stored map varying more than "
             f"the median of its shuffled maps: (Z24) {z24}.\n\n"]
+
+
+@disk_cached
+def _q_shuffles(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, scale: {"stored": the median directional
+    variation of its stored-preplay Q profiles before the mask, "shuffled": the median over
+    fidelity_why.SHUFFLES shuffles (fidelity_why.shuffled_weights, a generator seeded by the root seed)
+    of the same with the shuffled weights, "below": how many of those vary less than the stored}}} of a
+    curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at the variation test's
+    points (_stored_start_side) where both are valid before the mask with their stored weights; each
+    median over the points where the scale is valid with those weights (fidelity_why.fusion_weights)."""
+    from . import fidelity_why as why
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        world, grids, rng = decide.world, dict(zip(fused, decide.grids)), np.random.default_rng(seed)
+        valid = dict(zip(fused, decide.values(points)[0].max(axis=2) >= decide.threshold))
+        both = valid[MEDIUM_SCALE] & valid[LEAD_SCALE]
+        cells = decide.cells(points)[both]
+        here = out[(variant, seed)] = {"points": int(both.sum())}
+        for k in pair:
+            rates, grid = ms.place_rates(k), grids[k]
+            w = np.asarray(scales[k].reward, float)
+            weights = np.stack([w] + [why.shuffled_weights(ms, rates, w, world, rng) for _ in range(why.SHUFFLES)])
+            q = why.preplay_q_sets(grid.net, grid.v[:, cells], weights, grid.epsilon, grid.clamp)
+            ok, _, variation, _ = why.fusion_weights(q, decide.threshold, decide.pairs)
+            m = np.array([why.finite_median(np.where(ok[i], variation[i], np.nan)) for i in range(len(weights))])
+            here[k] = {"stored": float(m[0]), "shuffled": float(np.median(m[1:])), "below": int((m[1:] < m[0]).sum())}
+    return out
+
+
+def q_shuffle_verdict(parts):
+    """(Z25)-(Z27) of the Q-shuffle test from parts [each 12 h mapping's _q_shuffles reading], each None
+    without a mapping: at most of them each of the medium and large scales' stored profiles varying less
+    than its shuffles' median, and the medium scale's stored over shuffled below the large scale's."""
+    if not parts:
+        return [None, None, None]
+    n = len(parts)
+    return [_most((x[MEDIUM_SCALE]["stored"] < x[MEDIUM_SCALE]["shuffled"] for x in parts), n),
+            _most((x[LEAD_SCALE]["stored"] < x[LEAD_SCALE]["shuffled"] for x in parts), n),
+            _most((_shuffle_ratio(x, MEDIUM_SCALE) < _shuffle_ratio(x, LEAD_SCALE) for x in parts), n)]
+
+
+def _shuffle_ratio(x, k):
+    """A scale's stored variation over its shuffles' median, in a _q_shuffles reading `x`."""
+    return x[k]["stored"] / x[k]["shuffled"] if x[k]["shuffled"] > 0 else float("nan")
+
+
+def q_shuffle_test(results):
+    """The Q-shuffle test (the 12 h mappings of the curve flows and of the seed replication's stages, and
+    each length's summary, 3 h too): the shuffle test on the stored-preplay Q profiles the fusion reads."""
+    from . import fidelity_why as why
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _q_shuffles)[0]
+    pair, n = (MEDIUM_SCALE, LEAD_SCALE), why.SHUFFLES
+    rows = [[str(seed), group] + [f"{by[k][what]:.2f}" for what in ("stored", "shuffled") for k in pair] +
+            [f"{_shuffle_ratio(by, k):.2f}" for k in pair] + [f"{by[k]['below']} of {n}" for k in pair] +
+            [str(by["points"])] for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _q_shuffles(path, nets).items() if hours[variant] == 3]
+    z25, z26, z27 = (_verdict(v) for v in q_shuffle_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           _per_scale(("stored", "shuffled"), pair) +
+                           [(lambda x, k=k: _shuffle_ratio(x, k), 2) for k in pair],
+                           [lambda x, k=k: x[k]["stored"] < x[k]["shuffled"] for k in pair] +
+                           [lambda x: _shuffle_ratio(x, MEDIUM_SCALE) < _shuffle_ratio(x, LEAD_SCALE)])
+    columns = ([f"{k} {what}" for what in ("stored variation", "shuffled variation") for k in pair] +
+               [f"{k} stored over shuffled" for k in pair])
+    return ["#### The Q-shuffle test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages: the shuffle test's shuffles of the medium and large scales' start-side weights "
+            f"({n} random orders of the weight-slope test's cells' stored weights, a generator seeded by the "
+            "mapping's root seed), read as the fusion reads them: each scale's stored-preplay Q profiles before "
+            "the obstacle mask at the variation test's points on the start's side where both scales are valid "
+            "before it with their stored weights, as the median directional variation over the points where the "
+            "scale is valid with each set of weights. Each 12 h mapping: its group (the validity test's), each "
+            "scale's stored variation, its shuffles' median, the first over the second, how many shuffles vary "
+            "less than the stored weights, and how many points.\n\n",
+            _table(["seed", "flows"] + columns + [f"{k} shuffles varying less" for k in pair] + ["points"], rows),
+            "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; at how many each scale's "
+            "stored profiles vary less than its shuffles' median; and at how many the medium scale's stored over "
+            "shuffled is below the large scale's.\n\n",
+            _table(["mapping", "mappings"] + columns + [f"{k} stored varies less" for k in pair] +
+                   ["medium ratio lower"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the Q-shuffle test\"), written before the computation, at "
+            "the 12 h mappings: (Z25) at most of them the medium scale's stored profiles varying less than its "
+            f"shuffles' median: (Z25) {z25}; (Z26) at most of them the large scale's the same: (Z26) {z26}; (Z27) at "
+            "most of them the medium scale's stored over shuffled below the large scale's: "
+            f"(Z27) {z27}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -397,14 +397,30 @@ def preplay_q(net, v, epsilon, clamp):
     (networks.ScaleNetwork): the reward rate, w . u / max(|u|_1, epsilon) clamped to [0,
     clamp], of the preplay's prediction u = tanh(max(0, W_k v - v)) (model/adjacency.cpp,
     preplay; model/reward_cells.cpp, reward_rate). Returns m x HEADINGS."""
+    w = np.asarray(net.reward, dtype=float)
+    out = np.empty((v.shape[1], HEADINGS))
+    for k, u in enumerate(_predictions(net, v)):
+        out[:, k] = np.clip(w @ u / np.maximum(np.abs(u).sum(axis=0), epsilon), 0.0, clamp)
+    return out
+
+
+def _predictions(net, v):
+    """Each basis heading's preplayed prediction u_k = tanh(max(0, W_k v - v)) of the place-cell
+    rates v (n_place x m) through `net`'s adjacency, in heading order."""
     from .networks import BASIS_COS, BASIS_SIN
     as_float = lambda m: np.asarray(m, dtype=float)  # noqa: E731  (no copy of weights already float64)
     a, b = as_float(net.adjacency_a) @ v, as_float(net.adjacency_b) @ v
-    w = as_float(net.reward)
-    out = np.empty((v.shape[1], HEADINGS))
     for k in range(HEADINGS):
-        u = np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v))
-        out[:, k] = np.clip(w @ u / np.maximum(np.abs(u).sum(axis=0), epsilon), 0.0, clamp)
+        yield np.tanh(np.maximum(0.0, BASIS_COS[k] * a + BASIS_SIN[k] * b - v))
+
+
+def preplay_q_sets(net, v, weights, epsilon, clamp):
+    """preplay_q's Q values for several sets of reward weights at once, `weights` (S x n_place) in
+    place of `net`'s: the predictions depend on the adjacency and v alone. S x m x HEADINGS."""
+    w = np.asarray(weights, dtype=float)
+    out = np.empty((len(w), v.shape[1], HEADINGS))
+    for k, u in enumerate(_predictions(net, v)):
+        out[:, :, k] = np.clip(w @ u / np.maximum(np.abs(u).sum(axis=0), epsilon), 0.0, clamp)
     return out
 
 

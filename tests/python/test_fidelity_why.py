@@ -2325,6 +2325,35 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.shuffle_verdict(parts), [False, False])
         self.assertEqual(fr.shuffle_verdict([]), [None, None])
 
+    def test_the_q_values_of_several_weight_sets_are_each_sets_own(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        rng = np.random.default_rng(3)
+        a, b = rng.normal(size=(5, 5)), rng.normal(size=(5, 5))
+        v = rng.uniform(size=(5, 4))
+        weights = rng.uniform(size=(3, 5))
+        got = why.preplay_q_sets(SimpleNamespace(adjacency_a=a, adjacency_b=b), v, weights, 1e-4, 1e6)
+        self.assertEqual(got.shape, (3, 4, 8))
+        for i, w in enumerate(weights):
+            np.testing.assert_allclose(got[i], why.preplay_q(SimpleNamespace(adjacency_a=a, adjacency_b=b, reward=w),
+                                                             v, 1e-4, 1e6), rtol=1e-12)
+        # by hand at heading 0 (east): u = tanh(max(0, A v - v)), Q = w . u / |u|_1
+        u = np.tanh(np.maximum(0.0, a @ v - v))
+        np.testing.assert_allclose(got[1, :, 0], weights[1] @ u / u.sum(axis=0), rtol=1e-12)
+
+    def test_the_q_shuffle_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("stored", "shuffled"), x)) for k, x in (("medium", medium), ("large", large))}
+        # each scale's stored below its shuffles at two of three; the medium ratio lower at two of three
+        parts = [reading((0.2, 0.6), (0.8, 1.0)), reading((0.2, 0.5), (0.7, 1.4)), reading((0.9, 0.6), (0.4, 0.3))]
+        self.assertEqual(fr.q_shuffle_verdict(parts), [True, True, True])
+        parts[0]["medium"]["stored"], parts[0]["large"]["stored"] = 0.7, 1.1     # each now at one of three
+        self.assertEqual(fr.q_shuffle_verdict(parts), [False, False, False])
+        self.assertTrue(np.isnan(fr._shuffle_ratio(reading((0.2, 0.0), (0.1, 0.1)), "medium")))
+        self.assertEqual(fr.q_shuffle_verdict([]), [None, None, None])
+
     def test_the_weight_slope_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
