@@ -1791,8 +1791,8 @@ def why_sections():
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
-                common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, world_leads_test,
-                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test,
+                world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
                 reversal_decisions_section)
     return sections, drawing
 
@@ -8678,6 +8678,86 @@ def q_shuffle_test(results):
             f"shuffles' median: (Z25) {z25}; (Z26) at most of them the large scale's the same: (Z26) {z26}; (Z27) at "
             "most of them the medium scale's stored over shuffled below the large scale's: "
             f"(Z27) {z27}.\n\n"]
+
+
+@disk_cached
+def _value_swaps(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, scale: {"own": the median directional
+    variation of its stored-preplay Q profiles before the mask with its stored weights, "swapped": the
+    same with the other scale's start-side values in its own order (fidelity_why.valued_weights)}}} of a
+    curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at the Q-shuffle test's
+    points; each median over the points where the scale is valid with those weights."""
+    from . import fidelity_why as why
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        world, grids = decide.world, dict(zip(fused, decide.grids))
+        valid = dict(zip(fused, decide.values(points)[0].max(axis=2) >= decide.threshold))
+        cells = decide.cells(points)[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+        w = {k: np.asarray(scales[k].reward, float) for k in pair}
+        values = {k: why.start_side_values(ms, ms.place_rates(k), w[k], world) for k in pair}
+        here = out[(variant, seed)] = {"points": int(cells.size)}
+        for k, other in ((MEDIUM_SCALE, LEAD_SCALE), (LEAD_SCALE, MEDIUM_SCALE)):
+            grid = grids[k]
+            weights = np.stack([w[k], why.valued_weights(ms, ms.place_rates(k), w[k], world, values[other])])
+            ok, _, variation, _ = why.fusion_weights(why.preplay_q_sets(grid.net, grid.v[:, cells], weights,
+                                                                        grid.epsilon, grid.clamp),
+                                                     decide.threshold, decide.pairs)
+            own, swapped = (why.finite_median(np.where(ok[i], variation[i], np.nan)) for i in range(2))
+            here[k] = {"own": float(own), "swapped": float(swapped)}
+    return out
+
+
+def value_swap_verdict(parts):
+    """(Z28) and (Z29) of the value-swap test from parts [each 12 h mapping's _value_swaps reading], each
+    None without a mapping: at most of them the medium scale's profiles varying more with the large
+    scale's values, the large scale's varying less with the medium scale's."""
+    if not parts:
+        return [None, None]
+    return [_most((x[MEDIUM_SCALE]["swapped"] > x[MEDIUM_SCALE]["own"] for x in parts), len(parts)),
+            _most((x[LEAD_SCALE]["swapped"] < x[LEAD_SCALE]["own"] for x in parts), len(parts))]
+
+
+def value_swap_test(results):
+    """The value-swap test (the 12 h mappings of the curve flows and of the seed replication's stages, and
+    each length's summary, 3 h too): each of the medium and large scales' Q profiles on the start's side
+    with the other scale's start-side weight values in its own order."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    mappings = _twelve_hour_groups(files, _value_swaps)[0]
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+    rows = [[str(seed), group] + [f"{by[k][what]:.2f}" for k in pair for what in ("own", "swapped")] +
+            [str(by["points"])] for seed, _, _, group, by in mappings]
+    twelve, hours = [by for *_, by in mappings], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in _value_swaps(path, nets).items() if hours[variant] == 3]
+    z28, z29 = (_verdict(v) for v in value_swap_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           [(lambda x, k=k, w=what: x[k][w], 2) for k in pair for what in ("own", "swapped")],
+                           [lambda x: x[MEDIUM_SCALE]["swapped"] > x[MEDIUM_SCALE]["own"],
+                            lambda x: x[LEAD_SCALE]["swapped"] < x[LEAD_SCALE]["own"]])
+    columns = [f"{MEDIUM_SCALE} with its own values", f"{MEDIUM_SCALE} with the {LEAD_SCALE} values",
+               f"{LEAD_SCALE} with its own values", f"{LEAD_SCALE} with the {MEDIUM_SCALE} values"]
+    return ["#### The value-swap test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. At each of the medium and large scales, the weight-slope test's cells (a field "
+            "whose place lies on the start's side, a stored weight above a thousandth of the largest) keep the "
+            "order of their stored weights and take the other scale's values: its start-side weights over its "
+            "largest, at the same ranks by quantile, times this scale's largest; the other cells keep theirs. Each "
+            "scale's stored-preplay Q profiles before the obstacle mask are read at the Q-shuffle test's points "
+            "(the variation test's, where both scales are valid before it with their stored weights), as the "
+            "median directional variation over the points where the scale is valid with the weights read. Each "
+            "12 h mapping: its group (the validity test's), each scale's median variation with its own values and "
+            "with the other's, and how many points.\n\n",
+            _table(["seed", "flows"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the medium "
+            "scale's profiles vary more with the large scale's values, and the large scale's less with the medium "
+            "scale's.\n\n",
+            _table(["mapping", "mappings"] + columns + ["medium varies more with the large values",
+                                                        "large varies less with the medium values"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the value-swap test\"), written before the computation, at "
+            "the 12 h mappings: (Z28) at most of them the medium scale's profiles varying more with the large "
+            f"scale's values than with its own: (Z28) {z28}; (Z29) at most of them the large scale's varying less "
+            f"with the medium scale's values than with its own: (Z29) {z29}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -972,6 +972,26 @@ def shuffled_weights(ms, rates, weights, world, rng, floor=WEIGHT_FLOOR):
     return w
 
 
+def start_side_values(ms, rates, weights, world, floor=WEIGHT_FLOOR):
+    """The value-swap test's values of one scale: its slope_cells' weights over its largest weight."""
+    keep, _ = slope_cells(ms, rates, weights, world, floor)
+    w = np.asarray(weights, float)
+    return w[keep] / w.max() if keep.any() else np.zeros(0)
+
+
+def valued_weights(ms, rates, weights, world, values, floor=WEIGHT_FLOOR):
+    """The value-swap test's weights of one scale: `weights` with its slope_cells given, in their own
+    order, `values` (another scale's start_side_values) at the same ranks, by quantile, times this
+    scale's largest weight; the other cells keeping theirs (all kept without cells or values)."""
+    keep, _ = slope_cells(ms, rates, weights, world, floor)
+    w, cells = np.asarray(weights, float).copy(), np.flatnonzero(keep)
+    if cells.size and len(values):
+        ranks = np.argsort(np.argsort(w[cells], kind="stable"), kind="stable")
+        share = ranks / (cells.size - 1) if cells.size > 1 else np.full(1, 0.5)
+        w[cells] = np.quantile(np.asarray(values, float), share) * w.max()
+    return w
+
+
 FUSED_SCALE = 1e9  # MaskAfterGrid: its fused profile's scale, so that no validity threshold applies to it again
 
 

@@ -2354,6 +2354,32 @@ class StaticFlow(unittest.TestCase):
         self.assertTrue(np.isnan(fr._shuffle_ratio(reading((0.2, 0.0), (0.1, 0.1)), "medium")))
         self.assertEqual(fr.q_shuffle_verdict([]), [None, None, None])
 
+    def test_a_value_swap_keeps_the_order_and_takes_the_other_values(self):
+        from msnav import fidelity_why as why
+        ms, rates, weights, world = self.slope_case()
+        # the start side's cells 0-3 over the largest weight (cell 4's 1): exp(-L / 2) at L = 3, 5, 7, 9
+        np.testing.assert_allclose(why.start_side_values(ms, rates, weights, world),
+                                   np.exp(-np.array([3.0, 5, 7, 9]) / 2))
+        # given the values 0.1, 0.2, 0.4, 0.8: cell 0, the largest of the four, takes 0.8, cell 3 the
+        # smallest 0.1 (times the largest weight, 1); cells 4 and 5 keep theirs
+        got = why.valued_weights(ms, rates, weights, world, np.array([0.4, 0.1, 0.8, 0.2]))
+        np.testing.assert_allclose(got, [0.8, 0.4, 0.2, 0.1, 1.0, 1e-5])
+        # two values for four cells: by quantile, 0.1, then a third and two thirds of the way, then 0.4
+        got = why.valued_weights(ms, rates, weights * 2.0, world, np.array([0.1, 0.4]))
+        np.testing.assert_allclose(got[:4], 2.0 * np.array([0.4, 0.3, 0.2, 0.1]))
+
+    def test_the_value_swap_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("own", "swapped"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the medium profiles vary more with the large values at two of three; the large less at two
+        parts = [reading((0.2, 0.4), (0.5, 0.3)), reading((0.2, 0.3), (0.5, 0.2)), reading((0.4, 0.3), (0.5, 0.6))]
+        self.assertEqual(fr.value_swap_verdict(parts), [True, True])
+        parts[1]["medium"]["swapped"], parts[1]["large"]["swapped"] = 0.1, 0.7   # each now at one of three
+        self.assertEqual(fr.value_swap_verdict(parts), [False, False])
+        self.assertEqual(fr.value_swap_verdict([]), [None, None])
+
     def test_the_weight_slope_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
