@@ -8057,6 +8057,35 @@ def _per_scale(names, scales, digits=None):
     return [(lambda x, k=k, n=name: x[k][n], (digits or {}).get(name, 2)) for name in names for k in scales]
 
 
+def _start_side_mappings(results, read):
+    """The start-side tests' mappings, from the curve-flow stages' files (at least two of them; None
+    before): (_twelve_hour_groups' 12 h mappings of read(path, nets), their readings alone, the 3 h
+    mappings' readings)."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return None
+    mappings, hours = _twelve_hour_groups(files, read)[0], curve_hours()
+    three = [x for path, nets in files for (variant, _), x in read(path, nets).items() if hours[variant] == 3]
+    return mappings, [by for *_, by in mappings], three
+
+
+def _both_valid_cells(points, fused, decide):
+    """The map cells of `points` (a _stored_start_side mapping's) where the medium and large scales are
+    both valid before the obstacle mask with their stored weights."""
+    valid = dict(zip(fused, decide.values(points)[0].max(axis=2) >= decide.threshold))
+    return decide.cells(points)[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+
+
+def _profile_variations(grid, cells, weights, decide):
+    """The median directional variation of a scale's stored-preplay Q profiles before the mask (through
+    its PreplayGrid `grid`, at map cells `cells`) with each set of reward `weights` (S x n_place), over
+    the cells where the scale is valid with that set (fidelity_why.fusion_weights): S."""
+    from . import fidelity_why as why
+    q = why.preplay_q_sets(grid.net, grid.v[:, cells], weights, grid.epsilon, grid.clamp)
+    ok, _, variation, _ = why.fusion_weights(q, decide.threshold, decide.pairs)
+    return np.array([why.finite_median(np.where(ok[i], variation[i], np.nan)) for i in range(len(weights))])
+
+
 def _reach_points(ms, scales, fused, points, decide):
     """The preplay-reach test's reading at one mapping's start-side `points` (_stored_start_side's):
     ({scale: its median reach, fidelity_why.preplay_reach's, over the points where it is valid before
@@ -8189,16 +8218,13 @@ def profile_shape_test(results):
     """The profile-shape test (the 12 h mappings of the curve flows and of the seed replication's
     stages, and each length's summary, 3 h too): each scale's Q profiles' contrast and shape on the
     start's side, where the medium and large scales are both valid before the mask."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _profile_shapes)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _profile_shapes)[0]
+    mappings, twelve, three = found
     scales = [k for k in ("small", MEDIUM_SCALE, LEAD_SCALE) if mappings and k in mappings[0][4]]
     rows = [[str(seed), group] + [f"{by[k][part]:.2f}" for part in ("contrast", "shape") for k in scales] +
             [str(by["points"])] for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _profile_shapes(path, nets).items()
-             if hours[variant] == 3]
     z13, z14 = (_verdict(v) for v in profile_shape_verdict(twelve))
     pair = (MEDIUM_SCALE, LEAD_SCALE)
     lengths = _length_rows(((12, twelve), (3, three)),
@@ -8279,19 +8305,16 @@ def weight_slope_test(results):
     stages, and each length's summary, 3 h too): whether the large map's sharpness on the start's side
     is in its fields, its replayed weights' fall per metre, or its replay's speed."""
     from . import fidelity_why as why
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _weight_slopes)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _weight_slopes)[0]
+    mappings, twelve, three = found
     scales = [k for k in ("small", MEDIUM_SCALE, LEAD_SCALE) if mappings and k in mappings[0][4]]
     pair = (MEDIUM_SCALE, LEAD_SCALE)
     rows = [[str(seed), group, f"{by['distance']:.1f}"] +
             [f"{by[k][name]:.2f}" for name in ("stored", "ideal") for k in pair] +
             [f"{by[k]['fall']:.3f}" for k in scales] + [f"{by[k]['speed']:.2f}" for k in scales] + [str(by["points"])]
             for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _weight_slopes(path, nets).items()
-             if hours[variant] == 3]
     z15, z16, z17 = (_verdict(v) for v in weight_slope_verdict(twelve))
     rules = (("ideal", lambda x: x[LEAD_SCALE]["ideal"] <= x[MEDIUM_SCALE]["ideal"]),
              ("fall", lambda x: x[LEAD_SCALE]["fall"] > x[MEDIUM_SCALE]["fall"]),
@@ -8376,16 +8399,13 @@ def common_ramp_test(results):
     """The common-ramp test (the 12 h mappings of the curve flows and of the seed replication's stages,
     and each length's summary, 3 h too): the medium and large scales' maps with both scales' weights one
     ramp along the way round, beside their stored maps."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _common_ramps)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _common_ramps)[0]
+    mappings, twelve, three = found
     pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "ramp", "ratio")
     rows = [[str(seed), group, f"{by['top']:.1f}"] + [f"{by[k][name]:.2f}" for name in names for k in pair] +
             [str(by["points"])] for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _common_ramps(path, nets).items()
-             if hours[variant] == 3]
     z18, z19 = (_verdict(v) for v in common_ramp_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(names, pair) +
@@ -8469,15 +8489,13 @@ def neighbour_test(results):
     """The neighbour test (the 12 h mappings of the curve flows and of the seed replication's stages,
     and each length's summary, 3 h too): how much the medium and large scales' stored weights differ
     among neighbouring places on the start's side, and whether their replay's arrival accounts for it."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _neighbours)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _neighbours)[0]
+    mappings, twelve, three = found
     pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("contrast", "spread", "model")
     rows = [[str(seed), group, f"{by['distance']:.1f}"] + [f"{by[k][name]:.2f}" for name in names for k in pair]
             for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _neighbours(path, nets).items() if hours[variant] == 3]
     z20, z21, z22 = (_verdict(v) for v in neighbour_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(names, pair),
@@ -8553,15 +8571,13 @@ def shuffle_test(results):
     each length's summary, 3 h too): whether the medium and large scales' start-side weights carry an
     order of place that their maps read over the headings."""
     from . import fidelity_why as why
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _shuffles)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _shuffles)[0]
+    mappings, twelve, three = found
     pair, n = (MEDIUM_SCALE, LEAD_SCALE), why.SHUFFLES
     rows = [[str(seed), group] + [f"{by[k]['stored']:.2f}" for k in pair] + [f"{by[k]['shuffled']:.2f}" for k in pair] +
             [f"{by[k]['below']} of {n}" for k in pair] + [str(by["points"])] for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _shuffles(path, nets).items() if hours[variant] == 3]
     z23, z24 = (_verdict(v) for v in shuffle_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(("stored", "shuffled"), pair),
@@ -8602,17 +8618,12 @@ def _q_shuffles(path, nets_path):
     out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
     for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
         world, grids, rng = decide.world, dict(zip(fused, decide.grids)), np.random.default_rng(seed)
-        valid = dict(zip(fused, decide.values(points)[0].max(axis=2) >= decide.threshold))
-        both = valid[MEDIUM_SCALE] & valid[LEAD_SCALE]
-        cells = decide.cells(points)[both]
-        here = out[(variant, seed)] = {"points": int(both.sum())}
+        cells = _both_valid_cells(points, fused, decide)
+        here = out[(variant, seed)] = {"points": int(cells.size)}
         for k in pair:
-            rates, grid = ms.place_rates(k), grids[k]
-            w = np.asarray(scales[k].reward, float)
+            rates, w = ms.place_rates(k), np.asarray(scales[k].reward, float)
             weights = np.stack([w] + [why.shuffled_weights(ms, rates, w, world, rng) for _ in range(why.SHUFFLES)])
-            q = why.preplay_q_sets(grid.net, grid.v[:, cells], weights, grid.epsilon, grid.clamp)
-            ok, _, variation, _ = why.fusion_weights(q, decide.threshold, decide.pairs)
-            m = np.array([why.finite_median(np.where(ok[i], variation[i], np.nan)) for i in range(len(weights))])
+            m = _profile_variations(grids[k], cells, weights, decide)
             here[k] = {"stored": float(m[0]), "shuffled": float(np.median(m[1:])), "below": int((m[1:] < m[0]).sum())}
     return out
 
@@ -8638,16 +8649,14 @@ def q_shuffle_test(results):
     """The Q-shuffle test (the 12 h mappings of the curve flows and of the seed replication's stages, and
     each length's summary, 3 h too): the shuffle test on the stored-preplay Q profiles the fusion reads."""
     from . import fidelity_why as why
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _q_shuffles)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _q_shuffles)[0]
+    mappings, twelve, three = found
     pair, n = (MEDIUM_SCALE, LEAD_SCALE), why.SHUFFLES
     rows = [[str(seed), group] + [f"{by[k][what]:.2f}" for what in ("stored", "shuffled") for k in pair] +
             [f"{_shuffle_ratio(by, k):.2f}" for k in pair] + [f"{by[k]['below']} of {n}" for k in pair] +
             [str(by["points"])] for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _q_shuffles(path, nets).items() if hours[variant] == 3]
     z25, z26, z27 = (_verdict(v) for v in q_shuffle_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(("stored", "shuffled"), pair) +
@@ -8691,18 +8700,13 @@ def _value_swaps(path, nets_path):
     out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
     for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
         world, grids = decide.world, dict(zip(fused, decide.grids))
-        valid = dict(zip(fused, decide.values(points)[0].max(axis=2) >= decide.threshold))
-        cells = decide.cells(points)[valid[MEDIUM_SCALE] & valid[LEAD_SCALE]]
+        cells = _both_valid_cells(points, fused, decide)
         w = {k: np.asarray(scales[k].reward, float) for k in pair}
         values = {k: why.start_side_values(ms, ms.place_rates(k), w[k], world) for k in pair}
         here = out[(variant, seed)] = {"points": int(cells.size)}
         for k, other in ((MEDIUM_SCALE, LEAD_SCALE), (LEAD_SCALE, MEDIUM_SCALE)):
-            grid = grids[k]
             weights = np.stack([w[k], why.valued_weights(ms, ms.place_rates(k), w[k], world, values[other])])
-            ok, _, variation, _ = why.fusion_weights(why.preplay_q_sets(grid.net, grid.v[:, cells], weights,
-                                                                        grid.epsilon, grid.clamp),
-                                                     decide.threshold, decide.pairs)
-            own, swapped = (why.finite_median(np.where(ok[i], variation[i], np.nan)) for i in range(2))
+            own, swapped = _profile_variations(grids[k], cells, weights, decide)
             here[k] = {"own": float(own), "swapped": float(swapped)}
     return out
 
@@ -8721,15 +8725,13 @@ def value_swap_test(results):
     """The value-swap test (the 12 h mappings of the curve flows and of the seed replication's stages, and
     each length's summary, 3 h too): each of the medium and large scales' Q profiles on the start's side
     with the other scale's start-side weight values in its own order."""
-    files = _curve_flow_stage_files(results)
-    if len(files) < 2:
+    found = _start_side_mappings(results, _value_swaps)
+    if found is None:
         return []
-    mappings = _twelve_hour_groups(files, _value_swaps)[0]
+    mappings, twelve, three = found
     pair = (MEDIUM_SCALE, LEAD_SCALE)
     rows = [[str(seed), group] + [f"{by[k][what]:.2f}" for k in pair for what in ("own", "swapped")] +
             [str(by["points"])] for seed, _, _, group, by in mappings]
-    twelve, hours = [by for *_, by in mappings], curve_hours()
-    three = [x for path, nets in files for (variant, _), x in _value_swaps(path, nets).items() if hours[variant] == 3]
     z28, z29 = (_verdict(v) for v in value_swap_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            [(lambda x, k=k, w=what: x[k][w], 2) for k in pair for what in ("own", "swapped")],
