@@ -1791,7 +1791,7 @@ def why_sections():
                 seed_replication_test, escape_crossing_test, start_side_level_test, validity_test,
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
-                common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test,
+                common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
                 reversal_decisions_section)
     return sections, drawing
@@ -8760,6 +8760,105 @@ def value_swap_test(results):
             "the 12 h mappings: (Z28) at most of them the medium scale's profiles varying more with the large "
             f"scale's values than with its own: (Z28) {z28}; (Z29) at most of them the large scale's varying less "
             f"with the medium scale's values than with its own: (Z29) {z29}.\n\n"]
+
+
+TURNOVER_PARTS = ("turnover", "gap", "variation")  # the turnover test's geometric means, each scale's
+
+
+@disk_cached
+def _turnovers(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, "of": how many the Q-shuffle test reads, scale:
+    {"turnover", "gap", "variation": the geometric means over the points of its stored-preplay profiles'
+    turnover, gap (variation over turnover) and directional variation before the mask (fidelity_why.
+    turnover_parts'), "breadth": the median of its predictions' breadths}}} of a curve-flow stage's
+    NEAR_FLOW_HOURS mappings, for the medium and large scales, at the Q-shuffle test's points where both
+    scales predict some activity at every heading and both profiles vary."""
+    from . import fidelity_why as why
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, _, _, fused, points, decide in _stored_start_side(path, nets_path):
+        grids = dict(zip(fused, decide.grids))
+        cells = _both_valid_cells(points, fused, decide)
+        parts = {k: why.turnover_parts(grids[k].net, grids[k].v[:, cells], grids[k].epsilon, grids[k].clamp,
+                                       decide.pairs) for k in pair}
+        keep = np.logical_and.reduce([x for k in pair for x in (parts[k][0], parts[k][1] > 0)])
+        here = out[(variant, seed)] = {"points": int(keep.sum()), "of": int(cells.size)}
+        for k in pair:
+            _, variation, turnover, breadth = (x[keep] for x in parts[k])
+            logs = {"turnover": np.log(turnover), "gap": np.log(variation / turnover), "variation": np.log(variation)}
+            here[k] = {**{name: float(np.exp(logs[name].mean())) if keep.any() else float("nan")
+                          for name in TURNOVER_PARTS},
+                       "breadth": why.finite_median(breadth)}
+    return out
+
+
+def _turnover_ratio(x, name):
+    """The large scale's over the medium scale's `name` in a _turnovers reading `x`."""
+    return x[LEAD_SCALE][name] / x[MEDIUM_SCALE][name]
+
+
+def turnover_verdict(parts):
+    """(Z30)-(Z33) of the turnover test from parts [each 12 h mapping's _turnovers reading], each None without
+    a mapping: at most of them the large scale's turnover and gap larger than the medium scale's, its breadth
+    smaller, and the turnover's ratio (large over medium) larger than the gap's."""
+    if not parts:
+        return [None] * 4
+    n, big, small = len(parts), LEAD_SCALE, MEDIUM_SCALE
+    return [_most((x[big]["turnover"] > x[small]["turnover"] for x in parts), n),
+            _most((x[big]["gap"] > x[small]["gap"] for x in parts), n),
+            _most((x[big]["breadth"] < x[small]["breadth"] for x in parts), n),
+            _most((_turnover_ratio(x, "turnover") > _turnover_ratio(x, "gap") for x in parts), n)]
+
+
+def turnover_test(results):
+    """The turnover test (the 12 h mappings of the curve flows and of the seed replication's stages, and each
+    length's summary, 3 h too): each of the medium and large scales' start-side variation as its
+    predictions' turnover over the headings times the gap between the weights they gain and lose."""
+    found = _start_side_mappings(results, _turnovers)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair, ratios = (MEDIUM_SCALE, LEAD_SCALE), ("variation", "turnover", "gap")
+    rows = [[str(seed), group] + [f"{by[k][name]:.2f}" for name in ("turnover", "gap") for k in pair] +
+            [f"{_turnover_ratio(by, name):.2f}" for name in ratios] + [f"{by[k]['breadth']:.1f}" for k in pair] +
+            [f"{by['points']} of {by['of']}"] for seed, _, _, group, by in mappings]
+    z30, z31, z32, z33 = (_verdict(v) for v in turnover_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           _per_scale(("turnover", "gap"), pair) +
+                           [(lambda x, n=name: _turnover_ratio(x, n), 2) for name in ratios] +
+                           _per_scale(("breadth",), pair, {"breadth": 1}),
+                           [lambda x: x[LEAD_SCALE]["turnover"] > x[MEDIUM_SCALE]["turnover"],
+                            lambda x: x[LEAD_SCALE]["gap"] > x[MEDIUM_SCALE]["gap"],
+                            lambda x: x[LEAD_SCALE]["breadth"] < x[MEDIUM_SCALE]["breadth"],
+                            lambda x: _turnover_ratio(x, "turnover") > _turnover_ratio(x, "gap")])
+    columns = ([f"{k} {name}" for name in ("turnover", "gap") for k in pair] +
+               [f"{name} ratio" for name in ratios] + [f"{k} breadth" for k in pair])
+    return ["#### The turnover test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. Each of the medium and large scales' stored-preplay Q profiles before the "
+            "obstacle mask, at the Q-shuffle test's points (the variation test's, where both scales are valid "
+            "before it with their stored weights), over those where both scales predict some activity at every "
+            "heading and both profiles vary. A profile's directional variation is its turnover (over the "
+            "fusion's seven pairs of neighbouring headings, the share of the normalised prediction that moves "
+            "from one to the other, half their summed absolute difference) times its gap (the variation over "
+            "the turnover: the turnover-weighted mean difference between the mean weight of the activity gained "
+            "and of the activity lost, over the profile's peak). Each 12 h mapping: its group (the validity "
+            "test's), each scale's turnover and gap (geometric means over the points), the large scale's over "
+            "the medium scale's variation, turnover and gap (the first the product of the other two), each "
+            "scale's breadth (the median over the points and headings of a prediction's effective number of "
+            "cells, one over the sum of its normalised rates' squares), and how many of the Q-shuffle test's "
+            "points are read.\n\n",
+            _table(["seed", "flows"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the large "
+            "scale's turnover and gap are the larger, its breadth the smaller, and the turnover's ratio larger "
+            "than the gap's.\n\n",
+            _table(["mapping", "mappings"] + columns + ["large turnover larger", "large gap larger",
+                                                        "large breadth smaller", "turnover ratio larger"], lengths),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the turnover test\"), written before the computation, at "
+            "the 12 h mappings: (Z30) at most of them the large scale's turnover larger than the medium scale's: "
+            f"(Z30) {z30}; (Z31) at most of them its gap larger: (Z31) {z31}; (Z32) at most of them its breadth "
+            f"smaller: (Z32) {z32}; (Z33) at most of them the turnover's ratio (large over medium) larger than the "
+            f"gap's: (Z33) {z33}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

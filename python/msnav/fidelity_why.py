@@ -424,6 +424,30 @@ def preplay_q_sets(net, v, weights, epsilon, clamp):
     return out
 
 
+def turnover_parts(net, v, epsilon, clamp, pairs):
+    """The turnover test's reading of a scale's preplay at each column of the place-cell rates v
+    (n_place x m), through `net` (its adjacency and reward weights): (whether every heading predicts
+    some activity, |u_k|_1 at least `epsilon`; the directional variation of its Q profile, preplay_q's,
+    as fusion_weights reads it over `pairs`' order; its turnover, the share of the normalised
+    prediction p_k = u_k / |u_k|_1 that moves between two neighbouring headings, half of |p_a - p_b|_1,
+    summed over the same pairs; its breadth, the median over the headings of each prediction's
+    effective number of cells, 1 / sum p_k^2), each of length m, the last two NaN where some heading
+    predicts nothing. The variation over the turnover is the gap: where no Q value is clamped, the
+    turnover-weighted mean over the pairs of the difference between the mean weight of the activity
+    gained and of the activity lost, over the profile's peak."""
+    w = np.asarray(net.reward, dtype=float)
+    u = np.stack(list(_predictions(net, v)))
+    mass = np.abs(u).sum(axis=1)
+    q = np.clip(np.einsum("i,kim->km", w, u) / np.maximum(mass, epsilon), 0.0, clamp)
+    order = _pair_order(pairs)
+    variation = np.abs(np.diff(q[order] / (q.max(axis=0) + 1e-6), axis=0)).sum(axis=0)
+    full = (mass >= epsilon).all(axis=0)
+    p = u / np.where(mass >= epsilon, mass, np.nan)[:, None, :]
+    turnover = 0.5 * np.abs(np.diff(p[order], axis=0)).sum(axis=(0, 1))
+    breadth = np.median(1.0 / (p ** 2).sum(axis=1), axis=0)
+    return full, variation, turnover, breadth
+
+
 def grid_preplay_q(ms, rates, net, epsilon, clamp):
     """The stored preplay's Q values at every cell of a map grid (preplay_q of the map's
     place-cell rates `rates`, n_place x ny x nx, there): (the cells' points, ny*nx x 2;

@@ -2380,6 +2380,57 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.value_swap_verdict(parts), [False, False])
         self.assertEqual(fr.value_swap_verdict([]), [None, None])
 
+    def test_the_turnover_parts_of_a_preplay_turning_round_four_cells(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # from cell 0, east leads to cell 1, north to 2, west to 3, south to 4: each basis heading's
+        # prediction is one cell (even headings) or two cells' halves (odd ones)
+        a, b = np.zeros((5, 5)), np.zeros((5, 5))
+        a[1, 0], a[3, 0], b[2, 0], b[4, 0] = 3.0, -3.0, 3.0, -3.0
+        w = np.array([0.0, 1.0, 0.5, 0.25, 0.75])
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, reward=w)
+        v = np.zeros((5, 2))
+        v[0, 0] = 1.0                                  # the second column predicts nothing at any heading
+        full, variation, turnover, breadth = why.turnover_parts(net, v, 1e-4, 1e6, "ccw")
+        np.testing.assert_array_equal(full, [True, False])
+        # Q = 1, 0.75, 0.5, 0.375, 0.25, 0.5, 0.75, 0.875: its seven ccw steps sum to 1.375
+        self.assertAlmostEqual(variation[0], 1.375 / (1 + 1e-6), places=12)
+        self.assertEqual(variation[1], 0.0)
+        # half of each pair's prediction moves, over seven pairs; breadths 1 and 2 by turns
+        self.assertAlmostEqual(turnover[0], 3.5, places=12)
+        self.assertAlmostEqual(breadth[0], 1.5, places=12)
+        self.assertTrue(np.isnan(turnover[1]) and np.isnan(breadth[1]))
+        # the gap of the first pair: half the activity moves from cell 1 (weight 1) to cell 2 (0.5)
+        self.assertAlmostEqual(variation[0] / turnover[0], 1.375 / 3.5 / (1 + 1e-6), places=12)
+        # the code's pairs (0, 7, ..., 1) sum to 1.25 over the same turnover
+        _, coded, coded_turnover, _ = why.turnover_parts(net, v, 1e-4, 1e6, "as_coded")
+        self.assertAlmostEqual(coded[0], 1.25 / (1 + 1e-6), places=12)
+        self.assertAlmostEqual(coded_turnover[0], 3.5, places=12)
+        # the variation is the fusion's, of preplay_q's Q values, at any adjacency
+        rng = np.random.default_rng(5)
+        net = SimpleNamespace(adjacency_a=rng.normal(size=(6, 6)), adjacency_b=rng.normal(size=(6, 6)),
+                              reward=rng.uniform(size=6))
+        v = rng.uniform(size=(6, 4))
+        q = why.preplay_q(net, v, 1e-4, 1e6)
+        for pairs in ("ccw", "as_coded"):
+            np.testing.assert_allclose(why.turnover_parts(net, v, 1e-4, 1e6, pairs)[1],
+                                       why.fusion_weights(q[None], 0.0, pairs)[2][0], rtol=1e-12)
+
+    def test_the_turnover_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("turnover", "gap", "breadth"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the large turnover and gap larger and its breadth smaller at two of three; its turnover's ratio
+        # larger than its gap's at two of three (2 against 1.5, 1.2 against 1.1)
+        parts = [reading((1.0, 0.2, 9.0), (2.0, 0.3, 4.0)), reading((1.0, 0.2, 9.0), (1.2, 0.22, 4.0)),
+                 reading((2.0, 0.4, 3.0), (1.0, 0.2, 5.0))]
+        self.assertEqual(fr.turnover_verdict(parts), [True, True, True, True])
+        self.assertAlmostEqual(fr._turnover_ratio(parts[0], "gap"), 1.5)
+        parts[1]["large"].update(turnover=0.5, gap=0.18, breadth=10.0)   # each now at one of three
+        self.assertEqual(fr.turnover_verdict(parts), [False, False, False, False])
+        self.assertEqual(fr.turnover_verdict([]), [None] * 4)
+
     def test_the_weight_slope_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
