@@ -1792,8 +1792,8 @@ def why_sections():
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
-                world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
-                reversal_decisions_section)
+                breadth_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
+                reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -8762,7 +8762,24 @@ def value_swap_test(results):
             f"with the medium scale's values than with its own: (Z29) {z29}.\n\n"]
 
 
-TURNOVER_PARTS = ("turnover", "gap", "variation")  # the turnover test's geometric means, each scale's
+def _turnover_cells(points, fused, decide):
+    """The turnover test's map cells at one mapping's start-side `points` (_stored_start_side's): (the Q-shuffle
+    test's cells, _both_valid_cells; which of them both the medium and large scales predict some activity at
+    every heading and vary at; {scale: fidelity_why.turnover_parts at the Q-shuffle test's cells}; {scale: its
+    PreplayGrid})."""
+    from . import fidelity_why as why
+    grids, pair = dict(zip(fused, decide.grids)), (MEDIUM_SCALE, LEAD_SCALE)
+    cells = _both_valid_cells(points, fused, decide)
+    parts = {k: why.turnover_parts(grids[k].net, grids[k].v[:, cells], grids[k].epsilon, grids[k].clamp,
+                                   decide.pairs) for k in pair}
+    keep = np.logical_and.reduce([x for k in pair for x in (parts[k][0], parts[k][1] > 0)])
+    return cells, keep, parts, grids
+
+
+def _geometric_mean(x):
+    """The geometric mean of positive values x, NaN without any."""
+    x = np.asarray(x, float)
+    return float(np.exp(np.log(x).mean())) if x.size else float("nan")
 
 
 @disk_cached
@@ -8771,27 +8788,20 @@ def _turnovers(path, nets_path):
     {"turnover", "gap", "variation": the geometric means over the points of its stored-preplay profiles'
     turnover, gap (variation over turnover) and directional variation before the mask (fidelity_why.
     turnover_parts'), "breadth": the median of its predictions' breadths}}} of a curve-flow stage's
-    NEAR_FLOW_HOURS mappings, for the medium and large scales, at the Q-shuffle test's points where both
-    scales predict some activity at every heading and both profiles vary."""
+    NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points."""
     from . import fidelity_why as why
-    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    out = {}
     for variant, seed, _, _, fused, points, decide in _stored_start_side(path, nets_path):
-        grids = dict(zip(fused, decide.grids))
-        cells = _both_valid_cells(points, fused, decide)
-        parts = {k: why.turnover_parts(grids[k].net, grids[k].v[:, cells], grids[k].epsilon, grids[k].clamp,
-                                       decide.pairs) for k in pair}
-        keep = np.logical_and.reduce([x for k in pair for x in (parts[k][0], parts[k][1] > 0)])
+        cells, keep, parts, _ = _turnover_cells(points, fused, decide)
         here = out[(variant, seed)] = {"points": int(keep.sum()), "of": int(cells.size)}
-        for k in pair:
+        for k in (MEDIUM_SCALE, LEAD_SCALE):
             _, variation, turnover, breadth = (x[keep] for x in parts[k])
-            logs = {"turnover": np.log(turnover), "gap": np.log(variation / turnover), "variation": np.log(variation)}
-            here[k] = {**{name: float(np.exp(logs[name].mean())) if keep.any() else float("nan")
-                          for name in TURNOVER_PARTS},
-                       "breadth": why.finite_median(breadth)}
+            here[k] = {"turnover": _geometric_mean(turnover), "gap": _geometric_mean(variation / turnover),
+                       "variation": _geometric_mean(variation), "breadth": why.finite_median(breadth)}
     return out
 
 
-def _turnover_ratio(x, name):
+def _large_over_medium(x, name):
     """The large scale's over the medium scale's `name` in a _turnovers reading `x`."""
     return x[LEAD_SCALE][name] / x[MEDIUM_SCALE][name]
 
@@ -8806,7 +8816,7 @@ def turnover_verdict(parts):
     return [_most((x[big]["turnover"] > x[small]["turnover"] for x in parts), n),
             _most((x[big]["gap"] > x[small]["gap"] for x in parts), n),
             _most((x[big]["breadth"] < x[small]["breadth"] for x in parts), n),
-            _most((_turnover_ratio(x, "turnover") > _turnover_ratio(x, "gap") for x in parts), n)]
+            _most((_large_over_medium(x, "turnover") > _large_over_medium(x, "gap") for x in parts), n)]
 
 
 def turnover_test(results):
@@ -8819,17 +8829,17 @@ def turnover_test(results):
     mappings, twelve, three = found
     pair, ratios = (MEDIUM_SCALE, LEAD_SCALE), ("variation", "turnover", "gap")
     rows = [[str(seed), group] + [f"{by[k][name]:.2f}" for name in ("turnover", "gap") for k in pair] +
-            [f"{_turnover_ratio(by, name):.2f}" for name in ratios] + [f"{by[k]['breadth']:.1f}" for k in pair] +
+            [f"{_large_over_medium(by, name):.2f}" for name in ratios] + [f"{by[k]['breadth']:.1f}" for k in pair] +
             [f"{by['points']} of {by['of']}"] for seed, _, _, group, by in mappings]
     z30, z31, z32, z33 = (_verdict(v) for v in turnover_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(("turnover", "gap"), pair) +
-                           [(lambda x, n=name: _turnover_ratio(x, n), 2) for name in ratios] +
+                           [(lambda x, n=name: _large_over_medium(x, n), 2) for name in ratios] +
                            _per_scale(("breadth",), pair, {"breadth": 1}),
                            [lambda x: x[LEAD_SCALE]["turnover"] > x[MEDIUM_SCALE]["turnover"],
                             lambda x: x[LEAD_SCALE]["gap"] > x[MEDIUM_SCALE]["gap"],
                             lambda x: x[LEAD_SCALE]["breadth"] < x[MEDIUM_SCALE]["breadth"],
-                            lambda x: _turnover_ratio(x, "turnover") > _turnover_ratio(x, "gap")])
+                            lambda x: _large_over_medium(x, "turnover") > _large_over_medium(x, "gap")])
     columns = ([f"{k} {name}" for name in ("turnover", "gap") for k in pair] +
                [f"{name} ratio" for name in ratios] + [f"{k} breadth" for k in pair])
     return ["#### The turnover test\n\n",
@@ -8859,6 +8869,104 @@ def turnover_test(results):
             f"(Z30) {z30}; (Z31) at most of them its gap larger: (Z31) {z31}; (Z32) at most of them its breadth "
             f"smaller: (Z32) {z32}; (Z33) at most of them the turnover's ratio (large over medium) larger than the "
             f"gap's: (Z33) {z33}.\n\n"]
+
+
+BREADTHS = ("activity", "drive", "prediction")  # the breadth test's breadths, each scale's
+
+
+@disk_cached
+def _breadths(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, "unsubtracted points": how many of them both
+    scales vary at without the subtraction, scale: {"activity", "drive", "kept": the medians over the
+    points of fidelity_why.breadth_parts' current activity's breadth and its drive breadths' and kept
+    shares' medians over the headings, "prediction": of the turnover test's prediction breadth,
+    "variation", "unsubtracted": the geometric means of the directional variation with the subtraction
+    (turnover_parts') and without it (breadth_parts'), the latter over the points both scales vary at
+    without it}}} of a curve-flow
+    stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points."""
+    from . import fidelity_why as why
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, _, _, fused, points, decide in _stored_start_side(path, nets_path):
+        cells, keep, parts, grids = _turnover_cells(points, fused, decide)
+        at = cells[keep]
+        wide = {k: why.breadth_parts(grids[k].net, grids[k].v[:, at], grids[k].epsilon, grids[k].clamp,
+                                     decide.pairs) for k in pair}
+        varies = np.logical_and.reduce([wide[k][3] > 0 for k in pair])
+        here = out[(variant, seed)] = {"points": int(at.size), "unsubtracted points": int(varies.sum())}
+        for k in pair:
+            activity, drive, kept, unsubtracted = wide[k]
+            here[k] = {"activity": why.finite_median(activity), "drive": why.finite_median(np.median(drive, axis=0)),
+                       "prediction": why.finite_median(parts[k][3][keep]),
+                       "kept": why.finite_median(np.median(kept, axis=0)),
+                       "variation": _geometric_mean(parts[k][1][keep]),
+                       "unsubtracted": _geometric_mean(unsubtracted[varies])}
+    return out
+
+
+def breadth_verdict(parts):
+    """(Z34)-(Z37) of the breadth test from parts [each 12 h mapping's _breadths reading], each None without a
+    mapping: at most of them the large scale's current activity's breadth within a factor of 2 of the medium
+    scale's, its drive breadth's ratio to the medium scale's above its prediction breadth's, its kept share the
+    smaller, and its variation without the subtraction no larger than the medium scale's."""
+    if not parts:
+        return [None] * 4
+    n = len(parts)
+    return [_most((0.5 <= _large_over_medium(x, "activity") <= 2.0 for x in parts), n),
+            _most((_large_over_medium(x, "drive") > _large_over_medium(x, "prediction") for x in parts), n),
+            _most((x[LEAD_SCALE]["kept"] < x[MEDIUM_SCALE]["kept"] for x in parts), n),
+            _most((_large_over_medium(x, "unsubtracted") <= 1.0 for x in parts), n)]
+
+
+def breadth_test(results):
+    """The breadth test (the 12 h mappings of the curve flows and of the seed replication's stages, and each
+    length's summary, 3 h too): each of the medium and large scales' current activity, drive and prediction
+    breadths on the start's side, the drive the subtraction keeps, and the variation without it."""
+    found = _start_side_mappings(results, _breadths)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+    ratio = _large_over_medium
+    rows = [[str(seed), group] + [f"{by[k][name]:.1f}" for name in BREADTHS for k in pair] +
+            [f"{by[k]['kept']:.2f}" for k in pair] + [f"{ratio(by, n):.2f}" for n in ("variation", "unsubtracted")] +
+            [f"{by['points']}", f"{by['unsubtracted points']}"] for seed, _, _, group, by in mappings]
+    z34, z35, z36, z37 = (_verdict(v) for v in breadth_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           _per_scale(BREADTHS, pair, {name: 1 for name in BREADTHS}) + _per_scale(("kept",), pair) +
+                           [(lambda x, n=n: ratio(x, n), 2) for n in ("variation", "unsubtracted")],
+                           [lambda x: 0.5 <= ratio(x, "activity") <= 2.0,
+                            lambda x: ratio(x, "drive") > ratio(x, "prediction"),
+                            lambda x: x[LEAD_SCALE]["kept"] < x[MEDIUM_SCALE]["kept"],
+                            lambda x: ratio(x, "unsubtracted") <= 1.0])
+    columns = ([f"{k} {name} breadth" for name in BREADTHS for k in pair] + [f"{k} kept share" for k in pair] +
+               ["variation ratio", "ratio without the subtraction"])
+    return ["#### The breadth test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the turnover test's points. A prediction is tanh(max(0, W_k v - v)): the "
+            "adjacency's drive from the current activity v, less v. For each of the medium and large scales, as "
+            "medians over the points: the breadth (the effective number of cells, the square of the rates' sum "
+            "over the sum of their squares) of the current activity, of the drive max(0, W_k v) and of the "
+            "prediction (the turnover test's), the last two each a median over the headings; and the kept share, "
+            "the drive left after the subtraction, sum max(0, W_k v - v) over sum max(0, W_k v), a median over "
+            "the headings. Then the large scale's over the medium scale's variation (geometric means over the "
+            "points, the turnover test's ratio), and the same with each prediction tanh(max(0, W_k v)), the "
+            "drive without the subtraction (an analysis's counterfactual: the subtraction is the paper's model), "
+            "over the points where both scales vary without it. Each 12 h mapping: its group (the validity "
+            "test's), these, and how many points each ratio is read at.\n\n",
+            _table(["seed", "flows"] + columns + ["points", "points without the subtraction"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the large "
+            "scale's current activity's breadth is within a factor of 2 of the medium scale's, its drive "
+            "breadth's ratio to the medium scale's above its prediction breadth's, its kept share the smaller, "
+            "and its variation without the subtraction no larger than the medium scale's.\n\n",
+            _table(["mapping", "mappings"] + columns +
+                   ["activity within 2x", "drive ratio above prediction ratio", "large kept share smaller",
+                    "large no more varied unsubtracted"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the breadth test\"), written before the computation, at "
+            "the 12 h mappings: (Z34) at most of them the large scale's current activity's breadth within a factor "
+            f"of 2 of the medium scale's: (Z34) {z34}; (Z35) at most of them its drive breadth over the medium "
+            f"scale's larger than its prediction breadth over the medium scale's: (Z35) {z35}; (Z36) at most of "
+            f"them its kept share the smaller: (Z36) {z36}; (Z37) at most of them, without the subtraction, its "
+            f"variation no larger than the medium scale's: (Z37) {z37}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

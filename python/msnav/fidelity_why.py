@@ -424,6 +424,26 @@ def preplay_q_sets(net, v, weights, epsilon, clamp):
     return out
 
 
+def effective_cells(x, axis=0):
+    """The effective number of cells of non-negative rates x along `axis`: (sum x)^2 / sum x^2, NaN where
+    all are 0."""
+    x = np.asarray(x, float)
+    total, square = x.sum(axis=axis), (x ** 2).sum(axis=axis)
+    return np.where(square > 0, total ** 2 / np.where(square > 0, square, 1.0), np.nan)
+
+
+def _heading_q(w, u, epsilon, clamp):
+    """The reward rate of each heading's prediction u (HEADINGS x n_place x m) with weights w, as
+    preplay_q reads it: HEADINGS x m."""
+    return np.clip(np.einsum("i,kim->km", w, u) / np.maximum(np.abs(u).sum(axis=1), epsilon), 0.0, clamp)
+
+
+def _heading_variation(q, pairs):
+    """The directional variation of Q profiles q (HEADINGS x m) as fusion_weights reads a valid scale's,
+    over `pairs`' order: m."""
+    return np.abs(np.diff(q[_pair_order(pairs)] / (q.max(axis=0) + 1e-6), axis=0)).sum(axis=0)
+
+
 def turnover_parts(net, v, epsilon, clamp, pairs):
     """The turnover test's reading of a scale's preplay at each column of the place-cell rates v
     (n_place x m), through `net` (its adjacency and reward weights): (whether every heading predicts
@@ -435,17 +455,30 @@ def turnover_parts(net, v, epsilon, clamp, pairs):
     predicts nothing. The variation over the turnover is the gap: where no Q value is clamped, the
     turnover-weighted mean over the pairs of the difference between the mean weight of the activity
     gained and of the activity lost, over the profile's peak."""
-    w = np.asarray(net.reward, dtype=float)
     u = np.stack(list(_predictions(net, v)))
     mass = np.abs(u).sum(axis=1)
-    q = np.clip(np.einsum("i,kim->km", w, u) / np.maximum(mass, epsilon), 0.0, clamp)
-    order = _pair_order(pairs)
-    variation = np.abs(np.diff(q[order] / (q.max(axis=0) + 1e-6), axis=0)).sum(axis=0)
+    variation = _heading_variation(_heading_q(np.asarray(net.reward, dtype=float), u, epsilon, clamp), pairs)
     full = (mass >= epsilon).all(axis=0)
     p = u / np.where(mass >= epsilon, mass, np.nan)[:, None, :]
-    turnover = 0.5 * np.abs(np.diff(p[order], axis=0)).sum(axis=(0, 1))
-    breadth = np.median(1.0 / (p ** 2).sum(axis=1), axis=0)
-    return full, variation, turnover, breadth
+    turnover = 0.5 * np.abs(np.diff(p[_pair_order(pairs)], axis=0)).sum(axis=(0, 1))
+    return full, variation, turnover, np.median(effective_cells(p, axis=1), axis=0)
+
+
+def breadth_parts(net, v, epsilon, clamp, pairs):
+    """The breadth test's reading of a scale's preplay at each column of the place-cell rates v
+    (n_place x m), through `net`: (the current activity's breadth, effective_cells of v, m; each
+    heading's drive breadth, effective_cells of max(0, W_k v), HEADINGS x m; each heading's kept share,
+    sum max(0, W_k v - v) over sum max(0, W_k v), NaN where the heading drives nothing, HEADINGS x m;
+    the directional variation, as turnover_parts reads it, of the Q profile whose predictions are
+    tanh(max(0, W_k v)), the drive without the subtraction, m)."""
+    from .networks import BASIS_COS, BASIS_SIN
+    a, b = np.asarray(net.adjacency_a, float) @ v, np.asarray(net.adjacency_b, float) @ v
+    raw = np.stack([c * a + s * b for c, s in zip(BASIS_COS, BASIS_SIN)])
+    drive = np.maximum(0.0, raw)
+    total = drive.sum(axis=1)
+    kept = np.maximum(0.0, raw - v).sum(axis=1) / np.where(total > 0, total, np.nan)
+    q = _heading_q(np.asarray(net.reward, dtype=float), np.tanh(drive), epsilon, clamp)
+    return effective_cells(v, axis=0), effective_cells(drive, axis=1), kept, _heading_variation(q, pairs)
 
 
 def grid_preplay_q(ms, rates, net, epsilon, clamp):

@@ -2416,6 +2416,49 @@ class StaticFlow(unittest.TestCase):
             np.testing.assert_allclose(why.turnover_parts(net, v, 1e-4, 1e6, pairs)[1],
                                        why.fusion_weights(q[None], 0.0, pairs)[2][0], rtol=1e-12)
 
+    def test_the_breadth_parts_of_a_preplay_by_hand(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        h = np.sqrt(0.5)
+        # cell 0 drives cell 1 east (3) and cell 3 north (2); cell 1 drives cell 2 east (2)
+        a, b = np.zeros((5, 5)), np.zeros((5, 5))
+        a[1, 0], a[2, 1], b[3, 0] = 3.0, 2.0, 2.0
+        w = np.array([0.0, 1.0, 0.5, 0.25, 0.75])
+        v = np.array([[1.0], [0.5], [0.0], [0.0], [0.0]])
+        activity, drive, kept, unsubtracted = why.breadth_parts(
+            SimpleNamespace(adjacency_a=a, adjacency_b=b, reward=w), v, 1e-4, 1e6, "ccw")
+        self.assertAlmostEqual(activity[0], 1.5 ** 2 / 1.25, places=12)
+        # the drives: east (0, 3, 1, 0, 0); north-east h (0, 3, 1, 2, 0); north and north-west cell 3
+        # alone; none from west to south; south-east h (0, 3, 1, 0, 0)
+        np.testing.assert_allclose(drive[:, 0], [1.6, 18 / 7, 1, 1, np.nan, np.nan, np.nan, 1.6], rtol=1e-12)
+        # the subtraction takes cell 1's rate 0.5 from its drive, where it is driven; cell 0 is not
+        np.testing.assert_allclose(kept[:, 0], [3.5 / 4, (6 * h - 0.5) / (6 * h), 1, 1, np.nan, np.nan, np.nan,
+                                                (4 * h - 0.5) / (4 * h)], rtol=1e-12)
+        # without the subtraction each heading's Q is the mean weight under tanh of its drive
+        t = np.tanh
+        q = np.array([(t(3) + 0.5 * t(1)) / (t(3) + t(1)),
+                      (t(3 * h) + 0.5 * t(h) + 0.25 * t(2 * h)) / (t(3 * h) + t(h) + t(2 * h)), 0.25, 0.25, 0, 0, 0,
+                      (t(3 * h) + 0.5 * t(h)) / (t(3 * h) + t(h))])
+        self.assertAlmostEqual(unsubtracted[0], np.abs(np.diff(q)).sum() / (q.max() + 1e-6), places=12)
+        self.assertTrue(np.isnan(why.effective_cells(np.zeros((3, 1)))[0]))
+
+    def test_the_breadth_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+        names = ("activity", "drive", "prediction", "kept", "unsubtracted")
+
+        def reading(medium, large):
+            return {k: dict(zip(names, x)) for k, x in (("medium", medium), ("large", large))}
+        # the large activity within 2x at two of three (1.5x, 0.6x; 3x); its drive ratio (0.5, 0.4, 0.1)
+        # above its prediction ratio (0.2, 0.3, 0.2) at two; its kept share smaller at two; unsubtracted
+        # no more varied at two (0.8, 1.0; 1.2)
+        parts = [reading((20, 30, 30, 0.9, 1.0), (30, 15, 6, 0.5, 0.8)),
+                 reading((20, 30, 30, 0.9, 1.0), (12, 12, 9, 0.6, 1.0)),
+                 reading((10, 30, 30, 0.5, 1.0), (30, 3, 6, 0.6, 1.2))]
+        self.assertEqual(fr.breadth_verdict(parts), [True, True, True, True])
+        parts[1]["large"].update(activity=50, drive=6, kept=0.95, unsubtracted=1.1)   # each now at one of three
+        self.assertEqual(fr.breadth_verdict(parts), [False, False, False, False])
+        self.assertEqual(fr.breadth_verdict([]), [None] * 4)
+
     def test_the_turnover_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
@@ -2426,7 +2469,7 @@ class StaticFlow(unittest.TestCase):
         parts = [reading((1.0, 0.2, 9.0), (2.0, 0.3, 4.0)), reading((1.0, 0.2, 9.0), (1.2, 0.22, 4.0)),
                  reading((2.0, 0.4, 3.0), (1.0, 0.2, 5.0))]
         self.assertEqual(fr.turnover_verdict(parts), [True, True, True, True])
-        self.assertAlmostEqual(fr._turnover_ratio(parts[0], "gap"), 1.5)
+        self.assertAlmostEqual(fr._large_over_medium(parts[0], "gap"), 1.5)
         parts[1]["large"].update(turnover=0.5, gap=0.18, breadth=10.0)   # each now at one of three
         self.assertEqual(fr.turnover_verdict(parts), [False, False, False, False])
         self.assertEqual(fr.turnover_verdict([]), [None] * 4)
