@@ -1792,8 +1792,8 @@ def why_sections():
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
-                breadth_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
-                reversals_section, reversal_decisions_section)
+                breadth_test, activity_test, world_leads_test, last_commit_12h_worlds, first_turn_section,
+                near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -8967,6 +8967,82 @@ def breadth_test(results):
             f"scale's larger than its prediction breadth over the medium scale's: (Z35) {z35}; (Z36) at most of "
             f"them its kept share the smaller: (Z36) {z36}; (Z37) at most of them, without the subtraction, its "
             f"variation no larger than the medium scale's: (Z37) {z37}.\n\n"]
+
+
+@disk_cached
+def _activities(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, scale: {"cells": how many place cells it has,
+    "count", "evenness": the medians over the points of fidelity_why.activity_parts' active count and
+    evenness, "coverage" and "area": its coverage and median field area}}} of a curve-flow stage's
+    NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points."""
+    from . import fidelity_why as why
+    out = {}
+    for variant, seed, ms, _, fused, points, decide in _stored_start_side(path, nets_path):
+        cells, keep, _, _ = _turnover_cells(points, fused, decide)
+        here = out[(variant, seed)] = {"points": int(keep.sum())}
+        for k in (MEDIUM_SCALE, LEAD_SCALE):
+            rates = ms.place_rates(k)
+            count, evenness, coverage, area = why.activity_parts(rates, cells[keep])
+            here[k] = {"cells": len(rates), "count": why.finite_median(count), "evenness": why.finite_median(evenness),
+                       "coverage": coverage, "area": area}
+    return out
+
+
+def activity_verdict(parts):
+    """(Z38)-(Z41) of the activity test from parts [each 12 h mapping's _activities reading], each None without
+    a mapping: at most of them the large scale's active count and coverage smaller than the medium scale's, its
+    median field area larger, and its evenness at least two thirds of the medium scale's."""
+    if not parts:
+        return [None] * 4
+    n, big, small = len(parts), LEAD_SCALE, MEDIUM_SCALE
+    return [_most((x[big]["count"] < x[small]["count"] for x in parts), n),
+            _most((x[big]["coverage"] < x[small]["coverage"] for x in parts), n),
+            _most((x[big]["area"] > x[small]["area"] for x in parts), n),
+            _most((x[big]["evenness"] >= 2 / 3 * x[small]["evenness"] for x in parts), n)]
+
+
+def activity_test(results):
+    """The activity test (the 12 h mappings of the curve flows and of the seed replication's stages, and each
+    length's summary, 3 h too): each of the medium and large scales' active count and evenness at the start
+    side's points, its coverage of the arena and its median field area."""
+    found = _start_side_mappings(results, _activities)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("count", "evenness", "coverage", "area")
+    digits = {"count": 1, "evenness": 2, "coverage": 1, "area": 1}
+    rows = [[str(seed), group] + [f"{by[k]['cells']}" for k in pair] +
+            [f"{by[k][name]:.{digits[name]}f}" for name in names for k in pair] + [str(by["points"])]
+            for seed, _, _, group, by in mappings]
+    z38, z39, z40, z41 = (_verdict(v) for v in activity_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)), _per_scale(names, pair, digits),
+                           [lambda x: x[LEAD_SCALE]["count"] < x[MEDIUM_SCALE]["count"],
+                            lambda x: x[LEAD_SCALE]["coverage"] < x[MEDIUM_SCALE]["coverage"],
+                            lambda x: x[LEAD_SCALE]["area"] > x[MEDIUM_SCALE]["area"],
+                            lambda x: x[LEAD_SCALE]["evenness"] >= 2 / 3 * x[MEDIUM_SCALE]["evenness"]])
+    labels = {"count": "active count", "evenness": "evenness", "coverage": "coverage", "area": "field area (m2)"}
+    columns = [f"{k} {labels[name]}" for name in names for k in pair]
+    return ["#### The activity test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. For each of the medium and large scales, from its settled rates over the map: "
+            "at the turnover test's points, the active count (how many cells' rates are above 0 at a point) and "
+            "the evenness (the breadth test's activity breadth over the active count), each the median over the "
+            "points; over the arena, the coverage (how many cells are active at an open map cell on average: "
+            "their active areas summed over the open area) and the median half-maximum field area over the "
+            "cells with a field (the edge-length test's). Each 12 h mapping: its group (the validity test's), "
+            "how many place cells each scale has, these, and how many points.\n\n",
+            _table(["seed", "flows"] + [f"{k} cells" for k in pair] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the large "
+            "scale's active count and coverage are the smaller, its field area the larger, and its evenness at "
+            "least two thirds of the medium scale's.\n\n",
+            _table(["mapping", "mappings"] + columns +
+                   ["large count smaller", "large coverage smaller", "large area larger", "large evenness within"],
+                   lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the activity test\"), written before the computation, at "
+            "the 12 h mappings: (Z38) at most of them the large scale's active count smaller than the medium "
+            f"scale's: (Z38) {z38}; (Z39) at most of them its coverage smaller: (Z39) {z39}; (Z40) at most of them "
+            f"its median half-maximum field area larger: (Z40) {z40}; (Z41) at most of them its evenness at least "
+            f"two thirds of the medium scale's: (Z41) {z41}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -1997,6 +1997,22 @@ def field_areas(rates, open_cells, cell_area=MAP_CELL_AREA_M2):
     return half_max_fields(rates, open_cells)[1].sum(axis=(1, 2)) * cell_area
 
 
+def activity_parts(rates, cells, cell_area=MAP_CELL_AREA_M2):
+    """The activity test's reading of a scale's settled rates (n_place x ny x nx, NaN off the open map):
+    (at each map cell of `cells` (flat indices), its active count, how many cells' rates are above 0,
+    and its evenness, effective_cells of the rates over that count; the coverage, how many cells are
+    active at an open map cell on average, their active areas summed over the open area; the median
+    field area, field_areas', over the cells with a field)."""
+    r = np.asarray(rates, float)
+    open_cells = np.isfinite(r).all(axis=0)
+    v = np.where(open_cells, r, 0.0).reshape(len(r), -1)
+    count = (v[:, cells] > 0).sum(axis=0)
+    evenness = effective_cells(v[:, cells], axis=0) / np.where(count > 0, count, np.nan)
+    areas = field_areas(r, open_cells, cell_area)
+    coverage = float((v[:, open_cells.ravel()] > 0).sum(axis=0).mean()) if open_cells.any() else float("nan")
+    return count, evenness, coverage, float(np.median(areas[areas > 0])) if (areas > 0).any() else float("nan")
+
+
 def _places(ms, rates):
     """(each place cell's place, its map cell of largest rate (n_place x 2, m), which cells are
     active somewhere, the rates flattened with NaN as 0 (n_place x cells))."""

@@ -2459,6 +2459,35 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.breadth_verdict(parts), [False, False, False, False])
         self.assertEqual(fr.breadth_verdict([]), [None] * 4)
 
+    def test_the_activity_parts_of_three_cells_by_hand(self):
+        from msnav import fidelity_why as why
+        nan = np.nan
+        rates = np.array([[[1.0, 0.5, 0.0], [0.0, 0.0, nan]],
+                          [[0.0, 1.0, 0.6], [0.7, 0.2, nan]],
+                          [[0.0, 0.0, 0.0], [0.0, 0.0, nan]]])      # a silent cell; one closed map cell
+        count, evenness, coverage, area = why.activity_parts(rates, np.array([1, 3]))
+        # map cell 1 holds cells 0 (0.5) and 1 (1.0): 2 active, breadth 1.5^2 / 1.25 = 1.8; map cell 3 cell 1 alone
+        np.testing.assert_array_equal(count, [2, 1])
+        np.testing.assert_allclose(evenness, [0.9, 1.0], rtol=1e-12)
+        # active counts 1, 2, 1, 1, 1 over the five open map cells
+        self.assertAlmostEqual(coverage, 1.2, places=12)
+        # half-maximum fields of 2 and 3 map cells (0.0625 m2 each); the silent cell has none
+        self.assertAlmostEqual(area, 2.5 * 0.0625, places=12)
+
+    def test_the_activity_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+        names = ("count", "coverage", "area", "evenness")
+
+        def reading(medium, large):
+            return {k: dict(zip(names, x)) for k, x in (("medium", medium), ("large", large))}
+        # the large count and coverage smaller, its area larger, its evenness within two thirds, at two of three
+        parts = [reading((20, 30, 2.0, 0.3), (5, 10, 8.0, 0.25)), reading((20, 30, 2.0, 0.3), (6, 12, 6.0, 0.2)),
+                 reading((5, 10, 8.0, 0.3), (20, 30, 2.0, 0.1))]
+        self.assertEqual(fr.activity_verdict(parts), [True, True, True, True])
+        parts[1]["large"].update(count=25, coverage=40, area=1.0, evenness=0.19)   # each now at one of three
+        self.assertEqual(fr.activity_verdict(parts), [False, False, False, False])
+        self.assertEqual(fr.activity_verdict([]), [None] * 4)
+
     def test_the_turnover_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
