@@ -20,6 +20,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
+                     MEDIUM_CELLS,
                      LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
                      PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
@@ -1792,8 +1793,8 @@ def why_sections():
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
-                breadth_test, activity_test, world_leads_test, last_commit_12h_worlds, first_turn_section,
-                near_goal_section, reversals_section, reversal_decisions_section)
+                breadth_test, activity_test, cell_count_test, world_leads_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -4515,8 +4516,9 @@ def _by_length(views, hours):
 
 
 def curve_hours():
-    """{variant: its hours per phase} of the mapping-length curve (LAST_COMMIT_CURVE)."""
-    return {v["name"]: v["set"]["mapping.oja_hours"] for v in LAST_COMMIT_CURVE}
+    """{variant: its hours per phase} of the mapping-length curve (LAST_COMMIT_CURVE) and of the cell-count
+    test's mappings (MEDIUM_CELLS)."""
+    return {v["name"]: v["set"]["mapping.oja_hours"] for v in LAST_COMMIT_CURVE + MEDIUM_CELLS}
 
 
 def exploring_pace(headings, sim_time_s):
@@ -9043,6 +9045,103 @@ def activity_test(results):
             f"scale's: (Z38) {z38}; (Z39) at most of them its coverage smaller: (Z39) {z39}; (Z40) at most of them "
             f"its median half-maximum field area larger: (Z40) {z40}; (Z41) at most of them its evenness at least "
             f"two thirds of the medium scale's: (Z41) {z41}.\n\n"]
+
+
+MEDIUM_CELLS_STAGE = "history_medium_cells"  # the cell-count test: its stage
+
+
+def _by_hours_and_seed(files, read):
+    """{(hours, seed): read(path, nets)'s reading of that mapping} over (file, networks) `files`."""
+    hours = curve_hours()
+    return {(hours[variant], seed): x for path, nets in files for (variant, seed), x in read(path, nets).items()}
+
+
+def _cell_count_readings(files):
+    """{(hours, seed): the cell-count test's reading of that mapping among (file, networks) `files`: {"coverage":
+    {scale: its coverage (_activities')}, "unmasked": {scale: its median variation before the mask
+    (_variation_parts')}, "ratio": the large-over-medium variation ratio (_turnovers'), "dominant": the large
+    scale's share of the start side's points it leads under (m)}}."""
+    acts, parts, turns = (_by_hours_and_seed(files, read) for read in (_activities, _variation_parts, _turnovers))
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+    return {key: {"coverage": {k: acts[key][k]["coverage"] for k in pair},
+                  "unmasked": {k: parts[key][k]["unmasked"] for k in pair},
+                  "ratio": _large_over_medium(turns[key], "variation"),
+                  "dominant": parts[key]["dominant (m)"][LEAD_SCALE]} for key in acts}
+
+
+def cell_count_verdict(fewer, stored):
+    """(Z42)-(Z45) of the cell-count test from fewer and stored {seed: _cell_count_readings' reading} of the 12 h
+    mappings with 500 and with 1000 medium cells, each None without a mapping with 500: at most of them the
+    medium coverage at most two thirds of the same seed's with 1000 (over the seeds with both), the large
+    scale's variation before the mask the larger, the median variation ratio below the median with 1000, and
+    the large scale leading at least LARGE_DOMINANT_AT_LEAST of the points under (m)."""
+    if not fewer:
+        return [None] * 4
+    n, both = len(fewer), [seed for seed in fewer if seed in stored]
+    cover = lambda x: x["coverage"][MEDIUM_SCALE]  # noqa: E731
+    return [_most((cover(fewer[s]) <= 2 / 3 * cover(stored[s]) for s in both), len(both)) if both else None,
+            _most((x["unmasked"][LEAD_SCALE] > x["unmasked"][MEDIUM_SCALE] for x in fewer.values()), n),
+            bool(np.nanmedian([x["ratio"] for x in fewer.values()]) <
+                 np.nanmedian([x["ratio"] for x in stored.values()])) if stored else None,
+            _most((x["dominant"] >= LARGE_DOMINANT_AT_LEAST for x in fewer.values()), n)]
+
+
+def cell_count_test(results):
+    """The cell-count test (the cell-count stage's 3 h and 12 h mappings with 500 medium place cells, beside the
+    curve flows' and the seed replication's with 1000): the medium and large scales' coverage, variation before
+    the mask and variation ratio on Env 4's start side, and the large scale's lead there under (m)."""
+    files = _map_reading_files(results, MEDIUM_CELLS_STAGE)
+    stored_files = _curve_flow_stage_files(results)
+    if files is None or not stored_files:
+        return []
+    fewer, stored = _cell_count_readings([files]), _cell_count_readings(stored_files)
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+
+    def cells(x):
+        return ([f"{x['coverage'][k]:.1f}" for k in pair] + [f"{x['unmasked'][k]:.2f}" for k in pair] +
+                [f"{x['ratio']:.2f}", f"{x['dominant']:.2f}"])
+    rows = [[str(seed), f"{stored[(h, seed)]['coverage'][MEDIUM_SCALE]:.1f}" if (h, seed) in stored else "-"] +
+            cells(x) for (h, seed), x in sorted(fewer.items()) if h == 12]
+    at = lambda got, h: {seed: x for (hh, seed), x in got.items() if hh == h}  # noqa: E731
+    z42, z43, z44, z45 = (_verdict(v) for v in cell_count_verdict(at(fewer, 12), at(stored, 12)))
+    medians = lambda by, read: f"{np.nanmedian([read(x) for x in by]):.2f}"  # noqa: E731
+    lengths = []
+    for h in (12, 3):
+        for cells_, got in (("500", at(fewer, h)), ("1000", at(stored, h))):
+            by = list(got.values())
+            if by:
+                lengths.append([f"{h:g} h", cells_, str(len(by))] +
+                               [medians(by, lambda x, k=k: x["coverage"][k]) for k in pair] +
+                               [medians(by, lambda x, k=k: x["unmasked"][k]) for k in pair] +
+                               [medians(by, lambda x: x["ratio"]), medians(by, lambda x: x["dominant"]),
+                                f"{sum(x['unmasked'][LEAD_SCALE] > x['unmasked'][MEDIUM_SCALE] for x in by)} of "
+                                f"{len(by)}",
+                                f"{sum(x['dominant'] >= LARGE_DOMINANT_AT_LEAST for x in by)} of {len(by)}"])
+    columns = ([f"{k} coverage" for k in pair] + [f"{k} variation before the mask" for k in pair] +
+               ["variation ratio", f"{LEAD_SCALE} share led under (m)"])
+    return ["#### The cell-count test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {MEDIUM_CELLS_STAGE}` (the last commit's "
+            "profile with the paper's table's 500 medium place cells in place of the code's 1000, mapped 3 h and "
+            "12 h per phase, the curve flows' trial 0), beside those of the curve flows' and the seed replication's "
+            "stages (1000 medium cells) at the same root seeds. Read as the variation, turnover and activity tests "
+            "read the stored networks: each scale's coverage (the activity test's), its median variation before "
+            "the obstacle mask over the start-side points where the medium and large scales are both valid before "
+            "it (the variation test's), the large-over-medium variation ratio (the turnover test's, at its "
+            "points), and the share of the start side's points the large scale leads with the fusion's weights "
+            "read before the mask ((m), the variation test's). Each 12 h mapping with 500 medium cells: the same "
+            "seed's medium coverage with 1000, and these.\n\n",
+            _table(["seed", f"{MEDIUM_SCALE} coverage with 1000"] + columns, rows), "\n",
+            "Each length and medium cell count, over its mappings: how many; the medians over the mappings; and "
+            f"at how many the {LEAD_SCALE} scale's variation before the mask is the larger, and it leads at least "
+            f"{LARGE_DOMINANT_AT_LEAST:.0%} of the start side's points under (m).\n\n",
+            _table(["mapping", f"{MEDIUM_SCALE} cells", "mappings"] + columns +
+                   [f"{LEAD_SCALE} varies more", f"{LEAD_SCALE} leads under (m)"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the cell-count test\"), written before the run, at the 12 h "
+            "mappings: (Z42) at most of them the medium scale's coverage with 500 cells at most two thirds of the "
+            f"same seed's with 1000: (Z42) {z42}; (Z43) at most of them the large scale's variation before the mask "
+            f"still larger than the medium scale's: (Z43) {z43}; (Z44) the median variation ratio smaller than the "
+            f"median with 1000 medium cells: (Z44) {z44}; (Z45) at most of them the large scale still leading at "
+            f"least {LARGE_DOMINANT_AT_LEAST:.0%} of the start side's points under (m): (Z45) {z45}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

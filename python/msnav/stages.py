@@ -253,6 +253,11 @@ LEAD_TRIALS = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies": [
 # the 12 h mapping in every world (docs/fidelity-why.md).
 WORLD_LEAD_SEEDS = [1, 2, 3]
 WORLD_LEADS = {"path_efficiency": ({"strategies": ["multiscale"], **FULL["path_efficiency"]}, None)}
+# The cell-count test: the curve's 3 h and 12 h mappings with the paper's table's 500 medium place
+# cells in place of the code's 1000 (the authors_code profile's), the curve flows' trial 0, at the
+# lead trials' root seeds (docs/fidelity-why.md).
+MEDIUM_CELLS = [{**v, "name": v["name"] + "_medium_500_cells", "set": {**v["set"], "scales.medium.place_cells": 500}}
+                for v in CURVE_ENDS]
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -523,6 +528,11 @@ STAGES = {
                                  label="full size, mapping of 3 and 12 h per phase, every world, the last commit's "
                                        "multiscale agent with paths, first attempts, at root seeds 1-3 (the lead "
                                        "across the worlds, no source but 3 h)"),
+    "history_medium_cells": Stage(CURVE_FLOWS, 0, "medium_cells", seeds=LEAD_TRIAL_SEEDS, name="final", study="history",
+                                  paths=True, tracked=False, decisions=True, networks=True,
+                                  label="full mapping of 3 and 12 h per phase, Env 4, the last commit's profile with "
+                                        "the paper's 500 medium place cells, the multiscale agent's trial 0 with "
+                                        "decisions, maps and networks, at root seeds 1-18 (the cell-count test)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

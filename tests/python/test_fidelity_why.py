@@ -758,7 +758,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_crossings.h5",
                               "history/exp1_history_curve_flows_crossings_networks.h5",
                               "history/exp1_history_lead_trials.h5",
-                              "history/exp1_history_world_leads.h5",
+                              "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
+                              "history/exp1_history_medium_cells_networks.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -781,7 +782,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_crossings.h5",
                               "history/exp1_history_curve_flows_crossings_networks.h5",
                               "history/exp1_history_lead_trials.h5",
-                              "history/exp1_history_world_leads.h5",
+                              "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
+                              "history/exp1_history_medium_cells_networks.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -804,7 +806,8 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_curve_flows_crossings.h5`, "
                           "`history/exp1_history_curve_flows_crossings_networks.h5`, "
                           "`history/exp1_history_lead_trials.h5`, "
-                          "`history/exp1_history_world_leads.h5`, "
+                          "`history/exp1_history_world_leads.h5`, `history/exp1_history_medium_cells.h5`, "
+                          "`history/exp1_history_medium_cells_networks.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
@@ -813,6 +816,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
                           "`--stage history_curve_flows_more`, `--stage history_curve_flows_crossings`, "
                           "`--stage history_lead_trials`, `--stage history_world_leads`, "
+                          "`--stage history_medium_cells`, "
                           "`--stage overlap_cut`, `--stage overlap_cut_maps`, `--stage overlap_cut_sized` and "
                           "`--stage overlap_cut_sized_maps` "
                           "make them again", text)
@@ -2487,6 +2491,27 @@ class StaticFlow(unittest.TestCase):
         parts[1]["large"].update(count=25, coverage=40, area=1.0, evenness=0.19)   # each now at one of three
         self.assertEqual(fr.activity_verdict(parts), [False, False, False, False])
         self.assertEqual(fr.activity_verdict([]), [None] * 4)
+
+    def test_the_cell_count_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium_coverage, medium, large, ratio, dominant):
+            return {"coverage": {"medium": medium_coverage, "large": 2.5},
+                    "unmasked": {"medium": medium, "large": large}, "ratio": ratio, "dominant": dominant}
+        stored = {1: reading(9.0, 0.2, 0.5, 2.0, 0.9), 2: reading(8.0, 0.2, 0.5, 2.2, 0.9),
+                  3: reading(9.0, 0.2, 0.5, 1.8, 0.9)}
+        # with 500: coverages 5.0 and 5.0 within two thirds of 9.0 and 8.0, 7.0 not; the large the more varied
+        # and leading at two of three; the median ratio 1.5 below the stored median 2.0
+        fewer = {1: reading(5.0, 0.3, 0.4, 1.5, 0.6), 2: reading(5.0, 0.3, 0.2, 1.2, 0.4),
+                 3: reading(7.0, 0.3, 0.5, 1.9, 0.5)}
+        self.assertEqual(fr.cell_count_verdict(fewer, stored), [True, True, True, True])
+        fewer[1].update(coverage={"medium": 8.0, "large": 2.5}, unmasked={"medium": 0.5, "large": 0.4}, ratio=2.5,
+                        dominant=0.3)                                             # each now at one of three
+        fewer[2]["ratio"] = 2.1                                                   # the median ratio now 2.1
+        self.assertEqual(fr.cell_count_verdict(fewer, stored), [False, False, False, False])
+        # the coverage compared only at seeds with both; no 500-cell mapping, no verdict
+        self.assertIsNone(fr.cell_count_verdict({4: fewer[1]}, stored)[0])
+        self.assertEqual(fr.cell_count_verdict({}, stored), [None] * 4)
 
     def test_the_turnover_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
