@@ -9059,11 +9059,13 @@ def _by_hours_and_seed(files, read):
 def _cell_count_readings(files):
     """{(hours, seed): the cell-count test's reading of that mapping among (file, networks) `files`: {"coverage":
     {scale: its coverage (_activities')}, "unmasked": {scale: its median variation before the mask
-    (_variation_parts')}, "ratio": the large-over-medium variation ratio (_turnovers'), "dominant": the large
-    scale's share of the start side's points it leads under (m)}}."""
+    (_variation_parts')}, "breadth" and "gap": {scale: its prediction breadth and gap (_turnovers')}, "ratio": the
+    large-over-medium variation ratio (_turnovers'), "dominant": the large scale's share of the start side's
+    points it leads under (m)}}."""
     acts, parts, turns = (_by_hours_and_seed(files, read) for read in (_activities, _variation_parts, _turnovers))
     pair = (MEDIUM_SCALE, LEAD_SCALE)
     return {key: {"coverage": {k: acts[key][k]["coverage"] for k in pair},
+                  **{name: {k: turns[key][k][name] for k in pair} for name in ("breadth", "gap")},
                   "unmasked": {k: parts[key][k]["unmasked"] for k in pair},
                   "ratio": _large_over_medium(turns[key], "variation"),
                   "dominant": parts[key]["dominant (m)"][LEAD_SCALE]} for key in acts}
@@ -9098,8 +9100,9 @@ def cell_count_test(results):
     pair = (MEDIUM_SCALE, LEAD_SCALE)
 
     def cells(x):
-        return ([f"{x['coverage'][k]:.1f}" for k in pair] + [f"{x['unmasked'][k]:.2f}" for k in pair] +
-                [f"{x['ratio']:.2f}", f"{x['dominant']:.2f}"])
+        return ([f"{x['coverage'][k]:.1f}" for k in pair] + [f"{x[n][k]:.{d}f}" for n, d in (("breadth", 1), ("gap", 2))
+                                                               for k in pair] +
+                [f"{x['unmasked'][k]:.2f}" for k in pair] + [f"{x['ratio']:.2f}", f"{x['dominant']:.2f}"])
     rows = [[str(seed), f"{stored[(h, seed)]['coverage'][MEDIUM_SCALE]:.1f}" if (h, seed) in stored else "-"] +
             cells(x) for (h, seed), x in sorted(fewer.items()) if h == 12]
     at = lambda got, h: {seed: x for (hh, seed), x in got.items() if hh == h}  # noqa: E731
@@ -9112,12 +9115,14 @@ def cell_count_test(results):
             if by:
                 lengths.append([f"{h:g} h", cells_, str(len(by))] +
                                [medians(by, lambda x, k=k: x["coverage"][k]) for k in pair] +
+                               [medians(by, lambda x, k=k, n=n: x[n][k]) for n in ("breadth", "gap") for k in pair] +
                                [medians(by, lambda x, k=k: x["unmasked"][k]) for k in pair] +
                                [medians(by, lambda x: x["ratio"]), medians(by, lambda x: x["dominant"]),
                                 f"{sum(x['unmasked'][LEAD_SCALE] > x['unmasked'][MEDIUM_SCALE] for x in by)} of "
                                 f"{len(by)}",
                                 f"{sum(x['dominant'] >= LARGE_DOMINANT_AT_LEAST for x in by)} of {len(by)}"])
-    columns = ([f"{k} coverage" for k in pair] + [f"{k} variation before the mask" for k in pair] +
+    columns = ([f"{k} coverage" for k in pair] + [f"{k} {n}" for n in ("prediction breadth", "gap") for k in pair] +
+               [f"{k} variation before the mask" for k in pair] +
                ["variation ratio", f"{LEAD_SCALE} share led under (m)"])
     return ["#### The cell-count test\n\n",
             f"From the maps and networks of `scripts/fidelity --stage {MEDIUM_CELLS_STAGE}` (the last commit's "
@@ -9128,8 +9133,9 @@ def cell_count_test(results):
             "the obstacle mask over the start-side points where the medium and large scales are both valid before "
             "it (the variation test's), the large-over-medium variation ratio (the turnover test's, at its "
             "points), and the share of the start side's points the large scale leads with the fusion's weights "
-            "read before the mask ((m), the variation test's). Each 12 h mapping with 500 medium cells: the same "
-            "seed's medium coverage with 1000, and these.\n\n",
+            "read before the mask ((m), the variation test's); and, shown, not tested, each scale's prediction "
+            "breadth and gap (the turnover test's). Each 12 h mapping with 500 medium cells: the same seed's "
+            "medium coverage with 1000, and these.\n\n",
             _table(["seed", f"{MEDIUM_SCALE} coverage with 1000"] + columns, rows), "\n",
             "Each length and medium cell count, over its mappings: how many; the medians over the mappings; and "
             f"at how many the {LEAD_SCALE} scale's variation before the mask is the larger, and it leads at least "
