@@ -1793,8 +1793,9 @@ def why_sections():
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
-                breadth_test, activity_test, cell_count_test, world_leads_test, last_commit_12h_worlds,
-                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                breadth_test, activity_test, cell_count_test, footprint_test, world_leads_test,
+                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                reversal_decisions_section)
     return sections, drawing
 
 
@@ -8045,10 +8046,10 @@ def variation_test(results):
 
 def _length_rows(groups, medians, counts):
     """Each mapping length's summary row of a start-side test, over `groups` [(hours, [each mapping's
-    reading])] that have mappings: the length, how many mappings, the median over them of each of
-    `medians` [(read, digits): read(reading)], and at how many each of `counts` [rule(reading)] holds,
-    as "k of n"."""
-    return [[f"{h:g} h", str(len(by))] +
+    reading])] that have mappings: the length (or the row's label, a string in place of hours), how many
+    mappings, the median over them of each of `medians` [(read, digits): read(reading)], and at how many
+    each of `counts` [rule(reading)] holds, as "k of n"."""
+    return [[h if isinstance(h, str) else f"{h:g} h", str(len(by))] +
             [f"{np.nanmedian([read(x) for x in by]):.{digits}f}" for read, digits in medians] +
             [f"{sum(rule(x) for x in by)} of {len(by)}" for rule in counts] for h, by in groups if by]
 
@@ -9148,6 +9149,93 @@ def cell_count_test(results):
             f"still larger than the medium scale's: (Z43) {z43}; (Z44) the median variation ratio smaller than the "
             f"median with 1000 medium cells: (Z44) {z44}; (Z45) at most of them the large scale still leading at "
             f"least {LARGE_DOMINANT_AT_LEAST:.0%} of the start side's points under (m): (Z45) {z45}.\n\n"]
+
+
+FOOTPRINT_PARTS = ("shift", "slope")  # the footprint test's parts of the gap, each scale's
+
+
+@disk_cached
+def _footprints(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, scale: {"gap", "shift", "slope": the geometric means
+    over the points of its stored-preplay profiles' gap (_turnovers'), its shift (fidelity_why.footprint_parts',
+    m) and the gap over the shift (per m)}}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium
+    and large scales, at _turnover_cells' points where both scales' predictions move some distance."""
+    from . import fidelity_why as why
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, ms, _, fused, points, decide in _stored_start_side(path, nets_path):
+        cells, keep, parts, grids = _turnover_cells(points, fused, decide)
+        at = cells[keep]
+        shift = {k: why.footprint_parts(grids[k].net, grids[k].v[:, at], why._places(ms, ms.place_rates(k))[0],
+                                        grids[k].epsilon, decide.pairs) for k in pair}
+        moves = np.logical_and.reduce([shift[k] > 0 for k in pair])
+        here = out[(variant, seed)] = {"points": int(moves.sum())}
+        for k in pair:
+            gap = (parts[k][1] / parts[k][2])[keep][moves]
+            here[k] = {"gap": _geometric_mean(gap), "shift": _geometric_mean(shift[k][moves]),
+                       "slope": _geometric_mean(gap / shift[k][moves])}
+    return out
+
+
+def footprint_verdict(parts):
+    """(Z46)-(Z48) of the footprint test from parts [each 12 h mapping's _footprints reading], each None without a
+    mapping: at most of them the large scale's shift longer and its slope steeper than the medium scale's, and the
+    shift's ratio (large over medium) larger than the slope's."""
+    if not parts:
+        return [None] * 3
+    n, big, small = len(parts), LEAD_SCALE, MEDIUM_SCALE
+    return [_most((x[big]["shift"] > x[small]["shift"] for x in parts), n),
+            _most((x[big]["slope"] > x[small]["slope"] for x in parts), n),
+            _most((_large_over_medium(x, "shift") > _large_over_medium(x, "slope") for x in parts), n)]
+
+
+def footprint_test(results):
+    """The footprint test (the 12 h mappings of the curve flows and of the seed replication's stages, each length's
+    summary, 3 h too, and the cell-count test's mappings' summary): each of the medium and large scales' gap on
+    the start's side as the distance its predictions move their activity times the weights' change per metre."""
+    found = _start_side_mappings(results, _footprints)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair, ratios = (MEDIUM_SCALE, LEAD_SCALE), ("gap",) + FOOTPRINT_PARTS
+    digits = {"shift": 2, "slope": 3}
+    rows = [[str(seed), group] + [f"{by[k][name]:.{digits[name]}f}" for name in FOOTPRINT_PARTS for k in pair] +
+            [f"{_large_over_medium(by, name):.2f}" for name in ratios] + [str(by["points"])]
+            for seed, _, _, group, by in mappings]
+    z46, z47, z48 = (_verdict(v) for v in footprint_verdict(twelve))
+    groups = [(12, twelve), (3, three)]
+    fewer = _map_reading_files(results, MEDIUM_CELLS_STAGE)
+    if fewer is not None:
+        by = _by_hours_and_seed([fewer], _footprints)
+        groups += [(f"{h} h, 500 medium cells", [x for (hh, _), x in sorted(by.items()) if hh == h]) for h in (12, 3)]
+    lengths = _length_rows(groups,
+                           _per_scale(FOOTPRINT_PARTS, pair, digits) +
+                           [(lambda x, n=name: _large_over_medium(x, n), 2) for name in ratios],
+                           [lambda x: x[LEAD_SCALE]["shift"] > x[MEDIUM_SCALE]["shift"],
+                            lambda x: x[LEAD_SCALE]["slope"] > x[MEDIUM_SCALE]["slope"],
+                            lambda x: _large_over_medium(x, "shift") > _large_over_medium(x, "slope")])
+    columns = ([f"{k} {name}" for name in ("shift (m)", "slope (per m)") for k in pair] +
+               [f"{name} ratio" for name in ratios])
+    return ["#### The footprint test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the turnover test's points where both scales' predictions move some distance. "
+            "For each of the medium and large scales and each of the fusion's pairs of neighbouring headings, the "
+            "distance between the centres of the normalised prediction's gain and of its loss from one heading to "
+            "the next (each cell at its place, its map cell of largest rate); a point's shift is the "
+            "turnover-weighted mean over the pairs, and its slope the turnover test's gap over the shift. Each 12 h "
+            "mapping: its group (the validity test's), each scale's shift and slope (geometric means over the "
+            "points), the large scale's over the medium scale's gap, shift and slope (the first the product of "
+            "the other two), and how many points.\n\n",
+            _table(["seed", "flows"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings, and the same for the cell-count test's mappings with 500 medium cells "
+            f"(`scripts/fidelity --stage {MEDIUM_CELLS_STAGE}`), shown: how many; the medians over the mappings; "
+            "and at how many the large scale's shift is the longer, its slope the steeper, and the shift's ratio "
+            "larger than the slope's.\n\n",
+            _table(["mapping", "mappings"] + columns +
+                   ["large shift longer", "large slope steeper", "shift ratio larger"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the footprint test\"), written before the computation, at "
+            "the 12 h mappings with 1000 medium cells: (Z46) at most of them the large scale's shift longer than the "
+            f"medium scale's: (Z46) {z46}; (Z47) at most of them its slope steeper: (Z47) {z47}; (Z48) at most of "
+            f"them the shift's ratio (large over medium) larger than the slope's: (Z48) {z48}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -455,13 +455,39 @@ def turnover_parts(net, v, epsilon, clamp, pairs):
     predicts nothing. The variation over the turnover is the gap: where no Q value is clamped, the
     turnover-weighted mean over the pairs of the difference between the mean weight of the activity
     gained and of the activity lost, over the profile's peak."""
-    u = np.stack(list(_predictions(net, v)))
-    mass = np.abs(u).sum(axis=1)
+    u, full, p = _normalised_predictions(net, v, epsilon)
     variation = _heading_variation(_heading_q(np.asarray(net.reward, dtype=float), u, epsilon, clamp), pairs)
-    full = (mass >= epsilon).all(axis=0)
-    p = u / np.where(mass >= epsilon, mass, np.nan)[:, None, :]
     turnover = 0.5 * np.abs(np.diff(p[_pair_order(pairs)], axis=0)).sum(axis=(0, 1))
     return full, variation, turnover, np.median(effective_cells(p, axis=1), axis=0)
+
+
+def _normalised_predictions(net, v, epsilon):
+    """Each basis heading's prediction u_k of the place-cell rates v (n_place x m) through `net`
+    (_predictions', HEADINGS x n_place x m), whether every heading predicts some activity (|u_k|_1
+    at least `epsilon`, m), and the predictions over their sums, NaN where a heading predicts less."""
+    u = np.stack(list(_predictions(net, v)))
+    mass = np.abs(u).sum(axis=1)
+    return u, (mass >= epsilon).all(axis=0), u / np.where(mass >= epsilon, mass, np.nan)[:, None, :]
+
+
+def footprint_parts(net, v, place, epsilon, pairs):
+    """The footprint test's shift of a scale's preplay at each column of the place-cell rates v
+    (n_place x m), through `net`, its cells at `place` (n_place x 2, m): over the fusion's pairs of
+    neighbouring headings (`pairs`' order), the turnover-weighted mean of the distance between the
+    centres of the normalised prediction's gain and of its loss from one heading to the next, each
+    cell at its place (m; NaN where some heading predicts nothing or no activity moves)."""
+    _, _, p = _normalised_predictions(net, v, epsilon)
+    d = np.diff(p[_pair_order(pairs)], axis=0)
+    gained, lost = np.maximum(d, 0.0), np.maximum(-d, 0.0)
+    moved = gained.sum(axis=1)
+    where = np.asarray(place, float)
+
+    def centre(x):
+        return np.einsum("kim,ix->kmx", x, where) / np.where(moved > 0, moved, np.nan)[..., None]
+    distance = np.hypot(*(centre(gained) - centre(lost)).transpose(2, 0, 1))
+    total = moved.sum(axis=0)
+    return np.where(total > 0, np.where(moved > 0, moved * distance, 0.0).sum(axis=0) / np.where(total > 0, total, 1.0),
+                    np.nan)
 
 
 def breadth_parts(net, v, epsilon, clamp, pairs):

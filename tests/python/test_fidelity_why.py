@@ -2513,6 +2513,42 @@ class StaticFlow(unittest.TestCase):
         self.assertIsNone(fr.cell_count_verdict({4: fewer[1]}, stored)[0])
         self.assertEqual(fr.cell_count_verdict({}, stored), [None] * 4)
 
+    def test_the_footprint_shift_of_a_preplay_by_hand(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # the turnover test's ring: from cell 0, east leads to cell 1, north to 2, west to 3, south to 4
+        a, b = np.zeros((5, 5)), np.zeros((5, 5))
+        a[1, 0], a[3, 0], b[2, 0], b[4, 0] = 3.0, -3.0, 3.0, -3.0
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b)
+        v = np.zeros((5, 2))
+        v[0, 0] = 1.0
+        ring = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [-2.0, 0.0], [0.0, -2.0]])
+        # each pair moves half the activity from one cell of the ring to the next, 2 sqrt(2) m apart
+        shift = why.footprint_parts(net, v, ring, 1e-4, "ccw")
+        self.assertAlmostEqual(shift[0], 2 * np.sqrt(2), places=12)
+        self.assertTrue(np.isnan(shift[1]))                                   # nothing predicted
+        self.assertAlmostEqual(why.footprint_parts(net, v, ring, 1e-4, "as_coded")[0], 2 * np.sqrt(2), places=12)
+        # cell 3 moved to (-6, 0): the four pairs from north (2) to south (6) gain or lose it, each moving
+        # half the activity between (-6, 0) and (0, 2) or (0, -2), 2 sqrt(10) m; the other three as before
+        far = ring.copy()
+        far[3] = [-6.0, 0.0]
+        d = np.array([np.hypot(2, 2), np.hypot(2, 2), np.hypot(6, 2), np.hypot(6, 2), np.hypot(6, 2), np.hypot(6, 2),
+                      np.hypot(2, 2)])
+        self.assertAlmostEqual(why.footprint_parts(net, v, far, 1e-4, "ccw")[0], d.mean(), places=12)
+
+    def test_the_footprint_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("shift", "slope"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the large shift longer and slope steeper at two of three; its shift ratio (2, 1.5) above its slope
+        # ratio (1.2, 1.1) at two
+        parts = [reading((1.0, 0.05), (2.0, 0.06)), reading((1.0, 0.1), (1.5, 0.11)), reading((2.0, 0.1), (1.0, 0.05))]
+        self.assertEqual(fr.footprint_verdict(parts), [True, True, True])
+        parts[1]["large"].update(shift=0.5, slope=0.09)                           # each now at one of three
+        self.assertEqual(fr.footprint_verdict(parts), [False, False, False])
+        self.assertEqual(fr.footprint_verdict([]), [None] * 3)
+
     def test_the_turnover_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
