@@ -8805,21 +8805,40 @@ def _turnovers(path, nets_path):
 
 
 def _large_over_medium(x, name):
-    """The large scale's over the medium scale's `name` in a _turnovers reading `x`."""
+    """The large scale's over the medium scale's `name` in a start-side reading `x` ({scale: {name: value}})."""
     return x[LEAD_SCALE][name] / x[MEDIUM_SCALE][name]
 
 
+def _large_above(name):
+    """A start-side test's rule on one mapping's reading: the large scale's `name` above the medium scale's."""
+    return lambda x: x[LEAD_SCALE][name] > x[MEDIUM_SCALE][name]
+
+
+def _large_below(name):
+    """A start-side test's rule: the large scale's `name` below the medium scale's."""
+    return lambda x: x[LEAD_SCALE][name] < x[MEDIUM_SCALE][name]
+
+
+def _ratio_above(name, other):
+    """A start-side test's rule: the large-over-medium ratio of `name` above that of `other`."""
+    return lambda x: _large_over_medium(x, name) > _large_over_medium(x, other)
+
+
+def _rules_verdict(rules, parts):
+    """At most of parts [each 12 h mapping's reading] each of `rules` [rule(reading)] holding, None each
+    without a mapping."""
+    return [_most((rule(x) for x in parts), len(parts)) if parts else None for rule in rules]
+
+
+# The turnover test's (Z30)-(Z33): the large scale's turnover and gap larger than the medium scale's, its
+# breadth smaller, and the turnover's ratio (large over medium) larger than the gap's.
+TURNOVER_RULES = (_large_above("turnover"), _large_above("gap"), _large_below("breadth"),
+                  _ratio_above("turnover", "gap"))
+
+
 def turnover_verdict(parts):
-    """(Z30)-(Z33) of the turnover test from parts [each 12 h mapping's _turnovers reading], each None without
-    a mapping: at most of them the large scale's turnover and gap larger than the medium scale's, its breadth
-    smaller, and the turnover's ratio (large over medium) larger than the gap's."""
-    if not parts:
-        return [None] * 4
-    n, big, small = len(parts), LEAD_SCALE, MEDIUM_SCALE
-    return [_most((x[big]["turnover"] > x[small]["turnover"] for x in parts), n),
-            _most((x[big]["gap"] > x[small]["gap"] for x in parts), n),
-            _most((x[big]["breadth"] < x[small]["breadth"] for x in parts), n),
-            _most((_large_over_medium(x, "turnover") > _large_over_medium(x, "gap") for x in parts), n)]
+    """(Z30)-(Z33) of the turnover test from parts [each 12 h mapping's _turnovers reading] (TURNOVER_RULES)."""
+    return _rules_verdict(TURNOVER_RULES, parts)
 
 
 def turnover_test(results):
@@ -8838,11 +8857,7 @@ def turnover_test(results):
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(("turnover", "gap"), pair) +
                            [(lambda x, n=name: _large_over_medium(x, n), 2) for name in ratios] +
-                           _per_scale(("breadth",), pair, {"breadth": 1}),
-                           [lambda x: x[LEAD_SCALE]["turnover"] > x[MEDIUM_SCALE]["turnover"],
-                            lambda x: x[LEAD_SCALE]["gap"] > x[MEDIUM_SCALE]["gap"],
-                            lambda x: x[LEAD_SCALE]["breadth"] < x[MEDIUM_SCALE]["breadth"],
-                            lambda x: _large_over_medium(x, "turnover") > _large_over_medium(x, "gap")])
+                           _per_scale(("breadth",), pair, {"breadth": 1}), TURNOVER_RULES)
     columns = ([f"{k} {name}" for name in ("turnover", "gap") for k in pair] +
                [f"{name} ratio" for name in ratios] + [f"{k} breadth" for k in pair])
     return ["#### The turnover test\n\n",
@@ -8885,8 +8900,8 @@ def _breadths(path, nets_path):
     shares' medians over the headings, "prediction": of the turnover test's prediction breadth,
     "variation", "unsubtracted": the geometric means of the directional variation with the subtraction
     (turnover_parts') and without it (breadth_parts'), the latter over the points both scales vary at
-    without it}}} of a curve-flow
-    stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points."""
+    without it}}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at
+    _turnover_cells' points."""
     from . import fidelity_why as why
     out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
     for variant, seed, _, _, fused, points, decide in _stored_start_side(path, nets_path):
@@ -8906,18 +8921,16 @@ def _breadths(path, nets_path):
     return out
 
 
+# The breadth test's (Z34)-(Z37): the large scale's current activity's breadth within a factor of 2 of the
+# medium scale's, its drive breadth's ratio to the medium scale's above its prediction breadth's, its kept
+# share the smaller, and its variation without the subtraction no larger than the medium scale's.
+BREADTH_RULES = (lambda x: 0.5 <= _large_over_medium(x, "activity") <= 2.0, _ratio_above("drive", "prediction"),
+                 _large_below("kept"), lambda x: _large_over_medium(x, "unsubtracted") <= 1.0)
+
+
 def breadth_verdict(parts):
-    """(Z34)-(Z37) of the breadth test from parts [each 12 h mapping's _breadths reading], each None without a
-    mapping: at most of them the large scale's current activity's breadth within a factor of 2 of the medium
-    scale's, its drive breadth's ratio to the medium scale's above its prediction breadth's, its kept share the
-    smaller, and its variation without the subtraction no larger than the medium scale's."""
-    if not parts:
-        return [None] * 4
-    n = len(parts)
-    return [_most((0.5 <= _large_over_medium(x, "activity") <= 2.0 for x in parts), n),
-            _most((_large_over_medium(x, "drive") > _large_over_medium(x, "prediction") for x in parts), n),
-            _most((x[LEAD_SCALE]["kept"] < x[MEDIUM_SCALE]["kept"] for x in parts), n),
-            _most((_large_over_medium(x, "unsubtracted") <= 1.0 for x in parts), n)]
+    """(Z34)-(Z37) of the breadth test from parts [each 12 h mapping's _breadths reading] (BREADTH_RULES)."""
+    return _rules_verdict(BREADTH_RULES, parts)
 
 
 def breadth_test(results):
@@ -8936,11 +8949,7 @@ def breadth_test(results):
     z34, z35, z36, z37 = (_verdict(v) for v in breadth_verdict(twelve))
     lengths = _length_rows(((12, twelve), (3, three)),
                            _per_scale(BREADTHS, pair, {name: 1 for name in BREADTHS}) + _per_scale(("kept",), pair) +
-                           [(lambda x, n=n: ratio(x, n), 2) for n in ("variation", "unsubtracted")],
-                           [lambda x: 0.5 <= ratio(x, "activity") <= 2.0,
-                            lambda x: ratio(x, "drive") > ratio(x, "prediction"),
-                            lambda x: x[LEAD_SCALE]["kept"] < x[MEDIUM_SCALE]["kept"],
-                            lambda x: ratio(x, "unsubtracted") <= 1.0])
+                           [(lambda x, n=n: ratio(x, n), 2) for n in ("variation", "unsubtracted")], BREADTH_RULES)
     columns = ([f"{k} {name} breadth" for name in BREADTHS for k in pair] + [f"{k} kept share" for k in pair] +
                ["variation ratio", "ratio without the subtraction"])
     return ["#### The breadth test\n\n",
@@ -8991,17 +9000,15 @@ def _activities(path, nets_path):
     return out
 
 
+# The activity test's (Z38)-(Z41): the large scale's active count and coverage smaller than the medium
+# scale's, its median field area larger, and its evenness at least two thirds of the medium scale's.
+ACTIVITY_RULES = (_large_below("count"), _large_below("coverage"), _large_above("area"),
+                  lambda x: x[LEAD_SCALE]["evenness"] >= 2 / 3 * x[MEDIUM_SCALE]["evenness"])
+
+
 def activity_verdict(parts):
-    """(Z38)-(Z41) of the activity test from parts [each 12 h mapping's _activities reading], each None without
-    a mapping: at most of them the large scale's active count and coverage smaller than the medium scale's, its
-    median field area larger, and its evenness at least two thirds of the medium scale's."""
-    if not parts:
-        return [None] * 4
-    n, big, small = len(parts), LEAD_SCALE, MEDIUM_SCALE
-    return [_most((x[big]["count"] < x[small]["count"] for x in parts), n),
-            _most((x[big]["coverage"] < x[small]["coverage"] for x in parts), n),
-            _most((x[big]["area"] > x[small]["area"] for x in parts), n),
-            _most((x[big]["evenness"] >= 2 / 3 * x[small]["evenness"] for x in parts), n)]
+    """(Z38)-(Z41) of the activity test from parts [each 12 h mapping's _activities reading] (ACTIVITY_RULES)."""
+    return _rules_verdict(ACTIVITY_RULES, parts)
 
 
 def activity_test(results):
@@ -9018,11 +9025,7 @@ def activity_test(results):
             [f"{by[k][name]:.{digits[name]}f}" for name in names for k in pair] + [str(by["points"])]
             for seed, _, _, group, by in mappings]
     z38, z39, z40, z41 = (_verdict(v) for v in activity_verdict(twelve))
-    lengths = _length_rows(((12, twelve), (3, three)), _per_scale(names, pair, digits),
-                           [lambda x: x[LEAD_SCALE]["count"] < x[MEDIUM_SCALE]["count"],
-                            lambda x: x[LEAD_SCALE]["coverage"] < x[MEDIUM_SCALE]["coverage"],
-                            lambda x: x[LEAD_SCALE]["area"] > x[MEDIUM_SCALE]["area"],
-                            lambda x: x[LEAD_SCALE]["evenness"] >= 2 / 3 * x[MEDIUM_SCALE]["evenness"]])
+    lengths = _length_rows(((12, twelve), (3, three)), _per_scale(names, pair, digits), ACTIVITY_RULES)
     labels = {"count": "active count", "evenness": "evenness", "coverage": "coverage", "area": "field area (m2)"}
     columns = [f"{k} {labels[name]}" for name in names for k in pair]
     return ["#### The activity test\n\n",
@@ -9176,16 +9179,14 @@ def _footprints(path, nets_path):
     return out
 
 
+# The footprint test's (Z46)-(Z48): the large scale's shift longer and its slope steeper than the medium
+# scale's, and the shift's ratio (large over medium) larger than the slope's.
+FOOTPRINT_RULES = (_large_above("shift"), _large_above("slope"), _ratio_above("shift", "slope"))
+
+
 def footprint_verdict(parts):
-    """(Z46)-(Z48) of the footprint test from parts [each 12 h mapping's _footprints reading], each None without a
-    mapping: at most of them the large scale's shift longer and its slope steeper than the medium scale's, and the
-    shift's ratio (large over medium) larger than the slope's."""
-    if not parts:
-        return [None] * 3
-    n, big, small = len(parts), LEAD_SCALE, MEDIUM_SCALE
-    return [_most((x[big]["shift"] > x[small]["shift"] for x in parts), n),
-            _most((x[big]["slope"] > x[small]["slope"] for x in parts), n),
-            _most((_large_over_medium(x, "shift") > _large_over_medium(x, "slope") for x in parts), n)]
+    """(Z46)-(Z48) of the footprint test from parts [each 12 h mapping's _footprints reading] (FOOTPRINT_RULES)."""
+    return _rules_verdict(FOOTPRINT_RULES, parts)
 
 
 def footprint_test(results):
@@ -9209,10 +9210,7 @@ def footprint_test(results):
         groups += [(f"{h} h, 500 medium cells", [x for (hh, _), x in sorted(by.items()) if hh == h]) for h in (12, 3)]
     lengths = _length_rows(groups,
                            _per_scale(FOOTPRINT_PARTS, pair, digits) +
-                           [(lambda x, n=name: _large_over_medium(x, n), 2) for name in ratios],
-                           [lambda x: x[LEAD_SCALE]["shift"] > x[MEDIUM_SCALE]["shift"],
-                            lambda x: x[LEAD_SCALE]["slope"] > x[MEDIUM_SCALE]["slope"],
-                            lambda x: _large_over_medium(x, "shift") > _large_over_medium(x, "slope")])
+                           [(lambda x, n=name: _large_over_medium(x, n), 2) for name in ratios], FOOTPRINT_RULES)
     columns = ([f"{k} {name}" for name in ("shift (m)", "slope (per m)") for k in pair] +
                [f"{name} ratio" for name in ratios])
     return ["#### The footprint test\n\n",
