@@ -1793,7 +1793,7 @@ def why_sections():
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
-                breadth_test, activity_test, cell_count_test, footprint_test, world_leads_test,
+                breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test, world_leads_test,
                 last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
                 reversal_decisions_section)
     return sections, drawing
@@ -9234,6 +9234,90 @@ def footprint_test(results):
             "the 12 h mappings with 1000 medium cells: (Z46) at most of them the large scale's shift longer than the "
             f"medium scale's: (Z46) {z46}; (Z47) at most of them its slope steeper: (Z47) {z47}; (Z48) at most of "
             f"them the shift's ratio (large over medium) larger than the slope's: (Z48) {z48}.\n\n"]
+
+
+@disk_cached
+def _replay_fills(path, nets_path):
+    """{(variant, seed): {"points": how many points are read, scale: {"stored", "arrival": the geometric means
+    over the points of its slope (the footprint test's gap over shift) with its stored weights and with the
+    arrival-only ones (fidelity_why.arrival_weights)}}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, for
+    the medium and large scales, at _turnover_cells' points where both scales' predictions move some distance
+    and both profiles vary with either weights."""
+    from types import SimpleNamespace
+    from . import fidelity_why as why
+    with load(Path(path)) as res:
+        params = why._params(res)
+    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
+    for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
+        cells, keep, _, grids = _turnover_cells(points, fused, decide)
+        at, slopes = cells[keep], {}
+        for k in pair:
+            g, v = grids[k], grids[k].v[:, at]
+            shift = why.footprint_parts(g.net, v, why._places(ms, ms.place_rates(k))[0], g.epsilon, decide.pairs)
+            alt = SimpleNamespace(adjacency_a=g.net.adjacency_a, adjacency_b=g.net.adjacency_b,
+                                  reward=why.arrival_weights(scales[k], params[variant]))
+            for name, net in (("stored", g.net), ("arrival", alt)):
+                _, variation, turnover, _ = why.turnover_parts(net, v, g.epsilon, g.clamp, decide.pairs)
+                slopes[(k, name)] = variation / turnover / shift
+        ok = np.logical_and.reduce([np.isfinite(x) & (x > 0) for x in slopes.values()])
+        here = out[(variant, seed)] = {"points": int(ok.sum()), "of": int(at.size)}
+        for k in pair:
+            here[k] = {name: _geometric_mean(slopes[(k, name)][ok]) for name in ("stored", "arrival")}
+    return out
+
+
+# The replay-fill test's (Z49) and (Z50): with the arrival-only weights the large scale's slope no steeper than
+# the medium scale's, and the medium scale's within a factor of 1.5 of its slope with the stored weights.
+REPLAY_FILL_RULES = (lambda x: x[LEAD_SCALE]["arrival"] <= x[MEDIUM_SCALE]["arrival"],
+                     lambda x: 1 / 1.5 <= x[MEDIUM_SCALE]["arrival"] / x[MEDIUM_SCALE]["stored"] <= 1.5)
+
+
+def replay_fill_verdict(parts):
+    """(Z49) and (Z50) of the replay-fill test from parts [each 12 h mapping's _replay_fills reading]
+    (REPLAY_FILL_RULES)."""
+    return _rules_verdict(REPLAY_FILL_RULES, parts)
+
+
+def replay_fill_test(results):
+    """The replay-fill test (the 12 h mappings of the curve flows and of the seed replication's stages, and each
+    length's summary, 3 h too): each of the medium and large scales' footprint slope on the start's side with its
+    stored weights and with the weights its replay's arrival alone would write."""
+    from . import fidelity_why as why
+    found = _start_side_mappings(results, _replay_fills)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "arrival")
+    ratio = lambda x, k: x[k]["arrival"] / x[k]["stored"]  # noqa: E731
+    rows = [[str(seed), group] + [f"{by[k][name]:.3f}" for name in names for k in pair] +
+            [f"{ratio(by, k):.2f}" for k in pair] + [f"{by['points']} of {by['of']}"]
+            for seed, _, _, group, by in mappings]
+    z49, z50 = (_verdict(v) for v in replay_fill_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           _per_scale(names, pair, {name: 3 for name in names}) +
+                           [(lambda x, k=k: ratio(x, k), 2) for k in pair], REPLAY_FILL_RULES)
+    columns = ([f"{k} slope, {name} weights" for name in ("stored", "arrival-only") for k in pair] +
+               [f"{k} arrival-only over stored" for k in pair])
+    return ["#### The replay-fill test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. Each of the medium and large scales' stored networks replayed again from its "
+            "rates at the goal, and its arrival-only weights written: each cell's replayed rate taken as 1 from "
+            f"the first step it reaches {why.FRONT_RATE:g} (the replay-front test's rate) and 0 before, over the "
+            "stored replay's own norm at each step, in place of the replay's update in the stored weights. Each "
+            "scale's slope (the footprint test's gap over its shift; geometric means over the points) with its "
+            "stored and with its arrival-only weights, at the footprint test's points where both scales' "
+            "profiles vary with either. Each 12 h mapping: its group (the validity test's), these, each scale's "
+            "arrival-only slope over its stored one, and how many of the turnover test's points are read.\n\n",
+            _table(["seed", "flows"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the large "
+            "scale's arrival-only slope is no steeper than the medium scale's, and the medium scale's arrival-only "
+            "slope within a factor of 1.5 of its stored one.\n\n",
+            _table(["mapping", "mappings"] + columns + ["large arrival-only no steeper", "medium within 1.5x"],
+                   lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the replay-fill test\"), written before the computation, at "
+            "the 12 h mappings: (Z49) at most of them, with the arrival-only weights, the large scale's slope no "
+            f"steeper than the medium scale's: (Z49) {z49}; (Z50) at most of them the medium scale's arrival-only "
+            f"slope within a factor of 1.5 of its stored one: (Z50) {z50}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -325,6 +325,32 @@ def graph_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, cut=None, l
     return d
 
 
+def arrival_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, at):
+    """The replay-fill test's arrival-only accumulator: graph_replay's D from `v_goal` with each cell's
+    replayed rate taken as 1 from the first step its rate vbar(t) reaches `at` and 0 before, over the
+    replay's own norm of vbar(t) at each step (norm "l2" or "linf")."""
+    m = replay_matrix(adjacency_a, adjacency_b)
+    vbar, d = np.asarray(v_goal, float), np.zeros(len(v_goal))
+    arrived = np.zeros(len(vbar), bool)
+    for t in range(steps):
+        arrived |= vbar >= at
+        size = np.linalg.norm(vbar) if norm == "l2" else np.max(np.abs(vbar))
+        if size > 0:
+            d += np.exp(-t / tau) * arrived / size
+        vbar = np.tanh(np.maximum(0.0, m @ vbar + vbar))
+    return d
+
+
+def arrival_weights(net, params, at=None):
+    """The replay-fill test's weights of a stored network `net`: its reward weights with the update of its
+    replay from its rates at the goal (graph_replay, replay_update) replaced by the arrival-only one
+    (arrival_replay at `at`, FRONT_RATE unless given), under the variant's `params`."""
+    steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
+    a, b, v = net.adjacency_a, net.adjacency_b, np.asarray(net.activity["v"], float)
+    return (np.asarray(net.reward, float) - replay_update(graph_replay(a, b, v, steps, tau, norm)) +
+            replay_update(arrival_replay(a, b, v, steps, tau, norm, FRONT_RATE if at is None else at)))
+
+
 def replay_update(d):
     """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
     peak = np.max(np.abs(d), initial=0.0)

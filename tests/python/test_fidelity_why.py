@@ -2549,6 +2549,46 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.footprint_verdict(parts), [False, False, False])
         self.assertEqual(fr.footprint_verdict([]), [None] * 3)
 
+    def test_the_arrival_only_replay_by_hand(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # two cells: the goal's cell 0 drives cell 1 at 0.3; vbar(t + 1) = tanh(max(0, M vbar + vbar))
+        a, b = np.zeros((2, 2)), np.zeros((2, 2))
+        a[1, 0] = 0.3
+        t = np.tanh
+        rates = [np.array([1.0, 0.0])]
+        for _ in range(3):
+            x = rates[-1]
+            rates.append(t(np.array([x[0], 0.3 * x[0] + x[1]])))
+        self.assertLess(rates[2][1], 0.5)
+        self.assertGreaterEqual(rates[3][1], 0.5)         # cell 1 reaches 0.5 at step 3; cell 0 is there at 0
+        size = [x.max() for x in rates]
+        d = why.arrival_replay(a, b, rates[0], 4, 6.0, "linf", 0.5)
+        # cell 0 counts 1 at every step, though its rate falls below 0.5 again; cell 1 from step 3
+        np.testing.assert_allclose(d, [sum(np.exp(-k / 6) / size[k] for k in range(4)), np.exp(-3 / 6) / size[3]],
+                                   rtol=1e-12)
+        l2 = why.arrival_replay(a, b, rates[0], 4, 6.0, "l2", 0.5)
+        self.assertAlmostEqual(l2[1], np.exp(-3 / 6) / np.linalg.norm(rates[3]), places=12)
+        # the weights: the stored replay's update taken out, the arrival-only one put in
+        params = {"replay_steps": 4, "replay_tau": 6.0, "replay_norm": "linf"}
+        stored = why.replay_update(why.graph_replay(a, b, rates[0], 4, 6.0, "linf"))
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": rates[0]}, reward=stored + 0.25)
+        np.testing.assert_allclose(why.arrival_weights(net, params), 0.25 + d / d.max(), rtol=1e-12)
+
+    def test_the_replay_fill_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("stored", "arrival"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the large arrival-only slope no steeper at two of three (0.01 and 0.012 against 0.012; 0.04 against
+        # 0.03); the medium arrival-only over stored within 1.5x at two (1.2, 0.8; 3)
+        parts = [reading((0.010, 0.012), (0.02, 0.010)), reading((0.015, 0.012), (0.02, 0.012)),
+                 reading((0.010, 0.030), (0.02, 0.040))]
+        self.assertEqual(fr.replay_fill_verdict(parts), [True, True])
+        parts[1]["large"]["arrival"], parts[1]["medium"]["arrival"] = 0.05, 0.002     # each now at one of three
+        self.assertEqual(fr.replay_fill_verdict(parts), [False, False])
+        self.assertEqual(fr.replay_fill_verdict([]), [None, None])
+
     def test_the_turnover_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
