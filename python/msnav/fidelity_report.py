@@ -1793,9 +1793,9 @@ def why_sections():
                 one_scale_values_test, medium_scale_test, lead_test, large_map_test, large_reading_test,
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
-                breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test, world_leads_test,
-                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
-                reversal_decisions_section)
+                breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
+                replay_norm_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
+                reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -9236,13 +9236,12 @@ def footprint_test(results):
             f"them the shift's ratio (large over medium) larger than the slope's: (Z48) {z48}.\n\n"]
 
 
-@disk_cached
-def _replay_fills(path, nets_path):
-    """{(variant, seed): {"points": how many points are read, scale: {"stored", "arrival": the geometric means
-    over the points of its slope (the footprint test's gap over shift) with its stored weights and with the
-    arrival-only ones (fidelity_why.arrival_weights)}}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, for
-    the medium and large scales, at _turnover_cells' points where both scales' predictions move some distance
-    and both profiles vary with either weights."""
+def _footprint_slopes(path, nets_path, weights):
+    """{(variant, seed): {"points": how many points are read, "of": how many the turnover test reads, scale:
+    {name: the geometric mean over the points of its slope (the footprint test's gap over shift) with the
+    weights weights[name](its stored network, its variant's params) in place of its stored ones}}} of a
+    curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points
+    where both scales' predictions move some distance and both profiles vary with every set of weights."""
     from types import SimpleNamespace
     from . import fidelity_why as why
     with load(Path(path)) as res:
@@ -9254,16 +9253,38 @@ def _replay_fills(path, nets_path):
         for k in pair:
             g, v = grids[k], grids[k].v[:, at]
             shift = why.footprint_parts(g.net, v, why._places(ms, ms.place_rates(k))[0], g.epsilon, decide.pairs)
-            alt = SimpleNamespace(adjacency_a=g.net.adjacency_a, adjacency_b=g.net.adjacency_b,
-                                  reward=why.arrival_weights(scales[k], params[variant]))
-            for name, net in (("stored", g.net), ("arrival", alt)):
+            for name, make in weights.items():
+                net = SimpleNamespace(adjacency_a=g.net.adjacency_a, adjacency_b=g.net.adjacency_b,
+                                      reward=make(scales[k], params[variant]))
                 _, variation, turnover, _ = why.turnover_parts(net, v, g.epsilon, g.clamp, decide.pairs)
                 slopes[(k, name)] = variation / turnover / shift
         ok = np.logical_and.reduce([np.isfinite(x) & (x > 0) for x in slopes.values()])
         here = out[(variant, seed)] = {"points": int(ok.sum()), "of": int(at.size)}
         for k in pair:
-            here[k] = {name: _geometric_mean(slopes[(k, name)][ok]) for name in ("stored", "arrival")}
+            here[k] = {name: _geometric_mean(slopes[(k, name)][ok]) for name in weights}
     return out
+
+
+def _stored_weights(net, params):
+    """A stored network's own reward weights, as _footprint_slopes takes a set of weights."""
+    return np.asarray(net.reward, float)
+
+
+@disk_cached
+def _replay_fills(path, nets_path):
+    """_footprint_slopes with the stored weights ("stored") and the arrival-only ones ("arrival",
+    fidelity_why.arrival_weights): the replay-fill test's reading."""
+    from . import fidelity_why as why
+    return _footprint_slopes(path, nets_path, {"stored": _stored_weights, "arrival": why.arrival_weights})
+
+
+@disk_cached
+def _replay_norms(path, nets_path):
+    """_footprint_slopes with the stored weights ("stored") and with the replay's update under the paper's
+    norm ("linf", fidelity_why.norm_weights): the replay-norm test's reading."""
+    from . import fidelity_why as why
+    return _footprint_slopes(path, nets_path, {"stored": _stored_weights,
+                                            "linf": lambda net, p: why.norm_weights(net, p, "linf")})
 
 
 # The replay-fill test's (Z49) and (Z50): with the arrival-only weights the large scale's slope no steeper than
@@ -9318,6 +9339,58 @@ def replay_fill_test(results):
             "the 12 h mappings: (Z49) at most of them, with the arrival-only weights, the large scale's slope no "
             f"steeper than the medium scale's: (Z49) {z49}; (Z50) at most of them the medium scale's arrival-only "
             f"slope within a factor of 1.5 of its stored one: (Z50) {z50}.\n\n"]
+
+
+# The replay-norm test's (Z51) and (Z52): with the paper's norm the large scale's slope still steeper than the
+# medium scale's, and the large-over-medium slope ratio smaller than with the code's.
+REPLAY_NORM_RULES = (_large_above("linf"), lambda x: _large_over_medium(x, "linf") < _large_over_medium(x, "stored"))
+
+
+def replay_norm_verdict(parts):
+    """(Z51) and (Z52) of the replay-norm test from parts [each 12 h mapping's _replay_norms reading]
+    (REPLAY_NORM_RULES)."""
+    return _rules_verdict(REPLAY_NORM_RULES, parts)
+
+
+def replay_norm_test(results):
+    """The replay-norm test (the 12 h mappings of the curve flows and of the seed replication's stages, and each
+    length's summary, 3 h too): each of the medium and large scales' footprint slope on the start's side with its
+    stored weights and with its replay's update under the paper's norm in place of the code's."""
+    found = _start_side_mappings(results, _replay_norms)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "linf")
+    rows = [[str(seed), group] + [f"{by[k][name]:.3f}" for name in names for k in pair] +
+            [f"{_large_over_medium(by, name):.2f}" for name in names] + [f"{by['points']} of {by['of']}"]
+            for seed, _, _, group, by in mappings]
+    z51, z52 = (_verdict(v) for v in replay_norm_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           _per_scale(names, pair, {name: 3 for name in names}) +
+                           [(lambda x, n=name: _large_over_medium(x, n), 2) for name in names], REPLAY_NORM_RULES)
+    labels = {"stored": "the code's norm (stored)", "linf": "the paper's norm"}
+    columns = ([f"{k} slope, {labels[name]}" for name in names for k in pair] +
+               [f"slope ratio, {labels[name]}" for name in names])
+    return ["#### The replay-norm test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. Each of the medium and large scales' stored networks replayed again from its "
+            "rates at the goal with each step's activity divided by its largest rate (the paper's norm, "
+            "`replay_norm: linf`) in place of its L2 norm (the last commit's profile's, as the authors' code "
+            "has it), that update put in place of the stored one. Each scale's slope (the footprint test's gap "
+            "over its shift; geometric means over the points) with its stored weights and with these, at the "
+            "footprint test's points where both scales' profiles vary with either; a reading of the stored "
+            "networks, not a run. Each 12 h mapping: its group (the validity test's), these, the large-over-medium "
+            "slope ratio with each, and how many of the turnover test's points are read.\n\n",
+            _table(["seed", "flows"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many, with the "
+            "paper's norm, the large scale's slope is the steeper, and the slope ratio is smaller than with the "
+            "code's norm.\n\n",
+            _table(["mapping", "mappings"] + columns + ["large steeper, paper's norm", "ratio smaller"], lengths),
+            "\n",
+            "The predictions of docs/fidelity-why.md (\"the replay-norm test\"), written before the computation, at "
+            "the 12 h mappings: (Z51) at most of them, with the paper's norm, the large scale's slope still steeper "
+            f"than the medium scale's: (Z51) {z51}; (Z52) at most of them the large-over-medium slope ratio smaller "
+            f"with the paper's norm than with the code's: (Z52) {z52}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

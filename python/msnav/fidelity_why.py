@@ -341,14 +341,27 @@ def arrival_replay(adjacency_a, adjacency_b, v_goal, steps, tau, norm, at):
     return d
 
 
-def arrival_weights(net, params, at=None):
-    """The replay-fill test's weights of a stored network `net`: its reward weights with the update of its
-    replay from its rates at the goal (graph_replay, replay_update) replaced by the arrival-only one
-    (arrival_replay at `at`, FRONT_RATE unless given), under the variant's `params`."""
+def replaced_weights(net, params, accumulate):
+    """A stored network `net`'s reward weights with the update of its replay from its rates at the goal
+    (graph_replay under the variant's `params`, replay_update) replaced by that of the accumulator
+    accumulate(adjacency_a, adjacency_b, v_goal, steps, tau, norm)."""
     steps, tau, norm = int(params["replay_steps"]), float(params["replay_tau"]), params["replay_norm"]
     a, b, v = net.adjacency_a, net.adjacency_b, np.asarray(net.activity["v"], float)
     return (np.asarray(net.reward, float) - replay_update(graph_replay(a, b, v, steps, tau, norm)) +
-            replay_update(arrival_replay(a, b, v, steps, tau, norm, FRONT_RATE if at is None else at)))
+            replay_update(accumulate(a, b, v, steps, tau, norm)))
+
+
+def arrival_weights(net, params, at=None):
+    """The replay-fill test's weights of a stored network `net`: replaced_weights with the arrival-only
+    accumulator (arrival_replay at `at`, FRONT_RATE unless given)."""
+    at = FRONT_RATE if at is None else at
+    return replaced_weights(net, params, lambda *args: arrival_replay(*args, at))
+
+
+def norm_weights(net, params, norm):
+    """The replay-norm test's weights of a stored network `net`: replaced_weights with its graph replay
+    under the norm `norm` ("l2" or "linf") in place of the variant's."""
+    return replaced_weights(net, params, lambda a, b, v, steps, tau, _: graph_replay(a, b, v, steps, tau, norm))
 
 
 def replay_update(d):

@@ -2575,6 +2575,34 @@ class StaticFlow(unittest.TestCase):
         net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": rates[0]}, reward=stored + 0.25)
         np.testing.assert_allclose(why.arrival_weights(net, params), 0.25 + d / d.max(), rtol=1e-12)
 
+    def test_the_replay_norm_weights_swap_the_norm_alone(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        a, b = np.zeros((2, 2)), np.zeros((2, 2))
+        a[1, 0] = 0.3
+        v = np.array([1.0, 0.0])
+        params = {"replay_steps": 4, "replay_tau": 6.0, "replay_norm": "l2"}
+        l2, linf = (why.replay_update(why.graph_replay(a, b, v, 4, 6.0, n)) for n in ("l2", "linf"))
+        self.assertFalse(np.allclose(l2, linf))                  # the two norms weigh the steps differently
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": v}, reward=l2 + 0.25)
+        np.testing.assert_allclose(why.norm_weights(net, params, "linf"), 0.25 + linf, rtol=1e-12)
+        np.testing.assert_allclose(why.norm_weights(net, params, "l2"), net.reward, rtol=1e-12)
+
+    def test_the_replay_norm_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("stored", "linf"), x)) for k, x in (("medium", medium), ("large", large))}
+        # with the paper's norm the large steeper at two of three; its ratio (1.5, 1.1; 2.5) below the
+        # stored ratio (2, 1.2; 2) at two
+        parts = [reading((0.010, 0.010), (0.020, 0.015)), reading((0.010, 0.010), (0.012, 0.011)),
+                 reading((0.010, 0.004), (0.020, 0.010))]
+        self.assertEqual(fr.replay_norm_verdict(parts), [True, True])
+        for x in parts[:2]:                     # the large now shallower with either norm, its ratio 0.9 above 0.8
+            x["large"].update(stored=0.008, linf=0.009)
+        self.assertEqual(fr.replay_norm_verdict(parts), [False, False])
+        self.assertEqual(fr.replay_norm_verdict([]), [None, None])
+
     def test_the_replay_fill_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
