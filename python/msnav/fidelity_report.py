@@ -9162,21 +9162,12 @@ def _footprints(path, nets_path):
     """{(variant, seed): {"points": how many points are read, scale: {"gap", "shift", "slope": the geometric means
     over the points of its stored-preplay profiles' gap (_turnovers'), its shift (fidelity_why.footprint_parts',
     m) and the gap over the shift (per m)}}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium
-    and large scales, at _turnover_cells' points where both scales' predictions move some distance."""
-    from . import fidelity_why as why
-    out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
-    for variant, seed, ms, _, fused, points, decide in _stored_start_side(path, nets_path):
-        cells, keep, parts, grids = _turnover_cells(points, fused, decide)
-        at = cells[keep]
-        shift = {k: why.footprint_parts(grids[k].net, grids[k].v[:, at], why._places(ms, ms.place_rates(k))[0],
-                                        grids[k].epsilon, decide.pairs) for k in pair}
-        moves = np.logical_and.reduce([shift[k] > 0 for k in pair])
-        here = out[(variant, seed)] = {"points": int(moves.sum())}
-        for k in pair:
-            gap = (parts[k][1] / parts[k][2])[keep][moves]
-            here[k] = {"gap": _geometric_mean(gap), "shift": _geometric_mean(shift[k][moves]),
-                       "slope": _geometric_mean(gap / shift[k][moves])}
-    return out
+    and large scales, at _turnover_cells' points where both scales' predictions move some distance: the stored
+    weights' _footprint_slopes."""
+    pair = (MEDIUM_SCALE, LEAD_SCALE)
+    return {key: {"points": x["points"], **{k: {"gap": x[k]["stored gap"], "shift": x[k]["shift"],
+                                                "slope": x[k]["stored"]} for k in pair}}
+            for key, x in _footprint_slopes(path, nets_path, {"stored": _stored_weights}).items()}
 
 
 # The footprint test's (Z46)-(Z48): the large scale's shift longer and its slope steeper than the medium
@@ -9238,8 +9229,9 @@ def footprint_test(results):
 
 def _footprint_slopes(path, nets_path, weights):
     """{(variant, seed): {"points": how many points are read, "of": how many the turnover test reads, scale:
-    {name: the geometric mean over the points of its slope (the footprint test's gap over shift) with the
-    weights weights[name](its stored network, its variant's params) in place of its stored ones}}} of a
+    {"shift": the geometric mean over the points of its shift (fidelity_why.footprint_parts', m), name and
+    f"{name} gap": of its slope (the footprint test's gap over shift) and its gap (the turnover test's) with
+    the weights weights[name](its stored network, its variant's params) in place of its stored ones}}} of a
     curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points
     where both scales' predictions move some distance and both profiles vary with every set of weights."""
     from types import SimpleNamespace
@@ -9249,19 +9241,21 @@ def _footprint_slopes(path, nets_path, weights):
     out, pair = {}, (MEDIUM_SCALE, LEAD_SCALE)
     for variant, seed, ms, scales, fused, points, decide in _stored_start_side(path, nets_path):
         cells, keep, _, grids = _turnover_cells(points, fused, decide)
-        at, slopes = cells[keep], {}
+        at, shifts, gaps = cells[keep], {}, {}
         for k in pair:
             g, v = grids[k], grids[k].v[:, at]
-            shift = why.footprint_parts(g.net, v, why._places(ms, ms.place_rates(k))[0], g.epsilon, decide.pairs)
+            shifts[k] = why.footprint_parts(g.net, v, why._places(ms, ms.place_rates(k))[0], g.epsilon, decide.pairs)
             for name, make in weights.items():
                 net = SimpleNamespace(adjacency_a=g.net.adjacency_a, adjacency_b=g.net.adjacency_b,
                                       reward=make(scales[k], params[variant]))
                 _, variation, turnover, _ = why.turnover_parts(net, v, g.epsilon, g.clamp, decide.pairs)
-                slopes[(k, name)] = variation / turnover / shift
-        ok = np.logical_and.reduce([np.isfinite(x) & (x > 0) for x in slopes.values()])
+                gaps[(k, name)] = variation / turnover
+        ok = np.logical_and.reduce([np.isfinite(x / shifts[k]) & (x / shifts[k] > 0) for (k, _), x in gaps.items()])
         here = out[(variant, seed)] = {"points": int(ok.sum()), "of": int(at.size)}
         for k in pair:
-            here[k] = {name: _geometric_mean(slopes[(k, name)][ok]) for name in weights}
+            here[k] = {"shift": _geometric_mean(shifts[k][ok]),
+                       **{f"{name} gap": _geometric_mean(gaps[(k, name)][ok]) for name in weights},
+                       **{name: _geometric_mean(gaps[(k, name)][ok] / shifts[k][ok]) for name in weights}}
     return out
 
 
