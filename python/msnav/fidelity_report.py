@@ -1794,8 +1794,8 @@ def why_sections():
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
-                replay_norm_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
-                reversals_section, reversal_decisions_section)
+                replay_norm_test, link_strength_test, norm_lead_test, world_leads_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -9231,7 +9231,8 @@ def _footprint_slopes(path, nets_path, weights):
     """{(variant, seed): {"points": how many points are read, "of": how many the turnover test reads, scale:
     {"shift": the geometric mean over the points of its shift (fidelity_why.footprint_parts', m), name and
     f"{name} gap": of its slope (the footprint test's gap over shift) and its gap (the turnover test's) with
-    the weights weights[name](its stored network, its variant's params) in place of its stored ones}}} of a
+    the weights weights[name](the mapping's stored scales, the scale, its variant's params) in place of its
+    stored ones}}} of a
     curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points
     where both scales' predictions move some distance and both profiles vary with every set of weights."""
     from types import SimpleNamespace
@@ -9247,7 +9248,7 @@ def _footprint_slopes(path, nets_path, weights):
             shifts[k] = why.footprint_parts(g.net, v, why._places(ms, ms.place_rates(k))[0], g.epsilon, decide.pairs)
             for name, make in weights.items():
                 net = SimpleNamespace(adjacency_a=g.net.adjacency_a, adjacency_b=g.net.adjacency_b,
-                                      reward=make(scales[k], params[variant]))
+                                      reward=make(scales, k, params[variant]))
                 _, variation, turnover, _ = why.turnover_parts(net, v, g.epsilon, g.clamp, decide.pairs)
                 gaps[(k, name)] = variation / turnover
         ok = np.logical_and.reduce([np.isfinite(x / shifts[k]) & (x / shifts[k] > 0) for (k, _), x in gaps.items()])
@@ -9259,9 +9260,9 @@ def _footprint_slopes(path, nets_path, weights):
     return out
 
 
-def _stored_weights(net, params):
-    """A stored network's own reward weights, as _footprint_slopes takes a set of weights."""
-    return np.asarray(net.reward, float)
+def _stored_weights(scales, k, params):
+    """A mapping's stored scale k's own reward weights, as _footprint_slopes takes a set of weights."""
+    return np.asarray(scales[k].reward, float)
 
 
 @disk_cached
@@ -9269,7 +9270,8 @@ def _replay_fills(path, nets_path):
     """_footprint_slopes with the stored weights ("stored") and the arrival-only ones ("arrival",
     fidelity_why.arrival_weights): the replay-fill test's reading."""
     from . import fidelity_why as why
-    return _footprint_slopes(path, nets_path, {"stored": _stored_weights, "arrival": why.arrival_weights})
+    return _footprint_slopes(path, nets_path, {"stored": _stored_weights,
+                                            "arrival": lambda scales, k, p: why.arrival_weights(scales[k], p)})
 
 
 @disk_cached
@@ -9278,7 +9280,7 @@ def _replay_norms(path, nets_path):
     norm ("linf", fidelity_why.norm_weights): the replay-norm test's reading."""
     from . import fidelity_why as why
     return _footprint_slopes(path, nets_path, {"stored": _stored_weights,
-                                            "linf": lambda net, p: why.norm_weights(net, p, "linf")})
+                                            "linf": lambda scales, k, p: why.norm_weights(scales[k], p, "linf")})
 
 
 # The replay-fill test's (Z49) and (Z50): with the arrival-only weights the large scale's slope no steeper than
@@ -9385,6 +9387,186 @@ def replay_norm_test(results):
             "the 12 h mappings: (Z51) at most of them, with the paper's norm, the large scale's slope still steeper "
             f"than the medium scale's: (Z51) {z51}; (Z52) at most of them the large-over-medium slope ratio smaller "
             f"with the paper's norm than with the code's: (Z52) {z52}.\n\n"]
+
+
+def _link_gain(scales, k):
+    """The link-strength test's gain of a mapping's scale k (the medium or the large scale): the other
+    scale's summed links over its own (fidelity_why.summed_links)."""
+    from . import fidelity_why as why
+    other = LEAD_SCALE if k == MEDIUM_SCALE else MEDIUM_SCALE
+    summed = {j: why.summed_links(scales[j].adjacency_a, scales[j].adjacency_b) for j in (k, other)}
+    return summed[other] / summed[k]
+
+
+@disk_cached
+def _link_strengths(path, nets_path):
+    """_footprint_slopes with the stored weights ("stored") and with each scale's replay run through its
+    adjacency times its _link_gain ("gain", fidelity_why.gain_weights), each scale's reading also with its
+    "summed links" (fidelity_why.summed_links) and its "gain": the link-strength test's reading."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = _footprint_slopes(path, nets_path, {
+        "stored": _stored_weights,
+        "gain": lambda scales, k, p: why.gain_weights(scales[k], p, _link_gain(scales, k))})
+    with load_networks(nets_path) as nets:
+        for (variant, seed), here in out.items():
+            scales = nets.network(FLOW_WORLD, root_seed=seed, variant=variant).scales
+            for k in (MEDIUM_SCALE, LEAD_SCALE):
+                here[k].update({"summed links": why.summed_links(scales[k].adjacency_a, scales[k].adjacency_b),
+                                "link gain": _link_gain(scales, k)})
+    return out
+
+
+# The link-strength test's (Z53) and (Z54): the large scale's slope with its links brought to the medium
+# scale's summed strength no steeper than the medium scale's stored slope, and the medium scale's with its links
+# brought to the large scale's steeper than its stored slope.
+LINK_STRENGTH_RULES = (lambda x: x[LEAD_SCALE]["gain"] <= x[MEDIUM_SCALE]["stored"],
+                       lambda x: x[MEDIUM_SCALE]["gain"] > x[MEDIUM_SCALE]["stored"])
+
+
+def link_strength_verdict(parts):
+    """(Z53) and (Z54) of the link-strength test from parts [each 12 h mapping's _link_strengths reading]
+    (LINK_STRENGTH_RULES)."""
+    return _rules_verdict(LINK_STRENGTH_RULES, parts)
+
+
+def link_strength_test(results):
+    """The link-strength test (the 12 h mappings of the curve flows and of the seed replication's stages, and
+    each length's summary, 3 h too): each of the medium and large scales' summed links, and its footprint slope
+    on the start's side with its stored weights and with its replay run on links brought to the other scale's
+    summed strength."""
+    found = _start_side_mappings(results, _link_strengths)
+    if found is None:
+        return []
+    mappings, twelve, three = found
+    pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "gain")
+    rows = [[str(seed), group] + [f"{by[k]['summed links']:.2f}" for k in pair] +
+            [f"{by[k]['link gain']:.2f}" for k in pair] + [f"{by[k][name]:.3f}" for name in names for k in pair] +
+            [f"{by['points']} of {by['of']}"]
+            for seed, _, _, group, by in mappings]
+    z53, z54 = (_verdict(v) for v in link_strength_verdict(twelve))
+    lengths = _length_rows(((12, twelve), (3, three)),
+                           _per_scale(("summed links", "link gain"), pair) +
+                           _per_scale(names, pair, {name: 3 for name in names}), LINK_STRENGTH_RULES)
+    labels = {"stored": "stored weights", "gain": "the other scale's link strength"}
+    columns = ([f"{k} summed links" for k in pair] + [f"{k} gain" for k in pair] +
+               [f"{k} slope, {labels[name]}" for name in names for k in pair])
+    return ["#### The link-strength test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages. Each of the medium and large scales' summed links: the median, over its cells "
+            "that receive some link, of a cell's links summed (the row sums of the graph replay's matrix, the "
+            "adjacency's largest value over the basis headings). Each scale's stored network replayed again from "
+            "its rates at the goal with its adjacency times a gain, the other scale's summed links over its own, "
+            "so that both replays run on links of the same summed strength, and that update put in place of the "
+            "stored one. Each scale's slope (the footprint test's gap over its shift; geometric means over the "
+            "points) with its stored weights and with these, at the footprint test's points where both scales' "
+            "profiles vary with either; a reading of the stored networks, not a run. Each 12 h mapping: its group "
+            "(the validity test's), these, and how many of the turnover test's points are read.\n\n",
+            _table(["seed", "flows"] + columns + ["points"], rows), "\n",
+            "Each length, over its mappings: how many; the medians over the mappings; and at how many the large "
+            "scale's slope on the medium scale's link strength is no steeper than the medium scale's stored slope, "
+            "and the medium scale's slope on the large scale's link strength is steeper than its stored one.\n\n",
+            _table(["mapping", "mappings"] + columns + ["large on medium's links no steeper", "medium steeper"],
+                   lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the link-strength test\"), written before the computation, "
+            "at the 12 h mappings: (Z53) at most of them the large scale's slope with its links brought to the "
+            f"medium scale's summed strength no steeper than the medium scale's stored slope: (Z53) {z53}; (Z54) at "
+            "most of them the medium scale's slope with its links brought to the large scale's summed strength "
+            f"steeper than its stored slope: (Z54) {z54}.\n\n"]
+
+
+@disk_cached
+def _norm_leads(path, nets_path):
+    """{(variant, seed): {"dominant": the share of the start side's points (on_start_side, of decision_field's
+    lattice) where the large scale is the fused decision's dominant scale as the agent fuses, "flows":
+    fidelity_why.static_flow from flow_starts}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, the
+    multiscale agent's scales fused with every scale's replay under the paper's norm (fidelity_why.norm_weights,
+    "linf") in place of its stored one: the norm-lead test's reading."""
+    from types import SimpleNamespace
+    from . import fidelity_why as why
+    from .networks import load_networks
+    out = {}
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        world = res.world_data[FLOW_WORLD]
+        for variant, seed, ms, scales, p, fused, flow in _near_flow_inputs(res, nets):
+            def make(ms, rates, net, world, k, p=p):
+                return SimpleNamespace(adjacency_a=net.adjacency_a, adjacency_b=net.adjacency_b,
+                                       reward=why.norm_weights(net, p, "linf"))
+            grids = _preplay_grids(ms, scales, p, world, fused, make)
+            points = why.decision_field(ms, grids, world, p)[0]
+            decide = why.MaskedValues(ms, grids, world, p)
+            q, mask = decide.values(points[why.on_start_side(points, world)])
+            dominant = why.fuse(np.where(mask, q, 0.0), decide.threshold, decide.pairs)[2]
+            out[(variant, seed)] = {"dominant": float(np.mean(dominant == fused.index(LEAD_SCALE))),
+                                    "flows": why.static_flow(ms, grids, world, p, *flow)}
+    return out
+
+
+NORM_LEAD_NAMES = ("stored", "linf")  # the norm-lead test's flows: the stored networks', and under the paper's norm
+
+
+def norm_lead_verdict(totals, twelve):
+    """(Z55)-(Z57) of the norm-lead test from totals {(hours, "stay" or "leave", NORM_LEAD_NAMES name): (flows
+    reaching the goal, those or ending past the wall's line, flows)} and twelve [each 12 h mapping's large
+    dominant share under the paper's norm], each None without its counts."""
+    stay = _most_leave(totals.get((12, "stay", "linf")))
+    short = [n for (h, _, name), n in totals.items() if h == 3 and name == "linf"]
+    goal, flows = sum(n[0] for n in short), sum(n[2] for n in short)
+    return [_most((x >= LARGE_DOMINANT_AT_LEAST for x in twelve), len(twelve)) if twelve else None,
+            None if stay is None else not stay, goal <= VALIDITY_SHORT_AT_MOST * flows if flows else None]
+
+
+def norm_lead_test(results):
+    """The norm-lead test (the 3 h and 12 h mappings of the curve flows and of the seed replication's stages):
+    the large scale's dominant share of the start's side and the static flows with every scale's replay under
+    the paper's norm in place of the code's, against the stored networks'."""
+    def flows(path, nets):
+        return {key: {"linf": x["flows"]} for key, x in _norm_leads(path, nets).items()}
+    got = _grouped_stage_counts(results, NORM_LEAD_NAMES, flows)
+    if got is None:
+        return []
+    totals, found, files = got
+    hours = curve_hours()
+    stored = {key: x["dominant"][LEAD_SCALE] for here in files for key, x in _variation_parts(*here).items()}
+    linf = {key: x["dominant"] for here in files for key, x in _norm_leads(*here).items()}
+    rows = [[str(seed), group] + [_count_cell(n) for n in counts] + [f"{stored[key]:.2f}", f"{linf[key]:.2f}"]
+            for seed, h, group, key, counts in found if h == 12]
+    by_length = {h: [key for key in linf if hours[key[0]] == h] for h in NEAR_FLOW_HOURS}
+    z55, z56, z57 = (_verdict(v) for v in norm_lead_verdict(totals, [linf[key] for key in by_length.get(12, [])]))
+    lengths = [[f"{h:g} h", str(len(keys)), f"{np.median([stored[key] for key in keys]):.2f}",
+                f"{np.median([linf[key] for key in keys]):.2f}",
+                f"{sum(linf[key] >= LARGE_DOMINANT_AT_LEAST for key in keys)} of {len(keys)}"]
+               for h, keys in sorted(by_length.items(), reverse=True) if keys]
+    return ["#### The norm-lead test\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages, at the "
+            f"{' and '.join(f'{h:g} h' for h in NEAR_FLOW_HOURS)} mappings. Every scale's stored network of the "
+            "multiscale agent replayed again from its rates at the goal with each step's activity divided by its "
+            "largest rate (the paper's norm, `replay_norm: linf`) in place of its L2 norm (the last commit's "
+            "profile's), that update put in place of the stored one, and the three scales fused as the agent "
+            "fuses them; a reading of the stored networks, not a run. Each 12 h mapping: its group (the validity "
+            "test's); the static flows from the near-link flow test's starts through the stored networks and "
+            "through these, each as the flows that reached the goal of all and in brackets those that reached it "
+            "or ended past the wall's line; and the large scale's share of the start side's points where it is "
+            "the fused decision's dominant scale as the agent fuses, with the stored networks (the variation "
+            "test's) and with these.\n\n",
+            _table(["seed", "flows", "stored flows", "flows, the paper's norm", "large dominant, stored",
+                    "large dominant, the paper's norm"], rows), "\n",
+            "Each length and group, over its mappings:\n\n",
+            _table(["mapping", "flows", "stored flows", "flows, the paper's norm"],
+                   _group_sums(totals, NORM_LEAD_NAMES)), "\n",
+            "Each length, over its mappings: how many; the medians over them of the large scale's dominant share "
+            f"with the stored networks and with the paper's norm; and at how many, with the paper's norm, it is the "
+            f"dominant scale over at least {LARGE_DOMINANT_AT_LEAST:.0%} of the points.\n\n",
+            _table(["mapping", "mappings", "large dominant, stored", "large dominant, the paper's norm",
+                    "large leads, the paper's norm"], lengths), "\n",
+            "The predictions of docs/fidelity-why.md (\"the norm-lead test\"), written before the computation: (Z55) "
+            "at most of the 12 h mappings, with the paper's norm, the large scale the dominant scale as the agent "
+            f"fuses over at least {LARGE_DOMINANT_AT_LEAST:.0%} of the start side's points: (Z55) {z55}; (Z56) with "
+            f"the paper's norm, fewer than {VALIDITY_LEAVE_AT_LEAST:.0%} of the flows of the 12 h mappings whose "
+            f"stored flows stay on the start's side reaching the goal or ending past the wall's line: (Z56) {z56}; "
+            f"(Z57) with the paper's norm, at most {VALIDITY_SHORT_AT_MOST:.0%} of the 3 h mappings' flows reaching "
+            f"the goal: (Z57) {z57}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

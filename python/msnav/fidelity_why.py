@@ -364,6 +364,22 @@ def norm_weights(net, params, norm):
     return replaced_weights(net, params, lambda a, b, v, steps, tau, _: graph_replay(a, b, v, steps, tau, norm))
 
 
+def summed_links(adjacency_a, adjacency_b):
+    """The link-strength test's summed links of a scale: the median, over the cells that receive some link
+    (a row of the graph replay's matrix M with a positive entry), of a cell's summed links, the sum over j of
+    M[i][j] (replay_matrix). NaN when no cell receives a link."""
+    m = replay_matrix(adjacency_a, adjacency_b)
+    linked = (m > 0).any(axis=1)
+    return float(np.median(m[linked].sum(axis=1))) if linked.any() else np.nan
+
+
+def gain_weights(net, params, gain):
+    """The link-strength test's weights of a stored network `net`: replaced_weights with its graph replay
+    run through its adjacency times `gain` (> 0; M scales with it, replay_matrix)."""
+    return replaced_weights(net, params, lambda a, b, *args: graph_replay(gain * np.asarray(a, float),
+                                                                          gain * np.asarray(b, float), *args))
+
+
 def replay_update(d):
     """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
     peak = np.max(np.abs(d), initial=0.0)

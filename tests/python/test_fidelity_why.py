@@ -2588,6 +2588,78 @@ class StaticFlow(unittest.TestCase):
         np.testing.assert_allclose(why.norm_weights(net, params, "linf"), 0.25 + linf, rtol=1e-12)
         np.testing.assert_allclose(why.norm_weights(net, params, "l2"), net.reward, rtol=1e-12)
 
+    def test_the_summed_links_by_hand(self):
+        from msnav import fidelity_why as why
+        # b = 0 and a >= 0, so M = max over the basis of cos * a = a (the basis has heading 0, cos 1)
+        a, b = np.zeros((3, 3)), np.zeros((3, 3))
+        a[1, 0], a[1, 2], a[2, 0] = 0.3, 0.5, 0.2          # cell 0 receives nothing; cells 1 and 2 sum 0.8, 0.2
+        self.assertAlmostEqual(why.summed_links(a, b), 0.5, places=12)
+        # a link along heading pi/2 alone (b) counts at its full strength, through the basis's sin 1
+        b[0, 1] = 0.9                                         # cell 0 now receives 0.9: median of 0.9, 0.8, 0.2
+        self.assertAlmostEqual(why.summed_links(a, b), 0.8, places=12)
+        self.assertTrue(np.isnan(why.summed_links(np.zeros((3, 3)), np.zeros((3, 3)))))
+
+    def test_the_gain_weights_replay_through_scaled_links(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        # the two-cell replay: cell 0 drives cell 1 at 0.3; at gain 2 it drives it at 0.6, by hand
+        a, b = np.zeros((2, 2)), np.zeros((2, 2))
+        a[1, 0] = 0.3
+        v = np.array([1.0, 0.0])
+        rates = [v]
+        for _ in range(3):
+            x = rates[-1]
+            rates.append(np.tanh(np.array([x[0], 0.6 * x[0] + x[1]])))
+        d = sum(np.exp(-k / 6.0) * x / np.linalg.norm(x) for k, x in enumerate(rates))
+        params = {"replay_steps": 4, "replay_tau": 6.0, "replay_norm": "l2"}
+        stored = why.replay_update(why.graph_replay(a, b, v, 4, 6.0, "l2"))
+        net = SimpleNamespace(adjacency_a=a, adjacency_b=b, activity={"v": v}, reward=stored + 0.25)
+        np.testing.assert_allclose(why.gain_weights(net, params, 2.0), 0.25 + d / d.max(), rtol=1e-12)
+        np.testing.assert_allclose(why.gain_weights(net, params, 1.0), net.reward, rtol=1e-12)
+        self.assertGreater(why.gain_weights(net, params, 2.0)[1], net.reward[1])  # stronger links reach it sooner
+
+    def test_the_link_gain_is_the_other_scales_summed_links_over_its_own(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_report as fr
+        zeros = np.zeros((2, 2))
+        medium, large = np.zeros((2, 2)), np.zeros((2, 2))
+        medium[1, 0] = 2.0                                    # summed links 2
+        large[0, 1], large[1, 0] = 0.4, 0.6                   # median of 0.4, 0.6: 0.5
+        scales = {"medium": SimpleNamespace(adjacency_a=medium, adjacency_b=zeros),
+                  "large": SimpleNamespace(adjacency_a=large, adjacency_b=zeros)}
+        self.assertAlmostEqual(fr._link_gain(scales, "medium"), 0.25, places=12)
+        self.assertAlmostEqual(fr._link_gain(scales, "large"), 4.0, places=12)
+
+    def test_the_link_strength_verdict_counts_the_mappings(self):
+        from msnav import fidelity_report as fr
+
+        def reading(medium, large):
+            return {k: dict(zip(("stored", "gain"), x)) for k, x in (("medium", medium), ("large", large))}
+        # the large on the medium's links no steeper than the medium's stored slope at two of three; the medium
+        # on the large's links steeper than its stored at two
+        parts = [reading((0.010, 0.020), (0.020, 0.010)), reading((0.010, 0.015), (0.030, 0.009)),
+                 reading((0.010, 0.005), (0.020, 0.012))]
+        self.assertEqual(fr.link_strength_verdict(parts), [True, True])
+        parts[0]["large"]["gain"] = 0.011                     # now at one of three; and the medium's
+        parts[1]["medium"]["gain"] = 0.010                    # equal is not steeper
+        self.assertEqual(fr.link_strength_verdict(parts), [False, False])
+        self.assertEqual(fr.link_strength_verdict([]), [None, None])
+
+    def test_the_norm_lead_verdict_reads_the_leads_and_the_flows(self):
+        from msnav import fidelity_report as fr
+        # 12 h staying flows: 4 of 10 reach the goal or pass the wall's line, under half; 3 h: 3 of 40 reach the
+        # goal, within a tenth; the large leads over at least half the points at two of three 12 h mappings
+        totals = {(12, "stay", "linf"): (1, 4, 10), (12, "leave", "linf"): (9, 10, 10),
+                  (3, "stay", "linf"): (2, 2, 30), (3, "leave", "linf"): (1, 1, 10),
+                  (3, "stay", "stored"): (30, 30, 30)}
+        self.assertEqual(fr.norm_lead_verdict(totals, [0.6, 0.5, 0.2]), [True, True, True])
+        totals[(12, "stay", "linf")] = (1, 5, 10)             # half now leave: not fewer than half
+        totals[(3, "leave", "linf")] = (2, 2, 10)             # 4 of 40 is still a tenth at most
+        self.assertEqual(fr.norm_lead_verdict(totals, [0.6, 0.49, 0.2]), [False, False, True])
+        totals[(3, "leave", "linf")] = (3, 3, 10)             # 5 of 40: more than a tenth
+        self.assertEqual(fr.norm_lead_verdict(totals, [0.6, 0.5, 0.2])[2], False)
+        self.assertEqual(fr.norm_lead_verdict({}, []), [None, None, None])
+
     def test_the_replay_norm_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
