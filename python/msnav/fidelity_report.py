@@ -20,7 +20,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     MEDIUM_CELLS,
+                     MEDIUM_CELLS, NORM_TRIALS,
                      LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
                      PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
@@ -1794,8 +1794,8 @@ def why_sections():
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
-                replay_norm_test, link_strength_test, norm_lead_test, world_leads_test, last_commit_12h_worlds,
-                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, world_leads_test,
+                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -9567,6 +9567,87 @@ def norm_lead_test(results):
             f"stored flows stay on the start's side reaching the goal or ending past the wall's line: (Z56) {z56}; "
             f"(Z57) with the paper's norm, at most {VALIDITY_SHORT_AT_MOST:.0%} of the 3 h mappings' flows reaching "
             f"the goal: (Z57) {z57}.\n\n"]
+
+
+NORM_TRIALS_STAGE = "history_norm_trials"  # the norm trials: their stage
+
+
+def _norm_trials(path):
+    """{(hours, seed): (steps, whether it timed out, its path's last crossing off the start's side,
+    fidelity_why.last_crossing's)} of the norm trials' NEAR_FLOW_HOURS multiscale trial 0s (their result file)."""
+    from . import fidelity_why as why
+    hours, out = {v["name"]: v["set"]["mapping.oja_hours"] for v in NORM_TRIALS}, {}
+    with load(Path(path)) as res:
+        world, t = res.world_data[FLOW_WORLD], res.trials
+        for (variant, seed, _), idx, traj, _, _ in why._episode_paths(res, world=FLOW_WORLD):
+            if hours[variant] in NEAR_FLOW_HOURS:
+                out[(hours[variant], seed)] = (int(t.loc[idx, "steps"]), bool(t.loc[idx, "timed_out"]),
+                                               why.last_crossing(traj, world, world.start))
+    return out
+
+
+def norm_trials_verdict(found):
+    """(Z58) and (Z59) of the norm trials from found [(hours, group, steps with the code's norm, steps with the
+    paper's, and whether each timed out)], each None where no mapping asks it: at most of the staying 12 h
+    mappings fewer steps with the paper's norm, and at no more than half of the 3 h ones."""
+    stay = [paper < code for h, group, code, paper, *_ in found if h == 12 and group == "stay"]
+    short = [paper < code for h, _, code, paper, *_ in found if h == 3]
+    return [_most(stay, len(stay)) if stay else None, sum(short) <= len(short) / 2 if short else None]
+
+
+def norm_trials_test(results):
+    """The norm trials (their stage, beside the curve-flow stages' mappings and trials and the norm-lead test's
+    flows): each mapping's multiscale trial 0 with the code's replay norm and with the paper's."""
+    path = merged_file(results / "history", "path_efficiency", NORM_TRIALS_STAGE)
+    files = _curve_flow_stage_files(results)
+    if path is None or len(files) < 2:
+        return []
+    hours, curve, flows = curve_hours(), {}, {}
+    for here in files:
+        curve.update(_trial_crossings(*here))
+        flows.update({(hours[variant], seed): x["flows"] for (variant, seed), x in _norm_leads(*here).items()})
+    with load(Path(files[0][0])) as res:
+        world = res.world_data[FLOW_WORLD]
+    trials, found, rows = _norm_trials(str(path)), [], []
+    steps = lambda n, out: f"{n}{' (timed out)' if out else ''}"  # noqa: E731
+    for (h, seed), c in sorted(curve.items(), key=lambda x: (x[0][1], x[0][0])):
+        if (h, seed) not in trials:
+            continue
+        n, out, crossing = trials[(h, seed)]
+        fl = flows[(h, seed)]
+        found.append((h, _flows_group(c), c.steps, n, c.timed_out, out))
+        rows.append([str(seed), f"{h:g} h", _flows_group(c), steps(c.steps, c.timed_out), steps(n, out),
+                     "-" if crossing is None else str(crossing),
+                     _count_cell((sum(f[0] == "goal" for f in fl), sum(_past_the_wall(f, world) for f in fl),
+                                  len(fl)))])
+    z58, z59 = (_verdict(v) for v in norm_trials_verdict(found))
+    groups = [(h, g) for h in (12, 3) for g in ("stay", "leave") if any(x[:2] == (h, g) for x in found)]
+    sums = []
+    for h, g in groups:
+        by = [x for x in found if x[:2] == (h, g)]
+        sums.append([f"{h:g} h", g, str(len(by)), str(sum(x[4] for x in by)), str(sum(x[5] for x in by)),
+                     f"{np.median([x[2] for x in by]):.0f}", f"{np.median([x[3] for x in by]):.0f}",
+                     f"{sum(x[3] < x[2] for x in by)} of {len(by)}"])
+    return ["#### The norm trials\n\n",
+            f"From `scripts/fidelity --stage {NORM_TRIALS_STAGE}` (the curve's 3 h and 12 h mappings again at root "
+            "seeds 1-18, the same pinned code, profile, name and trial as the curve-flow stages, with the paper's "
+            "replay norm, `params.replay_norm: linf`, in place of the profile's L2): the multiscale agent's trial "
+            "0, beside the same trial with the code's norm (the curve-flow stages'). Each mapping: its group by its "
+            "stored flows (the validity test's); the trial's steps with the code's norm and with the paper's "
+            "(\"timed out\" where it did); with the paper's, its path's last crossing off the start's side (the "
+            "counted step; \"-\" where it ends there); and the norm-lead test's static flows with the paper's norm "
+            "(reaching the goal of all, and in brackets those reaching it or ending past the wall's line).\n\n",
+            _table(["seed", "mapping", "flows", "trial 0, the code's norm", "trial 0, the paper's norm",
+                    "its last crossing", "flows, the paper's norm"], rows), "\n",
+            "Each length and group, over its mappings: how many; how many trial 0s timed out with each norm; the "
+            "median steps with each (time-outs at the limit); and at how many the paper's norm takes fewer.\n\n",
+            _table(["mapping", "flows", "mappings", "timed out, the code's norm", "timed out, the paper's norm",
+                    "median steps, the code's norm", "median steps, the paper's norm", "fewer, the paper's norm"],
+                   sums), "\n",
+            "The predictions of docs/fidelity-why.md (\"the norm trials\"), written before the run: (Z58) at most of "
+            "the 12 h mappings whose stored flows stay on the start's side, trial 0 with the paper's norm taking "
+            f"fewer steps than with the code's: (Z58) {z58}; (Z59) at the 3 h mappings, trial 0 with the paper's norm "
+            f"taking fewer steps than with the code's at no more than half of them: (Z59) {z59}.\n\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -258,6 +258,13 @@ WORLD_LEADS = {"path_efficiency": ({"strategies": ["multiscale"], **FULL["path_e
 # lead trials' root seeds (docs/fidelity-why.md).
 MEDIUM_CELLS = [{**v, "name": v["name"] + "_medium_500_cells", "set": {**v["set"], "scales.medium.place_cells": 500}}
                 for v in CURVE_ENDS]
+# The norm trials: the curve's 3 h and 12 h mappings with the paper's replay norm (each replay step's
+# activity over its largest rate) in place of the authors_code profile's L2, the multiscale agent's
+# trial 0 with its path, at the lead trials' root seeds: a replay runs only once the goal is found, so
+# the mappings are the curve's (docs/fidelity-why.md).
+NORM_TRIALS = [{**v, "name": v["name"] + "_replay_norm_linf", "set": {**v["set"], "params.replay_norm": "linf"}}
+               for v in CURVE_ENDS]
+NORM_TRIAL_RUN = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies": ["multiscale"]}, None)}
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -533,6 +540,11 @@ STAGES = {
                                   label="full mapping of 3 and 12 h per phase, Env 4, the last commit's profile with "
                                         "the paper's 500 medium place cells, the multiscale agent's trial 0 with "
                                         "decisions, maps and networks, at root seeds 1-18 (the cell-count test)"),
+    "history_norm_trials": Stage(NORM_TRIAL_RUN, 0, "norm_trials", seeds=LEAD_TRIAL_SEEDS, name="final",
+                                 study="history", paths=True, tracked=False,
+                                 label="full mapping of 3 and 12 h per phase, Env 4, the last commit's profile with "
+                                       "the paper's replay norm, the multiscale agent's trial 0, at root seeds 1-18 "
+                                       "(the norm trials)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -759,7 +759,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_crossings_networks.h5",
                               "history/exp1_history_lead_trials.h5",
                               "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
-                              "history/exp1_history_medium_cells_networks.h5",
+                              "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -783,7 +783,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_curve_flows_crossings_networks.h5",
                               "history/exp1_history_lead_trials.h5",
                               "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
-                              "history/exp1_history_medium_cells_networks.h5",
+                              "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
                               "overlap/exp1_overlap_cut_networks.h5", "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -807,7 +807,7 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_curve_flows_crossings_networks.h5`, "
                           "`history/exp1_history_lead_trials.h5`, "
                           "`history/exp1_history_world_leads.h5`, `history/exp1_history_medium_cells.h5`, "
-                          "`history/exp1_history_medium_cells_networks.h5`, "
+                          "`history/exp1_history_medium_cells_networks.h5`, `history/exp1_history_norm_trials.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, `overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
@@ -2659,6 +2659,19 @@ class StaticFlow(unittest.TestCase):
         totals[(3, "leave", "linf")] = (3, 3, 10)             # 5 of 40: more than a tenth
         self.assertEqual(fr.norm_lead_verdict(totals, [0.6, 0.5, 0.2])[2], False)
         self.assertEqual(fr.norm_lead_verdict({}, []), [None, None, None])
+
+    def test_the_norm_trials_verdict_counts_the_staying_and_the_short_mappings(self):
+        from msnav import fidelity_report as fr
+        # (hours, group, steps with the code's norm, with the paper's, timed out with each)
+        found = [(12, "stay", 12000, 900, True, False), (12, "stay", 1100, 1000, False, False),
+                 (12, "stay", 600, 800, False, False), (12, "leave", 300, 9000, False, False),
+                 (3, "stay", 12000, 12000, True, True), (3, "stay", 900, 700, False, False)]
+        # the staying 12 h mappings: fewer at two of three; the 3 h: fewer at one of two (equal steps are not fewer)
+        self.assertEqual(fr.norm_trials_verdict(found), [True, True])
+        found[1] = (12, "stay", 1100, 1100, False, False)     # now one of three; the leaving one does not count
+        found[4] = (3, "stay", 12000, 5000, True, False)      # now both of the 3 h mappings
+        self.assertEqual(fr.norm_trials_verdict(found), [False, False])
+        self.assertEqual(fr.norm_trials_verdict([]), [None, None])
 
     def test_the_replay_norm_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
