@@ -1794,8 +1794,9 @@ def why_sections():
                 lead_trials_test, variation_test, preplay_reach_test, profile_shape_test, weight_slope_test,
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
-                replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, world_leads_test,
-                last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
+                replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
+                world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
+                reversal_decisions_section)
     return sections, drawing
 
 
@@ -4440,6 +4441,54 @@ def last_commit_worlds_probe(results):
             f"written before the run, under 6 h: (W1) Env 4's ratio claim at {WORLDS_ENV4_AT_LEAST} seeds or more: "
             f"at {n1}, so (W1) {_verdict(w1)}; (W2) the ratio claim in every world at once at {WORLDS_ALL_AT_LEAST} "
             f"seed or more: at {n2}, so (W2) {_verdict(w2)}.\n\n"]
+
+
+NORM_WORLD = "env4_occluded_goal"  # the norm in every world: the world its predictions ask
+
+
+def norm_worlds_verdict(paper, code, world=NORM_WORLD):
+    """(Z60) and (Z61) of the norm in every world from the Experiment 1 claims {seed: claims} of the last commit's
+    profile with the paper's replay norm and with the code's, over the seeds both have: ((the seeds where the
+    multiscale agent's mean steps in `world` are lower with the paper's norm, the seeds), (the seeds where the
+    world's ratio claim holds with the paper's, with the code's), (Z60), (Z61)); (Z60) and (Z61) None without a
+    seed."""
+    seeds = [s for s in paper if s in code and world in paper[s] and world in code[s]]
+    multi = lambda c: c[world].get("means", {}).get("multiscale", np.nan)  # noqa: E731
+    lower = sum(bool(multi(paper[s]) < multi(code[s])) for s in seeds)
+    held = tuple(sum(bool(c[s][world]["passes_ratio"]) for s in seeds) for c in (paper, code))
+    return ((lower, len(seeds)), held, _most([multi(paper[s]) < multi(code[s]) for s in seeds], len(seeds))
+            if seeds else None, held[0] > held[1] if seeds else None)
+
+
+def norm_worlds_test(results):
+    """The norm in every world (the history_norm_worlds stage): the last commit's profile with the paper's replay
+    norm and MODEL.md's mapping, beside the loops study's full-size rows of the same profile with the code's."""
+    history = results / "history"
+    if merged_file(history, "path_efficiency", "history_norm_worlds") is None:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    claims = _claims_of(history, "path_efficiency", ("history_norm_worlds",)).get("at_limit", {})
+    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
+    if paper_norm not in claims:
+        return []
+    seeds = set(claims[paper_norm])
+    if code_norm in base:
+        claims[code_norm] = {s: c for s, c in base[code_norm].items() if s in seeds}
+    order = [v for v in (code_norm, paper_norm) if v in claims]
+    (lower, n), (held, held_code), z60, z61 = norm_worlds_verdict(claims[paper_norm], claims.get(code_norm, {}))
+    return ["#### The norm in every world\n\n",
+            "From `scripts/fidelity --stage history_norm_worlds` (the history study's code; the finals' name): "
+            f"`{paper_norm}`, the last commit's profile with the paper's replay norm (`params.replay_norm: linf`) "
+            f"and MODEL.md's 3 h mapping, every world and strategy, 20 first attempts, beside `{code_norm}`, the "
+            "same profile with the code's L2 norm, from the loops study's full-size stage (its own pinned code; the "
+            "same trial seeds, time-outs at the limit). Wall time: "
+            f"{_wall_time(_times(history), 'exp1_history_norm_worlds')}.\n\n",
+            exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+            "The predictions of docs/fidelity-why.md (\"the norm in every world\"), written before the run: (Z60) in "
+            "Env 4 the multiscale agent's mean steps lower with the paper's norm than with the code's at most of the "
+            f"root seeds: lower at {lower} of {n}, so (Z60) {_verdict(z60)}; (Z61) Env 4's ratio claim holding at more "
+            f"of them with the paper's norm than with the code's: at {held} against {held_code}, so (Z61) "
+            f"{_verdict(z61)}.\n\n"]
 
 
 def worlds_12h_verdict(longest, six):

@@ -265,6 +265,10 @@ MEDIUM_CELLS = [{**v, "name": v["name"] + "_medium_500_cells", "set": {**v["set"
 NORM_TRIALS = [{**v, "name": v["name"] + "_replay_norm_linf", "set": {**v["set"], "params.replay_norm": "linf"}}
                for v in CURVE_ENDS]
 NORM_TRIAL_RUN = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies": ["multiscale"]}, None)}
+# The norm in every world: the 3 h variant alone (MODEL.md's mapping), Experiment 1 at full size, first
+# attempts, at the loops study's full-size root seeds, beside its rows of the same profile with the code's
+# norm (docs/fidelity-why.md).
+NORM_WORLD_SEEDS = [1, 2, 3]
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -545,6 +549,10 @@ STAGES = {
                                  label="full mapping of 3 and 12 h per phase, Env 4, the last commit's profile with "
                                        "the paper's replay norm, the multiscale agent's trial 0, at root seeds 1-18 "
                                        "(the norm trials)"),
+    "history_norm_worlds": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0, "norm_3h",
+                                 seeds=NORM_WORLD_SEEDS, name="final", study="history",
+                                 label="full size, MODEL.md's mapping, the last commit's profile with the paper's "
+                                       "replay norm, first attempts (the norm in every world)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

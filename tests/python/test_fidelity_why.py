@@ -2673,6 +2673,20 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_trials_verdict(found), [False, False])
         self.assertEqual(fr.norm_trials_verdict([]), [None, None])
 
+    def test_the_norm_worlds_verdict_compares_the_seeds_both_have(self):
+        from msnav import fidelity_report as fr
+
+        def claims(multi, held):
+            return {"env4_occluded_goal": {"means": {"multiscale": multi, "large": 500.0}, "passes_ratio": held},
+                    "env1_open": {"means": {"multiscale": 1.0}, "passes_ratio": False}}
+        paper = {1: claims(800.0, True), 2: claims(3000.0, False), 3: claims(900.0, False), 4: claims(1.0, True)}
+        code = {1: claims(2000.0, False), 2: claims(2500.0, False), 3: claims(1000.0, False)}
+        # seed 4 has no code's row and is left out: lower at 1 and 3 of three; the ratio at one against none
+        self.assertEqual(fr.norm_worlds_verdict(paper, code), ((2, 3), (1, 0), True, True))
+        code[3] = claims(850.0, True)                         # now lower at one of three, held at one against one
+        self.assertEqual(fr.norm_worlds_verdict(paper, code), ((1, 3), (1, 1), False, False))
+        self.assertEqual(fr.norm_worlds_verdict(paper, {}), ((0, 0), (0, 0), None, None))
+
     def test_the_replay_norm_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
