@@ -1795,8 +1795,8 @@ def why_sections():
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
-                world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section, reversals_section,
-                reversal_decisions_section)
+                norm_worlds_more_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
+                reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -4491,6 +4491,69 @@ def norm_worlds_test(results):
             f"{_verdict(z61)}.\n\n"]
 
 
+def _seeds_text(seeds):
+    """"1, 2, 3" of a set of root seeds."""
+    return ", ".join(str(x) for x in sorted(seeds))
+
+
+def _whole_claims(claims):
+    """The seeds of {seed: Experiment 1 claims} where every world's ratio and SD claims hold at once."""
+    return sum(all(c[w]["passes_ratio"] and c[w]["passes_sd"] for w in c) for c in claims.values())
+
+
+def norm_worlds_more_verdict(paper, code, world=NORM_WORLD):
+    """(Z62) and (Z63) of the norm in every world at more seeds from the Experiment 1 claims {seed: claims} with
+    the paper's replay norm and with the code's, over the seeds both have: ((the seeds where `world`'s ratio
+    claim holds with the paper's norm, with the code's), (the seeds where every world's claims hold with each),
+    the seeds, (Z62), (Z63)); (Z62) and (Z63) None without a seed."""
+    seeds = [s for s in paper if s in code]
+    paper, code = ({s: c[s] for s in seeds} for c in (paper, code))
+    held = tuple(sum(bool(c[s][world]["passes_ratio"]) for s in seeds if world in c[s]) for c in (paper, code))
+    whole = (_whole_claims(paper), _whole_claims(code))
+    n = len(seeds)
+    return (held, whole, n, held[0] > held[1] if n else None,
+            whole[0] > whole[1] and whole[0] >= n / 2 if n else None)
+
+
+def norm_worlds_more_test(results):
+    """The norm in every world at more seeds (the history_norm_worlds_more stage): the last commit's profile with
+    the code's and with the paper's replay norm, MODEL.md's mapping, by the same code; and the count over every
+    seed of both stages."""
+    history = results / "history"
+    if merged_file(history, "path_efficiency", "history_norm_worlds_more") is None:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    claims = _claims_of(history, "path_efficiency", ("history_norm_worlds_more",)).get("at_limit", {})
+    if paper_norm not in claims or code_norm not in claims:
+        return []
+    order = [code_norm, paper_norm]
+    (held, held_code), (whole, whole_code), n, z62, z63 = norm_worlds_more_verdict(claims[paper_norm],
+                                                                                  claims[code_norm])
+    parts = ["#### The norm in every world at more seeds\n\n",
+             "From `scripts/fidelity --stage history_norm_worlds_more` (the history study's code; the finals' name): "
+             f"`{code_norm}`, the last commit's profile with the code's L2 replay norm, and `{paper_norm}`, the same "
+             "with the paper's norm, MODEL.md's 3 h mapping, every world and strategy, 20 first attempts, at root "
+             f"seeds {_seeds_text(claims[paper_norm])} (time-outs at the limit). Wall time: "
+             f"{_wall_time(_times(history), 'exp1_history_norm_worlds_more')}.\n\n",
+             exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+             "The predictions of docs/fidelity-why.md (\"the norm in every world at more seeds\"), written before the "
+             f"run, over these {n} seeds: (Z62) Env 4's ratio claim holding at more of them with the paper's norm "
+             f"than with the code's: at {held} against {held_code}, so (Z62) {_verdict(z62)}; (Z63) every world's "
+             "claims (the ratio and the SD at once) holding at more of them with the paper's norm than with the "
+             f"code's, and at half of them or more: at {whole} against {whole_code}, so (Z63) {_verdict(z63)}.\n\n"]
+    first = _claims_of(history, "path_efficiency", ("history_norm_worlds",)).get("at_limit", {}).get(paper_norm, {})
+    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
+    base = {s: c for s, c in base.get(code_norm, {}).items() if s in first}
+    if first and base:
+        every = {paper_norm: {**first, **claims[paper_norm]}, code_norm: {**base, **claims[code_norm]}}
+        (h1, h2), (w1, w2), m, _, _ = norm_worlds_more_verdict(every[paper_norm], every[code_norm])
+        parts.append(f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The "
+                     f"norm in every world\", the code's norm there the loops study's rows), {m} seeds: Env 4's ratio "
+                     f"claim holds at {h1} with the paper's norm and at {h2} with the code's; every world's claims at "
+                     f"once at {w1} and at {w2}.\n\n")
+    return parts
+
+
 def worlds_12h_verdict(longest, six):
     """The 12 h mapping in every world's predictions (docs/fidelity-why.md), over its variant's
     Experiment 1 claims and the 6 h one's ({seed: claims}, at the same seeds): (X1) in each
@@ -4499,10 +4562,8 @@ def worlds_12h_verdict(longest, six):
     seeds, 6 h's)}, (12 h's whole-claim seeds, 6 h's), (X1), (X2))."""
     worlds = sorted({w for c in longest.values() for w in c if w != "env4_occluded_goal"})
     ratio = lambda claims, w: sum(bool(c[w]["passes_ratio"]) for c in claims.values() if w in c)  # noqa: E731
-    whole = lambda claims: sum(all(c[w]["passes_ratio"] and c[w]["passes_sd"] for w in c)  # noqa: E731
-                               for c in claims.values())
     per_world = {w: (ratio(longest, w), ratio(six, w)) for w in worlds}
-    both = (whole(longest), whole(six))
+    both = (_whole_claims(longest), _whole_claims(six))
     return per_world, both, all(a >= b for a, b in per_world.values()), both[0] < both[1]
 
 

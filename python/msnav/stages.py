@@ -269,6 +269,8 @@ NORM_TRIAL_RUN = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies"
 # attempts, at the loops study's full-size root seeds, beside its rows of the same profile with the code's
 # norm (docs/fidelity-why.md).
 NORM_WORLD_SEEDS = [1, 2, 3]
+# ... and at six more root seeds, the profile with the code's norm beside it by the same code.
+NORM_WORLD_MORE_SEEDS = list(range(4, 10))
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -553,6 +555,11 @@ STAGES = {
                                  seeds=NORM_WORLD_SEEDS, name="final", study="history",
                                  label="full size, MODEL.md's mapping, the last commit's profile with the paper's "
                                        "replay norm, first attempts (the norm in every world)"),
+    "history_norm_worlds_more": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0, "norm_3h_both",
+                                      seeds=NORM_WORLD_MORE_SEEDS, name="final", study="history",
+                                      label="full size, MODEL.md's mapping, the last commit's profile with the "
+                                            "code's and with the paper's replay norm, first attempts (the norm in "
+                                            "every world at more seeds)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -2687,6 +2687,25 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_worlds_verdict(paper, code), ((1, 3), (1, 1), False, False))
         self.assertEqual(fr.norm_worlds_verdict(paper, {}), ((0, 0), (0, 0), None, None))
 
+    def test_the_norm_worlds_more_verdict_counts_env4_and_every_world(self):
+        from msnav import fidelity_report as fr
+
+        def claims(env4, env1=(True, True)):
+            return {"env4_occluded_goal": {"passes_ratio": env4[0], "passes_sd": env4[1]},
+                    "env1_open": {"passes_ratio": env1[0], "passes_sd": env1[1]}}
+        paper = {4: claims((True, True)), 5: claims((True, False)), 6: claims((False, True)),
+                 7: claims((True, True), (False, True)), 10: claims((True, True))}
+        code = {4: claims((False, True)), 5: claims((True, True)), 6: claims((False, True)),
+                7: claims((False, False))}
+        # seed 10 has no code's row: Env 4's ratio at 3 against 1; every world at once at seed 4 alone, against
+        # seed 5 alone: not more, nor half of four
+        self.assertEqual(fr.norm_worlds_more_verdict(paper, code), ((3, 1), (1, 1), 4, True, False))
+        paper[5] = claims((True, True))                       # every world now at 4 and 5, against 5: more, half
+        self.assertEqual(fr.norm_worlds_more_verdict(paper, code), ((3, 1), (2, 1), 4, True, True))
+        code[6] = code[7] = claims((True, True))              # Env 4 at 3 against 3: not more
+        self.assertEqual(fr.norm_worlds_more_verdict(paper, code)[3], False)
+        self.assertEqual(fr.norm_worlds_more_verdict(paper, {}), ((0, 0), (0, 0), 0, None, None))
+
     def test_the_replay_norm_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
