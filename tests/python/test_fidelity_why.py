@@ -816,7 +816,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
                           "`--stage history_curve_flows_more`, `--stage history_curve_flows_crossings`, "
                           "`--stage history_lead_trials`, `--stage history_world_leads`, "
-                          "`--stage history_medium_cells`, "
+                          "`--stage history_medium_cells`, `--stage history_norm_trials`, "
                           "`--stage overlap_cut`, `--stage overlap_cut_maps`, `--stage overlap_cut_sized` and "
                           "`--stage overlap_cut_sized_maps` "
                           "make them again", text)
