@@ -1795,8 +1795,8 @@ def why_sections():
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
-                norm_worlds_more_test, world_leads_test, last_commit_12h_worlds, first_turn_section, near_goal_section,
-                reversals_section, reversal_decisions_section)
+                norm_worlds_more_test, norm_screen_test, world_leads_test, last_commit_12h_worlds, first_turn_section,
+                near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -4552,6 +4552,49 @@ def norm_worlds_more_test(results):
                      f"claim holds at {h1} with the paper's norm and at {h2} with the code's; every world's claims at "
                      f"once at {w1} and at {w2}.\n\n")
     return parts
+
+
+def norm_screen_verdict(paper, code):
+    """(Z64) and (Z65) of the norm in Experiment 2 at the screen's size from the Experiment 2 claims {seed: claims}
+    with the paper's replay norm and with the code's, over the seeds both have: (the seeds where multiscale is
+    the lowest with the paper's norm, those where its mean is higher with the paper's norm than with the code's,
+    the seeds, (Z64), (Z65)); (Z64) and (Z65) None without a seed."""
+    seeds = [s for s in paper if s in code]
+    lowest = sum(bool(paper[s]["passes_lowest"]) for s in seeds)
+    slower = sum(bool(paper[s]["means"]["multiscale"] > code[s]["means"]["multiscale"]) for s in seeds)
+    n = len(seeds)
+    return lowest, slower, n, lowest > n / 2 if n else None, slower > n / 2 if n else None
+
+
+def norm_screen_test(results):
+    """The norm in Experiment 2 at the screen's size (the history_norm_screen stage): the last commit's profile
+    with the code's and with the paper's replay norm, by the same code, its rows with the code's norm checked
+    against the loops study's screen."""
+    history = results / "history"
+    path = merged_file(history, "policy_learning", "history_norm_screen")
+    if path is None:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    claims = _claims_of(history, "policy_learning", ("history_norm_screen",)).get("at_limit", {})
+    if paper_norm not in claims or code_norm not in claims:
+        return []
+    with load(path) as res:
+        check = repeat_check(res.trials, results / "loops", "policy_learning", "loop_detector",
+                             f"Its `{code_norm}` rows repeat the loops study's screen trials of the same seeds (its "
+                             "own pinned code)")
+    lowest, slower, n, z64, z65 = norm_screen_verdict(claims[paper_norm], claims[code_norm])
+    return ["#### The norm in Experiment 2 at the screen's size\n\n",
+            "From `scripts/fidelity --stage history_norm_screen` (the history study's code; the screen's name, so its "
+            f"trial seeds): `{code_norm}`, the last commit's profile with the code's L2 replay norm, and "
+            f"`{paper_norm}`, the same with the paper's norm, Experiment 2 at the screen's size (2 runs of 16 "
+            "episodes per strategy, up to 3 replacements), at root seeds "
+            f"{_seeds_text(claims[paper_norm])}, time-outs at the limit. Wall time: "
+            f"{_wall_time(_times(history), 'exp2_history_norm_screen')}.{check}\n\n",
+            exp2_section(claims, [code_norm, paper_norm]), "\n",
+            "The predictions of docs/fidelity-why.md (\"the norm in Experiment 2 at the screen's size\"), written "
+            f"before the run, over the {n} seeds: (Z64) with the paper's norm multiscale the lowest at most of them: "
+            f"at {lowest}, so (Z64) {_verdict(z64)}; (Z65) multiscale's mean higher with the paper's norm than with "
+            f"the code's at most of them: at {slower}, so (Z65) {_verdict(z65)}.\n\n"]
 
 
 def worlds_12h_verdict(longest, six):

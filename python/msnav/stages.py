@@ -560,6 +560,10 @@ STAGES = {
                                       label="full size, MODEL.md's mapping, the last commit's profile with the "
                                             "code's and with the paper's replay norm, first attempts (the norm in "
                                             "every world at more seeds)"),
+    "history_norm_screen": Stage({"policy_learning": (SCREEN["policy_learning"], None)}, 3, "norm_3h_both",
+                                 seeds=NORM_WORLD_SEEDS, name="screen", study="history",
+                                 label="reduced, the last commit's profile with the code's and with the paper's "
+                                       "replay norm (the norm in Experiment 2 at the screen's size)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -2706,6 +2706,20 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_worlds_more_verdict(paper, code)[3], False)
         self.assertEqual(fr.norm_worlds_more_verdict(paper, {}), ((0, 0), (0, 0), 0, None, None))
 
+    def test_the_norm_screen_verdict_counts_lowest_and_slower(self):
+        from msnav import fidelity_report as fr
+
+        def claims(multi, lowest):
+            return {"means": {"multiscale": multi, "small": 5000.0}, "passes_lowest": lowest}
+        paper = {1: claims(900.0, True), 2: claims(1500.0, True), 3: claims(700.0, False), 4: claims(1.0, False)}
+        code = {1: claims(800.0, True), 2: claims(1600.0, True), 3: claims(600.0, True)}
+        # seed 4 has no code's row: lowest at two of three with the paper's norm; slower at 1 and 3
+        self.assertEqual(fr.norm_screen_verdict(paper, code), (2, 2, 3, True, True))
+        paper[2] = claims(1600.0, False)                      # equal is not slower; lowest at one of three
+        paper[3] = claims(500.0, False)
+        self.assertEqual(fr.norm_screen_verdict(paper, code), (1, 1, 3, False, False))
+        self.assertEqual(fr.norm_screen_verdict(paper, {}), (0, 0, 0, None, None))
+
     def test_the_replay_norm_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
