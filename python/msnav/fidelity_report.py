@@ -4414,6 +4414,19 @@ def worlds_probe_verdict(per_seed, env4=WORLDS_ENV4_AT_LEAST, every=WORLDS_ALL_A
     return [(n1, n1 >= env4), (n2, n2 >= every)]
 
 
+def _with_loops_rows(results, stage, variant, base_variant):
+    """The Experiment 1 claims (time-outs at the limit) of a history stage, with the loops study's full-size rows
+    of `base_variant` beside them at the root seeds `variant` has there (the same trial seeds); None before the
+    stage has `variant`'s rows."""
+    claims = _claims_of(results / "history", "path_efficiency", (stage,)).get("at_limit", {})
+    if variant not in claims:
+        return None
+    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
+    if base_variant in base:
+        claims[base_variant] = {s: c for s, c in base[base_variant].items() if s in claims[variant]}
+    return claims
+
+
 def last_commit_worlds_probe(results):
     """The last commit's mapping-length probe in every world (the history_last_commit_6h_worlds
     stage), beside the loops study's full-size rows of the same profile with MODEL.md's mapping."""
@@ -4421,13 +4434,9 @@ def last_commit_worlds_probe(results):
     if merged_file(history, "path_efficiency", "history_last_commit_6h_worlds") is None:
         return []
     short, longer = (v["name"] for v in LAST_COMMIT_MAPPINGS)
-    claims = _claims_of(history, "path_efficiency", ("history_last_commit_6h_worlds",)).get("at_limit", {})
-    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
-    if longer not in claims:
+    claims = _with_loops_rows(results, "history_last_commit_6h_worlds", longer, short)
+    if claims is None:
         return []
-    seeds = set(claims[longer])
-    if short in base:
-        claims[short] = {s: c for s, c in base[short].items() if s in seeds}
     order = [v for v in (short, longer) if v in claims]
     (n1, w1), (n2, w2) = worlds_probe_verdict(claims[longer])
     return ["#### The last commit's mapping-length probe in every world\n\n",
@@ -4467,13 +4476,9 @@ def norm_worlds_test(results):
     if merged_file(history, "path_efficiency", "history_norm_worlds") is None:
         return []
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
-    claims = _claims_of(history, "path_efficiency", ("history_norm_worlds",)).get("at_limit", {})
-    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
-    if paper_norm not in claims:
+    claims = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm)
+    if claims is None:
         return []
-    seeds = set(claims[paper_norm])
-    if code_norm in base:
-        claims[code_norm] = {s: c for s, c in base[code_norm].items() if s in seeds}
     order = [v for v in (code_norm, paper_norm) if v in claims]
     (lower, n), (held, held_code), z60, z61 = norm_worlds_verdict(claims[paper_norm], claims.get(code_norm, {}))
     return ["#### The norm in every world\n\n",
@@ -4541,11 +4546,9 @@ def norm_worlds_more_test(results):
              f"than with the code's: at {held} against {held_code}, so (Z62) {_verdict(z62)}; (Z63) every world's "
              "claims (the ratio and the SD at once) holding at more of them with the paper's norm than with the "
              f"code's, and at half of them or more: at {whole} against {whole_code}, so (Z63) {_verdict(z63)}.\n\n"]
-    first = _claims_of(history, "path_efficiency", ("history_norm_worlds",)).get("at_limit", {}).get(paper_norm, {})
-    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
-    base = {s: c for s, c in base.get(code_norm, {}).items() if s in first}
-    if first and base:
-        every = {paper_norm: {**first, **claims[paper_norm]}, code_norm: {**base, **claims[code_norm]}}
+    first = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm)
+    if first and first.get(code_norm):
+        every = {v: {**first[v], **claims[v]} for v in (paper_norm, code_norm)}
         (h1, h2), (w1, w2), m, _, _ = norm_worlds_more_verdict(every[paper_norm], every[code_norm])
         parts.append(f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The "
                      f"norm in every world\", the code's norm there the loops study's rows), {m} seeds: Env 4's ratio "
