@@ -4463,10 +4463,10 @@ def norm_worlds_verdict(paper, code, world=NORM_WORLD):
     seed."""
     seeds = [s for s in paper if s in code and world in paper[s] and world in code[s]]
     multi = lambda c: c[world].get("means", {}).get("multiscale", np.nan)  # noqa: E731
-    lower = sum(bool(multi(paper[s]) < multi(code[s])) for s in seeds)
+    lower = [bool(multi(paper[s]) < multi(code[s])) for s in seeds]
     held = tuple(sum(bool(c[s][world]["passes_ratio"]) for s in seeds) for c in (paper, code))
-    return ((lower, len(seeds)), held, _most([multi(paper[s]) < multi(code[s]) for s in seeds], len(seeds))
-            if seeds else None, held[0] > held[1] if seeds else None)
+    return ((sum(lower), len(seeds)), held, _most(lower, len(seeds)) if seeds else None,
+            held[0] > held[1] if seeds else None)
 
 
 def norm_worlds_test(results):
