@@ -1795,8 +1795,8 @@ def why_sections():
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
-                norm_worlds_more_test, norm_screen_test, world_leads_test, last_commit_12h_worlds, first_turn_section,
-                near_goal_section, reversals_section, reversal_decisions_section)
+                norm_worlds_more_test, norm_screen_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
 
@@ -9804,6 +9804,45 @@ def norm_trials_test(results):
             "the 12 h mappings whose stored flows stay on the start's side, trial 0 with the paper's norm taking "
             f"fewer steps than with the code's: (Z58) {z58}; (Z59) at the 3 h mappings, trial 0 with the paper's norm "
             f"taking fewer steps than with the code's at no more than half of them: (Z59) {z59}.\n\n"]
+
+
+FIRING_PEAK = 0.1  # the firing-cells reading: a cell's peak settled rate counted as above this
+
+
+@disk_cached
+def _firing_cells(path, nets_path):
+    """{(variant, seed): {scale: fidelity_why.firing_counts of its settled rates in Env 4, above FIRING_PEAK}} of a
+    curve-flow stage's NEAR_FLOW_HOURS mappings: the firing-cells reading."""
+    from . import fidelity_why as why
+    from .networks import load_networks
+    with load(Path(path)) as res, load_networks(nets_path) as nets:
+        return {(variant, seed): {k: why.firing_counts(ms.place_rates(k), FIRING_PEAK) for k in fused}
+                for variant, seed, ms, _, _, fused, _ in _near_flow_inputs(res, nets)}
+
+
+def firing_cells_section(results):
+    """The firing-cells reading (the 3 h and 12 h mappings of the curve flows and of the seed replication's
+    stages): how many of each scale's place cells fire anywhere in Env 4's settled maps, and how strongly."""
+    files = _curve_flow_stage_files(results)
+    if len(files) < 2:
+        return []
+    hours, scales = curve_hours(), ("small", MEDIUM_SCALE, LEAD_SCALE)
+    found = {key: x for here in files for key, x in _firing_cells(*here).items()}
+    rows = []
+    for h in sorted(NEAR_FLOW_HOURS, reverse=True):
+        by = [x for (variant, _), x in found.items() if hours[variant] == h]
+        if by:
+            rows.append([f"{h:g} h", str(len(by))] +
+                        [f"{np.median([x[k][name] for x in by]):.{2 if name == 'peak' else 0}f}"
+                         for k in scales for name in ("cells", "firing", "strong", "peak")])
+    columns = [f"{k} {name}" for k in scales for name in ("cells", "firing", f"above {FIRING_PEAK:g}", "peak")]
+    return ["#### The scales' firing cells\n\n",
+            f"From the maps and networks of `scripts/fidelity --stage {CURVE_FLOW_STAGE}` and of the seed "
+            "replication's stages (a reading, with no prediction). Each scale's place cells in Env 4's settled "
+            "maps after goal discovery (the open map cells): how many there are, how many fire (a positive "
+            f"settled rate somewhere), how many have a peak above {FIRING_PEAK:g}, and the largest settled rate of "
+            "any; each the median over the mappings of each length.\n\n",
+            _table(["mapping", "mappings"] + columns, rows), "\n"]
 
 
 WORLD_LEADS_STAGE = "history_world_leads"  # the lead across the worlds: its stage

@@ -380,6 +380,16 @@ def gain_weights(net, params, gain):
                                                                           gain * np.asarray(b, float), *args))
 
 
+def firing_counts(rates, above):
+    """The firing-cells reading of a scale's settled rates `rates` (n_cells x map cells, NaN at closed cells):
+    {"cells": its cells, "firing": those with a positive rate at some open cell, "strong": those whose peak
+    there is above `above`, "peak": the largest rate of any cell}."""
+    r = np.asarray(rates, float).reshape(len(rates), -1)
+    peak = r[:, np.isfinite(r).all(axis=0)].max(axis=1)
+    return {"cells": int(peak.size), "firing": int((peak > 0).sum()), "strong": int((peak > above).sum()),
+            "peak": float(peak.max())}
+
+
 def replay_update(d):
     """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
     peak = np.max(np.abs(d), initial=0.0)

@@ -2720,6 +2720,14 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_screen_verdict(paper, code), (1, 1, 3, False, False))
         self.assertEqual(fr.norm_screen_verdict(paper, {}), (0, 0, 0, None, None))
 
+    def test_the_firing_counts_by_hand(self):
+        from msnav import fidelity_why as why
+        # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
+        # cell 1 at 0.05, cell 2 never fires; the closed cell's would-be rates do not count
+        rates = np.array([[[0.1, 0.3], [0.0, np.nan]], [[0.05, 0.0], [0.02, np.nan]], [[0.0, 0.0], [0.0, np.nan]]])
+        self.assertEqual(why.firing_counts(rates, 0.1), {"cells": 3, "firing": 2, "strong": 1, "peak": 0.3})
+        self.assertEqual(why.firing_counts(rates, 0.01)["strong"], 2)
+
     def test_the_replay_norm_verdict_counts_the_mappings(self):
         from msnav import fidelity_report as fr
 
