@@ -44,7 +44,9 @@ _RUNS = {}  # name -> (CompletedProcess, results path, output dir), filled by ru
 
 def run_analyze(path, out=None, extra=()):
     cmd = [PYTHON, str(SCRIPT), str(path)] + ([] if out is None else ["--out", str(out)])
-    return subprocess.run(cmd + list(extra), capture_output=True, text=True, timeout=300)
+    # a hang guard, not a timing check: the runs share the CPU with each other (runs() starts them together)
+    # and, on a loaded machine, with whatever else runs, so it allows far more than a run alone takes
+    return subprocess.run(cmd + list(extra), capture_output=True, text=True, timeout=1200)
 
 
 # ----------------------------------------------------------------------------
