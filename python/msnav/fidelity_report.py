@@ -9451,6 +9451,19 @@ def replay_fill_verdict(parts):
     return _rules_verdict(REPLAY_FILL_RULES, parts)
 
 
+def _slope_tables(found, names, rules, before=(), after=()):
+    """The rows of a slope section (the replay-fill, replay-norm and link-strength tests) from
+    _start_side_mappings' `found`: (each 12 h mapping's row: its seed, group, the cells
+    [(read, digits)] of `before`, each scale's slope with each of `names` to 3 places, the cells of
+    `after` and how many of the turnover test's points are read; the 12 h readings; each length's
+    summary row, _length_rows of the same cells' medians and the counts of `rules`)."""
+    mappings, twelve, three = found
+    cells = list(before) + _per_scale(names, (MEDIUM_SCALE, LEAD_SCALE), {name: 3 for name in names}) + list(after)
+    rows = [[str(seed), group] + [f"{read(by):.{digits}f}" for read, digits in cells] +
+            [f"{by['points']} of {by['of']}"] for seed, _, _, group, by in mappings]
+    return rows, twelve, _length_rows(((12, twelve), (3, three)), cells, rules)
+
+
 def replay_fill_test(results):
     """The replay-fill test (the 12 h mappings of the curve flows and of the seed replication's stages, and each
     length's summary, 3 h too): each of the medium and large scales' footprint slope on the start's side with its
@@ -9459,16 +9472,10 @@ def replay_fill_test(results):
     found = _start_side_mappings(results, _replay_fills)
     if found is None:
         return []
-    mappings, twelve, three = found
     pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "arrival")
-    ratio = lambda x, k: x[k]["arrival"] / x[k]["stored"]  # noqa: E731
-    rows = [[str(seed), group] + [f"{by[k][name]:.3f}" for name in names for k in pair] +
-            [f"{ratio(by, k):.2f}" for k in pair] + [f"{by['points']} of {by['of']}"]
-            for seed, _, _, group, by in mappings]
+    ratios = [(lambda x, k=k: x[k]["arrival"] / x[k]["stored"], 2) for k in pair]
+    rows, twelve, lengths = _slope_tables(found, names, REPLAY_FILL_RULES, after=ratios)
     z49, z50 = (_verdict(v) for v in replay_fill_verdict(twelve))
-    lengths = _length_rows(((12, twelve), (3, three)),
-                           _per_scale(names, pair, {name: 3 for name in names}) +
-                           [(lambda x, k=k: ratio(x, k), 2) for k in pair], REPLAY_FILL_RULES)
     columns = ([f"{k} slope, {name} weights" for name in ("stored", "arrival-only") for k in pair] +
                [f"{k} arrival-only over stored" for k in pair])
     return ["#### The replay-fill test\n\n",
@@ -9511,15 +9518,10 @@ def replay_norm_test(results):
     found = _start_side_mappings(results, _replay_norms)
     if found is None:
         return []
-    mappings, twelve, three = found
     pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "linf")
-    rows = [[str(seed), group] + [f"{by[k][name]:.3f}" for name in names for k in pair] +
-            [f"{_large_over_medium(by, name):.2f}" for name in names] + [f"{by['points']} of {by['of']}"]
-            for seed, _, _, group, by in mappings]
+    ratios = [(lambda x, n=name: _large_over_medium(x, n), 2) for name in names]
+    rows, twelve, lengths = _slope_tables(found, names, REPLAY_NORM_RULES, after=ratios)
     z51, z52 = (_verdict(v) for v in replay_norm_verdict(twelve))
-    lengths = _length_rows(((12, twelve), (3, three)),
-                           _per_scale(names, pair, {name: 3 for name in names}) +
-                           [(lambda x, n=name: _large_over_medium(x, n), 2) for name in names], REPLAY_NORM_RULES)
     labels = {"stored": "the code's norm (stored)", "linf": "the paper's norm"}
     columns = ([f"{k} slope, {labels[name]}" for name in names for k in pair] +
                [f"slope ratio, {labels[name]}" for name in names])
@@ -9594,16 +9596,10 @@ def link_strength_test(results):
     found = _start_side_mappings(results, _link_strengths)
     if found is None:
         return []
-    mappings, twelve, three = found
     pair, names = (MEDIUM_SCALE, LEAD_SCALE), ("stored", "gain")
-    rows = [[str(seed), group] + [f"{by[k]['summed links']:.2f}" for k in pair] +
-            [f"{by[k]['link gain']:.2f}" for k in pair] + [f"{by[k][name]:.3f}" for name in names for k in pair] +
-            [f"{by['points']} of {by['of']}"]
-            for seed, _, _, group, by in mappings]
+    rows, twelve, lengths = _slope_tables(found, names, LINK_STRENGTH_RULES,
+                                          before=_per_scale(("summed links", "link gain"), pair))
     z53, z54 = (_verdict(v) for v in link_strength_verdict(twelve))
-    lengths = _length_rows(((12, twelve), (3, three)),
-                           _per_scale(("summed links", "link gain"), pair) +
-                           _per_scale(names, pair, {name: 3 for name in names}), LINK_STRENGTH_RULES)
     labels = {"stored": "stored weights", "gain": "the other scale's link strength"}
     columns = ([f"{k} summed links" for k in pair] + [f"{k} gain" for k in pair] +
                [f"{k} slope, {labels[name]}" for name in names for k in pair])
