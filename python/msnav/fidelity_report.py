@@ -1795,7 +1795,8 @@ def why_sections():
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
-                norm_worlds_more_test, norm_screen_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                norm_worlds_more_test, norm_screen_test, norm_policy_test, firing_cells_section, world_leads_test,
+                last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4598,6 +4599,49 @@ def norm_screen_test(results):
             f"before the run, over the {n} seeds: (Z64) with the paper's norm multiscale the lowest at most of them: "
             f"at {lowest}, so (Z64) {_verdict(z64)}; (Z65) multiscale's mean higher with the paper's norm than with "
             f"the code's at most of them: at {slower}, so (Z65) {_verdict(z65)}.\n\n"]
+
+
+def norm_policy_verdict(paper, code):
+    """(Z66) and (Z67) of the norm in Experiment 2 at full size from the Experiment 2 claims {seed: claims} with
+    the paper's replay norm and with the code's, over the seeds both have: (the seeds where multiscale is the
+    lowest with the paper's norm, those where all four claims hold with the paper's norm and with the code's, the
+    seeds, (Z66), (Z67)); (Z66) and (Z67) None without a seed."""
+    seeds = [s for s in paper if s in code]
+    lowest = sum(bool(paper[s]["passes_lowest"]) for s in seeds)
+    count = lambda claims: study.pass_counts({s: claims[s] for s in seeds}, "policy_learning")["all"][0]  # noqa: E731
+    all_four = (count(paper), count(code)) if seeds else (0, 0)
+    n = len(seeds)
+    return lowest, all_four, n, lowest == n if n else None, all_four[0] <= all_four[1] if n else None
+
+
+def norm_policy_test(results):
+    """The norm in Experiment 2 at full size (the history_norm_policy stage): the last commit's profile with the
+    paper's replay norm on the finals' trials, beside the loops study's full-size rows of the profile with the
+    code's norm at the same seeds."""
+    history = results / "history"
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    claims = _claims_of(history, "policy_learning", ("history_norm_policy",)).get("at_limit", {})
+    if paper_norm not in claims:
+        return []
+    base = _claims_of(results / "loops", "policy_learning", ("loop_detector_final",)).get("at_limit", {})
+    if code_norm not in base:
+        return []
+    claims[code_norm] = {s: c for s, c in base[code_norm].items() if s in claims[paper_norm]}
+    lowest, (paper_all, code_all), n, z66, z67 = norm_policy_verdict(claims[paper_norm], claims[code_norm])
+    return ["#### The norm in Experiment 2 at full size\n\n",
+            "From `scripts/fidelity --stage history_norm_policy` (the history study's code; the finals' name, so "
+            f"their mappings and trial seeds): `{paper_norm}`, the last commit's profile with the paper's replay "
+            "norm, Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 replacements), at root "
+            f"seeds {_seeds_text(claims[paper_norm])}, time-outs at the limit, beside `{code_norm}`, the same profile "
+            "with the code's L2 norm, from the loops study's full-size file at the same seeds (the history study's "
+            "code repeats that study's screen trials of the profile step for step: \"The norm in Experiment 2 at "
+            "the screen's size\"). Wall time: "
+            f"{_wall_time(_times(history), 'exp2_history_norm_policy')}.\n\n",
+            exp2_section(claims, [code_norm, paper_norm]), "\n",
+            "The predictions of docs/fidelity-why.md (\"the norm in Experiment 2 at full size\"), written before "
+            f"the run, over the {n} seeds: (Z66) with the paper's norm multiscale the lowest at every seed: at "
+            f"{lowest}, so (Z66) {_verdict(z66)}; (Z67) all four claims at no more seeds with the paper's norm than "
+            f"with the code's: at {paper_all} against {code_all}, so (Z67) {_verdict(z67)}.\n\n"]
 
 
 def worlds_12h_verdict(longest, six):

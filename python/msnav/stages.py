@@ -564,6 +564,10 @@ STAGES = {
                                  seeds=NORM_WORLD_SEEDS, name="screen", study="history",
                                  label="reduced, the last commit's profile with the code's and with the paper's "
                                        "replay norm (the norm in Experiment 2 at the screen's size)"),
+    "history_norm_policy": Stage({"policy_learning": (FULL["policy_learning"], None)}, 10, "norm_3h",
+                                 seeds=NORM_WORLD_SEEDS, name="final", study="history",
+                                 label="full, the last commit's profile with the paper's replay norm on the finals' "
+                                       "trials (the norm in Experiment 2 at full size)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -2720,6 +2720,19 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_screen_verdict(paper, code), (1, 1, 3, False, False))
         self.assertEqual(fr.norm_screen_verdict(paper, {}), (0, 0, 0, None, None))
 
+    def test_the_norm_policy_verdict_counts_lowest_and_all_four(self):
+        from msnav import fidelity_report as fr
+
+        def claims(lowest, anova=True, tukey=True, order=True):
+            return {"passes_lowest": lowest, "passes_anova": anova, "passes_tukey": tukey, "passes_order": order}
+        paper = {1: claims(True), 2: claims(True, order=False), 3: claims(True), 4: claims(False)}
+        code = {1: claims(True, tukey=False), 2: claims(True), 3: claims(True, order=False)}
+        # seed 4 has no code's row: lowest at three of three; all four at 1 and 3 (paper) against 2 (code)
+        self.assertEqual(fr.norm_policy_verdict(paper, code), (3, (2, 1), 3, True, False))
+        paper[1] = claims(False)                             # lowest fails, and so all four: 1 against 1
+        self.assertEqual(fr.norm_policy_verdict(paper, code), (2, (1, 1), 3, False, True))
+        self.assertEqual(fr.norm_policy_verdict(paper, {}), (0, (0, 0), 0, None, None))
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
