@@ -5807,6 +5807,28 @@ class SectionsInPlace(unittest.TestCase):
         self.assertEqual(self.doc.read_text(), self.HEAD + self.BODY)
         self.assertEqual([p.name for p in (self.root / "docs").iterdir() if p.name.startswith(".")], [])  # no part
 
+    def test_the_run_table_is_computed_again_and_keeps_the_rows_of_stages_whose_files_are_absent(self):
+        import json
+        from msnav import stages
+        old = ("| file | size | protocol | variants | root seeds | wall time |\n|---|---|---|---|---|---|\n"
+               "| history/exp1_history_norm_trials | an old label | 1 trial per world and strategy | 2 | 1, 2 | 3 min |\n"
+               "| exp9_gone | no stage | - | 1 | 1 | 1 min |\n")
+        self.doc.write_text(self.HEAD + self.BODY.replace("Runs.\n\n", old + "\nOld total.\n\n"))
+        (self.root / "results" / "history").mkdir(parents=True)
+        (self.root / "results" / "history" / "times.json").write_text(json.dumps({"exp1_history_norm_trials": 600.0}))
+        self.write("alpha")
+        got = self.doc.read_text()
+        how = got[got.index("## How the study ran\n"):got.index("## Why: the mechanisms")]
+        # the absent stage's row kept, with the stage's label and its wall time read again; a row of no stage gone
+        row = (f"| history/exp1_history_norm_trials | {stages.STAGES['history_norm_trials'].label} | 1 trial per world "
+               "and strategy | 2 | 1, 2 | 10 min |")
+        self.assertIn(row, how)
+        self.assertNotIn("exp9_gone", how)
+        self.assertNotIn("Old total.", how)
+        self.assertIn("add up to 0.2 h (0 min for the main study; 0.2 h for the history study's, in "
+                      "`results/fidelity/history/`)", how)
+        self.assertIn("#### Alpha\n\nnew alpha", got)
+
 
 def fr_note(entry):
     from msnav import fidelity_report as fr
