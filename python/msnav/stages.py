@@ -271,6 +271,8 @@ NORM_TRIAL_RUN = {"path_efficiency": ({"worlds": ENV4, "trials": 1, "strategies"
 NORM_WORLD_SEEDS = [1, 2, 3]
 # ... and at six more root seeds, the profile with the code's norm beside it by the same code.
 NORM_WORLD_MORE_SEEDS = list(range(4, 10))
+# The norm in Experiment 2 at more seeds: both norms by the same code at full size, after the first three seeds'.
+NORM_POLICY_MORE_SEEDS = [4, 5, 6]
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -568,6 +570,11 @@ STAGES = {
                                  seeds=NORM_WORLD_SEEDS, name="final", study="history",
                                  label="full, the last commit's profile with the paper's replay norm on the finals' "
                                        "trials (the norm in Experiment 2 at full size)"),
+    "history_norm_policy_more": Stage({"policy_learning": (FULL["policy_learning"], None)}, 10, "norm_3h_both",
+                                      seeds=NORM_POLICY_MORE_SEEDS, name="final", study="history",
+                                      label="full, the last commit's profile with the code's and with the paper's "
+                                            "replay norm on the finals' trials (the norm in Experiment 2 at more "
+                                            "seeds)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
