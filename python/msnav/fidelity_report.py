@@ -1829,8 +1829,8 @@ def why_sections():
                 common_ramp_test, neighbour_test, shuffle_test, q_shuffle_test, value_swap_test, turnover_test,
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
-                norm_worlds_more_test, norm_screen_test, norm_policy_test, firing_cells_section, world_leads_test,
-                last_commit_12h_worlds,
+                norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
+                firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4676,6 +4676,78 @@ def norm_policy_test(results):
             f"the run, over the {n} seeds: (Z66) with the paper's norm multiscale the lowest at every seed: at "
             f"{lowest}, so (Z66) {_verdict(z66)}; (Z67) all four claims at no more seeds with the paper's norm than "
             f"with the code's: at {paper_all} against {code_all}, so (Z67) {_verdict(z67)}.\n\n"]
+
+
+def norm_policy_more_verdict(paper, code):
+    """(Z68) and (Z69) of the norm in Experiment 2 at more seeds from the Experiment 2 claims {seed: claims} with
+    the paper's replay norm and with the code's, over the seeds both have: ((the seeds where multiscale is the
+    lowest and Tukey HSD separates it with the paper's norm, with the code's), the seeds where the medium scale's
+    mean is lower with the paper's norm, the seeds, (Z68), (Z69)); (Z68) and (Z69) None without a seed."""
+    seeds = [s for s in paper if s in code]
+    both = tuple(sum(bool(c[s]["passes_lowest"] and c[s]["passes_tukey"]) for s in seeds) for c in (paper, code))
+    medium = sum(bool(paper[s]["means"]["medium"] < code[s]["means"]["medium"]) for s in seeds)
+    n = len(seeds)
+    return both, medium, n, both == (n, n) if n else None, medium == n if n else None
+
+
+def norm_ranking(per_kind, seeds):
+    """_held over {kind: {variant: {seed: claims}}} at `seeds` alone (each kind's claims at those seeds): the
+    study's ranking of configurations (default_section) over a set of root seeds both experiments have."""
+    return _held({kind: {v: {s: c[s] for s in seeds if s in c} for v, c in per_variant.items()}
+                  for kind, per_variant in per_kind.items()})
+
+
+def norm_policy_more_test(results):
+    """The norm in Experiment 2 at more seeds (the history_norm_policy_more stage): the last commit's profile with
+    the code's and with the paper's replay norm, by the same code, at full size; the counts over every seed of it
+    and of the norm in Experiment 2 at full size; and the study's ranking of the two over the root seeds both
+    experiments have at full size."""
+    history = results / "history"
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    claims = _claims_of(history, "policy_learning", ("history_norm_policy_more",)).get("at_limit", {})
+    if paper_norm not in claims or code_norm not in claims:
+        return []
+    (both, both_code), medium, n, z68, z69 = norm_policy_more_verdict(claims[paper_norm], claims[code_norm])
+    parts = ["#### The norm in Experiment 2 at more seeds\n\n",
+             "From `scripts/fidelity --stage history_norm_policy_more` (the history study's code; the finals' name): "
+             f"`{code_norm}`, the last commit's profile with the code's L2 replay norm, and `{paper_norm}`, the same "
+             "with the paper's norm, Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 "
+             f"replacements), at root seeds {_seeds_text(claims[paper_norm])}, time-outs at the limit. Wall time: "
+             f"{_wall_time(_times(history), 'exp2_history_norm_policy_more')}.\n\n",
+             exp2_section(claims, [code_norm, paper_norm]), "\n",
+             "The predictions of docs/fidelity-why.md (\"the norm in Experiment 2 at more seeds\"), written before "
+             f"the run, over these {n} seeds: (Z68) multiscale the lowest and separated by Tukey HSD at every one of "
+             f"them with either norm: at {both} with the paper's norm and {both_code} with the code's, so (Z68) "
+             f"{_verdict(z68)}; (Z69) the medium scale's mean lower with the paper's norm at every one of them: at "
+             f"{medium}, so (Z69) {_verdict(z69)}.\n\n"]
+    first = _claims_of(history, "policy_learning", ("history_norm_policy",)).get("at_limit", {}).get(paper_norm)
+    base = _claims_of(results / "loops", "policy_learning", ("loop_detector_final",)).get("at_limit", {})
+    if not first or code_norm not in base:
+        return parts
+    every = {paper_norm: {**first, **claims[paper_norm]},
+             code_norm: {**{s: c for s, c in base[code_norm].items() if s in first}, **claims[code_norm]}}
+    counts = {v: study.pass_counts(every[v], "policy_learning") for v in every}
+    parts.append(f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The norm in "
+                 "Experiment 2 at full size\", the code's norm there the loops study's rows): " +
+                 "; ".join(f"{claim} holds at {counts[paper_norm][claim][0]} with the paper's norm and at "
+                           f"{counts[code_norm][claim][0]} with the code's"
+                           for claim in ("all", "lowest", "anova", "tukey", "order")) +
+                 " (\"all\": the four at once).\n\n")
+    exp1 = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm) or {}
+    more = _claims_of(history, "path_efficiency", ("history_norm_worlds_more",)).get("at_limit", {})
+    exp1 = {v: {**exp1.get(v, {}), **more.get(v, {})} for v in (paper_norm, code_norm)}
+    seeds = sorted(set.intersection(*(set(c[v]) for c in (exp1, every) for v in (paper_norm, code_norm))))
+    if not seeds:
+        return parts
+    held = norm_ranking({"path_efficiency": exp1, "policy_learning": every}, seeds)
+    rows = [[v, f"{held[v][0]} of {held[v][2]}", held[v][1]] for v in (code_norm, paper_norm)]
+    parts += [f"The study's ranking (\"Which configuration holds the most claims\": the claims held at every root "
+              "seed, then the passes summed over the seeds, the rule that sets `scripts/reproduce`'s configuration) of "
+              f"the two over the root seeds both experiments have at full size, {_seeds_text(seeds)}, "
+              "from the norm stages' files and the loops study's:\n\n",
+              _table(["variant", "claims held at every seed", "seed-passes"], rows),
+              f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"]
+    return parts
 
 
 def worlds_12h_verdict(longest, six):

@@ -2733,6 +2733,38 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_policy_verdict(paper, code), (2, (1, 1), 3, False, True))
         self.assertEqual(fr.norm_policy_verdict(paper, {}), (0, (0, 0), 0, None, None))
 
+    def test_the_norm_policy_more_verdict_counts_lowest_with_tukey_and_the_medium_scale(self):
+        from msnav import fidelity_report as fr
+
+        def claims(medium, lowest=True, tukey=True):
+            return {"means": {"medium": medium}, "passes_lowest": lowest, "passes_tukey": tukey}
+        paper = {4: claims(4000.0), 5: claims(5000.0, tukey=False), 6: claims(6000.0), 7: claims(1.0)}
+        code = {4: claims(4500.0), 5: claims(5000.0), 6: claims(6100.0, lowest=False)}
+        # seed 7 has no code's row; lowest with Tukey at 4, 6 (paper) and 4, 5 (code); medium lower at 4, 6
+        self.assertEqual(fr.norm_policy_more_verdict(paper, code), ((2, 2), 2, 3, False, False))
+        paper[5], code[6] = claims(4999.0), claims(6100.0)
+        self.assertEqual(fr.norm_policy_more_verdict(paper, code), ((3, 3), 3, 3, True, True))
+        self.assertEqual(fr.norm_policy_more_verdict(paper, {}), ((0, 0), 0, 0, None, None))
+
+    def test_the_norm_ranking_counts_only_the_seeds_named(self):
+        from msnav import fidelity_report as fr
+
+        def e1(ratio, sd):
+            return {"env1_open": {"passes_ratio": ratio, "passes_sd": sd}}
+
+        def e2(*passes):
+            return {f"passes_{n}": p for n, p in zip(("lowest", "anova", "tukey", "order"), passes)}
+        per_kind = {"path_efficiency": {"a": {1: e1(True, True), 2: e1(True, False), 3: e1(False, False)},
+                                        "b": {1: e1(True, True), 2: e1(True, True), 3: e1(True, True)}},
+                    "policy_learning": {"a": {1: e2(True, True, True, True), 2: e2(True, True, True, False)},
+                                        "b": {1: e2(True, False, True, False), 2: e2(True, True, False, False)}}}
+        # at seeds 1-2 (seed 3 has no Experiment 2 row and is not named): a holds the ratio, lowest, ANOVA and
+        # Tukey at both, 3 + 7 passes; b holds the ratio, the SD and lowest at both, 4 + 4 passes
+        self.assertEqual(fr.norm_ranking(per_kind, [1, 2]), {"a": (4, 10, 6), "b": (3, 8, 6)})
+        self.assertEqual(fr._first_by_rule(fr.norm_ranking(per_kind, [1, 2])), "a")
+        # at seed 1 alone both hold everything they pass: a 6 of 6, b 4 of 6
+        self.assertEqual(fr.norm_ranking(per_kind, [1]), {"a": (6, 6, 6), "b": (4, 4, 6)})
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
