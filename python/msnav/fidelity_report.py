@@ -4592,16 +4592,31 @@ def norm_worlds_more_test(results):
     return parts
 
 
+def _norm_exp2_parts(results, stage, heading, intro, claims, test, predictions, after=""):
+    """A norm section of Experiment 2's frame: its heading, `intro`, the stage's wall time (its history-study file
+    exp2_<stage>) and `after`, the claims table of the code's norm and the paper's, and `predictions`, the sentence on
+    what docs/fidelity-why.md's paragraph of `test` (its words in quotes) predicted before the run."""
+    order = [LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"]]
+    wall = _wall_time(_times(results / "history"), f"exp2_{stage}")
+    return [f"#### {heading}\n\n", f"{intro} Wall time: {wall}.{after}\n\n", exp2_section(claims, order), "\n",
+            f"The predictions of docs/fidelity-why.md (\"{test}\"), written before the run, {predictions}\n\n"]
+
+
 def norm_screen_verdict(paper, code):
     """(Z64) and (Z65) of the norm in Experiment 2 at the screen's size from the Experiment 2 claims {seed: claims}
     with the paper's replay norm and with the code's, over the seeds both have: (the seeds where multiscale is
     the lowest with the paper's norm, those where its mean is higher with the paper's norm than with the code's,
     the seeds, (Z64), (Z65)); (Z64) and (Z65) None without a seed."""
-    seeds = [s for s in paper if s in code]
-    lowest = sum(bool(paper[s]["passes_lowest"]) for s in seeds)
-    slower = sum(bool(paper[s]["means"]["multiscale"] > code[s]["means"]["multiscale"]) for s in seeds)
-    n = len(seeds)
+    n, lowest, slower = _seeds_where(paper, code, lambda p, c: p["passes_lowest"],
+                                     lambda p, c: p["means"]["multiscale"] > c["means"]["multiscale"])
     return lowest, slower, n, lowest > n / 2 if n else None, slower > n / 2 if n else None
+
+
+def _seeds_where(paper, code, *tests):
+    """(how many seeds both {seed: Experiment 2 claims} have, and for each test(the paper's norm's claims, the
+    code's) the seeds of those where it holds)."""
+    seeds = [s for s in paper if s in code]
+    return (len(seeds), *(sum(bool(test(paper[s], code[s])) for s in seeds) for test in tests))
 
 
 def norm_screen_test(results):
@@ -4621,18 +4636,16 @@ def norm_screen_test(results):
                              f"Its `{code_norm}` rows repeat the loops study's screen trials of the same seeds (its "
                              "own pinned code)")
     lowest, slower, n, z64, z65 = norm_screen_verdict(claims[paper_norm], claims[code_norm])
-    return ["#### The norm in Experiment 2 at the screen's size\n\n",
-            "From `scripts/fidelity --stage history_norm_screen` (the history study's code; the screen's name, so its "
-            f"trial seeds): `{code_norm}`, the last commit's profile with the code's L2 replay norm, and "
-            f"`{paper_norm}`, the same with the paper's norm, Experiment 2 at the screen's size (2 runs of 16 "
-            "episodes per strategy, up to 3 replacements), at root seeds "
-            f"{_seeds_text(claims[paper_norm])}, time-outs at the limit. Wall time: "
-            f"{_wall_time(_times(history), 'exp2_history_norm_screen')}.{check}\n\n",
-            exp2_section(claims, [code_norm, paper_norm]), "\n",
-            "The predictions of docs/fidelity-why.md (\"the norm in Experiment 2 at the screen's size\"), written "
-            f"before the run, over the {n} seeds: (Z64) with the paper's norm multiscale the lowest at most of them: "
-            f"at {lowest}, so (Z64) {_verdict(z64)}; (Z65) multiscale's mean higher with the paper's norm than with "
-            f"the code's at most of them: at {slower}, so (Z65) {_verdict(z65)}.\n\n"]
+    return _norm_exp2_parts(
+        results, "history_norm_screen", "The norm in Experiment 2 at the screen's size",
+        "From `scripts/fidelity --stage history_norm_screen` (the history study's code; the screen's name, so its "
+        f"trial seeds): `{code_norm}`, the last commit's profile with the code's L2 replay norm, and `{paper_norm}`, "
+        "the same with the paper's norm, Experiment 2 at the screen's size (2 runs of 16 episodes per strategy, up to "
+        f"3 replacements), at root seeds {_seeds_text(claims[paper_norm])}, time-outs at the limit.",
+        claims, "the norm in Experiment 2 at the screen's size",
+        f"over the {n} seeds: (Z64) with the paper's norm multiscale the lowest at most of them: at {lowest}, so (Z64) "
+        f"{_verdict(z64)}; (Z65) multiscale's mean higher with the paper's norm than with the code's at most of them: "
+        f"at {slower}, so (Z65) {_verdict(z65)}.", check)
 
 
 def norm_policy_verdict(paper, code):
@@ -4640,12 +4653,10 @@ def norm_policy_verdict(paper, code):
     the paper's replay norm and with the code's, over the seeds both have: (the seeds where multiscale is the
     lowest with the paper's norm, those where all four claims hold with the paper's norm and with the code's, the
     seeds, (Z66), (Z67)); (Z66) and (Z67) None without a seed."""
-    seeds = [s for s in paper if s in code]
-    lowest = sum(bool(paper[s]["passes_lowest"]) for s in seeds)
-    count = lambda claims: study.pass_counts({s: claims[s] for s in seeds}, "policy_learning")["all"][0]  # noqa: E731
-    all_four = (count(paper), count(code)) if seeds else (0, 0)
-    n = len(seeds)
-    return lowest, all_four, n, lowest == n if n else None, all_four[0] <= all_four[1] if n else None
+    every = lambda c: all(c[f"passes_{k}"] for k in ("lowest", "anova", "tukey", "order"))  # noqa: E731
+    n, lowest, *all_four = _seeds_where(paper, code, lambda p, c: p["passes_lowest"], lambda p, c: every(p),
+                                        lambda p, c: every(c))
+    return lowest, tuple(all_four), n, lowest == n if n else None, all_four[0] <= all_four[1] if n else None
 
 
 def norm_policy_test(results):
@@ -4662,20 +4673,18 @@ def norm_policy_test(results):
         return []
     claims[code_norm] = {s: c for s, c in base[code_norm].items() if s in claims[paper_norm]}
     lowest, (paper_all, code_all), n, z66, z67 = norm_policy_verdict(claims[paper_norm], claims[code_norm])
-    return ["#### The norm in Experiment 2 at full size\n\n",
-            "From `scripts/fidelity --stage history_norm_policy` (the history study's code; the finals' name, so "
-            f"their mappings and trial seeds): `{paper_norm}`, the last commit's profile with the paper's replay "
-            "norm, Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 replacements), at root "
-            f"seeds {_seeds_text(claims[paper_norm])}, time-outs at the limit, beside `{code_norm}`, the same profile "
-            "with the code's L2 norm, from the loops study's full-size file at the same seeds (the history study's "
-            "code repeats that study's screen trials of the profile step for step: \"The norm in Experiment 2 at "
-            "the screen's size\"). Wall time: "
-            f"{_wall_time(_times(history), 'exp2_history_norm_policy')}.\n\n",
-            exp2_section(claims, [code_norm, paper_norm]), "\n",
-            "The predictions of docs/fidelity-why.md (\"the norm in Experiment 2 at full size\"), written before "
-            f"the run, over the {n} seeds: (Z66) with the paper's norm multiscale the lowest at every seed: at "
-            f"{lowest}, so (Z66) {_verdict(z66)}; (Z67) all four claims at no more seeds with the paper's norm than "
-            f"with the code's: at {paper_all} against {code_all}, so (Z67) {_verdict(z67)}.\n\n"]
+    return _norm_exp2_parts(
+        results, "history_norm_policy", "The norm in Experiment 2 at full size",
+        "From `scripts/fidelity --stage history_norm_policy` (the history study's code; the finals' name, so their "
+        f"mappings and trial seeds): `{paper_norm}`, the last commit's profile with the paper's replay norm, "
+        "Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 replacements), at root seeds "
+        f"{_seeds_text(claims[paper_norm])}, time-outs at the limit, beside `{code_norm}`, the same profile with the "
+        "code's L2 norm, from the loops study's full-size file at the same seeds (the history study's code repeats "
+        "that study's screen trials of the profile step for step: \"The norm in Experiment 2 at the screen's size\").",
+        claims, "the norm in Experiment 2 at full size",
+        f"over the {n} seeds: (Z66) with the paper's norm multiscale the lowest at every seed: at {lowest}, so (Z66) "
+        f"{_verdict(z66)}; (Z67) all four claims at no more seeds with the paper's norm than with the code's: at "
+        f"{paper_all} against {code_all}, so (Z67) {_verdict(z67)}.")
 
 
 def norm_policy_more_verdict(paper, code):
@@ -4683,10 +4692,10 @@ def norm_policy_more_verdict(paper, code):
     the paper's replay norm and with the code's, over the seeds both have: ((the seeds where multiscale is the
     lowest and Tukey HSD separates it with the paper's norm, with the code's), the seeds where the medium scale's
     mean is lower with the paper's norm, the seeds, (Z68), (Z69)); (Z68) and (Z69) None without a seed."""
-    seeds = [s for s in paper if s in code]
-    both = tuple(sum(bool(c[s]["passes_lowest"] and c[s]["passes_tukey"]) for s in seeds) for c in (paper, code))
-    medium = sum(bool(paper[s]["means"]["medium"] < code[s]["means"]["medium"]) for s in seeds)
-    n = len(seeds)
+    separated = lambda c: c["passes_lowest"] and c["passes_tukey"]  # noqa: E731
+    n, *both, medium = _seeds_where(paper, code, lambda p, c: separated(p), lambda p, c: separated(c),
+                                    lambda p, c: p["means"]["medium"] < c["means"]["medium"])
+    both = tuple(both)
     return both, medium, n, both == (n, n) if n else None, medium == n if n else None
 
 
@@ -4708,18 +4717,17 @@ def norm_policy_more_test(results):
     if paper_norm not in claims or code_norm not in claims:
         return []
     (both, both_code), medium, n, z68, z69 = norm_policy_more_verdict(claims[paper_norm], claims[code_norm])
-    parts = ["#### The norm in Experiment 2 at more seeds\n\n",
-             "From `scripts/fidelity --stage history_norm_policy_more` (the history study's code; the finals' name): "
-             f"`{code_norm}`, the last commit's profile with the code's L2 replay norm, and `{paper_norm}`, the same "
-             "with the paper's norm, Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 "
-             f"replacements), at root seeds {_seeds_text(claims[paper_norm])}, time-outs at the limit. Wall time: "
-             f"{_wall_time(_times(history), 'exp2_history_norm_policy_more')}.\n\n",
-             exp2_section(claims, [code_norm, paper_norm]), "\n",
-             "The predictions of docs/fidelity-why.md (\"the norm in Experiment 2 at more seeds\"), written before "
-             f"the run, over these {n} seeds: (Z68) multiscale the lowest and separated by Tukey HSD at every one of "
-             f"them with either norm: at {both} with the paper's norm and {both_code} with the code's, so (Z68) "
-             f"{_verdict(z68)}; (Z69) the medium scale's mean lower with the paper's norm at every one of them: at "
-             f"{medium}, so (Z69) {_verdict(z69)}.\n\n"]
+    parts = _norm_exp2_parts(
+        results, "history_norm_policy_more", "The norm in Experiment 2 at more seeds",
+        "From `scripts/fidelity --stage history_norm_policy_more` (the history study's code; the finals' name): "
+        f"`{code_norm}`, the last commit's profile with the code's L2 replay norm, and `{paper_norm}`, the same with "
+        "the paper's norm, Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 replacements), at "
+        f"root seeds {_seeds_text(claims[paper_norm])}, time-outs at the limit.",
+        claims, "the norm in Experiment 2 at more seeds",
+        f"over these {n} seeds: (Z68) multiscale the lowest and separated by Tukey HSD at every one of them with "
+        f"either norm: at {both} with the paper's norm and {both_code} with the code's, so (Z68) {_verdict(z68)}; "
+        f"(Z69) the medium scale's mean lower with the paper's norm at every one of them: at {medium}, so (Z69) "
+        f"{_verdict(z69)}.")
     first = _claims_of(history, "policy_learning", ("history_norm_policy",)).get("at_limit", {}).get(paper_norm)
     base = _claims_of(results / "loops", "policy_learning", ("loop_detector_final",)).get("at_limit", {})
     if not first or code_norm not in base:
