@@ -381,6 +381,12 @@ def overlap_stages(name, what, test):
     return {name: first, f"{name}_maps": maps}
 
 
+def norm_stage(kind, size, cap, variants, seeds, name, label):
+    """A stage of the replay norm's tests in every world and in Experiment 2: `kind` alone at `size` (FULL or
+    SCREEN) with `cap` replacements, under `name`'s name, in the history study, tracked."""
+    return Stage({kind: (size[kind], None)}, cap, variants, seeds=seeds, name=name, study="history", label=label)
+
+
 def curve_ends_stage(seeds, which, test):
     """The curve's 3 h and 12 h mappings (CURVE_ENDS) again at root seeds `seeds`, run as the
     curve flows' stage runs them: the multiscale agent's trial 0 with decisions, maps and
@@ -553,28 +559,23 @@ STAGES = {
                                  label="full mapping of 3 and 12 h per phase, Env 4, the last commit's profile with "
                                        "the paper's replay norm, the multiscale agent's trial 0, at root seeds 1-18 "
                                        "(the norm trials)"),
-    "history_norm_worlds": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0, "norm_3h",
-                                 seeds=NORM_WORLD_SEEDS, name="final", study="history",
-                                 label="full size, MODEL.md's mapping, the last commit's profile with the paper's "
-                                       "replay norm, first attempts (the norm in every world)"),
-    "history_norm_worlds_more": Stage({"path_efficiency": (FULL["path_efficiency"], None)}, 0, "norm_3h_both",
-                                      seeds=NORM_WORLD_MORE_SEEDS, name="final", study="history",
-                                      label="full size, MODEL.md's mapping, the last commit's profile with the "
-                                            "code's and with the paper's replay norm, first attempts (the norm in "
-                                            "every world at more seeds)"),
-    "history_norm_screen": Stage({"policy_learning": (SCREEN["policy_learning"], None)}, 3, "norm_3h_both",
-                                 seeds=NORM_WORLD_SEEDS, name="screen", study="history",
-                                 label="reduced, the last commit's profile with the code's and with the paper's "
-                                       "replay norm (the norm in Experiment 2 at the screen's size)"),
-    "history_norm_policy": Stage({"policy_learning": (FULL["policy_learning"], None)}, 10, "norm_3h",
-                                 seeds=NORM_WORLD_SEEDS, name="final", study="history",
-                                 label="full, the last commit's profile with the paper's replay norm on the finals' "
-                                       "trials (the norm in Experiment 2 at full size)"),
-    "history_norm_policy_more": Stage({"policy_learning": (FULL["policy_learning"], None)}, 10, "norm_3h_both",
-                                      seeds=NORM_POLICY_MORE_SEEDS, name="final", study="history",
-                                      label="full, the last commit's profile with the code's and with the paper's "
-                                            "replay norm on the finals' trials (the norm in Experiment 2 at more "
-                                            "seeds)"),
+    "history_norm_worlds": norm_stage("path_efficiency", FULL, 0, "norm_3h", NORM_WORLD_SEEDS, "final",
+                                      "full size, MODEL.md's mapping, the last commit's profile with the paper's "
+                                      "replay norm, first attempts (the norm in every world)"),
+    "history_norm_worlds_more": norm_stage("path_efficiency", FULL, 0, "norm_3h_both", NORM_WORLD_MORE_SEEDS, "final",
+                                           "full size, MODEL.md's mapping, the last commit's profile with the code's "
+                                           "and with the paper's replay norm, first attempts (the norm in every "
+                                           "world at more seeds)"),
+    "history_norm_screen": norm_stage("policy_learning", SCREEN, 3, "norm_3h_both", NORM_WORLD_SEEDS, "screen",
+                                      "reduced, the last commit's profile with the code's and with the paper's replay "
+                                      "norm (the norm in Experiment 2 at the screen's size)"),
+    "history_norm_policy": norm_stage("policy_learning", FULL, 10, "norm_3h", NORM_WORLD_SEEDS, "final",
+                                      "full, the last commit's profile with the paper's replay norm on the finals' "
+                                      "trials (the norm in Experiment 2 at full size)"),
+    "history_norm_policy_more": norm_stage("policy_learning", FULL, 10, "norm_3h_both", NORM_POLICY_MORE_SEEDS,
+                                           "final", "full, the last commit's profile with the code's and with the "
+                                           "paper's replay norm on the finals' trials (the norm in Experiment 2 at "
+                                           "more seeds)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
