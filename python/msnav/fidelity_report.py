@@ -4735,12 +4735,13 @@ def norm_policy_more_test(results):
     every = {paper_norm: {**first, **claims[paper_norm]},
              code_norm: {**{s: c for s, c in base[code_norm].items() if s in first}, **claims[code_norm]}}
     counts = {v: study.pass_counts(every[v], "policy_learning") for v in every}
-    parts.append(f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The norm in "
-                 "Experiment 2 at full size\", the code's norm there the loops study's rows): " +
-                 "; ".join(f"{claim} holds at {counts[paper_norm][claim][0]} with the paper's norm and at "
-                           f"{counts[code_norm][claim][0]} with the code's"
-                           for claim in ("all", "lowest", "anova", "tukey", "order")) +
-                 " (\"all\": the four at once).\n\n")
+    names = {"all": "all four at once", "lowest": "lowest", "anova": "ANOVA p<1e-10", "tukey": "Tukey p<0.01",
+             "order": "ordering"}
+    parts += [f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The norm in "
+              "Experiment 2 at full size\", the code's norm there the loops study's rows), the seeds where each claim "
+              "holds:\n\n",
+              _table(["claim", code_norm, paper_norm],
+                     [[names[c], _frac(counts[code_norm][c]), _frac(counts[paper_norm][c])] for c in names]), "\n"]
     exp1 = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm) or {}
     more = _claims_of(history, "path_efficiency", ("history_norm_worlds_more",)).get("at_limit", {})
     exp1 = {v: {**exp1.get(v, {}), **more.get(v, {})} for v in (paper_norm, code_norm)}
