@@ -1830,7 +1830,7 @@ def why_sections():
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
-                firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                map_led_section, firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4757,6 +4757,47 @@ def norm_policy_more_test(results):
               _table(["variant", "claims held at every seed", "seed-passes"], rows),
               f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"]
     return parts
+
+
+MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than this share of its steps
+
+
+def map_led_section(results):
+    """The map-led episodes (a reading): how often each strategy's scored episode in Experiment 2 at full size, under
+    the last commit's profile with the code's and with the paper's replay norm, explored for less than
+    MAP_LED_BELOW of its steps, at the root seeds of the norm in Experiment 2 at full size and at more seeds."""
+    from . import fidelity_why as why
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    files = [merged_file(results / "history", "policy_learning", stage)
+             for stage in ("history_norm_policy", "history_norm_policy_more")]
+    files.append(merged_file(results / "loops", "policy_learning", "loop_detector_final"))
+    if None in files:
+        return []
+    led = {}
+    for path in files:
+        with load(path) as res:
+            found = why.map_led(res.trials, study.FIRST_SCORED_EPISODE, MAP_LED_BELOW)
+        led.update({k: x for k, x in found.items() if k[0] in (paper_norm, code_norm)})
+    seeds = sorted({s for v, s, _ in led if v == paper_norm} & {s for v, s, _ in led if v == code_norm})
+    rows = []
+    for strategy in ("small", "medium", "large", "multiscale"):
+        pairs = [(led[(code_norm, s, strategy)], led[(paper_norm, s, strategy)]) for s in seeds
+                 if (code_norm, s, strategy) in led and (paper_norm, s, strategy) in led]
+        if not pairs:
+            continue
+        share = lambda i: _spread([100 * p[i][0] for p in pairs]) + "%"  # noqa: E731
+        steps = lambda i: f"{np.nanmedian([p[i][1] for p in pairs]):.0f}"  # noqa: E731
+        rows.append([strategy, share(0), share(1), f"{sum(p[1][0] > p[0][0] for p in pairs)} of {len(pairs)}",
+                     steps(0), steps(1)])
+    return ["#### The map-led episodes\n\n",
+            "From the files of \"The norm in Experiment 2 at full size\" and \"... at more seeds\" and the loops "
+            f"study's full-size file (a reading, with no prediction), at root seeds {_seeds_text(seeds)}: the share of "
+            f"each strategy's scored episodes (first attempts) that explored for less than {MAP_LED_BELOW:.0%} of "
+            "their steps, its map leading the rest, as median [min, max] over the seeds, under the last commit's "
+            "profile with the code's norm and with the paper's; the seeds where it is higher with the paper's norm; "
+            "and the median over the seeds of those episodes' median steps.\n\n",
+            _table(["strategy", "map-led: code's norm", "map-led: paper's norm", "higher with the paper's",
+                    "their steps: code's norm", "their steps: paper's norm"], rows), "\n"]
 
 
 def worlds_12h_verdict(longest, six):

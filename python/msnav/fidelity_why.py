@@ -390,6 +390,18 @@ def firing_counts(rates, above):
             "peak": float(peak.max())}
 
 
+def map_led(trials, first, below):
+    """The map-led episodes of Experiment 2's trials (a trials table's rows): {(variant, root_seed, strategy):
+    (the share of its first attempts from episode `first` on that explored for less than `below` of their steps,
+    the median steps of those, NaN with none)}."""
+    rows = trials[(trials.attempt == 0) & (trials["index"] >= first)]
+    out = {}
+    for key, group in rows.groupby(["variant", "root_seed", "strategy"]):
+        led = group.steps[group.exploring_steps < below * group.steps]
+        out[key] = (float(len(led) / len(group)), float(led.median()) if len(led) else float("nan"))
+    return out
+
+
 def replay_update(d):
     """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
     peak = np.max(np.abs(d), initial=0.0)

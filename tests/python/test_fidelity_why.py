@@ -2765,6 +2765,24 @@ class StaticFlow(unittest.TestCase):
         # at seed 1 alone both hold everything they pass: a 6 of 6, b 4 of 6
         self.assertEqual(fr.norm_ranking(per_kind, [1]), {"a": (6, 6, 6), "b": (4, 4, 6)})
 
+    def test_the_map_led_episodes_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+        # one variant, seed 1: medium's scored first attempts explore 10 of 100, 60 of 100 and 49 of 100 steps
+        # (two led, steps 100 and 100), one unscored episode and one replaced attempt that do not count; small has
+        # no led episode
+        rows = [("v", 1, "medium", 6, 0, 100, 10), ("v", 1, "medium", 7, 0, 100, 60), ("v", 1, "medium", 8, 0, 100, 49),
+                ("v", 1, "medium", 5, 0, 100, 0), ("v", 1, "medium", 8, 1, 300, 0), ("v", 1, "small", 6, 0, 400, 300)]
+        trials = pd.DataFrame(rows, columns=["variant", "root_seed", "strategy", "index", "attempt", "steps",
+                                             "exploring_steps"])
+        got = why.map_led(trials, 6, 0.5)
+        self.assertEqual(got[("v", 1, "medium")], (2 / 3, 100.0))
+        self.assertEqual(got[("v", 1, "small")][0], 0.0)
+        self.assertTrue(np.isnan(got[("v", 1, "small")][1]))
+        # below a tenth the 10-of-100 episode is not led (strictly less); below 0.11 it alone is
+        self.assertEqual(why.map_led(trials, 6, 0.1)[("v", 1, "medium")][0], 0.0)
+        self.assertEqual(why.map_led(trials, 6, 0.11)[("v", 1, "medium")], (1 / 3, 100.0))
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
@@ -5843,7 +5861,8 @@ class SectionsInPlace(unittest.TestCase):
         import json
         from msnav import stages
         old = ("| file | size | protocol | variants | root seeds | wall time |\n|---|---|---|---|---|---|\n"
-               "| history/exp1_history_norm_trials | an old label | 1 trial per world and strategy | 2 | 1, 2 | 3 min |\n"
+               "| history/exp1_history_norm_trials | an old label | 1 trial per world and strategy | 2 | 1, 2 "
+               "| 3 min |\n"
                "| exp9_gone | no stage | - | 1 | 1 | 1 min |\n")
         self.doc.write_text(self.HEAD + self.BODY.replace("Runs.\n\n", old + "\nOld total.\n\n"))
         (self.root / "results" / "history").mkdir(parents=True)
