@@ -508,14 +508,28 @@ def write_sections(root, results, names):
     doc = _with_run_table(doc, root, results, path)
     commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
-    entry = f"{', '.join(f'`{n}`' for n in texts)} (commit {commit})"
     head = doc.index("Do not edit by hand.\n\n") + len("Do not edit by hand.\n\n")
+    entries = []
     if doc.startswith(SECTIONS_NOTE, head):
-        end = doc.index(".\n\n", head)
-        doc = doc[:end] + f"; {entry}" + doc[end:]
-    else:
-        doc = doc[:head] + f"{SECTIONS_NOTE}{entry}.\n\n" + doc[head:]
-    _write_whole(path, doc)
+        end = doc.index(".\n\n", head) + len(".\n\n")
+        entries = _sections_entries(doc[head + len(SECTIONS_NOTE):end - len(".\n\n")], texts)
+        doc = doc[:head] + doc[end:]
+    entries.append((list(texts), commit))
+    note = "; ".join(f"{', '.join(f'`{n}`' for n in names)} (commit {c})" for names, c in entries)
+    _write_whole(path, doc[:head] + f"{SECTIONS_NOTE}{note}.\n\n" + doc[head:])
+
+
+def _sections_entries(note, written):
+    """The entries [(section names, commit)] of the header's note on the sections computed in place, `note` its
+    text after SECTIONS_NOTE, without the sections `written` now and each section only in its last entry (an
+    entry left with none goes): each section named once, at the commit of its last writing."""
+    entries, later = [], set(written)
+    for m in reversed(list(re.finditer(r"((?:`[^`]+`(?:, )?)+) \(commit ([0-9a-f]*)\)", note))):
+        names = [n for n in re.findall(r"`([^`]+)`", m.group(1)) if n not in later]
+        later.update(names)
+        if names:
+            entries.append((names, m.group(2)))
+    return entries[::-1]
 
 
 def _run_table_rows(block):

@@ -5841,6 +5841,14 @@ class SectionsInPlace(unittest.TestCase):
         self.assertEqual(got.count("#### Gamma"), 1)
         self.assertIn("`beta`, `gamma` (commit ", got.split("\n\n")[2])
         self.assertIn("; `alpha` (commit ", got.split("\n\n")[2])
+        # writing beta again names it once, at its last writing: the first entry keeps gamma alone
+        self.write("beta")
+        note = self.doc.read_text().split("\n\n")[2]
+        entry = r"\(commit [0-9a-f]*\)"
+        self.assertRegex(note, rf": `gamma` {entry}; `alpha` {entry}; `beta` {entry}\.$")
+        self.write("alpha", "beta", "gamma")                    # every entry written again: one entry left
+        note = self.doc.read_text().split("\n\n")[2]
+        self.assertRegex(note, rf": `alpha`, `beta`, `gamma` {entry}\.$")
 
     def test_a_section_with_nowhere_to_go_or_no_files_leaves_the_file_as_it_was(self):
         for names, says in ((("gamma",), "name beta too"), (("delta",), "no result files"),
@@ -5879,6 +5887,13 @@ class SectionsInPlace(unittest.TestCase):
         self.assertIn("add up to 0.2 h (0 min for the main study; 0.2 h for the history study's, in "
                       "`results/fidelity/history/`)", how)
         self.assertIn("#### Alpha\n\nnew alpha", got)
+
+    def test_the_header_names_each_section_once_at_its_last_writing(self):
+        from msnav import fidelity_report as fr
+        # c is written now; b was written again at commit 2, so the first entry keeps a alone
+        self.assertEqual(fr._sections_entries("`a`, `b` (commit 1); `b`, `c` (commit 2)", {"c": ""}),
+                         [(["a"], "1"), (["b"], "2")])
+        self.assertEqual(fr._sections_entries("`a` (commit 1)", {"a": ""}), [])
 
 
 def fr_note(entry):
