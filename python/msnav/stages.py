@@ -273,6 +273,8 @@ NORM_WORLD_SEEDS = [1, 2, 3]
 NORM_WORLD_MORE_SEEDS = list(range(4, 10))
 # The norm in Experiment 2 at more seeds: both norms by the same code at full size, after the first three seeds'.
 NORM_POLICY_MORE_SEEDS = [4, 5, 6]
+# ... and at two more, for the separation and the medium scale's map-led episodes at eight seeds.
+NORM_POLICY_AGAIN_SEEDS = [7, 8]
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -576,6 +578,10 @@ STAGES = {
                                            "final", "full, the last commit's profile with the code's and with the "
                                            "paper's replay norm on the finals' trials (the norm in Experiment 2 at "
                                            "more seeds)"),
+    "history_norm_policy_again": norm_stage("policy_learning", FULL, 10, "norm_3h_both", NORM_POLICY_AGAIN_SEEDS,
+                                            "final", "full, the last commit's profile with the code's and with the "
+                                            "paper's replay norm on the finals' trials (the norm in Experiment 2 at "
+                                            "two more seeds)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
