@@ -1844,7 +1844,7 @@ def why_sections():
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
-                map_led_section, firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                map_led_section, norm_policy_again_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4742,20 +4742,30 @@ def norm_policy_more_test(results):
         f"either norm: at {both} with the paper's norm and {both_code} with the code's, so (Z68) {_verdict(z68)}; "
         f"(Z69) the medium scale's mean lower with the paper's norm at every one of them: at {medium}, so (Z69) "
         f"{_verdict(z69)}.")
+    return parts + _norm_policy_over(results, ("history_norm_policy_more",))
+
+
+def _norm_policy_over(results, stages):
+    """The claims over every root seed of the norm in Experiment 2 at full size and of `stages` (stages of both norms
+    by the history study's code), the code's norm at the first seeds the loops study's rows, with the study's ranking
+    of the two over the seeds both experiments have at full size ([] before the first seeds' files)."""
+    history = results / "history"
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
     first = _claims_of(history, "policy_learning", ("history_norm_policy",)).get("at_limit", {}).get(paper_norm)
     base = _claims_of(results / "loops", "policy_learning", ("loop_detector_final",)).get("at_limit", {})
-    if not first or code_norm not in base:
-        return parts
+    claims = _claims_of(history, "policy_learning", stages).get("at_limit", {})
+    if not first or code_norm not in base or not all(v in claims for v in (paper_norm, code_norm)):
+        return []
     every = {paper_norm: {**first, **claims[paper_norm]},
              code_norm: {**{s: c for s, c in base[code_norm].items() if s in first}, **claims[code_norm]}}
     counts = {v: study.pass_counts(every[v], "policy_learning") for v in every}
     names = {"all": "all four at once", "lowest": "lowest", "anova": "ANOVA p<1e-10", "tukey": "Tukey p<0.01",
              "order": "ordering"}
-    parts += [f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The norm in "
-              "Experiment 2 at full size\", the code's norm there the loops study's rows), the seeds where each claim "
-              "holds:\n\n",
-              _table(["claim", code_norm, paper_norm],
-                     [[names[c], _frac(counts[code_norm][c]), _frac(counts[paper_norm][c])] for c in names]), "\n"]
+    parts = [f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The norm in "
+             "Experiment 2 at full size\", the code's norm there the loops study's rows), the seeds where each claim "
+             "holds:\n\n",
+             _table(["claim", code_norm, paper_norm],
+                    [[names[c], _frac(counts[code_norm][c]), _frac(counts[paper_norm][c])] for c in names]), "\n"]
     exp1 = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm) or {}
     more = _claims_of(history, "path_efficiency", ("history_norm_worlds_more",)).get("at_limit", {})
     exp1 = {v: {**exp1.get(v, {}), **more.get(v, {})} for v in (paper_norm, code_norm)}
@@ -4764,13 +4774,56 @@ def norm_policy_more_test(results):
         return parts
     held = norm_ranking({"path_efficiency": exp1, "policy_learning": every}, seeds)
     rows = [[v, f"{held[v][0]} of {held[v][2]}", held[v][1]] for v in (code_norm, paper_norm)]
-    parts += [f"The study's ranking (\"Which configuration holds the most claims\": the claims held at every root "
-              "seed, then the passes summed over the seeds, the rule that sets `scripts/reproduce`'s configuration) of "
-              f"the two over the root seeds both experiments have at full size, {_seeds_text(seeds)}, "
-              "from the norm stages' files and the loops study's:\n\n",
-              _table(["variant", "claims held at every seed", "seed-passes"], rows),
-              f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"]
-    return parts
+    return parts + [
+        "The study's ranking (\"Which configuration holds the most claims\": the claims held at every root seed, then "
+        "the passes summed over the seeds, the rule that sets `scripts/reproduce`'s configuration) of the two over the "
+        f"root seeds both experiments have at full size, {_seeds_text(seeds)}, from the norm stages' files and the "
+        "loops study's:\n\n",
+        _table(["variant", "claims held at every seed", "seed-passes"], rows),
+        f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"]
+
+
+def norm_policy_again_verdict(paper, code, led):
+    """(Z70) and (Z71) of the norm in Experiment 2 at two more seeds from the Experiment 2 claims {seed: claims} with
+    the paper's replay norm and with the code's and the medium scale's map-led shares {seed: (the paper's norm's,
+    the code's)}, over the seeds all three have: ((the seeds where multiscale is the lowest and Tukey HSD separates
+    it with the paper's norm, with the code's), the seeds where the medium scale's share is higher with the paper's
+    norm, the seeds, (Z70), (Z71)); (Z70) and (Z71) None without a seed."""
+    seeds = [s for s in paper if s in code and s in led]
+    (both, both_code), _, n, z70, _ = norm_policy_more_verdict({s: paper[s] for s in seeds},
+                                                               {s: code[s] for s in seeds})
+    higher = sum(bool(led[s][0] > led[s][1]) for s in seeds)
+    return (both, both_code), higher, n, z70, higher == n if n else None
+
+
+def norm_policy_again_test(results):
+    """The norm in Experiment 2 at two more seeds (the history_norm_policy_again stage): both norms by the same code
+    at full size, the medium scale's map-led episodes (fidelity_why.map_led), and the counts and ranking over every
+    seed of the norm stages (_norm_policy_over)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    path = merged_file(history, "policy_learning", "history_norm_policy_again")
+    claims = _claims_of(history, "policy_learning", ("history_norm_policy_again",)).get("at_limit", {})
+    if path is None or paper_norm not in claims or code_norm not in claims:
+        return []
+    with load(path) as res:
+        found = why.map_led(res.trials, study.FIRST_SCORED_EPISODE, MAP_LED_BELOW)
+    keys = lambda s: [(v, s, MEDIUM_SCALE) for v in (paper_norm, code_norm)]  # noqa: E731
+    led = {s: tuple(found[k][0] for k in keys(s)) for s in claims[paper_norm] if all(k in found for k in keys(s))}
+    (both, both_code), higher, n, z70, z71 = norm_policy_again_verdict(claims[paper_norm], claims[code_norm], led)
+    parts = _norm_exp2_parts(
+        results, "history_norm_policy_again", "The norm in Experiment 2 at two more seeds",
+        "From `scripts/fidelity --stage history_norm_policy_again` (the history study's code; the finals' name): "
+        f"`{code_norm}` and `{paper_norm}`, the last commit's profile with the code's and with the paper's replay "
+        "norm, Experiment 2 at full size (5 runs of 51 episodes per strategy, up to 10 replacements), at root seeds "
+        f"{_seeds_text(claims[paper_norm])}, time-outs at the limit.",
+        claims, "the norm in Experiment 2 at two more seeds",
+        f"over these {n} seeds: (Z70) multiscale the lowest and separated by Tukey HSD at both with either norm: at "
+        f"{both} with the paper's norm and {both_code} with the code's, so (Z70) {_verdict(z70)}; (Z71) the medium "
+        f"scale's share of map-led episodes higher with the paper's norm at both: at {higher}, so (Z71) "
+        f"{_verdict(z71)}.")
+    return parts + _norm_policy_over(results, ("history_norm_policy_more", "history_norm_policy_again"))
 
 
 MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than this share of its steps
@@ -4779,7 +4832,8 @@ MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than t
 def map_led_section(results):
     """The map-led episodes (a reading): how often each strategy's scored episode in Experiment 2 at full size, under
     the last commit's profile with the code's and with the paper's replay norm, explored for less than
-    MAP_LED_BELOW of its steps, at the root seeds of the norm in Experiment 2 at full size and at more seeds."""
+    MAP_LED_BELOW of its steps, at the root seeds of the norm in Experiment 2 at full size, at more seeds and (once
+    run) at two more seeds."""
     from . import fidelity_why as why
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
     files = [merged_file(results / "history", "policy_learning", stage)
@@ -4787,6 +4841,8 @@ def map_led_section(results):
     files.append(merged_file(results / "loops", "policy_learning", "loop_detector_final"))
     if None in files:
         return []
+    again = merged_file(results / "history", "policy_learning", "history_norm_policy_again")
+    files += [again] if again else []
     led = {}
     for path in files:
         with load(path) as res:
@@ -4804,12 +4860,12 @@ def map_led_section(results):
         rows.append([strategy, share(0), share(1), f"{sum(p[1][0] > p[0][0] for p in pairs)} of {len(pairs)}",
                      steps(0), steps(1)])
     return ["#### The map-led episodes\n\n",
-            "From the files of \"The norm in Experiment 2 at full size\" and \"... at more seeds\" and the loops "
-            f"study's full-size file (a reading, with no prediction), at root seeds {_seeds_text(seeds)}: the share of "
-            f"each strategy's scored episodes (first attempts) that explored for less than {MAP_LED_BELOW:.0%} of "
-            "their steps, its map leading the rest, as median [min, max] over the seeds, under the last commit's "
-            "profile with the code's norm and with the paper's; the seeds where it is higher with the paper's norm; "
-            "and the median over the seeds of those episodes' median steps.\n\n",
+            "From the files of the norm's Experiment 2 stages (\"The norm in Experiment 2 at full size\" and after) "
+            "and the loops study's full-size file (a reading, with no prediction), at root seeds "
+            f"{_seeds_text(seeds)}: the share of each strategy's scored episodes (first attempts) that explored for "
+            f"less than {MAP_LED_BELOW:.0%} of their steps, its map leading the rest, as median [min, max] over the "
+            "seeds, under the last commit's profile with the code's norm and with the paper's; the seeds where it is "
+            "higher with the paper's norm; and the median over the seeds of those episodes' median steps.\n\n",
             _table(["strategy", "map-led: code's norm", "map-led: paper's norm", "higher with the paper's",
                     "their steps: code's norm", "their steps: paper's norm"], rows), "\n"]
 

@@ -2746,6 +2746,18 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_policy_more_verdict(paper, code), ((3, 3), 3, 3, True, True))
         self.assertEqual(fr.norm_policy_more_verdict(paper, {}), ((0, 0), 0, 0, None, None))
 
+    def test_the_norm_policy_again_verdict_counts_separation_and_the_medium_map_led_share(self):
+        from msnav import fidelity_report as fr
+
+        def claims(lowest=True, tukey=True):
+            return {"means": {"medium": 1.0}, "passes_lowest": lowest, "passes_tukey": tukey}
+        paper, code = {7: claims(), 8: claims(tukey=False), 9: claims()}, {7: claims(), 8: claims()}
+        led = {7: (0.2, 0.01), 8: (0.1, 0.1)}                # seed 9 has no code's row; at 8 the shares are equal
+        self.assertEqual(fr.norm_policy_again_verdict(paper, code, led), ((1, 2), 1, 2, False, False))
+        paper[8], led[8] = claims(), (0.3, 0.0)
+        self.assertEqual(fr.norm_policy_again_verdict(paper, code, led), ((2, 2), 2, 2, True, True))
+        self.assertEqual(fr.norm_policy_again_verdict(paper, code, {}), ((0, 0), 0, 0, None, None))
+
     def test_the_norm_ranking_counts_only_the_seeds_named(self):
         from msnav import fidelity_report as fr
 
