@@ -4463,14 +4463,14 @@ def worlds_probe_verdict(per_seed, env4=WORLDS_ENV4_AT_LEAST, every=WORLDS_ALL_A
     return [(n1, n1 >= env4), (n2, n2 >= every)]
 
 
-def _with_loops_rows(results, stage, variant, base_variant):
-    """The Experiment 1 claims (time-outs at the limit) of a history stage, with the loops study's full-size rows
-    of `base_variant` beside them at the root seeds `variant` has there (the same trial seeds); None before the
+def _with_loops_rows(results, stage, variant, base_variant, kind="path_efficiency"):
+    """The claims of `kind` (time-outs at the limit) of a history stage, with the loops study's full-size rows of
+    `base_variant` beside them at the root seeds `variant` has there (the same trial seeds); None before the
     stage has `variant`'s rows."""
-    claims = _claims_of(results / "history", "path_efficiency", (stage,)).get("at_limit", {})
+    claims = _claims_of(results / "history", kind, (stage,)).get("at_limit", {})
     if variant not in claims:
         return None
-    base = _claims_of(results / "loops", "path_efficiency", ("loop_detector_final",)).get("at_limit", {})
+    base = _claims_of(results / "loops", kind, ("loop_detector_final",)).get("at_limit", {})
     if base_variant in base:
         claims[base_variant] = {s: c for s, c in base[base_variant].items() if s in claims[variant]}
     return claims
@@ -4677,15 +4677,10 @@ def norm_policy_test(results):
     """The norm in Experiment 2 at full size (the history_norm_policy stage): the last commit's profile with the
     paper's replay norm on the finals' trials, beside the loops study's full-size rows of the profile with the
     code's norm at the same seeds."""
-    history = results / "history"
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
-    claims = _claims_of(history, "policy_learning", ("history_norm_policy",)).get("at_limit", {})
-    if paper_norm not in claims:
+    claims = _with_loops_rows(results, "history_norm_policy", paper_norm, code_norm, "policy_learning")
+    if claims is None or code_norm not in claims:
         return []
-    base = _claims_of(results / "loops", "policy_learning", ("loop_detector_final",)).get("at_limit", {})
-    if code_norm not in base:
-        return []
-    claims[code_norm] = {s: c for s, c in base[code_norm].items() if s in claims[paper_norm]}
     lowest, (paper_all, code_all), n, z66, z67 = norm_policy_verdict(claims[paper_norm], claims[code_norm])
     return _norm_exp2_parts(
         results, "history_norm_policy", "The norm in Experiment 2 at full size",
@@ -4751,13 +4746,11 @@ def _norm_policy_over(results, stages):
     of the two over the seeds both experiments have at full size ([] before the first seeds' files)."""
     history = results / "history"
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
-    first = _claims_of(history, "policy_learning", ("history_norm_policy",)).get("at_limit", {}).get(paper_norm)
-    base = _claims_of(results / "loops", "policy_learning", ("loop_detector_final",)).get("at_limit", {})
+    first = _with_loops_rows(results, "history_norm_policy", paper_norm, code_norm, "policy_learning")
     claims = _claims_of(history, "policy_learning", stages).get("at_limit", {})
-    if not first or code_norm not in base or not all(v in claims for v in (paper_norm, code_norm)):
+    if not first or code_norm not in first or not all(v in claims for v in (paper_norm, code_norm)):
         return []
-    every = {paper_norm: {**first, **claims[paper_norm]},
-             code_norm: {**{s: c for s, c in base[code_norm].items() if s in first}, **claims[code_norm]}}
+    every = {v: {**first[v], **claims[v]} for v in (paper_norm, code_norm)}
     counts = {v: study.pass_counts(every[v], "policy_learning") for v in every}
     names = {"all": "all four at once", "lowest": "lowest", "anova": "ANOVA p<1e-10", "tukey": "Tukey p<0.01",
              "order": "ordering"}
