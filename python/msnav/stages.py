@@ -275,6 +275,10 @@ NORM_WORLD_MORE_SEEDS = list(range(4, 10))
 NORM_POLICY_MORE_SEEDS = [4, 5, 6]
 # ... and at two more, for the separation and the medium scale's map-led episodes at eight seeds.
 NORM_POLICY_AGAIN_SEEDS = [7, 8]
+# The norm's decisions: the medium and large strategies alone at NORM_POLICY_MORE_SEEDS, both norms, with
+# paths and every decision: whether the code's norm leaves the lone medium scale with no valid heading
+# where the paper's lets it drive (docs/fidelity-why.md).
+NORM_DECISIONS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium", "large"]}, None)}
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -582,6 +586,11 @@ STAGES = {
                                             "final", "full, the last commit's profile with the code's and with the "
                                             "paper's replay norm on the finals' trials (the norm in Experiment 2 at "
                                             "two more seeds)"),
+    "history_norm_decisions": Stage(NORM_DECISIONS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
+                                    study="history", paths=True, tracked=False, decisions=True,
+                                    label="full, the medium and large strategies, the last commit's profile with the "
+                                          "code's and with the paper's replay norm on the finals' trials, with paths "
+                                          "and decisions (the norm's decisions)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
