@@ -1844,7 +1844,8 @@ def why_sections():
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
-                map_led_section, norm_policy_again_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                map_led_section, norm_policy_again_test, norm_decisions_test,
+                firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4817,6 +4818,80 @@ def norm_policy_again_test(results):
         f"scale's share of map-led episodes higher with the paper's norm at both: at {higher}, so (Z71) "
         f"{_verdict(z71)}.")
     return parts + _norm_policy_over(results, ("history_norm_policy_more", "history_norm_policy_again"))
+
+
+LARGE_SCALE = "large"  # the norm's decisions test: the scale its (Z74) is about
+
+
+def norm_decisions_verdict(found, paper_norm, code_norm):
+    """(Z72)-(Z74) of the norm's decisions test from fidelity_why.decision_kinds' readings, over the seeds where both
+    norms have both lone scales: (the seeds, those where the lone medium scale opens below the threshold in a larger
+    share of its scored episodes with the code's norm, those where a larger share of its decisions not locked out are
+    below it with the code's norm, those where the lone large scale opens with a drive in most of its scored episodes
+    with either norm, (Z72), (Z73), (Z74)); the verdicts None without a seed."""
+    keys = lambda s: [(v, s, k) for v in (code_norm, paper_norm) for k in (MEDIUM_SCALE, LARGE_SCALE)]  # noqa: E731
+    seeds = sorted({k[1] for k in found if all(x in found for x in keys(k[1]))})
+    opens_below = lambda g: g["opening"]["below"] / g["episodes"]  # noqa: E731
+    free_below = lambda g: g["kinds"]["below"] / max(sum(g["kinds"].values()) - g["kinds"]["locked"], 1)  # noqa: E731
+    medium = lambda s, v: found[(v, s, MEDIUM_SCALE)]  # noqa: E731
+    z72 = sum(opens_below(medium(s, code_norm)) > opens_below(medium(s, paper_norm)) for s in seeds)
+    z73 = sum(free_below(medium(s, code_norm)) > free_below(medium(s, paper_norm)) for s in seeds)
+    z74 = sum(all(found[(v, s, LARGE_SCALE)]["opening"]["drive"] > found[(v, s, LARGE_SCALE)]["episodes"] / 2
+                  for v in (code_norm, paper_norm)) for s in seeds)
+    n = len(seeds)
+    return (seeds, z72, z73, z74, *((k == n if n else None) for k in (z72, z73, z74)))
+
+
+def norm_decisions_test(results):
+    """The norm's decisions (the history_norm_decisions stage): both norms by the same code at full size, the medium
+    and large strategies alone with every decision, its trials checked against the norm in Experiment 2 at more
+    seeds; how each lone scale's scored episodes open and what its decisions come to (fidelity_why.decision_kinds)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    path = merged_file(history, "policy_learning", "history_norm_decisions")
+    if path is None:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    with load(path) as res:
+        found = why.decision_kinds(res, study.FIRST_SCORED_EPISODE)
+        threshold = float(why._params(res)[code_norm]["validity_threshold"])
+        check = repeat_check(res.trials, history, "policy_learning", "history_norm_policy_more",
+                             f"Its {len(res.trials)} trials repeat those of \"The norm in Experiment 2 at more seeds\"")
+    seeds, z72, z73, z74, *verdicts = norm_decisions_verdict(found, paper_norm, code_norm)
+    if not seeds:
+        return []
+    rows = []
+    for strategy in (MEDIUM_SCALE, LARGE_SCALE):
+        for name, variant in (("code's", code_norm), ("paper's", paper_norm)):
+            got = [found[(variant, s, strategy)] for s in seeds]
+            share = lambda part, kind: _spread([100 * g[part][kind] / (g["episodes"] if part == "opening"  # noqa: E731
+                                                                       else sum(g["kinds"].values())) for g in got])
+            free = [100 * g["kinds"]["below"] / max(sum(g["kinds"].values()) - g["kinds"]["locked"], 1) for g in got]
+            rows.append([strategy, name, str(sum(g["episodes"] for g in got)), share("opening", "below") + "%",
+                         share("opening", "drive") + "%", _spread([np.median(g["opening_q"]) for g in got], 3),
+                         *(share("kinds", k) + "%" for k in why.DECISION_KINDS), _spread(free) + "%"])
+    n = len(seeds)
+    return ["#### The norm's decisions\n\n",
+            "From `scripts/fidelity --stage history_norm_decisions` (the history study's code; the finals' name): "
+            f"`{code_norm}` and `{paper_norm}`, the last commit's profile with the code's and with the paper's replay "
+            "norm, Experiment 2 at full size (5 runs of 51 episodes, up to 10 replacements), the medium and large "
+            f"strategies alone with their paths and every decision, at root seeds {_seeds_text(seeds)}. Wall time: "
+            f"{_wall_time(_times(history), 'exp2_history_norm_decisions')}.{check}\n\n"
+            "Each lone scale's scored episodes (first attempts), as median [min, max] over the seeds: the share whose "
+            f"first decision finds no valid scale with none left out by the cooldown (no Q value at the validity "
+            f"threshold, {threshold:g}: \"opens below\") and the share whose first decision drives; the median largest "
+            "Q value at that first decision; and the shares of all their decisions that drive, find no valid scale "
+            "with none left out (below), find none with the lone scale left out by the cooldown (locked out) and trip "
+            "the loop limit (loop), with the share of the decisions not locked out that are below the threshold.\n\n",
+            _table(["scale", "norm", "episodes", "opens below", "opens driving", "first largest Q", "drive", "below",
+                    "locked out", "loop", "below, of those not locked out"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The norm's decisions in Experiment 2\"), written before the "
+            f"run, over these {n} seeds: (Z72) the lone medium scale opens below the threshold in a larger share of "
+            f"its scored episodes with the code's norm than with the paper's at every one of them: at {z72}, so (Z72) "
+            f"{_verdict(verdicts[0])}; (Z73) a larger share of its decisions not locked out below the threshold with "
+            f"the code's norm at every one: at {z73}, so (Z73) {_verdict(verdicts[1])}; (Z74) the lone large scale's "
+            f"first decision a drive in most of its scored episodes with either norm at every one: at {z74}, so (Z74) "
+            f"{_verdict(verdicts[2])}.\n\n"]
 
 
 MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than this share of its steps

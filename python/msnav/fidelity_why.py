@@ -402,6 +402,44 @@ def map_led(trials, first, below):
     return out
 
 
+DECISION_KINDS = ("drive", "below", "locked", "loop")
+
+
+def decision_kinds_of(d):
+    """Each row's kind of a decisions DataFrame (Results.decisions): "drive"; "below", no valid scale with none left
+    out by the cooldown (no Q value reached the validity threshold); "locked", no valid scale with a scale left out
+    (a lone scale's lock-out); or "loop", the loop limit tripped."""
+    none_valid = (d.outcome == "no valid scale").to_numpy()
+    cooled = d.cooled_scale.fillna(-1).to_numpy(dtype=int) >= 0
+    return np.where(d.outcome.to_numpy() == "drive", "drive",
+                    np.where(none_valid & cooled, "locked", np.where(none_valid, "below", "loop")))
+
+
+def decision_kinds(res, first):
+    """The single-scale agents' decisions in a policy-learning file run with decisions: {(variant, root_seed,
+    strategy): {"episodes": its first attempts from episode `first` on with a decision, "opening": {kind: those whose
+    first decision is of it}, "opening_q": each one's largest Q value at that decision, "kinds": {kind: its
+    decisions of it over those episodes}}} (decision_kinds_of)."""
+    t = res.trials
+    out = {}
+    for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
+        scales = res.strategy_scales(row.variant, row.strategy)
+        d = res.decisions(idx)
+        if len(scales) != 1 or not len(d):
+            continue
+        kinds = decision_kinds_of(d)
+        q = d[[f"q_{scales[0]}_{k}" for k in range(HEADINGS)]].to_numpy()
+        key = (row.variant, int(row.root_seed), row.strategy)
+        got = out.setdefault(key, {"episodes": 0, "opening": dict.fromkeys(DECISION_KINDS, 0), "opening_q": [],
+                                   "kinds": dict.fromkeys(DECISION_KINDS, 0)})
+        got["episodes"] += 1
+        got["opening"][kinds[0]] += 1
+        got["opening_q"].append(float(q[0].max()))
+        for kind in DECISION_KINDS:
+            got["kinds"][kind] += int((kinds == kind).sum())
+    return out
+
+
 def replay_update(d):
     """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
     peak = np.max(np.abs(d), initial=0.0)

@@ -2799,6 +2799,65 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(why.map_led(trials, 6, 0.1)[("v", 1, "medium")][0], 0.0)
         self.assertEqual(why.map_led(trials, 6, 0.11)[("v", 1, "medium")], (1 / 3, 100.0))
 
+    def test_the_decision_kinds_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+        # a drive; no valid scale, none cooled (below); no valid scale with scale 1 cooled (locked); a loop; a
+        # file of an older build whose cooled column is <NA> reads as none cooled
+        d = pd.DataFrame({"outcome": ["drive", "no valid scale", "no valid scale", "loop", "no valid scale"],
+                          "cooled_scale": pd.array([-1, -1, 1, -1, pd.NA], dtype="Int64")})
+        self.assertEqual(list(why.decision_kinds_of(d)), ["drive", "below", "locked", "loop", "below"])
+
+    def test_the_decision_kinds_of_a_file_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+
+        class Res:
+            # medium alone: its scored episode 6 opens below (largest Q 0.05) then drives and is locked out; episode
+            # 7 opens with a drive (largest Q 0.4); episode 5 is not scored, a replacement and a two-scale agent not
+            # counted
+            trials = pd.DataFrame([("v", 1, "medium", 6, 0, False), ("v", 1, "medium", 7, 0, False),
+                                   ("v", 1, "medium", 5, 0, False), ("v", 1, "medium", 7, 1, False),
+                                   ("v", 1, "pair", 6, 0, False)],
+                                  columns=["variant", "root_seed", "strategy", "index", "attempt", "failed"])
+
+            def strategy_scales(self, variant, strategy):
+                return ["medium"] if strategy == "medium" else ["medium", "large"]
+
+            def decisions(self, idx):
+                rows = {0: [("no valid scale", -1, 0.05), ("drive", -1, 0.3), ("no valid scale", 1, 0.2)],
+                        1: [("drive", -1, 0.4)]}.get(idx, [("loop", -1, 0.0)])
+                d = pd.DataFrame(rows, columns=["outcome", "cooled_scale", "q_medium_3"])
+                d["cooled_scale"] = d.cooled_scale.astype("Int64")
+                for k in range(8):
+                    d[f"q_medium_{k}"] = d.q_medium_3 if k == 3 else 0.0
+                return d
+        got = why.decision_kinds(Res(), 6)
+        self.assertEqual(list(got), [("v", 1, "medium")])
+        g = got[("v", 1, "medium")]
+        self.assertEqual(g["episodes"], 2)
+        self.assertEqual(g["opening"], {"drive": 1, "below": 1, "locked": 0, "loop": 0})
+        self.assertEqual(g["opening_q"], [0.05, 0.4])
+        self.assertEqual(g["kinds"], {"drive": 2, "below": 1, "locked": 1, "loop": 0})
+
+    def test_the_norm_decisions_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def got(episodes, opens_below, opens_drive, below, locked, drive):
+            return {"episodes": episodes, "opening": {"below": opens_below, "drive": opens_drive},
+                    "kinds": {"drive": drive, "below": below, "locked": locked, "loop": 0}}
+        found = {("c", 4, "medium"): got(10, 6, 4, 30, 60, 10), ("p", 4, "medium"): got(10, 2, 8, 5, 20, 75),
+                 ("c", 4, "large"): got(10, 0, 6, 0, 0, 1), ("p", 4, "large"): got(10, 0, 9, 0, 0, 1),
+                 ("c", 5, "medium"): got(10, 1, 9, 10, 80, 10), ("p", 5, "medium"): got(10, 1, 9, 10, 10, 80),
+                 ("c", 5, "large"): got(10, 0, 5, 0, 0, 1), ("p", 5, "large"): got(10, 0, 9, 0, 0, 1),
+                 ("c", 6, "medium"): got(10, 9, 1, 1, 1, 1)}  # seed 6 lacks the paper's norm
+        # seed 4: opens below 0.6 > 0.2; below of those not locked 30/40 > 5/80; large drives 6 and 9 of 10
+        # seed 5: opens below 0.1 = 0.1; 10/20 > 10/90; large drives 5 of 10 with the code's norm: not most
+        self.assertEqual(fr.norm_decisions_verdict(found, "p", "c"), ([4, 5], 1, 2, 1, False, True, False))
+        found[("c", 5, "medium")]["opening"]["below"], found[("c", 5, "large")]["opening"]["drive"] = 2, 6
+        self.assertEqual(fr.norm_decisions_verdict(found, "p", "c"), ([4, 5], 2, 2, 2, True, True, True))
+        self.assertEqual(fr.norm_decisions_verdict({}, "p", "c"), ([], 0, 0, 0, None, None, None))
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
