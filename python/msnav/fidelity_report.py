@@ -1844,7 +1844,7 @@ def why_sections():
                 breadth_test, activity_test, cell_count_test, footprint_test, replay_fill_test,
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
-                map_led_section, norm_policy_again_test, norm_decisions_test,
+                map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
                 firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4842,24 +4842,12 @@ def norm_decisions_verdict(found, paper_norm, code_norm):
     return (seeds, z72, z73, z74, *((k == n if n else None) for k in (z72, z73, z74)))
 
 
-def norm_decisions_test(results):
-    """The norm's decisions (the history_norm_decisions stage): both norms by the same code at full size, the medium
-    and large strategies alone with every decision, its trials checked against the norm in Experiment 2 at more
-    seeds; how each lone scale's scored episodes open and what its decisions come to (fidelity_why.decision_kinds)."""
+AWAY_DEG = 90  # the norm's decisions: a drive this far or farther from the bearing to the goal points away
+
+
+def _decision_kind_rows(found, code_norm, paper_norm, seeds):
+    """The rows of the norm's decisions' kinds table (fidelity_why.decision_kinds), per lone scale and norm."""
     from . import fidelity_why as why
-    history = results / "history"
-    path = merged_file(history, "policy_learning", "history_norm_decisions")
-    if path is None:
-        return []
-    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
-    with load(path) as res:
-        found = why.decision_kinds(res, study.FIRST_SCORED_EPISODE)
-        threshold = float(why._params(res)[code_norm]["validity_threshold"])
-        check = repeat_check(res.trials, history, "policy_learning", "history_norm_policy_more",
-                             f"Its {len(res.trials)} trials repeat those of \"The norm in Experiment 2 at more seeds\"")
-    seeds, z72, z73, z74, *verdicts = norm_decisions_verdict(found, paper_norm, code_norm)
-    if not seeds:
-        return []
     rows = []
     for strategy in (MEDIUM_SCALE, LARGE_SCALE):
         for name, variant in (("code's", code_norm), ("paper's", paper_norm)):
@@ -4870,28 +4858,118 @@ def norm_decisions_test(results):
             rows.append([strategy, name, str(sum(g["episodes"] for g in got)), share("opening", "below") + "%",
                          share("opening", "drive") + "%", _spread([np.median(g["opening_q"]) for g in got], 3),
                          *(share("kinds", k) + "%" for k in why.DECISION_KINDS), _spread(free) + "%"])
-    n = len(seeds)
-    return ["#### The norm's decisions\n\n",
-            "From `scripts/fidelity --stage history_norm_decisions` (the history study's code; the finals' name): "
-            f"`{code_norm}` and `{paper_norm}`, the last commit's profile with the code's and with the paper's replay "
-            "norm, Experiment 2 at full size (5 runs of 51 episodes, up to 10 replacements), the medium and large "
-            f"strategies alone with their paths and every decision, at root seeds {_seeds_text(seeds)}. Wall time: "
-            f"{_wall_time(_times(history), 'exp2_history_norm_decisions')}.{check}\n\n"
+    return rows
+
+
+def _approach_rows(approach, code_norm, paper_norm, seeds):
+    """The rows of the norm's decisions' approach table (fidelity_why.loop_approach), per lone scale and norm."""
+    rows = []
+    for strategy in (MEDIUM_SCALE, LARGE_SCALE):
+        for name, variant in (("code's", code_norm), ("paper's", paper_norm)):
+            got = [approach[(variant, s, strategy)] for s in seeds]
+            rows.append([strategy, name, str(sum(g["episodes"] for g in got)),
+                         _spread([100 * g["looped"] / g["episodes"] for g in got]) + "%",
+                         _spread([100 * np.mean(np.array(g["first_off"]) >= AWAY_DEG) for g in got]) + "%",
+                         _spread([np.median(g["after_off"]) for g in got]),
+                         _spread([np.median(g["turns"]) for g in got])])
+    return rows
+
+
+def _norm_decision_parts(results, stage, heading, seeds_note, check_stage, check_heading, verdicts):
+    """A norm's decisions section: its heading, where it comes from (the history-study stage `stage`, its trials
+    checked against `check_stage`'s, whose section is `check_heading`) and its two tables, then `verdicts(found,
+    approach, seeds)`, the sentence on its predictions ([] before the stage's file)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    path = merged_file(history, "policy_learning", stage)
+    if path is None:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    with load(path) as res:
+        found = why.decision_kinds(res, study.FIRST_SCORED_EPISODE)
+        approach = why.loop_approach(res, study.FIRST_SCORED_EPISODE)
+        threshold = float(why._params(res)[code_norm]["validity_threshold"])
+        check = repeat_check(res.trials, history, "policy_learning", check_stage,
+                             f"Its {len(res.trials)} trials repeat those of \"{check_heading}\"")
+    keys = lambda s: [(v, s, k) for v in (code_norm, paper_norm) for k in (MEDIUM_SCALE, LARGE_SCALE)]  # noqa: E731
+    seeds = sorted({k[1] for k in found if all(x in found and x in approach for x in keys(k[1]))})
+    if not seeds:
+        return []
+    return [f"#### {heading}\n\n",
+            f"From `scripts/fidelity --stage {stage}` (the history study's code; the finals' name): `{code_norm}` and "
+            f"`{paper_norm}`, the last commit's profile with the code's and with the paper's replay norm, Experiment 2 "
+            "at full size (5 runs of 51 episodes, up to 10 replacements), the medium and large strategies alone with "
+            f"their paths and every decision, at root seeds {_seeds_text(seeds)}{seeds_note}. Wall time: "
+            f"{_wall_time(_times(history), f'exp2_{stage}')}.{check}\n\n"
             "Each lone scale's scored episodes (first attempts), as median [min, max] over the seeds: the share whose "
-            f"first decision finds no valid scale with none left out by the cooldown (no Q value at the validity "
+            "first decision finds no valid scale with none left out by the cooldown (no Q value at the validity "
             f"threshold, {threshold:g}: \"opens below\") and the share whose first decision drives; the median largest "
             "Q value at that first decision; and the shares of all their decisions that drive, find no valid scale "
             "with none left out (below), find none with the lone scale left out by the cooldown (locked out) and trip "
             "the loop limit (loop), with the share of the decisions not locked out that are below the threshold.\n\n",
             _table(["scale", "norm", "episodes", "opens below", "opens driving", "first largest Q", "drive", "below",
-                    "locked out", "loop", "below, of those not locked out"], rows), "\n",
-            "The predictions of docs/fidelity-why.md (\"The norm's decisions in Experiment 2\"), written before the "
-            f"run, over these {n} seeds: (Z72) the lone medium scale opens below the threshold in a larger share of "
-            f"its scored episodes with the code's norm than with the paper's at every one of them: at {z72}, so (Z72) "
-            f"{_verdict(verdicts[0])}; (Z73) a larger share of its decisions not locked out below the threshold with "
-            f"the code's norm at every one: at {z73}, so (Z73) {_verdict(verdicts[1])}; (Z74) the lone large scale's "
-            f"first decision a drive in most of its scored episodes with either norm at every one: at {z74}, so (Z74) "
-            f"{_verdict(verdicts[2])}.\n\n"]
+                    "locked out", "loop", "below, of those not locked out"],
+                   _decision_kind_rows(found, code_norm, paper_norm, seeds)), "\n",
+            "Where the same episodes' drives point before the episode's first loop trip (which, under the as-coded "
+            "cooldown, locks the lone scale out for the rest of it), as median [min, max] over the seeds: the share "
+            "of the episodes that trip the loop limit at all; the share whose first drive points "
+            f"{AWAY_DEG} deg or more from the bearing to the goal's centre; the median angle from that bearing of "
+            "the later drives before the first loop trip (deg); and the median turn between consecutive drives "
+            "before it (deg).\n\n",
+            _table(["scale", "norm", "episodes", "trip the loop limit", "first drive away", "later drives off the goal",
+                    "turn between drives"], _approach_rows(approach, code_norm, paper_norm, seeds)), "\n",
+            verdicts(found, approach, seeds, paper_norm, code_norm), "\n\n"]
+
+
+def norm_decisions_test(results):
+    """The norm's decisions (the history_norm_decisions stage): both norms by the same code at full size, the medium
+    and large strategies alone with every decision, its trials checked against the norm in Experiment 2 at more
+    seeds; how each lone scale's scored episodes open and what its decisions come to (fidelity_why.decision_kinds),
+    and where its drives point before its first loop trip (fidelity_why.loop_approach, a reading)."""
+    def verdicts(found, approach, seeds, paper_norm, code_norm):
+        _, z72, z73, z74, *held = norm_decisions_verdict({k: found[k] for k in found if k[1] in seeds},
+                                                         paper_norm, code_norm)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions in Experiment 2\"), written before "
+                f"the run, over these {len(seeds)} seeds: (Z72) the lone medium scale opens below the threshold in a "
+                "larger share of its scored episodes with the code's norm than with the paper's at every one of them: "
+                f"at {z72}, so (Z72) {_verdict(held[0])}; (Z73) a larger share of its decisions not locked out below "
+                f"the threshold with the code's norm at every one: at {z73}, so (Z73) {_verdict(held[1])}; (Z74) the "
+                f"lone large scale's first decision a drive in most of its scored episodes with either norm at every "
+                f"one: at {z74}, so (Z74) {_verdict(held[2])}. The second table is a reading, with no prediction.")
+    return _norm_decision_parts(results, "history_norm_decisions", "The norm's decisions", "",
+                                "history_norm_policy_more", "The norm in Experiment 2 at more seeds", verdicts)
+
+
+def norm_approach_verdict(approach, paper_norm, code_norm, seeds):
+    """(Z75)-(Z77) of the norm's decisions at two more seeds from fidelity_why.loop_approach's readings at `seeds`:
+    (the seeds where the lone medium scale's later drives before its first loop trip point nearer the goal with the
+    paper's norm, those where they turn less with it, those where its first drive points away in most episodes with
+    either norm, (Z75), (Z76), (Z77)); the verdicts None without a seed."""
+    medium = lambda s, v: approach[(v, s, MEDIUM_SCALE)]  # noqa: E731
+    nearer = sum(np.median(medium(s, paper_norm)["after_off"]) < np.median(medium(s, code_norm)["after_off"])
+                 for s in seeds)
+    calmer = sum(np.median(medium(s, paper_norm)["turns"]) < np.median(medium(s, code_norm)["turns"]) for s in seeds)
+    away = sum(all(np.mean(np.array(medium(s, v)["first_off"]) >= AWAY_DEG) > 0.5 for v in (paper_norm, code_norm))
+               for s in seeds)
+    n = len(seeds)
+    return (int(nearer), int(calmer), int(away), *((k == n if n else None) for k in (nearer, calmer, away)))
+
+
+def norm_decisions_again_test(results):
+    """The norm's decisions at two more seeds (the history_norm_decisions_again stage): the norm's decisions' run at
+    root seeds 7 and 8, its trials checked against the norm in Experiment 2 at two more seeds, with (Z75)-(Z77)."""
+    def verdicts(found, approach, seeds, paper_norm, code_norm):
+        nearer, calmer, away, *held = norm_approach_verdict(approach, paper_norm, code_norm, seeds)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions at two more seeds\"), written "
+                f"before the run from the reading at root seeds 4-6, over these {len(seeds)} seeds: (Z75) the lone "
+                "medium scale's later drives before its first loop trip nearer the goal (median) with the paper's norm "
+                f"than with the code's at both: at {nearer}, so (Z75) {_verdict(held[0])}; (Z76) its turns between "
+                f"them smaller (median) with the paper's norm at both: at {calmer}, so (Z76) {_verdict(held[1])}; "
+                f"(Z77) its first drive {AWAY_DEG} deg or more from the goal in most scored episodes with either norm "
+                f"at both: at {away}, so (Z77) {_verdict(held[2])}.")
+    return _norm_decision_parts(results, "history_norm_decisions_again", "The norm's decisions at two more seeds",
+                                "", "history_norm_policy_again", "The norm in Experiment 2 at two more seeds",
+                                verdicts)
 
 
 MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than this share of its steps

@@ -440,6 +440,45 @@ def decision_kinds(res, first):
     return out
 
 
+def _off_goal_deg(heading, points, goal):
+    """How far each heading (rad) points from the bearing to the goal's centre from its point (N x 2), in degrees,
+    0..180."""
+    bearing = np.arctan2(goal[1] - points[:, 1], goal[0] - points[:, 0])
+    return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(heading, float) - bearing)))))
+
+
+def loop_approach(res, first):
+    """Where a lone scale's drives point before its first loop trip, in a policy-learning file run with decisions:
+    {(variant, root_seed, strategy): {"episodes": its first attempts from episode `first` on with a drive, "looped":
+    those with a loop trip, "first_off": how far each one's first drive points from the goal (_off_goal_deg),
+    "after_off": the same for every later drive before the episode's first loop trip, "turns": the turn between
+    consecutive drives before it, degrees}} (decision_kinds_of)."""
+    t = res.trials
+    out = {}
+    for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
+        if len(res.strategy_scales(row.variant, row.strategy)) != 1:
+            continue
+        d = res.decisions(idx)
+        kinds = decision_kinds_of(d)
+        loops = np.flatnonzero(kinds == "loop")
+        before = d.iloc[:loops[0] if len(loops) else len(d)]
+        drives = before[kinds[:len(before)] == "drive"]
+        if not len(drives):
+            continue
+        (traj, _), _ = res.trajectory_arrays(idx)
+        at = traj[np.clip(drives.step.to_numpy() - 1, 0, len(traj) - 1), :2]
+        off = _off_goal_deg(drives.heading.to_numpy(), at, res.world_data[row.world].goal[:2])
+        heading = drives.heading.to_numpy()
+        key = (row.variant, int(row.root_seed), row.strategy)
+        got = out.setdefault(key, {"episodes": 0, "looped": 0, "first_off": [], "after_off": [], "turns": []})
+        got["episodes"] += 1
+        got["looped"] += int(len(loops) > 0)
+        got["first_off"].append(float(off[0]))
+        got["after_off"].extend(off[1:].tolist())
+        got["turns"].extend(np.degrees(np.abs(np.angle(np.exp(1j * np.diff(heading))))).tolist())
+    return out
+
+
 def replay_update(d):
     """What a replay adds to the reward weights: D over its largest magnitude (apply_replay)."""
     peak = np.max(np.abs(d), initial=0.0)

@@ -277,7 +277,8 @@ NORM_POLICY_MORE_SEEDS = [4, 5, 6]
 NORM_POLICY_AGAIN_SEEDS = [7, 8]
 # The norm's decisions: the medium and large strategies alone at NORM_POLICY_MORE_SEEDS, both norms, with
 # paths and every decision: whether the code's norm leaves the lone medium scale with no valid heading
-# where the paper's lets it drive (docs/fidelity-why.md).
+# where the paper's lets it drive (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS, for the
+# predictions its reading at the first three seeds gave.
 NORM_DECISIONS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium", "large"]}, None)}
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
@@ -591,6 +592,10 @@ STAGES = {
                                     label="full, the medium and large strategies, the last commit's profile with the "
                                           "code's and with the paper's replay norm on the finals' trials, with paths "
                                           "and decisions (the norm's decisions)"),
+    "history_norm_decisions_again": Stage(NORM_DECISIONS, 10, "norm_3h_both", seeds=NORM_POLICY_AGAIN_SEEDS,
+                                          name="final", study="history", paths=True, tracked=False, decisions=True,
+                                          label="full, the norm's decisions' run at two more seeds (the norm's "
+                                                "decisions at two more seeds)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "

@@ -760,7 +760,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_lead_trials.h5",
                               "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
                               "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
-                              "history/exp2_history_norm_decisions.h5", "overlap/exp1_overlap_cut_networks.h5",
+                              "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
+                              "overlap/exp1_overlap_cut_networks.h5",
                               "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").touch()
@@ -785,7 +786,8 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_lead_trials.h5",
                               "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
                               "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
-                              "history/exp2_history_norm_decisions.h5", "overlap/exp1_overlap_cut_networks.h5",
+                              "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
+                              "overlap/exp1_overlap_cut_networks.h5",
                               "overlap/exp1_overlap_cut_maps.h5",
                               "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
             (results / "exp2_why.h5").unlink()
@@ -810,7 +812,8 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_lead_trials.h5`, "
                           "`history/exp1_history_world_leads.h5`, `history/exp1_history_medium_cells.h5`, "
                           "`history/exp1_history_medium_cells_networks.h5`, `history/exp1_history_norm_trials.h5`, "
-                          "`history/exp2_history_norm_decisions.h5`, `overlap/exp1_overlap_cut_networks.h5`, "
+                          "`history/exp2_history_norm_decisions.h5`, `history/exp2_history_norm_decisions_again.h5`, "
+                          "`overlap/exp1_overlap_cut_networks.h5`, "
                           "`overlap/exp1_overlap_cut_maps.h5`, "
                           "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
                           text)
@@ -820,7 +823,9 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_curve_flows_more`, `--stage history_curve_flows_crossings`, "
                           "`--stage history_lead_trials`, `--stage history_world_leads`, "
                           "`--stage history_medium_cells`, `--stage history_norm_trials`, "
-                          "`--stage history_norm_decisions`, `--stage overlap_cut`, `--stage overlap_cut_maps`, "
+                          "`--stage history_norm_decisions`, `--stage history_norm_decisions_again`, "
+                          "`--stage overlap_cut`, "
+                          "`--stage overlap_cut_maps`, "
                           "`--stage overlap_cut_sized` and "
                           "`--stage overlap_cut_sized_maps` "
                           "make them again", text)
