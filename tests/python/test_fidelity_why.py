@@ -2863,6 +2863,55 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_decisions_verdict(found, "p", "c"), ([4, 5], 2, 2, 2, True, True, True))
         self.assertEqual(fr.norm_decisions_verdict({}, "p", "c"), ([], 0, 0, 0, None, None, None))
 
+    def test_where_the_drives_point_before_the_first_loop_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+
+        class World:
+            goal = np.array([10.0, 0.0, 0.5])
+
+        class Res:
+            # one lone-scale episode at the origin, the goal due east: drives heading west (180 deg off), north
+            # (90 off) and east (0 off), then a loop trip, then a drive after it that does not count; a two-scale
+            # episode not counted
+            trials = pd.DataFrame([("v", 1, "medium", 6, 0, False, "w"), ("v", 1, "pair", 6, 0, False, "w")],
+                                  columns=["variant", "root_seed", "strategy", "index", "attempt", "failed", "world"])
+            world_data = {"w": World()}
+
+            def strategy_scales(self, variant, strategy):
+                return ["medium"] if strategy == "medium" else ["medium", "large"]
+
+            def decisions(self, idx):
+                d = pd.DataFrame({"step": [11, 21, 31, 41, 51], "outcome": ["drive", "drive", "drive", "loop", "drive"],
+                                  "heading": [np.pi, np.pi / 2, 0.0, np.nan, np.pi]})
+                d["cooled_scale"] = pd.array([-1] * 5, dtype="Int64")
+                return d
+
+            def trajectory_arrays(self, idx):
+                return (np.zeros((60, 3)), np.zeros(60, int)), None
+        got = why.loop_approach(Res(), 6)
+        self.assertEqual(list(got), [("v", 1, "medium")])
+        g = got[("v", 1, "medium")]
+        self.assertEqual((g["episodes"], g["looped"]), (1, 1))
+        np.testing.assert_allclose(g["first_off"], [180.0])
+        np.testing.assert_allclose(g["after_off"], [90.0, 0.0], atol=1e-9)
+        np.testing.assert_allclose(g["turns"], [90.0, 90.0])
+
+    def test_the_norm_approach_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def got(first_off, after_off, turns):
+            return {"first_off": first_off, "after_off": after_off, "turns": turns}
+        approach = {("p", 7, "medium"): got([170, 175, 20], [20, 30], [80, 100]),
+                    ("c", 7, "medium"): got([170, 100, 95], [60, 70], [140, 150]),
+                    ("p", 8, "medium"): got([170, 10, 20], [65], [150]),
+                    ("c", 8, "medium"): got([170, 175, 95], [60], [140])}
+        # seed 7: nearer (25 < 65), calmer (90 < 145), first away in 2 of 3 and 3 of 3; seed 8: none of it (the
+        # paper's norm's first drive away in 1 of 3)
+        self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", [7, 8]), (1, 1, 1, False, False, False))
+        self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", [7]), (1, 1, 1, True, True, True))
+        self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", []), (0, 0, 0, None, None, None))
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
