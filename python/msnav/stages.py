@@ -280,6 +280,12 @@ NORM_POLICY_AGAIN_SEEDS = [7, 8]
 # where the paper's lets it drive (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS, for the
 # predictions its reading at the first three seeds gave.
 NORM_DECISIONS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium", "large"]}, None)}
+# The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps
+# after the episodes before three of the decisions' scored episodes, so each map can be set beside the decisions
+# the next episode starts from (docs/fidelity-why.md).
+NORM_MAP_EPISODES = [5, 25, 45]
+NORM_MAPS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium"]},
+                                 {"resolution": 0.5, "episodes": NORM_MAP_EPISODES})}
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
@@ -596,6 +602,10 @@ STAGES = {
                                           name="final", study="history", paths=True, tracked=False, decisions=True,
                                           label="full, the norm's decisions' run at two more seeds (the norm's "
                                                 "decisions at two more seeds)"),
+    "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
+                               study="history", tracked=False,
+                               label="full, the medium strategy, the norm's decisions' trials with the maps after "
+                                     "episodes 5, 25 and 45 (the norm's maps)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
