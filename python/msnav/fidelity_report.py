@@ -20,7 +20,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     MEDIUM_CELLS, NORM_TRIALS,
+                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TRIALS,
                      LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
                      PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
@@ -1845,7 +1845,7 @@ def why_sections():
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
-                firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                norm_maps_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4970,6 +4970,79 @@ def norm_decisions_again_test(results):
     return _norm_decision_parts(results, "history_norm_decisions_again", "The norm's decisions at two more seeds",
                                 "", "history_norm_policy_again", "The norm in Experiment 2 at two more seeds",
                                 verdicts)
+
+
+def norm_maps_verdict(readings, paper_norm, code_norm):
+    """(Z78) and (Z79) of the norm's maps from {(variant, seed): [(share of the start side pointing to the goal,
+    largest value over the start's) per map]}, over the seeds both norms have: (the seeds, those where the median
+    share is above a half with either norm, those where the median ratio is higher with the code's norm, (Z78),
+    (Z79)); the verdicts None without a seed."""
+    seeds = sorted({s for v, s in readings if v == paper_norm} & {s for v, s in readings if v == code_norm})
+    median = lambda v, s, i: np.nanmedian([r[i] for r in readings[(v, s)]])  # noqa: E731
+    z78 = sum(all(median(v, s, 0) > 0.5 for v in (paper_norm, code_norm)) for s in seeds)
+    z79 = sum(median(code_norm, s, 1) > median(paper_norm, s, 1) for s in seeds)
+    n = len(seeds)
+    return seeds, int(z78), int(z79), *((k == n if n else None) for k in (z78, z79))
+
+
+def norm_maps_test(results):
+    """The norm's maps (the history_norm_maps stage): the medium strategy's reward maps after NORM_MAP_EPISODES under
+    both norms, read at the start's side (fidelity_why.map_pointing), beside where the next episode's drives point
+    before its first loop trip in the norm's decisions' file of the same trials (fidelity_why.approach_of)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    path = merged_file(history, "policy_learning", "history_norm_maps")
+    decided = merged_file(history, "policy_learning", "history_norm_decisions")
+    if path is None or decided is None:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    readings, drives = {}, {}
+    with load(path) as res:
+        check = repeat_check(res.trials, history, "policy_learning", "history_norm_policy_more",
+                             f"Its {len(res.trials)} trials repeat those of \"The norm in Experiment 2 at more seeds\"")
+        for _, m in res.map_sets().iterrows():
+            if m.variant not in (paper_norm, code_norm) or m.strategy != MEDIUM_SCALE:
+                continue
+            ms = res.map_set(m.world, strategy=m.strategy, run=m.run, episode=m.episode, variant=m.variant,
+                             root_seed=m.root_seed)
+            readings.setdefault((m.variant, int(m.root_seed)), []).append(
+                why.map_pointing(ms, ms.reward(MEDIUM_SCALE), res.world_data[m.world]))
+    with load(decided) as res:
+        t = res.trials
+        after = t[(t.attempt == 0) & ~t.failed & (t.strategy == MEDIUM_SCALE)
+                  & t["index"].isin([e + 1 for e in NORM_MAP_EPISODES])]
+        for idx, row in after.iterrows():
+            found = why.approach_of(res, idx, row)
+            if found is not None:
+                drives.setdefault((row.variant, int(row.root_seed)), []).extend(found[1][1:].tolist())
+    seeds, z78, z79, *held = norm_maps_verdict(readings, paper_norm, code_norm)
+    if not seeds:
+        return []
+    rows = []
+    for name, variant in (("code's", code_norm), ("paper's", paper_norm)):
+        per = [readings[(variant, s)] for s in seeds]
+        toward = [100 * np.mean(np.array(drives.get((variant, s), [np.nan])) < why.TOWARD_GOAL_DEG) for s in seeds]
+        rows.append([name, str(sum(map(len, per))), _spread([100 * np.nanmedian([r[0] for r in p]) for p in per]) + "%",
+                     _spread([np.nanmedian([r[1] for r in p]) for p in per], 1), _spread(toward) + "%"])
+    episodes = ", ".join(map(str, NORM_MAP_EPISODES))
+    n = len(seeds)
+    return ["#### The norm's maps\n\n",
+            "From `scripts/fidelity --stage history_norm_maps` (the history study's code; the finals' name): the "
+            f"medium strategy alone under `{code_norm}` and `{paper_norm}` on the norm's decisions' trials, with its "
+            f"reward maps (0.5 m grid) after episodes {episodes} of each run, at root seeds {_seeds_text(seeds)}. "
+            f"Wall time: {_wall_time(_times(history), 'exp2_history_norm_maps')}.{check}\n\n"
+            f"Each map's start side, its open points within {why.NEAR_START_M:g} m of the start, read as median [min, "
+            "max] over the seeds of the median over the maps: the share of those points whose best heading (the basis "
+            f"heading along which the map {why.MAP_AHEAD_M:g} m on is largest) lies within {why.TOWARD_GOAL_DEG} deg "
+            "of the bearing to the goal's centre, and the map's largest value over its value at the start; beside "
+            "them, from \"The norm's decisions\" file (the same trials), the share of the next episode's drives before "
+            f"its first loop trip, after the first, within {why.TOWARD_GOAL_DEG} deg of that bearing.\n\n",
+            _table(["norm", "maps", "start side pointing to the goal", "largest over the start's",
+                    "next episode's drives toward the goal"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The norm's maps\"), written before the run, over these "
+            f"{n} seeds: (Z78) with either norm the map's best heading toward the goal at most of the start side's "
+            f"points at every one: at {z78}, so (Z78) {_verdict(held[0])}; (Z79) the largest value over the start's "
+            f"higher with the code's norm at every one: at {z79}, so (Z79) {_verdict(held[1])}.\n\n"]
 
 
 MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than this share of its steps

@@ -447,36 +447,69 @@ def _off_goal_deg(heading, points, goal):
     return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(heading, float) - bearing)))))
 
 
+def approach_of(res, idx, row):
+    """Where a lone scale's drives point before its first loop trip in trial row `idx` (its trials row `row`): (it
+    trips the loop limit, how far each drive before that trip points from the goal (_off_goal_deg), the turn between
+    consecutive ones, degrees), or None where it has no such drive or fuses several scales."""
+    if len(res.strategy_scales(row.variant, row.strategy)) != 1:
+        return None
+    d = res.decisions(idx)
+    kinds = decision_kinds_of(d)
+    loops = np.flatnonzero(kinds == "loop")
+    before = d.iloc[:loops[0] if len(loops) else len(d)]
+    drives = before[kinds[:len(before)] == "drive"]
+    if not len(drives):
+        return None
+    (traj, _), _ = res.trajectory_arrays(idx)
+    at = traj[np.clip(drives.step.to_numpy() - 1, 0, len(traj) - 1), :2]
+    heading = drives.heading.to_numpy()
+    return (len(loops) > 0, _off_goal_deg(heading, at, res.world_data[row.world].goal[:2]),
+            np.degrees(np.abs(np.angle(np.exp(1j * np.diff(heading))))))
+
+
 def loop_approach(res, first):
     """Where a lone scale's drives point before its first loop trip, in a policy-learning file run with decisions:
     {(variant, root_seed, strategy): {"episodes": its first attempts from episode `first` on with a drive, "looped":
     those with a loop trip, "first_off": how far each one's first drive points from the goal (_off_goal_deg),
     "after_off": the same for every later drive before the episode's first loop trip, "turns": the turn between
-    consecutive drives before it, degrees}} (decision_kinds_of)."""
+    consecutive drives before it, degrees}} (approach_of)."""
     t = res.trials
     out = {}
     for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
-        if len(res.strategy_scales(row.variant, row.strategy)) != 1:
+        found = approach_of(res, idx, row)
+        if found is None:
             continue
-        d = res.decisions(idx)
-        kinds = decision_kinds_of(d)
-        loops = np.flatnonzero(kinds == "loop")
-        before = d.iloc[:loops[0] if len(loops) else len(d)]
-        drives = before[kinds[:len(before)] == "drive"]
-        if not len(drives):
-            continue
-        (traj, _), _ = res.trajectory_arrays(idx)
-        at = traj[np.clip(drives.step.to_numpy() - 1, 0, len(traj) - 1), :2]
-        off = _off_goal_deg(drives.heading.to_numpy(), at, res.world_data[row.world].goal[:2])
-        heading = drives.heading.to_numpy()
+        looped, off, turns = found
         key = (row.variant, int(row.root_seed), row.strategy)
         got = out.setdefault(key, {"episodes": 0, "looped": 0, "first_off": [], "after_off": [], "turns": []})
         got["episodes"] += 1
-        got["looped"] += int(len(loops) > 0)
+        got["looped"] += int(looped)
         got["first_off"].append(float(off[0]))
         got["after_off"].extend(off[1:].tolist())
-        got["turns"].extend(np.degrees(np.abs(np.angle(np.exp(1j * np.diff(heading))))).tolist())
+        got["turns"].extend(turns.tolist())
     return out
+
+
+NEAR_START_M = 5.0  # the norm's maps: a map's start side is its open points this near the start
+TOWARD_GOAL_DEG = 45  # ... and a heading within this of the bearing to the goal's centre points to it
+
+
+def map_pointing(ms, reward, world, near=NEAR_START_M, ahead=MAP_AHEAD_M, within=TOWARD_GOAL_DEG):
+    """A reward map's reading at the start's side (ms its map set, reward ny x nx with NaN in obstacles, world its
+    WorldData): (the share of its open points within `near` m of the start whose best heading, the basis heading
+    along which the map `ahead` m on is largest, lies within `within` deg of the bearing to the goal's centre; the
+    map's largest value over its value at the start's grid cell, NaN where that is not positive)."""
+    gx, gy = np.meshgrid(ms.x, ms.y)
+    start, goal = np.asarray(world.start[:2], float), np.asarray(world.goal[:2], float)
+    near_start = np.isfinite(reward) & (np.hypot(gx - start[0], gy - start[1]) <= near)
+    points = np.stack([gx[near_start], gy[near_start]], axis=1)
+    values = maps_ahead(ms, reward, points, ahead)
+    read = np.isfinite(values).any(axis=1)
+    best = np.nanargmax(np.where(np.isfinite(values[read]), values[read], -np.inf), axis=1) * 2 * np.pi / HEADINGS
+    share = float(np.mean(_off_goal_deg(best, points[read], goal) < within)) if read.any() else float("nan")
+    i, j = _cell_index(ms, start[None, :])
+    at_start = reward[i[0], j[0]]
+    return share, float(np.nanmax(reward) / at_start) if at_start > 0 else float("nan")
 
 
 def replay_update(d):

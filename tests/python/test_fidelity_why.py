@@ -2916,6 +2916,41 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", [7]), (1, 1, 1, True, True, True))
         self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", []), (0, 0, 0, None, None, None))
 
+    def test_a_maps_pointing_at_the_start_side_by_hand(self):
+        from types import SimpleNamespace
+        from msnav import fidelity_why as why
+        ms = SimpleNamespace(x=np.arange(-10.0, 10.5, 0.5), y=np.arange(-10.0, 10.5, 0.5))
+        gx, gy = np.meshgrid(ms.x, ms.y)
+        world = SimpleNamespace(start=np.array([0.0, 0.0, 0.0]), goal=np.array([10.0, 0.0, 0.5]))
+        # rising to the east, the goal's way: every start-side point's best heading is east, within 45 deg of the
+        # bearing to the goal from anywhere within 5 m of the start (at most atan(5 / 5) off); 30 over 20 at the start
+        share, ratio = why.map_pointing(ms, gx + 20.0, world)
+        self.assertEqual(share, 1.0)
+        self.assertAlmostEqual(ratio, 1.5)
+        # rising to the north: the best heading is north, 90 deg off the bearing at the start and more than 45 off
+        # within 5 m of it (the bearing there is at most 45 deg from east, reached only at the start side's edge)
+        share, _ = why.map_pointing(ms, gy + 20.0, world)
+        self.assertEqual(share, 0.0)
+        # an obstacle (NaN) over the start's cell alone: no ratio, and that point is not read; of the other 316
+        # within 5 m, the one 1 m west of it reads NaN east, and its best readable heading, north-east, lies 45 deg
+        # off the bearing, not within it
+        reward = gx + 20.0
+        reward[np.hypot(gx, gy) < 0.1] = np.nan
+        share, ratio = why.map_pointing(ms, reward, world)
+        self.assertAlmostEqual(share, 315 / 316)
+        self.assertTrue(np.isnan(ratio))
+
+    def test_the_norm_maps_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        # seed 4: shares' medians 0.6 (paper) and 0.7 (code), ratios' 2 (paper) against 5 (code); seed 5: the
+        # code's median share 0.5, not above a half, and its ratio 1 below the paper's 3; seed 6 lacks the code's
+        readings = {("p", 4): [(0.6, 2.0), (0.9, 1.0), (0.1, 9.0)], ("c", 4): [(0.7, 5.0)],
+                    ("p", 5): [(0.8, 3.0)], ("c", 5): [(0.4, 1.0), (0.6, 1.0)], ("p", 6): [(1.0, 1.0)]}
+        self.assertEqual(fr.norm_maps_verdict(readings, "p", "c"), ([4, 5], 1, 1, False, False))
+        readings[("c", 5)] = [(0.9, 4.0)]
+        self.assertEqual(fr.norm_maps_verdict(readings, "p", "c"), ([4, 5], 2, 2, True, True))
+        self.assertEqual(fr.norm_maps_verdict({}, "p", "c"), ([], 0, 0, None, None))
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
