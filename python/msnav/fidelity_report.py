@@ -1845,7 +1845,7 @@ def why_sections():
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
-                norm_maps_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                norm_maps_test, norm_weakest_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -5043,6 +5043,58 @@ def norm_maps_test(results):
             f"{n} seeds: (Z78) with either norm the map's best heading toward the goal at most of the start side's "
             f"points at every one: at {z78}, so (Z78) {_verdict(held[0])}; (Z79) the largest value over the start's "
             f"higher with the code's norm at every one: at {z79}, so (Z79) {_verdict(held[1])}.\n\n"]
+
+
+def norm_weakest_verdict(found, paper_norm, code_norm):
+    """(Z80) and (Z81) of the weakest preplay at the norm's decisions from fidelity_why.weakest_leads' readings, over
+    the seeds where both norms have the lone medium scale: (the seeds, those where its share at the weakest preplay
+    is higher with the code's norm, those where with the code's norm it is above chance, (Z80), (Z81)); the verdicts
+    None without a seed."""
+    seeds = sorted({k[1] for k in found if all((v, k[1], MEDIUM_SCALE) in found for v in (paper_norm, code_norm))})
+    share = lambda v, s, i=1: found[(v, s, MEDIUM_SCALE)][i] / max(found[(v, s, MEDIUM_SCALE)][0], 1)  # noqa: E731
+    z80 = sum(share(code_norm, s) > share(paper_norm, s) for s in seeds)
+    z81 = sum(share(code_norm, s) > share(code_norm, s, 2) for s in seeds)
+    n = len(seeds)
+    return seeds, int(z80), int(z81), *((k == n if n else None) for k in (z80, z81))
+
+
+def norm_weakest_test(results):
+    """The weakest preplay at the norm's decisions: how often each lone scale's largest Q value lies at its weakest
+    open preplay before its first loop trip (fidelity_why.weakest_leads), in the norm's decisions' files, with (Z80)
+    and (Z81)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    paths = [merged_file(history, "policy_learning", stage)
+             for stage in ("history_norm_decisions", "history_norm_decisions_again")]
+    if None in paths:
+        return []
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    found = {}
+    for path in paths:
+        with load(path) as res:
+            found.update(why.weakest_leads(res, study.FIRST_SCORED_EPISODE))
+    seeds, z80, z81, *held = norm_weakest_verdict(found, paper_norm, code_norm)
+    if not seeds:
+        return []
+    rows = []
+    for strategy in (MEDIUM_SCALE, LARGE_SCALE):
+        for name, variant in (("code's", code_norm), ("paper's", paper_norm)):
+            got = [found[(variant, s, strategy)] for s in seeds if (variant, s, strategy) in found]
+            rows.append([strategy, name, str(sum(g[0] for g in got)),
+                         _spread([100 * g[1] / max(g[0], 1) for g in got]) + "%",
+                         _spread([100 * g[2] / max(g[0], 1) for g in got]) + "%"])
+    n = len(seeds)
+    return ["#### The weakest preplay at the norm's decisions\n\n",
+            "From the files of \"The norm's decisions\" and \"... at two more seeds\" (no new run), at root seeds "
+            f"{_seeds_text(seeds)}: over each lone scale's drives before the first loop trip of each scored episode "
+            "(first attempts), after the first, the share whose largest Q value lies at the open heading (Q above 0) "
+            "whose preplay predicts the least (the smallest \\|vhat_k\\|_1), and the chance of that (one over the "
+            "number of open headings, averaged over the drives), as median [min, max] over the seeds.\n\n",
+            _table(["scale", "norm", "drives", "largest Q at the weakest preplay", "chance"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The weakest preplay at the norm's decisions\"), written before "
+            f"reading it, over these {n} seeds: (Z80) the lone medium scale's share higher with the code's norm than "
+            f"with the paper's at every one: at {z80}, so (Z80) {_verdict(held[0])}; (Z81) with the code's norm above "
+            f"chance at every one: at {z81}, so (Z81) {_verdict(held[1])}.\n\n"]
 
 
 MAP_LED_BELOW = 0.5  # the map-led episodes: an episode explored for less than this share of its steps

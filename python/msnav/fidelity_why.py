@@ -447,24 +447,57 @@ def _off_goal_deg(heading, points, goal):
     return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(heading, float) - bearing)))))
 
 
-def approach_of(res, idx, row):
-    """Where a lone scale's drives point before its first loop trip in trial row `idx` (its trials row `row`): (it
-    trips the loop limit, how far each drive before that trip points from the goal (_off_goal_deg), the turn between
-    consecutive ones, degrees), or None where it has no such drive or fuses several scales."""
-    if len(res.strategy_scales(row.variant, row.strategy)) != 1:
+def _drives_before_loop(res, idx, row):
+    """A lone scale's drives before its first loop trip in trial row `idx` (its trials row `row`): (it trips the loop
+    limit, those drives' rows of its decisions, its one scale's name), or None where it fuses several scales."""
+    scales = res.strategy_scales(row.variant, row.strategy)
+    if len(scales) != 1:
         return None
     d = res.decisions(idx)
     kinds = decision_kinds_of(d)
     loops = np.flatnonzero(kinds == "loop")
     before = d.iloc[:loops[0] if len(loops) else len(d)]
-    drives = before[kinds[:len(before)] == "drive"]
-    if not len(drives):
+    return len(loops) > 0, before[kinds[:len(before)] == "drive"], scales[0]
+
+
+def approach_of(res, idx, row):
+    """Where a lone scale's drives point before its first loop trip in trial row `idx` (its trials row `row`): (it
+    trips the loop limit, how far each drive before that trip points from the goal (_off_goal_deg), the turn between
+    consecutive ones, degrees), or None where it has no such drive or fuses several scales."""
+    found = _drives_before_loop(res, idx, row)
+    if found is None or not len(found[1]):
         return None
+    looped, drives, _ = found
     (traj, _), _ = res.trajectory_arrays(idx)
     at = traj[np.clip(drives.step.to_numpy() - 1, 0, len(traj) - 1), :2]
     heading = drives.heading.to_numpy()
-    return (len(loops) > 0, _off_goal_deg(heading, at, res.world_data[row.world].goal[:2]),
+    return (looped, _off_goal_deg(heading, at, res.world_data[row.world].goal[:2]),
             np.degrees(np.abs(np.angle(np.exp(1j * np.diff(heading))))))
+
+
+def weakest_leads(res, first):
+    """How often a lone scale's largest Q value lies at its weakest preplay, in a policy-learning file run with
+    decisions: {(variant, root_seed, strategy): (its drives before each episode's first loop trip, after the first,
+    from episode `first` on (first attempts) with an open heading (Q above 0), those whose largest Q value is at the
+    open heading whose preplay predicts the least (the smallest predicted sum), the chance of that summed over them:
+    one over the number of open headings)}."""
+    t = res.trials
+    out = {}
+    for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
+        found = _drives_before_loop(res, idx, row)
+        if found is None or len(found[1]) < 2:
+            continue
+        _, drives, scale = found
+        q = drives[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()[1:]
+        predicted = drives[[f"predicted_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()[1:]
+        open_ = q > 0
+        some = open_.any(axis=1)
+        weakest = np.argmin(np.where(open_, predicted, np.inf), axis=1)
+        n, k, chance = out.get((row.variant, int(row.root_seed), row.strategy), (0, 0, 0.0))
+        out[(row.variant, int(row.root_seed), row.strategy)] = (
+            n + int(some.sum()), k + int((np.argmax(q, axis=1) == weakest)[some].sum()),
+            chance + float((1 / open_[some].sum(axis=1)).sum()))
+    return out
 
 
 def loop_approach(res, first):

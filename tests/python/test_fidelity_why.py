@@ -2951,6 +2951,46 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_maps_verdict(readings, "p", "c"), ([4, 5], 2, 2, True, True))
         self.assertEqual(fr.norm_maps_verdict({}, "p", "c"), ([], 0, 0, None, None))
 
+    def test_the_weakest_preplay_leads_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+
+        class Res:
+            # one lone-scale episode: a first drive (not counted), then two drives and a loop trip, then a drive after
+            # it (not counted). Drive 2: headings 0-3 open, heading 2 predicts least (0.1) and has the largest Q: at
+            # the weakest, chance 1/4. Drive 3: all eight open, heading 5 predicts least, heading 0's Q largest: not
+            # at it, chance 1/8. Masked heading 6 predicts even less in drive 2, but is closed (Q 0).
+            trials = pd.DataFrame([("v", 1, "medium", 6, 0, False)],
+                                  columns=["variant", "root_seed", "strategy", "index", "attempt", "failed"])
+
+            def strategy_scales(self, variant, strategy):
+                return ["medium"]
+
+            def decisions(self, idx):
+                q = [[1.0] * 8, [1, 2, 3, 1, 0, 0, 0, 0], [5, 1, 1, 1, 1, 1, 1, 1], [0.0] * 8, [1.0] * 8]
+                p = [[1.0] * 8, [1, 1, 0.1, 1, 1, 1, 0.01, 1], [1, 1, 1, 1, 1, 0.2, 1, 1], [1.0] * 8, [0.1] * 8]
+                d = pd.DataFrame({"outcome": ["drive", "drive", "drive", "loop", "drive"],
+                                  "cooled_scale": pd.array([-1] * 5, dtype="Int64")})
+                for k in range(8):
+                    d[f"q_medium_{k}"] = [row[k] for row in q]
+                    d[f"predicted_medium_{k}"] = [row[k] for row in p]
+                return d
+        n, k, chance = why.weakest_leads(Res(), 6)[("v", 1, "medium")]
+        self.assertEqual((n, k), (2, 1))
+        self.assertAlmostEqual(chance, 1 / 4 + 1 / 8)
+
+    def test_the_norm_weakest_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        # seed 4: code's 30 of 100 against the paper's 20 of 100, above its chance 12.5; seed 5: code's 10 of 100,
+        # not above the paper's 10 of 100 nor its chance 12.5; seed 6 lacks the paper's norm
+        found = {("c", 4, "medium"): (100, 30, 12.5), ("p", 4, "medium"): (100, 20, 12.5),
+                 ("c", 5, "medium"): (100, 10, 12.5), ("p", 5, "medium"): (100, 10, 12.5),
+                 ("c", 6, "medium"): (100, 90, 12.5)}
+        self.assertEqual(fr.norm_weakest_verdict(found, "p", "c"), ([4, 5], 1, 1, False, False))
+        found[("c", 5, "medium")] = (100, 20, 12.5)
+        self.assertEqual(fr.norm_weakest_verdict(found, "p", "c"), ([4, 5], 2, 2, True, True))
+        self.assertEqual(fr.norm_weakest_verdict({}, "p", "c"), ([], 0, 0, None, None))
+
     def test_the_firing_counts_by_hand(self):
         from msnav import fidelity_why as why
         # three cells over a 2 x 2 map whose last cell is closed (NaN for every cell): cell 0 peaks at 0.3,
