@@ -4878,7 +4878,7 @@ def _approach_rows(approach, code_norm, paper_norm, seeds):
 def _norm_decision_parts(results, stage, heading, seeds_note, check_stage, check_heading, verdicts):
     """A norm's decisions section: its heading, where it comes from (the history-study stage `stage`, its trials
     checked against `check_stage`'s, whose section is `check_heading`) and its two tables, then `verdicts(found,
-    approach, seeds)`, the sentence on its predictions ([] before the stage's file)."""
+    approach, seeds, paper_norm, code_norm)`, the sentence on its predictions ([] before the stage's file)."""
     from . import fidelity_why as why
     history = results / "history"
     path = merged_file(history, "policy_learning", stage)

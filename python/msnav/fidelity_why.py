@@ -529,7 +529,7 @@ TOWARD_GOAL_DEG = 45  # ... and a heading within this of the bearing to the goal
 
 def map_pointing(ms, reward, world, near=NEAR_START_M, ahead=MAP_AHEAD_M, within=TOWARD_GOAL_DEG):
     """A reward map's reading at the start's side (ms its map set, reward ny x nx with NaN in obstacles, world its
-    WorldData): (the share of its open points within `near` m of the start whose best heading, the basis heading
+    World): (the share of its open points within `near` m of the start whose best heading, the basis heading
     along which the map `ahead` m on is largest, lies within `within` deg of the bearing to the goal's centre; the
     map's largest value over its value at the start's grid cell, NaN where that is not positive)."""
     gx, gy = np.meshgrid(ms.x, ms.y)
