@@ -1845,7 +1845,8 @@ def why_sections():
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
-                norm_maps_test, norm_weakest_test, firing_cells_section, world_leads_test, last_commit_12h_worlds,
+                norm_maps_test, norm_weakest_test, norm_maps_again_test, firing_cells_section, world_leads_test,
+                last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4985,21 +4986,23 @@ def norm_maps_verdict(readings, paper_norm, code_norm):
     return seeds, int(z78), int(z79), *((k == n if n else None) for k in (z78, z79))
 
 
-def norm_maps_test(results):
-    """The norm's maps (the history_norm_maps stage): the medium strategy's reward maps after NORM_MAP_EPISODES under
-    both norms, read at the start's side (fidelity_why.map_pointing), beside where the next episode's drives point
-    before its first loop trip in the norm's decisions' file of the same trials (fidelity_why.approach_of)."""
+def _norm_maps_parts(results, stage, decided_stage, check_stage, check_heading, heading, verdicts):
+    """A norm's maps section: the medium strategy's reward maps after NORM_MAP_EPISODES in the history-study stage
+    `stage` under both norms, read at the start's side (fidelity_why.map_pointing), beside where the next episode's
+    drives point before its first loop trip in `decided_stage`'s decisions of the same trials
+    (fidelity_why.approach_of), its trials checked against `check_stage`'s (whose section is `check_heading`); then
+    `verdicts(readings, paper_norm, code_norm)`, the sentence on its predictions ([] before either file)."""
     from . import fidelity_why as why
     history = results / "history"
-    path = merged_file(history, "policy_learning", "history_norm_maps")
-    decided = merged_file(history, "policy_learning", "history_norm_decisions")
+    path = merged_file(history, "policy_learning", stage)
+    decided = merged_file(history, "policy_learning", decided_stage)
     if path is None or decided is None:
         return []
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
     readings, drives = {}, {}
     with load(path) as res:
-        check = repeat_check(res.trials, history, "policy_learning", "history_norm_policy_more",
-                             f"Its {len(res.trials)} trials repeat those of \"The norm in Experiment 2 at more seeds\"")
+        check = repeat_check(res.trials, history, "policy_learning", check_stage,
+                             f"Its {len(res.trials)} trials repeat those of \"{check_heading}\"")
         for _, m in res.map_sets().iterrows():
             if m.variant not in (paper_norm, code_norm) or m.strategy != MEDIUM_SCALE:
                 continue
@@ -5015,7 +5018,7 @@ def norm_maps_test(results):
             found = why.approach_of(res, idx, row)
             if found is not None:
                 drives.setdefault((row.variant, int(row.root_seed)), []).extend(found[1][1:].tolist())
-    seeds, z78, z79, *held = norm_maps_verdict(readings, paper_norm, code_norm)
+    seeds = norm_maps_verdict(readings, paper_norm, code_norm)[0]
     if not seeds:
         return []
     rows = []
@@ -5025,24 +5028,52 @@ def norm_maps_test(results):
         rows.append([name, str(sum(map(len, per))), _spread([100 * np.nanmedian([r[0] for r in p]) for p in per]) + "%",
                      _spread([np.nanmedian([r[1] for r in p]) for p in per], 1), _spread(toward) + "%"])
     episodes = ", ".join(map(str, NORM_MAP_EPISODES))
-    n = len(seeds)
-    return ["#### The norm's maps\n\n",
-            "From `scripts/fidelity --stage history_norm_maps` (the history study's code; the finals' name): the "
-            f"medium strategy alone under `{code_norm}` and `{paper_norm}` on the norm's decisions' trials, with its "
+    return [f"#### {heading}\n\n",
+            f"From `scripts/fidelity --stage {stage}` (the history study's code; the finals' name): the medium "
+            f"strategy alone under `{code_norm}` and `{paper_norm}` on the trials of \"{check_heading}\", with its "
             f"reward maps (0.5 m grid) after episodes {episodes} of each run, at root seeds {_seeds_text(seeds)}. "
-            f"Wall time: {_wall_time(_times(history), 'exp2_history_norm_maps')}.{check}\n\n"
+            f"Wall time: {_wall_time(_times(history), f'exp2_{stage}')}.{check}\n\n"
             f"Each map's start side, its open points within {why.NEAR_START_M:g} m of the start, read as median [min, "
             "max] over the seeds of the median over the maps: the share of those points whose best heading (the basis "
             f"heading along which the map {why.MAP_AHEAD_M:g} m on is largest) lies within {why.TOWARD_GOAL_DEG} deg "
             "of the bearing to the goal's centre, and the map's largest value over its value at the start; beside "
-            "them, from \"The norm's decisions\" file (the same trials), the share of the next episode's drives before "
-            f"its first loop trip, after the first, within {why.TOWARD_GOAL_DEG} deg of that bearing.\n\n",
+            f"them, from `{decided_stage}`'s file (the same trials with their decisions), the share of the next "
+            f"episode's drives before its first loop trip, after the first, within {why.TOWARD_GOAL_DEG} deg of that "
+            "bearing.\n\n",
             _table(["norm", "maps", "start side pointing to the goal", "largest over the start's",
                     "next episode's drives toward the goal"], rows), "\n",
-            "The predictions of docs/fidelity-why.md (\"The norm's maps\"), written before the run, over these "
-            f"{n} seeds: (Z78) with either norm the map's best heading toward the goal at most of the start side's "
-            f"points at every one: at {z78}, so (Z78) {_verdict(held[0])}; (Z79) the largest value over the start's "
-            f"higher with the code's norm at every one: at {z79}, so (Z79) {_verdict(held[1])}.\n\n"]
+            verdicts(readings, paper_norm, code_norm), "\n\n"]
+
+
+def norm_maps_test(results):
+    """The norm's maps (the history_norm_maps stage) at root seeds 4-6, with (Z78) and (Z79) (_norm_maps_parts)."""
+    def verdicts(readings, paper_norm, code_norm):
+        seeds, z78, z79, *held = norm_maps_verdict(readings, paper_norm, code_norm)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's maps\"), written before the run, over these "
+                f"{len(seeds)} seeds: (Z78) with either norm the map's best heading toward the goal at most of the "
+                f"start side's points at every one: at {z78}, so (Z78) {_verdict(held[0])}; (Z79) the largest value "
+                f"over the start's higher with the code's norm at every one: at {z79}, so (Z79) {_verdict(held[1])}.")
+    return _norm_maps_parts(results, "history_norm_maps", "history_norm_decisions", "history_norm_policy_more",
+                            "The norm in Experiment 2 at more seeds", "The norm's maps", verdicts)
+
+
+def norm_maps_again_test(results):
+    """The norm's maps at two more seeds (the history_norm_maps_again stage), with (Z82) and (Z83): at both seeds the
+    largest value over the start's higher with the code's norm, and with either norm the start side pointing to the
+    goal at no more than half its points (_norm_maps_parts)."""
+    def verdicts(readings, paper_norm, code_norm):
+        seeds, over_half, higher, _, z82 = norm_maps_verdict(readings, paper_norm, code_norm)
+        at_most_half = sum(all(np.nanmedian([r[0] for r in readings[(v, s)]]) <= 0.5 for v in (paper_norm, code_norm))
+                           for s in seeds)
+        z83 = at_most_half == len(seeds) if seeds else None
+        return ("The predictions of docs/fidelity-why.md (\"The norm's maps at two more seeds\"), written before the "
+                f"run, over these {len(seeds)} seeds: (Z82) the largest value over the start's higher with the code's "
+                f"norm at both: at {higher}, so (Z82) {_verdict(z82)}; (Z83) with either norm the map's best heading "
+                f"toward the goal at no more than half of the start side's points at both: at {at_most_half}, so "
+                f"(Z83) {_verdict(z83)}.")
+    return _norm_maps_parts(results, "history_norm_maps_again", "history_norm_decisions_again",
+                            "history_norm_policy_again", "The norm in Experiment 2 at two more seeds",
+                            "The norm's maps at two more seeds", verdicts)
 
 
 def norm_weakest_verdict(found, paper_norm, code_norm):

@@ -282,7 +282,7 @@ NORM_POLICY_AGAIN_SEEDS = [7, 8]
 NORM_DECISIONS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium", "large"]}, None)}
 # The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps
 # after the episodes before three of the decisions' scored episodes, so each map can be set beside the decisions
-# the next episode starts from (docs/fidelity-why.md).
+# the next episode starts from (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS.
 NORM_MAP_EPISODES = [5, 25, 45]
 NORM_MAPS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium"]},
                                  {"resolution": 0.5, "episodes": NORM_MAP_EPISODES})}
@@ -606,6 +606,10 @@ STAGES = {
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "
                                      "episodes 5, 25 and 45 (the norm's maps)"),
+    "history_norm_maps_again": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_AGAIN_SEEDS, name="final",
+                                     study="history", tracked=False,
+                                     label="full, the norm's maps' run at two more seeds (the norm's maps at two more "
+                                           "seeds)"),
     **overlap_stages("overlap_cut", "the last commit's profile mapped 3 h with the adjacency rule seeing only "
                                     "each step's strongest rates and uncut", "the overlap-cut test"),
     **overlap_stages("overlap_cut_sized", "the overlap-cut test's strongest cut with each scale's adjacency rate "
