@@ -280,6 +280,12 @@ NORM_POLICY_AGAIN_SEEDS = [7, 8]
 # where the paper's lets it drive (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS, for the
 # predictions its reading at the first three seeds gave.
 NORM_DECISIONS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium", "large"]}, None)}
+# The norm's decisions without TD: the code's td_learning flag off (its default unless passed, driver.py:48;
+# default_td_off's source) under both norms, the medium strategy alone with paths and decisions at
+# NORM_POLICY_MORE_SEEDS: whether the norms' decisions differ through TD's working copy (docs/fidelity-why.md).
+NORM_TD_OFF = [{**v, "name": v["name"] + "_td_off", "set": {**v["set"], "params.td_rate": 0}}
+               for v in LOOP_DETECTOR + NORM_TRIALS[:1]]
+NORM_DECISIONS_MEDIUM = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium"]}, None)}
 # The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps
 # after the episodes before three of the decisions' scored episodes, so each map can be set beside the decisions
 # the next episode starts from (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS.
@@ -602,6 +608,11 @@ STAGES = {
                                           name="final", study="history", paths=True, tracked=False, decisions=True,
                                           label="full, the norm's decisions' run at two more seeds (the norm's "
                                                 "decisions at two more seeds)"),
+    "history_norm_decisions_td_off": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_off", seeds=NORM_POLICY_MORE_SEEDS,
+                                           name="final", study="history", paths=True, tracked=False, decisions=True,
+                                           label="full, the medium strategy, the last commit's profile with the "
+                                                 "code's and with the paper's replay norm, TD off, with paths and "
+                                                 "decisions (the norm's decisions without TD)"),
     "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "

@@ -761,6 +761,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
                               "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
                               "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
+                              "history/exp2_history_norm_decisions_td_off.h5",
                               "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
                               "overlap/exp1_overlap_cut_networks.h5",
                               "overlap/exp1_overlap_cut_maps.h5",
@@ -788,6 +789,7 @@ class StudyFiles(unittest.TestCase):
                               "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
                               "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
                               "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
+                              "history/exp2_history_norm_decisions_td_off.h5",
                               "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
                               "overlap/exp1_overlap_cut_networks.h5",
                               "overlap/exp1_overlap_cut_maps.h5",
@@ -815,6 +817,7 @@ class StudyFiles(unittest.TestCase):
                           "`history/exp1_history_world_leads.h5`, `history/exp1_history_medium_cells.h5`, "
                           "`history/exp1_history_medium_cells_networks.h5`, `history/exp1_history_norm_trials.h5`, "
                           "`history/exp2_history_norm_decisions.h5`, `history/exp2_history_norm_decisions_again.h5`, "
+                          "`history/exp2_history_norm_decisions_td_off.h5`, "
                           "`history/exp2_history_norm_maps.h5`, `history/exp2_history_norm_maps_again.h5`, "
                           "`overlap/exp1_overlap_cut_networks.h5`, "
                           "`overlap/exp1_overlap_cut_maps.h5`, "
@@ -827,6 +830,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_lead_trials`, `--stage history_world_leads`, "
                           "`--stage history_medium_cells`, `--stage history_norm_trials`, "
                           "`--stage history_norm_decisions`, `--stage history_norm_decisions_again`, "
+                          "`--stage history_norm_decisions_td_off`, "
                           "`--stage history_norm_maps`, `--stage history_norm_maps_again`, "
                           "`--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, "
