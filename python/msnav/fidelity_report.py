@@ -20,7 +20,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TRIALS,
+                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TD_OFF, NORM_TRIALS,
                      LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
                      PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
@@ -1845,8 +1845,8 @@ def why_sections():
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
-                norm_maps_test, norm_weakest_test, norm_maps_again_test, firing_cells_section, world_leads_test,
-                last_commit_12h_worlds,
+                norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test, firing_cells_section,
+                world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
 
@@ -4862,11 +4862,12 @@ def _decision_kind_rows(found, code_norm, paper_norm, seeds):
     return rows
 
 
-def _approach_rows(approach, code_norm, paper_norm, seeds):
-    """The rows of the norm's decisions' approach table (fidelity_why.loop_approach), per lone scale and norm."""
+def _approach_rows(approach, code_norm, paper_norm, seeds, strategies=None, label=""):
+    """The rows of the norm's decisions' approach table (fidelity_why.loop_approach), per lone scale of `strategies`
+    (the medium and the large by default) and norm (`label` after the norm's name)."""
     rows = []
-    for strategy in (MEDIUM_SCALE, LARGE_SCALE):
-        for name, variant in (("code's", code_norm), ("paper's", paper_norm)):
+    for strategy in strategies or (MEDIUM_SCALE, LARGE_SCALE):
+        for name, variant in ((f"code's{label}", code_norm), (f"paper's{label}", paper_norm)):
             got = [approach[(variant, s, strategy)] for s in seeds]
             rows.append([strategy, name, str(sum(g["episodes"] for g in got)),
                          _spread([100 * g["looped"] / g["episodes"] for g in got]) + "%",
@@ -4971,6 +4972,54 @@ def norm_decisions_again_test(results):
     return _norm_decision_parts(results, "history_norm_decisions_again", "The norm's decisions at two more seeds",
                                 "", "history_norm_policy_again", "The norm in Experiment 2 at two more seeds",
                                 verdicts)
+
+
+def norm_td_off_test(results):
+    """The norm's decisions without TD (the history_norm_decisions_td_off stage): both norms with the code's
+    td_learning flag off (NORM_TD_OFF), the medium strategy alone, where its drives point before its first loop trip
+    (fidelity_why.loop_approach) beside the same with TD at the same seeds (the norm's decisions' file), with (Z84)
+    and (Z85) (norm_approach_verdict)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    path = merged_file(history, "policy_learning", "history_norm_decisions_td_off")
+    if path is None:
+        return []
+    code_off, paper_off = NORM_TD_OFF[0]["name"], NORM_TD_OFF[1]["name"]
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    with load(path) as res:
+        approach = why.loop_approach(res, study.FIRST_SCORED_EPISODE)
+    seeds = sorted({k[1] for k in approach if all((v, k[1], MEDIUM_SCALE) in approach for v in (code_off, paper_off))})
+    if not seeds:
+        return []
+    rows = _approach_rows(approach, code_off, paper_off, seeds, (MEDIUM_SCALE,), ", TD off")
+    with_td = merged_file(history, "policy_learning", "history_norm_decisions")
+    if with_td is not None:
+        with load(with_td) as res:
+            on = why.loop_approach(res, study.FIRST_SCORED_EPISODE)
+        if all((v, s, MEDIUM_SCALE) in on for v in (code_norm, paper_norm) for s in seeds):
+            rows += _approach_rows(on, code_norm, paper_norm, seeds, (MEDIUM_SCALE,), ", TD (\"The norm's decisions\")")
+    nearer, calmer, _, z84, z85, _ = norm_approach_verdict(approach, paper_off, code_off, seeds)
+    n = len(seeds)
+    return ["#### The norm's decisions without TD\n\n",
+            "From `scripts/fidelity --stage history_norm_decisions_td_off` (the history study's code; the finals' "
+            f"name, so their mappings): `{code_off}` and `{paper_off}`, the last commit's profile with the code's and "
+            "with the paper's replay norm and the code's `td_learning` flag off (`params.td_rate` 0), Experiment 2 at "
+            "full size (5 runs of 51 episodes, up to 10 replacements), the medium strategy alone with its paths and "
+            f"every decision, at root seeds {_seeds_text(seeds)}. Wall time: "
+            f"{_wall_time(_times(history), 'exp2_history_norm_decisions_td_off')}.\n\n"
+            "Where the lone medium scale's drives point before each scored episode's first loop trip, as in \"The "
+            "norm's decisions\" (whose rows at the same seeds, with TD, follow), as median [min, max] over the seeds: "
+            "the share of the episodes that trip the loop limit at all; the share whose first drive points "
+            f"{AWAY_DEG} deg or more from the bearing to the goal's centre; the median angle from that bearing of the "
+            "later drives before the first loop trip (deg); and the median turn between consecutive drives before it "
+            "(deg).\n\n",
+            _table(["scale", "norm", "episodes", "trip the loop limit", "first drive away", "later drives off the goal",
+                    "turn between drives"], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The norm's decisions without TD\"), written before the run, "
+            f"over these {n} seeds: (Z84) with TD off the lone medium scale's later drives before its first loop trip "
+            f"nearer the goal (median) with the paper's norm than with the code's at every one: at {nearer}, so (Z84) "
+            f"{_verdict(z84)}; (Z85) its turns between them smaller (median) with the paper's norm at every one: at "
+            f"{calmer}, so (Z85) {_verdict(z85)}.\n\n"]
 
 
 def norm_maps_verdict(readings, paper_norm, code_norm):
