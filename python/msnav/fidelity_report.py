@@ -4877,6 +4877,21 @@ def _approach_rows(approach, code_norm, paper_norm, seeds, strategies=None, labe
     return rows
 
 
+@functools.lru_cache(maxsize=None)
+def _decisions_reading(path, stamp, reader):
+    """fidelity_why.`reader`(its results, FIRST_SCORED_EPISODE) of the decisions file at `path` (a str), kept for the
+    report's run, since the norm's decisions sections read the same files with the same readers; stamp: the file's
+    mtime, so a file made again is read again. Read only: the sections share what it returns."""
+    from . import fidelity_why as why
+    with load(Path(path)) as res:
+        return getattr(why, reader)(res, study.FIRST_SCORED_EPISODE)
+
+
+def _decisions_of(path, reader):
+    """_decisions_reading of the file at `path`."""
+    return _decisions_reading(str(path), os.stat(path).st_mtime_ns, reader)
+
+
 def _norm_decision_parts(results, stage, heading, seeds_note, check_stage, check_heading, verdicts):
     """A norm's decisions section: its heading, where it comes from (the history-study stage `stage`, its trials
     checked against `check_stage`'s, whose section is `check_heading`) and its two tables, then `verdicts(found,
@@ -4887,9 +4902,8 @@ def _norm_decision_parts(results, stage, heading, seeds_note, check_stage, check
     if path is None:
         return []
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    found, approach = _decisions_of(path, "decision_kinds"), _decisions_of(path, "loop_approach")
     with load(path) as res:
-        found = why.decision_kinds(res, study.FIRST_SCORED_EPISODE)
-        approach = why.loop_approach(res, study.FIRST_SCORED_EPISODE)
         threshold = float(why._params(res)[code_norm]["validity_threshold"])
         check = repeat_check(res.trials, history, "policy_learning", check_stage,
                              f"Its {len(res.trials)} trials repeat those of \"{check_heading}\"")
@@ -4979,23 +4993,20 @@ def norm_td_off_test(results):
     td_learning flag off (NORM_TD_OFF), the medium strategy alone, where its drives point before its first loop trip
     (fidelity_why.loop_approach) beside the same with TD at the same seeds (the norm's decisions' file), with (Z84)
     and (Z85) (norm_approach_verdict)."""
-    from . import fidelity_why as why
     history = results / "history"
     path = merged_file(history, "policy_learning", "history_norm_decisions_td_off")
     if path is None:
         return []
     code_off, paper_off = NORM_TD_OFF[0]["name"], NORM_TD_OFF[1]["name"]
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
-    with load(path) as res:
-        approach = why.loop_approach(res, study.FIRST_SCORED_EPISODE)
+    approach = _decisions_of(path, "loop_approach")
     seeds = sorted({k[1] for k in approach if all((v, k[1], MEDIUM_SCALE) in approach for v in (code_off, paper_off))})
     if not seeds:
         return []
     rows = _approach_rows(approach, code_off, paper_off, seeds, (MEDIUM_SCALE,), ", TD off")
     with_td = merged_file(history, "policy_learning", "history_norm_decisions")
     if with_td is not None:
-        with load(with_td) as res:
-            on = why.loop_approach(res, study.FIRST_SCORED_EPISODE)
+        on = _decisions_of(with_td, "loop_approach")
         if all((v, s, MEDIUM_SCALE) in on for v in (code_norm, paper_norm) for s in seeds):
             rows += _approach_rows(on, code_norm, paper_norm, seeds, (MEDIUM_SCALE,), ", TD (\"The norm's decisions\")")
     nearer, calmer, _, z84, z85, _ = norm_approach_verdict(approach, paper_off, code_off, seeds)
@@ -5111,7 +5122,7 @@ def norm_maps_again_test(results):
     largest value over the start's higher with the code's norm, and with either norm the start side pointing to the
     goal at no more than half its points (_norm_maps_parts)."""
     def verdicts(readings, paper_norm, code_norm):
-        seeds, over_half, higher, _, z82 = norm_maps_verdict(readings, paper_norm, code_norm)
+        seeds, _, higher, _, z82 = norm_maps_verdict(readings, paper_norm, code_norm)
         at_most_half = sum(all(np.nanmedian([r[0] for r in readings[(v, s)]]) <= 0.5 for v in (paper_norm, code_norm))
                            for s in seeds)
         z83 = at_most_half == len(seeds) if seeds else None
@@ -5142,7 +5153,6 @@ def norm_weakest_test(results):
     """The weakest preplay at the norm's decisions: how often each lone scale's largest Q value lies at its weakest
     open preplay before its first loop trip (fidelity_why.weakest_leads), in the norm's decisions' files, with (Z80)
     and (Z81)."""
-    from . import fidelity_why as why
     history = results / "history"
     paths = [merged_file(history, "policy_learning", stage)
              for stage in ("history_norm_decisions", "history_norm_decisions_again")]
@@ -5151,8 +5161,7 @@ def norm_weakest_test(results):
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
     found = {}
     for path in paths:
-        with load(path) as res:
-            found.update(why.weakest_leads(res, study.FIRST_SCORED_EPISODE))
+        found.update(_decisions_of(path, "weakest_leads"))
     seeds, z80, z81, *held = norm_weakest_verdict(found, paper_norm, code_norm)
     if not seeds:
         return []

@@ -279,19 +279,23 @@ NORM_POLICY_AGAIN_SEEDS = [7, 8]
 # paths and every decision: whether the code's norm leaves the lone medium scale with no valid heading
 # where the paper's lets it drive (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS, for the
 # predictions its reading at the first three seeds gave.
-NORM_DECISIONS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium", "large"]}, None)}
+def full_policy(strategies, maps=None):
+    """Experiment 2 at FULL size with `strategies` alone and `maps` (None: none), as a Stage's sizes."""
+    return {"policy_learning": ({**FULL["policy_learning"], "strategies": strategies}, maps)}
+
+
+NORM_DECISIONS = full_policy(["medium", "large"])
 # The norm's decisions without TD: the code's td_learning flag off (its default unless passed, driver.py:48;
 # default_td_off's source) under both norms, the medium strategy alone with paths and decisions at
 # NORM_POLICY_MORE_SEEDS: whether the norms' decisions differ through TD's working copy (docs/fidelity-why.md).
 NORM_TD_OFF = [{**v, "name": v["name"] + "_td_off", "set": {**v["set"], "params.td_rate": 0}}
                for v in LOOP_DETECTOR + NORM_TRIALS[:1]]
-NORM_DECISIONS_MEDIUM = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium"]}, None)}
+NORM_DECISIONS_MEDIUM = full_policy(["medium"])
 # The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps
 # after the episodes before three of the decisions' scored episodes, so each map can be set beside the decisions
 # the next episode starts from (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS.
 NORM_MAP_EPISODES = [5, 25, 45]
-NORM_MAPS = {"policy_learning": ({**FULL["policy_learning"], "strategies": ["medium"]},
-                                 {"resolution": 0.5, "episodes": NORM_MAP_EPISODES})}
+NORM_MAPS = full_policy(["medium"], {"resolution": 0.5, "episodes": NORM_MAP_EPISODES})
 # The last commit's 12 h mapping in every world: the curve's longest mapping, every world and
 # strategy, first attempts, at --seeds (docs/fidelity-why.md).
 LAST_COMMIT_12H = [last_commit_mapped(12)]
