@@ -291,6 +291,12 @@ NORM_DECISIONS = full_policy(["medium", "large"])
 NORM_TD_OFF = [{**v, "name": v["name"] + "_td_off", "set": {**v["set"], "params.td_rate": 0}}
                for v in LOOP_DETECTOR + NORM_TRIALS[:1]]
 NORM_DECISIONS_MEDIUM = full_policy(["medium"])
+# ... and with TD's prediction normalised, a(v) (the screen's sourced authors_td_normalized) in place of the
+# profile's raw w . v, under both norms, the same trials: whether the lowering the raw prediction makes at the
+# agent's own cells is what frees the lone medium scale under the paper's norm (docs/fidelity-why.md).
+NORM_TD_NORMALIZED = [{**v, "name": v["name"] + "_td_normalized",
+                       "set": {**v["set"], "params.td_prediction": "normalized"}}
+                      for v in LOOP_DETECTOR + NORM_TRIALS[:1]]
 # The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps
 # after the episodes before three of the decisions' scored episodes, so each map can be set beside the decisions
 # the next episode starts from (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS.
@@ -617,6 +623,13 @@ STAGES = {
                                            label="full, the medium strategy, the last commit's profile with the "
                                                  "code's and with the paper's replay norm, TD off, with paths and "
                                                  "decisions (the norm's decisions without TD)"),
+    "history_norm_decisions_td_normalized": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_normalized",
+                                                  seeds=NORM_POLICY_MORE_SEEDS, name="final", study="history",
+                                                  paths=True, tracked=False, decisions=True,
+                                                  label="full, the medium strategy, the last commit's profile with "
+                                                        "the code's and with the paper's replay norm, TD's "
+                                                        "prediction normalised, with paths and decisions (the "
+                                                        "norm's decisions with TD's prediction normalised)"),
     "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "

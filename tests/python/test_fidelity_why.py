@@ -729,6 +729,16 @@ class StudyFiles(unittest.TestCase):
             self.assertNotIn("exp1_maps", times["remade"])
             self.assertEqual(times["exp1_maps"], 60)
 
+    def test_git_ignores_every_untracked_stage_file(self):
+        """A stage git does not track (stages.untracked_files) writes files of hundreds of MB: a
+        stage added without its .gitignore line would put them in the next commit."""
+        root = Path(__file__).resolve().parents[2]
+        paths = [f"results/fidelity/{name}" for name, _ in stages.untracked_files()]
+        found = subprocess.run(["git", "-C", str(root), "check-ignore", "--no-index", "--stdin"],
+                               input="\n".join(paths), capture_output=True, text=True, check=False)
+        self.assertEqual(sorted(set(paths) - set(found.stdout.split())), [])
+        self.assertIn("results/fidelity/history/exp2_history_norm_decisions_td_normalized.h5", paths)
+
     def test_the_report_names_the_mechanism_files_a_checkout_lacks(self):
         """Git tracks no why or maps file: the report's Why section says which are missing
         and how to make them, instead of dropping its tables without a word."""
@@ -739,90 +749,43 @@ class StudyFiles(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             results = Path(tmp) / "results"
             results.mkdir()
-            self.assertEqual(fidelity_report.missing_mechanism_files(results),
-                             ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
-                              "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
-                              "exp2_near_goal.h5", "exp2_reversals.h5",
-                              "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
-                              "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5",
-                              "history/exp1_history_map_reading.h5", "history/exp1_history_map_reading_networks.h5",
-                              "history/exp1_history_map_reading_more.h5",
-                              "history/exp1_history_map_reading_more_networks.h5",
-                              "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
-                              "history/exp1_history_frozen_paths.h5",
-                              "history/exp1_history_mapping_curve_networks.h5",
-                              "history/exp1_history_adjacency_strength_networks.h5",
-                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
-                              "history/exp1_history_curve_flows_more.h5",
-                              "history/exp1_history_curve_flows_more_networks.h5",
-                              "history/exp1_history_curve_flows_crossings.h5",
-                              "history/exp1_history_curve_flows_crossings_networks.h5",
-                              "history/exp1_history_lead_trials.h5",
-                              "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
-                              "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
-                              "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
-                              "history/exp2_history_norm_decisions_td_off.h5",
-                              "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
-                              "overlap/exp1_overlap_cut_networks.h5",
-                              "overlap/exp1_overlap_cut_maps.h5",
-                              "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
+            # git tracks none of these: the untracked stages' merged files, in the stages' order
+            untracked = ["exp1_why.h5", "exp2_why.h5", "exp1_maps.h5", "exp1_rivals.h5",
+                         "exp1_leads.h5", "exp2_first_turn.h5", "exp2_first_turn_stdp.h5",
+                         "exp2_near_goal.h5", "exp2_reversals.h5",
+                         "decisions/exp2_reversal_decisions.h5", "history/exp1_history_paths.h5",
+                         "history/exp1_history_decisions.h5", "history/exp1_history_decisions_more.h5",
+                         "history/exp1_history_map_reading.h5", "history/exp1_history_map_reading_networks.h5",
+                         "history/exp1_history_map_reading_more.h5",
+                         "history/exp1_history_map_reading_more_networks.h5",
+                         "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
+                         "history/exp1_history_frozen_paths.h5",
+                         "history/exp1_history_mapping_curve_networks.h5",
+                         "history/exp1_history_adjacency_strength_networks.h5",
+                         "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
+                         "history/exp1_history_curve_flows_more.h5",
+                         "history/exp1_history_curve_flows_more_networks.h5",
+                         "history/exp1_history_curve_flows_crossings.h5",
+                         "history/exp1_history_curve_flows_crossings_networks.h5",
+                         "history/exp1_history_lead_trials.h5",
+                         "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
+                         "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
+                         "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
+                         "history/exp2_history_norm_decisions_td_off.h5",
+                         "history/exp2_history_norm_decisions_td_normalized.h5",
+                         "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
+                         "overlap/exp1_overlap_cut_networks.h5",
+                         "overlap/exp1_overlap_cut_maps.h5",
+                         "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"]
+            self.assertEqual(fidelity_report.missing_mechanism_files(results), untracked)
             (results / "exp2_why.h5").touch()
             self.assertEqual(fidelity_report.missing_mechanism_files(results),
-                             ["exp1_why.h5", "exp1_maps.h5", "exp1_rivals.h5", "exp1_leads.h5",
-                              "exp2_first_turn.h5", "exp2_first_turn_stdp.h5", "exp2_near_goal.h5",
-                              "exp2_reversals.h5", "decisions/exp2_reversal_decisions.h5",
-                              "history/exp1_history_paths.h5", "history/exp1_history_decisions.h5",
-                              "history/exp1_history_decisions_more.h5", "history/exp1_history_map_reading.h5",
-                              "history/exp1_history_map_reading_networks.h5",
-                              "history/exp1_history_map_reading_more.h5",
-                              "history/exp1_history_map_reading_more_networks.h5",
-                              "history/exp1_history_last_commit.h5", "history/exp1_history_last_commit_networks.h5",
-                              "history/exp1_history_frozen_paths.h5",
-                              "history/exp1_history_mapping_curve_networks.h5",
-                              "history/exp1_history_adjacency_strength_networks.h5",
-                              "history/exp1_history_curve_flows.h5", "history/exp1_history_curve_flows_networks.h5",
-                              "history/exp1_history_curve_flows_more.h5",
-                              "history/exp1_history_curve_flows_more_networks.h5",
-                              "history/exp1_history_curve_flows_crossings.h5",
-                              "history/exp1_history_curve_flows_crossings_networks.h5",
-                              "history/exp1_history_lead_trials.h5",
-                              "history/exp1_history_world_leads.h5", "history/exp1_history_medium_cells.h5",
-                              "history/exp1_history_medium_cells_networks.h5", "history/exp1_history_norm_trials.h5",
-                              "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
-                              "history/exp2_history_norm_decisions_td_off.h5",
-                              "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
-                              "overlap/exp1_overlap_cut_networks.h5",
-                              "overlap/exp1_overlap_cut_maps.h5",
-                              "overlap/exp1_overlap_cut_sized_networks.h5", "overlap/exp1_overlap_cut_sized_maps.h5"])
+                             [name for name in untracked if name != "exp2_why.h5"])
             (results / "exp2_why.h5").unlink()
             err = io.StringIO()
             with contextlib.redirect_stderr(err):
                 text = "".join(fidelity_report.why_section(Path(tmp), results))
-            self.assertIn("Not here: `exp1_why.h5`, `exp2_why.h5`, `exp1_maps.h5`, `exp1_rivals.h5`, "
-                          "`exp1_leads.h5`, `exp2_first_turn.h5`, `exp2_first_turn_stdp.h5`, "
-                          "`exp2_near_goal.h5`, `exp2_reversals.h5`, `decisions/exp2_reversal_decisions.h5`, "
-                          "`history/exp1_history_paths.h5`, `history/exp1_history_decisions.h5`, "
-                          "`history/exp1_history_decisions_more.h5`, `history/exp1_history_map_reading.h5`, "
-                          "`history/exp1_history_map_reading_networks.h5`, `history/exp1_history_map_reading_more.h5`, "
-                          "`history/exp1_history_map_reading_more_networks.h5`, `history/exp1_history_last_commit.h5`, "
-                          "`history/exp1_history_last_commit_networks.h5`, `history/exp1_history_frozen_paths.h5`, "
-                          "`history/exp1_history_mapping_curve_networks.h5`, "
-                          "`history/exp1_history_adjacency_strength_networks.h5`, "
-                          "`history/exp1_history_curve_flows.h5`, `history/exp1_history_curve_flows_networks.h5`, "
-                          "`history/exp1_history_curve_flows_more.h5`, "
-                          "`history/exp1_history_curve_flows_more_networks.h5`, "
-                          "`history/exp1_history_curve_flows_crossings.h5`, "
-                          "`history/exp1_history_curve_flows_crossings_networks.h5`, "
-                          "`history/exp1_history_lead_trials.h5`, "
-                          "`history/exp1_history_world_leads.h5`, `history/exp1_history_medium_cells.h5`, "
-                          "`history/exp1_history_medium_cells_networks.h5`, `history/exp1_history_norm_trials.h5`, "
-                          "`history/exp2_history_norm_decisions.h5`, `history/exp2_history_norm_decisions_again.h5`, "
-                          "`history/exp2_history_norm_decisions_td_off.h5`, "
-                          "`history/exp2_history_norm_maps.h5`, `history/exp2_history_norm_maps_again.h5`, "
-                          "`overlap/exp1_overlap_cut_networks.h5`, "
-                          "`overlap/exp1_overlap_cut_maps.h5`, "
-                          "`overlap/exp1_overlap_cut_sized_networks.h5`, `overlap/exp1_overlap_cut_sized_maps.h5`.",
-                          text)
+            self.assertIn("Not here: " + ", ".join(f"`{name}`" for name in untracked) + ".", text)
             self.assertIn("--stage first_turn", text)
             self.assertIn("`--stage history_frozen_paths`, `--stage history_mapping_curve`, "
                           "`--stage history_adjacency_strength`, `--stage history_curve_flows`, "
@@ -830,7 +793,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_lead_trials`, `--stage history_world_leads`, "
                           "`--stage history_medium_cells`, `--stage history_norm_trials`, "
                           "`--stage history_norm_decisions`, `--stage history_norm_decisions_again`, "
-                          "`--stage history_norm_decisions_td_off`, "
+                          "`--stage history_norm_decisions_td_off`, `--stage history_norm_decisions_td_normalized`, "
                           "`--stage history_norm_maps`, `--stage history_norm_maps_again`, "
                           "`--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, "
