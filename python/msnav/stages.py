@@ -294,7 +294,7 @@ NORM_DECISIONS_MEDIUM = full_policy(["medium"])
 # ... and with TD's prediction normalised, a(v) (the screen's sourced authors_td_normalized) in place of the
 # profile's raw w . v, under both norms, the same trials: whether the lowering the raw prediction makes at the
 # agent's own cells is what frees the lone medium scale under the paper's norm (docs/fidelity-why.md).
-NORM_TD_NORMALIZED = [{**v, "name": v["name"] + "_td_normalized",
+NORM_TD_NORMALIZED = [{**v, "name": v["name"] + "_td_normed",
                        "set": {**v["set"], "params.td_prediction": "normalized"}}
                       for v in LOOP_DETECTOR + NORM_TRIALS[:1]]
 # The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps

@@ -729,6 +729,17 @@ class StudyFiles(unittest.TestCase):
             self.assertNotIn("exp1_maps", times["remade"])
             self.assertEqual(times["exp1_maps"], 60)
 
+    def test_every_listed_variant_name_is_one_msnav_takes(self):
+        """msnav refuses a variant name over 63 characters (docs/experiments.md, Names), so a
+        list whose suffix makes one fails at its stage's first shard: every variant list of
+        msnav.stages (those the stages name by rule) has names that fit."""
+        lists = [value for value in vars(stages).values()
+                 if isinstance(value, list) and value and all(isinstance(v, dict) and "name" in v for v in value)]
+        names = {v["name"] for variants in lists for v in variants}
+        self.assertIn("authors_with_loop_detector_as_coded_replay_norm_linf_td_normed", names)
+        self.assertGreater(len(lists), 20)
+        self.assertEqual(sorted(n for n in names if not 1 <= len(n) <= 63), [])
+
     def test_git_ignores_every_untracked_stage_file(self):
         """A stage git does not track (stages.untracked_files) writes files of hundreds of MB: a
         stage added without its .gitignore line would put them in the next commit."""
