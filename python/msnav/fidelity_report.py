@@ -20,7 +20,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TD_OFF, NORM_TRIALS,
+                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TD_NORMALIZED, NORM_TD_OFF, NORM_TRIALS,
                      LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
                      PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
@@ -1845,7 +1845,8 @@ def why_sections():
                 replay_norm_test, link_strength_test, norm_lead_test, norm_trials_test, norm_worlds_test,
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
-                norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test, firing_cells_section,
+                norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
+                norm_td_normalized_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4988,49 +4989,104 @@ def norm_decisions_again_test(results):
                                 verdicts)
 
 
+def _norm_td_parts(results, stage, heading, variants, change, label, others, predictions):
+    """A section of the norm's decisions with TD changed (`stage`, run with `variants`: the code's norm's, then the
+    paper's, both with `change`, the text that says how): where the lone medium scale's drives point before its first
+    loop trip (fidelity_why.loop_approach), rows labelled `label`, beside the same seeds' rows of `others` (stage,
+    (code's norm's variant, paper's), label, the text that names them), then predictions(approach, paper's variant,
+    code's variant, seeds), the verdicts' paragraph. Nothing without its file."""
+    history = results / "history"
+    path = merged_file(history, "policy_learning", stage)
+    if path is None:
+        return []
+    code_norm, paper_norm = variants[0]["name"], variants[1]["name"]
+    approach = _decisions_of(path, "loop_approach")
+    seeds = sorted({k[1] for k in approach
+                    if all((v, k[1], MEDIUM_SCALE) in approach for v in (code_norm, paper_norm))})
+    if not seeds:
+        return []
+    rows = _approach_rows(approach, code_norm, paper_norm, seeds, (MEDIUM_SCALE,), label)
+    named = []
+    for other, (code_other, paper_other), other_label, name in others:
+        other_path = merged_file(history, "policy_learning", other)
+        if other_path is None:
+            continue
+        got = _decisions_of(other_path, "loop_approach")
+        if all((v, s, MEDIUM_SCALE) in got for v in (code_other, paper_other) for s in seeds):
+            rows += _approach_rows(got, code_other, paper_other, seeds, (MEDIUM_SCALE,), other_label)
+            named.append(name)
+    return [f"#### {heading}\n\n",
+            f"From `scripts/fidelity --stage {stage}` (the history study's code; the finals' name, so their mappings): "
+            f"`{code_norm}` and `{paper_norm}`, the last commit's profile with the code's and with the paper's replay "
+            f"norm and {change}, Experiment 2 at full size (5 runs of 51 episodes, up to 10 replacements), the medium "
+            f"strategy alone with its paths and every decision, at root seeds {_seeds_text(seeds)}. Wall time: "
+            f"{_wall_time(_times(history), 'exp2_' + stage)}.\n\n"
+            "Where the lone medium scale's drives point before each scored episode's first loop trip, as in \"The "
+            f"norm's decisions\" (whose rows at the same seeds, {' and '.join(named)}, follow), as median [min, max] "
+            "over the seeds: the share of the episodes that trip the loop limit at all; the share whose first drive "
+            f"points {AWAY_DEG} deg or more from the bearing to the goal's centre; the median angle from that bearing "
+            "of the later drives before the first loop trip (deg); and the median turn between consecutive drives "
+            "before it (deg).\n\n",
+            _table(["scale", "norm", "episodes", "trip the loop limit", "first drive away", "later drives off the goal",
+                    "turn between drives"], rows), "\n",
+            predictions(approach, paper_norm, code_norm, seeds), "\n\n"]
+
+
+WITH_TD = ("history_norm_decisions", (LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"]),
+           ", TD (\"The norm's decisions\")", "with TD")
+
+
 def norm_td_off_test(results):
     """The norm's decisions without TD (the history_norm_decisions_td_off stage): both norms with the code's
     td_learning flag off (NORM_TD_OFF), the medium strategy alone, where its drives point before its first loop trip
-    (fidelity_why.loop_approach) beside the same with TD at the same seeds (the norm's decisions' file), with (Z84)
-    and (Z85) (norm_approach_verdict)."""
-    history = results / "history"
-    path = merged_file(history, "policy_learning", "history_norm_decisions_td_off")
-    if path is None:
-        return []
-    code_off, paper_off = NORM_TD_OFF[0]["name"], NORM_TD_OFF[1]["name"]
-    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
-    approach = _decisions_of(path, "loop_approach")
-    seeds = sorted({k[1] for k in approach if all((v, k[1], MEDIUM_SCALE) in approach for v in (code_off, paper_off))})
-    if not seeds:
-        return []
-    rows = _approach_rows(approach, code_off, paper_off, seeds, (MEDIUM_SCALE,), ", TD off")
-    with_td = merged_file(history, "policy_learning", "history_norm_decisions")
-    if with_td is not None:
-        on = _decisions_of(with_td, "loop_approach")
-        if all((v, s, MEDIUM_SCALE) in on for v in (code_norm, paper_norm) for s in seeds):
-            rows += _approach_rows(on, code_norm, paper_norm, seeds, (MEDIUM_SCALE,), ", TD (\"The norm's decisions\")")
-    nearer, calmer, _, z84, z85, _ = norm_approach_verdict(approach, paper_off, code_off, seeds)
+    beside the same with TD at the same seeds (the norm's decisions' file), with (Z84) and (Z85)
+    (norm_approach_verdict)."""
+    def predictions(approach, paper_norm, code_norm, seeds):
+        nearer, calmer, _, z84, z85, _ = norm_approach_verdict(approach, paper_norm, code_norm, seeds)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions without TD\"), written before the "
+                f"run, over these {len(seeds)} seeds: (Z84) with TD off the lone medium scale's later drives before "
+                "its first loop trip nearer the goal (median) with the paper's norm than with the code's at every one: "
+                f"at {nearer}, so (Z84) {_verdict(z84)}; (Z85) its turns between them smaller (median) with the "
+                f"paper's norm at every one: at {calmer}, so (Z85) {_verdict(z85)}.")
+    return _norm_td_parts(results, "history_norm_decisions_td_off", "The norm's decisions without TD", NORM_TD_OFF,
+                          "the code's `td_learning` flag off (`params.td_rate` 0)", ", TD off", [WITH_TD],
+                          predictions)
+
+
+TD_NORMED_LOOPED = 0.95  # (Z86): the paper's norm's lone medium scale trips the loop limit in at least this share
+TD_NORMED_OFF_DEG = 50   # (Z87): ... and its later drives point at least this far from the goal (the median)
+
+
+def norm_td_normalized_verdict(approach, paper_norm, seeds):
+    """(Z86) and (Z87) from fidelity_why.loop_approach's readings at `seeds`: (the seeds where the paper's norm's lone
+    medium scale trips the loop limit in at least TD_NORMED_LOOPED of its episodes, those where its later drives
+    point at least TD_NORMED_OFF_DEG from the goal (the median), (Z86), (Z87)); the verdicts None without a seed."""
+    got = [approach[(paper_norm, s, MEDIUM_SCALE)] for s in seeds]
+    looped = sum(g["looped"] >= TD_NORMED_LOOPED * g["episodes"] for g in got)
+    off = sum(np.median(g["after_off"]) >= TD_NORMED_OFF_DEG for g in got)
     n = len(seeds)
-    return ["#### The norm's decisions without TD\n\n",
-            "From `scripts/fidelity --stage history_norm_decisions_td_off` (the history study's code; the finals' "
-            f"name, so their mappings): `{code_off}` and `{paper_off}`, the last commit's profile with the code's and "
-            "with the paper's replay norm and the code's `td_learning` flag off (`params.td_rate` 0), Experiment 2 at "
-            "full size (5 runs of 51 episodes, up to 10 replacements), the medium strategy alone with its paths and "
-            f"every decision, at root seeds {_seeds_text(seeds)}. Wall time: "
-            f"{_wall_time(_times(history), 'exp2_history_norm_decisions_td_off')}.\n\n"
-            "Where the lone medium scale's drives point before each scored episode's first loop trip, as in \"The "
-            "norm's decisions\" (whose rows at the same seeds, with TD, follow), as median [min, max] over the seeds: "
-            "the share of the episodes that trip the loop limit at all; the share whose first drive points "
-            f"{AWAY_DEG} deg or more from the bearing to the goal's centre; the median angle from that bearing of the "
-            "later drives before the first loop trip (deg); and the median turn between consecutive drives before it "
-            "(deg).\n\n",
-            _table(["scale", "norm", "episodes", "trip the loop limit", "first drive away", "later drives off the goal",
-                    "turn between drives"], rows), "\n",
-            "The predictions of docs/fidelity-why.md (\"The norm's decisions without TD\"), written before the run, "
-            f"over these {n} seeds: (Z84) with TD off the lone medium scale's later drives before its first loop trip "
-            f"nearer the goal (median) with the paper's norm than with the code's at every one: at {nearer}, so (Z84) "
-            f"{_verdict(z84)}; (Z85) its turns between them smaller (median) with the paper's norm at every one: at "
-            f"{calmer}, so (Z85) {_verdict(z85)}.\n\n"]
+    return int(looped), int(off), *((k == n if n else None) for k in (looped, off))
+
+
+def norm_td_normalized_test(results):
+    """The norm's decisions with TD's prediction normalised (the history_norm_decisions_td_normalized stage): both
+    norms with params.td_prediction normalized (NORM_TD_NORMALIZED), the medium strategy alone, where its drives point
+    before its first loop trip beside the same seeds' rows with TD off and with the profile's TD, with (Z86) and
+    (Z87) (norm_td_normalized_verdict)."""
+    def predictions(approach, paper_norm, code_norm, seeds):
+        looped, off, z86, z87 = norm_td_normalized_verdict(approach, paper_norm, seeds)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions with TD's prediction normalised\"), "
+                f"written before the run, over these {len(seeds)} seeds: (Z86) with the prediction normalised and the "
+                f"paper's norm the lone medium scale trips the loop limit in at least {TD_NORMED_LOOPED:.0%} of its "
+                f"scored episodes at every one: at {looped}, so (Z86) {_verdict(z86)}; (Z87) its later drives before "
+                f"its first loop trip at least {TD_NORMED_OFF_DEG} deg from the goal (median) at every one: at {off}, "
+                f"so (Z87) {_verdict(z87)}.")
+    td_off = ("history_norm_decisions_td_off", tuple(v["name"] for v in NORM_TD_OFF), ", TD off",
+              "with TD off (\"The norm's decisions without TD\")")
+    return _norm_td_parts(results, "history_norm_decisions_td_normalized",
+                          "The norm's decisions with TD's prediction normalised", NORM_TD_NORMALIZED,
+                          "TD's prediction normalised (`params.td_prediction` normalized, the screen's "
+                          "`authors_td_normalized`)", ", TD normalised", [td_off, WITH_TD], predictions)
 
 
 def norm_maps_verdict(readings, paper_norm, code_norm):

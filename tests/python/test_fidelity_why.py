@@ -2894,6 +2894,19 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", [7]), (1, 1, 1, True, True, True))
         self.assertEqual(fr.norm_approach_verdict(approach, "p", "c", []), (0, 0, 0, None, None, None))
 
+    def test_the_td_normalised_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def got(episodes, looped, after_off):
+            return {"episodes": episodes, "looped": looped, "after_off": after_off}
+        approach = {("p", 4, "medium"): got(100, 95, [40, 60, 70]),   # 95% trip (at the bar), median 60 deg
+                    ("p", 5, "medium"): got(100, 94, [20, 30, 80]),   # 94% trip, median 30 deg: neither
+                    ("p", 6, "medium"): got(40, 40, [49, 50, 51]),    # all trip, median 50 deg (at the bar)
+                    ("c", 5, "medium"): got(100, 100, [90])}          # the code's norm's rows count for nothing
+        self.assertEqual(fr.norm_td_normalized_verdict(approach, "p", [4, 5, 6]), (2, 2, False, False))
+        self.assertEqual(fr.norm_td_normalized_verdict(approach, "p", [4, 6]), (2, 2, True, True))
+        self.assertEqual(fr.norm_td_normalized_verdict(approach, "p", []), (0, 0, None, None))
+
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
