@@ -630,6 +630,12 @@ STAGES = {
                                                         "the code's and with the paper's replay norm, TD's "
                                                         "prediction normalised, with paths and decisions (the "
                                                         "norm's decisions with TD's prediction normalised)"),
+    "history_norm_decisions_td_normalized_again": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_normalized",
+                                                        seeds=NORM_POLICY_AGAIN_SEEDS, name="final",
+                                                        study="history", paths=True, tracked=False,
+                                                        decisions=True,
+                                                        label="full, the norm's decisions with TD's prediction "
+                                                              "normalised at two more seeds"),
     "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "

@@ -784,6 +784,7 @@ class StudyFiles(unittest.TestCase):
                          "history/exp2_history_norm_decisions.h5", "history/exp2_history_norm_decisions_again.h5",
                          "history/exp2_history_norm_decisions_td_off.h5",
                          "history/exp2_history_norm_decisions_td_normalized.h5",
+                         "history/exp2_history_norm_decisions_td_normalized_again.h5",
                          "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
                          "overlap/exp1_overlap_cut_networks.h5",
                          "overlap/exp1_overlap_cut_maps.h5",
@@ -805,6 +806,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_medium_cells`, `--stage history_norm_trials`, "
                           "`--stage history_norm_decisions`, `--stage history_norm_decisions_again`, "
                           "`--stage history_norm_decisions_td_off`, `--stage history_norm_decisions_td_normalized`, "
+                          "`--stage history_norm_decisions_td_normalized_again`, "
                           "`--stage history_norm_maps`, `--stage history_norm_maps_again`, "
                           "`--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, "
