@@ -1846,7 +1846,7 @@ def why_sections():
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
-                norm_td_normalized_test, firing_cells_section,
+                norm_td_normalized_test, norm_td_normalized_again_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -5087,6 +5087,42 @@ def norm_td_normalized_test(results):
                           "The norm's decisions with TD's prediction normalised", NORM_TD_NORMALIZED,
                           "TD's prediction normalised (`params.td_prediction` normalized, the screen's "
                           "`authors_td_normalized`)", ", TD normalised", [td_off, WITH_TD], predictions)
+
+
+TD_NORMED_TURN_DEG = 130  # (Z88): the paper's norm's lone medium scale turns at least this between drives (median)
+TD_NORMED_LOOPED_AGAIN = 0.90  # (Z89): ... and trips the loop limit in at least this share of its episodes
+
+
+def norm_td_normalized_again_verdict(approach, paper_norm, seeds):
+    """(Z88) and (Z89) from fidelity_why.loop_approach's readings at `seeds`: (the seeds where the paper's norm's lone
+    medium scale turns at least TD_NORMED_TURN_DEG between drives before its first loop trip (the median), those where
+    it trips the loop limit in at least TD_NORMED_LOOPED_AGAIN of its episodes, (Z88), (Z89)); the verdicts None
+    without a seed."""
+    got = [approach[(paper_norm, s, MEDIUM_SCALE)] for s in seeds]
+    turned = sum(np.median(g["turns"]) >= TD_NORMED_TURN_DEG for g in got)
+    looped = sum(g["looped"] >= TD_NORMED_LOOPED_AGAIN * g["episodes"] for g in got)
+    n = len(seeds)
+    return int(turned), int(looped), *((k == n if n else None) for k in (turned, looped))
+
+
+def norm_td_normalized_again_test(results):
+    """The norm's decisions with TD's prediction normalised at two more seeds (the
+    history_norm_decisions_td_normalized_again stage): the same at root seeds 7 and 8, beside the same seeds' rows
+    with the profile's TD (the norm's decisions at two more seeds' file), with (Z88) and (Z89)."""
+    def predictions(approach, paper_norm, code_norm, seeds):
+        turned, looped, z88, z89 = norm_td_normalized_again_verdict(approach, paper_norm, seeds)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions with TD's prediction normalised at "
+                f"two more seeds\"), written before the run, over these {len(seeds)} seeds: (Z88) with the prediction "
+                "normalised and the paper's norm the lone medium scale's turns between drives before its first loop "
+                f"trip at least {TD_NORMED_TURN_DEG} deg (median) at both: at {turned}, so (Z88) {_verdict(z88)}; "
+                f"(Z89) it trips the loop limit in at least {TD_NORMED_LOOPED_AGAIN:.0%} of its scored episodes at "
+                f"both: at {looped}, so (Z89) {_verdict(z89)}.")
+    with_td = ("history_norm_decisions_again", WITH_TD[1], ", TD (\"The norm's decisions at two more seeds\")",
+               "with TD")
+    return _norm_td_parts(results, "history_norm_decisions_td_normalized_again",
+                          "The norm's decisions with TD's prediction normalised at two more seeds", NORM_TD_NORMALIZED,
+                          "TD's prediction normalised (`params.td_prediction` normalized, the screen's "
+                          "`authors_td_normalized`)", ", TD normalised", [with_td], predictions)
 
 
 def norm_maps_verdict(readings, paper_norm, code_norm):

@@ -2909,6 +2909,18 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_td_normalized_verdict(approach, "p", [4, 6]), (2, 2, True, True))
         self.assertEqual(fr.norm_td_normalized_verdict(approach, "p", []), (0, 0, None, None))
 
+    def test_the_td_normalised_again_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def got(episodes, looped, turns):
+            return {"episodes": episodes, "looped": looped, "turns": turns}
+        approach = {("p", 7, "medium"): got(100, 90, [120, 130, 140]),  # turns 130 (at the bar), 90% trip (at it)
+                    ("p", 8, "medium"): got(100, 95, [90, 129, 160]),   # turns 129: under; 95% trip
+                    ("c", 8, "medium"): got(100, 10, [170])}            # the code's norm's rows count for nothing
+        self.assertEqual(fr.norm_td_normalized_again_verdict(approach, "p", [7, 8]), (1, 2, False, True))
+        self.assertEqual(fr.norm_td_normalized_again_verdict(approach, "p", [7]), (1, 1, True, True))
+        self.assertEqual(fr.norm_td_normalized_again_verdict(approach, "p", []), (0, 0, None, None))
+
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
