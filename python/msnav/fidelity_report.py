@@ -20,7 +20,7 @@ from .report import table
 from .results import load
 from .stages import (ADJACENCY_STRENGTH, HISTORY, HISTORY_FROZEN, HISTORY_MAPPED_4H, HISTORY_MAPPED_6H, HISTORY_MASK,
                      LAST_COMMIT_12H, LAST_COMMIT_CURVE, LAST_COMMIT_MAPPINGS, LOOP_DETECTOR, LOOP_EXPLORING_ABOVE,
-                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TD_NORMALIZED, NORM_TD_OFF, NORM_TRIALS,
+                     MEDIUM_CELLS, NORM_MAP_EPISODES, NORM_TD_NORMALIZED, NORM_TD_OFF, NORM_TD_RATES, NORM_TRIALS,
                      LOOP_HELD_CLAIMS, OVERLAP_CUT, OVERLAP_CUT_SHARES, OVERLAP_CUT_SIZED, OVERLAP_SIZE_FACTORS,
                      PHASE_LENGTHS, SHORT, STAGES,
                      last_commit_mapped, untracked_files)
@@ -1846,7 +1846,8 @@ def why_sections():
                 norm_worlds_more_test, norm_screen_test, norm_policy_test, norm_policy_more_test,
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
-                norm_td_normalized_test, norm_td_normalized_again_test, firing_cells_section,
+                norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
+                firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4865,10 +4866,12 @@ def _decision_kind_rows(found, code_norm, paper_norm, seeds):
 
 def _approach_rows(approach, code_norm, paper_norm, seeds, strategies=None, label=""):
     """The rows of the norm's decisions' approach table (fidelity_why.loop_approach), per lone scale of `strategies`
-    (the medium and the large by default) and norm (`label` after the norm's name)."""
+    (the medium and the large by default) and norm (`label` after the norm's name, or a pair: the code's norm's
+    label, the paper's)."""
     rows = []
+    code_label, paper_label = (label, label) if isinstance(label, str) else label
     for strategy in strategies or (MEDIUM_SCALE, LARGE_SCALE):
-        for name, variant in ((f"code's{label}", code_norm), (f"paper's{label}", paper_norm)):
+        for name, variant in ((f"code's{code_label}", code_norm), (f"paper's{paper_label}", paper_norm)):
             got = [approach[(variant, s, strategy)] for s in seeds]
             rows.append([strategy, name, str(sum(g["episodes"] for g in got)),
                          _spread([100 * g["looped"] / g["episodes"] for g in got]) + "%",
@@ -5123,6 +5126,51 @@ def norm_td_normalized_again_test(results):
                           "The norm's decisions with TD's prediction normalised at two more seeds", NORM_TD_NORMALIZED,
                           "TD's prediction normalised (`params.td_prediction` normalized, the screen's "
                           "`authors_td_normalized`)", ", TD normalised", [with_td], predictions)
+
+
+TD_RATES_TURN_DEG = 130  # (Z90)/(Z92): the turn between drives (median) the TD-rate probe's predictions bar at
+
+
+def norm_td_rates_verdict(approach, with_td, paper_rate, code_rate, paper_norm, code_norm, seeds):
+    """(Z90)-(Z92) from fidelity_why.loop_approach's readings at `seeds` of the TD-rate probe (`approach`, the code's
+    norm's variant code_rate, the paper's paper_rate) and of the profile's rate (`with_td`, code_norm and paper_norm):
+    (the seeds where the code's norm's lone medium scale turns less than TD_RATES_TURN_DEG between drives (the median)
+    at four times the rate, those where it trips the loop limit in a smaller share of its episodes than at the
+    profile's rate, those where the paper's turns at least TD_RATES_TURN_DEG at a quarter of it, (Z90), (Z91), (Z92));
+    the verdicts None without a seed."""
+    def trips(got):
+        return got["looped"] / got["episodes"]
+    calmer = sum(np.median(approach[(code_rate, s, MEDIUM_SCALE)]["turns"]) < TD_RATES_TURN_DEG for s in seeds)
+    fewer = sum(trips(approach[(code_rate, s, MEDIUM_SCALE)]) < trips(with_td[(code_norm, s, MEDIUM_SCALE)])
+                for s in seeds)
+    back = sum(np.median(approach[(paper_rate, s, MEDIUM_SCALE)]["turns"]) >= TD_RATES_TURN_DEG for s in seeds)
+    n = len(seeds)
+    return (int(calmer), int(fewer), int(back), *((k == n if n else None) for k in (calmer, fewer, back)))
+
+
+def norm_td_rates_test(results):
+    """The TD-rate probe (the history_norm_decisions_td_rates stage, no source): the code's norm at four times TD's
+    rate and the paper's at a quarter (NORM_TD_RATES), the medium strategy alone, where its drives point before its
+    first loop trip beside the same seeds' rows at the profile's rate, with (Z90)-(Z92) (norm_td_rates_verdict)."""
+    with_td_path = merged_file(results / "history", "policy_learning", WITH_TD[0])
+
+    def predictions(approach, paper_rate, code_rate, seeds):
+        if with_td_path is None:
+            return "The predictions need the norm's decisions' file, which is not here."
+        with_td = _decisions_of(with_td_path, "loop_approach")
+        calmer, fewer, back, z90, z91, z92 = norm_td_rates_verdict(approach, with_td, paper_rate, code_rate,
+                                                                   WITH_TD[1][1], WITH_TD[1][0], seeds)
+        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions at other TD rates\"), written before "
+                f"the run, over these {len(seeds)} seeds: (Z90) with the code's norm at four times TD's rate the lone "
+                f"medium scale's turns between drives before its first loop trip under {TD_RATES_TURN_DEG} deg "
+                f"(median) at every one: at {calmer}, so (Z90) {_verdict(z90)}; (Z91) it trips the loop limit in a "
+                f"smaller share of its scored episodes than at the profile's rate at every one: at {fewer}, so (Z91) "
+                f"{_verdict(z91)}; (Z92) with the paper's norm at a quarter of the rate its turns at least "
+                f"{TD_RATES_TURN_DEG} deg (median) at every one: at {back}, so (Z92) {_verdict(z92)}.")
+    return _norm_td_parts(results, "history_norm_decisions_td_rates", "The norm's decisions at other TD rates",
+                          NORM_TD_RATES, "TD's rate changed, the code's norm's to four times the profile's 0.1 "
+                          "(`params.td_rate` 0.4) and the paper's to a quarter of it (0.025), a probe with no source",
+                          (", TD at 4x", ", TD at 1/4"), [WITH_TD], predictions)
 
 
 def norm_maps_verdict(readings, paper_norm, code_norm):

@@ -297,6 +297,13 @@ NORM_DECISIONS_MEDIUM = full_policy(["medium"])
 NORM_TD_NORMALIZED = [{**v, "name": v["name"] + "_td_normed",
                        "set": {**v["set"], "params.td_prediction": "normalized"}}
                       for v in LOOP_DETECTOR + NORM_TRIALS[:1]]
+# The TD-rate probe (no source, not a variant for the claims): the code's norm at four times TD's rate and the
+# paper's at a quarter, the same trials: whether the lowering's size against the map's slope decides
+# (docs/fidelity-why.md).
+NORM_TD_RATES = [{**LOOP_DETECTOR[0], "name": LOOP_DETECTOR[0]["name"] + "_td_x4",
+                  "set": {**LOOP_DETECTOR[0]["set"], "params.td_rate": 0.4}},
+                 {**NORM_TRIALS[0], "name": NORM_TRIALS[0]["name"] + "_td_x0_25",
+                  "set": {**NORM_TRIALS[0]["set"], "params.td_rate": 0.025}}]
 # The norm's maps: the medium strategy alone on the same trials at NORM_POLICY_MORE_SEEDS, both norms, with the maps
 # after the episodes before three of the decisions' scored episodes, so each map can be set beside the decisions
 # the next episode starts from (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS.
@@ -636,6 +643,12 @@ STAGES = {
                                                         decisions=True,
                                                         label="full, the norm's decisions with TD's prediction "
                                                               "normalised at two more seeds"),
+    "history_norm_decisions_td_rates": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_rates", seeds=NORM_POLICY_MORE_SEEDS,
+                                             name="final", study="history", paths=True, tracked=False,
+                                             decisions=True,
+                                             label="full, the medium strategy, the last commit's profile with the "
+                                                   "code's replay norm at four times TD's rate and with the paper's "
+                                                   "at a quarter, with paths and decisions (the TD-rate probe)"),
     "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "

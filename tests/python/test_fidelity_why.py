@@ -785,6 +785,7 @@ class StudyFiles(unittest.TestCase):
                          "history/exp2_history_norm_decisions_td_off.h5",
                          "history/exp2_history_norm_decisions_td_normalized.h5",
                          "history/exp2_history_norm_decisions_td_normalized_again.h5",
+                         "history/exp2_history_norm_decisions_td_rates.h5",
                          "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
                          "overlap/exp1_overlap_cut_networks.h5",
                          "overlap/exp1_overlap_cut_maps.h5",
@@ -807,6 +808,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_norm_decisions`, `--stage history_norm_decisions_again`, "
                           "`--stage history_norm_decisions_td_off`, `--stage history_norm_decisions_td_normalized`, "
                           "`--stage history_norm_decisions_td_normalized_again`, "
+                          "`--stage history_norm_decisions_td_rates`, "
                           "`--stage history_norm_maps`, `--stage history_norm_maps_again`, "
                           "`--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, "
@@ -2920,6 +2922,23 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_td_normalized_again_verdict(approach, "p", [7, 8]), (1, 2, False, True))
         self.assertEqual(fr.norm_td_normalized_again_verdict(approach, "p", [7]), (1, 1, True, True))
         self.assertEqual(fr.norm_td_normalized_again_verdict(approach, "p", []), (0, 0, None, None))
+
+    def test_the_td_rates_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def got(episodes, looped, turns):
+            return {"episodes": episodes, "looped": looped, "turns": turns}
+        probe = {("c4", 4, "medium"): got(100, 90, [100, 120, 170]),   # turns 120 < 130; 90% < 97%
+                 ("p4", 4, "medium"): got(100, 80, [130, 130, 20]),    # turns 130 (at the bar)
+                 ("c4", 5, "medium"): got(50, 49, [129.9]),            # turns under the bar; 98% = 98%: not fewer
+                 ("p4", 5, "medium"): got(100, 80, [90, 100])}         # turns 95: under
+        with_td = {("c", 4, "medium"): got(100, 97, [140]), ("c", 5, "medium"): got(100, 98, [140])}
+        self.assertEqual(fr.norm_td_rates_verdict(probe, with_td, "p4", "c4", "p", "c", [4, 5]),
+                         (2, 1, 1, True, False, False))
+        self.assertEqual(fr.norm_td_rates_verdict(probe, with_td, "p4", "c4", "p", "c", [4]),
+                         (1, 1, 1, True, True, True))
+        self.assertEqual(fr.norm_td_rates_verdict(probe, with_td, "p4", "c4", "p", "c", []),
+                         (0, 0, 0, None, None, None))
 
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
