@@ -1847,7 +1847,7 @@ def why_sections():
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
-                firing_cells_section,
+                norm_td_normalized_large_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4992,12 +4992,14 @@ def norm_decisions_again_test(results):
                                 verdicts)
 
 
-def _norm_td_parts(results, stage, heading, variants, change, label, others, predictions):
+def _norm_td_parts(results, stage, heading, variants, change, label, others, predictions, scale=None):
     """A section of the norm's decisions with TD changed (`stage`, run with `variants`: the code's norm's, then the
-    paper's, both with `change`, the text that says how): where the lone medium scale's drives point before its first
-    loop trip (fidelity_why.loop_approach), rows labelled `label`, beside the same seeds' rows of `others` (stage,
-    (code's norm's variant, paper's), label, the text that names them), then predictions(approach, paper's variant,
-    code's variant, seeds), the verdicts' paragraph. Nothing without its file."""
+    paper's, both with `change`, the text that says how): where the lone `scale`'s (the medium by default) drives
+    point before its first loop trip (fidelity_why.loop_approach), rows labelled `label`, beside the same seeds' rows
+    of `others` (stage, (code's norm's variant, paper's), label, the text that names them), then
+    predictions(approach, paper's variant, code's variant, seeds), the verdicts' paragraph. Nothing without its
+    file."""
+    scale = scale or MEDIUM_SCALE
     history = results / "history"
     path = merged_file(history, "policy_learning", stage)
     if path is None:
@@ -5005,26 +5007,26 @@ def _norm_td_parts(results, stage, heading, variants, change, label, others, pre
     code_norm, paper_norm = variants[0]["name"], variants[1]["name"]
     approach = _decisions_of(path, "loop_approach")
     seeds = sorted({k[1] for k in approach
-                    if all((v, k[1], MEDIUM_SCALE) in approach for v in (code_norm, paper_norm))})
+                    if all((v, k[1], scale) in approach for v in (code_norm, paper_norm))})
     if not seeds:
         return []
-    rows = _approach_rows(approach, code_norm, paper_norm, seeds, (MEDIUM_SCALE,), label)
+    rows = _approach_rows(approach, code_norm, paper_norm, seeds, (scale,), label)
     named = []
     for other, (code_other, paper_other), other_label, name in others:
         other_path = merged_file(history, "policy_learning", other)
         if other_path is None:
             continue
         got = _decisions_of(other_path, "loop_approach")
-        if all((v, s, MEDIUM_SCALE) in got for v in (code_other, paper_other) for s in seeds):
-            rows += _approach_rows(got, code_other, paper_other, seeds, (MEDIUM_SCALE,), other_label)
+        if all((v, s, scale) in got for v in (code_other, paper_other) for s in seeds):
+            rows += _approach_rows(got, code_other, paper_other, seeds, (scale,), other_label)
             named.append(name)
     return [f"#### {heading}\n\n",
             f"From `scripts/fidelity --stage {stage}` (the history study's code; the finals' name, so their mappings): "
             f"`{code_norm}` and `{paper_norm}`, the last commit's profile with the code's and with the paper's replay "
-            f"norm and {change}, Experiment 2 at full size (5 runs of 51 episodes, up to 10 replacements), the medium "
+            f"norm and {change}, Experiment 2 at full size (5 runs of 51 episodes, up to 10 replacements), the {scale} "
             f"strategy alone with its paths and every decision, at root seeds {_seeds_text(seeds)}. Wall time: "
             f"{_wall_time(_times(history), 'exp2_' + stage)}.\n\n"
-            "Where the lone medium scale's drives point before each scored episode's first loop trip, as in \"The "
+            f"Where the lone {scale} scale's drives point before each scored episode's first loop trip, as in \"The "
             f"norm's decisions\" (whose rows at the same seeds, {' and '.join(named)}, follow), as median [min, max] "
             "over the seeds: the share of the episodes that trip the loop limit at all; the share whose first drive "
             f"points {AWAY_DEG} deg or more from the bearing to the goal's centre; the median angle from that bearing "
@@ -5171,6 +5173,48 @@ def norm_td_rates_test(results):
                           NORM_TD_RATES, "TD's rate changed, the code's norm's to four times the profile's 0.1 "
                           "(`params.td_rate` 0.4) and the paper's to a quarter of it (0.025), a probe with no source",
                           (", TD at 4x", ", TD at 1/4"), [WITH_TD], predictions)
+
+
+def norm_td_normalized_large_verdict(approach, with_td, seeds):
+    """(Z93) and (Z94) from fidelity_why.loop_approach's readings at `seeds` of the large test (`approach`, both
+    norms with TD's prediction normalised, NORM_TD_NORMALIZED) and of the profile's TD (`with_td`, the norm's
+    decisions', WITH_TD): (the seeds where the lone large scale trips the loop limit in a smaller share of its
+    episodes with the normalised prediction than with the raw one under both norms, those where it turns less between
+    drives (the median) under both, (Z93), (Z94)); the verdicts None without a seed."""
+    pairs = list(zip((v["name"] for v in NORM_TD_NORMALIZED), WITH_TD[1]))
+
+    def trips(got):
+        return got["looped"] / got["episodes"]
+    fewer = sum(all(trips(approach[(normed, s, LARGE_SCALE)]) < trips(with_td[(raw, s, LARGE_SCALE)])
+                    for normed, raw in pairs) for s in seeds)
+    calmer = sum(all(np.median(approach[(normed, s, LARGE_SCALE)]["turns"])
+                     < np.median(with_td[(raw, s, LARGE_SCALE)]["turns"]) for normed, raw in pairs) for s in seeds)
+    n = len(seeds)
+    return int(fewer), int(calmer), *((k == n if n else None) for k in (fewer, calmer))
+
+
+def norm_td_normalized_large_test(results):
+    """The large scale with TD's prediction normalised (the history_norm_decisions_td_normalized_large stage): both
+    norms with params.td_prediction normalized, the large strategy alone, where its drives point before its first
+    loop trip beside the same seeds' large rows with the profile's TD, with (Z93) and (Z94)
+    (norm_td_normalized_large_verdict)."""
+    with_td_path = merged_file(results / "history", "policy_learning", WITH_TD[0])
+
+    def predictions(approach, paper_norm, code_norm, seeds):
+        if with_td_path is None:
+            return "The predictions need the norm's decisions' file, which is not here."
+        fewer, calmer, z93, z94 = norm_td_normalized_large_verdict(
+            approach, _decisions_of(with_td_path, "loop_approach"), seeds)
+        return ("The predictions of docs/fidelity-why.md (\"The large scale with TD's prediction normalised\"), "
+                f"written before the run, over these {len(seeds)} seeds: (Z93) with the prediction normalised the lone "
+                "large scale trips the loop limit in a smaller share of its scored episodes than with the profile's "
+                f"raw one, with either norm, at every one: at {fewer}, so (Z93) {_verdict(z93)}; (Z94) its turns between "
+                "drives before its first loop trip smaller (median) than with the raw prediction, with either norm, at "
+                f"every one: at {calmer}, so (Z94) {_verdict(z94)}.")
+    return _norm_td_parts(results, "history_norm_decisions_td_normalized_large",
+                          "The large scale with TD's prediction normalised", NORM_TD_NORMALIZED,
+                          "TD's prediction normalised (`params.td_prediction` normalized, the screen's "
+                          "`authors_td_normalized`)", ", TD normalised", [WITH_TD], predictions, scale=LARGE_SCALE)
 
 
 def norm_maps_verdict(readings, paper_norm, code_norm):

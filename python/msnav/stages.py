@@ -643,6 +643,14 @@ STAGES = {
                                                         decisions=True,
                                                         label="full, the norm's decisions with TD's prediction "
                                                               "normalised at two more seeds"),
+    "history_norm_decisions_td_normalized_large": Stage(full_policy(["large"]), 10, "norm_td_normalized",
+                                                        seeds=NORM_POLICY_MORE_SEEDS, name="final",
+                                                        study="history", paths=True, tracked=False,
+                                                        decisions=True,
+                                                        label="full, the large strategy, the last commit's profile "
+                                                              "with the code's and with the paper's replay norm, "
+                                                              "TD's prediction normalised, with paths and decisions "
+                                                              "(the large scale with TD's prediction normalised)"),
     "history_norm_decisions_td_rates": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_rates", seeds=NORM_POLICY_MORE_SEEDS,
                                              name="final", study="history", paths=True, tracked=False,
                                              decisions=True,

@@ -785,6 +785,7 @@ class StudyFiles(unittest.TestCase):
                          "history/exp2_history_norm_decisions_td_off.h5",
                          "history/exp2_history_norm_decisions_td_normalized.h5",
                          "history/exp2_history_norm_decisions_td_normalized_again.h5",
+                         "history/exp2_history_norm_decisions_td_normalized_large.h5",
                          "history/exp2_history_norm_decisions_td_rates.h5",
                          "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
                          "overlap/exp1_overlap_cut_networks.h5",
@@ -808,6 +809,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_norm_decisions`, `--stage history_norm_decisions_again`, "
                           "`--stage history_norm_decisions_td_off`, `--stage history_norm_decisions_td_normalized`, "
                           "`--stage history_norm_decisions_td_normalized_again`, "
+                          "`--stage history_norm_decisions_td_normalized_large`, "
                           "`--stage history_norm_decisions_td_rates`, "
                           "`--stage history_norm_maps`, `--stage history_norm_maps_again`, "
                           "`--stage overlap_cut`, "
@@ -2939,6 +2941,23 @@ class StaticFlow(unittest.TestCase):
                          (1, 1, 1, True, True, True))
         self.assertEqual(fr.norm_td_rates_verdict(probe, with_td, "p4", "c4", "p", "c", []),
                          (0, 0, 0, None, None, None))
+
+    def test_the_td_normalised_large_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        from msnav.stages import NORM_TD_NORMALIZED
+        (code_normed, paper_normed), (code, paper) = (v["name"] for v in NORM_TD_NORMALIZED), fr.WITH_TD[1]
+
+        def got(episodes, looped, turns):
+            return {"episodes": episodes, "looped": looped, "turns": turns}
+        with_td = {(code, 4, "large"): got(100, 96, [130]), (paper, 4, "large"): got(100, 92, [130]),
+                   (code, 5, "large"): got(100, 96, [130]), (paper, 5, "large"): got(100, 92, [130])}
+        probe = {(code_normed, 4, "large"): got(50, 47, [100, 120]),     # 94% < 96%, turns 110 < 130
+                 (paper_normed, 4, "large"): got(100, 91, [129]),        # 91% < 92%, 129 < 130
+                 (code_normed, 5, "large"): got(100, 90, [90]),          # fewer and calmer
+                 (paper_normed, 5, "large"): got(100, 92, [130, 130])}   # as many (92%), turns as much: neither
+        self.assertEqual(fr.norm_td_normalized_large_verdict(probe, with_td, [4, 5]), (1, 1, False, False))
+        self.assertEqual(fr.norm_td_normalized_large_verdict(probe, with_td, [4]), (1, 1, True, True))
+        self.assertEqual(fr.norm_td_normalized_large_verdict(probe, with_td, []), (0, 0, None, None))
 
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
