@@ -5209,8 +5209,8 @@ def norm_td_normalized_large_test(results):
                 f"written before the run, over these {len(seeds)} seeds: (Z93) with the prediction normalised the lone "
                 "large scale trips the loop limit in a smaller share of its scored episodes than with the profile's "
                 f"raw one, with either norm, at every one: at {fewer}, so (Z93) {_verdict(z93)}; (Z94) its turns "
-                "between drives before its first loop trip smaller (median) than with the raw prediction, with either norm, at "
-                f"every one: at {calmer}, so (Z94) {_verdict(z94)}.")
+                "between drives before its first loop trip smaller (median) than with the raw prediction, with either "
+                f"norm, at every one: at {calmer}, so (Z94) {_verdict(z94)}.")
     return _norm_td_parts(results, "history_norm_decisions_td_normalized_large",
                           "The large scale with TD's prediction normalised", NORM_TD_NORMALIZED,
                           "TD's prediction normalised (`params.td_prediction` normalized, the screen's "
