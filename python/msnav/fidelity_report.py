@@ -1847,7 +1847,7 @@ def why_sections():
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
-                norm_td_normalized_large_test, firing_cells_section,
+                norm_td_rates_again_test, norm_td_normalized_large_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -5150,29 +5150,48 @@ def norm_td_rates_verdict(approach, with_td, paper_rate, code_rate, paper_norm, 
     return (int(calmer), int(fewer), int(back), *((k == n if n else None) for k in (calmer, fewer, back)))
 
 
+def _norm_td_rates_parts(results, stage, heading, with_td, labels):
+    """A section of the TD-rate probe (`stage`, run with NORM_TD_RATES) beside the same seeds' rows at the profile's
+    rate (`with_td`: WITH_TD's shape), with `labels` ((Z) labels of norm_td_rates_verdict's three predictions)."""
+    with_td_path = merged_file(results / "history", "policy_learning", with_td[0])
+
+    def predictions(approach, paper_rate, code_rate, seeds):
+        if with_td_path is None:
+            return "The predictions need the profile's rate's decisions file, which is not here."
+        profile = _decisions_of(with_td_path, "loop_approach")
+        *counts, z90, z91, z92 = norm_td_rates_verdict(approach, profile, paper_rate, code_rate, with_td[1][1],
+                                                       with_td[1][0], seeds)
+        calmer, fewer, back = counts
+        first, second, third = labels
+        return (f"The predictions of docs/fidelity-why.md (\"{heading}\"), written before the run, over these "
+                f"{len(seeds)} seeds: ({first}) with the code's norm at four times TD's rate the lone medium scale's "
+                f"turns between drives before its first loop trip under {TD_RATES_TURN_DEG} deg (median) at every one: "
+                f"at {calmer}, so ({first}) {_verdict(z90)}; ({second}) it trips the loop limit in a smaller share of "
+                f"its scored episodes than at the profile's rate at every one: at {fewer}, so ({second}) "
+                f"{_verdict(z91)}; ({third}) with the paper's norm at a quarter of the rate its turns at least "
+                f"{TD_RATES_TURN_DEG} deg (median) at every one: at {back}, so ({third}) {_verdict(z92)}.")
+    return _norm_td_parts(results, stage, heading, NORM_TD_RATES, "TD's rate changed, the code's norm's to four "
+                          "times the profile's 0.1 (`params.td_rate` 0.4) and the paper's to a quarter of it (0.025), "
+                          "a probe with no source", (", TD at 4x", ", TD at 1/4"), [with_td], predictions)
+
+
 def norm_td_rates_test(results):
     """The TD-rate probe (the history_norm_decisions_td_rates stage, no source): the code's norm at four times TD's
     rate and the paper's at a quarter (NORM_TD_RATES), the medium strategy alone, where its drives point before its
     first loop trip beside the same seeds' rows at the profile's rate, with (Z90)-(Z92) (norm_td_rates_verdict)."""
-    with_td_path = merged_file(results / "history", "policy_learning", WITH_TD[0])
+    return _norm_td_rates_parts(results, "history_norm_decisions_td_rates", "The norm's decisions at other TD rates",
+                                WITH_TD, ("Z90", "Z91", "Z92"))
 
-    def predictions(approach, paper_rate, code_rate, seeds):
-        if with_td_path is None:
-            return "The predictions need the norm's decisions' file, which is not here."
-        with_td = _decisions_of(with_td_path, "loop_approach")
-        calmer, fewer, back, z90, z91, z92 = norm_td_rates_verdict(approach, with_td, paper_rate, code_rate,
-                                                                   WITH_TD[1][1], WITH_TD[1][0], seeds)
-        return ("The predictions of docs/fidelity-why.md (\"The norm's decisions at other TD rates\"), written before "
-                f"the run, over these {len(seeds)} seeds: (Z90) with the code's norm at four times TD's rate the lone "
-                f"medium scale's turns between drives before its first loop trip under {TD_RATES_TURN_DEG} deg "
-                f"(median) at every one: at {calmer}, so (Z90) {_verdict(z90)}; (Z91) it trips the loop limit in a "
-                f"smaller share of its scored episodes than at the profile's rate at every one: at {fewer}, so (Z91) "
-                f"{_verdict(z91)}; (Z92) with the paper's norm at a quarter of the rate its turns at least "
-                f"{TD_RATES_TURN_DEG} deg (median) at every one: at {back}, so (Z92) {_verdict(z92)}.")
-    return _norm_td_parts(results, "history_norm_decisions_td_rates", "The norm's decisions at other TD rates",
-                          NORM_TD_RATES, "TD's rate changed, the code's norm's to four times the profile's 0.1 "
-                          "(`params.td_rate` 0.4) and the paper's to a quarter of it (0.025), a probe with no source",
-                          (", TD at 4x", ", TD at 1/4"), [WITH_TD], predictions)
+
+def norm_td_rates_again_test(results):
+    """The TD-rate probe at two more seeds (the history_norm_decisions_td_rates_again stage): the same at root seeds 7
+    and 8, beside the same seeds' rows at the profile's rate (the norm's decisions at two more seeds' file), with
+    (Z95)-(Z97)."""
+    with_td = ("history_norm_decisions_again", WITH_TD[1], ", TD (\"The norm's decisions at two more seeds\")",
+               "with TD")
+    return _norm_td_rates_parts(results, "history_norm_decisions_td_rates_again",
+                                "The norm's decisions at other TD rates at two more seeds", with_td,
+                                ("Z95", "Z96", "Z97"))
 
 
 def norm_td_normalized_large_verdict(approach, with_td, seeds):

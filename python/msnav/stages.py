@@ -657,6 +657,10 @@ STAGES = {
                                              label="full, the medium strategy, the last commit's profile with the "
                                                    "code's replay norm at four times TD's rate and with the paper's "
                                                    "at a quarter, with paths and decisions (the TD-rate probe)"),
+    "history_norm_decisions_td_rates_again": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_rates",
+                                                   seeds=NORM_POLICY_AGAIN_SEEDS, name="final", study="history",
+                                                   paths=True, tracked=False, decisions=True,
+                                                   label="full, the TD-rate probe at two more seeds"),
     "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "

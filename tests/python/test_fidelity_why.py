@@ -787,6 +787,7 @@ class StudyFiles(unittest.TestCase):
                          "history/exp2_history_norm_decisions_td_normalized_again.h5",
                          "history/exp2_history_norm_decisions_td_normalized_large.h5",
                          "history/exp2_history_norm_decisions_td_rates.h5",
+                         "history/exp2_history_norm_decisions_td_rates_again.h5",
                          "history/exp2_history_norm_maps.h5", "history/exp2_history_norm_maps_again.h5",
                          "overlap/exp1_overlap_cut_networks.h5",
                          "overlap/exp1_overlap_cut_maps.h5",
@@ -810,7 +811,7 @@ class StudyFiles(unittest.TestCase):
                           "`--stage history_norm_decisions_td_off`, `--stage history_norm_decisions_td_normalized`, "
                           "`--stage history_norm_decisions_td_normalized_again`, "
                           "`--stage history_norm_decisions_td_normalized_large`, "
-                          "`--stage history_norm_decisions_td_rates`, "
+                          "`--stage history_norm_decisions_td_rates`, `--stage history_norm_decisions_td_rates_again`, "
                           "`--stage history_norm_maps`, `--stage history_norm_maps_again`, "
                           "`--stage overlap_cut`, "
                           "`--stage overlap_cut_maps`, "
