@@ -5010,7 +5010,13 @@ def _norm_td_parts(results, stage, heading, variants, change, label, others, pre
                     if all((v, k[1], scale) in approach for v in (code_norm, paper_norm))})
     if not seeds:
         return []
-    rows = _approach_rows(approach, code_norm, paper_norm, seeds, (scale,), label)
+    def with_means(rows, of_stage, variants):
+        """`rows` (the code's norm's, the paper's) with the lone scale's mean steps over the scored episodes."""
+        claims = _claims_of(history, "policy_learning", (of_stage,)).get("at_limit", {})
+        return [row + [_spread([claims.get(v, {}).get(s, {}).get("means", {}).get(scale) for s in seeds])]
+                for row, v in zip(rows, variants)]
+    rows = with_means(_approach_rows(approach, code_norm, paper_norm, seeds, (scale,), label), stage,
+                      (code_norm, paper_norm))
     named = []
     for other, (code_other, paper_other), other_label, name in others:
         other_path = merged_file(history, "policy_learning", other)
@@ -5018,7 +5024,8 @@ def _norm_td_parts(results, stage, heading, variants, change, label, others, pre
             continue
         got = _decisions_of(other_path, "loop_approach")
         if all((v, s, scale) in got for v in (code_other, paper_other) for s in seeds):
-            rows += _approach_rows(got, code_other, paper_other, seeds, (scale,), other_label)
+            rows += with_means(_approach_rows(got, code_other, paper_other, seeds, (scale,), other_label), other,
+                               (code_other, paper_other))
             named.append(name)
     return [f"#### {heading}\n\n",
             f"From `scripts/fidelity --stage {stage}` (the history study's code; the finals' name, so their mappings): "
@@ -5030,10 +5037,12 @@ def _norm_td_parts(results, stage, heading, variants, change, label, others, pre
             f"norm's decisions\" (whose rows at the same seeds, {' and '.join(named)}, follow), as median [min, max] "
             "over the seeds: the share of the episodes that trip the loop limit at all; the share whose first drive "
             f"points {AWAY_DEG} deg or more from the bearing to the goal's centre; the median angle from that bearing "
-            "of the later drives before the first loop trip (deg); and the median turn between consecutive drives "
-            "before it (deg).\n\n",
+            "of the later drives before the first loop trip (deg); the median turn between consecutive drives "
+            f"before it (deg); and, a reading with no prediction, the lone scale's mean steps over episodes "
+            f"{study.FIRST_SCORED_EPISODE}-50 (time-outs at the limit; paper: {scale} "
+            f"{paper.POLICY_MEANS[scale]:.0f}).\n\n",
             _table(["scale", "norm", "episodes", "trip the loop limit", "first drive away", "later drives off the goal",
-                    "turn between drives"], rows), "\n",
+                    "turn between drives", "mean steps"], rows), "\n",
             predictions(approach, paper_norm, code_norm, seeds), "\n\n"]
 
 
