@@ -1847,7 +1847,8 @@ def why_sections():
                 map_led_section, norm_policy_again_test, norm_decisions_test, norm_decisions_again_test,
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
-                norm_td_rates_again_test, norm_td_normalized_large_test, firing_cells_section,
+                norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
+                firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4610,11 +4611,12 @@ def norm_worlds_more_test(results):
     return parts
 
 
-def _norm_exp2_parts(results, stage, heading, intro, claims, test, predictions, after=""):
+def _norm_exp2_parts(results, stage, heading, intro, claims, test, predictions, after="", order=None):
     """A norm section of Experiment 2's frame: its heading, `intro`, the stage's wall time (its history-study file
-    exp2_<stage>) and `after`, the claims table of the code's norm and the paper's, and `predictions`, the sentence on
-    what docs/fidelity-why.md's paragraph of `test` (its words in quotes) predicted before the run."""
-    order = [LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"]]
+    exp2_<stage>) and `after`, the claims table of the code's norm and the paper's (`order`'s variants, the
+    profile's by default), and `predictions`, the sentence on what docs/fidelity-why.md's paragraph of `test` (its
+    words in quotes) predicted before the run."""
+    order = order or [LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"]]
     wall = _wall_time(_times(results / "history"), f"exp2_{stage}")
     return [f"#### {heading}\n\n", f"{intro} Wall time: {wall}.{after}\n\n", exp2_section(claims, order), "\n",
             f"The predictions of docs/fidelity-why.md (\"{test}\"), written before the run, {predictions}\n\n"]
@@ -4742,6 +4744,62 @@ def norm_policy_more_test(results):
         f"(Z69) the medium scale's mean lower with the paper's norm at every one of them: at {medium}, so (Z69) "
         f"{_verdict(z69)}.")
     return parts + _norm_policy_over(results, ("history_norm_policy_more",))
+
+
+def norm_policy_td_normalized_verdict(normed, raw, code_normed):
+    """(Z98) and (Z99) of the claims with TD's prediction normalised from the Experiment 2 claims {seed: claims} of
+    the paper's norm with it normalised (`normed`), the same with the raw one (`raw`) and the code's norm with it
+    normalised (`code_normed`), over the seeds all three have: (the seeds, those where multiscale is the lowest and
+    separated by Tukey HSD with either norm, those where the paper's norm's small mean is higher normalised than raw,
+    (Z98), (Z99)); the verdicts None without a seed."""
+    seeds = [s for s in normed if s in raw and s in code_normed]
+    separated = lambda c: c["passes_lowest"] and c["passes_tukey"]  # noqa: E731
+    both = sum(separated(normed[s]) and separated(code_normed[s]) for s in seeds)
+    slower = sum(normed[s]["means"]["small"] > raw[s]["means"]["small"] for s in seeds)
+    n = len(seeds)
+    return n, int(both), int(slower), *((k == n if n else None) for k in (both, slower))
+
+
+def norm_policy_td_normalized_test(results):
+    """The claims with TD's prediction normalised (the history_norm_policy_td_normalized stage): both norms with
+    params.td_prediction normalized (NORM_TD_NORMALIZED) at full size, every strategy, its medium and large trials
+    checked against the lone runs' (the norm's decisions with TD's prediction normalised, the large scale with it),
+    beside the same seeds' claims with the raw prediction (the norm in Experiment 2 at more seeds), with (Z98) and
+    (Z99)."""
+    history = results / "history"
+    code_normed, paper_normed = (v["name"] for v in NORM_TD_NORMALIZED)
+    claims = _claims_of(history, "policy_learning", ("history_norm_policy_td_normalized",)).get("at_limit", {})
+    raw = _claims_of(history, "policy_learning", ("history_norm_policy_more",)).get("at_limit", {})
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    if not all(v in claims for v in (code_normed, paper_normed)) or not all(v in raw for v in (code_norm, paper_norm)):
+        return []
+    n, both, slower, z98, z99 = norm_policy_td_normalized_verdict(claims[paper_normed], raw[paper_norm],
+                                                                  claims[code_normed])
+    path = merged_file(history, "policy_learning", "history_norm_policy_td_normalized")
+    with load(path) as res:
+        mine = res.trials
+        after = "".join(repeat_check(mine[mine.strategy == scale], history, "policy_learning", stage, what)
+                        for scale, stage, what in (
+                            (MEDIUM_SCALE, "history_norm_decisions_td_normalized",
+                             "Its medium trials repeat those of \"The norm's decisions with TD's prediction "
+                             "normalised\""),
+                            (LARGE_SCALE, "history_norm_decisions_td_normalized_large",
+                             "its large trials those of \"The large scale with TD's prediction normalised\"")))
+    table = {**{v: {s: raw[v][s] for s in claims[paper_normed] if s in raw[v]} for v in (code_norm, paper_norm)},
+             **{v: claims[v] for v in (code_normed, paper_normed)}}
+    return _norm_exp2_parts(
+        results, "history_norm_policy_td_normalized", "The claims with TD's prediction normalised",
+        "From `scripts/fidelity --stage history_norm_policy_td_normalized` (the history study's code; the finals' "
+        f"name): `{code_normed}` and `{paper_normed}`, the last commit's profile with the code's and with the paper's "
+        "replay norm and TD's prediction normalised (`params.td_prediction` normalized), Experiment 2 at full size (5 "
+        f"runs of 51 episodes per strategy, up to 10 replacements), at root seeds {_seeds_text(claims[paper_normed])}, "
+        "time-outs at the limit, beside the same seeds' rows of the two norms with the profile's raw prediction "
+        "(\"The norm in Experiment 2 at more seeds\").",
+        table, "The claims with TD's prediction normalised",
+        f"over these {n} seeds: (Z98) with either norm and the prediction normalised multiscale the lowest and "
+        f"separated by Tukey HSD at every one: at {both}, so (Z98) {_verdict(z98)}; (Z99) with the paper's norm the "
+        f"small scale's mean higher with the prediction normalised than with the raw one at every one: at {slower}, "
+        f"so (Z99) {_verdict(z99)}.", after=after, order=[code_norm, paper_norm, code_normed, paper_normed])
 
 
 def _norm_policy_over(results, stages):

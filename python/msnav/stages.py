@@ -616,6 +616,11 @@ STAGES = {
                                             "final", "full, the last commit's profile with the code's and with the "
                                             "paper's replay norm on the finals' trials (the norm in Experiment 2 at "
                                             "two more seeds)"),
+    "history_norm_policy_td_normalized": norm_stage("policy_learning", FULL, 10, "norm_td_normalized",
+                                                    NORM_POLICY_MORE_SEEDS, "final",
+                                                    "full, the last commit's profile with the code's and with the "
+                                                    "paper's replay norm, TD's prediction normalised, on the finals' "
+                                                    "trials (the claims with TD's prediction normalised)"),
     "history_norm_decisions": Stage(NORM_DECISIONS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                     study="history", paths=True, tracked=False, decisions=True,
                                     label="full, the medium and large strategies, the last commit's profile with the "

@@ -2960,6 +2960,20 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_td_normalized_large_verdict(probe, with_td, [4]), (1, 1, True, True))
         self.assertEqual(fr.norm_td_normalized_large_verdict(probe, with_td, []), (0, 0, None, None))
 
+    def test_the_claims_with_td_normalised_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def claims(lowest, tukey, small):
+            return {"passes_lowest": lowest, "passes_tukey": tukey, "means": {"small": small}}
+        normed = {4: claims(True, True, 6000), 5: claims(True, False, 6000), 6: claims(True, True, 5000)}
+        raw = {4: claims(True, True, 5500), 5: claims(True, True, 5500), 6: claims(True, True, 5000), 7: {}}
+        code = {4: claims(True, True, 1), 5: claims(True, True, 1), 6: claims(False, True, 1)}
+        # seed 4: separated with both norms, small slower; 5: not separated with the paper's norm, slower; 6: the
+        # code's norm's multiscale not the lowest, small as fast (not higher); seed 7 only in one: not counted
+        self.assertEqual(fr.norm_policy_td_normalized_verdict(normed, raw, code), (3, 1, 2, False, False))
+        self.assertEqual(fr.norm_policy_td_normalized_verdict({4: normed[4]}, raw, code), (1, 1, 1, True, True))
+        self.assertEqual(fr.norm_policy_td_normalized_verdict({}, raw, code), (0, 0, 0, None, None))
+
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
