@@ -423,6 +423,13 @@ def norm_stage(kind, size, cap, variants, seeds, name, label):
     return Stage({kind: (size[kind], None)}, cap, variants, seeds=seeds, name=name, study="history", label=label)
 
 
+def decisions_stage(sizes, variants, seeds, label):
+    """A stage of the norm's decisions: `sizes` with up to 10 replacements, `variants` at `seeds`, under the finals'
+    name, in the history study, with paths and every decision, untracked."""
+    return Stage(sizes, 10, variants, seeds=seeds, name="final", study="history", paths=True, tracked=False,
+                 decisions=True, label=label)
+
+
 def curve_ends_stage(seeds, which, test):
     """The curve's 3 h and 12 h mappings (CURVE_ENDS) again at root seeds `seeds`, run as the
     curve flows' stage runs them: the multiscale agent's trial 0 with decisions, maps and
@@ -621,51 +628,36 @@ STAGES = {
                                                     "full, the last commit's profile with the code's and with the "
                                                     "paper's replay norm, TD's prediction normalised, on the finals' "
                                                     "trials (the claims with TD's prediction normalised)"),
-    "history_norm_decisions": Stage(NORM_DECISIONS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
-                                    study="history", paths=True, tracked=False, decisions=True,
-                                    label="full, the medium and large strategies, the last commit's profile with the "
-                                          "code's and with the paper's replay norm on the finals' trials, with paths "
-                                          "and decisions (the norm's decisions)"),
-    "history_norm_decisions_again": Stage(NORM_DECISIONS, 10, "norm_3h_both", seeds=NORM_POLICY_AGAIN_SEEDS,
-                                          name="final", study="history", paths=True, tracked=False, decisions=True,
-                                          label="full, the norm's decisions' run at two more seeds (the norm's "
-                                                "decisions at two more seeds)"),
-    "history_norm_decisions_td_off": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_off", seeds=NORM_POLICY_MORE_SEEDS,
-                                           name="final", study="history", paths=True, tracked=False, decisions=True,
-                                           label="full, the medium strategy, the last commit's profile with the "
-                                                 "code's and with the paper's replay norm, TD off, with paths and "
-                                                 "decisions (the norm's decisions without TD)"),
-    "history_norm_decisions_td_normalized": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_normalized",
-                                                  seeds=NORM_POLICY_MORE_SEEDS, name="final", study="history",
-                                                  paths=True, tracked=False, decisions=True,
-                                                  label="full, the medium strategy, the last commit's profile with "
-                                                        "the code's and with the paper's replay norm, TD's "
-                                                        "prediction normalised, with paths and decisions (the "
-                                                        "norm's decisions with TD's prediction normalised)"),
-    "history_norm_decisions_td_normalized_again": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_normalized",
-                                                        seeds=NORM_POLICY_AGAIN_SEEDS, name="final",
-                                                        study="history", paths=True, tracked=False,
-                                                        decisions=True,
-                                                        label="full, the norm's decisions with TD's prediction "
-                                                              "normalised at two more seeds"),
-    "history_norm_decisions_td_normalized_large": Stage(full_policy(["large"]), 10, "norm_td_normalized",
-                                                        seeds=NORM_POLICY_MORE_SEEDS, name="final",
-                                                        study="history", paths=True, tracked=False,
-                                                        decisions=True,
-                                                        label="full, the large strategy, the last commit's profile "
-                                                              "with the code's and with the paper's replay norm, "
-                                                              "TD's prediction normalised, with paths and decisions "
-                                                              "(the large scale with TD's prediction normalised)"),
-    "history_norm_decisions_td_rates": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_rates", seeds=NORM_POLICY_MORE_SEEDS,
-                                             name="final", study="history", paths=True, tracked=False,
-                                             decisions=True,
-                                             label="full, the medium strategy, the last commit's profile with the "
-                                                   "code's replay norm at four times TD's rate and with the paper's "
-                                                   "at a quarter, with paths and decisions (the TD-rate probe)"),
-    "history_norm_decisions_td_rates_again": Stage(NORM_DECISIONS_MEDIUM, 10, "norm_td_rates",
-                                                   seeds=NORM_POLICY_AGAIN_SEEDS, name="final", study="history",
-                                                   paths=True, tracked=False, decisions=True,
-                                                   label="full, the TD-rate probe at two more seeds"),
+    "history_norm_decisions": decisions_stage(NORM_DECISIONS, "norm_3h_both", NORM_POLICY_MORE_SEEDS,
+                                              "full, the medium and large strategies, the last commit's profile with "
+                                              "the code's and with the paper's replay norm on the finals' trials, "
+                                              "with paths and decisions (the norm's decisions)"),
+    "history_norm_decisions_again": decisions_stage(NORM_DECISIONS, "norm_3h_both", NORM_POLICY_AGAIN_SEEDS,
+                                                    "full, the norm's decisions' run at two more seeds (the norm's "
+                                                    "decisions at two more seeds)"),
+    "history_norm_decisions_td_off": decisions_stage(NORM_DECISIONS_MEDIUM, "norm_td_off", NORM_POLICY_MORE_SEEDS,
+                                                     "full, the medium strategy, the last commit's profile with the "
+                                                     "code's and with the paper's replay norm, TD off, with paths "
+                                                     "and decisions (the norm's decisions without TD)"),
+    "history_norm_decisions_td_normalized": decisions_stage(
+        NORM_DECISIONS_MEDIUM, "norm_td_normalized", NORM_POLICY_MORE_SEEDS,
+        "full, the medium strategy, the last commit's profile with the code's and with the paper's replay norm, "
+        "TD's prediction normalised, with paths and decisions (the norm's decisions with TD's prediction "
+        "normalised)"),
+    "history_norm_decisions_td_normalized_again": decisions_stage(
+        NORM_DECISIONS_MEDIUM, "norm_td_normalized", NORM_POLICY_AGAIN_SEEDS,
+        "full, the norm's decisions with TD's prediction normalised at two more seeds"),
+    "history_norm_decisions_td_normalized_large": decisions_stage(
+        full_policy(["large"]), "norm_td_normalized", NORM_POLICY_MORE_SEEDS,
+        "full, the large strategy, the last commit's profile with the code's and with the paper's replay norm, "
+        "TD's prediction normalised, with paths and decisions (the large scale with TD's prediction normalised)"),
+    "history_norm_decisions_td_rates": decisions_stage(
+        NORM_DECISIONS_MEDIUM, "norm_td_rates", NORM_POLICY_MORE_SEEDS,
+        "full, the medium strategy, the last commit's profile with the code's replay norm at four times TD's rate "
+        "and with the paper's at a quarter, with paths and decisions (the TD-rate probe)"),
+    "history_norm_decisions_td_rates_again": decisions_stage(NORM_DECISIONS_MEDIUM, "norm_td_rates",
+                                                             NORM_POLICY_AGAIN_SEEDS,
+                                                             "full, the TD-rate probe at two more seeds"),
     "history_norm_maps": Stage(NORM_MAPS, 10, "norm_3h_both", seeds=NORM_POLICY_MORE_SEEDS, name="final",
                                study="history", tracked=False,
                                label="full, the medium strategy, the norm's decisions' trials with the maps after "
