@@ -5200,6 +5200,11 @@ def norm_td_normalized_again_test(results):
 TD_RATES_TURN_DEG = 130  # (Z90)/(Z92): the turn between drives (median) the TD-rate probe's predictions bar at
 
 
+def _trip_share(got):
+    """The share of a fidelity_why.loop_approach reading's episodes that trip the loop limit."""
+    return got["looped"] / got["episodes"]
+
+
 def norm_td_rates_verdict(approach, with_td, paper_rate, code_rate, paper_norm, code_norm, seeds):
     """(Z90)-(Z92) from fidelity_why.loop_approach's readings at `seeds` of the TD-rate probe (`approach`, the code's
     norm's variant code_rate, the paper's paper_rate) and of the profile's rate (`with_td`, code_norm and paper_norm):
@@ -5207,8 +5212,7 @@ def norm_td_rates_verdict(approach, with_td, paper_rate, code_rate, paper_norm, 
     at four times the rate, those where it trips the loop limit in a smaller share of its episodes than at the
     profile's rate, those where the paper's turns at least TD_RATES_TURN_DEG at a quarter of it, (Z90), (Z91), (Z92));
     the verdicts None without a seed."""
-    def trips(got):
-        return got["looped"] / got["episodes"]
+    trips = _trip_share
     calmer = sum(np.median(approach[(code_rate, s, MEDIUM_SCALE)]["turns"]) < TD_RATES_TURN_DEG for s in seeds)
     fewer = sum(trips(approach[(code_rate, s, MEDIUM_SCALE)]) < trips(with_td[(code_norm, s, MEDIUM_SCALE)])
                 for s in seeds)
@@ -5226,9 +5230,8 @@ def _norm_td_rates_parts(results, stage, heading, with_td, labels):
         if with_td_path is None:
             return "The predictions need the profile's rate's decisions file, which is not here."
         profile = _decisions_of(with_td_path, "loop_approach")
-        *counts, z90, z91, z92 = norm_td_rates_verdict(approach, profile, paper_rate, code_rate, with_td[1][1],
-                                                       with_td[1][0], seeds)
-        calmer, fewer, back = counts
+        calmer, fewer, back, z90, z91, z92 = norm_td_rates_verdict(approach, profile, paper_rate, code_rate,
+                                                                   with_td[1][1], with_td[1][0], seeds)
         first, second, third = labels
         return (f"The predictions of docs/fidelity-why.md (\"{heading}\"), written before the run, over these "
                 f"{len(seeds)} seeds: ({first}) with the code's norm at four times TD's rate the lone medium scale's "
@@ -5268,9 +5271,7 @@ def norm_td_normalized_large_verdict(approach, with_td, seeds):
     episodes with the normalised prediction than with the raw one under both norms, those where it turns less between
     drives (the median) under both, (Z93), (Z94)); the verdicts None without a seed."""
     pairs = list(zip((v["name"] for v in NORM_TD_NORMALIZED), WITH_TD[1]))
-
-    def trips(got):
-        return got["looped"] / got["episodes"]
+    trips = _trip_share
     fewer = sum(all(trips(approach[(normed, s, LARGE_SCALE)]) < trips(with_td[(raw, s, LARGE_SCALE)])
                     for normed, raw in pairs) for s in seeds)
     calmer = sum(all(np.median(approach[(normed, s, LARGE_SCALE)]["turns"])
