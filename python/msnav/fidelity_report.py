@@ -1848,7 +1848,7 @@ def why_sections():
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
-                firing_cells_section,
+                norm_policy_td_normalized_again_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4760,46 +4760,88 @@ def norm_policy_td_normalized_verdict(normed, raw, code_normed):
     return n, int(both), int(slower), *((k == n if n else None) for k in (both, slower))
 
 
-def norm_policy_td_normalized_test(results):
-    """The claims with TD's prediction normalised (the history_norm_policy_td_normalized stage): both norms with
-    params.td_prediction normalized (NORM_TD_NORMALIZED) at full size, every strategy, its medium and large trials
-    checked against the lone runs' (the norm's decisions with TD's prediction normalised, the large scale with it),
-    beside the same seeds' claims with the raw prediction (the norm in Experiment 2 at more seeds), with (Z98) and
-    (Z99)."""
+def _norm_policy_td_parts(results, stage, heading, raw_stage, raw_heading, checks, predictions):
+    """A section of the claims with TD's prediction normalised (`stage`, both norms with NORM_TD_NORMALIZED at full
+    size, every strategy): its lone scales' trials checked against earlier runs' (`checks`: (scale, stage, the words
+    that open the sentence)), its claims beside the same seeds' with the raw prediction (`raw_stage`, the section
+    `raw_heading`), then predictions(the paper's norm's claims normalised, raw, the code's norm's normalised), the
+    verdicts' sentence. Nothing without both files."""
     history = results / "history"
     code_normed, paper_normed = (v["name"] for v in NORM_TD_NORMALIZED)
-    claims = _claims_of(history, "policy_learning", ("history_norm_policy_td_normalized",)).get("at_limit", {})
-    raw = _claims_of(history, "policy_learning", ("history_norm_policy_more",)).get("at_limit", {})
+    claims = _claims_of(history, "policy_learning", (stage,)).get("at_limit", {})
+    raw = _claims_of(history, "policy_learning", (raw_stage,)).get("at_limit", {})
     paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
     if not all(v in claims for v in (code_normed, paper_normed)) or not all(v in raw for v in (code_norm, paper_norm)):
         return []
-    n, both, slower, z98, z99 = norm_policy_td_normalized_verdict(claims[paper_normed], raw[paper_norm],
-                                                                  claims[code_normed])
-    path = merged_file(history, "policy_learning", "history_norm_policy_td_normalized")
-    with load(path) as res:
+    with load(merged_file(history, "policy_learning", stage)) as res:
         mine = res.trials
-        after = "".join(repeat_check(mine[mine.strategy == scale], history, "policy_learning", stage, what)
-                        for scale, stage, what in (
-                            (MEDIUM_SCALE, "history_norm_decisions_td_normalized",
-                             "Its medium trials repeat those of \"The norm's decisions with TD's prediction "
-                             "normalised\""),
-                            (LARGE_SCALE, "history_norm_decisions_td_normalized_large",
-                             "its large trials those of \"The large scale with TD's prediction normalised\"")))
+        after = "".join(repeat_check(mine[mine.strategy == scale], history, "policy_learning", earlier, what)
+                        for scale, earlier, what in checks)
     table = {**{v: {s: raw[v][s] for s in claims[paper_normed] if s in raw[v]} for v in (code_norm, paper_norm)},
              **{v: claims[v] for v in (code_normed, paper_normed)}}
     return _norm_exp2_parts(
-        results, "history_norm_policy_td_normalized", "The claims with TD's prediction normalised",
-        "From `scripts/fidelity --stage history_norm_policy_td_normalized` (the history study's code; the finals' "
-        f"name): `{code_normed}` and `{paper_normed}`, the last commit's profile with the code's and with the paper's "
-        "replay norm and TD's prediction normalised (`params.td_prediction` normalized), Experiment 2 at full size (5 "
-        f"runs of 51 episodes per strategy, up to 10 replacements), at root seeds {_seeds_text(claims[paper_normed])}, "
-        "time-outs at the limit, beside the same seeds' rows of the two norms with the profile's raw prediction "
-        "(\"The norm in Experiment 2 at more seeds\").",
-        table, "The claims with TD's prediction normalised",
-        f"over these {n} seeds: (Z98) with either norm and the prediction normalised multiscale the lowest and "
-        f"separated by Tukey HSD at every one: at {both}, so (Z98) {_verdict(z98)}; (Z99) with the paper's norm the "
-        f"small scale's mean higher with the prediction normalised than with the raw one at every one: at {slower}, "
-        f"so (Z99) {_verdict(z99)}.", after=after, order=[code_norm, paper_norm, code_normed, paper_normed])
+        results, stage, heading,
+        f"From `scripts/fidelity --stage {stage}` (the history study's code; the finals' name): `{code_normed}` and "
+        f"`{paper_normed}`, the last commit's profile with the code's and with the paper's replay norm and TD's "
+        "prediction normalised (`params.td_prediction` normalized), Experiment 2 at full size (5 runs of 51 episodes "
+        f"per strategy, up to 10 replacements), at root seeds {_seeds_text(claims[paper_normed])}, time-outs at the "
+        f"limit, beside the same seeds' rows of the two norms with the profile's raw prediction (\"{raw_heading}\").",
+        table, heading, predictions(claims[paper_normed], raw[paper_norm], claims[code_normed]), after=after,
+        order=[code_norm, paper_norm, code_normed, paper_normed])
+
+
+def norm_policy_td_normalized_test(results):
+    """The claims with TD's prediction normalised (the history_norm_policy_td_normalized stage): both norms with
+    params.td_prediction normalized (NORM_TD_NORMALIZED) at full size, every strategy, at root seeds 4-6, its medium
+    and large trials checked against the lone runs' (the norm's decisions with TD's prediction normalised, the large
+    scale with it), beside the same seeds' claims with the raw prediction (the norm in Experiment 2 at more seeds),
+    with (Z98) and (Z99)."""
+    def predictions(normed, raw, code_normed):
+        n, both, slower, z98, z99 = norm_policy_td_normalized_verdict(normed, raw, code_normed)
+        return (f"over these {n} seeds: (Z98) with either norm and the prediction normalised multiscale the lowest "
+                f"and separated by Tukey HSD at every one: at {both}, so (Z98) {_verdict(z98)}; (Z99) with the "
+                "paper's norm the small scale's mean higher with the prediction normalised than with the raw one at "
+                f"every one: at {slower}, so (Z99) {_verdict(z99)}.")
+    checks = ((MEDIUM_SCALE, "history_norm_decisions_td_normalized",
+               "Its medium trials repeat those of \"The norm's decisions with TD's prediction normalised\""),
+              (LARGE_SCALE, "history_norm_decisions_td_normalized_large",
+               "Its large trials repeat those of \"The large scale with TD's prediction normalised\""))
+    return _norm_policy_td_parts(results, "history_norm_policy_td_normalized",
+                                 "The claims with TD's prediction normalised", "history_norm_policy_more",
+                                 "The norm in Experiment 2 at more seeds", checks, predictions)
+
+
+def norm_policy_td_normalized_again_verdict(normed, code_normed):
+    """(Z100) and (Z101) of the claims with TD's prediction normalised at two more seeds from the Experiment 2 claims
+    {seed: claims} of the paper's norm and of the code's norm with it normalised, over the seeds both have: (the
+    seeds, those where the paper's norm's large mean is below its medium one, those where multiscale is the lowest
+    and separated by Tukey HSD with either norm, (Z100), (Z101)); the verdicts None without a seed."""
+    seeds = [s for s in normed if s in code_normed]
+    separated = lambda c: c["passes_lowest"] and c["passes_tukey"]  # noqa: E731
+    below = sum(normed[s]["means"]["large"] < normed[s]["means"]["medium"] for s in seeds)
+    both = sum(separated(normed[s]) and separated(code_normed[s]) for s in seeds)
+    n = len(seeds)
+    return n, int(below), int(both), *((k == n if n else None) for k in (below, both))
+
+
+def norm_policy_td_normalized_again_test(results):
+    """The claims with TD's prediction normalised at two more seeds (the history_norm_policy_td_normalized_again
+    stage): the same at root seeds 7 and 8, its medium trials checked against those of the norm's decisions with
+    TD's prediction normalised at two more seeds, beside the same seeds' claims with the raw prediction (the norm in
+    Experiment 2 at two more seeds), with (Z100) and (Z101)."""
+    def predictions(normed, raw, code_normed):
+        n, below, both, z100, z101 = norm_policy_td_normalized_again_verdict(normed, code_normed)
+        return (f"over these {n} seeds: (Z100) with the paper's norm and the prediction normalised the large scale's "
+                f"mean below the medium scale's at both: at {below}, so (Z100) {_verdict(z100)}; (Z101) with either "
+                f"norm and the prediction normalised multiscale the lowest and separated by Tukey HSD at both: at "
+                f"{both}, so (Z101) {_verdict(z101)}.")
+    checks = ((MEDIUM_SCALE, "history_norm_decisions_td_normalized_again",
+               "Its medium trials repeat those of \"The norm's decisions with TD's prediction normalised at two more "
+               "seeds\""),)
+    return _norm_policy_td_parts(results, "history_norm_policy_td_normalized_again",
+                                 "The claims with TD's prediction normalised at two more seeds",
+                                 "history_norm_policy_again", "The norm in Experiment 2 at two more seeds", checks,
+                                 predictions)
 
 
 def _norm_policy_over(results, stages):

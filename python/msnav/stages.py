@@ -628,6 +628,10 @@ STAGES = {
                                                     "full, the last commit's profile with the code's and with the "
                                                     "paper's replay norm, TD's prediction normalised, on the finals' "
                                                     "trials (the claims with TD's prediction normalised)"),
+    "history_norm_policy_td_normalized_again": norm_stage("policy_learning", FULL, 10, "norm_td_normalized",
+                                                          NORM_POLICY_AGAIN_SEEDS, "final",
+                                                          "full, the claims with TD's prediction normalised at two "
+                                                          "more seeds"),
     "history_norm_decisions": decisions_stage(NORM_DECISIONS, "norm_3h_both", NORM_POLICY_MORE_SEEDS,
                                               "full, the medium and large strategies, the last commit's profile with "
                                               "the code's and with the paper's replay norm on the finals' trials, "

@@ -2974,6 +2974,20 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(fr.norm_policy_td_normalized_verdict({4: normed[4]}, raw, code), (1, 1, 1, True, True))
         self.assertEqual(fr.norm_policy_td_normalized_verdict({}, raw, code), (0, 0, 0, None, None))
 
+    def test_the_claims_with_td_normalised_again_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+
+        def claims(lowest, tukey, medium, large):
+            return {"passes_lowest": lowest, "passes_tukey": tukey, "means": {"medium": medium, "large": large}}
+        normed = {7: claims(True, True, 6000, 5000), 8: claims(True, True, 5000, 5000), 9: claims(True, True, 2, 1)}
+        code = {7: claims(True, False, 1, 1), 8: claims(True, True, 1, 1)}
+        # seed 7: large below medium, the code's norm not separated; 8: large as high as medium (not below),
+        # separated with both; seed 9 only in one: not counted
+        self.assertEqual(fr.norm_policy_td_normalized_again_verdict(normed, code), (2, 1, 1, False, False))
+        self.assertEqual(fr.norm_policy_td_normalized_again_verdict({7: normed[7]}, {7: normed[7]}),
+                         (1, 1, 1, True, True))
+        self.assertEqual(fr.norm_policy_td_normalized_again_verdict({}, code), (0, 0, 0, None, None))
+
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
