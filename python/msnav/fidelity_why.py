@@ -415,14 +415,19 @@ def decision_kinds_of(d):
                     np.where(none_valid & cooled, "locked", np.where(none_valid, "below", "loop")))
 
 
+def _scored_first_attempts(res, first):
+    """(row index, row) of a results file's first attempts that did not fail, from episode `first` on."""
+    t = res.trials
+    return t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows()
+
+
 def decision_kinds(res, first):
     """The single-scale agents' decisions in a policy-learning file run with decisions: {(variant, root_seed,
     strategy): {"episodes": its first attempts from episode `first` on with a decision, "opening": {kind: those whose
     first decision is of it}, "opening_q": each one's largest Q value at that decision, "kinds": {kind: its
     decisions of it over those episodes}}} (decision_kinds_of)."""
-    t = res.trials
     out = {}
-    for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
+    for idx, row in _scored_first_attempts(res, first):
         scales = res.strategy_scales(row.variant, row.strategy)
         d = res.decisions(idx)
         if len(scales) != 1 or not len(d):
@@ -481,9 +486,8 @@ def weakest_leads(res, first):
     from episode `first` on (first attempts) with an open heading (Q above 0), those whose largest Q value is at the
     open heading whose preplay predicts the least (the smallest predicted sum), the chance of that summed over them:
     one over the number of open headings)}."""
-    t = res.trials
     out = {}
-    for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
+    for idx, row in _scored_first_attempts(res, first):
         found = _drives_before_loop(res, idx, row)
         if found is None or len(found[1]) < 2:
             continue
@@ -506,9 +510,8 @@ def loop_approach(res, first):
     those with a loop trip, "first_off": how far each one's first drive points from the goal (_off_goal_deg),
     "after_off": the same for every later drive before the episode's first loop trip, "turns": the turn between
     consecutive drives before it, degrees}} (approach_of)."""
-    t = res.trials
     out = {}
-    for idx, row in t[(t.attempt == 0) & ~t.failed & (t["index"] >= first)].iterrows():
+    for idx, row in _scored_first_attempts(res, first):
         found = approach_of(res, idx, row)
         if found is None:
             continue
