@@ -1848,7 +1848,8 @@ def why_sections():
                 norm_maps_test, norm_weakest_test, norm_maps_again_test, norm_td_off_test,
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
-                norm_policy_td_normalized_again_test, firing_cells_section,
+                norm_policy_td_normalized_again_test, norm_worlds_td_normalized_test,
+                norm_policy_td_normalized_first_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4855,29 +4856,175 @@ def _norm_policy_over(results, stages):
     if not first or code_norm not in first or not all(v in claims for v in (paper_norm, code_norm)):
         return []
     every = {v: {**first[v], **claims[v]} for v in (paper_norm, code_norm)}
-    counts = {v: study.pass_counts(every[v], "policy_learning") for v in every}
-    names = {"all": "all four at once", "lowest": "lowest", "anova": "ANOVA p<1e-10", "tukey": "Tukey p<0.01",
-             "order": "ordering"}
     parts = [f"Over root seeds {_seeds_text(every[paper_norm])} together (the first three from \"The norm in "
              "Experiment 2 at full size\", the code's norm there the loops study's rows), the seeds where each claim "
-             "holds:\n\n",
-             _table(["claim", code_norm, paper_norm],
-                    [[names[c], _frac(counts[code_norm][c]), _frac(counts[paper_norm][c])] for c in names]), "\n"]
-    exp1 = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm) or {}
-    more = _claims_of(history, "path_efficiency", ("history_norm_worlds_more",)).get("at_limit", {})
-    exp1 = {v: {**exp1.get(v, {}), **more.get(v, {})} for v in (paper_norm, code_norm)}
+             "holds:\n\n", _exp2_counts_table(every, [code_norm, paper_norm]), "\n"]
+    exp1 = _raw_norm_worlds(results)
     seeds = sorted(set.intersection(*(set(c[v]) for c in (exp1, every) for v in (paper_norm, code_norm))))
     if not seeds:
         return parts
-    held = norm_ranking({"path_efficiency": exp1, "policy_learning": every}, seeds)
-    rows = [[v, f"{held[v][0]} of {held[v][2]}", held[v][1]] for v in (code_norm, paper_norm)]
-    return parts + [
+    return parts + _ranking_parts({"path_efficiency": exp1, "policy_learning": every}, seeds, [code_norm, paper_norm],
+                                  "the two", "from the norm stages' files and the loops study's")[0]
+
+
+EXP2_CLAIM_NAMES = {"all": "all four at once", "lowest": "lowest", "anova": "ANOVA p<1e-10", "tukey": "Tukey p<0.01",
+                    "order": "ordering"}
+
+
+def _exp2_counts_table(every, variants):
+    """The table of the seeds where each Experiment 2 claim holds, per variant of {variant: {seed: claims}}."""
+    counts = {v: study.pass_counts(every[v], "policy_learning") for v in variants}
+    return _table(["claim", *variants], [[name, *(_frac(counts[v][c]) for v in variants)]
+                                         for c, name in EXP2_CLAIM_NAMES.items()])
+
+
+def _raw_norm_worlds(results):
+    """{variant: {seed: Experiment 1 claims}} of the code's and the paper's replay norm with the profile's raw TD
+    prediction over every root seed the norm in every world ran (the code's norm at the first seeds the loops
+    study's rows), time-outs at the limit."""
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    exp1 = _with_loops_rows(results, "history_norm_worlds", paper_norm, code_norm) or {}
+    more = _claims_of(results / "history", "path_efficiency", ("history_norm_worlds_more",)).get("at_limit", {})
+    return {v: {**exp1.get(v, {}), **more.get(v, {})} for v in (paper_norm, code_norm)}
+
+
+def _ranking_parts(per_kind, seeds, variants, which, source):
+    """(the sentence and table of the study's ranking of `variants` (`which`: their words) over `seeds` from
+    {kind: {variant: {seed: claims}}} (`source`: where the claims come from) and the rule's first, _held's counts)."""
+    held = norm_ranking(per_kind, seeds)
+    rows = [[v, f"{held[v][0]} of {held[v][2]}", held[v][1]] for v in variants]
+    return [
         "The study's ranking (\"Which configuration holds the most claims\": the claims held at every root seed, then "
-        "the passes summed over the seeds, the rule that sets `scripts/reproduce`'s configuration) of the two over the "
-        f"root seeds both experiments have at full size, {_seeds_text(seeds)}, from the norm stages' files and the "
-        "loops study's:\n\n",
+        "the passes summed over the seeds, the rule that sets `scripts/reproduce`'s configuration) of "
+        f"{which} over the root seeds both experiments have at full size, {_seeds_text(seeds)}, {source}:\n\n",
         _table(["variant", "claims held at every seed", "seed-passes"], rows),
-        f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"]
+        f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"], held
+
+
+NORMED_WORLD_STAGES = ("history_norm_worlds_td_normalized",)
+NORMED_POLICY_STAGES = ("history_norm_policy_td_normalized_first", "history_norm_policy_td_normalized",
+                        "history_norm_policy_td_normalized_again")
+
+
+def _td_norm_claims(results):
+    """{kind: {variant: {seed: claims}}} at full size, time-outs at the limit, of the four variants of the norm and
+    TD's prediction: the code's and the paper's replay norm with the profile's raw prediction (the norm stages, the
+    code's norm at the first seeds the loops study's rows) and with it normalised (NORM_TD_NORMALIZED's stages), each
+    variant over every root seed its stages ran; a variant absent before its files."""
+    history = results / "history"
+    raw_policy = _with_loops_rows(results, "history_norm_policy", NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"],
+                                  "policy_learning") or {}
+    more = _claims_of(history, "policy_learning", ("history_norm_policy_more", "history_norm_policy_again")).get(
+        "at_limit", {})
+    out = {"path_efficiency": {v: c for v, c in _raw_norm_worlds(results).items() if c},
+           "policy_learning": {v: {**raw_policy.get(v, {}), **more.get(v, {})}
+                               for v in (LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"])
+                               if v in raw_policy or v in more}}
+    for kind, stages in (("path_efficiency", NORMED_WORLD_STAGES), ("policy_learning", NORMED_POLICY_STAGES)):
+        normed = _claims_of(history, kind, stages).get("at_limit", {})
+        out[kind].update({v["name"]: normed[v["name"]] for v in NORM_TD_NORMALIZED if v["name"] in normed})
+    return out
+
+
+def _td_norm_order():
+    """The four variants of the norm and TD's prediction: the code's norm and the paper's with the raw prediction,
+    then each with it normalised; and the (raw, normalised) pair of each norm."""
+    raw = [LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"]]
+    normed = [v["name"] for v in NORM_TD_NORMALIZED]
+    return raw + normed, list(zip(raw, normed))
+
+
+def _at_seeds(per_variant, seeds):
+    """{variant: {seed: claims}} cut to `seeds`."""
+    return {v: {s: c[s] for s in seeds if s in c} for v, c in per_variant.items()}
+
+
+def norm_worlds_td_normalized_verdict(claims, pairs, world=NORM_WORLD):
+    """(Z102) and (Z103) of the claims with TD's prediction normalised in every world from {variant: {seed:
+    Experiment 1 claims}} and the (raw, normalised) variant pair of each norm, over the seeds every variant has: (the
+    seeds, the multiscale agent's time-outs in `world` summed over them as (raw, normalised) per pair, the seeds where
+    the world's ratio claim holds normalised per pair, (Z102), (Z103)); the verdicts None without a seed."""
+    seeds = sorted(set.intersection(*(set(claims[v]) for pair in pairs for v in pair)))
+    timed_out = lambda v: int(sum(claims[v][s][world]["timed_out"].get(study.MULTI, 0) for s in seeds))  # noqa: E731
+    outs = [(timed_out(raw), timed_out(normed)) for raw, normed in pairs]
+    ratio = [int(sum(bool(claims[normed][s][world]["passes_ratio"]) for s in seeds)) for _, normed in pairs]
+    n = len(seeds)
+    return (seeds, outs, ratio, all(b < a for a, b in outs) if n else None,
+            all(k <= n / 2 for k in ratio) if n else None)
+
+
+def norm_worlds_td_normalized_test(results):
+    """The claims with TD's prediction normalised in every world (the history_norm_worlds_td_normalized stage): both
+    norms with params.td_prediction normalized (NORM_TD_NORMALIZED), Experiment 1 at full size, first attempts, at
+    root seeds 1-8, beside the same seeds' rows with the raw prediction (the norm in every world, at more seeds),
+    with (Z102) and (Z103)."""
+    history = results / "history"
+    order, pairs = _td_norm_order()
+    claims = _td_norm_claims(results)["path_efficiency"]
+    if merged_file(history, "path_efficiency", NORMED_WORLD_STAGES[0]) is None or not all(v in claims for v in order):
+        return []
+    seeds, outs, ratio, z102, z103 = norm_worlds_td_normalized_verdict(claims, pairs)
+    claims = _at_seeds(claims, seeds)
+    (code_normed, paper_normed), n = order[2:], len(seeds)
+    said = "; ".join(f"{name} norm {raw} raw against {normed} normalised"
+                     for name, (raw, normed) in zip(("the code's", "the paper's"), outs))
+    return ["#### The claims with TD's prediction normalised in every world\n\n",
+            f"From `scripts/fidelity --stage {NORMED_WORLD_STAGES[0]}` (the history study's code; the finals' name): "
+            f"`{code_normed}` and `{paper_normed}`, the last commit's profile with the code's and with the paper's "
+            "replay norm and TD's prediction normalised (`params.td_prediction` normalized), MODEL.md's 3 h mapping, "
+            f"every world and strategy, 20 first attempts, at root seeds {_seeds_text(seeds)} (time-outs at the "
+            "limit), beside the same seeds' rows of the two norms with the profile's raw prediction (\"The norm in "
+            "every world\", \"The norm in every world at more seeds\"; the code's norm at root seeds 1-3 the loops "
+            "study's rows). Wall time: "
+            f"{_wall_time(_times(history), 'exp1_' + NORMED_WORLD_STAGES[0])}.\n\n",
+            exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+            "The predictions of docs/fidelity-why.md (\"The claims with TD's prediction normalised in every world\"), "
+            f"written before the run, over these {n} seeds: (Z102) with each norm the multiscale agent's Env 4 "
+            f"time-outs, summed over the seeds, fewer with the prediction normalised than with the raw one: {said}, "
+            f"so (Z102) {_verdict(z102)}; (Z103) with each norm and the prediction normalised Env 4's ratio claim "
+            f"holding at no more than half of them: at {ratio[0]} with the code's norm and {ratio[1]} with the "
+            f"paper's, so (Z103) {_verdict(z103)}.\n\n"]
+
+
+def norm_policy_td_normalized_first_test(results):
+    """The claims with TD's prediction normalised at the first three seeds (the history_norm_policy_td_normalized_first
+    stage): both norms with it normalised in Experiment 2 at full size at root seeds 1-3, beside the same seeds' rows
+    with the raw prediction, with (Z104); then the four variants' Experiment 2 claims over every seed and the study's
+    ranking of the four over the seeds both experiments have, with (Z105)."""
+    history = results / "history"
+    order, _ = _td_norm_order()
+    every = _td_norm_claims(results)
+    first = _claims_of(history, "policy_learning", NORMED_POLICY_STAGES[:1]).get("at_limit", {})
+    if not all(v in every["policy_learning"] for v in order) or not all(v in first for v in order[2:]):
+        return []
+    code_normed, paper_normed = order[2:]
+    seeds = sorted(first[paper_normed])
+    n, _, both, _, z104 = norm_policy_td_normalized_again_verdict(first[paper_normed], first[code_normed])
+    parts = _norm_exp2_parts(
+        results, NORMED_POLICY_STAGES[0], "The claims with TD's prediction normalised at the first three seeds",
+        f"From `scripts/fidelity --stage {NORMED_POLICY_STAGES[0]}` (the history study's code; the finals' name): "
+        f"`{code_normed}` and `{paper_normed}`, the last commit's profile with the code's and with the paper's replay "
+        "norm and TD's prediction normalised (`params.td_prediction` normalized), Experiment 2 at full size (5 runs "
+        f"of 51 episodes per strategy, up to 10 replacements), at root seeds {_seeds_text(seeds)}, time-outs at the "
+        "limit, beside the same seeds' rows of the two norms with the profile's raw prediction (\"The norm in "
+        "Experiment 2 at full size\", the code's norm there the loops study's rows).",
+        _at_seeds(every["policy_learning"], seeds), "The claims with TD's prediction normalised in every world",
+        f"over these {n} seeds: (Z104) with either norm and the prediction normalised multiscale the lowest and "
+        f"separated by Tukey HSD at every one: at {both}, so (Z104) {_verdict(z104)}.", order=order)
+    policy = every["policy_learning"]
+    parts += [f"Over root seeds {_seeds_text(policy[paper_normed])} together (the prediction normalised from its three "
+              "stages, the raw one from the norm stages, the code's norm at root seeds 1-3 the loops study's rows), "
+              "the seeds where each claim holds:\n\n", _exp2_counts_table(policy, order), "\n"]
+    common = sorted(set.intersection(*(set(every[k][v]) for k in every for v in order)))
+    if not common:
+        return parts
+    ranking, held = _ranking_parts(every, common, order, "the four",
+                                   "from the norm stages' files, the prediction's and the loops study's")
+    first_by_rule = _first_by_rule(held)
+    return parts + ranking + [
+        "The prediction of docs/fidelity-why.md (\"The claims with TD's prediction normalised in every world\"), "
+        f"written before the run: (Z105) the profile as it is, `{order[0]}`, still first by the rule over these "
+        f"seeds: **{first_by_rule}** is, so (Z105) {_verdict(first_by_rule == order[0])}.\n\n"]
 
 
 def norm_policy_again_verdict(paper, code, led):

@@ -2988,6 +2988,38 @@ class StaticFlow(unittest.TestCase):
                          (1, 1, 1, True, True))
         self.assertEqual(fr.norm_policy_td_normalized_again_verdict({}, code), (0, 0, 0, None, None))
 
+    def test_the_claims_with_td_normalised_in_every_world_verdict_sums_the_time_outs(self):
+        from msnav import fidelity_report as fr
+
+        def claims(timed_out, ratio):
+            return {"env4_occluded_goal": {"timed_out": {"multiscale": timed_out}, "passes_ratio": ratio}}
+        per = {"code": {1: claims(5, False), 2: claims(3, False), 3: claims(9, True)},
+               "code_n": {1: claims(2, True), 2: claims(3, False)},
+               "paper": {1: claims(1, True), 2: claims(0, True)},
+               "paper_n": {1: claims(0, True), 2: claims(1, True), 9: claims(0, True)}}
+        pairs = [("code", "code_n"), ("paper", "paper_n")]
+        # seeds 1 and 2 alone in every variant: the code's norm 5 + 3 = 8 raw against 2 + 3 = 5 normalised (fewer),
+        # the paper's 1 + 0 = 1 against 0 + 1 = 1 (not fewer); Env 4's ratio normalised at 1 and 2 seeds of 2, and 2
+        # is more than half
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs),
+                         ([1, 2], [(8, 5), (1, 1)], [1, 2], False, False))
+        per["paper"][2] = claims(4, True)
+        per["paper_n"][2] = claims(1, False)
+        # the paper's norm now 1 + 4 = 5 against 0 + 1 = 1, its ratio at 1 of 2: both hold
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs),
+                         ([1, 2], [(8, 5), (5, 1)], [1, 1], True, True))
+        per["code_n"] = {}
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs), ([], [(0, 0), (0, 0)], [0, 0], None, None))
+
+    def test_the_td_norm_claims_put_the_four_variants_together(self):
+        from msnav import fidelity_report as fr
+        order, pairs = fr._td_norm_order()
+        # the profile as it is first, as the ranking's prediction names it; each norm's raw and normalised paired
+        self.assertEqual(order[0], "authors_with_loop_detector_as_coded")
+        self.assertEqual(pairs, [(order[0], order[2]), (order[1], order[3])])
+        self.assertEqual([n[:len(r)] for r, n in pairs], [r for r, _ in pairs])
+        self.assertEqual(fr._at_seeds({"a": {1: "x", 2: "y"}, "b": {3: "z"}}, [2, 3]), {"a": {2: "y"}, "b": {3: "z"}})
+
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
         from msnav import fidelity_why as why
