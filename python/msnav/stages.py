@@ -275,10 +275,12 @@ NORM_WORLD_MORE_SEEDS = list(range(4, 10))
 NORM_POLICY_MORE_SEEDS = [4, 5, 6]
 # ... and at two more, for the separation and the medium scale's map-led episodes at eight seeds.
 NORM_POLICY_AGAIN_SEEDS = [7, 8]
-# The claims with TD's prediction normalised in every world: both norms with it normalised in Experiment 1 at full
-# size at root seeds 1-8, and in Experiment 2 at the first three (4-8 ran before), so that the study's ranking
-# can weigh the two over the seeds both experiments have (docs/fidelity-why.md).
-NORM_WORLD_TD_SEEDS = list(range(1, 9))
+# The claims with TD's prediction normalised in every world: TD runs in Experiment 2 alone, so in Experiment 1 both
+# norms with it normalised are checked at one root seed against the raw rows, step for step; in Experiment 2 they
+# run at the first three seeds (4-8 ran before), and all four at root seed 9, so that the study's ranking weighs
+# them over the nine seeds Experiment 1 has (docs/fidelity-why.md).
+NORM_WORLD_TD_CHECK_SEEDS = [4]
+NORM_POLICY_NINTH_SEEDS = [9]
 # The norm's decisions: the medium and large strategies alone at NORM_POLICY_MORE_SEEDS, both norms, with
 # paths and every decision: whether the code's norm leaves the lone medium scale with no valid heading
 # where the paper's lets it drive (docs/fidelity-why.md); and the same at NORM_POLICY_AGAIN_SEEDS, for the
@@ -637,15 +639,20 @@ STAGES = {
                                                           "full, the claims with TD's prediction normalised at two "
                                                           "more seeds"),
     "history_norm_worlds_td_normalized": norm_stage("path_efficiency", FULL, 0, "norm_td_normalized",
-                                                    NORM_WORLD_TD_SEEDS, "final",
+                                                    NORM_WORLD_TD_CHECK_SEEDS, "final",
                                                     "full size, MODEL.md's mapping, the last commit's profile with the "
                                                     "code's and with the paper's replay norm, TD's prediction "
-                                                    "normalised, first attempts (the claims with TD's prediction "
-                                                    "normalised in every world)"),
+                                                    "normalised, first attempts (the Experiment 1 check of TD's "
+                                                    "prediction)"),
     "history_norm_policy_td_normalized_first": norm_stage("policy_learning", FULL, 10, "norm_td_normalized",
                                                           NORM_WORLD_SEEDS, "final",
                                                           "full, the claims with TD's prediction normalised at the "
                                                           "first three seeds"),
+    "history_norm_policy_td_normalized_ninth": norm_stage("policy_learning", FULL, 10, "norm_td_four",
+                                                          NORM_POLICY_NINTH_SEEDS, "final",
+                                                          "full, both norms with the raw and with the normalised TD "
+                                                          "prediction on the finals' trials (the four at a ninth "
+                                                          "seed)"),
     "history_norm_decisions": decisions_stage(NORM_DECISIONS, "norm_3h_both", NORM_POLICY_MORE_SEEDS,
                                               "full, the medium and large strategies, the last commit's profile with "
                                               "the code's and with the paper's replay norm on the finals' trials, "
