@@ -8,7 +8,7 @@ trials: 20
 mapping: {oja_hours: 3.0, adjacency_hours: 3.0}
 time_limit_minutes: 120
 maps: {enabled: false}
-root_seeds: [1, 2, 3, 4, 5, 6, 7, 8]
+root_seeds: [4]
 trajectories: false
 params: {replacement_cap: 0}
 variants:

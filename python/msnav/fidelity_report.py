@@ -1849,7 +1849,7 @@ def why_sections():
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
                 norm_policy_td_normalized_again_test, norm_worlds_td_normalized_test,
-                norm_policy_td_normalized_first_test, firing_cells_section,
+                norm_policy_td_normalized_first_test, norm_policy_ninth_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -4901,29 +4901,50 @@ def _ranking_parts(per_kind, seeds, variants, which, source):
         f"\nFirst by the rule: **{_first_by_rule(held)}**.\n\n"], held
 
 
-NORMED_WORLD_STAGES = ("history_norm_worlds_td_normalized",)
+NORMED_WORLD_CHECK = "history_norm_worlds_td_normalized"
 NORMED_POLICY_STAGES = ("history_norm_policy_td_normalized_first", "history_norm_policy_td_normalized",
                         "history_norm_policy_td_normalized_again")
+NINTH_POLICY_STAGE = "history_norm_policy_td_normalized_ninth"
+
+
+def _td_exp1_check(results):
+    """(trials compared, trials that differ) between the Experiment 1 check of TD's prediction (NORMED_WORLD_CHECK:
+    both norms with it normalised) and the raw rows of the norm in every world at more seeds, each normalised variant
+    set beside its own norm's raw one; None before both files."""
+    history = results / "history"
+    check, raw = (merged_file(history, "path_efficiency", stage)
+                  for stage in (NORMED_WORLD_CHECK, "history_norm_worlds_more"))
+    if check is None or raw is None:
+        return None
+    _, pairs = _td_norm_order()
+    with load(check) as res:
+        mine = res.trials.copy()
+    mine["variant"] = mine.variant.map({normed: plain for plain, normed in pairs})
+    with load(raw) as res:
+        return same_trials(mine, res.trials, [plain for plain, _ in pairs])
 
 
 def _td_norm_claims(results):
     """{kind: {variant: {seed: claims}}} at full size, time-outs at the limit, of the four variants of the norm and
     TD's prediction: the code's and the paper's replay norm with the profile's raw prediction (the norm stages, the
-    code's norm at the first seeds the loops study's rows) and with it normalised (NORM_TD_NORMALIZED's stages), each
-    variant over every root seed its stages ran; a variant absent before its files."""
+    code's norm at the first seeds the loops study's rows, and root seed 9's) and with it normalised
+    (NORM_TD_NORMALIZED's stages), each variant over every root seed its stages ran. TD runs in Experiment 2 alone, so
+    where the Experiment 1 check repeats every raw trial (_td_exp1_check), each normalised variant's Experiment 1 rows
+    are its own norm's raw ones at every seed; otherwise the check's own. A variant absent before its files."""
     history = results / "history"
-    raw_policy = _with_loops_rows(results, "history_norm_policy", NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"],
-                                  "policy_learning") or {}
-    more = _claims_of(history, "policy_learning", ("history_norm_policy_more", "history_norm_policy_again")).get(
-        "at_limit", {})
-    out = {"path_efficiency": {v: c for v, c in _raw_norm_worlds(results).items() if c},
-           "policy_learning": {v: {**raw_policy.get(v, {}), **more.get(v, {})}
-                               for v in (LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"])
-                               if v in raw_policy or v in more}}
-    for kind, stages in (("path_efficiency", NORMED_WORLD_STAGES), ("policy_learning", NORMED_POLICY_STAGES)):
-        normed = _claims_of(history, kind, stages).get("at_limit", {})
-        out[kind].update({v["name"]: normed[v["name"]] for v in NORM_TD_NORMALIZED if v["name"] in normed})
-    return out
+    order, pairs = _td_norm_order()
+    raw_policy = _with_loops_rows(results, "history_norm_policy", order[1], order[0], "policy_learning") or {}
+    more = _claims_of(history, "policy_learning", ("history_norm_policy_more", "history_norm_policy_again",
+                                                   NINTH_POLICY_STAGE)).get("at_limit", {})
+    normed = _claims_of(history, "policy_learning", NORMED_POLICY_STAGES).get("at_limit", {})
+    policy = {v: {**raw_policy.get(v, {}), **more.get(v, {}), **normed.get(v, {})} for v in order}
+    worlds = {v: c for v, c in _raw_norm_worlds(results).items() if c}
+    check = _td_exp1_check(results)
+    if check and check[0] and not check[1]:
+        worlds.update({normed_v: worlds[raw_v] for raw_v, normed_v in pairs if raw_v in worlds})
+    else:
+        worlds.update(_claims_of(history, "path_efficiency", (NORMED_WORLD_CHECK,)).get("at_limit", {}))
+    return {"path_efficiency": worlds, "policy_learning": {v: c for v, c in policy.items() if c}}
 
 
 def _td_norm_order():
@@ -4939,12 +4960,16 @@ def _at_seeds(per_variant, seeds):
     return {v: {s: c[s] for s in seeds if s in c} for v, c in per_variant.items()}
 
 
-def norm_worlds_td_normalized_verdict(claims, pairs, world=NORM_WORLD):
+TD_WORLD_SEEDS = list(range(1, 9))  # (Z102) and (Z103): the root seeds they were written for
+
+
+def norm_worlds_td_normalized_verdict(claims, pairs, seeds, world=NORM_WORLD):
     """(Z102) and (Z103) of the claims with TD's prediction normalised in every world from {variant: {seed:
-    Experiment 1 claims}} and the (raw, normalised) variant pair of each norm, over the seeds every variant has: (the
-    seeds, the multiscale agent's time-outs in `world` summed over them as (raw, normalised) per pair, the seeds where
-    the world's ratio claim holds normalised per pair, (Z102), (Z103)); the verdicts None without a seed."""
-    seeds = sorted(set.intersection(*(set(claims[v]) for pair in pairs for v in pair)))
+    Experiment 1 claims}} and the (raw, normalised) variant pair of each norm, over those of `seeds` every variant
+    has: (the seeds, the multiscale agent's time-outs in `world` summed over them as (raw, normalised) per pair, the
+    seeds where the world's ratio claim holds normalised per pair, (Z102), (Z103)); the verdicts None without a
+    seed."""
+    seeds = sorted(set(seeds).intersection(*(set(claims[v]) for pair in pairs for v in pair)))
     timed_out = lambda v: int(sum(claims[v][s][world]["timed_out"].get(study.MULTI, 0) for s in seeds))  # noqa: E731
     outs = [(timed_out(raw), timed_out(normed)) for raw, normed in pairs]
     ratio = [int(sum(bool(claims[normed][s][world]["passes_ratio"]) for s in seeds)) for _, normed in pairs]
@@ -4954,53 +4979,59 @@ def norm_worlds_td_normalized_verdict(claims, pairs, world=NORM_WORLD):
 
 
 def norm_worlds_td_normalized_test(results):
-    """The claims with TD's prediction normalised in every world (the history_norm_worlds_td_normalized stage): both
-    norms with params.td_prediction normalized (NORM_TD_NORMALIZED), Experiment 1 at full size, first attempts, at
-    root seeds 1-8, beside the same seeds' rows with the raw prediction (the norm in every world, at more seeds),
-    with (Z102) and (Z103)."""
+    """The Experiment 1 check of TD's prediction (the history_norm_worlds_td_normalized stage): both norms with
+    params.td_prediction normalized (NORM_TD_NORMALIZED) in every world at full size, first attempts, at root seed 4,
+    against the raw rows of the norm in every world at more seeds, step for step; with (Z102) and (Z103) judged on
+    the rows the study's ranking takes for the normalised variants (_td_norm_claims)."""
     history = results / "history"
+    check = _td_exp1_check(results)
+    if check is None:
+        return []
     order, pairs = _td_norm_order()
     claims = _td_norm_claims(results)["path_efficiency"]
-    if merged_file(history, "path_efficiency", NORMED_WORLD_STAGES[0]) is None or not all(v in claims for v in order):
+    if not all(v in claims for v in order):
         return []
-    seeds, outs, ratio, z102, z103 = norm_worlds_td_normalized_verdict(claims, pairs)
-    claims = _at_seeds(claims, seeds)
-    (code_normed, paper_normed), n = order[2:], len(seeds)
+    seeds, outs, ratio, z102, z103 = norm_worlds_td_normalized_verdict(claims, pairs, TD_WORLD_SEEDS)
+    n, differ = check
+    with load(merged_file(history, "path_efficiency", NORMED_WORLD_CHECK)) as res:
+        checked = _seeds_text(set(res.trials.root_seed))
+    taken = ("So the study's ranking takes each norm's raw Experiment 1 rows for its normalised variant at every "
+             "root seed." if n and not differ else
+             "So the study's ranking takes the check's own rows alone for the normalised variants.")
     said = "; ".join(f"{name} norm {raw} raw against {normed} normalised"
                      for name, (raw, normed) in zip(("the code's", "the paper's"), outs))
-    return ["#### The claims with TD's prediction normalised in every world\n\n",
-            f"From `scripts/fidelity --stage {NORMED_WORLD_STAGES[0]}` (the history study's code; the finals' name): "
-            f"`{code_normed}` and `{paper_normed}`, the last commit's profile with the code's and with the paper's "
-            "replay norm and TD's prediction normalised (`params.td_prediction` normalized), MODEL.md's 3 h mapping, "
-            f"every world and strategy, 20 first attempts, at root seeds {_seeds_text(seeds)} (time-outs at the "
-            "limit), beside the same seeds' rows of the two norms with the profile's raw prediction (\"The norm in "
-            "every world\", \"The norm in every world at more seeds\"; the code's norm at root seeds 1-3 the loops "
-            "study's rows). Wall time: "
-            f"{_wall_time(_times(history), 'exp1_' + NORMED_WORLD_STAGES[0])}.\n\n",
-            exp1_section(claims, order), "\n", exp1_means(claims, order), "\n",
+    return ["#### The Experiment 1 check of TD's prediction\n\n",
+            f"From `scripts/fidelity --stage {NORMED_WORLD_CHECK}` (the history study's code; the finals' name): "
+            f"`{order[2]}` and `{order[3]}`, the last commit's profile with the code's and with the paper's replay "
+            "norm and TD's prediction normalised (`params.td_prediction` normalized), MODEL.md's 3 h mapping, every "
+            f"world and strategy, 20 first attempts, at root seed {checked}, beside each norm's rows with the "
+            "profile's raw prediction in \"The norm in every world at more seeds\" (TD runs in Experiment 2 alone: "
+            "docs/fidelity-why.md). Wall time: "
+            f"{_wall_time(_times(history), 'exp1_' + NORMED_WORLD_CHECK)}. Its trials against the raw ones: "
+            f"{n - differ} of {n} the same, step for step. {taken}\n\n",
             "The predictions of docs/fidelity-why.md (\"The claims with TD's prediction normalised in every world\"), "
-            f"written before the run, over these {n} seeds: (Z102) with each norm the multiscale agent's Env 4 "
-            f"time-outs, summed over the seeds, fewer with the prediction normalised than with the raw one: {said}, "
-            f"so (Z102) {_verdict(z102)}; (Z103) with each norm and the prediction normalised Env 4's ratio claim "
-            f"holding at no more than half of them: at {ratio[0]} with the code's norm and {ratio[1]} with the "
-            f"paper's, so (Z103) {_verdict(z103)}.\n\n"]
+            "written before the run on a wrong premise (its correction says so), over root seeds "
+            f"{_seeds_text(seeds)}: "
+            "(Z102) with each norm the multiscale agent's Env 4 time-outs, summed over the seeds, fewer with the "
+            f"prediction normalised than with the raw one: {said}, so (Z102) {_verdict(z102)}; (Z103) with each norm "
+            f"and the prediction normalised Env 4's ratio claim holding at no more than half of them: at {ratio[0]} "
+            f"with the code's norm and {ratio[1]} with the paper's, so (Z103) {_verdict(z103)}.\n\n"]
 
 
 def norm_policy_td_normalized_first_test(results):
     """The claims with TD's prediction normalised at the first three seeds (the history_norm_policy_td_normalized_first
     stage): both norms with it normalised in Experiment 2 at full size at root seeds 1-3, beside the same seeds' rows
-    with the raw prediction, with (Z104); then the four variants' Experiment 2 claims over every seed and the study's
-    ranking of the four over the seeds both experiments have, with (Z105)."""
+    with the raw prediction, with (Z104)."""
     history = results / "history"
     order, _ = _td_norm_order()
-    every = _td_norm_claims(results)
+    every = _td_norm_claims(results)["policy_learning"]
     first = _claims_of(history, "policy_learning", NORMED_POLICY_STAGES[:1]).get("at_limit", {})
-    if not all(v in every["policy_learning"] for v in order) or not all(v in first for v in order[2:]):
+    if not all(v in every for v in order) or not all(v in first for v in order[2:]):
         return []
     code_normed, paper_normed = order[2:]
     seeds = sorted(first[paper_normed])
     n, _, both, _, z104 = norm_policy_td_normalized_again_verdict(first[paper_normed], first[code_normed])
-    parts = _norm_exp2_parts(
+    return _norm_exp2_parts(
         results, NORMED_POLICY_STAGES[0], "The claims with TD's prediction normalised at the first three seeds",
         f"From `scripts/fidelity --stage {NORMED_POLICY_STAGES[0]}` (the history study's code; the finals' name): "
         f"`{code_normed}` and `{paper_normed}`, the last commit's profile with the code's and with the paper's replay "
@@ -5008,23 +5039,49 @@ def norm_policy_td_normalized_first_test(results):
         f"of 51 episodes per strategy, up to 10 replacements), at root seeds {_seeds_text(seeds)}, time-outs at the "
         "limit, beside the same seeds' rows of the two norms with the profile's raw prediction (\"The norm in "
         "Experiment 2 at full size\", the code's norm there the loops study's rows).",
-        _at_seeds(every["policy_learning"], seeds), "The claims with TD's prediction normalised in every world",
+        _at_seeds(every, seeds), "The claims with TD's prediction normalised in every world",
         f"over these {n} seeds: (Z104) with either norm and the prediction normalised multiscale the lowest and "
         f"separated by Tukey HSD at every one: at {both}, so (Z104) {_verdict(z104)}.", order=order)
+
+
+def norm_policy_ninth_test(results):
+    """The four at a ninth seed (the history_norm_policy_td_normalized_ninth stage): both norms with the raw and with
+    the normalised TD prediction in Experiment 2 at full size at root seed 9, with (Z106); then the four variants'
+    Experiment 2 claims over every seed and the study's ranking of the four over the seeds both experiments have,
+    with (Z105)."""
+    history = results / "history"
+    order, _ = _td_norm_order()
+    every = _td_norm_claims(results)
+    ninth = _claims_of(history, "policy_learning", (NINTH_POLICY_STAGE,)).get("at_limit", {})
+    if not all(v in ninth for v in order) or not all(v in every["policy_learning"] for v in order):
+        return []
+    code_normed, paper_normed = order[2:]
+    n, _, both, _, z106 = norm_policy_td_normalized_again_verdict(ninth[paper_normed], ninth[code_normed])
     policy = every["policy_learning"]
-    parts += [f"Over root seeds {_seeds_text(policy[paper_normed])} together (the prediction normalised from its three "
-              "stages, the raw one from the norm stages, the code's norm at root seeds 1-3 the loops study's rows), "
-              "the seeds where each claim holds:\n\n", _exp2_counts_table(policy, order), "\n"]
+    parts = _norm_exp2_parts(
+        results, NINTH_POLICY_STAGE, "The four at a ninth seed",
+        f"From `scripts/fidelity --stage {NINTH_POLICY_STAGE}` (the history study's code; the finals' name): the last "
+        "commit's profile with the code's and with the paper's replay norm, each with the profile's raw TD prediction "
+        "and with it normalised (`params.td_prediction` normalized), Experiment 2 at full size (5 runs of 51 episodes "
+        f"per strategy, up to 10 replacements), at root seed {_seeds_text(ninth[paper_normed])}, time-outs at the "
+        "limit.", ninth, "The claims with TD's prediction normalised in every world",
+        f"at this seed: (Z106) with either norm and the prediction normalised multiscale the lowest and separated by "
+        f"Tukey HSD: at {both} of {n}, so (Z106) {_verdict(z106)}.", order=order)
+    parts += [f"Over root seeds {_seeds_text(policy[paper_normed])} together (the raw prediction from the norm stages, "
+              "the code's norm at root seeds 1-3 the loops study's rows, the normalised one from its stages, and root "
+              "seed 9 from this one), the seeds where each claim holds:\n\n", _exp2_counts_table(policy, order), "\n"]
     common = sorted(set.intersection(*(set(every[k][v]) for k in every for v in order)))
     if not common:
         return parts
     ranking, held = _ranking_parts(every, common, order, "the four",
-                                   "from the norm stages' files, the prediction's and the loops study's")
-    first_by_rule = _first_by_rule(held)
+                                   "Experiment 1's from the norm stages' files and the loops study's (each normalised "
+                                   "variant's its own norm's raw rows: \"The Experiment 1 check of TD's prediction\"), "
+                                   "Experiment 2's as above")
+    best = _first_by_rule(held)
     return parts + ranking + [
-        "The prediction of docs/fidelity-why.md (\"The claims with TD's prediction normalised in every world\"), "
-        f"written before the run: (Z105) the profile as it is, `{order[0]}`, still first by the rule over these "
-        f"seeds: **{first_by_rule}** is, so (Z105) {_verdict(first_by_rule == order[0])}.\n\n"]
+        "The prediction of docs/fidelity-why.md (\"The claims with TD's prediction normalised in every world\" and its "
+        f"correction), written before the run: (Z105) the profile as it is, `{order[0]}`, still first by the rule over "
+        f"these seeds: **{best}** is, so (Z105) {_verdict(best == order[0])}.\n\n"]
 
 
 def norm_policy_again_verdict(paper, code, led):

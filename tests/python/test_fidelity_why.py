@@ -3001,15 +3001,19 @@ class StaticFlow(unittest.TestCase):
         # seeds 1 and 2 alone in every variant: the code's norm 5 + 3 = 8 raw against 2 + 3 = 5 normalised (fewer),
         # the paper's 1 + 0 = 1 against 0 + 1 = 1 (not fewer); Env 4's ratio normalised at 1 and 2 seeds of 2, and 2
         # is more than half
-        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs),
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs, [1, 2, 3, 9]),
                          ([1, 2], [(8, 5), (1, 1)], [1, 2], False, False))
+        # only the seeds asked: seed 1 alone, the code's 5 against 2, the paper's 1 against 0, each ratio at 1 of 1
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs, [1]),
+                         ([1], [(5, 2), (1, 0)], [1, 1], True, False))
         per["paper"][2] = claims(4, True)
         per["paper_n"][2] = claims(1, False)
         # the paper's norm now 1 + 4 = 5 against 0 + 1 = 1, its ratio at 1 of 2: both hold
-        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs),
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs, [1, 2]),
                          ([1, 2], [(8, 5), (5, 1)], [1, 1], True, True))
         per["code_n"] = {}
-        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs), ([], [(0, 0), (0, 0)], [0, 0], None, None))
+        self.assertEqual(fr.norm_worlds_td_normalized_verdict(per, pairs, [1, 2]),
+                         ([], [(0, 0), (0, 0)], [0, 0], None, None))
 
     def test_the_td_norm_claims_put_the_four_variants_together(self):
         from msnav import fidelity_report as fr
@@ -3019,6 +3023,37 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(pairs, [(order[0], order[2]), (order[1], order[3])])
         self.assertEqual([n[:len(r)] for r, n in pairs], [r for r, _ in pairs])
         self.assertEqual(fr._at_seeds({"a": {1: "x", 2: "y"}, "b": {3: "z"}}, [2, 3]), {"a": {2: "y"}, "b": {3: "z"}})
+
+    def test_the_td_norm_claims_take_the_raw_experiment_1_rows_only_where_the_check_repeats_them(self):
+        from pathlib import Path
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        (code, paper, code_n, paper_n), _ = fr._td_norm_order()
+        raw_worlds = {code: {1: "c1", 4: "c4"}, paper: {1: "p1", 4: "p4"}}
+        check_rows = {code_n: {4: "check c4"}, paper_n: {4: "check p4"}}
+
+        def claims_of(where, kind, stages):
+            if kind == "path_efficiency":
+                return {"at_limit": check_rows}
+            if stages == fr.NORMED_POLICY_STAGES:
+                return {"at_limit": {code_n: {4: "n4"}, paper_n: {4: "m4"}}}
+            return {"at_limit": {code: {9: "r9"}}}
+        with mock.patch.object(fr, "_raw_norm_worlds", return_value=raw_worlds), \
+                mock.patch.object(fr, "_with_loops_rows", return_value={code: {1: "loops"}}), \
+                mock.patch.object(fr, "_claims_of", side_effect=claims_of):
+            with mock.patch.object(fr, "_td_exp1_check", return_value=(640, 0)):
+                got = fr._td_norm_claims(Path("nowhere"))
+            # every trial repeated: each normalised variant takes its own norm's raw rows at every seed
+            self.assertEqual(got["path_efficiency"][code_n], raw_worlds[code])
+            self.assertEqual(got["path_efficiency"][paper_n], raw_worlds[paper])
+            self.assertEqual(got["policy_learning"], {code: {1: "loops", 9: "r9"}, code_n: {4: "n4"},
+                                                      paper_n: {4: "m4"}})
+            for check in ((640, 1), (0, 0), None):
+                with mock.patch.object(fr, "_td_exp1_check", return_value=check):
+                    got = fr._td_norm_claims(Path("nowhere"))
+                # one trial differs, or none compared: the check's own rows alone
+                self.assertEqual(got["path_efficiency"][code_n], check_rows[code_n])
+                self.assertEqual(got["path_efficiency"][paper_n], check_rows[paper_n])
 
     def test_a_maps_pointing_at_the_start_side_by_hand(self):
         from types import SimpleNamespace
