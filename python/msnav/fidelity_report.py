@@ -1849,7 +1849,7 @@ def why_sections():
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
                 norm_policy_td_normalized_again_test, norm_worlds_td_normalized_test,
-                norm_policy_td_normalized_first_test, norm_policy_ninth_test, firing_cells_section,
+                norm_policy_td_normalized_first_test, norm_policy_ninth_test, away_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -5508,6 +5508,81 @@ def norm_td_rates_again_test(results):
     return _norm_td_rates_parts(results, "history_norm_decisions_td_rates_again",
                                 "The norm's decisions at other TD rates at two more seeds", with_td,
                                 ("Z95", "Z96", "Z97"))
+
+
+def _away_conditions():
+    """The away test's conditions: (its words, the variant, whether it frees the lone medium scale or None where no
+    prediction is made, the decision stages that ran it at root seeds 4-6 and 7-8)."""
+    code_norm, paper_norm = LOOP_DETECTOR[0]["name"], NORM_TRIALS[0]["name"]
+    (code_x4, paper_quarter), (code_normed, paper_normed) = ((v["name"] for v in vs)
+                                                             for vs in (NORM_TD_RATES, NORM_TD_NORMALIZED))
+    profile = ("history_norm_decisions", "history_norm_decisions_again")
+    rates = ("history_norm_decisions_td_rates", "history_norm_decisions_td_rates_again")
+    normed = ("history_norm_decisions_td_normalized", "history_norm_decisions_td_normalized_again")
+    return [("the code's norm, raw prediction, TD at 0.1", code_norm, False, profile),
+            ("the code's norm, raw prediction, TD at 0.4", code_x4, True, rates),
+            ("the paper's norm, raw prediction, TD at 0.1", paper_norm, True, profile),
+            ("the paper's norm, raw prediction, TD at 0.025", paper_quarter, False, rates),
+            ("the code's norm, prediction normalised, TD at 0.1", code_normed, None, normed),
+            ("the paper's norm, prediction normalised, TD at 0.1", paper_normed, None, normed)]
+
+
+def away_verdict(split, seeds):
+    """(Z107) and (Z108) of the away test from {(variant, seed): (drives counted, those nearer the bearing away from
+    the earlier decision places)} at `seeds`: (the seeds where each freeing condition's share is above a half, as
+    [the code's norm at 0.4, the paper's at 0.1], the seeds where each norm's freeing condition's share is above its
+    other one's, as [the code's norm, the paper's], (Z107), (Z108)); the verdicts None without a seed."""
+    conditions = _away_conditions()
+    share = lambda v, s: split[(v, s)][1] / split[(v, s)][0] if split.get((v, s), (0, 0))[0] else np.nan  # noqa
+    free, other = [c[1] for c in conditions[1:3]], [conditions[0][1], conditions[3][1]]
+    above = [int(sum(share(v, s) > 0.5 for s in seeds)) for v in free]
+    higher = [int(sum(share(f, s) > share(o, s) for s in seeds)) for f, o in zip(free, other)]
+    n = len(seeds)
+    return above, higher, *((all(k == n for k in ks) if n else None) for ks in (above, higher))
+
+
+def away_test(results):
+    """The away test (a reading of the norm's decisions files, no new run): where the bearing away from the places
+    of an episode's earlier decisions and the bearing to the goal differ, which one the lone medium scale's drives
+    before its first loop trip follow, under each condition of _away_conditions (fidelity_why.away_split), with
+    (Z107) and (Z108)."""
+    from . import fidelity_why as why
+    history = results / "history"
+    conditions = _away_conditions()
+    split = {}
+    for stage in dict.fromkeys(st for c in conditions for st in c[3]):
+        path = merged_file(history, "policy_learning", stage)
+        if path is None:
+            return []
+        for (variant, seed, strategy), got in _decisions_of(path, "away_split").items():
+            if strategy == MEDIUM_SCALE:
+                split[(variant, seed)] = got
+    seeds = sorted({s for (v, s) in split if all((c[1], s) in split for c in conditions)})
+    if not seeds:
+        return []
+    cell = lambda n, k: f"{k / n:.0%} of {n}" if n else "-"  # noqa: E731
+    rows = [[words, {True: "yes", False: "no", None: "-"}[frees], *(cell(*split[(v, s)]) for s in seeds)]
+            for words, v, frees, _ in conditions]
+    above, higher, z107, z108 = away_verdict(split, seeds)
+    return ["#### The away test\n\n",
+            "From the lone medium scale's decisions in the files of \"The norm's decisions\", \"The norm's "
+            "decisions at other TD rates\" and \"The norm's decisions with TD's prediction normalised\", each with "
+            "its run at two more seeds (a reading, no new run). It takes the drives before each scored first "
+            "attempt's first loop trip, after its first drive. For each it finds the bearing from the centroid of "
+            "the places of the episode's earlier decisions to the agent, and the bearing to the goal's centre. Below "
+            "are the drives "
+            f"where the two lie at least {why.AWAY_APART_DEG:g} deg apart, with the agent at least "
+            f"{why.AWAY_FROM_M:g} m from that centroid: the share whose heading lies nearer the bearing away "
+            "from the earlier places, of those drives, per root seed. Headings at random would put half nearer "
+            "each. \"Frees it\": whether the condition frees the lone medium scale from the loop limit in a share of "
+            "its episodes (\"The norm's decisions at other TD rates\").\n\n",
+            _table(["condition", "frees it", *(f"seed {s}" for s in seeds)], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The away test\"), written before the reading, over these "
+            f"{len(seeds)} seeds: (Z107) under each freeing condition more than half of those drives nearer the "
+            f"bearing away from the earlier places: at {above[0]} with the code's norm at 0.4 and {above[1]} with the "
+            f"paper's at 0.1, so (Z107) {_verdict(z107)}; (Z108) under each norm the share higher under its freeing "
+            f"condition than under its other one: at {higher[0]} with the code's norm and {higher[1]} with the "
+            f"paper's, so (Z108) {_verdict(z108)}.\n\n"]
 
 
 def norm_td_normalized_large_verdict(approach, with_td, seeds):

@@ -448,13 +448,13 @@ def decision_kinds(res, first):
 def _off_goal_deg(heading, points, goal):
     """How far each heading (rad) points from the bearing to the goal's centre from its point (N x 2), in degrees,
     0..180."""
-    bearing = np.arctan2(goal[1] - points[:, 1], goal[0] - points[:, 0])
-    return np.degrees(np.abs(np.angle(np.exp(1j * (np.asarray(heading, float) - bearing)))))
+    return _angle_deg(heading, np.arctan2(goal[1] - points[:, 1], goal[0] - points[:, 0]))
 
 
 def _drives_before_loop(res, idx, row):
     """A lone scale's drives before its first loop trip in trial row `idx` (its trials row `row`): (it trips the loop
-    limit, those drives' rows of its decisions, its one scale's name), or None where it fuses several scales."""
+    limit, those drives' rows of its decisions, indexed by their place among them, its one scale's name, every
+    decision before that trip), or None where it fuses several scales."""
     scales = res.strategy_scales(row.variant, row.strategy)
     if len(scales) != 1:
         return None
@@ -462,7 +462,7 @@ def _drives_before_loop(res, idx, row):
     kinds = decision_kinds_of(d)
     loops = np.flatnonzero(kinds == "loop")
     before = d.iloc[:loops[0] if len(loops) else len(d)]
-    return len(loops) > 0, before[kinds[:len(before)] == "drive"], scales[0]
+    return len(loops) > 0, before[kinds[:len(before)] == "drive"], scales[0], before
 
 
 def approach_of(res, idx, row):
@@ -472,12 +472,55 @@ def approach_of(res, idx, row):
     found = _drives_before_loop(res, idx, row)
     if found is None or not len(found[1]):
         return None
-    looped, drives, _ = found
+    looped, drives, _, _ = found
     (traj, _), _ = res.trajectory_arrays(idx)
     at = traj[np.clip(drives.step.to_numpy() - 1, 0, len(traj) - 1), :2]
     heading = drives.heading.to_numpy()
     return (looped, _off_goal_deg(heading, at, res.world_data[row.world].goal[:2]),
             np.degrees(np.abs(np.angle(np.exp(1j * np.diff(heading))))))
+
+
+AWAY_APART_DEG = 60  # the away test: the bearing away from the earlier decision places and the goal's this far apart
+AWAY_FROM_M = 0.5  # ... with the agent at least this far from those places' centroid
+
+
+def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
+    """The away test's reading of trial row `idx` (its trials row `row`), a lone scale's drives before its first loop
+    trip after the first one: (those where the bearing from the centroid of the places of the episode's earlier
+    decisions to the agent and the bearing to the goal's centre lie `apart` deg apart or more, with the agent at
+    least `least` m from that centroid; those of them whose heading lies nearer the first bearing), or None where it
+    has fewer than two such drives or fuses several scales."""
+    found = _drives_before_loop(res, idx, row)
+    if found is None or len(found[1]) < 2:
+        return None
+    _, drives, _, before = found
+    (traj, _), _ = res.trajectory_arrays(idx)
+    places = traj[np.clip(before.step.to_numpy() - 1, 0, len(traj) - 1), :2]
+    where = drives.index.to_numpy()[1:]
+    at = places[where]
+    centroid = np.array([places[:i].mean(axis=0) for i in where])
+    away = np.arctan2(at[:, 1] - centroid[:, 1], at[:, 0] - centroid[:, 0])
+    goal = res.world_data[row.world].goal[:2]
+    to_goal = np.arctan2(goal[1] - at[:, 1], goal[0] - at[:, 0])
+    heading = drives.heading.to_numpy()[1:]
+    split = (_angle_deg(away, to_goal) >= apart) & (np.hypot(*(at - centroid).T) >= least)
+    nearer = _angle_deg(heading, away) < _angle_deg(heading, to_goal)
+    return int(split.sum()), int((split & nearer).sum())
+
+
+def away_split(res, first):
+    """The away test over a policy-learning file run with decisions: {(variant, root_seed, strategy): (the drives
+    away_of counts over its first attempts from episode `first` on, those nearer the bearing away from the earlier
+    decision places)}."""
+    out = {}
+    for idx, row in _scored_first_attempts(res, first):
+        found = away_of(res, idx, row)
+        if found is None:
+            continue
+        key = (row.variant, int(row.root_seed), row.strategy)
+        n, k = out.get(key, (0, 0))
+        out[key] = (n + found[0], k + found[1])
+    return out
 
 
 def weakest_leads(res, first):
@@ -491,7 +534,7 @@ def weakest_leads(res, first):
         found = _drives_before_loop(res, idx, row)
         if found is None or len(found[1]) < 2:
             continue
-        _, drives, scale = found
+        _, drives, scale, _ = found
         q = drives[[f"q_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()[1:]
         predicted = drives[[f"predicted_{scale}_{k}" for k in range(HEADINGS)]].to_numpy()[1:]
         open_ = q > 0

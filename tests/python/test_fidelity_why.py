@@ -2886,6 +2886,66 @@ class StaticFlow(unittest.TestCase):
         np.testing.assert_allclose(g["after_off"], [90.0, 0.0], atol=1e-9)
         np.testing.assert_allclose(g["turns"], [90.0, 90.0])
 
+    def test_the_away_test_splits_the_drives_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+
+        class World:
+            goal = np.array([10.0, 0.0, 0.5])
+
+        # one lone-scale episode, the goal at (10, 0). Decisions (step: kind at place):
+        # 11 drive (0, 0), the first, not counted; 21 drive north at (0, 2): earlier places (0, 0), away 90 deg,
+        # the goal -11 deg, 101 apart: counted, nearer away; 26 no valid scale at (0, 4), a place but no drive;
+        # 31 drive at (3, 0): centroid (0, 2), away -34 deg, the goal 0: 34 apart, not counted; 41 drive at
+        # (0.75, 1.8): 0.3 m from the centroid (0.75, 1.5), not counted; 51 drive east at (-3, 1.56): centroid
+        # (0.75, 1.56), away 180 deg, the goal -7: counted, nearer the goal; 61 loop; 71 drive after it, not counted
+        places = {21: (0, 2), 26: (0, 4), 31: (3, 0), 41: (0.75, 1.8), 51: (-3, 1.56), 71: (5, 5)}
+
+        class Res:
+            trials = pd.DataFrame([("v", 1, "medium", 6, 0, False, "w"), ("v", 1, "medium", 5, 0, False, "w")],
+                                  columns=["variant", "root_seed", "strategy", "index", "attempt", "failed", "world"])
+            world_data = {"w": World()}
+
+            def strategy_scales(self, variant, strategy):
+                return ["medium"]
+
+            def decisions(self, idx):
+                d = pd.DataFrame({"step": [11, 21, 26, 31, 41, 51, 61, 71],
+                                  "outcome": ["drive", "drive", "no valid scale", "drive", "drive", "drive", "loop",
+                                              "drive"],
+                                  "heading": [0.0, np.pi / 2, np.nan, 0.0, np.pi, 0.0, np.nan, np.pi]})
+                d["cooled_scale"] = pd.array([-1] * 8, dtype="Int64")
+                return d
+
+            def trajectory_arrays(self, idx):
+                traj = np.zeros((80, 3))
+                for step, xy in places.items():
+                    traj[step - 1, :2] = xy
+                return (traj, np.zeros(80, int)), None
+        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (2, 1))
+        # episode 5 is before the scored ones: only episode 6 counts
+        self.assertEqual(why.away_split(Res(), 6), {("v", 1, "medium"): (2, 1)})
+        places[51] = (-3, 5.0)  # now 0.75, 1.56 -> -3, 5: away 137 deg, the goal -14 deg; heading east nearer the goal
+        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (2, 1))
+        # step 21 0.3 m from the one earlier place: not counted; with it there step 41's centroid is (0.75, 1.08),
+        # 0.7 m off: away 90 deg, the goal -11, its heading west 90 and 169 off them: counted, nearer away
+        places[21] = (0, 0.3)
+        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (2, 1))
+        places[41] = (0.75, 1.3)  # 0.2 m from its centroid now: step 51 alone, nearer the goal
+        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (1, 0))
+
+    def test_the_away_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        code, code_x4, paper, paper_quarter = (c[1] for c in fr._away_conditions()[:4])
+        split = {(code, 4): (10, 3), (code_x4, 4): (10, 6), (paper, 4): (20, 11), (paper_quarter, 4): (5, 1),
+                 (code, 5): (10, 6), (code_x4, 5): (10, 5), (paper, 5): (0, 0), (paper_quarter, 5): (4, 1)}
+        # seed 4: 0.6 and 0.55 above a half, each above its other (0.3, 0.2); seed 5: the code's norm at 0.4 at a half
+        # (not above) and below its 0.6 at 0.1, the paper's norm with no drive counted (no share: neither above a
+        # half nor above 0.25)
+        self.assertEqual(fr.away_verdict(split, [4, 5]), ([1, 1], [1, 1], False, False))
+        self.assertEqual(fr.away_verdict(split, [4]), ([1, 1], [1, 1], True, True))
+        self.assertEqual(fr.away_verdict(split, []), ([0, 0], [0, 0], None, None))
+
     def test_the_norm_approach_verdict_counts_the_seeds(self):
         from msnav import fidelity_report as fr
 
