@@ -484,12 +484,11 @@ AWAY_APART_DEG = 60  # the away test: the bearing away from the earlier decision
 AWAY_FROM_M = 0.5  # ... with the agent at least this far from those places' centroid
 
 
-def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
-    """The away test's reading of trial row `idx` (its trials row `row`), a lone scale's drives before its first loop
-    trip after the first one: (those where the bearing from the centroid of the places of the episode's earlier
-    decisions to the agent and the bearing to the goal's centre lie `apart` deg apart or more, with the agent at
-    least `least` m from that centroid; those of them whose heading lies nearer the first bearing), or None where it
-    has fewer than two such drives or fuses several scales."""
+def _away_geometry(res, idx, row, least):
+    """The bearings of the away and side tests for trial row `idx` (its trials row `row`), a lone scale's drives before
+    its first loop trip after the first one: (their headings, the bearing from the centroid of the places of the
+    episode's earlier decisions to the agent, the bearing to the goal's centre, whether the agent lies at least
+    `least` m from that centroid), or None where it has fewer than two such drives or fuses several scales."""
     found = _drives_before_loop(res, idx, row)
     if found is None or len(found[1]) < 2:
         return None
@@ -502,24 +501,63 @@ def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
     away = np.arctan2(at[:, 1] - centroid[:, 1], at[:, 0] - centroid[:, 0])
     goal = res.world_data[row.world].goal[:2]
     to_goal = np.arctan2(goal[1] - at[:, 1], goal[0] - at[:, 0])
-    heading = drives.heading.to_numpy()[1:]
-    split = (_angle_deg(away, to_goal) >= apart) & (np.hypot(*(at - centroid).T) >= least)
+    return drives.heading.to_numpy()[1:], away, to_goal, np.hypot(*(at - centroid).T) >= least
+
+
+def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
+    """The away test's reading of trial row `idx` (_away_geometry's drives): (those where the bearing away from the
+    earlier decision places and the bearing to the goal lie `apart` deg apart or more, with the agent at least
+    `least` m from those places' centroid; those of them whose heading lies nearer the first bearing), or None."""
+    found = _away_geometry(res, idx, row, least)
+    if found is None:
+        return None
+    heading, away, to_goal, far = found
+    split = (_angle_deg(away, to_goal) >= apart) & far
     nearer = _angle_deg(heading, away) < _angle_deg(heading, to_goal)
     return int(split.sum()), int((split & nearer).sum())
+
+
+SIDE_BEARINGS = ("away", "back", "goal")  # the side test's three bearings, in the order side_of counts them
+
+
+def side_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
+    """The side test's reading of trial row `idx` (_away_geometry's drives): (those whose bearing to the goal lies at
+    least `apart` deg from both the bearing away from the earlier decision places and its reverse, the bearing back
+    to them, with the agent at least `least` m from those places' centroid; and, per SIDE_BEARINGS, those of them
+    whose heading lies nearest that bearing), or None. Headings at random lie nearest the goal's a quarter of the
+    time: its arc is half the half-circle between the other two."""
+    found = _away_geometry(res, idx, row, least)
+    if found is None:
+        return None
+    heading, away, to_goal, far = found
+    side = far & (_angle_deg(away, to_goal) >= apart) & (_angle_deg(away + np.pi, to_goal) >= apart)
+    nearest = np.argmin([_angle_deg(heading, b) for b in (away, away + np.pi, to_goal)], axis=0)
+    return int(side.sum()), *(int((side & (nearest == k)).sum()) for k in range(len(SIDE_BEARINGS)))
 
 
 def away_split(res, first):
     """The away test over a policy-learning file run with decisions: {(variant, root_seed, strategy): (the drives
     away_of counts over its first attempts from episode `first` on, those nearer the bearing away from the earlier
     decision places)}."""
+    return _summed_readings(res, first, away_of)
+
+
+def side_split(res, first):
+    """The side test over a policy-learning file run with decisions: {(variant, root_seed, strategy): side_of's
+    counts summed over its first attempts from episode `first` on}."""
+    return _summed_readings(res, first, side_of)
+
+
+def _summed_readings(res, first, reading):
+    """{(variant, root_seed, strategy): reading(res, idx, row)'s counts summed over the file's first attempts from
+    episode `first` on (where it reads something)}."""
     out = {}
     for idx, row in _scored_first_attempts(res, first):
-        found = away_of(res, idx, row)
+        found = reading(res, idx, row)
         if found is None:
             continue
         key = (row.variant, int(row.root_seed), row.strategy)
-        n, k = out.get(key, (0, 0))
-        out[key] = (n + found[0], k + found[1])
+        out[key] = tuple(a + b for a, b in zip(out.get(key, (0,) * len(found)), found))
     return out
 
 
