@@ -1849,7 +1849,8 @@ def why_sections():
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
                 norm_policy_td_normalized_again_test, norm_worlds_td_normalized_test,
-                norm_policy_td_normalized_first_test, norm_policy_ninth_test, away_test, firing_cells_section,
+                norm_policy_td_normalized_first_test, norm_policy_ninth_test, away_test, side_test,
+                firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -5527,6 +5528,66 @@ def _away_conditions():
             ("the paper's norm, prediction normalised, TD at 0.1", paper_normed, None, normed)]
 
 
+def _away_readings(results, reader):
+    """({(variant, seed): fidelity_why.`reader`'s counts for the lone medium scale} over the away test's files
+    (_away_conditions), the seeds every condition has); ({}, []) before any of those files."""
+    conditions = _away_conditions()
+    split = {}
+    for stage in dict.fromkeys(st for c in conditions for st in c[3]):
+        path = merged_file(results / "history", "policy_learning", stage)
+        if path is None:
+            return {}, []
+        for (variant, seed, strategy), got in _decisions_of(path, reader).items():
+            if strategy == MEDIUM_SCALE:
+                split[(variant, seed)] = got
+    return split, sorted({s for (v, s) in split if all((c[1], s) in split for c in conditions)})
+
+
+def side_verdict(split, seeds):
+    """(Z109) and (Z110) of the side test from {(variant, seed): side_of's counts (drives, nearest away, back, the
+    goal)} at `seeds`: (the seeds where each condition that does not free the lone medium scale has more drives
+    nearest back than nearest the goal, as [the code's norm at 0.1, the paper's at 0.025], the seeds where each
+    freeing condition has more than a quarter nearest the goal, as [the code's norm at 0.4, the paper's at 0.1],
+    (Z109), (Z110)); the verdicts None without a seed."""
+    conditions = _away_conditions()
+    got = lambda v, s: split.get((v, s), (0, 0, 0, 0))  # noqa: E731
+    back = [int(sum(got(v, s)[2] > got(v, s)[3] for s in seeds)) for v in (conditions[0][1], conditions[3][1])]
+    goal = [int(sum(4 * got(v, s)[3] > got(v, s)[0] for s in seeds)) for v in (conditions[1][1], conditions[2][1])]
+    n = len(seeds)
+    return back, goal, *((all(k == n for k in ks) if n else None) for ks in (back, goal))
+
+
+def side_test(results):
+    """The side test (a reading of the away test's files): of the lone medium scale's drives before its first loop
+    trip with the goal to the side of the bearing away from the earlier decision places, the shares whose heading
+    lies nearest that bearing, its reverse and the goal's (fidelity_why.side_split), with (Z109) and (Z110)."""
+    from . import fidelity_why as why
+    conditions = _away_conditions()
+    split, seeds = _away_readings(results, "side_split")
+    if not seeds:
+        return []
+
+    def cell(n, *nearest):
+        return " / ".join(f"{k / n:.0%}" for k in nearest[::-1]) + f" of {n}" if n else "-"
+    rows = [[words, {True: "yes", False: "no", None: "-"}[frees], *(cell(*split[(v, s)]) for s in seeds)]
+            for words, v, frees, _ in conditions]
+    back, goal, z109, z110 = side_verdict(split, seeds)
+    return ["#### The side test\n\n",
+            "From the away test's drives (\"The away test\"): those where the bearing to the goal's centre lies at "
+            f"least {why.AWAY_APART_DEG:g} deg from both the bearing away from the centroid of the episode's earlier "
+            "decision places and its reverse, the bearing back to them, with the agent at least "
+            f"{why.AWAY_FROM_M:g} m from that centroid. Each cell: the shares whose heading lies nearest the goal's "
+            "bearing / the bearing back / the bearing away, of those drives, per root seed. Headings at random "
+            "would lie nearest the goal's a quarter of the time.\n\n",
+            _table(["condition", "frees it", *(f"seed {s}" for s in seeds)], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The side test\"), written before the reading, over these "
+            f"{len(seeds)} seeds: (Z109) under each condition that does not free the lone medium scale more of those "
+            f"drives nearest the bearing back than the goal's: at {back[0]} with the code's norm at 0.1 and {back[1]} "
+            f"with the paper's at 0.025, so (Z109) {_verdict(z109)}; (Z110) under each freeing condition more than a "
+            f"quarter nearest the goal's: at {goal[0]} with the code's norm at 0.4 and {goal[1]} with the paper's at "
+            f"0.1, so (Z110) {_verdict(z110)}.\n\n"]
+
+
 def away_verdict(split, seeds):
     """(Z107) and (Z108) of the away test from {(variant, seed): (drives counted, those nearer the bearing away from
     the earlier decision places)} at `seeds`: (the seeds where each freeing condition's share is above a half, as
@@ -5547,17 +5608,8 @@ def away_test(results):
     before its first loop trip follow, under each condition of _away_conditions (fidelity_why.away_split), with
     (Z107) and (Z108)."""
     from . import fidelity_why as why
-    history = results / "history"
     conditions = _away_conditions()
-    split = {}
-    for stage in dict.fromkeys(st for c in conditions for st in c[3]):
-        path = merged_file(history, "policy_learning", stage)
-        if path is None:
-            return []
-        for (variant, seed, strategy), got in _decisions_of(path, "away_split").items():
-            if strategy == MEDIUM_SCALE:
-                split[(variant, seed)] = got
-    seeds = sorted({s for (v, s) in split if all((c[1], s) in split for c in conditions)})
+    split, seeds = _away_readings(results, "away_split")
     if not seeds:
         return []
     cell = lambda n, k: f"{k / n:.0%} of {n}" if n else "-"  # noqa: E731

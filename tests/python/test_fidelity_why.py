@@ -2934,6 +2934,58 @@ class StaticFlow(unittest.TestCase):
         places[41] = (0.75, 1.3)  # 0.2 m from its centroid now: step 51 alone, nearer the goal
         self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (1, 0))
 
+    def test_the_side_test_by_hand(self):
+        import pandas as pd
+        from msnav import fidelity_why as why
+
+        class World:
+            goal = np.array([0.0, 10.0, 0.5])
+
+        # the goal at (0, 10). 11 drive at (0, 0), the first; 21 drive at (2, 0) heading west: away 0 deg (east),
+        # back 180, the goal 101 deg off away and 79 off back: to the side; west is nearest back. 31 drive at
+        # (-1, 0) heading north: centroid (1, 0), away 180, back 0, the goal 96 off away, 84 off back: to the side,
+        # nearest the goal. 41 drive at (0, 8) heading east: centroid (1/3, 0), away 92 deg, the goal 90: 2 deg
+        # from away, not to the side
+        places = {21: (2, 0), 31: (-1, 0), 41: (0, 8)}
+
+        class Res:
+            trials = pd.DataFrame([("v", 1, "medium", 6, 0, False, "w")],
+                                  columns=["variant", "root_seed", "strategy", "index", "attempt", "failed", "world"])
+            world_data = {"w": World()}
+
+            def strategy_scales(self, variant, strategy):
+                return ["medium"]
+
+            def decisions(self, idx):
+                d = pd.DataFrame({"step": [11, 21, 31, 41], "outcome": ["drive"] * 4,
+                                  "heading": [0.0, np.pi, np.pi / 2, 0.0]})
+                d["cooled_scale"] = pd.array([-1] * 4, dtype="Int64")
+                return d
+
+            def trajectory_arrays(self, idx):
+                traj = np.zeros((50, 3))
+                for step, xy in places.items():
+                    traj[step - 1, :2] = xy
+                return (traj, np.zeros(50, int)), None
+        # counted: 21 (nearest back) and 31 (nearest the goal), in SIDE_BEARINGS' order away, back, goal
+        self.assertEqual(why.side_of(Res(), 0, Res.trials.iloc[0]), (2, 0, 1, 1))
+        self.assertEqual(why.side_split(Res(), 6), {("v", 1, "medium"): (2, 0, 1, 1)})
+        self.assertEqual(why.side_split(Res(), 7), {})
+
+    def test_the_side_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        code, code_x4, paper, paper_quarter = (c[1] for c in fr._away_conditions()[:4])
+        split = {(code, 4): (10, 1, 6, 3), (paper_quarter, 4): (10, 1, 4, 5), (code_x4, 4): (12, 2, 6, 4),
+                 (paper, 4): (12, 2, 7, 3),
+                 (code, 5): (10, 1, 5, 4), (paper_quarter, 5): (10, 1, 5, 4), (code_x4, 5): (8, 2, 3, 3),
+                 (paper, 5): (8, 1, 4, 3)}
+        # seed 4: back above the goal with the code's norm at 0.1 (6 > 3), not with the paper's at 0.025 (4 < 5);
+        # nearest the goal 4 of 12 (above a quarter) and 3 of 12 (a quarter, not above). Seed 5: both back above;
+        # 3 of 8 and 3 of 8, both above a quarter
+        self.assertEqual(fr.side_verdict(split, [4, 5]), ([2, 1], [2, 1], False, False))
+        self.assertEqual(fr.side_verdict(split, [5]), ([1, 1], [1, 1], True, True))
+        self.assertEqual(fr.side_verdict(split, []), ([0, 0], [0, 0], None, None))
+
     def test_the_away_verdict_counts_the_seeds(self):
         from msnav import fidelity_report as fr
         code, code_x4, paper, paper_quarter = (c[1] for c in fr._away_conditions()[:4])
