@@ -1849,7 +1849,7 @@ def why_sections():
                 norm_td_normalized_test, norm_td_normalized_again_test, norm_td_rates_test,
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
                 norm_policy_td_normalized_again_test, norm_worlds_td_normalized_test,
-                norm_policy_td_normalized_first_test, norm_policy_ninth_test, away_test, side_test,
+                norm_policy_td_normalized_first_test, norm_policy_ninth_test, away_test, side_test, ahead_test,
                 firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
@@ -5557,37 +5557,6 @@ def side_verdict(split, seeds):
     return back, goal, *((all(k == n for k in ks) if n else None) for ks in (back, goal))
 
 
-def side_test(results):
-    """The side test (a reading of the away test's files): of the lone medium scale's drives before its first loop
-    trip with the goal to the side of the bearing away from the earlier decision places, the shares whose heading
-    lies nearest that bearing, its reverse and the goal's (fidelity_why.side_split), with (Z109) and (Z110)."""
-    from . import fidelity_why as why
-    conditions = _away_conditions()
-    split, seeds = _away_readings(results, "side_split")
-    if not seeds:
-        return []
-
-    def cell(n, *nearest):
-        return " / ".join(f"{k / n:.0%}" for k in nearest[::-1]) + f" of {n}" if n else "-"
-    rows = [[words, {True: "yes", False: "no", None: "-"}[frees], *(cell(*split[(v, s)]) for s in seeds)]
-            for words, v, frees, _ in conditions]
-    back, goal, z109, z110 = side_verdict(split, seeds)
-    return ["#### The side test\n\n",
-            "From the away test's drives (\"The away test\"): those where the bearing to the goal's centre lies at "
-            f"least {why.AWAY_APART_DEG:g} deg from both the bearing away from the centroid of the episode's earlier "
-            "decision places and its reverse, the bearing back to them, with the agent at least "
-            f"{why.AWAY_FROM_M:g} m from that centroid. Each cell: the shares whose heading lies nearest the goal's "
-            "bearing / the bearing back / the bearing away, of those drives, per root seed. Headings at random "
-            "would lie nearest the goal's a quarter of the time.\n\n",
-            _table(["condition", "frees it", *(f"seed {s}" for s in seeds)], rows), "\n",
-            "The predictions of docs/fidelity-why.md (\"The side test\"), written before the reading, over these "
-            f"{len(seeds)} seeds: (Z109) under each condition that does not free the lone medium scale more of those "
-            f"drives nearest the bearing back than the goal's: at {back[0]} with the code's norm at 0.1 and {back[1]} "
-            f"with the paper's at 0.025, so (Z109) {_verdict(z109)}; (Z110) under each freeing condition more than a "
-            f"quarter nearest the goal's: at {goal[0]} with the code's norm at 0.4 and {goal[1]} with the paper's at "
-            f"0.1, so (Z110) {_verdict(z110)}.\n\n"]
-
-
 def away_verdict(split, seeds):
     """(Z107) and (Z108) of the away test from {(variant, seed): (drives counted, those nearer the bearing away from
     the earlier decision places)} at `seeds`: (the seeds where each freeing condition's share is above a half, as
@@ -5602,39 +5571,117 @@ def away_verdict(split, seeds):
     return above, higher, *((all(k == n for k in ks) if n else None) for ks in (above, higher))
 
 
+AWAY_FILES = ("From the lone medium scale's decisions in the files of \"The norm's decisions\", \"The norm's "
+              "decisions at other TD rates\" and \"The norm's decisions with TD's prediction normalised\", each with "
+              "its run at two more seeds (a reading, no new run). It takes the drives before each scored first "
+              "attempt's first loop trip, after its first drive. For each it finds the bearing from the centroid of "
+              "the places of the episode's earlier decisions to the agent, and the bearing to the goal's centre. ")
+
+
+def _away_section(results, reader, heading, intro, cell, predictions):
+    """A section of the away test's family: `heading`, `intro`, the table of `cell`(fidelity_why.`reader`'s counts)
+    per condition (_away_conditions) and seed, and predictions(the counts, the seeds), the sentence on its
+    predictions; [] before its files."""
+    split, seeds = _away_readings(results, reader)
+    if not seeds:
+        return []
+    rows = [[words, {True: "yes", False: "no", None: "-"}[frees], *(cell(*split[(v, s)]) for s in seeds)]
+            for words, v, frees, _ in _away_conditions()]
+    return [f"#### {heading}\n\n", intro, _table(["condition", "frees it", *(f"seed {s}" for s in seeds)], rows),
+            "\n", f"The predictions of docs/fidelity-why.md (\"{heading}\"), written before the reading, over these "
+            f"{len(seeds)} seeds: {predictions(split, seeds)}\n\n"]
+
+
+def _share_cell(n, k):
+    """"k/n as a percentage of n", or "-" without n."""
+    return f"{k / n:.0%} of {n}" if n else "-"
+
+
 def away_test(results):
     """The away test (a reading of the norm's decisions files, no new run): where the bearing away from the places
     of an episode's earlier decisions and the bearing to the goal differ, which one the lone medium scale's drives
     before its first loop trip follow, under each condition of _away_conditions (fidelity_why.away_split), with
     (Z107) and (Z108)."""
     from . import fidelity_why as why
+
+    def predictions(split, seeds):
+        above, higher, z107, z108 = away_verdict(split, seeds)
+        return ("(Z107) under each freeing condition more than half of those drives nearer the bearing away from the "
+                f"earlier places: at {above[0]} with the code's norm at 0.4 and {above[1]} with the paper's at 0.1, so "
+                f"(Z107) {_verdict(z107)}; (Z108) under each norm the share higher under its freeing condition than "
+                f"under its other one: at {higher[0]} with the code's norm and {higher[1]} with the paper's, so (Z108) "
+                f"{_verdict(z108)}.")
+    return _away_section(
+        results, "away_split", "The away test",
+        AWAY_FILES + f"Below are the drives where the two lie at least {why.AWAY_APART_DEG:g} deg apart, with the "
+        f"agent at least {why.AWAY_FROM_M:g} m from that centroid: the share whose heading lies nearer the bearing "
+        "away from the earlier places, of those drives, per root seed. Headings at random would put half nearer each. "
+        "\"Frees it\": whether the condition frees the lone medium scale from the loop limit in a share of its "
+        "episodes (\"The norm's decisions at other TD rates\").\n\n", _share_cell, predictions)
+
+
+def side_test(results):
+    """The side test (a reading of the away test's files): of the lone medium scale's drives before its first loop
+    trip with the goal to the side of the bearing away from the earlier decision places, the shares whose heading
+    lies nearest that bearing, its reverse and the goal's (fidelity_why.side_split), with (Z109) and (Z110)."""
+    from . import fidelity_why as why
+
+    def cell(n, *nearest):
+        return " / ".join(f"{k / n:.0%}" for k in nearest[::-1]) + f" of {n}" if n else "-"
+
+    def predictions(split, seeds):
+        back, goal, z109, z110 = side_verdict(split, seeds)
+        return ("(Z109) under each condition that does not free the lone medium scale more of those drives nearest "
+                f"the bearing back than the goal's: at {back[0]} with the code's norm at 0.1 and {back[1]} with the "
+                f"paper's at 0.025, so (Z109) {_verdict(z109)}; (Z110) under each freeing condition more than a "
+                f"quarter nearest the goal's: at {goal[0]} with the code's norm at 0.4 and {goal[1]} with the paper's "
+                f"at 0.1, so (Z110) {_verdict(z110)}.")
+    return _away_section(
+        results, "side_split", "The side test",
+        "From the away test's drives (\"The away test\"): those where the bearing to the goal's centre lies at least "
+        f"{why.AWAY_APART_DEG:g} deg from both the bearing away from the centroid of the episode's earlier decision "
+        f"places and its reverse, the bearing back to them, with the agent at least {why.AWAY_FROM_M:g} m from that "
+        "centroid. Each cell: the shares whose heading lies nearest the goal's bearing / the bearing back / the "
+        "bearing away, of those drives, per root seed. Headings at random would lie nearest the goal's a quarter of "
+        "the time.\n\n", cell, predictions)
+
+
+def ahead_verdict(split, seeds):
+    """(Z111) and (Z112) of the ahead test from {(variant, seed): ahead_of's counts (drives, those turning back)} at
+    `seeds`: (the seeds where each norm's freeing condition turns back in a smaller share than its other one, as [the
+    code's norm, the paper's], the seeds where each condition that does not free the lone medium scale turns back in
+    more than half, as [the code's norm at 0.1, the paper's at 0.025], (Z111), (Z112)); the verdicts None without a
+    seed."""
     conditions = _away_conditions()
-    split, seeds = _away_readings(results, "away_split")
-    if not seeds:
-        return []
-    cell = lambda n, k: f"{k / n:.0%} of {n}" if n else "-"  # noqa: E731
-    rows = [[words, {True: "yes", False: "no", None: "-"}[frees], *(cell(*split[(v, s)]) for s in seeds)]
-            for words, v, frees, _ in conditions]
-    above, higher, z107, z108 = away_verdict(split, seeds)
-    return ["#### The away test\n\n",
-            "From the lone medium scale's decisions in the files of \"The norm's decisions\", \"The norm's "
-            "decisions at other TD rates\" and \"The norm's decisions with TD's prediction normalised\", each with "
-            "its run at two more seeds (a reading, no new run). It takes the drives before each scored first "
-            "attempt's first loop trip, after its first drive. For each it finds the bearing from the centroid of "
-            "the places of the episode's earlier decisions to the agent, and the bearing to the goal's centre. Below "
-            "are the drives "
-            f"where the two lie at least {why.AWAY_APART_DEG:g} deg apart, with the agent at least "
-            f"{why.AWAY_FROM_M:g} m from that centroid: the share whose heading lies nearer the bearing away "
-            "from the earlier places, of those drives, per root seed. Headings at random would put half nearer "
-            "each. \"Frees it\": whether the condition frees the lone medium scale from the loop limit in a share of "
-            "its episodes (\"The norm's decisions at other TD rates\").\n\n",
-            _table(["condition", "frees it", *(f"seed {s}" for s in seeds)], rows), "\n",
-            "The predictions of docs/fidelity-why.md (\"The away test\"), written before the reading, over these "
-            f"{len(seeds)} seeds: (Z107) under each freeing condition more than half of those drives nearer the "
-            f"bearing away from the earlier places: at {above[0]} with the code's norm at 0.4 and {above[1]} with the "
-            f"paper's at 0.1, so (Z107) {_verdict(z107)}; (Z108) under each norm the share higher under its freeing "
-            f"condition than under its other one: at {higher[0]} with the code's norm and {higher[1]} with the "
-            f"paper's, so (Z108) {_verdict(z108)}.\n\n"]
+    share = lambda v, s: split[(v, s)][1] / split[(v, s)][0] if split.get((v, s), (0, 0))[0] else np.nan  # noqa
+    free, other = [c[1] for c in conditions[1:3]], [conditions[0][1], conditions[3][1]]
+    lower = [int(sum(share(f, s) < share(o, s) for s in seeds)) for f, o in zip(free, other)]
+    most = [int(sum(share(o, s) > 0.5 for s in seeds)) for o in other]
+    n = len(seeds)
+    return lower, most, *((all(k == n for k in ks) if n else None) for ks in (lower, most))
+
+
+def ahead_test(results):
+    """The ahead test (a reading of the away test's files): of the lone medium scale's drives before its first loop
+    trip with the goal ahead, near the bearing away from the earlier decision places, the share that turns back
+    towards them (fidelity_why.ahead_split), with (Z111) and (Z112)."""
+    from . import fidelity_why as why
+
+    def predictions(split, seeds):
+        lower, most, z111, z112 = ahead_verdict(split, seeds)
+        return ("(Z111) under each norm the share lower under its freeing condition than under its other one: at "
+                f"{lower[0]} with the code's norm and {lower[1]} with the paper's, so (Z111) {_verdict(z111)}; (Z112) "
+                "under each condition that does not free the lone medium scale more than half of those drives turning "
+                f"back: at {most[0]} with the code's norm at 0.1 and {most[1]} with the paper's at 0.025, so (Z112) "
+                f"{_verdict(z112)}.")
+    return _away_section(
+        results, "ahead_split", "The ahead test",
+        "From the away test's drives (\"The away test\"): those where the bearing to the goal's centre lies within "
+        f"{why.AWAY_APART_DEG:g} deg of the bearing away from the centroid of the episode's earlier decision places, "
+        f"with the agent at least {why.AWAY_FROM_M:g} m from that centroid: the goal ahead. Each cell: the share "
+        "whose heading lies nearer the bearing back to those places than the bearing away, the drives that turn back "
+        "with the goal ahead, of those drives, per root seed. Headings at random would give a half.\n\n",
+        _share_cell, predictions)
 
 
 def norm_td_normalized_large_verdict(approach, with_td, seeds):

@@ -517,6 +517,26 @@ def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
     return int(split.sum()), int((split & nearer).sum())
 
 
+def ahead_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
+    """The ahead test's reading of trial row `idx` (_away_geometry's drives): (those whose bearing to the goal lies
+    within `apart` deg of the bearing away from the earlier decision places, with the agent at least `least` m from
+    those places' centroid; those of them whose heading lies nearer the bearing back to them than the bearing away,
+    the drives that turn back with the goal ahead), or None."""
+    found = _away_geometry(res, idx, row, least)
+    if found is None:
+        return None
+    heading, away, to_goal, far = found
+    ahead = far & (_angle_deg(away, to_goal) < apart)
+    back = _angle_deg(heading, away) > 90
+    return int(ahead.sum()), int((ahead & back).sum())
+
+
+def ahead_split(res, first):
+    """The ahead test over a policy-learning file run with decisions: {(variant, root_seed, strategy): ahead_of's
+    counts summed over its first attempts from episode `first` on}."""
+    return _summed_readings(res, first, ahead_of)
+
+
 SIDE_BEARINGS = ("away", "back", "goal")  # the side test's three bearings, in the order side_of counts them
 
 

@@ -2944,9 +2944,10 @@ class StaticFlow(unittest.TestCase):
         # the goal at (0, 10). 11 drive at (0, 0), the first; 21 drive at (2, 0) heading west: away 0 deg (east),
         # back 180, the goal 101 deg off away and 79 off back: to the side; west is nearest back. 31 drive at
         # (-1, 0) heading north: centroid (1, 0), away 180, back 0, the goal 96 off away, 84 off back: to the side,
-        # nearest the goal. 41 drive at (0, 8) heading east: centroid (1/3, 0), away 92 deg, the goal 90: 2 deg
-        # from away, not to the side
+        # nearest the goal. 41 drive at (0, 8) heading south: centroid (1/3, 0), away 92 deg, the goal 90: 2 deg
+        # from away, not to the side but ahead, and south turns back (178 deg off away)
         places = {21: (2, 0), 31: (-1, 0), 41: (0, 8)}
+        headings = [0.0, np.pi, np.pi / 2, -np.pi / 2]
 
         class Res:
             trials = pd.DataFrame([("v", 1, "medium", 6, 0, False, "w")],
@@ -2957,8 +2958,7 @@ class StaticFlow(unittest.TestCase):
                 return ["medium"]
 
             def decisions(self, idx):
-                d = pd.DataFrame({"step": [11, 21, 31, 41], "outcome": ["drive"] * 4,
-                                  "heading": [0.0, np.pi, np.pi / 2, 0.0]})
+                d = pd.DataFrame({"step": [11, 21, 31, 41], "outcome": ["drive"] * 4, "heading": headings})
                 d["cooled_scale"] = pd.array([-1] * 4, dtype="Int64")
                 return d
 
@@ -2971,6 +2971,24 @@ class StaticFlow(unittest.TestCase):
         self.assertEqual(why.side_of(Res(), 0, Res.trials.iloc[0]), (2, 0, 1, 1))
         self.assertEqual(why.side_split(Res(), 6), {("v", 1, "medium"): (2, 0, 1, 1)})
         self.assertEqual(why.side_split(Res(), 7), {})
+        # the goal ahead at 41 alone, which turns back; heading north there it goes on
+        self.assertEqual(why.ahead_of(Res(), 0, Res.trials.iloc[0]), (1, 1))
+        headings[3] = np.pi / 2
+        self.assertEqual(why.ahead_split(Res(), 6), {("v", 1, "medium"): (1, 0)})
+        self.assertEqual(why.side_of(Res(), 0, Res.trials.iloc[0]), (2, 0, 1, 1))
+
+    def test_the_ahead_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        code, code_x4, paper, paper_quarter = (c[1] for c in fr._away_conditions()[:4])
+        split = {(code, 4): (10, 6), (code_x4, 4): (10, 4), (paper, 4): (10, 5), (paper_quarter, 4): (10, 5),
+                 (code, 5): (10, 5), (code_x4, 5): (20, 8), (paper, 5): (10, 2), (paper_quarter, 5): (8, 6)}
+        # seed 4: the code's norm 0.4 < 0.6, the paper's 0.5 = 0.5 (not lower); turning back in more than half 0.6
+        # with the code's at 0.1, 0.5 with the paper's at 0.025 (not more). Seed 5: 0.4 < 0.5, 0.2 < 0.75; 0.5 (not
+        # more) and 0.75
+        self.assertEqual(fr.ahead_verdict(split, [4, 5]), ([2, 1], [1, 1], False, False))
+        self.assertEqual(fr.ahead_verdict(split, []), ([0, 0], [0, 0], None, None))
+        split[(paper, 4)], split[(paper_quarter, 4)], split[(code, 5)] = (10, 4), (10, 6), (10, 6)
+        self.assertEqual(fr.ahead_verdict(split, [4, 5]), ([2, 2], [2, 2], True, True))
 
     def test_the_side_verdict_counts_the_seeds(self):
         from msnav import fidelity_report as fr
