@@ -1850,7 +1850,7 @@ def why_sections():
                 norm_td_rates_again_test, norm_td_normalized_large_test, norm_policy_td_normalized_test,
                 norm_policy_td_normalized_again_test, norm_worlds_td_normalized_test,
                 norm_policy_td_normalized_first_test, norm_policy_ninth_test, away_test, side_test, ahead_test,
-                firing_cells_section,
+                map_back_test, firing_cells_section,
                 world_leads_test, last_commit_12h_worlds,
                 first_turn_section, near_goal_section, reversals_section, reversal_decisions_section)
     return sections, drawing
@@ -5682,6 +5682,86 @@ def ahead_test(results):
         "whose heading lies nearer the bearing back to those places than the bearing away, the drives that turn back "
         "with the goal ahead, of those drives, per root seed. Headings at random would give a half.\n\n",
         _share_cell, predictions)
+
+
+MAP_BACK_STAGES = (("history_norm_decisions", "history_norm_maps"),
+                   ("history_norm_decisions_again", "history_norm_maps_again"))  # (decisions, maps) on the same trials
+
+
+def map_back_readings(results):
+    """The map-back test's readings: {(variant, seed): ((the goal-ahead drives turning back read, those with the map
+    higher behind), (the same for those going on))} of the lone medium scale under both norms with the raw prediction,
+    summed over the episodes after NORM_MAP_EPISODES (fidelity_why.map_back_of beside the map the episode starts
+    from); {} before any of MAP_BACK_STAGES' files."""
+    from . import fidelity_why as why
+    history = results / "history"
+    out = {}
+    for decided_stage, maps_stage in MAP_BACK_STAGES:
+        decided, maps = (merged_file(history, "policy_learning", st) for st in (decided_stage, maps_stage))
+        if decided is None or maps is None:
+            return {}
+        with load(maps) as res:
+            kept = {(m.variant, int(m.root_seed), int(m.run), int(m.episode)): res.map_set(
+                        m.world, strategy=m.strategy, run=m.run, episode=m.episode, variant=m.variant,
+                        root_seed=m.root_seed)
+                    for _, m in res.map_sets().iterrows() if m.strategy == MEDIUM_SCALE}
+        with load(decided) as res:
+            t = res.trials
+            after = t[(t.attempt == 0) & ~t.failed & (t.strategy == MEDIUM_SCALE)
+                      & t["index"].isin([e + 1 for e in NORM_MAP_EPISODES])]
+            for idx, row in after.iterrows():
+                ms = kept.get((row.variant, int(row.root_seed), int(row.run), int(row["index"]) - 1))
+                found = None if ms is None else why.map_back_of(res, idx, row, ms, ms.reward(MEDIUM_SCALE))
+                if found is None:
+                    continue
+                key = (row.variant, int(row.root_seed))
+                was = out.get(key, ((0, 0), (0, 0)))
+                out[key] = tuple((a[0] + b[0], a[1] + b[1]) for a, b in zip(was, found))
+    return out
+
+
+def map_back_verdict(readings, code_norm, seeds):
+    """(Z113) and (Z114) of the map-back test from map_back_readings at `seeds`: (the seeds where with the code's norm
+    the map is higher behind at more than half of the goal-ahead drives turning back, those where that share is above
+    the one among those going on, (Z113), (Z114)); the verdicts None without a seed."""
+    share = lambda nk: nk[1] / nk[0] if nk[0] else np.nan  # noqa: E731
+    got = [readings.get((code_norm, s), ((0, 0), (0, 0))) for s in seeds]
+    most = int(sum(share(back) > 0.5 for back, _ in got))
+    above = int(sum(share(back) > share(on) for back, on in got))
+    n = len(seeds)
+    return most, above, *((k == n if n else None) for k in (most, above))
+
+
+def map_back_test(results):
+    """The map-back test (a reading of the norm's decisions and maps files, no new run): at the lone medium scale's
+    goal-ahead drives of the episodes after the norm's maps, whether the lasting map those episodes start from is
+    higher behind than ahead, beside whether the drive turned back, with (Z113) and (Z114)."""
+    from . import fidelity_why as why
+    readings = map_back_readings(results)
+    paper_norm, code_norm = NORM_TRIALS[0]["name"], LOOP_DETECTOR[0]["name"]
+    seeds = sorted({s for (v, s) in readings if all((x, s) in readings for x in (paper_norm, code_norm))})
+    if not seeds:
+        return []
+    rows = [[words, which, *(_share_cell(*readings[(v, s)][k]) for s in seeds)]
+            for words, v in (("the code's norm", code_norm), ("the paper's norm", paper_norm))
+            for k, which in enumerate(("turning back", "going on"))]
+    most, above, z113, z114 = map_back_verdict(readings, code_norm, seeds)
+    episodes = ", ".join(str(e + 1) for e in NORM_MAP_EPISODES)
+    return ["#### The map-back test\n\n",
+            "From the lone medium scale's decisions in the files of \"The norm's decisions\" and \"The norm's "
+            "decisions at two more seeds\", beside the reward maps of \"The norm's maps\" and \"The norm's maps at two "
+            "more seeds\" on the same trials (both norms with the profile's raw prediction; a reading, no new run). "
+            f"In episodes {episodes}, each goal-ahead drive of the ahead test (\"The ahead test\") is read beside the "
+            f"lasting map its episode starts from, {why.MAP_BACK_M:g} m along the bearing back to the episode's "
+            "earlier decision places and as far along the bearing away from them (the grid cell nearest each point). "
+            "Each "
+            "cell: the share of those drives where the map is higher behind, of those read at both points, per root "
+            "seed, for the drives that turn back and for those that go on.\n\n",
+            _table(["norm", "drives", *(f"seed {s}" for s in seeds)], rows), "\n",
+            "The predictions of docs/fidelity-why.md (\"The map-back test\"), written before the reading, over these "
+            f"{len(seeds)} seeds: (Z113) with the code's norm the map higher behind at more than half of the "
+            f"goal-ahead drives turning back: at {most}, so (Z113) {_verdict(z113)}; (Z114) with the code's norm that "
+            f"share higher than among those going on: at {above}, so (Z114) {_verdict(z114)}.\n\n"]
 
 
 def norm_td_normalized_large_verdict(approach, with_td, seeds):

@@ -488,7 +488,8 @@ def _away_geometry(res, idx, row, least):
     """The bearings of the away and side tests for trial row `idx` (its trials row `row`), a lone scale's drives before
     its first loop trip after the first one: (their headings, the bearing from the centroid of the places of the
     episode's earlier decisions to the agent, the bearing to the goal's centre, whether the agent lies at least
-    `least` m from that centroid), or None where it has fewer than two such drives or fuses several scales."""
+    `least` m from that centroid, where it is: N x 2), or None where it has fewer than two such drives or fuses
+    several scales."""
     found = _drives_before_loop(res, idx, row)
     if found is None or len(found[1]) < 2:
         return None
@@ -501,7 +502,7 @@ def _away_geometry(res, idx, row, least):
     away = np.arctan2(at[:, 1] - centroid[:, 1], at[:, 0] - centroid[:, 0])
     goal = res.world_data[row.world].goal[:2]
     to_goal = np.arctan2(goal[1] - at[:, 1], goal[0] - at[:, 0])
-    return drives.heading.to_numpy()[1:], away, to_goal, np.hypot(*(at - centroid).T) >= least
+    return drives.heading.to_numpy()[1:], away, to_goal, np.hypot(*(at - centroid).T) >= least, at
 
 
 def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
@@ -511,7 +512,7 @@ def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
     found = _away_geometry(res, idx, row, least)
     if found is None:
         return None
-    heading, away, to_goal, far = found
+    heading, away, to_goal, far, _ = found
     split = (_angle_deg(away, to_goal) >= apart) & far
     nearer = _angle_deg(heading, away) < _angle_deg(heading, to_goal)
     return int(split.sum()), int((split & nearer).sum())
@@ -525,10 +526,43 @@ def ahead_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
     found = _away_geometry(res, idx, row, least)
     if found is None:
         return None
-    heading, away, to_goal, far = found
-    ahead = far & (_angle_deg(away, to_goal) < apart)
+    heading, away, to_goal, far, _ = found
+    ahead = _goal_ahead(away, to_goal, far, apart)
     back = _angle_deg(heading, away) > 90
     return int(ahead.sum()), int((ahead & back).sum())
+
+
+MAP_BACK_M = 2.0  # the map-back test: how far behind and ahead the lasting map is read
+
+
+def _goal_ahead(away, to_goal, far, apart):
+    """The ahead test's drives: the goal's bearing within `apart` deg of the bearing away, the agent far enough."""
+    return far & (_angle_deg(away, to_goal) < apart)
+
+
+def map_back_of(res, idx, row, ms, reward, apart=AWAY_APART_DEG, least=AWAY_FROM_M, back_m=MAP_BACK_M):
+    """The map-back test's reading of trial row `idx` (its trials row `row`) beside the lasting reward map its episode
+    starts from (`reward` on map set `ms`): over the ahead test's drives (the goal ahead), those turning back and
+    those going on, each as (how many have the map read both `back_m` m along the bearing back to the earlier
+    decision places and along the bearing away from them, those where it is higher behind); None without drives."""
+    found = _away_geometry(res, idx, row, least)
+    if found is None:
+        return None
+    heading, away, to_goal, far, at = found
+    ahead = _goal_ahead(away, to_goal, far, apart)
+    turned = _angle_deg(heading, away) > 90
+
+    def read(bearing):
+        i, j = _cell_index(ms, at + back_m * np.stack([np.cos(bearing), np.sin(bearing)], axis=1))
+        on = (i >= 0) & (i < ms.y.size) & (j >= 0) & (j < ms.x.size)
+        out = np.full(len(at), np.nan)
+        out[on] = reward[i[on], j[on]]
+        return out
+    behind, before = read(away + np.pi), read(away)
+    read_both = ahead & np.isfinite(behind) & np.isfinite(before)
+    higher = behind > before
+    return tuple((int((read_both & (turned == t)).sum()), int((read_both & (turned == t) & higher).sum()))
+                 for t in (True, False))
 
 
 def ahead_split(res, first):
@@ -549,7 +583,7 @@ def side_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
     found = _away_geometry(res, idx, row, least)
     if found is None:
         return None
-    heading, away, to_goal, far = found
+    heading, away, to_goal, far, _ = found
     side = far & (_angle_deg(away, to_goal) >= apart) & (_angle_deg(away + np.pi, to_goal) >= apart)
     nearest = np.argmin([_angle_deg(heading, b) for b in (away, away + np.pi, to_goal)], axis=0)
     return int(side.sum()), *(int((side & (nearest == k)).sum()) for k in range(len(SIDE_BEARINGS)))

@@ -2976,6 +2976,26 @@ class StaticFlow(unittest.TestCase):
         headings[3] = np.pi / 2
         self.assertEqual(why.ahead_split(Res(), 6), {("v", 1, "medium"): (1, 0)})
         self.assertEqual(why.side_of(Res(), 0, Res.trials.iloc[0]), (2, 0, 1, 1))
+        # the map-back test at 41, going on (north): the map read 2 m behind near (0.1, 6) and ahead near (-0.1, 10)
+        from types import SimpleNamespace
+        ms = SimpleNamespace(x=np.arange(-10.0, 10.5, 0.5), y=np.arange(-10.0, 10.5, 0.5))
+        rising = np.repeat(ms.y[:, None], ms.x.size, axis=1)  # the map's value is y: higher ahead
+        self.assertEqual(why.map_back_of(Res(), 0, Res.trials.iloc[0], ms, rising), ((0, 0), (1, 0)))
+        self.assertEqual(why.map_back_of(Res(), 0, Res.trials.iloc[0], ms, -rising), ((0, 0), (1, 1)))
+        headings[3] = -np.pi / 2  # turning back, the map higher behind
+        self.assertEqual(why.map_back_of(Res(), 0, Res.trials.iloc[0], ms, -rising), ((1, 1), (0, 0)))
+        closed = -rising.copy()
+        closed[ms.y == 10.0, :] = np.nan  # the point ahead in an obstacle: not read
+        self.assertEqual(why.map_back_of(Res(), 0, Res.trials.iloc[0], ms, closed), ((0, 0), (0, 0)))
+
+    def test_the_map_back_verdict_counts_the_seeds(self):
+        from msnav import fidelity_report as fr
+        readings = {("c", 4): ((10, 6), (10, 3)), ("c", 5): ((10, 5), (10, 4)), ("c", 6): ((0, 0), (5, 1))}
+        # seed 4: 0.6 behind (more than half), above 0.3; seed 5: 0.5 (not more), above 0.4; seed 6: no drive turning
+        # back read (no share)
+        self.assertEqual(fr.map_back_verdict(readings, "c", [4, 5, 6]), (1, 2, False, False))
+        self.assertEqual(fr.map_back_verdict(readings, "c", [4]), (1, 1, True, True))
+        self.assertEqual(fr.map_back_verdict(readings, "c", []), (0, 0, None, None))
 
     def test_the_ahead_verdict_counts_the_seeds(self):
         from msnav import fidelity_report as fr
