@@ -11,6 +11,7 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 from typing import NamedTuple
 
 import numpy as np
@@ -5700,18 +5701,22 @@ def map_back_readings(results):
         decided, maps = (merged_file(history, "policy_learning", st) for st in (decided_stage, maps_stage))
         if decided is None or maps is None:
             return {}
+        kept = {}
         with load(maps) as res:
-            kept = {(m.variant, int(m.root_seed), int(m.run), int(m.episode)): res.map_set(
-                        m.world, strategy=m.strategy, run=m.run, episode=m.episode, variant=m.variant,
-                        root_seed=m.root_seed)
-                    for _, m in res.map_sets().iterrows() if m.strategy == MEDIUM_SCALE}
+            for _, m in res.map_sets().iterrows():
+                if m.strategy != MEDIUM_SCALE:
+                    continue
+                ms = res.map_set(m.world, strategy=m.strategy, run=m.run, episode=m.episode, variant=m.variant,
+                                 root_seed=m.root_seed)
+                kept[(m.variant, int(m.root_seed), int(m.run), int(m.episode))] = (
+                    SimpleNamespace(x=np.asarray(ms.x), y=np.asarray(ms.y)), ms.reward(MEDIUM_SCALE))
         with load(decided) as res:
             t = res.trials
             after = t[(t.attempt == 0) & ~t.failed & (t.strategy == MEDIUM_SCALE)
                       & t["index"].isin([e + 1 for e in NORM_MAP_EPISODES])]
             for idx, row in after.iterrows():
-                ms = kept.get((row.variant, int(row.root_seed), int(row.run), int(row["index"]) - 1))
-                found = None if ms is None else why.map_back_of(res, idx, row, ms, ms.reward(MEDIUM_SCALE))
+                map_at = kept.get((row.variant, int(row.root_seed), int(row.run), int(row["index"]) - 1))
+                found = None if map_at is None else why.map_back_of(res, idx, row, *map_at)
                 if found is None:
                     continue
                 key = (row.variant, int(row.root_seed))
@@ -10792,7 +10797,6 @@ def _footprint_slopes(path, nets_path, weights):
     stored ones}}} of a
     curve-flow stage's NEAR_FLOW_HOURS mappings, for the medium and large scales, at _turnover_cells' points
     where both scales' predictions move some distance and both profiles vary with every set of weights."""
-    from types import SimpleNamespace
     from . import fidelity_why as why
     with load(Path(path)) as res:
         params = why._params(res)
@@ -11035,7 +11039,6 @@ def _norm_leads(path, nets_path):
     fidelity_why.static_flow from flow_starts}} of a curve-flow stage's NEAR_FLOW_HOURS mappings, the
     multiscale agent's scales fused with every scale's replay under the paper's norm (fidelity_why.norm_weights,
     "linf") in place of its stored one: the norm-lead test's reading."""
-    from types import SimpleNamespace
     from . import fidelity_why as why
     from .networks import load_networks
     out = {}
