@@ -408,7 +408,7 @@ def write(root, results, kinds):
     top_two = _top_two_claims(results, kinds, full)  # read once: its section and the summary count it
     parts.extend(top_two_section(kinds, top_two))
     own_full = {k: _claims_of(results / "own", k, ("own_final",)).get("at_limit", {}) for k in kinds}
-    parts[summary_at:summary_at] = summary_section(root, kinds, full, top_two, own_full)
+    parts[summary_at:summary_at] = summary_section(root, kinds, full, top_two, own_full, four_way_choice(results))
     parts.extend(why_section(root, results))
     _write_whole(root / "docs" / "fidelity.md", "".join(parts))
 
@@ -455,7 +455,8 @@ def write_sections(root, results, names):
     stages' untracked files, where a whole report would leave out their sections. A named section
     not yet in the file goes after the one before it in the report's order, which must be there
     or named too. Its "How the study ran" section is computed again too (_with_run_table), so that
-    its run table names the stages of the sections written. Any failure leaves the file as it was."""
+    its run table names the stages of the sections written, and so is "In short" (in_short) where the
+    full-size files are here. Any failure leaves the file as it was."""
     root, results = Path(root), Path(results)
     path = root / "docs" / "fidelity.md"
     if not path.exists():
@@ -503,7 +504,10 @@ def write_sections(root, results, names):
         doc = doc[:at + 1] + text
     summary = root / "docs" / "fidelity-summary.md"
     short, how = doc.find("## In short\n\n"), doc.find("\n## How the study ran\n")
-    if summary.exists() and 0 <= short < how:
+    fresh = "".join(in_short(root, results)) if 0 <= short < how else ""
+    if fresh:  # computed again from the tracked full-size files, docs/fidelity-summary.md with it
+        doc = doc[:short] + fresh + doc[how + 1:]
+    elif summary.exists() and 0 <= short < how:  # no full-size files here: the summary's text alone
         begin = doc.index("\n\n", short + len("## In short\n\n")) + 2  # past its computed paragraph
         doc = doc[:begin] + summary.read_text() + doc[how:]
     doc = _with_run_table(doc, root, results, path)
@@ -992,12 +996,25 @@ def reproduce_profile(root):
     return found.group(1) if found else None
 
 
-def summary_section(root, kinds, full, counted, own_full):
+def in_short(root, results, kinds=tuple(SHORT)):
+    """summary_section from the result files, as the whole report computes it: the full-size stages' claims
+    (time-outs at the limit), the top two's, the own study's and the four variants of the norm and TD's
+    prediction."""
+    full = {k: _claims_of(results, k, FULL_STAGES).get("at_limit", {}) for k in kinds}
+    own_full = {k: _claims_of(results / "own", k, ("own_final",)).get("at_limit", {}) for k in kinds}
+    return summary_section(root, kinds, full, _top_two_claims(results, kinds, full), own_full,
+                           four_way_choice(results))
+
+
+def summary_section(root, kinds, full, counted, own_full, later=None):
     """In short: the configuration the rule of docs/model-notes.md picks (the top two's
     verdict, or the ranking's first before the top_two stage ran) and whether
     scripts/reproduce runs it, the claims it holds at every root seed and how often the
     others hold; then docs/fidelity-summary.md. own_full: the own study's full-size claims,
-    counted with `full` for whether any configuration holds every claim."""
+    counted with `full` for whether any configuration holds every claim. later: the
+    comparison of the profile as it now stands with TD's prediction normalised
+    (four_way_choice: its first, that one's profile or None, its seeds; None before it ran):
+    where its first is not the profile as it stands, scripts/reproduce should run that one."""
     ranked = _held(full)
     if not ranked:
         return []
@@ -1017,15 +1034,25 @@ def summary_section(root, kinds, full, counted, own_full):
     every = _held({k: {**full.get(k, {}), **own_full.get(k, {})} for k in kinds})
     whole = [v for v, (h, _, t) in every.items() if h == t]
     runs = reproduce_profile(root)
-    runs = ("`scripts/reproduce` runs it by default" if runs == chosen else
-            f"`scripts/reproduce` runs `{runs}` by default, not it: one of the two is out of date")
+    moved = later is not None and later[0] != FOUR_WAY_BASE
+    runs_it = ("" if moved else ", and `scripts/reproduce` runs it by default" if runs == chosen else
+               f", and `scripts/reproduce` runs `{runs}` by default, not it: one of the two is out of date")
+    after = ""
+    if moved:
+        first, profile, seeds = later
+        target = profile or first
+        after = (f" Beside the profile as it now stands, with the code's loop counting (`{FOUR_WAY_BASE}`), the "
+                 f"same rule over root seeds {_seeds_text(seeds)} of both experiments puts `{first}` first (\"The four "
+                 "at a ninth seed\")" + (f": the profile `{profile}`" if profile else "") +
+                 (", which `scripts/reproduce` runs by default." if runs == target else
+                  f"; `scripts/reproduce` runs `{runs}` by default, not it: one of the two is out of date."))
     parts = ["## In short\n\n",
              (f"None of the {len(every)} configurations run at full size in both experiments holds every claim at "
               "every root seed. " if not whole else
               f"At full size, {_and([f'`{v}`' for v in sorted(whole)])} hold every claim at every root seed. "),
-             f"The most claims are held by **{chosen}** ({source} below), and {runs}. Over its full-size runs "
+             f"The most claims are held by **{chosen}** ({source} below){runs_it}. Over its full-size runs "
              f"({at}) it holds {len(kept)} of {len(claims)} claims at every seed ({', '.join(kept) or 'none'}); "
-             f"the others hold at fewer: {', '.join(others) or 'none'}.\n\n"]
+             f"the others hold at fewer: {', '.join(others) or 'none'}.{after}\n\n"]
     notes = root / "docs" / "fidelity-summary.md"
     if notes.exists():
         parts.append(notes.read_text() + "\n")
@@ -5046,6 +5073,33 @@ def norm_policy_td_normalized_first_test(results):
         f"separated by Tukey HSD at every one: at {both}, so (Z104) {_verdict(z104)}.", order=order)
 
 
+FOUR_WAY_BASE = LOOP_DETECTOR[0]["name"]  # the profile as it now stands, with the code's loop counting
+FOUR_WAY_PROFILES = {FOUR_WAY_BASE: "authors_code", NORM_TD_NORMALIZED[0]["name"]: "authors_td_normalized"}
+
+
+def _four_way_seeds(every):
+    """The root seeds both experiments have for each of the four variants of the norm and TD's prediction, in
+    {kind: {variant: {seed: claims}}} (_td_norm_claims); [] without one of them."""
+    order, _ = _td_norm_order()
+    if not all(v in every.get(k, {}) for k in SHORT for v in order):
+        return []
+    return sorted(set.intersection(*(set(every[k][v]) for k in SHORT for v in order)))
+
+
+def four_way_choice(results):
+    """The study's rule over the four variants of the norm and TD's prediction at the root seeds both experiments have
+    (the ranking of "The four at a ninth seed"): (its first, the profile that is, or None, the seeds); None before the
+    ninth seed's file."""
+    if merged_file(results / "history", "policy_learning", NINTH_POLICY_STAGE) is None:
+        return None
+    every = _td_norm_claims(results)
+    seeds = _four_way_seeds(every)
+    if not seeds:
+        return None
+    first = _first_by_rule(norm_ranking(every, seeds))
+    return first, FOUR_WAY_PROFILES.get(first), seeds
+
+
 def norm_policy_ninth_test(results):
     """The four at a ninth seed (the history_norm_policy_td_normalized_ninth stage): both norms with the raw and with
     the normalised TD prediction in Experiment 2 at full size at root seed 9, with (Z106); then the four variants'
@@ -5072,7 +5126,7 @@ def norm_policy_ninth_test(results):
     parts += [f"Over root seeds {_seeds_text(policy[paper_normed])} together (the raw prediction from the norm stages, "
               "the code's norm at root seeds 1-3 the loops study's rows, the normalised one from its stages, and root "
               "seed 9 from this one), the seeds where each claim holds:\n\n", _exp2_counts_table(policy, order), "\n"]
-    common = sorted(set.intersection(*(set(every[k][v]) for k in every for v in order)))
+    common = _four_way_seeds(every)
     if not common:
         return parts
     ranking, held = _ranking_parts(every, common, order, "the four",

@@ -1184,6 +1184,24 @@ class PathEfficiencyClaims(unittest.TestCase):
             own = {"path_efficiency": {"c": {1: e1(True, True)}}, "policy_learning": {"c": {1: e2(True)}}}
             self.assertIn("At full size, `c` hold every claim", "".join(fr.summary_section(root, kinds, full, None,
                                                                                             own)))
+            # The comparison with TD's prediction normalised puts another first: scripts/reproduce should run that
+            # one's profile, not the ranking's first.
+            base, normed = fr.FOUR_WAY_BASE, next(v for v in fr.FOUR_WAY_PROFILES if v != fr.FOUR_WAY_BASE)
+            profile = fr.FOUR_WAY_PROFILES[normed]
+            (root / "scripts" / "reproduce").write_text(f'#!/bin/bash\nprofile="{profile}"\n')
+            text = "".join(fr.summary_section(root, kinds, full, counted, {}, (normed, profile, [1, 2, 9])))
+            self.assertIn("**b**", text)
+            self.assertNotIn("runs it by default", text)
+            self.assertIn(f"(`{base}`), the same rule over root seeds 1, 2, 9 of both experiments puts `{normed}` "
+                          f"first (\"The four at a ninth seed\"): the profile `{profile}`, which `scripts/reproduce` "
+                          "runs by default.", text)
+            (root / "scripts" / "reproduce").write_text('#!/bin/bash\nprofile="b"\n')
+            text = "".join(fr.summary_section(root, kinds, full, counted, {}, (normed, profile, [1])))
+            self.assertIn(f"`scripts/reproduce` runs `b` by default, not it: one of the two is out of date.", text)
+            # ... and where its first is the profile as it stands, the ranking's sentence is as before
+            text = "".join(fr.summary_section(root, kinds, full, counted, {}, (base, "authors_code", [1])))
+            self.assertIn("`scripts/reproduce` runs it by default", text)
+            self.assertNotIn("Beside the profile", text)
         self.assertEqual(fr.reproduce_profile(Path(__file__).resolve().parents[2]), "authors_code")
 
     def test_the_screen_caveat_quotes_its_own_trial_count(self):
@@ -6384,6 +6402,16 @@ class SectionsInPlace(unittest.TestCase):
         self.assertIn("add up to 0.2 h (0 min for the main study; 0.2 h for the history study's, in "
                       "`results/fidelity/history/`)", how)
         self.assertIn("#### Alpha\n\nnew alpha", got)
+
+    def test_in_short_is_computed_again_where_the_full_size_files_are_here(self):
+        from unittest import mock
+        from msnav import fidelity_report as fr
+        fresh = ["## In short\n\n", "A fresh paragraph.\n\n", "The new summary.\n\n"]
+        with mock.patch.object(fr, "in_short", lambda root, results: fresh):
+            self.write("alpha")
+        got = self.doc.read_text()
+        self.assertIn("## In short\n\nA fresh paragraph.\n\nThe new summary.\n\n## How the study ran\n", got)
+        self.assertNotIn("The computed paragraph.", got)
 
     def test_the_header_names_each_section_once_at_its_last_writing(self):
         from msnav import fidelity_report as fr
