@@ -83,7 +83,15 @@ std::vector<Profile> make_profiles() {
                {"validity_threshold", {"params.validity_threshold=0.01"}},
                {"reward_init_sigma", {"params.reward_init_sigma=0.01"}},
                {"trial_learning", {"params.trial_learning=oja_and_adjacency"}}});
-  return {authors, before_cooldown, first_trials};
+  // The authors' code with one choice of msnav's own: TD's prediction normalised, a(v) in place of the raw
+  // w . v (the paper's intent, docs/model-notes.md; Experiment 1 does not run TD). The fidelity study's
+  // comparison of the two over root seeds 1-9 in both experiments puts it first by the study's ranking
+  // (docs/fidelity.md, "The four at a ninth seed"), so scripts/reproduce runs it.
+  const Profile td_normalized =
+      derived(authors, "authors_td_normalized",
+              "the authors' code with TD's prediction normalised, a(v) in place of w . v (the paper's intent)",
+              {{"td_prediction", {"params.td_prediction=normalized"}}});
+  return {authors, before_cooldown, first_trials, td_normalized};
 }
 
 }  // namespace

@@ -773,5 +773,24 @@ TEST(Switches, TheHistoryProfilesAreTheAuthorsCodeWithTheirCommitsDifferences) {
   EXPECT_DOUBLE_EQ(e97aea1.reward_init_sigma, 0.01);
 }
 
+TEST(Switches, TheTdNormalisedProfileIsTheAuthorsCodeWithTheNormalisedPrediction) {
+  const Profile* authors = find_profile("authors_code");
+  const Profile* normalised = find_profile("authors_td_normalized");
+  ASSERT_NE(authors, nullptr);
+  ASSERT_NE(normalised, nullptr);
+  ASSERT_EQ(normalised->choices.size(), authors->choices.size());  // a change of a choice it has, in its place
+  for (std::size_t i = 0; i < authors->choices.size(); ++i) {
+    SCOPED_TRACE(authors->choices[i].name);
+    EXPECT_EQ(normalised->choices[i].name, authors->choices[i].name);
+    if (authors->choices[i].name == "td_prediction")
+      EXPECT_EQ(normalised->choices[i].overrides, std::vector<std::string>{"params.td_prediction=normalized"});
+    else
+      EXPECT_EQ(normalised->choices[i].overrides, authors->choices[i].overrides);
+  }
+  EXPECT_EQ(params_of(*authors).td_prediction, TdPrediction::raw);
+  EXPECT_EQ(params_of(*normalised).td_prediction, TdPrediction::normalized);
+  EXPECT_EQ(get_param(params_of(*normalised), "loop_detector"), "as_coded");
+}
+
 }  // namespace
 }  // namespace msnav

@@ -1202,7 +1202,7 @@ class PathEfficiencyClaims(unittest.TestCase):
             text = "".join(fr.summary_section(root, kinds, full, counted, {}, (base, "authors_code", [1])))
             self.assertIn("`scripts/reproduce` runs it by default", text)
             self.assertNotIn("Beside the profile", text)
-        self.assertEqual(fr.reproduce_profile(Path(__file__).resolve().parents[2]), "authors_code")
+        self.assertEqual(fr.reproduce_profile(Path(__file__).resolve().parents[2]), "authors_td_normalized")
 
     def test_the_screen_caveat_quotes_its_own_trial_count(self):
         from msnav import fidelity_report
