@@ -194,13 +194,18 @@ def _ahead_points(points, ahead):
     return np.asarray(points, float)[:, None, :2] + ahead * np.stack([np.cos(a), np.sin(a)], axis=1)
 
 
-def maps_ahead(ms, reward, points, ahead=MAP_AHEAD_M):
-    """map_ahead for each of `points` (N x 2): N x HEADINGS."""
-    i, j = _cell_index(ms, _ahead_points(points, ahead))
+def _map_at(ms, reward, points):
+    """The map's value at the grid cell nearest each of `points` (... x 2); NaN inside an obstacle or off the grid."""
+    i, j = _cell_index(ms, points)
     on = (i >= 0) & (i < ms.y.size) & (j >= 0) & (j < ms.x.size)
     out = np.full(i.shape, np.nan)
     out[on] = reward[i[on], j[on]]
     return out
+
+
+def maps_ahead(ms, reward, points, ahead=MAP_AHEAD_M):
+    """map_ahead for each of `points` (N x 2): N x HEADINGS."""
+    return _map_at(ms, reward, _ahead_points(points, ahead))
 
 
 def map_ahead(ms, reward, point, ahead=MAP_AHEAD_M):
@@ -523,21 +528,26 @@ def ahead_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
     within `apart` deg of the bearing away from the earlier decision places, with the agent at least `least` m from
     those places' centroid; those of them whose heading lies nearer the bearing back to them than the bearing away,
     the drives that turn back with the goal ahead), or None."""
-    found = _away_geometry(res, idx, row, least)
+    found = _goal_ahead(res, idx, row, apart, least)
     if found is None:
         return None
-    heading, away, to_goal, far, _ = found
-    ahead = _goal_ahead(away, to_goal, far, apart)
-    back = _angle_deg(heading, away) > 90
+    ahead, back, _, _ = found
     return int(ahead.sum()), int((ahead & back).sum())
 
 
 MAP_BACK_M = 2.0  # the map-back test: how far behind and ahead the lasting map is read
 
 
-def _goal_ahead(away, to_goal, far, apart):
-    """The ahead test's drives: the goal's bearing within `apart` deg of the bearing away, the agent far enough."""
-    return far & (_angle_deg(away, to_goal) < apart)
+def _goal_ahead(res, idx, row, apart, least):
+    """The ahead test's drives of trial row `idx` (_away_geometry's): (those whose bearing to the goal lies within
+    `apart` deg of the bearing away, with the agent at least `least` m from the earlier places' centroid; those
+    whose heading turns back, more than a right angle from the bearing away; where the agent is; the bearing away),
+    or None."""
+    found = _away_geometry(res, idx, row, least)
+    if found is None:
+        return None
+    heading, away, to_goal, far, at = found
+    return far & (_angle_deg(away, to_goal) < apart), _angle_deg(heading, away) > 90, at, away
 
 
 def map_back_of(res, idx, row, ms, reward, apart=AWAY_APART_DEG, least=AWAY_FROM_M, back_m=MAP_BACK_M):
@@ -545,20 +555,12 @@ def map_back_of(res, idx, row, ms, reward, apart=AWAY_APART_DEG, least=AWAY_FROM
     starts from (`reward` on map set `ms`): over the ahead test's drives (the goal ahead), those turning back and
     those going on, each as (how many have the map read both `back_m` m along the bearing back to the earlier
     decision places and along the bearing away from them, those where it is higher behind); None without drives."""
-    found = _away_geometry(res, idx, row, least)
+    found = _goal_ahead(res, idx, row, apart, least)
     if found is None:
         return None
-    heading, away, to_goal, far, at = found
-    ahead = _goal_ahead(away, to_goal, far, apart)
-    turned = _angle_deg(heading, away) > 90
-
-    def read(bearing):
-        i, j = _cell_index(ms, at + back_m * np.stack([np.cos(bearing), np.sin(bearing)], axis=1))
-        on = (i >= 0) & (i < ms.y.size) & (j >= 0) & (j < ms.x.size)
-        out = np.full(len(at), np.nan)
-        out[on] = reward[i[on], j[on]]
-        return out
-    behind, before = read(away + np.pi), read(away)
+    ahead, turned, at, away = found
+    behind, before = (_map_at(ms, reward, at + back_m * np.stack([np.cos(b), np.sin(b)], axis=1))
+                      for b in (away + np.pi, away))
     read_both = ahead & np.isfinite(behind) & np.isfinite(before)
     higher = behind > before
     return tuple((int((read_both & (turned == t)).sum()), int((read_both & (turned == t) & higher).sum()))
