@@ -4945,11 +4945,18 @@ def _td_exp1_check(results):
                   for stage in (NORMED_WORLD_CHECK, "history_norm_worlds_more"))
     if check is None or raw is None:
         return None
+    return _td_exp1_compared(str(check), str(raw), os.stat(check).st_mtime_ns, os.stat(raw).st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=None)
+def _td_exp1_compared(check, raw, *stamps):
+    """_td_exp1_check's comparison of the files at `check` and `raw`, kept for the report's run (its section and the
+    four variants' claims both ask it); stamps: the files' mtimes, so a file made again is read again."""
     _, pairs = _td_norm_order()
-    with load(check) as res:
+    with load(Path(check)) as res:
         mine = res.trials.copy()
     mine["variant"] = mine.variant.map({normed: plain for plain, normed in pairs})
-    with load(raw) as res:
+    with load(Path(raw)) as res:
         return same_trials(mine, res.trials, [plain for plain, _ in pairs])
 
 
@@ -5583,23 +5590,24 @@ def _away_conditions():
             ("the paper's norm, prediction normalised, TD at 0.1", paper_normed, None, normed)]
 
 
-def _away_readings(results, reader):
-    """({(variant, seed): fidelity_why.`reader`'s counts for the lone medium scale} over the away test's files
-    (_away_conditions), the seeds every condition has); ({}, []) before any of those files."""
+def _away_readings(results, test):
+    """({(variant, seed): the lone medium scale's counts of the `test`-th of fidelity_why.away_readings} over the away
+    test's files (_away_conditions), the seeds every condition has); ({}, []) before any of those files. Each file is
+    read once for the three tests (_decisions_of keeps the reading)."""
     conditions = _away_conditions()
     split = {}
     for stage in dict.fromkeys(st for c in conditions for st in c[3]):
         path = merged_file(results / "history", "policy_learning", stage)
         if path is None:
             return {}, []
-        for (variant, seed, strategy), got in _decisions_of(path, reader).items():
+        for (variant, seed, strategy), got in _decisions_of(path, "away_readings").items():
             if strategy == MEDIUM_SCALE:
-                split[(variant, seed)] = got
+                split[(variant, seed)] = got[test]
     return split, sorted({s for (v, s) in split if all((c[1], s) in split for c in conditions)})
 
 
 def side_verdict(split, seeds):
-    """(Z109) and (Z110) of the side test from {(variant, seed): side_of's counts (drives, nearest away, back, the
+    """(Z109) and (Z110) of the side test from {(variant, seed): the side test's counts (drives, nearest away, back, the
     goal)} at `seeds`: (the seeds where each condition that does not free the lone medium scale has more drives
     nearest back than nearest the goal, as [the code's norm at 0.1, the paper's at 0.025], the seeds where each
     freeing condition has more than a quarter nearest the goal, as [the code's norm at 0.4, the paper's at 0.1],
@@ -5633,11 +5641,11 @@ AWAY_FILES = ("From the lone medium scale's decisions in the files of \"The norm
               "the places of the episode's earlier decisions to the agent, and the bearing to the goal's centre. ")
 
 
-def _away_section(results, reader, heading, intro, cell, predictions):
-    """A section of the away test's family: `heading`, `intro`, the table of `cell`(fidelity_why.`reader`'s counts)
-    per condition (_away_conditions) and seed, and predictions(the counts, the seeds), the sentence on its
-    predictions; [] before its files."""
-    split, seeds = _away_readings(results, reader)
+def _away_section(results, test, heading, intro, cell, predictions):
+    """A section of the away test's family: `heading`, `intro`, the table of `cell`(the counts of the `test`-th of
+    fidelity_why.away_readings) per condition (_away_conditions) and seed, and predictions(the counts, the seeds),
+    the sentence on its predictions; [] before its files."""
+    split, seeds = _away_readings(results, test)
     if not seeds:
         return []
     rows = [[words, {True: "yes", False: "no", None: "-"}[frees], *(cell(*split[(v, s)]) for s in seeds)]
@@ -5655,8 +5663,8 @@ def _share_cell(n, k):
 def away_test(results):
     """The away test (a reading of the norm's decisions files, no new run): where the bearing away from the places
     of an episode's earlier decisions and the bearing to the goal differ, which one the lone medium scale's drives
-    before its first loop trip follow, under each condition of _away_conditions (fidelity_why.away_split), with
-    (Z107) and (Z108)."""
+    before its first loop trip follow, under each condition of _away_conditions (the first of
+    fidelity_why.away_readings), with (Z107) and (Z108)."""
     from . import fidelity_why as why
 
     def predictions(split, seeds):
@@ -5667,7 +5675,7 @@ def away_test(results):
                 f"under its other one: at {higher[0]} with the code's norm and {higher[1]} with the paper's, so (Z108) "
                 f"{_verdict(z108)}.")
     return _away_section(
-        results, "away_split", "The away test",
+        results, 0, "The away test",
         AWAY_FILES + f"Below are the drives where the two lie at least {why.AWAY_APART_DEG:g} deg apart, with the "
         f"agent at least {why.AWAY_FROM_M:g} m from that centroid: the share whose heading lies nearer the bearing "
         "away from the earlier places, of those drives, per root seed. Headings at random would put half nearer each. "
@@ -5678,7 +5686,8 @@ def away_test(results):
 def side_test(results):
     """The side test (a reading of the away test's files): of the lone medium scale's drives before its first loop
     trip with the goal to the side of the bearing away from the earlier decision places, the shares whose heading
-    lies nearest that bearing, its reverse and the goal's (fidelity_why.side_split), with (Z109) and (Z110)."""
+    lies nearest that bearing, its reverse and the goal's (the second of fidelity_why.away_readings), with (Z109)
+    and (Z110)."""
     from . import fidelity_why as why
 
     def cell(n, *nearest):
@@ -5692,7 +5701,7 @@ def side_test(results):
                 f"quarter nearest the goal's: at {goal[0]} with the code's norm at 0.4 and {goal[1]} with the paper's "
                 f"at 0.1, so (Z110) {_verdict(z110)}.")
     return _away_section(
-        results, "side_split", "The side test",
+        results, 1, "The side test",
         "From the away test's drives (\"The away test\"): those where the bearing to the goal's centre lies at least "
         f"{why.AWAY_APART_DEG:g} deg from both the bearing away from the centroid of the episode's earlier decision "
         f"places and its reverse, the bearing back to them, with the agent at least {why.AWAY_FROM_M:g} m from that "
@@ -5702,11 +5711,11 @@ def side_test(results):
 
 
 def ahead_verdict(split, seeds):
-    """(Z111) and (Z112) of the ahead test from {(variant, seed): ahead_of's counts (drives, those turning back)} at
-    `seeds`: (the seeds where each norm's freeing condition turns back in a smaller share than its other one, as [the
-    code's norm, the paper's], the seeds where each condition that does not free the lone medium scale turns back in
-    more than half, as [the code's norm at 0.1, the paper's at 0.025], (Z111), (Z112)); the verdicts None without a
-    seed."""
+    """(Z111) and (Z112) of the ahead test from {(variant, seed): the ahead test's counts (drives, those turning
+    back)} at `seeds`: (the seeds where each norm's freeing condition turns back in a smaller share than its other
+    one, as [the code's norm, the paper's], the seeds where each condition that does not free the lone medium scale
+    turns back in more than half, as [the code's norm at 0.1, the paper's at 0.025], (Z111), (Z112)); the verdicts
+    None without a seed."""
     conditions = _away_conditions()
     share = lambda v, s: split[(v, s)][1] / split[(v, s)][0] if split.get((v, s), (0, 0))[0] else np.nan  # noqa
     free, other = [c[1] for c in conditions[1:3]], [conditions[0][1], conditions[3][1]]
@@ -5719,7 +5728,7 @@ def ahead_verdict(split, seeds):
 def ahead_test(results):
     """The ahead test (a reading of the away test's files): of the lone medium scale's drives before its first loop
     trip with the goal ahead, near the bearing away from the earlier decision places, the share that turns back
-    towards them (fidelity_why.ahead_split), with (Z111) and (Z112)."""
+    towards them (the third of fidelity_why.away_readings), with (Z111) and (Z112)."""
     from . import fidelity_why as why
 
     def predictions(split, seeds):
@@ -5730,7 +5739,7 @@ def ahead_test(results):
                 f"back: at {most[0]} with the code's norm at 0.1 and {most[1]} with the paper's at 0.025, so (Z112) "
                 f"{_verdict(z112)}.")
     return _away_section(
-        results, "ahead_split", "The ahead test",
+        results, 2, "The ahead test",
         "From the away test's drives (\"The away test\"): those where the bearing to the goal's centre lies within "
         f"{why.AWAY_APART_DEG:g} deg of the bearing away from the centroid of the episode's earlier decision places, "
         f"with the agent at least {why.AWAY_FROM_M:g} m from that centroid: the goal ahead. Each cell: the share "

@@ -510,44 +510,50 @@ def _away_geometry(res, idx, row, least):
     return drives.heading.to_numpy()[1:], away, to_goal, np.hypot(*(at - centroid).T) >= least, at
 
 
-def away_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
-    """The away test's reading of trial row `idx` (_away_geometry's drives): (those where the bearing away from the
-    earlier decision places and the bearing to the goal lie `apart` deg apart or more, with the agent at least
-    `least` m from those places' centroid; those of them whose heading lies nearer the first bearing), or None."""
-    found = _away_geometry(res, idx, row, least)
-    if found is None:
-        return None
+def _away_counts(found, apart):
+    """The away test's counts from _away_geometry's drives: (those where the bearing away from the earlier decision
+    places and the bearing to the goal lie `apart` deg apart or more, with the agent far enough from those places'
+    centroid; those of them whose heading lies nearer the first bearing)."""
     heading, away, to_goal, far, _ = found
     split = (_angle_deg(away, to_goal) >= apart) & far
     nearer = _angle_deg(heading, away) < _angle_deg(heading, to_goal)
     return int(split.sum()), int((split & nearer).sum())
 
 
-def ahead_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
-    """The ahead test's reading of trial row `idx` (_away_geometry's drives): (those whose bearing to the goal lies
-    within `apart` deg of the bearing away from the earlier decision places, with the agent at least `least` m from
-    those places' centroid; those of them whose heading lies nearer the bearing back to them than the bearing away,
-    the drives that turn back with the goal ahead), or None."""
-    found = _goal_ahead(res, idx, row, apart, least)
-    if found is None:
-        return None
-    ahead, back, _, _ = found
+SIDE_BEARINGS = ("away", "back", "goal")  # the side test's three bearings, in the order _side_counts counts them
+
+
+def _side_counts(found, apart):
+    """The side test's counts from _away_geometry's drives: (those whose bearing to the goal lies at least `apart`
+    deg from both the bearing away from the earlier decision places and its reverse, the bearing back to them, with
+    the agent far enough from those places' centroid; and, per SIDE_BEARINGS, those of them whose heading lies
+    nearest that bearing). Headings at random lie nearest the goal's a quarter of the time: its arc is half the
+    half-circle between the other two."""
+    heading, away, to_goal, far, _ = found
+    side = far & (_angle_deg(away, to_goal) >= apart) & (_angle_deg(away + np.pi, to_goal) >= apart)
+    nearest = np.argmin([_angle_deg(heading, b) for b in (away, away + np.pi, to_goal)], axis=0)
+    return int(side.sum()), *(int((side & (nearest == k)).sum()) for k in range(len(SIDE_BEARINGS)))
+
+
+def _goal_ahead(found, apart):
+    """The ahead test's drives from _away_geometry's: (those whose bearing to the goal lies within `apart` deg of the
+    bearing away, with the agent far enough from the earlier places' centroid; those whose heading turns back, more
+    than a right angle from the bearing away; where the agent is; the bearing away)."""
+    heading, away, to_goal, far, at = found
+    return far & (_angle_deg(away, to_goal) < apart), _angle_deg(heading, away) > 90, at, away
+
+
+def _ahead_counts(found, apart):
+    """The ahead test's counts from _away_geometry's drives: (the goal-ahead drives (_goal_ahead), those of them
+    whose heading turns back towards the earlier decision places)."""
+    ahead, back, _, _ = _goal_ahead(found, apart)
     return int(ahead.sum()), int((ahead & back).sum())
 
 
+AWAY_READINGS = (_away_counts, _side_counts, _ahead_counts)  # the away, side and ahead tests, in away_readings' order
+
+
 MAP_BACK_M = 2.0  # the map-back test: how far behind and ahead the lasting map is read
-
-
-def _goal_ahead(res, idx, row, apart, least):
-    """The ahead test's drives of trial row `idx` (_away_geometry's): (those whose bearing to the goal lies within
-    `apart` deg of the bearing away, with the agent at least `least` m from the earlier places' centroid; those
-    whose heading turns back, more than a right angle from the bearing away; where the agent is; the bearing away),
-    or None."""
-    found = _away_geometry(res, idx, row, least)
-    if found is None:
-        return None
-    heading, away, to_goal, far, at = found
-    return far & (_angle_deg(away, to_goal) < apart), _angle_deg(heading, away) > 90, at, away
 
 
 def map_back_of(res, idx, row, ms, reward, apart=AWAY_APART_DEG, least=AWAY_FROM_M, back_m=MAP_BACK_M):
@@ -555,10 +561,10 @@ def map_back_of(res, idx, row, ms, reward, apart=AWAY_APART_DEG, least=AWAY_FROM
     starts from (`reward` on map set `ms`): over the ahead test's drives (the goal ahead), those turning back and
     those going on, each as (how many have the map read both `back_m` m along the bearing back to the earlier
     decision places and along the bearing away from them, those where it is higher behind); None without drives."""
-    found = _goal_ahead(res, idx, row, apart, least)
+    found = _away_geometry(res, idx, row, least)
     if found is None:
         return None
-    ahead, turned, at, away = found
+    ahead, turned, at, away = _goal_ahead(found, apart)
     behind, before = (_map_at(ms, reward, at + back_m * np.stack([np.cos(b), np.sin(b)], axis=1))
                       for b in (away + np.pi, away))
     read_both = ahead & np.isfinite(behind) & np.isfinite(before)
@@ -567,54 +573,22 @@ def map_back_of(res, idx, row, ms, reward, apart=AWAY_APART_DEG, least=AWAY_FROM
                  for t in (True, False))
 
 
-def ahead_split(res, first):
-    """The ahead test over a policy-learning file run with decisions: {(variant, root_seed, strategy): ahead_of's
-    counts summed over its first attempts from episode `first` on}."""
-    return _summed_readings(res, first, ahead_of)
-
-
-SIDE_BEARINGS = ("away", "back", "goal")  # the side test's three bearings, in the order side_of counts them
-
-
-def side_of(res, idx, row, apart=AWAY_APART_DEG, least=AWAY_FROM_M):
-    """The side test's reading of trial row `idx` (_away_geometry's drives): (those whose bearing to the goal lies at
-    least `apart` deg from both the bearing away from the earlier decision places and its reverse, the bearing back
-    to them, with the agent at least `least` m from those places' centroid; and, per SIDE_BEARINGS, those of them
-    whose heading lies nearest that bearing), or None. Headings at random lie nearest the goal's a quarter of the
-    time: its arc is half the half-circle between the other two."""
-    found = _away_geometry(res, idx, row, least)
-    if found is None:
-        return None
-    heading, away, to_goal, far, _ = found
-    side = far & (_angle_deg(away, to_goal) >= apart) & (_angle_deg(away + np.pi, to_goal) >= apart)
-    nearest = np.argmin([_angle_deg(heading, b) for b in (away, away + np.pi, to_goal)], axis=0)
-    return int(side.sum()), *(int((side & (nearest == k)).sum()) for k in range(len(SIDE_BEARINGS)))
-
-
-def away_split(res, first):
-    """The away test over a policy-learning file run with decisions: {(variant, root_seed, strategy): (the drives
-    away_of counts over its first attempts from episode `first` on, those nearer the bearing away from the earlier
-    decision places)}."""
-    return _summed_readings(res, first, away_of)
-
-
-def side_split(res, first):
-    """The side test over a policy-learning file run with decisions: {(variant, root_seed, strategy): side_of's
-    counts summed over its first attempts from episode `first` on}."""
-    return _summed_readings(res, first, side_of)
-
-
-def _summed_readings(res, first, reading):
-    """{(variant, root_seed, strategy): reading(res, idx, row)'s counts summed over the file's first attempts from
-    episode `first` on (where it reads something)}."""
+def away_readings(res, first):
+    """The away, side and ahead tests over a policy-learning file run with decisions, in one pass over its trials:
+    {(variant, root_seed, strategy): (each test's counts (AWAY_READINGS) summed over its first attempts from episode
+    `first` on)}."""
     out = {}
     for idx, row in _scored_first_attempts(res, first):
-        found = reading(res, idx, row)
+        found = _away_geometry(res, idx, row, AWAY_FROM_M)
         if found is None:
             continue
         key = (row.variant, int(row.root_seed), row.strategy)
-        out[key] = tuple(a + b for a, b in zip(out.get(key, (0,) * len(found)), found))
+        got = [counts(found, AWAY_APART_DEG) for counts in AWAY_READINGS]
+        was = out.get(key, [(0,) * len(g) for g in got])
+        out[key] = tuple(tuple(a + b for a, b in zip(w, g)) for w, g in zip(was, got))
     return out
+
+
 
 
 def weakest_leads(res, first):

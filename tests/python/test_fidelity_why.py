@@ -1197,7 +1197,7 @@ class PathEfficiencyClaims(unittest.TestCase):
                           "runs by default.", text)
             (root / "scripts" / "reproduce").write_text('#!/bin/bash\nprofile="b"\n')
             text = "".join(fr.summary_section(root, kinds, full, counted, {}, (normed, profile, [1])))
-            self.assertIn(f"`scripts/reproduce` runs `b` by default, not it: one of the two is out of date.", text)
+            self.assertIn("`scripts/reproduce` runs `b` by default, not it: one of the two is out of date.", text)
             # ... and where its first is the profile as it stands, the ranking's sentence is as before
             text = "".join(fr.summary_section(root, kinds, full, counted, {}, (base, "authors_code", [1])))
             self.assertIn("`scripts/reproduce` runs it by default", text)
@@ -2906,7 +2906,6 @@ class StaticFlow(unittest.TestCase):
 
     def test_the_away_test_splits_the_drives_by_hand(self):
         import pandas as pd
-        from msnav import fidelity_why as why
 
         class World:
             goal = np.array([10.0, 0.0, 0.5])
@@ -2940,17 +2939,17 @@ class StaticFlow(unittest.TestCase):
                 for step, xy in places.items():
                     traj[step - 1, :2] = xy
                 return (traj, np.zeros(80, int)), None
-        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (2, 1))
+        self.assertEqual(trial_reading(0, Res()), (2, 1))
         # episode 5 is before the scored ones: only episode 6 counts
-        self.assertEqual(why.away_split(Res(), 6), {("v", 1, "medium"): (2, 1)})
+        self.assertEqual(file_reading(0, Res(), 6), {("v", 1, "medium"): (2, 1)})
         places[51] = (-3, 5.0)  # now 0.75, 1.56 -> -3, 5: away 137 deg, the goal -14 deg; heading east nearer the goal
-        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (2, 1))
+        self.assertEqual(trial_reading(0, Res()), (2, 1))
         # step 21 0.3 m from the one earlier place: not counted; with it there step 41's centroid is (0.75, 1.08),
         # 0.7 m off: away 90 deg, the goal -11, its heading west 90 and 169 off them: counted, nearer away
         places[21] = (0, 0.3)
-        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (2, 1))
+        self.assertEqual(trial_reading(0, Res()), (2, 1))
         places[41] = (0.75, 1.3)  # 0.2 m from its centroid now: step 51 alone, nearer the goal
-        self.assertEqual(why.away_of(Res(), 0, Res.trials.iloc[0]), (1, 0))
+        self.assertEqual(trial_reading(0, Res()), (1, 0))
 
     def test_the_side_test_by_hand(self):
         import pandas as pd
@@ -2986,14 +2985,14 @@ class StaticFlow(unittest.TestCase):
                     traj[step - 1, :2] = xy
                 return (traj, np.zeros(50, int)), None
         # counted: 21 (nearest back) and 31 (nearest the goal), in SIDE_BEARINGS' order away, back, goal
-        self.assertEqual(why.side_of(Res(), 0, Res.trials.iloc[0]), (2, 0, 1, 1))
-        self.assertEqual(why.side_split(Res(), 6), {("v", 1, "medium"): (2, 0, 1, 1)})
-        self.assertEqual(why.side_split(Res(), 7), {})
+        self.assertEqual(trial_reading(1, Res()), (2, 0, 1, 1))
+        self.assertEqual(file_reading(1, Res(), 6), {("v", 1, "medium"): (2, 0, 1, 1)})
+        self.assertEqual(why.away_readings(Res(), 7), {})
         # the goal ahead at 41 alone, which turns back; heading north there it goes on
-        self.assertEqual(why.ahead_of(Res(), 0, Res.trials.iloc[0]), (1, 1))
+        self.assertEqual(trial_reading(2, Res()), (1, 1))
         headings[3] = np.pi / 2
-        self.assertEqual(why.ahead_split(Res(), 6), {("v", 1, "medium"): (1, 0)})
-        self.assertEqual(why.side_of(Res(), 0, Res.trials.iloc[0]), (2, 0, 1, 1))
+        self.assertEqual(file_reading(2, Res(), 6), {("v", 1, "medium"): (1, 0)})
+        self.assertEqual(trial_reading(1, Res()), (2, 0, 1, 1))
         # the map-back test at 41, going on (north): the map read 2 m behind near (0.1, 6) and ahead near (-0.1, 10)
         from types import SimpleNamespace
         ms = SimpleNamespace(x=np.arange(-10.0, 10.5, 0.5), y=np.arange(-10.0, 10.5, 0.5))
@@ -6419,6 +6418,19 @@ class SectionsInPlace(unittest.TestCase):
         self.assertEqual(fr._sections_entries("`a`, `b` (commit 1); `b`, `c` (commit 2)", {"c": ""}),
                          [(["a"], "1"), (["b"], "2")])
         self.assertEqual(fr._sections_entries("`a` (commit 1)", {"a": ""}), [])
+
+
+def trial_reading(k, res):
+    """The k-th test of fidelity_why.away_readings (AWAY_READINGS: away, side, ahead) on trial 0 of `res`."""
+    from msnav import fidelity_why as why
+    found = why._away_geometry(res, 0, res.trials.iloc[0], why.AWAY_FROM_M)
+    return None if found is None else why.AWAY_READINGS[k](found, why.AWAY_APART_DEG)
+
+
+def file_reading(k, res, first):
+    """The k-th test of fidelity_why.away_readings over `res`'s first attempts from episode `first` on."""
+    from msnav import fidelity_why as why
+    return {key: got[k] for key, got in why.away_readings(res, first).items()}
 
 
 def fr_note(entry):
